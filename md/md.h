@@ -1,0 +1,269 @@
+/* md.h: two-dimensional soft-disk molecular dynamics of a vibrated granular bed.
+ *
+ * Model (J. Lee, "Scaling behavior of granular particles in a vibrating box", Sec. 2):
+ * disks of radius a_i and mass m_i, no rotation, periodic in x with width W, gravity -g in y,
+ * a bottom plate at y_b(t) = A sin(2 pi f t) and a top plate at y_b(t) + top_gap.
+ * Contact force on i from j, with r = R_i - R_j, n = r/|r|, s = n rotated clockwise by pi/2,
+ * v = dr/dt and m_e = m_i m_j/(m_i + m_j) (walls: a_j = infinity, m_e = m_i, v includes the
+ * wall velocity):
+ *     F_n = k_n (a_i + a_j - |r|) - gamma_n m_e (v.n)                          paper Eq. (fn)
+ *     F_s = -gamma_s m_e (v.s) - sign(ds) min(k_s |ds|, mu |F_n|)             paper Eq. (fs)
+ * ds is the total tangential displacement accumulated while the contact lasts.
+ *
+ * Layout: md_params (validated parameters, md_params.c), md_system (particle state in
+ * structure-of-arrays form, md_system.c), neighbour lists (md_neighbor.c), contact laws
+ * (md_force.c), integrators (md_integrator.c), observers (md_observe.c), the paper's protocol
+ * (md_protocol.c) and output (md_output.c). Units: CGS throughout.
+ */
+#ifndef MD_H
+#define MD_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include <stdio.h>
+
+#include "gv_output.h"
+#include "gv_scene.h"
+#include "gv_util.h"
+
+typedef struct md_system md_system;
+
+/* A contact law: the whole force evaluation (pairs + walls + gravity), like a LAMMPS pair
+ * style's compute(), plus `single` that evaluates one contact in isolation for tests. */
+typedef struct {
+    const char *name;
+    /* Compute fx, fy of every particle from the current x, y, vx, vy and the wall state;
+     * updates the shear history. Returns GV_OK or GV_EUNSTABLE (NaN or overlap blow-up). */
+    int (*compute)(md_system *sys);
+} md_contact_law;
+
+/* The laws: frictionless (no shear history, only the gamma_s damping), the paper's total
+ * shear displacement, and the LAMMPS-style rule that rescales ds to the Coulomb cap. */
+extern const md_contact_law md_contact_frictionless;
+extern const md_contact_law md_contact_total;
+extern const md_contact_law md_contact_rescale;
+
+/* An integrator: `init` makes the auxiliary state consistent with the current positions and
+ * velocities (computes the force); `step` advances by dt. Both return GV_OK or GV_EUNSTABLE. */
+typedef struct {
+    const char *name;
+    int (*init)(md_system *sys);
+    int (*step)(md_system *sys);
+} md_integrator_type;
+
+extern const md_integrator_type md_integrator_gear;   /* 5th-order Gear predictor-corrector */
+extern const md_integrator_type md_integrator_verlet; /* velocity Verlet, half-step v in F */
+
+typedef enum { MD_MASS_SPHERE = 0, MD_MASS_DISK = 1 } md_mass_kind;
+typedef enum { MD_SHEAR_TOTAL = 0, MD_SHEAR_RESCALE = 1 } md_shear_rule;
+
+/* All parameters of a run (CGS). Filled from a scene by md_params_from_scene(), which also
+ * validates them; tests may fill one by hand starting from md_params_default(). */
+typedef struct {
+    long n;               /* number of particles */
+    double width;         /* W, periodic box width (cm) */
+    double amp, freq;     /* plate amplitude A (cm) and frequency f (Hz) */
+    uint64_t seed;        /* scene seed; run k uses md_run_seed(seed, k) */
+    long runs;            /* independent runs */
+    double kn, ks;        /* normal and tangential spring constants (dyn/cm) */
+    double gamma_n, gamma_s; /* damping rates (1/s), multiplied by m_e */
+    double mu;            /* Coulomb friction coefficient */
+    md_shear_rule shear_rule;
+    double dt;            /* time step (s) */
+    double gravity;       /* g (cm/s^2) */
+    double radius_mean, radius_sd; /* Gaussian radii, redrawn outside mean +- 2 sd (cm) */
+    double density;       /* particle material density (g/cm^3, or g/cm^2 for disk mass) */
+    md_mass_kind mass;    /* sphere: m = density 4/3 pi r^3; disk: m = density pi r^2 */
+    const md_integrator_type *integrator;
+    long relax_steps;     /* steps with fixed plates after insertion */
+    double transient_cycles, measure_cycles; /* vibration cycles, unmeasured and measured */
+    long sample_interval; /* steps between samples during the measurement */
+    double cell_h;        /* height of the observation cells (cm) */
+    double profile_top;   /* observation cells cover [floor(-A/h) h, profile_top) (cm) */
+    double top_gap;       /* distance of the top plate above the bottom plate (cm) */
+    double skin;          /* Verlet-list skin (cm) */
+    double fill_fraction; /* area fraction of the random insertion region */
+} md_params;
+
+/* Paper defaults (kn 5e6, ks 1e4, gamma_n 1e3, gamma_s 0, mu 0.2, dt 5e-6, radii
+ * Gaussian(0.1, 0.02), density 0.5) with N = 50, W = 1, A = 0.05, f = 50. */
+md_params md_params_default(void);
+
+/* The scene schema (keys with defaults, ranges and help) and the embedded default scene. */
+const gv_key *md_scene_keys(size_t *nkeys);
+extern const char md_default_scene[];
+
+/* Fill *p from a loaded scene and validate the combination of values (dt against the contact
+ * time, radii truncation, plate gap ...). GV_OK or GV_EINVAL with a message naming the key. */
+int md_params_from_scene(const gv_scene *sc, md_params *p);
+/* Validate a parameter set (also used by md_params_from_scene). */
+int md_params_validate(const md_params *p);
+
+/* Contact time t_c = pi / sqrt(k_n/m_e - gamma_n^2/4) (s) and restitution
+ * e = exp(-gamma_n t_c / 2) of the linear spring-dashpot for effective mass m_e (g). NaN when
+ * the contact is overdamped. Derivation: the overlap obeys m_e x'' + gamma_n m_e x' + k_n x = 0,
+ * a damped oscillator whose half period is t_c; the velocity ratio over it is exp(-gamma_n t_c/2). */
+double md_contact_time(double kn, double gamma_n, double m_eff);
+double md_restitution(double kn, double gamma_n, double m_eff);
+/* Mass of a particle of radius r (g). */
+double md_particle_mass(const md_params *p, double r);
+/* Largest radius the truncated Gaussian can give: radius_mean + 2 radius_sd. */
+double md_radius_max(const md_params *p);
+/* Seed of run k, derived deterministically (splitmix64) from the scene seed. */
+uint64_t md_run_seed(uint64_t seed, long k);
+
+/* ---- the particle system ---- */
+
+struct md_system {
+    md_params p;
+    const md_contact_law *law;
+    size_t n;
+    /* state, structure of arrays (length n) */
+    double *x, *y, *vx, *vy, *fx, *fy, *r, *m, *inv_m;
+    double *gx[4], *gy[4]; /* Gear: scaled derivatives dt^k/k! d^k q/dt^k, k = 2..5 */
+    double *ds_bot, *ds_top; /* shear history of wall contacts */
+    /* time and walls */
+    double t;        /* time (s) */
+    long steps;      /* steps taken */
+    int vibrating;   /* 0: plates fixed at y = 0 and top_gap; 1: y_b = A sin(2 pi f (t - t0)) */
+    double t_vib0;   /* time the vibration started */
+    double wall_y, wall_v; /* bottom plate position and velocity used by the current force */
+    /* neighbour list (md_neighbor.c) */
+    double cut;      /* list cut-off: 2 r_max + skin */
+    double *x0, *y0; /* positions at the last rebuild */
+    size_t *nb_start; /* n+1 offsets into nb_j / nb_ds */
+    uint32_t *nb_j;
+    double *nb_ds;   /* shear history per list entry */
+    uint32_t *nb_hit; /* scratch of the force loop: entries in contact */
+    size_t hit_cap, nb_cap;
+    size_t *old_start; /* previous list, for moving the shear history on a rebuild */
+    uint32_t *old_j;
+    double *old_ds;
+    size_t old_cap;
+    uint32_t *cell_of, *cell_start, *cell_list;
+    uint32_t *id;     /* id[i]: insertion index of the particle now stored at i (a rebuild
+                         reorders the particles by cell) */
+    uint32_t *newpos; /* scratch of a rebuild: new index of an old index */
+    double *scratch;  /* scratch of a rebuild: one array of n doubles */
+    size_t cell_cap;
+    uint32_t *bot_list, *top_list; /* particles that can touch the bottom / top plate */
+    size_t n_bot, n_top;
+    double y_lo_bound, y_hi_bound; /* lowest y - r and highest y + r possible until rebuild */
+    long rebuilds;
+    /* diagnostics of the last force evaluation */
+    long contacts;   /* particle pairs in contact */
+    double max_overlap_frac; /* largest overlap / smaller radius */
+};
+
+/* Allocate a system of p->n particles with zero state (radii and masses unset). NULL on
+ * allocation failure (GV_ENOMEM recorded). The caller owns it; free with md_system_free. */
+md_system *md_system_alloc(const md_params *p);
+void md_system_free(md_system *sys);
+/* Index at which the particle inserted as number `id` is stored now (rebuilds reorder). */
+size_t md_system_find(const md_system *sys, uint32_t id);
+/* Set radius and mass of particle i. */
+void md_system_set_particle(md_system *sys, size_t i, double r);
+/* Draw radii (truncated Gaussian) and insert the particles at random overlap-free positions
+ * above the bottom plate, at rest, then order them spatially. Uses the GSL MT19937 generator
+ * seeded with `seed`. GV_OK, GV_ENOMEM, or GV_EINVAL if the particles cannot be placed. */
+int md_system_insert(md_system *sys, uint64_t seed);
+/* Position and velocity of the bottom plate at time t (cm, cm/s). */
+void md_wall_state(const md_system *sys, double t, double *y, double *v);
+/* Start the vibration at the current time. */
+void md_system_start_vibration(md_system *sys);
+/* Kinetic + gravitational + elastic energy (erg), for conservation tests. */
+double md_system_energy(const md_system *sys);
+
+/* Build or rebuild the cell and neighbour lists (keeps the shear history of surviving pairs).
+ * GV_OK, GV_ENOMEM, or GV_EUNSTABLE if a position is not finite. */
+int md_neighbor_rebuild(md_system *sys);
+/* Rebuild if some particle moved more than skin/2 since the last rebuild. */
+int md_neighbor_update(md_system *sys);
+
+/* One contact in isolation (like LAMMPS Pair::single): given the overlap (cm), the normal and
+ * tangential relative velocities (cm/s), m_e (g), and the shear displacement *ds (updated by
+ * vs dt, and rescaled under MD_SHEAR_RESCALE), returns F_n and F_s (dyn) of Eqs. (fn), (fs). */
+void md_contact_single(const md_params *p, double overlap, double vn, double vs, double m_eff,
+                       double *ds, double *fn, double *fs);
+
+/* ---- observation and protocol ---- */
+
+/* Accumulators of one run's measurement window (md_observe.c). */
+typedef struct {
+    double h, y_min;   /* cell height, lower edge of cell 0 of the arrays */
+    size_t ncell;
+    long k_first;      /* integer k of array cell 0: cell covers [k h, (k+1) h) */
+    double width;
+    /* pooled sums over all samples */
+    double *sm, *smvx, *smvy, *smvx2, *smvy2, *sarea;
+    /* per-snapshot temperature: sum over samples of T_snapshot, number of occupied samples */
+    double *tsnap_sum;
+    long *tsnap_n;
+    /* scratch for one snapshot */
+    double *cm, *cmvx, *cmvy, *cmvx2, *cmvy2;
+    uint32_t *touched;
+    size_t ntouched;
+    double *yscratch;
+    long samples;
+    long outside;      /* particle samples outside the cell range */
+    double sum_ycm, sum_ycenter, sum_contacts;
+} md_observer;
+
+int md_observer_init(md_observer *ob, const md_params *p);
+void md_observer_free(md_observer *ob);
+/* Add one snapshot of sys. */
+void md_observer_sample(md_observer *ob, const md_system *sys);
+/* Mass-weighted y_cm and the height of the (N/2)-th lowest particle (1-based) (cm).
+ * `scratch` has room for n doubles. */
+double md_ycm(const md_system *sys);
+double md_ycenter(const md_system *sys, double *scratch);
+
+/* Results of one run. Profiles have ncell entries; NaN where a cell never held mass. */
+typedef struct {
+    double y_cm_rest, y_cm_vib, y_center_rest, y_center_vib, np_over_n;
+    double *rho, *vx, *vy, *T, *T_snap;
+    long steps;
+    double wall_seconds;
+    long rebuilds;
+    double outside_fraction;
+} md_run_result;
+
+/* The result of all runs: per-run values plus mean and standard error over runs. */
+typedef struct {
+    md_params p;
+    long runs;
+    size_t ncell;
+    long k_first;
+    md_run_result *run;  /* runs entries */
+    long steps;          /* total over runs */
+    double wall_seconds; /* total over runs */
+} md_result;
+
+/* Run the paper's protocol `p->runs` times (insertion, relaxation, transient, measurement).
+ * `progress` may be NULL. On success *res is filled (free with md_result_free). GV_OK,
+ * GV_ENOMEM, GV_EINVAL (insertion impossible) or GV_EUNSTABLE. */
+int md_protocol_run(const md_params *p, md_result *res, gv_progress *progress);
+void md_result_free(md_result *res);
+/* One run with seed `seed`; fills *out (arrays allocated here, ncell long). */
+int md_protocol_single(const md_params *p, uint64_t seed, md_run_result *out, size_t ncell,
+                       gv_progress *progress, double progress_base);
+/* Number of observation cells for p and the integer index k of the first. */
+size_t md_observer_ncell(const md_params *p, long *k_first);
+
+/* Mean and standard error over runs of per-run scalar values, skipping NaN. */
+void md_mean_sem_finite(const double *v, size_t n, double *mean, double *sem);
+
+/* ---- output (md_output.c) ---- */
+
+/* The summary object (scalars as {mean, sem} over runs, the bottom cell, the profile, timing,
+ * derived contact quantities and the provenance). NULL on allocation failure (GV_ENOMEM).
+ * The caller owns it (cJSON_Delete). */
+struct cJSON;
+struct cJSON *md_summary_json(const md_result *res, const gv_provenance *pv);
+/* Write the profile table with provenance header to `path` atomically. GV_OK or GV_EIO. */
+int md_write_fields(const md_result *res, const gv_provenance *pv, const char *path);
+/* Human-readable summary. */
+void md_print_summary(FILE *out, const md_result *res);
+
+#endif

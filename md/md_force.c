@@ -1,0 +1,187 @@
+/* md_force.c: the contact laws of the paper's Eqs. (fn) and (fs), walls and gravity.
+ *
+ * One force loop, specialised at compile time for the shear mode (no history, the paper's
+ * total displacement, or the rescaled LAMMPS-style history), so the hot loop has no indirect
+ * calls. The laws are exposed as const tables (md.h).
+ */
+#include "md.h"
+
+#include <math.h>
+
+#include "gv_error.h"
+
+enum { SHEAR_NONE = 0, SHEAR_TOTAL = 1, SHEAR_RESCALE = 2 };
+
+/* An overlap larger than this fraction of the smaller radius means the integration has lost
+ * the contact dynamics (the paper's scenes stay below a few percent). */
+#define MD_MAX_OVERLAP_FRAC 0.5
+
+/* Tangential force of Eq. (fs) (dyn) along s for relative tangential speed vs (cm/s), normal
+ * force fn (dyn), effective mass m_eff (g). *ds is the shear displacement before this step; it
+ * becomes ds + vs dt (the total displacement of the contact), and under SHEAR_RESCALE it is
+ * clipped to mu |fn| / ks while sliding. */
+static inline double shear_force(int mode, const md_params *p, double m_eff, double vs,
+                                 double fn, double *ds)
+{
+    double ft = -p->gamma_s * m_eff * vs;
+    if (mode == SHEAR_NONE) return ft;
+    double d = *ds + vs * p->dt;
+    double spring = p->ks * fabs(d), cap = p->mu * fabs(fn);
+    if (spring > cap) {
+        ft -= copysign(cap, d);
+        if (mode == SHEAR_RESCALE) d = copysign(cap / p->ks, d);
+    } else {
+        ft -= p->ks * d; /* sign(d) k_s |d| */
+    }
+    *ds = d;
+    return ft;
+}
+
+/* The force loop for one shear mode. Frame of the paper: n = (R_i - R_j)/|R_i - R_j|,
+ * s = n rotated clockwise by pi/2 = (n_y, -n_x); the force on i is F_n n + F_s s, on j the
+ * opposite. A plate is a particle of infinite radius and mass below (bottom, n = +y) or above
+ * (top, n = -y) the particle, moving with the plate velocity. */
+static inline int compute_impl(md_system *sys, int mode)
+{
+    const md_params *p = &sys->p;
+    const size_t n = sys->n;
+    const double W = p->width, halfW = 0.5 * W, kn = p->kn, gn = p->gamma_n, g = p->gravity;
+    double *restrict x = sys->x, *restrict y = sys->y, *restrict vx = sys->vx,
+                     *restrict vy = sys->vy, *restrict fx = sys->fx, *restrict fy = sys->fy,
+                     *restrict r = sys->r, *restrict m = sys->m;
+    const size_t *restrict start = sys->nb_start;
+    const uint32_t *restrict nbj = sys->nb_j;
+    double *restrict nbds = sys->nb_ds;
+    long contacts = 0;
+    int unstable = 0;
+    double maxfrac = 0;
+
+    for (size_t i = 0; i < n; i++) {
+        fx[i] = 0;
+        fy[i] = -m[i] * g;
+    }
+    uint32_t *restrict hit = sys->nb_hit;
+    for (size_t i = 0; i < n; i++) {
+        const double xi = x[i], yi = y[i], ri = r[i], mi = m[i], vxi = vx[i], vyi = vy[i];
+        /* pass 1, branch-free: entries in contact (most listed pairs are not); the history of
+         * a pair out of contact is reset (the contact broke or never formed) */
+        size_t nhit = 0;
+        for (size_t k = start[i]; k < start[i + 1]; k++) {
+            const size_t j = nbj[k];
+            double dx = xi - x[j];
+            const double dy = yi - y[j];
+            dx -= dx > halfW ? W : 0.0;
+            dx += dx < -halfW ? W : 0.0;
+            const double rs = ri + r[j];
+            const int in = dx * dx + dy * dy < rs * rs;
+            if (mode != SHEAR_NONE) nbds[k] = in ? nbds[k] : 0.0;
+            hit[nhit] = (uint32_t)k;
+            nhit += (size_t)in;
+        }
+        /* pass 2: the contact forces */
+        double fxi = 0, fyi = 0;
+        for (size_t h = 0; h < nhit; h++) {
+            const size_t k = hit[h], j = nbj[k];
+            double dx = xi - x[j];
+            const double dy = yi - y[j];
+            dx -= dx > halfW ? W : 0.0;
+            dx += dx < -halfW ? W : 0.0;
+            const double rs = ri + r[j];
+            const double dist = sqrt(dx * dx + dy * dy), inv = 1.0 / dist;
+            const double nx = dx * inv, ny = dy * inv, ov = rs - dist;
+            const double dvx = vxi - vx[j], dvy = vyi - vy[j];
+            const double vn = dvx * nx + dvy * ny, vs = dvx * ny - dvy * nx;
+            const double me = mi * m[j] / (mi + m[j]);
+            const double fn = kn * ov - gn * me * vn;                      /* Eq. (fn) */
+            const double ft = shear_force(mode, p, me, vs, fn, &nbds[k]); /* Eq. (fs) */
+            const double Fx = fn * nx + ft * ny, Fy = fn * ny - ft * nx;
+            fxi += Fx;
+            fyi += Fy;
+            fx[j] -= Fx;
+            fy[j] -= Fy;
+            const double frac = ov / (ri < r[j] ? ri : r[j]);
+            unstable |= !(frac <= MD_MAX_OVERLAP_FRAC);
+            if (frac > maxfrac) maxfrac = frac;
+        }
+        contacts += (long)nhit;
+        fx[i] += fxi;
+        fy[i] += fyi;
+    }
+    /* bottom plate: n = (0, 1), s = (1, 0), v = particle velocity - plate velocity, m_e = m_i */
+    const double yb = sys->wall_y, vb = sys->wall_v;
+    for (size_t a = 0; a < sys->n_bot; a++) {
+        const size_t i = sys->bot_list[a];
+        const double ov = r[i] - (y[i] - yb);
+        if (!(ov > 0)) {
+            sys->ds_bot[i] = 0;
+            unstable |= !(ov <= 0);
+            continue;
+        }
+        const double vn = vy[i] - vb, vs = vx[i];
+        const double fn = kn * ov - gn * m[i] * vn;
+        const double ft = shear_force(mode, p, m[i], vs, fn, &sys->ds_bot[i]);
+        fx[i] += ft;
+        fy[i] += fn;
+        const double frac = ov / r[i];
+        unstable |= !(frac <= MD_MAX_OVERLAP_FRAC);
+        if (frac > maxfrac) maxfrac = frac;
+    }
+    /* top plate: n = (0, -1), s = (-1, 0); the list is empty while no particle can reach it */
+    const double yt = yb + p->top_gap;
+    for (size_t a = 0; a < sys->n_top; a++) {
+        const size_t i = sys->top_list[a];
+        const double ov = r[i] - (yt - y[i]);
+        if (!(ov > 0)) {
+            sys->ds_top[i] = 0;
+            unstable |= !(ov <= 0);
+            continue;
+        }
+        const double vn = -(vy[i] - vb), vs = -vx[i];
+        const double fn = kn * ov - gn * m[i] * vn;
+        const double ft = shear_force(mode, p, m[i], vs, fn, &sys->ds_top[i]);
+        fx[i] -= ft;
+        fy[i] -= fn;
+        const double frac = ov / r[i];
+        unstable |= !(frac <= MD_MAX_OVERLAP_FRAC);
+        if (frac > maxfrac) maxfrac = frac;
+    }
+    sys->contacts = contacts;
+    sys->max_overlap_frac = maxfrac;
+    if (unstable)
+        return GV_FAIL(GV_EUNSTABLE,
+                       "unstable integration at t = %g s (step %ld): an overlap exceeded %g of "
+                       "a radius or became NaN (largest finite overlap/radius %g); reduce dt "
+                       "(now %g s) or check kn, gamma_n",
+                       sys->t, sys->steps, MD_MAX_OVERLAP_FRAC, maxfrac, p->dt);
+    return GV_OK;
+}
+
+static int compute_none(md_system *sys)
+{
+    return compute_impl(sys, SHEAR_NONE);
+}
+
+static int compute_total(md_system *sys)
+{
+    return compute_impl(sys, SHEAR_TOTAL);
+}
+
+static int compute_rescale(md_system *sys)
+{
+    return compute_impl(sys, SHEAR_RESCALE);
+}
+
+const md_contact_law md_contact_frictionless = {"frictionless", compute_none};
+const md_contact_law md_contact_total = {"total-shear", compute_total};
+const md_contact_law md_contact_rescale = {"rescaled-shear", compute_rescale};
+
+/* See md.h: the same shear_force() the loop uses, for tests. */
+void md_contact_single(const md_params *p, double overlap, double vn, double vs, double m_eff,
+                       double *ds, double *fn, double *fs)
+{
+    int mode = (p->mu > 0 && p->ks > 0)
+                   ? (p->shear_rule == MD_SHEAR_RESCALE ? SHEAR_RESCALE : SHEAR_TOTAL)
+                   : SHEAR_NONE;
+    *fn = p->kn * overlap - p->gamma_n * m_eff * vn;
+    *fs = shear_force(mode, p, m_eff, vs, *fn, ds);
+}

@@ -1,0 +1,346 @@
+/* md_main.c: the `md` command line: `md run` (the paper's protocol for one scene) and
+ * `md bench` (throughput). Only this file decides exit statuses (0 ok, 2 bad input, 1 other). */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "gv_error.h"
+#include "gv_output.h"
+#include "md.h"
+#include "md_bench.h"
+
+/* Top-level usage. */
+static void usage(FILE *out)
+{
+    fprintf(out,
+            "usage: md run [SCENE] [--set key=value ...] [--json] [-o DIR] [--quiet]\n"
+            "       md bench [--repeats R] [--particle-steps P] [--relax-steps S]\n"
+            "                [--skin S] [--n N --width W [--integrator gear|verlet]]\n"
+            "       md --help | md run --help | md bench --help\n"
+            "\n"
+            "Two-dimensional soft-disk MD of a vibrated granular bed (J. Lee, \"Scaling "
+            "behavior of\n"
+            "granular particles in a vibrating box\", Sec. 2): contact forces of Eqs. (fn) "
+            "and (fs),\n"
+            "no rotation, periodic in x, a sinusoidally driven bottom plate.\n"
+            "\n"
+            "  run    insert, relax (fixed plates), vibrate transient_cycles, measure\n"
+            "         measure_cycles; repeat for `runs` seeds; write DIR/fields.csv and\n"
+            "         DIR/summary.json and print a summary. See `md run --help`.\n"
+            "  bench  ns per particle-step in the vibrated phase for N = 50 (W = 1),\n"
+            "         1000 (W = 20) and 5000 (W = 100), both integrators (median of repeats),\n"
+            "         and the ratio gear/verlet.\n"
+            "\n"
+            "Exit status: 0 success, 2 bad input (nothing written), 1 other failure\n"
+            "(e.g. an unstable integration).\n");
+}
+
+/* Usage of `md run` with every scene key. */
+static void usage_run(FILE *out, const gv_scene *sc)
+{
+    fprintf(out,
+            "usage: md run [SCENE] [--set key=value ...] [--json] [-o DIR] [--quiet]\n"
+            "\n"
+            "  SCENE          INI scene file (key = value; '#' comments). Without it the\n"
+            "                 embedded default scene is used (N = 50, W = 1, A = 0.05, f = 50,\n"
+            "                 the paper's contact parameters).\n"
+            "  --set k=v      override a scene key (repeatable; '-' and '_' are equal)\n"
+            "  -o DIR         output directory (default: out); created after the run succeeds\n"
+            "  --json         print the summary JSON on stdout instead of the text summary\n"
+            "  --quiet        no summary on stdout\n"
+            "\n"
+            "Protocol: radii Gaussian(radius_mean, radius_sd) redrawn outside mean +- 2 sd;\n"
+            "overlap-free random insertion at area fraction fill_fraction; relax_steps with\n"
+            "plates fixed at y = 0 and top_gap; then the bottom plate moves as A sin(2 pi f t)\n"
+            "(top plate with it); transient_cycles unmeasured; measure_cycles sampled every\n"
+            "sample_interval steps. Run k uses a seed derived from `seed` (splitmix64).\n"
+            "\n"
+            "Outputs: fields.csv (provenance header; per cell [k h, (k+1) h) in the lab frame:\n"
+            "area fraction rho, mass-weighted vx, vy, pooled T and per-snapshot T, each mean and\n"
+            "sem over runs) and summary.json (y_cm_rest, y_cm_vib, y_exp, y_center_*,\n"
+            "np_over_n = pairs in contact / N, bottom cell, profile, timing, provenance).\n"
+            "\n"
+            "Scene keys (name, default, meaning; allowed range):\n");
+    gv_scene_print_keys(sc, out);
+    fprintf(out, "\nAlso checked: dt <= t_c/5 for a mean-radius pair, W >= 2 (2 r_max + skin),\n"
+                 "radius_sd < radius_mean/2, top_gap above the insertion region.\n");
+}
+
+/* Usage of `md bench`. */
+static void usage_bench(FILE *out)
+{
+    fprintf(out,
+            "usage: md bench [--repeats R] [--particle-steps P] [--relax-steps S]\n"
+            "                [--skin S] [--n N --width W [--integrator gear|verlet]]\n"
+            "\n"
+            "Each case inserts N particles (paper parameters, A = 0.05, f = 50), relaxes for S\n"
+            "steps (default 40000) with fixed plates, vibrates one period, then times R windows\n"
+            "(default 5) of P/N steps (default P = 2e7 particle-steps) and prints the median\n"
+            "ns per particle-step. With --n and --width only that case is run (used by\n"
+            "md/bench_lammps.sh); otherwise N = 50/W = 1, 1000/20, 5000/100 with both\n"
+            "integrators and the machine-independent ratio gear/verlet. --skin sets the\n"
+            "neighbour-list skin (default 0.05 cm, the scene default).\n");
+}
+
+/* Parse a positive long option value. */
+static int parse_long(const char *opt, const char *s, long lo, long hi, long *out)
+{
+    char *end = NULL;
+    errno = 0;
+    double v = strtod(s ? s : "", &end);
+    if (!s || end == s || *end || errno || v < (double)lo || v > (double)hi || v != (long)v)
+        return GV_FAIL(GV_EINVAL, "%s = '%s': expected an integer in [%ld, %ld]", opt,
+                       s ? s : "(missing)", lo, hi);
+    *out = (long)v;
+    return GV_OK;
+}
+
+/* Is dir usable as an output directory (an existing directory, or creatable because its
+ * parent exists)? Checked before the run so that a long run does not end in a bad path. */
+static int check_outdir(const char *dir)
+{
+    struct stat st;
+    if (stat(dir, &st) == 0)
+        return S_ISDIR(st.st_mode)
+                   ? GV_OK
+                   : GV_FAIL(GV_EINVAL, "-o %s: exists and is not a directory", dir);
+    char parent[4096];
+    snprintf(parent, sizeof parent, "%s", dir);
+    size_t len = strlen(parent);
+    while (len > 1 && parent[len - 1] == '/') parent[--len] = '\0';
+    char *slash = strrchr(parent, '/');
+    if (!slash) return GV_OK;
+    if (slash == parent)
+        slash[1] = '\0';
+    else
+        *slash = '\0';
+    if (stat(parent, &st) != 0 || !S_ISDIR(st.st_mode))
+        return GV_FAIL(GV_EINVAL, "-o %s: parent directory '%s' does not exist", dir, parent);
+    return GV_OK;
+}
+
+/* `md run`. */
+static int cmd_run(int argc, char **argv)
+{
+    size_t nkeys;
+    const gv_key *keys = md_scene_keys(&nkeys);
+    gv_scene *sc = gv_scene_alloc(keys, nkeys);
+    md_result res;
+    memset(&res, 0, sizeof res);
+    char *json_text = NULL;
+    cJSON *summary = NULL;
+    int rc = GV_OK;
+    if (!sc) return GV_ENOMEM;
+    const char *scene_path = NULL, *outdir = "out";
+    int json = 0, quiet = 0;
+    for (int i = 2; i < argc && !rc; i++) {
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            usage_run(stdout, sc);
+            goto done;
+        }
+    }
+    for (int i = 2; i < argc && !rc; i++) {
+        const char *a = argv[i];
+        if (!strcmp(a, "--json")) {
+            json = 1;
+        } else if (!strcmp(a, "--quiet")) {
+            quiet = 1;
+        } else if (!strcmp(a, "-o")) {
+            if (i + 1 >= argc) rc = GV_FAIL(GV_EINVAL, "-o needs a directory");
+            else outdir = argv[++i];
+        } else if (!strcmp(a, "--set")) {
+            if (i + 1 >= argc) rc = GV_FAIL(GV_EINVAL, "--set needs key=value");
+            else rc = gv_scene_set_kv(sc, argv[++i], "--set");
+        } else if (!strncmp(a, "--set=", 6)) {
+            rc = gv_scene_set_kv(sc, a + 6, "--set");
+        } else if (a[0] == '-' && a[1] != '\0') {
+            rc = GV_FAIL(GV_EINVAL, "unknown option '%s' (see md run --help)", a);
+        } else if (scene_path) {
+            rc = GV_FAIL(GV_EINVAL, "more than one scene file: '%s' and '%s'", scene_path, a);
+        } else {
+            scene_path = a;
+        }
+    }
+    if (rc) goto done;
+    /* the scene file is read first, then the --set values are applied again on top */
+    gv_scene *sc2 = gv_scene_alloc(keys, nkeys);
+    if (!sc2) {
+        rc = GV_ENOMEM;
+        goto done;
+    }
+    rc = scene_path ? gv_scene_load_file(sc2, scene_path)
+                    : gv_scene_load_text(sc2, md_default_scene, "embedded default scene");
+    for (int i = 2; i < argc && !rc; i++) {
+        if (!strcmp(argv[i], "-o")) i++;
+        else if (!strcmp(argv[i], "--set")) rc = gv_scene_set_kv(sc2, argv[++i], "--set");
+        else if (!strncmp(argv[i], "--set=", 6)) rc = gv_scene_set_kv(sc2, argv[i] + 6, "--set");
+    }
+    gv_scene_free(sc);
+    sc = sc2;
+    if (rc) goto done;
+    md_params p;
+    rc = md_params_from_scene(sc, &p);
+    if (rc) goto done;
+    rc = check_outdir(outdir);
+    if (rc) goto done;
+
+    gv_progress prog;
+    rc = md_protocol_run(&p, &res, &prog);
+    if (rc) goto done;
+    gv_provenance pv = {"md run", argc, argv, sc};
+    summary = md_summary_json(&res, &pv);
+    if (!summary) {
+        rc = GV_ENOMEM;
+        goto done;
+    }
+    json_text = gv_json_print(summary);
+    if (!json_text) {
+        rc = GV_FAIL(GV_ENOMEM, "out of memory printing the summary");
+        goto done;
+    }
+    rc = gv_mkdir(outdir);
+    if (rc) goto done;
+    char path[4200];
+    snprintf(path, sizeof path, "%s/fields.csv", outdir);
+    rc = md_write_fields(&res, &pv, path);
+    if (rc) goto done;
+    snprintf(path, sizeof path, "%s/summary.json", outdir);
+    size_t tl = strlen(json_text);
+    char *with_nl = malloc(tl + 2);
+    if (!with_nl) {
+        rc = GV_FAIL(GV_ENOMEM, "out of memory");
+        goto done;
+    }
+    memcpy(with_nl, json_text, tl);
+    with_nl[tl] = '\n';
+    with_nl[tl + 1] = '\0';
+    rc = gv_write_text_atomic(path, with_nl);
+    free(with_nl);
+    if (rc) goto done;
+    if (json)
+        printf("%s\n", json_text);
+    else if (!quiet) {
+        md_print_summary(stdout, &res);
+        printf("  wrote %s/fields.csv and %s/summary.json\n", outdir, outdir);
+    }
+done:
+    free(json_text);
+    cJSON_Delete(summary);
+    md_result_free(&res);
+    gv_scene_free(sc);
+    return rc;
+}
+
+/* `md bench`. */
+static int cmd_bench(int argc, char **argv)
+{
+    long repeats = 5, pst = 20000000, relax = 40000, n = 0;
+    double width = 0, skin = 0;
+    const md_integrator_type *only = NULL;
+    int rc = GV_OK;
+    for (int i = 2; i < argc && !rc; i++) {
+        const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            usage_bench(stdout);
+            return GV_OK;
+        } else if (!strcmp(a, "--repeats")) {
+            rc = parse_long(a, v, 1, 1000, &repeats);
+            i++;
+        } else if (!strcmp(a, "--particle-steps")) {
+            rc = parse_long(a, v, 1000, 100000000000L, &pst);
+            i++;
+        } else if (!strcmp(a, "--relax-steps")) {
+            rc = parse_long(a, v, 0, 100000000L, &relax);
+            i++;
+        } else if (!strcmp(a, "--n")) {
+            rc = parse_long(a, v, 1, 1000000, &n);
+            i++;
+        } else if (!strcmp(a, "--skin")) {
+            char *end = NULL;
+            skin = v ? strtod(v, &end) : 0;
+            if (!v || end == v || *end || !(skin > 0 && skin < 1))
+                rc = GV_FAIL(GV_EINVAL, "--skin = '%s': expected a number in (0, 1)",
+                             v ? v : "(missing)");
+            i++;
+        } else if (!strcmp(a, "--width")) {
+            char *end = NULL;
+            width = v ? strtod(v, &end) : 0;
+            if (!v || end == v || *end || !(width > 0))
+                rc = GV_FAIL(GV_EINVAL, "--width = '%s': expected a number > 0",
+                             v ? v : "(missing)");
+            i++;
+        } else if (!strcmp(a, "--integrator")) {
+            if (v && !strcmp(v, "gear")) only = &md_integrator_gear;
+            else if (v && !strcmp(v, "verlet")) only = &md_integrator_verlet;
+            else rc = GV_FAIL(GV_EINVAL, "--integrator = '%s': expected gear|verlet",
+                              v ? v : "(missing)");
+            i++;
+        } else {
+            rc = GV_FAIL(GV_EINVAL, "unknown option '%s' (see md bench --help)", a);
+        }
+    }
+    if (rc) return rc;
+    if ((n > 0) != (width > 0))
+        return GV_FAIL(GV_EINVAL, "--n and --width go together");
+    md_params base = md_params_default();
+    if (skin > 0) base.skin = skin;
+    if (n > 0) {
+        const md_integrator_type *list[2] = {only ? only : &md_integrator_gear,
+                                             only ? NULL : &md_integrator_verlet};
+        for (int k = 0; k < 2 && list[k]; k++) {
+            double ns, spr;
+            long steps = pst / n > 10 ? pst / n : 10;
+            rc = md_bench_case(&base, n, width, list[k], relax, steps, (int)repeats, &ns, &spr);
+            if (rc) return rc;
+            printf("md N=%ld W=%g integrator=%s steps=%ld steps_per_rebuild=%.1f "
+                   "ns_per_particle_step=%.4g\n",
+                   n, width, list[k]->name, steps, spr, ns);
+            fflush(stdout);
+        }
+        return GV_OK;
+    }
+    static const long cn[3] = {50, 1000, 5000};
+    static const double cw[3] = {1, 20, 100};
+    printf("# md bench: vibrated phase, A = 0.05 cm, f = 50 Hz, dt = 5e-6 s, paper contact "
+           "parameters;\n# median of %ld repeats of %ld particle-steps, one core\n",
+           repeats, pst);
+    printf("%8s %6s %14s %14s %12s\n", "N", "W", "gear ns/p-s", "verlet ns/p-s", "gear/verlet");
+    for (int c = 0; c < 3; c++) {
+        double ng, nv, spr;
+        long steps = pst / cn[c];
+        rc = md_bench_case(&base, cn[c], cw[c], &md_integrator_gear, relax, steps, (int)repeats,
+                           &ng, &spr);
+        if (!rc)
+            rc = md_bench_case(&base, cn[c], cw[c], &md_integrator_verlet, relax, steps,
+                               (int)repeats, &nv, &spr);
+        if (rc) return rc;
+        printf("%8ld %6g %14.4g %14.4g %12.3f\n", cn[c], cw[c], ng, nv, ng / nv);
+        fflush(stdout);
+    }
+    return GV_OK;
+}
+
+int main(int argc, char **argv)
+{
+    int rc;
+    if (argc < 2) {
+        usage(stderr);
+        return 2;
+    }
+    if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help")) {
+        usage(stdout);
+        return 0;
+    }
+    if (!strcmp(argv[1], "run"))
+        rc = cmd_run(argc, argv);
+    else if (!strcmp(argv[1], "bench"))
+        rc = cmd_bench(argc, argv);
+    else
+        rc = GV_FAIL(GV_EINVAL, "unknown command '%s' (expected run or bench; see md --help)",
+                     argv[1]);
+    if (rc) return gv_report(stderr, "md", rc);
+    return 0;
+}

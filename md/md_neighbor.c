@@ -1,0 +1,271 @@
+/* md_neighbor.c: cell lists and Verlet neighbour lists with a skin.
+ *
+ * The list holds every pair (i, j), i < j, closer than r_i + r_j + skin at the rebuild,
+ * grouped by i; cells have sides >= cut = 2 r_max + skin, so a 3 x 3 block of cells holds
+ * every candidate. While no particle has moved more than skin/2 since the rebuild, no pair
+ * outside the list can touch (each moved at most skin/2 towards the other), so the list stays
+ * complete. A rebuild renumbers the particles in cell order (memory locality, and a pair
+ * search without index tests). Each entry carries the pair's shear displacement; a rebuild
+ * moves it to the entry of the same pair in the new list (the history is keyed by the pair);
+ * a pair that left the list was not in contact, and the force loop resets the history of a
+ * listed pair as soon as it is out of contact. Cost O(N) per rebuild (counting sort into
+ * cells), plus O(N) per step for the displacement test.
+ */
+#include "md.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "gv_error.h"
+
+/* Grow an array to at least `need` entries of size `sz` (doubling). */
+static int grow(void **ptr, size_t *cap, size_t need, size_t sz)
+{
+    if (need <= *cap) return GV_OK;
+    size_t nc = *cap ? *cap : 64;
+    while (nc < need) nc *= 2;
+    void *np = realloc(*ptr, nc * sz);
+    if (!np) return GV_FAIL(GV_ENOMEM, "out of memory growing the neighbour list");
+    *ptr = np;
+    *cap = nc;
+    return GV_OK;
+}
+
+/* Reorder every per-particle array so that particle k of the new order is old particle
+ * order[k]. Pointers are swapped with the scratch array, so no allocation happens. */
+static void permute(md_system *sys, const uint32_t *order)
+{
+    size_t n = sys->n;
+    double **arr[32];
+    int na = 0;
+    double **base[] = {&sys->x,  &sys->y, &sys->vx,    &sys->vy,    &sys->fx,   &sys->fy,
+                       &sys->r,  &sys->m, &sys->inv_m, &sys->ds_bot, &sys->ds_top};
+    for (size_t k = 0; k < sizeof base / sizeof base[0]; k++) arr[na++] = base[k];
+    for (int k = 0; k < 4; k++)
+        if (sys->gx[k]) {
+            arr[na++] = &sys->gx[k];
+            arr[na++] = &sys->gy[k];
+        }
+    for (int a = 0; a < na; a++) {
+        double *src = *arr[a], *dst = sys->scratch;
+        for (size_t k = 0; k < n; k++) dst[k] = src[order[k]];
+        *arr[a] = dst;
+        sys->scratch = src;
+    }
+    uint32_t *tmp = sys->cell_of; /* free at this point */
+    for (size_t k = 0; k < n; k++) tmp[k] = sys->id[order[k]];
+    sys->cell_of = sys->id;
+    sys->id = tmp;
+}
+
+/* See md.h. Steps: (1) bin particles into cells (counting sort, stable in the old index);
+ * (2) renumber the particles in cell order, so a cell's particles are contiguous and pair
+ * (i, j) with i < j means cell(i) <= cell(j); (3) list, for each i, the later particles of its
+ * own cell and of the neighbouring cells with a larger index (each pair found exactly once,
+ * with no index test per candidate); (4) carry the shear displacement of every old entry in
+ * contact over to the same pair in the new list. */
+int md_neighbor_rebuild(md_system *sys)
+{
+    const md_params *p = &sys->p;
+    size_t n = sys->n;
+    double W = p->width, cut = sys->cut;
+    double ymin = INFINITY, ymax = -INFINITY;
+    for (size_t i = 0; i < n; i++) {
+        /* periodic x: back into [0, W) (the integrators do not wrap) */
+        double xi = sys->x[i];
+        xi -= xi >= W ? W : 0.0;
+        xi += xi < 0 ? W : 0.0;
+        sys->x[i] = xi;
+        if (!isfinite(sys->x[i]) || !isfinite(sys->y[i]) || !isfinite(sys->vx[i]) ||
+            !isfinite(sys->vy[i]))
+            return GV_FAIL(GV_EUNSTABLE,
+                           "particle %u has a non-finite position or velocity at t = %g s "
+                           "(step %ld): the integration blew up",
+                           (unsigned)sys->id[i], sys->t, sys->steps);
+        if (sys->y[i] < ymin) ymin = sys->y[i];
+        if (sys->y[i] > ymax) ymax = sys->y[i];
+    }
+    if (n == 0) ymin = ymax = 0;
+
+    /* cell grid: columns of width >= cut (one column if fewer than 3 fit: the stencil would
+     * otherwise visit a column twice), rows of height >= cut, at most ~4 n + 4096 cells */
+    long nx = (long)floor(W / cut);
+    if (nx < 3) nx = 1;
+    double cwx = W / (double)nx;
+    double cy = cut;
+    double span = ymax - ymin;
+    long ny = (long)floor(span / cy) + 1;
+    long max_cells = 4 * (long)n + 4096;
+    if (ny * nx > max_cells) {
+        ny = max_cells / nx;
+        if (ny < 1) ny = 1;
+        cy = span / (double)ny * (1 + 1e-12);
+        if (cy < cut) cy = cut;
+        ny = (long)floor(span / cy) + 1;
+    }
+    size_t ncell = (size_t)(nx * ny);
+    void *cs = sys->cell_start;
+    if (grow(&cs, &sys->cell_cap, ncell + 1, sizeof *sys->cell_start)) return GV_ENOMEM;
+    sys->cell_start = cs;
+    uint32_t *cell_start = sys->cell_start;
+    memset(cell_start, 0, (ncell + 1) * sizeof *cell_start);
+    for (size_t i = 0; i < n; i++) {
+        long cx = (long)(sys->x[i] / cwx), cyi = (long)((sys->y[i] - ymin) / cy);
+        if (cx < 0) cx = 0;
+        if (cx >= nx) cx = nx - 1;
+        if (cyi >= ny) cyi = ny - 1;
+        sys->cell_of[i] = (uint32_t)(cyi * nx + cx);
+        cell_start[sys->cell_of[i] + 1]++;
+    }
+    for (size_t c = 0; c < ncell; c++) cell_start[c + 1] += cell_start[c];
+    /* order[k] = old index of new particle k; cell_start[c] advances, then is restored */
+    uint32_t *order = sys->cell_list;
+    for (size_t i = 0; i < n; i++) {
+        uint32_t k = cell_start[sys->cell_of[i]]++;
+        order[k] = (uint32_t)i;
+        sys->newpos[i] = k;
+    }
+    for (size_t c = ncell; c > 0; c--) cell_start[c] = cell_start[c - 1];
+    cell_start[0] = 0;
+    permute(sys, order);
+
+    /* keep the previous list (old indices) for the history transfer */
+    size_t *ts = sys->old_start;
+    sys->old_start = sys->nb_start;
+    sys->nb_start = ts;
+    uint32_t *tj = sys->old_j;
+    sys->old_j = sys->nb_j;
+    sys->nb_j = tj;
+    double *td = sys->old_ds;
+    sys->old_ds = sys->nb_ds;
+    sys->nb_ds = td;
+    size_t tc = sys->old_cap;
+    sys->old_cap = sys->nb_cap;
+    sys->nb_cap = tc;
+    int had_list = sys->rebuilds > 0;
+
+    const double *x = sys->x, *y = sys->y;
+    size_t len = 0;
+    for (long c = 0; c < (long)ncell; c++) {
+        long cx = c % nx, cyi = c / nx;
+        /* neighbour cells with a larger index, in increasing order */
+        long nb[4];
+        int nnb = 0;
+        if (nx > 1) nb[nnb++] = cx + 1 < nx ? c + 1 : c + 1 - nx; /* right (may wrap) */
+        if (cyi + 1 < ny) {
+            long up = c + nx;
+            if (nx > 1) {
+                nb[nnb++] = cx > 0 ? up - 1 : up - 1 + nx;
+                nb[nnb++] = up;
+                nb[nnb++] = cx + 1 < nx ? up + 1 : up + 1 - nx;
+            } else {
+                nb[nnb++] = up;
+            }
+        }
+        /* the right neighbour across the seam has a smaller index: that pair is found from
+         * the other side (its left neighbour is this cell, with a larger index) */
+        long left_wrap = (nx > 1 && cx == 0) ? c + nx - 1 : -1;
+        for (uint32_t i = cell_start[c]; i < cell_start[c + 1]; i++) {
+            sys->nb_start[i] = len;
+            const double xi = x[i], yi = y[i], ri = sys->r[i];
+            for (int s = -2; s < nnb; s++) {
+                long cc;
+                uint32_t a0;
+                if (s == -2) {
+                    cc = c;
+                    a0 = i + 1;
+                } else if (s == -1) {
+                    if (left_wrap < 0) continue;
+                    cc = left_wrap;
+                    a0 = cell_start[cc];
+                } else {
+                    cc = nb[s];
+                    if (cc <= c) continue;
+                    a0 = cell_start[cc];
+                }
+                for (uint32_t j = a0; j < cell_start[cc + 1]; j++) {
+                    double dx = xi - x[j], dy = yi - y[j];
+                    if (dx > 0.5 * W) dx -= W;
+                    if (dx < -0.5 * W) dx += W;
+                    /* pair cut-off r_i + r_j + skin: no pair outside it can touch before
+                     * one of the two has moved skin/2 */
+                    const double rc = ri + sys->r[j] + p->skin;
+                    if (dx * dx + dy * dy >= rc * rc) continue;
+                    if (len + 1 > sys->nb_cap) {
+                        size_t cap_j = sys->nb_cap, cap_d = sys->nb_cap;
+                        void *pj = sys->nb_j, *pd = sys->nb_ds;
+                        if (grow(&pj, &cap_j, len + 1, sizeof *sys->nb_j)) return GV_ENOMEM;
+                        sys->nb_j = pj;
+                        if (grow(&pd, &cap_d, len + 1, sizeof *sys->nb_ds)) return GV_ENOMEM;
+                        sys->nb_ds = pd;
+                        sys->nb_cap = cap_j;
+                    }
+                    sys->nb_j[len] = j;
+                    sys->nb_ds[len] = 0;
+                    len++;
+                }
+            }
+        }
+    }
+    sys->nb_start[n] = len;
+    if (len > sys->hit_cap) {
+        void *ph = sys->nb_hit;
+        if (grow(&ph, &sys->hit_cap, len, sizeof *sys->nb_hit)) return GV_ENOMEM;
+        sys->nb_hit = ph;
+    }
+
+    /* carry over the shear history of pairs in contact (ds != 0), keyed by the pair */
+    if (had_list && sys->law != &md_contact_frictionless) {
+        for (size_t o = 0; o < n; o++) {
+            for (size_t e = sys->old_start[o]; e < sys->old_start[o + 1]; e++) {
+                if (sys->old_ds[e] == 0) continue;
+                uint32_t a = sys->newpos[o], b = sys->newpos[sys->old_j[e]];
+                if (a > b) {
+                    uint32_t t = a;
+                    a = b;
+                    b = t;
+                }
+                for (size_t k = sys->nb_start[a]; k < sys->nb_start[a + 1]; k++)
+                    if (sys->nb_j[k] == b) {
+                        sys->nb_ds[k] = sys->old_ds[e];
+                        break;
+                    }
+            }
+        }
+    }
+
+    /* particles that can reach a plate before the next rebuild */
+    double half = 0.5 * p->skin;
+    double bot_max = p->amp, top_min = p->top_gap - p->amp;
+    sys->n_bot = sys->n_top = 0;
+    for (size_t i = 0; i < n; i++) {
+        if (sys->y[i] - sys->r[i] - half <= bot_max)
+            sys->bot_list[sys->n_bot++] = (uint32_t)i;
+        else
+            sys->ds_bot[i] = 0;
+        if (sys->y[i] + sys->r[i] + half >= top_min)
+            sys->top_list[sys->n_top++] = (uint32_t)i;
+        else
+            sys->ds_top[i] = 0;
+        sys->x0[i] = sys->x[i];
+        sys->y0[i] = sys->y[i];
+    }
+    sys->y_lo_bound = ymin - md_radius_max(p) - half;
+    sys->y_hi_bound = ymax + md_radius_max(p) + half;
+    sys->rebuilds++;
+    return GV_OK;
+}
+
+/* See md.h. The early exit keeps the common case (no rebuild) to one pass at most. */
+int md_neighbor_update(md_system *sys)
+{
+    double W = sys->p.width, lim2 = 0.25 * sys->p.skin * sys->p.skin;
+    for (size_t i = 0; i < sys->n; i++) {
+        double dx = sys->x[i] - sys->x0[i], dy = sys->y[i] - sys->y0[i];
+        if (dx > 0.5 * W) dx -= W;
+        if (dx < -0.5 * W) dx += W;
+        if (!(dx * dx + dy * dy <= lim2)) return md_neighbor_rebuild(sys);
+    }
+    return GV_OK;
+}

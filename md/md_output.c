@@ -1,0 +1,264 @@
+/* md_output.c: fields.csv, summary.json and the printed summary of `md run`. */
+#include "md.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "gv_error.h"
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+/* Statistics over runs of one cell. */
+typedef struct {
+    double rho, rho_sem, vx, vx_sem, vy, vy_sem, T, T_sem, Ts, Ts_sem;
+    long occupied; /* runs in which the cell held mass */
+} cell_stats;
+
+/* Mean and sem over runs of cell c. */
+static cell_stats cell_stat(const md_result *res, size_t c)
+{
+    cell_stats s;
+    double v[5][1000];
+    size_t nr = (size_t)res->runs;
+    if (nr > 1000) nr = 1000; /* runs <= 1000 by the schema */
+    s.occupied = 0;
+    for (size_t k = 0; k < nr; k++) {
+        v[0][k] = res->run[k].rho[c];
+        v[1][k] = res->run[k].vx[c];
+        v[2][k] = res->run[k].vy[c];
+        v[3][k] = res->run[k].T[c];
+        v[4][k] = res->run[k].T_snap[c];
+        if (isfinite(v[3][k])) s.occupied++;
+    }
+    md_mean_sem_finite(v[0], nr, &s.rho, &s.rho_sem);
+    md_mean_sem_finite(v[1], nr, &s.vx, &s.vx_sem);
+    md_mean_sem_finite(v[2], nr, &s.vy, &s.vy_sem);
+    md_mean_sem_finite(v[3], nr, &s.T, &s.T_sem);
+    md_mean_sem_finite(v[4], nr, &s.Ts, &s.Ts_sem);
+    return s;
+}
+
+/* One past the highest cell that held mass in any run (so the tables end at the bed's top). */
+static size_t used_cells(const md_result *res)
+{
+    size_t top = 0;
+    for (long k = 0; k < res->runs; k++)
+        for (size_t c = 0; c < res->ncell; c++)
+            if (res->run[k].rho[c] > 0 && c + 1 > top) top = c + 1;
+    return top;
+}
+
+enum { S_YCM_REST, S_YCM_VIB, S_YEXP, S_YC_REST, S_YC_VIB, S_YC_EXP, S_NP, S_COUNT };
+static const char *const scalar_name[S_COUNT] = {"y_cm_rest",     "y_cm_vib",     "y_exp",
+                                                  "y_center_rest", "y_center_vib", "y_center_exp",
+                                                  "np_over_n"};
+
+/* Value of scalar `which` in run r (cm, or pairs per particle for np_over_n). */
+static double scalar_of(const md_run_result *r, int which)
+{
+    switch (which) {
+    case S_YCM_REST: return r->y_cm_rest;
+    case S_YCM_VIB: return r->y_cm_vib;
+    case S_YEXP: return r->y_cm_vib - r->y_cm_rest;
+    case S_YC_REST: return r->y_center_rest;
+    case S_YC_VIB: return r->y_center_vib;
+    case S_YC_EXP: return r->y_center_vib - r->y_center_rest;
+    default: return r->np_over_n;
+    }
+}
+
+/* Mean and sem over runs of scalar `which`. */
+static void scalar_stat(const md_result *res, int which, double *mean, double *sem)
+{
+    double v[1000];
+    size_t nr = (size_t)res->runs;
+    if (nr > 1000) nr = 1000;
+    for (size_t k = 0; k < nr; k++) v[k] = scalar_of(&res->run[k], which);
+    md_mean_sem_finite(v, nr, mean, sem);
+}
+
+/* Derived contact quantities of the mean-radius particle (t_c, e for a pair and a plate). */
+static void contact_numbers(const md_params *p, double *tc_pp, double *e_pp, double *tc_w,
+                            double *e_w)
+{
+    double m = md_particle_mass(p, p->radius_mean);
+    *tc_pp = md_contact_time(p->kn, p->gamma_n, 0.5 * m);
+    *e_pp = md_restitution(p->kn, p->gamma_n, 0.5 * m);
+    *tc_w = md_contact_time(p->kn, p->gamma_n, m);
+    *e_w = md_restitution(p->kn, p->gamma_n, m);
+}
+
+/* Add a number to obj; returns nonzero on failure. */
+static int add_num(cJSON *obj, const char *name, double v)
+{
+    cJSON *x = isfinite(v) ? cJSON_CreateNumber(v) : cJSON_CreateNull();
+    if (!x) return 1;
+    return !cJSON_AddItemToObject(obj, name, x);
+}
+
+/* See md.h. */
+cJSON *md_summary_json(const md_result *res, const gv_provenance *pv)
+{
+    const md_params *p = &res->p;
+    size_t nc = used_cells(res);
+    double *buf = malloc((nc ? nc : 1) * 9 * sizeof *buf);
+    cJSON *o = cJSON_CreateObject();
+    int bad = !buf || !o;
+    if (bad) goto done;
+    double mean, sem;
+    for (int w = 0; w < S_COUNT; w++) {
+        scalar_stat(res, w, &mean, &sem);
+        bad |= gv_json_add_mean_sem(o, scalar_name[w], mean, sem) != GV_OK;
+    }
+    long kb = -res->k_first; /* array index of the bottom cell [0, h) */
+    cJSON *bot = cJSON_AddObjectToObject(o, "bottom");
+    bad |= !bot;
+    if (!bad && kb >= 0 && (size_t)kb < res->ncell) {
+        cell_stats s = cell_stat(res, (size_t)kb);
+        bad |= gv_json_add_mean_sem(bot, "rho", s.rho, s.rho_sem) != GV_OK;
+        bad |= gv_json_add_mean_sem(bot, "T", s.T, s.T_sem) != GV_OK;
+        bad |= gv_json_add_mean_sem(bot, "T_snapshot", s.Ts, s.Ts_sem) != GV_OK;
+        bad |= gv_json_add_mean_sem(bot, "vx", s.vx, s.vx_sem) != GV_OK;
+        bad |= gv_json_add_mean_sem(bot, "vy", s.vy, s.vy_sem) != GV_OK;
+        bad |= add_num(bot, "y_lo", 0) | add_num(bot, "y_hi", p->cell_h);
+    }
+    cJSON *prof = cJSON_AddObjectToObject(o, "profile");
+    bad |= !prof;
+    if (bad) goto done;
+    double *col[9];
+    for (int k = 0; k < 9; k++) col[k] = buf + (size_t)k * (nc ? nc : 1);
+    for (size_t c = 0; c < nc; c++) {
+        cell_stats s = cell_stat(res, c);
+        col[0][c] = ((double)(res->k_first + (long)c) + 0.5) * p->cell_h;
+        col[1][c] = s.rho;
+        col[2][c] = s.rho_sem;
+        col[3][c] = s.T;
+        col[4][c] = s.T_sem;
+        col[5][c] = s.Ts;
+        col[6][c] = s.Ts_sem;
+        col[7][c] = s.vx;
+        col[8][c] = s.vy;
+    }
+    static const char *const pname[9] = {"y",          "rho",   "rho_sem", "T",  "T_sem",
+                                         "T_snapshot", "T_snapshot_sem", "vx", "vy"};
+    for (int k = 0; k < 9; k++) bad |= gv_json_add_array(prof, pname[k], col[k], nc) != GV_OK;
+    bad |= !cJSON_AddStringToObject(
+        prof, "definitions",
+        "y: cell centre, cells [k h, (k+1) h) in the lab frame; rho: area fraction; T: pooled "
+        "over all samples (default); T_snapshot: Eq. (defgrt) per sample, averaged over "
+        "occupied samples; mean and sem over runs");
+    double tc_pp, e_pp, tc_w, e_w;
+    contact_numbers(p, &tc_pp, &e_pp, &tc_w, &e_w);
+    cJSON *der = cJSON_AddObjectToObject(o, "derived");
+    bad |= !der;
+    if (bad) goto done;
+    bad |= add_num(der, "x_Af", p->amp * p->freq);
+    bad |= add_num(der, "Gamma", 4 * M_PI * M_PI * p->amp * p->freq * p->freq / p->gravity);
+    bad |= add_num(der, "t_c_pair", tc_pp) | add_num(der, "e_pair", e_pp);
+    bad |= add_num(der, "t_c_wall", tc_w) | add_num(der, "e_wall", e_w);
+    bad |= add_num(der, "t_c_over_dt", tc_pp / p->dt);
+    double rmin = p->radius_mean - 2 * p->radius_sd;
+    bad |= add_num(der, "t_c_min_pair_over_dt",
+                   md_contact_time(p->kn, p->gamma_n, 0.5 * md_particle_mass(p, rmin)) / p->dt);
+    bad |= add_num(der, "steps_per_cycle", 1.0 / (p->freq * p->dt));
+    bad |= !cJSON_AddStringToObject(o, "integrator", p->integrator->name);
+    bad |= !cJSON_AddStringToObject(o, "contact_law",
+                                    (p->mu > 0 && p->ks > 0)
+                                        ? (p->shear_rule == MD_SHEAR_RESCALE ? "rescaled-shear"
+                                                                             : "total-shear")
+                                        : "frictionless");
+    bad |= add_num(o, "runs", (double)res->runs);
+    bad |= add_num(o, "steps", (double)res->steps);
+    bad |= add_num(o, "wall_seconds", res->wall_seconds);
+    bad |= add_num(o, "ns_per_particle_step",
+                   1e9 * res->wall_seconds / ((double)res->steps * (double)p->n));
+    double outside = 0, rebuilds = 0;
+    for (long k = 0; k < res->runs; k++) {
+        outside += res->run[k].outside_fraction / (double)res->runs;
+        rebuilds += (double)res->run[k].rebuilds;
+    }
+    bad |= add_num(o, "outside_fraction", outside);
+    bad |= add_num(o, "neighbour_rebuilds", rebuilds);
+    cJSON *seeds = cJSON_AddArrayToObject(o, "run_seeds");
+    bad |= !seeds;
+    for (long k = 0; !bad && k < res->runs; k++) {
+        char sbuf[32];
+        snprintf(sbuf, sizeof sbuf, "%llu", (unsigned long long)md_run_seed(p->seed, k));
+        bad |= !cJSON_AddItemToArray(seeds, cJSON_CreateString(sbuf));
+    }
+    cJSON *prov = gv_provenance_json(pv);
+    bad |= !prov;
+    if (prov) {
+        char sbuf[32];
+        snprintf(sbuf, sizeof sbuf, "%llu", (unsigned long long)p->seed);
+        cJSON_AddStringToObject(prov, "seed", sbuf);
+        cJSON_AddItemToObject(o, "provenance", prov);
+    }
+done:
+    free(buf);
+    if (bad) {
+        cJSON_Delete(o);
+        GV_FAIL(GV_ENOMEM, "out of memory building the summary");
+        return NULL;
+    }
+    return o;
+}
+
+/* See md.h. Columns: k, y_lo, y (centre), then mean and sem over runs of each field. */
+int md_write_fields(const md_result *res, const gv_provenance *pv, const char *path)
+{
+    gv_afile *af = gv_afile_open(path);
+    if (!af) return GV_EIO;
+    FILE *f = gv_afile_stream(af);
+    gv_provenance_write_csv(f, pv);
+    fprintf(f, "# fields of %ld runs (mean and sem over runs); cells [k h, (k+1) h), h = %.17g, "
+               "lab frame; rho = area fraction; T pooled over samples, T_snapshot = Eq. "
+               "(defgrt) per sample averaged over occupied samples\n",
+            res->runs, res->p.cell_h);
+    fprintf(f, "k,y_lo,y,rho,rho_sem,vx,vx_sem,vy,vy_sem,T,T_sem,T_snapshot,T_snapshot_sem,"
+               "runs_occupied\n");
+    size_t nc = used_cells(res);
+    for (size_t c = 0; c < nc; c++) {
+        cell_stats s = cell_stat(res, c);
+        long k = res->k_first + (long)c;
+        double ylo = (double)k * res->p.cell_h;
+        fprintf(f,
+                "%ld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
+                "%ld\n",
+                k, ylo, ylo + 0.5 * res->p.cell_h, s.rho, s.rho_sem, s.vx, s.vx_sem, s.vy,
+                s.vy_sem, s.T, s.T_sem, s.Ts, s.Ts_sem, s.occupied);
+    }
+    if (ferror(f)) {
+        gv_afile_abort(af);
+        return GV_FAIL(GV_EIO, "error writing %s", path);
+    }
+    return gv_afile_commit(af);
+}
+
+/* See md.h. */
+void md_print_summary(FILE *out, const md_result *res)
+{
+    const md_params *p = &res->p;
+    double mean, sem;
+    fprintf(out, "md run: N = %ld, W = %g, A = %g cm, f = %g Hz (x = A f = %g, Gamma = %.3g), "
+                 "%s, %ld run(s)\n",
+            p->n, p->width, p->amp, p->freq, p->amp * p->freq,
+            4 * M_PI * M_PI * p->amp * p->freq * p->freq / p->gravity, p->integrator->name,
+            res->runs);
+    for (int w = 0; w < S_COUNT; w++) {
+        scalar_stat(res, w, &mean, &sem);
+        fprintf(out, "  %-16s %12.6g +- %.2g\n", scalar_name[w], mean, sem);
+    }
+    long kb = -res->k_first;
+    if (kb >= 0 && (size_t)kb < res->ncell) {
+        cell_stats s = cell_stat(res, (size_t)kb);
+        fprintf(out, "  bottom cell [0, %g): rho = %.4g +- %.2g, T = %.4g +- %.2g, "
+                     "T_snapshot = %.4g +- %.2g (cm^2/s^2)\n",
+                p->cell_h, s.rho, s.rho_sem, s.T, s.T_sem, s.Ts, s.Ts_sem);
+    }
+    fprintf(out, "  %ld steps in %.3g s: %.3g ns per particle-step\n", res->steps,
+            res->wall_seconds, 1e9 * res->wall_seconds / ((double)res->steps * (double)p->n));
+}

@@ -1,0 +1,259 @@
+/* md_params.c: the scene schema of `md run`, parameter validation and the closed-form
+ * contact quantities (contact time, restitution, masses). */
+#include "md.h"
+
+#include <math.h>
+#include <string.h>
+
+#include "gv_error.h"
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+/* Scene keys. Ranges reject physically meaningless values; combinations (dt against the
+ * contact time, the radius truncation, plate gap) are checked in md_params_validate. */
+static const gv_key md_keys[] = {
+    {"N", GV_KEY_INT, "50", 1, 1e6, 0, NULL, "number of particles"},
+    {"W", GV_KEY_REAL, "1", 0, 1e4, GV_LO_OPEN, NULL, "periodic box width (cm)"},
+    {"A", GV_KEY_REAL, "0.05", 0, 1e3, 0, NULL, "plate amplitude (cm)"},
+    {"f", GV_KEY_REAL, "50", 0, 1e5, GV_LO_OPEN, NULL, "plate frequency (Hz)"},
+    {"seed", GV_KEY_INT, "1", 0, 9007199254740991.0, 0, NULL,
+     "random seed; run k uses a seed derived from it"},
+    {"runs", GV_KEY_INT, "3", 1, 1000, 0, NULL, "independent runs (mean and sem over runs)"},
+    {"kn", GV_KEY_REAL, "5e6", 0, 1e12, GV_LO_OPEN, NULL, "normal spring constant (dyn/cm)"},
+    {"ks", GV_KEY_REAL, "1e4", 0, 1e12, 0, NULL, "tangential spring constant (dyn/cm)"},
+    {"gamma_n", GV_KEY_REAL, "1e3", 0, 1e9, 0, NULL, "normal damping rate (1/s), times m_e"},
+    {"gamma_s", GV_KEY_REAL, "0", 0, 1e9, 0, NULL, "tangential damping rate (1/s), times m_e"},
+    {"mu", GV_KEY_REAL, "0.2", 0, 100, 0, NULL, "Coulomb friction coefficient"},
+    {"shear_rule", GV_KEY_CHOICE, "total", 0, 0, 0, "total|rescale",
+     "total: paper's total shear displacement; rescale: LAMMPS-style cap on ds"},
+    {"dt", GV_KEY_REAL, "5e-6", 0, 1, GV_LO_OPEN, NULL, "time step (s), at most t_c/5"},
+    {"g", GV_KEY_REAL, "981", 0, 1e6, 0, NULL, "gravitational acceleration (cm/s^2)"},
+    {"radius_mean", GV_KEY_REAL, "0.1", 0, 100, GV_LO_OPEN, NULL, "mean radius (cm)"},
+    {"radius_sd", GV_KEY_REAL, "0.02", 0, 100, 0, NULL,
+     "radius standard deviation (cm); radii redrawn outside mean +- 2 sd; < radius_mean/2"},
+    {"density", GV_KEY_REAL, "0.5", 0, 1e3, GV_LO_OPEN, NULL,
+     "particle density (g/cm^3 for mass=sphere, g/cm^2 for mass=disk)"},
+    {"mass", GV_KEY_CHOICE, "sphere", 0, 0, 0, "sphere|disk",
+     "sphere: m = density 4/3 pi r^3; disk: m = density pi r^2"},
+    {"integrator", GV_KEY_CHOICE, "gear", 0, 0, 0, "gear|verlet",
+     "gear: 5th-order Gear predictor-corrector; verlet: velocity Verlet"},
+    {"relax_steps", GV_KEY_INT, "100000", 0, 1e9, 0, NULL,
+     "steps with fixed plates after insertion"},
+    {"transient_cycles", GV_KEY_REAL, "50", 0, 1e6, 0, NULL, "vibration cycles not measured"},
+    {"measure_cycles", GV_KEY_REAL, "200", 0, 1e6, GV_LO_OPEN, NULL,
+     "vibration cycles measured"},
+    {"sample_interval", GV_KEY_INT, "20", 1, 1e7, 0, NULL,
+     "steps between samples while measuring"},
+    {"cell_h", GV_KEY_REAL, "0.2", 0, 1e3, GV_LO_OPEN, NULL, "observation cell height (cm)"},
+    {"profile_top", GV_KEY_REAL, "50", 0, 1e5, GV_LO_OPEN, NULL,
+     "top of the observed range (cm, lab frame)"},
+    {"top_gap", GV_KEY_REAL, "1e4", 0, 1e9, GV_LO_OPEN, NULL,
+     "top plate height above the bottom plate (cm); paper: 1e5 mean radii"},
+    {"skin", GV_KEY_REAL, "0.05", 0, 10, GV_LO_OPEN, NULL, "neighbour-list skin (cm)"},
+    {"fill_fraction", GV_KEY_REAL, "0.25", 0, 0.45, GV_LO_OPEN, NULL,
+     "area fraction of the random insertion region"},
+};
+
+const char md_default_scene[] = "# md default scene: the paper's parameters, one (A, f) point\n"
+                                "N = 50\n"
+                                "W = 1\n"
+                                "A = 0.05\n"
+                                "f = 50\n"
+                                "seed = 1\n"
+                                "runs = 3\n";
+
+/* The schema array and its length (static storage). */
+const gv_key *md_scene_keys(size_t *nkeys)
+{
+    *nkeys = sizeof md_keys / sizeof md_keys[0];
+    return md_keys;
+}
+
+/* Paper defaults; see md.h. */
+md_params md_params_default(void)
+{
+    md_params p;
+    memset(&p, 0, sizeof p);
+    p.n = 50;
+    p.width = 1;
+    p.amp = 0.05;
+    p.freq = 50;
+    p.seed = 1;
+    p.runs = 3;
+    p.kn = 5e6;
+    p.ks = 1e4;
+    p.gamma_n = 1e3;
+    p.gamma_s = 0;
+    p.mu = 0.2;
+    p.shear_rule = MD_SHEAR_TOTAL;
+    p.dt = 5e-6;
+    p.gravity = 981;
+    p.radius_mean = 0.1;
+    p.radius_sd = 0.02;
+    p.density = 0.5;
+    p.mass = MD_MASS_SPHERE;
+    p.integrator = &md_integrator_gear;
+    p.relax_steps = 100000;
+    p.transient_cycles = 50;
+    p.measure_cycles = 200;
+    p.sample_interval = 20;
+    p.cell_h = 0.2;
+    p.profile_top = 50;
+    p.top_gap = 1e4;
+    p.skin = 0.05;
+    p.fill_fraction = 0.25;
+    return p;
+}
+
+/* Half period of the damped oscillator m_e x'' + gamma_n m_e x' + k_n x = 0 (s). */
+double md_contact_time(double kn, double gamma_n, double m_eff)
+{
+    double w2 = kn / m_eff - 0.25 * gamma_n * gamma_n;
+    if (!(w2 > 0)) return NAN;
+    return M_PI / sqrt(w2);
+}
+
+/* Ratio of outgoing to incoming normal speed over one contact: exp(-gamma_n t_c / 2). */
+double md_restitution(double kn, double gamma_n, double m_eff)
+{
+    return exp(-0.5 * gamma_n * md_contact_time(kn, gamma_n, m_eff));
+}
+
+/* m = density (4/3) pi r^3 (sphere) or density pi r^2 (disk), grams. */
+double md_particle_mass(const md_params *p, double r)
+{
+    if (p->mass == MD_MASS_DISK) return p->density * M_PI * r * r;
+    return p->density * (4.0 / 3.0) * M_PI * r * r * r;
+}
+
+double md_radius_max(const md_params *p)
+{
+    return p->radius_mean + 2 * p->radius_sd;
+}
+
+/* splitmix64 finaliser applied to seed + (k+1) * golden ratio: independent streams per run. */
+uint64_t md_run_seed(uint64_t seed, long k)
+{
+    uint64_t z = seed + (uint64_t)(k + 1) * 0x9E3779B97F4A7C15ull;
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+}
+
+/* Checks that involve several keys. Single-key ranges are enforced by the schema, but tests
+ * build md_params by hand, so the basic signs are checked again here. */
+int md_params_validate(const md_params *p)
+{
+    if (p->n < 1) return GV_FAIL(GV_EINVAL, "N = %ld: must be >= 1", p->n);
+    if (!(p->width > 0)) return GV_FAIL(GV_EINVAL, "W = %g: must be > 0", p->width);
+    if (!(p->amp >= 0)) return GV_FAIL(GV_EINVAL, "A = %g: must be >= 0", p->amp);
+    if (!(p->freq > 0)) return GV_FAIL(GV_EINVAL, "f = %g: must be > 0", p->freq);
+    if (!(p->dt > 0)) return GV_FAIL(GV_EINVAL, "dt = %g: must be > 0", p->dt);
+    if (!(p->kn > 0)) return GV_FAIL(GV_EINVAL, "kn = %g: must be > 0", p->kn);
+    if (!(p->ks >= 0 && p->gamma_n >= 0 && p->gamma_s >= 0 && p->mu >= 0))
+        return GV_FAIL(GV_EINVAL, "ks, gamma_n, gamma_s and mu must be >= 0");
+    if (!(p->radius_mean > 0))
+        return GV_FAIL(GV_EINVAL, "radius_mean = %g: must be > 0", p->radius_mean);
+    if (!(p->radius_sd >= 0 && p->radius_sd < 0.5 * p->radius_mean))
+        return GV_FAIL(GV_EINVAL,
+                       "radius_sd = %g: must be in [0, radius_mean/2) = [0, %g) so that the "
+                       "truncated Gaussian (mean +- 2 sd) gives positive radii",
+                       p->radius_sd, 0.5 * p->radius_mean);
+    if (!(p->density > 0)) return GV_FAIL(GV_EINVAL, "density = %g: must be > 0", p->density);
+    if (!p->integrator) return GV_FAIL(GV_EINVAL, "integrator not set");
+    if (p->runs < 1) return GV_FAIL(GV_EINVAL, "runs = %ld: must be >= 1", p->runs);
+    if (p->sample_interval < 1)
+        return GV_FAIL(GV_EINVAL, "sample_interval = %ld: must be >= 1", p->sample_interval);
+    if (!(p->cell_h > 0)) return GV_FAIL(GV_EINVAL, "cell_h = %g: must be > 0", p->cell_h);
+    if (!(p->skin > 0)) return GV_FAIL(GV_EINVAL, "skin = %g: must be > 0", p->skin);
+    if (!(p->measure_cycles > 0 && p->transient_cycles >= 0))
+        return GV_FAIL(GV_EINVAL, "measure_cycles must be > 0 and transient_cycles >= 0");
+
+    /* Time step: the mean-radius pair must be resolved by >= 5 steps per contact. */
+    double m_mean = md_particle_mass(p, p->radius_mean);
+    double tc = md_contact_time(p->kn, p->gamma_n, 0.5 * m_mean);
+    if (!isfinite(tc))
+        return GV_FAIL(GV_EINVAL,
+                       "gamma_n = %g: contacts are overdamped (gamma_n^2/4 >= kn/m_e = %g); "
+                       "no bounce",
+                       p->gamma_n, p->kn / (0.5 * m_mean));
+    if (p->dt > tc / 5)
+        return GV_FAIL(GV_EINVAL,
+                       "dt = %g is larger than t_c/5 = %g (t_c = %g s for a mean-radius pair): "
+                       "expected dt in (0, %g]",
+                       p->dt, tc / 5, tc, tc / 5);
+    double rmax = md_radius_max(p);
+    double cut = 2 * rmax + p->skin;
+    if (p->width < 2 * cut)
+        return GV_FAIL(GV_EINVAL,
+                       "W = %g: must be >= 2 (2 r_max + skin) = %g so that a pair has one "
+                       "periodic image",
+                       p->width, 2 * cut);
+    if (p->profile_top <= p->cell_h)
+        return GV_FAIL(GV_EINVAL, "profile_top = %g: must exceed cell_h = %g", p->profile_top,
+                       p->cell_h);
+    if (p->profile_top / p->cell_h > 1e6)
+        return GV_FAIL(GV_EINVAL, "profile_top/cell_h = %g: more than 1e6 cells",
+                       p->profile_top / p->cell_h);
+    /* Insertion needs the fill region below the top plate, clear of the plate's excursion. */
+    double area = (double)p->n * M_PI * (p->radius_mean * p->radius_mean +
+                                         p->radius_sd * p->radius_sd);
+    double fill_h = area / (p->fill_fraction * p->width) + 2 * rmax;
+    if (fill_h + 2 * rmax + 2 * p->amp >= p->top_gap)
+        return GV_FAIL(GV_EINVAL,
+                       "top_gap = %g: too small for the insertion region (%g cm high) and the "
+                       "amplitude; expected top_gap > %g",
+                       p->top_gap, fill_h, fill_h + 2 * rmax + 2 * p->amp);
+    if (p->amp >= 0.5 * p->top_gap)
+        return GV_FAIL(GV_EINVAL, "A = %g: must be < top_gap/2 = %g", p->amp, 0.5 * p->top_gap);
+    double steps = (p->transient_cycles + p->measure_cycles) / (p->freq * p->dt) +
+                   (double)p->relax_steps;
+    if (steps > 4e12)
+        return GV_FAIL(GV_EINVAL, "f = %g, dt = %g: %g steps per run is beyond any budget",
+                       p->freq, p->dt, steps);
+    if (1.0 / (p->freq * p->dt) < 20)
+        return GV_FAIL(GV_EINVAL,
+                       "f = %g: a vibration period of %g steps does not resolve the plate "
+                       "motion; expected f <= %g",
+                       p->freq, 1.0 / (p->freq * p->dt), 1.0 / (20 * p->dt));
+    return GV_OK;
+}
+
+/* See md.h. */
+int md_params_from_scene(const gv_scene *sc, md_params *p)
+{
+    *p = md_params_default();
+    p->n = gv_scene_int(sc, "N");
+    p->width = gv_scene_real(sc, "W");
+    p->amp = gv_scene_real(sc, "A");
+    p->freq = gv_scene_real(sc, "f");
+    p->seed = (uint64_t)gv_scene_int(sc, "seed");
+    p->runs = gv_scene_int(sc, "runs");
+    p->kn = gv_scene_real(sc, "kn");
+    p->ks = gv_scene_real(sc, "ks");
+    p->gamma_n = gv_scene_real(sc, "gamma_n");
+    p->gamma_s = gv_scene_real(sc, "gamma_s");
+    p->mu = gv_scene_real(sc, "mu");
+    p->shear_rule =
+        strcmp(gv_scene_str(sc, "shear_rule"), "rescale") == 0 ? MD_SHEAR_RESCALE : MD_SHEAR_TOTAL;
+    p->dt = gv_scene_real(sc, "dt");
+    p->gravity = gv_scene_real(sc, "g");
+    p->radius_mean = gv_scene_real(sc, "radius_mean");
+    p->radius_sd = gv_scene_real(sc, "radius_sd");
+    p->density = gv_scene_real(sc, "density");
+    p->mass = strcmp(gv_scene_str(sc, "mass"), "disk") == 0 ? MD_MASS_DISK : MD_MASS_SPHERE;
+    p->integrator = strcmp(gv_scene_str(sc, "integrator"), "verlet") == 0 ? &md_integrator_verlet
+                                                                         : &md_integrator_gear;
+    p->relax_steps = gv_scene_int(sc, "relax_steps");
+    p->transient_cycles = gv_scene_real(sc, "transient_cycles");
+    p->measure_cycles = gv_scene_real(sc, "measure_cycles");
+    p->sample_interval = gv_scene_int(sc, "sample_interval");
+    p->cell_h = gv_scene_real(sc, "cell_h");
+    p->profile_top = gv_scene_real(sc, "profile_top");
+    p->top_gap = gv_scene_real(sc, "top_gap");
+    p->skin = gv_scene_real(sc, "skin");
+    p->fill_fraction = gv_scene_real(sc, "fill_fraction");
+    return md_params_validate(p);
+}
