@@ -1,0 +1,45 @@
+cmake_minimum_required(VERSION 3.18)
+project(gvbox VERSION 0.1.0 LANGUAGES C)
+
+# Vibrated granular bed: Haff continuum solver (haff/) and 2D soft-sphere MD (md/).
+# Dependencies come from Debian: libgsl-dev, libsundials-dev, libcjson-dev.
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(GV_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+option(GV_WERROR "Treat warnings as errors" OFF)
+option(GV_NATIVE "Tune for this machine (-march=native); off for portable binaries" OFF)
+
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes
+                    -Wmissing-prototypes -Wformat=2)
+if(GV_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(GV_NATIVE)
+  add_compile_options(-march=native)
+endif()
+if(GV_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(GSL REQUIRED)
+find_package(SUNDIALS 6 REQUIRED COMPONENTS kinsol ida nvecserial sunmatrixband sunlinsolband
+             sunmatrixdense sunlinsoldense)
+find_package(cJSON REQUIRED)
+find_library(MATH_LIB m REQUIRED)
+
+enable_testing()
+
+add_subdirectory(common)
+add_subdirectory(haff)
+add_subdirectory(md)
+add_subdirectory(tests)

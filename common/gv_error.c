@@ -1,0 +1,70 @@
+/* gv_error.c: recording and reporting of errors (see gv_error.h). */
+#include "gv_error.h"
+
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+
+static char msg_buf[2048];
+static char loc_buf[256];
+
+int gv_fail(int code, const char *file, int line, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg_buf, sizeof msg_buf, fmt, ap);
+    va_end(ap);
+    const char *base = strrchr(file, '/');
+    snprintf(loc_buf, sizeof loc_buf, "%s:%d", base ? base + 1 : file, line);
+    return code;
+}
+
+const char *gv_errmsg(void)
+{
+    return msg_buf;
+}
+
+const char *gv_errloc(void)
+{
+    return loc_buf;
+}
+
+void gv_clear_error(void)
+{
+    msg_buf[0] = '\0';
+    loc_buf[0] = '\0';
+}
+
+const char *gv_status_name(int code)
+{
+    switch (code) {
+    case GV_OK: return "success";
+    case GV_EINVAL: return "invalid input";
+    case GV_ENOMEM: return "out of memory";
+    case GV_EIO: return "input/output error";
+    case GV_ECONV: return "no convergence";
+    case GV_ELIB: return "library failure";
+    case GV_EINTERNAL: return "internal error";
+    case GV_EUNSTABLE: return "unstable simulation";
+    default: return "unknown error";
+    }
+}
+
+int gv_exit_status(int code)
+{
+    if (code == GV_OK) return 0;
+    if (code == GV_EINVAL) return 2;
+    return 1;
+}
+
+int gv_report(FILE *out, const char *prog, int code)
+{
+    if (code != GV_OK) {
+        const char *m = msg_buf[0] ? msg_buf : gv_status_name(code);
+        if (getenv("GV_DEBUG"))
+            fprintf(out, "%s: error: %s [%s, %s]\n", prog, m, gv_status_name(code), loc_buf);
+        else
+            fprintf(out, "%s: error: %s\n", prog, m);
+    }
+    return gv_exit_status(code);
+}

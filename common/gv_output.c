@@ -1,0 +1,243 @@
+/* gv_output.c: atomic files, provenance and JSON helpers (see gv_output.h). */
+#define _POSIX_C_SOURCE 200809L
+#include "gv_output.h"
+#include "gv_error.h"
+#include "gv_build_info.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <gsl/gsl_version.h>
+#include <sundials/sundials_version.h>
+
+struct gv_afile {
+    FILE *f;
+    char *path;
+    char *tmp;
+};
+
+gv_afile *gv_afile_open(const char *path)
+{
+    gv_afile *af = calloc(1, sizeof *af);
+    size_t n = strlen(path);
+    if (!af) goto nomem;
+    af->path = malloc(n + 1);
+    af->tmp = malloc(n + 16);
+    if (!af->path || !af->tmp) goto nomem;
+    memcpy(af->path, path, n + 1);
+    snprintf(af->tmp, n + 16, "%s.tmp.XXXXXX", path);
+    int fd = mkstemp(af->tmp);
+    if (fd < 0) {
+        GV_FAIL(GV_EIO, "cannot create a temporary file for '%s': %s", path, strerror(errno));
+        free(af->path);
+        free(af->tmp);
+        free(af);
+        return NULL;
+    }
+    /* mkstemp makes the file 0600; outputs are ordinary files */
+    mode_t um = umask(0);
+    umask(um);
+    fchmod(fd, (mode_t)(0666 & ~um));
+    af->f = fdopen(fd, "w");
+    if (!af->f) {
+        close(fd);
+        unlink(af->tmp);
+        GV_FAIL(GV_EIO, "cannot open '%s': %s", af->tmp, strerror(errno));
+        free(af->path);
+        free(af->tmp);
+        free(af);
+        return NULL;
+    }
+    return af;
+nomem:
+    if (af) {
+        free(af->path);
+        free(af->tmp);
+        free(af);
+    }
+    GV_FAIL(GV_ENOMEM, "out of memory opening '%s'", path);
+    return NULL;
+}
+
+FILE *gv_afile_stream(gv_afile *af)
+{
+    return af->f;
+}
+
+static void afile_release(gv_afile *af)
+{
+    free(af->path);
+    free(af->tmp);
+    free(af);
+}
+
+int gv_afile_commit(gv_afile *af)
+{
+    int rc = GV_OK;
+    if (fflush(af->f) != 0 || ferror(af->f) || fsync(fileno(af->f)) != 0)
+        rc = GV_FAIL(GV_EIO, "error writing '%s': %s", af->path, strerror(errno));
+    if (fclose(af->f) != 0 && rc == GV_OK)
+        rc = GV_FAIL(GV_EIO, "error closing '%s': %s", af->path, strerror(errno));
+    if (rc == GV_OK && rename(af->tmp, af->path) != 0)
+        rc = GV_FAIL(GV_EIO, "cannot rename onto '%s': %s", af->path, strerror(errno));
+    if (rc != GV_OK) unlink(af->tmp);
+    afile_release(af);
+    return rc;
+}
+
+void gv_afile_abort(gv_afile *af)
+{
+    if (!af) return;
+    fclose(af->f);
+    unlink(af->tmp);
+    afile_release(af);
+}
+
+int gv_write_text_atomic(const char *path, const char *text)
+{
+    gv_afile *af = gv_afile_open(path);
+    if (!af) return GV_EIO;
+    if (fputs(text, af->f) == EOF) {
+        gv_afile_abort(af);
+        return GV_FAIL(GV_EIO, "error writing '%s'", path);
+    }
+    return gv_afile_commit(af);
+}
+
+int gv_mkdir(const char *dir)
+{
+    if (mkdir(dir, 0777) == 0) return GV_OK;
+    struct stat st;
+    if (errno == EEXIST && stat(dir, &st) == 0 && S_ISDIR(st.st_mode)) return GV_OK;
+    return GV_FAIL(GV_EIO, "cannot create directory '%s': %s", dir, strerror(errno));
+}
+
+const char *gv_project_version(void)
+{
+    return GV_PROJECT_VERSION;
+}
+
+const char *gv_git_hash(void)
+{
+    return gv_build_git_hash;
+}
+
+const char *gv_gsl_version(void)
+{
+    return gsl_version;
+}
+
+const char *gv_sundials_version(void)
+{
+    static char buf[64];
+    if (!buf[0] && SUNDIALSGetVersion(buf, (int)sizeof buf) != 0) snprintf(buf, sizeof buf, "?");
+    return buf;
+}
+
+const char *gv_cjson_version(void)
+{
+    return cJSON_Version();
+}
+
+/* ISO 8601 UTC time of the run. */
+static const char *now_utc(void)
+{
+    static char buf[32];
+    time_t t = time(NULL);
+    struct tm tmv;
+    gmtime_r(&t, &tmv);
+    strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tmv);
+    return buf;
+}
+
+void gv_provenance_write_csv(FILE *out, const gv_provenance *pv)
+{
+    fprintf(out, "# program: %s\n", pv->program);
+    fprintf(out, "# version: %s (git %s)\n", gv_project_version(), gv_git_hash());
+    fprintf(out, "# libraries: GSL %s, SUNDIALS %s, cJSON %s\n", gv_gsl_version(),
+            gv_sundials_version(), gv_cjson_version());
+    fprintf(out, "# date: %s\n", now_utc());
+    fprintf(out, "# command:");
+    for (int i = 0; i < pv->argc; i++) fprintf(out, " %s", pv->argv[i]);
+    fprintf(out, "\n");
+    if (pv->scene) {
+        for (size_t i = 0; i < gv_scene_size(pv->scene); i++) {
+            const char *v = gv_scene_value(pv->scene, i);
+            if (!v) continue;
+            fprintf(out, "# param %s = %s  (%s)\n", gv_scene_key(pv->scene, i)->name, v,
+                    gv_scene_origin(pv->scene, i));
+        }
+    }
+}
+
+cJSON *gv_provenance_json(const gv_provenance *pv)
+{
+    cJSON *o = cJSON_CreateObject();
+    if (!o) return NULL;
+    cJSON_AddStringToObject(o, "program", pv->program);
+    cJSON_AddStringToObject(o, "version", gv_project_version());
+    cJSON_AddStringToObject(o, "git", gv_git_hash());
+    cJSON_AddStringToObject(o, "gsl", gv_gsl_version());
+    cJSON_AddStringToObject(o, "sundials", gv_sundials_version());
+    cJSON_AddStringToObject(o, "cjson", gv_cjson_version());
+    cJSON_AddStringToObject(o, "date", now_utc());
+    cJSON *cmd = cJSON_AddArrayToObject(o, "command");
+    for (int i = 0; cmd && i < pv->argc; i++)
+        cJSON_AddItemToArray(cmd, cJSON_CreateString(pv->argv[i]));
+    if (pv->scene) {
+        cJSON *par = cJSON_AddObjectToObject(o, "parameters");
+        for (size_t i = 0; par && i < gv_scene_size(pv->scene); i++) {
+            const gv_key *k = gv_scene_key(pv->scene, i);
+            const char *v = gv_scene_value(pv->scene, i);
+            if (!v) continue;
+            if (k->type == GV_KEY_REAL || k->type == GV_KEY_INT)
+                cJSON_AddNumberToObject(par, k->name, strtod(v, NULL));
+            else
+                cJSON_AddStringToObject(par, k->name, v);
+        }
+    }
+    return o;
+}
+
+int gv_json_add_array(cJSON *obj, const char *name, const double *v, size_t n)
+{
+    cJSON *a = cJSON_AddArrayToObject(obj, name);
+    if (!a) return GV_FAIL(GV_ENOMEM, "out of memory building JSON");
+    for (size_t i = 0; i < n; i++) {
+        cJSON *x = isfinite(v[i]) ? cJSON_CreateNumber(v[i]) : cJSON_CreateNull();
+        if (!x) return GV_FAIL(GV_ENOMEM, "out of memory building JSON");
+        cJSON_AddItemToArray(a, x);
+    }
+    return GV_OK;
+}
+
+int gv_json_add_mean_sem(cJSON *obj, const char *name, double mean, double sem)
+{
+    cJSON *o = cJSON_AddObjectToObject(obj, name);
+    if (!o) return GV_FAIL(GV_ENOMEM, "out of memory building JSON");
+    if (isfinite(mean))
+        cJSON_AddNumberToObject(o, "mean", mean);
+    else
+        cJSON_AddNullToObject(o, "mean");
+    if (isfinite(sem))
+        cJSON_AddNumberToObject(o, "sem", sem);
+    else
+        cJSON_AddNullToObject(o, "sem");
+    return GV_OK;
+}
+
+char *gv_json_print(const cJSON *json)
+{
+    return cJSON_Print(json);
+}
+
+const char *gv_fmt17(char *buf, double v)
+{
+    snprintf(buf, 32, "%.17g", v);
+    return buf;
+}

@@ -1,0 +1,70 @@
+/* gv_output.h: atomic output files, provenance, CSV tables and JSON summaries.
+ *
+ * Every file the programs write goes through gv_afile: the data is written to a temporary file
+ * in the destination directory and renamed over the destination only on gv_afile_commit(), so
+ * an interrupted or failed run never leaves a half-written file under the final name.
+ *
+ * Provenance: every CSV starts with '#' lines giving the program, project version and git hash,
+ * library versions (GSL, SUNDIALS, cJSON), the command line and every scene parameter with its
+ * origin. JSON summaries carry the same in a "provenance" object.
+ */
+#ifndef GV_OUTPUT_H
+#define GV_OUTPUT_H
+
+#include <stddef.h>
+#include <stdio.h>
+
+#include <cjson/cJSON.h>
+
+#include "gv_scene.h"
+
+typedef struct gv_afile gv_afile;
+
+/* Open a temporary file next to `path`. NULL on failure (GV_EIO recorded). */
+gv_afile *gv_afile_open(const char *path);
+FILE *gv_afile_stream(gv_afile *af);
+/* Flush, close and rename onto the final path; frees af. On any failure the temporary file is
+ * removed and GV_EIO returned. */
+int gv_afile_commit(gv_afile *af);
+/* Close and remove the temporary file; frees af. Safe with NULL. */
+void gv_afile_abort(gv_afile *af);
+
+/* Write a whole string atomically. */
+int gv_write_text_atomic(const char *path, const char *text);
+
+/* Create directory `dir` (one level; an existing directory is fine). */
+int gv_mkdir(const char *dir);
+
+/* Version strings. */
+const char *gv_project_version(void); /* e.g. "0.1.0" */
+const char *gv_git_hash(void);        /* e.g. "3f2a1c9" or "3f2a1c9-dirty" or "unknown" */
+const char *gv_gsl_version(void);
+const char *gv_sundials_version(void);
+const char *gv_cjson_version(void);
+
+/* Context for provenance: the program and how it was called. */
+typedef struct {
+    const char *program; /* "haff solve", "md run" */
+    int argc;
+    char **argv;
+    const gv_scene *scene; /* may be NULL */
+} gv_provenance;
+
+/* Write '#'-prefixed provenance lines to a CSV stream. */
+void gv_provenance_write_csv(FILE *out, const gv_provenance *pv);
+/* A cJSON object with the same information; NULL on allocation failure. */
+cJSON *gv_provenance_json(const gv_provenance *pv);
+
+/* Add an array of n doubles as obj[name]; returns 0 or GV_ENOMEM. Non-finite values become
+ * JSON null. */
+int gv_json_add_array(cJSON *obj, const char *name, const double *v, size_t n);
+/* Add {"mean": m, "sem": s} as obj[name]. */
+int gv_json_add_mean_sem(cJSON *obj, const char *name, double mean, double sem);
+
+/* Print `json` to a string (caller frees with free()); NULL on failure. */
+char *gv_json_print(const cJSON *json);
+
+/* Format a double with 17 significant digits (round-trip) into buf (>= 32 bytes). */
+const char *gv_fmt17(char *buf, double v);
+
+#endif

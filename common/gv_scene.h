@@ -1,0 +1,81 @@
+/* gv_scene.h: scene files and parameter sets.
+ *
+ * A scene is a set of named parameters described by a schema (an array of gv_key) that the
+ * program owns. Values come, in increasing priority, from the schema defaults, an embedded or
+ * on-disk scene file, and the command line (`--set key=value` or `--key value`). Every value is
+ * validated when it is set; a bad one is rejected with a message naming the key, the value, the
+ * allowed range and where the value came from (file:line or the command line).
+ *
+ * Scene file syntax (INI style):
+ *     # comment            ; comment
+ *     key = value          # trailing comment
+ * Blank lines are ignored. A `[section]` header is accepted and ignored (it only groups keys for
+ * the reader); key names are global. Key lookup treats '-' and '_' as the same character, so
+ * `--e-wall` on the command line sets `e_wall`.
+ */
+#ifndef GV_SCENE_H
+#define GV_SCENE_H
+
+#include <stddef.h>
+#include <stdio.h>
+
+typedef enum { GV_KEY_REAL, GV_KEY_INT, GV_KEY_CHOICE, GV_KEY_STRING } gv_key_type;
+
+/* flags of a gv_key */
+#define GV_LO_OPEN 1u   /* lower bound excluded: value > lo */
+#define GV_HI_OPEN 2u   /* upper bound excluded: value < hi */
+#define GV_OPTIONAL 4u  /* no default: the key may stay unset */
+
+typedef struct {
+    const char *name;    /* key, e.g. "e_wall" */
+    gv_key_type type;
+    const char *def;     /* default value as text, NULL with GV_OPTIONAL */
+    double lo, hi;       /* allowed range for REAL and INT */
+    unsigned flags;
+    const char *choices; /* '|'-separated allowed values for CHOICE, e.g. "gear|verlet" */
+    const char *help;    /* one line, with the unit */
+} gv_key;
+
+typedef struct gv_scene gv_scene;
+
+/* Allocate a scene over `keys` (not copied: must outlive the scene) with all defaults set.
+ * Returns NULL (and records GV_ENOMEM or GV_EINTERNAL for a bad default) on failure. */
+gv_scene *gv_scene_alloc(const gv_key *keys, size_t nkeys);
+void gv_scene_free(gv_scene *sc);
+
+/* Parse scene text; `origin` names it in messages (a path or "embedded default scene"). */
+int gv_scene_load_text(gv_scene *sc, const char *text, const char *origin);
+/* Read and parse a scene file. GV_EINVAL if it cannot be read (bad input from the user). */
+int gv_scene_load_file(gv_scene *sc, const char *path);
+
+/* Set one key from text, validating it. `origin` is recorded for provenance/messages. */
+int gv_scene_set(gv_scene *sc, const char *key, const char *value, const char *origin);
+/* Set from "key=value". */
+int gv_scene_set_kv(gv_scene *sc, const char *kv, const char *origin);
+
+/* Remove the value of a GV_OPTIONAL key (GV_EINVAL for a key with a default). */
+int gv_scene_unset(gv_scene *sc, const char *key);
+
+/* Index of a key (with '-' == '_'), or -1. */
+int gv_scene_find(const gv_scene *sc, const char *key);
+
+/* Typed getters. The key must exist in the schema (a missing key is a programming error:
+ * the getter aborts with a message). */
+double gv_scene_real(const gv_scene *sc, const char *key);
+long gv_scene_int(const gv_scene *sc, const char *key);
+const char *gv_scene_str(const gv_scene *sc, const char *key);
+/* 1 if the key has a value (always true unless GV_OPTIONAL and never set). */
+int gv_scene_has(const gv_scene *sc, const char *key);
+/* 1 if the value was given by a file or the command line rather than the default. */
+int gv_scene_is_user_set(const gv_scene *sc, const char *key);
+
+/* Iteration, for provenance headers. */
+size_t gv_scene_size(const gv_scene *sc);
+const gv_key *gv_scene_key(const gv_scene *sc, size_t i);
+const char *gv_scene_value(const gv_scene *sc, size_t i);  /* NULL if unset */
+const char *gv_scene_origin(const gv_scene *sc, size_t i); /* "default", "file:line", "--set" */
+
+/* Print the keys with defaults, ranges and help, one per line. */
+void gv_scene_print_keys(const gv_scene *sc, FILE *out);
+
+#endif

@@ -1,0 +1,94 @@
+/* gv_test.c: the test harness (see gv_test.h). */
+#define _POSIX_C_SOURCE 200809L
+#include "gv_test.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+
+static int n_pass, n_fail;
+
+int gv_test_check(int ok, const char *file, int line, const char *expr, const char *what)
+{
+    if (ok) {
+        n_pass++;
+    } else {
+        n_fail++;
+        fprintf(stderr, "FAIL %s:%d: %s  [%s]\n", file, line, what, expr);
+    }
+    return ok;
+}
+
+int gv_check_close_at(double got, double want, double rtol, double atol, const char *file,
+                      int line, const char *what)
+{
+    double err = fabs(got - want);
+    int ok = isfinite(got) && err <= atol + rtol * fabs(want);
+    if (ok) {
+        n_pass++;
+    } else {
+        n_fail++;
+        fprintf(stderr,
+                "FAIL %s:%d: %s: got %.17g, want %.17g (|diff| %.3g, rel %.3g; rtol %.3g, "
+                "atol %.3g)\n",
+                file, line, what, got, want, err, want != 0 ? err / fabs(want) : err, rtol,
+                atol);
+    }
+    return ok;
+}
+
+int gv_test_summary(const char *name)
+{
+    if (n_pass + n_fail == 0) {
+        fprintf(stderr, "%s: no checks were run\n", name);
+        return 1;
+    }
+    printf("%s: %d passed, %d failed\n", name, n_pass, n_fail);
+    return n_fail ? 1 : 0;
+}
+
+int gv_test_run(const char *cmd, const char *out_path, const char *err_path)
+{
+    size_t len = strlen(cmd) + 2 * 4096 + 32;
+    char *full = malloc(len);
+    if (!full) return -1;
+    snprintf(full, len, "%s >%s 2>%s </dev/null", cmd, out_path ? out_path : "/dev/null",
+             err_path ? err_path : "/dev/null");
+    int st = system(full);
+    free(full);
+    if (st == -1 || !WIFEXITED(st)) return -1;
+    return WEXITSTATUS(st);
+}
+
+char *gv_test_slurp(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) return NULL;
+    size_t cap = 1 << 16, len = 0;
+    char *buf = malloc(cap);
+    while (buf) {
+        if (len + 1 >= cap) {
+            char *nb = realloc(buf, cap *= 2);
+            if (!nb) {
+                free(buf);
+                buf = NULL;
+                break;
+            }
+            buf = nb;
+        }
+        size_t got = fread(buf + len, 1, cap - 1 - len, f);
+        if (got == 0) break;
+        len += got;
+    }
+    fclose(f);
+    if (buf) buf[len] = '\0';
+    return buf;
+}
+
+int gv_test_exists(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0;
+}

@@ -1,0 +1,36 @@
+/* gv_test.h: a minimal test harness shared by the test programs in tests/.
+ *
+ *     GV_CHECK(cond, "what it means");
+ *     gv_check_close(got, want, rtol, atol, "T(0) at H/l = 10");
+ *     return gv_test_summary("test_scene");
+ *
+ * Every check counts as passed or failed; the summary prints "N passed, N failed" and returns
+ * the exit status (1 if anything failed). A program with no checks fails: a test must assert.
+ */
+#ifndef GV_TEST_H
+#define GV_TEST_H
+
+#include <stdio.h>
+
+int gv_test_check(int ok, const char *file, int line, const char *expr, const char *what);
+#define GV_CHECK(cond, what) gv_test_check(!!(cond), __FILE__, __LINE__, #cond, (what))
+
+/* |got - want| <= atol + rtol |want|; prints both numbers on failure. */
+int gv_check_close_at(double got, double want, double rtol, double atol, const char *file,
+                      int line, const char *what);
+#define gv_check_close(got, want, rtol, atol, what)                                              \
+    gv_check_close_at((got), (want), (rtol), (atol), __FILE__, __LINE__, (what))
+
+int gv_test_summary(const char *name);
+
+/* Run a shell command, return its exit status (or -1). Output goes to the files given
+ * (either may be NULL for /dev/null). */
+int gv_test_run(const char *cmd, const char *out_path, const char *err_path);
+
+/* Read a whole file into a malloc'd string (NULL if it cannot be read). */
+char *gv_test_slurp(const char *path);
+
+/* 1 if the path exists. */
+int gv_test_exists(const char *path);
+
+#endif

@@ -1,0 +1,78 @@
+/* gv_util.c: clock, progress bar and small statistics (see gv_util.h). */
+#define _POSIX_C_SOURCE 200809L
+#include "gv_util.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+double gv_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+void gv_progress_start(gv_progress *p, const char *label, double total)
+{
+    memset(p, 0, sizeof *p);
+    p->total = total > 0 ? total : 1;
+    p->t0 = gv_now();
+    p->last_draw = -1;
+    p->active = isatty(STDERR_FILENO) && !getenv("GV_NO_PROGRESS");
+    snprintf(p->label, sizeof p->label, "%s", label);
+}
+
+void gv_progress_update(gv_progress *p, double done)
+{
+    if (!p->active) return;
+    double t = gv_now();
+    if (p->last_draw >= 0 && t - p->last_draw < 0.2) return;
+    p->last_draw = t;
+    double frac = done / p->total;
+    if (frac < 0) frac = 0;
+    if (frac > 1) frac = 1;
+    double el = t - p->t0, eta = frac > 0 ? el * (1 - frac) / frac : 0;
+    char bar[31];
+    int fill = (int)(frac * 30);
+    for (int i = 0; i < 30; i++) bar[i] = i < fill ? '#' : '.';
+    bar[30] = '\0';
+    fprintf(stderr, "\r%s [%s] %5.1f%%  elapsed %.1fs  ETA %.1fs ", p->label, bar, 100 * frac, el,
+            eta);
+    fflush(stderr);
+}
+
+void gv_progress_finish(gv_progress *p)
+{
+    if (!p->active) return;
+    p->last_draw = -1;
+    gv_progress_update(p, p->total);
+    fprintf(stderr, "\n");
+}
+
+void gv_mean_sem(const double *v, size_t n, double *mean, double *sem)
+{
+    double s = 0;
+    for (size_t i = 0; i < n; i++) s += v[i];
+    double m = n ? s / (double)n : NAN;
+    double ss = 0;
+    for (size_t i = 0; i < n; i++) ss += (v[i] - m) * (v[i] - m);
+    *mean = m;
+    *sem = n > 1 ? sqrt(ss / (double)(n - 1) / (double)n) : NAN;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+double gv_median(double *v, size_t n)
+{
+    if (n == 0) return NAN;
+    qsort(v, n, sizeof *v, cmp_double);
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}

@@ -1,0 +1,29 @@
+/* gv_util.h: small shared utilities: a monotonic clock, a progress bar, statistics. */
+#ifndef GV_UTIL_H
+#define GV_UTIL_H
+
+#include <stddef.h>
+
+/* Seconds from an arbitrary origin, monotonic (CLOCK_MONOTONIC). */
+double gv_now(void);
+
+/* Progress bar with ETA on stderr, drawn only when stderr is a terminal (and GV_NO_PROGRESS
+ * is unset). `total` is the number of work units. */
+typedef struct {
+    double total, t0, last_draw;
+    int active;
+    char label[48];
+} gv_progress;
+
+void gv_progress_start(gv_progress *p, const char *label, double total);
+void gv_progress_update(gv_progress *p, double done);
+void gv_progress_finish(gv_progress *p);
+
+/* Mean and standard error of the mean (sample standard deviation / sqrt(n)) of n values;
+ * sem is NaN for n < 2. */
+void gv_mean_sem(const double *v, size_t n, double *mean, double *sem);
+
+/* Median of n values (the array is sorted in place). */
+double gv_median(double *v, size_t n);
+
+#endif

@@ -1,0 +1,204 @@
+/* haff_bench.c: `haff bench`, the work-precision benchmark of the QI boundary-value problem.
+ *
+ * For H/l = 2, 10, 40, 200 and a ladder of mesh sizes it times single KINSOL solves (median
+ * of repeated batches, one core) and measures the max relative error of T at the nodes against
+ * the closed form. When Debian's python3-scipy is present it then times
+ * scipy.integrate.solve_bvp on the same problems (haff/bench_scipy.py) and prints, at matched
+ * error, the ratio of the two times. Timings are medians on a shared machine: compare the
+ * ratios, not the absolute numbers.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "gv_error.h"
+#include "gv_output.h"
+#include "gv_util.h"
+#include "haff_solve.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+int haff_bench_main(int argc, char **argv);
+
+#ifndef HAFF_SCIPY_SCRIPT
+#define HAFF_SCIPY_SCRIPT "haff/bench_scipy.py"
+#endif
+
+static const double bench_zs[] = {2, 10, 40, 200};
+#define NZ (sizeof bench_zs / sizeof bench_zs[0])
+static const size_t bench_nodes[] = {3, 5, 7, 9, 11, 13, 17, 25, 33, 49, 65, 97, 129};
+#define NN (sizeof bench_nodes / sizeof bench_nodes[0])
+
+typedef struct {
+    double z0;
+    size_t nodes;
+    double us, err;
+    long iters;
+} bench_row;
+
+/* The benchmark problem: the default scene's bed with H = z0 l. */
+static haff_qi_params bench_params(double z0)
+{
+    haff_qi_params p = {1.0, 0, 1, 1, 1, 1, 0.9684, 0.2, 3, 981, 1};
+    p.H = z0 * haff_qi_l(&p);
+    return p;
+}
+
+/* Time single solves at `nodes`; median microseconds over `repeats` batches. */
+static int time_solve(double z0, size_t nodes, int stages, int repeats, bench_row *row)
+{
+    haff_qi_params p = bench_params(z0);
+    haff_bvp *b = haff_bvp_alloc(&haff_closure_qi, nodes, stages);
+    double *mesh = malloc(nodes * sizeof *mesh), *lnT = malloc(nodes * sizeof *lnT);
+    double *times = malloc((size_t)repeats * sizeof *times);
+    int rc = GV_OK;
+    if (!b || !mesh || !lnT || !times) {
+        rc = b ? GV_FAIL(GV_ENOMEM, "out of memory") : GV_ENOMEM;
+        goto done;
+    }
+    long iters = 0;
+    if ((rc = haff_qi_bvp_once(b, &p, mesh, lnT, &iters))) goto done;
+    double t0 = gv_now();
+    int batch = 1;
+    while (gv_now() - t0 < 2e-3 && batch < 1 << 20) {
+        haff_qi_bvp_once(b, &p, mesh, lnT, NULL);
+        batch++;
+    }
+    for (int r = 0; r < repeats; r++) {
+        double t = gv_now();
+        for (int i = 0; i < batch; i++) haff_qi_bvp_once(b, &p, mesh, lnT, NULL);
+        times[r] = (gv_now() - t) / batch * 1e6;
+    }
+    double err = 0;
+    for (size_t j = 0; j < nodes; j++) {
+        double e = fabs(expm1(lnT[j] - haff_qi_lnT(&p, mesh[j])));
+        if (e > err) err = e;
+    }
+    row->z0 = z0;
+    row->nodes = nodes;
+    row->us = gv_median(times, (size_t)repeats);
+    row->err = err;
+    row->iters = iters;
+done:
+    haff_bvp_free(b);
+    free(mesh);
+    free(lnT);
+    free(times);
+    return rc;
+}
+
+/* Run the scipy script; returns the number of rows read into sc (max cap), -1 if absent. */
+typedef struct {
+    double z0, tol, us, err;
+    int success, nodes;
+} scipy_row;
+
+static int run_scipy(scipy_row *sc, int cap)
+{
+    if (system("/usr/bin/python3 -c 'import scipy' >/dev/null 2>&1") != 0) return -1;
+    FILE *pp = popen("/usr/bin/python3 " HAFF_SCIPY_SCRIPT " 2>/dev/null", "r");
+    if (!pp) return -1;
+    char line[1024];
+    int n = 0;
+    while (n < cap && fgets(line, sizeof line, pp)) {
+        cJSON *j = cJSON_Parse(line);
+        if (!j) continue;
+        cJSON *z = cJSON_GetObjectItem(j, "z0"), *t = cJSON_GetObjectItem(j, "tol");
+        cJSON *u = cJSON_GetObjectItem(j, "us"), *e = cJSON_GetObjectItem(j, "err");
+        cJSON *s = cJSON_GetObjectItem(j, "success"), *nn = cJSON_GetObjectItem(j, "nodes");
+        if (cJSON_IsNumber(z) && cJSON_IsNumber(t) && cJSON_IsNumber(u) && cJSON_IsNumber(e)) {
+            sc[n].z0 = z->valuedouble;
+            sc[n].tol = t->valuedouble;
+            sc[n].us = u->valuedouble;
+            sc[n].err = e->valuedouble;
+            sc[n].success = cJSON_IsTrue(s);
+            sc[n].nodes = cJSON_IsNumber(nn) ? nn->valueint : 0;
+            n++;
+        }
+        cJSON_Delete(j);
+    }
+    int st = pclose(pp);
+    return st == 0 || n > 0 ? n : -1;
+}
+
+int haff_bench_main(int argc, char **argv)
+{
+    int repeats = 9, stages = 5, use_scipy = 1;
+    for (int i = 2; i < argc; i++) {
+        if (!strcmp(argv[i], "--repeats") && i + 1 < argc) {
+            repeats = atoi(argv[++i]);
+            if (repeats < 1 || repeats > 1000) {
+                fprintf(stderr, "haff: error: --repeats %s: expected 1..1000\n", argv[i]);
+                return 2;
+            }
+        } else if (!strcmp(argv[i], "--stages") && i + 1 < argc) {
+            stages = atoi(argv[++i]);
+            if (stages < 1 || stages > HAFF_BVP_MAXSTAGES) {
+                fprintf(stderr, "haff: error: --stages %s: expected 1..%d\n", argv[i],
+                        HAFF_BVP_MAXSTAGES);
+                return 2;
+            }
+        } else if (!strcmp(argv[i], "--no-scipy")) {
+            use_scipy = 0;
+        } else if (!strcmp(argv[i], "--help")) {
+            printf("usage: haff bench [--repeats N] [--stages K] [--no-scipy]\n"
+                   "Work-precision table of the QI BVP (single KINSOL solves, median of N\n"
+                   "batches) against the closed form for H/l = 2, 10, 40, 200; then\n"
+                   "scipy.integrate.solve_bvp on the same problems (Debian python3-scipy,\n"
+                   "skipped when absent) and the time ratio at matched error.\n");
+            return 0;
+        } else {
+            fprintf(stderr, "haff: error: unknown bench option '%s'\n", argv[i]);
+            return 2;
+        }
+    }
+    printf("# haff bench: QI BVP, Gauss collocation with %d stages (order %d) on KINSOL\n",
+           stages, 2 * stages);
+    printf("# version %s (git %s), GSL %s, SUNDIALS %s; median of %d batches\n",
+           gv_project_version(), gv_git_hash(), gv_gsl_version(), gv_sundials_version(),
+           repeats);
+    printf("# problem: default scene bed (d = 0.2, t = r = gamma = a = 1, e_w = 0.9684, x = 1), "
+           "H = (H/l) l\n");
+    printf("%8s %7s %12s %14s %8s\n", "H/l", "nodes", "us/solve", "max_rel_err_T", "newton");
+    bench_row rows[NZ * NN];
+    int nrows = 0;
+    for (size_t iz = 0; iz < NZ; iz++) {
+        for (size_t in = 0; in < NN; in++) {
+            bench_row r;
+            int rc = time_solve(bench_zs[iz], bench_nodes[in], stages, repeats, &r);
+            if (rc) {
+                printf("%8g %7zu   failed: %s\n", bench_zs[iz], bench_nodes[in], gv_errmsg());
+                continue;
+            }
+            rows[nrows++] = r;
+            printf("%8g %7zu %12.2f %14.3e %8ld\n", r.z0, r.nodes, r.us, r.err, r.iters);
+            fflush(stdout);
+            if (r.err < 1e-13) break;
+        }
+    }
+    if (!use_scipy) return 0;
+    scipy_row sc[128];
+    int ns = run_scipy(sc, 128);
+    if (ns < 0) {
+        printf("# scipy.integrate.solve_bvp: skipped (/usr/bin/python3 with scipy not found)\n");
+        return 0;
+    }
+    printf("\n# scipy.integrate.solve_bvp on the same problems (haff/bench_scipy.py)\n");
+    printf("# ratio = scipy time / time of the cheapest haff mesh with error <= scipy's error\n");
+    printf("%8s %9s %8s %9s %12s %14s %12s %10s\n", "H/l", "tol", "success", "nodes", "us/solve",
+           "max_rel_err_T", "haff_us", "ratio");
+    for (int i = 0; i < ns; i++) {
+        const bench_row *best = NULL;
+        for (int j = 0; j < nrows; j++)
+            if (rows[j].z0 == sc[i].z0 && rows[j].err <= sc[i].err &&
+                (!best || rows[j].us < best->us))
+                best = &rows[j];
+        printf("%8g %9.1e %8s %9d %12.1f %14.3e", sc[i].z0, sc[i].tol,
+               sc[i].success ? "yes" : "no", sc[i].nodes, sc[i].us, sc[i].err);
+        if (best)
+            printf(" %12.2f %10.0f\n", best->us, sc[i].us / best->us);
+        else
+            printf(" %12s %10s\n", "-", "-");
+    }
+    return 0;
+}

@@ -1,0 +1,583 @@
+/* haff_bvp.c: Gauss-Legendre collocation on KINSOL with a band Jacobian (see haff_bvp.h). */
+#include "haff_bvp.h"
+#include "gv_error.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <gsl/gsl_integration.h>
+#include <gsl/gsl_linalg.h>
+
+#include <kinsol/kinsol.h>
+#include <nvector/nvector_serial.h>
+#include <sunlinsol/sunlinsol_band.h>
+#include <sunmatrix/sunmatrix_band.h>
+
+struct haff_bvp {
+    const haff_closure *cl;
+    const void *par; /* closure parameters of the solve in progress */
+    size_t nodes, n; /* mesh points, unknowns */
+    int k, nv, nb;
+    double c[HAFF_BVP_MAXSTAGES], w[HAFF_BVP_MAXSTAGES];
+    double a[HAFF_BVP_MAXSTAGES * HAFF_BVP_MAXSTAGES];
+    double *mesh;   /* nodes */
+    double *fst;    /* f at the stages of one interval: k*nv */
+    double *jst;    /* df/dY at the stages of one interval: k*nv*nv */
+    double *ynode;  /* node values copied out after a solve */
+    double *ystage; /* stage values copied out after a solve */
+    double *jall;   /* df/dY at all stages at the last setup: (nodes-1)*k*nv*nv */
+    double *mlu;    /* LU factors of the stage matrices M_j: (nodes-1)*(k nv)^2 */
+    int *piv;       /* their pivots: (nodes-1)*k*nv */
+    double *pst;    /* M_j^-1 r_j during a solve: (nodes-1)*k*nv */
+    double *pmat;   /* P_j = M_j^-1 E: (nodes-1)*k*nv*nv */
+    SUNContext ctx;
+    N_Vector u, scale;
+    SUNLinearSolver LS; /* the condensing solver below */
+    N_Vector xr, br;    /* reduced (node-only) system */
+    SUNMatrix Jr;
+    SUNLinearSolver LSr;
+    void *kmem;
+};
+
+/* Offsets in the unknown vector: node j, and stage s of interval j. */
+static size_t off_node(const haff_bvp *b, size_t j)
+{
+    return j * (size_t)((b->k + 1) * b->nv);
+}
+
+static size_t off_stage(const haff_bvp *b, size_t j, int s)
+{
+    return off_node(b, j) + (size_t)((s + 1) * b->nv);
+}
+
+int haff_gauss_collocation(int k, double *c, double *w, double *a)
+{
+    if (k < 1 || k > HAFF_BVP_MAXSTAGES)
+        return GV_FAIL(GV_EINVAL, "collocation stages = %d: expected 1..%d", k,
+                       HAFF_BVP_MAXSTAGES);
+    gsl_integration_glfixed_table *t = gsl_integration_glfixed_table_alloc((size_t)k);
+    if (!t) return GV_FAIL(GV_ENOMEM, "out of memory for Gauss-Legendre table");
+    for (int i = 0; i < k; i++) {
+        double xi, wi;
+        gsl_integration_glfixed_point(0.0, 1.0, (size_t)i, &xi, &wi, t);
+        c[i] = xi;
+        w[i] = wi;
+    }
+    gsl_integration_glfixed_table_free(t);
+    /* a_{sm} = integral_0^{c_s} L_m(tau) dtau with L_m the Lagrange basis on the c's.
+     * Equivalently sum_m a_{sm} c_m^{q-1} = c_s^q / q for q = 1..k (exact for polynomials of
+     * degree k-1): solve the transposed Vandermonde system once per row. */
+    gsl_matrix *V = gsl_matrix_alloc((size_t)k, (size_t)k);
+    gsl_vector *rhs = gsl_vector_alloc((size_t)k), *sol = gsl_vector_alloc((size_t)k);
+    gsl_permutation *perm = gsl_permutation_alloc((size_t)k);
+    int rc = GV_OK, sgn;
+    if (!V || !rhs || !sol || !perm) {
+        rc = GV_FAIL(GV_ENOMEM, "out of memory for collocation coefficients");
+        goto done;
+    }
+    for (int q = 0; q < k; q++)
+        for (int m = 0; m < k; m++) gsl_matrix_set(V, (size_t)q, (size_t)m, pow(c[m], q));
+    if (gsl_linalg_LU_decomp(V, perm, &sgn)) {
+        rc = GV_FAIL(GV_ELIB, "LU of the collocation Vandermonde matrix failed");
+        goto done;
+    }
+    for (int s = 0; s < k; s++) {
+        for (int q = 0; q < k; q++) gsl_vector_set(rhs, (size_t)q, pow(c[s], q + 1) / (q + 1));
+        if (gsl_linalg_LU_solve(V, perm, rhs, sol)) {
+            rc = GV_FAIL(GV_ELIB, "solve for collocation coefficients failed");
+            goto done;
+        }
+        for (int m = 0; m < k; m++) a[s * k + m] = gsl_vector_get(sol, (size_t)m);
+    }
+done:
+    gsl_matrix_free(V);
+    gsl_vector_free(rhs);
+    gsl_vector_free(sol);
+    gsl_permutation_free(perm);
+    return rc;
+}
+
+/* KINSOL error messages are recorded, not printed: the caller reports failures. */
+static void kin_err(int code, const char *module, const char *function, char *msg, void *data)
+{
+    (void)data;
+    GV_FAIL(GV_ECONV, "%s %s (%d): %s", module, function, code, msg);
+}
+
+/* Evaluate f and df/dY at the k stages of interval j from the unknown vector u. */
+static int eval_stages(haff_bvp *b, const double *u, size_t j)
+{
+    double h = b->mesh[j + 1] - b->mesh[j];
+    for (int s = 0; s < b->k; s++) {
+        double y = b->mesh[j] + b->c[s] * h;
+        int r = b->cl->rhs(b->par, y, u + off_stage(b, j, s), b->fst + s * b->nv,
+                           b->jst + s * b->nv * b->nv);
+        if (r) return r;
+    }
+    return 0;
+}
+
+/* KINSOL system function: collocation and boundary residuals. */
+static int residual(N_Vector uv, N_Vector fv, void *data)
+{
+    haff_bvp *b = data;
+    const double *u = N_VGetArrayPointer(uv);
+    double *F = N_VGetArrayPointer(fv);
+    const int k = b->k, nv = b->nv, nb = b->nb;
+    double jdummy[HAFF_BVP_MAXVAR * HAFF_BVP_MAXVAR];
+    int r = b->cl->bc(b->par, 0, u, F, jdummy);
+    if (r) return r;
+    for (size_t j = 0; j + 1 < b->nodes; j++) {
+        double h = b->mesh[j + 1] - b->mesh[j];
+        if ((r = eval_stages(b, u, j))) return r;
+        const double *Yj = u + off_node(b, j), *Yn = u + off_node(b, j + 1);
+        double *R = F + (size_t)nb + off_node(b, j);
+        for (int s = 0; s < k; s++) {
+            const double *U = u + off_stage(b, j, s);
+            for (int i = 0; i < nv; i++) {
+                double acc = 0;
+                for (int m = 0; m < k; m++) acc += b->a[s * k + m] * b->fst[m * nv + i];
+                R[s * nv + i] = U[i] - Yj[i] - h * acc;
+            }
+        }
+        for (int i = 0; i < nv; i++) {
+            double acc = 0;
+            for (int s = 0; s < k; s++) acc += b->w[s] * b->fst[s * nv + i];
+            R[k * nv + i] = Yn[i] - Yj[i] - h * acc;
+        }
+    }
+    return b->cl->bc(b->par, 1, u + off_node(b, b->nodes - 1),
+                     F + (size_t)nb + off_node(b, b->nodes - 1), jdummy);
+}
+
+/* Dense LU with partial pivoting of the n x n row-major matrix A in place (the diagonal of U
+ * is stored as its reciprocal); piv gets the row interchanges. Returns 0, or 1 if A is singular to working precision. */
+static int lu_factor(double *A, int n, int *piv)
+{
+    for (int c = 0; c < n; c++) {
+        int p = c;
+        double best = fabs(A[c * n + c]);
+        for (int r = c + 1; r < n; r++)
+            if (fabs(A[r * n + c]) > best) best = fabs(A[r * n + c]), p = r;
+        piv[c] = p;
+        if (best == 0) return 1;
+        if (p != c)
+            for (int q = 0; q < n; q++) {
+                double t = A[c * n + q];
+                A[c * n + q] = A[p * n + q];
+                A[p * n + q] = t;
+            }
+        double inv = 1.0 / A[c * n + c];
+        A[c * n + c] = inv; /* the diagonal of U is stored inverted: lu_solve multiplies */
+        for (int r = c + 1; r < n; r++) {
+            double m = A[r * n + c] *= inv;
+            if (m != 0)
+                for (int q = c + 1; q < n; q++) A[r * n + q] -= m * A[c * n + q];
+        }
+    }
+    return 0;
+}
+
+/* Solve with the factors of lu_factor(); x holds the right-hand side on entry. */
+static void lu_solve(const double *LU, int n, const int *piv, double *x)
+{
+    /* lu_factor swaps whole rows (LAPACK style): permute first, then substitute */
+    for (int c = 0; c < n; c++)
+        if (piv[c] != c) {
+            double t = x[c];
+            x[c] = x[piv[c]];
+            x[piv[c]] = t;
+        }
+    for (int c = 0; c < n; c++)
+        for (int r = c + 1; r < n; r++) x[r] -= LU[r * n + c] * x[c];
+    for (int r = n - 1; r >= 0; r--) {
+        double acc = x[r];
+        for (int q = r + 1; q < n; q++) acc -= LU[r * n + q] * x[q];
+        x[r] = acc * LU[r * n + r];
+    }
+}
+
+/* The Newton matrix has, per interval j, stage rows  M_j dU_j - E dY_j = r_j  with
+ * M_j[(s,i),(m,q)] = delta_sm delta_iq - h a_sm J_m[i][q] and E = (I, ..., I)^T, and continuity
+ * rows  dY_{j+1} - dY_j - h sum_s b_s J_s dU_{j,s} = c_j. Eliminating the stages interval by
+ * interval (condensation, as in COLSYS: Ascher, Christiansen & Russell, Math. Comp. 33 (1979))
+ * leaves  dY_{j+1} - G_j dY_j = q_j  with  G_j = I + h sum_s b_s J_s P_{j,s},  P_j = M_j^-1 E,
+ * q_j = c_j + h sum_s b_s J_s (M_j^-1 r_j)_s, plus the boundary rows: a band system of
+ * nvar (N+1) unknowns with bandwidths below 2 nvar. setup() factors it at the current iterate,
+ * solve() eliminates, solves and back-substitutes. KINSOL sees an exact linear solver. */
+static int ls_setup(SUNLinearSolver LS, SUNMatrix A)
+{
+    (void)A;
+    haff_bvp *b = LS->content;
+    const double *u = N_VGetArrayPointer(b->u);
+    const int k = b->k, nv = b->nv, nb = b->nb, ns = k * nv;
+    double res[HAFF_BVP_MAXVAR], dres[HAFF_BVP_MAXVAR * HAFF_BVP_MAXVAR];
+    SUNMatZero(b->Jr);
+    int r = b->cl->bc(b->par, 0, u, res, dres);
+    if (r) return r;
+    for (int i = 0; i < nb; i++)
+        for (int q = 0; q < nv; q++) SM_ELEMENT_B(b->Jr, i, q) = dres[i * nv + q];
+    for (size_t j = 0; j + 1 < b->nodes; j++) {
+        double h = b->mesh[j + 1] - b->mesh[j];
+        double *Jst = b->jall + j * (size_t)(k * nv * nv);
+        double *M = b->mlu + j * (size_t)(ns * ns);
+        int *piv = b->piv + j * (size_t)ns;
+        for (int s = 0; s < k; s++) {
+            double y = b->mesh[j] + b->c[s] * h;
+            r = b->cl->rhs(b->par, y, u + off_stage(b, j, s), b->fst + s * nv, Jst + s * nv * nv);
+            if (r) return r;
+        }
+        for (int s = 0; s < k; s++)
+            for (int i = 0; i < nv; i++)
+                for (int m = 0; m < k; m++)
+                    for (int q = 0; q < nv; q++)
+                        M[(s * nv + i) * ns + m * nv + q] =
+                            (s == m && i == q ? 1.0 : 0.0) -
+                            h * b->a[s * k + m] * Jst[m * nv * nv + i * nv + q];
+        if (lu_factor(M, ns, piv)) return 1;
+        /* P = M^-1 E, column by column; G = I + h sum_s b_s J_s P_s */
+        double *P = b->pmat + j * (size_t)(ns * nv);
+        for (int q = 0; q < nv; q++) {
+            double col[HAFF_BVP_MAXSTAGES * HAFF_BVP_MAXVAR];
+            for (int s = 0; s < k; s++)
+                for (int i = 0; i < nv; i++) col[s * nv + i] = i == q ? 1.0 : 0.0;
+            lu_solve(M, ns, piv, col);
+            for (int e = 0; e < ns; e++) P[e * nv + q] = col[e];
+        }
+        sunindextype row0 = (sunindextype)((size_t)nb + j * (size_t)nv);
+        sunindextype c0 = (sunindextype)(j * (size_t)nv);
+        for (int i = 0; i < nv; i++) {
+            for (int q = 0; q < nv; q++) {
+                double g = i == q ? 1.0 : 0.0;
+                for (int s = 0; s < k; s++) {
+                    double acc = 0;
+                    for (int e = 0; e < nv; e++)
+                        acc += Jst[s * nv * nv + i * nv + e] * P[(s * nv + e) * nv + q];
+                    g += h * b->w[s] * acc;
+                }
+                SM_ELEMENT_B(b->Jr, row0 + i, c0 + q) = -g;
+            }
+            SM_ELEMENT_B(b->Jr, row0 + i, c0 + nv + i) = 1.0;
+        }
+    }
+    size_t last = b->nodes - 1;
+    r = b->cl->bc(b->par, 1, u + off_node(b, last), res, dres);
+    if (r) return r;
+    sunindextype row0 = (sunindextype)((size_t)nb + last * (size_t)nv);
+    sunindextype c0 = (sunindextype)(last * (size_t)nv);
+    for (int i = 0; i < nv - nb; i++)
+        for (int q = 0; q < nv; q++) SM_ELEMENT_B(b->Jr, row0 + i, c0 + q) = dres[i * nv + q];
+    return SUNLinSolSetup(b->LSr, b->Jr) ? 1 : 0;
+}
+
+static int ls_solve(SUNLinearSolver LS, SUNMatrix A, N_Vector xv, N_Vector bv, realtype tol)
+{
+    (void)A;
+    (void)tol;
+    haff_bvp *b = LS->content;
+    const int k = b->k, nv = b->nv, nb = b->nb, ns = k * nv;
+    const double *rhs = N_VGetArrayPointer(bv);
+    double *x = N_VGetArrayPointer(xv), *br = N_VGetArrayPointer(b->br);
+    for (int i = 0; i < nb; i++) br[i] = rhs[i];
+    for (size_t j = 0; j + 1 < b->nodes; j++) {
+        double h = b->mesh[j + 1] - b->mesh[j];
+        const double *R = rhs + (size_t)nb + off_node(b, j);
+        double *p = b->pst + j * (size_t)ns;
+        const double *Jst = b->jall + j * (size_t)(k * nv * nv);
+        for (int e = 0; e < ns; e++) p[e] = R[e];
+        lu_solve(b->mlu + j * (size_t)(ns * ns), ns, b->piv + j * (size_t)ns, p);
+        for (int i = 0; i < nv; i++) {
+            double acc = R[ns + i];
+            for (int s = 0; s < k; s++) {
+                double t = 0;
+                for (int e = 0; e < nv; e++) t += Jst[s * nv * nv + i * nv + e] * p[s * nv + e];
+                acc += h * b->w[s] * t;
+            }
+            br[(size_t)nb + j * (size_t)nv + (size_t)i] = acc;
+        }
+    }
+    size_t last = b->nodes - 1;
+    for (int i = 0; i < nv - nb; i++)
+        br[(size_t)nb + last * (size_t)nv + (size_t)i] =
+            rhs[(size_t)nb + off_node(b, last) + (size_t)i];
+    if (SUNLinSolSolve(b->LSr, b->Jr, b->xr, b->br, 0.0)) return 1;
+    const double *yr = N_VGetArrayPointer(b->xr);
+    /* back-substitution: dU_j = p_j + P_j dY_j */
+    for (size_t j = 0; j < b->nodes; j++)
+        for (int i = 0; i < nv; i++) x[off_node(b, j) + (size_t)i] = yr[j * (size_t)nv + (size_t)i];
+    for (size_t j = 0; j + 1 < b->nodes; j++) {
+        const double *p = b->pst + j * (size_t)ns, *P = b->pmat + j * (size_t)(ns * nv);
+        const double *dY = yr + j * (size_t)nv;
+        for (int s = 0; s < k; s++)
+            for (int i = 0; i < nv; i++) {
+                int e = s * nv + i;
+                double acc = p[e];
+                for (int q = 0; q < nv; q++) acc += P[e * nv + q] * dY[q];
+                x[off_stage(b, j, s) + (size_t)i] = acc;
+            }
+    }
+    return 0;
+}
+
+static SUNLinearSolver_Type ls_gettype(SUNLinearSolver LS)
+{
+    (void)LS;
+    return SUNLINEARSOLVER_ITERATIVE; /* no matrix for KINSOL to build: we own the Jacobian */
+}
+
+static SUNLinearSolver_ID ls_getid(SUNLinearSolver LS)
+{
+    (void)LS;
+    return SUNLINEARSOLVER_CUSTOM;
+}
+
+static int ls_numiters(SUNLinearSolver LS)
+{
+    (void)LS;
+    return 1;
+}
+
+static realtype ls_resnorm(SUNLinearSolver LS)
+{
+    (void)LS;
+    return 0.0;
+}
+
+static int ls_set_atimes(SUNLinearSolver LS, void *data, SUNATimesFn f)
+{
+    (void)LS;
+    (void)data;
+    (void)f;
+    return 0;
+}
+
+static int ls_set_prec(SUNLinearSolver LS, void *data, SUNPSetupFn s, SUNPSolveFn f)
+{
+    (void)LS;
+    (void)data;
+    (void)s;
+    (void)f;
+    return 0;
+}
+
+static int ls_set_scaling(SUNLinearSolver LS, N_Vector s1, N_Vector s2)
+{
+    (void)LS;
+    (void)s1;
+    (void)s2;
+    return 0;
+}
+
+static int ls_free(SUNLinearSolver LS)
+{
+    SUNLinSolFreeEmpty(LS);
+    return 0;
+}
+
+/* KINSOL calls the linear solver's setup only when a preconditioner setup exists: these
+ * no-ops switch that on (the real work is ls_setup above). */
+static int kin_psetup(N_Vector u, N_Vector us, N_Vector f, N_Vector fs, void *data)
+{
+    (void)u, (void)us, (void)f, (void)fs, (void)data;
+    return 0;
+}
+
+static int kin_psolve(N_Vector u, N_Vector us, N_Vector f, N_Vector fs, N_Vector v, void *data)
+{
+    (void)u, (void)us, (void)f, (void)fs, (void)v, (void)data;
+    return 0;
+}
+
+haff_bvp *haff_bvp_alloc(const haff_closure *c, size_t nodes, int stages)
+{
+    if (!c || c->nvar < 1 || c->nvar > HAFF_BVP_MAXVAR || c->nbottom < 0 ||
+        c->nbottom > c->nvar) {
+        GV_FAIL(GV_EINTERNAL, "bad closure table");
+        return NULL;
+    }
+    if (nodes < 2) {
+        GV_FAIL(GV_EINVAL, "points = %zu: the mesh needs at least 2 points", nodes);
+        return NULL;
+    }
+    haff_bvp *b = calloc(1, sizeof *b);
+    if (!b) goto nomem;
+    b->cl = c;
+    b->nodes = nodes;
+    b->k = stages;
+    b->nv = c->nvar;
+    b->nb = c->nbottom;
+    if (haff_gauss_collocation(stages, b->c, b->w, b->a)) goto fail;
+    b->n = off_node(b, nodes - 1) + (size_t)b->nv;
+    size_t nint = nodes - 1, ns = (size_t)(stages * b->nv), nv = (size_t)b->nv;
+    b->mesh = malloc(nodes * sizeof *b->mesh);
+    b->fst = malloc(ns * sizeof *b->fst);
+    b->jst = malloc(ns * nv * sizeof *b->jst);
+    b->ynode = malloc(nodes * nv * sizeof *b->ynode);
+    b->ystage = malloc(nint * ns * sizeof *b->ystage);
+    b->jall = malloc(nint * ns * nv * sizeof *b->jall);
+    b->mlu = malloc(nint * ns * ns * sizeof *b->mlu);
+    b->piv = malloc(nint * ns * sizeof *b->piv);
+    b->pst = malloc(nint * ns * sizeof *b->pst);
+    b->pmat = malloc(nint * ns * nv * sizeof *b->pmat);
+    if (!b->pmat || !b->mesh || !b->fst || !b->jst || !b->ynode || !b->ystage || !b->jall || !b->mlu ||
+        !b->piv || !b->pst)
+        goto nomem;
+    if (SUNContext_Create(NULL, &b->ctx)) goto libfail;
+    b->u = N_VNew_Serial((sunindextype)b->n, b->ctx);
+    b->scale = N_VNew_Serial((sunindextype)b->n, b->ctx);
+    sunindextype nr = (sunindextype)(nodes * nv);
+    b->xr = N_VNew_Serial(nr, b->ctx);
+    b->br = N_VNew_Serial(nr, b->ctx);
+    if (!b->u || !b->scale || !b->xr || !b->br) goto libfail;
+    N_VConst(1.0, b->scale);
+    sunindextype ml = b->nb + b->nv - 1, mu = 2 * b->nv - 1 - b->nb;
+    if (mu < b->nv - 1) mu = b->nv - 1;
+    b->Jr = SUNBandMatrix(nr, mu, ml, b->ctx);
+    if (!b->Jr) goto libfail;
+    b->LSr = SUNLinSol_Band(b->xr, b->Jr, b->ctx);
+    if (!b->LSr || SUNLinSolInitialize(b->LSr)) goto libfail;
+    b->LS = SUNLinSolNewEmpty(b->ctx);
+    if (!b->LS) goto libfail;
+    b->LS->content = b;
+    b->LS->ops->gettype = ls_gettype;
+    b->LS->ops->getid = ls_getid;
+    b->LS->ops->setatimes = ls_set_atimes;
+    b->LS->ops->setpreconditioner = ls_set_prec;
+    b->LS->ops->setscalingvectors = ls_set_scaling;
+    b->LS->ops->setup = ls_setup;
+    b->LS->ops->solve = ls_solve;
+    b->LS->ops->numiters = ls_numiters;
+    b->LS->ops->resnorm = ls_resnorm;
+    b->LS->ops->free = ls_free;
+    b->kmem = KINCreate(b->ctx);
+    if (!b->kmem) goto libfail;
+    if (KINInit(b->kmem, residual, b->u) || KINSetUserData(b->kmem, b) ||
+        KINSetErrHandlerFn(b->kmem, kin_err, NULL) ||
+        KINSetLinearSolver(b->kmem, b->LS, NULL) ||
+        KINSetPreconditioner(b->kmem, kin_psetup, kin_psolve) ||
+        KINSetMaxSetupCalls(b->kmem, 1) || KINSetNumMaxIters(b->kmem, 200) ||
+        KINSetScaledStepTol(b->kmem, 1e-300))
+        goto libfail;
+    return b;
+nomem:
+    GV_FAIL(GV_ENOMEM, "out of memory for a BVP workspace of %zu points", nodes);
+    goto fail;
+libfail:
+    GV_FAIL(GV_ELIB, "SUNDIALS allocation/setup failed for a BVP of %zu points", nodes);
+fail:
+    haff_bvp_free(b);
+    return NULL;
+}
+
+void haff_bvp_free(haff_bvp *b)
+{
+    if (!b) return;
+    if (b->kmem) KINFree(&b->kmem);
+    if (b->LS) SUNLinSolFree(b->LS);
+    if (b->LSr) SUNLinSolFree(b->LSr);
+    if (b->Jr) SUNMatDestroy(b->Jr);
+    if (b->u) N_VDestroy(b->u);
+    if (b->scale) N_VDestroy(b->scale);
+    if (b->xr) N_VDestroy(b->xr);
+    if (b->br) N_VDestroy(b->br);
+    if (b->ctx) SUNContext_Free(&b->ctx);
+    free(b->mesh);
+    free(b->fst);
+    free(b->jst);
+    free(b->ynode);
+    free(b->ystage);
+    free(b->jall);
+    free(b->mlu);
+    free(b->piv);
+    free(b->pst);
+    free(b->pmat);
+    free(b);
+}
+
+int haff_bvp_solve(haff_bvp *b, const void *par, const double *mesh, const double *Yguess,
+                   double tol, haff_bvp_stats *st)
+{
+    const int nv = b->nv, k = b->k;
+    for (size_t j = 0; j + 1 < b->nodes; j++)
+        if (!(mesh[j + 1] > mesh[j]))
+            return GV_FAIL(GV_EINVAL, "BVP mesh is not increasing at point %zu", j);
+    memcpy(b->mesh, mesh, b->nodes * sizeof *mesh);
+    b->par = par;
+    double *u = N_VGetArrayPointer(b->u);
+    for (size_t j = 0; j < b->nodes; j++) {
+        if (Yguess)
+            memcpy(u + off_node(b, j), Yguess + j * (size_t)nv, (size_t)nv * sizeof *u);
+        else
+            b->cl->guess(par, mesh[j], u + off_node(b, j));
+    }
+    for (size_t j = 0; j + 1 < b->nodes; j++)
+        for (int s = 0; s < k; s++) {
+            double *U = u + off_stage(b, j, s);
+            if (Yguess) {
+                const double *Y0 = u + off_node(b, j), *Y1 = u + off_node(b, j + 1);
+                for (int i = 0; i < nv; i++) U[i] = Y0[i] + b->c[s] * (Y1[i] - Y0[i]);
+            } else {
+                b->cl->guess(par, mesh[j] + b->c[s] * (mesh[j + 1] - mesh[j]), U);
+            }
+        }
+    /* A Newton step may be as long as the problem needs: the default cap (1000 |u0|) stops
+     * cold starts far from the solution. */
+    double unorm = N_VMaxNorm(b->u);
+    KINSetMaxNewtonStep(b->kmem, 1e8 * (1.0 + unorm));
+    KINSetFuncNormTol(b->kmem, tol);
+    int flag = KINSol(b->kmem, b->u, KIN_LINESEARCH, b->scale, b->scale);
+    if (st) {
+        memset(st, 0, sizeof *st);
+        KINGetNumNonlinSolvIters(b->kmem, &st->newton_iters);
+        KINGetNumFuncEvals(b->kmem, &st->fevals);
+        KINGetFuncNorm(b->kmem, &st->fnorm);
+        st->kinsol_flag = flag;
+    }
+    if (flag < 0)
+        return GV_FAIL(GV_ECONV, "KINSOL failed on %zu points: %s (%s)", b->nodes,
+                       KINGetReturnFlagName(flag), gv_errmsg());
+    for (size_t j = 0; j < b->nodes; j++)
+        memcpy(b->ynode + j * (size_t)nv, u + off_node(b, j), (size_t)nv * sizeof *u);
+    for (size_t j = 0; j + 1 < b->nodes; j++)
+        for (int s = 0; s < k; s++)
+            memcpy(b->ystage + (j * (size_t)k + (size_t)s) * (size_t)nv, u + off_stage(b, j, s),
+                   (size_t)nv * sizeof *u);
+    return GV_OK;
+}
+
+const double *haff_bvp_node_values(const haff_bvp *b)
+{
+    return b->ynode;
+}
+
+const double *haff_bvp_stage_values(const haff_bvp *b)
+{
+    return b->ystage;
+}
+
+const double *haff_bvp_abscissae(const haff_bvp *b)
+{
+    return b->c;
+}
+
+const double *haff_bvp_weights(const haff_bvp *b)
+{
+    return b->w;
+}
+
+size_t haff_bvp_nodes(const haff_bvp *b)
+{
+    return b->nodes;
+}
+
+int haff_bvp_stages(const haff_bvp *b)
+{
+    return b->k;
+}
+
+const double *haff_bvp_mesh(const haff_bvp *b)
+{
+    return b->mesh;
+}
+

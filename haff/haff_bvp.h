@@ -1,0 +1,75 @@
+/* haff_bvp.h: steady 1D boundary-value problems of the Haff family, solved by Gauss-Legendre
+ * collocation on SUNDIALS KINSOL with a banded Jacobian.
+ *
+ * A closure describes a first-order system dY/dy = f(y, Y) of `nvar` unknowns on a mesh
+ * y_0 < y_1 < ... < y_N, with `nbottom` conditions at y_0 and nvar - nbottom at y_N. The BVP
+ * code only sees this table; the quasi-incompressible closure is haff_qi.c, the compressible
+ * closures (a later step) plug in the same way.
+ *
+ * Discretisation: k-stage Gauss-Legendre collocation (implicit Runge-Kutta) on each interval.
+ * Unknowns are the node values Y_j and the stage values U_{j,s}:
+ *     U_{j,s} = Y_j + h_j sum_m a_{sm} f(y_j + c_m h_j, U_{j,m})      (s = 1..k)
+ *     Y_{j+1} = Y_j + h_j sum_s b_s  f(y_j + c_s h_j, U_{j,s})
+ * which is of order 2k at the nodes for smooth solutions (Ascher, Mattheij & Russell, "Numerical
+ * Solution of BVPs for ODEs", SIAM 1995, Sec. 5.4). Ordering the unknowns interval by interval
+ * makes the Jacobian banded with bandwidths O(k nvar), so a solve costs O(N).
+ */
+#ifndef HAFF_BVP_H
+#define HAFF_BVP_H
+
+#include <stddef.h>
+
+#define HAFF_BVP_MAXVAR 4
+#define HAFF_BVP_MAXSTAGES 6
+
+typedef struct {
+    const char *name;
+    int nvar;    /* unknowns per point, <= HAFF_BVP_MAXVAR */
+    int nbottom; /* conditions at the first mesh point; nvar - nbottom at the last */
+    /* f = dY/dy at (y, Y); dfdY[i*nvar + j] = d f_i / d Y_j. Return 0, or > 0 if Y is outside
+     * the closure's domain (KINSOL then shortens the step). */
+    int (*rhs)(const void *par, double y, const double *Y, double *f, double *dfdY);
+    /* Boundary residuals at the bottom (top = 0, nbottom of them) or the top (top = 1,
+     * nvar - nbottom); dres[i*nvar + j] = d res_i / d Y_j. Same return convention. */
+    int (*bc)(const void *par, int top, const double *Y, double *res, double *dres);
+    /* An initial guess for Y at y. */
+    void (*guess)(const void *par, double y, double *Y);
+} haff_closure;
+
+typedef struct {
+    long newton_iters;  /* nonlinear iterations of the last solve */
+    long fevals;        /* residual evaluations */
+    double fnorm;       /* final scaled residual norm (max norm) */
+    int kinsol_flag;    /* KINSol's return value */
+} haff_bvp_stats;
+
+typedef struct haff_bvp haff_bvp;
+
+/* Workspace for `nodes` mesh points (nodes >= 2) and `stages` Gauss points per interval
+ * (1..HAFF_BVP_MAXSTAGES). Everything KINSOL needs is allocated here once, so repeated solves
+ * allocate nothing. NULL on failure (error recorded). */
+haff_bvp *haff_bvp_alloc(const haff_closure *c, size_t nodes, int stages);
+void haff_bvp_free(haff_bvp *b);
+
+/* Solve on `mesh` (nodes increasing values) with closure parameters `par`. The initial guess
+ * is `Yguess` (nvar values per node; stage values interpolated linearly) or, when NULL, the
+ * closure's guess function. Returns GV_OK, GV_ECONV when KINSOL fails, GV_EINVAL for a bad
+ * mesh. `tol` is the max-norm tolerance on the residuals. */
+int haff_bvp_solve(haff_bvp *b, const void *par, const double *mesh, const double *Yguess,
+                   double tol, haff_bvp_stats *st);
+
+/* After a successful solve: node values (nodes*nvar, node-major) and stage values
+ * ((nodes-1)*stages*nvar), stage abscissae in [0,1] and quadrature weights (stages each). */
+const double *haff_bvp_node_values(const haff_bvp *b);
+const double *haff_bvp_stage_values(const haff_bvp *b);
+const double *haff_bvp_abscissae(const haff_bvp *b);
+const double *haff_bvp_weights(const haff_bvp *b);
+size_t haff_bvp_nodes(const haff_bvp *b);
+int haff_bvp_stages(const haff_bvp *b);
+const double *haff_bvp_mesh(const haff_bvp *b);
+
+/* Gauss-Legendre collocation coefficients on [0,1]: c (k), b (k), a (k*k, row-major).
+ * GV_OK or an error. Exposed for tests. */
+int haff_gauss_collocation(int k, double *c, double *b, double *a);
+
+#endif

@@ -1,0 +1,98 @@
+/* haff_qi.h: Haff's steady equations of a vibrated bed in the quasi-incompressible (QI) limit
+ * (J. Lee, Sec. 3), in closed form, as the paper's approximations, and as a BVP closure.
+ *
+ * Units are CGS. With u = sqrt(T) the steady energy balance (paper Eq. (nenergy)) and
+ * hydrostatics with p = t d rho T / s (Eqs. (nmom), (intp)) give (Eq. (st1))
+ *     u'' - u'/(H - y) - u/l^2 = 0,     l = d sqrt(r/gamma),
+ * whose solution regular at the free surface is u = A I0((H - y)/l). Here y0 = H, the rest
+ * height: with the mass coordinate m(y) = int_0^y rho, hydrostatics gives p = g (M - m) exactly
+ * and QI (rho = rho0) turns p(y0) = 0 into y0 = M/rho0 = H.
+ *
+ * Boundary condition at the plate (paper Eq. (bc), derived there from the energy balance
+ * across the wall): (1 - e_w^2) T - (1 + e_w)^2 v_w^2 = (r d / a) dT/dy at y = 0. Inserting
+ * the exact solution (dT/dy = -(2/l) A^2 I0 I1 at y = 0) gives
+ *     A^2 = (1+e_w)^2 v_w^2 / [ (1 - e_w^2) I0(z0)^2 + (2 r d/(a l)) I0(z0) I1(z0) ],  z0 = H/l,
+ * with a PLUS sign before the 2rd/(al) term (the paper prints a minus: see README and
+ * tests/haff/test_qi.c). T(0) = B^2 v_w^2 with B^2 = (1+e_w)^2 / [(1-e_w^2) + (2rd/(al)) I1/I0].
+ *
+ * The gap s follows from hydrostatics, s = t d T / (g (H - y)) (Eq. (solts) with y0 = H), the
+ * density from rho = m/(d + s)^D (Eq. (sandr), D = 3 in the paper), and the expansion of the
+ * centre of mass, to first order in s/d in the mass coordinate:
+ *     y_exp = (1/M) int_0^M [y(m) - m/rho0] dm,  dy/dm = (1 + s/d)^D / rho0 ~ (1 + D s/d)/rho0
+ *           = (D/(d H)) int_0^H s (H - y) dy = (D t / (g H)) int_0^H T dy,
+ * finite although s itself diverges like 1/(H - y) at the surface.
+ */
+#ifndef HAFF_QI_H
+#define HAFF_QI_H
+
+#include "haff_bvp.h"
+
+typedef struct {
+    double x;        /* wall velocity scale v_w = A f (cm/s), the paper's scaling variable */
+    double H;        /* rest height of the pile = y0 (cm) */
+    double t, r, gamma, a; /* Haff's undetermined constants (dimensionless) */
+    double e_w;      /* particle-wall restitution coefficient */
+    double d;        /* mean particle diameter (cm) */
+    double D;        /* exponent in rho = m/(d + s)^D */
+    double g;        /* gravity (cm/s^2) */
+    double rho_rest; /* density of the rest pile rho0 = m/d^D (units of the output rho) */
+} haff_qi_params;
+
+/* l = d sqrt(r/gamma) (cm). */
+double haff_qi_l(const haff_qi_params *p);
+
+/* Check every parameter; GV_EINVAL with a message naming the first bad one. */
+int haff_qi_check(const haff_qi_params *p);
+
+/* Exact solution. */
+double haff_qi_B2(const haff_qi_params *p);            /* T(0)/v_w^2 */
+double haff_qi_lnT(const haff_qi_params *p, double y); /* ln T(y), y in [0, H]; -inf if x=0 */
+/* d ln T / dy at y (exact). */
+double haff_qi_dlnT(const haff_qi_params *p, double y);
+/* y_exp by adaptive quadrature of the scaled integrand; *relerr gets GSL's estimate. */
+int haff_qi_yexp(const haff_qi_params *p, double *yexp, double *relerr);
+
+/* ln s(y) = ln(t d T / (g (H - y))) and rho(s) = rho_rest (d/(d+s))^D. */
+double haff_qi_ln_s(const haff_qi_params *p, double lnT, double y);
+double haff_qi_rho(const haff_qi_params *p, double s);
+
+/* The paper's approximate forms, built on I0(z) ~ e^z / sqrt(2 pi z) (Eq. (asymi)).
+ * B^2 uses I1/I0 ~ 1 - 1/(2 z0) and the corrected sign; T(y) is Eq. (tsol) with the corrected
+ * factor sqrt(y0/(y0 - y)); s from Eq. (solts); y_exp is Eq. (ts) evaluated as the paper does
+ * (s ~ t d B^2 v^2 exp(-2y/l) / (g H) near the plate), i.e. t B^2 l v_w^2 / (2 g H), with the
+ * prefactor made dimensionally consistent (see README). */
+double haff_qi_paper_B2(const haff_qi_params *p);
+double haff_qi_paper_lnT(const haff_qi_params *p, double y);
+double haff_qi_paper_yexp(const haff_qi_params *p);
+/* B^2 exactly as printed in the paper (minus sign before 2rd/(al)); for the tests that show
+ * why it is rejected. May be negative or infinite. */
+double haff_qi_paper_B2_printed(const haff_qi_params *p);
+
+/* Asymptotic expansion I0(z) ~ e^z / sqrt(2 pi z) * sum_{k<n} a_k z^-k, a_k = ((2k-1)!!)^2 /
+ * (k! 8^k) (Abramowitz & Stegun 9.7.1), n >= 1 terms. Returns the value divided by e^z
+ * (compare with gsl_sf_bessel_I0_scaled). */
+double haff_i0_asym_scaled(double z, int nterms);
+
+/* The QI closure for haff_bvp: unknowns Y = (ln T, chi) with chi = d ln u / d xi = I1/I0,
+ * xi = (H - y)/l, on y in [0, H]:
+ *     d lnT/dy = -(2/l) chi,      d chi/dy = -(1 - chi^2)/l + chi/(H - y),
+ * bottom: lnT + ln[(1 - e_w^2) + (2 r d/(a l)) chi] - ln[(1 + e_w)^2 v_w^2] = 0 (Eq. (bc)),
+ * top: chi = 0 (regularity at the free surface: the K0 solution has chi -> infinity there,
+ * and the conductive flux -K rho T'/2 ~ (H - y) sqrt(T) chi vanishes). */
+extern const haff_closure haff_closure_qi;
+
+/* Parameters of the QI closure, derived once from haff_qi_params (x > 0 required). */
+typedef struct {
+    double H, l, inv_l, c_wall; /* c_wall = 2 r d / (a l) */
+    double one_m_e2;            /* 1 - e_w^2 */
+    double ln_drive;            /* ln[(1 + e_w)^2 v_w^2] */
+    double z0;
+} haff_qi_bvp_par;
+
+int haff_qi_bvp_setup(const haff_qi_params *p, haff_qi_bvp_par *bp);
+
+/* A mesh of `nodes` points on [0, H], graded geometrically towards the free surface where the
+ * solution varies on the scale l: xi_j = (1 + z0)^(1 - j/(nodes-1)) - 1, y_j = H - l xi_j. */
+void haff_qi_mesh(const haff_qi_params *p, size_t nodes, double *mesh);
+
+#endif
