@@ -222,6 +222,7 @@ double md_ycenter(const md_system *sys, double *scratch);
 /* Results of one run. Profiles have ncell entries; NaN where a cell never held mass. */
 typedef struct {
     double y_cm_rest, y_cm_vib, y_center_rest, y_center_vib, np_over_n;
+    double v_rms_rest; /* rms particle speed at the end of the relaxation (cm/s) */
     double *rho, *vx, *vy, *T, *T_snap;
     long steps;
     double wall_seconds;

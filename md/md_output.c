@@ -51,12 +51,13 @@ static size_t used_cells(const md_result *res)
     return top;
 }
 
-enum { S_YCM_REST, S_YCM_VIB, S_YEXP, S_YC_REST, S_YC_VIB, S_YC_EXP, S_NP, S_COUNT };
-static const char *const scalar_name[S_COUNT] = {"y_cm_rest",     "y_cm_vib",     "y_exp",
-                                                  "y_center_rest", "y_center_vib", "y_center_exp",
-                                                  "np_over_n"};
+enum { S_YCM_REST, S_YCM_VIB, S_YEXP, S_YC_REST, S_YC_VIB, S_YC_EXP, S_NP, S_VRMS, S_COUNT };
+static const char *const scalar_name[S_COUNT] = {
+    "y_cm_rest",    "y_cm_vib",     "y_exp",     "y_center_rest",
+    "y_center_vib", "y_center_exp", "np_over_n", "v_rms_rest"};
 
-/* Value of scalar `which` in run r (cm, or pairs per particle for np_over_n). */
+/* Value of scalar `which` in run r (cm; pairs per particle for np_over_n; cm/s for
+ * v_rms_rest). */
 static double scalar_of(const md_run_result *r, int which)
 {
     switch (which) {
@@ -66,7 +67,8 @@ static double scalar_of(const md_run_result *r, int which)
     case S_YC_REST: return r->y_center_rest;
     case S_YC_VIB: return r->y_center_vib;
     case S_YC_EXP: return r->y_center_vib - r->y_center_rest;
-    default: return r->np_over_n;
+    case S_NP: return r->np_over_n;
+    default: return r->v_rms_rest;
     }
 }
 

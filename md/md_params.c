@@ -52,7 +52,7 @@ static const gv_key md_keys[] = {
     {"top_gap", GV_KEY_REAL, "1e4", 0, 1e9, GV_LO_OPEN, NULL,
      "top plate height above the bottom plate (cm); paper: 1e5 mean radii"},
     {"skin", GV_KEY_REAL, "0.05", 0, 10, GV_LO_OPEN, NULL, "neighbour-list skin (cm)"},
-    {"fill_fraction", GV_KEY_REAL, "0.25", 0, 0.45, GV_LO_OPEN, NULL,
+    {"fill_fraction", GV_KEY_REAL, "0.35", 0, 0.45, GV_LO_OPEN, NULL,
      "area fraction of the random insertion region"},
 };
 
@@ -103,7 +103,7 @@ md_params md_params_default(void)
     p.profile_top = 50;
     p.top_gap = 1e4;
     p.skin = 0.05;
-    p.fill_fraction = 0.25;
+    p.fill_fraction = 0.35;
     return p;
 }
 

@@ -98,6 +98,9 @@ int md_protocol_single(const md_params *p, uint64_t seed, md_run_result *out, si
     if (rc) goto fail;
     out->y_cm_rest = md_ycm(sys);
     out->y_center_rest = md_ycenter(sys, ob.yscratch);
+    double v2 = 0;
+    for (size_t i = 0; i < sys->n; i++) v2 += sys->vx[i] * sys->vx[i] + sys->vy[i] * sys->vy[i];
+    out->v_rms_rest = sqrt(v2 / (double)sys->n);
     md_system_start_vibration(sys);
     rc = advance(sys, n_tr, NULL, progress, progress_base + (double)p->relax_steps);
     if (rc) goto fail;

@@ -9,3 +9,9 @@ function(md_test name label)
 endfunction()
 
 md_test(test_md_collision unit)
+md_test(test_md_physics unit)
+
+add_executable(test_md_cli test_md_cli.c)
+target_link_libraries(test_md_cli PRIVATE gv_testlib cjson)
+add_test(NAME test_md_cli COMMAND test_md_cli $<TARGET_FILE:md> ${CMAKE_CURRENT_BINARY_DIR}/cli_scratch)
+set_tests_properties(test_md_cli PROPERTIES LABELS "cli" ENVIRONMENT "${MD_TEST_ENV}")

@@ -1,0 +1,223 @@
+/* test_md_cli.c: the `md` command line: help, bad input (exit 2, a message naming the key,
+ * nothing written), outputs and their keys, determinism for a seed, and the rest pile of the
+ * paper's N = 50, W = 1 scene.
+ *
+ * usage: test_md_cli PATH_TO_MD SCRATCH_DIR
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cjson/cJSON.h>
+
+#include "gv_test.h"
+
+static const char *md_bin, *scratch;
+static char out_path[4096], err_path[4096];
+
+/* Run `md ARGS` with stdout/stderr captured in the scratch directory; returns the exit status. */
+static int run_md(const char *args)
+{
+    char cmd[16384];
+    snprintf(cmd, sizeof cmd, "%s %s", md_bin, args);
+    return gv_test_run(cmd, out_path, err_path);
+}
+
+/* 1 if the captured file contains `needle`. */
+static int file_has(const char *path, const char *needle)
+{
+    char *s = gv_test_slurp(path);
+    int ok = s && strstr(s, needle) != NULL;
+    free(s);
+    return ok;
+}
+
+static void test_help(void)
+{
+    GV_CHECK(run_md("--help") == 0, "md --help exits 0");
+    GV_CHECK(file_has(out_path, "md run") && file_has(out_path, "md bench"),
+             "md --help names both commands");
+    GV_CHECK(run_md("run --help") == 0, "md run --help exits 0");
+    GV_CHECK(file_has(out_path, "integrator") && file_has(out_path, "cell_h") &&
+                 file_has(out_path, "top_gap") && file_has(out_path, "mass"),
+             "md run --help lists the scene keys");
+    GV_CHECK(run_md("bench --help") == 0, "md bench --help exits 0");
+    GV_CHECK(run_md("frobnicate") == 2, "unknown command exits 2");
+}
+
+/* One bad-input case: exit 2, stderr names `needle`, the output directory is not created. */
+static void bad_case(const char *args, const char *needle)
+{
+    char dir[4200], full[8600], what[9000];
+    snprintf(dir, sizeof dir, "%s/bad_out", scratch);
+    snprintf(full, sizeof full, "run %s -o %s", args, dir);
+    int st = run_md(full);
+    snprintf(what, sizeof what, "'%s' exits 2", args);
+    GV_CHECK(st == 2, what);
+    snprintf(what, sizeof what, "'%s': message names '%s'", args, needle);
+    GV_CHECK(file_has(err_path, needle), what);
+    snprintf(what, sizeof what, "'%s': no output directory", args);
+    GV_CHECK(!gv_test_exists(dir), what);
+}
+
+static void test_bad_input(void)
+{
+    bad_case("--set foo=1", "foo");
+    bad_case("--set N=0", "N");
+    bad_case("--set N=2.5", "N");
+    bad_case("--set dt=0", "dt");
+    bad_case("--set dt=-1e-6", "dt");
+    bad_case("--set A=-0.1", "A");
+    bad_case("--set dt=2e-5", "t_c/5"); /* t_c = 4.55e-5 for the mean pair */
+    bad_case("--set radius_sd=0.1", "radius_sd");
+    bad_case("--set radius_sd=0.05", "radius_sd");
+    bad_case("--set integrator=rk4", "integrator");
+    bad_case("--set mass=cube", "mass");
+    bad_case("--set W=0.3", "W");
+    bad_case("--set f=0", "f");
+    bad_case("--set gamma_n=1e7", "overdamped");
+    bad_case("--set top_gap=1", "top_gap");
+    bad_case("--set kn=abc", "kn");
+    bad_case("--bogus", "--bogus");
+    char scene[4200], args[8600];
+    snprintf(scene, sizeof scene, "%s/bad.scene", scratch);
+    FILE *f = fopen(scene, "w");
+    if (f) {
+        fputs("N = 50\nW = 1\nthis line is wrong\n", f);
+        fclose(f);
+    }
+    snprintf(args, sizeof args, "%s", scene);
+    bad_case(args, "bad.scene:3");
+    snprintf(args, sizeof args, "%s/no_such.scene", scratch);
+    bad_case(args, "no_such.scene");
+}
+
+/* The data lines (not '#') of a file, malloc'd. */
+static char *data_lines(const char *path)
+{
+    char *s = gv_test_slurp(path);
+    if (!s) return NULL;
+    char *out = malloc(strlen(s) + 1), *o = out;
+    if (!out) {
+        free(s);
+        return NULL;
+    }
+    for (char *line = s; *line;) {
+        char *nl = strchr(line, '\n');
+        size_t len = nl ? (size_t)(nl - line) + 1 : strlen(line);
+        if (line[0] != '#') {
+            memcpy(o, line, len);
+            o += len;
+        }
+        line += len;
+    }
+    *o = '\0';
+    free(s);
+    return out;
+}
+
+/* A short protocol (N = 30, W = 1) so the determinism test is fast. */
+#define SHORT "--set N=30 --set relax_steps=20000 --set transient_cycles=2 " \
+              "--set measure_cycles=10 --set runs=2 --set A=0.04"
+
+static void test_determinism_and_outputs(void)
+{
+    char args[8600], f1[4300], f2[4300], f3[4300];
+    for (int k = 0; k < 3; k++) {
+        snprintf(args, sizeof args, "run " SHORT " --set seed=%d -o %s/det%d --quiet",
+                 k < 2 ? 17 : 18, scratch, k);
+        GV_CHECK(run_md(args) == 0, "short run succeeds");
+    }
+    snprintf(f1, sizeof f1, "%s/det0/fields.csv", scratch);
+    snprintf(f2, sizeof f2, "%s/det1/fields.csv", scratch);
+    snprintf(f3, sizeof f3, "%s/det2/fields.csv", scratch);
+    char *a = data_lines(f1), *b = data_lines(f2), *c = data_lines(f3);
+    GV_CHECK(a && b && c && strlen(a) > 200, "fields.csv written with data");
+    GV_CHECK(a && b && strcmp(a, b) == 0, "same seed: byte-identical fields");
+    GV_CHECK(a && c && strcmp(a, c) != 0, "different seed: different fields");
+    free(a);
+    free(b);
+    free(c);
+    GV_CHECK(file_has(f1, "# param seed = 17") && file_has(f1, "# version:"),
+             "fields.csv header carries seed and version");
+    GV_CHECK(file_has(f1, "k,y_lo,y,rho,rho_sem"), "fields.csv column header");
+
+    /* --json: the summary on stdout, with the documented keys */
+    snprintf(args, sizeof args, "run " SHORT " --set seed=17 -o %s/det3 --json", scratch);
+    GV_CHECK(run_md(args) == 0, "--json run succeeds");
+    char *js = gv_test_slurp(out_path);
+    cJSON *o = js ? cJSON_Parse(js) : NULL;
+    GV_CHECK(o != NULL, "stdout is JSON");
+    const char *scalars[] = {"y_exp", "y_cm_rest", "y_center_exp", "np_over_n"};
+    for (int k = 0; o && k < 4; k++) {
+        cJSON *x = cJSON_GetObjectItem(o, scalars[k]);
+        GV_CHECK(x && cJSON_IsNumber(cJSON_GetObjectItem(x, "mean")) &&
+                     cJSON_IsNumber(cJSON_GetObjectItem(x, "sem")),
+                 scalars[k]);
+    }
+    cJSON *bot = o ? cJSON_GetObjectItem(o, "bottom") : NULL;
+    GV_CHECK(bot && cJSON_GetObjectItem(bot, "rho") && cJSON_GetObjectItem(bot, "T") &&
+                 cJSON_GetObjectItem(bot, "T_snapshot"),
+             "bottom {rho, T, T_snapshot}");
+    cJSON *prof = o ? cJSON_GetObjectItem(o, "profile") : NULL;
+    const char *cols[] = {"y", "rho", "rho_sem", "T", "T_sem", "T_snapshot", "vx", "vy"};
+    for (int k = 0; prof && k < 8; k++)
+        GV_CHECK(cJSON_IsArray(cJSON_GetObjectItem(prof, cols[k])), cols[k]);
+    GV_CHECK(o && cJSON_IsNumber(cJSON_GetObjectItem(o, "steps")) &&
+                 cJSON_IsNumber(cJSON_GetObjectItem(o, "wall_seconds")) &&
+                 cJSON_IsNumber(cJSON_GetObjectItem(o, "ns_per_particle_step")),
+             "steps, wall_seconds, ns_per_particle_step");
+    cJSON *pv = o ? cJSON_GetObjectItem(o, "provenance") : NULL;
+    GV_CHECK(pv && cJSON_IsString(cJSON_GetObjectItem(pv, "seed")) &&
+                 cJSON_IsString(cJSON_GetObjectItem(pv, "version")) &&
+                 cJSON_IsObject(cJSON_GetObjectItem(pv, "parameters")),
+             "provenance {seed, version, parameters}");
+    /* steps = runs x (relax + (transient + measure) cycles x 4000 steps per cycle at f = 50) */
+    if (o)
+        gv_check_close(cJSON_GetObjectItem(o, "steps")->valuedouble,
+                       2.0 * (20000 + 12 * 4000), 0, 0.5, "steps counted");
+    cJSON_Delete(o);
+    free(js);
+    char sj[4300];
+    snprintf(sj, sizeof sj, "%s/det3/summary.json", scratch);
+    GV_CHECK(gv_test_exists(sj), "summary.json written");
+}
+
+/* The rest pile of N = 50 disks in W = 1: the paper says its height is "little smaller than 2".
+ * Height of the equivalent uniform slab: H = 2 y_cm_rest (y_cm of a slab [0, H] is H/2). */
+static void test_rest_pile(void)
+{
+    char args[8600];
+    snprintf(args, sizeof args,
+             "run --set transient_cycles=0 --set measure_cycles=1 -o %s/rest --json", scratch);
+    GV_CHECK(run_md(args) == 0, "rest-pile run succeeds");
+    char *js = gv_test_slurp(out_path);
+    cJSON *o = js ? cJSON_Parse(js) : NULL;
+    cJSON *y = o ? cJSON_GetObjectItem(cJSON_GetObjectItem(o, "y_cm_rest"), "mean") : NULL;
+    double h = y ? 2 * y->valuedouble : -1;
+    printf("# rest pile N = 50, W = 1: H = 2 y_cm_rest = %.4f\n", h);
+    GV_CHECK(h > 1.6 && h < 2.0, "rest pile height a little under 2 (paper Sec. 2.2)");
+    cJSON_Delete(o);
+    free(js);
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 3) {
+        fprintf(stderr, "usage: test_md_cli PATH_TO_MD SCRATCH_DIR\n");
+        return 2;
+    }
+    md_bin = argv[1];
+    scratch = argv[2];
+    char cmd[8400];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s' && mkdir -p '%s'", scratch, scratch);
+    if (gv_test_run(cmd, NULL, NULL) != 0) return 2;
+    snprintf(out_path, sizeof out_path, "%s/stdout.txt", scratch);
+    snprintf(err_path, sizeof err_path, "%s/stderr.txt", scratch);
+    test_help();
+    test_bad_input();
+    test_determinism_and_outputs();
+    test_rest_pile();
+    return gv_test_summary("test_md_cli");
+}

@@ -1,0 +1,385 @@
+/* test_md_physics.c: energy conservation in the elastic limit, Coulomb saturation of the
+ * tangential force, the periodic seam, completeness of the neighbour list, the shear history
+ * across list rebuilds, and blow-up detection. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "gv_error.h"
+#include "gv_test.h"
+#include "md_test_util.h"
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+/* Largest |E(t) - E(0)| / KE(0) over 0.1 s of 20 elastic particles (gamma_n = 0, mu = 0) in a
+ * box of width 1 under gravity with fixed plates, started at random positions with random
+ * velocities of ~50 cm/s. Returns NaN on failure. */
+static double energy_drift(const md_integrator_type *integ, double dt)
+{
+    md_params p = test_params(20);
+    p.width = 1;
+    p.gravity = 981;
+    p.gamma_n = 0;
+    p.dt = dt;
+    p.integrator = integ;
+    p.top_gap = 3; /* the plates bound the gas: many particle-wall and pair collisions */
+    md_system *sys = md_system_alloc(&p);
+    if (!sys || md_system_insert(sys, 12345)) {
+        md_system_free(sys);
+        return NAN;
+    }
+    for (size_t i = 0; i < sys->n; i++) {
+        double a = 2 * M_PI * (double)(i * 7 % 20) / 20.0;
+        sys->vx[i] = 50 * cos(a + 0.3);
+        sys->vy[i] = 50 * sin(a + 0.3);
+    }
+    double worst = NAN;
+    if (integ->init(sys)) goto done;
+    double ke0 = 0;
+    for (size_t i = 0; i < sys->n; i++)
+        ke0 += 0.5 * sys->m[i] * (sys->vx[i] * sys->vx[i] + sys->vy[i] * sys->vy[i]);
+    double e0 = md_system_energy(sys);
+    long steps = (long)llround(0.1 / dt);
+    worst = 0;
+    for (long s = 0; s < steps; s++) {
+        if (integ->step(sys)) {
+            worst = NAN;
+            goto done;
+        }
+        if (s % 16 == 0) {
+            /* Verlet's velocity is the full-step one after step(), as is Gear's */
+            double de = fabs(md_system_energy(sys) - e0) / ke0;
+            if (de > worst) worst = de;
+        }
+    }
+done:
+    md_system_free(sys);
+    return worst;
+}
+
+static void test_energy(void)
+{
+    const md_integrator_type *integ[2] = {&md_integrator_gear, &md_integrator_verlet};
+    const double dts[3] = {5e-6, 2.5e-6, 1.25e-6};
+    printf("# elastic limit: max |E - E0| / KE0 over 0.1 s, 20 particles, W = 1\n");
+    for (int g = 0; g < 2; g++) {
+        double err[3];
+        for (int d = 0; d < 3; d++) {
+            err[d] = energy_drift(integ[g], dts[d]);
+            GV_CHECK(isfinite(err[d]), "elastic run completed");
+        }
+        double order = log2(err[0] / err[1]), order2 = log2(err[1] / err[2]);
+        double overall = 0.5 * log2(err[0] / err[2]);
+        printf("  %-7s dt = 5e-6: %.3e   2.5e-6: %.3e   1.25e-6: %.3e   observed order %.2f, "
+               "%.2f (overall %.2f)\n",
+               integ[g]->name, err[0], err[1], err[2], order, order2, overall);
+        char what[128];
+        /* the error bound shrinks with every halving of dt, and over the 4-fold range at
+         * least at first order (the impacts limit both integrators to first order) */
+        snprintf(what, sizeof what, "%s: energy error shrinks at each halving of dt",
+                 integ[g]->name);
+        GV_CHECK(order > 0 && order2 > 0, what);
+        snprintf(what, sizeof what, "%s: overall order of the energy error >= 1",
+                 integ[g]->name);
+        GV_CHECK(overall >= 1, what);
+    }
+}
+
+/* Eq. (fs) in isolation: below the cap the spring -k_s ds, above it -sign(ds) mu |F_n|. */
+static void test_single(void)
+{
+    md_params p = md_params_default();
+    double me = 1.7e-3, ds = 0, fn, fs;
+    /* static: ds = vs dt = 2e-6, k_s ds = 0.02 < mu F_n */
+    md_contact_single(&p, 1e-5, 0, 0.4, me, &ds, &fn, &fs);
+    gv_check_close(ds, 0.4 * p.dt, 1e-15, 0, "ds accumulates vs dt");
+    gv_check_close(fn, p.kn * 1e-5, 1e-15, 0, "F_n = k_n overlap at vn = 0");
+    gv_check_close(fs, -p.ks * 0.4 * p.dt, 1e-15, 0, "F_s = -k_s ds below the cap");
+    /* sliding: ds = 0.01, k_s ds = 100 > mu F_n = 10 */
+    ds = 0.01 - 0.4 * p.dt;
+    md_contact_single(&p, 1e-5, 0, 0.4, me, &ds, &fn, &fs);
+    gv_check_close(fs, -p.mu * fabs(fn), 1e-15, 0, "F_s = -mu |F_n| when saturated");
+    gv_check_close(ds, 0.01, 1e-12, 0, "total rule keeps the whole ds");
+    /* negative ds, and damping that makes F_n negative: the cap uses |F_n| */
+    ds = -0.01;
+    md_contact_single(&p, 1e-7, 2.0, 0, me, &ds, &fn, &fs);
+    GV_CHECK(fn < 0, "F_n < 0 when the dashpot dominates (paper's Eq. (fn) as written)");
+    gv_check_close(fs, p.mu * fabs(fn), 1e-15, 0, "F_s = +mu |F_n| for ds < 0");
+    /* rescale rule clips ds to the cap */
+    p.shear_rule = MD_SHEAR_RESCALE;
+    ds = 0.01;
+    md_contact_single(&p, 1e-5, 0, 0, me, &ds, &fn, &fs);
+    gv_check_close(ds, p.mu * fabs(fn) / p.ks, 1e-14, 0, "rescale: ds = mu |F_n| / k_s");
+    /* frictionless: no history, only gamma_s */
+    p.mu = 0;
+    p.gamma_s = 50;
+    ds = 0;
+    md_contact_single(&p, 1e-5, 0, 3.0, me, &ds, &fn, &fs);
+    gv_check_close(fs, -50 * me * 3.0, 1e-15, 0, "mu = 0: F_s = -gamma_s m_e vs");
+    GV_CHECK(ds == 0, "mu = 0: no shear history");
+}
+
+/* A particle resting on the plate (overlap m g / k_n) slides with vx0 = 5 cm/s. Once the
+ * spring saturates (after ~2 steps) the friction mu m g decelerates it at mu g, so
+ * vx(t) = vx0 - mu g t to within the loading time. The total rule then pulls the particle
+ * back after it stops (ds stays large), the rescale rule leaves it near rest. */
+static void test_sliding(md_shear_rule rule, const md_integrator_type *integ)
+{
+    md_params p = test_params(1);
+    p.gravity = 981;
+    p.mu = 0.2;
+    p.shear_rule = rule;
+    p.integrator = integ;
+    md_system *sys = md_system_alloc(&p);
+    GV_CHECK(sys != NULL, "alloc");
+    if (!sys) return;
+    md_system_set_particle(sys, 0, 0.1);
+    double m = sys->m[0], g = p.gravity, v0 = 5;
+    sys->x[0] = 5;
+    sys->y[0] = 0.1 - m * g / p.kn;
+    sys->vx[0] = v0;
+    int rc = integ->init(sys);
+    long n1 = (long)llround(0.01 / p.dt), n2 = (long)llround(0.04 / p.dt);
+    double v_at_1 = NAN, fs_max = 0;
+    for (long s = 1; !rc && s <= n2; s++) {
+        rc = integ->step(sys);
+        if (s == n1) v_at_1 = sys->vx[0];
+        if (s > 10 && s < n1) {
+            /* saturated: |F_x| = mu |F_y + m g| (the plate's normal force) */
+            double fnorm = fabs(sys->fy[0] + m * g);
+            double ratio = fabs(sys->fx[0]) / (p.mu * fnorm);
+            if (fabs(ratio - 1) > fs_max) fs_max = fabs(ratio - 1);
+        }
+    }
+    GV_CHECK(rc == GV_OK, "sliding run");
+    const char *name = rule == MD_SHEAR_TOTAL ? "total" : "rescale";
+    char what[160];
+    snprintf(what, sizeof what, "%s/%s: |F_s| = mu |F_n| while sliding", name, integ->name);
+    gv_check_close(fs_max, 0, 0, 1e-12, what);
+    /* loading takes ~ mu m g / (k_s v0) = 8e-6 s, shifting v by < mu g 8e-6 = 1.6e-3 */
+    snprintf(what, sizeof what, "%s/%s: vx(0.01 s) = v0 - mu g t", name, integ->name);
+    gv_check_close(v_at_1, v0 - p.mu * g * 0.01, 0, 2e-3, what);
+    /* stop at t = v0/(mu g) = 0.0255 s; at 0.04 s the total rule has pulled it back at about
+     * mu g for 0.0145 s (vx ~ -2.8), the rescale rule leaves a spring oscillation of
+     * amplitude mu g / sqrt(k_s/m) ~ 0.09 cm/s */
+    snprintf(what, sizeof what, "%s/%s: motion after the stop", name, integ->name);
+    if (rule == MD_SHEAR_TOTAL)
+        GV_CHECK(sys->vx[0] < -2, what);
+    else
+        GV_CHECK(fabs(sys->vx[0]) < 0.2, what);
+    md_system_free(sys);
+}
+
+/* Periodic seam: a particle crosses x = W and comes back in at x = 0; two particles that
+ * overlap across the seam repel along x with k_n overlap. Both with one cell column (W = 1)
+ * and many (W = 10). */
+static void test_seam(double W)
+{
+    md_params p = test_params(2);
+    p.width = W;
+    md_system *sys = md_system_alloc(&p);
+    GV_CHECK(sys != NULL, "alloc");
+    if (!sys) return;
+    md_system_set_particle(sys, 0, 0.1);
+    md_system_set_particle(sys, 1, 0.1);
+    /* pair across the seam: centre distance 0.05 + 0.1 = 0.15, overlap 0.05 */
+    sys->x[0] = 0.05;
+    sys->x[1] = W - 0.1;
+    sys->y[0] = sys->y[1] = 3;
+    int rc = p.integrator->init(sys);
+    GV_CHECK(rc == GV_OK, "init");
+    size_t a = pid(sys, 0), b = pid(sys, 1);
+    char what[96];
+    snprintf(what, sizeof what, "W = %g: seam pair pushes particle 0 to +x", W);
+    gv_check_close(sys->fx[a], p.kn * 0.05, 1e-12, 0, what);
+    snprintf(what, sizeof what, "W = %g: seam pair pushes particle 1 to -x", W);
+    gv_check_close(sys->fx[b], -p.kn * 0.05, 1e-12, 0, what);
+    GV_CHECK(sys->contacts == 1, "one contact across the seam");
+    md_system_free(sys);
+
+    /* a free particle crossing the seam */
+    p = test_params(1);
+    p.width = W;
+    sys = md_system_alloc(&p);
+    if (!sys) return;
+    md_system_set_particle(sys, 0, 0.1);
+    sys->x[0] = W - 0.01;
+    sys->y[0] = 3;
+    sys->vx[0] = 30;
+    rc = p.integrator->init(sys);
+    long steps = 20000; /* 0.1 s: 3 cm travelled */
+    for (long s = 0; !rc && s < steps; s++) rc = p.integrator->step(sys);
+    md_neighbor_rebuild(sys); /* x is brought into [0, W) at a rebuild */
+    double want = fmod(W - 0.01 + 30 * 0.1, W);
+    snprintf(what, sizeof what, "W = %g: free particle wraps around the seam", W);
+    gv_check_close(sys->x[0], want, 0, 1e-9, what);
+    GV_CHECK(sys->x[0] >= 0 && sys->x[0] < W, "x in [0, W) after a rebuild");
+    md_system_free(sys);
+}
+
+/* Brute-force count of overlapping pairs (minimum image). */
+static long brute_contacts(const md_system *sys)
+{
+    long c = 0;
+    double W = sys->p.width;
+    for (size_t i = 0; i < sys->n; i++)
+        for (size_t j = i + 1; j < sys->n; j++) {
+            double dx = sys->x[i] - sys->x[j], dy = sys->y[i] - sys->y[j];
+            dx -= W * floor(dx / W + 0.5);
+            double rs = sys->r[i] + sys->r[j];
+            if (dx * dx + dy * dy < rs * rs) c++;
+        }
+    return c;
+}
+
+/* The Verlet list misses no contact: after the force evaluation of many steps of a dense,
+ * vibrated bed, the list's contact count equals the brute-force count. W = 3 (9 columns) and
+ * W = 1 (one column, the paper's box). */
+static void test_list_complete(double W, long n)
+{
+    md_params p = md_params_default();
+    p.n = n;
+    p.width = W;
+    p.amp = 0.1;
+    p.freq = 30;
+    md_system *sys = md_system_alloc(&p);
+    GV_CHECK(sys != NULL, "alloc");
+    if (!sys) return;
+    int rc = md_system_insert(sys, 777);
+    if (!rc) rc = p.integrator->init(sys);
+    long bad = 0, checked = 0;
+    for (long s = 1; !rc && s <= 60000; s++) {
+        if (s == 30000) md_system_start_vibration(sys);
+        rc = p.integrator->step(sys);
+        /* the force of the last step was evaluated at the predicted state, so compare at the
+         * state the force saw: re-evaluate the forces now (a pure function of the state) */
+        if (!rc && s % 997 == 0) {
+            rc = sys->law->compute(sys);
+            if (brute_contacts(sys) != sys->contacts) bad++;
+            checked++;
+        }
+    }
+    char what[96];
+    snprintf(what, sizeof what, "W = %g: run ok", W);
+    GV_CHECK(rc == GV_OK, what);
+    snprintf(what, sizeof what, "W = %g: list contacts == brute force at %ld checks", W,
+             checked);
+    GV_CHECK(bad == 0 && checked > 50, what);
+    md_system_free(sys);
+}
+
+/* Shear displacement of the listed pair (id a, id b), or NaN if the pair is not listed. */
+static double pair_ds(const md_system *sys, uint32_t ida, uint32_t idb)
+{
+    size_t a = pid(sys, ida), b = pid(sys, idb);
+    if (a > b) {
+        size_t t = a;
+        a = b;
+        b = t;
+    }
+    for (size_t k = sys->nb_start[a]; k < sys->nb_start[a + 1]; k++)
+        if (sys->nb_j[k] == b) return sys->nb_ds[k];
+    return NAN;
+}
+
+/* The shear history survives rebuilds (keyed by the pair, not by list position or particle
+ * index): in a settling pile with friction, every pair's ds is the same after a forced
+ * rebuild (which renumbers the particles) as before it. */
+static void test_history_rebuild(void)
+{
+    md_params p = md_params_default();
+    p.n = 40;
+    p.width = 1;
+    md_system *sys = md_system_alloc(&p);
+    int rc = sys ? md_system_insert(sys, 4242) : 1;
+    if (!rc) rc = p.integrator->init(sys);
+    /* 0.75 s: the pile is at rest (the contacts persist) by then */
+    for (long s = 1; !rc && s <= 150000; s++) rc = p.integrator->step(sys);
+    GV_CHECK(rc == GV_OK, "settling run");
+    if (rc) {
+        md_system_free(sys);
+        return;
+    }
+    size_t n = sys->n, nonzero = 0, bad = 0;
+    double *before = malloc(n * n * sizeof *before);
+    if (!before) {
+        md_system_free(sys);
+        return;
+    }
+    for (uint32_t a = 0; a < n; a++)
+        for (uint32_t b = a + 1; b < n; b++) before[a * n + b] = pair_ds(sys, a, b);
+    rc = md_neighbor_rebuild(sys);
+    GV_CHECK(rc == GV_OK, "forced rebuild");
+    for (uint32_t a = 0; a < n; a++)
+        for (uint32_t b = a + 1; b < n; b++) {
+            double d0 = before[a * n + b], d1 = pair_ds(sys, a, b);
+            if (isfinite(d0) && d0 != 0) {
+                nonzero++;
+                if (d1 != d0) bad++;
+            }
+        }
+    printf("# history test: %zu pairs with ds != 0 at the forced rebuild\n", nonzero);
+    GV_CHECK(nonzero >= 20, "the pile has sheared contacts (>= 20 pairs with ds != 0)");
+    GV_CHECK(bad == 0, "every pair keeps its ds (bit for bit) across a rebuild");
+    free(before);
+    md_system_free(sys);
+}
+
+/* Blow-up detection: a huge initial overlap, and a NaN velocity. */
+static void test_blowup(void)
+{
+    md_params p = test_params(2);
+    md_system *sys = md_system_alloc(&p);
+    if (!sys) return;
+    md_system_set_particle(sys, 0, 0.1);
+    md_system_set_particle(sys, 1, 0.1);
+    sys->x[0] = 3;
+    sys->x[1] = 3.05; /* overlap 0.15 = 1.5 radii */
+    sys->y[0] = sys->y[1] = 3;
+    int rc = p.integrator->init(sys);
+    GV_CHECK(rc == GV_EUNSTABLE, "overlap beyond half a radius -> GV_EUNSTABLE");
+    sys->x[1] = 3.5;
+    rc = p.integrator->init(sys);
+    GV_CHECK(rc == GV_OK, "separated again -> ok");
+    sys->vx[0] = NAN;
+    for (int s = 0; s < 10 && rc == GV_OK; s++) rc = p.integrator->step(sys);
+    GV_CHECK(rc == GV_EUNSTABLE, "NaN velocity -> GV_EUNSTABLE within a few steps");
+    md_system_free(sys);
+}
+
+/* Parameter validation of the combinations. */
+static void test_validate(void)
+{
+    md_params p = md_params_default();
+    GV_CHECK(md_params_validate(&p) == GV_OK, "paper defaults are valid");
+    p.dt = 1e-5; /* t_c/5 = 9.1e-6 */
+    GV_CHECK(md_params_validate(&p) == GV_EINVAL, "dt > t_c/5 rejected");
+    p = md_params_default();
+    p.radius_sd = 0.05;
+    GV_CHECK(md_params_validate(&p) == GV_EINVAL, "radius_sd >= radius_mean/2 rejected");
+    p = md_params_default();
+    p.gamma_n = 1e6;
+    GV_CHECK(md_params_validate(&p) == GV_EINVAL, "overdamped contact rejected");
+    p = md_params_default();
+    p.width = 0.5;
+    GV_CHECK(md_params_validate(&p) == GV_EINVAL, "W below two cut-offs rejected");
+}
+
+int main(void)
+{
+    test_single();
+    test_sliding(MD_SHEAR_TOTAL, &md_integrator_gear);
+    test_sliding(MD_SHEAR_TOTAL, &md_integrator_verlet);
+    test_sliding(MD_SHEAR_RESCALE, &md_integrator_gear);
+    test_seam(1);
+    test_seam(10);
+    test_blowup();
+    test_validate();
+    test_history_rebuild();
+    test_list_complete(3, 150);
+    test_list_complete(1, 50);
+    test_energy();
+    return gv_test_summary("test_md_physics");
+}
