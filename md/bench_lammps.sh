@@ -1,0 +1,101 @@
+#!/bin/sh
+# bench_lammps.sh: throughput of `md` against LAMMPS (pair gran/hooke/history) on the same
+# scene, side by side in one run, one core each, one after the other.
+#
+# usage: md/bench_lammps.sh [MD_BINARY] [LMP_BINARY]
+#   defaults: build/bin/md and lmp from PATH. Environment: CASES ("N:W N:W ..."; default
+#   "50:1 1000:20 5000:100"), PSTEPS (timed particle-steps per case, default 2e7),
+#   RELAX (relaxation steps, default 40000), REPEATS (md repeats, default 3).
+#
+# Both codes: paper contact parameters (kn 5e6, kt 1e4, gamma_n 1e3, gamma_t 0, mu 0.2,
+# damping on), dt 5e-6, g 981, radii ~ Gaussian(0.1, 0.02) redrawn outside mean +- 2 sd,
+# density 0.5 with sphere mass (read_data: 4/3 pi r^3 density), no rotation (LAMMPS: fix nve, translational only), 2D
+# (fix enforce2d), bottom plate vibrating with A = 0.05 cm, f = 50 Hz (fix wall/gran ...
+# wiggle y 0.05 0.02), neighbour skin 0.05 cm, checked every step. Each code relaxes RELAX
+# steps with fixed plates, vibrates one period, then the timed window runs PSTEPS/N steps.
+# LAMMPS's time is its "Loop time" of the timed run; md's the median of REPEATS windows.
+# Exit 0 with a message when lmp is not installed.
+set -eu
+
+MD=${1:-build/bin/md}
+LMP=${2:-lmp}
+CASES=${CASES:-"50:1 1000:20 5000:100"}
+PSTEPS=${PSTEPS:-20000000}
+RELAX=${RELAX:-40000}
+REPEATS=${REPEATS:-3}
+
+if ! command -v "$LMP" >/dev/null 2>&1; then
+    echo "bench_lammps.sh: '$LMP' not found; LAMMPS comparison skipped"
+    exit 0
+fi
+if [ ! -x "$MD" ]; then
+    echo "bench_lammps.sh: md binary '$MD' not found (build first)" >&2
+    exit 1
+fi
+
+TMP=$(mktemp -d)
+trap 'rm -rf "$TMP"' EXIT
+
+echo "# md vs LAMMPS, vibrated bed, A = 0.05 cm, f = 50 Hz, dt = 5e-6 s, one core"
+echo "# machine: $(grep -m1 'model name' /proc/cpuinfo 2>/dev/null | sed 's/.*: //') ($(nproc) cores)"
+echo "# LAMMPS: $("$LMP" -h 2>/dev/null | sed -n '2p' | sed 's/^ *//')"
+printf "%7s %5s %10s %10s %10s %12s %12s\n" N W lammps_ns md_gear_ns md_verlet_ns \
+    lammps/gear lammps/verlet
+
+for case in $CASES; do
+    N=${case%%:*}
+    W=${case##*:}
+    STEPS=$((PSTEPS / N))
+    # start: a square lattice of spacing 0.3 (> largest diameter 0.28) above the plate,
+    # diameters 2 x Gaussian(0.1, 0.02) redrawn outside mean +- 2 sd (Box-Muller in awk)
+    awk -v n="$N" -v w="$W" 'BEGIN {
+        srand(4711); nx = int(w / 0.3); dx = w / nx;
+        print "LAMMPS data file: md bench start"; print "";
+        print n " atoms"; print "1 atom types"; print "";
+        print "0 " w " xlo xhi"; print "-0.2 10000 ylo yhi"; print "-0.5 0.5 zlo zhi"; print "";
+        print "Atoms # sphere"; print "";
+        for (i = 0; i < n; i++) {
+            do { r = 0.1 + 0.02 * sqrt(-2 * log(1 - rand())) * cos(6.283185307179586 * rand()) }
+            while (r < 0.06 || r > 0.14);
+            printf "%d 1 %.10g 0.5 %.10g %.10g 0\n", i + 1, 2 * r, (i % nx + 0.5) * dx,
+                0.2 + 0.3 * int(i / nx);
+        }
+    }' >"$TMP/data.bench"
+    cat >"$TMP/in.bench" <<EOF
+units cgs
+dimension 2
+atom_style sphere
+boundary p f p
+comm_modify vel yes
+read_data $TMP/data.bench
+pair_style gran/hooke/history 5e6 1e4 1e3 0 0.2 1
+pair_coeff * *
+neighbor 0.05 bin
+neigh_modify delay 0 every 1 check yes
+fix integrate all nve
+fix grav all gravity 981 vector 0 -1 0
+fix flat all enforce2d
+timestep 5e-6
+thermo 100000000
+fix plates all wall/gran hooke/history 5e6 1e4 1e3 0 0.2 1 yplane 0 10000
+run $RELAX
+unfix plates
+fix plates all wall/gran hooke/history 5e6 1e4 1e3 0 0.2 1 yplane 0 10000 wiggle y 0.05 0.02
+run 4000
+run $STEPS
+EOF
+    "$LMP" -in "$TMP/in.bench" -log none -screen "$TMP/lmp.out" >/dev/null 2>&1 || {
+        echo "bench_lammps.sh: LAMMPS failed for N = $N; its output:" >&2
+        tail -20 "$TMP/lmp.out" >&2
+        exit 1
+    }
+    LOOP=$(grep '^Loop time' "$TMP/lmp.out" | tail -1 | awk '{print $4}')
+    LNS=$(awk -v t="$LOOP" -v s="$STEPS" -v n="$N" 'BEGIN { printf "%.4g", 1e9 * t / (s * n) }')
+    GNS=$("$MD" bench --n "$N" --width "$W" --integrator gear --repeats "$REPEATS" \
+        --particle-steps "$PSTEPS" --relax-steps "$RELAX" | sed 's/.*ns_per_particle_step=//')
+    VNS=$("$MD" bench --n "$N" --width "$W" --integrator verlet --repeats "$REPEATS" \
+        --particle-steps "$PSTEPS" --relax-steps "$RELAX" | sed 's/.*ns_per_particle_step=//')
+    printf "%7s %5s %10s %10s %10s %12.2f %12.2f\n" "$N" "$W" "$LNS" "$GNS" "$VNS" \
+        "$(awk -v a="$LNS" -v b="$GNS" 'BEGIN { print a / b }')" \
+        "$(awk -v a="$LNS" -v b="$VNS" 'BEGIN { print a / b }')"
+done
