@@ -26,6 +26,7 @@ struct haff_bvp {
     double *jst;    /* df/dY at the stages of one interval: k*nv*nv */
     double *ynode;  /* node values copied out after a solve */
     double *ystage; /* stage values copied out after a solve */
+    double *fstage; /* f at the stages after a solve, for dense output */
     double *jall;   /* df/dY at all stages at the last setup: (nodes-1)*k*nv*nv */
     double *mlu;    /* LU factors of the stage matrices M_j: (nodes-1)*(k nv)^2 */
     int *piv;       /* their pivots: (nodes-1)*k*nv */
@@ -415,12 +416,13 @@ haff_bvp *haff_bvp_alloc(const haff_closure *c, size_t nodes, int stages)
     b->jst = malloc(ns * nv * sizeof *b->jst);
     b->ynode = malloc(nodes * nv * sizeof *b->ynode);
     b->ystage = malloc(nint * ns * sizeof *b->ystage);
+    b->fstage = malloc(nint * ns * sizeof *b->fstage);
     b->jall = malloc(nint * ns * nv * sizeof *b->jall);
     b->mlu = malloc(nint * ns * ns * sizeof *b->mlu);
     b->piv = malloc(nint * ns * sizeof *b->piv);
     b->pst = malloc(nint * ns * sizeof *b->pst);
     b->pmat = malloc(nint * ns * nv * sizeof *b->pmat);
-    if (!b->pmat || !b->mesh || !b->fst || !b->jst || !b->ynode || !b->ystage || !b->jall || !b->mlu ||
+    if (!b->pmat || !b->fstage || !b->mesh || !b->fst || !b->jst || !b->ynode || !b->ystage || !b->jall || !b->mlu ||
         !b->piv || !b->pst)
         goto nomem;
     if (SUNContext_Create(NULL, &b->ctx)) goto libfail;
@@ -487,6 +489,7 @@ void haff_bvp_free(haff_bvp *b)
     free(b->jst);
     free(b->ynode);
     free(b->ystage);
+    free(b->fstage);
     free(b->jall);
     free(b->mlu);
     free(b->piv);
@@ -543,7 +546,46 @@ int haff_bvp_solve(haff_bvp *b, const void *par, const double *mesh, const doubl
         for (int s = 0; s < k; s++)
             memcpy(b->ystage + (j * (size_t)k + (size_t)s) * (size_t)nv, u + off_stage(b, j, s),
                    (size_t)nv * sizeof *u);
+    for (size_t j = 0; j + 1 < b->nodes; j++) {
+        int r = eval_stages(b, u, j);
+        if (r) return GV_FAIL(GV_EINTERNAL, "closure failed at the converged solution");
+        memcpy(b->fstage + j * (size_t)(k * nv), b->fst, (size_t)(k * nv) * sizeof *b->fst);
+    }
     return GV_OK;
+}
+
+void haff_bvp_eval(const haff_bvp *b, double y, double *Y)
+{
+    const int k = b->k, nv = b->nv;
+    size_t lo = 0, hi = b->nodes - 1;
+    if (y <= b->mesh[0]) hi = 1;
+    else if (y >= b->mesh[hi]) lo = hi - 1;
+    while (hi - lo > 1) {
+        size_t mid = (lo + hi) / 2;
+        if (b->mesh[mid] <= y)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    double h = b->mesh[lo + 1] - b->mesh[lo], tau = (y - b->mesh[lo]) / h;
+    /* beta_m(tau) = tau sum_i w_i L_m(tau c_i): Gauss with k points is exact for the
+     * degree k-1 Lagrange polynomials */
+    double beta[HAFF_BVP_MAXSTAGES] = {0};
+    for (int i = 0; i < k; i++) {
+        double sg = tau * b->c[i];
+        for (int m = 0; m < k; m++) {
+            double L = 1;
+            for (int q = 0; q < k; q++)
+                if (q != m) L *= (sg - b->c[q]) / (b->c[m] - b->c[q]);
+            beta[m] += tau * b->w[i] * L;
+        }
+    }
+    const double *Yj = b->ynode + lo * (size_t)nv, *F = b->fstage + lo * (size_t)(k * nv);
+    for (int i = 0; i < nv; i++) {
+        double acc = 0;
+        for (int m = 0; m < k; m++) acc += beta[m] * F[m * nv + i];
+        Y[i] = Yj[i] + h * acc;
+    }
 }
 
 const double *haff_bvp_node_values(const haff_bvp *b)

@@ -68,6 +68,12 @@ size_t haff_bvp_nodes(const haff_bvp *b);
 int haff_bvp_stages(const haff_bvp *b);
 const double *haff_bvp_mesh(const haff_bvp *b);
 
+/* Dense output: the collocation solution at any y in [mesh[0], mesh[N-1]] (nvar values into
+ * Y). On each interval it is the polynomial Y_j + h sum_m beta_m(tau) f(U_{j,m}) with
+ * beta_m(tau) = int_0^tau L_m, of the same order as the node values. After a successful solve
+ * only. */
+void haff_bvp_eval(const haff_bvp *b, double y, double *Y);
+
 /* Gauss-Legendre collocation coefficients on [0,1]: c (k), b (k), a (k*k, row-major).
  * GV_OK or an error. Exposed for tests. */
 int haff_gauss_collocation(int k, double *c, double *b, double *a);

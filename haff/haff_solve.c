@@ -3,6 +3,7 @@
 #include "gv_error.h"
 #include "gv_util.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -54,11 +55,13 @@ static int alloc_profile(haff_result *r, size_t n)
     return GV_OK;
 }
 
-/* Residual tolerance handed to KINSOL: the ln T residuals are differences of numbers of size
- * up to 2 z0 + |ln drive|, so their rounding floor scales with that size. */
+/* Residual tolerance handed to KINSOL. The ln T rows are differences of numbers of size up
+ * to 2 z0 + |ln drive|, so their rounding floor is a few ulps of that; the tolerance sits a
+ * factor ~50 above it. It must not be looser: the error of ln T at a node is the sum of the
+ * continuity residuals below it, so a loose residual test costs accuracy on large meshes. */
 static double kinsol_tol(const haff_qi_bvp_par *bp)
 {
-    return 1e-13 * (1 + 2 * bp->z0 + fabs(bp->ln_drive));
+    return 50 * DBL_EPSILON * (1 + 2 * bp->z0 + fabs(bp->ln_drive));
 }
 
 int haff_qi_bvp_once(haff_bvp *b, const haff_qi_params *p, double *mesh, double *lnT,
@@ -219,14 +222,32 @@ static int bvp_at(const haff_request *rq, size_t n, double **mesh_out, double **
     *iters += st.newton_iters;
     if (rc) goto fail;
     memcpy(Y, haff_bvp_node_values(b), 2 * n * sizeof *Y);
-    /* int_0^H T dy by the Gauss rule of the collocation (order 2k) */
-    const double *U = haff_bvp_stage_values(b), *w = haff_bvp_weights(b);
-    int k = rq->stages;
+    /* int_0^H T dy on the dense output: T varies by up to e^(2h/l) across an interval of the
+     * graded mesh, so each interval is split into pieces of at most l/4, each integrated by
+     * 8-point Gauss-Legendre (nodes and weights: Abramowitz & Stegun Table 25.4) */
     double integral = 0;
+    static const double gx[4] = {0.1834346424956498, 0.5255324099163290, 0.7966664774136267,
+                                 0.9602898564975363};
+    static const double gw[4] = {0.3626837833783620, 0.3137066458778873, 0.2223810344533745,
+                                 0.1012285362903763};
+    double lnTmax = -INFINITY;
+    for (size_t j = 0; j < n; j++) lnTmax = fmax(lnTmax, Y[2 * j]);
     for (size_t j = 0; j + 1 < n; j++) {
-        double h = mesh[j + 1] - mesh[j], acc = 0;
-        for (int s = 0; s < k; s++) acc += w[s] * exp(U[(j * (size_t)k + (size_t)s) * 2]);
-        integral += h * acc;
+        double h = mesh[j + 1] - mesh[j];
+        /* an interval below e^-90 of the maximum at both ends adds nothing at 1e-16 */
+        if (Y[2 * j] < lnTmax - 90 && Y[2 * j + 2] < lnTmax - 90) continue;
+        int pieces = (int)fmin(ceil(h / (0.25 * bp.l)), 4096);
+        double hp = h / pieces;
+        for (int q = 0; q < pieces; q++) {
+            double mid = mesh[j] + (q + 0.5) * hp, acc = 0;
+            for (int g = 0; g < 4; g++) {
+                double Ya[2], Yb[2];
+                haff_bvp_eval(b, mid - 0.5 * hp * gx[g], Ya);
+                haff_bvp_eval(b, mid + 0.5 * hp * gx[g], Yb);
+                acc += gw[g] * (exp(Ya[0]) + exp(Yb[0]));
+            }
+            integral += 0.5 * hp * acc;
+        }
     }
     *yexp = p->D * p->t / (p->g * p->H) * integral;
     haff_bvp_free(b);
