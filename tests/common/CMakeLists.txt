@@ -1,0 +1,6 @@
+set(GV_TEST_SCRATCH ${CMAKE_BINARY_DIR}/test-scratch)
+file(MAKE_DIRECTORY ${GV_TEST_SCRATCH}/common)
+add_executable(test_common test_common.c)
+target_link_libraries(test_common gv_common gv_testlib)
+add_test(NAME common COMMAND test_common ${GV_TEST_SCRATCH}/common)
+set_tests_properties(common PROPERTIES LABELS "unit")

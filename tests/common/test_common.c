@@ -1,0 +1,190 @@
+/* test_common.c: scenes (parsing, validation, messages), atomic files, provenance, the
+ * error vocabulary and the statistics helpers of common/.
+ *
+ * Usage: test_common SCRATCH_DIR
+ */
+#include "gv_error.h"
+#include "gv_output.h"
+#include "gv_scene.h"
+#include "gv_test.h"
+#include "gv_util.h"
+
+#include <dirent.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const gv_key keys[] = {
+    {"N", GV_KEY_INT, "50", 1, 1e6, 0, NULL, "particles"},
+    {"dt", GV_KEY_REAL, "5e-6", 0, 1e-3, GV_LO_OPEN, NULL, "time step (s)"},
+    {"e_wall", GV_KEY_REAL, "0.9", 0, 1, GV_HI_OPEN, NULL, "restitution"},
+    {"integrator", GV_KEY_CHOICE, "gear", 0, 0, 0, "gear|verlet", "integrator"},
+    {"label", GV_KEY_STRING, "run", 0, 0, 0, NULL, "free text"},
+    {"x", GV_KEY_REAL, NULL, 0, 10, GV_OPTIONAL, NULL, "optional"},
+};
+#define NK (sizeof keys / sizeof keys[0])
+
+static int msg_has(const char *s)
+{
+    int ok = strstr(gv_errmsg(), s) != NULL;
+    if (!ok) fprintf(stderr, "  message was: %s\n", gv_errmsg());
+    return ok;
+}
+
+static void test_scene(void)
+{
+    gv_scene *sc = gv_scene_alloc(keys, NK);
+    GV_CHECK(sc != NULL, "alloc");
+    if (!sc) return;
+    GV_CHECK(gv_scene_int(sc, "N") == 50 && gv_scene_real(sc, "dt") == 5e-6, "defaults");
+    GV_CHECK(!gv_scene_has(sc, "x") && isnan(gv_scene_real(sc, "x")), "optional unset");
+    const char *text = "# comment\n\n[md]  \n N = 120   # trailing\ndt=1e-6\n"
+                       "integrator = verlet ; other comment\nlabel = two words\n";
+    GV_CHECK(gv_scene_load_text(sc, text, "t.scene") == GV_OK, "parse");
+    GV_CHECK(gv_scene_int(sc, "N") == 120 && gv_scene_real(sc, "dt") == 1e-6, "values");
+    GV_CHECK(!strcmp(gv_scene_str(sc, "integrator"), "verlet"), "choice");
+    GV_CHECK(!strcmp(gv_scene_str(sc, "label"), "two words"), "string with spaces");
+    GV_CHECK(gv_scene_is_user_set(sc, "N") && !gv_scene_is_user_set(sc, "e_wall"), "origin");
+    int i = gv_scene_find(sc, "N");
+    GV_CHECK(i >= 0 && !strcmp(gv_scene_origin(sc, (size_t)i), "t.scene:4"), "origin line");
+    GV_CHECK(gv_scene_find(sc, "e-wall") == gv_scene_find(sc, "e_wall"), "'-' equals '_'");
+
+    /* every rejection names the key, the value and the range */
+    GV_CHECK(gv_scene_set(sc, "N", "0", "cli") == GV_EINVAL && msg_has("N") && msg_has("[1"),
+             "N = 0 out of range");
+    GV_CHECK(gv_scene_set(sc, "N", "2.5", "cli") == GV_EINVAL && msg_has("integer"),
+             "N not an integer");
+    GV_CHECK(gv_scene_set(sc, "dt", "0", "cli") == GV_EINVAL && msg_has("(0"), "dt = 0");
+    GV_CHECK(gv_scene_set(sc, "dt", "1e-3x", "cli") == GV_EINVAL && msg_has("1e-3x"),
+             "trailing junk");
+    GV_CHECK(gv_scene_set(sc, "dt", "nan", "cli") == GV_EINVAL, "nan rejected");
+    GV_CHECK(gv_scene_set(sc, "dt", "inf", "cli") == GV_EINVAL, "inf rejected");
+    GV_CHECK(gv_scene_set(sc, "dt", "", "cli") == GV_EINVAL, "empty rejected");
+    GV_CHECK(gv_scene_set(sc, "e_wall", "1", "cli") == GV_EINVAL && msg_has("1)"),
+             "open upper bound");
+    GV_CHECK(gv_scene_set(sc, "integrator", "euler", "cli") == GV_EINVAL &&
+                 msg_has("gear|verlet"),
+             "choice lists allowed values");
+    GV_CHECK(gv_scene_set(sc, "nope", "1", "cli") == GV_EINVAL && msg_has("nope"),
+             "unknown key");
+    GV_CHECK(gv_scene_int(sc, "N") == 120, "rejected value leaves the old one");
+    GV_CHECK(gv_scene_set_kv(sc, "N=7", "cli") == GV_OK && gv_scene_int(sc, "N") == 7, "k=v");
+    GV_CHECK(gv_scene_set_kv(sc, "N", "cli") == GV_EINVAL && msg_has("key=value"), "no '='");
+    GV_CHECK(gv_scene_set(sc, "N", "1e5", "cli") == GV_OK && gv_scene_int(sc, "N") == 100000,
+             "integer written as 1e5");
+    GV_CHECK(gv_scene_set(sc, "x", "3", "cli") == GV_OK && gv_scene_unset(sc, "x") == GV_OK &&
+                 !gv_scene_has(sc, "x"),
+             "unset optional");
+    GV_CHECK(gv_scene_unset(sc, "N") == GV_EINVAL, "cannot unset a key with a default");
+
+    /* file-level errors carry file:line */
+    GV_CHECK(gv_scene_load_text(sc, "N = 5\n\nbogus = 1\n", "f.scene") == GV_EINVAL &&
+                 msg_has("f.scene:3") && msg_has("bogus"),
+             "unknown key in a file names file:line");
+    GV_CHECK(gv_scene_load_text(sc, "N 5\n", "g.scene") == GV_EINVAL && msg_has("g.scene:1"),
+             "missing '='");
+    GV_CHECK(gv_scene_load_text(sc, "N =\n", "h.scene") == GV_EINVAL && msg_has("no value"),
+             "missing value");
+    GV_CHECK(gv_scene_load_text(sc, "[md\n", "i.scene") == GV_EINVAL && msg_has("section"),
+             "bad section header");
+    GV_CHECK(gv_scene_load_file(sc, "/nonexistent/x.scene") == GV_EINVAL &&
+                 msg_has("/nonexistent/x.scene"),
+             "missing file is bad input");
+    gv_scene_free(sc);
+}
+
+static int dir_count_prefix(const char *dir, const char *prefix)
+{
+    DIR *d = opendir(dir);
+    int n = 0;
+    if (!d) return -1;
+    struct dirent *e;
+    while ((e = readdir(d)))
+        if (!strncmp(e->d_name, prefix, strlen(prefix))) n++;
+    closedir(d);
+    return n;
+}
+
+static void test_atomic(const char *dir)
+{
+    char path[4096];
+    snprintf(path, sizeof path, "%s/atomic.txt", dir);
+    remove(path);
+    gv_afile *af = gv_afile_open(path);
+    GV_CHECK(af != NULL, "open temp");
+    if (!af) return;
+    fprintf(gv_afile_stream(af), "partial");
+    GV_CHECK(!gv_test_exists(path), "nothing under the final name before commit");
+    gv_afile_abort(af);
+    GV_CHECK(!gv_test_exists(path) && dir_count_prefix(dir, "atomic.txt") == 0,
+             "abort leaves nothing, not even the temporary");
+    GV_CHECK(gv_write_text_atomic(path, "hello\n") == GV_OK, "commit");
+    char *t = gv_test_slurp(path);
+    GV_CHECK(t && !strcmp(t, "hello\n") && dir_count_prefix(dir, "atomic.txt") == 1,
+             "committed content, temporary gone");
+    free(t);
+    GV_CHECK(gv_write_text_atomic("/nonexistent-dir/x", "a") == GV_EIO &&
+                 msg_has("/nonexistent-dir/x"),
+             "unwritable path reported");
+}
+
+static void test_provenance(const char *dir)
+{
+    gv_scene *sc = gv_scene_alloc(keys, NK);
+    char *argv[] = {"prog", "--N", "7"};
+    if (!sc) return;
+    gv_scene_set(sc, "N", "7", "command line");
+    gv_provenance pv = {"test prog", 3, argv, sc};
+    char path[4096];
+    snprintf(path, sizeof path, "%s/prov.csv", dir);
+    gv_afile *af = gv_afile_open(path);
+    if (af) {
+        gv_provenance_write_csv(gv_afile_stream(af), &pv);
+        gv_afile_commit(af);
+    }
+    char *t = gv_test_slurp(path);
+    GV_CHECK(t && strstr(t, "# program: test prog") && strstr(t, "# param N = 7  (command line)") &&
+                 strstr(t, "GSL ") && strstr(t, "SUNDIALS ") && strstr(t, "# command: prog --N 7"),
+             "CSV provenance lines");
+    free(t);
+    cJSON *j = gv_provenance_json(&pv);
+    cJSON *par = cJSON_GetObjectItem(j, "parameters");
+    GV_CHECK(j && cJSON_GetObjectItem(par, "N") && cJSON_GetObjectItem(par, "N")->valuedouble == 7,
+             "JSON provenance parameters");
+    GV_CHECK(cJSON_IsString(cJSON_GetObjectItem(par, "integrator")), "choice as string");
+    GV_CHECK(strlen(gv_git_hash()) > 0 && strlen(gv_sundials_version()) > 0, "versions");
+    cJSON_Delete(j);
+    gv_scene_free(sc);
+}
+
+static void test_errors_and_stats(void)
+{
+    GV_CHECK(gv_exit_status(GV_OK) == 0 && gv_exit_status(GV_EINVAL) == 2 &&
+                 gv_exit_status(GV_EIO) == 1 && gv_exit_status(GV_ECONV) == 1,
+             "exit status mapping");
+    GV_CHECK(GV_FAIL(GV_ECONV, "x = %d", 3) == GV_ECONV && !strcmp(gv_errmsg(), "x = 3"),
+             "GV_FAIL records and returns");
+    double v[] = {1, 2, 3, 4};
+    double m, s;
+    gv_mean_sem(v, 4, &m, &s);
+    /* sample sd of 1..4 is sqrt(5/3); sem = sd / 2 */
+    gv_check_close(m, 2.5, 1e-15, 0, "mean");
+    gv_check_close(s, sqrt(5.0 / 3.0) / 2, 1e-15, 0, "sem");
+    gv_mean_sem(v, 1, &m, &s);
+    GV_CHECK(m == 1 && isnan(s), "sem of one value is NaN");
+    double w[] = {5, 1, 4, 2, 3};
+    GV_CHECK(gv_median(w, 5) == 3, "median odd");
+    double u[] = {4, 1, 3, 2};
+    GV_CHECK(gv_median(u, 4) == 2.5, "median even");
+}
+
+int main(int argc, char **argv)
+{
+    const char *dir = argc > 1 ? argv[1] : ".";
+    test_scene();
+    test_atomic(dir);
+    test_provenance(dir);
+    test_errors_and_stats();
+    return gv_test_summary("test_common");
+}

@@ -1,0 +1,191 @@
+/* test_haff_cli.c: the `haff` command line as a user meets it: the default run, JSON output,
+ * files written atomically, bad input rejected with exit status 2, a message naming the
+ * problem and no file left behind, and exit status 3 for a solve that misses its tolerance.
+ *
+ * Usage: test_haff_cli PATH_TO_HAFF SCRATCH_DIR
+ */
+#include "gv_test.h"
+
+#include <cjson/cJSON.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const char *haff, *dir;
+static char out_path[4096], err_path[4096], file_path[4096], cmd[17000];
+
+/* Run `haff ARGS`; stdout and stderr go to files in dir. Returns the exit status. */
+static int run(const char *args)
+{
+    snprintf(cmd, sizeof cmd, "%s %s", haff, args);
+    return gv_test_run(cmd, out_path, err_path);
+}
+
+static int err_has(const char *needle)
+{
+    char *e = gv_test_slurp(err_path);
+    int ok = e && strstr(e, needle);
+    if (!ok) fprintf(stderr, "  stderr was: %s\n", e ? e : "(unreadable)");
+    free(e);
+    return ok;
+}
+
+/* Bad input: exit 2, the message names `needle`, and -o FILE is not created. */
+static void expect_bad(const char *args, const char *needle)
+{
+    remove(file_path);
+    char full[8400];
+    snprintf(full, sizeof full, "solve -o %s %s", file_path, args);
+    int st = run(full);
+    char what[512];
+    snprintf(what, sizeof what, "'haff solve %s' exits 2", args);
+    GV_CHECK(st == 2, what);
+    snprintf(what, sizeof what, "'haff solve %s' names '%s'", args, needle);
+    GV_CHECK(err_has(needle), what);
+    snprintf(what, sizeof what, "'haff solve %s' leaves no output file", args);
+    GV_CHECK(!gv_test_exists(file_path), what);
+}
+
+static cJSON *run_json(const char *args, int *status)
+{
+    *status = run(args);
+    char *o = gv_test_slurp(out_path);
+    cJSON *j = o ? cJSON_Parse(o) : NULL;
+    free(o);
+    return j;
+}
+
+static double num(const cJSON *j, const char *k)
+{
+    const cJSON *v = cJSON_GetObjectItem(j, k);
+    return cJSON_IsNumber(v) ? v->valuedouble : NAN;
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 3) {
+        fprintf(stderr, "usage: test_haff_cli HAFF DIR\n");
+        return 2;
+    }
+    haff = argv[1];
+    dir = argv[2];
+    snprintf(out_path, sizeof out_path, "%s/cli.out", dir);
+    snprintf(err_path, sizeof err_path, "%s/cli.err", dir);
+    snprintf(file_path, sizeof file_path, "%s/profile.csv", dir);
+
+    /* the default run works and prints the summary */
+    GV_CHECK(run("solve") == 0, "haff solve on the embedded scene exits 0");
+    char *o = gv_test_slurp(out_path);
+    GV_CHECK(o && strstr(o, "converged") && strstr(o, "T(0)"), "summary printed");
+    free(o);
+    GV_CHECK(run("--help") == 0 && run("solve --help") == 0, "--help exits 0");
+    o = gv_test_slurp(out_path);
+    const char *flags[] = {"--closure", "--method", "--x", "--A", "--f", "--H", "--t", "--r",
+                           "--gamma", "--a", "--e-wall", "--d", "--D", "--g", "--points",
+                           "--tol", "--scene", "--set", "--json", "-o"};
+    for (size_t i = 0; i < sizeof flags / sizeof flags[0]; i++)
+        GV_CHECK(o && strstr(o, flags[i]), "solve --help documents every flag");
+    free(o);
+
+    /* JSON: the fields the issue lists, and consistent values */
+    int st;
+    cJSON *j = run_json("solve --x 2 --H 1.8 --json", &st);
+    GV_CHECK(st == 0 && j, "--json prints one JSON object");
+    const char *fields[] = {"T0", "s0", "rho0", "y_exp", "y0", "l", "profile", "error_estimate",
+                            "converged", "valid", "warnings", "solve_seconds", "method",
+                            "provenance"};
+    for (size_t i = 0; j && i < sizeof fields / sizeof fields[0]; i++)
+        GV_CHECK(cJSON_GetObjectItem(j, fields[i]) != NULL, fields[i]);
+    if (j) {
+        GV_CHECK(num(j, "y0") == 1.8 && num(j, "x") == 2, "x and y0 = H echoed");
+        GV_CHECK(cJSON_IsTrue(cJSON_GetObjectItem(j, "converged")), "converged");
+        GV_CHECK(num(j, "error_estimate") <= 1e-10, "estimate within tol");
+        cJSON *prof = cJSON_GetObjectItem(j, "profile");
+        const char *cols[] = {"y", "T", "s", "rho"};
+        for (int i = 0; i < 4; i++)
+            GV_CHECK(cJSON_GetArraySize(cJSON_GetObjectItem(prof, cols[i])) > 2, cols[i]);
+        cJSON *pv = cJSON_GetObjectItem(j, "provenance");
+        GV_CHECK(cJSON_GetObjectItem(pv, "git") && cJSON_GetObjectItem(pv, "sundials") &&
+                     cJSON_GetObjectItem(cJSON_GetObjectItem(pv, "parameters"), "e_wall"),
+                 "provenance has versions and parameters");
+    }
+    /* exact and bvp agree through the CLI; x = A f */
+    cJSON *je = run_json("solve --A 0.04 --f 50 --H 1.8 --method exact --json", &st);
+    GV_CHECK(st == 0 && je, "exact method");
+    if (j && je) gv_check_close(num(je, "T0"), num(j, "T0"), 1e-10, 0, "exact T0 = bvp T0");
+    cJSON_Delete(j);
+    cJSON_Delete(je);
+
+    /* -o writes a CSV with provenance; --summary writes JSON */
+    char sum_path[4096], args[8400];
+    snprintf(sum_path, sizeof sum_path, "%s/summary.json", dir);
+    remove(file_path);
+    remove(sum_path);
+    snprintf(args, sizeof args, "solve --x 1.5 -o %s --summary %s", file_path, sum_path);
+    GV_CHECK(run(args) == 0, "writes -o and --summary");
+    char *csv = gv_test_slurp(file_path), *sj = gv_test_slurp(sum_path);
+    GV_CHECK(csv && strstr(csv, "# version:") && strstr(csv, "# param e_wall = ") &&
+                 strstr(csv, "y,T,sqrtT,s,rho,lnT"),
+             "CSV has provenance and columns");
+    cJSON *js = sj ? cJSON_Parse(sj) : NULL;
+    GV_CHECK(js && num(js, "x") == 1.5, "summary JSON parses");
+    cJSON_Delete(js);
+    free(csv);
+    free(sj);
+
+    /* a scene file, with --set overriding it */
+    char scene_path[4096];
+    snprintf(scene_path, sizeof scene_path, "%s/test.scene", dir);
+    FILE *f = fopen(scene_path, "w");
+    GV_CHECK(f != NULL, "scene file created");
+    if (f) {
+        fprintf(f, "# test scene\n[haff]\nx = 2.5\nH = 3.0 ; comment\nmethod = exact\n");
+        fclose(f);
+    }
+    snprintf(args, sizeof args, "solve --scene %s --set H=2.0 --json", scene_path);
+    j = run_json(args, &st);
+    GV_CHECK(st == 0 && j && num(j, "H") == 2.0 && num(j, "x") == 2.5, "--scene then --set");
+    cJSON_Delete(j);
+
+    /* bad input */
+    expect_bad("--H -1", "H");
+    expect_bad("--e-wall 1", "e_wall");
+    expect_bad("--e-wall 1.5", "e_wall");
+    expect_bad("--gamma 0", "gamma");
+    expect_bad("--gamma -2", "gamma");
+    expect_bad("--x abc", "x");
+    expect_bad("--x 1 --A 0.1", "either");
+    expect_bad("--H", "needs a value");
+    expect_bad("--frobnicate 3", "--frobnicate");
+    expect_bad("--set nosuchkey=1", "nosuchkey");
+    expect_bad("--method magic", "method");
+    expect_bad("--points 2.5", "points");
+    expect_bad("--scene /nonexistent/file.scene", "/nonexistent/file.scene");
+    expect_bad("stray", "stray");
+    f = fopen(scene_path, "w");
+    if (f) {
+        fprintf(f, "x = 1\nbogus_key = 3\n");
+        fclose(f);
+    }
+    snprintf(args, sizeof args, "--scene %s", scene_path);
+    expect_bad(args, "bogus_key");
+    GV_CHECK(err_has(":2"), "scene error names the line");
+    GV_CHECK(run("frobnicate") == 2, "unknown command exits 2");
+
+    /* not converged: exit 3, results still written and marked */
+    remove(file_path);
+    snprintf(args, sizeof args, "solve --H 8 --points 3 --tol 1e-12 --json -o %s", file_path);
+    j = run_json(args, &st);
+    GV_CHECK(st == 3, "missed tolerance exits 3");
+    GV_CHECK(j && cJSON_IsFalse(cJSON_GetObjectItem(j, "converged")), "converged = false");
+    GV_CHECK(gv_test_exists(file_path), "results written anyway");
+    cJSON_Delete(j);
+
+    /* an unwritable output path: exit 1, nothing left */
+    GV_CHECK(run("solve -o /nonexistent-dir/p.csv") == 1, "unwritable -o exits 1");
+    GV_CHECK(err_has("/nonexistent-dir/p.csv"), "names the path");
+
+    GV_CHECK(run("bench --repeats 0") == 2, "bench rejects --repeats 0");
+    return gv_test_summary("test_haff_cli");
+}
