@@ -121,7 +121,9 @@ struct md_system {
     size_t n;
     /* state, structure of arrays (length n) */
     double *x, *y, *vx, *vy, *fx, *fy, *r, *m, *inv_m;
-    double *gx[4], *gy[4]; /* Gear: scaled derivatives dt^k/k! d^k q/dt^k, k = 2..5 */
+    double *gx[4], *gy[4]; /* Gear: scaled derivatives dt^k/k! d^k q/dt^k, k = 2..5, held
+                              in their predicted values for the next step between steps */
+    double *px, *py, *pvx, *pvy; /* Gear: predicted position and velocity for the next step */
     double *ds_bot, *ds_top; /* shear history of wall contacts */
     /* time and walls */
     double t;        /* time (s) */

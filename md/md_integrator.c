@@ -26,18 +26,43 @@
 static const double GEAR_C0 = 3.0 / 16.0, GEAR_C1 = 251.0 / 360.0, GEAR_C3 = 11.0 / 18.0,
                     GEAR_C4 = 1.0 / 6.0, GEAR_C5 = 1.0 / 60.0;
 
-/* Out of contact the corrector makes q3..q5 decay geometrically towards zero; without this
- * they end in the subnormal range, where arithmetic is ~100 times slower on x86. Values below
- * 1e-200 are far below any resolved derivative (a contact gives |q5| ~ 1e-20 or more), so
- * setting them to zero changes nothing measurable. */
-static inline double flush_tiny(double q)
+/* Subnormal guard. Out of contact the corrector drives q2 (horizontal free flight) and
+ * q3..q5 to zero within a few steps, through the subnormal range where x86 arithmetic is ~100
+ * times slower (this cost half the run time before the guard). Values below 1e-200 are set to
+ * zero as they are stored: far below any resolved derivative (a contact gives |q5| ~ 1e-20 or
+ * more). Written as selects so the loop still vectorises. */
+#define GEAR_TINY 1e-200
+
+/* Taylor predictor of one coordinate from the corrected state (q, v, q2..q5 at t) to the
+ * predicted state at t + dt: qp, vp returned, q2..q4 replaced by their predicted values (q5 is
+ * unchanged by the predictor). */
+static inline void gear_predict_one(double q, double v, double *q2, double *q3, double *q4,
+                                    double q5, double dt, double inv_dt, double *qp, double *vp)
 {
-    return fabs(q) < 1e-200 ? 0.0 : q;
+    const double a2 = *q2, a3 = *q3, a4 = *q4, q1 = v * dt;
+    *qp = q + (q1 + a2 + a3 + a4 + q5);
+    *vp = (q1 + 2 * a2 + 3 * a3 + 4 * a4 + 5 * q5) * inv_dt;
+    *q2 = a2 + 3 * a3 + 6 * a4 + 10 * q5;
+    *q3 = a3 + 4 * a4 + 10 * q5;
+    *q4 = a4 + 5 * q5;
 }
 
-/* Gear initialisation: q_2 from the force at the current state; q_3..q_5 = 0. This is exact
- * for the protocol's start (particles at rest, out of contact, in free fall: a = -g, all
- * higher derivatives zero) and for test collisions that start out of contact. */
+/* Predict every particle (both coordinates) from the corrected state into px, pvx, .... */
+static void gear_predict_all(md_system *sys)
+{
+    const double dt = sys->p.dt, inv_dt = 1.0 / dt;
+    for (size_t i = 0; i < sys->n; i++) {
+        gear_predict_one(sys->x[i], sys->vx[i], &sys->gx[0][i], &sys->gx[1][i], &sys->gx[2][i],
+                         sys->gx[3][i], dt, inv_dt, &sys->px[i], &sys->pvx[i]);
+        gear_predict_one(sys->y[i], sys->vy[i], &sys->gy[0][i], &sys->gy[1][i], &sys->gy[2][i],
+                         sys->gy[3][i], dt, inv_dt, &sys->py[i], &sys->pvy[i]);
+    }
+}
+
+/* Gear initialisation: q_2 from the force at the current state; q_3..q_5 = 0, then the
+ * prediction for the first step. The start is exact for the protocol (particles at rest, out
+ * of contact, in free fall: a = -g, all higher derivatives zero) and for test collisions that
+ * start out of contact. Call again after changing x, y, vx or vy by hand. */
 static int gear_init(md_system *sys)
 {
     int rc = md_neighbor_rebuild(sys);
@@ -51,60 +76,66 @@ static int gear_init(md_system *sys)
         sys->gy[0][i] = h2 * sys->fy[i] * sys->inv_m[i];
         for (int k = 1; k < 4; k++) sys->gx[k][i] = sys->gy[k][i] = 0;
     }
+    gear_predict_all(sys);
     return GV_OK;
 }
 
-/* Taylor predictor of one coordinate for n particles: q (position), v (velocity), q2..q5
- * scaled derivatives, all updated in place. */
-static void gear_predict(size_t n, double *restrict q, double *restrict v, double *restrict q2,
-                         double *restrict q3, double *restrict q4, double *restrict q5,
-                         double dt, double inv_dt)
+/* Swap the corrected (x, y, vx, vy) and predicted (px, ...) arrays, so that the force code,
+ * which reads x, y, vx, vy, sees the predicted state. */
+static void gear_swap(md_system *sys)
 {
-    for (size_t i = 0; i < n; i++) {
-        const double a2 = q2[i], a3 = q3[i], a4 = q4[i], a5 = q5[i], q1 = v[i] * dt;
-        q[i] += q1 + a2 + a3 + a4 + a5;
-        v[i] = (q1 + 2 * a2 + 3 * a3 + 4 * a4 + 5 * a5) * inv_dt;
-        q2[i] = a2 + 3 * a3 + 6 * a4 + 10 * a5;
-        q3[i] = a3 + 4 * a4 + 10 * a5;
-        q4[i] = a4 + 5 * a5;
-    }
+    double *t;
+    t = sys->x, sys->x = sys->px, sys->px = t;
+    t = sys->y, sys->y = sys->py, sys->py = t;
+    t = sys->vx, sys->vx = sys->pvx, sys->pvx = t;
+    t = sys->vy, sys->vy = sys->pvy, sys->pvy = t;
 }
 
-/* Corrector of one coordinate with Delta = dt^2/2 f/m - q2(predicted). */
-static void gear_correct(size_t n, double *restrict q, double *restrict v, double *restrict q2,
-                         double *restrict q3, double *restrict q4, double *restrict q5,
-                         const double *restrict f, const double *restrict inv_m, double h2,
-                         double inv_dt)
+/* Corrector of one coordinate for the step just evaluated, fused with the predictor of the
+ * next step (one pass over memory instead of two). In: qp, vp predicted, q2..q5 (q2..q4
+ * predicted), f the force at the predicted state. Out: q, v corrected (the state at t),
+ * qp, vp and q2..q5 predicted for t + dt. */
+static void gear_correct_predict(size_t n, double *restrict q, double *restrict v,
+                                 double *restrict qp, double *restrict vp, double *restrict q2,
+                                 double *restrict q3, double *restrict q4, double *restrict q5,
+                                 const double *restrict f, const double *restrict inv_m,
+                                 double dt)
 {
+    const double inv_dt = 1.0 / dt, h2 = 0.5 * dt * dt;
     for (size_t i = 0; i < n; i++) {
         const double delta = h2 * f[i] * inv_m[i] - q2[i];
-        q[i] += GEAR_C0 * delta;
-        v[i] += GEAR_C1 * delta * inv_dt;
-        q2[i] += delta;
-        q3[i] = flush_tiny(q3[i] + GEAR_C3 * delta);
-        q4[i] = flush_tiny(q4[i] + GEAR_C4 * delta);
-        q5[i] = flush_tiny(q5[i] + GEAR_C5 * delta);
+        const double qc = qp[i] + GEAR_C0 * delta, vc = vp[i] + GEAR_C1 * delta * inv_dt;
+        double c2 = q2[i] + delta, c3 = q3[i] + GEAR_C3 * delta, c4 = q4[i] + GEAR_C4 * delta;
+        const double c5 = q5[i] + GEAR_C5 * delta;
+        q[i] = qc;
+        v[i] = vc;
+        q5[i] = fabs(c5) < GEAR_TINY ? 0.0 : c5;
+        double pq, pv;
+        gear_predict_one(qc, vc, &c2, &c3, &c4, c5, dt, inv_dt, &pq, &pv);
+        qp[i] = pq;
+        vp[i] = pv;
+        q2[i] = fabs(c2) < GEAR_TINY ? 0.0 : c2;
+        q3[i] = fabs(c3) < GEAR_TINY ? 0.0 : c3;
+        q4[i] = fabs(c4) < GEAR_TINY ? 0.0 : c4;
     }
 }
 
-/* One Gear step of dt. */
+/* One Gear step of dt: force at the predicted state, then correct and predict again. */
 static int gear_step(md_system *sys)
 {
-    const double dt = sys->p.dt, inv_dt = 1.0 / dt, h2 = 0.5 * dt * dt;
-    const size_t n = sys->n;
-    gear_predict(n, sys->x, sys->vx, sys->gx[0], sys->gx[1], sys->gx[2], sys->gx[3], dt, inv_dt);
-    gear_predict(n, sys->y, sys->vy, sys->gy[0], sys->gy[1], sys->gy[2], sys->gy[3], dt, inv_dt);
+    const double dt = sys->p.dt;
     sys->steps++;
     sys->t = (double)sys->steps * dt;
     md_wall_state(sys, sys->t, &sys->wall_y, &sys->wall_v);
+    gear_swap(sys);
     int rc = md_neighbor_update(sys);
+    if (!rc) rc = sys->law->compute(sys);
+    gear_swap(sys);
     if (rc) return rc;
-    rc = sys->law->compute(sys);
-    if (rc) return rc;
-    gear_correct(n, sys->x, sys->vx, sys->gx[0], sys->gx[1], sys->gx[2], sys->gx[3], sys->fx,
-                 sys->inv_m, h2, inv_dt);
-    gear_correct(n, sys->y, sys->vy, sys->gy[0], sys->gy[1], sys->gy[2], sys->gy[3], sys->fy,
-                 sys->inv_m, h2, inv_dt);
+    gear_correct_predict(sys->n, sys->x, sys->vx, sys->px, sys->pvx, sys->gx[0], sys->gx[1],
+                         sys->gx[2], sys->gx[3], sys->fx, sys->inv_m, dt);
+    gear_correct_predict(sys->n, sys->y, sys->vy, sys->py, sys->pvy, sys->gy[0], sys->gy[1],
+                         sys->gy[2], sys->gy[3], sys->fy, sys->inv_m, dt);
     return GV_OK;
 }
 

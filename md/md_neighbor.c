@@ -47,6 +47,9 @@ static void permute(md_system *sys, const uint32_t *order)
             arr[na++] = &sys->gx[k];
             arr[na++] = &sys->gy[k];
         }
+    double **gear_pred[] = {&sys->px, &sys->py, &sys->pvx, &sys->pvy};
+    for (int k = 0; k < 4; k++)
+        if (*gear_pred[k]) arr[na++] = gear_pred[k];
     for (int a = 0; a < na; a++) {
         double *src = *arr[a], *dst = sys->scratch;
         for (size_t k = 0; k < n; k++) dst[k] = src[order[k]];

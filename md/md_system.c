@@ -46,6 +46,12 @@ md_system *md_system_alloc(const md_params *p)
             sys->gx[k] = zalloc(n, &bad);
             sys->gy[k] = zalloc(n, &bad);
         }
+    if (p->integrator == &md_integrator_gear) {
+        sys->px = zalloc(n, &bad);
+        sys->py = zalloc(n, &bad);
+        sys->pvx = zalloc(n, &bad);
+        sys->pvy = zalloc(n, &bad);
+    }
     sys->nb_start = calloc(n + 1, sizeof *sys->nb_start);
     sys->old_start = calloc(n + 1, sizeof *sys->old_start);
     sys->cell_of = calloc(n ? n : 1, sizeof *sys->cell_of);
@@ -79,6 +85,10 @@ void md_system_free(md_system *sys)
         free(sys->gx[k]);
         free(sys->gy[k]);
     }
+    free(sys->px);
+    free(sys->py);
+    free(sys->pvx);
+    free(sys->pvy);
     free(sys->nb_start);
     free(sys->nb_j);
     free(sys->nb_ds);

@@ -343,9 +343,25 @@ static void test_blowup(void)
     sys->x[1] = 3.5;
     rc = p.integrator->init(sys);
     GV_CHECK(rc == GV_OK, "separated again -> ok");
+    /* a state changed by hand is re-initialised (Gear keeps a prediction) */
     sys->vx[0] = NAN;
+    rc = p.integrator->init(sys);
     for (int s = 0; s < 10 && rc == GV_OK; s++) rc = p.integrator->step(sys);
-    GV_CHECK(rc == GV_EUNSTABLE, "NaN velocity -> GV_EUNSTABLE within a few steps");
+    GV_CHECK(rc == GV_EUNSTABLE, "NaN velocity -> GV_EUNSTABLE within a few steps (gear)");
+    md_system_free(sys);
+    /* Verlet: a NaN velocity set between steps is caught at the next displacement test */
+    p.integrator = &md_integrator_verlet;
+    sys = md_system_alloc(&p);
+    if (!sys) return;
+    md_system_set_particle(sys, 0, 0.1);
+    md_system_set_particle(sys, 1, 0.1);
+    sys->x[0] = 3;
+    sys->x[1] = 3.5;
+    sys->y[0] = sys->y[1] = 3;
+    rc = p.integrator->init(sys);
+    sys->vx[1] = NAN;
+    for (int s = 0; s < 10 && rc == GV_OK; s++) rc = p.integrator->step(sys);
+    GV_CHECK(rc == GV_EUNSTABLE, "NaN velocity -> GV_EUNSTABLE within a few steps (verlet)");
     md_system_free(sys);
 }
 
