@@ -266,6 +266,9 @@ struct cJSON;
 struct cJSON *md_summary_json(const md_result *res, const gv_provenance *pv);
 /* Write the profile table with provenance header to `path` atomically. GV_OK or GV_EIO. */
 int md_write_fields(const md_result *res, const gv_provenance *pv, const char *path);
+/* One-row CSV of the scalars (mean, sem) and the bottom cell, with provenance header, for
+ * collecting scans; written atomically. The last column (timing) is not reproducible. */
+int md_write_summary_csv(const md_result *res, const gv_provenance *pv, const char *path);
 /* Human-readable summary. */
 void md_print_summary(FILE *out, const md_result *res);
 

@@ -60,8 +60,11 @@ static void usage_run(FILE *out, const gv_scene *sc)
             "\n"
             "Outputs: fields.csv (provenance header; per cell [k h, (k+1) h) in the lab frame:\n"
             "area fraction rho, mass-weighted vx, vy, pooled T and per-snapshot T, each mean and\n"
-            "sem over runs) and summary.json (y_cm_rest, y_cm_vib, y_exp, y_center_*,\n"
-            "np_over_n = pairs in contact / N, bottom cell, profile, timing, provenance).\n"
+            "sem over runs), summary.json (y_cm_rest, y_cm_vib, y_exp, y_center_*,\n"
+            "np_over_n = pairs in contact / N, v_rms_rest, bottom cell, profile, timing,\n"
+            "provenance) and summary.csv (the scalars as one CSV row, for scans).\n"
+            "Sampling: every sample_interval steps (default 20 = 1e-4 s: 200 samples per cycle\n"
+            "at f = 50 Hz, at phases spread evenly when the period is a multiple of it).\n"
             "\n"
             "Scene keys (name, default, meaning; allowed range):\n");
     gv_scene_print_keys(sc, out);
@@ -207,6 +210,9 @@ static int cmd_run(int argc, char **argv)
     snprintf(path, sizeof path, "%s/fields.csv", outdir);
     rc = md_write_fields(&res, &pv, path);
     if (rc) goto done;
+    snprintf(path, sizeof path, "%s/summary.csv", outdir);
+    rc = md_write_summary_csv(&res, &pv, path);
+    if (rc) goto done;
     snprintf(path, sizeof path, "%s/summary.json", outdir);
     size_t tl = strlen(json_text);
     char *with_nl = malloc(tl + 2);
@@ -224,7 +230,8 @@ static int cmd_run(int argc, char **argv)
         printf("%s\n", json_text);
     else if (!quiet) {
         md_print_summary(stdout, &res);
-        printf("  wrote %s/fields.csv and %s/summary.json\n", outdir, outdir);
+        printf("  wrote %s/fields.csv, %s/summary.csv and %s/summary.json\n", outdir, outdir,
+               outdir);
     }
 done:
     free(json_text);

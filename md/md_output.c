@@ -241,6 +241,36 @@ int md_write_fields(const md_result *res, const gv_provenance *pv, const char *p
 }
 
 /* See md.h. */
+int md_write_summary_csv(const md_result *res, const gv_provenance *pv, const char *path)
+{
+    const md_params *p = &res->p;
+    gv_afile *af = gv_afile_open(path);
+    if (!af) return GV_EIO;
+    FILE *f = gv_afile_stream(af);
+    gv_provenance_write_csv(f, pv);
+    fprintf(f, "N,W,A,f,x,Gamma,integrator,mass,runs");
+    for (int w = 0; w < S_COUNT; w++) fprintf(f, ",%s,%s_sem", scalar_name[w], scalar_name[w]);
+    fprintf(f, ",rho0,rho0_sem,T0,T0_sem,T0_snapshot,T0_snapshot_sem,ns_per_particle_step\n");
+    fprintf(f, "%ld,%.17g,%.17g,%.17g,%.17g,%.17g,%s,%s,%ld", p->n, p->width, p->amp, p->freq,
+            p->amp * p->freq, 4 * M_PI * M_PI * p->amp * p->freq * p->freq / p->gravity,
+            p->integrator->name, p->mass == MD_MASS_DISK ? "disk" : "sphere", res->runs);
+    double mean, sem;
+    for (int w = 0; w < S_COUNT; w++) {
+        scalar_stat(res, w, &mean, &sem);
+        fprintf(f, ",%.17g,%.17g", mean, sem);
+    }
+    long kb = -res->k_first;
+    cell_stats s = cell_stat(res, (size_t)(kb >= 0 ? kb : 0));
+    fprintf(f, ",%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.6g\n", s.rho, s.rho_sem, s.T, s.T_sem,
+            s.Ts, s.Ts_sem, 1e9 * res->wall_seconds / ((double)res->steps * (double)p->n));
+    if (ferror(f)) {
+        gv_afile_abort(af);
+        return GV_FAIL(GV_EIO, "error writing %s", path);
+    }
+    return gv_afile_commit(af);
+}
+
+/* See md.h. */
 void md_print_summary(FILE *out, const md_result *res)
 {
     const md_params *p = &res->p;
