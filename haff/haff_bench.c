@@ -123,7 +123,7 @@ static int run_scipy(scipy_row *sc, int cap)
 
 int haff_bench_main(int argc, char **argv)
 {
-    int repeats = 9, stages = 5, use_scipy = 1;
+    int repeats = 9, stages = 6, use_scipy = 1;
     for (int i = 2; i < argc; i++) {
         if (!strcmp(argv[i], "--repeats") && i + 1 < argc) {
             repeats = atoi(argv[++i]);
@@ -184,7 +184,8 @@ int haff_bench_main(int argc, char **argv)
         return 0;
     }
     printf("\n# scipy.integrate.solve_bvp on the same problems (haff/bench_scipy.py)\n");
-    printf("# ratio = scipy time / time of the cheapest haff mesh with error <= scipy's error\n");
+    printf("# ratio = scipy time / time of the cheapest haff mesh with error <= scipy's error;\n"
+           "# 'wrong': solve_bvp's max relative error in T exceeds 0.1 (whatever it reports)\n");
     printf("%8s %9s %8s %9s %12s %14s %12s %10s\n", "H/l", "tol", "success", "nodes", "us/solve",
            "max_rel_err_T", "haff_us", "ratio");
     for (int i = 0; i < ns; i++) {
@@ -195,7 +196,9 @@ int haff_bench_main(int argc, char **argv)
                 best = &rows[j];
         printf("%8g %9.1e %8s %9d %12.1f %14.3e", sc[i].z0, sc[i].tol,
                sc[i].success ? "yes" : "no", sc[i].nodes, sc[i].us, sc[i].err);
-        if (best)
+        if (sc[i].err > 0.1) /* no haff time to match: solve_bvp's answer is wrong */
+            printf(" %12s %10s\n", "-", "wrong");
+        else if (best)
             printf(" %12.2f %10.0f\n", best->us, sc[i].us / best->us);
         else
             printf(" %12s %10s\n", "-", "-");

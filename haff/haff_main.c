@@ -44,7 +44,7 @@ static const gv_key haff_keys[] = {
     {"points", GV_KEY_INT, NULL, 2, 1e6, GV_OPTIONAL, NULL,
      "profile points (exact, paper; default 101) or BVP mesh nodes (default: adaptive)"},
     {"tol", GV_KEY_REAL, "1e-10", 1e-14, 0.5, 0, NULL, "relative accuracy in T"},
-    {"stages", GV_KEY_INT, "5", 1, 6, 0, NULL, "Gauss points per BVP interval (order 2*stages)"},
+    {"stages", GV_KEY_INT, "6", 1, 6, 0, NULL, "Gauss points per BVP interval (order 2*stages)"},
     {"threshold", GV_KEY_REAL, "0.1", 0, 10, GV_LO_OPEN, NULL,
      "s/d above which the QI assumption counts as broken"},
 };
@@ -289,7 +289,7 @@ static void print_human(const haff_request *rq, const haff_result *r)
            haff_method_name(r->method), rq->qi.x, rq->qi.H, r->l, rq->qi.H / r->l);
     printf("  T(0) = %.10g cm^2/s^2 (B^2 = %.10g), s(0)/d = %.4g, rho(0)/rho_rest = %.6g\n",
            r->T0, r->B2, r->s0_over_d, r->rho0 / rq->qi.rho_rest);
-    printf("  y_exp = %.6g cm, y0 = H = %g cm, QI valid below y = %.4g cm (s/d < %g)\n",
+    printf("  y_exp = %.6g cm, y0 = H = %g cm, QI valid below y = %.6g cm (s/d < %g)\n",
            r->y_exp, r->y0, r->y_fail, rq->threshold);
     printf("  error estimate %.3g (tol %.3g): %s; %s", r->error_estimate, rq->tol,
            r->converged ? "converged" : "NOT converged", r->valid ? "QI valid" : "QI NOT valid");

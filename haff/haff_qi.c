@@ -223,10 +223,11 @@ const haff_closure haff_closure_qi = {"qi", 2, 1, qi_rhs, qi_bc, qi_guess};
 
 void haff_qi_mesh(const haff_qi_params *p, size_t nodes, double *mesh)
 {
-    double l = haff_qi_l(p), z0 = p->H / l, lg = log1p(z0);
+    const double c = 1.5; /* grading scale in units of l, tuned with `haff bench` */
+    double l = haff_qi_l(p), z0 = p->H / l, lg = log1p(z0 / c);
     for (size_t j = 0; j < nodes; j++) {
         double frac = 1.0 - (double)j / (double)(nodes - 1);
-        double xi = expm1(frac * lg);
+        double xi = c * expm1(frac * lg);
         mesh[j] = p->H - l * xi;
     }
     mesh[0] = 0;

@@ -92,7 +92,9 @@ typedef struct {
 int haff_qi_bvp_setup(const haff_qi_params *p, haff_qi_bvp_par *bp);
 
 /* A mesh of `nodes` points on [0, H], graded geometrically towards the free surface where the
- * solution varies on the scale l: xi_j = (1 + z0)^(1 - j/(nodes-1)) - 1, y_j = H - l xi_j. */
+ * solution varies on the scale l: xi_j = c ((1 + z0/c)^(1 - j/(nodes-1)) - 1), y_j = H - l xi_j,
+ * c = 1.5 (chosen by measurement: c = 1 to 2 are within a factor 3 in error). Meshes with
+ * 2n - 1 nodes contain those with n. */
 void haff_qi_mesh(const haff_qi_params *p, size_t nodes, double *mesh);
 
 #endif

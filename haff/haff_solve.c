@@ -278,11 +278,18 @@ static int solve_bvp(const haff_request *rq, haff_result *r)
     for (;;) {
         double *mesh2 = NULL, *Y2 = NULL, yexp2 = 0;
         if ((rc = bvp_at(rq, 2 * n - 1, &mesh2, &Y2, &yexp2, &iters))) goto done;
-        double est = fabs(yexp - yexp2) / fmax(fabs(yexp2), 1e-300);
+        /* The coarse error is diff / (1 - q) when the fine error is q times the coarse one;
+         * asymptotically q = 2^-2k, on coarse meshes it is larger. Factor 2 (q <= 1/2) keeps
+         * the estimate above the error on every mesh tested (tests/haff/test_qi.c). On top,
+         * the rounding floor of ln T (a few ulps of |ln T|), which the difference of two
+         * solutions cannot see. */
+        double est = fabs(yexp - yexp2) / fmax(fabs(yexp2), 1e-300), lnmax = 0;
         for (size_t j = 0; j < n; j++) {
             double e = fabs(expm1(Y[2 * j] - Y2[4 * j]));
             if (e > est) est = e;
+            lnmax = fmax(lnmax, fabs(Y[2 * j]));
         }
+        est = 2 * est + 16 * DBL_EPSILON * (1 + lnmax);
         r->error_estimate = est;
         if (rq->points || est <= rq->tol || 4 * n - 3 > nmax) {
             free(mesh2);

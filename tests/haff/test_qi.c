@@ -199,7 +199,7 @@ static haff_request request(double z0, double x, haff_method m)
     rq.qi = bed(z0, x);
     rq.method = m;
     rq.tol = 1e-10;
-    rq.stages = 5;
+    rq.stages = 6;
     rq.threshold = 0.1;
     return rq;
 }
@@ -224,6 +224,22 @@ static void test_bvp_accuracy(void)
         gv_check_close(res.y_exp, ye, 1e-9, 0, "BVP y_exp against closed form");
         haff_result_free(&res);
     }
+    /* the estimate never undercuts the actual error, on any fixed mesh */
+    double zz[] = {2, 10, 40, 200};
+    size_t pts[] = {3, 5, 9, 17, 33};
+    for (int i = 0; i < 4; i++)
+        for (int m = 0; m < 5; m++) {
+            haff_request rq = request(zz[i], 0.9, HAFF_BVP);
+            rq.points = pts[m];
+            haff_result res;
+            double e = bvp_error(&rq, &res);
+            char what[128];
+            snprintf(what, sizeof what, "H/l = %g, %zu nodes: estimate %.3g >= error %.3g", zz[i],
+                     pts[m], res.error_estimate, e);
+            GV_CHECK(res.error_estimate >= e && res.converged == (res.error_estimate <= 1e-10),
+                     what);
+            haff_result_free(&res);
+        }
     /* a fixed coarse mesh misses 1e-10 and must say so */
     haff_request rq = request(40, 1.7, HAFF_BVP);
     rq.points = 5;
