@@ -15,5 +15,3 @@ add_executable(haff haff_main.c haff_bench.c ${HAFF_SCENE_C})
 target_link_libraries(haff haff_lib)
 target_compile_definitions(haff PRIVATE
   HAFF_SCIPY_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/bench_scipy.py")
-add_executable(scratch_prof /tmp/scratch/prof.c)
-target_link_libraries(scratch_prof haff_lib)
