@@ -154,7 +154,13 @@ static int residual(N_Vector uv, N_Vector fv, void *data)
 
 /* Dense LU with partial pivoting of the n x n row-major matrix A in place (the diagonal of U
  * is stored as its reciprocal); piv gets the row interchanges. Returns 0, or 1 if A is singular to working precision. */
-static int lu_factor(double *A, int n, int *piv)
+#if defined(__GNUC__)
+#define HAFF_INLINE static inline __attribute__((always_inline))
+#else
+#define HAFF_INLINE static inline
+#endif
+
+HAFF_INLINE int lu_factor(double *A, int n, int *piv)
 {
     for (int c = 0; c < n; c++) {
         int p = c;
@@ -181,7 +187,7 @@ static int lu_factor(double *A, int n, int *piv)
 }
 
 /* Solve with the factors of lu_factor(); x holds the right-hand side on entry. */
-static void lu_solve(const double *LU, int n, const int *piv, double *x)
+HAFF_INLINE void lu_solve(const double *LU, int n, const int *piv, double *x)
 {
     /* lu_factor swaps whole rows (LAPACK style): permute first, then substitute */
     for (int c = 0; c < n; c++)
@@ -196,6 +202,28 @@ static void lu_solve(const double *LU, int n, const int *piv, double *x)
         double acc = x[r];
         for (int q = r + 1; q < n; q++) acc -= LU[r * n + q] * x[q];
         x[r] = acc * LU[r * n + r];
+    }
+}
+
+/* Calls with a compile-time n for the common stage-system sizes, so the compiler can unroll
+ * the small loops (a measured 10-20% of a whole solve); any other n takes the generic path. */
+static int lu_factor_n(double *A, int n, int *piv)
+{
+    switch (n) {
+    case 8: return lu_factor(A, 8, piv);
+    case 10: return lu_factor(A, 10, piv);
+    case 12: return lu_factor(A, 12, piv);
+    default: return lu_factor(A, n, piv);
+    }
+}
+
+static void lu_solve_n(const double *LU, int n, const int *piv, double *x)
+{
+    switch (n) {
+    case 8: lu_solve(LU, 8, piv, x); break;
+    case 10: lu_solve(LU, 10, piv, x); break;
+    case 12: lu_solve(LU, 12, piv, x); break;
+    default: lu_solve(LU, n, piv, x); break;
     }
 }
 
@@ -236,14 +264,14 @@ static int ls_setup(SUNLinearSolver LS, SUNMatrix A)
                         M[(s * nv + i) * ns + m * nv + q] =
                             (s == m && i == q ? 1.0 : 0.0) -
                             h * b->a[s * k + m] * Jst[m * nv * nv + i * nv + q];
-        if (lu_factor(M, ns, piv)) return 1;
+        if (lu_factor_n(M, ns, piv)) return 1;
         /* P = M^-1 E, column by column; G = I + h sum_s b_s J_s P_s */
         double *P = b->pmat + j * (size_t)(ns * nv);
         for (int q = 0; q < nv; q++) {
             double col[HAFF_BVP_MAXSTAGES * HAFF_BVP_MAXVAR];
             for (int s = 0; s < k; s++)
                 for (int i = 0; i < nv; i++) col[s * nv + i] = i == q ? 1.0 : 0.0;
-            lu_solve(M, ns, piv, col);
+            lu_solve_n(M, ns, piv, col);
             for (int e = 0; e < ns; e++) P[e * nv + q] = col[e];
         }
         sunindextype row0 = (sunindextype)((size_t)nb + j * (size_t)nv);
@@ -287,7 +315,7 @@ static int ls_solve(SUNLinearSolver LS, SUNMatrix A, N_Vector xv, N_Vector bv, r
         double *p = b->pst + j * (size_t)ns;
         const double *Jst = b->jall + j * (size_t)(k * nv * nv);
         for (int e = 0; e < ns; e++) p[e] = R[e];
-        lu_solve(b->mlu + j * (size_t)(ns * ns), ns, b->piv + j * (size_t)ns, p);
+        lu_solve_n(b->mlu + j * (size_t)(ns * ns), ns, b->piv + j * (size_t)ns, p);
         for (int i = 0; i < nv; i++) {
             double acc = R[ns + i];
             for (int s = 0; s < k; s++) {
