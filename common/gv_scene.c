@@ -51,8 +51,8 @@ static void describe_range(const gv_key *k, char *buf, size_t len)
         snprintf(buf, len, "any text");
     } else {
         const char *kind = k->type == GV_KEY_INT ? "an integer" : "a number";
-        snprintf(buf, len, "%s in %c%.6g, %.6g%c", kind, (k->flags & GV_LO_OPEN) ? '(' : '[',
-                 k->lo, k->hi, (k->flags & GV_HI_OPEN) ? ')' : ']');
+        snprintf(buf, len, "%s in %c%.6g, %.6g%c", kind, (k->flags & GV_LO_OPEN) ? '(' : '[', k->lo,
+                 k->hi, (k->flags & GV_HI_OPEN) ? ')' : ']');
     }
 }
 
@@ -82,8 +82,8 @@ static int check_value(const gv_key *k, const char *text, const char *origin, do
     }
     if (k->type == GV_KEY_CHOICE) {
         if (!in_choices(k->choices, text))
-            return GV_FAIL(GV_EINVAL, "%s: %s = '%s' is not allowed: expected %s", origin,
-                           k->name, text, range);
+            return GV_FAIL(GV_EINVAL, "%s: %s = '%s' is not allowed: expected %s", origin, k->name,
+                           text, range);
         *out = 0;
         return GV_OK;
     }
@@ -94,13 +94,13 @@ static int check_value(const gv_key *k, const char *text, const char *origin, do
         return GV_FAIL(GV_EINVAL, "%s: %s = '%s' is not a finite number: expected %s", origin,
                        k->name, text, range);
     if (k->type == GV_KEY_INT && (v != floor(v) || fabs(v) > 9007199254740992.0))
-        return GV_FAIL(GV_EINVAL, "%s: %s = '%s' is not an integer: expected %s", origin,
-                       k->name, text, range);
+        return GV_FAIL(GV_EINVAL, "%s: %s = '%s' is not an integer: expected %s", origin, k->name,
+                       text, range);
     int lo_bad = (k->flags & GV_LO_OPEN) ? !(v > k->lo) : !(v >= k->lo);
     int hi_bad = (k->flags & GV_HI_OPEN) ? !(v < k->hi) : !(v <= k->hi);
     if (lo_bad || hi_bad)
-        return GV_FAIL(GV_EINVAL, "%s: %s = %s is out of range: expected %s", origin, k->name,
-                       text, range);
+        return GV_FAIL(GV_EINVAL, "%s: %s = %s is out of range: expected %s", origin, k->name, text,
+                       range);
     *out = v;
     return GV_OK;
 }

@@ -22,15 +22,15 @@
 typedef enum { GV_KEY_REAL, GV_KEY_INT, GV_KEY_CHOICE, GV_KEY_STRING } gv_key_type;
 
 /* flags of a gv_key */
-#define GV_LO_OPEN 1u   /* lower bound excluded: value > lo */
-#define GV_HI_OPEN 2u   /* upper bound excluded: value < hi */
-#define GV_OPTIONAL 4u  /* no default: the key may stay unset */
+#define GV_LO_OPEN 1u  /* lower bound excluded: value > lo */
+#define GV_HI_OPEN 2u  /* upper bound excluded: value < hi */
+#define GV_OPTIONAL 4u /* no default: the key may stay unset */
 
 typedef struct {
-    const char *name;    /* key, e.g. "e_wall" */
+    const char *name; /* key, e.g. "e_wall" */
     gv_key_type type;
-    const char *def;     /* default value as text, NULL with GV_OPTIONAL */
-    double lo, hi;       /* allowed range for REAL and INT */
+    const char *def; /* default value as text, NULL with GV_OPTIONAL */
+    double lo, hi;   /* allowed range for REAL and INT */
     unsigned flags;
     const char *choices; /* '|'-separated allowed values for CHOICE, e.g. "gear|verlet" */
     const char *help;    /* one line, with the unit */

@@ -21,8 +21,8 @@ int gv_test_check(int ok, const char *file, int line, const char *expr, const ch
     return ok;
 }
 
-int gv_check_close_at(double got, double want, double rtol, double atol, const char *file,
-                      int line, const char *what)
+int gv_check_close_at(double got, double want, double rtol, double atol, const char *file, int line,
+                      const char *what)
 {
     double err = fabs(got - want);
     int ok = isfinite(got) && err <= atol + rtol * fabs(want);
@@ -33,8 +33,7 @@ int gv_check_close_at(double got, double want, double rtol, double atol, const c
         fprintf(stderr,
                 "FAIL %s:%d: %s: got %.17g, want %.17g (|diff| %.3g, rel %.3g; rtol %.3g, "
                 "atol %.3g)\n",
-                file, line, what, got, want, err, want != 0 ? err / fabs(want) : err, rtol,
-                atol);
+                file, line, what, got, want, err, want != 0 ? err / fabs(want) : err, rtol, atol);
     }
     return ok;
 }

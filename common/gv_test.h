@@ -16,9 +16,9 @@ int gv_test_check(int ok, const char *file, int line, const char *expr, const ch
 #define GV_CHECK(cond, what) gv_test_check(!!(cond), __FILE__, __LINE__, #cond, (what))
 
 /* |got - want| <= atol + rtol |want|; prints both numbers on failure. */
-int gv_check_close_at(double got, double want, double rtol, double atol, const char *file,
-                      int line, const char *what);
-#define gv_check_close(got, want, rtol, atol, what)                                              \
+int gv_check_close_at(double got, double want, double rtol, double atol, const char *file, int line,
+                      const char *what);
+#define gv_check_close(got, want, rtol, atol, what)                                                \
     gv_check_close_at((got), (want), (rtol), (atol), __FILE__, __LINE__, (what))
 
 int gv_test_summary(const char *name);

@@ -152,11 +152,10 @@ int haff_bench_main(int argc, char **argv)
             return 2;
         }
     }
-    printf("# haff bench: QI BVP, Gauss collocation with %d stages (order %d) on KINSOL\n",
-           stages, 2 * stages);
+    printf("# haff bench: QI BVP, Gauss collocation with %d stages (order %d) on KINSOL\n", stages,
+           2 * stages);
     printf("# version %s (git %s), GSL %s, SUNDIALS %s; median of %d batches\n",
-           gv_project_version(), gv_git_hash(), gv_gsl_version(), gv_sundials_version(),
-           repeats);
+           gv_project_version(), gv_git_hash(), gv_gsl_version(), gv_sundials_version(), repeats);
     printf("# problem: default scene bed (d = 0.2, t = r = gamma = a = 1, e_w = 0.9684, x = 1), "
            "H = (H/l) l\n");
     printf("%8s %7s %12s %14s %8s\n", "H/l", "nodes", "us/solve", "max_rel_err_T", "newton");
@@ -194,8 +193,8 @@ int haff_bench_main(int argc, char **argv)
             if (rows[j].z0 == sc[i].z0 && rows[j].err <= sc[i].err &&
                 (!best || rows[j].us < best->us))
                 best = &rows[j];
-        printf("%8g %9.1e %8s %9d %12.1f %14.3e", sc[i].z0, sc[i].tol,
-               sc[i].success ? "yes" : "no", sc[i].nodes, sc[i].us, sc[i].err);
+        printf("%8g %9.1e %8s %9d %12.1f %14.3e", sc[i].z0, sc[i].tol, sc[i].success ? "yes" : "no",
+               sc[i].nodes, sc[i].us, sc[i].err);
         if (sc[i].err > 0.1) /* no haff time to match: solve_bvp's answer is wrong */
             printf(" %12s %10s\n", "-", "wrong");
         else if (best)

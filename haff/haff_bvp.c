@@ -55,8 +55,7 @@ static size_t off_stage(const haff_bvp *b, size_t j, int s)
 int haff_gauss_collocation(int k, double *c, double *w, double *a)
 {
     if (k < 1 || k > HAFF_BVP_MAXSTAGES)
-        return GV_FAIL(GV_EINVAL, "collocation stages = %d: expected 1..%d", k,
-                       HAFF_BVP_MAXSTAGES);
+        return GV_FAIL(GV_EINVAL, "collocation stages = %d: expected 1..%d", k, HAFF_BVP_MAXSTAGES);
     gsl_integration_glfixed_table *t = gsl_integration_glfixed_table_alloc((size_t)k);
     if (!t) return GV_FAIL(GV_ENOMEM, "out of memory for Gauss-Legendre table");
     for (int i = 0; i < k; i++) {
@@ -153,7 +152,8 @@ static int residual(N_Vector uv, N_Vector fv, void *data)
 }
 
 /* Dense LU with partial pivoting of the n x n row-major matrix A in place (the diagonal of U
- * is stored as its reciprocal); piv gets the row interchanges. Returns 0, or 1 if A is singular to working precision. */
+ * is stored as its reciprocal); piv gets the row interchanges. Returns 0, or 1 if A is singular to
+ * working precision. */
 #if defined(__GNUC__)
 #define HAFF_INLINE static inline __attribute__((always_inline))
 #else
@@ -420,8 +420,7 @@ static int kin_psolve(N_Vector u, N_Vector us, N_Vector f, N_Vector fs, N_Vector
 
 haff_bvp *haff_bvp_alloc(const haff_closure *c, size_t nodes, int stages)
 {
-    if (!c || c->nvar < 1 || c->nvar > HAFF_BVP_MAXVAR || c->nbottom < 0 ||
-        c->nbottom > c->nvar) {
+    if (!c || c->nvar < 1 || c->nvar > HAFF_BVP_MAXVAR || c->nbottom < 0 || c->nbottom > c->nvar) {
         GV_FAIL(GV_EINTERNAL, "bad closure table");
         return NULL;
     }
@@ -450,8 +449,8 @@ haff_bvp *haff_bvp_alloc(const haff_closure *c, size_t nodes, int stages)
     b->piv = malloc(nint * ns * sizeof *b->piv);
     b->pst = malloc(nint * ns * sizeof *b->pst);
     b->pmat = malloc(nint * ns * nv * sizeof *b->pmat);
-    if (!b->pmat || !b->fstage || !b->mesh || !b->fst || !b->jst || !b->ynode || !b->ystage || !b->jall || !b->mlu ||
-        !b->piv || !b->pst)
+    if (!b->pmat || !b->fstage || !b->mesh || !b->fst || !b->jst || !b->ynode || !b->ystage ||
+        !b->jall || !b->mlu || !b->piv || !b->pst)
         goto nomem;
     if (SUNContext_Create(NULL, &b->ctx)) goto libfail;
     b->u = N_VNew_Serial((sunindextype)b->n, b->ctx);
@@ -483,11 +482,9 @@ haff_bvp *haff_bvp_alloc(const haff_closure *c, size_t nodes, int stages)
     b->kmem = KINCreate(b->ctx);
     if (!b->kmem) goto libfail;
     if (KINInit(b->kmem, residual, b->u) || KINSetUserData(b->kmem, b) ||
-        KINSetErrHandlerFn(b->kmem, kin_err, NULL) ||
-        KINSetLinearSolver(b->kmem, b->LS, NULL) ||
-        KINSetPreconditioner(b->kmem, kin_psetup, kin_psolve) ||
-        KINSetMaxSetupCalls(b->kmem, 1) || KINSetNumMaxIters(b->kmem, 200) ||
-        KINSetScaledStepTol(b->kmem, 1e-300))
+        KINSetErrHandlerFn(b->kmem, kin_err, NULL) || KINSetLinearSolver(b->kmem, b->LS, NULL) ||
+        KINSetPreconditioner(b->kmem, kin_psetup, kin_psolve) || KINSetMaxSetupCalls(b->kmem, 1) ||
+        KINSetNumMaxIters(b->kmem, 200) || KINSetScaledStepTol(b->kmem, 1e-300))
         goto libfail;
     return b;
 nomem:
@@ -586,8 +583,10 @@ void haff_bvp_eval(const haff_bvp *b, double y, double *Y)
 {
     const int k = b->k, nv = b->nv;
     size_t lo = 0, hi = b->nodes - 1;
-    if (y <= b->mesh[0]) hi = 1;
-    else if (y >= b->mesh[hi]) lo = hi - 1;
+    if (y <= b->mesh[0])
+        hi = 1;
+    else if (y >= b->mesh[hi])
+        lo = hi - 1;
     while (hi - lo > 1) {
         size_t mid = (lo + hi) / 2;
         if (b->mesh[mid] <= y)
@@ -650,4 +649,3 @@ const double *haff_bvp_mesh(const haff_bvp *b)
 {
     return b->mesh;
 }
-

@@ -37,10 +37,10 @@ typedef struct {
 } haff_closure;
 
 typedef struct {
-    long newton_iters;  /* nonlinear iterations of the last solve */
-    long fevals;        /* residual evaluations */
-    double fnorm;       /* final scaled residual norm (max norm) */
-    int kinsol_flag;    /* KINSol's return value */
+    long newton_iters; /* nonlinear iterations of the last solve */
+    long fevals;       /* residual evaluations */
+    double fnorm;      /* final scaled residual norm (max norm) */
+    int kinsol_flag;   /* KINSol's return value */
 } haff_bvp_stats;
 
 typedef struct haff_bvp haff_bvp;

@@ -52,11 +52,10 @@ static const gv_key haff_keys[] = {
 
 static void usage(FILE *out)
 {
-    fprintf(out,
-            "usage: haff solve [options]     steady profile for one x = A f\n"
-            "       haff bench [options]     work-precision benchmark (haff bench --help)\n"
-            "       haff keys                scene keys, defaults and ranges\n"
-            "       haff --version\n");
+    fprintf(out, "usage: haff solve [options]     steady profile for one x = A f\n"
+                 "       haff bench [options]     work-precision benchmark (haff bench --help)\n"
+                 "       haff keys                scene keys, defaults and ranges\n"
+                 "       haff --version\n");
 }
 
 static void solve_help(void)
@@ -179,8 +178,7 @@ static int parse_solve(int argc, char **argv, gv_scene *sc, solve_opts *o, int *
             cl_af = 1;
         }
     }
-    if (cl_x && cl_af)
-        return GV_FAIL(GV_EINVAL, "give either --x or --A and --f, not both");
+    if (cl_x && cl_af) return GV_FAIL(GV_EINVAL, "give either --x or --A and --f, not both");
     if (cl_x) {
         gv_scene_unset(sc, "A");
         gv_scene_unset(sc, "f");
@@ -197,8 +195,7 @@ static int request_from_scene(const gv_scene *sc, haff_request *rq)
     int hx = gv_scene_has(sc, "x"), hA = gv_scene_has(sc, "A"), hf = gv_scene_has(sc, "f");
     if (hx && (hA || hf))
         return GV_FAIL(GV_EINVAL, "the scene gives both x and A/f: give one of them");
-    if (!hx && !(hA && hf))
-        return GV_FAIL(GV_EINVAL, "no wall velocity: give x, or both A and f");
+    if (!hx && !(hA && hf)) return GV_FAIL(GV_EINVAL, "no wall velocity: give x, or both A and f");
     haff_qi_params *p = &rq->qi;
     p->x = hx ? gv_scene_real(sc, "x") : gv_scene_real(sc, "A") * gv_scene_real(sc, "f");
     p->H = gv_scene_real(sc, "H");
@@ -270,8 +267,9 @@ static int write_csv(const char *path, const haff_result *r, const gv_provenance
     if (!af) return GV_EIO;
     FILE *f = gv_afile_stream(af);
     gv_provenance_write_csv(f, pv);
-    fprintf(f, "# method %s: T0 = %.17g, s0 = %.17g, y_exp = %.17g, error_estimate = %.3g, "
-               "converged = %s, valid = %s\n",
+    fprintf(f,
+            "# method %s: T0 = %.17g, s0 = %.17g, y_exp = %.17g, error_estimate = %.3g, "
+            "converged = %s, valid = %s\n",
             haff_method_name(r->method), r->T0, r->s0, r->y_exp, r->error_estimate,
             r->converged ? "true" : "false", r->valid ? "true" : "false");
     fprintf(f, "# units: y cm, T cm^2/s^2, sqrtT cm/s, s cm, rho in units of rho_rest\n");
@@ -287,10 +285,10 @@ static void print_human(const haff_request *rq, const haff_result *r)
     printf("haff solve: closure qi, method %s, x = A f = %g cm/s, H = %g cm, l = %g cm "
            "(H/l = %g)\n",
            haff_method_name(r->method), rq->qi.x, rq->qi.H, r->l, rq->qi.H / r->l);
-    printf("  T(0) = %.10g cm^2/s^2 (B^2 = %.10g), s(0)/d = %.4g, rho(0)/rho_rest = %.6g\n",
-           r->T0, r->B2, r->s0_over_d, r->rho0 / rq->qi.rho_rest);
-    printf("  y_exp = %.6g cm, y0 = H = %g cm, QI valid below y = %.6g cm (s/d < %g)\n",
-           r->y_exp, r->y0, r->y_fail, rq->threshold);
+    printf("  T(0) = %.10g cm^2/s^2 (B^2 = %.10g), s(0)/d = %.4g, rho(0)/rho_rest = %.6g\n", r->T0,
+           r->B2, r->s0_over_d, r->rho0 / rq->qi.rho_rest);
+    printf("  y_exp = %.6g cm, y0 = H = %g cm, QI valid below y = %.6g cm (s/d < %g)\n", r->y_exp,
+           r->y0, r->y_fail, rq->threshold);
     printf("  error estimate %.3g (tol %.3g): %s; %s", r->error_estimate, rq->tol,
            r->converged ? "converged" : "NOT converged", r->valid ? "QI valid" : "QI NOT valid");
     if (r->nodes) printf("; %zu nodes, %ld Newton iterations", r->nodes, r->newton_iters);

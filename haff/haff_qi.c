@@ -16,13 +16,14 @@ double haff_qi_l(const haff_qi_params *p)
 
 int haff_qi_check(const haff_qi_params *p)
 {
-#define POS(name)                                                                                \
-    if (!(isfinite(p->name) && p->name > 0))                                                     \
+#define POS(name)                                                                                  \
+    if (!(isfinite(p->name) && p->name > 0))                                                       \
         return GV_FAIL(GV_EINVAL, #name " = %g: must be a finite number > 0", p->name);
-    POS(H) POS(t) POS(r) POS(gamma) POS(a) POS(d) POS(D) POS(g) POS(rho_rest)
+    POS(H)
+    POS(t) POS(r) POS(gamma) POS(a) POS(d) POS(D) POS(g) POS(rho_rest)
 #undef POS
-    if (!(isfinite(p->x) && p->x >= 0))
-        return GV_FAIL(GV_EINVAL, "x = %g: must be a finite number >= 0", p->x);
+        if (!(isfinite(p->x) && p->x >= 0)) return GV_FAIL(
+            GV_EINVAL, "x = %g: must be a finite number >= 0", p->x);
     if (!(p->e_w >= 0 && p->e_w <= 1))
         return GV_FAIL(GV_EINVAL, "e_wall = %g: must be in [0, 1]", p->e_w);
     return GV_OK;
@@ -61,8 +62,7 @@ double haff_qi_lnT(const haff_qi_params *p, double y)
     /* ln T = ln[(1+e)^2 v^2] + 2 ln I0(xi) - ln[(1-e^2) I0(z0)^2 + c I0(z0) I1(z0)], with
      * I0(z) = e^z I0s(z): the exponentials combine to -2y/l exactly. */
     double den = (1 - p->e_w * p->e_w) * I0z * I0z + c_wall(p) * I0z * i1s(z0);
-    return log((1 + p->e_w) * (1 + p->e_w) * p->x * p->x) + 2 * log(i0s(xi)) - 2 * y / l -
-           log(den);
+    return log((1 + p->e_w) * (1 + p->e_w) * p->x * p->x) + 2 * log(i0s(xi)) - 2 * y / l - log(den);
 }
 
 double haff_qi_dlnT(const haff_qi_params *p, double y)
@@ -128,15 +128,13 @@ double haff_qi_rho(const haff_qi_params *p, double s)
 double haff_qi_paper_B2(const haff_qi_params *p)
 {
     double l = haff_qi_l(p);
-    return (1 + p->e_w) * (1 + p->e_w) /
-           ((1 - p->e_w * p->e_w) + c_wall(p) * (1 - l / (2 * p->H)));
+    return (1 + p->e_w) * (1 + p->e_w) / ((1 - p->e_w * p->e_w) + c_wall(p) * (1 - l / (2 * p->H)));
 }
 
 double haff_qi_paper_B2_printed(const haff_qi_params *p)
 {
     double l = haff_qi_l(p);
-    return (1 + p->e_w) * (1 + p->e_w) /
-           ((1 - p->e_w * p->e_w) - c_wall(p) * (1 - l / (2 * p->H)));
+    return (1 + p->e_w) * (1 + p->e_w) / ((1 - p->e_w * p->e_w) - c_wall(p) * (1 - l / (2 * p->H)));
 }
 
 double haff_qi_paper_lnT(const haff_qi_params *p, double y)

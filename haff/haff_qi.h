@@ -28,14 +28,14 @@
 #include "haff_bvp.h"
 
 typedef struct {
-    double x;        /* wall velocity scale v_w = A f (cm/s), the paper's scaling variable */
-    double H;        /* rest height of the pile = y0 (cm) */
+    double x;              /* wall velocity scale v_w = A f (cm/s), the paper's scaling variable */
+    double H;              /* rest height of the pile = y0 (cm) */
     double t, r, gamma, a; /* Haff's undetermined constants (dimensionless) */
-    double e_w;      /* particle-wall restitution coefficient */
-    double d;        /* mean particle diameter (cm) */
-    double D;        /* exponent in rho = m/(d + s)^D */
-    double g;        /* gravity (cm/s^2) */
-    double rho_rest; /* density of the rest pile rho0 = m/d^D (units of the output rho) */
+    double e_w;            /* particle-wall restitution coefficient */
+    double d;              /* mean particle diameter (cm) */
+    double D;              /* exponent in rho = m/(d + s)^D */
+    double g;              /* gravity (cm/s^2) */
+    double rho_rest;       /* density of the rest pile rho0 = m/d^D (units of the output rho) */
 } haff_qi_params;
 
 /* l = d sqrt(r/gamma) (cm). */

@@ -64,8 +64,7 @@ static double kinsol_tol(const haff_qi_bvp_par *bp)
     return 50 * DBL_EPSILON * (1 + 2 * bp->z0 + fabs(bp->ln_drive));
 }
 
-int haff_qi_bvp_once(haff_bvp *b, const haff_qi_params *p, double *mesh, double *lnT,
-                     long *iters)
+int haff_qi_bvp_once(haff_bvp *b, const haff_qi_params *p, double *mesh, double *lnT, long *iters)
 {
     haff_qi_bvp_par bp;
     int rc = haff_qi_bvp_setup(p, &bp);
@@ -166,8 +165,8 @@ static int solve_closed(const haff_request *rq, haff_result *r)
     double t0 = gv_now();
     for (size_t i = 0; i < n; i++) {
         r->y[i] = p->H * (double)i / (double)(n - 1);
-        r->lnT[i] = rq->method == HAFF_EXACT ? haff_qi_lnT(p, r->y[i])
-                                             : haff_qi_paper_lnT(p, r->y[i]);
+        r->lnT[i] =
+            rq->method == HAFF_EXACT ? haff_qi_lnT(p, r->y[i]) : haff_qi_paper_lnT(p, r->y[i]);
     }
     if (rq->method == HAFF_EXACT) {
         double qerr = 0;
@@ -193,8 +192,10 @@ static int solve_closed(const haff_request *rq, haff_result *r)
                 if (e > emax) emax = e;
             }
         r->error_estimate = emax;
-        warn(r, "method paper: asymptotic I0 (Eq. asymi); max relative error in T against the "
-                "exact solution below the surface: %.3g (x = %g)", emax, p->x);
+        warn(r,
+             "method paper: asymptotic I0 (Eq. asymi); max relative error in T against the "
+             "exact solution below the surface: %.3g (x = %g)",
+             emax, p->x);
     }
     r->solve_seconds = gv_now() - t0;
     derive_fields(p, r);
@@ -203,8 +204,8 @@ static int solve_closed(const haff_request *rq, haff_result *r)
 
 /* Solve the BVP at n nodes. On success *mesh_out and *Y_out (2 values per node: ln T, chi)
  * are malloc'd for the caller, *yexp is the expansion and *iters is incremented. */
-static int bvp_at(const haff_request *rq, size_t n, double **mesh_out, double **Y_out,
-                  double *yexp, long *iters)
+static int bvp_at(const haff_request *rq, size_t n, double **mesh_out, double **Y_out, double *yexp,
+                  long *iters)
 {
     const haff_qi_params *p = &rq->qi;
     haff_qi_bvp_par bp;
@@ -330,8 +331,10 @@ int haff_solve(const haff_request *rq, haff_result *res)
     int rc = haff_qi_check(p);
     if (rc) return rc;
     if (p->e_w >= 1)
-        return GV_FAIL(GV_EINVAL, "e_wall = %g: must be < 1 (an elastic wall gives no "
-                                  "dissipation at the plate)", p->e_w);
+        return GV_FAIL(GV_EINVAL,
+                       "e_wall = %g: must be < 1 (an elastic wall gives no "
+                       "dissipation at the plate)",
+                       p->e_w);
     res->l = haff_qi_l(p);
     res->y0 = p->H;
     if (rq->method == HAFF_BVP && p->x == 0) {

@@ -15,9 +15,9 @@ typedef enum { HAFF_EXACT, HAFF_BVP, HAFF_PAPER } haff_method;
 typedef struct {
     haff_qi_params qi;
     haff_method method;
-    size_t points; /* profile points (exact, paper) or mesh nodes (bvp); 0 = automatic */
-    double tol;    /* relative accuracy in T asked for */
-    int stages;    /* Gauss points per interval of the BVP */
+    size_t points;    /* profile points (exact, paper) or mesh nodes (bvp); 0 = automatic */
+    double tol;       /* relative accuracy in T asked for */
+    int stages;       /* Gauss points per interval of the BVP */
     double threshold; /* s/d above which QI is considered broken */
 } haff_request;
 
@@ -50,7 +50,6 @@ const char *haff_method_name(haff_method m);
 
 /* One BVP solve of the QI problem at `nodes` mesh points with a reusable workspace; fills
  * lnT at the nodes (mesh given back in `mesh`). For the benchmark and the tests. */
-int haff_qi_bvp_once(haff_bvp *b, const haff_qi_params *p, double *mesh, double *lnT,
-                     long *iters);
+int haff_qi_bvp_once(haff_bvp *b, const haff_qi_params *p, double *mesh, double *lnT, long *iters);
 
 #endif

@@ -63,11 +63,9 @@ static void test_scene(void)
     GV_CHECK(gv_scene_set(sc, "dt", "", "cli") == GV_EINVAL, "empty rejected");
     GV_CHECK(gv_scene_set(sc, "e_wall", "1", "cli") == GV_EINVAL && msg_has("1)"),
              "open upper bound");
-    GV_CHECK(gv_scene_set(sc, "integrator", "euler", "cli") == GV_EINVAL &&
-                 msg_has("gear|verlet"),
+    GV_CHECK(gv_scene_set(sc, "integrator", "euler", "cli") == GV_EINVAL && msg_has("gear|verlet"),
              "choice lists allowed values");
-    GV_CHECK(gv_scene_set(sc, "nope", "1", "cli") == GV_EINVAL && msg_has("nope"),
-             "unknown key");
+    GV_CHECK(gv_scene_set(sc, "nope", "1", "cli") == GV_EINVAL && msg_has("nope"), "unknown key");
     GV_CHECK(gv_scene_int(sc, "N") == 120, "rejected value leaves the old one");
     GV_CHECK(gv_scene_set_kv(sc, "N=7", "cli") == GV_OK && gv_scene_int(sc, "N") == 7, "k=v");
     GV_CHECK(gv_scene_set_kv(sc, "N", "cli") == GV_EINVAL && msg_has("key=value"), "no '='");

@@ -81,9 +81,9 @@ int main(int argc, char **argv)
     free(o);
     GV_CHECK(run("--help") == 0 && run("solve --help") == 0, "--help exits 0");
     o = gv_test_slurp(out_path);
-    const char *flags[] = {"--closure", "--method", "--x", "--A", "--f", "--H", "--t", "--r",
-                           "--gamma", "--a", "--e-wall", "--d", "--D", "--g", "--points",
-                           "--tol", "--scene", "--set", "--json", "-o"};
+    const char *flags[] = {"--closure", "--method", "--x",     "--A",      "--f",    "--H", "--t",
+                           "--r",       "--gamma",  "--a",     "--e-wall", "--d",    "--D", "--g",
+                           "--points",  "--tol",    "--scene", "--set",    "--json", "-o"};
     for (size_t i = 0; i < sizeof flags / sizeof flags[0]; i++)
         GV_CHECK(o && strstr(o, flags[i]), "solve --help documents every flag");
     free(o);
@@ -92,9 +92,10 @@ int main(int argc, char **argv)
     int st;
     cJSON *j = run_json("solve --x 2 --H 1.8 --json", &st);
     GV_CHECK(st == 0 && j, "--json prints one JSON object");
-    const char *fields[] = {"T0", "s0", "rho0", "y_exp", "y0", "l", "profile", "error_estimate",
-                            "converged", "valid", "warnings", "solve_seconds", "method",
-                            "provenance"};
+    const char *fields[] = {"T0",        "s0",        "rho0",     "y_exp",
+                            "y0",        "l",         "profile",  "error_estimate",
+                            "converged", "valid",     "warnings", "solve_seconds",
+                            "method",    "provenance"};
     for (size_t i = 0; j && i < sizeof fields / sizeof fields[0]; i++)
         GV_CHECK(cJSON_GetObjectItem(j, fields[i]) != NULL, fields[i]);
     if (j) {

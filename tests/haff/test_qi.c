@@ -53,8 +53,8 @@ static void test_i0_asymptotics(void)
     }
     struct {
         double z, lo, hi;
-    } lead[] = {{0.1, 0.38, 0.40}, {1, -0.145, -0.142}, {5, -0.0285, -0.0275}, {10, -0.0132,
-                                                                                -0.0130}};
+    } lead[] = {
+        {0.1, 0.38, 0.40}, {1, -0.145, -0.142}, {5, -0.0285, -0.0275}, {10, -0.0132, -0.0130}};
     for (size_t i = 0; i < sizeof lead / sizeof lead[0]; i++) {
         double err = haff_i0_asym_scaled(lead[i].z, 1) / gsl_sf_bessel_I0_scaled(lead[i].z) - 1;
         GV_CHECK(err > lead[i].lo && err < lead[i].hi, "leading-term error at the quoted z");
@@ -108,14 +108,13 @@ static void test_paper_printed_forms(void)
     double B2p = haff_qi_paper_B2_printed(&p), B2c = haff_qi_paper_B2(&p);
     double z0 = p.H / l, ratio = 1 - 1 / (2 * z0); /* asymptotic I1/I0 of the paper */
     double T0 = B2p * p.x * p.x, dT = -2.0 / l * ratio * T0;
-    double res = (1 - p.e_w * p.e_w) * T0 - (1 + p.e_w) * (1 + p.e_w) * p.x * p.x -
-                 p.r * p.d / p.a * dT;
+    double res =
+        (1 - p.e_w * p.e_w) * T0 - (1 + p.e_w) * (1 + p.e_w) * p.x * p.x - p.r * p.d / p.a * dT;
     GV_CHECK(fabs(res) > 0.5 * (1 + p.e_w) * (1 + p.e_w) * p.x * p.x,
              "printed minus sign violates Eq. (bc) by O(drive)");
     T0 = B2c * p.x * p.x;
     dT = -2.0 / l * ratio * T0;
-    res = (1 - p.e_w * p.e_w) * T0 - (1 + p.e_w) * (1 + p.e_w) * p.x * p.x -
-          p.r * p.d / p.a * dT;
+    res = (1 - p.e_w * p.e_w) * T0 - (1 + p.e_w) * (1 + p.e_w) * p.x * p.x - p.r * p.d / p.a * dT;
     GV_CHECK(fabs(res) < 1e-12 * (1 + p.e_w) * (1 + p.e_w) * p.x * p.x,
              "corrected plus sign satisfies Eq. (bc) with the asymptotic I1/I0");
     haff_qi_params q = p;
@@ -278,6 +277,28 @@ static void test_bvp_order(void)
     }
 }
 
+/* 6b. Exact Newton through the condensing linear solver: quadratic convergence from the
+ * closure's guess needs few iterations; a wrong Jacobian or a wrong elimination of the stages
+ * would fall back to linear convergence (tens of iterations) or fail. */
+static void test_newton_quadratic(void)
+{
+    double zs[] = {2, 10, 40, 200};
+    for (int i = 0; i < 4; i++) {
+        haff_qi_params p = bed(zs[i], 1.0);
+        size_t n = 17;
+        haff_bvp *b = haff_bvp_alloc(&haff_closure_qi, n, 6);
+        double *mesh = malloc(n * sizeof *mesh), *lnT = malloc(n * sizeof *lnT);
+        long iters = -1;
+        GV_CHECK(b && mesh && lnT && haff_qi_bvp_once(b, &p, mesh, lnT, &iters) == GV_OK, "solve");
+        char what[96];
+        snprintf(what, sizeof what, "H/l = %g: %ld Newton iterations (<= 5)", zs[i], iters);
+        GV_CHECK(iters >= 1 && iters <= 5, what);
+        haff_bvp_free(b);
+        free(mesh);
+        free(lnT);
+    }
+}
+
 /* 7. Collocation coefficients: simplifying conditions B(k), C(k) of Gauss methods. */
 static void test_collocation_coefficients(void)
 {
@@ -341,8 +362,7 @@ static void test_hard_cases(void)
         GV_CHECK(drop > 2 * zs[i] - log(2 * M_PI * zs[i]) - 2 && drop < 2 * zs[i] + 1,
                  "ln T drop ~ 2 H/l");
         double ye;
-        GV_CHECK(haff_qi_yexp(&p, &ye, NULL) == GV_OK && isfinite(ye) && ye > 0,
-                 "y_exp finite");
+        GV_CHECK(haff_qi_yexp(&p, &ye, NULL) == GV_OK && isfinite(ye) && ye > 0, "y_exp finite");
     }
     /* the BVP at H/l = 1 and 1e3 */
     double zb[] = {1, 1000};
@@ -437,6 +457,7 @@ int main(void)
     test_yexp_scaling();
     test_bvp_accuracy();
     test_bvp_order();
+    test_newton_quadratic();
     test_collocation_coefficients();
     test_closure_jacobian();
     test_hard_cases();
