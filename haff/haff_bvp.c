@@ -23,7 +23,7 @@ struct haff_bvp {
     double a[HAFF_BVP_MAXSTAGES * HAFF_BVP_MAXSTAGES];
     double *mesh;   /* nodes */
     double *fst;    /* f at the stages of one interval: k*nv */
-    double *jst;    /* df/dY at the stages of one interval: k*nv*nv */
+    double *ujac;   /* the iterate at which jall was last evaluated: n */
     double *ynode;  /* node values copied out after a solve */
     double *ystage; /* stage values copied out after a solve */
     double *fstage; /* f at the stages after a solve, for dense output */
@@ -105,14 +105,15 @@ static void kin_err(int code, const char *module, const char *function, char *ms
     GV_FAIL(GV_ECONV, "%s %s (%d): %s", module, function, code, msg);
 }
 
-/* Evaluate f and df/dY at the k stages of interval j from the unknown vector u. */
+/* Evaluate f (into fst) and df/dY (into the interval's slot of jall) at the k stages of
+ * interval j from the unknown vector u. */
 static int eval_stages(haff_bvp *b, const double *u, size_t j)
 {
     double h = b->mesh[j + 1] - b->mesh[j];
     for (int s = 0; s < b->k; s++) {
         double y = b->mesh[j] + b->c[s] * h;
         int r = b->cl->rhs(b->par, y, u + off_stage(b, j, s), b->fst + s * b->nv,
-                           b->jst + s * b->nv * b->nv);
+                           b->jall + (j * (size_t)b->k + (size_t)s) * (size_t)(b->nv * b->nv));
         if (r) return r;
     }
     return 0;
@@ -147,6 +148,9 @@ static int residual(N_Vector uv, N_Vector fv, void *data)
             R[k * nv + i] = Yn[i] - Yj[i] - h * acc;
         }
     }
+    /* jall now holds the stage Jacobians at u: ls_setup reuses them when KINSOL sets up at
+     * the iterate it last evaluated (it always has so far, but this is checked, not assumed) */
+    memcpy(b->ujac, u, b->n * sizeof *u);
     return b->cl->bc(b->par, 1, u + off_node(b, b->nodes - 1),
                      F + (size_t)nb + off_node(b, b->nodes - 1), jdummy);
 }
@@ -242,6 +246,7 @@ static int ls_setup(SUNLinearSolver LS, SUNMatrix A)
     const double *u = N_VGetArrayPointer(b->u);
     const int k = b->k, nv = b->nv, nb = b->nb, ns = k * nv;
     double res[HAFF_BVP_MAXVAR], dres[HAFF_BVP_MAXVAR * HAFF_BVP_MAXVAR];
+    int fresh = memcmp(b->ujac, u, b->n * sizeof *u) == 0;
     SUNMatZero(b->Jr);
     int r = b->cl->bc(b->par, 0, u, res, dres);
     if (r) return r;
@@ -252,11 +257,7 @@ static int ls_setup(SUNLinearSolver LS, SUNMatrix A)
         double *Jst = b->jall + j * (size_t)(k * nv * nv);
         double *M = b->mlu + j * (size_t)(ns * ns);
         int *piv = b->piv + j * (size_t)ns;
-        for (int s = 0; s < k; s++) {
-            double y = b->mesh[j] + b->c[s] * h;
-            r = b->cl->rhs(b->par, y, u + off_stage(b, j, s), b->fst + s * nv, Jst + s * nv * nv);
-            if (r) return r;
-        }
+        if (!fresh && (r = eval_stages(b, u, j))) return r;
         for (int s = 0; s < k; s++)
             for (int i = 0; i < nv; i++)
                 for (int m = 0; m < k; m++)
@@ -440,7 +441,8 @@ haff_bvp *haff_bvp_alloc(const haff_closure *c, size_t nodes, int stages)
     size_t nint = nodes - 1, ns = (size_t)(stages * b->nv), nv = (size_t)b->nv;
     b->mesh = malloc(nodes * sizeof *b->mesh);
     b->fst = malloc(ns * sizeof *b->fst);
-    b->jst = malloc(ns * nv * sizeof *b->jst);
+    b->ujac = malloc(b->n * sizeof *b->ujac);
+    if (b->ujac) memset(b->ujac, 0xff, b->n * sizeof *b->ujac); /* NaNs: matches no iterate */
     b->ynode = malloc(nodes * nv * sizeof *b->ynode);
     b->ystage = malloc(nint * ns * sizeof *b->ystage);
     b->fstage = malloc(nint * ns * sizeof *b->fstage);
@@ -449,7 +451,7 @@ haff_bvp *haff_bvp_alloc(const haff_closure *c, size_t nodes, int stages)
     b->piv = malloc(nint * ns * sizeof *b->piv);
     b->pst = malloc(nint * ns * sizeof *b->pst);
     b->pmat = malloc(nint * ns * nv * sizeof *b->pmat);
-    if (!b->pmat || !b->fstage || !b->mesh || !b->fst || !b->jst || !b->ynode || !b->ystage ||
+    if (!b->pmat || !b->fstage || !b->mesh || !b->fst || !b->ujac || !b->ynode || !b->ystage ||
         !b->jall || !b->mlu || !b->piv || !b->pst)
         goto nomem;
     if (SUNContext_Create(NULL, &b->ctx)) goto libfail;
@@ -511,7 +513,7 @@ void haff_bvp_free(haff_bvp *b)
     if (b->ctx) SUNContext_Free(&b->ctx);
     free(b->mesh);
     free(b->fst);
-    free(b->jst);
+    free(b->ujac);
     free(b->ynode);
     free(b->ystage);
     free(b->fstage);
