@@ -109,6 +109,17 @@ int gv_write_text_atomic(const char *path, const char *text)
     return gv_afile_commit(af);
 }
 
+int gv_write_line_atomic(const char *path, const char *text)
+{
+    gv_afile *af = gv_afile_open(path);
+    if (!af) return GV_EIO;
+    if (fputs(text, af->f) == EOF || fputc('\n', af->f) == EOF) {
+        gv_afile_abort(af);
+        return GV_FAIL(GV_EIO, "error writing '%s'", path);
+    }
+    return gv_afile_commit(af);
+}
+
 int gv_mkdir(const char *dir)
 {
     if (mkdir(dir, 0777) == 0) return GV_OK;

@@ -32,6 +32,9 @@ void gv_afile_abort(gv_afile *af);
 /* Write a whole string atomically. */
 int gv_write_text_atomic(const char *path, const char *text);
 
+/* Write `text` followed by a newline atomically (a JSON document, say). */
+int gv_write_line_atomic(const char *path, const char *text);
+
 /* Create directory `dir` (one level; an existing directory is fine). */
 int gv_mkdir(const char *dir);
 

@@ -327,20 +327,7 @@ static int cmd_solve(int argc, char **argv)
         }
     }
     if (o.csv_path && (rc = write_csv(o.csv_path, &res, &pv))) goto out;
-    if (o.summary_path) {
-        size_t len = strlen(text);
-        char *withnl = malloc(len + 2);
-        if (!withnl) {
-            rc = GV_FAIL(GV_ENOMEM, "out of memory");
-            goto out;
-        }
-        memcpy(withnl, text, len);
-        withnl[len] = '\n';
-        withnl[len + 1] = '\0';
-        rc = gv_write_text_atomic(o.summary_path, withnl);
-        free(withnl);
-        if (rc) goto out;
-    }
+    if (o.summary_path && (rc = gv_write_line_atomic(o.summary_path, text))) goto out;
     if (o.json)
         printf("%s\n", text);
     else
