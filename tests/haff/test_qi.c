@@ -98,6 +98,33 @@ static void test_closed_form_equations(void)
     }
 }
 
+/* 2b. The closed form against the paper's original equations, not the reduced Eq. (st1):
+ * hydrostatics dp/dy = -rho g with p = t d rho T/s (Eqs. (nmom), (intp)), and the energy
+ * balance (1/2) rho d/dy[K dT/dy] = I with K = r d^2 sqrt(T)/s, I = gamma rho T^(3/2)/s
+ * (Eqs. (nenergy), (K), (I)), rho = rho0 under QI. This checks the reduction itself. */
+static void test_closed_form_original_equations(void)
+{
+    haff_qi_params p = bed(4, 2.3);
+    double H = p.H, h = 1e-4 * haff_qi_l(&p), rho = p.rho_rest;
+    double worst_p = 0, worst_e = 0;
+    for (double y = 0.1 * H; y < 0.85 * H; y += 0.05 * H) {
+#define S_OF(yy) exp(haff_qi_ln_s(&p, haff_qi_lnT(&p, (yy)), (yy)))
+#define P_OF(yy) (p.t * p.d * rho * T_of(&p, (yy)) / S_OF(yy))
+#define FLUX(yy)                                                                                   \
+    (p.r * p.d * p.d * sqrt(T_of(&p, (yy))) / S_OF(yy) * T_of(&p, (yy)) * haff_qi_dlnT(&p, (yy)))
+        double dp = (P_OF(y + h) - P_OF(y - h)) / (2 * h);
+        worst_p = fmax(worst_p, fabs(dp + rho * p.g) / (rho * p.g));
+        double lhs = 0.5 * rho * (FLUX(y + h) - FLUX(y - h)) / (2 * h);
+        double rhs = p.gamma * rho * pow(T_of(&p, y), 1.5) / S_OF(y);
+        worst_e = fmax(worst_e, fabs(lhs - rhs) / rhs);
+#undef S_OF
+#undef P_OF
+#undef FLUX
+    }
+    GV_CHECK(worst_p < 1e-8, "closed form satisfies hydrostatics dp/dy = -rho g");
+    GV_CHECK(worst_e < 1e-6, "closed form satisfies (1/2) rho (K T')' = I");
+}
+
 /* 3. The paper's printed formulas: decide each departure with a test. */
 static void test_paper_printed_forms(void)
 {
@@ -453,6 +480,7 @@ int main(void)
 {
     test_i0_asymptotics();
     test_closed_form_equations();
+    test_closed_form_original_equations();
     test_paper_printed_forms();
     test_yexp_scaling();
     test_bvp_accuracy();
