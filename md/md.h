@@ -138,6 +138,7 @@ struct md_system {
     uint32_t *nb_j;
     double *nb_ds;   /* shear history per list entry */
     uint32_t *nb_hit; /* scratch of the force loop: entries in contact */
+    double *nb_me;    /* m_e = m_i m_j / (m_i + m_j) per list entry (g) */
     size_t hit_cap, nb_cap;
     size_t *old_start; /* previous list, for moving the shear history on a rebuild */
     uint32_t *old_j;
@@ -155,7 +156,7 @@ struct md_system {
     long rebuilds;
     /* diagnostics of the last force evaluation */
     long contacts;   /* particle pairs in contact */
-    double max_overlap_frac; /* largest overlap / smaller radius */
+    double max_overlap; /* largest overlap (cm) */
 };
 
 /* Allocate a system of p->n particles with zero state (radii and masses unset). NULL on

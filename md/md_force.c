@@ -54,15 +54,16 @@ static inline int compute_impl(md_system *sys, int mode)
     double *restrict nbds = sys->nb_ds;
     long contacts = 0;
     int unstable = 0;
-    double maxfrac = 0;
+    double maxov = 0; /* largest overlap (cm) */
 
     for (size_t i = 0; i < n; i++) {
         fx[i] = 0;
         fy[i] = -m[i] * g;
     }
     uint32_t *restrict hit = sys->nb_hit;
+    const double *restrict nbme = sys->nb_me;
     for (size_t i = 0; i < n; i++) {
-        const double xi = x[i], yi = y[i], ri = r[i], mi = m[i], vxi = vx[i], vyi = vy[i];
+        const double xi = x[i], yi = y[i], ri = r[i], vxi = vx[i], vyi = vy[i];
         /* pass 1, branch-free: entries in contact (most listed pairs are not); the history of
          * a pair out of contact is reset (the contact broke or never formed) */
         size_t nhit = 0;
@@ -91,7 +92,7 @@ static inline int compute_impl(md_system *sys, int mode)
             const double nx = dx * inv, ny = dy * inv, ov = rs - dist;
             const double dvx = vxi - vx[j], dvy = vyi - vy[j];
             const double vn = dvx * nx + dvy * ny, vs = dvx * ny - dvy * nx;
-            const double me = mi * m[j] / (mi + m[j]);
+            const double me = nbme[k];
             const double fn = kn * ov - gn * me * vn;                      /* Eq. (fn) */
             const double ft = shear_force(mode, p, me, vs, fn, &nbds[k]); /* Eq. (fs) */
             const double Fx = fn * nx + ft * ny, Fy = fn * ny - ft * nx;
@@ -99,9 +100,9 @@ static inline int compute_impl(md_system *sys, int mode)
             fyi += Fy;
             fx[j] -= Fx;
             fy[j] -= Fy;
-            const double frac = ov / (ri < r[j] ? ri : r[j]);
-            unstable |= !(frac <= MD_MAX_OVERLAP_FRAC);
-            if (frac > maxfrac) maxfrac = frac;
+            const double rmin = ri < r[j] ? ri : r[j];
+            unstable |= !(ov <= MD_MAX_OVERLAP_FRAC * rmin);
+            if (ov > maxov) maxov = ov;
         }
         contacts += (long)nhit;
         fx[i] += fxi;
@@ -122,9 +123,8 @@ static inline int compute_impl(md_system *sys, int mode)
         const double ft = shear_force(mode, p, m[i], vs, fn, &sys->ds_bot[i]);
         fx[i] += ft;
         fy[i] += fn;
-        const double frac = ov / r[i];
-        unstable |= !(frac <= MD_MAX_OVERLAP_FRAC);
-        if (frac > maxfrac) maxfrac = frac;
+        unstable |= !(ov <= MD_MAX_OVERLAP_FRAC * r[i]);
+        if (ov > maxov) maxov = ov;
     }
     /* top plate: n = (0, -1), s = (-1, 0); the list is empty while no particle can reach it */
     const double yt = yb + p->top_gap;
@@ -141,18 +141,17 @@ static inline int compute_impl(md_system *sys, int mode)
         const double ft = shear_force(mode, p, m[i], vs, fn, &sys->ds_top[i]);
         fx[i] -= ft;
         fy[i] -= fn;
-        const double frac = ov / r[i];
-        unstable |= !(frac <= MD_MAX_OVERLAP_FRAC);
-        if (frac > maxfrac) maxfrac = frac;
+        unstable |= !(ov <= MD_MAX_OVERLAP_FRAC * r[i]);
+        if (ov > maxov) maxov = ov;
     }
     sys->contacts = contacts;
-    sys->max_overlap_frac = maxfrac;
+    sys->max_overlap = maxov;
     if (unstable)
         return GV_FAIL(GV_EUNSTABLE,
                        "unstable integration at t = %g s (step %ld): an overlap exceeded %g of "
-                       "a radius or became NaN (largest finite overlap/radius %g); reduce dt "
+                       "a radius or became NaN (largest finite overlap %g cm); reduce dt "
                        "(now %g s) or check kn, gamma_n",
-                       sys->t, sys->steps, MD_MAX_OVERLAP_FRAC, maxfrac, p->dt);
+                       sys->t, sys->steps, MD_MAX_OVERLAP_FRAC, maxov, p->dt);
     return GV_OK;
 }
 
