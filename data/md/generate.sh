@@ -1,7 +1,8 @@
 #!/bin/sh
 # generate.sh: regenerate the MD reference data of data/md/ (scenes, runs, scan tables).
 #
-# usage (from the repository root, after building):  data/md/generate.sh [MD_BINARY]
+# usage (from the repository root, after building):  data/md/generate.sh [MD_BINARY] [--tables]
+#   --tables: only rebuild scan.csv-derived np_crossings.txt from the existing runs
 #
 # Writes data/md/scenes/NAME.scene (one scene per run: the paper's parameters plus N, f, A),
 # data/md/runs/NAME/{fields.csv,summary.json,summary.csv} (`md run SCENE -o DIR`),
@@ -64,7 +65,9 @@ for A in 0.001 0.0015 0.002 0.0025 0.003 0.0035 0.004 0.005 0.006; do
     scene "np_f100_A$A" 50 100 "$A"; NAMES="$NAMES np_f100_A$A"
 done
 
+TABLES_ONLY=${2:-}
 first=1
+[ "$TABLES_ONLY" = "--tables" ] && NAMES=""
 for name in $NAMES; do
     "$MD" run "$D/scenes/$name.scene" -o "$D/runs/$name" --quiet
     if [ $first = 1 ]; then
@@ -76,7 +79,7 @@ for name in $NAMES; do
     grep -v '^#' "$D/runs/$name/summary.csv" | sed -n 2p >>"$D/scan.csv.tmp"
     echo "done $name"
 done
-mv "$D/scan.csv.tmp" "$D/scan.csv"
+[ "$TABLES_ONLY" = "--tables" ] || mv "$D/scan.csv.tmp" "$D/scan.csv"
 
 # linear interpolation in A of the first downward crossing of N_p/N = 0.1 in each scan
 {
@@ -95,6 +98,23 @@ mv "$D/scan.csv.tmp" "$D/scan.csv"
                         exit
                     }
                 printf "%d none %s (no crossing in the scan)\n", f, paper
+            }' "$D/scan.csv"
+    done
+    echo "# N = 100, 150 at f = 100 (Fig. 5 runs, x = 0.5 ... 15): crossing in Gamma"
+    echo "# N  Gamma_cross  paper_interval"
+    for n in 100 150; do
+        case $n in 100) paper="[2.41,3.22]" ;; *) paper="[4.03,5.64]" ;; esac
+        awk -F, -v n="$n" -v paper="$paper" '
+            NR == 1 { for (i = 1; i <= NF; i++) col[$i] = i; next }
+            $1 ~ "^n" n "_f100_x" { k++; g[k] = $(col["Gamma"]); np[k] = $(col["np_over_n"]) }
+            END {
+                for (i = 2; i <= k; i++)
+                    if (np[i - 1] >= 0.1 && np[i] < 0.1) {
+                        gc = g[i - 1] + (0.1 - np[i - 1]) * (g[i] - g[i - 1]) / (np[i] - np[i - 1]);
+                        printf "%d %.3g %s\n", n, gc, paper;
+                        exit
+                    }
+                printf "%d none %s (no crossing in the scan)\n", n, paper
             }' "$D/scan.csv"
     done
 } >"$D/np_crossings.txt"
