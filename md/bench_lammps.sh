@@ -52,7 +52,7 @@ for case in $CASES; do
         srand(4711); nx = int(w / 0.3); dx = w / nx;
         print "LAMMPS data file: md bench start"; print "";
         print n " atoms"; print "1 atom types"; print "";
-        print "0 " w " xlo xhi"; print "-0.2 10000 ylo yhi"; print "-0.5 0.5 zlo zhi"; print "";
+        print "0 " w " xlo xhi"; print "-0.2 20 ylo yhi"; print "-0.5 0.5 zlo zhi"; print "";
         print "Atoms # sphere"; print "";
         for (i = 0; i < n; i++) {
             do { r = 0.1 + 0.02 * sqrt(-2 * log(1 - rand())) * cos(6.283185307179586 * rand()) }
@@ -77,10 +77,10 @@ fix grav all gravity 981 vector 0 -1 0
 fix flat all enforce2d
 timestep 5e-6
 thermo 100000000
-fix plates all wall/gran hooke/history 5e6 1e4 1e3 0 0.2 1 yplane 0 10000
+fix plates all wall/gran hooke/history 5e6 1e4 1e3 0 0.2 1 yplane 0 NULL
 run $RELAX
 unfix plates
-fix plates all wall/gran hooke/history 5e6 1e4 1e3 0 0.2 1 yplane 0 10000 wiggle y 0.05 0.02
+fix plates all wall/gran hooke/history 5e6 1e4 1e3 0 0.2 1 yplane 0 NULL wiggle y 0.05 0.02
 run 4000
 run $STEPS
 EOF
