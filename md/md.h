@@ -61,25 +61,25 @@ typedef enum { MD_SHEAR_TOTAL = 0, MD_SHEAR_RESCALE = 1 } md_shear_rule;
 /* All parameters of a run (CGS). Filled from a scene by md_params_from_scene(), which also
  * validates them; tests may fill one by hand starting from md_params_default(). */
 typedef struct {
-    long n;               /* number of particles */
-    double width;         /* W, periodic box width (cm) */
-    double amp, freq;     /* plate amplitude A (cm) and frequency f (Hz) */
-    uint64_t seed;        /* scene seed; run k uses md_run_seed(seed, k) */
-    long runs;            /* independent runs */
-    double kn, ks;        /* normal and tangential spring constants (dyn/cm) */
+    long n;                  /* number of particles */
+    double width;            /* W, periodic box width (cm) */
+    double amp, freq;        /* plate amplitude A (cm) and frequency f (Hz) */
+    uint64_t seed;           /* scene seed; run k uses md_run_seed(seed, k) */
+    long runs;               /* independent runs */
+    double kn, ks;           /* normal and tangential spring constants (dyn/cm) */
     double gamma_n, gamma_s; /* damping rates (1/s), multiplied by m_e */
-    double mu;            /* Coulomb friction coefficient */
+    double mu;               /* Coulomb friction coefficient */
     md_shear_rule shear_rule;
-    double dt;            /* time step (s) */
-    double gravity;       /* g (cm/s^2) */
+    double dt;                     /* time step (s) */
+    double gravity;                /* g (cm/s^2) */
     double radius_mean, radius_sd; /* Gaussian radii, redrawn outside mean +- 2 sd (cm) */
-    double density;       /* particle material density (g/cm^3, or g/cm^2 for disk mass) */
-    md_mass_kind mass;    /* sphere: m = density 4/3 pi r^3; disk: m = density pi r^2 */
+    double density;                /* particle material density (g/cm^3, or g/cm^2 for disk mass) */
+    md_mass_kind mass;             /* sphere: m = density 4/3 pi r^3; disk: m = density pi r^2 */
     const md_integrator_type *integrator;
-    long relax_steps;     /* steps with fixed plates after insertion */
+    long relax_steps;                        /* steps with fixed plates after insertion */
     double transient_cycles, measure_cycles; /* vibration cycles, unmeasured and measured */
-    long sample_interval; /* steps between samples during the measurement */
-    double cell_h;        /* height of the observation cells (cm) */
+    long sample_interval;                    /* steps between samples during the measurement */
+    double cell_h;                           /* height of the observation cells (cm) */
     double profile_top;   /* observation cells cover [floor(-A/h) h, profile_top) (cm) */
     double top_gap;       /* distance of the top plate above the bottom plate (cm) */
     double skin;          /* Verlet-list skin (cm) */
@@ -103,7 +103,8 @@ int md_params_validate(const md_params *p);
 /* Contact time t_c = pi / sqrt(k_n/m_e - gamma_n^2/4) (s) and restitution
  * e = exp(-gamma_n t_c / 2) of the linear spring-dashpot for effective mass m_e (g). NaN when
  * the contact is overdamped. Derivation: the overlap obeys m_e x'' + gamma_n m_e x' + k_n x = 0,
- * a damped oscillator whose half period is t_c; the velocity ratio over it is exp(-gamma_n t_c/2). */
+ * a damped oscillator whose half period is t_c; the velocity ratio over it is exp(-gamma_n t_c/2).
+ */
 double md_contact_time(double kn, double gamma_n, double m_eff);
 double md_restitution(double kn, double gamma_n, double m_eff);
 /* Mass of a particle of radius r (g). */
@@ -121,22 +122,22 @@ struct md_system {
     size_t n;
     /* state, structure of arrays (length n) */
     double *x, *y, *vx, *vy, *fx, *fy, *r, *m, *inv_m;
-    double *gx[4], *gy[4]; /* Gear: scaled derivatives dt^k/k! d^k q/dt^k, k = 2..5, held
-                              in their predicted values for the next step between steps */
+    double *gx[4], *gy[4];       /* Gear: scaled derivatives dt^k/k! d^k q/dt^k, k = 2..5, held
+                                    in their predicted values for the next step between steps */
     double *px, *py, *pvx, *pvy; /* Gear: predicted position and velocity for the next step */
-    double *ds_bot, *ds_top; /* shear history of wall contacts */
+    double *ds_bot, *ds_top;     /* shear history of wall contacts */
     /* time and walls */
-    double t;        /* time (s) */
-    long steps;      /* steps taken */
-    int vibrating;   /* 0: plates fixed at y = 0 and top_gap; 1: y_b = A sin(2 pi f (t - t0)) */
-    double t_vib0;   /* time the vibration started */
+    double t;      /* time (s) */
+    long steps;    /* steps taken */
+    int vibrating; /* 0: plates fixed at y = 0 and top_gap; 1: y_b = A sin(2 pi f (t - t0)) */
+    double t_vib0; /* time the vibration started */
     double wall_y, wall_v; /* bottom plate position and velocity used by the current force */
     /* neighbour list (md_neighbor.c) */
-    double cut;      /* list cut-off: 2 r_max + skin */
-    double *x0, *y0; /* positions at the last rebuild */
+    double cut;       /* list cut-off: 2 r_max + skin */
+    double *x0, *y0;  /* positions at the last rebuild */
     size_t *nb_start; /* n+1 offsets into nb_j / nb_ds */
     uint32_t *nb_j;
-    double *nb_ds;   /* shear history per list entry */
+    double *nb_ds;    /* shear history per list entry */
     uint32_t *nb_hit; /* scratch of the force loop: entries in contact */
     double *nb_me;    /* m_e = m_i m_j / (m_i + m_j) per list entry (g) */
     size_t hit_cap, nb_cap;
@@ -152,10 +153,9 @@ struct md_system {
     size_t cell_cap;
     uint32_t *bot_list, *top_list; /* particles that can touch the bottom / top plate */
     size_t n_bot, n_top;
-    double y_lo_bound, y_hi_bound; /* lowest y - r and highest y + r possible until rebuild */
     long rebuilds;
     /* diagnostics of the last force evaluation */
-    long contacts;   /* particle pairs in contact */
+    long contacts;      /* particle pairs in contact */
     double max_overlap; /* largest overlap (cm) */
 };
 
@@ -194,10 +194,9 @@ void md_contact_single(const md_params *p, double overlap, double vn, double vs,
 
 /* Accumulators of one run's measurement window (md_observe.c). */
 typedef struct {
-    double h, y_min;   /* cell height, lower edge of cell 0 of the arrays */
+    double h; /* cell height (cm) */
     size_t ncell;
-    long k_first;      /* integer k of array cell 0: cell covers [k h, (k+1) h) */
-    double width;
+    long k_first; /* integer k of array cell 0: cell covers [k h, (k+1) h) */
     /* pooled sums over all samples */
     double *sm, *smvx, *smvy, *smvx2, *smvy2, *sarea;
     /* per-snapshot temperature: sum over samples of T_snapshot, number of occupied samples */
@@ -209,7 +208,7 @@ typedef struct {
     size_t ntouched;
     double *yscratch;
     long samples;
-    long outside;      /* particle samples outside the cell range */
+    long outside; /* particle samples outside the cell range */
     double sum_ycm, sum_ycenter, sum_contacts;
 } md_observer;
 

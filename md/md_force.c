@@ -20,8 +20,8 @@ enum { SHEAR_NONE = 0, SHEAR_TOTAL = 1, SHEAR_RESCALE = 2 };
  * force fn (dyn), effective mass m_eff (g). *ds is the shear displacement before this step; it
  * becomes ds + vs dt (the total displacement of the contact), and under SHEAR_RESCALE it is
  * clipped to mu |fn| / ks while sliding. */
-static inline double shear_force(int mode, const md_params *p, double m_eff, double vs,
-                                 double fn, double *ds)
+static inline double shear_force(int mode, const md_params *p, double m_eff, double vs, double fn,
+                                 double *ds)
 {
     double ft = -p->gamma_s * m_eff * vs;
     if (mode == SHEAR_NONE) return ft;
@@ -93,7 +93,7 @@ static inline int compute_impl(md_system *sys, int mode)
             const double dvx = vxi - vx[j], dvy = vyi - vy[j];
             const double vn = dvx * nx + dvy * ny, vs = dvx * ny - dvy * nx;
             const double me = nbme[k];
-            const double fn = kn * ov - gn * me * vn;                      /* Eq. (fn) */
+            const double fn = kn * ov - gn * me * vn;                     /* Eq. (fn) */
             const double ft = shear_force(mode, p, me, vs, fn, &nbds[k]); /* Eq. (fs) */
             const double Fx = fn * nx + ft * ny, Fy = fn * ny - ft * nx;
             fxi += Fx;

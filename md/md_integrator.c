@@ -98,8 +98,7 @@ static void gear_swap(md_system *sys)
 static void gear_correct_predict(size_t n, double *restrict q, double *restrict v,
                                  double *restrict qp, double *restrict vp, double *restrict q2,
                                  double *restrict q3, double *restrict q4, double *restrict q5,
-                                 const double *restrict f, const double *restrict inv_m,
-                                 double dt)
+                                 const double *restrict f, const double *restrict inv_m, double dt)
 {
     const double inv_dt = 1.0 / dt, h2 = 0.5 * dt * dt;
     for (size_t i = 0; i < n; i++) {
@@ -149,9 +148,8 @@ static int verlet_init(md_system *sys)
 }
 
 /* Half kick v += (dt/2) f/m, then drift q += dt v, for one coordinate of n particles. */
-static void kick_drift(size_t n, double *restrict q, double *restrict v,
-                       const double *restrict f, const double *restrict im, double hdt,
-                       double dt)
+static void kick_drift(size_t n, double *restrict q, double *restrict v, const double *restrict f,
+                       const double *restrict im, double hdt, double dt)
 {
     for (size_t i = 0; i < n; i++) {
         const double vn = v[i] + hdt * f[i] * im[i];

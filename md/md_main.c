@@ -152,11 +152,15 @@ static int cmd_run(int argc, char **argv)
         } else if (!strcmp(a, "--quiet")) {
             quiet = 1;
         } else if (!strcmp(a, "-o")) {
-            if (i + 1 >= argc) rc = GV_FAIL(GV_EINVAL, "-o needs a directory");
-            else outdir = argv[++i];
+            if (i + 1 >= argc)
+                rc = GV_FAIL(GV_EINVAL, "-o needs a directory");
+            else
+                outdir = argv[++i];
         } else if (!strcmp(a, "--set")) {
-            if (i + 1 >= argc) rc = GV_FAIL(GV_EINVAL, "--set needs key=value");
-            else rc = gv_scene_set_kv(sc, argv[++i], "--set");
+            if (i + 1 >= argc)
+                rc = GV_FAIL(GV_EINVAL, "--set needs key=value");
+            else
+                rc = gv_scene_set_kv(sc, argv[++i], "--set");
         } else if (!strncmp(a, "--set=", 6)) {
             rc = gv_scene_set_kv(sc, a + 6, "--set");
         } else if (a[0] == '-' && a[1] != '\0') {
@@ -177,9 +181,12 @@ static int cmd_run(int argc, char **argv)
     rc = scene_path ? gv_scene_load_file(sc2, scene_path)
                     : gv_scene_load_text(sc2, md_default_scene, "embedded default scene");
     for (int i = 2; i < argc && !rc; i++) {
-        if (!strcmp(argv[i], "-o")) i++;
-        else if (!strcmp(argv[i], "--set")) rc = gv_scene_set_kv(sc2, argv[++i], "--set");
-        else if (!strncmp(argv[i], "--set=", 6)) rc = gv_scene_set_kv(sc2, argv[i] + 6, "--set");
+        if (!strcmp(argv[i], "-o"))
+            i++;
+        else if (!strcmp(argv[i], "--set"))
+            rc = gv_scene_set_kv(sc2, argv[++i], "--set");
+        else if (!strncmp(argv[i], "--set=", 6))
+            rc = gv_scene_set_kv(sc2, argv[i] + 6, "--set");
     }
     gv_scene_free(sc);
     sc = sc2;
@@ -280,18 +287,20 @@ static int cmd_bench(int argc, char **argv)
                              v ? v : "(missing)");
             i++;
         } else if (!strcmp(a, "--integrator")) {
-            if (v && !strcmp(v, "gear")) only = &md_integrator_gear;
-            else if (v && !strcmp(v, "verlet")) only = &md_integrator_verlet;
-            else rc = GV_FAIL(GV_EINVAL, "--integrator = '%s': expected gear|verlet",
-                              v ? v : "(missing)");
+            if (v && !strcmp(v, "gear"))
+                only = &md_integrator_gear;
+            else if (v && !strcmp(v, "verlet"))
+                only = &md_integrator_verlet;
+            else
+                rc = GV_FAIL(GV_EINVAL, "--integrator = '%s': expected gear|verlet",
+                             v ? v : "(missing)");
             i++;
         } else {
             rc = GV_FAIL(GV_EINVAL, "unknown option '%s' (see md bench --help)", a);
         }
     }
     if (rc) return rc;
-    if ((n > 0) != (width > 0))
-        return GV_FAIL(GV_EINVAL, "--n and --width go together");
+    if ((n > 0) != (width > 0)) return GV_FAIL(GV_EINVAL, "--n and --width go together");
     md_params base = md_params_default();
     if (skin > 0) base.skin = skin;
     if (n > 0) {

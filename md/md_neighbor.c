@@ -39,8 +39,8 @@ static void permute(md_system *sys, const uint32_t *order)
     size_t n = sys->n;
     double **arr[32];
     int na = 0;
-    double **base[] = {&sys->x,  &sys->y, &sys->vx,    &sys->vy,    &sys->fx,   &sys->fy,
-                       &sys->r,  &sys->m, &sys->inv_m, &sys->ds_bot, &sys->ds_top};
+    double **base[] = {&sys->x, &sys->y, &sys->vx,    &sys->vy,     &sys->fx,    &sys->fy,
+                       &sys->r, &sys->m, &sys->inv_m, &sys->ds_bot, &sys->ds_top};
     for (size_t k = 0; k < sizeof base / sizeof base[0]; k++) arr[na++] = base[k];
     for (int k = 0; k < 4; k++)
         if (sys->gx[k]) {
@@ -263,8 +263,6 @@ int md_neighbor_rebuild(md_system *sys)
         sys->x0[i] = sys->x[i];
         sys->y0[i] = sys->y[i];
     }
-    sys->y_lo_bound = ymin - md_radius_max(p) - half;
-    sys->y_hi_bound = ymax + md_radius_max(p) + half;
     sys->rebuilds++;
     return GV_OK;
 }

@@ -37,12 +37,10 @@ int md_observer_init(md_observer *ob, const md_params *p)
 {
     memset(ob, 0, sizeof *ob);
     ob->h = p->cell_h;
-    ob->width = p->width;
     ob->ncell = md_observer_ncell(p, &ob->k_first);
-    ob->y_min = (double)ob->k_first * ob->h;
     size_t nc = ob->ncell;
-    double **arr[] = {&ob->sm,  &ob->smvx, &ob->smvy,  &ob->smvx2, &ob->smvy2, &ob->sarea,
-                      &ob->tsnap_sum, &ob->cm, &ob->cmvx, &ob->cmvy, &ob->cmvx2, &ob->cmvy2};
+    double **arr[] = {&ob->sm,        &ob->smvx, &ob->smvy, &ob->smvx2, &ob->smvy2, &ob->sarea,
+                      &ob->tsnap_sum, &ob->cm,   &ob->cmvx, &ob->cmvy,  &ob->cmvx2, &ob->cmvy2};
     int bad = 0;
     for (size_t k = 0; k < sizeof arr / sizeof arr[0]; k++) {
         *arr[k] = calloc(nc, sizeof(double));

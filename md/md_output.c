@@ -52,9 +52,9 @@ static size_t used_cells(const md_result *res)
 }
 
 enum { S_YCM_REST, S_YCM_VIB, S_YEXP, S_YC_REST, S_YC_VIB, S_YC_EXP, S_NP, S_VRMS, S_COUNT };
-static const char *const scalar_name[S_COUNT] = {
-    "y_cm_rest",    "y_cm_vib",     "y_exp",     "y_center_rest",
-    "y_center_vib", "y_center_exp", "np_over_n", "v_rms_rest"};
+static const char *const scalar_name[S_COUNT] = {"y_cm_rest",     "y_cm_vib",     "y_exp",
+                                                 "y_center_rest", "y_center_vib", "y_center_exp",
+                                                 "np_over_n",     "v_rms_rest"};
 
 /* Value of scalar `which` in run r (cm; pairs per particle for np_over_n; cm/s for
  * v_rms_rest). */
@@ -144,8 +144,8 @@ cJSON *md_summary_json(const md_result *res, const gv_provenance *pv)
         col[7][c] = s.vx;
         col[8][c] = s.vy;
     }
-    static const char *const pname[9] = {"y",          "rho",   "rho_sem", "T",  "T_sem",
-                                         "T_snapshot", "T_snapshot_sem", "vx", "vy"};
+    static const char *const pname[9] = {
+        "y", "rho", "rho_sem", "T", "T_sem", "T_snapshot", "T_snapshot_sem", "vx", "vy"};
     for (int k = 0; k < 9; k++) bad |= gv_json_add_array(prof, pname[k], col[k], nc) != GV_OK;
     bad |= !cJSON_AddStringToObject(
         prof, "definitions",
@@ -167,11 +167,11 @@ cJSON *md_summary_json(const md_result *res, const gv_provenance *pv)
                    md_contact_time(p->kn, p->gamma_n, 0.5 * md_particle_mass(p, rmin)) / p->dt);
     bad |= add_num(der, "steps_per_cycle", 1.0 / (p->freq * p->dt));
     bad |= !cJSON_AddStringToObject(o, "integrator", p->integrator->name);
-    bad |= !cJSON_AddStringToObject(o, "contact_law",
-                                    (p->mu > 0 && p->ks > 0)
-                                        ? (p->shear_rule == MD_SHEAR_RESCALE ? "rescaled-shear"
-                                                                             : "total-shear")
-                                        : "frictionless");
+    bad |= !cJSON_AddStringToObject(
+        o, "contact_law",
+        (p->mu > 0 && p->ks > 0)
+            ? (p->shear_rule == MD_SHEAR_RESCALE ? "rescaled-shear" : "total-shear")
+            : "frictionless");
     bad |= add_num(o, "runs", (double)res->runs);
     bad |= add_num(o, "steps", (double)res->steps);
     bad |= add_num(o, "wall_seconds", res->wall_seconds);
@@ -216,9 +216,10 @@ int md_write_fields(const md_result *res, const gv_provenance *pv, const char *p
     if (!af) return GV_EIO;
     FILE *f = gv_afile_stream(af);
     gv_provenance_write_csv(f, pv);
-    fprintf(f, "# fields of %ld runs (mean and sem over runs); cells [k h, (k+1) h), h = %.17g, "
-               "lab frame; rho = area fraction; T pooled over samples, T_snapshot = Eq. "
-               "(defgrt) per sample averaged over occupied samples\n",
+    fprintf(f,
+            "# fields of %ld runs (mean and sem over runs); cells [k h, (k+1) h), h = %.17g, "
+            "lab frame; rho = area fraction; T pooled over samples, T_snapshot = Eq. "
+            "(defgrt) per sample averaged over occupied samples\n",
             res->runs, res->p.cell_h);
     fprintf(f, "k,y_lo,y,rho,rho_sem,vx,vx_sem,vy,vy_sem,T,T_sem,T_snapshot,T_snapshot_sem,"
                "runs_occupied\n");
@@ -230,8 +231,8 @@ int md_write_fields(const md_result *res, const gv_provenance *pv, const char *p
         fprintf(f,
                 "%ld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
                 "%ld\n",
-                k, ylo, ylo + 0.5 * res->p.cell_h, s.rho, s.rho_sem, s.vx, s.vx_sem, s.vy,
-                s.vy_sem, s.T, s.T_sem, s.Ts, s.Ts_sem, s.occupied);
+                k, ylo, ylo + 0.5 * res->p.cell_h, s.rho, s.rho_sem, s.vx, s.vx_sem, s.vy, s.vy_sem,
+                s.T, s.T_sem, s.Ts, s.Ts_sem, s.occupied);
     }
     if (ferror(f)) {
         gv_afile_abort(af);
@@ -261,8 +262,8 @@ int md_write_summary_csv(const md_result *res, const gv_provenance *pv, const ch
     }
     long kb = -res->k_first;
     cell_stats s = cell_stat(res, (size_t)(kb >= 0 ? kb : 0));
-    fprintf(f, ",%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.6g\n", s.rho, s.rho_sem, s.T, s.T_sem,
-            s.Ts, s.Ts_sem, 1e9 * res->wall_seconds / ((double)res->steps * (double)p->n));
+    fprintf(f, ",%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.6g\n", s.rho, s.rho_sem, s.T, s.T_sem, s.Ts,
+            s.Ts_sem, 1e9 * res->wall_seconds / ((double)res->steps * (double)p->n));
     if (ferror(f)) {
         gv_afile_abort(af);
         return GV_FAIL(GV_EIO, "error writing %s", path);
@@ -275,8 +276,9 @@ void md_print_summary(FILE *out, const md_result *res)
 {
     const md_params *p = &res->p;
     double mean, sem;
-    fprintf(out, "md run: N = %ld, W = %g, A = %g cm, f = %g Hz (x = A f = %g, Gamma = %.3g), "
-                 "%s, %ld run(s)\n",
+    fprintf(out,
+            "md run: N = %ld, W = %g, A = %g cm, f = %g Hz (x = A f = %g, Gamma = %.3g), "
+            "%s, %ld run(s)\n",
             p->n, p->width, p->amp, p->freq, p->amp * p->freq,
             4 * M_PI * M_PI * p->amp * p->freq * p->freq / p->gravity, p->integrator->name,
             res->runs);
@@ -287,8 +289,9 @@ void md_print_summary(FILE *out, const md_result *res)
     long kb = -res->k_first;
     if (kb >= 0 && (size_t)kb < res->ncell) {
         cell_stats s = cell_stat(res, (size_t)kb);
-        fprintf(out, "  bottom cell [0, %g): rho = %.4g +- %.2g, T = %.4g +- %.2g, "
-                     "T_snapshot = %.4g +- %.2g (cm^2/s^2)\n",
+        fprintf(out,
+                "  bottom cell [0, %g): rho = %.4g +- %.2g, T = %.4g +- %.2g, "
+                "T_snapshot = %.4g +- %.2g (cm^2/s^2)\n",
                 p->cell_h, s.rho, s.rho_sem, s.T, s.T_sem, s.Ts, s.Ts_sem);
     }
     fprintf(out, "  %ld steps in %.3g s: %.3g ns per particle-step\n", res->steps,

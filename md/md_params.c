@@ -42,10 +42,8 @@ static const gv_key md_keys[] = {
     {"relax_steps", GV_KEY_INT, "100000", 0, 1e9, 0, NULL,
      "steps with fixed plates after insertion"},
     {"transient_cycles", GV_KEY_REAL, "50", 0, 1e6, 0, NULL, "vibration cycles not measured"},
-    {"measure_cycles", GV_KEY_REAL, "200", 0, 1e6, GV_LO_OPEN, NULL,
-     "vibration cycles measured"},
-    {"sample_interval", GV_KEY_INT, "20", 1, 1e7, 0, NULL,
-     "steps between samples while measuring"},
+    {"measure_cycles", GV_KEY_REAL, "200", 0, 1e6, GV_LO_OPEN, NULL, "vibration cycles measured"},
+    {"sample_interval", GV_KEY_INT, "20", 1, 1e7, 0, NULL, "steps between samples while measuring"},
     {"cell_h", GV_KEY_REAL, "0.2", 0, 1e3, GV_LO_OPEN, NULL, "observation cell height (cm)"},
     {"profile_top", GV_KEY_REAL, "50", 0, 1e5, GV_LO_OPEN, NULL,
      "top of the observed range (cm, lab frame)"},
@@ -198,8 +196,8 @@ int md_params_validate(const md_params *p)
         return GV_FAIL(GV_EINVAL, "profile_top/cell_h = %g: more than 1e6 cells",
                        p->profile_top / p->cell_h);
     /* Insertion needs the fill region below the top plate, clear of the plate's excursion. */
-    double area = (double)p->n * M_PI * (p->radius_mean * p->radius_mean +
-                                         p->radius_sd * p->radius_sd);
+    double area =
+        (double)p->n * M_PI * (p->radius_mean * p->radius_mean + p->radius_sd * p->radius_sd);
     double fill_h = area / (p->fill_fraction * p->width) + 2 * rmax;
     if (fill_h + 2 * rmax + 2 * p->amp >= p->top_gap)
         return GV_FAIL(GV_EINVAL,
@@ -208,11 +206,11 @@ int md_params_validate(const md_params *p)
                        p->top_gap, fill_h, fill_h + 2 * rmax + 2 * p->amp);
     if (p->amp >= 0.5 * p->top_gap)
         return GV_FAIL(GV_EINVAL, "A = %g: must be < top_gap/2 = %g", p->amp, 0.5 * p->top_gap);
-    double steps = (p->transient_cycles + p->measure_cycles) / (p->freq * p->dt) +
-                   (double)p->relax_steps;
+    double steps =
+        (p->transient_cycles + p->measure_cycles) / (p->freq * p->dt) + (double)p->relax_steps;
     if (steps > 4e12)
-        return GV_FAIL(GV_EINVAL, "f = %g, dt = %g: %g steps per run is beyond any budget",
-                       p->freq, p->dt, steps);
+        return GV_FAIL(GV_EINVAL, "f = %g, dt = %g: %g steps per run is beyond any budget", p->freq,
+                       p->dt, steps);
     if (1.0 / (p->freq * p->dt) < 20)
         return GV_FAIL(GV_EINVAL,
                        "f = %g: a vibration period of %g steps does not resolve the plate "
@@ -245,7 +243,7 @@ int md_params_from_scene(const gv_scene *sc, md_params *p)
     p->density = gv_scene_real(sc, "density");
     p->mass = strcmp(gv_scene_str(sc, "mass"), "disk") == 0 ? MD_MASS_DISK : MD_MASS_SPHERE;
     p->integrator = strcmp(gv_scene_str(sc, "integrator"), "verlet") == 0 ? &md_integrator_verlet
-                                                                         : &md_integrator_gear;
+                                                                          : &md_integrator_gear;
     p->relax_steps = gv_scene_int(sc, "relax_steps");
     p->transient_cycles = gv_scene_real(sc, "transient_cycles");
     p->measure_cycles = gv_scene_real(sc, "measure_cycles");

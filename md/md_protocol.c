@@ -41,8 +41,7 @@ static void run_result_free(md_run_result *r)
 }
 
 /* Advance `steps` steps; sample every p->sample_interval steps into ob when ob != NULL. */
-static int advance(md_system *sys, long steps, md_observer *ob, gv_progress *progress,
-                   double base)
+static int advance(md_system *sys, long steps, md_observer *ob, gv_progress *progress, double base)
 {
     const md_integrator_type *integ = sys->p.integrator;
     long every = sys->p.sample_interval;

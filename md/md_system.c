@@ -37,9 +37,9 @@ md_system *md_system_alloc(const md_params *p)
         sys->law = &md_contact_frictionless;
     size_t n = sys->n;
     int bad = 0;
-    double **arrays[] = {&sys->x,  &sys->y,      &sys->vx,     &sys->vy,     &sys->fx,
-                         &sys->fy, &sys->r,      &sys->m,      &sys->inv_m,
-                         &sys->ds_bot, &sys->ds_top, &sys->x0, &sys->y0};
+    double **arrays[] = {&sys->x,      &sys->y,  &sys->vx, &sys->vy,    &sys->fx,
+                         &sys->fy,     &sys->r,  &sys->m,  &sys->inv_m, &sys->ds_bot,
+                         &sys->ds_top, &sys->x0, &sys->y0};
     for (size_t k = 0; k < sizeof arrays / sizeof arrays[0]; k++) *arrays[k] = zalloc(n, &bad);
     if (p->integrator == &md_integrator_gear)
         for (int k = 0; k < 4; k++) {
@@ -77,9 +77,8 @@ nomem:
 void md_system_free(md_system *sys)
 {
     if (!sys) return;
-    double *arrays[] = {sys->x,      sys->y,      sys->vx,     sys->vy,     sys->fx,
-                        sys->fy,     sys->r,      sys->m,      sys->inv_m,
-                        sys->ds_bot, sys->ds_top, sys->x0,     sys->y0};
+    double *arrays[] = {sys->x, sys->y,     sys->vx,     sys->vy,     sys->fx, sys->fy, sys->r,
+                        sys->m, sys->inv_m, sys->ds_bot, sys->ds_top, sys->x0, sys->y0};
     for (size_t k = 0; k < sizeof arrays / sizeof arrays[0]; k++) free(arrays[k]);
     for (int k = 0; k < 4; k++) {
         free(sys->gx[k]);

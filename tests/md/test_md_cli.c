@@ -118,8 +118,9 @@ static char *data_lines(const char *path)
 }
 
 /* A short protocol (N = 30, W = 1) so the determinism test is fast. */
-#define SHORT "--set N=30 --set relax_steps=20000 --set transient_cycles=2 " \
-              "--set measure_cycles=10 --set runs=2 --set A=0.04"
+#define SHORT                                                                                      \
+    "--set N=30 --set relax_steps=20000 --set transient_cycles=2 "                                 \
+    "--set measure_cycles=10 --set runs=2 --set A=0.04"
 
 static void test_determinism_and_outputs(void)
 {
@@ -175,8 +176,8 @@ static void test_determinism_and_outputs(void)
              "provenance {seed, version, parameters}");
     /* steps = runs x (relax + (transient + measure) cycles x 4000 steps per cycle at f = 50) */
     if (o)
-        gv_check_close(cJSON_GetObjectItem(o, "steps")->valuedouble,
-                       2.0 * (20000 + 12 * 4000), 0, 0.5, "steps counted");
+        gv_check_close(cJSON_GetObjectItem(o, "steps")->valuedouble, 2.0 * (20000 + 12 * 4000), 0,
+                       0.5, "steps counted");
     cJSON_Delete(o);
     free(js);
     char sj[4300];

@@ -103,18 +103,16 @@ int main(void)
     gv_check_close(e_ref[0], 0.9775, 0, 0.00005, "e pair = 0.9775 (brief)");
     gv_check_close(e_ref[1], 0.9684, 0, 0.00005, "e wall = 0.9684 (brief)");
     /* the library's closed forms agree with the derivation above */
-    gv_check_close(md_contact_time(p.kn, p.gamma_n, me[0]), tc_ref[0], 1e-14, 0,
-                   "md_contact_time");
-    gv_check_close(md_restitution(p.kn, p.gamma_n, me[1]), e_ref[1], 1e-14, 0,
-                   "md_restitution");
+    gv_check_close(md_contact_time(p.kn, p.gamma_n, me[0]), tc_ref[0], 1e-14, 0, "md_contact_time");
+    gv_check_close(md_restitution(p.kn, p.gamma_n, me[1]), e_ref[1], 1e-14, 0, "md_restitution");
 
     const md_integrator_type *integ[2] = {&md_integrator_gear, &md_integrator_verlet};
     const double dts[4] = {5e-6, 2.5e-6, 1.25e-6, 6.25e-7};
     const double phases[3] = {0.13, 0.5, 0.87};
     printf("# head-on collisions, r = 0.1, sphere mass, paper kn and gamma_n; worst of 3 "
            "contact phases\n");
-    printf("# %-7s %-5s %9s %8s %14s %12s\n", "integ", "case", "dt", "t_c/dt",
-           "max|rel_err_tc|", "max|err_e|");
+    printf("# %-7s %-5s %9s %8s %14s %12s\n", "integ", "case", "dt", "t_c/dt", "max|rel_err_tc|",
+           "max|err_e|");
     for (int g = 0; g < 2; g++) {
         for (int w = 0; w < 2; w++) {
             double err_tc[4], err_e[4];
@@ -137,8 +135,8 @@ int main(void)
             snprintf(what, sizeof what, "%s %s: |e error| < 5e-3 at dt = 5e-6", integ[g]->name,
                      w ? "wall" : "pair");
             GV_CHECK(err_e[0] < 5e-3, what);
-            snprintf(what, sizeof what, "%s %s: t_c error falls 2-fold for dt / 8",
-                     integ[g]->name, w ? "wall" : "pair");
+            snprintf(what, sizeof what, "%s %s: t_c error falls 2-fold for dt / 8", integ[g]->name,
+                     w ? "wall" : "pair");
             GV_CHECK(err_tc[3] <= 0.5 * err_tc[0], what);
             snprintf(what, sizeof what, "%s %s: e error falls 2-fold for dt / 8", integ[g]->name,
                      w ? "wall" : "pair");

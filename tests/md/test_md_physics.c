@@ -81,8 +81,7 @@ static void test_energy(void)
         snprintf(what, sizeof what, "%s: energy error shrinks at each halving of dt",
                  integ[g]->name);
         GV_CHECK(order > 0 && order2 > 0, what);
-        snprintf(what, sizeof what, "%s: overall order of the energy error >= 1",
-                 integ[g]->name);
+        snprintf(what, sizeof what, "%s: overall order of the energy error >= 1", integ[g]->name);
         GV_CHECK(overall >= 1, what);
     }
 }
@@ -264,8 +263,7 @@ static void test_list_complete(double W, long n)
     char what[96];
     snprintf(what, sizeof what, "W = %g: run ok", W);
     GV_CHECK(rc == GV_OK, what);
-    snprintf(what, sizeof what, "W = %g: list contacts == brute force at %ld checks", W,
-             checked);
+    snprintf(what, sizeof what, "W = %g: list contacts == brute force at %ld checks", W, checked);
     GV_CHECK(bad == 0 && checked > 50, what);
     md_system_free(sys);
 }
