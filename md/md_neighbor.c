@@ -148,7 +148,8 @@ int md_neighbor_rebuild(md_system *sys)
     sys->nb_cap = tc;
     int had_list = sys->rebuilds > 0;
 
-    const double *x = sys->x, *y = sys->y;
+    const double *restrict x = sys->x, *restrict y = sys->y, *restrict r = sys->r;
+    const double skin = p->skin, halfW = 0.5 * W;
     size_t len = 0;
     for (long c = 0; c < (long)ncell; c++) {
         long cx = c % nx, cyi = c / nx;
@@ -171,7 +172,7 @@ int md_neighbor_rebuild(md_system *sys)
         long left_wrap = (nx > 1 && cx == 0) ? c + nx - 1 : -1;
         for (uint32_t i = cell_start[c]; i < cell_start[c + 1]; i++) {
             sys->nb_start[i] = len;
-            const double xi = x[i], yi = y[i], ri = sys->r[i];
+            const double xi = x[i], yi = y[i], rs_skin = r[i] + skin;
             for (int s = -2; s < nnb; s++) {
                 long cc;
                 uint32_t a0;
@@ -187,26 +188,31 @@ int md_neighbor_rebuild(md_system *sys)
                     if (cc <= c) continue;
                     a0 = cell_start[cc];
                 }
-                for (uint32_t j = a0; j < cell_start[cc + 1]; j++) {
-                    double dx = xi - x[j], dy = yi - y[j];
-                    if (dx > 0.5 * W) dx -= W;
-                    if (dx < -0.5 * W) dx += W;
+                const uint32_t a1 = cell_start[cc + 1];
+                if (a1 <= a0) continue;
+                /* room for every candidate of this cell, so the loop below is branch-free */
+                if (len + (a1 - a0) > sys->nb_cap) {
+                    size_t cap_j = sys->nb_cap, cap_d = sys->nb_cap, need = len + (a1 - a0);
+                    void *pj = sys->nb_j, *pd = sys->nb_ds;
+                    if (grow(&pj, &cap_j, need, sizeof *sys->nb_j)) return GV_ENOMEM;
+                    sys->nb_j = pj;
+                    if (grow(&pd, &cap_d, need, sizeof *sys->nb_ds)) return GV_ENOMEM;
+                    sys->nb_ds = pd;
+                    sys->nb_cap = cap_j;
+                }
+                uint32_t *restrict nbj = sys->nb_j;
+                double *restrict nbds = sys->nb_ds;
+                for (uint32_t j = a0; j < a1; j++) {
+                    double dx = xi - x[j];
+                    const double dy = yi - y[j];
+                    dx -= dx > halfW ? W : 0.0;
+                    dx += dx < -halfW ? W : 0.0;
                     /* pair cut-off r_i + r_j + skin: no pair outside it can touch before
                      * one of the two has moved skin/2 */
-                    const double rc = ri + sys->r[j] + p->skin;
-                    if (dx * dx + dy * dy >= rc * rc) continue;
-                    if (len + 1 > sys->nb_cap) {
-                        size_t cap_j = sys->nb_cap, cap_d = sys->nb_cap;
-                        void *pj = sys->nb_j, *pd = sys->nb_ds;
-                        if (grow(&pj, &cap_j, len + 1, sizeof *sys->nb_j)) return GV_ENOMEM;
-                        sys->nb_j = pj;
-                        if (grow(&pd, &cap_d, len + 1, sizeof *sys->nb_ds)) return GV_ENOMEM;
-                        sys->nb_ds = pd;
-                        sys->nb_cap = cap_j;
-                    }
-                    sys->nb_j[len] = j;
-                    sys->nb_ds[len] = 0;
-                    len++;
+                    const double rc = rs_skin + r[j];
+                    nbj[len] = j;
+                    nbds[len] = 0;
+                    len += (size_t)(dx * dx + dy * dy < rc * rc);
                 }
             }
         }
