@@ -273,15 +273,20 @@ int md_neighbor_rebuild(md_system *sys)
     return GV_OK;
 }
 
-/* See md.h. The early exit keeps the common case (no rebuild) to one pass at most. */
+/* See md.h. One branch-free pass (it vectorises; a rebuild is needed only every tens of
+ * steps, so an early exit would rarely save anything). NaN positions count as moved. */
 int md_neighbor_update(md_system *sys)
 {
-    double W = sys->p.width, lim2 = 0.25 * sys->p.skin * sys->p.skin;
+    const double W = sys->p.width, halfW = 0.5 * W, lim2 = 0.25 * sys->p.skin * sys->p.skin;
+    const double *restrict x = sys->x, *restrict y = sys->y, *restrict x0 = sys->x0,
+                           *restrict y0 = sys->y0;
+    int moved = 0;
     for (size_t i = 0; i < sys->n; i++) {
-        double dx = sys->x[i] - sys->x0[i], dy = sys->y[i] - sys->y0[i];
-        if (dx > 0.5 * W) dx -= W;
-        if (dx < -0.5 * W) dx += W;
-        if (!(dx * dx + dy * dy <= lim2)) return md_neighbor_rebuild(sys);
+        double dx = x[i] - x0[i];
+        const double dy = y[i] - y0[i];
+        dx -= dx > halfW ? W : 0.0;
+        dx += dx < -halfW ? W : 0.0;
+        moved |= !(dx * dx + dy * dy <= lim2);
     }
-    return GV_OK;
+    return moved ? md_neighbor_rebuild(sys) : GV_OK;
 }
