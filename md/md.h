@@ -214,6 +214,12 @@ typedef struct {
 
 int md_observer_init(md_observer *ob, const md_params *p);
 void md_observer_free(md_observer *ob);
+/* The fields of the window so far (arrays of ob->ncell): rho = area fraction averaged over
+ * samples; vx, vy = pooled mass-weighted velocity; T = pooled temperature; T_snap = mean over
+ * occupied samples of the per-sample Eq. (defgrt). NaN (except rho = 0) in cells that never
+ * held a particle. Needs ob->samples >= 1. */
+void md_observer_fields(const md_observer *ob, const md_params *p, double *rho, double *vx,
+                        double *vy, double *T, double *T_snap);
 /* Add one snapshot of sys. */
 void md_observer_sample(md_observer *ob, const md_system *sys);
 /* Mass-weighted y_cm and the height of the (N/2)-th lowest particle (1-based) (cm).

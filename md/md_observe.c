@@ -157,3 +157,22 @@ void md_observer_sample(md_observer *ob, const md_system *sys)
     ob->sum_contacts += (double)sys->contacts;
     ob->samples++;
 }
+
+/* See md.h. */
+void md_observer_fields(const md_observer *ob, const md_params *p, double *rho, double *vx,
+                        double *vy, double *T, double *T_snap)
+{
+    double ns = (double)ob->samples;
+    for (size_t c = 0; c < ob->ncell; c++) {
+        rho[c] = ob->sarea[c] / (p->width * p->cell_h * ns);
+        if (ob->sm[c] > 0) {
+            double im = 1.0 / ob->sm[c], ux = ob->smvx[c] * im, uy = ob->smvy[c] * im;
+            vx[c] = ux;
+            vy[c] = uy;
+            T[c] = 0.5 * (ob->smvx2[c] * im - ux * ux + ob->smvy2[c] * im - uy * uy);
+            T_snap[c] = ob->tsnap_sum[c] / (double)ob->tsnap_n[c];
+        } else {
+            vx[c] = vy[c] = T[c] = T_snap[c] = NAN;
+        }
+    }
+}

@@ -113,18 +113,7 @@ int md_protocol_single(const md_params *p, uint64_t seed, md_run_result *out, si
         goto fail;
     }
     double ns = (double)ob.samples;
-    for (size_t c = 0; c < ncell; c++) {
-        out->rho[c] = ob.sarea[c] / (p->width * p->cell_h * ns);
-        if (ob.sm[c] > 0) {
-            double im = 1.0 / ob.sm[c], ux = ob.smvx[c] * im, uy = ob.smvy[c] * im;
-            out->vx[c] = ux;
-            out->vy[c] = uy;
-            out->T[c] = 0.5 * (ob.smvx2[c] * im - ux * ux + ob.smvy2[c] * im - uy * uy);
-            out->T_snap[c] = ob.tsnap_sum[c] / (double)ob.tsnap_n[c];
-        } else {
-            out->vx[c] = out->vy[c] = out->T[c] = out->T_snap[c] = NAN;
-        }
-    }
+    md_observer_fields(&ob, p, out->rho, out->vx, out->vy, out->T, out->T_snap);
     out->y_cm_vib = ob.sum_ycm / ns;
     out->y_center_vib = ob.sum_ycenter / ns;
     out->np_over_n = ob.sum_contacts / ns / (double)p->n;
