@@ -9,11 +9,19 @@
 #
 # Both codes: paper contact parameters (kn 5e6, kt 1e4, gamma_n 1e3, gamma_t 0, mu 0.2,
 # damping on), dt 5e-6, g 981, radii ~ Gaussian(0.1, 0.02) redrawn outside mean +- 2 sd,
-# density 0.5 with sphere mass (read_data: 4/3 pi r^3 density), no rotation (LAMMPS: fix nve, translational only), 2D
-# (fix enforce2d), bottom plate vibrating with A = 0.05 cm, f = 50 Hz (fix wall/gran ...
-# wiggle y 0.05 0.02), neighbour skin 0.05 cm, checked every step. Each code relaxes RELAX
-# steps with fixed plates, vibrates one period, then the timed window runs PSTEPS/N steps.
-# LAMMPS's time is its "Loop time" of the timed run; md's the median of REPEATS windows.
+# density 0.5 with sphere mass (read_data: density x 4/3 pi r^3), no rotation (LAMMPS: fix nve,
+# translational only), 2D (fix enforce2d), bottom plate vibrating with A = 0.05 cm,
+# f = 50 Hz (fix wall/gran ... wiggle y 0.05 0.02), neighbour skin 0.05 cm, checked every
+# step. Each code relaxes RELAX steps with fixed plates, vibrates one period, then the timed
+# window runs PSTEPS/N steps. LAMMPS's time is its "Loop time" of the timed run; md's the
+# median of REPEATS windows.
+#
+# LAMMPS runs twice: "short", a box ending at y = 20 cm without a top plate (no particle comes
+# near it at A = 0.05, f = 50), and "paper", with the paper's top plate 1e4 cm above the bottom
+# one. LAMMPS bins the whole box, so the paper's box costs it ~1e5 mostly empty bins per
+# neighbour build; md never touches its far plate. The ratios use the short box (the
+# comparison least favourable to md).
+#
 # Exit 0 with a message when lmp is not installed.
 set -eu
 
@@ -36,11 +44,48 @@ fi
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
 
+# lammps_ns YHI TOP: ns per particle-step of LAMMPS for the case in $N, $STEPS, with the box
+# ending at y = YHI and the top plate at TOP (NULL: none); start from $TMP/data.bench
+lammps_ns() {
+    sed "s/^-0.2 20 ylo yhi/-0.2 $1 ylo yhi/" "$TMP/data.bench" >"$TMP/data.run"
+    cat >"$TMP/in.bench" <<EOF
+units cgs
+dimension 2
+atom_style sphere
+boundary p f p
+comm_modify vel yes
+read_data $TMP/data.run
+pair_style gran/hooke/history 5e6 1e4 1e3 0 0.2 1
+pair_coeff * *
+neighbor 0.05 bin
+neigh_modify delay 0 every 1 check yes
+fix integrate all nve
+fix grav all gravity 981 vector 0 -1 0
+fix flat all enforce2d
+timestep 5e-6
+thermo 100000000
+fix plates all wall/gran hooke/history 5e6 1e4 1e3 0 0.2 1 yplane 0 $2
+run $RELAX
+unfix plates
+fix plates all wall/gran hooke/history 5e6 1e4 1e3 0 0.2 1 yplane 0 $2 wiggle y 0.05 0.02
+run 4000
+run $STEPS
+EOF
+    if ! "$LMP" -in "$TMP/in.bench" -log none -screen "$TMP/lmp.out" >/dev/null 2>&1; then
+        echo "bench_lammps.sh: LAMMPS failed for N = $N; its output:" >&2
+        tail -20 "$TMP/lmp.out" >&2
+        return 1
+    fi
+    LOOP=$(grep '^Loop time' "$TMP/lmp.out" | tail -1 | awk '{print $4}')
+    awk -v t="$LOOP" -v s="$STEPS" -v n="$N" 'BEGIN { printf "%.4g", 1e9 * t / (s * n) }'
+}
+
 echo "# md vs LAMMPS, vibrated bed, A = 0.05 cm, f = 50 Hz, dt = 5e-6 s, one core"
 echo "# machine: $(grep -m1 'model name' /proc/cpuinfo 2>/dev/null | sed 's/.*: //') ($(nproc) cores)"
 echo "# LAMMPS: $("$LMP" -h 2>/dev/null | sed -n '2p' | sed 's/^ *//')"
-printf "%7s %5s %10s %10s %10s %12s %12s\n" N W lammps_ns md_gear_ns md_verlet_ns \
-    lammps/gear lammps/verlet
+echo "# ns per particle-step; ratios = LAMMPS (short box) / md"
+printf "%7s %5s %10s %10s %10s %10s %12s %12s\n" N W lmp_short lmp_paper md_gear md_verlet \
+    short/gear short/verlet
 
 for case in $CASES; do
     N=${case%%:*}
@@ -61,41 +106,13 @@ for case in $CASES; do
                 0.2 + 0.3 * int(i / nx);
         }
     }' >"$TMP/data.bench"
-    cat >"$TMP/in.bench" <<EOF
-units cgs
-dimension 2
-atom_style sphere
-boundary p f p
-comm_modify vel yes
-read_data $TMP/data.bench
-pair_style gran/hooke/history 5e6 1e4 1e3 0 0.2 1
-pair_coeff * *
-neighbor 0.05 bin
-neigh_modify delay 0 every 1 check yes
-fix integrate all nve
-fix grav all gravity 981 vector 0 -1 0
-fix flat all enforce2d
-timestep 5e-6
-thermo 100000000
-fix plates all wall/gran hooke/history 5e6 1e4 1e3 0 0.2 1 yplane 0 NULL
-run $RELAX
-unfix plates
-fix plates all wall/gran hooke/history 5e6 1e4 1e3 0 0.2 1 yplane 0 NULL wiggle y 0.05 0.02
-run 4000
-run $STEPS
-EOF
-    "$LMP" -in "$TMP/in.bench" -log none -screen "$TMP/lmp.out" >/dev/null 2>&1 || {
-        echo "bench_lammps.sh: LAMMPS failed for N = $N; its output:" >&2
-        tail -20 "$TMP/lmp.out" >&2
-        exit 1
-    }
-    LOOP=$(grep '^Loop time' "$TMP/lmp.out" | tail -1 | awk '{print $4}')
-    LNS=$(awk -v t="$LOOP" -v s="$STEPS" -v n="$N" 'BEGIN { printf "%.4g", 1e9 * t / (s * n) }')
+    LSHORT=$(lammps_ns 20 NULL) || exit 1
+    LPAPER=$(lammps_ns 10000.5 10000) || exit 1
     GNS=$("$MD" bench --n "$N" --width "$W" --integrator gear --repeats "$REPEATS" \
         --particle-steps "$PSTEPS" --relax-steps "$RELAX" | sed 's/.*ns_per_particle_step=//')
     VNS=$("$MD" bench --n "$N" --width "$W" --integrator verlet --repeats "$REPEATS" \
         --particle-steps "$PSTEPS" --relax-steps "$RELAX" | sed 's/.*ns_per_particle_step=//')
-    printf "%7s %5s %10s %10s %10s %12.2f %12.2f\n" "$N" "$W" "$LNS" "$GNS" "$VNS" \
-        "$(awk -v a="$LNS" -v b="$GNS" 'BEGIN { print a / b }')" \
-        "$(awk -v a="$LNS" -v b="$VNS" 'BEGIN { print a / b }')"
+    printf "%7s %5s %10s %10s %10s %10s %12.2f %12.2f\n" "$N" "$W" "$LSHORT" "$LPAPER" "$GNS" \
+        "$VNS" "$(awk -v a="$LSHORT" -v b="$GNS" 'BEGIN { print a / b }')" \
+        "$(awk -v a="$LSHORT" -v b="$VNS" 'BEGIN { print a / b }')"
 done
