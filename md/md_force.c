@@ -155,6 +155,7 @@ static inline int compute_impl(md_system *sys, int mode)
     return GV_OK;
 }
 
+/* The three specialisations of compute_impl, one per shear mode (GV_OK or GV_EUNSTABLE). */
 static int compute_none(md_system *sys)
 {
     return compute_impl(sys, SHEAR_NONE);

@@ -339,6 +339,7 @@ static int cmd_bench(int argc, char **argv)
     return GV_OK;
 }
 
+/* Dispatch to a command; the only place that turns a status into an exit code (0, 1, 2). */
 int main(int argc, char **argv)
 {
     int rc;

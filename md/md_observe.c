@@ -56,6 +56,7 @@ int md_observer_init(md_observer *ob, const md_params *p)
     return GV_OK;
 }
 
+/* Free the accumulators (safe on a zeroed or partly initialised observer). */
 void md_observer_free(md_observer *ob)
 {
     double *arr[] = {ob->sm,        ob->smvx, ob->smvy, ob->smvx2, ob->smvy2, ob->sarea,

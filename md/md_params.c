@@ -126,6 +126,7 @@ double md_particle_mass(const md_params *p, double r)
     return p->density * (4.0 / 3.0) * M_PI * r * r * r;
 }
 
+/* Upper truncation of the radius distribution (cm). */
 double md_radius_max(const md_params *p)
 {
     return p->radius_mean + 2 * p->radius_sd;

@@ -160,6 +160,7 @@ fail:
     return rc;
 }
 
+/* Free the per-run arrays of res (safe when nothing was allocated). */
 void md_result_free(md_result *res)
 {
     if (!res->run) return;

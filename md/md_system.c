@@ -272,6 +272,7 @@ void md_wall_state(const md_system *sys, double t, double *y, double *v)
     *v = sys->p.amp * w * cos(ph);
 }
 
+/* Start the plate oscillation now: y_b = A sin(2 pi f (t - t_now)). */
 void md_system_start_vibration(md_system *sys)
 {
     sys->vibrating = 1;

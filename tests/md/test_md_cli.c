@@ -33,6 +33,7 @@ static int file_has(const char *path, const char *needle)
     return ok;
 }
 
+/* Help texts exist and name the commands and keys; an unknown command is bad input. */
 static void test_help(void)
 {
     GV_CHECK(run_md("--help") == 0, "md --help exits 0");
@@ -61,6 +62,7 @@ static void bad_case(const char *args, const char *needle)
     GV_CHECK(!gv_test_exists(dir), what);
 }
 
+/* Out-of-range values, unknown keys and options, malformed and missing scene files. */
 static void test_bad_input(void)
 {
     bad_case("--set foo=1", "foo");
@@ -122,6 +124,7 @@ static char *data_lines(const char *path)
     "--set N=30 --set relax_steps=20000 --set transient_cycles=2 "                                 \
     "--set measure_cycles=10 --set runs=2 --set A=0.04"
 
+/* Same seed: byte-identical fields; other seed: different; the JSON summary keys. */
 static void test_determinism_and_outputs(void)
 {
     char args[8600], f1[4300], f2[4300], f3[4300];
@@ -203,6 +206,7 @@ static void test_rest_pile(void)
     free(js);
 }
 
+/* Runs all CLI checks in a fresh scratch directory. */
 int main(int argc, char **argv)
 {
     if (argc < 3) {

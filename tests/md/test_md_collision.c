@@ -86,6 +86,7 @@ static int collide(const md_integrator_type *integ, double dt, int wall, double 
     return rc || !isfinite(out->tc) || !isfinite(out->e);
 }
 
+/* Reference values from the closed form, then the table and the accuracy checks. */
 int main(void)
 {
     md_params p = md_params_default();

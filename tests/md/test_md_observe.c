@@ -34,6 +34,7 @@ static double temp_of(const double *m, const double *vx, const double *vy, int n
     return 0.5 * (sxx / sm - (sx / sm) * (sx / sm) + syy / sm - (sy / sm) * (sy / sm));
 }
 
+/* Fields of two samples of three particles against the definitions. */
 static void test_cells(void)
 {
     md_params p = test_params(3);
@@ -130,6 +131,7 @@ static void test_ycenter(void)
     }
 }
 
+/* Runs the observer checks. */
 int main(void)
 {
     test_cells();

@@ -59,6 +59,7 @@ done:
     return worst;
 }
 
+/* Energy error at three time steps for both integrators, and its order. */
 static void test_energy(void)
 {
     const md_integrator_type *integ[2] = {&md_integrator_gear, &md_integrator_verlet};
@@ -381,6 +382,7 @@ static void test_validate(void)
     GV_CHECK(md_params_validate(&p) == GV_EINVAL, "W below two cut-offs rejected");
 }
 
+/* Runs the physics checks (fast ones first). */
 int main(void)
 {
     test_single();
