@@ -253,8 +253,8 @@ static void test_list_complete(double W, long n)
     for (long s = 1; !rc && s <= 60000; s++) {
         if (s == 30000) md_system_start_vibration(sys);
         rc = p.integrator->step(sys);
-        /* the force of the last step was evaluated at the predicted state, so compare at the
-         * state the force saw: re-evaluate the forces now (a pure function of the state) */
+        /* re-evaluate the forces at the current state so the count refers to it (this also
+         * advances the shear history once more, which does not matter for this check) */
         if (!rc && s % 997 == 0) {
             rc = sys->law->compute(sys);
             if (brute_contacts(sys) != sys->contacts) bad++;
@@ -364,6 +364,24 @@ static void test_blowup(void)
     md_system_free(sys);
 }
 
+/* Disk mass: m = density pi r^2; the restitution that follows from the closed form, checked
+ * against the values quoted in the project notes for r = 0.1 (e_pp = 0.9396, e_w = 0.9157). */
+static void test_disk_mass(void)
+{
+    md_params p = md_params_default();
+    p.mass = MD_MASS_DISK;
+    double m = md_particle_mass(&p, 0.1);
+    gv_check_close(m, 0.5 * M_PI * 0.01, 1e-15, 0, "disk mass = density pi r^2");
+    double w_pp = sqrt(p.kn / (0.5 * m) - 0.25 * p.gamma_n * p.gamma_n);
+    double w_w = sqrt(p.kn / m - 0.25 * p.gamma_n * p.gamma_n);
+    gv_check_close(md_restitution(p.kn, p.gamma_n, 0.5 * m), exp(-0.5 * p.gamma_n * M_PI / w_pp),
+                   1e-14, 0, "disk e_pp from the closed form");
+    gv_check_close(md_restitution(p.kn, p.gamma_n, 0.5 * m), 0.9396, 0, 5e-5, "disk e_pp = 0.9396");
+    gv_check_close(md_restitution(p.kn, p.gamma_n, m), exp(-0.5 * p.gamma_n * M_PI / w_w), 1e-14, 0,
+                   "disk e_w from the closed form");
+    gv_check_close(md_restitution(p.kn, p.gamma_n, m), 0.9157, 0, 5e-5, "disk e_w = 0.9157");
+}
+
 /* Parameter validation of the combinations. */
 static void test_validate(void)
 {
@@ -393,6 +411,7 @@ int main(void)
     test_seam(10);
     test_blowup();
     test_validate();
+    test_disk_mass();
     test_history_rebuild();
     test_list_complete(3, 150);
     test_list_complete(1, 50);
