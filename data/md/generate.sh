@@ -7,7 +7,7 @@
 # Writes data/md/scenes/NAME.scene (one scene per run: the paper's parameters plus N, f, A),
 # data/md/runs/NAME/{fields.csv,summary.json,summary.csv} (`md run SCENE -o DIR`),
 # data/md/scan.csv (one row per run) and data/md/np_crossings.txt (where N_p/N crosses 0.1).
-# One core, serial; about 3-4 minutes on the development machine.
+# One core, serial; about 5 minutes on the development machine.
 set -eu
 
 MD=${1:-build/bin/md}
