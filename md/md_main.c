@@ -2,6 +2,7 @@
  * `md bench` (throughput). Only this file decides exit statuses (0 ok, 2 bad input, 1 other). */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -94,7 +95,7 @@ static int parse_long(const char *opt, const char *s, long lo, long hi, long *ou
     char *end = NULL;
     errno = 0;
     double v = strtod(s ? s : "", &end);
-    if (!s || end == s || *end || errno || v < (double)lo || v > (double)hi || v != (long)v)
+    if (!s || end == s || *end || errno || v < (double)lo || v > (double)hi || v != floor(v))
         return GV_FAIL(GV_EINVAL, "%s = '%s': expected an integer in [%ld, %ld]", opt,
                        s ? s : "(missing)", lo, hi);
     *out = (long)v;
