@@ -364,6 +364,45 @@ static void test_blowup(void)
     md_system_free(sys);
 }
 
+/* Moving plates: the plate velocity enters v. A plate of infinite mass moving at V hits a
+ * particle at rest; afterwards the particle moves at (1 + e_w) V (restitution of the relative
+ * normal speed, e_w = exp(-gamma_n t_c/2) with m_e = m). With A = 1 cm, f = 5 Hz the plate
+ * speed is V = 2 pi f A = 31.4 cm/s and changes by A (2 pi f)^2 t_c = 0.05 cm/s (0.15%) during
+ * the contact, so the stated accuracy is 1% (plate acceleration + the integrators' 5e-3 in e).
+ * The top plate, top_gap above, moves with it: a particle rising at 100 cm/s into it leaves at
+ * V - e_w (100 - V). */
+static void test_plates(const md_integrator_type *integ)
+{
+    md_params p = test_params(1);
+    p.amp = 1;
+    p.freq = 5;
+    p.top_gap = 10;
+    p.integrator = integ;
+    double tc_w = 0, e_w = 0;
+    for (int top = 0; top < 2; top++) {
+        md_system *sys = md_system_alloc(&p);
+        if (!sys) return;
+        md_system_set_particle(sys, 0, 0.1);
+        double m = sys->m[0];
+        tc_w = md_contact_time(p.kn, p.gamma_n, m);
+        e_w = exp(-0.5 * p.gamma_n * tc_w);
+        double V = 2 * M_PI * p.freq * p.amp;
+        sys->x[0] = 5;
+        sys->y[0] = top ? p.top_gap - 0.1 - 0.002 : 0.1 + 0.001;
+        sys->vy[0] = top ? 100 : 0;
+        md_system_start_vibration(sys);
+        int rc = integ->init(sys);
+        for (long s = 0; !rc && s < 2000; s++) rc = integ->step(sys); /* 0.01 s */
+        GV_CHECK(rc == GV_OK, "plate collision run");
+        double want = top ? V - e_w * (100 - V) : (1 + e_w) * V;
+        char what[96];
+        snprintf(what, sizeof what, "%s plate at %.1f cm/s: v after = %s (%s)",
+                 top ? "top" : "bottom", V, top ? "V - e_w (100 - V)" : "(1 + e_w) V", integ->name);
+        gv_check_close(sys->vy[0], want, 1e-2, 0, what);
+        md_system_free(sys);
+    }
+}
+
 /* Disk mass: m = density pi r^2; the restitution that follows from the closed form, checked
  * against the values quoted in the project notes for r = 0.1 (e_pp = 0.9396, e_w = 0.9157). */
 static void test_disk_mass(void)
@@ -412,6 +451,8 @@ int main(void)
     test_blowup();
     test_validate();
     test_disk_mass();
+    test_plates(&md_integrator_gear);
+    test_plates(&md_integrator_verlet);
     test_history_rebuild();
     test_list_complete(3, 150);
     test_list_complete(1, 50);
