@@ -86,6 +86,29 @@ char *gv_test_slurp(const char *path)
     return buf;
 }
 
+char *gv_test_data_lines(const char *path)
+{
+    char *s = gv_test_slurp(path);
+    if (!s) return NULL;
+    char *out = malloc(strlen(s) + 1), *o = out;
+    if (!out) {
+        free(s);
+        return NULL;
+    }
+    for (char *line = s; *line;) {
+        char *nl = strchr(line, '\n');
+        size_t len = nl ? (size_t)(nl - line) + 1 : strlen(line);
+        if (line[0] != '#') {
+            memcpy(o, line, len);
+            o += len;
+        }
+        line += len;
+    }
+    *o = '\0';
+    free(s);
+    return out;
+}
+
 int gv_test_exists(const char *path)
 {
     struct stat st;

@@ -30,6 +30,10 @@ int gv_test_run(const char *cmd, const char *out_path, const char *err_path);
 /* Read a whole file into a malloc'd string (NULL if it cannot be read). */
 char *gv_test_slurp(const char *path);
 
+/* The lines of a file that do not start with '#' (data without provenance), malloc'd;
+ * NULL if the file cannot be read. */
+char *gv_test_data_lines(const char *path);
+
 /* 1 if the path exists. */
 int gv_test_exists(const char *path);
 

@@ -95,30 +95,6 @@ static void test_bad_input(void)
     bad_case(args, "no_such.scene");
 }
 
-/* The data lines (not '#') of a file, malloc'd. */
-static char *data_lines(const char *path)
-{
-    char *s = gv_test_slurp(path);
-    if (!s) return NULL;
-    char *out = malloc(strlen(s) + 1), *o = out;
-    if (!out) {
-        free(s);
-        return NULL;
-    }
-    for (char *line = s; *line;) {
-        char *nl = strchr(line, '\n');
-        size_t len = nl ? (size_t)(nl - line) + 1 : strlen(line);
-        if (line[0] != '#') {
-            memcpy(o, line, len);
-            o += len;
-        }
-        line += len;
-    }
-    *o = '\0';
-    free(s);
-    return out;
-}
-
 /* A short protocol (N = 30, W = 1) so the determinism test is fast. */
 #define SHORT                                                                                      \
     "--set N=30 --set relax_steps=20000 --set transient_cycles=2 "                                 \
@@ -136,7 +112,7 @@ static void test_determinism_and_outputs(void)
     snprintf(f1, sizeof f1, "%s/det0/fields.csv", scratch);
     snprintf(f2, sizeof f2, "%s/det1/fields.csv", scratch);
     snprintf(f3, sizeof f3, "%s/det2/fields.csv", scratch);
-    char *a = data_lines(f1), *b = data_lines(f2), *c = data_lines(f3);
+    char *a = gv_test_data_lines(f1), *b = gv_test_data_lines(f2), *c = gv_test_data_lines(f3);
     GV_CHECK(a && b && c && strlen(a) > 200, "fields.csv written with data");
     GV_CHECK(a && b && strcmp(a, b) == 0, "same seed: byte-identical fields");
     GV_CHECK(a && c && strcmp(a, c) != 0, "different seed: different fields");

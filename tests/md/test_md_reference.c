@@ -39,30 +39,6 @@ static void mean_sem(const cJSON *obj, const char *name, double *m, double *s)
     *s = cJSON_IsNumber(b) ? b->valuedouble : NAN;
 }
 
-/* Data lines (not '#') of a file, malloc'd. */
-static char *data_lines(const char *path)
-{
-    char *s = gv_test_slurp(path);
-    if (!s) return NULL;
-    char *out = malloc(strlen(s) + 1), *o = out;
-    if (!out) {
-        free(s);
-        return NULL;
-    }
-    for (char *line = s; *line;) {
-        char *nl = strchr(line, '\n');
-        size_t len = nl ? (size_t)(nl - line) + 1 : strlen(line);
-        if (line[0] != '#') {
-            memcpy(o, line, len);
-            o += len;
-        }
-        line += len;
-    }
-    *o = '\0';
-    free(s);
-    return out;
-}
-
 /* Runs the reference scene and compares. */
 int main(int argc, char **argv)
 {
@@ -103,7 +79,7 @@ int main(int argc, char **argv)
     }
     snprintf(path, sizeof path, "%s/out/fields.csv", scratch);
     snprintf(ref, sizeof ref, "%s/data/md/runs/n50_f100_x3/fields.csv", src);
-    char *fa = data_lines(path), *fb = data_lines(ref);
+    char *fa = gv_test_data_lines(path), *fb = gv_test_data_lines(ref);
     GV_CHECK(fa && fb, "both fields.csv readable");
     printf("# fields.csv data lines %s the reference\n",
            fa && fb && strcmp(fa, fb) == 0 ? "byte-identical to" : "differ from (other build?)");
