@@ -5,7 +5,8 @@
 # usage: md/bench_lammps.sh [MD_BINARY] [LMP_BINARY]
 #   defaults: build/bin/md and lmp from PATH. Environment: CASES ("N:W N:W ..."; default
 #   "50:1 1000:20 5000:100"), PSTEPS (timed particle-steps per case, default 2e7),
-#   RELAX (relaxation steps, default 40000), REPEATS (md repeats, default 3).
+#   RELAX (relaxation steps, default 40000), REPEATS (md repeats, default 3), ROUNDS
+#   (alternating rounds of both codes, medians reported, default 3).
 #
 # Both codes: paper contact parameters (kn 5e6, kt 1e4, gamma_n 1e3, gamma_t 0, mu 0.2,
 # damping on), dt 5e-6, g 981, radii ~ Gaussian(0.1, 0.02) redrawn outside mean +- 2 sd,
@@ -31,6 +32,7 @@ CASES=${CASES:-"50:1 1000:20 5000:100"}
 PSTEPS=${PSTEPS:-20000000}
 RELAX=${RELAX:-40000}
 REPEATS=${REPEATS:-3}
+ROUNDS=${ROUNDS:-3}
 
 if ! command -v "$LMP" >/dev/null 2>&1; then
     echo "bench_lammps.sh: '$LMP' not found; LAMMPS comparison skipped"
@@ -80,10 +82,16 @@ EOF
     awk -v t="$LOOP" -v s="$STEPS" -v n="$N" 'BEGIN { printf "%.4g", 1e9 * t / (s * n) }'
 }
 
+# median of the arguments
+median() {
+    printf "%s\n" "$@" | sort -g | awk '{ v[NR] = $1 } END { print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2 }'
+}
+
 echo "# md vs LAMMPS, vibrated bed, A = 0.05 cm, f = 50 Hz, dt = 5e-6 s, one core"
 echo "# machine: $(grep -m1 'model name' /proc/cpuinfo 2>/dev/null | sed 's/.*: //') ($(nproc) cores)"
 echo "# LAMMPS: $("$LMP" -h 2>/dev/null | sed -n '2p' | sed 's/^ *//')"
-echo "# ns per particle-step; ratios = LAMMPS (short box) / md"
+echo "# ns per particle-step, medians of $ROUNDS alternating rounds (lmp_paper: one run);"
+echo "# ratios = LAMMPS (short box) / md"
 printf "%7s %5s %10s %10s %10s %10s %12s %12s\n" N W lmp_short lmp_paper md_gear md_verlet \
     short/gear short/verlet
 
@@ -106,12 +114,23 @@ for case in $CASES; do
                 0.2 + 0.3 * int(i / nx);
         }
     }' >"$TMP/data.bench"
-    LSHORT=$(lammps_ns 20 NULL) || exit 1
+    # ROUNDS alternating rounds of (LAMMPS short, md gear, md verlet), medians of each: the
+    # shared machine's speed drifts by tens of percent over a minute, and alternating keeps
+    # both codes exposed to the same drift
+    LS=""; GS=""; VS=""
+    r=0
+    while [ "$r" -lt "$ROUNDS" ]; do
+        LS="$LS $(lammps_ns 20 NULL)" || exit 1
+        GS="$GS $("$MD" bench --n "$N" --width "$W" --integrator gear --repeats "$REPEATS" \
+            --particle-steps "$PSTEPS" --relax-steps "$RELAX" | sed 's/.*ns_per_particle_step=//')"
+        VS="$VS $("$MD" bench --n "$N" --width "$W" --integrator verlet --repeats "$REPEATS" \
+            --particle-steps "$PSTEPS" --relax-steps "$RELAX" | sed 's/.*ns_per_particle_step=//')"
+        r=$((r + 1))
+    done
+    LSHORT=$(median $LS)
+    GNS=$(median $GS)
+    VNS=$(median $VS)
     LPAPER=$(lammps_ns 10000.5 10000) || exit 1
-    GNS=$("$MD" bench --n "$N" --width "$W" --integrator gear --repeats "$REPEATS" \
-        --particle-steps "$PSTEPS" --relax-steps "$RELAX" | sed 's/.*ns_per_particle_step=//')
-    VNS=$("$MD" bench --n "$N" --width "$W" --integrator verlet --repeats "$REPEATS" \
-        --particle-steps "$PSTEPS" --relax-steps "$RELAX" | sed 's/.*ns_per_particle_step=//')
     printf "%7s %5s %10s %10s %10s %10s %12.2f %12.2f\n" "$N" "$W" "$LSHORT" "$LPAPER" "$GNS" \
         "$VNS" "$(awk -v a="$LSHORT" -v b="$GNS" 'BEGIN { print a / b }')" \
         "$(awk -v a="$LSHORT" -v b="$VNS" 'BEGIN { print a / b }')"

@@ -18,6 +18,24 @@
 #ifndef MD_H
 #define MD_H
 
+/* Hot loops are compiled for AVX2 and AVX-512 as well as the portable baseline and chosen at
+ * run time (GCC function multiversioning, x86-64 only): a portable binary runs at the
+ * speed of a native build. The arithmetic is the same in every version (ISO C mode: no FMA
+ * contraction), so results are bit-identical across them. */
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__) && \
+    !defined(MD_NO_CLONES)
+#define MD_HOT __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#else
+#define MD_HOT
+#endif
+/* Inlined into each clone of its MD_HOT caller (a function merely marked inline may be
+ * compiled once, for the baseline). */
+#if defined(__GNUC__)
+#define MD_INLINE static inline __attribute__((always_inline))
+#else
+#define MD_INLINE static inline
+#endif
+
 #include <stddef.h>
 #include <stdint.h>
 

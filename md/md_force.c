@@ -20,7 +20,7 @@ enum { SHEAR_NONE = 0, SHEAR_TOTAL = 1, SHEAR_RESCALE = 2 };
  * force fn (dyn), effective mass m_eff (g). *ds is the shear displacement before this step; it
  * becomes ds + vs dt (the total displacement of the contact), and under SHEAR_RESCALE it is
  * clipped to mu |fn| / ks while sliding. */
-static inline double shear_force(int mode, const md_params *p, double m_eff, double vs, double fn,
+MD_INLINE double shear_force(int mode, const md_params *p, double m_eff, double vs, double fn,
                                  double *ds)
 {
     double ft = -p->gamma_s * m_eff * vs;
@@ -41,7 +41,7 @@ static inline double shear_force(int mode, const md_params *p, double m_eff, dou
  * s = n rotated clockwise by pi/2 = (n_y, -n_x); the force on i is F_n n + F_s s, on j the
  * opposite. A plate is a particle of infinite radius and mass below (bottom, n = +y) or above
  * (top, n = -y) the particle, moving with the plate velocity. */
-static inline int compute_impl(md_system *sys, int mode)
+MD_INLINE int compute_impl(md_system *sys, int mode)
 {
     const md_params *p = &sys->p;
     const size_t n = sys->n;
@@ -156,17 +156,17 @@ static inline int compute_impl(md_system *sys, int mode)
 }
 
 /* The three specialisations of compute_impl, one per shear mode (GV_OK or GV_EUNSTABLE). */
-static int compute_none(md_system *sys)
+MD_HOT static int compute_none(md_system *sys)
 {
     return compute_impl(sys, SHEAR_NONE);
 }
 
-static int compute_total(md_system *sys)
+MD_HOT static int compute_total(md_system *sys)
 {
     return compute_impl(sys, SHEAR_TOTAL);
 }
 
-static int compute_rescale(md_system *sys)
+MD_HOT static int compute_rescale(md_system *sys)
 {
     return compute_impl(sys, SHEAR_RESCALE);
 }

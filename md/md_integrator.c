@@ -95,7 +95,7 @@ static void gear_swap(md_system *sys)
  * next step (one pass over memory instead of two). In: qp, vp predicted, q2..q5 (q2..q4
  * predicted), f the force at the predicted state. Out: q, v corrected (the state at t),
  * qp, vp and q2..q5 predicted for t + dt. */
-static void gear_correct_predict(size_t n, double *restrict q, double *restrict v,
+MD_HOT static void gear_correct_predict(size_t n, double *restrict q, double *restrict v,
                                  double *restrict qp, double *restrict vp, double *restrict q2,
                                  double *restrict q3, double *restrict q4, double *restrict q5,
                                  const double *restrict f, const double *restrict inv_m, double dt)
@@ -148,7 +148,7 @@ static int verlet_init(md_system *sys)
 }
 
 /* Half kick v += (dt/2) f/m, then drift q += dt v, for one coordinate of n particles. */
-static void kick_drift(size_t n, double *restrict q, double *restrict v, const double *restrict f,
+MD_HOT static void kick_drift(size_t n, double *restrict q, double *restrict v, const double *restrict f,
                        const double *restrict im, double hdt, double dt)
 {
     for (size_t i = 0; i < n; i++) {
@@ -159,7 +159,7 @@ static void kick_drift(size_t n, double *restrict q, double *restrict v, const d
 }
 
 /* One velocity-Verlet step of dt. */
-static int verlet_step(md_system *sys)
+MD_HOT static int verlet_step(md_system *sys)
 {
     const double dt = sys->p.dt, hdt = 0.5 * dt;
     const size_t n = sys->n;

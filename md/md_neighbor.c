@@ -68,7 +68,7 @@ static void permute(md_system *sys, const uint32_t *order)
  * own cell and of the neighbouring cells with a larger index (each pair found exactly once,
  * with no index test per candidate); (4) carry the shear displacement of every old entry in
  * contact over to the same pair in the new list. */
-int md_neighbor_rebuild(md_system *sys)
+MD_HOT int md_neighbor_rebuild(md_system *sys)
 {
     const md_params *p = &sys->p;
     size_t n = sys->n;
@@ -275,7 +275,7 @@ int md_neighbor_rebuild(md_system *sys)
 
 /* See md.h. One branch-free pass (it vectorises; a rebuild is needed only every tens of
  * steps, so an early exit would rarely save anything). NaN positions count as moved. */
-int md_neighbor_update(md_system *sys)
+MD_HOT int md_neighbor_update(md_system *sys)
 {
     const double W = sys->p.width, halfW = 0.5 * W, lim2 = 0.25 * sys->p.skin * sys->p.skin;
     const double *restrict x = sys->x, *restrict y = sys->y, *restrict x0 = sys->x0,
