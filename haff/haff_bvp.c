@@ -22,7 +22,6 @@ struct haff_bvp {
     double c[HAFF_BVP_MAXSTAGES], w[HAFF_BVP_MAXSTAGES];
     double a[HAFF_BVP_MAXSTAGES * HAFF_BVP_MAXSTAGES];
     double *mesh;   /* nodes */
-    double *fst;    /* f at the stages of one interval: k*nv */
     double *ujac;   /* the iterate at which jall was last evaluated: n */
     double *ynode;  /* node values copied out after a solve */
     double *ystage; /* stage values copied out after a solve */
@@ -105,14 +104,15 @@ static void kin_err(int code, const char *module, const char *function, char *ms
     GV_FAIL(GV_ECONV, "%s %s (%d): %s", module, function, code, msg);
 }
 
-/* Evaluate f (into fst) and df/dY (into the interval's slot of jall) at the k stages of
- * interval j from the unknown vector u. */
+/* Evaluate f and df/dY at the k stages of interval j from the unknown vector u, into the
+ * interval's slots of fstage and jall. */
 static int eval_stages(haff_bvp *b, const double *u, size_t j)
 {
     double h = b->mesh[j + 1] - b->mesh[j];
+    double *fj = b->fstage + j * (size_t)(b->k * b->nv);
     for (int s = 0; s < b->k; s++) {
         double y = b->mesh[j] + b->c[s] * h;
-        int r = b->cl->rhs(b->par, y, u + off_stage(b, j, s), b->fst + s * b->nv,
+        int r = b->cl->rhs(b->par, y, u + off_stage(b, j, s), fj + s * b->nv,
                            b->jall + (j * (size_t)b->k + (size_t)s) * (size_t)(b->nv * b->nv));
         if (r) return r;
     }
@@ -132,19 +132,30 @@ static int residual(N_Vector uv, N_Vector fv, void *data)
     for (size_t j = 0; j + 1 < b->nodes; j++) {
         double h = b->mesh[j + 1] - b->mesh[j];
         if ((r = eval_stages(b, u, j))) return r;
+        const double *fst = b->fstage + j * (size_t)(k * nv);
         const double *Yj = u + off_node(b, j), *Yn = u + off_node(b, j + 1);
         double *R = F + (size_t)nb + off_node(b, j);
         for (int s = 0; s < k; s++) {
-            const double *U = u + off_stage(b, j, s);
+            const double *U = u + off_stage(b, j, s), *as = b->a + s * k;
+            if (nv == 2) { /* both components in one pass (same sums, same order) */
+                double a0 = 0, a1 = 0;
+                for (int m = 0; m < k; m++) {
+                    a0 += as[m] * fst[2 * m];
+                    a1 += as[m] * fst[2 * m + 1];
+                }
+                R[2 * s] = U[0] - Yj[0] - h * a0;
+                R[2 * s + 1] = U[1] - Yj[1] - h * a1;
+                continue;
+            }
             for (int i = 0; i < nv; i++) {
                 double acc = 0;
-                for (int m = 0; m < k; m++) acc += b->a[s * k + m] * b->fst[m * nv + i];
+                for (int m = 0; m < k; m++) acc += as[m] * fst[m * nv + i];
                 R[s * nv + i] = U[i] - Yj[i] - h * acc;
             }
         }
         for (int i = 0; i < nv; i++) {
             double acc = 0;
-            for (int s = 0; s < k; s++) acc += b->w[s] * b->fst[s * nv + i];
+            for (int s = 0; s < k; s++) acc += b->w[s] * fst[s * nv + i];
             R[k * nv + i] = Yn[i] - Yj[i] - h * acc;
         }
     }
@@ -155,36 +166,40 @@ static int residual(N_Vector uv, N_Vector fv, void *data)
                      F + (size_t)nb + off_node(b, b->nodes - 1), jdummy);
 }
 
-/* Dense LU with partial pivoting of the n x n row-major matrix A in place (the diagonal of U
- * is stored as its reciprocal); piv gets the row interchanges. Returns 0, or 1 if A is singular to
- * working precision. */
 #if defined(__GNUC__)
 #define HAFF_INLINE static inline __attribute__((always_inline))
 #else
 #define HAFF_INLINE static inline
 #endif
 
+/* Dense LU with partial pivoting of the n x n matrix A in place, stored column-major
+ * (A[c*n + r] is row r, column c) so that every inner loop is a contiguous axpy that the
+ * compiler can vectorise without reassociating sums. The diagonal of U is stored as its
+ * reciprocal; piv gets the row interchanges (applied to whole rows, LAPACK style). Returns 0,
+ * or 1 if A is singular to working precision. */
 HAFF_INLINE int lu_factor(double *A, int n, int *piv)
 {
     for (int c = 0; c < n; c++) {
+        double *col = A + c * n;
         int p = c;
-        double best = fabs(A[c * n + c]);
+        double best = fabs(col[c]);
         for (int r = c + 1; r < n; r++)
-            if (fabs(A[r * n + c]) > best) best = fabs(A[r * n + c]), p = r;
+            if (fabs(col[r]) > best) best = fabs(col[r]), p = r;
         piv[c] = p;
         if (best == 0) return 1;
         if (p != c)
             for (int q = 0; q < n; q++) {
-                double t = A[c * n + q];
-                A[c * n + q] = A[p * n + q];
-                A[p * n + q] = t;
+                double t = A[q * n + c];
+                A[q * n + c] = A[q * n + p];
+                A[q * n + p] = t;
             }
-        double inv = 1.0 / A[c * n + c];
-        A[c * n + c] = inv; /* the diagonal of U is stored inverted: lu_solve multiplies */
-        for (int r = c + 1; r < n; r++) {
-            double m = A[r * n + c] *= inv;
-            if (m != 0)
-                for (int q = c + 1; q < n; q++) A[r * n + q] -= m * A[c * n + q];
+        double inv = 1.0 / col[c];
+        col[c] = inv;
+        for (int r = c + 1; r < n; r++) col[r] *= inv;
+        for (int q = c + 1; q < n; q++) {
+            double *cq = A + q * n, f = cq[c];
+            if (f != 0)
+                for (int r = c + 1; r < n; r++) cq[r] -= col[r] * f;
         }
     }
     return 0;
@@ -193,19 +208,20 @@ HAFF_INLINE int lu_factor(double *A, int n, int *piv)
 /* Solve with the factors of lu_factor(); x holds the right-hand side on entry. */
 HAFF_INLINE void lu_solve(const double *LU, int n, const int *piv, double *x)
 {
-    /* lu_factor swaps whole rows (LAPACK style): permute first, then substitute */
     for (int c = 0; c < n; c++)
         if (piv[c] != c) {
             double t = x[c];
             x[c] = x[piv[c]];
             x[piv[c]] = t;
         }
-    for (int c = 0; c < n; c++)
-        for (int r = c + 1; r < n; r++) x[r] -= LU[r * n + c] * x[c];
-    for (int r = n - 1; r >= 0; r--) {
-        double acc = x[r];
-        for (int q = r + 1; q < n; q++) acc -= LU[r * n + q] * x[q];
-        x[r] = acc * LU[r * n + r];
+    for (int c = 0; c < n; c++) {
+        const double *col = LU + c * n, xc = x[c];
+        if (xc != 0)
+            for (int r = c + 1; r < n; r++) x[r] -= col[r] * xc;
+    }
+    for (int c = n - 1; c >= 0; c--) {
+        const double *col = LU + c * n, xc = x[c] *= col[c];
+        for (int r = 0; r < c; r++) x[r] -= col[r] * xc;
     }
 }
 
@@ -247,6 +263,7 @@ static int ls_setup(SUNLinearSolver LS, SUNMatrix A)
     const int k = b->k, nv = b->nv, nb = b->nb, ns = k * nv;
     double res[HAFF_BVP_MAXVAR], dres[HAFF_BVP_MAXVAR * HAFF_BVP_MAXVAR];
     int fresh = memcmp(b->ujac, u, b->n * sizeof *u) == 0;
+    if (!fresh) b->ujac[0] = NAN; /* fstage and jall are being overwritten below */
     SUNMatZero(b->Jr);
     int r = b->cl->bc(b->par, 0, u, res, dres);
     if (r) return r;
@@ -258,13 +275,23 @@ static int ls_setup(SUNLinearSolver LS, SUNMatrix A)
         double *M = b->mlu + j * (size_t)(ns * ns);
         int *piv = b->piv + j * (size_t)ns;
         if (!fresh && (r = eval_stages(b, u, j))) return r;
+        /* M = I - h (A (x) I) diag(J_m), block (s, m) = -h a_sm J_m; nvar = 2 (every closure
+         * so far) spelled out, which halves the cost of this loop nest */
         for (int s = 0; s < k; s++)
-            for (int i = 0; i < nv; i++)
-                for (int m = 0; m < k; m++)
-                    for (int q = 0; q < nv; q++)
-                        M[(s * nv + i) * ns + m * nv + q] =
-                            (s == m && i == q ? 1.0 : 0.0) -
-                            h * b->a[s * k + m] * Jst[m * nv * nv + i * nv + q];
+            for (int m = 0; m < k; m++) {
+                const double ha = -h * b->a[s * k + m], *Jm = Jst + m * nv * nv;
+                double *blk = M + m * nv * ns + s * nv; /* column-major: (row, col) at col*ns+row */
+                if (nv == 2) {
+                    blk[0] = ha * Jm[0];
+                    blk[1] = ha * Jm[2];
+                    blk[ns] = ha * Jm[1];
+                    blk[ns + 1] = ha * Jm[3];
+                } else {
+                    for (int i = 0; i < nv; i++)
+                        for (int q = 0; q < nv; q++) blk[q * ns + i] = ha * Jm[i * nv + q];
+                }
+            }
+        for (int e = 0; e < ns; e++) M[e * ns + e] += 1.0;
         if (lu_factor_n(M, ns, piv)) return 1;
         /* P = M^-1 E, column by column; G = I + h sum_s b_s J_s P_s */
         double *P = b->pmat + j * (size_t)(ns * nv);
@@ -291,6 +318,7 @@ static int ls_setup(SUNLinearSolver LS, SUNMatrix A)
             SM_ELEMENT_B(b->Jr, row0 + i, c0 + nv + i) = 1.0;
         }
     }
+    if (!fresh) memcpy(b->ujac, u, b->n * sizeof *u);
     size_t last = b->nodes - 1;
     r = b->cl->bc(b->par, 1, u + off_node(b, last), res, dres);
     if (r) return r;
@@ -440,7 +468,6 @@ haff_bvp *haff_bvp_alloc(const haff_closure *c, size_t nodes, int stages)
     b->n = off_node(b, nodes - 1) + (size_t)b->nv;
     size_t nint = nodes - 1, ns = (size_t)(stages * b->nv), nv = (size_t)b->nv;
     b->mesh = malloc(nodes * sizeof *b->mesh);
-    b->fst = malloc(ns * sizeof *b->fst);
     b->ujac = malloc(b->n * sizeof *b->ujac);
     if (b->ujac) memset(b->ujac, 0xff, b->n * sizeof *b->ujac); /* NaNs: matches no iterate */
     b->ynode = malloc(nodes * nv * sizeof *b->ynode);
@@ -451,8 +478,8 @@ haff_bvp *haff_bvp_alloc(const haff_closure *c, size_t nodes, int stages)
     b->piv = malloc(nint * ns * sizeof *b->piv);
     b->pst = malloc(nint * ns * sizeof *b->pst);
     b->pmat = malloc(nint * ns * nv * sizeof *b->pmat);
-    if (!b->pmat || !b->fstage || !b->mesh || !b->fst || !b->ujac || !b->ynode || !b->ystage ||
-        !b->jall || !b->mlu || !b->piv || !b->pst)
+    if (!b->pmat || !b->fstage || !b->mesh || !b->ujac || !b->ynode || !b->ystage || !b->jall ||
+        !b->mlu || !b->piv || !b->pst)
         goto nomem;
     if (SUNContext_Create(NULL, &b->ctx)) goto libfail;
     b->u = N_VNew_Serial((sunindextype)b->n, b->ctx);
@@ -512,7 +539,6 @@ void haff_bvp_free(haff_bvp *b)
     if (b->br) N_VDestroy(b->br);
     if (b->ctx) SUNContext_Free(&b->ctx);
     free(b->mesh);
-    free(b->fst);
     free(b->ujac);
     free(b->ynode);
     free(b->ystage);
@@ -573,11 +599,12 @@ int haff_bvp_solve(haff_bvp *b, const void *par, const double *mesh, const doubl
         for (int s = 0; s < k; s++)
             memcpy(b->ystage + (j * (size_t)k + (size_t)s) * (size_t)nv, u + off_stage(b, j, s),
                    (size_t)nv * sizeof *u);
-    for (size_t j = 0; j + 1 < b->nodes; j++) {
-        int r = eval_stages(b, u, j);
-        if (r) return GV_FAIL(GV_EINTERNAL, "closure failed at the converged solution");
-        memcpy(b->fstage + j * (size_t)(k * nv), b->fst, (size_t)(k * nv) * sizeof *b->fst);
-    }
+    /* fstage (for dense output) holds f at the last residual evaluation: KINSOL's last one
+     * is at the solution it returns, which is checked */
+    if (memcmp(b->ujac, u, b->n * sizeof *u) != 0)
+        for (size_t j = 0; j + 1 < b->nodes; j++)
+            if (eval_stages(b, u, j))
+                return GV_FAIL(GV_EINTERNAL, "closure failed at the converged solution");
     return GV_OK;
 }
 
