@@ -29,11 +29,6 @@ const char *gv_errloc(void)
     return loc_buf;
 }
 
-void gv_clear_error(void)
-{
-    msg_buf[0] = '\0';
-    loc_buf[0] = '\0';
-}
 
 const char *gv_status_name(int code)
 {

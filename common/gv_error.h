@@ -39,7 +39,6 @@ int gv_fail(int code, const char *file, int line, const char *fmt, ...) GV_PRINT
 /* The last recorded message ("" if none), and where it was recorded ("file:line"). */
 const char *gv_errmsg(void);
 const char *gv_errloc(void);
-void gv_clear_error(void);
 
 /* Short name of a status, e.g. "invalid input". */
 const char *gv_status_name(int code);

@@ -247,8 +247,3 @@ char *gv_json_print(const cJSON *json)
     return cJSON_Print(json);
 }
 
-const char *gv_fmt17(char *buf, double v)
-{
-    snprintf(buf, 32, "%.17g", v);
-    return buf;
-}

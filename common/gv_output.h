@@ -67,7 +67,4 @@ int gv_json_add_mean_sem(cJSON *obj, const char *name, double mean, double sem);
 /* Print `json` to a string (caller frees with free()); NULL on failure. */
 char *gv_json_print(const cJSON *json);
 
-/* Format a double with 17 significant digits (round-trip) into buf (>= 32 bytes). */
-const char *gv_fmt17(char *buf, double v);
-
 #endif

@@ -24,7 +24,6 @@ struct haff_bvp {
     double *mesh;   /* nodes */
     double *ujac;   /* the iterate at which jall was last evaluated: n */
     double *ynode;  /* node values copied out after a solve */
-    double *ystage; /* stage values copied out after a solve */
     double *fstage; /* f at the stages after a solve, for dense output */
     double *jall;   /* df/dY at all stages at the last setup: (nodes-1)*k*nv*nv */
     double *mlu;    /* LU factors of the stage matrices M_j: (nodes-1)*(k nv)^2 */
@@ -471,14 +470,13 @@ haff_bvp *haff_bvp_alloc(const haff_closure *c, size_t nodes, int stages)
     b->ujac = malloc(b->n * sizeof *b->ujac);
     if (b->ujac) memset(b->ujac, 0xff, b->n * sizeof *b->ujac); /* NaNs: matches no iterate */
     b->ynode = malloc(nodes * nv * sizeof *b->ynode);
-    b->ystage = malloc(nint * ns * sizeof *b->ystage);
     b->fstage = malloc(nint * ns * sizeof *b->fstage);
     b->jall = malloc(nint * ns * nv * sizeof *b->jall);
     b->mlu = malloc(nint * ns * ns * sizeof *b->mlu);
     b->piv = malloc(nint * ns * sizeof *b->piv);
     b->pst = malloc(nint * ns * sizeof *b->pst);
     b->pmat = malloc(nint * ns * nv * sizeof *b->pmat);
-    if (!b->pmat || !b->fstage || !b->mesh || !b->ujac || !b->ynode || !b->ystage || !b->jall ||
+    if (!b->pmat || !b->fstage || !b->mesh || !b->ujac || !b->ynode || !b->jall ||
         !b->mlu || !b->piv || !b->pst)
         goto nomem;
     if (SUNContext_Create(NULL, &b->ctx)) goto libfail;
@@ -541,7 +539,6 @@ void haff_bvp_free(haff_bvp *b)
     free(b->mesh);
     free(b->ujac);
     free(b->ynode);
-    free(b->ystage);
     free(b->fstage);
     free(b->jall);
     free(b->mlu);
@@ -595,10 +592,6 @@ int haff_bvp_solve(haff_bvp *b, const void *par, const double *mesh, const doubl
                        KINGetReturnFlagName(flag), gv_errmsg());
     for (size_t j = 0; j < b->nodes; j++)
         memcpy(b->ynode + j * (size_t)nv, u + off_node(b, j), (size_t)nv * sizeof *u);
-    for (size_t j = 0; j + 1 < b->nodes; j++)
-        for (int s = 0; s < k; s++)
-            memcpy(b->ystage + (j * (size_t)k + (size_t)s) * (size_t)nv, u + off_stage(b, j, s),
-                   (size_t)nv * sizeof *u);
     /* fstage (for dense output) holds f at the last residual evaluation: KINSOL's last one
      * is at the solution it returns, which is checked */
     if (memcmp(b->ujac, u, b->n * sizeof *u) != 0)
@@ -649,32 +642,12 @@ const double *haff_bvp_node_values(const haff_bvp *b)
     return b->ynode;
 }
 
-const double *haff_bvp_stage_values(const haff_bvp *b)
-{
-    return b->ystage;
-}
 
-const double *haff_bvp_abscissae(const haff_bvp *b)
-{
-    return b->c;
-}
 
-const double *haff_bvp_weights(const haff_bvp *b)
-{
-    return b->w;
-}
 
 size_t haff_bvp_nodes(const haff_bvp *b)
 {
     return b->nodes;
 }
 
-int haff_bvp_stages(const haff_bvp *b)
-{
-    return b->k;
-}
 
-const double *haff_bvp_mesh(const haff_bvp *b)
-{
-    return b->mesh;
-}

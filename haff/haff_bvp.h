@@ -58,15 +58,9 @@ void haff_bvp_free(haff_bvp *b);
 int haff_bvp_solve(haff_bvp *b, const void *par, const double *mesh, const double *Yguess,
                    double tol, haff_bvp_stats *st);
 
-/* After a successful solve: node values (nodes*nvar, node-major) and stage values
- * ((nodes-1)*stages*nvar), stage abscissae in [0,1] and quadrature weights (stages each). */
+/* After a successful solve: node values (nodes*nvar, node-major) and the number of nodes. */
 const double *haff_bvp_node_values(const haff_bvp *b);
-const double *haff_bvp_stage_values(const haff_bvp *b);
-const double *haff_bvp_abscissae(const haff_bvp *b);
-const double *haff_bvp_weights(const haff_bvp *b);
 size_t haff_bvp_nodes(const haff_bvp *b);
-int haff_bvp_stages(const haff_bvp *b);
-const double *haff_bvp_mesh(const haff_bvp *b);
 
 /* Dense output: the collocation solution at any y in [mesh[0], mesh[N-1]] (nvar values into
  * Y). On each interval it is the polynomial Y_j + h sum_m beta_m(tau) f(U_{j,m}) with
