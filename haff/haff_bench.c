@@ -33,6 +33,7 @@ typedef struct {
     double z0;
     size_t nodes;
     double us, err;
+    double rel; /* us / time of the reference work (closed form at 64 points), same repeats */
     long iters;
 } bench_row;
 
@@ -42,6 +43,20 @@ static haff_qi_params bench_params(double z0)
     haff_qi_params p = {1.0, 0, 1, 1, 1, 1, 0.9684, 0.2, 3, 981, 1};
     p.H = z0 * haff_qi_l(&p);
     return p;
+}
+
+/* The reference work for drift-free ratios: ln T of the closed form (GSL scaled Bessel
+ * functions) at 64 points of the same bed, in microseconds, timed right after each batch of
+ * solves. The machine's speed drifts by tens of percent within minutes; the ratio does not. */
+static double reference_us(const haff_qi_params *p)
+{
+    volatile double sink = 0;
+    const int reps = 20;
+    double t = gv_now();
+    for (int r = 0; r < reps; r++)
+        for (int i = 0; i < 64; i++) sink += haff_qi_lnT(p, p->H * i / 64.0);
+    (void)sink;
+    return (gv_now() - t) / reps * 1e6;
 }
 
 /* Time single solves at `nodes`; median microseconds over `repeats` batches. */
@@ -64,11 +79,19 @@ static int time_solve(double z0, size_t nodes, int stages, int repeats, bench_ro
         haff_qi_bvp_once(b, &p, mesh, lnT, NULL);
         batch++;
     }
+    double *rel = malloc((size_t)repeats * sizeof *rel);
+    if (!rel) {
+        rc = GV_FAIL(GV_ENOMEM, "out of memory");
+        goto done;
+    }
     for (int r = 0; r < repeats; r++) {
         double t = gv_now();
         for (int i = 0; i < batch; i++) haff_qi_bvp_once(b, &p, mesh, lnT, NULL);
         times[r] = (gv_now() - t) / batch * 1e6;
+        rel[r] = times[r] / reference_us(&p);
     }
+    row->rel = gv_median(rel, (size_t)repeats);
+    free(rel);
     double err = 0;
     for (size_t j = 0; j < nodes; j++) {
         double e = fabs(expm1(lnT[j] - haff_qi_lnT(&p, mesh[j])));
@@ -158,7 +181,9 @@ int haff_bench_main(int argc, char **argv)
            gv_project_version(), gv_git_hash(), gv_gsl_version(), gv_sundials_version(), repeats);
     printf("# problem: default scene bed (d = 0.2, t = r = gamma = a = 1, e_w = 0.9684, x = 1), "
            "H = (H/l) l\n");
-    printf("%8s %7s %12s %14s %8s\n", "H/l", "nodes", "us/solve", "max_rel_err_T", "newton");
+    printf("# ref = the closed form at 64 points, timed after each batch (drift-free ratio)\n");
+    printf("%8s %7s %12s %10s %14s %8s\n", "H/l", "nodes", "us/solve", "solve/ref", "max_rel_err_T",
+           "newton");
     bench_row rows[NZ * NN];
     int nrows = 0;
     for (size_t iz = 0; iz < NZ; iz++) {
@@ -170,7 +195,8 @@ int haff_bench_main(int argc, char **argv)
                 continue;
             }
             rows[nrows++] = r;
-            printf("%8g %7zu %12.2f %14.3e %8ld\n", r.z0, r.nodes, r.us, r.err, r.iters);
+            printf("%8g %7zu %12.2f %10.2f %14.3e %8ld\n", r.z0, r.nodes, r.us, r.rel, r.err,
+                   r.iters);
             fflush(stdout);
             if (r.err < 1e-13) break;
         }
