@@ -29,7 +29,6 @@ const char *gv_errloc(void)
     return loc_buf;
 }
 
-
 const char *gv_status_name(int code)
 {
     switch (code) {

@@ -69,6 +69,7 @@ FILE *gv_afile_stream(gv_afile *af)
     return af->f;
 }
 
+/* Free the bookkeeping of af (the stream must be closed already). */
 static void afile_release(gv_afile *af)
 {
     free(af->path);
@@ -246,4 +247,3 @@ char *gv_json_print(const cJSON *json)
 {
     return cJSON_Print(json);
 }
-

@@ -17,6 +17,7 @@ struct gv_scene {
     int *user;     /* set by file or command line */
 };
 
+/* strdup() is POSIX, not C11: a malloc'd copy of s, or NULL. */
 static char *dup_str(const char *s)
 {
     size_t len = strlen(s) + 1;
@@ -105,6 +106,7 @@ static int check_value(const gv_key *k, const char *text, const char *origin, do
     return GV_OK;
 }
 
+/* Validate value for key i and store it with its origin; the old value stays on error. */
 static int store(gv_scene *sc, size_t i, const char *value, const char *origin, int user)
 {
     double num = 0;
@@ -302,6 +304,7 @@ int gv_scene_load_file(gv_scene *sc, const char *path)
     return rc;
 }
 
+/* Index of a key the program's own code asks for; a missing one is a bug: abort. */
 static int must_find(const gv_scene *sc, const char *key)
 {
     int i = gv_scene_find(sc, key);

@@ -64,6 +64,7 @@ void gv_mean_sem(const double *v, size_t n, double *mean, double *sem)
     *sem = n > 1 ? sqrt(ss / (double)(n - 1) / (double)n) : NAN;
 }
 
+/* qsort comparison of doubles (no NaNs expected). */
 static int cmp_double(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;

@@ -116,6 +116,7 @@ typedef struct {
     int success, nodes;
 } scipy_row;
 
+/* Run haff/bench_scipy.py with Debian's /usr/bin/python3 and parse its JSON lines into sc. */
 static int run_scipy(scipy_row *sc, int cap)
 {
     if (system("/usr/bin/python3 -c 'import scipy' >/dev/null 2>&1") != 0) return -1;

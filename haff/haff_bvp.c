@@ -236,6 +236,7 @@ static int lu_factor_n(double *A, int n, int *piv)
     }
 }
 
+/* lu_solve() with a compile-time n for the common sizes (see lu_factor_n). */
 static void lu_solve_n(const double *LU, int n, const int *piv, double *x)
 {
     switch (n) {
@@ -328,6 +329,8 @@ static int ls_setup(SUNLinearSolver LS, SUNMatrix A)
     return SUNLinSolSetup(b->LSr, b->Jr) ? 1 : 0;
 }
 
+/* Solve J x = b with the factors of ls_setup(): eliminate the stages of every interval,
+ * solve the node system, back-substitute the stages. Exact, so tol is not used. */
 static int ls_solve(SUNLinearSolver LS, SUNMatrix A, N_Vector xv, N_Vector bv, realtype tol)
 {
     (void)A;
@@ -377,6 +380,7 @@ static int ls_solve(SUNLinearSolver LS, SUNMatrix A, N_Vector xv, N_Vector bv, r
     return 0;
 }
 
+/* The remaining SUNLinearSolver operations: KINSOL asks for them; there is nothing to set. */
 static SUNLinearSolver_Type ls_gettype(SUNLinearSolver LS)
 {
     (void)LS;
@@ -440,6 +444,7 @@ static int kin_psetup(N_Vector u, N_Vector us, N_Vector f, N_Vector fs, void *da
     return 0;
 }
 
+/* The matching no-op preconditioner solve (never called: the solver is exact). */
 static int kin_psolve(N_Vector u, N_Vector us, N_Vector f, N_Vector fs, N_Vector v, void *data)
 {
     (void)u, (void)us, (void)f, (void)fs, (void)v, (void)data;
@@ -476,8 +481,8 @@ haff_bvp *haff_bvp_alloc(const haff_closure *c, size_t nodes, int stages)
     b->piv = malloc(nint * ns * sizeof *b->piv);
     b->pst = malloc(nint * ns * sizeof *b->pst);
     b->pmat = malloc(nint * ns * nv * sizeof *b->pmat);
-    if (!b->pmat || !b->fstage || !b->mesh || !b->ujac || !b->ynode || !b->jall ||
-        !b->mlu || !b->piv || !b->pst)
+    if (!b->pmat || !b->fstage || !b->mesh || !b->ujac || !b->ynode || !b->jall || !b->mlu ||
+        !b->piv || !b->pst)
         goto nomem;
     if (SUNContext_Create(NULL, &b->ctx)) goto libfail;
     b->u = N_VNew_Serial((sunindextype)b->n, b->ctx);
@@ -642,12 +647,7 @@ const double *haff_bvp_node_values(const haff_bvp *b)
     return b->ynode;
 }
 
-
-
-
 size_t haff_bvp_nodes(const haff_bvp *b)
 {
     return b->nodes;
 }
-
-

@@ -50,6 +50,7 @@ static const gv_key haff_keys[] = {
 };
 #define NKEYS (sizeof haff_keys / sizeof haff_keys[0])
 
+/* One-line summary of the commands. */
 static void usage(FILE *out)
 {
     fprintf(out, "usage: haff solve [options]     steady profile for one x = A f\n"
@@ -58,6 +59,7 @@ static void usage(FILE *out)
                  "       haff --version\n");
 }
 
+/* `haff solve --help`: every flag, then every scene key with default and range. */
 static void solve_help(void)
 {
     printf("usage: haff solve [--closure qi] [--method exact|bvp|paper] (--x X | --A A --f F)\n"
@@ -261,6 +263,7 @@ static cJSON *result_json(const haff_request *rq, const haff_result *r, const gv
     return o;
 }
 
+/* The profile as CSV with the provenance header, written atomically. */
 static int write_csv(const char *path, const haff_result *r, const gv_provenance *pv)
 {
     gv_afile *af = gv_afile_open(path);
@@ -280,6 +283,7 @@ static int write_csv(const char *path, const haff_result *r, const gv_provenance
     return gv_afile_commit(af);
 }
 
+/* The readable summary and profile table on stdout. */
 static void print_human(const haff_request *rq, const haff_result *r)
 {
     printf("haff solve: closure qi, method %s, x = A f = %g cm/s, H = %g cm, l = %g cm "
@@ -300,6 +304,7 @@ static void print_human(const haff_request *rq, const haff_result *r)
                r->rho[i]);
 }
 
+/* `haff solve`: parse, solve, write; returns the exit status (0, 1, 2 or 3). */
 static int cmd_solve(int argc, char **argv)
 {
     solve_opts o = {0};

@@ -20,7 +20,8 @@ int haff_qi_check(const haff_qi_params *p)
     if (!(isfinite(p->name) && p->name > 0))                                                       \
         return GV_FAIL(GV_EINVAL, #name " = %g: must be a finite number > 0", p->name);
     POS(H)
-    POS(t) POS(r) POS(gamma) POS(a) POS(d) POS(D) POS(g) POS(rho_rest)
+    POS(t)
+    POS(r) POS(gamma) POS(a) POS(d) POS(D) POS(g) POS(rho_rest)
 #undef POS
         if (!(isfinite(p->x) && p->x >= 0)) return GV_FAIL(
             GV_EINVAL, "x = %g: must be a finite number >= 0", p->x);

@@ -22,6 +22,7 @@ const char *haff_method_name(haff_method m)
     return "?";
 }
 
+/* Append a formatted warning to r (at most HAFF_MAX_WARNINGS are kept). */
 static void warn(haff_result *r, const char *fmt, ...) GV_PRINTF(2, 3);
 static void warn(haff_result *r, const char *fmt, ...)
 {
@@ -42,6 +43,7 @@ void haff_result_free(haff_result *res)
     memset(res, 0, sizeof *res);
 }
 
+/* Allocate the n-point profile arrays of r. */
 static int alloc_profile(haff_result *r, size_t n)
 {
     r->n = n;
@@ -89,6 +91,7 @@ typedef struct {
     const double *mesh, *Y;
 } lnT_eval;
 
+/* ln T at y for the method of e (closed forms, or the BVP's Hermite interpolant). */
 static double eval_lnT(const lnT_eval *e, double y)
 {
     if (e->m == HAFF_EXACT) return haff_qi_lnT(e->p, y);
