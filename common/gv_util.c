@@ -64,6 +64,19 @@ void gv_mean_sem(const double *v, size_t n, double *mean, double *sem)
     *sem = n > 1 ? sqrt(ss / (double)(n - 1) / (double)n) : NAN;
 }
 
+size_t gv_bracket(const double *x, size_t n, double v)
+{
+    size_t lo = 0, hi = n - 1;
+    while (hi - lo > 1) {
+        size_t mid = lo + (hi - lo) / 2;
+        if (x[mid] <= v)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    return lo;
+}
+
 /* qsort comparison of doubles (no NaNs expected). */
 static int cmp_double(const void *a, const void *b)
 {

@@ -23,6 +23,10 @@ void gv_progress_finish(gv_progress *p);
  * sem is NaN for n < 2. */
 void gv_mean_sem(const double *v, size_t n, double *mean, double *sem);
 
+/* The interval of a sorted grid x[0..n-1] (n >= 2) that holds v: the index lo in [0, n-2]
+ * with x[lo] <= v < x[lo+1]; v below x[0] gives 0, v at or above x[n-1] gives n-2. */
+size_t gv_bracket(const double *x, size_t n, double v);
+
 /* Median of n values (the array is sorted in place). */
 double gv_median(double *v, size_t n);
 

@@ -1,6 +1,7 @@
 /* haff_bvp.c: Gauss-Legendre collocation on KINSOL with a band Jacobian (see haff_bvp.h). */
 #include "haff_bvp.h"
 #include "gv_error.h"
+#include "gv_util.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -609,18 +610,7 @@ int haff_bvp_solve(haff_bvp *b, const void *par, const double *mesh, const doubl
 void haff_bvp_eval(const haff_bvp *b, double y, double *Y)
 {
     const int k = b->k, nv = b->nv;
-    size_t lo = 0, hi = b->nodes - 1;
-    if (y <= b->mesh[0])
-        hi = 1;
-    else if (y >= b->mesh[hi])
-        lo = hi - 1;
-    while (hi - lo > 1) {
-        size_t mid = (lo + hi) / 2;
-        if (b->mesh[mid] <= y)
-            lo = mid;
-        else
-            hi = mid;
-    }
+    size_t lo = gv_bracket(b->mesh, b->nodes, y);
     double h = b->mesh[lo + 1] - b->mesh[lo], tau = (y - b->mesh[lo]) / h;
     /* beta_m(tau) = tau sum_i w_i L_m(tau c_i): Gauss with k points is exact for the
      * degree k-1 Lagrange polynomials */

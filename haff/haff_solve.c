@@ -96,14 +96,7 @@ static double eval_lnT(const lnT_eval *e, double y)
 {
     if (e->m == HAFF_EXACT) return haff_qi_lnT(e->p, y);
     if (e->m == HAFF_PAPER) return haff_qi_paper_lnT(e->p, y);
-    size_t lo = 0, hi = e->n - 1;
-    while (hi - lo > 1) {
-        size_t mid = (lo + hi) / 2;
-        if (e->mesh[mid] <= y)
-            lo = mid;
-        else
-            hi = mid;
-    }
+    size_t lo = gv_bracket(e->mesh, e->n, y), hi = lo + 1;
     double h = e->mesh[hi] - e->mesh[lo], t = (y - e->mesh[lo]) / h;
     double l = haff_qi_l(e->p);
     double f0 = e->Y[2 * lo], f1 = e->Y[2 * hi];

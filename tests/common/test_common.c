@@ -171,6 +171,12 @@ static void test_errors_and_stats(void)
     gv_check_close(s, sqrt(5.0 / 3.0) / 2, 1e-15, 0, "sem");
     gv_mean_sem(v, 1, &m, &s);
     GV_CHECK(m == 1 && isnan(s), "sem of one value is NaN");
+    double grid[] = {0, 1, 2.5, 4};
+    GV_CHECK(gv_bracket(grid, 4, -1) == 0 && gv_bracket(grid, 4, 0) == 0 &&
+                 gv_bracket(grid, 4, 0.99) == 0 && gv_bracket(grid, 4, 1) == 1 &&
+                 gv_bracket(grid, 4, 3) == 2 && gv_bracket(grid, 4, 4) == 2 &&
+                 gv_bracket(grid, 4, 9) == 2,
+             "gv_bracket: interior, nodes and both ends");
     double w[] = {5, 1, 4, 2, 3};
     GV_CHECK(gv_median(w, 5) == 3, "median odd");
     double u[] = {4, 1, 3, 2};
