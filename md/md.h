@@ -156,6 +156,7 @@ struct md_system {
     size_t *nb_start; /* n+1 offsets into nb_j / nb_ds */
     uint32_t *nb_j;
     double *nb_ds;    /* shear history per list entry */
+    uint32_t *nb_i;   /* i of each entry (the force loop runs over entries, not particles) */
     uint32_t *nb_hit; /* scratch of the force loop: entries in contact */
     double *nb_me;    /* m_e = m_i m_j / (m_i + m_j) per list entry (g) */
     size_t hit_cap, nb_cap;

@@ -60,54 +60,68 @@ MD_INLINE int compute_impl(md_system *sys, int mode)
         fx[i] = 0;
         fy[i] = -m[i] * g;
     }
+    /* pass 1, one flat branch-free loop over every list entry (in the vibrated bed a
+     * particle has ~1.5 entries and ~0.02 contacts: a loop per particle would pay a
+     * mispredicted exit for nearly every particle): collect the entries in contact (most
+     * listed pairs are not) and reset the history of the others (the contact broke or never
+     * formed) */
+    const uint32_t *restrict nbi = sys->nb_i;
     uint32_t *restrict hit = sys->nb_hit;
     const double *restrict nbme = sys->nb_me;
-    for (size_t i = 0; i < n; i++) {
-        const double xi = x[i], yi = y[i], ri = r[i], vxi = vx[i], vyi = vy[i];
-        /* pass 1, branch-free: entries in contact (most listed pairs are not); the history of
-         * a pair out of contact is reset (the contact broke or never formed) */
-        size_t nhit = 0;
-        for (size_t k = start[i]; k < start[i + 1]; k++) {
-            const size_t j = nbj[k];
-            double dx = xi - x[j];
-            const double dy = yi - y[j];
-            dx -= dx > halfW ? W : 0.0;
-            dx += dx < -halfW ? W : 0.0;
-            const double rs = ri + r[j];
-            const int in = dx * dx + dy * dy < rs * rs;
-            if (mode != SHEAR_NONE) nbds[k] = in ? nbds[k] : 0.0;
-            hit[nhit] = (uint32_t)k;
-            nhit += (size_t)in;
-        }
-        /* pass 2: the contact forces */
-        double fxi = 0, fyi = 0;
-        for (size_t h = 0; h < nhit; h++) {
-            const size_t k = hit[h], j = nbj[k];
-            double dx = xi - x[j];
-            const double dy = yi - y[j];
-            dx -= dx > halfW ? W : 0.0;
-            dx += dx < -halfW ? W : 0.0;
-            const double rs = ri + r[j];
-            const double dist = sqrt(dx * dx + dy * dy), inv = 1.0 / dist;
-            const double nx = dx * inv, ny = dy * inv, ov = rs - dist;
-            const double dvx = vxi - vx[j], dvy = vyi - vy[j];
-            const double vn = dvx * nx + dvy * ny, vs = dvx * ny - dvy * nx;
-            const double me = nbme[k];
-            const double fn = kn * ov - gn * me * vn;                     /* Eq. (fn) */
-            const double ft = shear_force(mode, p, me, vs, fn, &nbds[k]); /* Eq. (fs) */
-            const double Fx = fn * nx + ft * ny, Fy = fn * ny - ft * nx;
-            fxi += Fx;
-            fyi += Fy;
-            fx[j] -= Fx;
-            fy[j] -= Fy;
-            const double rmin = ri < r[j] ? ri : r[j];
-            unstable |= !(ov <= MD_MAX_OVERLAP_FRAC * rmin);
-            if (ov > maxov) maxov = ov;
-        }
-        contacts += (long)nhit;
-        fx[i] += fxi;
-        fy[i] += fyi;
+    const size_t len = start[n];
+    size_t nhit = 0;
+    for (size_t k = 0; k < len; k++) {
+        const size_t i = nbi[k], j = nbj[k];
+        double dx = x[i] - x[j];
+        const double dy = y[i] - y[j];
+        dx -= dx > halfW ? W : 0.0;
+        dx += dx < -halfW ? W : 0.0;
+        const double rs = r[i] + r[j];
+        const int in = dx * dx + dy * dy < rs * rs;
+        if (mode != SHEAR_NONE) nbds[k] = in ? nbds[k] : 0.0;
+        hit[nhit] = (uint32_t)k;
+        nhit += (size_t)in;
     }
+    /* pass 2: the contact forces. Entries are grouped by i and every j > i, so all the
+     * contributions to i as a j come before its own contacts: summing its own contacts in a
+     * local (fxi, fyi) that is flushed when i changes gives the summation order of a loop
+     * over particles. */
+    size_t icur = 0;
+    double fxi = 0, fyi = 0;
+    for (size_t h = 0; h < nhit; h++) {
+        const size_t k = hit[h], i = nbi[k], j = nbj[k];
+        if (i != icur) {
+            fx[icur] += fxi;
+            fy[icur] += fyi;
+            icur = i;
+            fxi = fyi = 0;
+        }
+        double dx = x[i] - x[j];
+        const double dy = y[i] - y[j];
+        dx -= dx > halfW ? W : 0.0;
+        dx += dx < -halfW ? W : 0.0;
+        const double ri = r[i], rs = ri + r[j];
+        const double dist = sqrt(dx * dx + dy * dy), inv = 1.0 / dist;
+        const double nx = dx * inv, ny = dy * inv, ov = rs - dist;
+        const double dvx = vx[i] - vx[j], dvy = vy[i] - vy[j];
+        const double vn = dvx * nx + dvy * ny, vs = dvx * ny - dvy * nx;
+        const double me = nbme[k];
+        const double fn = kn * ov - gn * me * vn;                     /* Eq. (fn) */
+        const double ft = shear_force(mode, p, me, vs, fn, &nbds[k]); /* Eq. (fs) */
+        const double Fx = fn * nx + ft * ny, Fy = fn * ny - ft * nx;
+        fxi += Fx;
+        fyi += Fy;
+        fx[j] -= Fx;
+        fy[j] -= Fy;
+        const double rmin = ri < r[j] ? ri : r[j];
+        unstable |= !(ov <= MD_MAX_OVERLAP_FRAC * rmin);
+        if (ov > maxov) maxov = ov;
+    }
+    if (n > 0) {
+        fx[icur] += fxi;
+        fy[icur] += fyi;
+    }
+    contacts = (long)nhit;
     /* bottom plate: n = (0, 1), s = (1, 0), v = particle velocity - plate velocity, m_e = m_i */
     const double yb = sys->wall_y, vb = sys->wall_v;
     for (size_t a = 0; a < sys->n_bot; a++) {

@@ -219,17 +219,20 @@ MD_HOT int md_neighbor_rebuild(md_system *sys)
     }
     sys->nb_start[n] = len;
     if (len > sys->hit_cap) {
-        void *ph = sys->nb_hit, *pm = sys->nb_me;
-        size_t cap_h = sys->hit_cap, cap_m = sys->hit_cap;
+        void *ph = sys->nb_hit, *pm = sys->nb_me, *pi = sys->nb_i;
+        size_t cap_h = sys->hit_cap, cap_m = sys->hit_cap, cap_i = sys->hit_cap;
         if (grow(&ph, &cap_h, len, sizeof *sys->nb_hit)) return GV_ENOMEM;
         sys->nb_hit = ph;
         if (grow(&pm, &cap_m, len, sizeof *sys->nb_me)) return GV_ENOMEM;
         sys->nb_me = pm;
+        if (grow(&pi, &cap_i, len, sizeof *sys->nb_i)) return GV_ENOMEM;
+        sys->nb_i = pi;
         sys->hit_cap = cap_h;
     }
     for (size_t i = 0; i < n; i++)
         for (size_t k = sys->nb_start[i]; k < sys->nb_start[i + 1]; k++) {
             size_t j = sys->nb_j[k];
+            sys->nb_i[k] = (uint32_t)i;
             sys->nb_me[k] = sys->m[i] * sys->m[j] / (sys->m[i] + sys->m[j]);
         }
 

@@ -93,6 +93,7 @@ void md_system_free(md_system *sys)
     free(sys->nb_ds);
     free(sys->nb_hit);
     free(sys->nb_me);
+    free(sys->nb_i);
     free(sys->old_start);
     free(sys->old_j);
     free(sys->old_ds);
