@@ -158,8 +158,7 @@ struct md_system {
     double *nb_ds;    /* shear history per list entry */
     uint32_t *nb_i;   /* i of each entry (the force loop runs over entries, not particles) */
     uint32_t *nb_hit; /* scratch of the force loop: entries in contact */
-    double *nb_me;    /* m_e = m_i m_j / (m_i + m_j) per list entry (g) */
-    size_t hit_cap, nb_cap;
+    size_t hit_cap, nb_cap, nbi_cap;
     size_t *old_start; /* previous list, for moving the shear history on a rebuild */
     uint32_t *old_j;
     double *old_ds;

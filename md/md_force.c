@@ -67,7 +67,6 @@ MD_INLINE int compute_impl(md_system *sys, int mode)
      * formed) */
     const uint32_t *restrict nbi = sys->nb_i;
     uint32_t *restrict hit = sys->nb_hit;
-    const double *restrict nbme = sys->nb_me;
     const size_t len = start[n];
     size_t nhit = 0;
     for (size_t k = 0; k < len; k++) {
@@ -105,7 +104,7 @@ MD_INLINE int compute_impl(md_system *sys, int mode)
         const double nx = dx * inv, ny = dy * inv, ov = rs - dist;
         const double dvx = vx[i] - vx[j], dvy = vy[i] - vy[j];
         const double vn = dvx * nx + dvy * ny, vs = dvx * ny - dvy * nx;
-        const double me = nbme[k];
+        const double me = m[i] * m[j] / (m[i] + m[j]); /* m_e */
         const double fn = kn * ov - gn * me * vn;                     /* Eq. (fn) */
         const double ft = shear_force(mode, p, me, vs, fn, &nbds[k]); /* Eq. (fs) */
         const double Fx = fn * nx + ft * ny, Fy = fn * ny - ft * nx;

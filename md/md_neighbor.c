@@ -151,8 +151,9 @@ MD_HOT int md_neighbor_rebuild(md_system *sys)
     const double *restrict x = sys->x, *restrict y = sys->y, *restrict r = sys->r;
     const double skin = p->skin, halfW = 0.5 * W;
     size_t len = 0;
-    for (long c = 0; c < (long)ncell; c++) {
-        long cx = c % nx, cyi = c / nx;
+    for (long c = 0, cx = 0, cyi = 0; c < (long)ncell; c++, cx = cx + 1 < nx ? cx + 1 : 0,
+              cyi += cx == 0) {
+        if (cell_start[c + 1] == cell_start[c]) continue; /* empty: nothing to list */
         /* neighbour cells with a larger index, in increasing order */
         long nb[4];
         int nnb = 0;
@@ -170,27 +171,49 @@ MD_HOT int md_neighbor_rebuild(md_system *sys)
         /* the right neighbour across the seam has a smaller index: that pair is found from
          * the other side (its left neighbour is this cell, with a larger index) */
         long left_wrap = (nx > 1 && cx == 0) ? c + nx - 1 : -1;
-        for (uint32_t i = cell_start[c]; i < cell_start[c + 1]; i++) {
+        /* candidate ranges after the own cell, in the order own, left across the seam,
+         * right, upper left, upper, upper right; ranges that touch are merged (away from
+         * the seam: [own, right] and [upper left .. upper right], two loops per particle) */
+        uint32_t ra0[6], ra1[6];
+        int nr = 0;
+        for (int s = -1; s < nnb; s++) {
+            long cc = s < 0 ? left_wrap : nb[s];
+            if (cc <= c) continue; /* also skips left_wrap = -1 */
+            const uint32_t a0 = cell_start[cc], a1 = cell_start[cc + 1];
+            if (a1 <= a0) continue;
+            if (nr > 0 && ra1[nr - 1] == a0) {
+                ra1[nr - 1] = a1;
+            } else {
+                ra0[nr] = a0;
+                ra1[nr] = a1;
+                nr++;
+            }
+        }
+        const uint32_t own_end = cell_start[c + 1];
+        for (uint32_t i = cell_start[c]; i < own_end; i++) {
             sys->nb_start[i] = len;
             const double xi = x[i], yi = y[i], rs_skin = r[i] + skin;
-            for (int s = -2; s < nnb; s++) {
-                long cc;
-                uint32_t a0;
-                if (s == -2) {
-                    cc = c;
+            for (int s = -1; s < nr; s++) {
+                uint32_t a0, a1;
+                if (s < 0) { /* own cell after i, merged with the first range if it follows */
                     a0 = i + 1;
-                } else if (s == -1) {
-                    if (left_wrap < 0) continue;
-                    cc = left_wrap;
-                    a0 = cell_start[cc];
+                    a1 = own_end;
+                    if (nr > 0 && ra0[0] == own_end) {
+                        a1 = ra1[0];
+                        s = 0;
+                    }
                 } else {
-                    cc = nb[s];
-                    if (cc <= c) continue;
-                    a0 = cell_start[cc];
+                    a0 = ra0[s];
+                    a1 = ra1[s];
                 }
-                const uint32_t a1 = cell_start[cc + 1];
                 if (a1 <= a0) continue;
-                /* room for every candidate of this cell, so the loop below is branch-free */
+                /* room for every candidate of this range, so the loop below is branch-free */
+                if (len + (a1 - a0) > sys->nbi_cap) { /* nb_i is not swapped: own capacity */
+                    void *pi = sys->nb_i;
+                    if (grow(&pi, &sys->nbi_cap, len + (a1 - a0), sizeof *sys->nb_i))
+                        return GV_ENOMEM;
+                    sys->nb_i = pi;
+                }
                 if (len + (a1 - a0) > sys->nb_cap) {
                     size_t cap_j = sys->nb_cap, cap_d = sys->nb_cap, need = len + (a1 - a0);
                     void *pj = sys->nb_j, *pd = sys->nb_ds;
@@ -200,7 +223,7 @@ MD_HOT int md_neighbor_rebuild(md_system *sys)
                     sys->nb_ds = pd;
                     sys->nb_cap = cap_j;
                 }
-                uint32_t *restrict nbj = sys->nb_j;
+                uint32_t *restrict nbj = sys->nb_j, *restrict nbi = sys->nb_i;
                 double *restrict nbds = sys->nb_ds;
                 for (uint32_t j = a0; j < a1; j++) {
                     double dx = xi - x[j];
@@ -210,6 +233,7 @@ MD_HOT int md_neighbor_rebuild(md_system *sys)
                     /* pair cut-off r_i + r_j + skin: no pair outside it can touch before
                      * one of the two has moved skin/2 */
                     const double rc = rs_skin + r[j];
+                    nbi[len] = i;
                     nbj[len] = j;
                     nbds[len] = 0;
                     len += (size_t)(dx * dx + dy * dy < rc * rc);
@@ -219,22 +243,10 @@ MD_HOT int md_neighbor_rebuild(md_system *sys)
     }
     sys->nb_start[n] = len;
     if (len > sys->hit_cap) {
-        void *ph = sys->nb_hit, *pm = sys->nb_me, *pi = sys->nb_i;
-        size_t cap_h = sys->hit_cap, cap_m = sys->hit_cap, cap_i = sys->hit_cap;
-        if (grow(&ph, &cap_h, len, sizeof *sys->nb_hit)) return GV_ENOMEM;
+        void *ph = sys->nb_hit;
+        if (grow(&ph, &sys->hit_cap, len, sizeof *sys->nb_hit)) return GV_ENOMEM;
         sys->nb_hit = ph;
-        if (grow(&pm, &cap_m, len, sizeof *sys->nb_me)) return GV_ENOMEM;
-        sys->nb_me = pm;
-        if (grow(&pi, &cap_i, len, sizeof *sys->nb_i)) return GV_ENOMEM;
-        sys->nb_i = pi;
-        sys->hit_cap = cap_h;
     }
-    for (size_t i = 0; i < n; i++)
-        for (size_t k = sys->nb_start[i]; k < sys->nb_start[i + 1]; k++) {
-            size_t j = sys->nb_j[k];
-            sys->nb_i[k] = (uint32_t)i;
-            sys->nb_me[k] = sys->m[i] * sys->m[j] / (sys->m[i] + sys->m[j]);
-        }
 
     /* carry over the shear history of pairs in contact (ds != 0), keyed by the pair */
     if (had_list && sys->law != &md_contact_frictionless) {

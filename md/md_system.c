@@ -92,7 +92,6 @@ void md_system_free(md_system *sys)
     free(sys->nb_j);
     free(sys->nb_ds);
     free(sys->nb_hit);
-    free(sys->nb_me);
     free(sys->nb_i);
     free(sys->old_start);
     free(sys->old_j);
