@@ -158,7 +158,10 @@ struct md_system {
     double *nb_ds;    /* shear history per list entry */
     uint32_t *nb_i;   /* i of each entry (the force loop runs over entries, not particles) */
     uint32_t *nb_hit; /* scratch of the force loop: entries in contact */
-    size_t hit_cap, nb_cap, nbi_cap;
+    uint32_t *nb_live; /* ascending entries whose nb_ds may be nonzero (the contacts of the last
+                          force evaluation, or the carried history after a rebuild) */
+    size_t n_live;
+    size_t hit_cap, nb_cap, nbi_cap; /* hit_cap: capacity of nb_hit and nb_live */
     size_t *old_start; /* previous list, for moving the shear history on a rebuild */
     uint32_t *old_j;
     double *old_ds;

@@ -63,8 +63,7 @@ MD_INLINE int compute_impl(md_system *sys, int mode)
     /* pass 1, one flat branch-free loop over every list entry (in the vibrated bed a
      * particle has ~1.5 entries and ~0.02 contacts: a loop per particle would pay a
      * mispredicted exit for nearly every particle): collect the entries in contact (most
-     * listed pairs are not) and reset the history of the others (the contact broke or never
-     * formed) */
+     * listed pairs are not) */
     const uint32_t *restrict nbi = sys->nb_i;
     uint32_t *restrict hit = sys->nb_hit;
     const size_t len = start[n];
@@ -77,7 +76,6 @@ MD_INLINE int compute_impl(md_system *sys, int mode)
         dx += dx < -halfW ? W : 0.0;
         const double rs = r[i] + r[j];
         const int in = dx * dx + dy * dy < rs * rs;
-        if (mode != SHEAR_NONE) nbds[k] = in ? nbds[k] : 0.0;
         hit[nhit] = (uint32_t)k;
         nhit += (size_t)in;
     }
@@ -121,6 +119,19 @@ MD_INLINE int compute_impl(md_system *sys, int mode)
         fy[icur] += fyi;
     }
     contacts = (long)nhit;
+    if (mode != SHEAR_NONE) {
+        /* reset the history of pairs out of contact (the contact broke): only entries of the
+         * live list can hold a nonzero ds, so merge it with the (ascending) hits; the hits
+         * become the live list */
+        const uint32_t *restrict live = sys->nb_live;
+        for (size_t a = 0, h = 0; a < sys->n_live; a++) {
+            while (h < nhit && hit[h] < live[a]) h++;
+            if (h == nhit || hit[h] != live[a]) nbds[live[a]] = 0;
+        }
+        sys->nb_live = sys->nb_hit;
+        sys->nb_hit = (uint32_t *)live;
+        sys->n_live = nhit;
+    }
     /* bottom plate: n = (0, 1), s = (1, 0), v = particle velocity - plate velocity, m_e = m_i */
     const double yb = sys->wall_y, vb = sys->wall_v;
     for (size_t a = 0; a < sys->n_bot; a++) {

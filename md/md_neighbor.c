@@ -32,6 +32,13 @@ static int grow(void **ptr, size_t *cap, size_t need, size_t sz)
     return GV_OK;
 }
 
+/* qsort comparison of two uint32_t. */
+static int cmp_u32(const void *a, const void *b)
+{
+    uint32_t x = *(const uint32_t *)a, y = *(const uint32_t *)b;
+    return (x > y) - (x < y);
+}
+
 /* Reorder every per-particle array so that particle k of the new order is old particle
  * order[k]. Pointers are swapped with the scratch array, so no allocation happens. */
 static void permute(md_system *sys, const uint32_t *order)
@@ -243,12 +250,18 @@ MD_HOT int md_neighbor_rebuild(md_system *sys)
     }
     sys->nb_start[n] = len;
     if (len > sys->hit_cap) {
-        void *ph = sys->nb_hit;
-        if (grow(&ph, &sys->hit_cap, len, sizeof *sys->nb_hit)) return GV_ENOMEM;
+        void *ph = sys->nb_hit, *pl = sys->nb_live;
+        size_t cap_h = sys->hit_cap, cap_l = sys->hit_cap;
+        if (grow(&ph, &cap_h, len, sizeof *sys->nb_hit)) return GV_ENOMEM;
         sys->nb_hit = ph;
+        if (grow(&pl, &cap_l, len, sizeof *sys->nb_live)) return GV_ENOMEM;
+        sys->nb_live = pl;
+        sys->hit_cap = cap_h;
     }
 
-    /* carry over the shear history of pairs in contact (ds != 0), keyed by the pair */
+    /* carry over the shear history of pairs in contact (ds != 0), keyed by the pair; those
+     * entries are the new list's live ones (md.h) */
+    sys->n_live = 0;
     if (had_list && sys->law != &md_contact_frictionless) {
         for (size_t o = 0; o < n; o++) {
             for (size_t e = sys->old_start[o]; e < sys->old_start[o + 1]; e++) {
@@ -262,10 +275,12 @@ MD_HOT int md_neighbor_rebuild(md_system *sys)
                 for (size_t k = sys->nb_start[a]; k < sys->nb_start[a + 1]; k++)
                     if (sys->nb_j[k] == b) {
                         sys->nb_ds[k] = sys->old_ds[e];
+                        sys->nb_live[sys->n_live++] = (uint32_t)k;
                         break;
                     }
             }
         }
+        qsort(sys->nb_live, sys->n_live, sizeof *sys->nb_live, cmp_u32);
     }
 
     /* particles that can reach a plate before the next rebuild */
