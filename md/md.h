@@ -157,6 +157,7 @@ struct md_system {
     uint32_t *nb_j;
     double *nb_ds;    /* shear history per list entry */
     uint32_t *nb_i;   /* i of each entry (the force loop runs over entries, not particles) */
+    double *nb_rs2;   /* (r_i + r_j)^2 of each entry: contact if |R_i - R_j|^2 < this */
     uint32_t *nb_hit; /* scratch of the force loop: entries in contact */
     uint32_t *nb_live; /* ascending entries whose nb_ds may be nonzero (the contacts of the last
                           force evaluation, or the carried history after a rebuild) */

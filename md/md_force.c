@@ -65,6 +65,7 @@ MD_INLINE int compute_impl(md_system *sys, int mode)
      * mispredicted exit for nearly every particle): collect the entries in contact (most
      * listed pairs are not) */
     const uint32_t *restrict nbi = sys->nb_i;
+    const double *restrict nbrs2 = sys->nb_rs2;
     uint32_t *restrict hit = sys->nb_hit;
     const size_t len = start[n];
     size_t nhit = 0;
@@ -74,8 +75,7 @@ MD_INLINE int compute_impl(md_system *sys, int mode)
         const double dy = y[i] - y[j];
         dx -= dx > halfW ? W : 0.0;
         dx += dx < -halfW ? W : 0.0;
-        const double rs = r[i] + r[j];
-        const int in = dx * dx + dy * dy < rs * rs;
+        const int in = dx * dx + dy * dy < nbrs2[k];
         hit[nhit] = (uint32_t)k;
         nhit += (size_t)in;
     }

@@ -215,11 +215,15 @@ MD_HOT int md_neighbor_rebuild(md_system *sys)
                 }
                 if (a1 <= a0) continue;
                 /* room for every candidate of this range, so the loop below is branch-free */
-                if (len + (a1 - a0) > sys->nbi_cap) { /* nb_i is not swapped: own capacity */
-                    void *pi = sys->nb_i;
+                if (len + (a1 - a0) > sys->nbi_cap) { /* nb_i, nb_rs2 are not swapped */
+                    void *pi = sys->nb_i, *pr = sys->nb_rs2;
+                    size_t cap_r = sys->nbi_cap;
                     if (grow(&pi, &sys->nbi_cap, len + (a1 - a0), sizeof *sys->nb_i))
                         return GV_ENOMEM;
                     sys->nb_i = pi;
+                    if (grow(&pr, &cap_r, len + (a1 - a0), sizeof *sys->nb_rs2))
+                        return GV_ENOMEM;
+                    sys->nb_rs2 = pr;
                 }
                 if (len + (a1 - a0) > sys->nb_cap) {
                     size_t cap_j = sys->nb_cap, cap_d = sys->nb_cap, need = len + (a1 - a0);
@@ -231,7 +235,7 @@ MD_HOT int md_neighbor_rebuild(md_system *sys)
                     sys->nb_cap = cap_j;
                 }
                 uint32_t *restrict nbj = sys->nb_j, *restrict nbi = sys->nb_i;
-                double *restrict nbds = sys->nb_ds;
+                double *restrict nbds = sys->nb_ds, *restrict nbrs2 = sys->nb_rs2;
                 for (uint32_t j = a0; j < a1; j++) {
                     double dx = xi - x[j];
                     const double dy = yi - y[j];
@@ -240,6 +244,8 @@ MD_HOT int md_neighbor_rebuild(md_system *sys)
                     /* pair cut-off r_i + r_j + skin: no pair outside it can touch before
                      * one of the two has moved skin/2 */
                     const double rc = rs_skin + r[j];
+                    const double rs = r[i] + r[j];
+                    nbrs2[len] = rs * rs;
                     nbi[len] = i;
                     nbj[len] = j;
                     nbds[len] = 0;

@@ -92,6 +92,7 @@ void md_system_free(md_system *sys)
     free(sys->nb_j);
     free(sys->nb_ds);
     free(sys->nb_hit);
+    free(sys->nb_rs2);
     free(sys->nb_live);
     free(sys->nb_i);
     free(sys->old_start);
