@@ -95,6 +95,8 @@ typedef struct {
     md_mass_kind mass;             /* sphere: m = density 4/3 pi r^3; disk: m = density pi r^2 */
     const md_integrator_type *integrator;
     long relax_steps;                        /* steps with fixed plates after insertion */
+    double relax_tol;     /* then relax on until y_cm moves less than this per chunk (cm); 0: off */
+    long relax_max_steps; /* cap on the whole relaxation (steps) */
     double transient_cycles, measure_cycles; /* vibration cycles, unmeasured and measured */
     long sample_interval;                    /* steps between samples during the measurement */
     double cell_h;                           /* height of the observation cells (cm) */
@@ -253,6 +255,8 @@ double md_ycenter(const md_system *sys, double *scratch);
 typedef struct {
     double y_cm_rest, y_cm_vib, y_center_rest, y_center_vib, np_over_n;
     double v_rms_rest; /* rms particle speed at the end of the relaxation (cm/s) */
+    long relax_steps;  /* relaxation steps taken (relax_steps, or more until settled) */
+    int relax_settled; /* 1: settled (or relax_tol = 0); 0: stopped at relax_max_steps */
     double *rho, *vx, *vy, *T, *T_snap;
     long steps;
     double wall_seconds;
@@ -281,6 +285,9 @@ int md_protocol_single(const md_params *p, uint64_t seed, md_run_result *out, si
                        gv_progress *progress, double progress_base);
 /* Number of observation cells for p and the integer index k of the first. */
 size_t md_observer_ncell(const md_params *p, long *k_first);
+
+/* Number of runs whose relaxation stopped at relax_max_steps before settling. */
+long md_result_unsettled(const md_result *res);
 
 /* Mean and standard error over runs of per-run scalar values, skipping NaN. */
 void md_mean_sem_finite(const double *v, size_t n, double *mean, double *sem);

@@ -201,6 +201,13 @@ static int cmd_run(int argc, char **argv)
     gv_progress prog;
     rc = md_protocol_run(&p, &res, &prog);
     if (rc) goto done;
+    long unsettled = md_result_unsettled(&res);
+    if (unsettled > 0)
+        fprintf(stderr,
+                "md: warning: in %ld of %ld runs the pile had not settled (y_cm still moving by "
+                ">= relax_tol = %g cm per chunk) after relax_max_steps = %ld steps; y_cm_rest "
+                "and y_exp carry that bias (summary: relax_settled = false)\n",
+                unsettled, res.runs, p.relax_tol, p.relax_max_steps);
     gv_provenance pv = {"md run", argc, argv, sc};
     summary = md_summary_json(&res, &pv);
     if (!summary) {

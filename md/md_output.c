@@ -51,10 +51,21 @@ static size_t used_cells(const md_result *res)
     return top;
 }
 
-enum { S_YCM_REST, S_YCM_VIB, S_YEXP, S_YC_REST, S_YC_VIB, S_YC_EXP, S_NP, S_VRMS, S_COUNT };
-static const char *const scalar_name[S_COUNT] = {"y_cm_rest",     "y_cm_vib",     "y_exp",
-                                                 "y_center_rest", "y_center_vib", "y_center_exp",
-                                                 "np_over_n",     "v_rms_rest"};
+enum {
+    S_YCM_REST,
+    S_YCM_VIB,
+    S_YEXP,
+    S_YC_REST,
+    S_YC_VIB,
+    S_YC_EXP,
+    S_NP,
+    S_VRMS,
+    S_RELAX,
+    S_COUNT
+};
+static const char *const scalar_name[S_COUNT] = {
+    "y_cm_rest",    "y_cm_vib",  "y_exp",      "y_center_rest", "y_center_vib",
+    "y_center_exp", "np_over_n", "v_rms_rest", "relax_steps"};
 
 /* Value of scalar `which` in run r (cm; pairs per particle for np_over_n; cm/s for
  * v_rms_rest). */
@@ -68,7 +79,8 @@ static double scalar_of(const md_run_result *r, int which)
     case S_YC_VIB: return r->y_center_vib;
     case S_YC_EXP: return r->y_center_vib - r->y_center_rest;
     case S_NP: return r->np_over_n;
-    default: return r->v_rms_rest;
+    case S_VRMS: return r->v_rms_rest;
+    default: return (double)r->relax_steps;
     }
 }
 
@@ -183,6 +195,7 @@ cJSON *md_summary_json(const md_result *res, const gv_provenance *pv)
         rebuilds += (double)res->run[k].rebuilds;
     }
     bad |= add_num(o, "outside_fraction", outside);
+    bad |= !cJSON_AddBoolToObject(o, "relax_settled", md_result_unsettled(res) == 0);
     bad |= add_num(o, "neighbour_rebuilds", rebuilds);
     cJSON *seeds = cJSON_AddArrayToObject(o, "run_seeds");
     bad |= !seeds;

@@ -40,7 +40,12 @@ static const gv_key md_keys[] = {
     {"integrator", GV_KEY_CHOICE, "gear", 0, 0, 0, "gear|verlet",
      "gear: 5th-order Gear predictor-corrector; verlet: velocity Verlet"},
     {"relax_steps", GV_KEY_INT, "100000", 0, 1e9, 0, NULL,
-     "steps with fixed plates after insertion"},
+     "steps with fixed plates after insertion (paper: 1e5)"},
+    {"relax_tol", GV_KEY_REAL, "1e-4", 0, 10, 0, NULL,
+     "then relax on, in chunks of max(relax_steps/10, 1000) steps, until y_cm moves less than "
+     "this over each of two consecutive chunks (cm); 0: exactly relax_steps"},
+    {"relax_max_steps", GV_KEY_INT, "2000000", 0, 1e9, 0, NULL,
+     "cap on the relaxation; a run stopped there is reported as not settled"},
     {"transient_cycles", GV_KEY_REAL, "50", 0, 1e6, 0, NULL, "vibration cycles not measured"},
     {"measure_cycles", GV_KEY_REAL, "200", 0, 1e6, GV_LO_OPEN, NULL, "vibration cycles measured"},
     {"sample_interval", GV_KEY_INT, "20", 1, 1e7, 0, NULL, "steps between samples while measuring"},
@@ -94,6 +99,8 @@ md_params md_params_default(void)
     p.mass = MD_MASS_SPHERE;
     p.integrator = &md_integrator_gear;
     p.relax_steps = 100000;
+    p.relax_tol = 1e-4;
+    p.relax_max_steps = 2000000;
     p.transient_cycles = 50;
     p.measure_cycles = 200;
     p.sample_interval = 20;
@@ -167,6 +174,13 @@ int md_params_validate(const md_params *p)
         return GV_FAIL(GV_EINVAL, "sample_interval = %ld: must be >= 1", p->sample_interval);
     if (!(p->cell_h > 0)) return GV_FAIL(GV_EINVAL, "cell_h = %g: must be > 0", p->cell_h);
     if (!(p->skin > 0)) return GV_FAIL(GV_EINVAL, "skin = %g: must be > 0", p->skin);
+    if (!(p->relax_tol >= 0))
+        return GV_FAIL(GV_EINVAL, "relax_tol = %g: must be >= 0", p->relax_tol);
+    if (p->relax_tol > 0 && p->relax_max_steps < p->relax_steps)
+        return GV_FAIL(GV_EINVAL,
+                       "relax_max_steps = %ld is below relax_steps = %ld: expected "
+                       "relax_max_steps >= relax_steps (or relax_tol = 0)",
+                       p->relax_max_steps, p->relax_steps);
     if (!(p->measure_cycles > 0 && p->transient_cycles >= 0))
         return GV_FAIL(GV_EINVAL, "measure_cycles must be > 0 and transient_cycles >= 0");
 
@@ -208,7 +222,8 @@ int md_params_validate(const md_params *p)
     if (p->amp >= 0.5 * p->top_gap)
         return GV_FAIL(GV_EINVAL, "A = %g: must be < top_gap/2 = %g", p->amp, 0.5 * p->top_gap);
     double steps =
-        (p->transient_cycles + p->measure_cycles) / (p->freq * p->dt) + (double)p->relax_steps;
+        (p->transient_cycles + p->measure_cycles) / (p->freq * p->dt) +
+        (double)(p->relax_tol > 0 ? p->relax_max_steps : p->relax_steps);
     if (steps > 4e12)
         return GV_FAIL(GV_EINVAL, "f = %g, dt = %g: %g steps per run is beyond any budget", p->freq,
                        p->dt, steps);
@@ -246,6 +261,8 @@ int md_params_from_scene(const gv_scene *sc, md_params *p)
     p->integrator = strcmp(gv_scene_str(sc, "integrator"), "verlet") == 0 ? &md_integrator_verlet
                                                                           : &md_integrator_gear;
     p->relax_steps = gv_scene_int(sc, "relax_steps");
+    p->relax_tol = gv_scene_real(sc, "relax_tol");
+    p->relax_max_steps = gv_scene_int(sc, "relax_max_steps");
     p->transient_cycles = gv_scene_real(sc, "transient_cycles");
     p->measure_cycles = gv_scene_real(sc, "measure_cycles");
     p->sample_interval = gv_scene_int(sc, "sample_interval");

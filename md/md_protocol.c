@@ -95,6 +95,30 @@ int md_protocol_single(const md_params *p, uint64_t seed, md_run_result *out, si
     long n_tr = cycle_steps(p, p->transient_cycles), n_me = cycle_steps(p, p->measure_cycles);
     rc = advance(sys, p->relax_steps, NULL, progress, progress_base);
     if (rc) goto fail;
+    /* Settling. The paper waits 1e5 steps and reports speeds ~1e-2 at the end; from our
+     * random insertion (fill_fraction) the nearly elastic pile (e ~ 0.98) takes longer (N = 50:
+     * y_cm is still 0.01 cm, 1%, high after 1e5 steps and settles within ~1.6e5), and that
+     * bias would enter y_exp = y_cm_vib - y_cm_rest directly. So relax on in chunks until
+     * y_cm has moved less than relax_tol over each of two consecutive chunks (one quiet chunk
+     * could be the turning point of a collective bounce), up to relax_max_steps. */
+    out->relax_steps = p->relax_steps;
+    out->relax_settled = 1;
+    if (p->relax_tol > 0 && p->relax_steps > 0) {
+        long chunk = p->relax_steps / 10 > 1000 ? p->relax_steps / 10 : 1000;
+        int quiet = 0;
+        out->relax_settled = 0;
+        while (out->relax_steps + chunk <= p->relax_max_steps) {
+            double y_before = md_ycm(sys);
+            rc = advance(sys, chunk, NULL, NULL, 0);
+            if (rc) goto fail;
+            out->relax_steps += chunk;
+            quiet = fabs(md_ycm(sys) - y_before) < p->relax_tol ? quiet + 1 : 0;
+            if (quiet == 2) {
+                out->relax_settled = 1;
+                break;
+            }
+        }
+    }
     out->y_cm_rest = md_ycm(sys);
     out->y_center_rest = md_ycenter(sys, ob.yscratch);
     double v2 = 0;
@@ -158,6 +182,14 @@ fail:
     if (progress) gv_progress_finish(progress);
     md_result_free(res);
     return rc;
+}
+
+/* See md.h. */
+long md_result_unsettled(const md_result *res)
+{
+    long k = 0;
+    for (long r = 0; r < res->runs; r++) k += !res->run[r].relax_settled;
+    return k;
 }
 
 /* Free the per-run arrays of res (safe when nothing was allocated). */

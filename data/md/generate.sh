@@ -29,6 +29,7 @@ A = $4
 seed = 1
 runs = 3
 relax_steps = 100000
+relax_tol = 1e-4
 transient_cycles = 50
 measure_cycles = 200
 cell_h = 0.2
@@ -63,6 +64,16 @@ for A in 0.004 0.006 0.008 0.01 0.012 0.015 0.02 0.025; do
 done
 for A in 0.001 0.0015 0.002 0.0025 0.003 0.0035 0.004 0.005 0.006; do
     scene "np_f100_A$A" 50 100 "$A"; NAMES="$NAMES np_f100_A$A"
+done
+# N = 100 and 150 at f = 100 (paper: Gamma in [2.41,3.22] and [4.03,5.64]): scans in steps of
+# 0.5 in Gamma = 4 pi^2 A f^2 / g, finer than the Fig. 5 runs (steps of ~2)
+for G in 1.5 2 2.5 3 3.5 4 4.5 5; do
+    A=$(awk -v G="$G" 'BEGIN { printf "%.6g", G * 981 / (4 * 3.14159265358979 ^ 2 * 100 ^ 2) }')
+    scene "np100_f100_G$G" 100 100 "$A"; NAMES="$NAMES np100_f100_G$G"
+done
+for G in 3 3.5 4 4.5 5 5.5 6 6.5 7 7.5 8 9; do
+    A=$(awk -v G="$G" 'BEGIN { printf "%.6g", G * 981 / (4 * 3.14159265358979 ^ 2 * 100 ^ 2) }')
+    scene "np150_f100_G$G" 150 100 "$A"; NAMES="$NAMES np150_f100_G$G"
 done
 
 TABLES_ONLY=${2:-}
@@ -100,13 +111,14 @@ done
                 printf "%d none %s (no crossing in the scan)\n", f, paper
             }' "$D/scan.csv"
     done
-    echo "# N = 100, 150 at f = 100 (Fig. 5 runs, x = 0.5 ... 15): crossing in Gamma"
+    echo "# N = 100, 150 at f = 100 (scans np100_f100_G*, np150_f100_G*, Gamma steps of 0.5):"
+    echo "# crossing in Gamma (linear interpolation)"
     echo "# N  Gamma_cross  paper_interval"
     for n in 100 150; do
         case $n in 100) paper="[2.41,3.22]" ;; *) paper="[4.03,5.64]" ;; esac
         awk -F, -v n="$n" -v paper="$paper" '
             NR == 1 { for (i = 1; i <= NF; i++) col[$i] = i; next }
-            $1 ~ "^n" n "_f100_x" { k++; g[k] = $(col["Gamma"]); np[k] = $(col["np_over_n"]) }
+            $1 ~ "^np" n "_f100_G" { k++; g[k] = $(col["Gamma"]); np[k] = $(col["np_over_n"]) }
             END {
                 for (i = 2; i <= k; i++)
                     if (np[i - 1] >= 0.1 && np[i] < 0.1) {

@@ -5,6 +5,7 @@
  * usage: test_md_cli PATH_TO_MD SCRATCH_DIR
  */
 #define _POSIX_C_SOURCE 200809L
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -153,10 +154,18 @@ static void test_determinism_and_outputs(void)
                  cJSON_IsString(cJSON_GetObjectItem(pv, "version")) &&
                  cJSON_IsObject(cJSON_GetObjectItem(pv, "parameters")),
              "provenance {seed, version, parameters}");
-    /* steps = runs x (relax + (transient + measure) cycles x 4000 steps per cycle at f = 50) */
-    if (o)
-        gv_check_close(cJSON_GetObjectItem(o, "steps")->valuedouble, 2.0 * (20000 + 12 * 4000), 0,
-                       0.5, "steps counted");
+    /* steps = runs x (relaxation taken + (transient + measure) cycles x 4000 steps per cycle
+     * at f = 50); the relaxation is relax_steps = 20000 plus chunks of 2000 until settled */
+    cJSON *rx = o ? cJSON_GetObjectItem(cJSON_GetObjectItem(o, "relax_steps"), "mean") : NULL;
+    GV_CHECK(cJSON_IsNumber(rx), "relax_steps {mean, sem}");
+    GV_CHECK(o && cJSON_IsTrue(cJSON_GetObjectItem(o, "relax_settled")), "relax_settled true");
+    if (o && cJSON_IsNumber(rx)) {
+        double relax = rx->valuedouble;
+        GV_CHECK(relax >= 20000 + 2 * 2000 && fmod(2 * relax - 2 * 20000, 2000) == 0,
+                 "relaxation: relax_steps plus at least two chunks of relax_steps/10");
+        gv_check_close(cJSON_GetObjectItem(o, "steps")->valuedouble,
+                       2.0 * (relax + 12 * 4000), 0, 0.5, "steps counted");
+    }
     cJSON_Delete(o);
     free(js);
     char sj[4300];
@@ -182,6 +191,51 @@ static void test_rest_pile(void)
     free(js);
 }
 
+/* The settling criterion. relax_tol = 0 gives exactly relax_steps (the paper's protocol);
+ * the default relaxes on until y_cm is still, and then the rest height agrees with a long
+ * fixed relaxation (6e5 steps, 3 s: y_cm changes by < 1e-5 cm from 2e5 steps on), while
+ * 1e5 steps alone leave it high by ~0.01 cm, the bias this criterion removes; a cap too small
+ * to settle is reported (relax_settled = false, a warning, exit 0). */
+static void test_settling(void)
+{
+    char args[8600];
+    const char *keys = "--set transient_cycles=0 --set measure_cycles=1 --set runs=2";
+    double y[3] = {NAN, NAN, NAN}, relax[3] = {NAN, NAN, NAN};
+    const char *how[3] = {"--set relax_tol=0", "", "--set relax_tol=0 --set relax_steps=600000"};
+    for (int k = 0; k < 3; k++) {
+        snprintf(args, sizeof args, "run %s %s -o %s/settle%d --json", keys, how[k], scratch, k);
+        GV_CHECK(run_md(args) == 0, "settling run succeeds");
+        char *js = gv_test_slurp(out_path);
+        cJSON *o = js ? cJSON_Parse(js) : NULL;
+        cJSON *a = o ? cJSON_GetObjectItem(cJSON_GetObjectItem(o, "y_cm_rest"), "mean") : NULL;
+        cJSON *b = o ? cJSON_GetObjectItem(cJSON_GetObjectItem(o, "relax_steps"), "mean") : NULL;
+        if (cJSON_IsNumber(a)) y[k] = a->valuedouble;
+        if (cJSON_IsNumber(b)) relax[k] = b->valuedouble;
+        GV_CHECK(o && cJSON_IsTrue(cJSON_GetObjectItem(o, "relax_settled")), "settled");
+        cJSON_Delete(o);
+        free(js);
+    }
+    printf("# settling N = 50: y_cm_rest %.6f (1e5 steps), %.6f (default, %.0f steps), %.6f "
+           "(6e5 steps)\n",
+           y[0], y[1], relax[1], y[2]);
+    gv_check_close(relax[0], 100000, 0, 0, "relax_tol = 0: exactly relax_steps");
+    GV_CHECK(relax[1] >= 120000, "default: relaxes on past relax_steps (two chunks at least)");
+    gv_check_close(y[1], y[2], 0, 1e-4, "default: rest height of the long relaxation");
+    GV_CHECK(y[0] - y[2] > 1e-3, "1e5 steps alone leave the pile measurably high (the bias)");
+    snprintf(args, sizeof args,
+             "run %s --set relax_steps=1000 --set relax_max_steps=3000 -o %s/unsettled --json",
+             keys, scratch);
+    GV_CHECK(run_md(args) == 0, "an unsettled relaxation still exits 0");
+    char *js = gv_test_slurp(out_path), *err = gv_test_slurp(err_path);
+    cJSON *o = js ? cJSON_Parse(js) : NULL;
+    GV_CHECK(o && cJSON_IsFalse(cJSON_GetObjectItem(o, "relax_settled")), "relax_settled false");
+    GV_CHECK(err && strstr(err, "had not settled") && strstr(err, "relax_max_steps"),
+             "warning names relax_max_steps");
+    cJSON_Delete(o);
+    free(js);
+    free(err);
+}
+
 /* Runs all CLI checks in a fresh scratch directory. */
 int main(int argc, char **argv)
 {
@@ -200,5 +254,6 @@ int main(int argc, char **argv)
     test_bad_input();
     test_determinism_and_outputs();
     test_rest_pile();
+    test_settling();
     return gv_test_summary("test_md_cli");
 }
