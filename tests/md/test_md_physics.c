@@ -326,6 +326,56 @@ static void test_history_rebuild(void)
     md_system_free(sys);
 }
 
+/* The shear history of a pair is zero whenever the pair is out of contact, and every nonzero
+ * history is on the live list (md.h): checked against the distance of every list entry after
+ * every step of a vibrated frictional bed, with Verlet (its force is evaluated at the state
+ * the step returns), through thousands of contacts that form and break and many rebuilds. A
+ * stale history would give a new contact a spurious tangential spring. */
+static void test_history_reset(void)
+{
+    md_params p = md_params_default();
+    p.n = 120;
+    p.width = 3;
+    p.amp = 0.08;
+    p.freq = 30;
+    p.integrator = &md_integrator_verlet;
+    md_system *sys = md_system_alloc(&p);
+    GV_CHECK(sys != NULL, "alloc");
+    if (!sys) return;
+    int rc = md_system_insert(sys, 99);
+    if (!rc) rc = p.integrator->init(sys);
+    long stale = 0, unlisted = 0, nonzero = 0, breaks = 0, prev = -1;
+    const double W = p.width;
+    for (long s = 1; !rc && s <= 40000; s++) {
+        if (s == 20000) md_system_start_vibration(sys);
+        rc = p.integrator->step(sys);
+        if (rc || s < 20000) continue;
+        for (size_t i = 0; i < sys->n; i++)
+            for (size_t k = sys->nb_start[i]; k < sys->nb_start[i + 1]; k++) {
+                size_t j = sys->nb_j[k];
+                double dx = sys->x[i] - sys->x[j], dy = sys->y[i] - sys->y[j];
+                dx -= W * floor(dx / W + 0.5);
+                double rs = sys->r[i] + sys->r[j];
+                int in = dx * dx + dy * dy < rs * rs;
+                if (sys->nb_ds[k] == 0) continue;
+                nonzero++;
+                if (!in) stale++;
+                int listed = 0;
+                for (size_t a = 0; a < sys->n_live && !listed; a++) listed = sys->nb_live[a] == k;
+                if (!listed) unlisted++;
+            }
+        if (prev >= 0 && sys->contacts < prev) breaks += prev - sys->contacts;
+        prev = sys->contacts;
+    }
+    printf("# history reset: %ld nonzero histories checked, >= %ld contacts broke, %ld rebuilds\n",
+           nonzero, breaks, sys->rebuilds);
+    GV_CHECK(rc == GV_OK, "vibrated frictional run");
+    GV_CHECK(nonzero > 1000 && breaks > 100, "the run makes and breaks many sheared contacts");
+    GV_CHECK(stale == 0, "no pair out of contact keeps a shear history");
+    GV_CHECK(unlisted == 0, "every nonzero history is on the live list");
+    md_system_free(sys);
+}
+
 /* Blow-up detection: a huge initial overlap, and a NaN velocity. */
 static void test_blowup(void)
 {
@@ -454,6 +504,7 @@ int main(void)
     test_plates(&md_integrator_gear);
     test_plates(&md_integrator_verlet);
     test_history_rebuild();
+    test_history_reset();
     test_list_complete(3, 150);
     test_list_complete(1, 50);
     test_energy();
