@@ -286,7 +286,7 @@ MD_HOT int md_neighbor_rebuild(md_system *sys)
                     }
             }
         }
-        qsort(sys->nb_live, sys->n_live, sizeof *sys->nb_live, cmp_u32);
+        if (sys->n_live > 1) qsort(sys->nb_live, sys->n_live, sizeof *sys->nb_live, cmp_u32);
     }
 
     /* particles that can reach a plate before the next rebuild */
