@@ -95,7 +95,8 @@ typedef struct {
     md_mass_kind mass;             /* sphere: m = density 4/3 pi r^3; disk: m = density pi r^2 */
     const md_integrator_type *integrator;
     long relax_steps;                        /* steps with fixed plates after insertion */
-    double relax_tol;     /* then relax on until y_cm moves less than this per chunk (cm); 0: off */
+    double relax_tol;     /* then relax on until y_cm moves less than this over each of two
+                             consecutive chunks of max(relax_steps/10, 1000) steps (cm); 0: off */
     long relax_max_steps; /* cap on the whole relaxation (steps) */
     double transient_cycles, measure_cycles; /* vibration cycles, unmeasured and measured */
     long sample_interval;                    /* steps between samples during the measurement */
@@ -164,7 +165,9 @@ struct md_system {
     uint32_t *nb_live; /* ascending entries whose nb_ds may be nonzero (the contacts of the last
                           force evaluation, or the carried history after a rebuild) */
     size_t n_live;
-    size_t hit_cap, nb_cap, nbi_cap; /* hit_cap: capacity of nb_hit and nb_live */
+    size_t hit_cap; /* capacity of nb_hit and nb_live (swapped by the force loop) */
+    size_t nb_cap;  /* capacity of nb_j and nb_ds (swapped with old_j, old_ds at a rebuild) */
+    size_t nbi_cap; /* capacity of nb_i and nb_rs2 (not swapped) */
     size_t *old_start; /* previous list, for moving the shear history on a rebuild */
     uint32_t *old_j;
     double *old_ds;
