@@ -82,6 +82,8 @@ static void test_bad_input(void)
     bad_case("--set gamma_n=1e7", "overdamped");
     bad_case("--set top_gap=1", "top_gap");
     bad_case("--set kn=abc", "kn");
+    bad_case("--set relax_max_steps=5000", "relax_max_steps"); /* below relax_steps = 1e5 */
+    bad_case("--set relax_tol=-1", "relax_tol");
     bad_case("--bogus", "--bogus");
     char scene[4200], args[8600];
     snprintf(scene, sizeof scene, "%s/bad.scene", scratch);
