@@ -45,6 +45,11 @@ void gv_progress_update(gv_progress *p, double done)
     fflush(stderr);
 }
 
+void gv_progress_extend(gv_progress *p, double extra)
+{
+    if (extra > 0) p->total += extra;
+}
+
 void gv_progress_finish(gv_progress *p)
 {
     if (!p->active) return;

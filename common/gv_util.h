@@ -17,6 +17,8 @@ typedef struct {
 
 void gv_progress_start(gv_progress *p, const char *label, double total);
 void gv_progress_update(gv_progress *p, double done);
+/* Add `extra` units of work to the total (work found while running). */
+void gv_progress_extend(gv_progress *p, double extra);
 void gv_progress_finish(gv_progress *p);
 
 /* Mean and standard error of the mean (sample standard deviation / sqrt(n)) of n values;

@@ -109,7 +109,8 @@ int md_protocol_single(const md_params *p, uint64_t seed, md_run_result *out, si
         out->relax_settled = 0;
         while (out->relax_steps + chunk <= p->relax_max_steps) {
             double y_before = md_ycm(sys);
-            rc = advance(sys, chunk, NULL, NULL, 0);
+            if (progress) gv_progress_extend(progress, (double)chunk);
+            rc = advance(sys, chunk, NULL, progress, progress_base + (double)out->relax_steps);
             if (rc) goto fail;
             out->relax_steps += chunk;
             quiet = fabs(md_ycm(sys) - y_before) < p->relax_tol ? quiet + 1 : 0;
@@ -125,9 +126,9 @@ int md_protocol_single(const md_params *p, uint64_t seed, md_run_result *out, si
     for (size_t i = 0; i < sys->n; i++) v2 += sys->vx[i] * sys->vx[i] + sys->vy[i] * sys->vy[i];
     out->v_rms_rest = sqrt(v2 / (double)sys->n);
     md_system_start_vibration(sys);
-    rc = advance(sys, n_tr, NULL, progress, progress_base + (double)p->relax_steps);
+    rc = advance(sys, n_tr, NULL, progress, progress_base + (double)out->relax_steps);
     if (rc) goto fail;
-    rc = advance(sys, n_me, &ob, progress, progress_base + (double)(p->relax_steps + n_tr));
+    rc = advance(sys, n_me, &ob, progress, progress_base + (double)(out->relax_steps + n_tr));
     if (rc) goto fail;
     if (ob.samples < 1) {
         rc = GV_FAIL(GV_EINVAL,
@@ -170,7 +171,7 @@ int md_protocol_run(const md_params *p, md_result *res, gv_progress *progress)
     if (progress) gv_progress_start(progress, "md run", per_run * (double)p->runs);
     for (long k = 0; k < p->runs; k++) {
         rc = md_protocol_single(p, md_run_seed(p->seed, k), &res->run[k], res->ncell, progress,
-                                per_run * (double)k);
+                                (double)res->steps);
         if (rc) goto fail;
         res->runs = k + 1;
         res->steps += res->run[k].steps;

@@ -181,6 +181,11 @@ static void test_errors_and_stats(void)
     GV_CHECK(gv_median(w, 5) == 3, "median odd");
     double u[] = {4, 1, 3, 2};
     GV_CHECK(gv_median(u, 4) == 2.5, "median even");
+    gv_progress pr;
+    gv_progress_start(&pr, "test", 10);
+    gv_progress_extend(&pr, 5);
+    gv_progress_extend(&pr, -3);
+    GV_CHECK(pr.total == 15, "gv_progress_extend adds work, ignores negative amounts");
 }
 
 int main(int argc, char **argv)
