@@ -67,14 +67,17 @@ for A in 0.001 0.0015 0.002 0.0025 0.003 0.0035 0.004 0.005 0.006; do
 done
 # N = 100 and 150 at f = 100 (paper: Gamma in [2.41,3.22] and [4.03,5.64]): scans in steps of
 # 0.5 in Gamma = 4 pi^2 A f^2 / g, finer than the Fig. 5 runs (steps of ~2)
-for G in 1.5 2 2.5 3 3.5 4 4.5 5; do
-    A=$(awk -v G="$G" 'BEGIN { printf "%.6g", G * 981 / (4 * 3.14159265358979 ^ 2 * 100 ^ 2) }')
-    scene "np100_f100_G$G" 100 100 "$A"; NAMES="$NAMES np100_f100_G$G"
-done
-for G in 3 3.5 4 4.5 5 5.5 6 6.5 7 7.5 8 9; do
-    A=$(awk -v G="$G" 'BEGIN { printf "%.6g", G * 981 / (4 * 3.14159265358979 ^ 2 * 100 ^ 2) }')
-    scene "np150_f100_G$G" 150 100 "$A"; NAMES="$NAMES np150_f100_G$G"
-done
+# gamma_scan N G...: scenes npN_f100_G<G> at f = 100 with A = G g / (4 pi^2 f^2)
+gamma_scan() {
+    n=$1
+    shift
+    for G in "$@"; do
+        A=$(awk -v G="$G" 'BEGIN { printf "%.6g", G * 981 / (4 * 3.14159265358979 ^ 2 * 100 ^ 2) }')
+        scene "np${n}_f100_G$G" "$n" 100 "$A"; NAMES="$NAMES np${n}_f100_G$G"
+    done
+}
+gamma_scan 100 1.5 2 2.5 3 3.5 4 4.5 5
+gamma_scan 150 3 3.5 4 4.5 5 5.5 6 6.5 7 7.5 8 9
 
 TABLES_ONLY=${2:-}
 first=1
@@ -92,42 +95,36 @@ for name in $NAMES; do
 done
 [ "$TABLES_ONLY" = "--tables" ] || mv "$D/scan.csv.tmp" "$D/scan.csv"
 
-# linear interpolation in A of the first downward crossing of N_p/N = 0.1 in each scan
+# crossing LABEL PREFIX WITH_A PAPER: first downward crossing of N_p/N = 0.1 among the scan.csv
+# rows whose name starts with PREFIX, by linear interpolation between neighbouring rows; prints
+# LABEL, A at the crossing (if WITH_A = 1), Gamma at the crossing and the paper's interval
+crossing() {
+    awk -F, -v label="$1" -v pre="$2" -v with_a="$3" -v paper="$4" '
+        NR == 1 { for (i = 1; i <= NF; i++) col[$i] = i; next }
+        index($1, pre) == 1 { k++; a[k] = $(col["A"]); np[k] = $(col["np_over_n"]) }
+        END {
+            for (i = 2; i <= k; i++)
+                if (np[i - 1] >= 0.1 && np[i] < 0.1) {
+                    ac = a[i - 1] + (0.1 - np[i - 1]) * (a[i] - a[i - 1]) / (np[i] - np[i - 1]);
+                    split(pre, w, "_f"); f = w[2] + 0; # PREFIX is np..._f<f>_...
+                    gc = 4 * 3.14159265358979 ^ 2 * ac * f * f / 981;
+                    if (with_a) printf "%d %.4g %.3g %s\n", label, ac, gc, paper;
+                    else printf "%d %.3g %s\n", label, gc, paper;
+                    exit
+                }
+            printf "%d none %s (no crossing in the scan)\n", label, paper
+        }' "$D/scan.csv"
+}
 {
     echo "# N_p/N = 0.1 crossing (linear interpolation in A between scan points), N = 50, W = 1"
     echo "# f  A_cross  Gamma_cross  paper_interval"
-    for f in 20 50 100; do
-        case $f in 20) paper="[0.06,0.08]" ;; 50) paper="[0.01,0.02]" ;; *) paper="[0.003,0.004]" ;; esac
-        awk -F, -v f="$f" -v paper="$paper" '
-            NR == 1 { for (i = 1; i <= NF; i++) col[$i] = i; next }
-            $1 ~ "^np_f" f "_A" { n++; a[n] = $(col["A"]); np[n] = $(col["np_over_n"]) }
-            END {
-                for (i = 2; i <= n; i++)
-                    if (np[i - 1] >= 0.1 && np[i] < 0.1) {
-                        ac = a[i - 1] + (0.1 - np[i - 1]) * (a[i] - a[i - 1]) / (np[i] - np[i - 1]);
-                        printf "%d %.4g %.3g %s\n", f, ac, 4 * 3.14159265358979 ^ 2 * ac * f * f / 981, paper;
-                        exit
-                    }
-                printf "%d none %s (no crossing in the scan)\n", f, paper
-            }' "$D/scan.csv"
-    done
+    crossing 20 np_f20_A 1 "[0.06,0.08]"
+    crossing 50 np_f50_A 1 "[0.01,0.02]"
+    crossing 100 np_f100_A 1 "[0.003,0.004]"
     echo "# N = 100, 150 at f = 100 (scans np100_f100_G*, np150_f100_G*, Gamma steps of 0.5):"
     echo "# crossing in Gamma (linear interpolation)"
     echo "# N  Gamma_cross  paper_interval"
-    for n in 100 150; do
-        case $n in 100) paper="[2.41,3.22]" ;; *) paper="[4.03,5.64]" ;; esac
-        awk -F, -v n="$n" -v paper="$paper" '
-            NR == 1 { for (i = 1; i <= NF; i++) col[$i] = i; next }
-            $1 ~ "^np" n "_f100_G" { k++; g[k] = $(col["Gamma"]); np[k] = $(col["np_over_n"]) }
-            END {
-                for (i = 2; i <= k; i++)
-                    if (np[i - 1] >= 0.1 && np[i] < 0.1) {
-                        gc = g[i - 1] + (0.1 - np[i - 1]) * (g[i] - g[i - 1]) / (np[i] - np[i - 1]);
-                        printf "%d %.3g %s\n", n, gc, paper;
-                        exit
-                    }
-                printf "%d none %s (no crossing in the scan)\n", n, paper
-            }' "$D/scan.csv"
-    done
+    crossing 100 np100_f100_G 0 "[2.41,3.22]"
+    crossing 150 np150_f100_G 0 "[4.03,5.64]"
 } >"$D/np_crossings.txt"
 cat "$D/np_crossings.txt"
