@@ -45,6 +45,7 @@ const char *gv_status_name(int code)
     case GV_ELIB: return "library failure";
     case GV_EINTERNAL: return "internal error";
     case GV_EUNSTABLE: return "unstable simulation";
+    case GV_ESTOPPED: return "stopped";
     default: return "unknown error";
     }
 }

@@ -23,7 +23,8 @@ typedef enum {
     GV_ECONV = -4,     /* a solver did not converge to the tolerance asked for */
     GV_ELIB = -5,      /* an external library (GSL, SUNDIALS, cJSON) reported failure */
     GV_EINTERNAL = -6, /* a bug: an invariant of this code was violated */
-    GV_EUNSTABLE = -7  /* a simulation became unphysical (overlap blow-up, NaN) */
+    GV_EUNSTABLE = -7, /* a simulation became unphysical (overlap blow-up, NaN) */
+    GV_ESTOPPED = -8   /* stopped on request (SIGINT, SIGTERM) after saving a checkpoint */
 } gv_status;
 
 #if defined(__GNUC__)

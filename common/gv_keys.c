@@ -57,6 +57,10 @@ static const gv_key keys[] = {
     {"skin", GV_KEY_REAL, "0.05", 0, 10, GV_LO_OPEN, NULL, "neighbour-list skin (cm)", M},
     {"fill_fraction", GV_KEY_REAL, "0.35", 0, 0.45, GV_LO_OPEN, NULL,
      "area fraction of the random insertion region", M},
+    {"checkpoint_seconds", GV_KEY_REAL, "60", 0, 1e7, 0, NULL,
+     "wall-clock seconds between checkpoints of a run in its -o directory (0: only when "
+     "stopped by SIGINT/SIGTERM); results do not depend on it",
+     M},
 
     /* ---- haff only ---- */
     {"closure", GV_KEY_CHOICE, "qi", 0, 0, 0, "qi|kinetic|haff",
@@ -68,7 +72,7 @@ static const gv_key keys[] = {
      "time relaxation on IDA (kinetic)",
      H},
     {"x", GV_KEY_REAL, NULL, 0, 1e4, GV_OPTIONAL, NULL,
-     "wall velocity scale x = A f (cm/s); replaces A f", H},
+     "wall velocity scale x = A f (cm/s); replaces A f (md: A = x / f; not with A)", MH},
     {"H", GV_KEY_REAL, NULL, 0, 1e6, GV_LO_OPEN | GV_OPTIONAL, NULL,
      "rest height of the pile (cm); default N pi <r^2> / (W phi_rest)", H},
     {"phi_rest", GV_KEY_REAL, "0.83", 0.5, 0.9069, GV_LO_OPEN | GV_HI_OPEN, NULL,

@@ -6,6 +6,7 @@
 
 #include <errno.h>
 #include <signal.h>
+#include <stdatomic.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -24,30 +25,36 @@ struct gv_afile {
 
 /* The temporary files open right now, for the signal handler: SIGINT and SIGTERM remove them
  * before the process dies (the final names are never touched). Slots hold the tmp strings of
- * open gv_afiles; a handler only reads them and calls unlink(), which is async-signal-safe. */
-#define MAX_OPEN_TMP 32
-static const char *volatile open_tmp[MAX_OPEN_TMP];
+ * open gv_afiles; a handler only reads them and calls unlink(), which is async-signal-safe.
+ * Slots are claimed with a compare-and-swap, so threads writing files at once (md's parallel
+ * runs) never share one; lock-free atomic loads are safe in a handler. A file opened while
+ * every slot is taken is simply not cleaned up by a signal. */
+#define MAX_OPEN_TMP 256
+static const char *_Atomic open_tmp[MAX_OPEN_TMP];
 
 static void tmp_register(const char *tmp)
 {
-    for (int i = 0; i < MAX_OPEN_TMP; i++)
-        if (!open_tmp[i]) {
-            open_tmp[i] = tmp;
-            return;
-        }
+    for (int i = 0; i < MAX_OPEN_TMP; i++) {
+        const char *expect = NULL;
+        if (atomic_compare_exchange_strong(&open_tmp[i], &expect, tmp)) return;
+    }
 }
 
 static void tmp_unregister(const char *tmp)
 {
-    for (int i = 0; i < MAX_OPEN_TMP; i++)
-        if (open_tmp[i] == tmp) open_tmp[i] = NULL;
+    for (int i = 0; i < MAX_OPEN_TMP; i++) {
+        const char *expect = tmp;
+        atomic_compare_exchange_strong(&open_tmp[i], &expect, NULL);
+    }
 }
 
 /* Remove the open temporary files, then die of the same signal. */
 static void tmp_cleanup_handler(int sig)
 {
-    for (int i = 0; i < MAX_OPEN_TMP; i++)
-        if (open_tmp[i]) unlink(open_tmp[i]);
+    for (int i = 0; i < MAX_OPEN_TMP; i++) {
+        const char *t = atomic_load(&open_tmp[i]);
+        if (t) unlink(t);
+    }
     signal(sig, SIG_DFL);
     raise(sig);
 }

@@ -120,6 +120,8 @@ typedef struct {
     double top_gap;       /* distance of the top plate above the bottom plate (cm) */
     double skin;          /* Verlet-list skin (cm) */
     double fill_fraction; /* area fraction of the random insertion region */
+    double checkpoint_seconds; /* wall-clock seconds between checkpoints of a run (0: none
+                                  except when stopped by a signal); does not change results */
 } md_params;
 
 /* Paper defaults (kn 5e6, ks 1e4, gamma_n 1e3, gamma_s 0, mu 0.2, dt 5e-6, radii
@@ -149,6 +151,9 @@ double md_particle_mass(const md_params *p, double r);
 double md_radius_max(const md_params *p);
 /* Seed of run k, derived deterministically (splitmix64) from the scene seed. */
 uint64_t md_run_seed(uint64_t seed, long k);
+/* Scene seed of point i of a sweep, derived from the sweep's seed (a splitmix64 stream
+ * distinct from md_run_seed's, so no point repeats another point's runs). */
+uint64_t md_point_seed(uint64_t seed, long i);
 /* Steps in `cycles` vibration periods, rounded to the nearest step (the protocol's transient
  * and measurement windows). */
 long md_cycle_steps(const md_params *p, double cycles);
@@ -303,9 +308,14 @@ typedef struct {
  * GV_ENOMEM, GV_EINVAL (insertion impossible) or GV_EUNSTABLE. */
 int md_protocol_run(const md_params *p, md_result *res, gv_progress *progress);
 void md_result_free(md_result *res);
-/* One run with seed `seed`; fills *out (arrays allocated here, ncell long). */
-int md_protocol_single(const md_params *p, uint64_t seed, md_run_result *out, size_t ncell,
-                       gv_progress *progress, double progress_base);
+/* One run with seed `seed`; fills *out (arrays allocated here, ncell long; free with
+ * md_run_result_free). */
+int md_protocol_single(const md_params *p, uint64_t seed, md_run_result *out, size_t ncell);
+void md_run_result_free(md_run_result *r);
+/* res->p = *p, res->ncell and k_first set, p->runs zeroed run slots allocated. */
+int md_result_alloc(md_result *res, const md_params *p);
+/* After every slot is filled: res->runs = p.runs, total steps and seconds. */
+void md_result_tally(md_result *res);
 /* Number of observation cells for p and the integer index k of the first. */
 size_t md_observer_ncell(const md_params *p, long *k_first);
 
@@ -329,5 +339,79 @@ int md_write_fields(const md_result *res, const gv_provenance *pv, const char *p
 int md_write_summary_csv(const md_result *res, const gv_provenance *pv, const char *path);
 /* Human-readable summary. */
 void md_print_summary(FILE *out, const md_result *res);
+
+/* ---- runs that survive being killed (md_protocol.c, md_checkpoint.c) ---- */
+
+/* The phases of one run of the protocol, in order. */
+typedef enum {
+    MD_PHASE_RELAX = 0,     /* relax_steps with fixed plates */
+    MD_PHASE_SETTLE = 1,    /* chunks until y_cm is quiet (relax_tol > 0) */
+    MD_PHASE_TRANSIENT = 2, /* vibrated, not measured */
+    MD_PHASE_MEASURE = 3,   /* vibrated, sampled */
+    MD_PHASE_DONE = 4
+} md_phase;
+
+/* Where a run stands: together with the particle system and the observer's sums this is all
+ * a run needs to continue exactly as if it had never stopped. */
+typedef struct {
+    int phase;         /* md_phase */
+    long phase_step;   /* steps taken in the phase (SETTLE: in the current chunk) */
+    long relax_steps;  /* relaxation steps of the finished RELAX phase and chunks */
+    int quiet;         /* consecutive quiet chunks so far */
+    int relax_settled; /* as in md_run_result */
+    double y_before;   /* y_cm at the start of the current chunk */
+    double y_cm_rest, y_center_rest, v_rms_rest; /* at the end of the relaxation */
+} md_run_state;
+
+/* How a run is driven from outside. Zeroed: no checkpoints, never stopped. */
+typedef struct {
+    const char *ckpt_path; /* checkpoint file of this run; NULL: none is written */
+    double interval;       /* seconds between checkpoints (0: only when stopping) */
+    int resume;            /* 1: continue from ckpt_path if that file exists */
+    volatile int *cancel;  /* nonzero: stop at once without a checkpoint (a sibling failed) */
+    /* progress: steps done are added here (may be NULL); written by one thread per run */
+    volatile long *steps_done;
+    /* test hook: when the run is in phase kill_phase with at least kill_step steps done in
+     * it, write the checkpoint and kill the process with SIGKILL (kill_phase < 0: off);
+     * set from the environment variable GV_MD_KILL_AT (md_run_control_env) */
+    int kill_phase;
+    long kill_step;
+    long kill_run; /* only the run with this index (-1: any) */
+    long run_index;
+} md_run_control;
+
+/* Set by SIGINT/SIGTERM while runs are in flight (md_stop_install): the signal number. Every
+ * run checks it between steps, writes its checkpoint and returns GV_ESTOPPED. */
+int md_stop_signal(void);
+void md_stop_request(int sig);
+/* Route SIGINT and SIGTERM to md_stop_request (install = 1), or back to gv_init's handlers
+ * that remove temporary files and end the process (install = 0). */
+void md_stop_install(int install);
+
+/* Parse GV_MD_KILL_AT = "PHASE:STEP[:RUN]" (PHASE relax|settle|transient|measure) into ctl
+ * (kill_phase = -1 when unset). GV_EINVAL for a malformed value. */
+int md_run_control_env(md_run_control *ctl);
+
+/* One run as md_protocol_single, under ctl (NULL: plain). GV_ESTOPPED after a stop request
+ * (checkpoint written when ctl->ckpt_path is set). */
+int md_protocol_exec(const md_params *p, uint64_t seed, md_run_result *out, size_t ncell,
+                     const md_run_control *ctl);
+
+/* Checkpoint files (binary, this machine's byte order; a header names the format version,
+ * the build and a hash of the parameters and seed; a trailing FNV-1a checksum covers the
+ * rest). Save: atomically (temporary file, fsync, rename). Load: GV_EINVAL naming the file
+ * for a file that is truncated, corrupted, of another format or of other parameters. */
+int md_checkpoint_save(const char *path, const md_params *p, uint64_t seed,
+                       const md_system *sys, const md_run_state *st, const md_observer *ob);
+/* *sys is allocated here; ob must be initialised (md_observer_init) for p. */
+int md_checkpoint_load(const char *path, const md_params *p, uint64_t seed, md_system **sys,
+                       md_run_state *st, md_observer *ob);
+/* The result of a finished run (its profiles allocated on load). */
+int md_run_result_save(const char *path, const md_params *p, uint64_t seed,
+                       const md_run_result *r, size_t ncell);
+int md_run_result_load(const char *path, const md_params *p, uint64_t seed, md_run_result *r,
+                       size_t ncell);
+/* Hash of every parameter that changes a run's trajectory (not runs, checkpoint_seconds). */
+uint64_t md_params_hash(const md_params *p);
 
 #endif

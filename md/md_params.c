@@ -63,6 +63,7 @@ md_params md_params_default(void)
     p.top_gap = 1e4;
     p.skin = 0.05;
     p.fill_fraction = 0.35;
+    p.checkpoint_seconds = 60;
     return p;
 }
 
@@ -95,6 +96,17 @@ uint64_t md_run_seed(uint64_t seed, long k)
     z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
     z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
     return z ^ (z >> 31);
+}
+
+/* See md.h: splitmix64 of the seed advanced by i + 1 steps of its increment, after a
+ * different first multiplier than md_run_seed (a point's seed is a scene seed, whose runs
+ * then take md_run_seed of it). */
+uint64_t md_point_seed(uint64_t seed, long i)
+{
+    uint64_t z = (seed ^ 0xD1B54A32D192ED03ull) + (uint64_t)(i + 1) * 0x9E3779B97F4A7C15ull;
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return (z ^ (z >> 31)) & 0x1FFFFFFFFFFFFFull; /* < 2^53: a valid `seed` value */
 }
 
 /* See md.h. */
@@ -291,5 +303,14 @@ int md_params_from_scene(const gv_scene *sc, md_params *p)
     p->top_gap = gv_scene_real(sc, "top_gap");
     p->skin = gv_scene_real(sc, "skin");
     p->fill_fraction = gv_scene_real(sc, "fill_fraction");
+    p->checkpoint_seconds = gv_scene_real(sc, "checkpoint_seconds");
+    /* x = A f, the paper's scaling variable (haff's key), may replace A: A = x / f */
+    if (gv_scene_has(sc, "x")) {
+        double x = gv_scene_real(sc, "x");
+        if (gv_scene_is_user_set(sc, "A"))
+            return GV_FAIL(GV_EINVAL, "A = %g and x = %g are both set: give one (x = A f)",
+                           p->amp, x);
+        p->amp = x / p->freq;
+    }
     return md_params_validate(p);
 }

@@ -7,7 +7,12 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <signal.h>
+#include <stdatomic.h>
+#include <stdio.h>
+
 #include "gv_error.h"
+#include "gv_output.h"
 
 /* Mean and standard error of the finite entries of v (NaN mean if none, NaN sem if < 2). */
 void md_mean_sem_finite(const double *v, size_t n, double *mean, double *sem)
@@ -30,7 +35,7 @@ void md_mean_sem_finite(const double *v, size_t n, double *mean, double *sem)
 }
 
 /* Free the arrays of one run's result. */
-static void run_result_free(md_run_result *r)
+void md_run_result_free(md_run_result *r)
 {
     free(r->rho);
     free(r->vx);
@@ -40,94 +45,253 @@ static void run_result_free(md_run_result *r)
     memset(r, 0, sizeof *r);
 }
 
-/* Advance `steps` steps; sample every p->sample_interval steps into ob when ob != NULL. */
-static int advance(md_system *sys, long steps, md_observer *ob, gv_progress *progress, double base)
+/* ---- stop requests ---- */
+
+/* A lock-free atomic: stored by the handler, read by every run's thread. */
+static atomic_int stop_sig;
+
+int md_stop_signal(void)
 {
+    return atomic_load(&stop_sig);
+}
+
+void md_stop_request(int sig)
+{
+    atomic_store(&stop_sig, sig);
+}
+
+/* The handler: record the signal; the runs see it between steps. */
+static void stop_handler(int sig)
+{
+    atomic_store(&stop_sig, sig);
+}
+
+void md_stop_install(int install)
+{
+    if (install) {
+        signal(SIGINT, stop_handler);
+        signal(SIGTERM, stop_handler);
+    } else {
+        gv_output_install_signal_cleanup();
+    }
+}
+
+/* See md.h. */
+int md_run_control_env(md_run_control *ctl)
+{
+    ctl->kill_phase = -1;
+    ctl->kill_step = 0;
+    ctl->kill_run = -1;
+    const char *e = getenv("GV_MD_KILL_AT");
+    if (!e || !*e) return GV_OK;
+    static const char *const names[4] = {"relax", "settle", "transient", "measure"};
+    char ph[16];
+    long step = 0, run = -1;
+    int got = sscanf(e, "%15[a-z]:%ld:%ld", ph, &step, &run);
+    int k = -1;
+    for (int i = 0; got >= 2 && i < 4; i++)
+        if (!strcmp(ph, names[i])) k = i;
+    if (k < 0 || step < 0)
+        return GV_FAIL(GV_EINVAL,
+                       "GV_MD_KILL_AT = '%s': expected PHASE:STEP[:RUN] with PHASE "
+                       "relax|settle|transient|measure (a test hook)",
+                       e);
+    ctl->kill_phase = k;
+    ctl->kill_step = step;
+    ctl->kill_run = got == 3 ? run : -1;
+    return GV_OK;
+}
+
+/* Everything one run carries between steps, for checkpoints. */
+typedef struct {
+    const md_params *p;
+    uint64_t seed;
+    md_system *sys;
+    md_observer *ob;
+    md_run_state *st;
+    const md_run_control *ctl;
+    double last_ckpt; /* gv_now() of the last checkpoint (or of the start) */
+    long reported;    /* steps already added to ctl->steps_done */
+} run_ctx;
+
+/* Steps between looks at the clock and the stop flags. */
+#define POLL_EVERY 256
+
+static int checkpoint(run_ctx *c)
+{
+    if (!c->ctl || !c->ctl->ckpt_path) return GV_OK;
+    int rc = md_checkpoint_save(c->ctl->ckpt_path, c->p, c->seed, c->sys, c->st, c->ob);
+    c->last_ckpt = gv_now();
+    return rc;
+}
+
+/* Between steps: progress, stop requests, periodic checkpoints, the kill hook. */
+static int poll_control(run_ctx *c)
+{
+    const md_run_control *ctl = c->ctl;
+    if (!ctl) return GV_OK;
+    if (ctl->steps_done) {
+        *ctl->steps_done += c->sys->steps - c->reported;
+        c->reported = c->sys->steps;
+    }
+    if (ctl->cancel && *ctl->cancel) return GV_FAIL(GV_ESTOPPED, "cancelled");
+    int sig = md_stop_signal();
+    if (sig) {
+        int rc = checkpoint(c);
+        if (rc) return rc;
+        return GV_FAIL(GV_ESTOPPED, "stopped by signal %d%s", sig,
+                       ctl->ckpt_path ? " after writing a checkpoint" : "");
+    }
+    if (ctl->kill_phase == c->st->phase && c->st->phase_step >= ctl->kill_step &&
+        (ctl->kill_run < 0 || ctl->kill_run == ctl->run_index)) {
+        int rc = checkpoint(c);
+        if (rc) return rc;
+        fprintf(stderr, "md: GV_MD_KILL_AT: checkpoint written at phase %d step %ld; killing\n",
+                c->st->phase, c->st->phase_step);
+        fflush(stderr);
+        raise(SIGKILL);
+    }
+    if (ctl->ckpt_path && ctl->interval > 0 && gv_now() - c->last_ckpt >= ctl->interval)
+        return checkpoint(c);
+    return GV_OK;
+}
+
+/* Take the steps of the current phase from st->phase_step + 1 to `steps`; sample every
+ * sample_interval-th step of the phase into ob when `sample` (the step count within the
+ * phase, not the time, decides, so a resumed run samples the same steps). */
+static int advance(run_ctx *c, long steps, int sample)
+{
+    md_system *sys = c->sys;
     const md_integrator_type *integ = sys->p.integrator;
-    long every = sys->p.sample_interval;
-    for (long s = 1; s <= steps; s++) {
+    const long every = sys->p.sample_interval;
+    for (long s = c->st->phase_step + 1; s <= steps; s++) {
         int rc = integ->step(sys);
         if (rc) return rc;
-        if (ob && s % every == 0) md_observer_sample(ob, sys);
-        if (progress && (s & 4095) == 0) gv_progress_update(progress, base + (double)s);
+        if (sample && s % every == 0) md_observer_sample(c->ob, sys);
+        c->st->phase_step = s;
+        if (s % POLL_EVERY == 0) {
+            rc = poll_control(c);
+            if (rc) return rc;
+        }
     }
     return GV_OK;
 }
 
-
-/* See md.h. The fields follow the definitions in md_observe.c; rho is 0 in empty cells,
- * velocities and temperatures NaN there. */
-int md_protocol_single(const md_params *p, uint64_t seed, md_run_result *out, size_t ncell,
-                       gv_progress *progress, double progress_base)
+/* Allocate the five profiles of *out. */
+static int alloc_profiles(md_run_result *out, size_t ncell)
 {
-    memset(out, 0, sizeof *out);
-    md_observer ob;
-    memset(&ob, 0, sizeof ob);
-    double t0 = gv_now();
-    int rc = GV_OK;
-    md_system *sys = md_system_alloc(p);
-    if (!sys) return GV_ENOMEM;
     out->rho = calloc(ncell, sizeof(double));
     out->vx = calloc(ncell, sizeof(double));
     out->vy = calloc(ncell, sizeof(double));
     out->T = calloc(ncell, sizeof(double));
     out->T_snap = calloc(ncell, sizeof(double));
-    if (!out->rho || !out->vx || !out->vy || !out->T || !out->T_snap) {
-        rc = GV_FAIL(GV_ENOMEM, "out of memory for the profiles");
-        goto fail;
-    }
+    if (!out->rho || !out->vx || !out->vy || !out->T || !out->T_snap)
+        return GV_FAIL(GV_ENOMEM, "out of memory for the profiles");
+    return GV_OK;
+}
+
+/* See md.h. The phases follow the paper's protocol; the fields follow the definitions in
+ * md_observe.c (rho 0 in empty cells, velocities and temperatures NaN there). */
+int md_protocol_exec(const md_params *p, uint64_t seed, md_run_result *out, size_t ncell,
+                     const md_run_control *ctl)
+{
+    memset(out, 0, sizeof *out);
+    md_observer ob;
+    memset(&ob, 0, sizeof ob);
+    md_run_state st;
+    memset(&st, 0, sizeof st);
+    double t0 = gv_now();
+    md_system *sys = NULL;
+    int rc = alloc_profiles(out, ncell);
+    if (rc) goto fail;
     rc = md_observer_init(&ob, p);
     if (rc) goto fail;
     if (ob.ncell != ncell) {
         rc = GV_FAIL(GV_EINTERNAL, "observer has %zu cells, expected %zu", ob.ncell, ncell);
         goto fail;
     }
-    rc = md_system_insert(sys, seed);
-    if (rc) goto fail;
-    rc = p->integrator->init(sys);
-    if (rc) goto fail;
-
-    long n_tr = md_cycle_steps(p, p->transient_cycles), n_me = md_cycle_steps(p, p->measure_cycles);
-    rc = advance(sys, p->relax_steps, NULL, progress, progress_base);
-    if (rc) goto fail;
-    /* Settling. The paper waits 1e5 steps and reports speeds ~1e-2 at the end; from our
-     * random insertion (fill_fraction) the nearly elastic pile (e ~ 0.98) takes longer (N = 50:
-     * y_cm is still 0.01 cm, 1%, high after 1e5 steps and settles within ~1.6e5), and that
-     * bias would enter y_exp = y_cm_vib - y_cm_rest directly. So relax on in chunks until
-     * y_cm has moved less than relax_tol over each of two consecutive chunks (one quiet chunk
-     * could be the turning point of a collective bounce), up to relax_max_steps.
-     * md_params_validate rejects relax_steps = 0 with relax_tol > 0 (chunks of 1000 steps
-     * from the insertion on stop too early: the test of two quiet chunks is too weak over
-     * 5 ms); the loop does not skip it (it used to, reporting an unrelaxed pile as settled). */
-    out->relax_steps = p->relax_steps;
-    out->relax_settled = 1;
-    if (p->relax_tol > 0) {
-        long chunk = md_relax_chunk(p);
-        int quiet = 0;
-        out->relax_settled = 0;
-        while (out->relax_steps + chunk <= p->relax_max_steps) {
-            double y_before = md_ycm(sys);
-            if (progress) gv_progress_extend(progress, (double)chunk);
-            rc = advance(sys, chunk, NULL, progress, progress_base + (double)out->relax_steps);
+    FILE *probe = ctl && ctl->resume && ctl->ckpt_path ? fopen(ctl->ckpt_path, "rb") : NULL;
+    if (probe) {
+        fclose(probe);
+        rc = md_checkpoint_load(ctl->ckpt_path, p, seed, &sys, &st, &ob);
+        if (rc) goto fail;
+    } else {
+        sys = md_system_alloc(p);
+        if (!sys) {
+            rc = GV_ENOMEM;
+            goto fail;
+        }
+        rc = md_system_insert(sys, seed);
+        if (rc) goto fail;
+        rc = p->integrator->init(sys);
+        if (rc) goto fail;
+        st.phase = MD_PHASE_RELAX;
+    }
+    run_ctx c = {p, seed, sys, &ob, &st, ctl, t0, sys->steps};
+    const long n_tr = md_cycle_steps(p, p->transient_cycles);
+    const long n_me = md_cycle_steps(p, p->measure_cycles);
+    const long chunk = md_relax_chunk(p);
+    while (st.phase != MD_PHASE_DONE) {
+        switch (st.phase) {
+        case MD_PHASE_RELAX:
+            rc = advance(&c, p->relax_steps, 0);
             if (rc) goto fail;
-            out->relax_steps += chunk;
-            quiet = fabs(md_ycm(sys) - y_before) < p->relax_tol ? quiet + 1 : 0;
-            if (quiet == 2) {
-                out->relax_settled = 1;
-                break;
+            st.relax_steps = p->relax_steps;
+            st.relax_settled = 1;
+            st.phase_step = 0;
+            st.phase = MD_PHASE_SETTLE;
+            /* Settling. The paper waits 1e5 steps and reports speeds ~1e-2 at the end; from
+             * our random insertion (fill_fraction) the nearly elastic pile (e ~ 0.98) takes
+             * longer (N = 50: y_cm is still 0.01 cm, 1%, high after 1e5 steps and settles
+             * within ~1.6e5), and that bias would enter y_exp = y_cm_vib - y_cm_rest
+             * directly. So relax on in chunks until y_cm has moved less than relax_tol over
+             * each of two consecutive chunks (one quiet chunk could be the turning point of a
+             * collective bounce), up to relax_max_steps. md_params_validate rejects
+             * relax_steps = 0 with relax_tol > 0 (chunks of 1000 steps from the insertion on
+             * stop too early: the test of two quiet chunks is too weak over 5 ms). */
+            if (p->relax_tol > 0) {
+                st.relax_settled = 0;
+                st.y_before = md_ycm(sys);
             }
+            break;
+        case MD_PHASE_SETTLE:
+            if (p->relax_tol > 0 && st.relax_steps + chunk <= p->relax_max_steps) {
+                rc = advance(&c, chunk, 0);
+                if (rc) goto fail;
+                st.relax_steps += chunk;
+                st.phase_step = 0;
+                double y = md_ycm(sys);
+                st.quiet = fabs(y - st.y_before) < p->relax_tol ? st.quiet + 1 : 0;
+                st.y_before = y;
+                if (st.quiet == 2) st.relax_settled = 1;
+                if (st.quiet < 2) break; /* next chunk */
+            }
+            st.y_cm_rest = md_ycm(sys);
+            st.y_center_rest = md_ycenter(sys, ob.yscratch);
+            double v2 = 0;
+            for (size_t i = 0; i < sys->n; i++)
+                v2 += sys->vx[i] * sys->vx[i] + sys->vy[i] * sys->vy[i];
+            st.v_rms_rest = sqrt(v2 / (double)sys->n);
+            md_system_start_vibration(sys);
+            st.phase = MD_PHASE_TRANSIENT;
+            break;
+        case MD_PHASE_TRANSIENT:
+            rc = advance(&c, n_tr, 0);
+            if (rc) goto fail;
+            st.phase_step = 0;
+            st.phase = MD_PHASE_MEASURE;
+            break;
+        case MD_PHASE_MEASURE:
+            rc = advance(&c, n_me, 1);
+            if (rc) goto fail;
+            st.phase_step = 0;
+            st.phase = MD_PHASE_DONE;
+            break;
+        default:
+            rc = GV_FAIL(GV_EINTERNAL, "run in unknown phase %d", st.phase);
+            goto fail;
         }
     }
-    out->y_cm_rest = md_ycm(sys);
-    out->y_center_rest = md_ycenter(sys, ob.yscratch);
-    double v2 = 0;
-    for (size_t i = 0; i < sys->n; i++) v2 += sys->vx[i] * sys->vx[i] + sys->vy[i] * sys->vy[i];
-    out->v_rms_rest = sqrt(v2 / (double)sys->n);
-    md_system_start_vibration(sys);
-    rc = advance(sys, n_tr, NULL, progress, progress_base + (double)out->relax_steps);
-    if (rc) goto fail;
-    rc = advance(sys, n_me, &ob, progress, progress_base + (double)(out->relax_steps + n_tr));
-    if (rc) goto fail;
     if (ob.samples < 1) {
         rc = GV_FAIL(GV_EINVAL,
                      "measure_cycles = %g gives %ld steps, fewer than sample_interval = %ld: "
@@ -135,8 +299,14 @@ int md_protocol_single(const md_params *p, uint64_t seed, md_run_result *out, si
                      p->measure_cycles, n_me, p->sample_interval);
         goto fail;
     }
+    if (ctl && ctl->steps_done) *ctl->steps_done += sys->steps - c.reported;
     double ns = (double)ob.samples;
     md_observer_fields(&ob, p, out->rho, out->vx, out->vy, out->T, out->T_snap);
+    out->relax_steps = st.relax_steps;
+    out->relax_settled = st.relax_settled;
+    out->y_cm_rest = st.y_cm_rest;
+    out->y_center_rest = st.y_center_rest;
+    out->v_rms_rest = st.v_rms_rest;
     out->y_cm_vib = ob.sum_ycm / ns;
     out->y_center_vib = ob.sum_ycenter / ns;
     out->np_over_n = ob.sum_contacts / ns / (double)p->n;
@@ -150,8 +320,14 @@ int md_protocol_single(const md_params *p, uint64_t seed, md_run_result *out, si
 fail:
     md_observer_free(&ob);
     md_system_free(sys);
-    run_result_free(out);
+    md_run_result_free(out);
     return rc;
+}
+
+/* See md.h. */
+int md_protocol_single(const md_params *p, uint64_t seed, md_run_result *out, size_t ncell)
+{
+    return md_protocol_exec(p, seed, out, ncell, NULL);
 }
 
 /* See md.h. */
@@ -160,27 +336,46 @@ int md_protocol_run(const md_params *p, md_result *res, gv_progress *progress)
     memset(res, 0, sizeof *res);
     int rc = md_params_validate(p);
     if (rc) return rc;
-    res->p = *p;
-    res->ncell = md_observer_ncell(p, &res->k_first);
-    res->run = calloc((size_t)p->runs, sizeof *res->run);
-    if (!res->run) return GV_FAIL(GV_ENOMEM, "out of memory for %ld runs", p->runs);
+    rc = md_result_alloc(res, p);
+    if (rc) return rc;
     double per_run = (double)p->relax_steps + (double)md_cycle_steps(p, p->transient_cycles) +
                      (double)md_cycle_steps(p, p->measure_cycles);
     if (progress) gv_progress_start(progress, "md run", per_run * (double)p->runs);
     for (long k = 0; k < p->runs; k++) {
-        rc = md_protocol_single(p, md_run_seed(p->seed, k), &res->run[k], res->ncell, progress,
-                                (double)res->steps);
+        rc = md_protocol_single(p, md_run_seed(p->seed, k), &res->run[k], res->ncell);
         if (rc) goto fail;
-        res->runs = k + 1;
-        res->steps += res->run[k].steps;
-        res->wall_seconds += res->run[k].wall_seconds;
+        if (progress) gv_progress_update(progress, per_run * (double)(k + 1));
     }
+    md_result_tally(res);
     if (progress) gv_progress_finish(progress);
     return GV_OK;
 fail:
     if (progress) gv_progress_finish(progress);
     md_result_free(res);
     return rc;
+}
+
+/* See md.h. */
+int md_result_alloc(md_result *res, const md_params *p)
+{
+    memset(res, 0, sizeof *res);
+    res->p = *p;
+    res->ncell = md_observer_ncell(p, &res->k_first);
+    res->run = calloc((size_t)p->runs, sizeof *res->run);
+    if (!res->run) return GV_FAIL(GV_ENOMEM, "out of memory for %ld runs", p->runs);
+    return GV_OK;
+}
+
+/* See md.h. */
+void md_result_tally(md_result *res)
+{
+    res->runs = res->p.runs;
+    res->steps = 0;
+    res->wall_seconds = 0;
+    for (long k = 0; k < res->runs; k++) {
+        res->steps += res->run[k].steps;
+        res->wall_seconds += res->run[k].wall_seconds;
+    }
 }
 
 /* See md.h. */
@@ -195,7 +390,7 @@ long md_result_unsettled(const md_result *res)
 void md_result_free(md_result *res)
 {
     if (!res->run) return;
-    for (long k = 0; k < res->p.runs; k++) run_result_free(&res->run[k]);
+    for (long k = 0; k < res->p.runs; k++) md_run_result_free(&res->run[k]);
     free(res->run);
     res->run = NULL;
     res->runs = 0;

@@ -564,7 +564,7 @@ static void test_relax_zero_protocol(void)
     long k0;
     size_t nc = md_observer_ncell(&p, &k0);
     md_run_result r;
-    int rc = md_protocol_single(&p, 7, &r, nc, NULL, 0);
+    int rc = md_protocol_single(&p, 7, &r, nc);
     GV_CHECK(rc == GV_OK, "hand-built relax_steps = 0 run succeeds");
     if (rc) return;
     printf("# relax_steps = 0, relax_tol = 1e-4 (unvalidated): %ld steps, settled %d\n",

@@ -1,0 +1,540 @@
+/* md_checkpoint.c: checkpoint files of one run (the whole dynamic state, so that a resumed
+ * run continues bit for bit) and result files of finished runs.
+ *
+ * Format (version 1), native byte order and type sizes, checked on load:
+ *     magic "GVMDCKPT" or "GVMDRSLT" (8 bytes)
+ *     u32 version, u32 byte-order mark 0x01020304, u32 sizeof(double), u32 sizeof(long)
+ *     u64 parameter hash (md_params_hash), u64 seed of the run
+ *     char[48] project version and git hash of the writer (informative)
+ *     payload (below)
+ *     u64 FNV-1a hash of every byte before it
+ * Checkpoint payload: the run state (md_run_state); the system's scalars (time, steps,
+ * vibration start, wall state, rebuild count, contacts, list sizes); every per-particle array
+ * (position, velocity, force, radius, mass, wall shear histories, positions at the last
+ * rebuild, insertion ids, Gear derivatives and predictions); the neighbour list with its
+ * shear histories, contact (live) list and plate lists; the observer's sums. Together these
+ * are everything a step reads: the random generator is used only at insertion (not after),
+ * and scratch arrays are rebuilt before they are read.
+ * Result payload: the scalars of md_run_result and its five profiles.
+ */
+#include "md.h"
+
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "gv_error.h"
+#include "gv_output.h"
+
+#define CK_VERSION 1u
+#define CK_BOM 0x01020304u
+
+/* FNV-1a, 64 bit. */
+static uint64_t fnv1a(const unsigned char *p, size_t n, uint64_t h)
+{
+    for (size_t i = 0; i < n; i++) {
+        h ^= p[i];
+        h *= 0x100000001B3ull;
+    }
+    return h;
+}
+#define FNV_OFFSET 0xCBF29CE484222325ull
+
+/* ---- a growable byte buffer for writing ---- */
+typedef struct {
+    unsigned char *p;
+    size_t len, cap;
+    int oom;
+} wbuf;
+
+static void put(wbuf *b, const void *src, size_t n)
+{
+    if (b->oom || n == 0) return;
+    if (b->len + n > b->cap) {
+        size_t nc = b->cap ? b->cap : 4096;
+        while (nc < b->len + n) nc *= 2;
+        unsigned char *np = realloc(b->p, nc);
+        if (!np) {
+            b->oom = 1;
+            return;
+        }
+        b->p = np;
+        b->cap = nc;
+    }
+    memcpy(b->p + b->len, src, n);
+    b->len += n;
+}
+static void put_u32(wbuf *b, uint32_t v) { put(b, &v, sizeof v); }
+static void put_u64(wbuf *b, uint64_t v) { put(b, &v, sizeof v); }
+static void put_i64(wbuf *b, long v)
+{
+    int64_t w = v;
+    put(b, &w, sizeof w);
+}
+static void put_f64(wbuf *b, double v) { put(b, &v, sizeof v); }
+
+/* ---- a bounds-checked reader ---- */
+typedef struct {
+    const unsigned char *p;
+    size_t len, pos;
+    int bad;
+} rbuf;
+
+static void get(rbuf *b, void *dst, size_t n)
+{
+    if (b->bad || n > b->len - b->pos) {
+        b->bad = 1;
+        memset(dst, 0, n);
+        return;
+    }
+    memcpy(dst, b->p + b->pos, n);
+    b->pos += n;
+}
+static uint32_t get_u32(rbuf *b)
+{
+    uint32_t v;
+    get(b, &v, sizeof v);
+    return v;
+}
+static uint64_t get_u64(rbuf *b)
+{
+    uint64_t v;
+    get(b, &v, sizeof v);
+    return v;
+}
+static long get_i64(rbuf *b)
+{
+    int64_t v;
+    get(b, &v, sizeof v);
+    return (long)v;
+}
+static double get_f64(rbuf *b)
+{
+    double v;
+    get(b, &v, sizeof v);
+    return v;
+}
+
+/* ---- the parameter hash ---- */
+
+/* See md.h. The values are hashed as bit patterns in a fixed order; the integrator by name. */
+uint64_t md_params_hash(const md_params *p)
+{
+    wbuf b = {0};
+    put_i64(&b, p->n);
+    const double d[] = {p->width,         p->amp,          p->freq,
+                        p->kn,            p->ks,           p->gamma_n,
+                        p->gamma_s,       p->mu,           p->dt,
+                        p->gravity,       p->radius_mean,  p->radius_sd,
+                        p->density,       p->relax_tol,    p->transient_cycles,
+                        p->measure_cycles, p->cell_h,      p->profile_top,
+                        p->top_gap,       p->skin,         p->fill_fraction};
+    for (size_t k = 0; k < sizeof d / sizeof d[0]; k++) put_f64(&b, d[k]);
+    put_i64(&b, p->shear_rule);
+    put_i64(&b, p->mass);
+    put_i64(&b, p->relax_steps);
+    put_i64(&b, p->relax_max_steps);
+    put_i64(&b, p->sample_interval);
+    put_u64(&b, p->seed);
+    put(&b, p->integrator->name, strlen(p->integrator->name));
+    uint64_t h = b.oom ? 0 : fnv1a(b.p, b.len, FNV_OFFSET);
+    free(b.p);
+    return h;
+}
+
+/* ---- header and trailer ---- */
+
+static void put_header(wbuf *b, const char *magic, const md_params *p, uint64_t seed)
+{
+    put(b, magic, 8);
+    put_u32(b, CK_VERSION);
+    put_u32(b, CK_BOM);
+    put_u32(b, (uint32_t)sizeof(double));
+    put_u32(b, (uint32_t)sizeof(long));
+    put_u64(b, md_params_hash(p));
+    put_u64(b, seed);
+    char who[48] = {0};
+    snprintf(who, sizeof who, "%s %s", gv_project_version(), gv_git_hash());
+    put(b, who, sizeof who);
+}
+
+/* Append the checksum and write the buffer atomically to path. */
+static int write_buf(wbuf *b, const char *path)
+{
+    if (!b->oom) put_u64(b, fnv1a(b->p, b->len, FNV_OFFSET));
+    if (b->oom) {
+        free(b->p);
+        return GV_FAIL(GV_ENOMEM, "out of memory writing the checkpoint '%s'", path);
+    }
+    gv_afile *af = gv_afile_open(path);
+    if (!af) {
+        free(b->p);
+        return GV_EIO;
+    }
+    size_t w = fwrite(b->p, 1, b->len, gv_afile_stream(af));
+    free(b->p);
+    if (w != b->len) {
+        gv_afile_abort(af);
+        return GV_FAIL(GV_EIO, "error writing '%s': %s", path, strerror(errno));
+    }
+    return gv_afile_commit(af);
+}
+
+/* Read the whole file at path and check magic, checksum, format and parameters; on success
+ * *b reads the payload (b->p owned by the caller). Every refusal is GV_EINVAL naming the
+ * file: the user pointed at a file that cannot be resumed from. */
+static int read_file_checked(const char *path, const char *magic, const md_params *p,
+                             uint64_t seed, rbuf *b, unsigned char **owned)
+{
+    *owned = NULL;
+    FILE *f = fopen(path, "rb");
+    if (!f) return GV_FAIL(GV_EINVAL, "cannot open '%s': %s", path, strerror(errno));
+    size_t cap = 1 << 16, len = 0;
+    unsigned char *buf = malloc(cap);
+    while (buf) {
+        if (len == cap) {
+            unsigned char *nb = realloc(buf, cap * 2);
+            if (!nb) {
+                free(buf);
+                buf = NULL;
+                break;
+            }
+            buf = nb;
+            cap *= 2;
+        }
+        size_t r = fread(buf + len, 1, cap - len, f);
+        len += r;
+        if (r == 0) break;
+    }
+    int err = ferror(f);
+    fclose(f);
+    if (!buf) return GV_FAIL(GV_ENOMEM, "out of memory reading '%s'", path);
+    if (err) {
+        free(buf);
+        return GV_FAIL(GV_EINVAL, "error reading '%s'", path);
+    }
+    const size_t head = 8 + 4 * 4 + 8 + 8 + 48;
+    if (len < head + 8) {
+        free(buf);
+        return GV_FAIL(GV_EINVAL, "'%s': truncated (%zu bytes): not a complete checkpoint", path,
+                       len);
+    }
+    if (memcmp(buf, magic, 8) != 0) {
+        free(buf);
+        return GV_FAIL(GV_EINVAL, "'%s': not an md %s file (bad magic)", path,
+                       magic[4] == 'C' ? "checkpoint" : "run result");
+    }
+    uint64_t stored;
+    memcpy(&stored, buf + len - 8, 8);
+    if (fnv1a(buf, len - 8, FNV_OFFSET) != stored) {
+        free(buf);
+        return GV_FAIL(GV_EINVAL, "'%s': checksum mismatch: the file is truncated or corrupted",
+                       path);
+    }
+    rbuf r = {buf, len - 8, 8, 0};
+    uint32_t ver = get_u32(&r), bom = get_u32(&r), sd = get_u32(&r), sl = get_u32(&r);
+    if (ver != CK_VERSION || bom != CK_BOM || sd != sizeof(double) || sl != sizeof(long)) {
+        free(buf);
+        return GV_FAIL(GV_EINVAL,
+                       "'%s': format version %u (byte order %08x) written on another kind of "
+                       "machine or by another version (this one reads version %u)",
+                       path, ver, bom, CK_VERSION);
+    }
+    uint64_t hash = get_u64(&r), s = get_u64(&r);
+    if (hash != md_params_hash(p) || s != seed) {
+        free(buf);
+        return GV_FAIL(GV_EINVAL,
+                       "'%s': written for other parameters or another seed than this run's "
+                       "(the scene changed since the checkpoint?)",
+                       path);
+    }
+    char who[48];
+    get(&r, who, sizeof who);
+    *b = r;
+    *owned = buf;
+    return GV_OK;
+}
+
+/* ---- checkpoints ---- */
+
+/* The per-particle double arrays of sys in a fixed order (Gear's only when allocated). */
+static size_t particle_arrays(const md_system *sys, double **a)
+{
+    size_t k = 0;
+    double *base[] = {sys->x,      sys->y,      sys->vx, sys->vy, sys->fx,    sys->fy, sys->r,
+                      sys->m,      sys->inv_m,  sys->ds_bot, sys->ds_top, sys->x0, sys->y0};
+    for (size_t i = 0; i < sizeof base / sizeof base[0]; i++) a[k++] = base[i];
+    for (int i = 0; i < 4; i++)
+        if (sys->gx[i]) {
+            a[k++] = sys->gx[i];
+            a[k++] = sys->gy[i];
+        }
+    if (sys->px) {
+        a[k++] = sys->px;
+        a[k++] = sys->py;
+        a[k++] = sys->pvx;
+        a[k++] = sys->pvy;
+    }
+    return k;
+}
+
+/* The observer's accumulated sums (the scratch arrays are zero between samples). */
+static size_t observer_arrays(const md_observer *ob, double **a)
+{
+    double *list[] = {ob->sm, ob->smvx, ob->smvy, ob->smvx2, ob->smvy2, ob->sarea,
+                      ob->tsnap_sum};
+    for (size_t i = 0; i < 7; i++) a[i] = list[i];
+    return 7;
+}
+
+/* See md.h. */
+int md_checkpoint_save(const char *path, const md_params *p, uint64_t seed,
+                       const md_system *sys, const md_run_state *st, const md_observer *ob)
+{
+    wbuf b = {0};
+    put_header(&b, "GVMDCKPT", p, seed);
+    /* run state */
+    put_i64(&b, st->phase);
+    put_i64(&b, st->phase_step);
+    put_i64(&b, st->relax_steps);
+    put_i64(&b, st->quiet);
+    put_i64(&b, st->relax_settled);
+    put_f64(&b, st->y_before);
+    put_f64(&b, st->y_cm_rest);
+    put_f64(&b, st->y_center_rest);
+    put_f64(&b, st->v_rms_rest);
+    /* system scalars */
+    size_t n = sys->n, len = sys->nb_start[n];
+    put_u64(&b, n);
+    put_f64(&b, sys->t);
+    put_i64(&b, sys->steps);
+    put_i64(&b, sys->vibrating);
+    put_f64(&b, sys->t_vib0);
+    put_f64(&b, sys->wall_y);
+    put_f64(&b, sys->wall_v);
+    put_i64(&b, sys->rebuilds);
+    put_i64(&b, sys->contacts);
+    put_f64(&b, sys->max_overlap);
+    put_u64(&b, len);
+    put_u64(&b, sys->n_live);
+    put_u64(&b, sys->n_bot);
+    put_u64(&b, sys->n_top);
+    /* particles */
+    double *arr[32];
+    size_t na = particle_arrays(sys, arr);
+    put_u64(&b, na);
+    for (size_t k = 0; k < na; k++) put(&b, arr[k], n * sizeof(double));
+    put(&b, sys->id, n * sizeof *sys->id);
+    /* neighbour list */
+    for (size_t i = 0; i <= n; i++) put_u64(&b, sys->nb_start[i]);
+    put(&b, sys->nb_j, len * sizeof *sys->nb_j);
+    put(&b, sys->nb_i, len * sizeof *sys->nb_i);
+    put(&b, sys->nb_ds, len * sizeof *sys->nb_ds);
+    put(&b, sys->nb_rs2, len * sizeof *sys->nb_rs2);
+    put(&b, sys->nb_live, sys->n_live * sizeof *sys->nb_live);
+    put(&b, sys->bot_list, sys->n_bot * sizeof *sys->bot_list);
+    put(&b, sys->top_list, sys->n_top * sizeof *sys->top_list);
+    /* observer */
+    put_u64(&b, ob->ncell);
+    double *oa[8];
+    size_t no = observer_arrays(ob, oa);
+    for (size_t k = 0; k < no; k++) put(&b, oa[k], ob->ncell * sizeof(double));
+    for (size_t c = 0; c < ob->ncell; c++) put_i64(&b, ob->tsnap_n[c]);
+    put_i64(&b, ob->samples);
+    put_i64(&b, ob->outside);
+    put_f64(&b, ob->sum_ycm);
+    put_f64(&b, ob->sum_ycenter);
+    put_f64(&b, ob->sum_contacts);
+    return write_buf(&b, path);
+}
+
+/* Allocate the neighbour-list arrays of a restored system for a list of len entries. */
+static int alloc_list(md_system *sys, size_t len)
+{
+    size_t cap = len ? len : 1;
+    sys->nb_j = malloc(cap * sizeof *sys->nb_j);
+    sys->nb_ds = malloc(cap * sizeof *sys->nb_ds);
+    sys->nb_i = malloc(cap * sizeof *sys->nb_i);
+    sys->nb_rs2 = malloc(cap * sizeof *sys->nb_rs2);
+    sys->nb_hit = malloc(cap * sizeof *sys->nb_hit);
+    sys->nb_live = malloc(cap * sizeof *sys->nb_live);
+    if (!sys->nb_j || !sys->nb_ds || !sys->nb_i || !sys->nb_rs2 || !sys->nb_hit ||
+        !sys->nb_live)
+        return GV_FAIL(GV_ENOMEM, "out of memory restoring a neighbour list of %zu entries",
+                       len);
+    sys->nb_cap = sys->nbi_cap = sys->hit_cap = cap;
+    return GV_OK;
+}
+
+/* See md.h. */
+int md_checkpoint_load(const char *path, const md_params *p, uint64_t seed, md_system **out,
+                       md_run_state *st, md_observer *ob)
+{
+    *out = NULL;
+    rbuf b;
+    unsigned char *owned;
+    int rc = read_file_checked(path, "GVMDCKPT", p, seed, &b, &owned);
+    if (rc) return rc;
+    md_system *sys = md_system_alloc(p);
+    if (!sys) {
+        free(owned);
+        return GV_ENOMEM;
+    }
+    memset(st, 0, sizeof *st);
+    st->phase = (int)get_i64(&b);
+    st->phase_step = get_i64(&b);
+    st->relax_steps = get_i64(&b);
+    st->quiet = (int)get_i64(&b);
+    st->relax_settled = (int)get_i64(&b);
+    st->y_before = get_f64(&b);
+    st->y_cm_rest = get_f64(&b);
+    st->y_center_rest = get_f64(&b);
+    st->v_rms_rest = get_f64(&b);
+    size_t n = (size_t)get_u64(&b);
+    const char *why = NULL;
+    if (b.bad || n != sys->n || st->phase < MD_PHASE_RELAX || st->phase >= MD_PHASE_DONE ||
+        st->phase_step < 0)
+        why = "run state";
+    sys->t = get_f64(&b);
+    sys->steps = get_i64(&b);
+    sys->vibrating = (int)get_i64(&b);
+    sys->t_vib0 = get_f64(&b);
+    sys->wall_y = get_f64(&b);
+    sys->wall_v = get_f64(&b);
+    sys->rebuilds = get_i64(&b);
+    sys->contacts = get_i64(&b);
+    sys->max_overlap = get_f64(&b);
+    size_t len = (size_t)get_u64(&b), nlive = (size_t)get_u64(&b), nbot = (size_t)get_u64(&b),
+           ntop = (size_t)get_u64(&b);
+    /* every count is bounded by what the file can hold before anything is allocated */
+    size_t left = b.len - b.pos;
+    if (!why && (b.bad || len > left / 8 || nlive > len || nbot > n || ntop > n))
+        why = "system sizes";
+    double *arr[32];
+    size_t na = particle_arrays(sys, arr);
+    if (!why && get_u64(&b) != na) why = "particle arrays (another integrator?)";
+    if (!why) {
+        for (size_t k = 0; k < na; k++) get(&b, arr[k], n * sizeof(double));
+        get(&b, sys->id, n * sizeof *sys->id);
+        for (size_t i = 0; i <= n; i++) sys->nb_start[i] = (size_t)get_u64(&b);
+        if (b.bad || sys->nb_start[n] != len) why = "neighbour list offsets";
+        for (size_t i = 0; !why && i < n; i++)
+            if (sys->nb_start[i] > sys->nb_start[i + 1]) why = "neighbour list offsets";
+    }
+    if (!why) {
+        rc = alloc_list(sys, len);
+        if (rc) goto fail;
+        get(&b, sys->nb_j, len * sizeof *sys->nb_j);
+        get(&b, sys->nb_i, len * sizeof *sys->nb_i);
+        get(&b, sys->nb_ds, len * sizeof *sys->nb_ds);
+        get(&b, sys->nb_rs2, len * sizeof *sys->nb_rs2);
+        get(&b, sys->nb_live, nlive * sizeof *sys->nb_live);
+        get(&b, sys->bot_list, nbot * sizeof *sys->bot_list);
+        get(&b, sys->top_list, ntop * sizeof *sys->top_list);
+        sys->n_live = nlive;
+        sys->n_bot = nbot;
+        sys->n_top = ntop;
+        /* indices in range: a corrupted index would be read out of bounds by the force loop
+         * (the checksum makes this a second line of defence) */
+        for (size_t k = 0; !why && k < len; k++)
+            if (sys->nb_j[k] >= n || sys->nb_i[k] >= n) why = "neighbour list entries";
+        for (size_t k = 0; !why && k < nlive; k++)
+            if (sys->nb_live[k] >= len) why = "contact list";
+        for (size_t k = 0; !why && k < nbot; k++)
+            if (sys->bot_list[k] >= n) why = "plate list";
+        for (size_t k = 0; !why && k < ntop; k++)
+            if (sys->top_list[k] >= n) why = "plate list";
+        for (size_t k = 0; !why && k < n; k++)
+            if (sys->id[k] >= n) why = "particle ids";
+    }
+    if (!why) {
+        size_t nc = (size_t)get_u64(&b);
+        if (b.bad || nc != ob->ncell) why = "observer cells";
+    }
+    if (!why) {
+        double *oa[8];
+        size_t no = observer_arrays(ob, oa);
+        for (size_t k = 0; k < no; k++) get(&b, oa[k], ob->ncell * sizeof(double));
+        for (size_t c = 0; c < ob->ncell; c++) ob->tsnap_n[c] = get_i64(&b);
+        ob->samples = get_i64(&b);
+        ob->outside = get_i64(&b);
+        ob->sum_ycm = get_f64(&b);
+        ob->sum_ycenter = get_f64(&b);
+        ob->sum_contacts = get_f64(&b);
+        if (b.bad || b.pos != b.len) why = "observer sums (length)";
+    }
+    if (why) {
+        rc = GV_FAIL(GV_EINVAL, "'%s': inconsistent checkpoint (%s)", path, why);
+        goto fail;
+    }
+    free(owned);
+    *out = sys;
+    return GV_OK;
+fail:
+    free(owned);
+    md_system_free(sys);
+    return rc;
+}
+
+/* ---- finished runs ---- */
+
+/* See md.h. */
+int md_run_result_save(const char *path, const md_params *p, uint64_t seed,
+                       const md_run_result *r, size_t ncell)
+{
+    wbuf b = {0};
+    put_header(&b, "GVMDRSLT", p, seed);
+    const double s[] = {r->y_cm_rest,  r->y_cm_vib,   r->y_center_rest, r->y_center_vib,
+                        r->np_over_n,  r->v_rms_rest, r->wall_seconds,  r->outside_fraction};
+    for (size_t k = 0; k < sizeof s / sizeof s[0]; k++) put_f64(&b, s[k]);
+    put_i64(&b, r->relax_steps);
+    put_i64(&b, r->relax_settled);
+    put_i64(&b, r->steps);
+    put_i64(&b, r->rebuilds);
+    put_u64(&b, ncell);
+    const double *a[5] = {r->rho, r->vx, r->vy, r->T, r->T_snap};
+    for (int k = 0; k < 5; k++) put(&b, a[k], ncell * sizeof(double));
+    return write_buf(&b, path);
+}
+
+/* See md.h. */
+int md_run_result_load(const char *path, const md_params *p, uint64_t seed, md_run_result *r,
+                       size_t ncell)
+{
+    memset(r, 0, sizeof *r);
+    rbuf b;
+    unsigned char *owned;
+    int rc = read_file_checked(path, "GVMDRSLT", p, seed, &b, &owned);
+    if (rc) return rc;
+    double *s[] = {&r->y_cm_rest,  &r->y_cm_vib,   &r->y_center_rest, &r->y_center_vib,
+                   &r->np_over_n,  &r->v_rms_rest, &r->wall_seconds,  &r->outside_fraction};
+    for (size_t k = 0; k < sizeof s / sizeof s[0]; k++) *s[k] = get_f64(&b);
+    r->relax_steps = get_i64(&b);
+    r->relax_settled = (int)get_i64(&b);
+    r->steps = get_i64(&b);
+    r->rebuilds = get_i64(&b);
+    size_t nc = (size_t)get_u64(&b);
+    if (b.bad || nc != ncell) {
+        free(owned);
+        return GV_FAIL(GV_EINVAL, "'%s': inconsistent run result (%zu cells, expected %zu)",
+                       path, nc, ncell);
+    }
+    double **a[5] = {&r->rho, &r->vx, &r->vy, &r->T, &r->T_snap};
+    for (int k = 0; k < 5; k++) {
+        *a[k] = malloc((ncell ? ncell : 1) * sizeof(double));
+        if (!*a[k]) {
+            rc = GV_FAIL(GV_ENOMEM, "out of memory reading '%s'", path);
+            break;
+        }
+        get(&b, *a[k], ncell * sizeof(double));
+    }
+    if (!rc && (b.bad || b.pos != b.len))
+        rc = GV_FAIL(GV_EINVAL, "'%s': inconsistent run result (length)", path);
+    free(owned);
+    if (rc)
+        for (int k = 0; k < 5; k++) {
+            free(*a[k]);
+            *a[k] = NULL;
+        }
+    return rc;
+}
