@@ -44,6 +44,7 @@ find_package(SUNDIALS 6 REQUIRED COMPONENTS kinsol ida nvecserial sunmatrixband 
              sunmatrixdense sunlinsoldense)
 find_package(cJSON REQUIRED)
 find_library(MATH_LIB m REQUIRED)
+find_package(Threads REQUIRED)
 
 enable_testing()
 

@@ -209,6 +209,9 @@ struct md_system {
     /* diagnostics of the last force evaluation */
     long contacts;      /* particle pairs in contact */
     double max_overlap; /* largest overlap (cm) */
+    /* threads of the per-particle loops (1: serial; used only when n >= MD_THREAD_MIN_N) */
+    int threads;
+    struct md_pool *pool; /* their workers, started on first use (md_threads.c) */
 };
 
 /* Allocate a system of p->n particles with zero state (radii and masses unset). NULL on
@@ -235,6 +238,33 @@ double md_system_energy(const md_system *sys);
 int md_neighbor_rebuild(md_system *sys);
 /* Rebuild if some particle moved more than skin/2 since the last rebuild. */
 int md_neighbor_update(md_system *sys);
+
+/* ---- threads (md_threads.c) ----
+ * With sys->threads = T > 1 and n >= MD_THREAD_MIN_N the force loop and the integrators'
+ * per-particle updates run in T parts on a pool of T - 1 workers plus the caller, with results
+ * bitwise identical to the serial code (md_force.c explains why). Below MD_THREAD_MIN_N the
+ * serial code always runs: a step costs less than the hand-offs would save. */
+#define MD_THREAD_MIN_N 10000
+#define MD_THREADS_MAX 64
+/* 1 if sys runs its per-particle loops on threads. */
+static inline int md_threaded(const md_system *sys)
+{
+    return sys->threads > 1 && sys->n >= MD_THREAD_MIN_N;
+}
+/* A task: part t of nt. */
+typedef void (*md_task_fn)(void *ctx, int t, int nt);
+/* Run fn(ctx, t, nt) for t = 0 .. nt - 1 (nt = sys->threads; part 0 on the calling thread) and
+ * return when all parts are done. Starts the pool on first use (and again when sys->threads
+ * changed). Returns 0, or -1 if the pool cannot be started (nothing ran; sys->threads is then
+ * set to 1 so the serial code runs from now on). */
+int md_threads_run(md_system *sys, md_task_fn fn, void *ctx);
+/* Inside a task: wait until every part has reached this call (all nt parts must make it). */
+void md_threads_barrier(md_system *sys);
+/* Scratch memory of the pool, at least `bytes` (kept between calls; the pool is started if
+ * needed). NULL on failure. Call outside tasks only. */
+void *md_threads_scratch(md_system *sys, size_t bytes);
+/* Stop and join the workers (md_system_free calls it; the next threaded call restarts them). */
+void md_threads_free(md_system *sys);
 
 /* One contact in isolation (like LAMMPS Pair::single): given the overlap (cm), the normal and
  * tangential relative velocities (cm/s), m_e (g), and the shear displacement *ds (updated by
@@ -368,6 +398,9 @@ typedef struct {
     const char *ckpt_path; /* checkpoint file of this run; NULL: none is written */
     double interval;       /* seconds between checkpoints (0: only when stopping) */
     int resume;            /* 1: continue from ckpt_path if that file exists */
+    /* called before each checkpoint is written (creates its directory); may be NULL */
+    int (*prepare)(void *arg);
+    void *prepare_arg;
     volatile int *cancel;  /* nonzero: stop at once without a checkpoint (a sibling failed) */
     /* progress: steps done are added here (may be NULL); written by one thread per run */
     volatile long *steps_done;

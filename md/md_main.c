@@ -12,6 +12,7 @@
 #include "gv_error.h"
 #include "gv_output.h"
 #include "md.h"
+#include "md_batch.h"
 #include "md_bench.h"
 
 /* Top-level usage. */
@@ -176,44 +177,61 @@ static int check_outdir(const char *dir)
     return GV_OK;
 }
 
-/* `md run`. */
+/* Parse --jobs: an integer in [1, 4096]. */
+static int parse_jobs(const char *v, int *jobs)
+{
+    long j = 0;
+    int rc = parse_long("--jobs", v, 1, 4096, &j);
+    if (!rc) *jobs = (int)j;
+    return rc;
+}
+
+/* `md run` and `md run --resume DIR`. */
 static int cmd_run(int argc, char **argv)
 {
     size_t nkeys;
     const gv_key *keys = md_scene_keys(&nkeys);
-    gv_scene *sc = gv_scene_alloc(keys, nkeys);
-    md_result res;
-    memset(&res, 0, sizeof res);
-    char *json_text = NULL;
-    cJSON *summary = NULL;
+    gv_scene *sc = NULL;
+    md_point *pt = NULL;
     int rc = GV_OK;
-    if (!sc) return GV_ENOMEM;
-    const char *scene_path = NULL, *outdir = "out";
-    int json = 0, quiet = 0;
-    for (int i = 2; i < argc && !rc; i++) {
+    const char *scene_path = NULL, *outdir = "out", *resume_dir = NULL;
+    int json = 0, quiet = 0, jobs = 0, have_o = 0, have_set = 0;
+    char resume_scene[4200];
+    for (int i = 2; i < argc; i++) {
         if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            sc = gv_scene_alloc(keys, nkeys);
+            if (!sc) return GV_ENOMEM;
             usage_run(stdout, sc);
-            goto done;
+            gv_scene_free(sc);
+            return GV_OK;
         }
     }
+    /* options first; the scene file is read before the --set values are applied */
     for (int i = 2; i < argc && !rc; i++) {
         const char *a = argv[i];
         if (!strcmp(a, "--json")) {
             json = 1;
         } else if (!strcmp(a, "--quiet")) {
             quiet = 1;
-        } else if (!strcmp(a, "-o")) {
-            if (i + 1 >= argc)
-                rc = GV_FAIL(GV_EINVAL, "-o needs a directory");
-            else
-                outdir = argv[++i];
-        } else if (!strcmp(a, "--set")) {
-            if (i + 1 >= argc)
-                rc = GV_FAIL(GV_EINVAL, "--set needs key=value");
-            else
-                rc = gv_scene_set_kv(sc, argv[++i], "--set");
+        } else if (!strcmp(a, "-o") || !strcmp(a, "--resume") || !strcmp(a, "--jobs") ||
+                   !strcmp(a, "--set")) {
+            if (i + 1 >= argc) {
+                rc = GV_FAIL(GV_EINVAL, "%s needs a value", a);
+                break;
+            }
+            const char *v = argv[++i];
+            if (!strcmp(a, "-o")) {
+                outdir = v;
+                have_o = 1;
+            } else if (!strcmp(a, "--resume")) {
+                resume_dir = v;
+            } else if (!strcmp(a, "--jobs")) {
+                rc = parse_jobs(v, &jobs);
+            } else {
+                have_set = 1;
+            }
         } else if (!strncmp(a, "--set=", 6)) {
-            rc = gv_scene_set_kv(sc, a + 6, "--set");
+            have_set = 1;
         } else if (a[0] == '-' && a[1] != '\0') {
             rc = GV_FAIL(GV_EINVAL, "unknown option '%s' (see md run --help)", a);
         } else if (scene_path) {
@@ -222,87 +240,104 @@ static int cmd_run(int argc, char **argv)
             scene_path = a;
         }
     }
-    if (rc) goto done;
-    /* the scene file is read first, then the --set values are applied again on top */
-    gv_scene *sc2 = gv_scene_alloc(keys, nkeys);
-    if (!sc2) {
-        rc = GV_ENOMEM;
-        goto done;
+    if (rc) return rc;
+    if (resume_dir) {
+        if (scene_path || have_o || have_set)
+            return GV_FAIL(GV_EINVAL, "--resume DIR takes the scene and the output directory "
+                                      "from DIR: no SCENE, -o or --set with it");
+        if (!*resume_dir) return GV_FAIL(GV_EINVAL, "--resume: empty directory name");
+        if (snprintf(resume_scene, sizeof resume_scene, "%s/checkpoint/scene", resume_dir) >=
+            (int)sizeof resume_scene)
+            return GV_FAIL(GV_EINVAL, "--resume %s: path too long", resume_dir);
+        struct stat st;
+        if (stat(resume_scene, &st) != 0) {
+            char done[4200];
+            snprintf(done, sizeof done, "%s/summary.json", resume_dir);
+            if (stat(done, &st) == 0) {
+                fprintf(stderr, "md: %s: the run is complete (summary.json, no checkpoint): "
+                                "nothing to resume\n",
+                        resume_dir);
+                return GV_OK;
+            }
+            return GV_FAIL(GV_EINVAL, "--resume %s: no checkpoint there (%s: %s)", resume_dir,
+                           resume_scene, strerror(errno));
+        }
+        scene_path = resume_scene;
+        outdir = resume_dir;
     }
-    rc = scene_path ? gv_scene_load_file(sc2, scene_path)
-                    : gv_scene_load_text(sc2, md_default_scene, "embedded default scene");
+    sc = gv_scene_alloc(keys, nkeys);
+    if (!sc) return GV_ENOMEM;
+    rc = scene_path ? gv_scene_load_file(sc, scene_path)
+                    : gv_scene_load_text(sc, md_default_scene, "embedded default scene");
     for (int i = 2; i < argc && !rc; i++) {
-        if (!strcmp(argv[i], "-o"))
+        if (!strcmp(argv[i], "-o") || !strcmp(argv[i], "--resume") || !strcmp(argv[i], "--jobs"))
             i++;
         else if (!strcmp(argv[i], "--set"))
-            rc = gv_scene_set_kv(sc2, argv[++i], "--set");
+            rc = gv_scene_set_kv(sc, argv[++i], "--set");
         else if (!strncmp(argv[i], "--set=", 6))
-            rc = gv_scene_set_kv(sc2, argv[i] + 6, "--set");
+            rc = gv_scene_set_kv(sc, argv[i] + 6, "--set");
     }
-    gv_scene_free(sc);
-    sc = sc2;
     if (rc) goto done;
     if (gv_scene_warnings(sc)) gv_print_warnings(stderr, "md", gv_scene_warnings(sc));
-    md_params p;
-    rc = md_params_from_scene(sc, &p);
+    pt = calloc(1, sizeof *pt);
+    if (!pt) {
+        rc = GV_FAIL(GV_ENOMEM, "out of memory");
+        goto done;
+    }
+    rc = md_params_from_scene(sc, &pt->p);
     if (rc) goto done;
+    {
+        md_run_control probe;
+        rc = md_run_control_env(&probe); /* a malformed test hook is bad input, up front */
+        if (rc) goto done;
+    }
     rc = check_outdir(outdir);
     if (rc) goto done;
-
-    gv_progress prog;
-    rc = md_protocol_run(&p, &res, &prog);
+    pt->dir = strdup(outdir);
+    pt->name = strdup(outdir);
+    pt->scene = sc;
+    sc = NULL;
+    if (!pt->dir || !pt->name) {
+        rc = GV_FAIL(GV_ENOMEM, "out of memory");
+        goto done;
+    }
+    md_batch b;
+    memset(&b, 0, sizeof b);
+    b.points = pt;
+    b.npoints = 1;
+    /* runs in parallel, at most one thread per run */
+    b.jobs = jobs > 0 ? jobs : md_ncpu();
+    if (b.jobs > pt->p.runs) b.jobs = (int)pt->p.runs;
+    b.resume = resume_dir != NULL;
+    b.fail_fast = 1;
+    b.program = "md run";
+    b.argc = argc;
+    b.argv = argv;
+    b.progress = 1;
+    rc = md_batch_run(&b);
+    if (rc == GV_ESTOPPED) {
+        fprintf(stderr, "md: stopped by signal %d; checkpoint in %s/checkpoint; continue with "
+                        "md run --resume %s\n",
+                md_stop_signal(), outdir, outdir);
+        goto done;
+    }
     if (rc) goto done;
-    long unsettled = md_result_unsettled(&res);
+    long unsettled = md_result_unsettled(&pt->res);
     if (unsettled > 0)
         fprintf(stderr,
                 "md: warning: in %ld of %ld runs the pile had not settled (y_cm still moving by "
                 ">= relax_tol = %g cm per chunk) after relax_max_steps = %ld steps; y_cm_rest "
                 "and y_exp carry that bias (summary: relax_settled = false)\n",
-                unsettled, res.runs, p.relax_tol, p.relax_max_steps);
-    gv_provenance pv = {"md run", argc, argv, sc, GV_USE_MD};
-    summary = md_summary_json(&res, &pv);
-    if (!summary) {
-        rc = GV_ENOMEM;
-        goto done;
-    }
-    json_text = gv_json_print(summary);
-    if (!json_text) {
-        rc = GV_FAIL(GV_ENOMEM, "out of memory printing the summary");
-        goto done;
-    }
-    rc = gv_mkdir(outdir);
-    if (rc) goto done;
-    char path[4200];
-    snprintf(path, sizeof path, "%s/fields.csv", outdir);
-    rc = md_write_fields(&res, &pv, path);
-    if (rc) goto done;
-    snprintf(path, sizeof path, "%s/summary.csv", outdir);
-    rc = md_write_summary_csv(&res, &pv, path);
-    if (rc) goto done;
-    snprintf(path, sizeof path, "%s/summary.json", outdir);
-    size_t tl = strlen(json_text);
-    char *with_nl = malloc(tl + 2);
-    if (!with_nl) {
-        rc = GV_FAIL(GV_ENOMEM, "out of memory");
-        goto done;
-    }
-    memcpy(with_nl, json_text, tl);
-    with_nl[tl] = '\n';
-    with_nl[tl + 1] = '\0';
-    rc = gv_write_text_atomic(path, with_nl);
-    free(with_nl);
-    if (rc) goto done;
+                unsettled, pt->res.runs, pt->p.relax_tol, pt->p.relax_max_steps);
     if (json)
-        printf("%s\n", json_text);
+        printf("%s\n", pt->json_text);
     else if (!quiet) {
-        md_print_summary(stdout, &res);
+        md_print_summary(stdout, &pt->res);
         printf("  wrote %s/fields.csv, %s/summary.csv and %s/summary.json\n", outdir, outdir,
                outdir);
     }
 done:
-    free(json_text);
-    cJSON_Delete(summary);
-    md_result_free(&res);
+    md_batch_free_points(pt, pt ? 1 : 0);
     gv_scene_free(sc);
     return rc;
 }
@@ -432,6 +467,7 @@ int main(int argc, char **argv)
     else
         rc = GV_FAIL(GV_EINVAL, "unknown command '%s' (expected run or bench; see md --help)",
                      argv[1]);
+    if (rc == GV_ESTOPPED && md_stop_signal()) return 128 + md_stop_signal(); /* 130, 143 */
     if (rc) return gv_report(stderr, "md", rc);
     return 0;
 }

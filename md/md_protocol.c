@@ -120,6 +120,10 @@ typedef struct {
 static int checkpoint(run_ctx *c)
 {
     if (!c->ctl || !c->ctl->ckpt_path) return GV_OK;
+    if (c->ctl->prepare) {
+        int rc = c->ctl->prepare(c->ctl->prepare_arg);
+        if (rc) return rc;
+    }
     int rc = md_checkpoint_save(c->ctl->ckpt_path, c->p, c->seed, c->sys, c->st, c->ob);
     c->last_ckpt = gv_now();
     return rc;

@@ -1,0 +1,362 @@
+/* md_batch.c: the runs of one or many points on worker threads, with checkpoints (see
+ * md_batch.h). */
+#define _POSIX_C_SOURCE 200809L
+#include "md_batch.h"
+
+#include <errno.h>
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "gv_error.h"
+#include "gv_output.h"
+
+/* One task: run k of point `pt`. */
+typedef struct {
+    size_t pt;
+    long k;
+    volatile long steps; /* progress of this task, written by its worker only */
+} task;
+
+typedef struct {
+    md_batch *b;
+    task *tasks;
+    size_t ntasks, next; /* next task to hand out */
+    size_t running;      /* workers still running */
+    int first_rc;        /* first failure (fail_fast) or stop */
+    volatile int cancel;
+    pthread_mutex_t lock;
+    pthread_cond_t idle; /* a worker finished */
+} pool;
+
+int md_ncpu(void)
+{
+    long n = sysconf(_SC_NPROCESSORS_ONLN);
+    return n >= 1 ? (int)(n > 4096 ? 4096 : n) : 1;
+}
+
+/* path = dir/name (GV_EINVAL when too long). */
+static int join(char *out, size_t cap, const char *dir, const char *name)
+{
+    int w = snprintf(out, cap, "%s/%s", dir, name);
+    if (w < 0 || (size_t)w >= cap)
+        return GV_FAIL(GV_EINVAL, "path '%s/%s' is too long", dir, name);
+    return GV_OK;
+}
+
+/* See md_batch.h. */
+int md_write_scene(const gv_scene *sc, const char *path, const char *comment)
+{
+    size_t cap = 4096, len = 0;
+    char *text = malloc(cap);
+    if (!text) return GV_FAIL(GV_ENOMEM, "out of memory");
+    len += (size_t)snprintf(text, cap, "# %s\n", comment);
+    for (size_t i = 0; i < gv_scene_size(sc); i++) {
+        const gv_key *k = gv_scene_key(sc, i);
+        const char *v = gv_scene_value(sc, i);
+        if (!v || !(k->use & GV_USE_MD)) continue;
+        size_t need = strlen(k->name) + strlen(v) + 8;
+        if (len + need >= cap) {
+            while (len + need >= cap) cap *= 2;
+            char *nt = realloc(text, cap);
+            if (!nt) {
+                free(text);
+                return GV_FAIL(GV_ENOMEM, "out of memory");
+            }
+            text = nt;
+        }
+        len += (size_t)snprintf(text + len, cap - len, "%s = %s\n", k->name, v);
+    }
+    int rc = gv_write_text_atomic(path, text);
+    free(text);
+    return rc;
+}
+
+/* Create the point's directory and DIR/checkpoint with its scene (idempotent). Runs under
+ * the pool lock: several runs of a point may call it at once. */
+typedef struct {
+    pool *pl;
+    size_t pt;
+} prep_arg;
+
+static int prepare_dir_locked(md_batch *b, size_t i)
+{
+    md_point *pt = &b->points[i];
+    char path[4200];
+    struct stat st;
+    int rc = GV_OK;
+    if (stat(pt->dir, &st) != 0) {
+        rc = gv_mkdir(pt->dir);
+        if (rc) return rc;
+        pt->made_dir = 1;
+    }
+    rc = join(path, sizeof path, pt->dir, "checkpoint");
+    if (rc) return rc;
+    if (stat(path, &st) == 0) return GV_OK;
+    rc = gv_mkdir(path);
+    if (rc) return rc;
+    rc = join(path, sizeof path, pt->dir, "checkpoint/scene");
+    if (rc) return rc;
+    char comment[600];
+    snprintf(comment, sizeof comment,
+             "scene of the run in this directory (written by %s; resume with md run --resume)",
+             b->program);
+    return md_write_scene(pt->scene, path, comment);
+}
+
+static int prepare_cb(void *arg)
+{
+    prep_arg *a = arg;
+    pthread_mutex_lock(&a->pl->lock);
+    int rc = prepare_dir_locked(a->pl->b, a->pt);
+    pthread_mutex_unlock(&a->pl->lock);
+    return rc;
+}
+
+/* Remove DIR/checkpoint and what is in it (only the files this program writes there). */
+static void remove_checkpoints(const md_point *pt)
+{
+    char path[4200];
+    for (long k = 0; k < pt->p.runs; k++) {
+        snprintf(path, sizeof path, "%s/checkpoint/run-%04ld.ckpt", pt->dir, k);
+        unlink(path);
+        snprintf(path, sizeof path, "%s/checkpoint/run-%04ld.done", pt->dir, k);
+        unlink(path);
+    }
+    snprintf(path, sizeof path, "%s/checkpoint/scene", pt->dir);
+    unlink(path);
+    snprintf(path, sizeof path, "%s/checkpoint", pt->dir);
+    rmdir(path);
+}
+
+/* Write fields.csv, summary.csv and summary.json of a finished point (summary.json last: its
+ * presence marks the point complete), then drop the checkpoints. */
+static int write_point(md_batch *b, md_point *pt)
+{
+    md_result_tally(&pt->res);
+    gv_provenance pv = {b->program, b->argc, b->argv, pt->scene, GV_USE_MD};
+    cJSON *summary = md_summary_json(&pt->res, &pv);
+    if (!summary) return GV_ENOMEM;
+    char *text = gv_json_print(summary);
+    cJSON_Delete(summary);
+    if (!text) return GV_FAIL(GV_ENOMEM, "out of memory printing the summary");
+    char path[4200];
+    int rc = gv_mkdir(pt->dir);
+    if (!rc) rc = join(path, sizeof path, pt->dir, "fields.csv");
+    if (!rc) rc = md_write_fields(&pt->res, &pv, path);
+    if (!rc) rc = join(path, sizeof path, pt->dir, "summary.csv");
+    if (!rc) rc = md_write_summary_csv(&pt->res, &pv, path);
+    if (!rc) rc = join(path, sizeof path, pt->dir, "summary.json");
+    if (!rc) rc = gv_write_line_atomic(path, text);
+    if (rc) {
+        free(text);
+        return rc;
+    }
+    pt->json_text = text;
+    pt->written = 1;
+    remove_checkpoints(pt);
+    return GV_OK;
+}
+
+/* Run one task: load its finished result, or run it (continuing from its checkpoint when
+ * resuming), and keep the result. */
+static int run_task(pool *pl, task *t)
+{
+    md_batch *b = pl->b;
+    md_point *pt = &b->points[t->pt];
+    const md_params *p = &pt->p;
+    uint64_t seed = md_run_seed(p->seed, t->k);
+    char ckpt[4200], done[4200];
+    snprintf(ckpt, sizeof ckpt, "%s/checkpoint/run-%04ld.ckpt", pt->dir, t->k);
+    snprintf(done, sizeof done, "%s/checkpoint/run-%04ld.done", pt->dir, t->k);
+    if (strlen(pt->dir) > 4000) return GV_FAIL(GV_EINVAL, "-o %s: too long", pt->dir);
+    md_run_result *out = &pt->res.run[t->k];
+    struct stat st;
+    if (b->resume && stat(done, &st) == 0) return md_run_result_load(done, p, seed, out, pt->res.ncell);
+    prep_arg pa = {pl, t->pt};
+    md_run_control ctl;
+    memset(&ctl, 0, sizeof ctl);
+    int rc = md_run_control_env(&ctl);
+    if (rc) return rc;
+    ctl.ckpt_path = ckpt;
+    ctl.interval = p->checkpoint_seconds;
+    ctl.resume = b->resume;
+    ctl.prepare = prepare_cb;
+    ctl.prepare_arg = &pa;
+    ctl.cancel = &pl->cancel;
+    ctl.steps_done = &t->steps;
+    ctl.run_index = t->k;
+    rc = md_protocol_exec(p, seed, out, pt->res.ncell, &ctl);
+    if (rc) return rc;
+    if (p->checkpoint_seconds > 0) {
+        /* the finished run survives a later kill of its siblings */
+        rc = prepare_cb(&pa);
+        if (!rc) rc = md_run_result_save(done, p, seed, out, pt->res.ncell);
+        if (rc) return rc;
+    }
+    unlink(ckpt);
+    return GV_OK;
+}
+
+static void *worker(void *arg)
+{
+    pool *pl = arg;
+    md_batch *b = pl->b;
+    pthread_mutex_lock(&pl->lock);
+    for (;;) {
+        if (pl->next >= pl->ntasks || pl->cancel || md_stop_signal()) break;
+        task *t = &pl->tasks[pl->next++];
+        md_point *pt = &b->points[t->pt];
+        if (pt->status != GV_OK) continue; /* a sibling run failed: skip the rest */
+        pthread_mutex_unlock(&pl->lock);
+        int rc = run_task(pl, t);
+        char msg[1024];
+        snprintf(msg, sizeof msg, "%s", gv_errmsg());
+        pthread_mutex_lock(&pl->lock);
+        if (rc == GV_ESTOPPED) {
+            if (!pl->first_rc) pl->first_rc = rc;
+            /* a cancelled run is not the cause of the failure */
+            if (!pl->cancel) snprintf(pt->err, sizeof pt->err, "%s", msg);
+            continue;
+        }
+        if (rc) {
+            if (pt->status == GV_OK) {
+                pt->status = rc;
+                snprintf(pt->err, sizeof pt->err, "%s", msg);
+            }
+            if (!pl->first_rc || pl->first_rc == GV_ESTOPPED) pl->first_rc = rc;
+            if (b->fail_fast) pl->cancel = 1;
+            continue;
+        }
+        if (--pt->remaining == 0 && pt->status == GV_OK) {
+            rc = write_point(b, pt);
+            if (!rc && b->point_done) rc = b->point_done(b, t->pt);
+            if (rc) {
+                pt->status = rc;
+                snprintf(pt->err, sizeof pt->err, "%s", gv_errmsg());
+                if (!pl->first_rc || pl->first_rc == GV_ESTOPPED) pl->first_rc = rc;
+                if (b->fail_fast) pl->cancel = 1;
+            }
+        }
+    }
+    pl->running--;
+    pthread_cond_signal(&pl->idle);
+    pthread_mutex_unlock(&pl->lock);
+    return NULL;
+}
+
+/* See md_batch.h. */
+int md_batch_run(md_batch *b)
+{
+    pool pl;
+    memset(&pl, 0, sizeof pl);
+    pl.b = b;
+    size_t ntask = 0;
+    double total = 0;
+    for (size_t i = 0; i < b->npoints; i++) {
+        md_point *pt = &b->points[i];
+        pt->status = GV_OK;
+        pt->err[0] = '\0';
+        if (pt->skip) continue;
+        int rc = md_result_alloc(&pt->res, &pt->p);
+        if (rc) return rc;
+        pt->remaining = pt->p.runs;
+        ntask += (size_t)pt->p.runs;
+        total += (double)pt->p.runs *
+                 ((double)pt->p.relax_steps + (double)md_cycle_steps(&pt->p, pt->p.transient_cycles) +
+                  (double)md_cycle_steps(&pt->p, pt->p.measure_cycles));
+    }
+    if (ntask == 0) return GV_OK;
+    pl.tasks = calloc(ntask, sizeof *pl.tasks);
+    pthread_t *th = calloc((size_t)(b->jobs > 0 ? b->jobs : 1), sizeof *th);
+    if (!pl.tasks || !th) {
+        free(pl.tasks);
+        free(th);
+        return GV_FAIL(GV_ENOMEM, "out of memory for %zu tasks", ntask);
+    }
+    for (size_t i = 0, t = 0; i < b->npoints; i++)
+        for (long k = 0; !b->points[i].skip && k < b->points[i].p.runs; k++) {
+            pl.tasks[t].pt = i;
+            pl.tasks[t++].k = k;
+        }
+    pl.ntasks = ntask;
+    pthread_mutex_init(&pl.lock, NULL);
+    pthread_cond_init(&pl.idle, NULL);
+    int nth = b->jobs > 0 ? b->jobs : 1;
+    if ((size_t)nth > ntask) nth = (int)ntask;
+    gv_progress prog;
+    if (b->progress) gv_progress_start(&prog, b->program, total);
+    md_stop_install(1);
+    int started = 0, rc = GV_OK;
+    pthread_mutex_lock(&pl.lock);
+    for (int i = 0; i < nth; i++) {
+        if (pthread_create(&th[i], NULL, worker, &pl) != 0) {
+            rc = GV_FAIL(GV_ENOMEM, "cannot start worker thread %d of %d", i + 1, nth);
+            pl.cancel = 1;
+            break;
+        }
+        started++;
+        pl.running++;
+    }
+    /* the main thread draws the progress bar until every worker is done */
+    while (pl.running > 0) {
+        struct timespec ts;
+        clock_gettime(CLOCK_REALTIME, &ts);
+        ts.tv_nsec += 250000000L;
+        if (ts.tv_nsec >= 1000000000L) {
+            ts.tv_sec++;
+            ts.tv_nsec -= 1000000000L;
+        }
+        pthread_cond_timedwait(&pl.idle, &pl.lock, &ts);
+        if (b->progress) {
+            double done = 0;
+            for (size_t t = 0; t < ntask; t++) done += (double)pl.tasks[t].steps;
+            gv_progress_update(&prog, done);
+        }
+    }
+    pthread_mutex_unlock(&pl.lock);
+    for (int i = 0; i < started; i++) pthread_join(th[i], NULL);
+    md_stop_install(0);
+    if (b->progress) gv_progress_finish(&prog);
+    if (!rc) rc = pl.first_rc;
+    if (!rc && md_stop_signal()) rc = GV_ESTOPPED;
+    /* a failure that is not a stop leaves no checkpoint directory of a failed point behind
+     * in md run (fail_fast): resuming would only fail again */
+    if (rc && rc != GV_ESTOPPED && b->fail_fast)
+        for (size_t i = 0; i < b->npoints; i++) {
+            remove_checkpoints(&b->points[i]);
+            if (b->points[i].made_dir) rmdir(b->points[i].dir);
+        }
+    /* the message of the first failure, for the caller's report */
+    if (rc && rc != GV_ESTOPPED)
+        for (size_t i = 0; i < b->npoints; i++)
+            if (b->points[i].status != GV_OK) {
+                GV_FAIL(b->points[i].status, "%s", b->points[i].err);
+                break;
+            }
+    if (rc == GV_ESTOPPED)
+        GV_FAIL(GV_ESTOPPED, "stopped by signal %d; checkpoints written", md_stop_signal());
+    pthread_cond_destroy(&pl.idle);
+    pthread_mutex_destroy(&pl.lock);
+    free(pl.tasks);
+    free(th);
+    return rc;
+}
+
+/* See md_batch.h. */
+void md_batch_free_points(md_point *pts, size_t n)
+{
+    if (!pts) return;
+    for (size_t i = 0; i < n; i++) {
+        md_result_free(&pts[i].res);
+        free(pts[i].json_text);
+        free(pts[i].dir);
+        free(pts[i].name);
+        gv_scene_free(pts[i].scene);
+    }
+    free(pts);
+}

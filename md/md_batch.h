@@ -1,0 +1,70 @@
+/* md_batch.h: many runs at once. A batch is a list of points (a scene each, with its own
+ * output directory); every run of every point is a task, and worker threads take the tasks
+ * in order. `md run` is a batch of one point, `md sweep` one of many.
+ *
+ * Results do not depend on the number of threads: a run depends only on its parameters and
+ * seed, a point's statistics are taken over its runs in run order once all are done, and
+ * every output is written from those alone.
+ *
+ * Checkpoints: run k of a point keeps DIR/checkpoint/run-K.ckpt (the run's whole state,
+ * written every checkpoint_seconds and when stopped by SIGINT/SIGTERM) and, once finished,
+ * DIR/checkpoint/run-K.done (its result). DIR/checkpoint/scene holds the point's scene.
+ * When the point's outputs (fields.csv, summary.csv, then summary.json) are written, the
+ * checkpoint directory is removed. A batch started with `resume` loads finished runs and
+ * continues unfinished ones from their checkpoints.
+ */
+#ifndef MD_BATCH_H
+#define MD_BATCH_H
+
+#include "md.h"
+
+typedef struct md_batch md_batch;
+
+/* One point of a batch. The caller fills the first block; the batch fills the rest. */
+typedef struct {
+    md_params p;     /* parameters (validated) */
+    char *dir;       /* output directory (malloc'd by the caller) */
+    char *name;      /* name in messages and tables (malloc'd by the caller) */
+    gv_scene *scene; /* the point's scene, for provenance and DIR/checkpoint/scene */
+    int skip;        /* 1: complete already, not run */
+    /* filled by the batch */
+    md_result res;     /* the runs (freed by md_batch_free_points) */
+    long remaining;    /* runs not yet finished */
+    int status;        /* GV_OK, or the first failure of one of its runs */
+    char err[1024];    /* message of that failure */
+    int written;       /* outputs written */
+    char *json_text;   /* the summary JSON as written (md run prints it) */
+    int made_dir;      /* the batch created dir */
+} md_point;
+
+struct md_batch {
+    md_point *points;
+    size_t npoints;
+    int jobs;      /* worker threads (>= 1) */
+    int resume;    /* 1: use the run results and checkpoints found in the point directories */
+    int fail_fast; /* 1: the first failure cancels every other run (md run) */
+    /* provenance of the outputs */
+    const char *program;
+    int argc;
+    char **argv;
+    /* called (under the batch's lock) after a point's outputs are written; may be NULL */
+    int (*point_done)(md_batch *b, size_t i);
+    void *user;
+    int progress; /* 1: progress bar on stderr (when it is a terminal) */
+};
+
+/* Run every task. GV_OK when every point was written; GV_ESTOPPED after a stop request
+ * (checkpoints written); otherwise the first failure (points that failed keep their status
+ * and message; with fail_fast their checkpoint directories are removed). */
+int md_batch_run(md_batch *b);
+
+/* Free what the batch allocated in the points (results, JSON text), and dir, name, scene. */
+void md_batch_free_points(md_point *pts, size_t n);
+
+/* The number of online processors (at least 1). */
+int md_ncpu(void);
+
+/* Write the point's scene (every md key with a value, as key = value lines) to path. */
+int md_write_scene(const gv_scene *sc, const char *path, const char *comment);
+
+#endif
