@@ -13,6 +13,7 @@
 #include "gv_output.h"
 #include "md.h"
 #include "md_batch.h"
+#include "md_sweep.h"
 #include "md_bench.h"
 
 /* Top-level usage. */
@@ -342,6 +343,217 @@ done:
     return rc;
 }
 
+/* Usage of `md sweep`. */
+static void usage_sweep(FILE *out)
+{
+    fprintf(out,
+            "usage: md sweep SWEEP [-o DIR] [--jobs N] [--json] [--quiet]\n"
+            "       mpirun -np R md sweep SWEEP -o DIR [--jobs N]\n"
+            "\n"
+            "Run every point of a sweep file and collect the results.\n"
+            "\n"
+            "SWEEP is a scene file in which a key may hold a comma-separated list (an axis; the\n"
+            "points are the product of the axes, the first axis varying slowest), followed\n"
+            "optionally by a [points] table of explicit points:\n"
+            "\n"
+            "    N = 50\n"
+            "    f = 20, 50, 100\n"
+            "    x = 0.5, 1, 2          # x = A f: md runs A = x / f\n"
+            "    [points]               # optional; the first line names the columns\n"
+            "    name, mu, ks\n"
+            "    smooth, 0, 0\n"
+            "    rough, 0.5, 1e4\n"
+            "\n"
+            "With both, every axis combination is taken with every row. Point i gets the seed\n"
+            "md_point_seed(seed, i), so no two points share runs. Point NAME (the name column,\n"
+            "or the varying keys and values: f20_x0.5) writes DIR/NAME/scene (runnable by md\n"
+            "run), fields.csv, summary.csv and summary.json; DIR/sweep.csv (name, seed and the\n"
+            "summary.csv columns without the timing one) is rewritten atomically as points\n"
+            "finish and depends only on the results, not on --jobs or the number of ranks.\n"
+            "\n"
+            "  -o DIR     output directory (default: sweep)\n"
+            "  --jobs N   worker threads (default: all cores; under mpirun: cores / local ranks);\n"
+            "             every run of every point is one task\n"
+            "  --json     print a JSON summary of the points on stdout\n"
+            "  --quiet    no summary on stdout\n"
+            "\n"
+            "Rerunning the same command skips complete points, continues interrupted ones from\n"
+            "their checkpoints (checkpoint_seconds) and refuses a DIR whose point scenes differ\n"
+            "from the sweep file's. SIGINT/SIGTERM write checkpoints and exit 130/143. Under\n"
+            "mpirun (a build with MPI) the unfinished points are dealt out over the ranks.\n"
+            "Every point is validated before anything is written; bad input exits 2.\n");
+}
+
+#ifdef GV_HAVE_MPI
+#include <mpi.h>
+#endif
+
+/* Started by mpirun (Open MPI, or a PMI launcher)? Only then is MPI initialised, so that a
+ * plain `md sweep` pays nothing for it. */
+static int under_mpirun(void)
+{
+    return getenv("OMPI_COMM_WORLD_SIZE") || getenv("PMI_SIZE") || getenv("PMIX_RANK");
+}
+
+/* `md sweep`. */
+static int cmd_sweep(int argc, char **argv)
+{
+    const char *path = NULL, *outdir = "sweep";
+    int json = 0, quiet = 0, jobs = 0, rc = GV_OK;
+    for (int i = 2; i < argc; i++)
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            usage_sweep(stdout);
+            return GV_OK;
+        }
+    for (int i = 2; i < argc && !rc; i++) {
+        const char *a = argv[i];
+        if (!strcmp(a, "--json"))
+            json = 1;
+        else if (!strcmp(a, "--quiet"))
+            quiet = 1;
+        else if (!strcmp(a, "-o") || !strcmp(a, "--jobs")) {
+            if (i + 1 >= argc) return GV_FAIL(GV_EINVAL, "%s needs a value", a);
+            if (!strcmp(a, "-o"))
+                outdir = argv[++i];
+            else
+                rc = parse_jobs(argv[++i], &jobs);
+        } else if (a[0] == '-' && a[1] != '\0')
+            rc = GV_FAIL(GV_EINVAL, "unknown option '%s' (see md sweep --help)", a);
+        else if (path)
+            rc = GV_FAIL(GV_EINVAL, "more than one sweep file: '%s' and '%s'", path, a);
+        else
+            path = a;
+    }
+    if (rc) return rc;
+    if (!path) return GV_FAIL(GV_EINVAL, "md sweep needs a sweep file (see md sweep --help)");
+    {
+        md_run_control probe;
+        rc = md_run_control_env(&probe);
+        if (rc) return rc;
+    }
+    int rank = 0, size = 1, mpi = 0;
+#ifdef GV_HAVE_MPI
+    if (under_mpirun()) {
+        int provided;
+        if (MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided) != MPI_SUCCESS)
+            return GV_FAIL(GV_ELIB, "MPI_Init_thread failed");
+        mpi = 1;
+        MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+        MPI_Comm_size(MPI_COMM_WORLD, &size);
+    }
+#else
+    if (under_mpirun())
+        fprintf(stderr, "md: warning: started by mpirun, but this md was built without MPI: "
+                        "every rank runs the whole sweep\n");
+#endif
+    md_sweep sw;
+    rc = md_sweep_load(&sw, path, outdir, "md sweep", argc, argv);
+    if (rc) goto finish;
+    /* deal the unfinished points out over the ranks (every rank sees the same list: the
+     * barrier keeps any rank from finishing a point before all have looked) */
+    size_t todo = 0;
+    for (size_t i = 0; i < sw.npoints; i++)
+        if (!sw.points[i].skip) {
+            if ((long)(todo % (size_t)size) != rank) sw.points[i].skip = 2; /* another rank's */
+            todo++;
+        }
+#ifdef GV_HAVE_MPI
+    if (mpi) MPI_Barrier(MPI_COMM_WORLD);
+#endif
+    rc = md_sweep_prepare(&sw);
+    if (!rc && rank == 0) rc = md_sweep_write_table(&sw);
+    if (rc) goto free_sweep;
+    md_batch b;
+    memset(&b, 0, sizeof b);
+    b.points = sw.points;
+    b.npoints = sw.npoints;
+    if (jobs > 0)
+        b.jobs = jobs;
+    else {
+        const char *local = getenv("OMPI_COMM_WORLD_LOCAL_SIZE");
+        int per = local ? atoi(local) : (mpi ? size : 1);
+        b.jobs = md_ncpu() / (per > 0 ? per : 1);
+        if (b.jobs < 1) b.jobs = 1;
+    }
+    b.resume = 1;
+    b.fail_fast = 0;
+    b.program = "md sweep";
+    b.argc = argc;
+    b.argv = argv;
+    b.point_done = md_sweep_point_done;
+    b.user = &sw;
+    b.progress = rank == 0;
+    rc = md_batch_run(&b);
+    int stopped = rc == GV_ESTOPPED;
+    size_t failed = 0, ran = 0;
+    for (size_t i = 0; i < sw.npoints; i++) {
+        md_point *pt = &sw.points[i];
+        if (pt->skip) continue;
+        ran++;
+        if (pt->status != GV_OK) {
+            failed++;
+            fprintf(stderr, "md: point %s failed: %s\n", pt->name, pt->err);
+        }
+    }
+#ifdef GV_HAVE_MPI
+    if (mpi && !stopped) MPI_Barrier(MPI_COMM_WORLD);
+#endif
+    if (rank == 0 && !stopped) {
+        int rc2 = md_sweep_write_table(&sw);
+        if (!rc) rc = rc2;
+    }
+    size_t complete = 0;
+    for (size_t i = 0; i < sw.npoints; i++) complete += sw.rows[i] != NULL;
+    if (stopped)
+        fprintf(stderr, "md: stopped by signal %d; checkpoints written; rerun the same command "
+                        "to continue\n", md_stop_signal());
+    if (rank == 0 && !stopped && json) {
+        cJSON *o = cJSON_CreateObject(), *arr = cJSON_CreateArray();
+        if (o && arr) {
+            cJSON_AddStringToObject(o, "dir", outdir);
+            cJSON_AddNumberToObject(o, "points", (double)sw.npoints);
+            cJSON_AddNumberToObject(o, "complete", (double)complete);
+            cJSON_AddNumberToObject(o, "skipped", (double)sw.nskipped);
+            cJSON_AddNumberToObject(o, "ranks", size);
+            cJSON_AddNumberToObject(o, "jobs", b.jobs);
+            cJSON_AddItemToObject(o, "list", arr);
+            for (size_t i = 0; i < sw.npoints; i++) {
+                cJSON *e = cJSON_CreateObject();
+                if (!e) break;
+                cJSON_AddStringToObject(e, "name", sw.points[i].name);
+                char seed[32];
+                snprintf(seed, sizeof seed, "%llu", (unsigned long long)sw.seeds[i]);
+                cJSON_AddStringToObject(e, "seed", seed);
+                const char *status = sw.rows[i] ? (sw.points[i].skip == 1 ? "skipped" : "done")
+                                     : sw.points[i].status != GV_OK ? "failed" : "missing";
+                cJSON_AddStringToObject(e, "status", status);
+                if (sw.points[i].status != GV_OK)
+                    cJSON_AddStringToObject(e, "error", sw.points[i].err);
+                cJSON_AddItemToArray(arr, e);
+            }
+            char *t = gv_json_print(o);
+            if (t) printf("%s\n", t);
+            free(t);
+        }
+        cJSON_Delete(o);
+        if (!arr || !o) cJSON_Delete(arr);
+    } else if (rank == 0 && !stopped && !quiet) {
+        printf("md sweep: %zu points, %zu complete (%zu already before this run)%s%s; "
+               "%s/sweep.csv\n",
+               sw.npoints, complete, sw.nskipped, failed ? ", failed on rank 0: " : "",
+               failed ? "see above" : "", outdir);
+    }
+    (void)ran;
+free_sweep:
+    md_sweep_free(&sw);
+finish:
+#ifdef GV_HAVE_MPI
+    if (mpi) MPI_Finalize();
+#endif
+    (void)mpi;
+    return rc;
+}
+
 /* Steps per timed window for P particle-steps at N particles: P/N, at least 10 (P/N was 0 for
  * N = 5000 with P < 5000, which divided by zero in the timing). */
 static long bench_steps(long pst, long n)
@@ -464,8 +676,10 @@ int main(int argc, char **argv)
         rc = cmd_run(argc, argv);
     else if (!strcmp(argv[1], "bench"))
         rc = cmd_bench(argc, argv);
+    else if (!strcmp(argv[1], "sweep"))
+        rc = cmd_sweep(argc, argv);
     else
-        rc = GV_FAIL(GV_EINVAL, "unknown command '%s' (expected run or bench; see md --help)",
+        rc = GV_FAIL(GV_EINVAL, "unknown command '%s' (expected run, sweep or bench; see md --help)",
                      argv[1]);
     if (rc == GV_ESTOPPED && md_stop_signal()) return 128 + md_stop_signal(); /* 130, 143 */
     if (rc) return gv_report(stderr, "md", rc);

@@ -1,0 +1,57 @@
+/* md_sweep.h: parameter sweeps (`md sweep`).
+ *
+ * A sweep file is a scene file in which
+ *   - any key may hold a comma-separated list of values: each such key is an axis, and the
+ *     points are the product of the axes, the first axis in the file varying slowest;
+ *   - an optional [points] section lists explicit points as a table: its first line names
+ *     the columns (scene keys, and optionally `name`), each further line is one point. With
+ *     axes as well, every axis combination is taken with every row.
+ * A key may be an axis or a column or a single value, not two of these. Point i (0-based, in
+ * the order above) runs with seed = md_point_seed(seed, i), seed being the point's `seed`
+ * value (so every point's runs are independent of every other point's). Its name is the
+ * `name` column, or the varying keys and values joined as KEYVALUE_KEYVALUE (e.g.
+ * f20_x0.5; "point" when nothing varies). Point i writes DIR/NAME/: scene (its full scene,
+ * runnable by `md run`), fields.csv, summary.csv and summary.json; DIR/sweep.csv collects the
+ * completed points in point order (the columns of summary.csv after name and seed, without
+ * the timing column, so the file depends only on the results).
+ *
+ * A rerun with the same sweep file and DIR skips the complete points (summary.json present
+ * and the same scene) and continues the others from their checkpoints. A point directory
+ * whose scene differs from the sweep's point is refused (the sweep file changed: use a new
+ * DIR).
+ */
+#ifndef MD_SWEEP_H
+#define MD_SWEEP_H
+
+#include "md_batch.h"
+
+typedef struct {
+    md_point *points;
+    size_t npoints;
+    uint64_t *seeds; /* the seed of each point */
+    char **scene_text; /* the text of DIR/NAME/scene of each point */
+    char *dir;
+    char **rows;       /* sweep.csv row of each completed point (NULL: not complete) */
+    char *header;      /* sweep.csv header line */
+    size_t nskipped;   /* complete before this run */
+} md_sweep;
+
+/* Parse and validate the sweep file at `path` into sw for output directory `dir`, checking
+ * every point's parameters and the existing point directories. Nothing is written. GV_EINVAL
+ * naming the line or point for bad input. */
+int md_sweep_load(md_sweep *sw, const char *path, const char *dir, const char *program,
+                  int argc, char **argv);
+void md_sweep_free(md_sweep *sw);
+
+/* Create DIR and the point directories with their scene files, for the points this process
+ * runs (skip == 0). */
+int md_sweep_prepare(md_sweep *sw);
+
+/* Rewrite DIR/sweep.csv from the completed points (atomically, under an advisory lock on
+ * DIR/.sweep.lock so that processes sharing DIR take turns). */
+int md_sweep_write_table(md_sweep *sw);
+
+/* md_batch.point_done for sweeps: note the point's row and rewrite sweep.csv. */
+int md_sweep_point_done(md_batch *b, size_t i);
+
+#endif
