@@ -66,6 +66,7 @@ md_system *md_system_alloc(const md_params *p)
         goto nomem;
     for (size_t i = 0; i < n; i++) sys->id[i] = (uint32_t)i;
     sys->cut = 2 * md_radius_max(p) + p->skin;
+    sys->threads = 1;
     return sys;
 nomem:
     md_system_free(sys);
@@ -77,6 +78,7 @@ nomem:
 void md_system_free(md_system *sys)
 {
     if (!sys) return;
+    md_threads_free(sys);
     double *arrays[] = {sys->x, sys->y,     sys->vx,     sys->vy,     sys->fx, sys->fy, sys->r,
                         sys->m, sys->inv_m, sys->ds_bot, sys->ds_top, sys->x0, sys->y0};
     for (size_t k = 0; k < sizeof arrays / sizeof arrays[0]; k++) free(arrays[k]);

@@ -1,0 +1,221 @@
+/* md_threads.c: the worker pool of the threaded per-particle loops (md.h, "threads").
+ *
+ * A system with threads = T > 1 owns a pool of T - 1 POSIX threads, started the first time a
+ * threaded loop runs and joined by md_system_free (or restarted when T changes). A task
+ * fn(ctx, t, T) is handed over and collected by one barrier: the caller publishes fn and
+ * ctx, passes the barrier, runs part 0, and passes the barrier again when every part is done;
+ * the workers wait at the same barrier in a loop. Tasks use the same barrier between their
+ * phases (md_threads_barrier). The force loop needs three barrier passes per evaluation and
+ * each integrator update two, so a pass has to cost microseconds, not the tens of
+ * microseconds of a sleeping thread's wake-up: a waiter spins on the barrier's generation
+ * (C11 atomics) for up to MD_SPIN polls (~ 0.1 ms) before it sleeps on a condition variable.
+ * Between the steps of a run the workers therefore stay awake through the short serial parts
+ * (the neighbour-list displacement test), and sleep through long ones (a list rebuild, the
+ * observers, the end of the run). With more threads than cores a spinning waiter can hold the
+ * core of the thread it waits for; the spin is bounded, so this costs time, never progress.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "md.h"
+
+#include <pthread.h>
+#include <stdatomic.h>
+#include <stdlib.h>
+
+/* Polls of the barrier's generation before a waiter sleeps. */
+#define MD_SPIN 4000
+
+/* One spin-wait hint (x86 PAUSE: lets the sibling hyperthread run, saves power). */
+static inline void cpu_relax(void)
+{
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+    __builtin_ia32_pause();
+#endif
+}
+
+/* A reusable barrier for `n` threads: the last to arrive resets the count and advances the
+ * generation; the others wait for the generation to change. */
+typedef struct {
+    atomic_uint arrived;
+    atomic_uint gen;
+    atomic_uint n; /* atomic: lowered while workers wait if a start fails */
+    pthread_mutex_t mu;
+    pthread_cond_t cv;
+} md_barrier;
+
+typedef struct md_pool md_pool;
+
+typedef struct {
+    md_pool *pool;
+    int t;
+} md_worker;
+
+struct md_pool {
+    int nt;         /* threads, the caller included; 0 while no workers run */
+    md_barrier bar; /* valid while nt > 0 */
+    md_task_fn fn;  /* the current task (written by the caller before the start barrier) */
+    void *ctx;
+    int quit;
+    pthread_t *tid;
+    md_worker *arg;
+    void *scratch; /* md_threads_scratch (kept across restarts of the workers) */
+    size_t scratch_bytes;
+};
+
+/* Wait at the barrier (every one of its n threads calls this once per round). Memory written
+ * by any thread before its call is visible to every thread after the call returns: the
+ * arrivals are read-modify-writes of one counter (acq_rel), and the release of the
+ * generation (release) is read by the waiters (acquire), or ordered by the mutex. */
+static void barrier_wait(md_barrier *b)
+{
+    const unsigned g = atomic_load_explicit(&b->gen, memory_order_acquire);
+    if (atomic_fetch_add_explicit(&b->arrived, 1, memory_order_acq_rel) + 1 ==
+        atomic_load_explicit(&b->n, memory_order_acquire)) {
+        atomic_store_explicit(&b->arrived, 0, memory_order_relaxed);
+        pthread_mutex_lock(&b->mu);
+        atomic_store_explicit(&b->gen, g + 1, memory_order_release);
+        pthread_cond_broadcast(&b->cv);
+        pthread_mutex_unlock(&b->mu);
+        return;
+    }
+    for (int s = 0; s < MD_SPIN; s++) {
+        if (atomic_load_explicit(&b->gen, memory_order_acquire) != g) return;
+        cpu_relax();
+    }
+    pthread_mutex_lock(&b->mu);
+    while (atomic_load_explicit(&b->gen, memory_order_acquire) == g)
+        pthread_cond_wait(&b->cv, &b->mu);
+    pthread_mutex_unlock(&b->mu);
+}
+
+/* A worker: wait for a task, run its part, report at the barrier; until told to quit. */
+static void *worker_main(void *arg)
+{
+    const md_worker *w = arg;
+    md_pool *pl = w->pool;
+    for (;;) {
+        barrier_wait(&pl->bar);
+        if (pl->quit) break;
+        pl->fn(pl->ctx, w->t, pl->nt);
+        barrier_wait(&pl->bar);
+    }
+    return NULL;
+}
+
+/* Stop and join the workers (the pool struct and its scratch stay). */
+static void pool_stop(md_pool *pl)
+{
+    if (pl->nt <= 0) return;
+    pl->quit = 1;
+    barrier_wait(&pl->bar);
+    for (int t = 1; t < pl->nt; t++) pthread_join(pl->tid[t], NULL);
+    pthread_mutex_destroy(&pl->bar.mu);
+    pthread_cond_destroy(&pl->bar.cv);
+    free(pl->tid);
+    free(pl->arg);
+    pl->tid = NULL;
+    pl->arg = NULL;
+    pl->nt = 0;
+    pl->quit = 0;
+}
+
+/* Start nt - 1 workers. 0, or -1 (nothing left running). */
+static int pool_start(md_pool *pl, int nt)
+{
+    pl->tid = calloc((size_t)nt, sizeof *pl->tid);
+    pl->arg = calloc((size_t)nt, sizeof *pl->arg);
+    if (!pl->tid || !pl->arg) goto fail;
+    if (pthread_mutex_init(&pl->bar.mu, NULL)) goto fail;
+    if (pthread_cond_init(&pl->bar.cv, NULL)) {
+        pthread_mutex_destroy(&pl->bar.mu);
+        goto fail;
+    }
+    atomic_init(&pl->bar.arrived, 0);
+    atomic_init(&pl->bar.gen, 0);
+    atomic_init(&pl->bar.n, (unsigned)nt);
+    pl->quit = 0;
+    int started = 1;
+    for (; started < nt; started++) {
+        pl->arg[started] = (md_worker){pl, started};
+        if (pthread_create(&pl->tid[started], NULL, worker_main, &pl->arg[started])) break;
+    }
+    pl->nt = nt;
+    if (started == nt) return 0;
+    /* some workers run: let exactly those quit (a barrier of the caller and them) */
+    atomic_store_explicit(&pl->bar.n, (unsigned)started, memory_order_release);
+    pl->nt = started;
+    pool_stop(pl);
+fail:
+    free(pl->tid);
+    free(pl->arg);
+    pl->tid = NULL;
+    pl->arg = NULL;
+    pl->nt = 0;
+    return -1;
+}
+
+/* The pool of sys with workers for sys->threads, or NULL (sys->threads set to 1). */
+static md_pool *pool_get(md_system *sys)
+{
+    if (!sys->pool) {
+        sys->pool = calloc(1, sizeof *sys->pool);
+        if (!sys->pool) {
+            sys->threads = 1;
+            return NULL;
+        }
+    }
+    md_pool *pl = sys->pool;
+    int nt = sys->threads > MD_THREADS_MAX ? MD_THREADS_MAX : sys->threads;
+    if (pl->nt != nt) {
+        pool_stop(pl);
+        if (pool_start(pl, nt)) {
+            sys->threads = 1;
+            return NULL;
+        }
+    }
+    return pl;
+}
+
+/* See md.h. */
+int md_threads_run(md_system *sys, md_task_fn fn, void *ctx)
+{
+    md_pool *pl = pool_get(sys);
+    if (!pl) return -1;
+    pl->fn = fn;
+    pl->ctx = ctx;
+    barrier_wait(&pl->bar);
+    fn(ctx, 0, pl->nt);
+    barrier_wait(&pl->bar);
+    return 0;
+}
+
+/* See md.h. */
+void md_threads_barrier(md_system *sys)
+{
+    barrier_wait(&sys->pool->bar);
+}
+
+/* See md.h. */
+void *md_threads_scratch(md_system *sys, size_t bytes)
+{
+    md_pool *pl = pool_get(sys);
+    if (!pl) return NULL;
+    if (bytes > pl->scratch_bytes) {
+        size_t nb = pl->scratch_bytes ? pl->scratch_bytes : 4096;
+        while (nb < bytes) nb *= 2;
+        void *p = realloc(pl->scratch, nb);
+        if (!p) return NULL;
+        pl->scratch = p;
+        pl->scratch_bytes = nb;
+    }
+    return pl->scratch;
+}
+
+/* See md.h. */
+void md_threads_free(md_system *sys)
+{
+    if (!sys || !sys->pool) return;
+    pool_stop(sys->pool);
+    free(sys->pool->scratch);
+    free(sys->pool);
+    sys->pool = NULL;
+}
