@@ -7,6 +7,7 @@
 #include "md.h"
 
 #include <math.h>
+#include <string.h>
 
 #include "gv_error.h"
 
@@ -37,15 +38,338 @@ MD_INLINE double shear_force(int mode, const md_params *p, double m_eff, double 
     return ft;
 }
 
-/* The force loop for one shear mode. Frame of the paper: n = (R_i - R_j)/|R_i - R_j|,
- * s = n rotated clockwise by pi/2 = (n_y, -n_x); the force on i is F_n n + F_s s, on j the
- * opposite. A plate is a particle of infinite radius and mass below (bottom, n = +y) or above
- * (top, n = -y) the particle, moving with the plate velocity. */
-MD_INLINE int compute_impl(md_system *sys, int mode)
+/* The force (*Fx, *Fy) on i from j of a pair in contact, its overlap *ov and the smaller radius
+ * *rmin; updates the pair's shear displacement *ds. Frame of the paper:
+ * n = (R_i - R_j)/|R_i - R_j|, s = n rotated clockwise by pi/2 = (n_y, -n_x); the force on i
+ * is F_n n + F_s s, on j the opposite. The one expression of the serial and threaded loops. */
+MD_INLINE void pair_force(int mode, const md_params *p, const double *restrict x,
+                          const double *restrict y, const double *restrict vx,
+                          const double *restrict vy, const double *restrict r,
+                          const double *restrict m, size_t i, size_t j, double *ds, double *Fx,
+                          double *Fy, double *ov_out, double *rmin)
+{
+    const double W = p->width, halfW = 0.5 * W, kn = p->kn, gn = p->gamma_n;
+    double dx = x[i] - x[j];
+    const double dy = y[i] - y[j];
+    dx -= dx > halfW ? W : 0.0;
+    dx += dx < -halfW ? W : 0.0;
+    const double ri = r[i], rs = ri + r[j];
+    const double dist = sqrt(dx * dx + dy * dy), inv = 1.0 / dist;
+    const double nx = dx * inv, ny = dy * inv, ov = rs - dist;
+    const double dvx = vx[i] - vx[j], dvy = vy[i] - vy[j];
+    const double vn = dvx * nx + dvy * ny, vs = dvx * ny - dvy * nx;
+    const double me = m[i] * m[j] / (m[i] + m[j]); /* m_e */
+    const double fn = kn * ov - gn * me * vn;               /* Eq. (fn) */
+    const double ft = shear_force(mode, p, me, vs, fn, ds); /* Eq. (fs) */
+    *Fx = fn * nx + ft * ny;
+    *Fy = fn * ny - ft * nx;
+    *ov_out = ov;
+    *rmin = ri < r[j] ? ri : r[j];
+}
+
+/* The plates, then the diagnostics and the status: the end of a force evaluation whose pair
+ * part found `contacts` contacts, `unstable` and the largest overlap maxov. A plate is a
+ * particle of infinite radius and mass below (bottom, n = +y) or above (top, n = -y) the
+ * particle, moving with the plate velocity. */
+MD_INLINE int finish_walls(md_system *sys, int mode, long contacts, int unstable, double maxov)
 {
     const md_params *p = &sys->p;
+    const double kn = p->kn, gn = p->gamma_n;
+    double *restrict y = sys->y, *restrict vx = sys->vx, *restrict vy = sys->vy,
+                     *restrict fx = sys->fx, *restrict fy = sys->fy, *restrict r = sys->r,
+                     *restrict m = sys->m;
+    /* bottom plate: n = (0, 1), s = (1, 0), v = particle velocity - plate velocity, m_e = m_i */
+    const double yb = sys->wall_y, vb = sys->wall_v;
+    for (size_t a = 0; a < sys->n_bot; a++) {
+        const size_t i = sys->bot_list[a];
+        const double ov = r[i] - (y[i] - yb);
+        if (!(ov > 0)) {
+            sys->ds_bot[i] = 0;
+            unstable |= !(ov <= 0);
+            continue;
+        }
+        const double vn = vy[i] - vb, vs = vx[i];
+        const double fn = kn * ov - gn * m[i] * vn;
+        const double ft = shear_force(mode, p, m[i], vs, fn, &sys->ds_bot[i]);
+        fx[i] += ft;
+        fy[i] += fn;
+        unstable |= !(ov <= MD_MAX_OVERLAP_FRAC * r[i]);
+        if (ov > maxov) maxov = ov;
+    }
+    /* top plate: n = (0, -1), s = (-1, 0); the list is empty while no particle can reach it */
+    const double yt = yb + p->top_gap;
+    for (size_t a = 0; a < sys->n_top; a++) {
+        const size_t i = sys->top_list[a];
+        const double ov = r[i] - (yt - y[i]);
+        if (!(ov > 0)) {
+            sys->ds_top[i] = 0;
+            unstable |= !(ov <= 0);
+            continue;
+        }
+        const double vn = -(vy[i] - vb), vs = -vx[i];
+        const double fn = kn * ov - gn * m[i] * vn;
+        const double ft = shear_force(mode, p, m[i], vs, fn, &sys->ds_top[i]);
+        fx[i] -= ft;
+        fy[i] -= fn;
+        unstable |= !(ov <= MD_MAX_OVERLAP_FRAC * r[i]);
+        if (ov > maxov) maxov = ov;
+    }
+    sys->contacts = contacts;
+    sys->max_overlap = maxov;
+    if (unstable)
+        return GV_FAIL(GV_EUNSTABLE,
+                       "unstable integration at t = %g s (step %ld): an overlap exceeded %g of "
+                       "a radius or became NaN (largest finite overlap %g cm); reduce dt "
+                       "(now %g s) or check kn, gamma_n",
+                       sys->t, sys->steps, MD_MAX_OVERLAP_FRAC, maxov, p->dt);
+    return GV_OK;
+}
+
+/* ---- the threaded force loop (sys->threads > 1, n >= MD_THREAD_MIN_N) ----
+ *
+ * It gives the serial loop's results bit for bit (fx, fy, nb_ds, ds_bot, ds_top, the live
+ * list, contacts, max_overlap, the status), so a run's trajectory does not depend on the
+ * number of threads. Floating-point addition is not associative: exactness means that every
+ * fx[k], fy[k] receives the same terms in the same order as in the serial loop, and every
+ * term is computed by the same expression (pair_force) from the same operands.
+ *
+ * The serial order. fx[k] starts at 0 and fy[k] at -m_k g. Pass 2 visits the contacts in
+ * ascending entry order; entries are grouped by i with j > i. The contributions to particle
+ * k are therefore, in order: fx[k] -= F_e for every contact e = (i, k) (all have i < k, so
+ * they come before k's own entries), ascending in e; then k's own contacts summed in a local
+ * that starts at 0 (fxi = 0 + F_1 + F_2 + ...), added once: fx[k] += fxi (particle 0 gets its
+ * local added even when it has no contacts, which adds +0). Then the plates (serial here too).
+ *
+ * The split. Thread t owns the particles [lo_t, lo_{t+1}) (chosen so that every part has
+ * about the same number of list entries plus particles) and with them the list entries
+ * [start[lo_t], start[lo_{t+1}]) of which they are the i. Phase A (no writes that another
+ * thread reads in the same phase): pass 1 over its entries, its hits written in ascending
+ * order at the front of its own entry range of nb_hit; the force of each of its hits into
+ * per-hit scratch (cfx, cfy at the hit's slot), the shear update of that entry (an entry
+ * belongs to exactly one thread), the overlap diagnostics; the slots of its hits whose j lies
+ * beyond its particles ("cross" hits, listed in ascending order); the reset of the history of
+ * its live entries that are no longer in contact. Barrier. Phase B: each thread writes only
+ * the fx, fy of its own particles: it sets them to 0 and -m g, applies the cross hits of the
+ * threads before it that land in its range (ascending: thread by thread, each list in
+ * ascending order; all these entries precede its own), then walks its own hits in order
+ * exactly as the serial pass 2 does (fx[j] -= F for j in its range, the local sum flushed
+ * into fx[i] when i changes). For each of its particles this is the serial sequence of terms:
+ * the contributions from entries of earlier threads, then those from its own entries with a
+ * smaller i, then its own local sum. Contributions to a particle of a later thread are left
+ * to that thread. The max of the overlaps and the OR of the instability flags do not depend
+ * on the order. The hits are copied, in order, into one ascending live list (the serial
+ * loop's swap of nb_hit and nb_live leaves the same list in nb_live).
+ *
+ * Cost over the serial loop: the forces of the hits pass through memory once more (16 bytes
+ * per contact), the cross hits are scanned by the later threads, and three barrier passes
+ * per evaluation (md_threads.c).
+ */
+
+/* Per-thread results of the pair part. */
+typedef struct {
+    size_t nh, nc; /* hits; cross hits (j beyond the part's particles) */
+    double maxov;
+    int unstable;
+} force_part_out;
+
+typedef struct {
+    md_system *sys;
+    double *cfx, *cfy; /* force on i of each hit, at the hit's slot in nb_hit */
+    uint32_t *cross;   /* slots of the cross hits, in the part's own entry range */
+    size_t lo[MD_THREADS_MAX + 1];
+    force_part_out out[MD_THREADS_MAX];
+} force_job;
+
+/* First index a of the ascending v[0 .. nv) with v[a] >= key. */
+static size_t lower_bound_u32(const uint32_t *v, size_t nv, size_t key)
+{
+    size_t a = 0, b = nv;
+    while (a < b) {
+        const size_t c = a + (b - a) / 2;
+        if (v[c] < key)
+            a = c + 1;
+        else
+            b = c;
+    }
+    return a;
+}
+
+/* Part t of nt of the pair forces (phases A and B above). */
+MD_INLINE void force_part(force_job *jb, int t, int nt, int mode)
+{
+    md_system *sys = jb->sys;
+    const md_params *p = &sys->p;
+    const double W = p->width, halfW = 0.5 * W, g = p->gravity;
+    const double *restrict x = sys->x, *restrict y = sys->y, *restrict vx = sys->vx,
+                           *restrict vy = sys->vy, *restrict r = sys->r, *restrict m = sys->m;
+    double *restrict fx = sys->fx, *restrict fy = sys->fy, *restrict nbds = sys->nb_ds;
+    const size_t *restrict start = sys->nb_start;
+    const uint32_t *restrict nbi = sys->nb_i, *restrict nbj = sys->nb_j;
+    const double *restrict nbrs2 = sys->nb_rs2;
+    uint32_t *restrict hit = sys->nb_hit, *restrict cross = jb->cross;
+    double *restrict cfx = jb->cfx, *restrict cfy = jb->cfy;
+    const size_t p0 = jb->lo[t], p1 = jb->lo[t + 1], e0 = start[p0], e1 = start[p1];
+
+    /* phase A: pass 1 over the part's entries (as the serial pass 1) */
+    size_t nh = 0;
+    for (size_t k = e0; k < e1; k++) {
+        const size_t i = nbi[k], j = nbj[k];
+        double dx = x[i] - x[j];
+        const double dy = y[i] - y[j];
+        dx -= dx > halfW ? W : 0.0;
+        dx += dx < -halfW ? W : 0.0;
+        const int in = dx * dx + dy * dy < nbrs2[k];
+        hit[e0 + nh] = (uint32_t)k;
+        nh += (size_t)in;
+    }
+    const size_t h1 = e0 + nh;
+    /* the forces of the hits, the shear updates, the cross hits */
+    double maxov = 0;
+    int unstable = 0;
+    size_t nc = 0;
+    for (size_t h = e0; h < h1; h++) {
+        const size_t k = hit[h], i = nbi[k], j = nbj[k];
+        double Fx, Fy, ov, rmin;
+        pair_force(mode, p, x, y, vx, vy, r, m, i, j, &nbds[k], &Fx, &Fy, &ov, &rmin);
+        cfx[h] = Fx;
+        cfy[h] = Fy;
+        unstable |= !(ov <= MD_MAX_OVERLAP_FRAC * rmin);
+        if (ov > maxov) maxov = ov;
+        cross[e0 + nc] = (uint32_t)h;
+        nc += (size_t)(j >= p1);
+    }
+    /* the history reset of the part's live entries out of contact (as the serial merge) */
+    if (mode != SHEAR_NONE) {
+        const uint32_t *restrict live = sys->nb_live;
+        const size_t a0 = lower_bound_u32(live, sys->n_live, e0),
+                     a1 = lower_bound_u32(live, sys->n_live, e1);
+        for (size_t a = a0, h = e0; a < a1; a++) {
+            while (h < h1 && hit[h] < live[a]) h++;
+            if (h == h1 || hit[h] != live[a]) nbds[live[a]] = 0;
+        }
+    }
+    jb->out[t] = (force_part_out){nh, nc, maxov, unstable};
+    md_threads_barrier(sys);
+
+    /* phase B: the sums of the part's particles, in the serial order */
+    for (size_t i = p0; i < p1; i++) {
+        fx[i] = 0;
+        fy[i] = -m[i] * g;
+    }
+    for (int s = 0; s < t; s++) {
+        const size_t c0 = start[jb->lo[s]], c1 = c0 + jb->out[s].nc;
+        for (size_t c = c0; c < c1; c++) {
+            const size_t h = cross[c], j = nbj[hit[h]];
+            if (j >= p0 && j < p1) {
+                fx[j] -= cfx[h];
+                fy[j] -= cfy[h];
+            }
+        }
+    }
+    const size_t none = (size_t)-1;
+    size_t icur = t == 0 ? 0 : none; /* the serial loop starts with icur = 0 */
+    double fxi = 0, fyi = 0;
+    for (size_t h = e0; h < h1; h++) {
+        const size_t k = hit[h], i = nbi[k], j = nbj[k];
+        if (i != icur) {
+            if (icur != none) {
+                fx[icur] += fxi;
+                fy[icur] += fyi;
+            }
+            icur = i;
+            fxi = fyi = 0;
+        }
+        fxi += cfx[h];
+        fyi += cfy[h];
+        if (j < p1) {
+            fx[j] -= cfx[h];
+            fy[j] -= cfy[h];
+        }
+    }
+    if (icur != none) {
+        fx[icur] += fxi;
+        fy[icur] += fyi;
+    }
+    /* the part's hits into the new live list (the old one was read in phase A only) */
+    if (mode != SHEAR_NONE && nh > 0) {
+        size_t off = 0;
+        for (int s = 0; s < t; s++) off += jb->out[s].nh;
+        memcpy(sys->nb_live + off, hit + e0, nh * sizeof *hit);
+    }
+    (void)nt;
+}
+
+MD_HOT static void force_task_none(void *ctx, int t, int nt)
+{
+    force_part(ctx, t, nt, SHEAR_NONE);
+}
+
+MD_HOT static void force_task_total(void *ctx, int t, int nt)
+{
+    force_part(ctx, t, nt, SHEAR_TOTAL);
+}
+
+MD_HOT static void force_task_rescale(void *ctx, int t, int nt)
+{
+    force_part(ctx, t, nt, SHEAR_RESCALE);
+}
+
+/* The threaded force evaluation: 1 with *rc its status, or 0 if the pool or its scratch could
+ * not be had (nothing was changed; the caller runs the serial loop). */
+static int compute_threaded(md_system *sys, int mode, int *rc)
+{
+    const size_t n = sys->n, len = sys->nb_start[n];
+    const size_t bytes = len * (2 * sizeof(double) + sizeof(uint32_t)) + 1;
+    char *scr = md_threads_scratch(sys, bytes);
+    if (!scr) return 0;
+    const int nt = sys->threads > MD_THREADS_MAX ? MD_THREADS_MAX : sys->threads;
+    force_job jb;
+    jb.sys = sys;
+    jb.cfx = (double *)(void *)scr;
+    jb.cfy = jb.cfx + len;
+    jb.cross = (uint32_t *)(void *)(jb.cfy + len);
+    /* parts of about equal entries + particles: lo_t = first p with start[p] + p >= t W / nt */
+    const size_t *start = sys->nb_start;
+    const double work = (double)(len + n);
+    jb.lo[0] = 0;
+    for (int t = 1; t < nt; t++) {
+        const double want = work * t / nt;
+        size_t a = jb.lo[t - 1], b = n;
+        while (a < b) {
+            const size_t c = a + (b - a) / 2;
+            if ((double)(start[c] + c) < want)
+                a = c + 1;
+            else
+                b = c;
+        }
+        jb.lo[t] = a;
+    }
+    jb.lo[nt] = n;
+    static const md_task_fn task[3] = {force_task_none, force_task_total, force_task_rescale};
+    if (md_threads_run(sys, task[mode], &jb)) return 0;
+    size_t nhit = 0;
+    int unstable = 0;
+    double maxov = 0;
+    for (int t = 0; t < nt; t++) {
+        nhit += jb.out[t].nh;
+        unstable |= jb.out[t].unstable;
+        if (jb.out[t].maxov > maxov) maxov = jb.out[t].maxov;
+    }
+    if (mode != SHEAR_NONE) sys->n_live = nhit;
+    *rc = finish_walls(sys, mode, (long)nhit, unstable, maxov);
+    return 1;
+}
+
+/* The force loop for one shear mode (serial; the threaded loop above when sys is threaded). */
+MD_INLINE int compute_impl(md_system *sys, int mode)
+{
+    if (md_threaded(sys)) {
+        int rc;
+        if (compute_threaded(sys, mode, &rc)) return rc;
+    }
+    const md_params *p = &sys->p;
     const size_t n = sys->n;
-    const double W = p->width, halfW = 0.5 * W, kn = p->kn, gn = p->gamma_n, g = p->gravity;
+    const double W = p->width, halfW = 0.5 * W, g = p->gravity;
     double *restrict x = sys->x, *restrict y = sys->y, *restrict vx = sys->vx,
                      *restrict vy = sys->vy, *restrict fx = sys->fx, *restrict fy = sys->fy,
                      *restrict r = sys->r, *restrict m = sys->m;
@@ -93,24 +417,12 @@ MD_INLINE int compute_impl(md_system *sys, int mode)
             icur = i;
             fxi = fyi = 0;
         }
-        double dx = x[i] - x[j];
-        const double dy = y[i] - y[j];
-        dx -= dx > halfW ? W : 0.0;
-        dx += dx < -halfW ? W : 0.0;
-        const double ri = r[i], rs = ri + r[j];
-        const double dist = sqrt(dx * dx + dy * dy), inv = 1.0 / dist;
-        const double nx = dx * inv, ny = dy * inv, ov = rs - dist;
-        const double dvx = vx[i] - vx[j], dvy = vy[i] - vy[j];
-        const double vn = dvx * nx + dvy * ny, vs = dvx * ny - dvy * nx;
-        const double me = m[i] * m[j] / (m[i] + m[j]); /* m_e */
-        const double fn = kn * ov - gn * me * vn;                     /* Eq. (fn) */
-        const double ft = shear_force(mode, p, me, vs, fn, &nbds[k]); /* Eq. (fs) */
-        const double Fx = fn * nx + ft * ny, Fy = fn * ny - ft * nx;
+        double Fx, Fy, ov, rmin;
+        pair_force(mode, p, x, y, vx, vy, r, m, i, j, &nbds[k], &Fx, &Fy, &ov, &rmin);
         fxi += Fx;
         fyi += Fy;
         fx[j] -= Fx;
         fy[j] -= Fy;
-        const double rmin = ri < r[j] ? ri : r[j];
         unstable |= !(ov <= MD_MAX_OVERLAP_FRAC * rmin);
         if (ov > maxov) maxov = ov;
     }
@@ -132,51 +444,7 @@ MD_INLINE int compute_impl(md_system *sys, int mode)
         sys->nb_hit = (uint32_t *)live;
         sys->n_live = nhit;
     }
-    /* bottom plate: n = (0, 1), s = (1, 0), v = particle velocity - plate velocity, m_e = m_i */
-    const double yb = sys->wall_y, vb = sys->wall_v;
-    for (size_t a = 0; a < sys->n_bot; a++) {
-        const size_t i = sys->bot_list[a];
-        const double ov = r[i] - (y[i] - yb);
-        if (!(ov > 0)) {
-            sys->ds_bot[i] = 0;
-            unstable |= !(ov <= 0);
-            continue;
-        }
-        const double vn = vy[i] - vb, vs = vx[i];
-        const double fn = kn * ov - gn * m[i] * vn;
-        const double ft = shear_force(mode, p, m[i], vs, fn, &sys->ds_bot[i]);
-        fx[i] += ft;
-        fy[i] += fn;
-        unstable |= !(ov <= MD_MAX_OVERLAP_FRAC * r[i]);
-        if (ov > maxov) maxov = ov;
-    }
-    /* top plate: n = (0, -1), s = (-1, 0); the list is empty while no particle can reach it */
-    const double yt = yb + p->top_gap;
-    for (size_t a = 0; a < sys->n_top; a++) {
-        const size_t i = sys->top_list[a];
-        const double ov = r[i] - (yt - y[i]);
-        if (!(ov > 0)) {
-            sys->ds_top[i] = 0;
-            unstable |= !(ov <= 0);
-            continue;
-        }
-        const double vn = -(vy[i] - vb), vs = -vx[i];
-        const double fn = kn * ov - gn * m[i] * vn;
-        const double ft = shear_force(mode, p, m[i], vs, fn, &sys->ds_top[i]);
-        fx[i] -= ft;
-        fy[i] -= fn;
-        unstable |= !(ov <= MD_MAX_OVERLAP_FRAC * r[i]);
-        if (ov > maxov) maxov = ov;
-    }
-    sys->contacts = contacts;
-    sys->max_overlap = maxov;
-    if (unstable)
-        return GV_FAIL(GV_EUNSTABLE,
-                       "unstable integration at t = %g s (step %ld): an overlap exceeded %g of "
-                       "a radius or became NaN (largest finite overlap %g cm); reduce dt "
-                       "(now %g s) or check kn, gamma_n",
-                       sys->t, sys->steps, MD_MAX_OVERLAP_FRAC, maxov, p->dt);
-    return GV_OK;
+    return finish_walls(sys, mode, contacts, unstable, maxov);
 }
 
 /* The three specialisations of compute_impl, one per shear mode (GV_OK or GV_EUNSTABLE). */
