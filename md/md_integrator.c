@@ -119,6 +119,32 @@ MD_HOT static void gear_correct_predict(size_t n, double *restrict q, double *re
     }
 }
 
+/* The threaded updates (md.h, "threads"): part t of nt runs the serial loop on its own range
+ * of particles. Each particle's update reads and writes only that particle's entries, so the
+ * results are the serial loop's, bit for bit, however the particles are split. Ranges start
+ * at multiples of 8 particles, so that two parts never write the same cache line of an array
+ * (its start is 64-byte aligned by malloc on the usual systems; if not, only speed suffers). */
+static void part_range(size_t n, int t, int nt, size_t *lo, size_t *hi)
+{
+    *lo = t == 0 ? 0 : (n / 8 * (size_t)t / (size_t)nt) * 8;
+    *hi = t + 1 == nt ? n : (n / 8 * (size_t)(t + 1) / (size_t)nt) * 8;
+}
+
+/* Part t of the Gear corrector-predictor of both coordinates. */
+static void gear_correct_task(void *ctx, int t, int nt)
+{
+    md_system *sys = ctx;
+    size_t lo, hi;
+    part_range(sys->n, t, nt, &lo, &hi);
+    const double dt = sys->p.dt;
+    gear_correct_predict(hi - lo, sys->x + lo, sys->vx + lo, sys->px + lo, sys->pvx + lo,
+                         sys->gx[0] + lo, sys->gx[1] + lo, sys->gx[2] + lo, sys->gx[3] + lo,
+                         sys->fx + lo, sys->inv_m + lo, dt);
+    gear_correct_predict(hi - lo, sys->y + lo, sys->vy + lo, sys->py + lo, sys->pvy + lo,
+                         sys->gy[0] + lo, sys->gy[1] + lo, sys->gy[2] + lo, sys->gy[3] + lo,
+                         sys->fy + lo, sys->inv_m + lo, dt);
+}
+
 /* One Gear step of dt: force at the predicted state, then correct and predict again. */
 static int gear_step(md_system *sys)
 {
@@ -131,6 +157,7 @@ static int gear_step(md_system *sys)
     if (!rc) rc = sys->law->compute(sys);
     gear_swap(sys);
     if (rc) return rc;
+    if (md_threaded(sys) && !md_threads_run(sys, gear_correct_task, sys)) return GV_OK;
     gear_correct_predict(sys->n, sys->x, sys->vx, sys->px, sys->pvx, sys->gx[0], sys->gx[1],
                          sys->gx[2], sys->gx[3], sys->fx, sys->inv_m, dt);
     gear_correct_predict(sys->n, sys->y, sys->vy, sys->py, sys->pvy, sys->gy[0], sys->gy[1],
@@ -158,13 +185,47 @@ MD_HOT static void kick_drift(size_t n, double *restrict q, double *restrict v, 
     }
 }
 
+/* The closing half kick v += (dt/2) f/m of both coordinates. */
+MD_HOT static void kick(size_t n, double *restrict vx, double *restrict vy,
+                        const double *restrict fx, const double *restrict fy,
+                        const double *restrict im, double hdt)
+{
+    for (size_t i = 0; i < n; i++) {
+        vx[i] += hdt * fx[i] * im[i];
+        vy[i] += hdt * fy[i] * im[i];
+    }
+}
+
+/* Part t of the opening half kick and drift of both coordinates. */
+static void verlet_kick_drift_task(void *ctx, int t, int nt)
+{
+    md_system *sys = ctx;
+    size_t lo, hi;
+    part_range(sys->n, t, nt, &lo, &hi);
+    const double dt = sys->p.dt, hdt = 0.5 * dt;
+    kick_drift(hi - lo, sys->x + lo, sys->vx + lo, sys->fx + lo, sys->inv_m + lo, hdt, dt);
+    kick_drift(hi - lo, sys->y + lo, sys->vy + lo, sys->fy + lo, sys->inv_m + lo, hdt, dt);
+}
+
+/* Part t of the closing half kick. */
+static void verlet_kick_task(void *ctx, int t, int nt)
+{
+    md_system *sys = ctx;
+    size_t lo, hi;
+    part_range(sys->n, t, nt, &lo, &hi);
+    kick(hi - lo, sys->vx + lo, sys->vy + lo, sys->fx + lo, sys->fy + lo, sys->inv_m + lo,
+         0.5 * sys->p.dt);
+}
+
 /* One velocity-Verlet step of dt. */
 MD_HOT static int verlet_step(md_system *sys)
 {
     const double dt = sys->p.dt, hdt = 0.5 * dt;
     const size_t n = sys->n;
-    kick_drift(n, sys->x, sys->vx, sys->fx, sys->inv_m, hdt, dt);
-    kick_drift(n, sys->y, sys->vy, sys->fy, sys->inv_m, hdt, dt);
+    if (!md_threaded(sys) || md_threads_run(sys, verlet_kick_drift_task, sys)) {
+        kick_drift(n, sys->x, sys->vx, sys->fx, sys->inv_m, hdt, dt);
+        kick_drift(n, sys->y, sys->vy, sys->fy, sys->inv_m, hdt, dt);
+    }
     sys->steps++;
     sys->t = (double)sys->steps * dt;
     double yv;
@@ -174,12 +235,8 @@ MD_HOT static int verlet_step(md_system *sys)
     if (rc) return rc;
     rc = sys->law->compute(sys);
     if (rc) return rc;
-    double *restrict vx = sys->vx, *restrict vy = sys->vy;
-    const double *restrict fx = sys->fx, *restrict fy = sys->fy, *restrict im = sys->inv_m;
-    for (size_t i = 0; i < n; i++) {
-        vx[i] += hdt * fx[i] * im[i];
-        vy[i] += hdt * fy[i] * im[i];
-    }
+    if (!md_threaded(sys) || md_threads_run(sys, verlet_kick_task, sys))
+        kick(n, sys->vx, sys->vy, sys->fx, sys->fy, sys->inv_m, hdt);
     return GV_OK;
 }
 
