@@ -12,6 +12,7 @@ md_test(test_md_collision unit)
 md_test(test_md_physics unit)
 md_test(test_md_observe unit)
 md_test(test_md_derived unit)
+md_test(test_md_threads unit)
 
 add_executable(test_md_cli test_md_cli.c)
 target_link_libraries(test_md_cli PRIVATE gv_testlib cjson)

@@ -1,0 +1,220 @@
+/* test_md_threads.c: the threaded force loop and integrator updates (sys->threads > 1 at
+ * n >= MD_THREAD_MIN_N) give the serial trajectory bit for bit.
+ *
+ * A dense bed of 12000 disks (W = 240, fill fraction 0.45) on the vibrating plate, started
+ * with random velocities of up to ~80 cm/s so that within a few hundred steps there are
+ * thousands of pair and plate contacts, sliding contacts, and several list rebuilds (which
+ * renumber the particles and carry the shear history over). Each case runs from the same seed
+ * with 1, 2 and 3 threads (3: parts of unequal size, and more threads than this machine may
+ * have cores), and with the thread count changed during the run (the pool is restarted); the
+ * whole state is compared with memcmp: positions, velocities, forces, the Gear derivatives,
+ * the list (its shear history and live entries), the plate histories, contacts and the
+ * largest overlap. Rebuilds reorder the particles, but identically in runs that agree, so the
+ * arrays compare index by index (the ids are compared too). Both integrators, with the
+ * total-shear, the rescaled and the frictionless law. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "gv_error.h"
+#include "gv_test.h"
+#include "md_test_util.h"
+
+#define N_TEST 12000
+#define STEPS 300
+#define COLS 1030
+#define LATTICE (240.0 / COLS)
+#define VMAX 30.0
+
+typedef struct {
+    const char *name;
+    const md_integrator_type *integ;
+    double mu;
+    md_shear_rule rule;
+} tcase;
+
+/* A value in [-1, 1) from an integer (splitmix64): velocities that do not depend on the
+ * particle order. */
+static double unit_hash(uint64_t z)
+{
+    z += 0x9e3779b97f4a7c15ULL;
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    z ^= z >> 31;
+    return (double)(z >> 11) / 4503599627370496.0 - 1.0;
+}
+
+static md_params case_params(const tcase *c)
+{
+    md_params p = md_params_default();
+    p.n = N_TEST;
+    p.width = 240;
+    p.fill_fraction = 0.45;
+    p.mu = c->mu;
+    p.shear_rule = c->rule;
+    p.integrator = c->integ;
+
+    return p;
+}
+
+/* Run a case for STEPS steps; threads[s] is the thread count set before step s (threads_at
+ * gives the count for every step). Returns the system (NULL on failure); *max_contacts is the
+ * most contacts seen after any step. */
+static md_system *run_case(const tcase *c, int (*threads_at)(long s, int arg), int arg,
+                           long *max_contacts)
+{
+    md_params p = case_params(c);
+    md_system *sys = md_system_alloc(&p);
+    if (!sys) return NULL;
+    *max_contacts = 0;
+    if (md_system_insert(sys, 20261215)) goto fail; /* the radii (and ids) */
+    /* a triangular lattice of spacing LATTICE (rows of COLS), pairs whose radii add up to more
+     * overlap (about a quarter of the neighbours), with random velocities */
+    for (size_t i = 0; i < sys->n; i++) {
+        const size_t row = i / COLS, col = i % COLS;
+        sys->x[i] = LATTICE * ((double)col + 0.5 * (double)(row % 2));
+        sys->y[i] = 0.15 + 0.5 * sqrt(3.0) * LATTICE * (double)row;
+        sys->vx[i] = VMAX * unit_hash(2 * (uint64_t)sys->id[i]);
+        sys->vy[i] = VMAX * unit_hash(2 * (uint64_t)sys->id[i] + 1);
+    }
+    md_system_start_vibration(sys);
+    sys->threads = threads_at(-1, arg);
+    if (c->integ->init(sys)) goto fail;
+    for (long s = 0; s < STEPS; s++) {
+        sys->threads = threads_at(s, arg);
+        if (c->integ->step(sys)) goto fail;
+        if (sys->contacts > *max_contacts) *max_contacts = sys->contacts;
+    }
+    return sys;
+fail:
+    fprintf(stderr, "%s: %s\n", c->name, gv_errmsg());
+    md_system_free(sys);
+    return NULL;
+}
+
+static int threads_fixed(long s, int arg)
+{
+    (void)s;
+    return arg;
+}
+
+/* 2, then 3, then 1, then 2 threads: the pool restarts, and steps run serially in between. */
+static int threads_changing(long s, int arg)
+{
+    (void)arg;
+    if (s < 60) return 2;
+    if (s < 150) return 3;
+    if (s < 200) return 1;
+    return 2;
+}
+
+/* memcmp of two arrays of n doubles (both NULL: equal). */
+static int same(const void *a, const void *b, size_t bytes)
+{
+    if (!a || !b) return a == b;
+    return bytes == 0 || memcmp(a, b, bytes) == 0;
+}
+
+/* Every part of the state that the force loop and the integrators write, bit for bit. */
+static void compare(const md_system *a, const md_system *b, const char *what)
+{
+    char msg[256];
+    const size_t n = a->n, nd = n * sizeof(double);
+#define CMP(cond, field)                                                                       \
+    do {                                                                                       \
+        snprintf(msg, sizeof msg, "%s: %s identical", what, field);                            \
+        GV_CHECK(cond, msg);                                                                   \
+    } while (0)
+    CMP(a->steps == b->steps && a->rebuilds == b->rebuilds, "steps and rebuilds");
+    CMP(same(a->id, b->id, n * sizeof *a->id), "particle order (id)");
+    CMP(same(a->x, b->x, nd) && same(a->y, b->y, nd), "x, y");
+    CMP(same(a->vx, b->vx, nd) && same(a->vy, b->vy, nd), "vx, vy");
+    CMP(same(a->fx, b->fx, nd) && same(a->fy, b->fy, nd), "fx, fy");
+    int gear = 1;
+    for (int k = 0; k < 4; k++)
+        gear &= same(a->gx[k], b->gx[k], nd) && same(a->gy[k], b->gy[k], nd);
+    gear &= same(a->px, b->px, nd) && same(a->py, b->py, nd) && same(a->pvx, b->pvx, nd) &&
+            same(a->pvy, b->pvy, nd);
+    CMP(gear, "Gear derivatives and predictions");
+    CMP(same(a->ds_bot, b->ds_bot, nd) && same(a->ds_top, b->ds_top, nd), "plate shear history");
+    const size_t len = a->nb_start[n];
+    int list = same(a->nb_start, b->nb_start, (n + 1) * sizeof *a->nb_start);
+    list = list && same(a->nb_j, b->nb_j, len * sizeof *a->nb_j);
+    CMP(list, "neighbour list");
+    CMP(list && same(a->nb_ds, b->nb_ds, len * sizeof *a->nb_ds), "pair shear history nb_ds");
+    CMP(a->n_live == b->n_live && same(a->nb_live, b->nb_live, a->n_live * sizeof *a->nb_live),
+        "live list");
+    CMP(a->contacts == b->contacts, "contacts");
+    CMP(same(&a->max_overlap, &b->max_overlap, sizeof a->max_overlap), "max_overlap");
+#undef CMP
+}
+
+static void test_case(const tcase *c)
+{
+    long mc1 = 0, mc2 = 0, mc3 = 0, mcv = 0;
+    md_system *s1 = run_case(c, threads_fixed, 1, &mc1);
+    md_system *s2 = run_case(c, threads_fixed, 2, &mc2);
+    md_system *s3 = run_case(c, threads_fixed, 3, &mc3);
+    md_system *sv = run_case(c, threads_changing, 0, &mcv);
+    char what[160];
+    snprintf(what, sizeof what, "%s: all runs completed", c->name);
+    GV_CHECK(s1 && s2 && s3 && sv, what);
+    if (s1 && s2 && s3 && sv) {
+        printf("  %-22s %ld steps, %ld rebuilds, most contacts %ld (%ld at the end, %ld live, %zu on the "
+               "bottom list), max overlap %.3g cm\n",
+               c->name, s1->steps, s1->rebuilds, mc1, s1->contacts, (long)s1->n_live, s1->n_bot,
+               s1->max_overlap);
+        /* the test means something: contacts, rebuilds, the threaded path taken */
+        snprintf(what, sizeof what, "%s: thousands of contacts, several rebuilds", c->name);
+        GV_CHECK(mc1 > 1000 && s1->rebuilds >= 3, what);
+        snprintf(what, sizeof what, "%s: the threaded runs used the pool", c->name);
+        GV_CHECK(s1->pool == NULL && s2->pool && s3->pool && sv->pool && s2->threads == 2 &&
+                     s3->threads == 3,
+                 what);
+        snprintf(what, sizeof what, "%s, 2 threads vs 1", c->name);
+        compare(s1, s2, what);
+        snprintf(what, sizeof what, "%s, 3 threads vs 1", c->name);
+        compare(s1, s3, what);
+        snprintf(what, sizeof what, "%s, 2/3/1/2 threads vs 1", c->name);
+        compare(s1, sv, what);
+        snprintf(what, sizeof what, "%s: the most contacts agree", c->name);
+        GV_CHECK(mc1 == mc2 && mc1 == mc3 && mc1 == mcv, what);
+    }
+    md_system_free(s1);
+    md_system_free(s2);
+    md_system_free(s3);
+    md_system_free(sv);
+}
+
+/* Below MD_THREAD_MIN_N the serial code runs whatever sys->threads says. */
+static void test_small(void)
+{
+    tcase c = {"small", &md_integrator_gear, 0.2, MD_SHEAR_TOTAL};
+    md_params p = case_params(&c);
+    p.n = MD_THREAD_MIN_N - 1;
+    p.width = 200;
+    md_system *sys = md_system_alloc(&p);
+    GV_CHECK(sys && !md_system_insert(sys, 7), "small system inserted");
+    if (!sys) return;
+    sys->threads = 2;
+    int ok = !c.integ->init(sys);
+    for (int s = 0; ok && s < 10; s++) ok = !c.integ->step(sys);
+    GV_CHECK(ok && sys->pool == NULL, "n < MD_THREAD_MIN_N: no pool, serial code");
+    md_system_free(sys);
+}
+
+int main(void)
+{
+    const tcase cases[] = {
+        {"gear, total shear", &md_integrator_gear, 0.2, MD_SHEAR_TOTAL},
+        {"verlet, total shear", &md_integrator_verlet, 0.2, MD_SHEAR_TOTAL},
+        {"gear, rescaled shear", &md_integrator_gear, 0.2, MD_SHEAR_RESCALE},
+        {"gear, frictionless", &md_integrator_gear, 0, MD_SHEAR_TOTAL},
+        {"verlet, frictionless", &md_integrator_verlet, 0, MD_SHEAR_TOTAL},
+    };
+    printf("# %d particles, W = 240, %d steps, threads 1, 2, 3 and changing\n", N_TEST, STEPS);
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) test_case(&cases[k]);
+    test_small();
+    return gv_test_summary("test_md_threads");
+}
