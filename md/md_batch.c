@@ -325,8 +325,9 @@ int md_batch_run(md_batch *b)
     if (!rc) rc = pl.first_rc;
     if (!rc && md_stop_signal()) rc = GV_ESTOPPED;
     /* a failure that is not a stop leaves no checkpoint directory of a failed point behind
-     * in md run (fail_fast): resuming would only fail again */
-    if (rc && rc != GV_ESTOPPED && b->fail_fast)
+     * in a fresh md run (fail_fast): resuming would only fail again. A resume that fails
+     * (a damaged or mismatched checkpoint, say) leaves the files as they were. */
+    if (rc && rc != GV_ESTOPPED && b->fail_fast && !b->resume)
         for (size_t i = 0; i < b->npoints; i++) {
             remove_checkpoints(&b->points[i]);
             if (b->points[i].made_dir) rmdir(b->points[i].dir);

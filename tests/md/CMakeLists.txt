@@ -25,3 +25,16 @@ target_link_libraries(test_md_reference PRIVATE gv_testlib cjson ${MATH_LIB})
 add_test(NAME test_md_reference
          COMMAND test_md_reference $<TARGET_FILE:md> ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/ref_scratch)
 set_tests_properties(test_md_reference PROPERTIES LABELS "cli" ENVIRONMENT "${MD_TEST_ENV}")
+
+# sweeps, parallel runs, MPI, checkpoints and resume through the command line (about 20 s in
+# Release); the mpirun comparison runs when md is built with MPI
+if(GV_MPI)
+  set(MD_MPIRUN ${MPIEXEC_EXECUTABLE})
+else()
+  set(MD_MPIRUN "")
+endif()
+add_executable(test_md_scaleout test_md_scaleout.c)
+target_link_libraries(test_md_scaleout PRIVATE gv_testlib cjson)
+add_test(NAME test_md_scaleout
+         COMMAND test_md_scaleout $<TARGET_FILE:md> ${CMAKE_CURRENT_BINARY_DIR}/scaleout_scratch "${MD_MPIRUN}")
+set_tests_properties(test_md_scaleout PROPERTIES LABELS "cli" ENVIRONMENT "${MD_TEST_ENV}")

@@ -1,0 +1,400 @@
+/* test_md_scaleout.c: sweeps, parallel runs, MPI, checkpoints and resume, through the `md`
+ * command line.
+ *   - md run --jobs 1 and --jobs 3 give the same data (fields.csv, summary.csv without its
+ *     timing column, summary.json without provenance and timing);
+ *   - a run killed with SIGKILL in each phase (relaxation, settling, transient, measurement;
+ *     the GV_MD_KILL_AT hook writes the checkpoint and kills at a chosen step), by an
+ *     asynchronous SIGKILL after periodic checkpoints, or stopped by SIGTERM (exit 143) or
+ *     SIGINT (exit 130), then resumed with md run --resume, ends with the same data;
+ *   - a corrupted or truncated checkpoint, or one of other parameters, is refused with
+ *     exit 2 naming the file;
+ *   - md sweep --jobs 1, --jobs 2 and mpirun -np 2 (when built with MPI) write identical
+ *     sweep.csv and point data; a rerun skips complete points (it would be killed by the
+ *     hook if it ran anything); a killed sweep resumes; a changed sweep file is refused;
+ *     malformed sweep files exit 2 naming the line and write nothing.
+ *
+ * usage: test_md_scaleout PATH_TO_MD SCRATCH_DIR [MPIRUN]
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include <cjson/cJSON.h>
+
+#include "gv_test.h"
+
+static const char *md_bin, *scratch, *mpirun;
+static char out_path[4096], err_path[4096];
+
+/* Small, fast runs that still have every phase: 20000 relaxation steps, settling chunks of
+ * 2000, 5 transient and 10 measured cycles at f = 50 Hz (4000 and 8000 steps), 3 runs. */
+static const char *FAST = "--set relax_steps=20000 --set transient_cycles=5 "
+                          "--set measure_cycles=10 --set runs=3";
+
+/* Run a shell command line, output captured; its exit status. */
+static int sh(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+static int sh(const char *fmt, ...)
+{
+    char cmd[16384], full[16400];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(cmd, sizeof cmd, fmt, ap);
+    va_end(ap);
+    snprintf(full, sizeof full, "{ %s ; }", cmd); /* the redirections cover every command */
+    return gv_test_run(full, out_path, err_path);
+}
+
+static int file_has(const char *path, const char *needle)
+{
+    char *s = gv_test_slurp(path);
+    int ok = s && strstr(s, needle) != NULL;
+    free(s);
+    return ok;
+}
+
+/* The data lines of a summary.csv with the last (timing) field of each removed. */
+static char *summary_rows(const char *path)
+{
+    char *s = gv_test_data_lines(path);
+    if (!s) return NULL;
+    char *out = malloc(strlen(s) + 1), *o = out;
+    for (char *ln = s; ln && *ln;) {
+        char *nl = strchr(ln, '\n');
+        size_t len = nl ? (size_t)(nl - ln) : strlen(ln);
+        char *comma = NULL;
+        for (char *c = ln; c < ln + len; c++)
+            if (*c == ',') comma = c;
+        size_t keep = comma ? (size_t)(comma - ln) : len;
+        memcpy(o, ln, keep);
+        o += keep;
+        *o++ = '\n';
+        ln = nl ? nl + 1 : NULL;
+    }
+    *o = '\0';
+    free(s);
+    return out;
+}
+
+/* summary.json without what may differ between equal runs: provenance and timing. */
+static cJSON *summary_data(const char *path)
+{
+    char *s = gv_test_slurp(path);
+    cJSON *j = s ? cJSON_Parse(s) : NULL;
+    free(s);
+    if (!j) return NULL;
+    cJSON_DeleteItemFromObject(j, "provenance");
+    cJSON_DeleteItemFromObject(j, "wall_seconds");
+    cJSON_DeleteItemFromObject(j, "ns_per_particle_step");
+    return j;
+}
+
+/* 1 if the outputs of two runs hold the same data, bit for bit. */
+static int same_outputs(const char *a, const char *b)
+{
+    char pa[4200], pb[4200];
+    int ok = 1;
+    snprintf(pa, sizeof pa, "%s/fields.csv", a);
+    snprintf(pb, sizeof pb, "%s/fields.csv", b);
+    char *fa = gv_test_data_lines(pa), *fb = gv_test_data_lines(pb);
+    ok &= fa && fb && strlen(fa) > 100 && !strcmp(fa, fb);
+    free(fa);
+    free(fb);
+    snprintf(pa, sizeof pa, "%s/summary.csv", a);
+    snprintf(pb, sizeof pb, "%s/summary.csv", b);
+    fa = summary_rows(pa);
+    fb = summary_rows(pb);
+    ok &= fa && fb && !strcmp(fa, fb);
+    free(fa);
+    free(fb);
+    snprintf(pa, sizeof pa, "%s/summary.json", a);
+    snprintf(pb, sizeof pb, "%s/summary.json", b);
+    cJSON *ja = summary_data(pa), *jb = summary_data(pb);
+    ok &= ja && jb && cJSON_Compare(ja, jb, 1);
+    cJSON_Delete(ja);
+    cJSON_Delete(jb);
+    return ok;
+}
+
+static int dir_has_ckpt(const char *dir)
+{
+    char cmd[4400];
+    snprintf(cmd, sizeof cmd, "ls %s/checkpoint/*.ckpt >/dev/null 2>&1", dir);
+    return gv_test_run(cmd, NULL, NULL) == 0;
+}
+
+static char ref[4200];
+
+/* The uninterrupted reference, serial, and the same with three threads. */
+static void test_jobs(void)
+{
+    snprintf(ref, sizeof ref, "%s/ref", scratch);
+    GV_CHECK(sh("%s run %s --jobs 1 -o %s --quiet", md_bin, FAST, ref) == 0, "reference run");
+    char d[4200];
+    snprintf(d, sizeof d, "%s/jobs3", scratch);
+    GV_CHECK(sh("%s run %s --jobs 3 -o %s --quiet", md_bin, FAST, d) == 0, "--jobs 3 run");
+    GV_CHECK(same_outputs(ref, d), "md run --jobs 3 gives the data of --jobs 1, bit for bit");
+    GV_CHECK(!gv_test_exists(strcat(d, "/checkpoint")), "a finished run leaves no checkpoint");
+}
+
+/* Kill in `phase` at `step` of run `run` through the hook, check the checkpoint, resume. */
+static void kill_resume(const char *phase, long step, int run)
+{
+    char d[4200], what[512];
+    snprintf(d, sizeof d, "%s/kill_%s", scratch, phase);
+    int st = sh("GV_MD_KILL_AT=%s:%ld:%d %s run %s --jobs 2 -o %s --quiet", phase, step, run,
+                md_bin, FAST, d);
+    snprintf(what, sizeof what, "killed in the %s phase: exit 137 (SIGKILL)", phase);
+    GV_CHECK(st == 137, what);
+    snprintf(what, sizeof what, "killed in the %s phase: a checkpoint is left", phase);
+    GV_CHECK(dir_has_ckpt(d), what);
+    snprintf(what, sizeof what, "killed in the %s phase: no outputs yet", phase);
+    char p[4300];
+    snprintf(p, sizeof p, "%s/summary.json", d);
+    GV_CHECK(!gv_test_exists(p), what);
+    st = sh("%s run --resume %s --quiet", md_bin, d);
+    snprintf(what, sizeof what, "resume after a kill in the %s phase exits 0", phase);
+    GV_CHECK(st == 0, what);
+    snprintf(what, sizeof what, "resumed after a kill in the %s phase: same data as the "
+                                "uninterrupted run, bit for bit", phase);
+    GV_CHECK(same_outputs(ref, d), what);
+    GV_CHECK(sh("%s run --resume %s --quiet", md_bin, d) == 0 && file_has(err_path, "complete"),
+             "resuming a complete run says so and exits 0");
+}
+
+static void test_kill_phases(void)
+{
+    kill_resume("relax", 5000, 0);
+    kill_resume("settle", 1000, 1);
+    kill_resume("transient", 2000, 2);
+    kill_resume("measure", 3000, 1);
+}
+
+/* Signals from outside: an asynchronous SIGKILL after periodic checkpoints, SIGTERM, SIGINT. */
+static void test_signals(void)
+{
+    /* longer runs (measure 100 cycles: about 0.3 s each in Release) */
+    const char *LONG = "--set relax_steps=20000 --set transient_cycles=5 "
+                       "--set measure_cycles=100 --set runs=3";
+    char r[4200], d[4200];
+    snprintf(r, sizeof r, "%s/long_ref", scratch);
+    GV_CHECK(sh("%s run %s --jobs 2 -o %s --quiet", md_bin, LONG, r) == 0, "long reference");
+    snprintf(d, sizeof d, "%s/long_kill", scratch);
+    int st = sh("%s run %s --set checkpoint_seconds=0.02 --jobs 2 -o %s --quiet & p=$!; "
+                "sleep 0.3; kill -KILL $p; wait $p",
+                md_bin, LONG, d);
+    GV_CHECK(st == 137, "asynchronous SIGKILL: exit 137");
+    GV_CHECK(dir_has_ckpt(d), "asynchronous SIGKILL: periodic checkpoints were written");
+    GV_CHECK(sh("%s run --resume %s --quiet", md_bin, d) == 0, "resume after SIGKILL");
+    GV_CHECK(same_outputs(r, d), "resumed after an asynchronous SIGKILL: same data");
+
+    const char *sig[2] = {"TERM", "INT"};
+    const int code[2] = {143, 130};
+    for (int k = 0; k < 2; k++) {
+        char what[256];
+        snprintf(d, sizeof d, "%s/long_%s", scratch, sig[k]);
+        st = sh("%s run %s --set checkpoint_seconds=0 --jobs 2 -o %s --quiet & p=$!; "
+                "sleep 0.3; kill -%s $p; wait $p",
+                md_bin, LONG, d, sig[k]);
+        snprintf(what, sizeof what, "SIG%s: exit %d", sig[k], code[k]);
+        GV_CHECK(st == code[k], what);
+        snprintf(what, sizeof what, "SIG%s writes a final checkpoint (checkpoint_seconds = 0)",
+                 sig[k]);
+        GV_CHECK(dir_has_ckpt(d), what);
+        GV_CHECK(sh("%s run --resume %s --quiet", md_bin, d) == 0, "resume after a signal");
+        snprintf(what, sizeof what, "resumed after SIG%s: same data", sig[k]);
+        GV_CHECK(same_outputs(r, d), what);
+    }
+}
+
+/* Damaged checkpoints are refused, naming the file. */
+static void test_bad_checkpoints(void)
+{
+    char d[4200], what[256];
+    const char *how[3] = {"flip", "truncate", "params"};
+    for (int k = 0; k < 3; k++) {
+        snprintf(d, sizeof d, "%s/bad_%s", scratch, how[k]);
+        int st = sh("GV_MD_KILL_AT=transient:2000:1 %s run %s --jobs 1 -o %s --quiet", md_bin,
+                    FAST, d);
+        GV_CHECK(st == 137 && dir_has_ckpt(d), "a checkpoint to damage");
+        if (k == 0) /* one byte in the middle of the particle data */
+            st = sh("f=%s/checkpoint/run-0001.ckpt; n=$(wc -c <$f); "
+                    "printf '\\377' | dd of=$f bs=1 seek=$((n / 2)) conv=notrunc 2>/dev/null",
+                    d);
+        else if (k == 1)
+            st = sh("f=%s/checkpoint/run-0001.ckpt; n=$(wc -c <$f); "
+                    "truncate -s $((n - 100)) $f", d);
+        else /* the scene no longer matches the checkpoint */
+            st = sh("sed -i 's/^measure_cycles = 10/measure_cycles = 11/' %s/checkpoint/scene",
+                    d);
+        GV_CHECK(st == 0, "damaged the checkpoint");
+        st = sh("%s run --resume %s --quiet", md_bin, d);
+        snprintf(what, sizeof what, "%s checkpoint: resume exits 2", how[k]);
+        GV_CHECK(st == 2, what);
+        snprintf(what, sizeof what, "%s checkpoint: the message names the file", how[k]);
+        GV_CHECK(file_has(err_path, k == 2 ? "checkpoint/run-000" : "run-0001.ckpt"), what);
+        snprintf(what, sizeof what, "%s checkpoint: the refused files are kept", how[k]);
+        GV_CHECK(dir_has_ckpt(d), what);
+        snprintf(d + strlen(d), sizeof d - strlen(d), "/summary.json");
+        GV_CHECK(!gv_test_exists(d), "no outputs from a refused checkpoint");
+    }
+    GV_CHECK(sh("%s run --resume %s/nowhere", md_bin, scratch) == 2 &&
+                 file_has(err_path, "no checkpoint"),
+             "--resume of a directory without a checkpoint exits 2");
+    GV_CHECK(sh("%s run --resume %s/bad_flip --set N=10", md_bin, scratch) == 2,
+             "--resume with --set exits 2");
+    GV_CHECK(sh("GV_MD_KILL_AT=nowhere:1 %s run -o %s/hook", md_bin, scratch) == 2,
+             "a malformed GV_MD_KILL_AT exits 2");
+}
+
+static void write_text(const char *path, const char *text)
+{
+    FILE *f = fopen(path, "w");
+    if (f) {
+        fputs(text, f);
+        fclose(f);
+    }
+}
+
+/* md sweep: jobs and ranks give identical files; reruns skip; kills resume. */
+static void test_sweep(void)
+{
+    char sw[4200];
+    snprintf(sw, sizeof sw, "%s/t.sweep", scratch);
+    write_text(sw, "# two axes and a points table: 8 points\n"
+                   "relax_steps = 20000\ntransient_cycles = 5\nmeasure_cycles = 10\nruns = 2\n"
+                   "f = 50, 100\nx = 1, 2\n[points]\nname, mu\nsmooth, 0\nrough, 0.2\n");
+    char d1[4200], d2[4200], d3[4200], d4[4200];
+    snprintf(d1, sizeof d1, "%s/sw_j1", scratch);
+    snprintf(d2, sizeof d2, "%s/sw_j2", scratch);
+    snprintf(d3, sizeof d3, "%s/sw_mpi", scratch);
+    snprintf(d4, sizeof d4, "%s/sw_kill", scratch);
+    GV_CHECK(sh("%s sweep %s -o %s --jobs 1", md_bin, sw, d1) == 0, "sweep --jobs 1");
+    GV_CHECK(file_has(out_path, "8 points, 8 complete"), "the sweep has 8 points");
+    GV_CHECK(sh("%s sweep %s -o %s --jobs 2 --quiet", md_bin, sw, d2) == 0, "sweep --jobs 2");
+    char a[4400], b[4400];
+    snprintf(a, sizeof a, "%s/sweep.csv", d1);
+    snprintf(b, sizeof b, "%s/sweep.csv", d2);
+    char *ta = gv_test_slurp(a), *tb = gv_test_slurp(b);
+    GV_CHECK(ta && tb && !strcmp(ta, tb), "sweep.csv of --jobs 1 and --jobs 2 identical");
+    int rows = 0;
+    for (const char *c = ta ? ta : ""; (c = strstr(c, "\nsmooth_")) || 0; c++) rows++;
+    GV_CHECK(rows == 4 && ta && strstr(ta, "rough_f100_x2,"), "sweep.csv has every point");
+    GV_CHECK(ta && !strstr(ta, "ns_per_particle_step"), "sweep.csv has no timing column");
+    static const char *names[8] = {"smooth_f50_x1",  "rough_f50_x1",  "smooth_f50_x2",
+                                   "rough_f50_x2",   "smooth_f100_x1", "rough_f100_x1",
+                                   "smooth_f100_x2", "rough_f100_x2"};
+    int same = 1;
+    for (int i = 0; i < 8; i++) {
+        snprintf(a, sizeof a, "%s/%s", d1, names[i]);
+        snprintf(b, sizeof b, "%s/%s", d2, names[i]);
+        same &= same_outputs(a, b);
+    }
+    GV_CHECK(same, "every point's data identical with --jobs 1 and 2");
+    /* different points have different seeds: their rest piles differ */
+    char *l1 = NULL, *l2 = NULL;
+    snprintf(a, sizeof a, "%s/smooth_f50_x1/summary.csv", d1);
+    snprintf(b, sizeof b, "%s/smooth_f100_x1/summary.csv", d1);
+    l1 = summary_rows(a);
+    l2 = summary_rows(b);
+    GV_CHECK(l1 && l2 && strstr(l1, "\n") && strcmp(strchr(l1, '\n'), strchr(l2, '\n')),
+             "points have their own seeds");
+    free(l1);
+    free(l2);
+    if (mpirun) {
+        int st = sh("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 %s -np 2 "
+                    "--oversubscribe %s sweep %s -o %s --jobs 1 --quiet",
+                    mpirun, md_bin, sw, d3);
+        GV_CHECK(st == 0, "mpirun -np 2 md sweep");
+        snprintf(b, sizeof b, "%s/sweep.csv", d3);
+        char *tm = gv_test_slurp(b);
+        GV_CHECK(ta && tm && !strcmp(ta, tm), "sweep.csv under mpirun -np 2 identical");
+        free(tm);
+        same = 1;
+        for (int i = 0; i < 8; i++) {
+            snprintf(a, sizeof a, "%s/%s", d1, names[i]);
+            snprintf(b, sizeof b, "%s/%s", d3, names[i]);
+            same &= same_outputs(a, b);
+        }
+        GV_CHECK(same, "every point's data identical under mpirun -np 2");
+    } else {
+        printf("  (built without MPI: the mpirun comparison is not run)\n");
+    }
+    /* a rerun runs nothing: the hook would kill it at its first poll */
+    GV_CHECK(sh("GV_MD_KILL_AT=relax:0 %s sweep %s -o %s", md_bin, sw, d1) == 0 &&
+                 file_has(out_path, "8 already"),
+             "a rerun skips the complete points");
+    /* kill a sweep in mid-point, rerun, same files */
+    int st = sh("GV_MD_KILL_AT=measure:3000:1 %s sweep %s -o %s --jobs 2 --quiet", md_bin, sw,
+                d4);
+    GV_CHECK(st == 137, "sweep killed in a point's measurement");
+    GV_CHECK(sh("%s sweep %s -o %s --jobs 2 --quiet", md_bin, sw, d4) == 0, "sweep rerun");
+    snprintf(b, sizeof b, "%s/sweep.csv", d4);
+    tb = (free(tb), gv_test_slurp(b));
+    GV_CHECK(ta && tb && !strcmp(ta, tb), "a killed and rerun sweep ends with the same sweep.csv");
+    free(ta);
+    free(tb);
+    /* the sweep file changed under an existing DIR: refused */
+    write_text(sw, "relax_steps = 20000\ntransient_cycles = 5\nmeasure_cycles = 10\nruns = 3\n"
+                   "f = 50, 100\nx = 1, 2\n[points]\nname, mu\nsmooth, 0\nrough, 0.2\n");
+    GV_CHECK(sh("%s sweep %s -o %s", md_bin, sw, d1) == 2 && file_has(err_path, "differs"),
+             "a point directory of another scene is refused (exit 2)");
+}
+
+/* Malformed sweep files: exit 2, the message names the problem, nothing is written. */
+static void bad_sweep(const char *text, const char *needle)
+{
+    char sw[4200], d[4200], what[600];
+    snprintf(sw, sizeof sw, "%s/bad.sweep", scratch);
+    snprintf(d, sizeof d, "%s/bad_sweep_out", scratch);
+    write_text(sw, text);
+    int st = sh("%s sweep %s -o %s", md_bin, sw, d);
+    snprintf(what, sizeof what, "bad sweep (%s): exit 2", needle);
+    GV_CHECK(st == 2, what);
+    snprintf(what, sizeof what, "bad sweep: message names '%s'", needle);
+    GV_CHECK(file_has(err_path, needle), what);
+    GV_CHECK(!gv_test_exists(d), "bad sweep: nothing written");
+}
+
+static void test_bad_sweeps(void)
+{
+    bad_sweep("N = 50\nfoo = 1, 2\n", "foo");
+    bad_sweep("N = 50, , 70\n", "empty item");
+    bad_sweep("N = 50, -3\n", "bad.sweep:1");
+    bad_sweep("N = 50\nN = 60\n", "already set");
+    bad_sweep("[points]\nname, A\na, 0.01\na, 0.02\n", "two points are named 'a'");
+    bad_sweep("[points]\nname, A\na, 0.01, 3\n", "values for the 2 columns");
+    bad_sweep("A = 0.01\n[points]\nA\n0.02\n", "[points] column");
+    bad_sweep("[points]\nname, dt\nfine, 1e-6\ncoarse, 3e-5\n", "point coarse");
+    bad_sweep("A = 0.01\nx = 1, 2\n", "both set");
+    bad_sweep("[points]\nname, N\n../up, 50\n", "point name");
+    GV_CHECK(sh("%s sweep", md_bin) == 2, "md sweep without a file exits 2");
+    GV_CHECK(sh("%s sweep --help", md_bin) == 0 && file_has(out_path, "[points]"),
+             "md sweep --help documents the syntax");
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 3) {
+        fprintf(stderr, "usage: test_md_scaleout PATH_TO_MD SCRATCH_DIR [MPIRUN]\n");
+        return 2;
+    }
+    md_bin = argv[1];
+    scratch = argv[2];
+    mpirun = argc > 3 && argv[3][0] ? argv[3] : NULL;
+    char cmd[4300];
+    snprintf(cmd, sizeof cmd, "rm -rf %s && mkdir -p %s", scratch, scratch);
+    if (gv_test_run(cmd, NULL, NULL) != 0) return 2;
+    snprintf(out_path, sizeof out_path, "%s/stdout.txt", scratch);
+    snprintf(err_path, sizeof err_path, "%s/stderr.txt", scratch);
+    setenv("GV_NO_PROGRESS", "1", 1);
+    test_jobs();
+    test_kill_phases();
+    test_signals();
+    test_bad_checkpoints();
+    test_sweep();
+    test_bad_sweeps();
+    return gv_test_summary("test_md_scaleout");
+}
