@@ -35,7 +35,7 @@ md/md_protocol.c|    out->np_over_n = ob.sum_contacts / ns / (double)p->n;|    o
 md/md_integrator.c|GEAR_C1 = 251.0 / 360.0|GEAR_C1 = 250.0 / 360.0|md
 md/md_force.c|        const double vn = vy[i] - vb, vs = vx[i];|        const double vn = vy[i], vs = vx[i];|md
 md/md_integrator.c|    md_wall_state(sys, sys->t - hdt, &yv, &sys->wall_v);|    md_wall_state(sys, sys->t, &yv, &sys->wall_v);|md
-md/md_checkpoint.c|    sys->wall_v = get_f64(&b);|    sys->wall_v = 0 * get_f64(&b);|md_scaleout
+md/md_checkpoint.c|    sys->t_vib0 = get_f64(&b);|    sys->t_vib0 = 0 * get_f64(&b);|md_scaleout
 md/md_protocol.c|    for (long s = c->st->phase_step + 1; s <= steps; s++) {|    for (long s = c->st->phase_step + 1 - (c->st->phase_step > 0); s <= steps; s++) {|md_scaleout
 md/md_checkpoint.c|        get(&b, sys->nb_ds, len * sizeof *sys->nb_ds);|        get(&b, sys->nb_ds, len * sizeof *sys->nb_ds); memset(sys->nb_ds, 0, len * sizeof *sys->nb_ds);|md_scaleout
 md/md_params.c|(seed ^ 0xD1B54A32D192ED03ull) + (uint64_t)(i + 1)|(seed ^ 0xD1B54A32D192ED03ull) + (uint64_t)(0 * i + 1)|md_scaleout

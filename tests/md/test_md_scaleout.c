@@ -293,16 +293,19 @@ static void test_sweep(void)
         same &= same_outputs(a, b);
     }
     GV_CHECK(same, "every point's data identical with --jobs 1 and 2");
-    /* different points have different seeds: their rest piles differ */
-    char *l1 = NULL, *l2 = NULL;
-    snprintf(a, sizeof a, "%s/smooth_f50_x1/summary.csv", d1);
-    snprintf(b, sizeof b, "%s/smooth_f100_x1/summary.csv", d1);
-    l1 = summary_rows(a);
-    l2 = summary_rows(b);
-    GV_CHECK(l1 && l2 && strstr(l1, "\n") && strcmp(strchr(l1, '\n'), strchr(l2, '\n')),
-             "points have their own seeds");
-    free(l1);
-    free(l2);
+    /* different points have different seeds: the rest pile depends on N, mu and the seed,
+     * not on f and x, so two points that differ only there have the same pile only if
+     * they share a seed */
+    snprintf(a, sizeof a, "%s/smooth_f50_x1/summary.json", d1);
+    snprintf(b, sizeof b, "%s/smooth_f100_x2/summary.json", d1);
+    cJSON *j1 = summary_data(a), *j2 = summary_data(b);
+    cJSON *r1 = j1 ? cJSON_GetObjectItem(cJSON_GetObjectItem(j1, "y_cm_rest"), "mean") : NULL;
+    cJSON *r2 = j2 ? cJSON_GetObjectItem(cJSON_GetObjectItem(j2, "y_cm_rest"), "mean") : NULL;
+    GV_CHECK(r1 && r2 && cJSON_IsNumber(r1) && cJSON_IsNumber(r2) &&
+                 r1->valuedouble != r2->valuedouble,
+             "points have their own seeds (their rest piles differ)");
+    cJSON_Delete(j1);
+    cJSON_Delete(j2);
     if (mpirun) {
         int st = sh("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 %s -np 2 "
                     "--oversubscribe %s sweep %s -o %s --jobs 1 --quiet",
