@@ -7,7 +7,7 @@
 
 /* See md_bench.h. */
 int md_bench_case(const md_params *base, long n, double width, const md_integrator_type *integ,
-                  long relax_steps, long steps, int repeats, double *ns_median,
+                  long relax_steps, long steps, int repeats, int threads, double *ns_median,
                   double *steps_per_rebuild)
 {
     md_params p = *base;
@@ -22,6 +22,7 @@ int md_bench_case(const md_params *base, long n, double width, const md_integrat
         rc = GV_FAIL(GV_ENOMEM, "out of memory in the benchmark");
         goto done;
     }
+    sys->threads = threads;
     rc = md_system_insert(sys, md_run_seed(p.seed, 0));
     if (!rc) rc = integ->init(sys);
     for (long s = 0; !rc && s < relax_steps; s++) rc = integ->step(sys);

@@ -7,10 +7,11 @@
 /* Insert n particles in a box of width `width` (other parameters from *base), relax for
  * relax_steps with fixed plates, vibrate one period, then time `repeats` windows of `steps`
  * steps. *ns_median receives the median wall time per particle-step (ns), *steps_per_rebuild
- * the mean number of steps between neighbour-list rebuilds in the timed windows. GV_OK, GV_EINVAL
- * (parameters), GV_ENOMEM or GV_EUNSTABLE. */
+ * the mean number of steps between neighbour-list rebuilds in the timed windows. `threads`:
+ * sys->threads of the run (used from n >= MD_THREAD_MIN_N; the results do not depend on it).
+ * GV_OK, GV_EINVAL (parameters), GV_ENOMEM or GV_EUNSTABLE. */
 int md_bench_case(const md_params *base, long n, double width, const md_integrator_type *integ,
-                  long relax_steps, long steps, int repeats, double *ns_median,
+                  long relax_steps, long steps, int repeats, int threads, double *ns_median,
                   double *steps_per_rebuild);
 
 #endif

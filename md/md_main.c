@@ -92,7 +92,8 @@ static void usage_bench(FILE *out)
 {
     fprintf(out,
             "usage: md bench [--repeats R] [--particle-steps P] [--relax-steps S]\n"
-            "                [--skin S] [--n N --width W [--integrator gear|verlet]]\n"
+            "                [--skin S] [--threads T]\n"
+            "                [--n N --width W [--integrator gear|verlet]]\n"
             "\n"
             "Each case inserts N particles (paper parameters, A = 0.05, f = 50), relaxes for S\n"
             "steps (default 40000) with fixed plates, vibrates one period, then times R windows\n"
@@ -100,11 +101,14 @@ static void usage_bench(FILE *out)
             "ns per particle-step. With --n and --width only that case is run (used by\n"
             "md/bench_lammps.sh); otherwise N = 50/W = 1, 1000/20, 5000/100 with both\n"
             "integrators and the machine-independent ratio gear/verlet. --skin sets the\n"
-            "neighbour-list skin (default 0.05 cm, the scene default).\n"
+            "neighbour-list skin (default 0.05 cm, the scene default). --threads T (default 1)\n"
+            "runs the force loop and the integrator updates on T threads when N >= 10000 (the\n"
+            "trajectory is bitwise the same; the default cases are all below 10000).\n"
             "\n"
             "Values are decimal (2e7 allowed; no hex, inf, nan, spaces or trailing text):\n"
             "R in [1, 1000], P in [1000, 1e11] (at least 10 steps per window), S in [0, 1e8],\n"
-            "N in [1, 1e6], W in (0, 1e4], skin in (0, 1); --integrator needs --n and --width.\n"
+            "N in [1, 1e6], W in (0, 1e4], skin in (0, 1), T in [1, 64]; --integrator needs\n"
+            "--n and --width.\n"
             "Every case is validated before any runs (e.g. W >= 2 (2 r_max + skin)); bad input\n"
             "exits 2 with a message naming the option.\n");
 }
@@ -564,7 +568,7 @@ static long bench_steps(long pst, long n)
 /* `md bench`. */
 static int cmd_bench(int argc, char **argv)
 {
-    long repeats = 5, pst = 20000000, relax = 40000, n = 0;
+    long repeats = 5, pst = 20000000, relax = 40000, n = 0, threads = 1;
     double width = 0, skin = 0;
     const md_integrator_type *only = NULL;
     int rc = GV_OK;
@@ -587,6 +591,9 @@ static int cmd_bench(int argc, char **argv)
             i++;
         } else if (!strcmp(a, "--skin")) {
             rc = parse_real(a, v, 0, 1, 0, &skin);
+            i++;
+        } else if (!strcmp(a, "--threads")) {
+            rc = parse_long(a, v, 1, MD_THREADS_MAX, &threads);
             i++;
         } else if (!strcmp(a, "--width")) {
             rc = parse_real(a, v, 0, 1e4, 1, &width); /* the scene key W's range */
@@ -631,11 +638,12 @@ static int cmd_bench(int argc, char **argv)
         for (int k = 0; k < 2 && list[k]; k++) {
             double ns, spr;
             long steps = bench_steps(pst, n);
-            rc = md_bench_case(&base, n, width, list[k], relax, steps, (int)repeats, &ns, &spr);
+            rc = md_bench_case(&base, n, width, list[k], relax, steps, (int)repeats,
+                               (int)threads, &ns, &spr);
             if (rc) return rc;
-            printf("md N=%ld W=%g integrator=%s steps=%ld steps_per_rebuild=%.1f "
+            printf("md N=%ld W=%g integrator=%s threads=%ld steps=%ld steps_per_rebuild=%.1f "
                    "ns_per_particle_step=%.4g\n",
-                   n, width, list[k]->name, steps, spr, ns);
+                   n, width, list[k]->name, threads, steps, spr, ns);
             fflush(stdout);
         }
         return GV_OK;
@@ -648,10 +656,10 @@ static int cmd_bench(int argc, char **argv)
         double ng, nv, spr;
         long steps = bench_steps(pst, cn[c]);
         rc = md_bench_case(&base, cn[c], cw[c], &md_integrator_gear, relax, steps, (int)repeats,
-                           &ng, &spr);
+                           (int)threads, &ng, &spr);
         if (!rc)
             rc = md_bench_case(&base, cn[c], cw[c], &md_integrator_verlet, relax, steps,
-                               (int)repeats, &nv, &spr);
+                               (int)repeats, (int)threads, &nv, &spr);
         if (rc) return rc;
         printf("%8ld %6g %14.4g %14.4g %12.3f\n", cn[c], cw[c], ng, nv, ng / nv);
         fflush(stdout);
