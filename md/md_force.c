@@ -58,7 +58,7 @@ MD_INLINE void pair_force(int mode, const md_params *p, const double *restrict x
     const double nx = dx * inv, ny = dy * inv, ov = rs - dist;
     const double dvx = vx[i] - vx[j], dvy = vy[i] - vy[j];
     const double vn = dvx * nx + dvy * ny, vs = dvx * ny - dvy * nx;
-    const double me = m[i] * m[j] / (m[i] + m[j]); /* m_e */
+    const double me = m[i] * m[j] / (m[i] + m[j]);          /* m_e */
     const double fn = kn * ov - gn * me * vn;               /* Eq. (fn) */
     const double ft = shear_force(mode, p, me, vs, fn, ds); /* Eq. (fs) */
     *Fx = fn * nx + ft * ny;

@@ -11,8 +11,8 @@
  * (C11 atomics) for up to MD_SPIN polls (~ 0.1 ms) before it sleeps on a condition variable.
  * Between the steps of a run the workers therefore stay awake through the short serial parts
  * (the neighbour-list displacement test), and sleep through long ones (a list rebuild, the
- * observers, the end of the run). With more threads than cores a spinning waiter can hold the
- * core of the thread it waits for; the spin is bounded, so this costs time, never progress.
+ * observers, the end of the run). With more threads than online cores a spinning waiter would
+ * hold the core of a thread it waits for, so such a pool does not spin.
  */
 #define _POSIX_C_SOURCE 200809L
 #include "md.h"
@@ -20,6 +20,7 @@
 #include <pthread.h>
 #include <stdatomic.h>
 #include <stdlib.h>
+#include <unistd.h>
 
 /* Polls of the barrier's generation before a waiter sleeps. */
 #define MD_SPIN 4000
@@ -38,6 +39,7 @@ typedef struct {
     atomic_uint arrived;
     atomic_uint gen;
     atomic_uint n; /* atomic: lowered while workers wait if a start fails */
+    int spin;      /* polls before sleeping: MD_SPIN, 0 with more threads than cores */
     pthread_mutex_t mu;
     pthread_cond_t cv;
 } md_barrier;
@@ -77,7 +79,7 @@ static void barrier_wait(md_barrier *b)
         pthread_mutex_unlock(&b->mu);
         return;
     }
-    for (int s = 0; s < MD_SPIN; s++) {
+    for (int s = 0; s < b->spin; s++) {
         if (atomic_load_explicit(&b->gen, memory_order_acquire) != g) return;
         cpu_relax();
     }
@@ -132,6 +134,11 @@ static int pool_start(md_pool *pl, int nt)
     atomic_init(&pl->bar.arrived, 0);
     atomic_init(&pl->bar.gen, 0);
     atomic_init(&pl->bar.n, (unsigned)nt);
+    pl->bar.spin = MD_SPIN;
+#ifdef _SC_NPROCESSORS_ONLN
+    const long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
+    if (ncpu > 0 && nt > ncpu) pl->bar.spin = 0;
+#endif
     pl->quit = 0;
     int started = 1;
     for (; started < nt; started++) {
