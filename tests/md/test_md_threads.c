@@ -1,17 +1,20 @@
 /* test_md_threads.c: the threaded force loop and integrator updates (sys->threads > 1 at
  * n >= MD_THREAD_MIN_N) give the serial trajectory bit for bit.
  *
- * A dense bed of 12000 disks (W = 240, fill fraction 0.45) on the vibrating plate, started
- * with random velocities of up to ~80 cm/s so that within a few hundred steps there are
- * thousands of pair and plate contacts, sliding contacts, and several list rebuilds (which
- * renumber the particles and carry the shear history over). Each case runs from the same seed
- * with 1, 2 and 3 threads (3: parts of unequal size, and more threads than this machine may
- * have cores), and with the thread count changed during the run (the pool is restarted); the
- * whole state is compared with memcmp: positions, velocities, forces, the Gear derivatives,
- * the list (its shear history and live entries), the plate histories, contacts and the
- * largest overlap. Rebuilds reorder the particles, but identically in runs that agree, so the
- * arrays compare index by index (the ids are compared too). Both integrators, with the
- * total-shear, the rescaled and the frictionless law. */
+ * 12000 disks (W = 240, the paper's contact law and radii) start on a triangular lattice of
+ * spacing 0.233 cm above the vibrating plate, with random velocities of up to 30 cm/s: the
+ * pairs whose radii add up to more than the spacing overlap, so within 150 steps there are
+ * thousands of pair contacts at any time (many particles in several), plate contacts,
+ * sliding contacts, and a list rebuild every few steps (which renumbers the particles and
+ * carries the shear history over). Each case runs from the same seed with 1, 2 and 9 threads
+ * (9: parts smaller than a row of the cell grid, so that particles receive contributions from
+ * two earlier parts; more threads than cores), and with the thread count changed during the
+ * run from 2 to 3 (parts of unequal size) to 1 and back to 2 (the pool restarts at each
+ * change). The whole state is compared with memcmp: positions, velocities, forces, the Gear
+ * derivatives, the list (its shear history and live entries), the plate histories, contacts
+ * and the largest overlap. Rebuilds reorder the particles, but identically in runs that
+ * agree, so the arrays compare index by index (the ids are compared too). Both integrators,
+ * with the total-shear, the rescaled and the frictionless law. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -22,7 +25,7 @@
 #include "md_test_util.h"
 
 #define N_TEST 12000
-#define STEPS 300
+#define STEPS 150
 #define COLS 1030
 #define LATTICE (240.0 / COLS)
 #define VMAX 30.0
@@ -50,7 +53,6 @@ static md_params case_params(const tcase *c)
     md_params p = md_params_default();
     p.n = N_TEST;
     p.width = 240;
-    p.fill_fraction = 0.45;
     p.mu = c->mu;
     p.shear_rule = c->rule;
     p.integrator = c->integ;
@@ -58,9 +60,9 @@ static md_params case_params(const tcase *c)
     return p;
 }
 
-/* Run a case for STEPS steps; threads[s] is the thread count set before step s (threads_at
- * gives the count for every step). Returns the system (NULL on failure); *max_contacts is the
- * most contacts seen after any step. */
+/* Run a case for STEPS steps; threads_at(s, arg) is the thread count set before step s
+ * (s = -1: before the initial force evaluation). Returns the system (NULL on failure);
+ * *max_contacts is the most contacts seen after any step. */
 static md_system *run_case(const tcase *c, int (*threads_at)(long s, int arg), int arg,
                            long *max_contacts)
 {
@@ -99,13 +101,14 @@ static int threads_fixed(long s, int arg)
     return arg;
 }
 
-/* 2, then 3, then 1, then 2 threads: the pool restarts, and steps run serially in between. */
+/* 2, then 3 (parts of unequal size), then 1 (serial steps in between), then 2 threads again:
+ * the pool restarts at each change. */
 static int threads_changing(long s, int arg)
 {
     (void)arg;
-    if (s < 60) return 2;
-    if (s < 150) return 3;
-    if (s < 200) return 1;
+    if (s < 30) return 2;
+    if (s < 75) return 3;
+    if (s < 100) return 1;
     return 2;
 }
 
@@ -121,10 +124,10 @@ static void compare(const md_system *a, const md_system *b, const char *what)
 {
     char msg[256];
     const size_t n = a->n, nd = n * sizeof(double);
-#define CMP(cond, field)                                                                       \
-    do {                                                                                       \
-        snprintf(msg, sizeof msg, "%s: %s identical", what, field);                            \
-        GV_CHECK(cond, msg);                                                                   \
+#define CMP(cond, field)                                                                           \
+    do {                                                                                           \
+        snprintf(msg, sizeof msg, "%s: %s identical", what, field);                                \
+        GV_CHECK(cond, msg);                                                                       \
     } while (0)
     CMP(a->steps == b->steps && a->rebuilds == b->rebuilds, "steps and rebuilds");
     CMP(same(a->id, b->id, n * sizeof *a->id), "particle order (id)");
@@ -152,16 +155,17 @@ static void compare(const md_system *a, const md_system *b, const char *what)
 
 static void test_case(const tcase *c)
 {
-    long mc1 = 0, mc2 = 0, mc3 = 0, mcv = 0;
+    long mc1 = 0, mc2 = 0, mc9 = 0, mcv = 0;
     md_system *s1 = run_case(c, threads_fixed, 1, &mc1);
     md_system *s2 = run_case(c, threads_fixed, 2, &mc2);
-    md_system *s3 = run_case(c, threads_fixed, 3, &mc3);
+    md_system *s9 = run_case(c, threads_fixed, 9, &mc9);
     md_system *sv = run_case(c, threads_changing, 0, &mcv);
     char what[160];
     snprintf(what, sizeof what, "%s: all runs completed", c->name);
-    GV_CHECK(s1 && s2 && s3 && sv, what);
-    if (s1 && s2 && s3 && sv) {
-        printf("  %-22s %ld steps, %ld rebuilds, most contacts %ld (%ld at the end, %ld live, %zu on the "
+    GV_CHECK(s1 && s2 && s9 && sv, what);
+    if (s1 && s2 && s9 && sv) {
+        printf("  %-22s %ld steps, %ld rebuilds, most contacts %ld (%ld at the end, %ld live, %zu "
+               "on the "
                "bottom list), max overlap %.3g cm\n",
                c->name, s1->steps, s1->rebuilds, mc1, s1->contacts, (long)s1->n_live, s1->n_bot,
                s1->max_overlap);
@@ -169,21 +173,21 @@ static void test_case(const tcase *c)
         snprintf(what, sizeof what, "%s: thousands of contacts, several rebuilds", c->name);
         GV_CHECK(mc1 > 1000 && s1->rebuilds >= 3, what);
         snprintf(what, sizeof what, "%s: the threaded runs used the pool", c->name);
-        GV_CHECK(s1->pool == NULL && s2->pool && s3->pool && sv->pool && s2->threads == 2 &&
-                     s3->threads == 3,
+        GV_CHECK(s1->pool == NULL && s2->pool && s9->pool && sv->pool && s2->threads == 2 &&
+                     s9->threads == 9 && sv->threads == 2,
                  what);
         snprintf(what, sizeof what, "%s, 2 threads vs 1", c->name);
         compare(s1, s2, what);
-        snprintf(what, sizeof what, "%s, 3 threads vs 1", c->name);
-        compare(s1, s3, what);
-        snprintf(what, sizeof what, "%s, 2/3/1/2 threads vs 1", c->name);
+        snprintf(what, sizeof what, "%s, 9 threads vs 1", c->name);
+        compare(s1, s9, what);
+        snprintf(what, sizeof what, "%s, 2, 3, 1, 2 threads vs 1", c->name);
         compare(s1, sv, what);
         snprintf(what, sizeof what, "%s: the most contacts agree", c->name);
-        GV_CHECK(mc1 == mc2 && mc1 == mc3 && mc1 == mcv, what);
+        GV_CHECK(mc1 == mc2 && mc1 == mc9 && mc1 == mcv, what);
     }
     md_system_free(s1);
     md_system_free(s2);
-    md_system_free(s3);
+    md_system_free(s9);
     md_system_free(sv);
 }
 
@@ -213,7 +217,7 @@ int main(void)
         {"gear, frictionless", &md_integrator_gear, 0, MD_SHEAR_TOTAL},
         {"verlet, frictionless", &md_integrator_verlet, 0, MD_SHEAR_TOTAL},
     };
-    printf("# %d particles, W = 240, %d steps, threads 1, 2, 3 and changing\n", N_TEST, STEPS);
+    printf("# %d particles, W = 240, %d steps, threads 1, 2, 9 and 2/3/1/2\n", N_TEST, STEPS);
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) test_case(&cases[k]);
     test_small();
     return gv_test_summary("test_md_threads");
