@@ -70,16 +70,18 @@ static double pair_spring(double r1, double r2, void *ctx)
     return spring_loss_of(pair_me(r1, r2, ctx), ctx);
 }
 
-/* x from x, or from A and f; the command line resets A and f when it sets x (haff_main.c). */
+/* x from x, or from A and f; the command line resets A and f when it sets x (haff_main.c).
+ * x with f is the scene md runs as A = x / f (md_params.c), so it is accepted the same way
+ * here; x with A is contradictory in both programs. */
 static int read_drive(const gv_scene *sc, haff_model *m)
 {
     int hx = gv_scene_has(sc, "x");
-    int af_user = gv_scene_is_user_set(sc, "A") || gv_scene_is_user_set(sc, "f");
-    if (hx && af_user)
-        return GV_FAIL(GV_EINVAL, "the scene gives both x and A/f: give one of them");
+    if (hx && gv_scene_is_user_set(sc, "A"))
+        return GV_FAIL(GV_EINVAL, "the scene gives both x and A: give one of them (x = A f)");
     if (hx) {
         m->x = gv_scene_real(sc, "x");
-        m->A = m->f = NAN;
+        m->f = gv_scene_is_user_set(sc, "f") ? gv_scene_real(sc, "f") : NAN;
+        m->A = m->x / m->f;
     } else {
         m->A = gv_scene_real(sc, "A");
         m->f = gv_scene_real(sc, "f");

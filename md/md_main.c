@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "gv_error.h"
 #include "gv_output.h"
@@ -351,7 +352,7 @@ done:
 static void usage_sweep(FILE *out)
 {
     fprintf(out,
-            "usage: md sweep SWEEP [-o DIR] [--jobs N] [--json] [--quiet]\n"
+            "usage: md sweep SWEEP [-o DIR] [--jobs N] [--json] [--quiet] [--list]\n"
             "       mpirun -np R md sweep SWEEP -o DIR [--jobs N]\n"
             "\n"
             "Run every point of a sweep file and collect the results.\n"
@@ -370,7 +371,8 @@ static void usage_sweep(FILE *out)
             "\n"
             "With both, every axis combination is taken with every row. Point i gets the seed\n"
             "md_point_seed(seed, i), so no two points share runs. Point NAME (the name column,\n"
-            "or the varying keys and values: f20_x0.5) writes DIR/NAME/scene (runnable by md\n"
+            "a template `name = n50_f{f}_x{x}` ({key}: the point's value), or else the varying\n"
+            "keys and values: f20_x0.5) writes DIR/NAME/scene (runnable by md\n"
             "run), fields.csv, summary.csv and summary.json; DIR/sweep.csv (name, seed and the\n"
             "summary.csv columns without the timing one) is rewritten atomically as points\n"
             "finish and depends only on the results, not on --jobs or the number of ranks.\n"
@@ -380,6 +382,7 @@ static void usage_sweep(FILE *out)
             "             every run of every point is one task\n"
             "  --json     print a JSON summary of the points on stdout\n"
             "  --quiet    no summary on stdout\n"
+            "  --list     list the points (validated) and which DIR holds complete; run nothing\n"
             "\n"
             "Rerunning the same command skips complete points, continues interrupted ones from\n"
             "their checkpoints (checkpoint_seconds) and refuses a DIR whose point scenes differ\n"
@@ -403,7 +406,7 @@ static int under_mpirun(void)
 static int cmd_sweep(int argc, char **argv)
 {
     const char *path = NULL, *outdir = "sweep";
-    int json = 0, quiet = 0, jobs = 0, rc = GV_OK;
+    int json = 0, quiet = 0, jobs = 0, list = 0, rc = GV_OK;
     for (int i = 2; i < argc; i++)
         if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
             usage_sweep(stdout);
@@ -415,6 +418,8 @@ static int cmd_sweep(int argc, char **argv)
             json = 1;
         else if (!strcmp(a, "--quiet"))
             quiet = 1;
+        else if (!strcmp(a, "--list"))
+            list = 1;
         else if (!strcmp(a, "-o") || !strcmp(a, "--jobs")) {
             if (i + 1 >= argc) return GV_FAIL(GV_EINVAL, "%s needs a value", a);
             if (!strcmp(a, "-o"))
@@ -453,6 +458,19 @@ static int cmd_sweep(int argc, char **argv)
     md_sweep sw;
     rc = md_sweep_load(&sw, path, outdir, "md sweep", argc, argv);
     if (rc) goto finish;
+    if (list) { /* the points, validated, and what DIR holds of them; nothing is written */
+        if (rank == 0) {
+            printf("%-6s %-32s %-17s %8s %10s %10s %s\n", "index", "name", "seed", "N", "f",
+                   "A", "state");
+            for (size_t i = 0; i < sw.npoints; i++) {
+                const md_params *q = &sw.points[i].p;
+                printf("%-6zu %-32s %-17llu %8ld %10g %10g %s\n", i, sw.points[i].name,
+                       (unsigned long long)sw.seeds[i], q->n, q->freq, q->amp,
+                       sw.points[i].skip ? "complete" : "to run");
+            }
+        }
+        goto free_sweep;
+    }
     /* deal the unfinished points out over the ranks (every rank sees the same list: the
      * barrier keeps any rank from finishing a point before all have looked) */
     size_t todo = 0;
@@ -505,6 +523,9 @@ static int cmd_sweep(int argc, char **argv)
     if (rank == 0 && !stopped) {
         int rc2 = md_sweep_write_table(&sw);
         if (!rc) rc = rc2;
+        char lock[4200]; /* every rank is past its last table write (barrier) */
+        snprintf(lock, sizeof lock, "%s/.sweep.lock", outdir);
+        unlink(lock);
     }
     size_t complete = 0;
     for (size_t i = 0; i < sw.npoints; i++) complete += sw.rows[i] != NULL;

@@ -137,7 +137,7 @@ static int read_text(const char *path, char **out)
 /* Parse the sweep text into the single values and axes (`keys`) and the [points] table
  * (`cols`: one entry per column, its values the rows). */
 static int parse(char *text, const char *path, const gv_scene *schema, entries *keys,
-                 entries *cols, size_t *nrows)
+                 entries *cols, size_t *nrows, char **tmpl)
 {
     int in_points = 0, have_header = 0, line = 0;
     *nrows = 0;
@@ -224,6 +224,13 @@ static int parse(char *text, const char *path, const gv_scene *schema, entries *
         if (!eq) return GV_FAIL(GV_EINVAL, "%s: expected 'key = value', got '%s'", where, s);
         *eq = '\0';
         char *key = trim(s), *val = trim(eq + 1);
+        if (!strcmp(key, "name")) {
+            if (*tmpl) return GV_FAIL(GV_EINVAL, "%s: a second name template", where);
+            if (!*val) return GV_FAIL(GV_EINVAL, "%s: empty name template", where);
+            *tmpl = strdup(val);
+            if (!*tmpl) return GV_FAIL(GV_ENOMEM, "out of memory");
+            continue;
+        }
         if (gv_scene_find(schema, key) < 0)
             return GV_FAIL(GV_EINVAL, "%s: unknown key '%s' (see md run --help)", where, key);
         if (!*val) return GV_FAIL(GV_EINVAL, "%s: key '%s' has no value", where, key);
@@ -274,6 +281,41 @@ static void name_append(char *name, size_t cap, const char *key, const char *val
     for (const char *c = val; *c && len + 1 < cap; c++)
         name[len++] = (isalnum((unsigned char)*c) || strchr(".+-", *c)) ? *c : '_';
     name[len] = '\0';
+}
+
+/* Expand a name template: {key} becomes the point's value of key (characters outside
+ * [A-Za-z0-9.+-] as '_'); other characters are kept. */
+static int expand_name(const char *tmpl, const gv_scene *sc, const char *path, char *out,
+                       size_t cap)
+{
+    size_t len = 0;
+    out[0] = '\0';
+    for (const char *c = tmpl; *c;) {
+        if (*c != '{') {
+            if (len + 1 < cap) out[len++] = *c;
+            out[len] = '\0';
+            c++;
+            continue;
+        }
+        const char *close = strchr(c, '}');
+        char key[64];
+        size_t kl = close ? (size_t)(close - c - 1) : 0;
+        if (!close || kl == 0 || kl >= sizeof key)
+            return GV_FAIL(GV_EINVAL, "%s: name template '%s': unbalanced or empty {}", path,
+                           tmpl);
+        memcpy(key, c + 1, kl);
+        key[kl] = '\0';
+        int i = gv_scene_find(sc, key);
+        const char *v = i >= 0 ? gv_scene_value(sc, (size_t)i) : NULL;
+        if (!v)
+            return GV_FAIL(GV_EINVAL, "%s: name template '%s': '%s' is not a key with a value",
+                           path, tmpl, key);
+        for (const char *q = v; *q && len + 1 < cap; q++)
+            out[len++] = (isalnum((unsigned char)*q) || strchr(".+-", *q)) ? *q : '_';
+        out[len] = '\0';
+        c = close + 1;
+    }
+    return GV_OK;
 }
 
 /* The scene text of a point: a comment line, then every key set by the sweep (not the
@@ -391,11 +433,11 @@ int md_sweep_load(md_sweep *sw, const char *path, const char *dir, const char *p
     const gv_key *schema_keys = md_scene_keys(&nkeys);
     gv_scene *schema = gv_scene_alloc(schema_keys, nkeys);
     entries keys = {0}, cols = {0};
-    char *text = NULL;
+    char *text = NULL, *tmpl = NULL;
     size_t nrows = 0;
     int rc = schema ? GV_OK : GV_ENOMEM;
     if (!rc) rc = read_text(path, &text);
-    if (!rc) rc = parse(text, path, schema, &keys, &cols, &nrows);
+    if (!rc) rc = parse(text, path, schema, &keys, &cols, &nrows, &tmpl);
     if (rc) goto done;
     /* the number of points: the product of the axes, times the rows */
     size_t total = nrows ? nrows : 1;
@@ -456,7 +498,14 @@ int md_sweep_load(md_sweep *sw, const char *path, const char *dir, const char *p
             if (name_col < 0) name_append(name, sizeof name, cols.e[c].key, cols.e[c].val[row]);
         }
         if (rc) goto done;
-        if (name_col >= 0) {
+        if (tmpl) {
+            if (name_col >= 0) {
+                rc = GV_FAIL(GV_EINVAL, "%s: a name template and a name column: give one", path);
+                goto done;
+            }
+            rc = expand_name(tmpl, sc, path, name, sizeof name);
+            if (rc) goto done;
+        } else if (name_col >= 0) {
             char both[2 * MAX_NAME + 16] = "";
             /* with axes as well, the axis part keeps the names of a row's points apart */
             snprintf(both, sizeof both, "%s%s%s", cols.e[name_col].val[row], keys.n && name[0] ? "_" : "", name);
@@ -578,6 +627,7 @@ done:
     entries_free(&keys);
     entries_free(&cols);
     free(text);
+    free(tmpl);
     gv_scene_free(schema);
     if (rc) md_sweep_free(sw);
     return rc;

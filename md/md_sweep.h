@@ -9,8 +9,9 @@
  * A key may be an axis or a column or a single value, not two of these. Point i (0-based, in
  * the order above) runs with seed = md_point_seed(seed, i), seed being the point's `seed`
  * value (so every point's runs are independent of every other point's). Its name is the
- * `name` column, or the varying keys and values joined as KEYVALUE_KEYVALUE (e.g.
- * f20_x0.5; "point" when nothing varies). Point i writes DIR/NAME/: scene (its full scene,
+ * `name` column, or a template given as `name = n50_f{f}_x{x}` ({key}: the point's value),
+ * or else the varying keys and values joined as KEYVALUE_KEYVALUE (e.g. f20_x0.5; "point"
+ * when nothing varies). Point i writes DIR/NAME/: scene (its full scene,
  * runnable by `md run`), fields.csv, summary.csv and summary.json; DIR/sweep.csv collects the
  * completed points in point order (the columns of summary.csv after name and seed, without
  * the timing column, so the file depends only on the results).

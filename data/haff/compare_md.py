@@ -2,7 +2,7 @@
 """Kinetic closure (nothing fitted) against the md reference runs in data/md/runs.
 
 For every run directory given (default: the N = 50 runs at f = 20, 50, 100), solve
-`haff solve --closure kinetic --scene data/md/scenes/NAME.scene` and compare like for like:
+`haff solve --closure kinetic --scene RUN/scene` and compare like for like:
   - y_exp (md: y_cm vibrated - y_cm at rest; theory: its own rest pile, haff_kinetic.h);
   - the bed's mass-weighted temperature (md: sum rho_i T_i / sum rho_i over its cells, pooled T;
     theory: int theta dm / M up to the 1e-4 mass fraction where its profile ends);
@@ -86,13 +86,13 @@ def main():
         base = os.path.join(ROOT, "data", "md", "runs")
         for f in (20, 50, 100):
             for x in ("1", "1.5", "2", "3", "4", "5", "7", "10", "15"):
-                runs.append(os.path.join(base, "n50_f%d_x%s" % (f, x)))
+                runs.append(os.path.join(base, "figs1-4", "n50_f%d_x%s" % (f, x)))
     keys = ("y_exp", "T_bed", "T0", "phi0")
     print("%-16s %5s | %-21s %-21s %-21s %-21s" % ("run", "x", *("%s md/th/diff" % k for k in keys)))
     worst = {k: [] for k in keys}
     for run in runs:
         name = os.path.basename(run.rstrip("/"))
-        scene = os.path.join(ROOT, "data", "md", "scenes", name + ".scene")
+        scene = os.path.join(run, "scene")
         md = md_values(run)
         th = theory(haff, scene, md["cell"], extra)
         cols = []

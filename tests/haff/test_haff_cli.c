@@ -216,7 +216,7 @@ int main(int argc, char **argv)
     GV_CHECK(run("bench --stages 1.5") == 2, "bench rejects --stages 1.5");
 
     /* one scene for both programs: an md scene file drives the kinetic closure */
-    snprintf(args, sizeof args, "solve --closure kinetic --scene %s/data/md/scenes/n50_f50_x3.scene --json",
+    snprintf(args, sizeof args, "solve --closure kinetic --scene %s/data/md/runs/figs1-4/n50_f50_x3/scene --json",
              src);
     j = run_json(args, &st);
     GV_CHECK(st == 0 && j, "an md scene solves with the kinetic closure");

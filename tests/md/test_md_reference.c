@@ -1,7 +1,7 @@
 /* test_md_reference.c: regression against the stored reference data of data/md.
  *
- * Runs `md run data/md/scenes/n50_f100_x3.scene` (the paper's f = 100, x = 3 point of
- * Figs. 1-4, 3 runs) and compares the summary with data/md/runs/n50_f100_x3/summary.json,
+ * Runs `md run data/md/runs/figs1-4/n50_f100_x3/scene` (the paper's f = 100, x = 3 point of
+ * Figs. 1-4, 3 runs) and compares the summary with data/md/runs/figs1-4/n50_f100_x3/summary.json,
  * which generate.sh produced with provenance. With the same compiler and flags the fields are
  * byte-identical (reported); across builds the trajectories may differ in the last bits and
  * then diverge (the dynamics is chaotic), so the assertion is statistical: each scalar agrees
@@ -85,11 +85,11 @@ int main(int argc, char **argv)
     char cmd[12800], path[4200], ref[4200];
     snprintf(cmd, sizeof cmd, "rm -rf '%s' && mkdir -p '%s'", scratch, scratch);
     if (gv_test_run(cmd, NULL, NULL) != 0) return 2;
-    snprintf(cmd, sizeof cmd, "%s run %s/data/md/scenes/n50_f100_x3.scene -o %s/out --quiet", md,
+    snprintf(cmd, sizeof cmd, "%s run %s/data/md/runs/figs1-4/n50_f100_x3/scene -o %s/out --quiet", md,
              src, scratch);
     GV_CHECK(gv_test_run(cmd, NULL, NULL) == 0, "reference scene runs");
     snprintf(path, sizeof path, "%s/out/summary.json", scratch);
-    snprintf(ref, sizeof ref, "%s/data/md/runs/n50_f100_x3/summary.json", src);
+    snprintf(ref, sizeof ref, "%s/data/md/runs/figs1-4/n50_f100_x3/summary.json", src);
     cJSON *a = load_json(path), *b = load_json(ref);
     GV_CHECK(a && b, "both summaries readable");
     const char *names[] = {"y_cm_rest", "y_exp", "y_center_exp", "np_over_n"};
@@ -113,7 +113,7 @@ int main(int argc, char **argv)
         GV_CHECK(0, "bottom cell present in both summaries");
     }
     snprintf(path, sizeof path, "%s/out/fields.csv", scratch);
-    snprintf(ref, sizeof ref, "%s/data/md/runs/n50_f100_x3/fields.csv", src);
+    snprintf(ref, sizeof ref, "%s/data/md/runs/figs1-4/n50_f100_x3/fields.csv", src);
     char *fa = gv_test_data_lines(path), *fb = gv_test_data_lines(ref);
     GV_CHECK(fa && fb, "both fields.csv readable");
     /* undefined values (the cell below the plate's rest height that no run reached, sems of

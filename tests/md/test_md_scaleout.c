@@ -307,7 +307,10 @@ static void test_sweep(void)
     cJSON_Delete(j1);
     cJSON_Delete(j2);
     if (mpirun) {
-        int st = sh("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 %s -np 2 "
+        /* Open MPI's own allocations outlive MPI_Finalize (LeakSanitizer reports ~120 kB in
+         * libmpi and its plugins): leak detection is off for this one command */
+        int st = sh("ASAN_OPTIONS=detect_leaks=0 OMPI_ALLOW_RUN_AS_ROOT=1 "
+                    "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 %s -np 2 "
                     "--oversubscribe %s sweep %s -o %s --jobs 1 --quiet",
                     mpirun, md_bin, sw, d3);
         GV_CHECK(st == 0, "mpirun -np 2 md sweep");
@@ -373,6 +376,17 @@ static void test_bad_sweeps(void)
     bad_sweep("[points]\nname, dt\nfine, 1e-6\ncoarse, 3e-5\n", "point coarse");
     bad_sweep("A = 0.01\nx = 1, 2\n", "both set");
     bad_sweep("[points]\nname, N\n../up, 50\n", "point name");
+    bad_sweep("N = 50\nname = n{N}_{nokey}\n", "nokey");
+    bad_sweep("N = 50\nname = n{N\n", "unbalanced");
+    /* a name template, listed without running */
+    char sw[4200], d[4200];
+    snprintf(sw, sizeof sw, "%s/tmpl.sweep", scratch);
+    snprintf(d, sizeof d, "%s/tmpl_out", scratch);
+    write_text(sw, "N = 50, 60\nf = 20, 50\nx = 1\nname = n{N}_f{f}\n");
+    GV_CHECK(sh("%s sweep %s -o %s --list", md_bin, sw, d) == 0 &&
+                 file_has(out_path, "n50_f20") && file_has(out_path, "n60_f50") &&
+                 !gv_test_exists(d),
+             "a name template names the points; --list writes nothing");
     GV_CHECK(sh("%s sweep", md_bin) == 2, "md sweep without a file exits 2");
     GV_CHECK(sh("%s sweep --help", md_bin) == 0 && file_has(out_path, "[points]"),
              "md sweep --help documents the syntax");
