@@ -309,20 +309,50 @@ MD_HOT int md_neighbor_rebuild(md_system *sys)
     return GV_OK;
 }
 
-/* See md.h. One branch-free pass (it vectorises; a rebuild is needed only every tens of
- * steps, so an early exit would rarely save anything). NaN positions count as moved. */
-MD_HOT int md_neighbor_update(md_system *sys)
+/* 1 if a particle of [lo, hi) moved more than skin/2 since the last rebuild (NaN positions
+ * count as moved). One branch-free pass (it vectorises; a rebuild is needed only every tens
+ * of steps, so an early exit would rarely save anything). */
+MD_INLINE int moved_any(const md_system *sys, size_t lo, size_t hi)
 {
     const double W = sys->p.width, halfW = 0.5 * W, lim2 = 0.25 * sys->p.skin * sys->p.skin;
     const double *restrict x = sys->x, *restrict y = sys->y, *restrict x0 = sys->x0,
                            *restrict y0 = sys->y0;
     int moved = 0;
-    for (size_t i = 0; i < sys->n; i++) {
+    for (size_t i = lo; i < hi; i++) {
         double dx = x[i] - x0[i];
         const double dy = y[i] - y0[i];
         dx -= dx > halfW ? W : 0.0;
         dx += dx < -halfW ? W : 0.0;
         moved |= !(dx * dx + dy * dy <= lim2);
+    }
+    return moved;
+}
+
+/* The threaded test (md.h, "threads"): part t tests its range of particles; the OR of the
+ * parts is the serial answer. */
+typedef struct {
+    const md_system *sys;
+    int moved[MD_THREADS_MAX];
+} moved_job;
+
+MD_HOT static void moved_task(void *ctx, int t, int nt)
+{
+    moved_job *jb = ctx;
+    const size_t n = jb->sys->n;
+    jb->moved[t] = moved_any(jb->sys, n * (size_t)t / (size_t)nt, n * (size_t)(t + 1) / (size_t)nt);
+}
+
+/* See md.h. */
+MD_HOT int md_neighbor_update(md_system *sys)
+{
+    int moved = 0;
+    moved_job jb;
+    jb.sys = sys;
+    if (md_threaded(sys) && !md_threads_run(sys, moved_task, &jb)) {
+        const int nt = sys->threads < MD_THREADS_MAX ? sys->threads : MD_THREADS_MAX;
+        for (int t = 0; t < nt; t++) moved |= jb.moved[t];
+    } else {
+        moved = moved_any(sys, 0, sys->n);
     }
     return moved ? md_neighbor_rebuild(sys) : GV_OK;
 }

@@ -5,14 +5,16 @@
  * fn(ctx, t, T) is handed over and collected by one barrier: the caller publishes fn and
  * ctx, passes the barrier, runs part 0, and passes the barrier again when every part is done;
  * the workers wait at the same barrier in a loop. Tasks use the same barrier between their
- * phases (md_threads_barrier). The force loop needs three barrier passes per evaluation and
- * each integrator update two, so a pass has to cost microseconds, not the tens of
- * microseconds of a sleeping thread's wake-up: a waiter spins on the barrier's generation
- * (C11 atomics) for up to MD_SPIN polls (~ 0.1 ms) before it sleeps on a condition variable.
- * Between the steps of a run the workers therefore stay awake through the short serial parts
- * (the neighbour-list displacement test), and sleep through long ones (a list rebuild, the
- * observers, the end of the run). With more threads than online cores a spinning waiter would
- * hold the core of a thread it waits for, so such a pool does not spin.
+ * phases (md_threads_barrier). A force evaluation needs three barrier passes, each other
+ * threaded loop (the integrators' updates, the list's displacement test) two, about 9 per
+ * step, so a pass has to cost about a microsecond, not the tens of microseconds of waking a
+ * sleeping thread: a waiter spins on the barrier's generation (C11 atomics) for up to MD_SPIN
+ * polls (~ 60 us on the 2-core VM where this was measured) before it sleeps on a condition
+ * variable. Within a step the serial gaps are short (the plate forces, the wall state), so
+ * the workers stay awake; they sleep through long ones (a list rebuild, the observers, the
+ * end of a run). With more threads than online cores a spinning waiter would hold the core
+ * of a thread it waits for, so such a pool does not spin. Measured at N = 1e5 on that VM: a
+ * hand-off of an empty task (two passes) takes ~ 1.2 us.
  */
 #define _POSIX_C_SOURCE 200809L
 #include "md.h"
