@@ -399,6 +399,8 @@ typedef struct {
     const char *ckpt_path; /* checkpoint file of this run; NULL: none is written */
     double interval;       /* seconds between checkpoints (0: only when stopping) */
     int resume;            /* 1: continue from ckpt_path if that file exists */
+    int threads;           /* threads of the run's per-particle loops (sys->threads; <= 1:
+                              serial; they run only for n >= MD_THREAD_MIN_N) */
     /* called before each checkpoint is written (creates its directory); may be NULL */
     int (*prepare)(void *arg);
     void *prepare_arg;

@@ -190,6 +190,7 @@ static int run_task(pool *pl, task *t)
     ctl.cancel = &pl->cancel;
     ctl.steps_done = &t->steps;
     ctl.run_index = t->k;
+    ctl.threads = b->run_threads;
     rc = md_protocol_exec(p, seed, out, pt->res.ncell, &ctl);
     if (rc) return rc;
     if (p->checkpoint_seconds > 0) {

@@ -41,6 +41,8 @@ struct md_batch {
     md_point *points;
     size_t npoints;
     int jobs;      /* worker threads (>= 1) */
+    int run_threads; /* threads inside each run (its force loop and integrator; used only
+                        for N >= MD_THREAD_MIN_N); <= 1: serial */
     int resume;    /* 1: use the run results and checkpoints found in the point directories */
     int fail_fast; /* 1: the first failure cancels every other run (md run) */
     /* provenance of the outputs */

@@ -328,8 +328,11 @@ static int cmd_run(int argc, char **argv)
     b.points = pt;
     b.npoints = 1;
     /* runs in parallel, at most one thread per run */
-    b.jobs = jobs > 0 ? jobs : md_ncpu();
-    if (b.jobs > pt->p.runs) b.jobs = (int)pt->p.runs;
+    int avail = jobs > 0 ? jobs : md_ncpu();
+    b.jobs = avail > pt->p.runs ? (int)pt->p.runs : avail;
+    /* threads left over when there are fewer runs than threads go into each run's force
+     * loop, where it pays (N >= MD_THREAD_MIN_N); the results are the same either way */
+    if (pt->p.n >= MD_THREAD_MIN_N && avail > b.jobs) b.run_threads = avail / b.jobs;
     b.resume = resume_dir != NULL;
     b.fail_fast = 1;
     b.program = "md run";

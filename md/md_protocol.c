@@ -231,6 +231,8 @@ int md_protocol_exec(const md_params *p, uint64_t seed, md_run_result *out, size
         if (rc) goto fail;
         st.phase = MD_PHASE_RELAX;
     }
+    if (ctl && ctl->threads > 1) sys->threads = ctl->threads > MD_THREADS_MAX ? MD_THREADS_MAX
+                                                                         : ctl->threads;
     run_ctx c = {p, seed, sys, &ob, &st, ctl, t0, sys->steps};
     const long n_tr = md_cycle_steps(p, p->transient_cycles);
     const long n_me = md_cycle_steps(p, p->measure_cycles);

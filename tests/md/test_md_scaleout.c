@@ -1,7 +1,8 @@
 /* test_md_scaleout.c: sweeps, parallel runs, MPI, checkpoints and resume, through the `md`
  * command line.
  *   - md run --jobs 1 and --jobs 3 give the same data (fields.csv, summary.csv without its
- *     timing column, summary.json without provenance and timing);
+ *     timing column, summary.json without provenance and timing), and so do one run of
+ *     N = 12000 with its force loop on 2 threads and on one, also across a kill and resume;
  *   - a run killed with SIGKILL in each phase (relaxation, settling, transient, measurement;
  *     the GV_MD_KILL_AT hook writes the checkpoint and kills at a chosen step), by an
  *     asynchronous SIGKILL after periodic checkpoints, or stopped by SIGTERM (exit 143) or
@@ -137,6 +138,30 @@ static void test_jobs(void)
     GV_CHECK(sh("%s run %s --jobs 3 -o %s --quiet", md_bin, FAST, d) == 0, "--jobs 3 run");
     GV_CHECK(same_outputs(ref, d), "md run --jobs 3 gives the data of --jobs 1, bit for bit");
     GV_CHECK(!gv_test_exists(strcat(d, "/checkpoint")), "a finished run leaves no checkpoint");
+}
+
+/* One run of N = 12000 (W = 240, about 10 layers): with --jobs 2 and runs = 1 the second
+ * thread goes into the run's force loop and integrator (N >= MD_THREAD_MIN_N); the data must
+ * be those of the serial run, also after a kill in the measurement and a resume with one
+ * thread. A short protocol: 2000 relaxation steps, 1 transient and 2 measured cycles. */
+static void test_threaded_run(void)
+{
+    const char *BIG = "--set N=12000 --set W=240 --set runs=1 --set relax_steps=2000 "
+                      "--set relax_tol=0 --set transient_cycles=1 --set measure_cycles=2";
+    char a[4200], b[4200], c[4200];
+    snprintf(a, sizeof a, "%s/big1", scratch);
+    snprintf(b, sizeof b, "%s/big2", scratch);
+    snprintf(c, sizeof c, "%s/big_kill", scratch);
+    GV_CHECK(sh("%s run %s --jobs 1 -o %s --quiet", md_bin, BIG, a) == 0, "N = 12000, serial");
+    GV_CHECK(sh("%s run %s --jobs 2 -o %s --quiet", md_bin, BIG, b) == 0,
+             "N = 12000, force loop on 2 threads");
+    GV_CHECK(same_outputs(a, b), "N = 12000: the threaded force loop gives the serial data");
+    GV_CHECK(sh("GV_MD_KILL_AT=measure:1024 %s run %s --jobs 2 -o %s --quiet", md_bin, BIG, c) ==
+                 137,
+             "N = 12000 threaded, killed in the measurement");
+    GV_CHECK(sh("%s run --resume %s --jobs 1 --quiet", md_bin, c) == 0,
+             "resumed with one thread");
+    GV_CHECK(same_outputs(a, c), "N = 12000: killed on 2 threads, resumed on 1: same data");
 }
 
 /* Kill in `phase` at `step` of run `run` through the hook, check the checkpoint, resume. */
@@ -408,6 +433,7 @@ int main(int argc, char **argv)
     snprintf(err_path, sizeof err_path, "%s/stderr.txt", scratch);
     setenv("GV_NO_PROGRESS", "1", 1);
     test_jobs();
+    test_threaded_run();
     test_kill_phases();
     test_signals();
     test_bad_checkpoints();
