@@ -160,6 +160,15 @@ MD_INLINE int finish_walls(md_system *sys, int mode, long contacts, int unstable
  * on the order. The hits are copied, in order, into one ascending live list (the serial
  * loop's swap of nb_hit and nb_live leaves the same list in nb_live).
  *
+ * Why no transpose. A per-particle reduction needs, for each k, the contacts with j = k in
+ * ascending order: in general a CSR transpose of the hits (per call: O(n + hits), an n-array
+ * to clear and prefix-sum every step) or of the list (per rebuild: O(entries), plus a hit
+ * flag per entry read at random). Splitting by blocks of consecutive particles makes it
+ * unnecessary: a block's own hits already come in the serial order, and only the hits of
+ * earlier blocks need to be found, and those are few because a rebuild numbers the particles
+ * in cell order, so j - i is at most about one row of cells (plus the pairs across the
+ * periodic seam, still within a row): the cross hits are those of the last row of each block.
+ *
  * Cost over the serial loop: the forces of the hits pass through memory once more (16 bytes
  * per contact), the cross hits are scanned by the later threads, and three barrier passes
  * per evaluation (md_threads.c).
