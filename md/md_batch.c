@@ -58,7 +58,10 @@ int md_write_scene(const gv_scene *sc, const char *path, const char *comment)
     for (size_t i = 0; i < gv_scene_size(sc); i++) {
         const gv_key *k = gv_scene_key(sc, i);
         const char *v = gv_scene_value(sc, i);
-        if (!v || !(k->use & GV_USE_MD)) continue;
+        /* the keys the user set (file or command line), as in a sweep's point scene: the
+         * defaults are those of the build, and a default A beside a given x would read as a
+         * contradiction when the scene is loaded again */
+        if (!v || !gv_scene_user_set_at(sc, i)) continue;
         size_t need = strlen(k->name) + strlen(v) + 8;
         if (len + need >= cap) {
             while (len + need >= cap) cap *= 2;

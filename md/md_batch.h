@@ -66,7 +66,8 @@ void md_batch_free_points(md_point *pts, size_t n);
 /* The number of online processors (at least 1). */
 int md_ncpu(void);
 
-/* Write the point's scene (every md key with a value, as key = value lines) to path. */
+/* Write the point's scene (the keys set by a file or the command line, as key = value lines,
+ * after a comment line) to path. */
 int md_write_scene(const gv_scene *sc, const char *path, const char *comment);
 
 #endif

@@ -291,14 +291,25 @@ static int cmd_run(int argc, char **argv)
     if (!sc) return GV_ENOMEM;
     rc = scene_path ? gv_scene_load_file(sc, scene_path)
                     : gv_scene_load_text(sc, md_default_scene, "embedded default scene");
+    int set_x = 0, set_a = 0; /* the last of --set x / --set A replaces the other */
     for (int i = 2; i < argc && !rc; i++) {
+        const char *kv = NULL;
         if (!strcmp(argv[i], "-o") || !strcmp(argv[i], "--resume") || !strcmp(argv[i], "--jobs"))
             i++;
         else if (!strcmp(argv[i], "--set"))
-            rc = gv_scene_set_kv(sc, argv[++i], "--set");
+            kv = argv[++i];
         else if (!strncmp(argv[i], "--set=", 6))
-            rc = gv_scene_set_kv(sc, argv[i] + 6, "--set");
+            kv = argv[i] + 6;
+        if (!kv) continue;
+        rc = gv_scene_set_kv(sc, kv, "--set");
+        size_t kl = strcspn(kv, "= ");
+        if (kl == 1 && kv[0] == 'x') set_x = 1, set_a = 0;
+        if (kl == 1 && kv[0] == 'A') set_a = 1, set_x = 0;
     }
+    /* as in haff: a command-line x replaces the scene's A (A = x / f), a command-line A the
+     * scene's x; both in one scene file is a contradiction (md_params_from_scene) */
+    if (!rc && set_x) rc = gv_scene_reset(sc, "A");
+    if (!rc && set_a && gv_scene_has(sc, "x")) rc = gv_scene_unset(sc, "x");
     if (rc) goto done;
     if (gv_scene_warnings(sc)) gv_print_warnings(stderr, "md", gv_scene_warnings(sc));
     pt = calloc(1, sizeof *pt);
@@ -315,6 +326,19 @@ static int cmd_run(int argc, char **argv)
     }
     rc = check_outdir(outdir);
     if (rc) goto done;
+    if (!resume_dir) {
+        /* hours of an unfinished run are not thrown away by a repeated command */
+        char ck[4200];
+        struct stat st;
+        snprintf(ck, sizeof ck, "%s/checkpoint", outdir);
+        if (stat(ck, &st) == 0) {
+            rc = GV_FAIL(GV_EINVAL,
+                         "-o %s holds the checkpoint of an unfinished run: continue it with "
+                         "md run --resume %s, or remove %s to start over",
+                         outdir, outdir, ck);
+            goto done;
+        }
+    }
     pt->dir = strdup(outdir);
     pt->name = strdup(outdir);
     pt->scene = sc;

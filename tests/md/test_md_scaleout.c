@@ -189,6 +189,26 @@ static void kill_resume(const char *phase, long step, int run)
              "resuming a complete run says so and exits 0");
 }
 
+/* A run given x and f (A = x / f) survives a kill; a fresh md run into a directory with an
+ * unfinished run's checkpoint is refused rather than starting over. */
+static void test_resume_x_and_refusal(void)
+{
+    char r[4200], d[4200];
+    snprintf(r, sizeof r, "%s/x_ref", scratch);
+    snprintf(d, sizeof d, "%s/x_kill", scratch);
+    GV_CHECK(sh("%s run %s --set x=2.5 --set f=50 --jobs 2 -o %s --quiet", md_bin, FAST, r) == 0,
+             "a run given x and f");
+    GV_CHECK(sh("GV_MD_KILL_AT=transient:1000:0 %s run %s --set x=2.5 --set f=50 --jobs 2 -o %s "
+                "--quiet", md_bin, FAST, d) == 137,
+             "x and f: killed");
+    GV_CHECK(sh("%s run %s --set x=2.5 --set f=50 -o %s --quiet", md_bin, FAST, d) == 2 &&
+                 file_has(err_path, "--resume"),
+             "md run into a directory with an unfinished checkpoint exits 2 and names --resume");
+    GV_CHECK(dir_has_ckpt(d), "the refused command left the checkpoint alone");
+    GV_CHECK(sh("%s run --resume %s --quiet", md_bin, d) == 0, "x and f: resumed");
+    GV_CHECK(same_outputs(r, d), "x and f: resumed run has the data of the uninterrupted one");
+}
+
 static void test_kill_phases(void)
 {
     kill_resume("relax", 5000, 0);
@@ -435,6 +455,7 @@ int main(int argc, char **argv)
     test_jobs();
     test_threaded_run();
     test_kill_phases();
+    test_resume_x_and_refusal();
     test_signals();
     test_bad_checkpoints();
     test_sweep();
