@@ -82,5 +82,5 @@ for c in 0 60 0.05; do
     t=$(printf '%s\n' "${ts[@]}" | median)
     [ -z "$cbase" ] && cbase=$t
     printf "%-24s %10.3f %12.4f\n" "$c" "$t" "$(calc "$t / $cbase")"
-    [ "$c" = 0.05 ] && echo "# at 0.05 s about $(calc "int($cbase / 0.05)") checkpoints were written: $(calc "($t - $cbase) / ($cbase / 0.05) * 1000") ms each"
+    [ "$c" = 0.05 ] && echo "# at 0.05 s about $(awk "BEGIN { printf \"%d\", $cbase / 0.05 }") checkpoints were written: $(awk "BEGIN { printf \"%.2f\", ($t - $cbase) / ($cbase / 0.05) * 1000 }") ms each"
 done

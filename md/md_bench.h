@@ -14,4 +14,12 @@ int md_bench_case(const md_params *base, long n, double width, const md_integrat
                   long relax_steps, long steps, int repeats, int threads, double *ns_median,
                   double *steps_per_rebuild);
 
+/* The same setup, then `repeats` checkpoints of the vibrated system written to ckpt_path
+ * (md_checkpoint_save: the whole path of a run's checkpoint, fsync and rename included);
+ * *ms_median: median wall time per checkpoint (ms), *bytes: the file's size. The file is
+ * removed afterwards. */
+int md_bench_checkpoint(const md_params *base, long n, double width,
+                        const md_integrator_type *integ, long relax_steps, int repeats,
+                        const char *ckpt_path, double *ms_median, double *bytes);
+
 #endif

@@ -25,7 +25,8 @@ static void usage(FILE *out)
             "       md run --resume DIR [--json] [--quiet] [--jobs N]\n"
             "       md sweep SWEEP [-o DIR] [--jobs N] [--json] [--quiet] [--list]\n"
             "       md bench [--repeats R] [--particle-steps P] [--relax-steps S]\n"
-            "                [--skin S] [--n N --width W [--integrator gear|verlet]]\n"
+            "                [--skin S] [--threads T] [--n N --width W\n"
+            "                [--integrator gear|verlet] [--checkpoint]]\n"
             "       md --help | md run --help | md sweep --help | md bench --help\n"
             "\n"
             "Two-dimensional soft-disk MD of a vibrated granular bed (J. Lee, \"Scaling "
@@ -110,7 +111,7 @@ static void usage_bench(FILE *out)
     fprintf(out,
             "usage: md bench [--repeats R] [--particle-steps P] [--relax-steps S]\n"
             "                [--skin S] [--threads T]\n"
-            "                [--n N --width W [--integrator gear|verlet]]\n"
+            "                [--n N --width W [--integrator gear|verlet] [--checkpoint]]\n"
             "\n"
             "Each case inserts N particles (paper parameters, A = 0.05, f = 50), relaxes for S\n"
             "steps (default 40000) with fixed plates, vibrates one period, then times R windows\n"
@@ -121,6 +122,9 @@ static void usage_bench(FILE *out)
             "neighbour-list skin (default 0.05 cm, the scene default). --threads T (default 1)\n"
             "runs the force loop and the integrator updates on T threads when N >= 10000 (the\n"
             "trajectory is bitwise the same; the default cases are all below 10000).\n"
+            "--checkpoint (with --n and --width) times R checkpoints of the vibrated system in\n"
+            "a temporary directory under /tmp instead (ms each, the file size, and the share of\n"
+            "the default checkpoint_seconds = 60).\n"
             "\n"
             "Values are decimal (2e7 allowed; no hex, inf, nan, spaces or trailing text):\n"
             "R in [1, 1000], P in [1000, 1e11] (at least 10 steps per window), S in [0, 1e8],\n"
@@ -633,6 +637,7 @@ static long bench_steps(long pst, long n)
 static int cmd_bench(int argc, char **argv)
 {
     long repeats = 5, pst = 20000000, relax = 40000, n = 0, threads = 1;
+    int ckpt = 0;
     double width = 0, skin = 0;
     const md_integrator_type *only = NULL;
     int rc = GV_OK;
@@ -659,6 +664,8 @@ static int cmd_bench(int argc, char **argv)
         } else if (!strcmp(a, "--threads")) {
             rc = parse_long(a, v, 1, MD_THREADS_MAX, &threads);
             i++;
+        } else if (!strcmp(a, "--checkpoint")) {
+            ckpt = 1;
         } else if (!strcmp(a, "--width")) {
             rc = parse_real(a, v, 0, 1e4, 1, &width); /* the scene key W's range */
             i++;
@@ -679,6 +686,8 @@ static int cmd_bench(int argc, char **argv)
     if ((n > 0) != (width > 0)) return GV_FAIL(GV_EINVAL, "--n and --width go together");
     if (only && n == 0)
         return GV_FAIL(GV_EINVAL, "--integrator applies to a single case: give --n and --width");
+    if (ckpt && n == 0)
+        return GV_FAIL(GV_EINVAL, "--checkpoint applies to a single case: give --n and --width");
     md_params base = md_params_default();
     if (skin > 0) base.skin = skin;
     /* Every case is validated before any is run, and a rejection names the options (the
@@ -702,6 +711,24 @@ static int cmd_bench(int argc, char **argv)
         for (int k = 0; k < 2 && list[k]; k++) {
             double ns, spr;
             long steps = bench_steps(pst, n);
+            if (ckpt) {
+                /* the cost of one checkpoint of this system, and its share of the default
+                 * interval (checkpoint_seconds = 60) */
+                char dir[] = "/tmp/md_bench_ckpt.XXXXXX", path[64];
+                if (!mkdtemp(dir))
+                    return GV_FAIL(GV_EIO, "cannot create a temporary directory in /tmp");
+                snprintf(path, sizeof path, "%s/bench.ckpt", dir);
+                double ms, bytes;
+                rc = md_bench_checkpoint(&base, n, width, list[k], relax, (int)repeats, path,
+                                         &ms, &bytes);
+                rmdir(dir);
+                if (rc) return rc;
+                printf("md N=%ld W=%g integrator=%s checkpoint_ms=%.4g checkpoint_MB=%.4g "
+                       "fraction_of_60s=%.3g%%\n",
+                       n, width, list[k]->name, ms, bytes / 1e6, 100 * ms / 1e3 / 60);
+                fflush(stdout);
+                continue;
+            }
             rc = md_bench_case(&base, n, width, list[k], relax, steps, (int)repeats,
                                (int)threads, &ns, &spr);
             if (rc) return rc;
