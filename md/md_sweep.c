@@ -508,12 +508,15 @@ int md_sweep_load(md_sweep *sw, const char *path, const char *dir, const char *p
         } else if (name_col >= 0) {
             char both[2 * MAX_NAME + 16] = "";
             /* with axes as well, the axis part keeps the names of a row's points apart */
-            snprintf(both, sizeof both, "%s%s%s", cols.e[name_col].val[row], keys.n && name[0] ? "_" : "", name);
-            if (strlen(both) > MAX_NAME) {
-                rc = GV_FAIL(GV_EINVAL, "%s [points] row %zu: name '%s' too long", path, row + 1, both);
+            snprintf(both, sizeof both, "%s%s%s", cols.e[name_col].val[row],
+                     keys.n && name[0] ? "_" : "", name);
+            size_t bl = strlen(both);
+            if (bl > MAX_NAME) {
+                rc = GV_FAIL(GV_EINVAL, "%s [points] row %zu: name '%s' too long", path,
+                             row + 1, both);
                 goto done;
             }
-            snprintf(name, sizeof name, "%s", both);
+            memcpy(name, both, bl + 1); /* bl <= MAX_NAME < sizeof name */
         } else if (!name[0]) {
             snprintf(name, sizeof name, "point");
         }
