@@ -373,6 +373,19 @@ static void test_sweep(void)
     } else {
         printf("  (built without MPI: the mpirun comparison is not run)\n");
     }
+    /* the JSON summary of a complete sweep */
+    GV_CHECK(sh("%s sweep %s -o %s --json", md_bin, sw, d1) == 0, "sweep --json");
+    char *js = gv_test_slurp(out_path);
+    cJSON *jo = js ? cJSON_Parse(js) : NULL;
+    const cJSON *jl = jo ? cJSON_GetObjectItem(jo, "list") : NULL;
+    const cJSON *jc = jo ? cJSON_GetObjectItem(jo, "complete") : NULL;
+    const cJSON *j0 = jl ? cJSON_GetArrayItem(jl, 0) : NULL;
+    const cJSON *js0 = j0 ? cJSON_GetObjectItem(j0, "status") : NULL;
+    GV_CHECK(cJSON_IsNumber(jc) && jc->valuedouble == 8 && cJSON_GetArraySize(jl) == 8 &&
+                 cJSON_IsString(js0) && !strcmp(js0->valuestring, "skipped"),
+             "sweep --json lists 8 complete points, skipped on a rerun");
+    cJSON_Delete(jo);
+    free(js);
     /* a rerun runs nothing: the hook would kill it at its first poll */
     GV_CHECK(sh("GV_MD_KILL_AT=relax:0 %s sweep %s -o %s", md_bin, sw, d1) == 0 &&
                  file_has(out_path, "8 already"),
