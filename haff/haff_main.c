@@ -13,6 +13,7 @@
 #include "gv_keys.h"
 #include "gv_output.h"
 #include "gv_scene.h"
+#include "haff_compare.h"
 #include "haff_solve.h"
 
 #include <errno.h>
@@ -249,34 +250,6 @@ static int parse_args(int argc, char **argv, gv_scene *sc, cli_opts *o, int swee
     return GV_OK;
 }
 
-/* Build the solve request from a validated scene. */
-static int request_from_scene(const gv_scene *sc, haff_request *rq)
-{
-    memset(rq, 0, sizeof *rq);
-    const char *cname = gv_scene_str(sc, "closure");
-    rq->closure = haff_closure_find(cname);
-    if (!rq->closure) return GV_FAIL(GV_EINVAL, "closure = '%s': unknown closure", cname);
-    int rc = haff_model_from_scene(sc, rq->closure->needs, &rq->model);
-    if (rc) return rc;
-    const char *m = gv_scene_str(sc, "method");
-    rq->method = !strcmp(m, "exact")   ? HAFF_EXACT
-                 : !strcmp(m, "paper") ? HAFF_PAPER
-                 : !strcmp(m, "relax") ? HAFF_RELAX
-                                       : HAFF_BVP;
-    if (rq->method == HAFF_RELAX && !rq->closure->mol)
-        return GV_FAIL(GV_EINVAL, "method = relax: the %s closure has no time relaxation (use bvp)",
-                       rq->closure->name);
-    if ((rq->method == HAFF_EXACT || rq->method == HAFF_PAPER) && !rq->closure->closed)
-        return GV_FAIL(GV_EINVAL, "method = %s: the %s closure has no closed form (use bvp)", m,
-                       rq->closure->name);
-    rq->points = gv_scene_has(sc, "points") ? (size_t)gv_scene_int(sc, "points") : 0;
-    rq->out_points = gv_scene_has(sc, "out_points") ? (size_t)gv_scene_int(sc, "out_points") : 0;
-    rq->tol = gv_scene_real(sc, "tol");
-    rq->stages = (int)gv_scene_int(sc, "stages");
-    if (rq->closure->needs == HAFF_NEEDS_HAFF) rq->threshold = gv_scene_real(sc, "threshold");
-    return GV_OK;
-}
-
 /* The model's derived quantities, for the summary. */
 static cJSON *model_json(const haff_request *rq)
 {
@@ -470,7 +443,7 @@ static int cmd_solve(int argc, char **argv)
         solve_help();
         goto out;
     }
-    if ((rc = request_from_scene(sc, &rq))) goto out;
+    if ((rc = haff_request_from_scene(sc, &rq))) goto out;
     /* outputs that cannot be written are refused before any work (exit 2) */
     if (o.csv_path && (rc = gv_check_output_path(o.csv_path, "-o"))) goto out;
     if (o.summary_path && (rc = gv_check_output_path(o.summary_path, "--summary"))) goto out;
@@ -526,7 +499,7 @@ static int cmd_sweep(int argc, char **argv)
                      o.x_from, o.x_to);
         goto out;
     }
-    if ((rc = request_from_scene(sc, &rq))) goto out;
+    if ((rc = haff_request_from_scene(sc, &rq))) goto out;
     rq.model.x = o.x_from;
     if (!(solver = haff_solver_new(&rq, &rc))) goto out;
     if (o.json) {
@@ -613,6 +586,10 @@ int main(int argc, char **argv)
     if (!strcmp(argv[1], "solve")) return cmd_solve(argc, argv);
     if (!strcmp(argv[1], "sweep")) return cmd_sweep(argc, argv);
     if (!strcmp(argv[1], "bench")) return haff_bench_main(argc, argv);
+    if (!strcmp(argv[1], "compare")) {
+        int rc = haff_compare_main(argc, argv);
+        return rc ? gv_report(stderr, "haff", rc) : 0;
+    }
     if (!strcmp(argv[1], "keys")) {
         gv_scene *sc = gv_scene_alloc_all();
         if (!sc) return gv_report(stderr, "haff", GV_ENOMEM);

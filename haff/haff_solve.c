@@ -9,6 +9,7 @@
 #include "haff_solve.h"
 #include "gv_error.h"
 #include "gv_util.h"
+#include "gv_scene.h"
 #include "haff_relax.h"
 
 #include <float.h>
@@ -573,3 +574,32 @@ int haff_solve(const haff_request *rq, haff_result *res)
     haff_solver_free(s);
     return rc;
 }
+
+/* See haff_solve.h. */
+int haff_request_from_scene(const gv_scene *sc, haff_request *rq)
+{
+    memset(rq, 0, sizeof *rq);
+    const char *cname = gv_scene_str(sc, "closure");
+    rq->closure = haff_closure_find(cname);
+    if (!rq->closure) return GV_FAIL(GV_EINVAL, "closure = '%s': unknown closure", cname);
+    int rc = haff_model_from_scene(sc, rq->closure->needs, &rq->model);
+    if (rc) return rc;
+    const char *m = gv_scene_str(sc, "method");
+    rq->method = !strcmp(m, "exact")   ? HAFF_EXACT
+                 : !strcmp(m, "paper") ? HAFF_PAPER
+                 : !strcmp(m, "relax") ? HAFF_RELAX
+                                       : HAFF_BVP;
+    if (rq->method == HAFF_RELAX && !rq->closure->mol)
+        return GV_FAIL(GV_EINVAL, "method = relax: the %s closure has no time relaxation (use bvp)",
+                       rq->closure->name);
+    if ((rq->method == HAFF_EXACT || rq->method == HAFF_PAPER) && !rq->closure->closed)
+        return GV_FAIL(GV_EINVAL, "method = %s: the %s closure has no closed form (use bvp)", m,
+                       rq->closure->name);
+    rq->points = gv_scene_has(sc, "points") ? (size_t)gv_scene_int(sc, "points") : 0;
+    rq->out_points = gv_scene_has(sc, "out_points") ? (size_t)gv_scene_int(sc, "out_points") : 0;
+    rq->tol = gv_scene_real(sc, "tol");
+    rq->stages = (int)gv_scene_int(sc, "stages");
+    if (rq->closure->needs == HAFF_NEEDS_HAFF) rq->threshold = gv_scene_real(sc, "threshold");
+    return GV_OK;
+}
+

@@ -55,6 +55,11 @@ typedef struct haff_result {
     char warnings[HAFF_MAX_WARNINGS][200];
 } haff_result;
 
+/* The request of a validated scene: closure, bed (haff_model_from_scene), method, points,
+ * tolerance (what `haff solve` runs). GV_OK or GV_EINVAL naming the key. */
+struct gv_scene;
+int haff_request_from_scene(const struct gv_scene *sc, haff_request *rq);
+
 /* Solve. `res` is filled (arrays malloc'd: release with haff_result_free). Returns GV_OK,
  * GV_EINVAL for bad parameters, GV_ECONV only when no solution at all was obtained (a solution
  * that misses the tolerance is returned with converged = 0 and a warning). */

@@ -62,6 +62,136 @@ static double num(const cJSON *j, const char *k)
     return cJSON_IsNumber(v) ? v->valuedouble : NAN;
 }
 
+/* Mean of phi and mass-weighted mean of T over [lo, hi) on a profile (trapezoids, with the
+ * profile linearly interpolated at lo and hi): this test's own average, to check haff
+ * compare's. */
+static void cell_average(const cJSON *prof, double lo, double hi, double *phi_m, double *T_m)
+{
+    const cJSON *y = cJSON_GetObjectItem(prof, "y"), *phi = cJSON_GetObjectItem(prof, "phi"),
+                *T = cJSON_GetObjectItem(prof, "T");
+    int n = cJSON_GetArraySize(y);
+    double m = 0, mt = 0;
+    for (int i = 0; i + 1 < n; i++) {
+        double y0 = cJSON_GetArrayItem(y, i)->valuedouble, y1 = cJSON_GetArrayItem(y, i + 1)->valuedouble;
+        double p0 = cJSON_GetArrayItem(phi, i)->valuedouble, p1 = cJSON_GetArrayItem(phi, i + 1)->valuedouble;
+        double t0 = cJSON_GetArrayItem(T, i)->valuedouble, t1 = cJSON_GetArrayItem(T, i + 1)->valuedouble;
+        double a = y0 > lo ? y0 : lo, b = y1 < hi ? y1 : hi;
+        if (!(b > a)) continue;
+        /* phi and phi T linear in y on [y0, y1]: the integral over [a, b] is exact */
+        double pa = p0 + (p1 - p0) * (a - y0) / (y1 - y0), pb = p0 + (p1 - p0) * (b - y0) / (y1 - y0);
+        double qa = p0 * t0 + (p1 * t1 - p0 * t0) * (a - y0) / (y1 - y0);
+        double qb = p0 * t0 + (p1 * t1 - p0 * t0) * (b - y0) / (y1 - y0);
+        m += 0.5 * (pa + pb) * (b - a);
+        mt += 0.5 * (qa + qb) * (b - a);
+    }
+    *phi_m = m / (hi - lo);
+    *T_m = mt / m;
+}
+
+/* `haff ARGS` is bad input: exit 2, the message names `needle`. */
+static void compare_bad(const char *args, const char *needle)
+{
+    char what[9200];
+    int st = run(args);
+    snprintf(what, sizeof what, "'haff %s' exits 2", args);
+    GV_CHECK(st == 2, what);
+    snprintf(what, sizeof what, "'haff %s' names '%s'", args, needle);
+    GV_CHECK(err_has(needle), what);
+}
+
+/* haff compare: md's values as stored; the kinetic closure's bottom cell against this test's
+ * own average of `haff solve`'s profile; closures chosen; discovery of runs; bad input. */
+static void test_compare(void)
+{
+    char args[9000], run_dir[4400];
+    int st;
+    snprintf(run_dir, sizeof run_dir, "%s/data/md/runs/figs1-4/n50_f50_x3", src);
+    snprintf(args, sizeof args, "compare --md %s --json", run_dir);
+    cJSON *j = run_json(args, &st);
+    GV_CHECK(st == 0 && j, "haff compare --json on a stored run");
+    cJSON *runs = j ? cJSON_GetObjectItem(j, "runs") : NULL;
+    cJSON *r0 = cJSON_GetArrayItem(runs, 0);
+    GV_CHECK(cJSON_GetArraySize(runs) == 1 && r0, "one run");
+    char sp[4600];
+    snprintf(sp, sizeof sp, "%s/summary.json", run_dir);
+    char *stext = gv_test_slurp(sp);
+    cJSON *sum = stext ? cJSON_Parse(stext) : NULL;
+    free(stext);
+    if (r0 && sum) {
+        cJSON *md = cJSON_GetObjectItem(r0, "md"), *bot = cJSON_GetObjectItem(sum, "bottom");
+        GV_CHECK(num(cJSON_GetObjectItem(md, "rho0"), "mean") ==
+                         num(cJSON_GetObjectItem(bot, "rho"), "mean") &&
+                     num(cJSON_GetObjectItem(md, "T0"), "sem") ==
+                         num(cJSON_GetObjectItem(bot, "T"), "sem") &&
+                     num(cJSON_GetObjectItem(md, "y_exp"), "mean") ==
+                         num(cJSON_GetObjectItem(sum, "y_exp"), "mean"),
+                 "md's bottom values and y_exp as stored in summary.json");
+        cJSON *cl = cJSON_GetObjectItem(r0, "closures");
+        GV_CHECK(cJSON_GetObjectItem(cl, "qi") && cJSON_GetObjectItem(cl, "haff") &&
+                     cJSON_GetObjectItem(cl, "kinetic"),
+                 "every closure by default");
+        cJSON *kin = cJSON_GetObjectItem(cl, "kinetic");
+        snprintf(args, sizeof args,
+                 "solve --closure kinetic --scene %s/scene --out-points 4001 --json", run_dir);
+        cJSON *sol = run_json(args, &st);
+        GV_CHECK(sol != NULL, "the same scene solved by haff solve");
+        if (sol && kin) {
+            double pm, tm;
+            cell_average(cJSON_GetObjectItem(sol, "profile"), 0, 0.2, &pm, &tm);
+            gv_check_close(num(kin, "rho0"), pm, 1e-9, 0, "kinetic rho0 = mean phi over [0, 0.2)");
+            gv_check_close(num(kin, "T0"), tm, 1e-9, 0, "kinetic T0 = mass-weighted T there");
+            GV_CHECK(num(kin, "y_exp") == num(sol, "y_exp"), "kinetic y_exp as haff solve's");
+            GV_CHECK(num(kin, "profile_distance") > 0 && num(kin, "profile_distance") < 1 &&
+                         num(kin, "bulk_cells") >= 5,
+                     "a profile distance over the bulk cells");
+        }
+        cJSON_Delete(sol);
+    }
+    cJSON_Delete(sum);
+    cJSON_Delete(j);
+    /* one closure, every run of a sweep directory, and the CSV */
+    char csv[4200];
+    snprintf(csv, sizeof csv, "%s/compare.csv", dir);
+    remove(csv);
+    snprintf(args, sizeof args, "compare --md %s/data/md/runs/figs1-4 --closure kinetic --json -o %s",
+             src, csv);
+    j = run_json(args, &st);
+    runs = j ? cJSON_GetObjectItem(j, "runs") : NULL;
+    GV_CHECK(st == 0 && cJSON_GetArraySize(runs) == 30, "a sweep directory: its 30 runs");
+    r0 = cJSON_GetArrayItem(runs, 0);
+    cJSON *cl0 = r0 ? cJSON_GetObjectItem(r0, "closures") : NULL;
+    GV_CHECK(cl0 && cJSON_GetObjectItem(cl0, "kinetic") && !cJSON_GetObjectItem(cl0, "qi"),
+             "--closure kinetic: only kinetic");
+    cJSON_Delete(j);
+    char *c = gv_test_slurp(csv);
+    int rows = 0;
+    for (const char *q = c; q && (q = strstr(q, ",kinetic,")); q++) rows++;
+    GV_CHECK(c && strstr(c, "# version:") && rows == 30, "-o: a CSV row per run, provenance");
+    free(c);
+    /* bad input, refused before any solve */
+    compare_bad("compare --md /nonexistent-dir", "/nonexistent-dir");
+    compare_bad("compare", "--md");
+    snprintf(args, sizeof args, "compare --md %s --closure magic", run_dir);
+    compare_bad(args, "magic");
+    snprintf(args, sizeof args, "compare --md %s --set nosuch=1", run_dir);
+    compare_bad(args, "nosuch");
+    char norun[4300];
+    snprintf(norun, sizeof norun, "mkdir -p %s/norun/a/b", dir);
+    gv_test_run(norun, NULL, NULL);
+    snprintf(args, sizeof args, "compare --md %s/norun", dir); /* no run in it */
+    compare_bad(args, "no md run");
+    /* a truncated fields.csv: exit 2 naming the file and its line */
+    char bad[4200], sh[32000];
+    snprintf(bad, sizeof bad, "%s/badrun", dir);
+    snprintf(sh, sizeof sh, "rm -rf %s && cp -r %s %s && head -c 3000 %s/fields.csv > %s/f && mv %s/f %s/fields.csv",
+             bad, run_dir, bad, run_dir, bad, bad, bad);
+    GV_CHECK(gv_test_run(sh, NULL, NULL) == 0, "a damaged copy of a run");
+    snprintf(args, sizeof args, "compare --md %s", bad);
+    compare_bad(args, "fields.csv:");
+    snprintf(sh, sizeof sh, "rm -rf %s", bad);
+    gv_test_run(sh, NULL, NULL);
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 4) {
@@ -293,5 +423,6 @@ int main(int argc, char **argv)
     GV_CHECK(o && strstr(o, "radius_mean") && strstr(o, "phi_rest") && !strstr(o, "relax_steps"),
              "haff keys lists haff's keys from the shared table, not md-only ones");
     free(o);
+    test_compare();
     return gv_test_summary("test_haff_cli");
 }

@@ -1,0 +1,387 @@
+/* gv_mdrun.c: the reader of md's outputs (see gv_mdrun.h). */
+#define _POSIX_C_SOURCE 200809L
+#include "gv_mdrun.h"
+
+#include <dirent.h>
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include <cjson/cJSON.h>
+
+#include "gv_error.h"
+
+/* A whole file as a NUL-terminated string. */
+static int slurp(const char *path, char **out)
+{
+    *out = NULL;
+    FILE *f = fopen(path, "rb");
+    if (!f) return GV_FAIL(GV_EINVAL, "cannot open '%s': %s", path, strerror(errno));
+    size_t cap = 1 << 16, len = 0;
+    char *buf = malloc(cap);
+    while (buf) {
+        if (len + 1 >= cap) {
+            char *nb = cap < ((size_t)1 << 30) ? realloc(buf, cap * 2) : NULL;
+            if (!nb) {
+                free(buf);
+                buf = NULL;
+                break;
+            }
+            buf = nb;
+            cap *= 2;
+        }
+        size_t got = fread(buf + len, 1, cap - 1 - len, f);
+        len += got;
+        if (got == 0) break;
+    }
+    int err = ferror(f);
+    fclose(f);
+    if (!buf) return GV_FAIL(GV_ENOMEM, "out of memory reading '%s'", path);
+    if (err) {
+        free(buf);
+        return GV_FAIL(GV_EINVAL, "error reading '%s'", path);
+    }
+    buf[len] = '\0';
+    if (strlen(buf) != len) {
+        free(buf);
+        return GV_FAIL(GV_EINVAL, "'%s': contains a NUL byte (not md output)", path);
+    }
+    *out = buf;
+    return GV_OK;
+}
+
+/* A CSV field: empty (or "nan", written by early versions) is NaN; otherwise a number that
+ * strtod consumes entirely. 0 on success, -1 on a malformed field. */
+static int field_number(const char *s, size_t len, double *v)
+{
+    char buf[64];
+    if (len == 0) {
+        *v = NAN;
+        return 0;
+    }
+    if (len >= sizeof buf) return -1;
+    memcpy(buf, s, len);
+    buf[len] = '\0';
+    if (!strcmp(buf, "nan") || !strcmp(buf, "-nan")) {
+        *v = NAN;
+        return 0;
+    }
+    if (strspn(buf, "0123456789+-.eE") != len) return -1;
+    char *end;
+    errno = 0;
+    *v = strtod(buf, &end);
+    return (*end || errno == ERANGE || !isfinite(*v)) ? -1 : 0;
+}
+
+/* "# param KEY = VALUE  (ORIGIN)": add KEY and VALUE unless ORIGIN is "default". */
+static int param_line(gv_mdrun *r, const char *ln, const char *path, int line)
+{
+    const char *k = ln + strlen("# param ");
+    const char *eq = strstr(k, " = ");
+    const char *op = eq ? strstr(eq + 3, "  (") : NULL;
+    size_t ll = strlen(ln);
+    if (!eq || !op || ll < 2 || ln[ll - 1] != ')')
+        return GV_FAIL(GV_EINVAL, "%s:%d: malformed parameter line", path, line);
+    const char *origin = op + 3;
+    if ((size_t)(ln + ll - 1 - origin) == 7 && !strncmp(origin, "default", 7)) return GV_OK;
+    char **nk = realloc(r->key, (r->nparam + 1) * sizeof *nk);
+    if (!nk) return GV_FAIL(GV_ENOMEM, "out of memory");
+    r->key = nk;
+    char **nv = realloc(r->value, (r->nparam + 1) * sizeof *nv);
+    if (!nv) return GV_FAIL(GV_ENOMEM, "out of memory");
+    r->value = nv;
+    r->key[r->nparam] = strndup(k, (size_t)(eq - k));
+    r->value[r->nparam] = strndup(eq + 3, (size_t)(op - eq - 3));
+    r->nparam++;
+    if (!r->key[r->nparam - 1] || !r->value[r->nparam - 1])
+        return GV_FAIL(GV_ENOMEM, "out of memory");
+    return GV_OK;
+}
+
+/* fields.csv into r. */
+static int read_fields(gv_mdrun *r, const char *path)
+{
+    char *text;
+    int rc = slurp(path, &text);
+    if (rc) return rc;
+    /* columns we read, by header name */
+    static const char *const want[8] = {"y_lo", "y",     "rho",        "rho_sem",
+                                        "T",    "T_sem", "T_snapshot", "T_snapshot_sem"};
+    int col[8] = {-1, -1, -1, -1, -1, -1, -1, -1};
+    int ncol = 0, line = 0, have_header = 0;
+    size_t cap = 0;
+    double **dst[8] = {&r->y_lo, &r->y, &r->rho, &r->rho_sem, &r->T, &r->T_sem, &r->Ts, &r->Ts_sem};
+    for (char *ln = text; ln && !rc;) {
+        char *nl = strchr(ln, '\n');
+        if (nl) *nl = '\0';
+        line++;
+        char *cur = ln;
+        ln = nl ? nl + 1 : NULL;
+        if (!nl && !*cur) break; /* the end of the file */
+        if (!nl) {
+            rc = GV_FAIL(GV_EINVAL, "%s:%d: the last line has no newline (truncated file?)",
+                         path, line);
+            break;
+        }
+        if (cur[0] == '#') {
+            if (!strncmp(cur, "# param ", 8)) rc = param_line(r, cur, path, line);
+            continue;
+        }
+        if (!have_header) {
+            int c = 0;
+            for (char *tok = cur;; c++) {
+                char *comma = strchr(tok, ',');
+                size_t len = comma ? (size_t)(comma - tok) : strlen(tok);
+                for (int w = 0; w < 8; w++)
+                    if (strlen(want[w]) == len && !strncmp(tok, want[w], len)) col[w] = c;
+                if (!comma) break;
+                tok = comma + 1;
+            }
+            ncol = c + 1;
+            if (col[0] < 0 || col[1] < 0 || col[2] < 0 || col[4] < 0) {
+                rc = GV_FAIL(GV_EINVAL, "%s:%d: header without the columns y_lo, y, rho and T "
+                                        "(not an md fields.csv?)", path, line);
+                break;
+            }
+            have_header = 1;
+            continue;
+        }
+        if (r->ncell == cap) {
+            cap = cap ? 2 * cap : 64;
+            for (int w = 0; w < 8; w++) {
+                double *nv = realloc(*dst[w], cap * sizeof **dst[w]);
+                if (!nv) {
+                    rc = GV_FAIL(GV_ENOMEM, "out of memory");
+                    break;
+                }
+                *dst[w] = nv;
+            }
+            if (rc) break;
+        }
+        for (int w = 0; w < 8; w++) (*dst[w])[r->ncell] = NAN;
+        int c = 0;
+        for (char *tok = cur;; c++) {
+            char *comma = strchr(tok, ',');
+            size_t len = comma ? (size_t)(comma - tok) : strlen(tok);
+            for (int w = 0; w < 8; w++)
+                if (col[w] == c && field_number(tok, len, &(*dst[w])[r->ncell]) != 0) {
+                    rc = GV_FAIL(GV_EINVAL, "%s:%d: column %s: '%.*s' is not a number", path,
+                                 line, want[w], (int)(len > 40 ? 40 : len), tok);
+                    break;
+                }
+            if (rc || !comma) break;
+            tok = comma + 1;
+        }
+        if (!rc && c + 1 != ncol)
+            rc = GV_FAIL(GV_EINVAL, "%s:%d: %d fields, the header has %d", path, line, c + 1,
+                         ncol);
+        if (!rc && (isnan(r->y_lo[r->ncell]) || isnan(r->y[r->ncell]) || isnan(r->rho[r->ncell])))
+            rc = GV_FAIL(GV_EINVAL, "%s:%d: y_lo, y and rho must be numbers", path, line);
+        if (!rc && r->ncell > 0 && !(r->y_lo[r->ncell] > r->y_lo[r->ncell - 1]))
+            rc = GV_FAIL(GV_EINVAL, "%s:%d: cells not in increasing y", path, line);
+        r->ncell++;
+    }
+    free(text);
+    if (!rc && !have_header) rc = GV_FAIL(GV_EINVAL, "%s: no header line", path);
+    if (!rc && r->ncell < 1) rc = GV_FAIL(GV_EINVAL, "%s: no cells", path);
+    if (!rc) r->cell_h = r->ncell > 1 ? r->y_lo[1] - r->y_lo[0] : 2 * (r->y[0] - r->y_lo[0]);
+    return rc;
+}
+
+/* obj[name] as {mean, sem} (sem may be null). */
+static int ms_of(const cJSON *obj, const char *name, gv_ms *out, const char *path,
+                 const char *where)
+{
+    const cJSON *o = cJSON_GetObjectItemCaseSensitive(obj, name);
+    const cJSON *m = o ? cJSON_GetObjectItemCaseSensitive(o, "mean") : NULL;
+    const cJSON *s = o ? cJSON_GetObjectItemCaseSensitive(o, "sem") : NULL;
+    if (!cJSON_IsNumber(m) || !(cJSON_IsNumber(s) || cJSON_IsNull(s)))
+        return GV_FAIL(GV_EINVAL, "%s: %s%s is missing or not {mean, sem}", path, where, name);
+    out->mean = m->valuedouble;
+    out->sem = cJSON_IsNumber(s) ? s->valuedouble : NAN;
+    return GV_OK;
+}
+
+static int read_summary(gv_mdrun *r, const char *path)
+{
+    char *text;
+    int rc = slurp(path, &text);
+    if (rc) return rc;
+    cJSON *j = cJSON_Parse(text);
+    if (!j) {
+        /* the position of the parse error, as a line number */
+        const char *e = cJSON_GetErrorPtr();
+        int line = 1;
+        for (const char *c = text; e && c < e && *c; c++) line += *c == '\n';
+        free(text);
+        return GV_FAIL(GV_EINVAL, "%s:%d: not valid JSON (truncated?)", path, line);
+    }
+    free(text);
+    const cJSON *b = cJSON_GetObjectItemCaseSensitive(j, "bottom");
+    const cJSON *d = cJSON_GetObjectItemCaseSensitive(j, "derived");
+    const cJSON *runs = cJSON_GetObjectItemCaseSensitive(j, "runs");
+    rc = ms_of(j, "y_exp", &r->y_exp, path, "");
+    if (!rc) rc = ms_of(j, "y_cm_rest", &r->y_cm_rest, path, "");
+    if (!rc) rc = ms_of(j, "np_over_n", &r->np_over_n, path, "");
+    if (!rc && !cJSON_IsObject(b))
+        rc = GV_FAIL(GV_EINVAL, "%s: no \"bottom\" object", path);
+    if (!rc) rc = ms_of(b, "rho", &r->rho0, path, "bottom.");
+    if (!rc) rc = ms_of(b, "T", &r->T0, path, "bottom.");
+    if (!rc) rc = ms_of(b, "T_snapshot", &r->T0_snapshot, path, "bottom.");
+    const cJSON *lo = b ? cJSON_GetObjectItemCaseSensitive(b, "y_lo") : NULL;
+    const cJSON *hi = b ? cJSON_GetObjectItemCaseSensitive(b, "y_hi") : NULL;
+    const cJSON *x = d ? cJSON_GetObjectItemCaseSensitive(d, "x_Af") : NULL;
+    if (!rc && (!cJSON_IsNumber(lo) || !cJSON_IsNumber(hi) || !(hi->valuedouble > lo->valuedouble)))
+        rc = GV_FAIL(GV_EINVAL, "%s: bottom.y_lo and bottom.y_hi missing or not increasing", path);
+    if (!rc && !cJSON_IsNumber(x)) rc = GV_FAIL(GV_EINVAL, "%s: no derived.x_Af", path);
+    if (!rc && (!cJSON_IsNumber(runs) || runs->valuedouble < 1))
+        rc = GV_FAIL(GV_EINVAL, "%s: no \"runs\" count", path);
+    if (!rc) {
+        r->bottom_lo = lo->valuedouble;
+        r->bottom_hi = hi->valuedouble;
+        r->x = x->valuedouble;
+        r->runs = (long)runs->valuedouble;
+    }
+    cJSON_Delete(j);
+    return rc;
+}
+
+/* See gv_mdrun.h. */
+int gv_mdrun_read(const char *dir, gv_mdrun *r)
+{
+    memset(r, 0, sizeof *r);
+    size_t n = strlen(dir);
+    if (n == 0 || n > 4000) return GV_FAIL(GV_EINVAL, "md run directory '%s': empty or too long", dir);
+    r->dir = strdup(dir);
+    while (n > 1 && dir[n - 1] == '/') n--;
+    const char *base = dir + n;
+    while (base > dir && base[-1] != '/') base--;
+    r->name = strndup(base, (size_t)(dir + n - base));
+    if (!r->dir || !r->name) return GV_FAIL(GV_ENOMEM, "out of memory");
+    char path[4200];
+    snprintf(path, sizeof path, "%s/fields.csv", dir);
+    int rc = read_fields(r, path);
+    if (!rc) {
+        snprintf(path, sizeof path, "%s/summary.json", dir);
+        rc = read_summary(r, path);
+    }
+    if (rc) gv_mdrun_free(r);
+    return rc;
+}
+
+void gv_mdrun_free(gv_mdrun *r)
+{
+    for (size_t i = 0; i < r->nparam; i++) {
+        free(r->key[i]);
+        free(r->value[i]);
+    }
+    free(r->key);
+    free(r->value);
+    double *a[8] = {r->y_lo, r->y, r->rho, r->rho_sem, r->T, r->T_sem, r->Ts, r->Ts_sem};
+    for (int k = 0; k < 8; k++) free(a[k]);
+    free(r->dir);
+    free(r->name);
+    memset(r, 0, sizeof *r);
+}
+
+/* See gv_mdrun.h. */
+int gv_mdrun_apply_scene(const gv_mdrun *r, gv_scene *sc)
+{
+    char origin[4300];
+    snprintf(origin, sizeof origin, "%s/fields.csv", r->dir);
+    for (size_t i = 0; i < r->nparam; i++) {
+        if (gv_scene_find(sc, r->key[i]) < 0) continue;
+        int rc = gv_scene_set(sc, r->key[i], r->value[i], origin);
+        if (rc) return rc;
+    }
+    return GV_OK;
+}
+
+/* ---- finding run directories ---- */
+
+typedef struct {
+    char **v;
+    size_t n, cap;
+} strlist;
+
+static int push(strlist *l, const char *s)
+{
+    if (l->n == l->cap) {
+        size_t nc = l->cap ? 2 * l->cap : 64;
+        char **nv = realloc(l->v, nc * sizeof *nv);
+        if (!nv) return GV_FAIL(GV_ENOMEM, "out of memory");
+        l->v = nv;
+        l->cap = nc;
+    }
+    l->v[l->n] = strdup(s);
+    if (!l->v[l->n]) return GV_FAIL(GV_ENOMEM, "out of memory");
+    l->n++;
+    return GV_OK;
+}
+
+static int is_run(const char *dir)
+{
+    char p[4200];
+    struct stat st;
+    snprintf(p, sizeof p, "%s/summary.json", dir);
+    return stat(p, &st) == 0 && S_ISREG(st.st_mode);
+}
+
+static int cmp_str(const void *a, const void *b)
+{
+    return strcmp(*(char *const *)a, *(char *const *)b);
+}
+
+static int scan(const char *dir, int depth, strlist *out)
+{
+    if (is_run(dir)) return push(out, dir);
+    if (depth == 0) return GV_OK;
+    DIR *d = opendir(dir);
+    if (!d) return GV_OK;
+    strlist sub = {0};
+    int rc = GV_OK;
+    struct dirent *e;
+    while (!rc && (e = readdir(d))) {
+        if (e->d_name[0] == '.') continue;
+        char p[4200];
+        if (snprintf(p, sizeof p, "%s/%s", dir, e->d_name) >= (int)sizeof p) continue;
+        struct stat st;
+        if (stat(p, &st) == 0 && S_ISDIR(st.st_mode)) rc = push(&sub, p);
+    }
+    closedir(d);
+    if (sub.n > 1) qsort(sub.v, sub.n, sizeof *sub.v, cmp_str);
+    for (size_t i = 0; !rc && i < sub.n; i++) rc = scan(sub.v[i], depth - 1, out);
+    gv_mdrun_free_list(sub.v, sub.n);
+    return rc;
+}
+
+/* See gv_mdrun.h. */
+int gv_mdrun_find(const char *path, char ***dirs, size_t *n)
+{
+    strlist l = {0};
+    *dirs = NULL;
+    *n = 0;
+    struct stat st;
+    if (stat(path, &st) != 0 || !S_ISDIR(st.st_mode))
+        return GV_FAIL(GV_EINVAL, "--md %s: not a directory", path);
+    int rc = scan(path, 2, &l);
+    if (!rc && l.n == 0)
+        rc = GV_FAIL(GV_EINVAL, "--md %s: no md run (a directory with summary.json) in it or "
+                                "two levels below", path);
+    if (rc) {
+        gv_mdrun_free_list(l.v, l.n);
+        return rc;
+    }
+    *dirs = l.v;
+    *n = l.n;
+    return GV_OK;
+}
+
+void gv_mdrun_free_list(char **dirs, size_t n)
+{
+    for (size_t i = 0; i < n; i++) free(dirs[i]);
+    free(dirs);
+}

@@ -1,0 +1,55 @@
+/* gv_mdrun.h: reading the outputs of an md run (DIR/fields.csv and DIR/summary.json, as
+ * md/md_output.c writes them), for the comparison of theory with simulation.
+ *
+ * fields.csv: '#' provenance lines, among them "# param KEY = VALUE  (ORIGIN)" for every scene
+ * key; a header line; one line per cell with the columns named in the header (numbers, or an
+ * empty field for an undefined value). summary.json: the scalars as {"mean", "sem"}, the
+ * bottom cell, "derived" and "provenance". Every number is parsed strictly; a file that is
+ * missing, truncated or malformed is refused with GV_EINVAL naming the file and the line (or
+ * the JSON key).
+ */
+#ifndef GV_MDRUN_H
+#define GV_MDRUN_H
+
+#include <stddef.h>
+
+#include "gv_scene.h"
+
+typedef struct {
+    double mean, sem; /* NaN when undefined (sem of a single run) */
+} gv_ms;
+
+typedef struct {
+    char *dir;  /* the run's directory */
+    char *name; /* its last path component */
+    /* scene: the keys the run set (origin not "default"), as text */
+    size_t nparam;
+    char **key, **value;
+    /* scalars from summary.json */
+    gv_ms y_exp, y_cm_rest, np_over_n;
+    gv_ms rho0, T0, T0_snapshot; /* the bottom cell [bottom_lo, bottom_hi) */
+    double bottom_lo, bottom_hi;
+    double x;  /* A f */
+    long runs;
+    /* profile from fields.csv (ncell entries; NaN where undefined) */
+    size_t ncell;
+    double *y_lo, *y, *rho, *rho_sem, *T, *T_sem, *Ts, *Ts_sem;
+    double cell_h;
+} gv_mdrun;
+
+/* Read DIR/fields.csv and DIR/summary.json into *r (zeroed first; free with gv_mdrun_free).
+ * GV_OK, GV_EINVAL (a file missing or malformed, named with its line) or GV_ENOMEM. */
+int gv_mdrun_read(const char *dir, gv_mdrun *r);
+void gv_mdrun_free(gv_mdrun *r);
+
+/* Apply the run's scene keys to sc (gv_scene_set with origin "DIR/fields.csv"). Keys the
+ * schema of sc does not know are skipped. GV_OK or the error of gv_scene_set. */
+int gv_mdrun_apply_scene(const gv_mdrun *r, gv_scene *sc);
+
+/* The run directories under `path`: path itself when it holds summary.json, else its
+ * subdirectories (two levels deep at most) that do, in lexical order. *dirs is a malloc'd
+ * array of malloc'd strings (free with gv_mdrun_free_list). GV_EINVAL if none is found. */
+int gv_mdrun_find(const char *path, char ***dirs, size_t *n);
+void gv_mdrun_free_list(char **dirs, size_t n);
+
+#endif

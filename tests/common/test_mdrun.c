@@ -1,0 +1,263 @@
+/* test_mdrun.c: the reader of md outputs (common/gv_mdrun.c) against md's writer
+ * (md/md_output.c):
+ *   - round trip: a hand-made two-run result with known per-run profiles is written with
+ *     md_write_fields and md_summary_json and read back; every cell's mean and sem (computed
+ *     here from the two runs by hand), the bottom cell, y_exp, N_p/N, x and the scene keys
+ *     the user set come back exactly (the writer prints 17 digits);
+ *   - malformed outputs are refused with GV_EINVAL naming the file and the line: a truncated
+ *     fields.csv, a non-number, a wrong field count, cells out of order, a truncated or
+ *     incomplete summary.json, a missing file.
+ *
+ * usage: test_mdrun SCRATCH_DIR
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "gv_error.h"
+#include "gv_keys.h"
+#include "gv_mdrun.h"
+#include "gv_output.h"
+#include "gv_test.h"
+#include "md.h"
+
+static const char *scratch;
+
+static void write_text(const char *path, const char *text)
+{
+    FILE *f = fopen(path, "w");
+    if (f) {
+        fputs(text, f);
+        fclose(f);
+    }
+}
+
+/* mean and sem over the two runs, with md's own statistics (this test is of the files, not
+ * of the statistics, which test_md_derived covers) */
+static void ms2(double a, double b, double *m, double *s)
+{
+    double v[2] = {a, b};
+    md_mean_sem_finite(v, 2, m, s);
+}
+
+static md_result res;
+static char dir[4200];
+
+/* A result of 2 runs over the cells of N = 50, W = 1, A = 0.05, cell_h = 0.2, written to
+ * scratch/run with a scene that sets N, f and x (the reader must return those, not the
+ * defaults). */
+static void write_run(void)
+{
+    size_t nk;
+    const gv_key *keys = md_scene_keys(&nk);
+    gv_scene *sc = gv_scene_alloc(keys, nk);
+    GV_CHECK(sc && !gv_scene_set(sc, "N", "50", "test") && !gv_scene_set(sc, "f", "50", "test") &&
+                 !gv_scene_set(sc, "x", "2.5", "test") &&
+                 !gv_scene_set(sc, "measure_cycles", "10", "test"),
+             "a scene");
+    md_params p;
+    GV_CHECK(md_params_from_scene(sc, &p) == GV_OK, "its parameters");
+    p.runs = 2;
+    GV_CHECK(md_result_alloc(&res, &p) == GV_OK, "a result");
+    for (long k = 0; k < 2; k++) {
+        md_run_result *r = &res.run[k];
+        r->rho = calloc(res.ncell, sizeof(double));
+        r->vx = calloc(res.ncell, sizeof(double));
+        r->vy = calloc(res.ncell, sizeof(double));
+        r->T = calloc(res.ncell, sizeof(double));
+        r->T_snap = calloc(res.ncell, sizeof(double));
+        for (size_t c = 0; c < res.ncell; c++) {
+            /* a dense bottom, a dilute top, empty above cell 12 in run 0 and 14 in run 1 */
+            int empty = (long)c > 12 + 2 * k;
+            r->rho[c] = empty ? 0 : 0.8 * exp(-0.3 * (double)c) * (1 + 0.05 * (double)k);
+            r->vx[c] = empty ? NAN : 0.01 * (double)c;
+            r->vy[c] = empty ? NAN : -0.02 * (double)k;
+            r->T[c] = empty ? NAN : 100 + 10.0 * (double)c + 3.0 * (double)k;
+            r->T_snap[c] = empty ? NAN : 50 + 5.0 * (double)c - 1.0 * (double)k;
+        }
+        r->y_cm_rest = 0.95 + 0.01 * (double)k;
+        r->y_cm_vib = 1.5 + 0.03 * (double)k;
+        r->y_center_rest = 0.96;
+        r->y_center_vib = 1.4;
+        r->np_over_n = 0.12 + 0.01 * (double)k;
+        r->relax_steps = 150000;
+        r->relax_settled = 1;
+        r->steps = 1000;
+    }
+    md_result_tally(&res);
+    snprintf(dir, sizeof dir, "%s/run", scratch);
+    GV_CHECK(gv_mkdir(dir) == GV_OK, "run directory");
+    char *argv[2] = {"test", NULL};
+    gv_provenance pv = {"md run", 1, argv, sc, GV_USE_MD};
+    char path[4300];
+    snprintf(path, sizeof path, "%s/fields.csv", dir);
+    GV_CHECK(md_write_fields(&res, &pv, path) == GV_OK, "fields.csv written");
+    cJSON *j = md_summary_json(&res, &pv);
+    char *text = j ? gv_json_print(j) : NULL;
+    snprintf(path, sizeof path, "%s/summary.json", dir);
+    GV_CHECK(text && gv_write_line_atomic(path, text) == GV_OK, "summary.json written");
+    free(text);
+    cJSON_Delete(j);
+    gv_scene_free(sc);
+}
+
+static void test_round_trip(void)
+{
+    gv_mdrun r;
+    int rc = gv_mdrun_read(dir, &r);
+    GV_CHECK(rc == GV_OK, "the written run reads back");
+    if (rc) {
+        printf("  %s\n", gv_errmsg());
+        return;
+    }
+    GV_CHECK(r.ncell >= 14, "every used cell is read");
+    int ok = 1;
+    long kb = -res.k_first; /* the array index of the cell [0, h) */
+    for (size_t c = 0; c < r.ncell; c++) {
+        size_t a = c; /* fields.csv starts at the first cell */
+        double m, s;
+        ms2(res.run[0].rho[a], res.run[1].rho[a], &m, &s);
+        ok &= r.rho[c] == m && (r.rho_sem[c] == s || (isnan(r.rho_sem[c]) && isnan(s)));
+        double t0 = res.run[0].T[a], t1 = res.run[1].T[a];
+        if (isfinite(t0) && isfinite(t1)) {
+            ms2(t0, t1, &m, &s);
+            ok &= r.T[c] == m && r.T_sem[c] == s;
+        }
+        ok &= r.y_lo[c] == (double)(res.k_first + (long)c) * 0.2 ||
+              fabs(r.y_lo[c] - (double)(res.k_first + (long)c) * 0.2) < 1e-15;
+    }
+    GV_CHECK(ok, "every cell's rho, T and their sems come back exactly");
+    double m, s;
+    ms2(res.run[0].rho[kb], res.run[1].rho[kb], &m, &s);
+    GV_CHECK(r.rho0.mean == m && r.rho0.sem == s, "bottom rho (mean, sem) exact");
+    ms2(res.run[0].T[kb], res.run[1].T[kb], &m, &s);
+    GV_CHECK(r.T0.mean == m && r.T0.sem == s, "bottom T exact");
+    ms2(res.run[0].y_cm_vib - res.run[0].y_cm_rest, res.run[1].y_cm_vib - res.run[1].y_cm_rest,
+        &m, &s);
+    GV_CHECK(r.y_exp.mean == m && r.y_exp.sem == s, "y_exp = y_cm_vib - y_cm_rest, exact");
+    gv_check_close(r.np_over_n.mean, 0.125, 1e-15, 0, "N_p/N");
+    GV_CHECK(r.bottom_lo == 0 && r.bottom_hi == 0.2, "bottom cell [0, 0.2)");
+    gv_check_close(r.x, 2.5, 1e-15, 0, "x = A f");
+    GV_CHECK(r.runs == 2 && fabs(r.cell_h - 0.2) < 1e-15, "runs and cell height");
+    int have_x = 0, have_A = 0, have_N = 0;
+    for (size_t i = 0; i < r.nparam; i++) {
+        have_x |= !strcmp(r.key[i], "x") && !strcmp(r.value[i], "2.5");
+        have_N |= !strcmp(r.key[i], "N") && !strcmp(r.value[i], "50");
+        have_A |= !strcmp(r.key[i], "A");
+    }
+    GV_CHECK(have_x && have_N && !have_A, "the scene keys the run set, not its defaults");
+    gv_mdrun_free(&r);
+}
+
+/* A copy of the run with one file replaced by `text`; reading must fail naming `needle`. */
+static void bad(const char *file, const char *text, const char *needle, const char *what)
+{
+    char d[4300], cmd[13000], path[4400];
+    snprintf(d, sizeof d, "%s/bad", scratch);
+    snprintf(cmd, sizeof cmd, "rm -rf %s && cp -r %s %s", d, dir, d);
+    GV_CHECK(gv_test_run(cmd, NULL, NULL) == 0, "copied the run");
+    snprintf(path, sizeof path, "%s/%s", d, file);
+    if (text)
+        write_text(path, text);
+    else
+        remove(path);
+    gv_mdrun r;
+    int rc = gv_mdrun_read(d, &r);
+    char msg[600];
+    snprintf(msg, sizeof msg, "%s: refused with GV_EINVAL", what);
+    GV_CHECK(rc == GV_EINVAL, msg);
+    snprintf(msg, sizeof msg, "%s: the message names '%s' (%s)", what, needle, gv_errmsg());
+    GV_CHECK(strstr(gv_errmsg(), needle) != NULL, msg);
+    if (rc == GV_OK) gv_mdrun_free(&r);
+}
+
+static void test_malformed(void)
+{
+    char path[4300];
+    snprintf(path, sizeof path, "%s/fields.csv", dir);
+    char *f = gv_test_slurp(path);
+    snprintf(path, sizeof path, "%s/summary.json", dir);
+    char *j = gv_test_slurp(path);
+    GV_CHECK(f && j, "the files to damage");
+    if (!f || !j) return;
+    /* the line number of the first data line: header after the '#' lines */
+    int hdr = 1;
+    for (const char *c = f; *c == '#'; c = strchr(c, '\n') + 1) hdr++;
+    char needle[64];
+    /* the start of data line k (0-based) of a copy t of f */
+    char *t = strdup(f);
+    char *first = t;
+    for (int k = 0; k < hdr && first; k++) first = strchr(first, '\n') + 1;
+    char *third = first;
+    for (int k = 0; k < 2 && third; k++) third = strchr(third, '\n') + 1;
+    GV_CHECK(first && third && strchr(third, ','), "fields.csv has three data lines");
+    if (!first || !third) return;
+    /* truncated in the middle of the third data line */
+    strchr(third, ',')[1] = '\0';
+    snprintf(needle, sizeof needle, "fields.csv:%d", hdr + 3);
+    bad("fields.csv", t, needle, "truncated fields.csv");
+    free(t);
+    /* a non-number in the rho column of the first data line */
+    t = strdup(f);
+    first = t;
+    for (int k = 0; k < hdr; k++) first = strchr(first, '\n') + 1;
+    char *c3 = first;
+    for (int k = 0; k < 3; k++) c3 = strchr(c3, ',') + 1; /* k,y_lo,y,rho */
+    c3[0] = 'x';
+    snprintf(needle, sizeof needle, "fields.csv:%d: column rho", hdr + 1);
+    bad("fields.csv", t, needle, "a non-number in rho");
+    free(t);
+    /* a field missing in the second data line */
+    t = strdup(f);
+    char *second = t;
+    for (int k = 0; k < hdr + 1; k++) second = strchr(second, '\n') + 1;
+    char *cm = strchr(second, ',');
+    memmove(cm, cm + 1, strlen(cm + 1) + 1);
+    snprintf(needle, sizeof needle, "fields.csv:%d: ", hdr + 2);
+    bad("fields.csv", t, needle, "a field missing");
+    free(t);
+    bad("fields.csv", "# only a comment\n", "no header", "no header line");
+    bad("fields.csv", "k,y_lo,y,rho,T\n0,0,0.1,0.5,10\n1,-0.2,-0.1,0.5,10\n", "fields.csv:3",
+        "cells out of order");
+    bad("fields.csv", NULL, "fields.csv", "fields.csv missing");
+    /* summary.json truncated */
+    t = strdup(j);
+    t[strlen(t) / 2] = '\0';
+    bad("summary.json", t, "summary.json:", "truncated summary.json");
+    free(t);
+    bad("summary.json", "{\"y_exp\": {\"mean\": 1, \"sem\": null}}\n", "y_cm_rest",
+        "summary.json without y_cm_rest");
+    bad("summary.json", NULL, "summary.json", "summary.json missing");
+    free(f);
+    free(j);
+}
+
+static void test_find(void)
+{
+    char **dirs;
+    size_t n;
+    GV_CHECK(gv_mdrun_find(scratch, &dirs, &n) == GV_OK && n >= 1, "runs found one level down");
+    int found = 0;
+    for (size_t i = 0; i < n; i++) found |= strstr(dirs[i], "/run") != NULL;
+    GV_CHECK(found, "the run directory is among them");
+    gv_mdrun_free_list(dirs, n);
+    GV_CHECK(gv_mdrun_find("/nonexistent-dir", &dirs, &n) == GV_EINVAL, "no directory: refused");
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) return 2;
+    scratch = argv[1];
+    char cmd[4300];
+    snprintf(cmd, sizeof cmd, "rm -rf %s && mkdir -p %s", scratch, scratch);
+    if (gv_test_run(cmd, NULL, NULL) != 0) return 2;
+    gv_init();
+    write_run();
+    test_round_trip();
+    test_malformed();
+    test_find();
+    md_result_free(&res);
+    return gv_test_summary("test_mdrun");
+}
