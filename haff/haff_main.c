@@ -30,6 +30,7 @@ static void usage(FILE *out)
 {
     fprintf(out, "usage: haff solve [options]     steady profile for one x = A f\n"
                  "       haff sweep [options]     T0, rho0, y_exp over a range of x (continuation)\n"
+                 "       haff compare --md DIR    every closure against md runs (haff compare --help)\n"
                  "       haff bench [options]     work-precision benchmark (haff bench --help)\n"
                  "       haff keys                scene keys, defaults and ranges\n"
                  "       haff --version\n");
@@ -39,7 +40,7 @@ static void usage(FILE *out)
 static void solve_help(void)
 {
     printf(
-        "usage: haff solve [--closure qi|kinetic|haff] [--method exact|bvp|paper|relax]\n"
+        "usage: haff solve [--closure qi|kinetic|haff|auto] [--method exact|bvp|paper|relax]\n"
         "                  (--x X | --A A --f F)\n"
         "                  [--H H] [--t T] [--r R] [--gamma G] [--a A] [--e-wall E] [--d D]\n"
         "                  [--D DIM] [--g G] [--rho-rest RHO] [--points N | --tol TOL]\n"
@@ -56,6 +57,11 @@ static void solve_help(void)
         "                     nothing fitted; T and phi comparable with md's fields\n"
         "  --closure haff     Haff's equations with the density law rho(s) exact (no QI\n"
         "                     limit) on the mass coordinate; tends to qi as x -> 0\n"
+        "  --closure auto     qi where its own validity check passes (s(0)/d <= threshold\n"
+        "                     and the QI assumption over the lower half of the pile), else\n"
+        "                     kinetic (BVP); the choice and its reason are printed and in\n"
+        "                     the JSON (closure_choice). qi is judged with its constants as\n"
+        "                     set: at 1 its T is not in md's units\n"
         "\n"
         "A scene file of `md run` is a valid haff scene: haff derives d, the mean mass, e_pp,\n"
         "e_w and H from its keys (README). Values come from the embedded default scene (or\n"
@@ -443,14 +449,50 @@ static int cmd_solve(int argc, char **argv)
         solve_help();
         goto out;
     }
+    /* --closure auto: the cheapest closure whose validity check passes. QI first (closed
+     * form or one small BVP); if its own test fails (s/d above `threshold` at the plate or
+     * below half the pile), the kinetic closure, which has no such limit. */
+    int auto_closure = !strcmp(gv_scene_str(sc, "closure"), "auto");
+    char reason[400] = "";
+    if (auto_closure && (rc = gv_scene_set(sc, "closure", "qi", "--closure auto"))) goto out;
     if ((rc = haff_request_from_scene(sc, &rq))) goto out;
     /* outputs that cannot be written are refused before any work (exit 2) */
     if (o.csv_path && (rc = gv_check_output_path(o.csv_path, "-o"))) goto out;
     if (o.summary_path && (rc = gv_check_output_path(o.summary_path, "--summary"))) goto out;
     if ((rc = haff_solve(&rq, &res))) goto out;
+    if (auto_closure) {
+        if (res.valid) {
+            snprintf(reason, sizeof reason,
+                     "qi is valid: s(0)/d = %.3g <= threshold %.3g and the QI assumption holds "
+                     "over the lower half of the pile",
+                     res.s0_over_d, rq.threshold);
+        } else {
+            snprintf(reason, sizeof reason, "qi is not valid (%s)",
+                     res.nwarn ? res.warnings[0] : "its validity check fails");
+            haff_result_free(&res);
+            memset(&res, 0, sizeof res);
+            const char *m = gv_scene_str(sc, "method");
+            if ((rc = gv_scene_set(sc, "closure", "kinetic", "--closure auto"))) goto out;
+            if ((!strcmp(m, "exact") || !strcmp(m, "paper")) &&
+                (rc = gv_scene_set(sc, "method", "bvp", "--closure auto")))
+                goto out;
+            if ((rc = haff_request_from_scene(sc, &rq))) goto out;
+            if ((rc = haff_solve(&rq, &res))) goto out;
+        }
+        if (!o.json) printf("closure auto: %s: %s\n", rq.closure->name, reason);
+    }
     gv_provenance pv = {"haff solve", argc, argv, sc, GV_USE_HAFF};
     if (o.json || o.summary_path) {
         json = result_json(&rq, &res, &pv);
+        if (json && auto_closure) {
+            cJSON *ch = cJSON_CreateObject();
+            if (ch) {
+                cJSON_AddStringToObject(ch, "asked", "auto");
+                cJSON_AddStringToObject(ch, "chosen", rq.closure->name);
+                cJSON_AddStringToObject(ch, "reason", reason);
+                cJSON_AddItemToObject(json, "closure_choice", ch);
+            }
+        }
         text = json ? gv_json_print(json) : NULL;
         if (!text) {
             rc = GV_FAIL(GV_ENOMEM, "out of memory writing JSON");

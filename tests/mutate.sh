@@ -40,6 +40,10 @@ md/md_protocol.c|    for (long s = c->st->phase_step + 1; s <= steps; s++) {|   
 md/md_checkpoint.c|        get(&b, sys->nb_ds, len * sizeof *sys->nb_ds);|        get(&b, sys->nb_ds, len * sizeof *sys->nb_ds); memset(sys->nb_ds, 0, len * sizeof *sys->nb_ds);|md_scaleout
 md/md_params.c|(seed ^ 0xD1B54A32D192ED03ull) + (uint64_t)(i + 1)|(seed ^ 0xD1B54A32D192ED03ull) + (uint64_t)(0 * i + 1)|md_scaleout
 md/md_checkpoint.c|    if (fnv1a(buf, len - 8, FNV_OFFSET) != stored) {|    if (0) {|md_scaleout
+haff/haff_main.c|        if (res.valid) {|        if (1) {|haff_cli
+haff/haff_compare.c|        mt += 0.5 * (qa + qb) * (b - a);|        mt += 0.5 * (qa + qa) * (b - a);|haff_cli
+common/gv_mdrun.c|    if ((size_t)(ln + ll - 1 - origin) == 7 && !strncmp(origin, "default", 7)) return GV_OK;|    if (0) return GV_OK;|common_mdrun
+common/gv_mdrun.c|    out->sem = cJSON_IsNumber(s) ? s->valuedouble : NAN;|    out->sem = cJSON_IsNumber(s) ? 1.15 * s->valuedouble : NAN;|common_mdrun|haff_cli
 EOF
 )
 saved=""

@@ -423,6 +423,30 @@ int main(int argc, char **argv)
     GV_CHECK(o && strstr(o, "radius_mean") && strstr(o, "phi_rest") && !strstr(o, "relax_steps"),
              "haff keys lists haff's keys from the shared table, not md-only ones");
     free(o);
+    /* --closure auto: qi where its validity check passes (the same solution as --closure
+     * qi), else kinetic (the same as --closure kinetic), with the choice and its reason */
+    cJSON *a1 = run_json("solve --closure auto --x 2 --json", &st);
+    cJSON *q1 = run_json("solve --closure qi --x 2 --json", &st);
+    cJSON *a2 = run_json("solve --closure auto --x 20 --method exact --json", &st);
+    GV_CHECK(st == 0, "auto with --method exact falls back to the kinetic BVP");
+    cJSON *k2 = run_json("solve --closure kinetic --x 20 --json", &st);
+    cJSON *c1 = a1 ? cJSON_GetObjectItem(a1, "closure_choice") : NULL;
+    cJSON *c2 = a2 ? cJSON_GetObjectItem(a2, "closure_choice") : NULL;
+    GV_CHECK(c1 && !strcmp(cJSON_GetObjectItem(c1, "chosen")->valuestring, "qi") && q1 &&
+                 num(a1, "T0") == num(q1, "T0") && num(a1, "y_exp") == num(q1, "y_exp"),
+             "auto at x = 2 (s(0)/d = 0.005): qi, its solution");
+    GV_CHECK(c2 && !strcmp(cJSON_GetObjectItem(c2, "chosen")->valuestring, "kinetic") && k2 &&
+                 num(a2, "T0") == num(k2, "T0") &&
+                 strstr(cJSON_GetObjectItem(c2, "reason")->valuestring, "s(0)/d"),
+             "auto at x = 20 (qi: s(0)/d = 0.45 > 0.1): kinetic, its solution, the reason");
+    cJSON_Delete(a1);
+    cJSON_Delete(q1);
+    cJSON_Delete(a2);
+    cJSON_Delete(k2);
+    GV_CHECK(run("solve --closure auto --x 20") == 0 && (o = gv_test_slurp(out_path)) &&
+                 strstr(o, "closure auto: kinetic"),
+             "auto prints its choice");
+    free(o);
     test_compare();
     return gv_test_summary("test_haff_cli");
 }
