@@ -647,17 +647,39 @@ static int kin_finish(const void *par, const haff_bvp *b, const haff_request *rq
         if ((rc = haff_result_alloc(res, n))) goto done;
         for (size_t i = 0; i < n; i++) {
             double y = k->y_wall + (ytop - k->y_wall) * (double)i / (double)(n - 1);
-            /* zeta(y): bisection on the node heights, then on the interval's integral */
+            /* zeta(y): bisection on the node heights, then the root of the increasing
+             * F(z) = y(z) - y on the interval by the Illinois variant of regula falsi
+             * (superlinear, always bracketed; about 8 quadratures a point where bisection to
+             * 1e-15 took 50), ending when the bracket or F is at rounding level */
             size_t lo = gv_bracket(yn, nout, y);
             double za = mesh[lo], zb = mesh[lo + 1];
-            for (int it = 0; it < 60 && zb - za > 1e-15; it++) {
-                double zm = 0.5 * (za + zb);
-                if (yn[lo] + interval_integral(k, b, mesh[lo], zm, 1) < y)
-                    za = zm;
-                else
-                    zb = zm;
+            double fa = yn[lo] - y, fb = yn[lo + 1] - y, z = 0.5 * (za + zb);
+            const double ftol = 4 * DBL_EPSILON * (fabs(y) + fabs(ytop));
+            if (fa >= 0) {
+                z = za;
+            } else if (fb <= 0) {
+                z = zb;
+            } else {
+                int side = 0;
+                for (int it = 0; it < 100 && zb - za > 1e-15 * (1 + zb); it++) {
+                    z = (za * fb - zb * fa) / (fb - fa);
+                    if (!(z > za && z < zb)) z = 0.5 * (za + zb);
+                    double fz = yn[lo] + interval_integral(k, b, mesh[lo], z, 1) - y;
+                    if (fabs(fz) <= ftol) break;
+                    if (fz < 0) {
+                        za = z;
+                        fa = fz;
+                        if (side == -1) fb *= 0.5;
+                        side = -1;
+                    } else {
+                        zb = z;
+                        fb = fz;
+                        if (side == 1) fa *= 0.5;
+                        side = 1;
+                    }
+                }
             }
-            fill_point(k, b, i == 0 ? 0 : 0.5 * (za + zb), y, res, i);
+            fill_point(k, b, i == 0 ? 0 : z, y, res, i);
         }
     }
     res->T0 = res->T[0];
