@@ -382,7 +382,7 @@ int haff_compare_main(int argc, char **argv)
         printf("%s\n", text);
         free(text);
     } else {
-        printf("haff compare: %zu md runs, closures", nruns);
+        printf("haff compare: %zu md run%s, closures", nruns, nruns == 1 ? "" : "s");
         for (int c = 0; c < nclos; c++) printf(" %s", closures[c]);
         printf("\n%-18s %6s %-8s %-22s", "run", "x", "", "md (+- sem)");
         for (int c = 0; c < nclos; c++) printf(" %14s", closures[c]);

@@ -610,9 +610,10 @@ static int cmd_sweep(int argc, char **argv)
         cJSON_Delete(o);
         if (!arr || !o) cJSON_Delete(arr);
     } else if (rank == 0 && !stopped && !quiet) {
-        printf("md sweep: %zu points, %zu complete (%zu already before this run)%s%s; "
+        printf("md sweep: %zu point%s, %zu complete (%zu already before this run)%s%s; "
                "%s/sweep.csv\n",
-               sw.npoints, complete, sw.nskipped, failed ? ", failed on rank 0: " : "",
+               sw.npoints, sw.npoints == 1 ? "" : "s", complete, sw.nskipped,
+               failed ? ", failed on rank 0: " : "",
                failed ? "see above" : "", outdir);
     }
     (void)ran;

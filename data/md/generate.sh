@@ -9,14 +9,14 @@
 # Each data/md/sweeps/S.sweep is one `md sweep` into data/md/runs/S/ (a directory per point
 # with its scene, fields.csv, summary.csv and summary.json, and sweep.csv). A rerun skips the
 # points already complete, so an interrupted generation continues where it stopped.
-# data/md/scan.csv joins the four sweep.csv tables; np_crossings.txt is where N_p/N crosses 0.1.
+# data/md/scan.csv joins the five sweep.csv tables; np_crossings.txt is where N_p/N crosses 0.1.
 set -eu
 
 MD=${1:-build/bin/md}
 D=data/md
 [ -x "$MD" ] || { echo "generate.sh: $MD not found; build first" >&2; exit 1; }
 export GV_NO_PROGRESS=${GV_NO_PROGRESS:-1}
-SWEEPS="figs1-4 fig5 gaseous gamma"
+SWEEPS="default figs1-4 fig5 gaseous gamma"
 JOBS_OPT=""
 [ -n "${JOBS:-}" ] && JOBS_OPT="--jobs $JOBS"
 
