@@ -31,6 +31,7 @@ static void usage(FILE *out)
     fprintf(out, "usage: haff solve [options]     steady profile for one x = A f\n"
                  "       haff sweep [options]     T0, rho0, y_exp over a range of x (continuation)\n"
                  "       haff compare --md DIR    every closure against md runs (haff compare --help)\n"
+                 "       haff fit --closure qi --md DIR   QI constants from md runs (haff fit --help)\n"
                  "       haff bench [options]     work-precision benchmark (haff bench --help)\n"
                  "       haff keys                scene keys, defaults and ranges\n"
                  "       haff --version\n");
@@ -628,6 +629,10 @@ int main(int argc, char **argv)
     if (!strcmp(argv[1], "solve")) return cmd_solve(argc, argv);
     if (!strcmp(argv[1], "sweep")) return cmd_sweep(argc, argv);
     if (!strcmp(argv[1], "bench")) return haff_bench_main(argc, argv);
+    if (!strcmp(argv[1], "fit")) {
+        int rc = haff_fit_main(argc, argv);
+        return rc ? gv_report(stderr, "haff", rc) : 0;
+    }
     if (!strcmp(argv[1], "compare")) {
         int rc = haff_compare_main(argc, argv);
         return rc ? gv_report(stderr, "haff", rc) : 0;

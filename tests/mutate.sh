@@ -44,6 +44,8 @@ haff/haff_main.c|        if (res.valid) {|        if (1) {|haff_cli
 haff/haff_compare.c|        mt += 0.5 * (qa + qb) * (b - a);|        mt += 0.5 * (qa + qa) * (b - a);|haff_cli
 common/gv_mdrun.c|    if ((size_t)(ln + ll - 1 - origin) == 7 && !strncmp(origin, "default", 7)) return GV_OK;|    if (0) return GV_OK;|common_mdrun
 common/gv_mdrun.c|    out->sem = cJSON_IsNumber(s) ? s->valuedouble : NAN;|    out->sem = cJSON_IsNumber(s) ? 1.15 * s->valuedouble : NAN;|common_mdrun|haff_cli
+haff/haff_fit.c|    *T0 = mt / m;|    *T0 = 1.15 * mt / m;|haff_fit
+haff/haff_fit.c|        se[k] = v[k] * scale * sqrt(gsl_matrix_get(cov, k, k));|        se[k] = 0.2 * v[k] * scale * sqrt(gsl_matrix_get(cov, k, k));|haff_fit
 EOF
 )
 saved=""

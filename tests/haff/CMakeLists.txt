@@ -17,3 +17,9 @@ add_executable(test_haff_cli test_haff_cli.c)
 target_link_libraries(test_haff_cli gv_testlib cjson)
 add_test(NAME haff_cli COMMAND test_haff_cli $<TARGET_FILE:haff> ${HAFF_CLI_SCRATCH} ${CMAKE_SOURCE_DIR})
 set_tests_properties(haff_cli PROPERTIES LABELS "cli")
+
+# haff fit's least squares recovers known QI constants from synthetic noisy data
+add_executable(test_fit test_fit.c)
+target_link_libraries(test_fit haff_lib gv_testlib)
+add_test(NAME haff_fit COMMAND test_fit)
+set_tests_properties(haff_fit PROPERTIES LABELS "unit")

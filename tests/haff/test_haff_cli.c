@@ -448,5 +448,28 @@ int main(int argc, char **argv)
              "auto prints its choice");
     free(o);
     test_compare();
+    /* haff fit: QI constants from the stored N = 50 runs, saved as a scene fragment that
+     * haff solve reads */
+    {
+        char sv[4300], fa[9000];
+        snprintf(sv, sizeof sv, "%s/fit.scene", dir);
+        remove(sv);
+        snprintf(fa, sizeof fa, "fit --closure qi --md %s/data/md/runs/figs1-4 --x-max 3 --json --save %s",
+                 src, sv);
+        cJSON *jf = run_json(fa, &st);
+        GV_CHECK(st == 0 && jf && num(jf, "t") > 0 && num(jf, "lambda") > 0 &&
+                     isfinite(num(jf, "chi2_dof")) && num(jf, "fitted_runs") >= 10,
+                 "haff fit --json: constants, chi^2/dof, the runs fitted");
+        cJSON_Delete(jf);
+        snprintf(fa, sizeof fa, "solve --scene %s --x 2 --json", sv);
+        jf = run_json(fa, &st);
+        GV_CHECK(st == 0 && jf && num(jf, "T0") > 0, "the saved constants are a scene for haff solve");
+        cJSON_Delete(jf);
+        snprintf(fa, sizeof fa, "fit --closure haff --md %s/data/md/runs/figs1-4", src);
+        compare_bad(fa, "not available");
+        compare_bad("fit --closure qi", "--md");
+        snprintf(fa, sizeof fa, "fit --closure qi --md %s/data/md/runs/figs1-4 --x-max 0.1", src);
+        compare_bad(fa, "at least 2");
+    }
     return gv_test_summary("test_haff_cli");
 }
