@@ -19,9 +19,9 @@ target_link_libraries(test_md_cli PRIVATE gv_testlib cjson)
 add_test(NAME test_md_cli COMMAND test_md_cli $<TARGET_FILE:md> ${CMAKE_CURRENT_BINARY_DIR}/cli_scratch)
 set_tests_properties(test_md_cli PROPERTIES LABELS "cli" ENVIRONMENT "${MD_TEST_ENV}")
 
-# regression against data/md (one stored paper scene, about 1 s in Release)
+# regression against data/md (one stored paper scene and 9 more runs, about 3 s in Release)
 add_executable(test_md_reference test_md_reference.c)
-target_link_libraries(test_md_reference PRIVATE gv_testlib cjson ${MATH_LIB})
+target_link_libraries(test_md_reference PRIVATE gv_testlib cjson GSL::gsl ${MATH_LIB})
 add_test(NAME test_md_reference
          COMMAND test_md_reference $<TARGET_FILE:md> ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/ref_scratch)
 set_tests_properties(test_md_reference PROPERTIES LABELS "cli" ENVIRONMENT "${MD_TEST_ENV}")
