@@ -15,9 +15,9 @@
 #endif
 
 /* Largest |E(t) - E(0)| / KE(0) over 0.1 s of 20 elastic particles (gamma_n = 0, mu = 0) in a
- * box of width 1 under gravity with fixed plates, started at random positions with random
- * velocities of ~50 cm/s. Returns NaN on failure. */
-static double energy_drift(const md_integrator_type *integ, double dt)
+ * box of width 1 under gravity with fixed plates, inserted at random positions (seed) with
+ * velocities of 50 cm/s. Returns NaN on failure. */
+static double energy_drift(const md_integrator_type *integ, double dt, uint64_t seed)
 {
     md_params p = test_params(20);
     p.width = 1;
@@ -27,7 +27,7 @@ static double energy_drift(const md_integrator_type *integ, double dt)
     p.integrator = integ;
     p.top_gap = 3; /* the plates bound the gas: many particle-wall and pair collisions */
     md_system *sys = md_system_alloc(&p);
-    if (!sys || md_system_insert(sys, 12345)) {
+    if (!sys || md_system_insert(sys, seed)) {
         md_system_free(sys);
         return NAN;
     }
@@ -60,31 +60,70 @@ done:
     return worst;
 }
 
-/* Energy error at three time steps for both integrators, and its order. */
+/* Energy error against dt, both integrators: E(dt) = the mean over the 8 insertions of seeds
+ * 1001 .. 1008 of energy_drift, at dt = 5e-6, 2.5e-6, 1.25e-6, 6.25e-7 (dt/5e-6 = 2^-j).
+ * A single insertion is a poor measure: the gas is chaotic, so another toolchain follows
+ * another trajectory, and over 96 insertions the error of one varies 9-fold (Gear, dt = 5e-6:
+ * 1.1e-2 .. 9.7e-2). Measured table (mean over the 96 insertions of seeds 1001 .. 1096):
+ *
+ *     dt        5e-6     2.5e-6   1.25e-6  6.25e-7   least-squares fit C (dt/5e-6)^p
+ *     Gear      3.66e-2  5.78e-3  1.35e-3  3.45e-4   C = 3.20e-2, p = 2.23
+ *     Verlet    2.46e-2  6.13e-3  1.52e-3  4.05e-4   C = 2.43e-2, p = 1.98
+ *
+ * Over the 12 disjoint groups of 8 insertions the group mean lay at most 1.74 (Gear), 1.39
+ * (Verlet) times above the fit, and its fitted order was 2.03 .. 2.41 (Gear), 1.81 .. 2.15
+ * (Verlet). Asserted: E(dt) <= margin C (dt/5e-6)^p at every dt with margin = 1.5 x the
+ * worst group (Gear 2.6, Verlet 2.1), and an observed order (least-squares slope of log E
+ * against log dt over the four dts) of at least 1.75 (Gear), 1.5 (Verlet). In 20000 random
+ * groups of 8 of the 96 insertions neither bound was crossed (largest ratio 2.15, 1.82;
+ * 0.1% quantile of the order 1.88, 1.69). */
 static void test_energy(void)
 {
     const md_integrator_type *integ[2] = {&md_integrator_gear, &md_integrator_verlet};
-    const double dts[3] = {5e-6, 2.5e-6, 1.25e-6};
-    printf("# elastic limit: max |E - E0| / KE0 over 0.1 s, 20 particles, W = 1\n");
+    const double C[2] = {3.20e-2, 2.43e-2}, p[2] = {2.23, 1.98}, margin[2] = {2.6, 2.1},
+                 p_min[2] = {1.75, 1.5};
+    enum { NDT = 4, NSEED = 8 };
+    printf("# elastic limit: max |E - E0| / KE0 over 0.1 s, 20 particles, W = 1, mean of %d "
+           "insertions\n",
+           NSEED);
     for (int g = 0; g < 2; g++) {
-        double err[3];
-        for (int d = 0; d < 3; d++) {
-            err[d] = energy_drift(integ[g], dts[d]);
-            GV_CHECK(isfinite(err[d]), "elastic run completed");
+        double err[NDT], lx[NDT], ly[NDT];
+        int ok = 1;
+        for (int d = 0; d < NDT; d++) {
+            double dt = 5e-6 / (double)(1 << d), sum = 0;
+            for (int k = 0; k < NSEED; k++) sum += energy_drift(integ[g], dt, 1001 + (uint64_t)k);
+            err[d] = sum / NSEED;
+            ok &= isfinite(err[d]) && err[d] > 0;
+            lx[d] = -(double)d;
+            ly[d] = log2(err[d]);
         }
-        double order = log2(err[0] / err[1]), order2 = log2(err[1] / err[2]);
-        double overall = 0.5 * log2(err[0] / err[2]);
-        printf("  %-7s dt = 5e-6: %.3e   2.5e-6: %.3e   1.25e-6: %.3e   observed order %.2f, "
-               "%.2f (overall %.2f)\n",
-               integ[g]->name, err[0], err[1], err[2], order, order2, overall);
-        char what[128];
-        /* the error bound shrinks with every halving of dt, and over the 4-fold range at
-         * least at first order (the impacts limit both integrators to first order) */
-        snprintf(what, sizeof what, "%s: energy error shrinks at each halving of dt",
-                 integ[g]->name);
-        GV_CHECK(order > 0 && order2 > 0, what);
-        snprintf(what, sizeof what, "%s: overall order of the energy error >= 1", integ[g]->name);
-        GV_CHECK(overall >= 1, what);
+        GV_CHECK(ok, "elastic runs completed");
+        if (!ok) continue;
+        double mx = 0, my = 0, sxy = 0, sxx = 0;
+        for (int d = 0; d < NDT; d++) {
+            mx += lx[d] / NDT;
+            my += ly[d] / NDT;
+        }
+        for (int d = 0; d < NDT; d++) {
+            sxy += (lx[d] - mx) * (ly[d] - my);
+            sxx += (lx[d] - mx) * (lx[d] - mx);
+        }
+        double order = sxy / sxx;
+        printf("  %-7s", integ[g]->name);
+        for (int d = 0; d < NDT; d++) printf("  %.3e", err[d]);
+        printf("   observed order %.2f\n", order);
+        char what[160];
+        for (int d = 0; d < NDT; d++) {
+            double dt = 5e-6 / (double)(1 << d), bound = margin[g] * C[g] * pow(0.5, d * p[g]);
+            snprintf(what, sizeof what,
+                     "%s: energy error at dt = %.3g below %.2g x %.3g "
+                     "(dt/5e-6)^%.2f = %.3g",
+                     integ[g]->name, dt, margin[g], C[g], p[g], bound);
+            GV_CHECK(err[d] <= bound, what);
+        }
+        snprintf(what, sizeof what, "%s: observed order of the energy error %.2f >= %.2f",
+                 integ[g]->name, order, p_min[g]);
+        GV_CHECK(order >= p_min[g], what);
     }
 }
 
