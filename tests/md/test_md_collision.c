@@ -10,12 +10,20 @@
  *
  * Accuracy: the force switches on inside a step, so on impacts both integrators converge
  * only at first order in dt/t_c, with an error that depends on where in a step the contact
- * begins; three such phases are tried. Stated accuracy at the paper's dt = 5e-6
- * (t_c/dt = 9.1 for a pair): relative error of t_c below 1e-2 and absolute error of e below
- * 5e-3 (a quarter of 1 - e_pp), for both integrators and both cases. Convergence: reducing
- * dt 8-fold reduces the worst error over the phases at least 2-fold (first order would give
- * 8; the phase dependence makes single values irregular). The table on stdout is the
- * speed-against-error table of md/README.md.
+ * begins; three such phases are tried. Tolerances: at each of the four dt, for t_c (relative)
+ * and e (absolute), both integrators and both cases, 1.5 x the measured worst error over the
+ * phases (table `measured` in main; the collision of two bodies is not chaotic, so another
+ * toolchain changes these errors only at the rounding level). At the paper's dt = 5e-6 that
+ * is |de| < 6.4e-3 (Gear pair) .. 2.7e-3 (Verlet pair, Gear wall), at dt = 6.25e-7
+ * |de| < 1.8e-4 .. 7.1e-4, against the 3.3e-3 (pair) and 4.6e-3 (wall) by which a dashpot
+ * 15% too strong (gamma_n x 1.15) moves e. Planted in the pair or in the plate dashpot of
+ * md_force.c, x 1.15 fails the e tolerance at all four dt for both integrators, x 1.05 at
+ * dt <= 1.25e-6 (pair) and at all four (plate); the former single bound |de| < 5e-3 at
+ * dt = 5e-6 (22% of 1 - e_pp) missed x 1.15 in Verlet's pair (|de| = 4.6e-3) and x 1.05
+ * everywhere (other checks caught some of these). Convergence: reducing dt 8-fold reduces
+ * the worst error over the phases at least 2-fold (first order would give 8; the phase
+ * dependence makes single values irregular). The table on stdout is the speed-against-error
+ * table of md/README.md.
  */
 #include "gv_util.h"
 #include <math.h>
@@ -35,8 +43,8 @@ typedef struct {
 /* Simulate one head-on collision at relative speed v0 (cm/s): wall = 0 two particles of
  * radius 0.1, wall = 1 one particle onto the fixed bottom plate. Contact start and end are
  * located by linear interpolation of the overlap between steps. Returns 0 on success. */
-static int collide_r(const md_integrator_type *integ, double r, double dt, int wall,
-                     double phase, collision *out)
+static int collide_r(const md_integrator_type *integ, double r, double dt, int wall, double phase,
+                     collision *out)
 {
     const double v0 = 20;
     md_params p = test_params(wall ? 1 : 2);
@@ -137,7 +145,8 @@ static void test_smallest_pair(void)
         snprintf(what, sizeof what, "%s: smallest pair, mean e < 1 at the bound t_c/dt = %.2f",
                  integ[g]->name, bound);
         GV_CHECK(mean_e[3] < 1, what);
-        snprintf(what, sizeof what, "%s: smallest pair, mean e < 1 at the paper's dt", integ[g]->name);
+        snprintf(what, sizeof what, "%s: smallest pair, mean e < 1 at the paper's dt",
+                 integ[g]->name);
         GV_CHECK(mean_e[4] < 1, what);
         snprintf(what, sizeof what, "%s: the paper's dt satisfies the bound", integ[g]->name);
         GV_CHECK(tc / 5e-6 >= bound, what);
@@ -261,6 +270,15 @@ int main(void)
     const md_integrator_type *integ[2] = {&md_integrator_gear, &md_integrator_verlet};
     const double dts[4] = {5e-6, 2.5e-6, 1.25e-6, 6.25e-7};
     const double phases[3] = {0.13, 0.5, 0.87};
+    /* measured worst errors over the 3 phases, [integrator][pair, wall][dt]: relative error
+     * of t_c, then absolute error of e (GCC 12.2, x86-64; the tolerances are 1.5 x these) */
+    static const double measured_tc[2][2][4] = {
+        {{7.877e-4, 1.027e-4, 1.380e-5, 1.356e-6}, {1.781e-4, 3.047e-5, 6.305e-6, 4.640e-7}},
+        {{6.315e-3, 1.893e-3, 6.289e-4, 2.347e-4}, {3.867e-3, 1.264e-3, 4.710e-4, 1.956e-4}}};
+    static const double measured_e[2][2][4] = {
+        {{4.289e-3, 2.848e-3, 9.554e-4, 4.518e-4}, {1.797e-3, 1.849e-3, 7.718e-4, 1.178e-4}},
+        {{1.786e-3, 3.383e-3, 9.278e-4, 4.513e-4}, {2.327e-3, 1.931e-3, 7.437e-4, 4.707e-4}}};
+    const double margin = 1.5;
     printf("# head-on collisions, r = 0.1, sphere mass, paper kn and gamma_n; worst of 3 "
            "contact phases\n");
     printf("# %-7s %-5s %9s %8s %14s %12s\n", "integ", "case", "dt", "t_c/dt", "max|rel_err_tc|",
@@ -280,13 +298,19 @@ int main(void)
                 printf("  %-7s %-5s %9.3g %8.2f %14.3e %12.3e\n", integ[g]->name,
                        w ? "wall" : "pair", dts[d], tc_ref[w] / dts[d], err_tc[d], err_e[d]);
             }
-            char what[128];
-            snprintf(what, sizeof what, "%s %s: |t_c error|/t_c < 1e-2 at dt = 5e-6",
-                     integ[g]->name, w ? "wall" : "pair");
-            GV_CHECK(err_tc[0] < 1e-2, what);
-            snprintf(what, sizeof what, "%s %s: |e error| < 5e-3 at dt = 5e-6", integ[g]->name,
-                     w ? "wall" : "pair");
-            GV_CHECK(err_e[0] < 5e-3, what);
+            char what[160];
+            for (int d = 0; d < 4; d++) {
+                double tol_tc = margin * measured_tc[g][w][d], tol_e = margin * measured_e[g][w][d];
+                snprintf(what, sizeof what,
+                         "%s %s dt = %.3g: |t_c error|/t_c = %.3e <= 1.5 x measured %.3e",
+                         integ[g]->name, w ? "wall" : "pair", dts[d], err_tc[d],
+                         measured_tc[g][w][d]);
+                GV_CHECK(err_tc[d] <= tol_tc, what);
+                snprintf(what, sizeof what,
+                         "%s %s dt = %.3g: |e error| = %.3e <= 1.5 x measured %.3e", integ[g]->name,
+                         w ? "wall" : "pair", dts[d], err_e[d], measured_e[g][w][d]);
+                GV_CHECK(err_e[d] <= tol_e, what);
+            }
             snprintf(what, sizeof what, "%s %s: t_c error falls 2-fold for dt / 8", integ[g]->name,
                      w ? "wall" : "pair");
             GV_CHECK(err_tc[3] <= 0.5 * err_tc[0], what);
