@@ -13,3 +13,16 @@ add_test(NAME fuzz_scene
                  -max_total_time=${GV_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=2048
                  -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/)
 set_tests_properties(fuzz_scene PROPERTIES LABELS "fuzz" TIMEOUT 7200)
+
+# sweep files (md sweep's parser and point validation) and md outputs (haff compare's reader)
+foreach(t sweep mdrun)
+  add_executable(fuzz_${t} fuzz_${t}.c)
+  target_link_libraries(fuzz_${t} PRIVATE gv_md gv_common)
+  target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
+  file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/corpus_${t})
+  add_test(NAME fuzz_${t}
+           COMMAND fuzz_${t} ${CMAKE_CURRENT_BINARY_DIR}/corpus_${t} ${CMAKE_CURRENT_SOURCE_DIR}/corpus_${t}
+                   -max_total_time=${GV_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=2048
+                   -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/${t}-)
+  set_tests_properties(fuzz_${t} PROPERTIES LABELS "fuzz" TIMEOUT 7200)
+endforeach()
