@@ -13,44 +13,12 @@
 #include <cjson/cJSON.h>
 
 #include "gv_error.h"
+#include "gv_output.h"
 
-/* A whole file as a NUL-terminated string. */
+/* A whole file as a NUL-terminated string (md's outputs are text). */
 static int slurp(const char *path, char **out)
 {
-    *out = NULL;
-    FILE *f = fopen(path, "rb");
-    if (!f) return GV_FAIL(GV_EINVAL, "cannot open '%s': %s", path, strerror(errno));
-    size_t cap = 1 << 16, len = 0;
-    char *buf = malloc(cap);
-    while (buf) {
-        if (len + 1 >= cap) {
-            char *nb = cap < ((size_t)1 << 30) ? realloc(buf, cap * 2) : NULL;
-            if (!nb) {
-                free(buf);
-                buf = NULL;
-                break;
-            }
-            buf = nb;
-            cap *= 2;
-        }
-        size_t got = fread(buf + len, 1, cap - 1 - len, f);
-        len += got;
-        if (got == 0) break;
-    }
-    int err = ferror(f);
-    fclose(f);
-    if (!buf) return GV_FAIL(GV_ENOMEM, "out of memory reading '%s'", path);
-    if (err) {
-        free(buf);
-        return GV_FAIL(GV_EINVAL, "error reading '%s'", path);
-    }
-    buf[len] = '\0';
-    if (strlen(buf) != len) {
-        free(buf);
-        return GV_FAIL(GV_EINVAL, "'%s': contains a NUL byte (not md output)", path);
-    }
-    *out = buf;
-    return GV_OK;
+    return gv_read_file(path, "", (size_t)1 << 30, 1, out, NULL);
 }
 
 /* A CSV field: empty (or "nan", written by early versions) is NaN; otherwise a number that

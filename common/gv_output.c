@@ -177,6 +177,49 @@ int gv_check_output_path(const char *path, const char *what)
     return GV_OK;
 }
 
+int gv_read_file(const char *path, const char *what, size_t max, int text, char **out,
+                 size_t *outlen)
+{
+    *out = NULL;
+    FILE *f = fopen(path, "rb");
+    if (!f) return GV_FAIL(GV_EINVAL, "cannot open %s'%s': %s", what, path, strerror(errno));
+    size_t cap = 4096, len = 0;
+    char *buf = malloc(cap);
+    int rc = buf ? GV_OK : GV_FAIL(GV_ENOMEM, "out of memory reading %s'%s'", what, path);
+    while (!rc) {
+        if (len + 1 >= cap) {
+            if (cap > max) {
+                rc = GV_FAIL(GV_EINVAL, "%s'%s' is larger than %zu bytes", what, path, max);
+                break;
+            }
+            char *nb = realloc(buf, cap * 2);
+            if (!nb) {
+                rc = GV_FAIL(GV_ENOMEM, "out of memory reading %s'%s'", what, path);
+                break;
+            }
+            buf = nb;
+            cap *= 2;
+        }
+        size_t got = fread(buf + len, 1, cap - 1 - len, f);
+        len += got;
+        if (got == 0) break;
+    }
+    if (!rc && ferror(f)) rc = GV_FAIL(GV_EINVAL, "error reading %s'%s'", what, path);
+    fclose(f);
+    if (!rc) {
+        buf[len] = '\0';
+        if (text && strlen(buf) != len)
+            rc = GV_FAIL(GV_EINVAL, "%s'%s' contains a NUL byte (not a text file)", what, path);
+    }
+    if (rc) {
+        free(buf);
+        return rc;
+    }
+    *out = buf;
+    if (outlen) *outlen = len;
+    return GV_OK;
+}
+
 int gv_write_text_atomic(const char *path, const char *text)
 {
     gv_afile *af = gv_afile_open(path);

@@ -38,6 +38,13 @@ int gv_check_output_path(const char *path, const char *what);
  * the signal (exit status 130/143). Called by gv_init(). */
 void gv_output_install_signal_cleanup(void);
 
+/* Read the whole file at `path` into a malloc'd buffer with a NUL appended (*len, if not NULL,
+ * gets the size without it). `what` is put before the quoted path in messages ("scene file ",
+ * or ""). GV_EINVAL if the file cannot be opened or read, is larger than `max` bytes, or, with
+ * `text`, holds a NUL byte; GV_ENOMEM. */
+int gv_read_file(const char *path, const char *what, size_t max, int text, char **buf,
+                 size_t *len);
+
 /* Write a whole string atomically. */
 int gv_write_text_atomic(const char *path, const char *text);
 

@@ -1,6 +1,7 @@
 /* gv_scene.c: schema-driven scene parameters (see gv_scene.h). */
 #include "gv_scene.h"
 #include "gv_error.h"
+#include "gv_output.h"
 
 #include <ctype.h>
 #include <errno.h>
@@ -330,42 +331,10 @@ int gv_scene_load_text(gv_scene *sc, const char *text, const char *origin)
 
 int gv_scene_load_file(gv_scene *sc, const char *path)
 {
-    FILE *f = fopen(path, "rb");
-    if (!f) return GV_FAIL(GV_EINVAL, "cannot open scene file '%s': %s", path, strerror(errno));
-    size_t cap = 4096, len = 0;
-    char *buf = malloc(cap);
-    int rc = GV_OK;
-    if (!buf) {
-        fclose(f);
-        return GV_FAIL(GV_ENOMEM, "out of memory reading %s", path);
-    }
-    for (;;) {
-        if (len + 1 >= cap) {
-            if (cap > (1u << 24)) {
-                rc = GV_FAIL(GV_EINVAL, "scene file '%s' is larger than 16 MiB", path);
-                break;
-            }
-            char *nb = realloc(buf, cap * 2);
-            if (!nb) {
-                rc = GV_FAIL(GV_ENOMEM, "out of memory reading %s", path);
-                break;
-            }
-            buf = nb;
-            cap *= 2;
-        }
-        size_t got = fread(buf + len, 1, cap - 1 - len, f);
-        len += got;
-        if (got == 0) break;
-    }
-    if (rc == GV_OK && ferror(f)) rc = GV_FAIL(GV_EINVAL, "error reading scene file '%s'", path);
-    fclose(f);
-    if (rc == GV_OK) {
-        buf[len] = '\0';
-        if (strlen(buf) != len)
-            rc = GV_FAIL(GV_EINVAL, "scene file '%s' contains a NUL byte", path);
-        else
-            rc = gv_scene_load_text(sc, buf, path);
-    }
+    char *buf;
+    int rc = gv_read_file(path, "scene file ", (size_t)1 << 24, 1, &buf, NULL);
+    if (rc) return rc;
+    rc = gv_scene_load_text(sc, buf, path);
     free(buf);
     return rc;
 }

@@ -187,32 +187,11 @@ static int read_file_checked(const char *path, const char *magic, const md_param
                              uint64_t seed, rbuf *b, unsigned char **owned)
 {
     *owned = NULL;
-    FILE *f = fopen(path, "rb");
-    if (!f) return GV_FAIL(GV_EINVAL, "cannot open '%s': %s", path, strerror(errno));
-    size_t cap = 1 << 16, len = 0;
-    unsigned char *buf = malloc(cap);
-    while (buf) {
-        if (len == cap) {
-            unsigned char *nb = realloc(buf, cap * 2);
-            if (!nb) {
-                free(buf);
-                buf = NULL;
-                break;
-            }
-            buf = nb;
-            cap *= 2;
-        }
-        size_t r = fread(buf + len, 1, cap - len, f);
-        len += r;
-        if (r == 0) break;
-    }
-    int err = ferror(f);
-    fclose(f);
-    if (!buf) return GV_FAIL(GV_ENOMEM, "out of memory reading '%s'", path);
-    if (err) {
-        free(buf);
-        return GV_FAIL(GV_EINVAL, "error reading '%s'", path);
-    }
+    char *text;
+    size_t len;
+    int rc = gv_read_file(path, "", SIZE_MAX / 2, 0, &text, &len);
+    if (rc) return rc;
+    unsigned char *buf = (unsigned char *)text;
     const size_t head = 8 + 4 * 4 + 8 + 8 + 48;
     if (len < head + 8) {
         free(buf);

@@ -97,41 +97,7 @@ static int split(char *s, const char *where, char ***out, size_t *nout)
 /* The text of a whole file (NUL-terminated). GV_EINVAL if it cannot be read. */
 static int read_text(const char *path, char **out)
 {
-    *out = NULL;
-    FILE *f = fopen(path, "rb");
-    if (!f) return GV_FAIL(GV_EINVAL, "cannot open '%s': %s", path, strerror(errno));
-    size_t cap = 4096, len = 0;
-    char *buf = malloc(cap);
-    while (buf) {
-        if (len + 1 >= cap) {
-            if (cap > ((size_t)1 << 28)) {
-                free(buf);
-                fclose(f);
-                return GV_FAIL(GV_EINVAL, "'%s': larger than 256 MiB", path);
-            }
-            char *nb = realloc(buf, cap * 2);
-            if (!nb) break;
-            buf = nb;
-            cap *= 2;
-        }
-        size_t r = fread(buf + len, 1, cap - 1 - len, f);
-        len += r;
-        if (r == 0) break;
-    }
-    int err = ferror(f);
-    fclose(f);
-    if (!buf) return GV_FAIL(GV_ENOMEM, "out of memory reading '%s'", path);
-    if (err) {
-        free(buf);
-        return GV_FAIL(GV_EINVAL, "error reading '%s'", path);
-    }
-    buf[len] = '\0';
-    if (strlen(buf) != len) {
-        free(buf);
-        return GV_FAIL(GV_EINVAL, "'%s': contains a NUL byte (not a text file)", path);
-    }
-    *out = buf;
-    return GV_OK;
+    return gv_read_file(path, "", (size_t)1 << 28, 1, out, NULL);
 }
 
 /* Parse the sweep text into the single values and axes (`keys`) and the [points] table
