@@ -48,32 +48,40 @@ static int join(char *out, size_t cap, const char *dir, const char *name)
     return GV_OK;
 }
 
+/* See md_batch.h. Only the keys the user set (file or command line): the defaults are those of
+ * the build, and a default A beside a given x would read as a contradiction when the scene is
+ * loaded again. */
+char *md_scene_text(const gv_scene *sc, const char *comment)
+{
+    size_t cap = 1024, len = 0;
+    char *t = malloc(cap);
+    if (!t) return NULL;
+    len = (size_t)snprintf(t, cap, "# %s\n", comment);
+    if (len >= cap) len = cap - 1;
+    for (size_t i = 0; i < gv_scene_size(sc); i++) {
+        const char *v = gv_scene_value(sc, i);
+        if (!v || !gv_scene_user_set_at(sc, i)) continue;
+        const char *k = gv_scene_key(sc, i)->name;
+        size_t need = strlen(k) + strlen(v) + 8;
+        while (len + need >= cap) {
+            cap *= 2;
+            char *nt = realloc(t, cap);
+            if (!nt) {
+                free(t);
+                return NULL;
+            }
+            t = nt;
+        }
+        len += (size_t)snprintf(t + len, cap - len, "%s = %s\n", k, v);
+    }
+    return t;
+}
+
 /* See md_batch.h. */
 int md_write_scene(const gv_scene *sc, const char *path, const char *comment)
 {
-    size_t cap = 4096, len = 0;
-    char *text = malloc(cap);
+    char *text = md_scene_text(sc, comment);
     if (!text) return GV_FAIL(GV_ENOMEM, "out of memory");
-    len += (size_t)snprintf(text, cap, "# %s\n", comment);
-    for (size_t i = 0; i < gv_scene_size(sc); i++) {
-        const gv_key *k = gv_scene_key(sc, i);
-        const char *v = gv_scene_value(sc, i);
-        /* the keys the user set (file or command line), as in a sweep's point scene: the
-         * defaults are those of the build, and a default A beside a given x would read as a
-         * contradiction when the scene is loaded again */
-        if (!v || !gv_scene_user_set_at(sc, i)) continue;
-        size_t need = strlen(k->name) + strlen(v) + 8;
-        if (len + need >= cap) {
-            while (len + need >= cap) cap *= 2;
-            char *nt = realloc(text, cap);
-            if (!nt) {
-                free(text);
-                return GV_FAIL(GV_ENOMEM, "out of memory");
-            }
-            text = nt;
-        }
-        len += (size_t)snprintf(text + len, cap - len, "%s = %s\n", k->name, v);
-    }
     int rc = gv_write_text_atomic(path, text);
     free(text);
     return rc;

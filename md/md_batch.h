@@ -26,7 +26,7 @@ typedef struct {
     char *dir;       /* output directory (malloc'd by the caller) */
     char *name;      /* name in messages and tables (malloc'd by the caller) */
     gv_scene *scene; /* the point's scene, for provenance and DIR/checkpoint/scene */
-    int skip;        /* 1: complete already, not run */
+    int skip;        /* nonzero: not run here (1: complete already; 2: another MPI rank's) */
     /* filled by the batch */
     md_result res;     /* the runs (freed by md_batch_free_points) */
     long remaining;    /* runs not yet finished */
@@ -66,8 +66,11 @@ void md_batch_free_points(md_point *pts, size_t n);
 /* The number of online processors (at least 1). */
 int md_ncpu(void);
 
-/* Write the point's scene (the keys set by a file or the command line, as key = value lines,
- * after a comment line) to path. */
+/* A scene as text: "# comment", then the keys set by a file or the command line as
+ * key = value lines (malloc'd; NULL when out of memory). A sweep's point scenes and
+ * DIR/checkpoint/scene are written this way. */
+char *md_scene_text(const gv_scene *sc, const char *comment);
+/* Write md_scene_text(sc, comment) atomically to path. */
 int md_write_scene(const gv_scene *sc, const char *path, const char *comment);
 
 #endif

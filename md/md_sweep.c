@@ -284,34 +284,6 @@ static int expand_name(const char *tmpl, const gv_scene *sc, const char *path, c
     return GV_OK;
 }
 
-/* The scene text of a point: a comment line, then every key set by the sweep (not the
- * defaults), in schema order. */
-static char *scene_text(const gv_scene *sc, const char *comment)
-{
-    size_t cap = 1024, len = 0;
-    char *t = malloc(cap);
-    if (!t) return NULL;
-    len = (size_t)snprintf(t, cap, "# %s\n", comment);
-    if (len >= cap) len = cap - 1;
-    for (size_t i = 0; i < gv_scene_size(sc); i++) {
-        const char *v = gv_scene_value(sc, i);
-        if (!v || !gv_scene_user_set_at(sc, i)) continue;
-        const char *k = gv_scene_key(sc, i)->name;
-        size_t need = strlen(k) + strlen(v) + 8;
-        while (len + need >= cap) {
-            cap *= 2;
-            char *nt = realloc(t, cap);
-            if (!nt) {
-                free(t);
-                return NULL;
-            }
-            t = nt;
-        }
-        len += (size_t)snprintf(t + len, cap - len, "%s = %s\n", k, v);
-    }
-    return t;
-}
-
 /* The text after the first line (the comment). */
 static const char *body(const char *t)
 {
@@ -513,7 +485,7 @@ int md_sweep_load(md_sweep *sw, const char *path, const char *dir, const char *p
         char comment[600];
         snprintf(comment, sizeof comment, "point %s (index %zu) of an md sweep; md run SCENE reruns it",
                  name, i);
-        sw->scene_text[i] = scene_text(sc, comment);
+        sw->scene_text[i] = md_scene_text(sc, comment);
         if (!sw->scene_text[i]) {
             rc = GV_FAIL(GV_ENOMEM, "out of memory");
             goto done;
