@@ -194,6 +194,41 @@ static void csv_num(FILE *f, double v)
         fputc(',', f);
 }
 
+/* Read every md run under the given paths (gv_mdrun_find, then gv_mdrun_read) into a
+ * malloc'd array. On failure the runs read so far stay in *runs (count *n) for the caller to
+ * free. */
+static int read_runs(char **paths, int npaths, gv_mdrun **runs, size_t *n)
+{
+    size_t cap = 0;
+    int rc = GV_OK;
+    for (int m = 0; m < npaths && !rc; m++) {
+        char **dirs;
+        size_t nd;
+        rc = gv_mdrun_find(paths[m], &dirs, &nd);
+        for (size_t k = 0; !rc && k < nd; k++) {
+            if (*n == cap) {
+                cap = cap ? 2 * cap : 64;
+                gv_mdrun *nr = realloc(*runs, cap * sizeof *nr);
+                if (!nr) {
+                    rc = GV_FAIL(GV_ENOMEM, "out of memory");
+                    break;
+                }
+                *runs = nr;
+            }
+            rc = gv_mdrun_read(dirs[k], &(*runs)[*n]);
+            if (!rc) (*n)++;
+        }
+        gv_mdrun_free_list(dirs, nd);
+    }
+    return rc;
+}
+
+/* md measured an expansion: y_exp above twice its sem (a solid pile has none). */
+static int fluidised(const gv_mdrun *R)
+{
+    return R->y_exp.mean > 2 * (isfinite(R->y_exp.sem) ? R->y_exp.sem : 0) && R->y_exp.mean > 0;
+}
+
 /* See haff_compare.h. */
 int haff_compare_main(int argc, char **argv)
 {
@@ -204,7 +239,7 @@ int haff_compare_main(int argc, char **argv)
     const char *out_path = NULL;
     char clos_buf[256];
     gv_mdrun *runs = NULL;
-    size_t nruns = 0, cap = 0;
+    size_t nruns = 0;
     theory *th = NULL;
     if (!mdpaths || !sets) {
         rc = GV_FAIL(GV_ENOMEM, "out of memory");
@@ -272,26 +307,7 @@ int haff_compare_main(int argc, char **argv)
     }
     if (out_path && (rc = gv_check_output_path(out_path, "-o"))) goto out;
     /* read every run before solving anything */
-    for (int m = 0; m < nmd && !rc; m++) {
-        char **dirs;
-        size_t nd;
-        rc = gv_mdrun_find(mdpaths[m], &dirs, &nd);
-        for (size_t k = 0; !rc && k < nd; k++) {
-            if (nruns == cap) {
-                cap = cap ? 2 * cap : 64;
-                gv_mdrun *nr = realloc(runs, cap * sizeof *nr);
-                if (!nr) {
-                    rc = GV_FAIL(GV_ENOMEM, "out of memory");
-                    break;
-                }
-                runs = nr;
-            }
-            rc = gv_mdrun_read(dirs[k], &runs[nruns]);
-            if (!rc) nruns++;
-        }
-        if (!rc) gv_mdrun_free_list(dirs, nd);
-        else if (nd) gv_mdrun_free_list(dirs, nd);
-    }
+    rc = read_runs(mdpaths, nmd, &runs, &nruns);
     if (rc) goto out;
     th = calloc(nruns * (size_t)nclos, sizeof *th);
     if (!th) {
@@ -484,7 +500,7 @@ int haff_fit_main(int argc, char **argv)
     const char *save = NULL, *closure = NULL;
     gv_mdrun *runs = NULL;
     haff_fit_point *pts = NULL, *all = NULL;
-    size_t nruns = 0, cap = 0, npts = 0;
+    size_t nruns = 0, npts = 0;
     if (!mdpaths) return GV_FAIL(GV_ENOMEM, "out of memory");
     for (int i = 2; i < argc && !rc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -537,25 +553,7 @@ int haff_fit_main(int argc, char **argv)
         goto out;
     }
     if (save && (rc = gv_check_output_path(save, "--save"))) goto out;
-    for (int m = 0; m < nmd && !rc; m++) {
-        char **dirs;
-        size_t nd;
-        rc = gv_mdrun_find(mdpaths[m], &dirs, &nd);
-        for (size_t k = 0; !rc && k < nd; k++) {
-            if (nruns == cap) {
-                cap = cap ? 2 * cap : 64;
-                gv_mdrun *nr = realloc(runs, cap * sizeof *nr);
-                if (!nr) {
-                    rc = GV_FAIL(GV_ENOMEM, "out of memory");
-                    break;
-                }
-                runs = nr;
-            }
-            rc = gv_mdrun_read(dirs[k], &runs[nruns]);
-            if (!rc) nruns++;
-        }
-        if (nd) gv_mdrun_free_list(dirs, nd);
-    }
+    rc = read_runs(mdpaths, nmd, &runs, &nruns);
     if (rc) goto out;
     pts = calloc(nruns ? nruns : 1, sizeof *pts);
     all = calloc(nruns ? nruns : 1, sizeof *all);
@@ -566,8 +564,7 @@ int haff_fit_main(int argc, char **argv)
     for (size_t r = 0; r < nruns && !rc; r++) {
         rc = fit_point_of(&runs[r], &all[r]);
         const gv_mdrun *R = &runs[r];
-        int fluid = R->y_exp.mean > 2 * (isfinite(R->y_exp.sem) ? R->y_exp.sem : 0) &&
-                    R->y_exp.mean > 0;
+        int fluid = fluidised(R);
         if (!rc && R->x >= xmin && R->x <= xmax && fluid) pts[npts++] = all[r];
     }
     if (rc) goto out;
@@ -629,8 +626,7 @@ int haff_fit_main(int argc, char **argv)
         const gv_mdrun *R = &runs[r];
         double p0 = NAN, t0 = NAN, ye = NAN;
         int ok = haff_fit_theory(&all[r], best.t, best.lambda, best.c, &p0, &t0, &ye) == GV_OK;
-        int fluid = R->y_exp.mean > 2 * (isfinite(R->y_exp.sem) ? R->y_exp.sem : 0) &&
-                    R->y_exp.mean > 0;
+        int fluid = fluidised(R);
         int out2 = ok && fluid &&
                    (fabs(p0 - R->rho0.mean) > 2 * R->rho0.sem ||
                     fabs(t0 - R->T0.mean) > 2 * R->T0.sem ||
