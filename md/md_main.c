@@ -503,7 +503,7 @@ static int cmd_sweep(int argc, char **argv)
                         "every rank runs the whole sweep\n");
 #endif
     md_sweep sw;
-    rc = md_sweep_load(&sw, path, outdir, "md sweep", argc, argv);
+    rc = md_sweep_load(&sw, path, outdir);
     if (rc) goto finish;
     if (list) { /* the points, validated, and what DIR holds of them; nothing is written */
         if (rank == 0) {

@@ -360,12 +360,8 @@ static int cmp_str(const void *a, const void *b)
 }
 
 /* See md_sweep.h. */
-int md_sweep_load(md_sweep *sw, const char *path, const char *dir, const char *program,
-                  int argc, char **argv)
+int md_sweep_load(md_sweep *sw, const char *path, const char *dir)
 {
-    (void)program;
-    (void)argc;
-    (void)argv;
     memset(sw, 0, sizeof *sw);
     size_t nkeys;
     const gv_key *schema_keys = md_scene_keys(&nkeys);

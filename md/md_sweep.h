@@ -40,8 +40,7 @@ typedef struct {
 /* Parse and validate the sweep file at `path` into sw for output directory `dir`, checking
  * every point's parameters and the existing point directories. Nothing is written. GV_EINVAL
  * naming the line or point for bad input. */
-int md_sweep_load(md_sweep *sw, const char *path, const char *dir, const char *program,
-                  int argc, char **argv);
+int md_sweep_load(md_sweep *sw, const char *path, const char *dir);
 void md_sweep_free(md_sweep *sw);
 
 /* Create DIR and the point directories with their scene files, for the points this process

@@ -28,8 +28,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     fwrite(data, 1, size, f);
     fclose(f);
     md_sweep sw;
-    char *argv[1] = {"fuzz"};
-    if (md_sweep_load(&sw, path, "/nonexistent-fuzz-dir/out", "md sweep", 1, argv) == 0)
+    if (md_sweep_load(&sw, path, "/nonexistent-fuzz-dir/out") == 0)
         md_sweep_free(&sw);
     unlink(path);
     return 0;
