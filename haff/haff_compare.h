@@ -8,4 +8,21 @@ int haff_compare_main(int argc, char **argv);
 /* `haff fit` (QI constants against md runs). */
 int haff_fit_main(int argc, char **argv);
 
+/* Shared by compare and fit. */
+#include <stddef.h>
+
+#include <cjson/cJSON.h>
+
+#include "gv_mdrun.h"
+
+/* Read every md run under the given paths (gv_mdrun_find, then gv_mdrun_read) into a malloc'd
+ * array. On failure the runs read so far stay in *runs (count *n) for the caller to free. */
+int haff_read_mdruns(char **paths, int npaths, gv_mdrun **runs, size_t *n);
+
+/* md measured an expansion: y_exp above twice its sem (a solid pile has none). */
+int haff_mdrun_fluidised(const gv_mdrun *R);
+
+/* o[k] = v, or null when v is not finite. */
+void haff_json_num_or_null(cJSON *o, const char *k, double v);
+
 #endif
