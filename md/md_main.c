@@ -399,7 +399,7 @@ done:
 static void usage_sweep(FILE *out)
 {
     fprintf(out,
-            "usage: md sweep SWEEP [-o DIR] [--jobs N] [--json] [--quiet] [--list]\n"
+            "usage: md sweep SWEEP [-o DIR] [--reuse DIR2] [--jobs N] [--json] [--quiet] [--list]\n"
             "       mpirun -np R md sweep SWEEP -o DIR [--jobs N]\n"
             "\n"
             "Run every point of a sweep file and collect the results.\n"
@@ -430,6 +430,9 @@ static void usage_sweep(FILE *out)
             "  --json     print a JSON summary of the points on stdout\n"
             "  --quiet    no summary on stdout\n"
             "  --list     list the points (validated) and which DIR holds complete; run nothing\n"
+            "  --reuse DIR2  take the points that DIR2 (an earlier sweep's DIR, such as\n"
+            "             data/md/runs/NAME) holds complete with the same scene: their files are\n"
+            "             copied into DIR and only the other points run\n"
             "\n"
             "Rerunning the same command skips complete points, continues interrupted ones from\n"
             "their checkpoints (checkpoint_seconds) and refuses a DIR whose point scenes differ\n"
@@ -452,7 +455,7 @@ static int under_mpirun(void)
 /* `md sweep`. */
 static int cmd_sweep(int argc, char **argv)
 {
-    const char *path = NULL, *outdir = "sweep";
+    const char *path = NULL, *outdir = "sweep", *reuse = NULL;
     int json = 0, quiet = 0, jobs = 0, list = 0, rc = GV_OK;
     for (int i = 2; i < argc; i++)
         if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
@@ -467,10 +470,12 @@ static int cmd_sweep(int argc, char **argv)
             quiet = 1;
         else if (!strcmp(a, "--list"))
             list = 1;
-        else if (!strcmp(a, "-o") || !strcmp(a, "--jobs")) {
+        else if (!strcmp(a, "-o") || !strcmp(a, "--jobs") || !strcmp(a, "--reuse")) {
             if (i + 1 >= argc) return GV_FAIL(GV_EINVAL, "%s needs a value", a);
             if (!strcmp(a, "-o"))
                 outdir = argv[++i];
+            else if (!strcmp(a, "--reuse"))
+                reuse = argv[++i];
             else
                 rc = parse_jobs(argv[++i], &jobs);
         } else if (a[0] == '-' && a[1] != '\0')
@@ -505,6 +510,30 @@ static int cmd_sweep(int argc, char **argv)
     md_sweep sw;
     rc = md_sweep_load(&sw, path, outdir);
     if (rc) goto finish;
+    if (reuse) {
+        struct stat rst;
+        if (stat(reuse, &rst) != 0 || !S_ISDIR(rst.st_mode)) {
+            rc = GV_FAIL(GV_EINVAL, "--reuse %s: not a directory", reuse);
+            goto free_sweep;
+        }
+        size_t nre = 0;
+        /* rank 0 copies; the others wait at the barrier below and then load what it wrote */
+        rc = md_sweep_reuse(&sw, reuse, list || rank != 0, &nre);
+        if (rc) goto free_sweep;
+        if (rank == 0 && !quiet && !json)
+            fprintf(stderr, "md sweep: %zu point%s %s from %s\n", nre, nre == 1 ? "" : "s",
+                    list ? "reusable" : "reused", reuse);
+#ifdef GV_HAVE_MPI
+        if (mpi && !list) {
+            MPI_Barrier(MPI_COMM_WORLD);
+            if (rank != 0) {
+                md_sweep_free(&sw);
+                rc = md_sweep_load(&sw, path, outdir);
+                if (rc) goto finish;
+            }
+        }
+#endif
+    }
     if (list) { /* the points, validated, and what DIR holds of them; nothing is written */
         if (rank == 0) {
             printf("%-6s %-32s %-17s %8s %10s %10s %s\n", "index", "name", "seed", "N", "f",

@@ -588,6 +588,51 @@ void md_sweep_free(md_sweep *sw)
     memset(sw, 0, sizeof *sw);
 }
 
+/* The files of a complete point, in the order they are copied: summary.json last, since it
+ * marks the point complete. fields_plate.csv is optional (outputs of md before 0.2 lack it). */
+static const char *const point_files[] = {"fields.csv", "fields_plate.csv", "summary.csv",
+                                          "summary.json"};
+
+/* See md_sweep.h. */
+int md_sweep_reuse(md_sweep *sw, const char *from, int dry, size_t *nreused)
+{
+    *nreused = 0;
+    for (size_t i = 0; i < sw->npoints; i++) {
+        md_point *pt = &sw->points[i];
+        if (pt->skip) continue;
+        char src[4200], dst[4200];
+        struct stat st;
+        snprintf(src, sizeof src, "%s/%s/summary.json", from, pt->name);
+        if (stat(src, &st) != 0) continue;
+        snprintf(src, sizeof src, "%s/%s/scene", from, pt->name);
+        char *old = NULL;
+        if (stat(src, &st) != 0 || read_text(src, &old) != GV_OK) continue;
+        int same = !strcmp(body(old), body(sw->scene_text[i]));
+        free(old);
+        if (!same) continue; /* another scene: the point runs */
+        (*nreused)++;
+        if (dry) continue;
+        int rc = gv_mkdir(sw->dir);
+        if (!rc) rc = gv_mkdir(pt->dir);
+        snprintf(dst, sizeof dst, "%s/scene", pt->dir);
+        if (!rc) rc = gv_write_text_atomic(dst, sw->scene_text[i]);
+        for (size_t k = 0; !rc && k < sizeof point_files / sizeof point_files[0]; k++) {
+            char *text = NULL;
+            snprintf(src, sizeof src, "%s/%s/%s", from, pt->name, point_files[k]);
+            if (k == 1 && stat(src, &st) != 0) continue;
+            snprintf(dst, sizeof dst, "%s/%s", pt->dir, point_files[k]);
+            rc = gv_read_file(src, "reused md output", (size_t)1 << 30, 1, &text, NULL);
+            if (!rc) rc = gv_write_text_atomic(dst, text);
+            free(text);
+        }
+        if (!rc) rc = load_row(sw, i);
+        if (rc) return rc;
+        pt->skip = 1;
+        sw->nskipped++;
+    }
+    return GV_OK;
+}
+
 /* See md_sweep.h. */
 int md_sweep_prepare(md_sweep *sw)
 {

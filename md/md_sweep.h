@@ -43,6 +43,12 @@ typedef struct {
 int md_sweep_load(md_sweep *sw, const char *path, const char *dir);
 void md_sweep_free(md_sweep *sw);
 
+/* Take the points that `from` (an earlier sweep's DIR, e.g. data/md/runs/S) holds complete
+ * with the same scene (the scene file's text after its comment line): copy their files into
+ * DIR/NAME and mark them complete, so that only the others run. Points of another scene are
+ * left to run. dry: only count. GV_OK (*nreused: how many), or the error of a copy. */
+int md_sweep_reuse(md_sweep *sw, const char *from, int dry, size_t *nreused);
+
 /* Create DIR and the point directories with their scene files, for the points this process
  * runs (skip == 0). */
 int md_sweep_prepare(md_sweep *sw);
