@@ -52,3 +52,15 @@ add_subdirectory(common)
 add_subdirectory(haff)
 add_subdirectory(md)
 add_subdirectory(tests)
+
+# The paper's figures and tables in one command (data/paper/reproduce.sh): md's sweeps
+# (reusing data/md where the scene matches), haff fit, haff paper and the gnuplot figures,
+# into build/reproduce. reproduce-quick runs no md (only the points data/md holds).
+add_custom_target(reproduce
+  COMMAND sh ${CMAKE_SOURCE_DIR}/data/paper/reproduce.sh ${CMAKE_BINARY_DIR}/bin
+          ${CMAKE_BINARY_DIR}/reproduce full
+  DEPENDS md haff WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} USES_TERMINAL)
+add_custom_target(reproduce-quick
+  COMMAND sh ${CMAKE_SOURCE_DIR}/data/paper/reproduce.sh ${CMAKE_BINARY_DIR}/bin
+          ${CMAKE_BINARY_DIR}/reproduce quick
+  DEPENDS md haff WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} USES_TERMINAL)

@@ -50,6 +50,10 @@ static const gv_key keys[] = {
     {"sample_interval", GV_KEY_INT, "20", 1, 1e7, 0, NULL, "steps between samples while measuring",
      M},
     {"cell_h", GV_KEY_REAL, "0.2", 0, 1e3, GV_LO_OPEN, NULL, "observation cell height (cm)", M},
+    {"phase_bins", GV_KEY_INT, "20", 1, 1000, 0, NULL,
+     "phase bins of the vibration cycle for the internal temperature T_internal (the mean "
+     "velocity of each cell removed per bin)",
+     M},
     {"profile_top", GV_KEY_REAL, "50", 0, 1e5, GV_LO_OPEN, NULL,
      "top of the observed range (cm, lab frame)", M},
     {"top_gap", GV_KEY_REAL, "1e4", 0, 1e9, GV_LO_OPEN, NULL,

@@ -69,15 +69,17 @@ static int param_line(gv_mdrun *r, const char *ln, const char *path, int line)
     return GV_OK;
 }
 
-/* fields.csv into r. */
-static int read_fields(gv_mdrun *r, const char *path)
+/* fields.csv (or fields_plate.csv) into r; the temperature read as T is column `tname`. */
+static int read_fields(gv_mdrun *r, const char *path, const char *tname)
 {
     char *text;
     int rc = slurp(path, &text);
     if (rc) return rc;
     /* columns we read, by header name */
-    static const char *const want[8] = {"y_lo", "y",     "rho",        "rho_sem",
-                                        "T",    "T_sem", "T_snapshot", "T_snapshot_sem"};
+    char tsem[64];
+    snprintf(tsem, sizeof tsem, "%s_sem", tname);
+    const char *const want[8] = {"y_lo", "y",  "rho",        "rho_sem",
+                                 tname,  tsem, "T_snapshot", "T_snapshot_sem"};
     int col[8] = {-1, -1, -1, -1, -1, -1, -1, -1};
     int ncol = 0, line = 0, have_header = 0;
     size_t cap = 0;
@@ -110,8 +112,10 @@ static int read_fields(gv_mdrun *r, const char *path)
             }
             ncol = c + 1;
             if (col[0] < 0 || col[1] < 0 || col[2] < 0 || col[4] < 0) {
-                rc = GV_FAIL(GV_EINVAL, "%s:%d: header without the columns y_lo, y, rho and T "
-                                        "(not an md fields.csv?)", path, line);
+                rc = GV_FAIL(GV_EINVAL, "%s:%d: header without the columns y_lo, y, rho and %s "
+                                        "(not an md fields.csv, or one older than md 0.2%s?)",
+                             path, line, tname,
+                             strcmp(tname, "T") ? ", which has no T_internal" : "");
                 break;
             }
             have_header = 1;
@@ -173,7 +177,7 @@ static int ms_of(const cJSON *obj, const char *name, gv_ms *out, const char *pat
     return GV_OK;
 }
 
-static int read_summary(gv_mdrun *r, const char *path)
+static int read_summary(gv_mdrun *r, const char *path, const char *bname, const char *tname)
 {
     char *text;
     int rc = slurp(path, &text);
@@ -188,22 +192,25 @@ static int read_summary(gv_mdrun *r, const char *path)
         return GV_FAIL(GV_EINVAL, "%s:%d: not valid JSON (truncated?)", path, line);
     }
     free(text);
-    const cJSON *b = cJSON_GetObjectItemCaseSensitive(j, "bottom");
+    const cJSON *b = cJSON_GetObjectItemCaseSensitive(j, bname);
     const cJSON *d = cJSON_GetObjectItemCaseSensitive(j, "derived");
     const cJSON *runs = cJSON_GetObjectItemCaseSensitive(j, "runs");
     rc = ms_of(j, "y_exp", &r->y_exp, path, "");
     if (!rc) rc = ms_of(j, "y_cm_rest", &r->y_cm_rest, path, "");
     if (!rc) rc = ms_of(j, "np_over_n", &r->np_over_n, path, "");
+    char where[64];
+    snprintf(where, sizeof where, "%s.", bname);
     if (!rc && !cJSON_IsObject(b))
-        rc = GV_FAIL(GV_EINVAL, "%s: no \"bottom\" object", path);
-    if (!rc) rc = ms_of(b, "rho", &r->rho0, path, "bottom.");
-    if (!rc) rc = ms_of(b, "T", &r->T0, path, "bottom.");
-    if (!rc) rc = ms_of(b, "T_snapshot", &r->T0_snapshot, path, "bottom.");
+        rc = GV_FAIL(GV_EINVAL, "%s: no \"%s\" object", path, bname);
+    if (!rc) rc = ms_of(b, "rho", &r->rho0, path, where);
+    if (!rc) rc = ms_of(b, tname, &r->T0, path, where);
+    if (!rc) rc = ms_of(b, "T_snapshot", &r->T0_snapshot, path, where);
     const cJSON *lo = b ? cJSON_GetObjectItemCaseSensitive(b, "y_lo") : NULL;
     const cJSON *hi = b ? cJSON_GetObjectItemCaseSensitive(b, "y_hi") : NULL;
     const cJSON *x = d ? cJSON_GetObjectItemCaseSensitive(d, "x_Af") : NULL;
     if (!rc && (!cJSON_IsNumber(lo) || !cJSON_IsNumber(hi) || !(hi->valuedouble > lo->valuedouble)))
-        rc = GV_FAIL(GV_EINVAL, "%s: bottom.y_lo and bottom.y_hi missing or not increasing", path);
+        rc = GV_FAIL(GV_EINVAL, "%s: %sy_lo and %sy_hi missing or not increasing", path, where,
+                     where);
     if (!rc && !cJSON_IsNumber(x)) rc = GV_FAIL(GV_EINVAL, "%s: no derived.x_Af", path);
     if (!rc && (!cJSON_IsNumber(runs) || runs->valuedouble < 1))
         rc = GV_FAIL(GV_EINVAL, "%s: no \"runs\" count", path);
@@ -220,7 +227,23 @@ static int read_summary(gv_mdrun *r, const char *path)
 /* See gv_mdrun.h. */
 int gv_mdrun_read(const char *dir, gv_mdrun *r)
 {
+    return gv_mdrun_read_view(dir, "lab", "pooled", r);
+}
+
+/* See gv_mdrun.h. */
+int gv_mdrun_read_view(const char *dir, const char *frame, const char *temperature, gv_mdrun *r)
+{
     memset(r, 0, sizeof *r);
+    int plate = !strcmp(frame, "plate");
+    if (!plate && strcmp(frame, "lab"))
+        return GV_FAIL(GV_EINVAL, "frame '%s': expected lab or plate", frame);
+    const char *tname = !strcmp(temperature, "pooled")     ? "T"
+                        : !strcmp(temperature, "snapshot") ? "T_snapshot"
+                        : !strcmp(temperature, "internal") ? "T_internal"
+                                                           : NULL;
+    if (!tname)
+        return GV_FAIL(GV_EINVAL, "temperature '%s': expected pooled, snapshot or internal",
+                       temperature);
     size_t n = strlen(dir);
     if (n == 0 || n > 4000) return GV_FAIL(GV_EINVAL, "md run directory '%s': empty or too long", dir);
     r->dir = strdup(dir);
@@ -230,11 +253,13 @@ int gv_mdrun_read(const char *dir, gv_mdrun *r)
     r->name = strndup(base, (size_t)(dir + n - base));
     if (!r->dir || !r->name) return GV_FAIL(GV_ENOMEM, "out of memory");
     char path[4200];
-    snprintf(path, sizeof path, "%s/fields.csv", dir);
-    int rc = read_fields(r, path);
+    snprintf(r->frame, sizeof r->frame, "%s", frame);
+    snprintf(r->temperature, sizeof r->temperature, "%s", temperature);
+    snprintf(path, sizeof path, "%s/%s", dir, plate ? "fields_plate.csv" : "fields.csv");
+    int rc = read_fields(r, path, tname);
     if (!rc) {
         snprintf(path, sizeof path, "%s/summary.json", dir);
-        rc = read_summary(r, path);
+        rc = read_summary(r, path, plate ? "bottom_plate" : "bottom", tname);
     }
     if (rc) gv_mdrun_free(r);
     return rc;

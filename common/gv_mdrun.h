@@ -1,5 +1,5 @@
-/* gv_mdrun.h: reading the outputs of an md run (DIR/fields.csv and DIR/summary.json, as
- * md/md_output.c writes them), for the comparison of theory with simulation.
+/* gv_mdrun.h: reading the outputs of an md run (DIR/fields.csv, fields_plate.csv and
+ * summary.json, as md/md_output.c writes them), for the comparison of theory with simulation.
  *
  * fields.csv: '#' provenance lines, among them "# param KEY = VALUE  (ORIGIN)" for every scene
  * key; a header line; one line per cell with the columns named in the header (numbers, or an
@@ -35,11 +35,18 @@ typedef struct {
     size_t ncell;
     double *y_lo, *y, *rho, *rho_sem, *T, *T_sem, *Ts, *Ts_sem;
     double cell_h;
+    char frame[8];        /* the view read (gv_mdrun_read_view): "lab" or "plate" */
+    char temperature[16]; /* "pooled", "snapshot" or "internal": what T and T0 hold */
 } gv_mdrun;
 
 /* Read DIR/fields.csv and DIR/summary.json into *r (zeroed first; free with gv_mdrun_free).
  * GV_OK, GV_EINVAL (a file missing or malformed, named with its line) or GV_ENOMEM. */
 int gv_mdrun_read(const char *dir, gv_mdrun *r);
+/* The same in a chosen view: frame "lab" (fields.csv, summary.json's "bottom") or "plate"
+ * (fields_plate.csv, "bottom_plate"); temperature "pooled" (column T), "snapshot"
+ * (T_snapshot) or "internal" (T_internal), read into T, T_sem and T0. gv_mdrun_read is the
+ * lab frame, pooled. GV_EINVAL also for an unknown frame or temperature. */
+int gv_mdrun_read_view(const char *dir, const char *frame, const char *temperature, gv_mdrun *r);
 void gv_mdrun_free(gv_mdrun *r);
 
 /* Apply the run's scene keys to sc (gv_scene_set with origin "DIR/fields.csv"). Keys the

@@ -8,12 +8,16 @@
  *     the plate's mean position). qi and haff have a density in units of the rest density
  *     rho_rest; their area fraction is phi_rest rho / rho_rest (the rest pile's packing,
  *     `phi_rest`, is where rho = rho_rest);
- *   - T0: md's pooled T of that cell against the theory's mass-weighted mean
- *     int phi T dy / int phi dy over it;
+ *   - T0: md's T of that cell (pooled by default; --temperature snapshot or internal, the
+ *     latter with the cell's mean velocity removed per phase of the cycle) against the
+ *     theory's mass-weighted mean int phi T dy / int phi dy over it;
  *   - y_exp: md's y_cm vibrated minus at rest against the closure's own y_exp;
  *   - profile distance: the rms of T_theory / T_md - 1 over md's bulk cells (area fraction at
  *     least a tenth of md's largest, the bottom cell excluded, and inside the theory's
  *     profile), T_theory mass-weighted over each cell; with the number of cells used.
+ * md's cells are read in the lab frame (y from the plate's mean position) or, with --frame
+ * plate, in the plate frame (y from the plate's position at each sample); the theory's y is
+ * from its wall in both (the wall's position is the closure's documented choice).
  * qi and haff use the scene's t, r, gamma, a (1 unless set: `haff fit` is what puts them in
  * md's units); kinetic has nothing to fit. Every run is read before anything is solved, so a
  * malformed md output is refused (exit 2) before any work.
@@ -37,18 +41,13 @@
 
 #define MAX_CLOSURES 3
 
-typedef struct {
-    int ok;            /* solved */
-    char err[300];     /* why not */
-    double rho0, T0, y_exp, dist;
-    int ncells, valid, converged;
-} theory;
 
 static void usage(FILE *out)
 {
     fprintf(out,
             "usage: haff compare --md DIR [--md DIR ...] [--closure qi,haff,kinetic]\n"
-            "                    [--set key=value ...] [--json] [-o FILE]\n"
+            "                    [--frame lab|plate] [--temperature pooled|snapshot|internal]\n"
+            "                    [--scene FILE] [--set key=value ...] [--json] [-o FILE]\n"
             "\n"
             "Every closure against md runs, like for like. DIR is an md run directory (with\n"
             "fields.csv and summary.json), or a directory holding runs one or two levels\n"
@@ -57,13 +56,19 @@ static void usage(FILE *out)
             "and the theory is averaged over md's own cells:\n"
             "  rho0   area fraction of md's bottom cell [0, cell_h) against the theory's mean\n"
             "         over the same interval (qi, haff: phi_rest rho / rho_rest);\n"
-            "  T0     md's pooled T there against the theory's mass-weighted mean;\n"
+            "  T0     md's T there (--temperature: pooled, the default; snapshot; internal,\n"
+            "         the cell's mean velocity removed per phase of the cycle) against the\n"
+            "         theory's mass-weighted mean;\n"
             "  y_exp  md's y_cm vibrated - at rest against the closure's y_exp;\n"
             "  dist   rms of T_theory / T_md - 1 over md's bulk cells (area fraction >= 1/10\n"
             "         of its largest, bottom cell excluded), with the number of cells.\n"
             "qi and haff keep their constants t, r, gamma, a at the scene's values (1 unless\n"
-            "set): their T is in md's units only once fitted. --set applies a key to every\n"
-            "run's scene (e.g. --set wall=contact).\n"
+            "set): their T is in md's units only once fitted. --scene FILE (e.g. the fragment\n"
+            "`haff fit --save` writes) and then --set apply keys to every run's scene (e.g.\n"
+            "--set wall=contact). --frame lab (default) reads md's cells in the lab frame\n"
+            "(fields.csv: y from the plate's mean position), plate its plate frame\n"
+            "(fields_plate.csv: y from the plate's position at each sample); the theory's\n"
+            "y is from its wall in both.\n"
             "\n"
             "  --closure LIST  comma-separated closures (default qi,haff,kinetic)\n"
             "  --json          one JSON object on stdout: {\"runs\": [{\"name\", \"x\", \"md\":\n"
@@ -102,9 +107,9 @@ static int cell_mean(const double *y, const double *phi, const double *T, size_t
     return 1;
 }
 
-/* Solve closure `cname` on the run's scene and compare. */
-static void solve_one(const gv_mdrun *run, const char *cname, char **sets, int nsets,
-                      theory *th)
+/* See haff_compare.h. */
+void haff_compare_solve(const gv_mdrun *run, const char *cname, const char *frag,
+                        const char *frag_path, char **sets, int nsets, haff_theory *th)
 {
     memset(th, 0, sizeof *th);
     th->rho0 = th->T0 = th->y_exp = th->dist = NAN;
@@ -113,6 +118,7 @@ static void solve_one(const gv_mdrun *run, const char *cname, char **sets, int n
     haff_request rq;
     int rc = sc ? GV_OK : GV_ENOMEM;
     if (!rc) rc = gv_mdrun_apply_scene(run, sc);
+    if (!rc && frag) rc = gv_scene_load_text(sc, frag, frag_path);
     for (int i = 0; !rc && i < nsets; i++) rc = gv_scene_set_kv(sc, sets[i], "--set");
     if (!rc) rc = gv_scene_set(sc, "closure", cname, "--closure");
     if (!rc) rc = gv_scene_set(sc, "out_points", "4001", "haff compare");
@@ -197,6 +203,13 @@ static void csv_num(FILE *f, double v)
 /* See haff_compare.h. */
 int haff_read_mdruns(char **paths, int npaths, gv_mdrun **runs, size_t *n)
 {
+    return haff_read_mdruns_view(paths, npaths, "lab", "pooled", runs, n);
+}
+
+/* See haff_compare.h. */
+int haff_read_mdruns_view(char **paths, int npaths, const char *frame, const char *temperature,
+                          gv_mdrun **runs, size_t *n)
+{
     size_t cap = 0;
     int rc = GV_OK;
     for (int m = 0; m < npaths && !rc; m++) {
@@ -213,7 +226,7 @@ int haff_read_mdruns(char **paths, int npaths, gv_mdrun **runs, size_t *n)
                 }
                 *runs = nr;
             }
-            rc = gv_mdrun_read(dirs[k], &(*runs)[*n]);
+            rc = gv_mdrun_read_view(dirs[k], frame, temperature, &(*runs)[*n]);
             if (!rc) (*n)++;
         }
         gv_mdrun_free_list(dirs, nd);
@@ -234,11 +247,11 @@ int haff_compare_main(int argc, char **argv)
     char **sets = calloc((size_t)argc, sizeof *sets);
     const char *closures[MAX_CLOSURES] = {"qi", "haff", "kinetic"};
     int nclos = 3, nmd = 0, nsets = 0, json = 0, rc = GV_OK;
-    const char *out_path = NULL;
-    char clos_buf[256];
+    const char *out_path = NULL, *frame = "lab", *temperature = "pooled", *scene_path = NULL;
+    char clos_buf[256], *frag = NULL;
     gv_mdrun *runs = NULL;
     size_t nruns = 0;
-    theory *th = NULL;
+    haff_theory *th = NULL;
     if (!mdpaths || !sets) {
         rc = GV_FAIL(GV_ENOMEM, "out of memory");
         goto out;
@@ -251,7 +264,8 @@ int haff_compare_main(int argc, char **argv)
         } else if (!strcmp(a, "--json")) {
             json = 1;
         } else if (!strcmp(a, "--md") || !strcmp(a, "--closure") || !strcmp(a, "--set") ||
-                   !strcmp(a, "-o")) {
+                   !strcmp(a, "-o") || !strcmp(a, "--frame") || !strcmp(a, "--temperature") ||
+                   !strcmp(a, "--scene")) {
             if (!v) {
                 rc = GV_FAIL(GV_EINVAL, "%s needs a value", a);
                 break;
@@ -259,6 +273,17 @@ int haff_compare_main(int argc, char **argv)
             i++;
             if (!strcmp(a, "--md"))
                 mdpaths[nmd++] = (char *)v;
+            else if (!strcmp(a, "--frame")) {
+                frame = v;
+                if (strcmp(v, "lab") && strcmp(v, "plate"))
+                    rc = GV_FAIL(GV_EINVAL, "--frame '%s': expected lab or plate", v);
+            } else if (!strcmp(a, "--temperature")) {
+                temperature = v;
+                if (strcmp(v, "pooled") && strcmp(v, "snapshot") && strcmp(v, "internal"))
+                    rc = GV_FAIL(GV_EINVAL,
+                                 "--temperature '%s': expected pooled, snapshot or internal", v);
+            } else if (!strcmp(a, "--scene"))
+                scene_path = v;
             else if (!strcmp(a, "--set"))
                 sets[nsets++] = (char *)v;
             else if (!strcmp(a, "-o"))
@@ -299,13 +324,17 @@ int haff_compare_main(int argc, char **argv)
             rc = GV_ENOMEM;
             goto out;
         }
+        if (scene_path) {
+            rc = gv_read_file(scene_path, "scene file ", (size_t)1 << 20, 1, &frag, NULL);
+            if (!rc) rc = gv_scene_load_text(probe, frag, scene_path);
+        }
         for (int i = 0; !rc && i < nsets; i++) rc = gv_scene_set_kv(probe, sets[i], "--set");
         gv_scene_free(probe);
         if (rc) goto out;
     }
     if (out_path && (rc = gv_check_output_path(out_path, "-o"))) goto out;
     /* read every run before solving anything */
-    rc = haff_read_mdruns(mdpaths, nmd, &runs, &nruns);
+    rc = haff_read_mdruns_view(mdpaths, nmd, frame, temperature, &runs, &nruns);
     if (rc) goto out;
     th = calloc(nruns * (size_t)nclos, sizeof *th);
     if (!th) {
@@ -313,7 +342,8 @@ int haff_compare_main(int argc, char **argv)
         goto out;
     }
     for (size_t r = 0; r < nruns; r++)
-        for (int c = 0; c < nclos; c++) solve_one(&runs[r], closures[c], sets, nsets, &th[r * (size_t)nclos + (size_t)c]);
+        for (int c = 0; c < nclos; c++) haff_compare_solve(&runs[r], closures[c], frag, scene_path, sets, nsets,
+                      &th[r * (size_t)nclos + (size_t)c]);
 
     if (out_path) {
         gv_afile *af = gv_afile_open(out_path);
@@ -324,12 +354,13 @@ int haff_compare_main(int argc, char **argv)
         FILE *f = gv_afile_stream(af);
         gv_provenance pv = {"haff compare", argc, argv, NULL, 0};
         gv_provenance_write_csv(f, &pv);
+        fprintf(f, "# md cells in the %s frame, md temperature %s\n", frame, temperature);
         fprintf(f, "run,closure,x,md_rho0,md_rho0_sem,rho0,md_T0,md_T0_sem,T0,md_y_exp,"
                    "md_y_exp_sem,y_exp,profile_distance,bulk_cells,valid,converged,error\n");
         for (size_t r = 0; r < nruns; r++)
             for (int c = 0; c < nclos; c++) {
                 const gv_mdrun *R = &runs[r];
-                const theory *t = &th[r * (size_t)nclos + (size_t)c];
+                const haff_theory *t = &th[r * (size_t)nclos + (size_t)c];
                 fprintf(f, "%s,%s", R->dir, closures[c]);
                 csv_num(f, R->x);
                 csv_num(f, R->rho0.mean);
@@ -356,7 +387,10 @@ int haff_compare_main(int argc, char **argv)
         if ((rc = gv_afile_commit(af))) goto out;
     }
     if (json) {
-        cJSON *o = cJSON_CreateObject(), *arr = cJSON_AddArrayToObject(o, "runs");
+        cJSON *o = cJSON_CreateObject();
+        cJSON_AddStringToObject(o, "frame", frame);
+        cJSON_AddStringToObject(o, "temperature", temperature);
+        cJSON *arr = cJSON_AddArrayToObject(o, "runs");
         for (size_t r = 0; o && arr && r < nruns; r++) {
             const gv_mdrun *R = &runs[r];
             cJSON *e = cJSON_CreateObject(), *md = cJSON_CreateObject(), *cl = cJSON_CreateObject();
@@ -369,7 +403,7 @@ int haff_compare_main(int argc, char **argv)
             cJSON_AddItemToObject(md, "y_exp", ms_json(R->y_exp));
             cJSON_AddItemToObject(e, "md", md);
             for (int c = 0; c < nclos; c++) {
-                const theory *t = &th[r * (size_t)nclos + (size_t)c];
+                const haff_theory *t = &th[r * (size_t)nclos + (size_t)c];
                 cJSON *ce = cJSON_CreateObject();
                 if (!ce) break;
                 if (t->ok) {
@@ -399,7 +433,8 @@ int haff_compare_main(int argc, char **argv)
     } else {
         printf("haff compare: %zu md run%s, closures", nruns, nruns == 1 ? "" : "s");
         for (int c = 0; c < nclos; c++) printf(" %s", closures[c]);
-        printf("\n%-18s %6s %-8s %-22s", "run", "x", "", "md (+- sem)");
+        printf("; md cells in the %s frame, md T %s\n", frame, temperature);
+        printf("%-18s %6s %-8s %-22s", "run", "x", "", "md (+- sem)");
         for (int c = 0; c < nclos; c++) printf(" %14s", closures[c]);
         printf("\n");
         for (size_t r = 0; r < nruns; r++) {
@@ -413,7 +448,7 @@ int haff_compare_main(int argc, char **argv)
                 if (k == 0) snprintf(xs, sizeof xs, "%.3g", R->x);
                 printf("%-18s %6s %-8s %-22s", k == 0 ? R->name : "", xs, q[k], mdv);
                 for (int c = 0; c < nclos; c++) {
-                    const theory *t = &th[r * (size_t)nclos + (size_t)c];
+                    const haff_theory *t = &th[r * (size_t)nclos + (size_t)c];
                     double tv = k == 0 ? t->rho0 : k == 1 ? t->T0 : k == 2 ? t->y_exp : t->dist;
                     if (!t->ok)
                         printf(" %14s", k == 0 ? "(no solution)" : "");
@@ -429,7 +464,7 @@ int haff_compare_main(int argc, char **argv)
                "bulk cells, their number in parentheses)\n");
         for (size_t r = 0; r < nruns; r++)
             for (int c = 0; c < nclos; c++) {
-                const theory *t = &th[r * (size_t)nclos + (size_t)c];
+                const haff_theory *t = &th[r * (size_t)nclos + (size_t)c];
                 if (!t->ok) printf("  %s, %s: %s\n", runs[r].name, closures[c], t->err);
             }
         if (out_path) printf("  wrote %s\n", out_path);
@@ -438,6 +473,7 @@ out:
     for (size_t r = 0; r < nruns; r++) gv_mdrun_free(&runs[r]);
     free(runs);
     free(th);
+    free(frag);
     free(mdpaths);
     free(sets);
     return rc;

@@ -18,9 +18,27 @@ int haff_fit_main(int argc, char **argv);
 /* Read every md run under the given paths (gv_mdrun_find, then gv_mdrun_read) into a malloc'd
  * array. On failure the runs read so far stay in *runs (count *n) for the caller to free. */
 int haff_read_mdruns(char **paths, int npaths, gv_mdrun **runs, size_t *n);
+/* The same in a chosen view of each run (gv_mdrun_read_view: frame lab|plate, temperature
+ * pooled|snapshot|internal). */
+int haff_read_mdruns_view(char **paths, int npaths, const char *frame, const char *temperature,
+                          gv_mdrun **runs, size_t *n);
 
 /* md measured an expansion: y_exp above twice its sem (a solid pile has none). */
 int haff_mdrun_fluidised(const gv_mdrun *R);
+
+/* One closure on one md run, averaged over md's cells (see haff_compare.c). */
+typedef struct {
+    int ok;        /* solved */
+    char err[300]; /* why not */
+    double rho0, T0, y_exp, dist;
+    int ncells, valid, converged;
+} haff_theory;
+
+/* Solve closure `cname` on the run's scene, then the keys of the scene text `frag` (origin
+ * frag_path; NULL: none), then the nsets "key=value" of sets; compare into *th (th->ok = 0
+ * with th->err when there is no solution). */
+void haff_compare_solve(const gv_mdrun *run, const char *cname, const char *frag,
+                        const char *frag_path, char **sets, int nsets, haff_theory *th);
 
 /* o[k] = v, or null when v is not finite. */
 void haff_json_num_or_null(cJSON *o, const char *k, double v);

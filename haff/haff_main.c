@@ -14,6 +14,7 @@
 #include "gv_output.h"
 #include "gv_scene.h"
 #include "haff_compare.h"
+#include "haff_paper.h"
 #include "haff_solve.h"
 
 #include <errno.h>
@@ -32,6 +33,7 @@ static void usage(FILE *out)
                  "       haff sweep [options]     T0, rho0, y_exp over a range of x (continuation)\n"
                  "       haff compare --md DIR    every closure against md runs (haff compare --help)\n"
                  "       haff fit --closure qi --md DIR   QI constants from md runs (haff fit --help)\n"
+                 "       haff paper --md DIR -o OUT  the paper's tables and figure data (haff paper --help)\n"
                  "       haff bench [options]     work-precision benchmark (haff bench --help)\n"
                  "       haff keys                scene keys, defaults and ranges\n"
                  "       haff --version\n");
@@ -631,6 +633,10 @@ int main(int argc, char **argv)
     if (!strcmp(argv[1], "bench")) return haff_bench_main(argc, argv);
     if (!strcmp(argv[1], "fit")) {
         int rc = haff_fit_main(argc, argv);
+        return rc ? gv_report(stderr, "haff", rc) : 0;
+    }
+    if (!strcmp(argv[1], "paper")) {
+        int rc = haff_paper_main(argc, argv);
         return rc ? gv_report(stderr, "haff", rc) : 0;
     }
     if (!strcmp(argv[1], "compare")) {

@@ -116,6 +116,7 @@ typedef struct {
     double transient_cycles, measure_cycles; /* vibration cycles, unmeasured and measured */
     long sample_interval;                    /* steps between samples during the measurement */
     double cell_h;                           /* height of the observation cells (cm) */
+    long phase_bins;      /* phase bins of the cycle for the internal temperature */
     double profile_top;   /* observation cells cover [floor(-A/h) h, profile_top) (cm) */
     double top_gap;       /* distance of the top plate above the bottom plate (cm) */
     double skin;          /* Verlet-list skin (cm) */
@@ -275,34 +276,48 @@ void md_contact_single(const md_params *p, double overlap, double vn, double vs,
 
 /* ---- observation and protocol ---- */
 
-/* Accumulators of one run's measurement window (md_observe.c). */
+/* The sums of one frame's cells (md_observe.c): the lab frame (y from the plate's mean
+ * position, lab velocities) or the plate frame (y from the plate's position at the sample,
+ * velocities relative to the plate's). */
 typedef struct {
-    double h; /* cell height (cm) */
-    size_t ncell;
-    long k_first; /* integer k of array cell 0: cell covers [k h, (k+1) h) */
     /* pooled sums over all samples */
     double *sm, *smvx, *smvy, *smvx2, *smvy2, *sarea;
     /* per-snapshot temperature: sum over samples of T_snapshot, number of occupied samples */
     double *tsnap_sum;
     long *tsnap_n;
+    /* per cell and phase bin of the cycle (index c * nphase + b): sums of m, m vx, m vy */
+    double *pm, *pmvx, *pmvy;
+    long outside; /* particle samples outside the cell range */
+} md_cells;
+
+/* Accumulators of one run's measurement window (md_observe.c). */
+typedef struct {
+    double h; /* cell height (cm) */
+    size_t ncell;
+    long k_first; /* integer k of array cell 0: cell covers [k h, (k+1) h) */
+    int nphase;   /* phase bins of the cycle for the internal temperature */
+    double freq;  /* plate frequency (Hz), for the phase */
+    md_cells lab, plate;
     /* scratch for one snapshot */
     double *cm, *cmvx, *cmvy, *cmvx2, *cmvy2;
     uint32_t *touched;
     size_t ntouched;
     double *yscratch;
     long samples;
-    long outside; /* particle samples outside the cell range */
     double sum_ycm, sum_ycenter, sum_contacts;
 } md_observer;
 
+typedef enum { MD_FRAME_LAB = 0, MD_FRAME_PLATE = 1 } md_frame;
+
 int md_observer_init(md_observer *ob, const md_params *p);
 void md_observer_free(md_observer *ob);
-/* The fields of the window so far (arrays of ob->ncell): rho = area fraction averaged over
- * samples; vx, vy = pooled mass-weighted velocity; T = pooled temperature; T_snap = mean over
- * occupied samples of the per-sample Eq. (defgrt). NaN (except rho = 0) in cells that never
- * held a particle. Needs ob->samples >= 1. */
-void md_observer_fields(const md_observer *ob, const md_params *p, double *rho, double *vx,
-                        double *vy, double *T, double *T_snap);
+/* The fields of the window so far in one frame (arrays of ob->ncell): rho = area fraction
+ * averaged over samples; vx, vy = pooled mass-weighted velocity; T = pooled temperature;
+ * T_snap = mean over occupied samples of the per-sample Eq. (defgrt); T_int = the internal
+ * temperature, the mean velocity of the cell removed per phase bin of the cycle. NaN (except
+ * rho = 0) in cells that never held a particle. Needs ob->samples >= 1. */
+void md_observer_fields(const md_observer *ob, const md_params *p, md_frame frame, double *rho,
+                        double *vx, double *vy, double *T, double *T_snap, double *T_int);
 /* Add one snapshot of sys. */
 void md_observer_sample(md_observer *ob, const md_system *sys);
 /* Mass-weighted y_cm and the height of the (N/2)-th lowest particle (1-based) (cm).
@@ -316,7 +331,8 @@ typedef struct {
     double v_rms_rest; /* rms particle speed at the end of the relaxation (cm/s) */
     long relax_steps;  /* relaxation steps taken (relax_steps, or more until settled) */
     int relax_settled; /* 1: settled (or relax_tol = 0); 0: stopped at relax_max_steps */
-    double *rho, *vx, *vy, *T, *T_snap;
+    double *rho, *vx, *vy, *T, *T_snap, *T_int;             /* lab frame */
+    double *rho_p, *vx_p, *vy_p, *T_p, *T_snap_p, *T_int_p; /* plate frame */
     long steps;
     double wall_seconds;
     long rebuilds;
@@ -343,6 +359,10 @@ void md_result_free(md_result *res);
  * md_run_result_free). */
 int md_protocol_single(const md_params *p, uint64_t seed, md_run_result *out, size_t ncell);
 void md_run_result_free(md_run_result *r);
+/* The profiles of r in a fixed order (lab rho, vx, vy, T, T_snap, T_int, then the same in the
+ * plate frame), for code that treats them alike (allocation, checkpoints). */
+#define MD_RUN_NFIELD 12
+void md_run_result_profiles(md_run_result *r, double **out[MD_RUN_NFIELD]);
 /* res->p = *p, res->ncell and k_first set, p->runs zeroed run slots allocated. */
 int md_result_alloc(md_result *res, const md_params *p);
 /* After every slot is filled: res->runs = p.runs, total steps and seconds. */
@@ -364,7 +384,8 @@ void md_mean_sem_finite(const double *v, size_t n, double *mean, double *sem);
 struct cJSON;
 struct cJSON *md_summary_json(const md_result *res, const gv_provenance *pv);
 /* Write the profile table with provenance header to `path` atomically. GV_OK or GV_EIO. */
-int md_write_fields(const md_result *res, const gv_provenance *pv, const char *path);
+int md_write_fields(const md_result *res, const gv_provenance *pv, md_frame frame,
+                    const char *path);
 /* One-row CSV of the scalars (mean, sem) and the bottom cell, with provenance header, for
  * collecting scans; written atomically. The last column (timing) is not reproducible. */
 int md_write_summary_csv(const md_result *res, const gv_provenance *pv, const char *path);

@@ -144,7 +144,7 @@ static void remove_checkpoints(const md_point *pt)
     rmdir(path);
 }
 
-/* Write fields.csv, summary.csv and summary.json of a finished point (summary.json last: its
+/* Write fields.csv, fields_plate.csv, summary.csv and summary.json of a finished point (summary.json last: its
  * presence marks the point complete), then drop the checkpoints. */
 static int write_point(md_batch *b, md_point *pt)
 {
@@ -158,7 +158,9 @@ static int write_point(md_batch *b, md_point *pt)
     char path[4200];
     int rc = gv_mkdir(pt->dir);
     if (!rc) rc = join(path, sizeof path, pt->dir, "fields.csv");
-    if (!rc) rc = md_write_fields(&pt->res, &pv, path);
+    if (!rc) rc = md_write_fields(&pt->res, &pv, MD_FRAME_LAB, path);
+    if (!rc) rc = join(path, sizeof path, pt->dir, "fields_plate.csv");
+    if (!rc) rc = md_write_fields(&pt->res, &pv, MD_FRAME_PLATE, path);
     if (!rc) rc = join(path, sizeof path, pt->dir, "summary.csv");
     if (!rc) rc = md_write_summary_csv(&pt->res, &pv, path);
     if (!rc) rc = join(path, sizeof path, pt->dir, "summary.json");

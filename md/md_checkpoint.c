@@ -1,7 +1,8 @@
 /* md_checkpoint.c: checkpoint files of one run (the whole dynamic state, so that a resumed
  * run continues bit for bit) and result files of finished runs.
  *
- * Format (version 1), native byte order and type sizes, checked on load:
+ * Format (version 2: the plate frame and the phase bins were added), native byte order and
+ * type sizes, checked on load:
  *     magic "GVMDCKPT" or "GVMDRSLT" (8 bytes)
  *     u32 version, u32 byte-order mark 0x01020304, u32 sizeof(double), u32 sizeof(long)
  *     u64 parameter hash (md_params_hash), u64 seed of the run
@@ -12,10 +13,11 @@
  * vibration start, wall state, rebuild count, contacts, list sizes); every per-particle array
  * (position, velocity, force, radius, mass, wall shear histories, positions at the last
  * rebuild, insertion ids, Gear derivatives and predictions); the neighbour list with its
- * shear histories, contact (live) list and plate lists; the observer's sums. Together these
- * are everything a step reads: the random generator is used only at insertion (not after),
- * and scratch arrays are rebuilt before they are read.
- * Result payload: the scalars of md_run_result and its five profiles.
+ * shear histories, contact (live) list and plate lists; the observer's sums of both frames
+ * (lab and plate), with the phase-bin count. Together these are everything a step reads:
+ * the random generator is used only at insertion (not after), and scratch arrays are rebuilt
+ * before they are read.
+ * Result payload: the scalars of md_run_result and its twelve profiles (MD_RUN_NFIELD).
  */
 #include "md.h"
 
@@ -26,7 +28,7 @@
 #include "gv_error.h"
 #include "gv_output.h"
 
-#define CK_VERSION 1u
+#define CK_VERSION 2u
 #define CK_BOM 0x01020304u
 
 /* FNV-1a, 64 bit. */
@@ -135,6 +137,7 @@ uint64_t md_params_hash(const md_params *p)
     put_i64(&b, p->relax_steps);
     put_i64(&b, p->relax_max_steps);
     put_i64(&b, p->sample_interval);
+    put_i64(&b, p->phase_bins);
     put_u64(&b, p->seed);
     put(&b, p->integrator->name, strlen(p->integrator->name));
     uint64_t h = b.oom ? 0 : fnv1a(b.p, b.len, FNV_OFFSET);
@@ -257,13 +260,15 @@ static size_t particle_arrays(const md_system *sys, double **a)
     return k;
 }
 
-/* The observer's accumulated sums (the scratch arrays are zero between samples). */
-static size_t observer_arrays(const md_observer *ob, double **a)
+/* The observer's accumulated sums of one frame (the scratch arrays are zero between
+ * samples): 7 arrays of ncell entries into a, then 3 of ncell * nphase into ph. */
+static void observer_arrays(const md_cells *f, double **a, double **ph)
 {
-    double *list[] = {ob->sm, ob->smvx, ob->smvy, ob->smvx2, ob->smvy2, ob->sarea,
-                      ob->tsnap_sum};
+    double *list[] = {f->sm, f->smvx, f->smvy, f->smvx2, f->smvy2, f->sarea, f->tsnap_sum};
     for (size_t i = 0; i < 7; i++) a[i] = list[i];
-    return 7;
+    ph[0] = f->pm;
+    ph[1] = f->pmvx;
+    ph[2] = f->pmvy;
 }
 
 /* See md.h. */
@@ -315,12 +320,18 @@ int md_checkpoint_save(const char *path, const md_params *p, uint64_t seed,
     put(&b, sys->top_list, sys->n_top * sizeof *sys->top_list);
     /* observer */
     put_u64(&b, ob->ncell);
-    double *oa[8];
-    size_t no = observer_arrays(ob, oa);
-    for (size_t k = 0; k < no; k++) put(&b, oa[k], ob->ncell * sizeof(double));
-    for (size_t c = 0; c < ob->ncell; c++) put_i64(&b, ob->tsnap_n[c]);
+    put_u64(&b, (uint64_t)ob->nphase);
+    const md_cells *fr[2] = {&ob->lab, &ob->plate};
+    for (int w = 0; w < 2; w++) {
+        double *oa[7], *ph[3];
+        observer_arrays(fr[w], oa, ph);
+        for (size_t k = 0; k < 7; k++) put(&b, oa[k], ob->ncell * sizeof(double));
+        for (size_t k = 0; k < 3; k++)
+            put(&b, ph[k], ob->ncell * (size_t)ob->nphase * sizeof(double));
+        for (size_t c = 0; c < ob->ncell; c++) put_i64(&b, fr[w]->tsnap_n[c]);
+        put_i64(&b, fr[w]->outside);
+    }
     put_i64(&b, ob->samples);
-    put_i64(&b, ob->outside);
     put_f64(&b, ob->sum_ycm);
     put_f64(&b, ob->sum_ycenter);
     put_f64(&b, ob->sum_contacts);
@@ -429,14 +440,21 @@ int md_checkpoint_load(const char *path, const md_params *p, uint64_t seed, md_s
     if (!why) {
         size_t nc = (size_t)get_u64(&b);
         if (b.bad || nc != ob->ncell) why = "observer cells";
+        size_t nph = (size_t)get_u64(&b);
+        if (!why && (b.bad || nph != (size_t)ob->nphase)) why = "observer phase bins";
     }
     if (!why) {
-        double *oa[8];
-        size_t no = observer_arrays(ob, oa);
-        for (size_t k = 0; k < no; k++) get(&b, oa[k], ob->ncell * sizeof(double));
-        for (size_t c = 0; c < ob->ncell; c++) ob->tsnap_n[c] = get_i64(&b);
+        md_cells *fr[2] = {&ob->lab, &ob->plate};
+        for (int w = 0; w < 2; w++) {
+            double *oa[7], *ph[3];
+            observer_arrays(fr[w], oa, ph);
+            for (size_t k = 0; k < 7; k++) get(&b, oa[k], ob->ncell * sizeof(double));
+            for (size_t k = 0; k < 3; k++)
+                get(&b, ph[k], ob->ncell * (size_t)ob->nphase * sizeof(double));
+            for (size_t c = 0; c < ob->ncell; c++) fr[w]->tsnap_n[c] = get_i64(&b);
+            fr[w]->outside = get_i64(&b);
+        }
         ob->samples = get_i64(&b);
-        ob->outside = get_i64(&b);
         ob->sum_ycm = get_f64(&b);
         ob->sum_ycenter = get_f64(&b);
         ob->sum_contacts = get_f64(&b);
@@ -471,8 +489,9 @@ int md_run_result_save(const char *path, const md_params *p, uint64_t seed,
     put_i64(&b, r->steps);
     put_i64(&b, r->rebuilds);
     put_u64(&b, ncell);
-    const double *a[5] = {r->rho, r->vx, r->vy, r->T, r->T_snap};
-    for (int k = 0; k < 5; k++) put(&b, a[k], ncell * sizeof(double));
+    double **a[MD_RUN_NFIELD];
+    md_run_result_profiles((md_run_result *)r, a);
+    for (int k = 0; k < MD_RUN_NFIELD; k++) put(&b, *a[k], ncell * sizeof(double));
     return write_buf(&b, path);
 }
 
@@ -498,8 +517,9 @@ int md_run_result_load(const char *path, const md_params *p, uint64_t seed, md_r
         return GV_FAIL(GV_EINVAL, "'%s': inconsistent run result (%zu cells, expected %zu)",
                        path, nc, ncell);
     }
-    double **a[5] = {&r->rho, &r->vx, &r->vy, &r->T, &r->T_snap};
-    for (int k = 0; k < 5; k++) {
+    double **a[MD_RUN_NFIELD];
+    md_run_result_profiles(r, a);
+    for (int k = 0; k < MD_RUN_NFIELD; k++) {
         *a[k] = malloc((ncell ? ncell : 1) * sizeof(double));
         if (!*a[k]) {
             rc = GV_FAIL(GV_ENOMEM, "out of memory reading '%s'", path);
@@ -511,7 +531,7 @@ int md_run_result_load(const char *path, const md_params *p, uint64_t seed, md_r
         rc = GV_FAIL(GV_EINVAL, "'%s': inconsistent run result (length)", path);
     free(owned);
     if (rc)
-        for (int k = 0; k < 5; k++) {
+        for (int k = 0; k < MD_RUN_NFIELD; k++) {
             free(*a[k]);
             *a[k] = NULL;
         }

@@ -83,10 +83,12 @@ static void usage_run(FILE *out, const gv_scene *sc)
             "sample_interval steps. Run k uses a seed derived from `seed` (splitmix64).\n"
             "\n"
             "Outputs: fields.csv (provenance header; per cell [k h, (k+1) h) in the lab frame:\n"
-            "area fraction rho, mass-weighted vx, vy, pooled T and per-snapshot T, each mean and\n"
-            "sem over runs), summary.json (y_cm_rest, y_cm_vib, y_exp, y_center_*,\n"
+            "area fraction rho, mass-weighted vx, vy, pooled T, per-snapshot T and internal T\n"
+            "(the cell's mean velocity removed per phase bin of the cycle), each mean and sem\n"
+            "over runs), fields_plate.csv (the same in the plate frame: y from the plate's\n"
+            "position at each sample, velocities relative to it), summary.json (y_cm_rest, y_cm_vib, y_exp, y_center_*,\n"
             "np_over_n = pairs in contact / N, v_rms_rest, relax_steps, relax_settled,\n"
-            "bottom cell, profile, timing,\n"
+            "bottom cell and profile in both frames, timing,\n"
             "provenance) and summary.csv (the scalars as one CSV row, for scans).\n"
             "Sampling: every sample_interval steps (default 20 = 1e-4 s: 200 samples per cycle\n"
             "at f = 50 Hz, at phases spread evenly when the period is a multiple of it).\n"
@@ -177,9 +179,10 @@ static int parse_real(const char *opt, const char *s, double lo, double hi, int 
 
 /* Is dir usable as an output directory? Checked before the run, so that a long run does not
  * end in a path it cannot write (exit 1 after all the work): not empty or overlong; an
- * existing directory in which fields.csv, summary.csv and summary.json can be created (none
- * of them a directory), or a new one whose parent exists and accepts files. The writability
- * test is gv_check_output_path's probe file (access() would pass root and /proc). */
+ * existing directory in which the output set (fields.csv, fields_plate.csv, summary.csv,
+ * summary.json) can be created (none of them a directory), or a new one whose parent exists
+ * and accepts files. The writability test is gv_check_output_path's probe file (access()
+ * would pass root and /proc). */
 static int check_outdir(const char *dir)
 {
     if (!*dir) return GV_FAIL(GV_EINVAL, "-o: empty directory name");
@@ -193,8 +196,9 @@ static int check_outdir(const char *dir)
     if (stat(d, &st) != 0) return gv_check_output_path(d, "-o");
     if (!S_ISDIR(st.st_mode))
         return GV_FAIL(GV_EINVAL, "-o %s: exists and is not a directory", dir);
-    static const char *const names[3] = {"fields.csv", "summary.csv", "summary.json"};
-    for (int k = 0; k < 3; k++) {
+    static const char *const names[4] = {"fields.csv", "fields_plate.csv", "summary.csv",
+                                         "summary.json"};
+    for (int k = 0; k < 4; k++) {
         char path[4200];
         snprintf(path, sizeof path, "%s/%s", d, names[k]);
         int rc = gv_check_output_path(path, "-o");
@@ -386,8 +390,8 @@ static int cmd_run(int argc, char **argv)
         printf("%s\n", pt->json_text);
     else if (!quiet) {
         md_print_summary(stdout, &pt->res);
-        printf("  wrote %s/fields.csv, %s/summary.csv and %s/summary.json\n", outdir, outdir,
-               outdir);
+        printf("  wrote %s/fields.csv, %s/fields_plate.csv, %s/summary.csv and %s/summary.json\n",
+               outdir, outdir, outdir, outdir);
     }
 done:
     md_batch_free_points(pt, pt ? 1 : 0);
@@ -399,7 +403,8 @@ done:
 static void usage_sweep(FILE *out)
 {
     fprintf(out,
-            "usage: md sweep SWEEP [-o DIR] [--reuse DIR2] [--jobs N] [--json] [--quiet] [--list]\n"
+            "usage: md sweep SWEEP [-o DIR] [--reuse DIR2 [--reuse-only]] [--jobs N] [--json]\n"
+            "                [--quiet] [--list]\n"
             "       mpirun -np R md sweep SWEEP -o DIR [--jobs N]\n"
             "\n"
             "Run every point of a sweep file and collect the results.\n"
@@ -433,6 +438,7 @@ static void usage_sweep(FILE *out)
             "  --reuse DIR2  take the points that DIR2 (an earlier sweep's DIR, such as\n"
             "             data/md/runs/NAME) holds complete with the same scene: their files are\n"
             "             copied into DIR and only the other points run\n"
+            "  --reuse-only  with --reuse: run nothing; the points DIR2 lacks are left out\n"
             "\n"
             "Rerunning the same command skips complete points, continues interrupted ones from\n"
             "their checkpoints (checkpoint_seconds) and refuses a DIR whose point scenes differ\n"
@@ -456,7 +462,7 @@ static int under_mpirun(void)
 static int cmd_sweep(int argc, char **argv)
 {
     const char *path = NULL, *outdir = "sweep", *reuse = NULL;
-    int json = 0, quiet = 0, jobs = 0, list = 0, rc = GV_OK;
+    int json = 0, quiet = 0, jobs = 0, list = 0, reuse_only = 0, rc = GV_OK;
     for (int i = 2; i < argc; i++)
         if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
             usage_sweep(stdout);
@@ -470,6 +476,8 @@ static int cmd_sweep(int argc, char **argv)
             quiet = 1;
         else if (!strcmp(a, "--list"))
             list = 1;
+        else if (!strcmp(a, "--reuse-only"))
+            reuse_only = 1;
         else if (!strcmp(a, "-o") || !strcmp(a, "--jobs") || !strcmp(a, "--reuse")) {
             if (i + 1 >= argc) return GV_FAIL(GV_EINVAL, "%s needs a value", a);
             if (!strcmp(a, "-o"))
@@ -487,6 +495,7 @@ static int cmd_sweep(int argc, char **argv)
     }
     if (rc) return rc;
     if (!path) return GV_FAIL(GV_EINVAL, "md sweep needs a sweep file (see md sweep --help)");
+    if (reuse_only && !reuse) return GV_FAIL(GV_EINVAL, "--reuse-only needs --reuse DIR2");
     {
         md_run_control probe;
         rc = md_run_control_env(&probe);
@@ -523,6 +532,17 @@ static int cmd_sweep(int argc, char **argv)
         if (rank == 0 && !quiet && !json)
             fprintf(stderr, "md sweep: %zu point%s %s from %s\n", nre, nre == 1 ? "" : "s",
                     list ? "reusable" : "reused", reuse);
+        if (reuse_only && !list) { /* the other points are left out, not run */
+            size_t left = 0;
+            for (size_t i = 0; i < sw.npoints; i++)
+                if (!sw.points[i].skip) {
+                    sw.points[i].skip = 2;
+                    left++;
+                }
+            if (left && rank == 0 && !quiet && !json)
+                fprintf(stderr, "md sweep: --reuse-only: %zu point%s not in %s left out\n", left,
+                        left == 1 ? "" : "s", reuse);
+        }
 #ifdef GV_HAVE_MPI
         if (mpi && !list) {
             MPI_Barrier(MPI_COMM_WORLD);

@@ -1,14 +1,28 @@
 /* md_observe.c: cell statistics of the measurement window (paper Eqs. defrho, defavg, defvel,
  * defgrt), centre of mass, y_center and contact counts.
  *
- * Cells are [k h, (k+1) h) in the lab frame, of full width W (the paper's w = W). Two
- * temperatures are kept:
+ * Cells are [k h, (k+1) h), of full width W (the paper's w = W), in two frames, both kept:
+ *  - lab: y from the plate's mean position, lab velocities (the paper's frame);
+ *  - plate: y' = y - y_b(t) from the plate's position at the sample and velocities relative
+ *    to the plate's, v' = v - (0, v_b(t)). When A exceeds the cell height the plate sweeps
+ *    the lab frame's bottom cells; in the plate frame the bottom cell [0, h) is always the
+ *    layer on the plate.
+ * Three temperatures are kept in each frame:
  *  - pooled: sums of m, m v, m v^2 over every particle of every sample in the cell, combined at
  *    the end: T = (1/2) sum_c (S_mvc2/S_m - (S_mvc/S_m)^2). A sample holding one particle
  *    still contributes its velocity's deviation from the window's mean;
  *  - snapshot: Eq. (defgrt) for the particles in the cell at one sample, averaged over the
  *    samples in which the cell holds at least one particle (a cell of n particles is biased
- *    low by about 1 - 1/n; a single particle gives 0).
+ *    low by about 1 - 1/n; a single particle gives 0);
+ *  - internal: the samples are also binned by the phase of the cycle, b = floor(nphase
+ *    frac(f (t - t_vib))), and the mean velocity u_b of the cell is removed in each bin:
+ *    T_int = (1/2) sum_b S_m,b (S_mv2,b/S_m,b - |u_b|^2) / S_m. Since sum_b S_mv2,b is the
+ *    pooled S_mv2, T_int = (1/2)(S_mv2 - sum_b |S_mv,b|^2/S_m,b)/S_m, and
+ *        T_pooled - T_int = (1/2) sum_b (S_m,b/S_m) |u_b - u|^2 >= 0,
+ *    the kinetic energy (per unit mass) of the cell's coherent motion over the cycle: the
+ *    layer riding on the plate moves with it, and its pooled T carries about V^2/4 of that
+ *    motion (V = 2 pi A f). What is left is the coherent motion within a bin (the plate's
+ *    velocity changes by about V 2 pi/nphase across one).
  */
 #include "md.h"
 
@@ -32,24 +46,44 @@ size_t md_observer_ncell(const md_params *p, long *k_first)
     return (size_t)(k1 - k0);
 }
 
+static void cells_free(md_cells *f)
+{
+    double *arr[] = {f->sm,        f->smvx, f->smvy, f->smvx2, f->smvy2, f->sarea,
+                     f->tsnap_sum, f->pm,   f->pmvx, f->pmvy};
+    for (size_t k = 0; k < sizeof arr / sizeof arr[0]; k++) free(arr[k]);
+    free(f->tsnap_n);
+    memset(f, 0, sizeof *f);
+}
+
+static int cells_init(md_cells *f, size_t nc, size_t nph)
+{
+    double **arr[] = {&f->sm, &f->smvx, &f->smvy, &f->smvx2, &f->smvy2, &f->sarea, &f->tsnap_sum};
+    int bad = 0;
+    for (size_t k = 0; k < sizeof arr / sizeof arr[0]; k++)
+        bad |= !(*arr[k] = calloc(nc, sizeof(double)));
+    bad |= !(f->pm = calloc(nc * nph, sizeof(double)));
+    bad |= !(f->pmvx = calloc(nc * nph, sizeof(double)));
+    bad |= !(f->pmvy = calloc(nc * nph, sizeof(double)));
+    bad |= !(f->tsnap_n = calloc(nc, sizeof *f->tsnap_n));
+    return bad;
+}
+
 /* Allocate the accumulators (zeroed). GV_OK or GV_ENOMEM; free with md_observer_free. */
 int md_observer_init(md_observer *ob, const md_params *p)
 {
     memset(ob, 0, sizeof *ob);
     ob->h = p->cell_h;
     ob->ncell = md_observer_ncell(p, &ob->k_first);
-    size_t nc = ob->ncell;
-    double **arr[] = {&ob->sm,        &ob->smvx, &ob->smvy, &ob->smvx2, &ob->smvy2, &ob->sarea,
-                      &ob->tsnap_sum, &ob->cm,   &ob->cmvx, &ob->cmvy,  &ob->cmvx2, &ob->cmvy2};
-    int bad = 0;
-    for (size_t k = 0; k < sizeof arr / sizeof arr[0]; k++) {
-        *arr[k] = calloc(nc, sizeof(double));
-        if (!*arr[k]) bad = 1;
-    }
-    ob->tsnap_n = calloc(nc, sizeof *ob->tsnap_n);
+    ob->nphase = (int)p->phase_bins;
+    ob->freq = p->freq;
+    size_t nc = ob->ncell, nph = (size_t)ob->nphase;
+    double **arr[] = {&ob->cm, &ob->cmvx, &ob->cmvy, &ob->cmvx2, &ob->cmvy2};
+    int bad = cells_init(&ob->lab, nc, nph) | cells_init(&ob->plate, nc, nph);
+    for (size_t k = 0; k < sizeof arr / sizeof arr[0]; k++)
+        bad |= !(*arr[k] = calloc(nc, sizeof(double)));
     ob->touched = calloc(nc, sizeof *ob->touched);
     ob->yscratch = calloc((size_t)p->n, sizeof *ob->yscratch);
-    if (bad || !ob->tsnap_n || !ob->touched || !ob->yscratch) {
+    if (bad || !ob->touched || !ob->yscratch) {
         md_observer_free(ob);
         return GV_FAIL(GV_ENOMEM, "out of memory allocating %zu observation cells", nc);
     }
@@ -59,10 +93,10 @@ int md_observer_init(md_observer *ob, const md_params *p)
 /* Free the accumulators (safe on a zeroed or partly initialised observer). */
 void md_observer_free(md_observer *ob)
 {
-    double *arr[] = {ob->sm,        ob->smvx, ob->smvy, ob->smvx2, ob->smvy2, ob->sarea,
-                     ob->tsnap_sum, ob->cm,   ob->cmvx, ob->cmvy,  ob->cmvx2, ob->cmvy2};
+    cells_free(&ob->lab);
+    cells_free(&ob->plate);
+    double *arr[] = {ob->cm, ob->cmvx, ob->cmvy, ob->cmvx2, ob->cmvy2};
     for (size_t k = 0; k < sizeof arr / sizeof arr[0]; k++) free(arr[k]);
-    free(ob->tsnap_n);
     free(ob->touched);
     free(ob->yscratch);
     memset(ob, 0, sizeof *ob);
@@ -119,25 +153,31 @@ double md_ycenter(const md_system *sys, double *scratch)
     return select_kth(scratch, n, k);
 }
 
-/* See md.h. */
-void md_observer_sample(md_observer *ob, const md_system *sys)
+/* Add one snapshot of sys to frame f: particle i at height y_i - yshift with velocity
+ * (vx_i, vy_i - vshift), in phase bin `bin`. */
+static void sample_frame(md_observer *ob, md_cells *f, const md_system *sys, double yshift,
+                         double vshift, size_t bin)
 {
     const double inv_h = 1.0 / ob->h;
+    const size_t nph = (size_t)ob->nphase;
     ob->ntouched = 0;
     for (size_t i = 0; i < sys->n; i++) {
-        double kk = floor(sys->y[i] * inv_h) - (double)ob->k_first;
+        double kk = floor((sys->y[i] - yshift) * inv_h) - (double)ob->k_first;
         if (!(kk >= 0 && kk < (double)ob->ncell)) {
-            ob->outside++;
+            f->outside++;
             continue;
         }
-        size_t c = (size_t)kk;
-        double m = sys->m[i], vx = sys->vx[i], vy = sys->vy[i];
-        ob->sm[c] += m;
-        ob->smvx[c] += m * vx;
-        ob->smvy[c] += m * vy;
-        ob->smvx2[c] += m * vx * vx;
-        ob->smvy2[c] += m * vy * vy;
-        ob->sarea[c] += M_PI * sys->r[i] * sys->r[i];
+        size_t c = (size_t)kk, cb = c * nph + bin;
+        double m = sys->m[i], vx = sys->vx[i], vy = sys->vy[i] - vshift;
+        f->sm[c] += m;
+        f->smvx[c] += m * vx;
+        f->smvy[c] += m * vy;
+        f->smvx2[c] += m * vx * vx;
+        f->smvy2[c] += m * vy * vy;
+        f->sarea[c] += M_PI * sys->r[i] * sys->r[i];
+        f->pm[cb] += m;
+        f->pmvx[cb] += m * vx;
+        f->pmvy[cb] += m * vy;
         if (ob->cm[c] == 0) ob->touched[ob->ntouched++] = (uint32_t)c;
         ob->cm[c] += m;
         ob->cmvx[c] += m * vx;
@@ -149,10 +189,26 @@ void md_observer_sample(md_observer *ob, const md_system *sys)
         size_t c = ob->touched[a];
         double im = 1.0 / ob->cm[c], ux = ob->cmvx[c] * im, uy = ob->cmvy[c] * im;
         double t = 0.5 * (ob->cmvx2[c] * im - ux * ux + ob->cmvy2[c] * im - uy * uy);
-        ob->tsnap_sum[c] += t > 0 ? t : 0; /* rounding can give -1e-17 for one particle */
-        ob->tsnap_n[c]++;
+        f->tsnap_sum[c] += t > 0 ? t : 0; /* rounding can give -1e-17 for one particle */
+        f->tsnap_n[c]++;
         ob->cm[c] = ob->cmvx[c] = ob->cmvy[c] = ob->cmvx2[c] = ob->cmvy2[c] = 0;
     }
+}
+
+/* See md.h. */
+void md_observer_sample(md_observer *ob, const md_system *sys)
+{
+    double yb, vb;
+    md_wall_state(sys, sys->t, &yb, &vb); /* (0, 0) before the vibration starts */
+    size_t bin = 0;
+    if (sys->vibrating) {
+        double ph = ob->freq * (sys->t - sys->t_vib0);
+        ph -= floor(ph);
+        bin = (size_t)(ph * ob->nphase);
+        if (bin >= (size_t)ob->nphase) bin = (size_t)ob->nphase - 1; /* ph rounded to 1 */
+    }
+    sample_frame(ob, &ob->lab, sys, 0, 0, bin);
+    sample_frame(ob, &ob->plate, sys, yb, vb, bin);
     ob->sum_ycm += md_ycm(sys);
     ob->sum_ycenter += md_ycenter(sys, ob->yscratch);
     ob->sum_contacts += (double)sys->contacts;
@@ -160,20 +216,31 @@ void md_observer_sample(md_observer *ob, const md_system *sys)
 }
 
 /* See md.h. */
-void md_observer_fields(const md_observer *ob, const md_params *p, double *rho, double *vx,
-                        double *vy, double *T, double *T_snap)
+void md_observer_fields(const md_observer *ob, const md_params *p, md_frame frame, double *rho,
+                        double *vx, double *vy, double *T, double *T_snap, double *T_int)
 {
+    const md_cells *f = frame == MD_FRAME_PLATE ? &ob->plate : &ob->lab;
+    const size_t nph = (size_t)ob->nphase;
     double ns = (double)ob->samples;
     for (size_t c = 0; c < ob->ncell; c++) {
-        rho[c] = ob->sarea[c] / (p->width * p->cell_h * ns);
-        if (ob->sm[c] > 0) {
-            double im = 1.0 / ob->sm[c], ux = ob->smvx[c] * im, uy = ob->smvy[c] * im;
+        rho[c] = f->sarea[c] / (p->width * p->cell_h * ns);
+        if (f->sm[c] > 0) {
+            double im = 1.0 / f->sm[c], ux = f->smvx[c] * im, uy = f->smvy[c] * im;
             vx[c] = ux;
             vy[c] = uy;
-            T[c] = 0.5 * (ob->smvx2[c] * im - ux * ux + ob->smvy2[c] * im - uy * uy);
-            T_snap[c] = ob->tsnap_sum[c] / (double)ob->tsnap_n[c];
+            T[c] = 0.5 * (f->smvx2[c] * im - ux * ux + f->smvy2[c] * im - uy * uy);
+            T_snap[c] = f->tsnap_sum[c] / (double)f->tsnap_n[c];
+            /* T_int = (1/2)(S_mv2 - sum_b |S_mv,b|^2 / S_m,b) / S_m (see the top) */
+            double coh = 0;
+            for (size_t b = 0; b < nph; b++) {
+                size_t cb = c * nph + b;
+                if (f->pm[cb] > 0)
+                    coh += (f->pmvx[cb] * f->pmvx[cb] + f->pmvy[cb] * f->pmvy[cb]) / f->pm[cb];
+            }
+            double ti = 0.5 * (f->smvx2[c] + f->smvy2[c] - coh) * im;
+            T_int[c] = ti > 0 ? ti : 0; /* one particle per bin: rounding below 0 */
         } else {
-            vx[c] = vy[c] = T[c] = T_snap[c] = NAN;
+            vx[c] = vy[c] = T[c] = T_snap[c] = T_int[c] = NAN;
         }
     }
 }

@@ -13,24 +13,34 @@
 
 /* Statistics over runs of one cell. */
 typedef struct {
-    double rho, rho_sem, vx, vx_sem, vy, vy_sem, T, T_sem, Ts, Ts_sem;
+    double rho, rho_sem, vx, vx_sem, vy, vy_sem, T, T_sem, Ts, Ts_sem, Ti, Ti_sem;
     long occupied; /* runs in which the cell held mass */
 } cell_stats;
 
-/* Mean and sem over runs of cell c. */
-static cell_stats cell_stat(const md_result *res, size_t c)
+/* The six profiles of run r in `frame`: rho, vx, vy, T, T_snap, T_int. */
+static void frame_profiles(const md_run_result *r, md_frame frame, const double *a[6])
+{
+    int pl = frame == MD_FRAME_PLATE;
+    a[0] = pl ? r->rho_p : r->rho;
+    a[1] = pl ? r->vx_p : r->vx;
+    a[2] = pl ? r->vy_p : r->vy;
+    a[3] = pl ? r->T_p : r->T;
+    a[4] = pl ? r->T_snap_p : r->T_snap;
+    a[5] = pl ? r->T_int_p : r->T_int;
+}
+
+/* Mean and sem over runs of cell c in `frame`. */
+static cell_stats cell_stat(const md_result *res, md_frame frame, size_t c)
 {
     cell_stats s;
-    double v[5][MD_RUNS_MAX];
+    double v[6][MD_RUNS_MAX];
     size_t nr = (size_t)res->runs;
     if (nr > MD_RUNS_MAX) nr = MD_RUNS_MAX; /* runs <= MD_RUNS_MAX by md_params_validate */
     s.occupied = 0;
     for (size_t k = 0; k < nr; k++) {
-        v[0][k] = res->run[k].rho[c];
-        v[1][k] = res->run[k].vx[c];
-        v[2][k] = res->run[k].vy[c];
-        v[3][k] = res->run[k].T[c];
-        v[4][k] = res->run[k].T_snap[c];
+        const double *a[6];
+        frame_profiles(&res->run[k], frame, a);
+        for (int j = 0; j < 6; j++) v[j][k] = a[j][c];
         if (isfinite(v[3][k])) s.occupied++;
     }
     md_mean_sem_finite(v[0], nr, &s.rho, &s.rho_sem);
@@ -38,16 +48,25 @@ static cell_stats cell_stat(const md_result *res, size_t c)
     md_mean_sem_finite(v[2], nr, &s.vy, &s.vy_sem);
     md_mean_sem_finite(v[3], nr, &s.T, &s.T_sem);
     md_mean_sem_finite(v[4], nr, &s.Ts, &s.Ts_sem);
+    md_mean_sem_finite(v[5], nr, &s.Ti, &s.Ti_sem);
     return s;
 }
 
-/* One past the highest cell that held mass in any run (so the tables end at the bed's top). */
-static size_t used_cells(const md_result *res)
+/* First and one past the last cell that held mass in any run in `frame` (so the tables end
+ * at the bed's top; the plate frame's start at its first occupied cell, k = 0 or above). */
+static size_t used_cells(const md_result *res, md_frame frame, size_t *first)
 {
-    size_t top = 0;
-    for (long k = 0; k < res->runs; k++)
+    size_t top = 0, bot = res->ncell;
+    for (long k = 0; k < res->runs; k++) {
+        const double *a[6];
+        frame_profiles(&res->run[k], frame, a);
         for (size_t c = 0; c < res->ncell; c++)
-            if (res->run[k].rho[c] > 0 && c + 1 > top) top = c + 1;
+            if (a[0][c] > 0) {
+                if (c + 1 > top) top = c + 1;
+                if (c < bot) bot = c;
+            }
+    }
+    *first = frame == MD_FRAME_PLATE && bot < top ? bot : 0;
     return top;
 }
 
@@ -117,8 +136,8 @@ static int add_num(cJSON *obj, const char *name, double v)
 cJSON *md_summary_json(const md_result *res, const gv_provenance *pv)
 {
     const md_params *p = &res->p;
-    size_t nc = used_cells(res);
-    double *buf = malloc((nc ? nc : 1) * 9 * sizeof *buf);
+    size_t c0 = 0, nc = res->ncell; /* the most cells a profile can have */
+    double *buf = malloc((nc ? nc : 1) * 11 * sizeof *buf);
     cJSON *o = cJSON_CreateObject();
     int bad = !buf || !o;
     if (bad) goto done;
@@ -127,43 +146,60 @@ cJSON *md_summary_json(const md_result *res, const gv_provenance *pv)
         scalar_stat(res, w, &mean, &sem);
         bad |= gv_json_add_mean_sem(o, scalar_name[w], mean, sem) != GV_OK;
     }
-    long kb = -res->k_first; /* array index of the bottom cell [0, h) */
-    cJSON *bot = cJSON_AddObjectToObject(o, "bottom");
-    bad |= !bot;
-    if (!bad && kb >= 0 && (size_t)kb < res->ncell) {
-        cell_stats s = cell_stat(res, (size_t)kb);
-        bad |= gv_json_add_mean_sem(bot, "rho", s.rho, s.rho_sem) != GV_OK;
-        bad |= gv_json_add_mean_sem(bot, "T", s.T, s.T_sem) != GV_OK;
-        bad |= gv_json_add_mean_sem(bot, "T_snapshot", s.Ts, s.Ts_sem) != GV_OK;
-        bad |= gv_json_add_mean_sem(bot, "vx", s.vx, s.vx_sem) != GV_OK;
-        bad |= gv_json_add_mean_sem(bot, "vy", s.vy, s.vy_sem) != GV_OK;
-        bad |= add_num(bot, "y_lo", 0) | add_num(bot, "y_hi", p->cell_h);
+    long kb = -res->k_first; /* array index of the bottom cell [0, h) in either frame */
+    static const char *const bname[2] = {"bottom", "bottom_plate"};
+    static const char *const prname[2] = {"profile", "profile_plate"};
+    static const char *const pdef[2] = {
+        "y: cell centre, cells [k h, (k+1) h) in the lab frame (y from the plate's mean "
+        "position, lab velocities); rho: area fraction; T: pooled over all samples (default); "
+        "T_snapshot: Eq. (defgrt) per sample, averaged over occupied samples; T_internal: the "
+        "cell's mean velocity removed per phase bin of the cycle; mean and sem over runs",
+        "y: cell centre, cells [k h, (k+1) h) in the plate frame (y from the plate's position "
+        "at each sample, velocities relative to the plate's); rho, T, T_snapshot, T_internal "
+        "as in profile; mean and sem over runs"};
+    for (int fr = 0; fr < 2 && !bad; fr++) {
+        md_frame frame = fr ? MD_FRAME_PLATE : MD_FRAME_LAB;
+        cJSON *bot = cJSON_AddObjectToObject(o, bname[fr]);
+        bad |= !bot;
+        if (!bad && kb >= 0 && (size_t)kb < res->ncell) {
+            cell_stats s = cell_stat(res, frame, (size_t)kb);
+            bad |= gv_json_add_mean_sem(bot, "rho", s.rho, s.rho_sem) != GV_OK;
+            bad |= gv_json_add_mean_sem(bot, "T", s.T, s.T_sem) != GV_OK;
+            bad |= gv_json_add_mean_sem(bot, "T_snapshot", s.Ts, s.Ts_sem) != GV_OK;
+            bad |= gv_json_add_mean_sem(bot, "T_internal", s.Ti, s.Ti_sem) != GV_OK;
+            bad |= gv_json_add_mean_sem(bot, "vx", s.vx, s.vx_sem) != GV_OK;
+            bad |= gv_json_add_mean_sem(bot, "vy", s.vy, s.vy_sem) != GV_OK;
+            bad |= add_num(bot, "y_lo", 0) | add_num(bot, "y_hi", p->cell_h);
+        }
+        cJSON *prof = cJSON_AddObjectToObject(o, prname[fr]);
+        bad |= !prof;
+        if (bad) goto done;
+        size_t top = used_cells(res, frame, &c0), n = top > c0 ? top - c0 : 0;
+        double *col[11];
+        for (int k = 0; k < 11; k++) col[k] = buf + (size_t)k * (nc ? nc : 1);
+        for (size_t j = 0; j < n; j++) {
+            size_t c = c0 + j;
+            cell_stats s = cell_stat(res, frame, c);
+            col[0][j] = ((double)(res->k_first + (long)c) + 0.5) * p->cell_h;
+            col[1][j] = s.rho;
+            col[2][j] = s.rho_sem;
+            col[3][j] = s.T;
+            col[4][j] = s.T_sem;
+            col[5][j] = s.Ts;
+            col[6][j] = s.Ts_sem;
+            col[7][j] = s.vx;
+            col[8][j] = s.vy;
+            col[9][j] = s.Ti;
+            col[10][j] = s.Ti_sem;
+        }
+        static const char *const pname[11] = {"y",          "rho",        "rho_sem",
+                                              "T",          "T_sem",      "T_snapshot",
+                                              "T_snapshot_sem", "vx",     "vy",
+                                              "T_internal", "T_internal_sem"};
+        for (int k = 0; k < 11; k++) bad |= gv_json_add_array(prof, pname[k], col[k], n) != GV_OK;
+        bad |= !cJSON_AddStringToObject(prof, "definitions", pdef[fr]);
     }
-    cJSON *prof = cJSON_AddObjectToObject(o, "profile");
-    bad |= !prof;
     if (bad) goto done;
-    double *col[9];
-    for (int k = 0; k < 9; k++) col[k] = buf + (size_t)k * (nc ? nc : 1);
-    for (size_t c = 0; c < nc; c++) {
-        cell_stats s = cell_stat(res, c);
-        col[0][c] = ((double)(res->k_first + (long)c) + 0.5) * p->cell_h;
-        col[1][c] = s.rho;
-        col[2][c] = s.rho_sem;
-        col[3][c] = s.T;
-        col[4][c] = s.T_sem;
-        col[5][c] = s.Ts;
-        col[6][c] = s.Ts_sem;
-        col[7][c] = s.vx;
-        col[8][c] = s.vy;
-    }
-    static const char *const pname[9] = {
-        "y", "rho", "rho_sem", "T", "T_sem", "T_snapshot", "T_snapshot_sem", "vx", "vy"};
-    for (int k = 0; k < 9; k++) bad |= gv_json_add_array(prof, pname[k], col[k], nc) != GV_OK;
-    bad |= !cJSON_AddStringToObject(
-        prof, "definitions",
-        "y: cell centre, cells [k h, (k+1) h) in the lab frame; rho: area fraction; T: pooled "
-        "over all samples (default); T_snapshot: Eq. (defgrt) per sample, averaged over "
-        "occupied samples; mean and sem over runs");
     double tc_pp, e_pp, tc_w, e_w;
     contact_numbers(p, &tc_pp, &e_pp, &tc_w, &e_w);
     cJSON *der = cJSON_AddObjectToObject(o, "derived");
@@ -234,7 +270,8 @@ static void csv_num(FILE *f, double v, int prec)
 }
 
 /* See md.h. Columns: k, y_lo, y (centre), then mean and sem over runs of each field. */
-int md_write_fields(const md_result *res, const gv_provenance *pv, const char *path)
+int md_write_fields(const md_result *res, const gv_provenance *pv, md_frame frame,
+                    const char *path)
 {
     gv_afile *af = gv_afile_open(path);
     if (!af) return GV_EIO;
@@ -242,22 +279,31 @@ int md_write_fields(const md_result *res, const gv_provenance *pv, const char *p
     gv_provenance_write_csv(f, pv);
     fprintf(f,
             "# fields of %ld runs (mean and sem over runs); cells [k h, (k+1) h), h = %.17g, "
-            "lab frame; rho = area fraction; T pooled over samples, T_snapshot = Eq. "
-            "(defgrt) per sample averaged over occupied samples; an empty field is undefined "
-            "(no run occupied the cell; sem: fewer than two runs did)\n",
-            res->runs, res->p.cell_h);
+            "%s; rho = area fraction; T pooled over samples, T_snapshot = Eq. "
+            "(defgrt) per sample averaged over occupied samples, T_internal = the cell's mean "
+            "velocity removed per phase bin of the cycle (phase_bins = %ld); an empty field is "
+            "undefined (no run occupied the cell; sem: fewer than two runs did)\n",
+            res->runs, res->p.cell_h,
+            frame == MD_FRAME_PLATE
+                ? "plate frame (y from the plate's position at each sample, velocities "
+                  "relative to the plate's)"
+                : "lab frame (y from the plate's mean position)",
+            res->p.phase_bins);
     fprintf(f, "k,y_lo,y,rho,rho_sem,vx,vx_sem,vy,vy_sem,T,T_sem,T_snapshot,T_snapshot_sem,"
-               "runs_occupied\n");
-    size_t nc = used_cells(res);
-    for (size_t c = 0; c < nc; c++) {
-        cell_stats s = cell_stat(res, c);
+               "runs_occupied,T_internal,T_internal_sem\n");
+    size_t c0, nc = used_cells(res, frame, &c0);
+    for (size_t c = c0; c < nc; c++) {
+        cell_stats s = cell_stat(res, frame, c);
         long k = res->k_first + (long)c;
         double ylo = (double)k * res->p.cell_h;
         const double col[12] = {ylo,      ylo + 0.5 * res->p.cell_h, s.rho, s.rho_sem, s.vx,
                                 s.vx_sem, s.vy,     s.vy_sem,   s.T,   s.T_sem,   s.Ts, s.Ts_sem};
         fprintf(f, "%ld", k);
         for (int j = 0; j < 12; j++) csv_num(f, col[j], 17);
-        fprintf(f, ",%ld\n", s.occupied);
+        fprintf(f, ",%ld", s.occupied);
+        csv_num(f, s.Ti, 17);
+        csv_num(f, s.Ti_sem, 17);
+        fputc('\n', f);
     }
     if (ferror(f)) {
         gv_afile_abort(af);
@@ -276,7 +322,10 @@ int md_write_summary_csv(const md_result *res, const gv_provenance *pv, const ch
     gv_provenance_write_csv(f, pv);
     fprintf(f, "N,W,A,f,x,Gamma,integrator,mass,runs");
     for (int w = 0; w < S_COUNT; w++) fprintf(f, ",%s,%s_sem", scalar_name[w], scalar_name[w]);
-    fprintf(f, ",rho0,rho0_sem,T0,T0_sem,T0_snapshot,T0_snapshot_sem,ns_per_particle_step\n");
+    fprintf(f, ",rho0,rho0_sem,T0,T0_sem,T0_snapshot,T0_snapshot_sem,T0_internal,"
+               "T0_internal_sem,rho0_plate,rho0_plate_sem,T0_plate,T0_plate_sem,"
+               "T0_snapshot_plate,T0_snapshot_plate_sem,T0_internal_plate,"
+               "T0_internal_plate_sem,ns_per_particle_step\n");
     fprintf(f, "%ld", p->n);
     csv_num(f, p->width, 17);
     csv_num(f, p->amp, 17);
@@ -292,9 +341,12 @@ int md_write_summary_csv(const md_result *res, const gv_provenance *pv, const ch
         csv_num(f, sem, 17);
     }
     long kb = -res->k_first;
-    cell_stats s = cell_stat(res, (size_t)(kb >= 0 ? kb : 0));
-    const double bot[6] = {s.rho, s.rho_sem, s.T, s.T_sem, s.Ts, s.Ts_sem};
-    for (int j = 0; j < 6; j++) csv_num(f, bot[j], 17);
+    for (int fr = 0; fr < 2; fr++) {
+        cell_stats s = cell_stat(res, fr ? MD_FRAME_PLATE : MD_FRAME_LAB,
+                                 (size_t)(kb >= 0 ? kb : 0));
+        const double bot[8] = {s.rho, s.rho_sem, s.T, s.T_sem, s.Ts, s.Ts_sem, s.Ti, s.Ti_sem};
+        for (int j = 0; j < 8; j++) csv_num(f, bot[j], 17);
+    }
     csv_num(f, 1e9 * res->wall_seconds / ((double)res->steps * (double)p->n), 6);
     fputc('\n', f);
     if (ferror(f)) {
@@ -320,12 +372,13 @@ void md_print_summary(FILE *out, const md_result *res)
         fprintf(out, "  %-16s %12.6g +- %.2g\n", scalar_name[w], mean, sem);
     }
     long kb = -res->k_first;
-    if (kb >= 0 && (size_t)kb < res->ncell) {
-        cell_stats s = cell_stat(res, (size_t)kb);
+    for (int fr = 0; fr < 2 && kb >= 0 && (size_t)kb < res->ncell; fr++) {
+        cell_stats s = cell_stat(res, fr ? MD_FRAME_PLATE : MD_FRAME_LAB, (size_t)kb);
         fprintf(out,
-                "  bottom cell [0, %g): rho = %.4g +- %.2g, T = %.4g +- %.2g, "
-                "T_snapshot = %.4g +- %.2g (cm^2/s^2)\n",
-                p->cell_h, s.rho, s.rho_sem, s.T, s.T_sem, s.Ts, s.Ts_sem);
+                "  bottom cell [0, %g), %s frame: rho = %.4g +- %.2g, T = %.4g +- %.2g, "
+                "T_snapshot = %.4g +- %.2g, T_internal = %.4g +- %.2g (cm^2/s^2)\n",
+                p->cell_h, fr ? "plate" : "lab", s.rho, s.rho_sem, s.T, s.T_sem, s.Ts,
+                s.Ts_sem, s.Ti, s.Ti_sem);
     }
     fprintf(out, "  %ld steps in %.3g s: %.3g ns per particle-step\n", res->steps,
             res->wall_seconds, 1e9 * res->wall_seconds / ((double)res->steps * (double)p->n));

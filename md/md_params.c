@@ -58,6 +58,7 @@ md_params md_params_default(void)
     p.transient_cycles = 50;
     p.measure_cycles = 200;
     p.sample_interval = 20;
+    p.phase_bins = 20;
     p.cell_h = 0.2;
     p.profile_top = 50;
     p.top_gap = 1e4;
@@ -147,6 +148,8 @@ int md_params_validate(const md_params *p)
     if (p->sample_interval < 1)
         return GV_FAIL(GV_EINVAL, "sample_interval = %ld: must be >= 1", p->sample_interval);
     if (!(p->cell_h > 0)) return GV_FAIL(GV_EINVAL, "cell_h = %g: must be > 0", p->cell_h);
+    if (p->phase_bins < 1 || p->phase_bins > 1000)
+        return GV_FAIL(GV_EINVAL, "phase_bins = %ld: must be in [1, 1000]", p->phase_bins);
     if (!(p->skin > 0)) return GV_FAIL(GV_EINVAL, "skin = %g: must be > 0", p->skin);
     if (!(p->fill_fraction > 0 && p->fill_fraction <= 0.45))
         return GV_FAIL(GV_EINVAL, "fill_fraction = %g: must be in (0, 0.45]", p->fill_fraction);
@@ -232,6 +235,13 @@ int md_params_validate(const md_params *p)
     if ((p->profile_top + p->amp) / p->cell_h > 1e6)
         return GV_FAIL(GV_EINVAL, "cell_h = %g: (profile_top + A)/cell_h = %g cells, more than 1e6",
                        p->cell_h, (p->profile_top + p->amp) / p->cell_h);
+    /* the internal temperature keeps 3 sums per cell and phase bin in each of two frames */
+    if ((p->profile_top + p->amp) / p->cell_h * (double)p->phase_bins > 2e7)
+        return GV_FAIL(GV_EINVAL,
+                       "phase_bins = %ld with %g cells: %g cell-bins, more than 2e7 (fewer bins "
+                       "or larger cell_h)",
+                       p->phase_bins, (p->profile_top + p->amp) / p->cell_h,
+                       (p->profile_top + p->amp) / p->cell_h * (double)p->phase_bins);
     /* Insertion needs the fill region below the top plate, clear of the plate's excursion. */
     double area =
         (double)p->n * M_PI * (p->radius_mean * p->radius_mean + p->radius_sd * p->radius_sd);
@@ -299,6 +309,7 @@ int md_params_from_scene(const gv_scene *sc, md_params *p)
     p->measure_cycles = gv_scene_real(sc, "measure_cycles");
     p->sample_interval = gv_scene_int(sc, "sample_interval");
     p->cell_h = gv_scene_real(sc, "cell_h");
+    p->phase_bins = gv_scene_int(sc, "phase_bins");
     p->profile_top = gv_scene_real(sc, "profile_top");
     p->top_gap = gv_scene_real(sc, "top_gap");
     p->skin = gv_scene_real(sc, "skin");

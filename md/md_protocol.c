@@ -35,13 +35,20 @@ void md_mean_sem_finite(const double *v, size_t n, double *mean, double *sem)
 }
 
 /* Free the arrays of one run's result. */
+void md_run_result_profiles(md_run_result *r, double **out[MD_RUN_NFIELD])
+{
+    double **a[MD_RUN_NFIELD] = {&r->rho,   &r->vx,   &r->vy,   &r->T,      &r->T_snap,
+                                 &r->T_int, &r->rho_p, &r->vx_p, &r->vy_p, &r->T_p,
+                                 &r->T_snap_p, &r->T_int_p};
+    memcpy(out, a, sizeof a);
+}
+
+/* See md.h. */
 void md_run_result_free(md_run_result *r)
 {
-    free(r->rho);
-    free(r->vx);
-    free(r->vy);
-    free(r->T);
-    free(r->T_snap);
+    double **a[MD_RUN_NFIELD];
+    md_run_result_profiles(r, a);
+    for (int k = 0; k < MD_RUN_NFIELD; k++) free(*a[k]);
     memset(r, 0, sizeof *r);
 }
 
@@ -181,17 +188,14 @@ static int advance(run_ctx *c, long steps, int sample)
     return GV_OK;
 }
 
-/* Allocate the five profiles of *out. */
+/* Allocate the profiles of *out. */
 static int alloc_profiles(md_run_result *out, size_t ncell)
 {
-    out->rho = calloc(ncell, sizeof(double));
-    out->vx = calloc(ncell, sizeof(double));
-    out->vy = calloc(ncell, sizeof(double));
-    out->T = calloc(ncell, sizeof(double));
-    out->T_snap = calloc(ncell, sizeof(double));
-    if (!out->rho || !out->vx || !out->vy || !out->T || !out->T_snap)
-        return GV_FAIL(GV_ENOMEM, "out of memory for the profiles");
-    return GV_OK;
+    double **a[MD_RUN_NFIELD];
+    md_run_result_profiles(out, a);
+    int bad = 0;
+    for (int k = 0; k < MD_RUN_NFIELD; k++) bad |= !(*a[k] = calloc(ncell, sizeof(double)));
+    return bad ? GV_FAIL(GV_ENOMEM, "out of memory for the profiles") : GV_OK;
 }
 
 /* See md.h. The phases follow the paper's protocol; the fields follow the definitions in
@@ -307,7 +311,10 @@ int md_protocol_exec(const md_params *p, uint64_t seed, md_run_result *out, size
     }
     if (ctl && ctl->steps_done) *ctl->steps_done += sys->steps - c.reported;
     double ns = (double)ob.samples;
-    md_observer_fields(&ob, p, out->rho, out->vx, out->vy, out->T, out->T_snap);
+    md_observer_fields(&ob, p, MD_FRAME_LAB, out->rho, out->vx, out->vy, out->T, out->T_snap,
+                       out->T_int);
+    md_observer_fields(&ob, p, MD_FRAME_PLATE, out->rho_p, out->vx_p, out->vy_p, out->T_p,
+                       out->T_snap_p, out->T_int_p);
     out->relax_steps = st.relax_steps;
     out->relax_settled = st.relax_settled;
     out->y_cm_rest = st.y_cm_rest;
@@ -316,7 +323,7 @@ int md_protocol_exec(const md_params *p, uint64_t seed, md_run_result *out, size
     out->y_cm_vib = ob.sum_ycm / ns;
     out->y_center_vib = ob.sum_ycenter / ns;
     out->np_over_n = ob.sum_contacts / ns / (double)p->n;
-    out->outside_fraction = (double)ob.outside / (ns * (double)p->n);
+    out->outside_fraction = (double)ob.lab.outside / (ns * (double)p->n);
     out->steps = sys->steps;
     out->rebuilds = sys->rebuilds;
     out->wall_seconds = gv_now() - t0;

@@ -63,11 +63,9 @@ static void write_run(void)
     GV_CHECK(md_result_alloc(&res, &p) == GV_OK, "a result");
     for (long k = 0; k < 2; k++) {
         md_run_result *r = &res.run[k];
-        r->rho = calloc(res.ncell, sizeof(double));
-        r->vx = calloc(res.ncell, sizeof(double));
-        r->vy = calloc(res.ncell, sizeof(double));
-        r->T = calloc(res.ncell, sizeof(double));
-        r->T_snap = calloc(res.ncell, sizeof(double));
+        double **prof[MD_RUN_NFIELD];
+        md_run_result_profiles(r, prof);
+        for (int j = 0; j < MD_RUN_NFIELD; j++) *prof[j] = calloc(res.ncell, sizeof(double));
         for (size_t c = 0; c < res.ncell; c++) {
             /* a dense bottom, a dilute top, empty above cell 12 in run 0 and 14 in run 1 */
             int empty = (long)c > 12 + 2 * k;
@@ -76,6 +74,15 @@ static void write_run(void)
             r->vy[c] = empty ? NAN : -0.02 * (double)k;
             r->T[c] = empty ? NAN : 100 + 10.0 * (double)c + 3.0 * (double)k;
             r->T_snap[c] = empty ? NAN : 50 + 5.0 * (double)c - 1.0 * (double)k;
+            r->T_int[c] = empty ? NAN : 80 + 7.0 * (double)c + 2.0 * (double)k;
+            /* the plate frame: the same bed one cell higher, colder at the bottom */
+            int pempty = c == 0 || (long)c > 13 + 2 * k;
+            r->rho_p[c] = pempty ? 0 : 0.7 * exp(-0.3 * (double)c) * (1 + 0.04 * (double)k);
+            r->vx_p[c] = pempty ? NAN : 0.02 * (double)c;
+            r->vy_p[c] = pempty ? NAN : 0.01 * (double)k;
+            r->T_p[c] = pempty ? NAN : 60 + 12.0 * (double)c + 4.0 * (double)k;
+            r->T_snap_p[c] = pempty ? NAN : 30 + 6.0 * (double)c - 1.5 * (double)k;
+            r->T_int_p[c] = pempty ? NAN : 40 + 9.0 * (double)c + 1.0 * (double)k;
         }
         r->y_cm_rest = 0.95 + 0.01 * (double)k;
         r->y_cm_vib = 1.5 + 0.03 * (double)k;
@@ -93,7 +100,7 @@ static void write_run(void)
     gv_provenance pv = {"md run", 1, argv, sc, GV_USE_MD};
     char path[4300];
     snprintf(path, sizeof path, "%s/fields.csv", dir);
-    GV_CHECK(md_write_fields(&res, &pv, path) == GV_OK, "fields.csv written");
+    GV_CHECK(md_write_fields(&res, &pv, MD_FRAME_LAB, path) == GV_OK, "fields.csv written");
     cJSON *j = md_summary_json(&res, &pv);
     char *text = j ? gv_json_print(j) : NULL;
     snprintf(path, sizeof path, "%s/summary.json", dir);

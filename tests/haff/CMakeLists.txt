@@ -23,3 +23,16 @@ add_executable(test_fit test_fit.c)
 target_link_libraries(test_fit haff_lib gv_testlib)
 add_test(NAME haff_fit COMMAND test_fit)
 set_tests_properties(haff_fit PROPERTIES LABELS "unit")
+
+# haff paper's rules: the local maximum of T(y) and the scaling fit, on hand-built inputs
+add_executable(test_paper test_paper.c)
+target_link_libraries(test_paper haff_lib gv_testlib)
+add_test(NAME haff_paper COMMAND test_paper)
+set_tests_properties(haff_paper PROPERTIES LABELS "unit")
+
+# the quick reproduction of the paper from data/md (tables, figures, intervals against scan.csv)
+set(REPRO_SCRATCH ${CMAKE_BINARY_DIR}/test-scratch/reproduce)
+file(MAKE_DIRECTORY ${REPRO_SCRATCH})
+add_test(NAME reproduce_quick
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_reproduce.sh ${CMAKE_BINARY_DIR}/bin ${REPRO_SCRATCH} ${CMAKE_SOURCE_DIR})
+set_tests_properties(reproduce_quick PROPERTIES LABELS "cli")

@@ -147,6 +147,32 @@ static void test_compare(void)
         }
         cJSON_Delete(sol);
     }
+    /* the plate frame's bottom cell with the internal temperature, as stored */
+    snprintf(args, sizeof args, "compare --md %s --closure kinetic --frame plate "
+                                "--temperature internal --json", run_dir);
+    cJSON *jp = run_json(args, &st);
+    cJSON *rp = jp ? cJSON_GetArrayItem(cJSON_GetObjectItem(jp, "runs"), 0) : NULL;
+    cJSON *bp = sum ? cJSON_GetObjectItem(sum, "bottom_plate") : NULL;
+    GV_CHECK(st == 0 && rp && bp, "haff compare --frame plate --temperature internal");
+    if (rp && bp) {
+        cJSON *md = cJSON_GetObjectItem(rp, "md");
+        GV_CHECK(num(cJSON_GetObjectItem(md, "rho0"), "mean") ==
+                         num(cJSON_GetObjectItem(bp, "rho"), "mean") &&
+                     num(cJSON_GetObjectItem(md, "T0"), "mean") ==
+                         num(cJSON_GetObjectItem(bp, "T_internal"), "mean") &&
+                     num(cJSON_GetObjectItem(md, "T0"), "sem") ==
+                         num(cJSON_GetObjectItem(bp, "T_internal"), "sem"),
+                 "plate frame: md's bottom rho and internal T as stored (bottom_plate)");
+        cJSON *fr = cJSON_GetObjectItem(jp, "frame"), *te = cJSON_GetObjectItem(jp, "temperature");
+        GV_CHECK(cJSON_IsString(fr) && !strcmp(fr->valuestring, "plate") && cJSON_IsString(te) &&
+                     !strcmp(te->valuestring, "internal"),
+                 "the JSON names the frame and the temperature");
+    }
+    cJSON_Delete(jp);
+    snprintf(args, sizeof args, "compare --md %s --frame moving", run_dir);
+    compare_bad(args, "moving");
+    snprintf(args, sizeof args, "compare --md %s --temperature kinetic", run_dir);
+    compare_bad(args, "kinetic");
     cJSON_Delete(sum);
     cJSON_Delete(j);
     /* one closure, every run of a sweep directory, and the CSV */

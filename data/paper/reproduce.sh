@@ -1,0 +1,76 @@
+#!/bin/sh
+# reproduce.sh: the paper's figures and tables (J. Lee, arXiv cond-mat/9502028, Sec. 4) in one
+# command, from md runs and the haff closures.
+#
+# usage: data/paper/reproduce.sh BIN_DIR OUT_DIR [full|quick]
+#   (or `cmake --build build --target reproduce` / `reproduce-quick`, which write into
+#   build/reproduce)
+#   full   (default) runs md's sweeps of data/md/sweeps (figs1-4, fig5, gaseous, gamma) into
+#          OUT_DIR/md, in parallel over the cores (md sweep --jobs, default all), reusing the
+#          points data/md/runs holds with the same scene (md sweep --reuse) and running the
+#          others; REPRODUCE_FRESH=1 reuses nothing and runs every point (about 3-4 minutes
+#          on 2 cores). JOBS sets --jobs.
+#   quick  runs no md: it takes the points data/md/runs holds with the same scene and
+#          leaves the others out (md sweep --reuse-only); at most a minute.
+# Then: haff fit --closure qi (x <= 3, N = 50) -> OUT_DIR/qi_fit.scene and qi_fit.txt;
+# haff paper (the closures on every run, intervals.csv, t0_peak.csv, tmax.csv, scaling.csv,
+# runs.csv, figure data); gnuplot data/paper/plot_paper.gp -> OUT_DIR/fig1.png ... fig6.png
+# (skipped, with a note, when gnuplot is missing). The times of the steps go to
+# OUT_DIR/timing.txt.
+set -eu
+[ $# -ge 2 ] || { echo "usage: $0 BIN_DIR OUT_DIR [full|quick]" >&2; exit 2; }
+BIN=$1
+OUT=$2
+MODE=${3:-full}
+case "$MODE" in full|quick) ;; *) echo "reproduce.sh: mode '$MODE': expected full or quick" >&2; exit 2 ;; esac
+SRC=$(cd "$(dirname "$0")/../.." && pwd)
+for p in md haff; do
+    [ -x "$BIN/$p" ] || { echo "reproduce.sh: $BIN/$p not found; build first" >&2; exit 2; }
+done
+mkdir -p "$OUT/md"
+t0=$(date +%s)
+: >"$OUT/timing.txt"
+JOBS_OPT=""
+[ -n "${JOBS:-}" ] && JOBS_OPT="--jobs $JOBS"
+for s in figs1-4 fig5 gaseous gamma; do
+    ts=$(date +%s)
+    if [ "$MODE" = quick ]; then
+        "$BIN/md" sweep "$SRC/data/md/sweeps/$s.sweep" -o "$OUT/md/$s" \
+            --reuse "$SRC/data/md/runs/$s" --reuse-only
+    elif [ "${REPRODUCE_FRESH:-0}" = 1 ]; then
+        # shellcheck disable=SC2086
+        "$BIN/md" sweep "$SRC/data/md/sweeps/$s.sweep" -o "$OUT/md/$s" $JOBS_OPT
+    else
+        # shellcheck disable=SC2086
+        "$BIN/md" sweep "$SRC/data/md/sweeps/$s.sweep" -o "$OUT/md/$s" \
+            --reuse "$SRC/data/md/runs/$s" $JOBS_OPT
+    fi
+    echo "md sweep $s: $(( $(date +%s) - ts )) s" >>"$OUT/timing.txt"
+done
+ts=$(date +%s)
+"$BIN/haff" fit --closure qi --md "$OUT/md/figs1-4" --x-max 3 --save "$OUT/qi_fit.scene" \
+    >"$OUT/qi_fit.txt"
+echo "haff fit: $(( $(date +%s) - ts )) s" >>"$OUT/timing.txt"
+sed -n '1,6p' "$OUT/qi_fit.txt"
+ts=$(date +%s)
+"$BIN/haff" paper --md "$OUT/md" --qi-fit "$OUT/qi_fit.scene" -o "$OUT"
+echo "haff paper: $(( $(date +%s) - ts )) s" >>"$OUT/timing.txt"
+if command -v gnuplot >/dev/null; then
+    ts=$(date +%s)
+    gnuplot -e "dir='$OUT'" "$SRC/data/paper/plot_paper.gp"
+    echo "gnuplot: $(( $(date +%s) - ts )) s" >>"$OUT/timing.txt"
+    figs="fig1.png ... fig6.png"
+else
+    echo "reproduce.sh: gnuplot not found: no figures (the data files are written)" >&2
+    figs="no figures (no gnuplot)"
+fi
+echo "total ($MODE): $(( $(date +%s) - t0 )) s" >>"$OUT/timing.txt"
+echo
+echo "intervals.csv (A in cm; paper: Sec. 4.1-4.2):"
+grep -v '^#' "$OUT/intervals.csv"
+echo
+echo "scaling.csv (y_exp = C x^alpha N^-beta):"
+grep -v '^#' "$OUT/scaling.csv" | cut -d, -f1-9
+echo
+cat "$OUT/timing.txt"
+echo "reproduce.sh: wrote $OUT: $figs, intervals.csv, t0_peak.csv, tmax.csv, scaling.csv, runs.csv, qi_fit.scene"

@@ -1,0 +1,684 @@
+/* haff_paper.c: `haff paper`: the tables and figure data of the paper's Sec. 4 (J. Lee, arXiv
+ * cond-mat/9502028) from md runs, with the theory overlaid like for like.
+ *
+ * Input: an md directory laid out as data/md/runs (DIR/figs1-4, DIR/fig5, DIR/gaseous and
+ * DIR/gamma, each a `md sweep` output; a missing one leaves its figures and rows out, said so
+ * on stderr) and optionally the scene fragment of the QI fit (`haff fit --save`).
+ *
+ * Output (all in OUTDIR, each file atomic):
+ *   intervals.csv   kind,f,N,A_low,A_high,paper_low,paper_high, one row per kind and (f, N):
+ *     gaseous        the scan points of A between which N_p/N falls through 0.1 (Sec. 4.1);
+ *     tmax_snapshot, tmax_pooled  the points of A (x grid of Figs. 1-4) between which the
+ *                    local maximum of T(y) disappears (Sec. 4.2), with T = the per-snapshot
+ *                    Eq. (defgrt) or the pooled T; empty when it never does in the scan;
+ *     t0_peak        the neighbours of the x grid point where T(0) (lab frame, pooled: the
+ *                    paper's) is largest, as A; the paper's "a maximum around 4" as A = 4/f;
+ *   tmax.csv        per run of Figs. 1-4: whether T(y) has a local maximum (both T's);
+ *   t0_peak.csv     the T(0) peak under every frame (lab, plate) and temperature (pooled,
+ *                   snapshot, internal): x of the maximum, whether T(0) rises to it and decays
+ *                   after it beyond 2 sem;
+ *   scaling.csv     y_exp = C x^alpha N^-beta fitted (weighted least squares in logs, GSL's
+ *                   gsl_multifit_wlinear) over x <= 2 and x >= 3 at f = 100 Hz, N = 50, 100,
+ *                   150, for md and for the kinetic closure on the same runs, beside QI's
+ *                   alpha = 2, beta = 1 (Eq. ts) and the published 2D range of alpha;
+ *   runs.csv        every run of figs1-4 and fig5 with md's values and the closures';
+ *   fig1.dat ... fig6.dat, fig34_x3.dat, fig34_x10.dat, fig34_theory_x3.dat,
+ *   fig34_theory_x10.dat: the figure data (gnuplot indexes: one block per f or N),
+ *                   plotted by data/paper/plot_paper.gp.
+ *
+ * A local maximum of T(y) (tmax): over the bed's cells above the bottom cell whose area
+ * fraction is at least a tenth of the largest, some cell k has T_k above the smallest T of
+ * the cells below it and above the smallest T of the cells above it, each by more than twice
+ * the combined sem (sqrt(sem_k^2 + sem_j^2)): a dip, a rise and a fall that three runs
+ * resolve. The bottom cell is left out because it holds the plate's own layer (Sec. 4.1 of
+ * the paper notes the dip in density there).
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "haff_paper.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include <gsl/gsl_matrix.h>
+#include <gsl/gsl_multifit.h>
+#include <gsl/gsl_vector.h>
+
+#include "gv_error.h"
+#include "gv_keys.h"
+#include "gv_mdrun.h"
+#include "gv_output.h"
+#include "gv_scene.h"
+#include "haff_compare.h"
+#include "haff_solve.h"
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+/* The paper's numbers (Sec. 4.1 and 4.2 of arXiv cond-mat/9502028). */
+static const double G_CGS = 981.0;               /* g (cm/s^2), as in md's default */
+static const double paper_gas_A[3][2] = {{0.06, 0.08}, {0.01, 0.02}, {0.003, 0.004}};
+static const double paper_gas_Gamma[2][2] = {{2.41, 3.22}, {4.03, 5.64}}; /* N = 100, 150 */
+static const double paper_tmax_A[3][2] = {{0.10, 0.15}, {0.04, 0.06}, {0.019, 0.020}};
+static const double paper_t0_peak_x = 4; /* "reaches a maximum around 4" */
+static const double freqs[3] = {20, 50, 100};
+
+/* One md run and what is known of it. */
+typedef struct {
+    gv_mdrun v[2][3]; /* views: frame (lab, plate) x temperature (pooled, snapshot, internal) */
+    int have_view[2][3];
+    long N;
+    double f, A, x;
+    haff_theory qi, kin;
+    int solved;
+} prun;
+
+static const char *const frame_name[2] = {"lab", "plate"};
+static const char *const temp_name[3] = {"pooled", "snapshot", "internal"};
+
+static void usage(FILE *out)
+{
+    fprintf(out,
+            "usage: haff paper --md DIR [--qi-fit FILE] -o OUTDIR\n"
+            "\n"
+            "The paper's tables and figure data from md sweeps laid out as data/md/runs (DIR/\n"
+            "figs1-4, fig5, gaseous, gamma), with the QI closure (constants from --qi-fit, the\n"
+            "fragment `haff fit --save` writes; 1 without it) and the kinetic closure (nothing\n"
+            "fitted) solved on every run of figs1-4 and fig5 and averaged over md's cells.\n"
+            "Writes OUTDIR/intervals.csv, t0_peak.csv, scaling.csv, runs.csv and the figure\n"
+            "data fig*.dat for data/paper/plot_paper.gp. `cmake --build build --target\n"
+            "reproduce` runs md (reusing data/md), haff fit, this and the plots.\n");
+}
+
+/* Read the runs of one sweep directory (missing: 0 runs, not an error). */
+static int read_set(const char *dir, const char *sub, prun **out, size_t *n)
+{
+    char path[4200];
+    struct stat st;
+    *out = NULL;
+    *n = 0;
+    snprintf(path, sizeof path, "%s/%s", dir, sub);
+    if (stat(path, &st) != 0 || !S_ISDIR(st.st_mode)) {
+        fprintf(stderr, "haff paper: %s: not there; its figures and rows are left out\n", path);
+        return GV_OK;
+    }
+    char **dirs;
+    size_t nd;
+    int rc = gv_mdrun_find(path, &dirs, &nd);
+    if (rc) return rc;
+    prun *r = calloc(nd ? nd : 1, sizeof *r);
+    if (!r) {
+        gv_mdrun_free_list(dirs, nd);
+        return GV_FAIL(GV_ENOMEM, "out of memory");
+    }
+    for (size_t k = 0; k < nd && !rc; k++) {
+        for (int fr = 0; fr < 2 && !rc; fr++)
+            for (int t = 0; t < 3 && !rc; t++) {
+                rc = gv_mdrun_read_view(dirs[k], frame_name[fr], temp_name[t], &r[k].v[fr][t]);
+                if (!rc) r[k].have_view[fr][t] = 1;
+            }
+        if (rc) break;
+        gv_scene *sc = gv_scene_alloc_all();
+        if (!sc) {
+            rc = GV_ENOMEM;
+            break;
+        }
+        rc = gv_mdrun_apply_scene(&r[k].v[0][0], sc);
+        if (!rc) {
+            r[k].N = (long)gv_scene_int(sc, "N");
+            r[k].f = gv_scene_real(sc, "f");
+            r[k].x = r[k].v[0][0].x;
+            r[k].A = r[k].x / r[k].f;
+        }
+        gv_scene_free(sc);
+        *n = k + 1;
+    }
+    gv_mdrun_free_list(dirs, nd);
+    *out = r;
+    return rc;
+}
+
+static void free_set(prun *r, size_t n)
+{
+    for (size_t k = 0; k < n; k++)
+        for (int fr = 0; fr < 2; fr++)
+            for (int t = 0; t < 3; t++)
+                if (r[k].have_view[fr][t]) gv_mdrun_free(&r[k].v[fr][t]);
+    free(r);
+}
+
+/* Indices of the runs with N = n and frequency f, in increasing A. */
+static size_t select_runs(const prun *r, size_t n, long N, double f, size_t *idx)
+{
+    size_t k = 0;
+    for (size_t i = 0; i < n; i++)
+        if (r[i].N == N && fabs(r[i].f - f) < 1e-9 * f) idx[k++] = i;
+    for (size_t a = 1; a < k; a++)
+        for (size_t b = a; b > 0 && r[idx[b - 1]].A > r[idx[b]].A; b--) {
+            size_t t = idx[b];
+            idx[b] = idx[b - 1];
+            idx[b - 1] = t;
+        }
+    return k;
+}
+
+/* See the top: does T (with sems) on md's cells have a local maximum in the bed? */
+int haff_paper_has_tmax(const double *y_lo, const double *rho, const double *T,
+                        const double *T_sem, size_t n, double cell_h)
+{
+    double rmax = 0;
+    for (size_t c = 0; c < n; c++)
+        if (rho[c] > rmax) rmax = rho[c];
+    size_t w[4096], m = 0;
+    for (size_t c = 0; c < n && m < 4096; c++)
+        if (y_lo[c] >= cell_h * (1 - 1e-9) && rho[c] >= 0.1 * rmax && isfinite(T[c]) &&
+            isfinite(T_sem[c]))
+            w[m++] = c;
+    for (size_t k = 1; k + 1 < m; k++) {
+        size_t c = w[k];
+        int below = 0, above = 0;
+        for (size_t j = 0; j < k && !below; j++) {
+            size_t b = w[j];
+            below = T[c] - T[b] > 2 * sqrt(T_sem[c] * T_sem[c] + T_sem[b] * T_sem[b]);
+        }
+        for (size_t j = k + 1; j < m && !above; j++) {
+            size_t b = w[j];
+            above = T[c] - T[b] > 2 * sqrt(T_sem[c] * T_sem[c] + T_sem[b] * T_sem[b]);
+        }
+        if (below && above) return 1;
+    }
+    return 0;
+}
+
+/* See haff_paper.h. */
+int haff_paper_fit_scaling(const double *x, const double *N, const double *y, const double *sem,
+                           size_t n, double out[5])
+{
+    for (int k = 0; k < 5; k++) out[k] = NAN;
+    if (n < 4) return GV_FAIL(GV_EINVAL, "scaling fit: %zu points, at least 4 are needed", n);
+    gsl_matrix *X = gsl_matrix_alloc(n, 3), *cov = gsl_matrix_alloc(3, 3);
+    gsl_vector *yy = gsl_vector_alloc(n), *ww = gsl_vector_alloc(n), *c = gsl_vector_alloc(3);
+    gsl_multifit_linear_workspace *ws = gsl_multifit_linear_alloc(n, 3);
+    int rc = GV_OK;
+    if (!X || !cov || !yy || !ww || !c || !ws) {
+        rc = GV_FAIL(GV_ENOMEM, "out of memory");
+        goto done;
+    }
+    /* ln y = ln C + alpha ln x - beta ln N; the sem of ln y is sem / y */
+    for (size_t i = 0; i < n; i++) {
+        gsl_matrix_set(X, i, 0, 1);
+        gsl_matrix_set(X, i, 1, log(x[i]));
+        gsl_matrix_set(X, i, 2, -log(N[i]));
+        gsl_vector_set(yy, i, log(y[i]));
+        double s = sem[i] / y[i];
+        if (!(s > 0.01)) s = 0.01; /* three runs give rough sems: floored at 1% */
+        gsl_vector_set(ww, i, 1 / (s * s));
+    }
+    double chi2;
+    if (gsl_multifit_wlinear(X, ww, yy, c, cov, &chi2, ws) != 0) {
+        rc = GV_FAIL(GV_ELIB, "scaling fit: gsl_multifit_wlinear failed");
+        goto done;
+    }
+    double dof = (double)n - 3, scale = dof > 0 && chi2 / dof > 1 ? chi2 / dof : 1;
+    out[0] = gsl_vector_get(c, 1);
+    out[1] = sqrt(scale * gsl_matrix_get(cov, 1, 1));
+    out[2] = gsl_vector_get(c, 2);
+    out[3] = sqrt(scale * gsl_matrix_get(cov, 2, 2));
+    out[4] = dof > 0 ? chi2 / dof : NAN;
+done:
+    gsl_matrix_free(X);
+    gsl_matrix_free(cov);
+    gsl_vector_free(yy);
+    gsl_vector_free(ww);
+    gsl_vector_free(c);
+    gsl_multifit_linear_free(ws);
+    return rc;
+}
+
+/* fprintf of a number, or "NaN" (gnuplot skips it) / an empty CSV field. */
+static void dat(FILE *f, double v) { fprintf(f, isfinite(v) ? " %.8g" : " NaN", v); }
+static void csv(FILE *f, double v)
+{
+    if (isfinite(v))
+        fprintf(f, ",%.8g", v);
+    else
+        fputc(',', f);
+}
+
+typedef struct {
+    gv_afile *af;
+    FILE *f;
+    char path[4200];
+} outf;
+
+static int out_open(outf *o, const char *dir, const char *name, int argc, char **argv)
+{
+    snprintf(o->path, sizeof o->path, "%s/%s", dir, name);
+    o->af = gv_afile_open(o->path);
+    if (!o->af) return GV_EIO;
+    o->f = gv_afile_stream(o->af);
+    gv_provenance pv = {"haff paper", argc, argv, NULL, 0};
+    gv_provenance_write_csv(o->f, &pv);
+    return GV_OK;
+}
+
+static int out_close(outf *o)
+{
+    if (ferror(o->f)) {
+        gv_afile_abort(o->af);
+        return GV_FAIL(GV_EIO, "error writing %s", o->path);
+    }
+    return gv_afile_commit(o->af);
+}
+
+/* A theory profile of closure cname on the run's scene (+ the fragment): y, phi, T. */
+static void theory_profile(FILE *f, const prun *r, const char *cname, const char *frag,
+                           const char *frag_path)
+{
+    gv_scene *sc = gv_scene_alloc_all();
+    haff_result res = {0};
+    haff_request rq;
+    int rc = sc ? GV_OK : GV_ENOMEM;
+    if (!rc) rc = gv_mdrun_apply_scene(&r->v[0][0], sc);
+    if (!rc && frag) rc = gv_scene_load_text(sc, frag, frag_path);
+    if (!rc) rc = gv_scene_set(sc, "closure", cname, "haff paper");
+    if (!rc) rc = gv_scene_set(sc, "out_points", "301", "haff paper");
+    if (!rc) rc = haff_request_from_scene(sc, &rq);
+    if (!rc) rc = haff_solve(&rq, &res);
+    fprintf(f, "# %s on %s (f = %g, x = %g)%s%s\n", cname, r->v[0][0].name, r->f, r->x,
+            rc ? ": no solution: " : "", rc ? gv_errmsg() : "");
+    if (!rc) {
+        fprintf(f, "# y phi T\n");
+        int has_phi = res.n > 0 && isfinite(res.phi[0]);
+        for (size_t i = 0; i < res.n; i++) {
+            double phi = has_phi ? res.phi[i] : rq.model.phi_rest * res.rho[i] / rq.model.rho_rest;
+            fprintf(f, "%.8g %.8g %.8g\n", res.y[i], phi, res.T[i]);
+        }
+    } else {
+        fprintf(f, "NaN NaN NaN\n"); /* keeps the gnuplot index */
+    }
+    fprintf(f, "\n\n");
+    haff_result_free(&res);
+    gv_scene_free(sc);
+}
+
+/* The interval of A between which a property first goes from present to absent along runs
+ * idx (increasing A), as the paper finds it ("we increase A until the local maximum
+ * disappears"): the A of the last run where it holds and of the next, where it does not.
+ * Empty (NaN) when it never holds, or never stops holding, in the scan. */
+static void change_interval(const prun *r, const size_t *idx, size_t k, const int *holds,
+                            double *lo, double *hi)
+{
+    *lo = *hi = NAN;
+    for (size_t j = 1; j < k; j++)
+        if (holds[j - 1] && !holds[j]) {
+            *lo = r[idx[j - 1]].A;
+            *hi = r[idx[j]].A;
+            return;
+        }
+}
+
+/* See haff_paper.h. */
+int haff_paper_main(int argc, char **argv)
+{
+    const char *mddir = NULL, *fit_path = NULL, *outdir = NULL;
+    int rc = GV_OK;
+    char *frag = NULL;
+    prun *F14 = NULL, *F5 = NULL, *GAS = NULL, *GAM = NULL;
+    size_t n14 = 0, n5 = 0, ngas = 0, ngam = 0;
+    for (int i = 2; i < argc && !rc; i++) {
+        const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            usage(stdout);
+            return GV_OK;
+        } else if (!strcmp(a, "--md") || !strcmp(a, "--qi-fit") || !strcmp(a, "-o")) {
+            if (!v) return GV_FAIL(GV_EINVAL, "%s needs a value", a);
+            i++;
+            if (!strcmp(a, "--md"))
+                mddir = v;
+            else if (!strcmp(a, "--qi-fit"))
+                fit_path = v;
+            else
+                outdir = v;
+        } else {
+            return GV_FAIL(GV_EINVAL, "unknown argument '%s' (see haff paper --help)", a);
+        }
+    }
+    if (!mddir || !outdir)
+        return GV_FAIL(GV_EINVAL, "haff paper needs --md DIR and -o OUTDIR (see --help)");
+    struct stat st;
+    if (stat(mddir, &st) != 0 || !S_ISDIR(st.st_mode))
+        return GV_FAIL(GV_EINVAL, "--md %s: not a directory", mddir);
+    if (fit_path) {
+        rc = gv_read_file(fit_path, "scene file ", (size_t)1 << 20, 1, &frag, NULL);
+        if (rc) return rc;
+        gv_scene *probe = gv_scene_alloc_all();
+        rc = probe ? gv_scene_load_text(probe, frag, fit_path) : GV_ENOMEM;
+        gv_scene_free(probe);
+        if (rc) goto out;
+    }
+    if ((rc = gv_mkdir(outdir))) goto out;
+    {
+        char probe[4200];
+        snprintf(probe, sizeof probe, "%s/intervals.csv", outdir);
+        if ((rc = gv_check_output_path(probe, "-o"))) goto out;
+    }
+    if ((rc = read_set(mddir, "figs1-4", &F14, &n14))) goto out;
+    if ((rc = read_set(mddir, "fig5", &F5, &n5))) goto out;
+    if ((rc = read_set(mddir, "gaseous", &GAS, &ngas))) goto out;
+    if ((rc = read_set(mddir, "gamma", &GAM, &ngam))) goto out;
+    size_t nmax = n14 + n5 + ngas + ngam + 1;
+    size_t *idx = malloc(nmax * sizeof *idx);
+    int *holds = malloc(nmax * sizeof *holds);
+    if (!idx || !holds) {
+        free(idx);
+        free(holds);
+        rc = GV_FAIL(GV_ENOMEM, "out of memory");
+        goto out;
+    }
+    /* the closures on every run of figs1-4 and fig5 */
+    prun *sets[2] = {F14, F5};
+    size_t ns[2] = {n14, n5};
+    for (int s = 0; s < 2; s++)
+        for (size_t k = 0; k < ns[s]; k++) {
+            haff_compare_solve(&sets[s][k].v[0][0], "qi", frag, fit_path, NULL, 0, &sets[s][k].qi);
+            haff_compare_solve(&sets[s][k].v[0][0], "kinetic", NULL, NULL, NULL, 0,
+                               &sets[s][k].kin);
+            sets[s][k].solved = 1;
+        }
+    outf o;
+    /* runs.csv */
+    if ((rc = out_open(&o, outdir, "runs.csv", argc, argv))) goto out2;
+    fprintf(o.f, "# md (lab frame, pooled T) against QI (%s) and kinetic (nothing fitted), "
+                 "theory averaged over md's bottom cell\n",
+            fit_path ? "constants fitted by haff fit" : "constants 1");
+    fprintf(o.f, "name,N,f,A,x,md_y_exp,md_y_exp_sem,md_rho0,md_rho0_sem,md_T0,md_T0_sem,"
+                 "qi_y_exp,qi_rho0,qi_T0,kinetic_y_exp,kinetic_rho0,kinetic_T0\n");
+    for (int s = 0; s < 2; s++)
+        for (size_t k = 0; k < ns[s]; k++) {
+            const prun *r = &sets[s][k];
+            const gv_mdrun *R = &r->v[0][0];
+            fprintf(o.f, "%s,%ld", R->name, r->N);
+            const double v[] = {r->f,        r->A,       r->x,        R->y_exp.mean,
+                                R->y_exp.sem, R->rho0.mean, R->rho0.sem, R->T0.mean,
+                                R->T0.sem,   r->qi.y_exp, r->qi.rho0,  r->qi.T0,
+                                r->kin.y_exp, r->kin.rho0, r->kin.T0};
+            for (size_t j = 0; j < sizeof v / sizeof v[0]; j++) csv(o.f, v[j]);
+            fputc('\n', o.f);
+        }
+    if ((rc = out_close(&o))) goto out2;
+
+    /* fig1 (y_exp), fig2 (rho(0), T(0)), fig6 (rho(0)^(-1/3) against x^2): N = 50 */
+    static const char *const fname[3] = {"fig1.dat", "fig2.dat", "fig6.dat"};
+    static const char *const fhead[3] = {
+        "# x md_y_exp sem qi kinetic",
+        "# x md_rho0 sem md_T0 sem qi_rho0 kinetic_rho0 qi_T0 kinetic_T0",
+        "# x^2 md_rho0^(-1/3) sem qi kinetic"};
+    for (int g = 0; g < 3; g++) {
+        if ((rc = out_open(&o, outdir, fname[g], argc, argv))) goto out2;
+        for (int fi = 0; fi < 3; fi++) {
+            size_t k = select_runs(F14, n14, 50, freqs[fi], idx);
+            fprintf(o.f, "# f = %g Hz, N = 50\n%s\n", freqs[fi], fhead[g]);
+            for (size_t j = 0; j < k; j++) {
+                const prun *r = &F14[idx[j]];
+                const gv_mdrun *R = &r->v[0][0];
+                if (g == 0) {
+                    fprintf(o.f, "%.8g", r->x);
+                    dat(o.f, R->y_exp.mean);
+                    dat(o.f, R->y_exp.sem);
+                    dat(o.f, r->qi.y_exp);
+                    dat(o.f, r->kin.y_exp);
+                } else if (g == 1) {
+                    fprintf(o.f, "%.8g", r->x);
+                    const double v[] = {R->rho0.mean, R->rho0.sem, R->T0.mean, R->T0.sem,
+                                        r->qi.rho0,   r->kin.rho0, r->qi.T0,   r->kin.T0};
+                    for (size_t q = 0; q < 8; q++) dat(o.f, v[q]);
+                } else {
+                    double rho = R->rho0.mean;
+                    fprintf(o.f, "%.8g", r->x * r->x);
+                    dat(o.f, pow(rho, -1.0 / 3));
+                    dat(o.f, R->rho0.sem * pow(rho, -4.0 / 3) / 3);
+                    dat(o.f, pow(r->qi.rho0, -1.0 / 3));
+                    dat(o.f, pow(r->kin.rho0, -1.0 / 3));
+                }
+                fputc('\n', o.f);
+            }
+            fprintf(o.f, "\n\n");
+        }
+        if ((rc = out_close(&o))) goto out2;
+    }
+    /* fig5: scaled expansion y_exp N/50 (the theory's y_exp H is independent of H, Eq. ts) */
+    if ((rc = out_open(&o, outdir, "fig5.dat", argc, argv))) goto out2;
+    {
+        static const long Ns[3] = {50, 100, 150};
+        for (int ni = 0; ni < 3; ni++) {
+            prun *src = ni == 0 ? F14 : F5;
+            size_t k = select_runs(src, ni == 0 ? n14 : n5, Ns[ni], 100, idx);
+            fprintf(o.f, "# N = %ld, f = 100 Hz\n# x md_y_exp*N/50 sem qi kinetic\n", Ns[ni]);
+            for (size_t j = 0; j < k; j++) {
+                const prun *r = &src[idx[j]];
+                double sc = (double)Ns[ni] / 50;
+                fprintf(o.f, "%.8g", r->x);
+                dat(o.f, r->v[0][0].y_exp.mean * sc);
+                dat(o.f, r->v[0][0].y_exp.sem * sc);
+                dat(o.f, r->qi.y_exp * sc);
+                dat(o.f, r->kin.y_exp * sc);
+                fputc('\n', o.f);
+            }
+            fprintf(o.f, "\n\n");
+        }
+    }
+    if ((rc = out_close(&o))) goto out2;
+    /* figs 3 and 4: profiles at x = 3 and 10 */
+    static const double xprof[2] = {3, 10};
+    for (int xi = 0; xi < 2; xi++) {
+        char nm[64];
+        snprintf(nm, sizeof nm, "fig34_x%g.dat", xprof[xi]);
+        if ((rc = out_open(&o, outdir, nm, argc, argv))) goto out2;
+        outf ot;
+        snprintf(nm, sizeof nm, "fig34_theory_x%g.dat", xprof[xi]);
+        if ((rc = out_open(&ot, outdir, nm, argc, argv))) {
+            gv_afile_abort(o.af);
+            goto out2;
+        }
+        fprintf(ot.f, "# indexes 0-2: kinetic at f = 20, 50, 100; 3-5: qi\n");
+        const prun *pick[3] = {NULL, NULL, NULL};
+        for (int fi = 0; fi < 3; fi++) {
+            size_t k = select_runs(F14, n14, 50, freqs[fi], idx);
+            for (size_t j = 0; j < k; j++)
+                if (fabs(F14[idx[j]].x - xprof[xi]) < 1e-9) pick[fi] = &F14[idx[j]];
+            fprintf(o.f, "# f = %g Hz, x = %g%s\n# y rho rho_sem T T_sem T_snapshot "
+                         "T_snapshot_sem T_internal T_internal_sem\n",
+                    freqs[fi], xprof[xi], pick[fi] ? "" : ": no md run");
+            if (!pick[fi]) fprintf(o.f, "NaN NaN NaN NaN NaN NaN NaN NaN NaN\n");
+            for (size_t c = 0; pick[fi] && c < pick[fi]->v[0][0].ncell; c++) {
+                const gv_mdrun *P = &pick[fi]->v[0][0], *I = &pick[fi]->v[0][2];
+                fprintf(o.f, "%.8g", P->y[c]);
+                const double v[] = {P->rho[c], P->rho_sem[c], P->T[c], P->T_sem[c],
+                                    P->Ts[c],  P->Ts_sem[c],  c < I->ncell ? I->T[c] : NAN,
+                                    c < I->ncell ? I->T_sem[c] : NAN};
+                for (size_t q = 0; q < 8; q++) dat(o.f, v[q]);
+                fputc('\n', o.f);
+            }
+            fprintf(o.f, "\n\n");
+        }
+        for (int cl = 0; cl < 2; cl++)
+            for (int fi = 0; fi < 3; fi++) {
+                if (pick[fi])
+                    theory_profile(ot.f, pick[fi], cl ? "qi" : "kinetic", cl ? frag : NULL,
+                                   cl ? fit_path : NULL);
+                else
+                    fprintf(ot.f, "# no md run\nNaN NaN NaN\n\n\n");
+            }
+        rc = out_close(&o);
+        int rc2 = out_close(&ot);
+        if (rc || (rc = rc2)) goto out2;
+    }
+    /* intervals.csv */
+    if ((rc = out_open(&o, outdir, "intervals.csv", argc, argv))) goto out2;
+    fprintf(o.f, "# gaseous: scan points of A (cm) between which N_p/N falls through 0.1; tmax_*: "
+                 "between which the local maximum of T(y) disappears (lab frame); t0_peak: the "
+                 "neighbours of the largest T(0) (lab, pooled); paper: Sec. 4.1-4.2 of arXiv "
+                 "cond-mat/9502028 (Gamma intervals and x = 4 converted to A = Gamma g/(4 pi^2 "
+                 "f^2) and x/f)\n");
+    fprintf(o.f, "kind,f,N,A_low,A_high,paper_low,paper_high\n");
+    for (int fi = 0; fi < 3; fi++) { /* gaseous, N = 50 */
+        size_t k = select_runs(GAS, ngas, 50, freqs[fi], idx);
+        for (size_t j = 0; j < k; j++) holds[j] = GAS[idx[j]].v[0][0].np_over_n.mean >= 0.1;
+        double lo, hi;
+        change_interval(GAS, idx, k, holds, &lo, &hi);
+        fprintf(o.f, "gaseous,%g,50", freqs[fi]);
+        csv(o.f, lo);
+        csv(o.f, hi);
+        csv(o.f, paper_gas_A[fi][0]);
+        csv(o.f, paper_gas_A[fi][1]);
+        fputc('\n', o.f);
+    }
+    for (int ni = 0; ni < 2; ni++) { /* gaseous, N = 100, 150 at f = 100 */
+        long N = ni ? 150 : 100;
+        size_t k = select_runs(GAM, ngam, N, 100, idx);
+        for (size_t j = 0; j < k; j++) holds[j] = GAM[idx[j]].v[0][0].np_over_n.mean >= 0.1;
+        double lo, hi, conv = G_CGS / (4 * M_PI * M_PI * 100 * 100);
+        change_interval(GAM, idx, k, holds, &lo, &hi);
+        fprintf(o.f, "gaseous,100,%ld", N);
+        csv(o.f, lo);
+        csv(o.f, hi);
+        csv(o.f, paper_gas_Gamma[ni][0] * conv);
+        csv(o.f, paper_gas_Gamma[ni][1] * conv);
+        fputc('\n', o.f);
+    }
+    outf otm;
+    if ((rc = out_open(&otm, outdir, "tmax.csv", argc, argv))) {
+        gv_afile_abort(o.af);
+        goto out2;
+    }
+    fprintf(otm.f, "# 1: T(y) has a local maximum in the bed (lab frame; the rule at the top "
+                   "of haff/haff_paper.c)\nname,f,x,A,definition,local_max\n");
+    for (int def = 0; def < 2; def++) /* tmax_snapshot, tmax_pooled */
+        for (int fi = 0; fi < 3; fi++) {
+            size_t k = select_runs(F14, n14, 50, freqs[fi], idx);
+            for (size_t j = 0; j < k; j++) {
+                const gv_mdrun *P = &F14[idx[j]].v[0][0];
+                holds[j] = haff_paper_has_tmax(P->y_lo, P->rho, def ? P->T : P->Ts,
+                                               def ? P->T_sem : P->Ts_sem, P->ncell, P->cell_h);
+                fprintf(otm.f, "%s,%g,%g,%g,%s,%d\n", P->name, freqs[fi], F14[idx[j]].x,
+                        F14[idx[j]].A, def ? "pooled" : "snapshot", holds[j]);
+            }
+            double lo, hi;
+            change_interval(F14, idx, k, holds, &lo, &hi);
+            fprintf(o.f, "%s,%g,50", def ? "tmax_pooled" : "tmax_snapshot", freqs[fi]);
+            csv(o.f, lo);
+            csv(o.f, hi);
+            csv(o.f, paper_tmax_A[fi][0]);
+            csv(o.f, paper_tmax_A[fi][1]);
+            fputc('\n', o.f);
+        }
+    for (int fi = 0; fi < 3; fi++) { /* t0_peak: lab, pooled */
+        size_t k = select_runs(F14, n14, 50, freqs[fi], idx), best = 0;
+        for (size_t j = 1; j < k; j++)
+            if (F14[idx[j]].v[0][0].T0.mean > F14[idx[best]].v[0][0].T0.mean) best = j;
+        fprintf(o.f, "t0_peak,%g,50", freqs[fi]);
+        csv(o.f, k && best > 0 ? F14[idx[best - 1]].A : NAN);
+        csv(o.f, k && best + 1 < k ? F14[idx[best + 1]].A : NAN);
+        csv(o.f, paper_t0_peak_x / freqs[fi]);
+        csv(o.f, paper_t0_peak_x / freqs[fi]);
+        fputc('\n', o.f);
+    }
+    rc = out_close(&o);
+    {
+        int rc2 = out_close(&otm);
+        if (rc || (rc = rc2)) goto out2;
+    }
+    /* t0_peak.csv: every frame and temperature */
+    if ((rc = out_open(&o, outdir, "t0_peak.csv", argc, argv))) goto out2;
+    fprintf(o.f, "# x of the largest T(0) (bottom cell [0, cell_h)) on the x grid of Figs. 1-4, "
+                 "N = 50; rises/decays: T(0) at the peak exceeds the first/last x's by more "
+                 "than 2 combined sem (the paper: rises, peaks near x = 4, then decays)\n");
+    fprintf(o.f, "f,frame,temperature,x_peak,T0_peak,T0_peak_sem,rises,decays\n");
+    for (int fr = 0; fr < 2; fr++)
+        for (int t = 0; t < 3; t++)
+            for (int fi = 0; fi < 3; fi++) {
+                size_t k = select_runs(F14, n14, 50, freqs[fi], idx), best = 0;
+                if (!k) continue;
+                for (size_t j = 1; j < k; j++)
+                    if (F14[idx[j]].v[fr][t].T0.mean > F14[idx[best]].v[fr][t].T0.mean)
+                        best = j;
+                gv_ms p = F14[idx[best]].v[fr][t].T0, a = F14[idx[0]].v[fr][t].T0,
+                      z = F14[idx[k - 1]].v[fr][t].T0;
+                int rises = best > 0 && p.mean - a.mean > 2 * sqrt(p.sem * p.sem + a.sem * a.sem);
+                int decays = best + 1 < k &&
+                             p.mean - z.mean > 2 * sqrt(p.sem * p.sem + z.sem * z.sem);
+                fprintf(o.f, "%g,%s,%s", freqs[fi], frame_name[fr], temp_name[t]);
+                csv(o.f, F14[idx[best]].x);
+                csv(o.f, p.mean);
+                csv(o.f, p.sem);
+                fprintf(o.f, ",%d,%d\n", rises, decays);
+            }
+    if ((rc = out_close(&o))) goto out2;
+    /* scaling.csv: f = 100, N = 50 (figs1-4), 100 and 150 (fig5) */
+    if ((rc = out_open(&o, outdir, "scaling.csv", argc, argv))) goto out2;
+    fprintf(o.f, "# y_exp = C x^alpha N^-beta, weighted least squares in logs (sems floored at "
+                 "1%%, errors scaled by sqrt(chi2/dof) when above 1), fluidised runs (y_exp > 2 "
+                 "sem) at f = 100 Hz; qi: Eq. (ts) of arXiv cond-mat/9502028; published 2D "
+                 "alpha range as summarised by Yang and Candela, arXiv cond-mat/0001115\n");
+    fprintf(o.f, "source,x_min,x_max,points,alpha,alpha_se,beta,beta_se,chi2_dof,qi_alpha,"
+                 "qi_beta,published_alpha_low,published_alpha_high\n");
+    {
+        static const double ranges[2][2] = {{0, 2}, {3, 1e9}};
+        double *xs = malloc(nmax * sizeof *xs), *Nv = malloc(nmax * sizeof *Nv),
+               *yv = malloc(nmax * sizeof *yv), *sv = malloc(nmax * sizeof *sv);
+        if (!xs || !Nv || !yv || !sv) rc = GV_FAIL(GV_ENOMEM, "out of memory");
+        for (int src = 0; !rc && src < 2; src++)
+            for (int rg = 0; rg < 2; rg++) {
+                size_t m = 0;
+                for (int s = 0; s < 2; s++)
+                    for (size_t k = 0; k < ns[s]; k++) {
+                        const prun *r = &sets[s][k];
+                        const gv_mdrun *R = &r->v[0][0];
+                        if (fabs(r->f - 100) > 1e-9 || r->x < ranges[rg][0] ||
+                            r->x > ranges[rg][1] || !haff_mdrun_fluidised(R))
+                            continue;
+                        double y = src ? r->kin.y_exp : R->y_exp.mean;
+                        if (!(y > 0)) continue;
+                        xs[m] = r->x;
+                        Nv[m] = (double)r->N;
+                        yv[m] = y;
+                        /* the theory has no sem: md's relative sem weights it alike */
+                        sv[m] = src ? R->y_exp.sem / R->y_exp.mean * y : R->y_exp.sem;
+                        m++;
+                    }
+                double res[5];
+                int frc = haff_paper_fit_scaling(xs, Nv, yv, sv, m, res);
+                fprintf(o.f, "%s,%g,", src ? "kinetic" : "md", ranges[rg][0]);
+                if (ranges[rg][1] < 1e8) fprintf(o.f, "%g", ranges[rg][1]);
+                fprintf(o.f, ",%zu", m);
+                for (int q = 0; q < 5; q++) csv(o.f, frc ? NAN : res[q]);
+                fprintf(o.f, ",2,1,1.3,1.5\n");
+            }
+        free(xs);
+        free(Nv);
+        free(yv);
+        free(sv);
+        if (rc) {
+            gv_afile_abort(o.af);
+            goto out2;
+        }
+    }
+    if ((rc = out_close(&o))) goto out2;
+    printf("haff paper: %zu + %zu + %zu + %zu md runs (figs1-4, fig5, gaseous, gamma); wrote "
+           "%s/intervals.csv, t0_peak.csv, scaling.csv, runs.csv and the figure data\n",
+           n14, n5, ngas, ngam, outdir);
+out2:
+    free(idx);
+    free(holds);
+out:
+    free_set(F14, n14);
+    free_set(F5, n5);
+    free_set(GAS, ngas);
+    free_set(GAM, ngam);
+    free(frag);
+    return rc;
+}
