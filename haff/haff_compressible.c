@@ -218,8 +218,25 @@ static int hc_bc(const void *par, int top, const double *Y, double *res, double 
     return isfinite(res[0]) ? 0 : 1;
 }
 
+/* ln sigma with T_p xi sigma (1 + sigma)^D = T_QI, i.e. u + D softplus(u) = ls (ls = ln of the
+ * QI gap t T_QI/(g H xi)): Newton on the increasing function (slope 1 + D/(1 + e^-u) >= 1). */
+static double lnsig_T(double ls, double D)
+{
+    double u = ls > 0 ? ls / (1 + D) : ls;
+    for (int it = 0; it < 60; it++) {
+        double F = u + D * softplus(u) - ls, dF = 1 + D / (1 + exp(-u));
+        double du = F / dF;
+        u -= du;
+        if (fabs(du) < 1e-15 * (1 + fabs(u))) break;
+    }
+    return u;
+}
+
 /* Guess: the exact QI solution at this drive (haff_qi.h), bent smoothly onto the top's fixed
- * point. w_QI = ln(t T_QI/(g H xi)) + c/D (sigma_QI = t T_QI/(g (H - y)), H - y = H xi) and
+ * point. w_QI = ln sigma + c/D with sigma the gap at which this closure's temperature
+ * T_p xi sigma (1 + sigma)^D equals T_QI (lnsig_T; the QI gap sigma_QI = t T_QI/(g (H - y)),
+ * H - y = H xi, itself would start the plate hotter than it can heat the bed when r d/a is
+ * small, and the solve would fail from the start), and
  * v_QI from the QI flux q = -(1/2) K rho_r dT/dy = -(r d rho_r/2) T^(3/2) (d ln T/dy)/sigma,
  * d ln T/dy = -(2/l) I1/I0((H - y)/l); then w = min(w_QI, w*) softened over one unit of w, and
  * v moves from v_QI to v* with the same logistic weight. */
@@ -227,7 +244,8 @@ static void guess_w_only(const hc_par *p, double c, double *Y)
 {
     const haff_qi_params *q = &p->qp;
     double xi = exp(-c), lnT = haff_qi_lnT(q, q->H * (-expm1(-c)));
-    double wq = log(q->t / (q->g * q->H * xi)) + lnT + c / p->D, dw = wq - p->w_star;
+    double wq = lnsig_T(log(q->t / (q->g * q->H * xi)) + lnT, p->D) + c / p->D,
+           dw = wq - p->w_star;
     Y[0] = dw > 0 ? p->w_star - softplus(-dw) : wq - softplus(dw);
 }
 
@@ -237,7 +255,7 @@ static void hc_guess(const void *par, double c, double *Y)
     const haff_qi_params *q = &p->qp;
     double xi = exp(-c), z = xi * q->H / p->l;
     double lnT = haff_qi_lnT(q, q->H * (-expm1(-c)));
-    double lnsig = log(q->t / (q->g * q->H * xi)) + lnT;
+    double lnsig = lnsig_T(log(q->t / (q->g * q->H * xi)) + lnT, p->D);
     double wq = lnsig + c / p->D;
     double ratio = z < 1e-8 ? 0.5 * z : gsl_sf_bessel_I1_scaled(z) / gsl_sf_bessel_I0_scaled(z);
     double lnq = log(q->r * q->d * q->rho_rest / p->l * ratio) + 1.5 * lnT - lnsig;

@@ -1,4 +1,6 @@
-/* haff_fit_cli.c: `haff fit` (the command; the least squares are haff_fit.c). */
+/* haff_fit_cli.c: `haff fit --closure qi|haff` (the command; the least squares, the theory of
+ * both closures and the invariance of the haff closure under equal t, sqrt(r/gamma), r d/a
+ * are in haff_fit.c / haff_fit.h). */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdio.h>
@@ -12,6 +14,7 @@
 #include "gv_mdrun.h"
 #include "gv_output.h"
 #include "gv_scene.h"
+#include "gv_util.h"
 #include "haff_compare.h"
 #include "haff_fit.h"
 #include "haff_solve.h"
@@ -19,34 +22,58 @@
 static void fit_usage(FILE *out)
 {
     fprintf(out,
-            "usage: haff fit --closure qi --md DIR [--md DIR ...] [--x-max X] [--x-min X]\n"
+            "usage: haff fit --closure qi|haff --md DIR [--md DIR ...] [--x-max X] [--x-min X]\n"
             "                [--save FILE] [--json]\n"
             "\n"
-            "Fits the QI closure's undetermined constants to md runs: t, lambda = l/d =\n"
-            "sqrt(r/gamma) and c = r d/a (cm), the combinations the QI solution depends on, to\n"
-            "md's bottom-cell area fraction and mass-weighted T and to y_exp, weighted by md's\n"
-            "sems (floored at 1%%), with GSL's gsl_multifit_nlinear; the runs with x in\n"
+            "Fits Haff's undetermined constants to md runs: t, lambda = l/d = sqrt(r/gamma)\n"
+            "and c = r d/a (cm), the combinations both the QI and the haff closure depend on,\n"
+            "to md's bottom-cell area fraction and mass-weighted T and to y_exp, weighted by\n"
+            "md's sems (floored at 1%%), with GSL's gsl_multifit_nlinear; the runs with x in\n"
             "[x-min, x-max] (default [0, 3]) whose y_exp exceeds twice its sem (fluidised) are\n"
             "fitted. Prints the constants with standard errors, chi^2 per degree of freedom,\n"
             "every run's md values against the fitted theory (all x), and the smallest x at\n"
             "which the fitted theory leaves md's error bars (2 sem in any of the three).\n"
-            "--save FILE writes the constants as a scene fragment (t, r = 1, gamma, a for the\n"
-            "runs' d) for haff solve --scene. --closure haff is not available yet.\n");
+            "\n"
+            "  --closure qi    the QI theory in closed form (haff_qi.h): a fraction of a second\n"
+            "  --closure haff  Haff's equations with the exact density law (haff solve\n"
+            "                  --closure haff): every residual solves the run's scene, like\n"
+            "                  haff compare; started from the QI fit (the haff closure tends\n"
+            "                  to QI as x -> 0). A run on which the closure finds no solution\n"
+            "                  at the start is named with the reason and left out. Where the\n"
+            "                  fit runs into constants at which the closure has no solution\n"
+            "                  (small r d/a) with chi^2 still falling, r d/a is held at that\n"
+            "                  edge and reported as such (at_edge), t and l/d fitted there.\n"
+            "                  Seconds to a minute (each solve takes milliseconds, more near\n"
+            "                  the edge)\n"
+            "  --save FILE     the constants as a scene fragment for haff solve --scene\n"
+            "                  (qi: t, r = 1, gamma, a for the runs' d; haff: closure = haff,\n"
+            "                  t, r, gamma, a for the runs' d, the largest of r, gamma, a = 1)\n"
+            "  --json          one JSON object: closure, t, lambda, c with their _se (null if\n"
+            "                  undefined), chi2_dof, dof, fitted_runs, x_leaves_md, seconds,\n"
+            "                  iterations, at_edge, constants {t, r, gamma, a} (the scene's),\n"
+            "                  excluded [{name, reason}], runs [{name, x, phi0, T0, y_exp,\n"
+            "                  outside_2sem, fitted, error (no solution)}]; haff also start\n"
+            "                  {t, lambda, c}, c_edge, no_solution_evals\n"
+            "\n"
+            "Exit status: 0; 2 for bad input (an option, an unreadable md run, fewer than 2\n"
+            "runs to fit, or with a solution); 1 if the fit does not converge.\n");
 }
 
-/* The QI point of a run: its scene's bed with the constants left to the fit. */
-static int fit_point_of(const gv_mdrun *run, haff_fit_point *q)
+/* The fit point of a run: its scene's bed for the closure, with the constants left to the
+ * fit. */
+static int fit_point_of(const gv_mdrun *run, const char *closure, haff_fit_point *q)
 {
     gv_scene *sc = gv_scene_alloc_all();
     if (!sc) return GV_ENOMEM;
     haff_request rq;
     int rc = gv_mdrun_apply_scene(run, sc);
-    if (!rc) rc = gv_scene_set(sc, "closure", "qi", "haff fit");
+    if (!rc) rc = gv_scene_set(sc, "closure", closure, "haff fit");
     if (!rc) rc = haff_request_from_scene(sc, &rq);
     gv_scene_free(sc);
     if (rc) return rc;
     memset(q, 0, sizeof *q);
     q->p = haff_qi_params_of(&rq.model);
+    q->rq = rq;
     q->phi_rest = rq.model.phi_rest;
     q->lo = run->bottom_lo < 0 ? 0 : run->bottom_lo;
     q->hi = run->bottom_hi;
@@ -61,14 +88,76 @@ static int fit_point_of(const gv_mdrun *run, haff_fit_point *q)
     return GV_OK;
 }
 
+/* The scene constants (t, r, gamma, a) of a fit on a bed of diameter d: qi r = 1 (a capped at
+ * the key's 1e6: r d/a below d 1e-6 is a wall term of zero to the fit's precision), haff
+ * haff_fit_haff_constants (exact for any c). */
+static void scene_constants(int haff, const haff_fit_result *b, double d, double k[4])
+{
+    if (haff) {
+        haff_fit_haff_constants(b->t, b->lambda, b->c, d, k);
+        return;
+    }
+    k[0] = b->t;
+    k[1] = 1;
+    k[2] = 1 / (b->lambda * b->lambda);
+    k[3] = d / b->c < 1e6 ? d / b->c : 1e6;
+}
+
+/* Whether every run of pts has a haff solution at the constants v (stops at the first that
+ * has none); *k counts those that have one when count is set (all are then tried). */
+static int solvable(const haff_fit_point *pts, size_t n, const double v[3], int count, size_t *k)
+{
+    *k = 0;
+    for (size_t i = 0; i < n; i++) {
+        double a, b, c;
+        if (haff_fit_theory_haff(&pts[i], v[0], v[1], v[2], &a, &b, &c) == GV_OK)
+            (*k)++;
+        else if (!count)
+            return 0;
+    }
+    return *k == n;
+}
+
+/* The haff fit's start from the QI fit v: the haff closure has no solution for small r d/a
+ * (on the N = 50 bed below ~3e-3 cm at x = 3: its initial guess, the QI profile, puts the
+ * plate's temperature above what the plate can heat, (1 + e_w) x^2/(1 - e_w), and KINSOL
+ * fails from it), where the QI fit often ends (md's T0 at that bound). If some runs have no
+ * solution at v, c is raised to the first of d 10^(k/2), k = -8 ... 0, above it at which every
+ * run has one (or else, t and l/d kept, the one at which most runs have one). */
+static void start_c(const haff_fit_point *pts, size_t n, double v[3])
+{
+    size_t k;
+    if (solvable(pts, n, v, 0, &k)) return;
+    double c0 = v[2], d = pts[0].p.d;
+    for (int j = -8; j <= 0; j++) {
+        double w[3] = {v[0], v[1], d * pow(10, 0.5 * j)};
+        if (w[2] > c0 && solvable(pts, n, w, 0, &k)) {
+            v[2] = w[2];
+            return;
+        }
+    }
+    size_t best;
+    solvable(pts, n, v, 1, &best);
+    for (int j = -8; j <= 0; j++) {
+        double w[3] = {v[0], v[1], d * pow(10, 0.5 * j)};
+        if (w[2] > c0 && !solvable(pts, n, w, 1, &k) && k > best) {
+            best = k;
+            v[2] = w[2];
+        }
+    }
+}
+
 int haff_fit_main(int argc, char **argv)
 {
     char **mdpaths = calloc((size_t)argc, sizeof *mdpaths);
-    int nmd = 0, json = 0, rc = GV_OK;
+    int nmd = 0, json = 0, rc = GV_OK, haff = 0;
     double xmax = 3, xmin = 0;
     const char *save = NULL, *closure = NULL;
     gv_mdrun *runs = NULL;
     haff_fit_point *pts = NULL, *all = NULL;
+    size_t *prun = NULL; /* the run of each fitted point */
+    haff_fit_excl *ex = NULL;
+    char (*err)[300] = NULL; /* per run: why the fitted theory has no value */
     size_t nruns = 0, npts = 0;
     if (!mdpaths) return GV_FAIL(GV_ENOMEM, "out of memory");
     for (int i = 2; i < argc && !rc; i++) {
@@ -107,12 +196,12 @@ int haff_fit_main(int argc, char **argv)
         }
     }
     if (rc) goto out;
-    if (!closure || strcmp(closure, "qi")) {
-        rc = GV_FAIL(GV_EINVAL, closure && !strcmp(closure, "haff")
-                                    ? "fit --closure haff: not available yet (only qi)"
-                                    : "haff fit needs --closure qi");
+    if (!closure || (strcmp(closure, "qi") && strcmp(closure, "haff"))) {
+        rc = closure ? GV_FAIL(GV_EINVAL, "--closure '%s': haff fit fits qi or haff", closure)
+                     : GV_FAIL(GV_EINVAL, "haff fit needs --closure qi or --closure haff");
         goto out;
     }
+    haff = !strcmp(closure, "haff");
     if (nmd == 0) {
         rc = GV_FAIL(GV_EINVAL, "haff fit needs --md DIR (see haff fit --help)");
         goto out;
@@ -124,17 +213,24 @@ int haff_fit_main(int argc, char **argv)
     if (save && (rc = gv_check_output_path(save, "--save"))) goto out;
     rc = haff_read_mdruns(mdpaths, nmd, &runs, &nruns);
     if (rc) goto out;
-    pts = calloc(nruns ? nruns : 1, sizeof *pts);
-    all = calloc(nruns ? nruns : 1, sizeof *all);
-    if (!pts || !all) {
+    size_t cap = nruns ? nruns : 1;
+    pts = calloc(cap, sizeof *pts);
+    all = calloc(cap, sizeof *all);
+    prun = calloc(cap, sizeof *prun);
+    ex = calloc(cap, sizeof *ex);
+    err = calloc(cap, sizeof *err);
+    if (!pts || !all || !prun || !ex || !err) {
         rc = GV_FAIL(GV_ENOMEM, "out of memory");
         goto out;
     }
     for (size_t r = 0; r < nruns && !rc; r++) {
-        rc = fit_point_of(&runs[r], &all[r]);
+        rc = fit_point_of(&runs[r], closure, &all[r]);
         const gv_mdrun *R = &runs[r];
         int fluid = haff_mdrun_fluidised(R);
-        if (!rc && R->x >= xmin && R->x <= xmax && fluid) pts[npts++] = all[r];
+        if (!rc && R->x >= xmin && R->x <= xmax && fluid) {
+            prun[npts] = r;
+            pts[npts++] = all[r];
+        }
     }
     if (rc) goto out;
     if (npts < 2) {
@@ -142,39 +238,102 @@ int haff_fit_main(int argc, char **argv)
                                 "needed", npts, xmin, xmax);
         goto out;
     }
-    /* starts: the constants at 1 (c = d), then a spread, keeping the best converged fit */
+    double t_start = gv_now();
+    /* QI starts: the constants at 1 (c = d), then a spread, keeping the best converged fit */
     static const double starts[4][3] = {{1, 1, 0.2}, {0.3, 3, 0.05}, {3, 0.3, 1}, {1, 5, 0.5}};
-    haff_fit_result best = {0};
-    int have = 0;
+    haff_fit_result best = {0}, qi = {0};
+    int have = 0, hstart_qi = 0;
+    double hstart[3] = {NAN, NAN, NAN}; /* haff: the start */
     for (int s = 0; s < 4; s++) {
         haff_fit_result fr;
         int r2 = haff_fit_qi(pts, npts, starts[s], &fr);
-        if (r2 == GV_OK && (!have || fr.chi2 < best.chi2)) {
-            best = fr;
+        if (r2 == GV_OK && (!have || fr.chi2 < qi.chi2)) {
+            qi = fr;
             have = 1;
         }
+    }
+    if (!haff) {
+        best = qi;
+    } else {
+        /* the haff closure from the QI fit (its r d/a raised where the closure has no
+         * solution there, start_c), or, if the closure has solutions for more runs at one of
+         * the QI starts, from that */
+        double cand[5][3];
+        int ncand = 0;
+        if (have) {
+            cand[0][0] = qi.t, cand[0][1] = qi.lambda, cand[0][2] = qi.c;
+            start_c(pts, npts, cand[0]);
+            ncand = 1;
+        }
+        for (int s = 0; s < 4; s++, ncand++)
+            for (int k = 0; k < 3; k++) cand[ncand][k] = starts[s][k];
+        size_t nbest = 0, m;
+        int ibest = 0;
+        if (!have || !solvable(pts, npts, cand[0], 0, &m)) {
+            for (int s = 0; s < ncand && nbest < npts; s++) {
+                solvable(pts, npts, cand[s], 1, &m);
+                if (m > nbest) nbest = m, ibest = s;
+            }
+        }
+        for (int k = 0; k < 3; k++) hstart[k] = cand[ibest][k];
+        hstart_qi = have && ibest == 0;
+        int r2 = haff_fit_haff(pts, npts, hstart, &best, ex);
+        if (r2 != GV_OK) {
+            if (r2 == GV_EINVAL) /* too few runs with a solution: which, and why */
+                for (size_t k = 0; k < npts; k++)
+                    if (ex[k].excluded)
+                        fprintf(stderr, "haff: left out: %s: %s\n", runs[prun[k]].name,
+                                ex[k].why);
+            rc = r2 == GV_EINVAL ? r2
+                                 : GV_FAIL(GV_ECONV, "fit: the haff fit did not converge (%s)",
+                                           gv_errmsg());
+            goto out;
+        }
+        have = 1;
     }
     if (!have) {
         rc = GV_FAIL(GV_ECONV, "fit: no start converged (%s)", gv_errmsg());
         goto out;
     }
+    double fit_seconds = gv_now() - t_start;
+    const char *cname = haff ? "haff" : "qi";
+    double d = pts[0].p.d, kc[4];
+    scene_constants(haff, &best, d, kc);
     /* every run against the fitted theory; where it leaves md's error bars */
     double x_leave = NAN;
     cJSON *jo = json ? cJSON_CreateObject() : NULL, *jr = jo ? cJSON_AddArrayToObject(jo, "runs") : NULL;
     if (!json) {
-        printf("haff fit: QI constants from %zu md runs with x in [%g, %g] (of %zu read)\n", npts,
-               xmin, xmax, nruns);
+        printf("haff fit: %s constants from %zu md runs with x in [%g, %g] (of %zu read)\n",
+               haff ? "haff-closure" : "QI", best.fitted ? best.fitted : npts, xmin, xmax, nruns);
+        if (haff)
+            printf("  start: t = %.6g, l/d = %.6g, r d/a = %.4g cm (%s)\n", hstart[0],
+                   hstart[1], hstart[2],
+                   !hstart_qi                ? "a QI start: the haff closure solves more runs"
+                   : hstart[2] != qi.c ? "the QI fit, r d/a raised to where the closure solves"
+                                       : "the QI fit");
         printf("  t        = %.6g +- %.2g\n", best.t, best.t_se);
         printf("  l/d      = %.6g +- %.2g   (sqrt(r/gamma))\n", best.lambda, best.lambda_se);
-        printf("  r d/a    = %.6g +- %.2g cm%s\n", best.c, best.c_se,
-               best.c < 3 * best.c_se || best.c < 1e-6 * pts[0].p.d
-                   ? "   (consistent with 0: the wall's conduction term "
-                                        "is not resolved)"
-                                      : "");
-        printf("  chi^2/dof = %.4g (%zu dof), %d iterations\n", best.chi2_dof, best.dof,
-               best.iterations);
-        printf("%-18s %6s %20s %9s %20s %9s %20s %9s\n", "run", "x", "md phi0", "qi", "md T0",
-               "qi", "md y_exp", "qi");
+        if (best.at_edge)
+            printf("  r d/a    = %.6g cm   (held: the edge of the closure's solutions, met at "
+                   "%.4g cm)\n", best.c, best.c_edge);
+        else
+            printf("  r d/a    = %.6g +- %.2g cm%s\n", best.c, best.c_se,
+                   best.c < 3 * best.c_se || best.c < 1e-6 * pts[0].p.d
+                       ? "   (consistent with 0: the wall's conduction term "
+                                            "is not resolved)"
+                                          : "");
+        printf("  chi^2/dof = %.4g (%zu dof), %d iterations, %.3g s\n", best.chi2_dof, best.dof,
+               best.iterations, fit_seconds);
+        if (best.at_edge)
+            printf("  at the edge: chi^2 still falls where the haff closure has no solution (%ld\n"
+                   "  trial points of the fit), so r d/a is held at the edge and t, l/d are\n"
+                   "  fitted there: r d/a is an upper bound, not an optimum, and t, l/d are\n"
+                   "  conditional on it\n", best.no_solution_evals);
+        for (size_t k = 0; k < npts; k++)
+            if (ex[k].excluded)
+                printf("  left out: %s: %s\n", runs[prun[k]].name, ex[k].why);
+        printf("%-18s %6s %20s %9s %20s %9s %20s %9s\n", "run", "x", "md phi0", cname, "md T0",
+               cname, "md y_exp", cname);
     }
     /* runs in order of x for the "leaves the error bars" search */
     size_t *ord = malloc((nruns ? nruns : 1) * sizeof *ord);
@@ -194,8 +353,13 @@ int haff_fit_main(int argc, char **argv)
         size_t r = ord[k];
         const gv_mdrun *R = &runs[r];
         double p0 = NAN, t0 = NAN, ye = NAN;
-        int ok = haff_fit_theory(&all[r], best.t, best.lambda, best.c, &p0, &t0, &ye) == GV_OK;
-        int fluid = haff_mdrun_fluidised(R);
+        int ok = (haff ? haff_fit_theory_haff(&all[r], best.t, best.lambda, best.c, &p0, &t0, &ye)
+                       : haff_fit_theory(&all[r], best.t, best.lambda, best.c, &p0, &t0, &ye)) ==
+                 GV_OK;
+        if (!ok) snprintf(err[r], sizeof err[r], "%s", gv_errmsg());
+        int fluid = haff_mdrun_fluidised(R), left_out = 0;
+        for (size_t j = 0; j < npts; j++)
+            if (prun[j] == r && ex[j].excluded) left_out = 1;
         int out2 = ok && fluid &&
                    (fabs(p0 - R->rho0.mean) > 2 * R->rho0.sem ||
                     fabs(t0 - R->T0.mean) > 2 * R->T0.sem ||
@@ -210,8 +374,15 @@ int haff_fit_main(int argc, char **argv)
             haff_json_num_or_null(e, "T0", t0);
             haff_json_num_or_null(e, "y_exp", ye);
             cJSON_AddBoolToObject(e, "outside_2sem", out2);
-            cJSON_AddBoolToObject(e, "fitted", fluid && R->x >= xmin && R->x <= xmax);
+            cJSON_AddBoolToObject(e, "fitted",
+                                  fluid && R->x >= xmin && R->x <= xmax && !left_out);
+            if (!ok) cJSON_AddStringToObject(e, "error", err[r]);
             cJSON_AddItemToArray(jr, e);
+        } else if (!ok) {
+            printf("%-18s %6.3g %11.4g +- %-6.2g %9s %11.4g +- %-6.2g %9s %11.4g +- %-6.2g "
+                   "%9s  (no solution)\n",
+                   R->name, R->x, R->rho0.mean, R->rho0.sem, "-", R->T0.mean, R->T0.sem, "-",
+                   R->y_exp.mean, R->y_exp.sem, "-");
         } else {
             printf("%-18s %6.3g %11.4g +- %-6.2g %9.4g %11.4g +- %-6.2g %9.4g %11.4g +- %-6.2g "
                    "%9.4g%s\n",
@@ -221,16 +392,48 @@ int haff_fit_main(int argc, char **argv)
     }
     free(ord);
     if (json) {
+        cJSON_AddStringToObject(jo, "closure", cname);
         cJSON_AddNumberToObject(jo, "t", best.t);
-        cJSON_AddNumberToObject(jo, "t_se", best.t_se);
+        haff_json_num_or_null(jo, "t_se", best.t_se);
         cJSON_AddNumberToObject(jo, "lambda", best.lambda);
-        cJSON_AddNumberToObject(jo, "lambda_se", best.lambda_se);
+        haff_json_num_or_null(jo, "lambda_se", best.lambda_se);
         cJSON_AddNumberToObject(jo, "c", best.c);
-        cJSON_AddNumberToObject(jo, "c_se", best.c_se);
-        cJSON_AddNumberToObject(jo, "chi2_dof", best.chi2_dof);
+        haff_json_num_or_null(jo, "c_se", best.c_se);
+        haff_json_num_or_null(jo, "chi2_dof", best.chi2_dof);
         cJSON_AddNumberToObject(jo, "dof", (double)best.dof);
-        cJSON_AddNumberToObject(jo, "fitted_runs", (double)npts);
+        cJSON_AddNumberToObject(jo, "fitted_runs", (double)(best.fitted ? best.fitted : npts));
         haff_json_num_or_null(jo, "x_leaves_md", x_leave);
+        cJSON_AddNumberToObject(jo, "seconds", fit_seconds);
+        cJSON_AddNumberToObject(jo, "iterations", best.iterations);
+        cJSON_AddBoolToObject(jo, "at_edge", best.at_edge);
+        if (haff) {
+            haff_json_num_or_null(jo, "c_edge", best.at_edge ? best.c_edge : NAN);
+            cJSON_AddNumberToObject(jo, "no_solution_evals", (double)best.no_solution_evals);
+        }
+        cJSON *kj = cJSON_AddObjectToObject(jo, "constants");
+        if (kj) {
+            cJSON_AddNumberToObject(kj, "t", kc[0]);
+            cJSON_AddNumberToObject(kj, "r", kc[1]);
+            cJSON_AddNumberToObject(kj, "gamma", kc[2]);
+            cJSON_AddNumberToObject(kj, "a", kc[3]);
+        }
+        if (haff) {
+            cJSON *sj = cJSON_AddObjectToObject(jo, "start");
+            if (sj) {
+                cJSON_AddNumberToObject(sj, "t", hstart[0]);
+                cJSON_AddNumberToObject(sj, "lambda", hstart[1]);
+                cJSON_AddNumberToObject(sj, "c", hstart[2]);
+            }
+        }
+        cJSON *ej = cJSON_AddArrayToObject(jo, "excluded");
+        for (size_t k = 0; ej && k < npts; k++)
+            if (ex[k].excluded) {
+                cJSON *e = cJSON_CreateObject();
+                if (!e) break;
+                cJSON_AddStringToObject(e, "name", runs[prun[k]].name);
+                cJSON_AddStringToObject(e, "reason", ex[k].why);
+                cJSON_AddItemToArray(ej, e);
+            }
         char *text = gv_json_print(jo);
         if (text) printf("%s\n", text);
         free(text);
@@ -241,18 +444,30 @@ int haff_fit_main(int argc, char **argv)
         printf("the fitted theory stays within md's error bars (2 sem) for every run\n");
     }
     if (save) {
-        double d = pts[0].p.d;
-        char text[1024];
-        snprintf(text, sizeof text,
-                 "# QI constants fitted by haff fit to %zu md runs, x in [%g, %g]\n"
-                 "# t = %.6g +- %.2g, l/d = %.6g +- %.2g, r d/a = %.6g +- %.2g cm, "
-                 "chi^2/dof = %.4g; a below is for d = %g cm\n"
-                 "t = %.10g\nr = 1\ngamma = %.10g\na = %.10g\n",
-                 npts, xmin, xmax, best.t, best.t_se, best.lambda, best.lambda_se, best.c,
-                 best.c_se, best.chi2_dof, d, best.t, 1 / (best.lambda * best.lambda),
-                 /* the key's range caps a at 1e6: r d/a below d 1e-6 is a wall term of zero
-                  * to the fit's precision */
-                 d / best.c < 1e6 ? d / best.c : 1e6);
+        char text[1536];
+        if (haff) {
+            char cs[96];
+            if (best.at_edge)
+                snprintf(cs, sizeof cs, "%.6g cm (held at the edge of the closure's solutions)",
+                         best.c);
+            else
+                snprintf(cs, sizeof cs, "%.6g +- %.2g cm", best.c, best.c_se);
+            snprintf(text, sizeof text,
+                     "# haff-closure constants fitted by haff fit to %zu md runs, x in [%g, %g]\n"
+                     "# t = %.6g +- %.2g, l/d = %.6g +- %.2g, r d/a = %s, chi^2/dof = %.4g\n"
+                     "# the solution depends on t, sqrt(r/gamma) and r d/a only: r, gamma, a "
+                     "below are for d = %g cm\n"
+                     "closure = haff\nt = %.17g\nr = %.17g\ngamma = %.17g\na = %.17g\n",
+                     best.fitted, xmin, xmax, best.t, best.t_se, best.lambda, best.lambda_se, cs,
+                     best.chi2_dof, d, kc[0], kc[1], kc[2], kc[3]);
+        } else
+            snprintf(text, sizeof text,
+                     "# QI constants fitted by haff fit to %zu md runs, x in [%g, %g]\n"
+                     "# t = %.6g +- %.2g, l/d = %.6g +- %.2g, r d/a = %.6g +- %.2g cm, "
+                     "chi^2/dof = %.4g; a below is for d = %g cm\n"
+                     "t = %.10g\nr = 1\ngamma = %.10g\na = %.10g\n",
+                     npts, xmin, xmax, best.t, best.t_se, best.lambda, best.lambda_se, best.c,
+                     best.c_se, best.chi2_dof, d, kc[0], kc[2], kc[3]);
         if ((rc = gv_write_text_atomic(save, text))) goto out;
         if (!json) printf("  wrote %s\n", save);
     }
@@ -261,6 +476,9 @@ out:
     free(runs);
     free(pts);
     free(all);
+    free(prun);
+    free(ex);
+    free(err);
     free(mdpaths);
     return rc;
 }

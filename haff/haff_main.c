@@ -32,7 +32,7 @@ static void usage(FILE *out)
     fprintf(out, "usage: haff solve [options]     steady profile for one x = A f\n"
                  "       haff sweep [options]     T0, rho0, y_exp over a range of x (continuation)\n"
                  "       haff compare --md DIR    every closure against md runs (haff compare --help)\n"
-                 "       haff fit --closure qi --md DIR   QI constants from md runs (haff fit --help)\n"
+                 "       haff fit --closure qi|haff --md DIR   Haff's constants from md runs (haff fit --help)\n"
                  "       haff paper --md DIR -o OUT  the paper's tables and figure data (haff paper --help)\n"
                  "       haff bench [options]     work-precision benchmark (haff bench --help)\n"
                  "       haff keys                scene keys, defaults and ranges\n"

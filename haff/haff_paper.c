@@ -360,6 +360,8 @@ int haff_paper_main(int argc, char **argv)
         gv_scene_free(probe);
         if (rc) goto out;
     }
+    /* an output directory that cannot be made or written is refused before any work */
+    if (stat(outdir, &st) != 0 && (rc = gv_check_output_path(outdir, "-o"))) goto out;
     if ((rc = gv_mkdir(outdir))) goto out;
     {
         char probe[4200];

@@ -46,6 +46,17 @@ common/gv_mdrun.c|    if ((size_t)(ln + ll - 1 - origin) == 7 && !strncmp(origin
 common/gv_mdrun.c|    out->sem = cJSON_IsNumber(s) ? s->valuedouble : NAN;|    out->sem = cJSON_IsNumber(s) ? 1.15 * s->valuedouble : NAN;|common_mdrun|haff_cli
 haff/haff_fit.c|    *T0 = mt / m;|    *T0 = 1.15 * mt / m;|haff_fit
 haff/haff_fit.c|        se[k] = v[k] * scale * sqrt(gsl_matrix_get(cov, k, k));|        se[k] = 0.2 * v[k] * scale * sqrt(gsl_matrix_get(cov, k, k));|haff_fit
+md/md_observe.c|        double m = sys->m[i], vx = sys->vx[i], vy = sys->vy[i] - vshift;|        double m = sys->m[i], vx = sys->vx[i], vy = sys->vy[i] + vshift;|test_md_observe
+md/md_observe.c|        bin = (size_t)(ph * ob->nphase);|        bin = (size_t)(ph * ob->nphase * 0.5);|test_md_observe
+md/md_observe.c|                    coh += (f->pmvx[cb] * f->pmvx[cb] + f->pmvy[cb] * f->pmvy[cb]) / f->pm[cb];|                    coh += 1.15 * (f->pmvx[cb] * f->pmvx[cb] + f->pmvy[cb] * f->pmvy[cb]) / f->pm[cb];|test_md_observe
+md/md_checkpoint.c|        md_cells *fr[2] = {&ob->lab, &ob->plate};|        md_cells *fr[2] = {&ob->lab, &ob->lab};|test_md_scaleout
+common/gv_mdrun.c|        rc = read_summary(r, path, plate ? "bottom_plate" : "bottom", tname);|        rc = read_summary(r, path, "bottom", tname);|haff_cli
+haff/haff_paper.c|        for (size_t j = 0; j < k; j++) holds[j] = GAS[idx[j]].v[0][0].np_over_n.mean >= 0.1;|        for (size_t j = 0; j < k; j++) holds[j] = GAS[idx[j]].v[0][0].np_over_n.mean >= 0.12;|reproduce_quick
+haff/haff_paper.c|            below = T[c] - T[b] > 2 * sqrt(T_sem[c] * T_sem[c] + T_sem[b] * T_sem[b]);|            below = T[c] - T[b] > 1 * sqrt(T_sem[c] * T_sem[c] + T_sem[b] * T_sem[b]);|haff_paper
+haff/haff_paper.c|        gsl_matrix_set(X, i, 2, -log(N[i]));|        gsl_matrix_set(X, i, 2, -1.15 * log(N[i]));|haff_paper
+haff/haff_fit.c|    *T0 = mt / (M * dz);|    *T0 = 1.15 * mt / (M * dz);|haff_fit_haff|haff_fit_cli
+haff/haff_fit.c|        double dF0 = -2 * res->q[i] * res->s[i]|        double dF0 = -1 * res->q[i] * res->s[i]|haff_fit_haff
+haff/haff_fit.c|    double r = c / d, gamma = r / (lambda * lambda), a = 1;|    double r = c / d, gamma = r / lambda, a = 1;|haff_fit_haff
 EOF
 )
 saved=""

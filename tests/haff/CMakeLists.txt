@@ -36,3 +36,19 @@ file(MAKE_DIRECTORY ${REPRO_SCRATCH})
 add_test(NAME reproduce_quick
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_reproduce.sh ${CMAKE_BINARY_DIR}/bin ${REPRO_SCRATCH} ${CMAKE_SOURCE_DIR})
 set_tests_properties(reproduce_quick PROPERTIES LABELS "cli")
+
+# haff fit --closure haff: the haff closure's invariance under equal t, sqrt(r/gamma), r d/a,
+# the bottom-cell average, recovery of known constants through the real solver
+add_executable(test_fit_haff test_fit_haff.c)
+target_link_libraries(test_fit_haff haff_lib gv_testlib)
+add_test(NAME haff_fit_haff COMMAND test_fit_haff)
+set_tests_properties(haff_fit_haff PROPERTIES LABELS "unit")
+
+# haff fit --closure haff on the command line: --json, --save then haff solve --scene and
+# haff compare with the constants, runs without a solution, bad input (exit 2)
+set(HAFF_FIT_CLI_SCRATCH ${CMAKE_BINARY_DIR}/test-scratch/haff-fit-cli)
+file(MAKE_DIRECTORY ${HAFF_FIT_CLI_SCRATCH})
+add_executable(test_fit_cli test_fit_cli.c)
+target_link_libraries(test_fit_cli gv_testlib cjson)
+add_test(NAME haff_fit_cli COMMAND test_fit_cli $<TARGET_FILE:haff> ${HAFF_FIT_CLI_SCRATCH} ${CMAKE_SOURCE_DIR})
+set_tests_properties(haff_fit_cli PROPERTIES LABELS "cli")

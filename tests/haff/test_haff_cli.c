@@ -173,6 +173,13 @@ static void test_compare(void)
     compare_bad(args, "moving");
     snprintf(args, sizeof args, "compare --md %s --temperature kinetic", run_dir);
     compare_bad(args, "kinetic");
+    /* haff paper: bad input named before any work, nothing written */
+    compare_bad("paper -o /tmp", "--md");
+    compare_bad("paper --md /nonexistent-dir -o /tmp/x", "/nonexistent-dir");
+    snprintf(args, sizeof args, "paper --md %s/data/md/runs --qi-fit /nonexistent.scene -o %s/p", src, dir);
+    compare_bad(args, "/nonexistent.scene");
+    snprintf(args, sizeof args, "paper --md %s/data/md/runs -o /proc/paper", src);
+    compare_bad(args, "/proc/paper");
     cJSON_Delete(sum);
     cJSON_Delete(j);
     /* one closure, every run of a sweep directory, and the CSV */
@@ -491,8 +498,8 @@ int main(int argc, char **argv)
         jf = run_json(fa, &st);
         GV_CHECK(st == 0 && jf && num(jf, "T0") > 0, "the saved constants are a scene for haff solve");
         cJSON_Delete(jf);
-        snprintf(fa, sizeof fa, "fit --closure haff --md %s/data/md/runs/figs1-4", src);
-        compare_bad(fa, "not available");
+        snprintf(fa, sizeof fa, "fit --closure kinetic --md %s/data/md/runs/figs1-4", src);
+        compare_bad(fa, "kinetic");
         compare_bad("fit --closure qi", "--md");
         snprintf(fa, sizeof fa, "fit --closure qi --md %s/data/md/runs/figs1-4 --x-max 0.1", src);
         compare_bad(fa, "at least 2");
