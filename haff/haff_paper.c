@@ -172,12 +172,14 @@ int haff_paper_has_tmax(const double *y_lo, const double *rho, const double *T,
     double rmax = 0;
     for (size_t c = 0; c < n; c++)
         if (rho[c] > rmax) rmax = rho[c];
-    size_t w[4096], m = 0;
-    for (size_t c = 0; c < n && m < 4096; c++)
+    size_t *w = malloc((n ? n : 1) * sizeof *w), m = 0;
+    if (!w) return -1;
+    for (size_t c = 0; c < n; c++)
         if (y_lo[c] >= cell_h * (1 - 1e-9) && rho[c] >= 0.1 * rmax && isfinite(T[c]) &&
             isfinite(T_sem[c]))
             w[m++] = c;
-    for (size_t k = 1; k + 1 < m; k++) {
+    int found = 0;
+    for (size_t k = 1; k + 1 < m && !found; k++) {
         size_t c = w[k];
         int below = 0, above = 0;
         for (size_t j = 0; j < k && !below; j++) {
@@ -188,9 +190,10 @@ int haff_paper_has_tmax(const double *y_lo, const double *rho, const double *T,
             size_t b = w[j];
             above = T[c] - T[b] > 2 * sqrt(T_sem[c] * T_sem[c] + T_sem[b] * T_sem[b]);
         }
-        if (below && above) return 1;
+        found = below && above;
     }
-    return 0;
+    free(w);
+    return found;
 }
 
 /* See haff_paper.h. */
@@ -566,6 +569,7 @@ int haff_paper_main(int argc, char **argv)
                 const gv_mdrun *P = &F14[idx[j]].v[0][0];
                 holds[j] = haff_paper_has_tmax(P->y_lo, P->rho, def ? P->T : P->Ts,
                                                def ? P->T_sem : P->Ts_sem, P->ncell, P->cell_h);
+                if (holds[j] < 0) rc = GV_FAIL(GV_ENOMEM, "out of memory");
                 fprintf(otm.f, "%s,%g,%g,%g,%s,%d\n", P->name, freqs[fi], F14[idx[j]].x,
                         F14[idx[j]].A, def ? "pooled" : "snapshot", holds[j]);
             }
@@ -588,6 +592,11 @@ int haff_paper_main(int argc, char **argv)
         csv(o.f, paper_t0_peak_x / freqs[fi]);
         csv(o.f, paper_t0_peak_x / freqs[fi]);
         fputc('\n', o.f);
+    }
+    if (rc) {
+        gv_afile_abort(o.af);
+        gv_afile_abort(otm.af);
+        goto out2;
     }
     rc = out_close(&o);
     {

@@ -8,7 +8,7 @@
 int haff_paper_main(int argc, char **argv);
 
 /* Does T(y) on md's cells (y_lo, rho, T, T_sem; n cells of height cell_h) have a local maximum
- * in the bed (definition at the top of haff_paper.c)? 1 or 0. */
+ * in the bed (definition at the top of haff_paper.c)? 1 or 0; -1 when out of memory. */
 int haff_paper_has_tmax(const double *y_lo, const double *rho, const double *T,
                         const double *T_sem, size_t n, double cell_h);
 
