@@ -611,11 +611,7 @@ static void test_relax_zero_protocol(void)
     GV_CHECK(r.relax_steps >= 2000 || !r.relax_settled,
              "relax_steps = 0: settled only after two chunks of relaxation");
     GV_CHECK(r.relax_steps > 0, "relax_steps = 0: the settling chunks are run");
-    free(r.rho);
-    free(r.vx);
-    free(r.vy);
-    free(r.T);
-    free(r.T_snap);
+    md_run_result_free(&r);
 }
 
 /* Parameter validation of the combinations. */
