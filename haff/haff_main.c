@@ -259,6 +259,50 @@ static int parse_args(int argc, char **argv, gv_scene *sc, cli_opts *o, int swee
     return GV_OK;
 }
 
+/* The arguments of `haff solve` parsed into sc and *o and validated: everything cmd_solve
+ * checks before any work (the request: closure, model, method, with --closure auto starting
+ * at qi; the output paths, which gv_check_output_path probes). *help set: --help, nothing
+ * else done. Used by cmd_solve and tests/fuzz/fuzz_argv_haff.c. */
+static int solve_parse(int argc, char **argv, gv_scene *sc, cli_opts *o, int *help,
+                       int *auto_closure, haff_request *rq)
+{
+    int rc;
+    if ((rc = parse_args(argc, argv, sc, o, 0, help)) || *help) return rc;
+    /* --closure auto: the cheapest closure whose validity check passes. QI first (closed
+     * form or one small BVP); if its own test fails (s/d above `threshold` at the plate or
+     * below half the pile), the kinetic closure, which has no such limit. */
+    *auto_closure = !strcmp(gv_scene_str(sc, "closure"), "auto");
+    if (*auto_closure && (rc = gv_scene_set(sc, "closure", "qi", "--closure auto"))) return rc;
+    if ((rc = haff_request_from_scene(sc, rq))) return rc;
+    /* outputs that cannot be written are refused before any work (exit 2) */
+    if (o->csv_path && (rc = gv_check_output_path(o->csv_path, "-o"))) return rc;
+    if (o->summary_path && (rc = gv_check_output_path(o->summary_path, "--summary"))) return rc;
+    return GV_OK;
+}
+
+/* The arguments of `haff sweep` parsed into sc and *o (its defaults first) and validated:
+ * everything cmd_sweep checks before the solver is set up (the range of x, the request at
+ * the first x). *help set: --help, nothing else done. Used by cmd_sweep and
+ * tests/fuzz/fuzz_argv_haff.c. */
+static int sweep_parse(int argc, char **argv, gv_scene *sc, cli_opts *o, int *help,
+                       haff_request *rq)
+{
+    memset(o, 0, sizeof *o);
+    o->n = 60;
+    o->log_spacing = 1;
+    o->x_from = o->x_to = NAN;
+    int rc;
+    if ((rc = parse_args(argc, argv, sc, o, 1, help)) || *help) return rc;
+    if (!isfinite(o->x_from) || !isfinite(o->x_to))
+        return GV_FAIL(GV_EINVAL, "haff sweep needs --x-from and --x-to");
+    if (o->log_spacing && !(o->x_from > 0 && o->x_to > 0))
+        return GV_FAIL(GV_EINVAL, "--spacing log needs --x-from and --x-to > 0 (got %g, %g)",
+                       o->x_from, o->x_to);
+    if ((rc = haff_request_from_scene(sc, rq))) return rc;
+    rq->model.x = o->x_from;
+    return GV_OK;
+}
+
 /* The model's derived quantities, for the summary. */
 static cJSON *model_json(const haff_request *rq)
 {
@@ -440,28 +484,19 @@ static void print_human(const haff_request *rq, const haff_result *r, const gv_s
 static int cmd_solve(int argc, char **argv)
 {
     cli_opts o = {0};
-    int help = 0, rc;
+    int help = 0, auto_closure = 0, rc;
     haff_request rq;
     haff_result res = {0};
     cJSON *json = NULL;
     char *text = NULL;
     gv_scene *sc = gv_scene_alloc_all();
     if (!sc) return gv_report(stderr, "haff", GV_ENOMEM);
-    if ((rc = parse_args(argc, argv, sc, &o, 0, &help))) goto out;
+    if ((rc = solve_parse(argc, argv, sc, &o, &help, &auto_closure, &rq))) goto out;
     if (help) {
         solve_help();
         goto out;
     }
-    /* --closure auto: the cheapest closure whose validity check passes. QI first (closed
-     * form or one small BVP); if its own test fails (s/d above `threshold` at the plate or
-     * below half the pile), the kinetic closure, which has no such limit. */
-    int auto_closure = !strcmp(gv_scene_str(sc, "closure"), "auto");
     char reason[400] = "";
-    if (auto_closure && (rc = gv_scene_set(sc, "closure", "qi", "--closure auto"))) goto out;
-    if ((rc = haff_request_from_scene(sc, &rq))) goto out;
-    /* outputs that cannot be written are refused before any work (exit 2) */
-    if (o.csv_path && (rc = gv_check_output_path(o.csv_path, "-o"))) goto out;
-    if (o.summary_path && (rc = gv_check_output_path(o.summary_path, "--summary"))) goto out;
     if ((rc = haff_solve(&rq, &res))) goto out;
     if (auto_closure) {
         if (res.valid) {
@@ -520,32 +555,18 @@ out:
 /* `haff sweep`: continuation over x; returns the exit status. */
 static int cmd_sweep(int argc, char **argv)
 {
-    cli_opts o = {0};
-    o.n = 60;
-    o.log_spacing = 1;
-    o.x_from = o.x_to = NAN;
+    cli_opts o;
     int help = 0, rc, all_converged = 1;
     haff_request rq;
     haff_solver *solver = NULL;
     cJSON *json = NULL, *points = NULL;
     gv_scene *sc = gv_scene_alloc_all();
     if (!sc) return gv_report(stderr, "haff", GV_ENOMEM);
-    if ((rc = parse_args(argc, argv, sc, &o, 1, &help))) goto out;
+    if ((rc = sweep_parse(argc, argv, sc, &o, &help, &rq))) goto out;
     if (help) {
         sweep_help();
         goto out;
     }
-    if (!isfinite(o.x_from) || !isfinite(o.x_to)) {
-        rc = GV_FAIL(GV_EINVAL, "haff sweep needs --x-from and --x-to");
-        goto out;
-    }
-    if (o.log_spacing && !(o.x_from > 0 && o.x_to > 0)) {
-        rc = GV_FAIL(GV_EINVAL, "--spacing log needs --x-from and --x-to > 0 (got %g, %g)",
-                     o.x_from, o.x_to);
-        goto out;
-    }
-    if ((rc = haff_request_from_scene(sc, &rq))) goto out;
-    rq.model.x = o.x_from;
     if (!(solver = haff_solver_new(&rq, &rc))) goto out;
     if (o.json) {
         json = cJSON_CreateObject();

@@ -193,7 +193,11 @@ static int check_outdir(const char *dir)
     snprintf(d, sizeof d, "%s", dir);
     while (len > 1 && d[len - 1] == '/') d[--len] = '\0';
     struct stat st;
-    if (stat(d, &st) != 0) return gv_check_output_path(d, "-o");
+    if (stat(d, &st) != 0) {
+        /* a name over the file system's limit (NAME_MAX) mkdir refuses too, after the run */
+        if (errno == ENAMETOOLONG) return GV_FAIL(GV_EINVAL, "-o %s: %s", dir, strerror(errno));
+        return gv_check_output_path(d, "-o");
+    }
     if (!S_ISDIR(st.st_mode))
         return GV_FAIL(GV_EINVAL, "-o %s: exists and is not a directory", dir);
     static const char *const names[4] = {"fields.csv", "fields_plate.csv", "summary.csv",
@@ -216,23 +220,35 @@ static int parse_jobs(const char *v, int *jobs)
     return rc;
 }
 
-/* `md run` and `md run --resume DIR`. */
-static int cmd_run(int argc, char **argv)
+/* The arguments of `md run`, parsed and validated by md_run_parse. */
+typedef struct {
+    int help;     /* --help or -h: print usage_run, nothing else */
+    int complete; /* --resume DIR of a complete run (noted on stderr): nothing to do */
+    int json, quiet, jobs;
+    const char *outdir, *resume_dir;
+    gv_scene *sc; /* the scene with the --set values applied (the caller frees it) */
+    md_params p;  /* its parameters, validated */
+} md_run_args;
+
+/* Parse and validate the arguments of `md run` (argv[1] is "run") into *o: everything
+ * cmd_run checks before any work (the options, the scene file or the embedded default scene
+ * with --set applied, its parameters, the environment's test hook, the output directory and
+ * an unfinished run's checkpoint in it). Reads files and writes none (gv_check_output_path's
+ * probe file apart); on failure o->sc is NULL. Used by cmd_run and tests/fuzz/fuzz_argv_md.c. */
+static int md_run_parse(int argc, char **argv, md_run_args *o)
 {
     size_t nkeys;
     const gv_key *keys = md_scene_keys(&nkeys);
     gv_scene *sc = NULL;
-    md_point *pt = NULL;
     int rc = GV_OK;
-    const char *scene_path = NULL, *outdir = "out", *resume_dir = NULL;
-    int json = 0, quiet = 0, jobs = 0, have_o = 0, have_set = 0;
+    const char *scene_path = NULL;
+    int have_o = 0, have_set = 0;
     char resume_scene[4200];
+    memset(o, 0, sizeof *o);
+    o->outdir = "out";
     for (int i = 2; i < argc; i++) {
         if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
-            sc = gv_scene_alloc(keys, nkeys);
-            if (!sc) return GV_ENOMEM;
-            usage_run(stdout, sc);
-            gv_scene_free(sc);
+            o->help = 1;
             return GV_OK;
         }
     }
@@ -240,9 +256,9 @@ static int cmd_run(int argc, char **argv)
     for (int i = 2; i < argc && !rc; i++) {
         const char *a = argv[i];
         if (!strcmp(a, "--json")) {
-            json = 1;
+            o->json = 1;
         } else if (!strcmp(a, "--quiet")) {
-            quiet = 1;
+            o->quiet = 1;
         } else if (!strcmp(a, "-o") || !strcmp(a, "--resume") || !strcmp(a, "--jobs") ||
                    !strcmp(a, "--set")) {
             if (i + 1 >= argc) {
@@ -251,12 +267,12 @@ static int cmd_run(int argc, char **argv)
             }
             const char *v = argv[++i];
             if (!strcmp(a, "-o")) {
-                outdir = v;
+                o->outdir = v;
                 have_o = 1;
             } else if (!strcmp(a, "--resume")) {
-                resume_dir = v;
+                o->resume_dir = v;
             } else if (!strcmp(a, "--jobs")) {
-                rc = parse_jobs(v, &jobs);
+                rc = parse_jobs(v, &o->jobs);
             } else {
                 have_set = 1;
             }
@@ -271,6 +287,7 @@ static int cmd_run(int argc, char **argv)
         }
     }
     if (rc) return rc;
+    const char *resume_dir = o->resume_dir;
     if (resume_dir) {
         if (scene_path || have_o || have_set)
             return GV_FAIL(GV_EINVAL, "--resume DIR takes the scene and the output directory "
@@ -287,13 +304,14 @@ static int cmd_run(int argc, char **argv)
                 fprintf(stderr, "md: %s: the run is complete (summary.json, no checkpoint): "
                                 "nothing to resume\n",
                         resume_dir);
+                o->complete = 1;
                 return GV_OK;
             }
             return GV_FAIL(GV_EINVAL, "--resume %s: no checkpoint there (%s: %s)", resume_dir,
                            resume_scene, strerror(errno));
         }
         scene_path = resume_scene;
-        outdir = resume_dir;
+        o->outdir = resume_dir;
     }
     sc = gv_scene_alloc(keys, nkeys);
     if (!sc) return GV_ENOMEM;
@@ -318,22 +336,18 @@ static int cmd_run(int argc, char **argv)
      * scene's x; both in one scene file is a contradiction (md_params_from_scene) */
     if (!rc && set_x) rc = gv_scene_reset(sc, "A");
     if (!rc && set_a && gv_scene_has(sc, "x")) rc = gv_scene_unset(sc, "x");
-    if (rc) goto done;
+    if (rc) goto fail;
     if (gv_scene_warnings(sc)) gv_print_warnings(stderr, "md", gv_scene_warnings(sc));
-    pt = calloc(1, sizeof *pt);
-    if (!pt) {
-        rc = GV_FAIL(GV_ENOMEM, "out of memory");
-        goto done;
-    }
-    rc = md_params_from_scene(sc, &pt->p);
-    if (rc) goto done;
+    rc = md_params_from_scene(sc, &o->p);
+    if (rc) goto fail;
     {
         md_run_control probe;
         rc = md_run_control_env(&probe); /* a malformed test hook is bad input, up front */
-        if (rc) goto done;
+        if (rc) goto fail;
     }
+    const char *outdir = o->outdir;
     rc = check_outdir(outdir);
-    if (rc) goto done;
+    if (rc) goto fail;
     if (!resume_dir) {
         /* hours of an unfinished run are not thrown away by a repeated command */
         char ck[4200];
@@ -344,9 +358,41 @@ static int cmd_run(int argc, char **argv)
                          "-o %s holds the checkpoint of an unfinished run: continue it with "
                          "md run --resume %s, or remove %s to start over",
                          outdir, outdir, ck);
-            goto done;
+            goto fail;
         }
     }
+    o->sc = sc;
+    return GV_OK;
+fail:
+    gv_scene_free(sc);
+    return rc;
+}
+
+/* `md run` and `md run --resume DIR`. */
+static int cmd_run(int argc, char **argv)
+{
+    md_run_args a;
+    md_point *pt = NULL;
+    int rc = md_run_parse(argc, argv, &a);
+    if (rc || a.complete) return rc;
+    if (a.help) {
+        size_t nkeys;
+        const gv_key *keys = md_scene_keys(&nkeys);
+        gv_scene *ksc = gv_scene_alloc(keys, nkeys);
+        if (!ksc) return GV_ENOMEM;
+        usage_run(stdout, ksc);
+        gv_scene_free(ksc);
+        return GV_OK;
+    }
+    gv_scene *sc = a.sc;
+    const char *outdir = a.outdir, *resume_dir = a.resume_dir;
+    int json = a.json, quiet = a.quiet, jobs = a.jobs;
+    pt = calloc(1, sizeof *pt);
+    if (!pt) {
+        rc = GV_FAIL(GV_ENOMEM, "out of memory");
+        goto done;
+    }
+    pt->p = a.p;
     pt->dir = strdup(outdir);
     pt->name = strdup(outdir);
     pt->scene = sc;
@@ -683,18 +729,35 @@ static long bench_steps(long pst, long n)
     return pst / n > 10 ? pst / n : 10;
 }
 
-/* `md bench`. */
-static int cmd_bench(int argc, char **argv)
+/* The default cases of `md bench`: N and W. */
+static const long bench_cn[3] = {50, 1000, 5000};
+static const double bench_cw[3] = {1, 20, 100};
+
+/* The arguments of `md bench`, parsed and validated by md_bench_parse. */
+typedef struct {
+    int help; /* --help or -h: print usage_bench, nothing else */
+    long repeats, pst, relax, n, threads;
+    int ckpt;
+    double width;
+    const md_integrator_type *only;
+    md_params base; /* what every case starts from (--skin) */
+} md_bench_args;
+
+/* Parse and validate the arguments of `md bench` (argv[1] is "bench") into *o: the options
+ * and every case it would run (before any is run). Used by cmd_bench and
+ * tests/fuzz/fuzz_argv_md.c. */
+static int md_bench_parse(int argc, char **argv, md_bench_args *o)
 {
     long repeats = 5, pst = 20000000, relax = 40000, n = 0, threads = 1;
     int ckpt = 0;
     double width = 0, skin = 0;
     const md_integrator_type *only = NULL;
     int rc = GV_OK;
+    memset(o, 0, sizeof *o);
     for (int i = 2; i < argc && !rc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-            usage_bench(stdout);
+            o->help = 1;
             return GV_OK;
         } else if (!strcmp(a, "--repeats")) {
             rc = parse_long(a, v, 1, 1000, &repeats);
@@ -742,12 +805,10 @@ static int cmd_bench(int argc, char **argv)
     if (skin > 0) base.skin = skin;
     /* Every case is validated before any is run, and a rejection names the options (the
      * message of md_params_validate names scene keys such as W, which bench sets from them). */
-    static const long cn[3] = {50, 1000, 5000};
-    static const double cw[3] = {1, 20, 100};
     for (int c = 0; c < (n > 0 ? 1 : 3); c++) {
         md_params q = base;
-        q.n = n > 0 ? n : cn[c];
-        q.width = n > 0 ? width : cw[c];
+        q.n = n > 0 ? n : bench_cn[c];
+        q.width = n > 0 ? width : bench_cw[c];
         if (md_params_validate(&q)) {
             char why[1024];
             snprintf(why, sizeof why, "%s", gv_errmsg());
@@ -755,6 +816,35 @@ static int cmd_bench(int argc, char **argv)
                            q.n, q.width, why);
         }
     }
+    o->repeats = repeats;
+    o->pst = pst;
+    o->relax = relax;
+    o->n = n;
+    o->threads = threads;
+    o->ckpt = ckpt;
+    o->width = width;
+    o->only = only;
+    o->base = base;
+    return GV_OK;
+}
+
+/* `md bench`. */
+static int cmd_bench(int argc, char **argv)
+{
+    md_bench_args a;
+    int rc = md_bench_parse(argc, argv, &a);
+    if (rc) return rc;
+    if (a.help) {
+        usage_bench(stdout);
+        return GV_OK;
+    }
+    long repeats = a.repeats, pst = a.pst, relax = a.relax, n = a.n, threads = a.threads;
+    int ckpt = a.ckpt;
+    double width = a.width;
+    const md_integrator_type *only = a.only;
+    md_params base = a.base;
+    const long *cn = bench_cn;
+    const double *cw = bench_cw;
     if (n > 0) {
         const md_integrator_type *list[2] = {only ? only : &md_integrator_gear,
                                              only ? NULL : &md_integrator_verlet};

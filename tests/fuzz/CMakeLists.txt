@@ -26,3 +26,31 @@ foreach(t sweep mdrun)
                    -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/${t}-)
   set_tests_properties(fuzz_${t} PROPERTIES LABELS "fuzz" TIMEOUT 7200)
 endforeach()
+
+# command lines: md's (md/md_main.c) and haff's (haff/haff_main.c, and the option parsing of
+# haff/haff_bench.c, haff_compare.c, haff_fit_cli.c and haff_paper.c). The targets compile the programs'
+# sources in (fuzz_argv_*.c, with main renamed and stand-ins for the first step of work);
+# an input is the arguments, one per line or NUL-separated.
+set(FUZZ_HAFF_SCENE_C ${CMAKE_CURRENT_BINARY_DIR}/haff_default_scene.c)
+add_custom_command(OUTPUT ${FUZZ_HAFF_SCENE_C}
+  COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_SOURCE_DIR}/data/haff/qi_default.scene
+          -DOUT=${FUZZ_HAFF_SCENE_C} -DNAME=haff_default_scene -P ${CMAKE_SOURCE_DIR}/common/embed.cmake
+  DEPENDS ${CMAKE_SOURCE_DIR}/data/haff/qi_default.scene ${CMAKE_SOURCE_DIR}/common/embed.cmake)
+add_executable(fuzz_argv_md fuzz_argv_md.c fuzz_argv_util.c)
+target_link_libraries(fuzz_argv_md PRIVATE gv_md)
+add_executable(fuzz_argv_haff fuzz_argv_haff.c fuzz_argv_haff_bench.c fuzz_argv_haff_compare.c
+               fuzz_argv_haff_fit.c fuzz_argv_haff_paper.c fuzz_argv_util.c ${FUZZ_HAFF_SCENE_C})
+target_link_libraries(fuzz_argv_haff PRIVATE haff_lib)
+target_compile_definitions(fuzz_argv_haff PRIVATE
+  HAFF_SCIPY_SCRIPT="${CMAKE_SOURCE_DIR}/haff/bench_scipy.py")
+foreach(t argv_md argv_haff)
+  target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
+  file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/corpus_${t})
+  # -close_fd_mask=3: the programs' help and messages (libFuzzer's own output stays)
+  add_test(NAME fuzz_${t}
+           COMMAND fuzz_${t} ${CMAKE_CURRENT_BINARY_DIR}/corpus_${t} ${CMAKE_CURRENT_SOURCE_DIR}/corpus_${t}
+                   -max_total_time=${GV_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=2048
+                   -max_len=8192 -close_fd_mask=3 -dict=${CMAKE_CURRENT_SOURCE_DIR}/${t}.dict
+                   -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/${t}-)
+  set_tests_properties(fuzz_${t} PROPERTIES LABELS "fuzz" TIMEOUT 7200)
+endforeach()
