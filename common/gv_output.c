@@ -164,10 +164,12 @@ int gv_check_output_path(const char *path, const char *what)
         *slash = '\0';
     if (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode))
         return GV_FAIL(GV_EINVAL, "%s %s: directory '%s' does not exist", what, path, dir);
-    /* the same kind of file the atomic writer will create there, made and removed now
-     * (access() would not do: root passes it, and /proc refuses new files regardless) */
+    /* the very file the atomic writer will create (gv_afile_open: PATH.tmp.XXXXXX), made and
+     * removed now: access() would not do (root passes it, and /proc refuses new files
+     * regardless), and a probe with a shorter name would pass a final name that leaves no
+     * room for the writer's suffix within the file system's name limit */
     char probe[4200];
-    snprintf(probe, sizeof probe, "%s/.gv-probe-XXXXXX", dir);
+    snprintf(probe, sizeof probe, "%s.tmp.XXXXXX", path);
     int fd = mkstemp(probe);
     if (fd < 0)
         return GV_FAIL(GV_EINVAL, "%s %s: cannot create files in '%s' (%s)", what, path, dir,

@@ -173,6 +173,15 @@ static void test_compare(void)
     compare_bad(args, "moving");
     snprintf(args, sizeof args, "compare --md %s --temperature kinetic", run_dir);
     compare_bad(args, "kinetic");
+    /* a name the file system takes, but not with the atomic writer's ".tmp.XXXXXX" suffix:
+     * refused up front (exit 2), not after the work */
+    {
+        char longname[300];
+        memset(longname, 'b', 246);
+        memcpy(longname + 246, ".csv", 5);
+        snprintf(args, sizeof args, "solve --x 2 -o %s/%s", dir, longname);
+        compare_bad(args, "File name too long");
+    }
     /* haff paper: bad input named before any work, nothing written */
     compare_bad("paper -o /tmp", "--md");
     compare_bad("paper --md /nonexistent-dir -o /tmp/x", "/nonexistent-dir");
