@@ -108,35 +108,45 @@ static int cell_mean(const double *y, const double *phi, const double *T, size_t
 }
 
 /* See haff_compare.h. */
-void haff_compare_solve(const gv_mdrun *run, const char *cname, const char *frag,
-                        const char *frag_path, char **sets, int nsets, haff_theory *th)
+int haff_solve_on_run(const gv_mdrun *run, const char *cname, const char *frag,
+                      const char *frag_path, char **sets, int nsets, const char *out_points,
+                      haff_result *res, double **phi)
 {
-    memset(th, 0, sizeof *th);
-    th->rho0 = th->T0 = th->y_exp = th->dist = NAN;
+    *phi = NULL;
     gv_scene *sc = gv_scene_alloc_all();
-    haff_result res = {0};
     haff_request rq;
     int rc = sc ? GV_OK : GV_ENOMEM;
     if (!rc) rc = gv_mdrun_apply_scene(run, sc);
     if (!rc && frag) rc = gv_scene_load_text(sc, frag, frag_path);
     for (int i = 0; !rc && i < nsets; i++) rc = gv_scene_set_kv(sc, sets[i], "--set");
     if (!rc) rc = gv_scene_set(sc, "closure", cname, "--closure");
-    if (!rc) rc = gv_scene_set(sc, "out_points", "4001", "haff compare");
+    if (!rc) rc = gv_scene_set(sc, "out_points", out_points, "haff compare");
     if (!rc) rc = haff_request_from_scene(sc, &rq);
-    if (!rc) rc = haff_solve(&rq, &res);
-    if (rc) {
+    if (!rc) rc = haff_solve(&rq, res);
+    gv_scene_free(sc);
+    if (rc) return rc;
+    size_t n = res->n;
+    *phi = malloc((n ? n : 1) * sizeof **phi);
+    if (!*phi) return GV_FAIL(GV_ENOMEM, "out of memory");
+    int has_phi = n > 0 && isfinite(res->phi[0]);
+    for (size_t i = 0; i < n; i++)
+        (*phi)[i] = has_phi ? res->phi[i] : rq.model.phi_rest * res->rho[i] / rq.model.rho_rest;
+    return GV_OK;
+}
+
+/* See haff_compare.h. */
+void haff_compare_solve(const gv_mdrun *run, const char *cname, const char *frag,
+                        const char *frag_path, char **sets, int nsets, haff_theory *th)
+{
+    memset(th, 0, sizeof *th);
+    th->rho0 = th->T0 = th->y_exp = th->dist = NAN;
+    haff_result res = {0};
+    double *phi = NULL;
+    if (haff_solve_on_run(run, cname, frag, frag_path, sets, nsets, "4001", &res, &phi)) {
         snprintf(th->err, sizeof th->err, "%s", gv_errmsg());
         goto done;
     }
     size_t n = res.n;
-    double *phi = malloc(n * sizeof *phi);
-    if (!phi) {
-        snprintf(th->err, sizeof th->err, "out of memory");
-        goto done;
-    }
-    int has_phi = n > 0 && isfinite(res.phi[0]);
-    for (size_t i = 0; i < n; i++)
-        phi[i] = has_phi ? res.phi[i] : rq.model.phi_rest * res.rho[i] / rq.model.rho_rest;
     double p0, t0;
     if (cell_mean(res.y, phi, res.T, n, run->bottom_lo, run->bottom_hi, &p0, &t0)) {
         th->rho0 = p0;
@@ -158,15 +168,14 @@ void haff_compare_solve(const gv_mdrun *run, const char *cname, const char *frag
         s2 += d * d;
         k++;
     }
-    free(phi);
     th->ncells = k;
     th->dist = k ? sqrt(s2 / k) : NAN;
     th->valid = res.valid;
     th->converged = res.converged;
     th->ok = 1;
 done:
+    free(phi);
     haff_result_free(&res);
-    gv_scene_free(sc);
 }
 
 static cJSON *ms_json(gv_ms v)

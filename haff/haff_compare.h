@@ -14,6 +14,7 @@ int haff_fit_main(int argc, char **argv);
 #include <cjson/cJSON.h>
 
 #include "gv_mdrun.h"
+#include "haff_solve.h"
 
 /* Read every md run under the given paths (gv_mdrun_find, then gv_mdrun_read) into a malloc'd
  * array. On failure the runs read so far stay in *runs (count *n) for the caller to free. */
@@ -33,6 +34,14 @@ typedef struct {
     double rho0, T0, y_exp, dist;
     int ncells, valid, converged;
 } haff_theory;
+
+/* Solve closure `cname` on the run's scene (then the keys of the scene text `frag`, origin
+ * frag_path, NULL: none; then the nsets "key=value" of sets), sampled on `out_points` points,
+ * into *res, and the area fraction profile into *phi (malloc'd; qi and haff: phi_rest rho /
+ * rho_rest). GV_OK or the error of the scene or the solve (*res to be freed either way). */
+int haff_solve_on_run(const gv_mdrun *run, const char *cname, const char *frag,
+                      const char *frag_path, char **sets, int nsets, const char *out_points,
+                      haff_result *res, double **phi);
 
 /* Solve closure `cname` on the run's scene, then the keys of the scene text `frag` (origin
  * frag_path; NULL: none), then the nsets "key=value" of sets; compare into *th (th->ok = 0

@@ -281,31 +281,21 @@ static int out_close(outf *o)
 static void theory_profile(FILE *f, const prun *r, const char *cname, const char *frag,
                            const char *frag_path)
 {
-    gv_scene *sc = gv_scene_alloc_all();
     haff_result res = {0};
-    haff_request rq;
-    int rc = sc ? GV_OK : GV_ENOMEM;
-    if (!rc) rc = gv_mdrun_apply_scene(&r->v[0][0], sc);
-    if (!rc && frag) rc = gv_scene_load_text(sc, frag, frag_path);
-    if (!rc) rc = gv_scene_set(sc, "closure", cname, "haff paper");
-    if (!rc) rc = gv_scene_set(sc, "out_points", "301", "haff paper");
-    if (!rc) rc = haff_request_from_scene(sc, &rq);
-    if (!rc) rc = haff_solve(&rq, &res);
+    double *phi = NULL;
+    int rc = haff_solve_on_run(&r->v[0][0], cname, frag, frag_path, NULL, 0, "301", &res, &phi);
     fprintf(f, "# %s on %s (f = %g, x = %g)%s%s\n", cname, r->v[0][0].name, r->f, r->x,
             rc ? ": no solution: " : "", rc ? gv_errmsg() : "");
     if (!rc) {
         fprintf(f, "# y phi T\n");
-        int has_phi = res.n > 0 && isfinite(res.phi[0]);
-        for (size_t i = 0; i < res.n; i++) {
-            double phi = has_phi ? res.phi[i] : rq.model.phi_rest * res.rho[i] / rq.model.rho_rest;
-            fprintf(f, "%.8g %.8g %.8g\n", res.y[i], phi, res.T[i]);
-        }
+        for (size_t i = 0; i < res.n; i++)
+            fprintf(f, "%.8g %.8g %.8g\n", res.y[i], phi[i], res.T[i]);
     } else {
         fprintf(f, "NaN NaN NaN\n"); /* keeps the gnuplot index */
     }
     fprintf(f, "\n\n");
+    free(phi);
     haff_result_free(&res);
-    gv_scene_free(sc);
 }
 
 /* The interval of A between which a property first goes from present to absent along runs
