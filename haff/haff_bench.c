@@ -177,8 +177,12 @@ static int time_adaptive(const haff_closure *cl, double x, double tol, double z0
     int rc = bench_request(cl, x, tol, z0, &rq);
     if (rc) return rc;
     haff_request rr = rq;
-    rr.points = 1025;
     haff_result ref, r;
+    /* the reference: a mesh of at least 1025 nodes that contains the returned one */
+    if ((rc = haff_solve(&rq, &r))) return rc;
+    rr.points = r.nodes;
+    while (rr.points < 1025) rr.points = 2 * rr.points - 1;
+    haff_result_free(&r);
     if ((rc = haff_solve(&rr, &ref))) return rc;
     double *ts = malloc((size_t)repeats * sizeof *ts), *tw = malloc((size_t)repeats * sizeof *tw);
     if (!ts || !tw) {
@@ -238,22 +242,197 @@ static int time_sweep(const haff_closure *cl, double x0, double x1, int n, doubl
     return rc;
 }
 
+/* ---- single solves of the compressible closures on fixed meshes ---- */
+
+/* One closure's BVP at drive x on nested meshes nodes0 = 9, 17, ..., WP_FINE: each level is
+ * solved from the dense output of the previous one (level 9 from the closure's guess, or, where
+ * KINSOL fails from it, by continuation from 2^k x on 9 nodes), so every error is measured
+ * against the WP_FINE solution at shared nodes. */
+#define WP_LEVELS 8 /* 9 .. 1025 nodes */
+typedef struct {
+    const haff_closure *cl;
+    void *par;
+    haff_bvp *b[WP_LEVELS];
+    double *mesh[WP_LEVELS];
+} wp_chain;
+
+static size_t wp_nodes(int i)
+{
+    return ((size_t)8 << i) + 1;
+}
+
+static void wp_free(wp_chain *w)
+{
+    for (int i = 0; i < WP_LEVELS; i++) {
+        haff_bvp_free(w->b[i]);
+        free(w->mesh[i]);
+    }
+    free(w->par);
+}
+
+/* Level 0 from the guess, else continuation in x on level 0 (halving steps, shortened on a
+ * failure). */
+static int wp_first(wp_chain *w, double x, double tol)
+{
+    const haff_closure *cl = w->cl;
+    haff_bvp_stats st;
+    cl->mesh(w->par, wp_nodes(0), w->mesh[0]);
+    if (!haff_bvp_solve(w->b[0], w->par, w->mesh[0], NULL, tol, &st)) return GV_OK;
+    double xs = x;
+    int rc = GV_ECONV;
+    for (int k = 0; k < 12 && rc; k++) {
+        xs *= 2;
+        cl->set_x(w->par, xs);
+        cl->mesh(w->par, wp_nodes(0), w->mesh[0]);
+        rc = haff_bvp_solve(w->b[0], w->par, w->mesh[0], NULL, cl->kinsol_tol(w->par), &st);
+    }
+    double ratio = 0.5;
+    for (int tries = 0; !rc && xs > x && tries < 400; tries++) {
+        double next = fmax(xs * ratio, x);
+        cl->set_x(w->par, next);
+        cl->mesh(w->par, wp_nodes(0), w->mesh[0]);
+        if (haff_bvp_resolve(w->b[0], w->par, w->mesh[0], w->b[0], cl->kinsol_tol(w->par), &st)) {
+            ratio = sqrt(ratio);
+            cl->set_x(w->par, xs);
+            cl->mesh(w->par, wp_nodes(0), w->mesh[0]);
+            if ((rc = haff_bvp_resolve(w->b[0], w->par, w->mesh[0], w->b[0],
+                                       cl->kinsol_tol(w->par), &st)))
+                break;
+        } else {
+            xs = next;
+            ratio = fmax(ratio * ratio, 0.25);
+        }
+    }
+    if (!rc && xs != x) rc = GV_FAIL(GV_ECONV, "continuation stalled at x = %g", xs);
+    return rc;
+}
+
+static int wp_build(wp_chain *w, const haff_closure *cl, double x)
+{
+    memset(w, 0, sizeof *w);
+    w->cl = cl;
+    haff_request rq;
+    int rc = bench_request(cl, x, 1e-8, 10, &rq);
+    if (rc) return rc;
+    if (!(w->par = calloc(1, cl->par_size))) return GV_FAIL(GV_ENOMEM, "out of memory");
+    if ((rc = cl->setup(&rq.model, w->par))) return rc;
+    for (int i = 0; i < WP_LEVELS; i++) {
+        w->b[i] = haff_bvp_alloc(cl, wp_nodes(i), 6);
+        w->mesh[i] = malloc(wp_nodes(i) * sizeof(double));
+        if (!w->b[i] || !w->mesh[i]) return GV_FAIL(GV_ENOMEM, "out of memory");
+    }
+    double tol = cl->kinsol_tol(w->par);
+    if ((rc = wp_first(w, x, tol))) return rc;
+    for (int i = 1; i < WP_LEVELS && !rc; i++) {
+        haff_bvp_stats st;
+        cl->mesh(w->par, wp_nodes(i), w->mesh[i]);
+        rc = haff_bvp_resolve(w->b[i], w->par, w->mesh[i], w->b[i - 1], tol, &st);
+    }
+    return rc;
+}
+
+/* ln T at node j of level i, for the comparison */
+static double wp_lnT(const wp_chain *w, int i, size_t j)
+{
+    const double *Y = haff_bvp_node_values(w->b[i]) + j * (size_t)w->cl->nvar;
+    return w->cl->lnT ? w->cl->lnT(w->par, w->mesh[i][j], Y) : Y[0];
+}
+
+/* Max relative error of T at the reported nodes and of y_exp, level i against the finest. */
+static double wp_error(const wp_chain *w, int i)
+{
+    const int f = WP_LEVELS - 1;
+    double yi, yf, top = w->cl->report_top ? w->cl->report_top(w->par) : INFINITY;
+    w->cl->yexp(w->par, w->b[i], &yi);
+    w->cl->yexp(w->par, w->b[f], &yf);
+    double e = fabs(yi / yf - 1);
+    size_t step = (size_t)1 << (f - i);
+    for (size_t j = 0; j < wp_nodes(i) && w->mesh[i][j] <= top; j++)
+        e = fmax(e, fabs(expm1(wp_lnT(w, i, j) - wp_lnT(w, f, j * step))));
+    return e;
+}
+
+/* Median microseconds of one solve on level i: from the dense output of level i - 1 (a
+ * refinement step), and from the closure's guess (NAN where KINSOL fails from it); the solve's
+ * y_exp included, as in haff solve. */
+static void wp_time(wp_chain *w, int i, int repeats, double *refine_us, double *guess_us)
+{
+    const haff_closure *cl = w->cl;
+    haff_bvp *t = haff_bvp_alloc(cl, wp_nodes(i), 6);
+    double *ts = malloc((size_t)repeats * sizeof *ts), tol = cl->kinsol_tol(w->par), y;
+    *refine_us = *guess_us = NAN;
+    if (!t || !ts) goto done;
+    for (int pass = 0; pass < 2; pass++) {
+        int ok = 1;
+        for (int r = 0; r < repeats && ok; r++) {
+            haff_bvp_stats st;
+            double t0 = gv_now();
+            int rc = pass || i == 0 ? haff_bvp_solve(t, w->par, w->mesh[i], NULL, tol, &st)
+                                    : haff_bvp_resolve(t, w->par, w->mesh[i], w->b[i - 1], tol, &st);
+            if (!rc) rc = cl->yexp(w->par, t, &y);
+            ts[r] = (gv_now() - t0) * 1e6;
+            ok = !rc;
+        }
+        if (ok) *(pass ? guess_us : refine_us) = gv_median(ts, (size_t)repeats);
+    }
+done:
+    haff_bvp_free(t);
+    free(ts);
+}
+
+static void bench_wp_closures(int repeats)
+{
+    printf("\n# single solves of the compressible closures (paper's N = 50 bed, 6 stages): error =\n"
+           "# max relative error of T at the reported nodes and of y_exp against the 1025-node\n"
+           "# solve (self-convergence); refine_us = one solve from the dense output of the\n"
+           "# next coarser mesh (what each level of error control costs), guess_us = from the\n"
+           "# closure's guess ('-': KINSOL fails from it); y_exp included; median of %d\n",
+           repeats);
+    printf("%8s %6s %7s %12s %12s %12s\n", "closure", "x", "nodes", "refine_us", "guess_us",
+           "error");
+    const haff_closure *cls[] = {&haff_closure_kinetic, &haff_closure_haff};
+    const double xs[] = {1, 3, 10};
+    for (int c = 0; c < 2; c++)
+        for (int ix = 0; ix < 3; ix++) {
+            wp_chain w;
+            int rc = wp_build(&w, cls[c], xs[ix]);
+            if (rc) {
+                printf("%8s %6g   failed: %s\n", cls[c]->name, xs[ix], gv_errmsg());
+                wp_free(&w);
+                continue;
+            }
+            for (int i = 0; i < WP_LEVELS - 2; i++) {
+                double ru, gu, e = wp_error(&w, i);
+                wp_time(&w, i, repeats, &ru, &gu);
+                printf("%8s %6g %7zu", cls[c]->name, xs[ix], wp_nodes(i));
+                if (i == 0) printf(" %12s", "-");
+                else printf(" %12.1f", ru);
+                if (isnan(gu)) printf(" %12s", "-");
+                else printf(" %12.1f", gu);
+                printf(" %12.3e\n", e);
+                fflush(stdout);
+                if (e < 1e-12) break;
+            }
+            wp_free(&w);
+        }
+}
+
 /* The closures' table: the adaptive path at three tolerances, and sweeps. */
 static void bench_closures(int repeats)
 {
     printf("\n# the whole solve path with error control (haff solve --tol TOL): a fresh solver per\n"
            "# solve; solve_us = numerical work (KINSOL on every mesh level, estimate, y_exp),\n"
            "# wall_us = with workspace allocation; err = actual max relative error of T at the\n"
-           "# nodes and of y_exp against a 1025-node solve; median of %d\n",
+           "# nodes and of y_exp against a >= 1025-node mesh containing them; median of %d\n",
            repeats);
     printf("# ref = the QI closed form at 64 points (H/l = 10), timed with each row: solve/ref is\n"
            "# the drift-free figure\n");
     printf("%8s %6s %8s %7s %11s %11s %10s %12s\n", "closure", "x", "tol", "nodes", "solve_us",
            "wall_us", "solve/ref", "err");
     haff_qi_params refp = bench_params(10);
-    const haff_closure *cls[] = {&haff_closure_qi, &haff_closure_kinetic};
+    const haff_closure *cls[] = {&haff_closure_qi, &haff_closure_kinetic, &haff_closure_haff};
     const double xs[] = {1, 3, 10}, tols[] = {1e-6, 1e-8, 1e-10};
-    for (int c = 0; c < 2; c++)
+    for (int c = 0; c < 3; c++)
         for (int ix = 0; ix < 3; ix++)
             for (int it = 0; it < 3; it++) {
                 double su = 0, wu = 0, err = 0;
@@ -273,7 +452,7 @@ static void bench_closures(int repeats)
             }
     printf("\n# sweeps by continuation (haff sweep): 60 points, x = 0.05 .. 30 (geometric)\n");
     printf("%8s %8s %10s %12s %10s\n", "closure", "tol", "seconds", "ms/point", "converged");
-    for (int c = 0; c < 2; c++)
+    for (int c = 0; c < 3; c++)
         for (int it = 0; it < 2; it++) {
             double tol = it ? 1e-10 : 1e-8, sec = 0;
             int nconv = 0;
@@ -348,6 +527,7 @@ int haff_bench_main(int argc, char **argv)
             if (r.err < 1e-13) break;
         }
     }
+    bench_wp_closures(repeats);
     bench_closures(repeats);
     if (!use_scipy) return 0;
     scipy_row sc[128];

@@ -85,10 +85,20 @@ typedef struct haff_closure {
 
     /* ---- discretisation ---- */
     size_t nodes0; /* mesh of the first refinement level */
+    /* 0, or the error that nodes0 nodes reach on typical beds: a tighter --tol then starts on
+     * the mesh predicted by the order 2k of the collocation (haff_solve.c, first_nodes) */
+    double tol0;
     void (*mesh)(const void *par, size_t nodes, double *mesh);
     double (*kinsol_tol)(const void *par);
     /* ln T at a node (c, Y) for the error estimate; NULL: Y[0] is ln T up to a function of c */
     double (*lnT)(const void *par, double c, const double *Y);
+    /* Optional (NULL: the whole mesh): the largest mesh coordinate of a node that the profile
+     * reports; the error estimate compares the nodes up to it (and y_exp), i.e. what the
+     * result contains. */
+    double (*report_top)(const void *par);
+    /* The relative accuracy of T below which the closure's discrete solutions from different
+     * starts disagree (its conditioning; 0: rounding only): the error estimate's floor. */
+    double est_floor;
 
     /* ---- results ---- */
     /* The expansion of the centre of mass from the converged BVP (dense output). */

@@ -148,12 +148,13 @@ void haff_kinetic_coefficients(double phi, double e, double phi_c, int dense, ha
 
 /* Phase average over psi in (0, pi) by the midpoint rule of S and <M_2> (module comment) and
  * their derivatives with respect to ln theta (a = a0 cos psi, da/d ln theta = -a/2). */
-static void wall_avg(double a0, double e, double s, int nphase, double *S, double *dS, double *M2,
-                     double *dM2)
+static void wall_avg(double a0, double e, double s, int nphase, const double *cosk, double *S,
+                     double *dS, double *M2, double *dM2)
 {
     double sS = 0, sdS = 0, sM2 = 0, sdM2 = 0;
     for (int k = 0; k < nphase; k++) {
-        double a = a0 * cos(M_PI * (k + 0.5) / nphase);
+        /* cosk: cos(pi (k + 1/2)/nphase) tabulated by the caller, or NULL */
+        double a = a0 * (cosk ? cosk[k] : cos(M_PI * (k + 0.5) / nphase));
         double Phi = 0.5 * erfc(-a / M_SQRT2), ph = exp(-0.5 * a * a) / sqrt(2 * M_PI);
         double m0 = Phi, m1 = a * Phi + ph, m2 = (1 + a * a) * Phi + a * ph;
         double m3 = (a * a * a + 3 * a) * Phi + (a * a + 2) * ph;
@@ -173,7 +174,7 @@ static void wall_avg(double a0, double e, double s, int nphase, double *S, doubl
 void haff_kinetic_wall_moments(double a0, double e, double s, int nphase, double *S, double *M2)
 {
     double dS, dM2;
-    wall_avg(a0, e, s, nphase, S, &dS, M2, &dM2);
+    wall_avg(a0, e, s, nphase, NULL, S, &dS, M2, &dM2);
 }
 
 /* ---- the closure's parameters ---- */
@@ -196,6 +197,8 @@ typedef struct {
     double M_full;                     /* the real bed's mass per width (set_depth) */
     double t_tr;                       /* centre of the mesh's transition zone (kin_mesh) */
     double c_diss;                     /* -M (4/sqrt(pi)) diss (1 + 3 a2/16)/(sigma q_s) */
+    double q_guess;                    /* the guess's wall flux / q_s (kin_guess) */
+    double cos_ph[NPHASE];             /* cos(pi (k + 1/2)/NPHASE): the phases of wall_avg */
 } kin_par;
 
 /* Z(phi) = phi P*(phi) and Z'(phi). */
@@ -338,7 +341,7 @@ static void wall_flux(const kin_par *k, double theta0, double phi0, double dlnph
                       double *dQ)
 {
     double a0 = k->V0 / sqrt(theta0), S, dS, M2, dM2;
-    wall_avg(a0, k->e_w, k->s_w, NPHASE, &S, &dS, &M2, &dM2);
+    wall_avg(a0, k->e_w, k->s_w, NPHASE, k->cos_ph, &S, &dS, &M2, &dM2);
     double r = k->g * k->M * sqrt(theta0); /* rho_w theta^(3/2) with rho_w = g M/theta */
     switch (k->rate) {
     case HAFF_RATE_MOMENTUM: { /* rho_w = g M/((1 + e_w) theta <M2>) */
@@ -389,10 +392,7 @@ static void kin_guess(const void *par, double zeta, double *Y)
     double theta = k->theta_iso * pow(xi, -k->c_top);
     double phi = solve_phi(k, k->g * k->M * xi / (k->rho_p * theta), &dZ);
     Y[0] = log(k->phi_c / phi - 1) + (1 + k->c_top) * log(xi);
-    double Q, dQ;
-    wall_flux(k, k->theta_iso, 0.5, 0, &Q, &dQ);
-    if (!(Q > 0)) Q = 0.1 * k->q_s;
-    Y[1] = Q / k->q_s * (1 - zeta);
+    Y[1] = k->q_guess * (1 - zeta);
 }
 
 static void kin_set_x(void *par, double x)
@@ -409,6 +409,10 @@ static void kin_set_x(void *par, double x)
     k->theta_iso = 0.5 * (1 + k->e_w) * (1 + 3 * k->e_w) * k->theta_s /
                    ((1 - k->e_w * k->e_w) + M_PI / M_SQRT2 * k->diss * NL);
     k->t_tr = log(k->g * k->M / (k->rho_p * k->theta_iso));
+    /* the guess's flux: the wall input at theta_iso, falling linearly to 0 (kin_guess) */
+    double Q, dQ;
+    wall_flux(k, k->theta_iso, 0.5, 0, &Q, &dQ);
+    k->q_guess = (Q > 0 ? Q : 0.1 * k->q_s) / k->q_s;
 }
 
 /* The bed depth for continuation: a fraction of the real bed's mass (and rest height). */
@@ -460,6 +464,7 @@ static int kin_setup(const haff_model *m, void *par)
     k->s_w = m->spring_w;
     k->dense = m->enskog;
     k->rate = (int)m->wall_rate;
+    for (int i = 0; i < NPHASE; i++) k->cos_ph[i] = cos(M_PI * (i + 0.5) / NPHASE);
     haff_kinetic_coef c0;
     haff_kinetic_coefficients(0, k->e, k->phi_c, 0, &c0);
     k->c_top = c0.mu / (c0.kappa - c0.mu);
@@ -623,6 +628,15 @@ static double knudsen(const haff_result *r, size_t i, double sigma, double g, do
 }
 
 #define ZETA_OUT_TOP 0.9999 /* profiles end where 1e-4 of the mass is left above */
+
+/* The profile's last node (kin_finish): the nodes above it, in the top 1e-4 of the mass, where
+ * the gas turns ballistic, are neither reported nor in the error estimate (their T differs
+ * between meshes by up to 200x more than that of the reported nodes: x = 10, 33 nodes). */
+static double kin_report_top(const void *par)
+{
+    (void)par;
+    return ZETA_OUT_TOP;
+}
 
 static int kin_finish(const void *par, const haff_bvp *b, const haff_request *rq, haff_result *res)
 {
@@ -835,6 +849,10 @@ const haff_closure haff_closure_kinetic = {
     .mesh = kin_mesh,
     .kinsol_tol = kin_kinsol_tol,
     .lnT = kin_lnT,
+    .report_top = kin_report_top,
+    /* measured: 6.4e-13 between the 65-node solution and the 129- and 2049-node ones started
+     * from the guess (x = 3; haff_solve.c, level_diff) */
+    .est_floor = 1e-12,
     .yexp = kin_yexp,
     .finish = kin_finish,
     .closed = NULL,

@@ -192,7 +192,16 @@ static int refine_from(haff_solver *s, int from, int to, long *iters)
 /* The mesh levels for this request: nodes of level 0 and how many levels may be used. */
 static size_t first_nodes(const haff_solver *s)
 {
-    return s->rq.points ? s->rq.points : s->cl->nodes0;
+    if (s->rq.points) return s->rq.points;
+    size_t n0 = s->cl->nodes0;
+    if (s->cl->tol0 > 0 && s->rq.tol < s->cl->tol0) {
+        /* the error falls like h^(2k): the mesh predicted to meet tol, from nodes0 at tol0, so
+         * that the first pair of levels usually passes (a short prediction refines as usual) */
+        double grow = pow(s->cl->tol0 / s->rq.tol, 1.0 / (2.0 * s->rq.stages));
+        double iv = ceil((double)(n0 - 1) * grow - 1e-9);
+        n0 = iv < (MAX_NODES - 1) / 2 ? 1 + (size_t)iv : 1 + (MAX_NODES - 1) / 2;
+    }
+    return n0;
 }
 
 /* Walk the parameter set by `set` (the drive x, or the closure's bed depth) geometrically from
@@ -297,9 +306,16 @@ static int depth_continuation(haff_solver *s, double frac0, long *iters, int *st
 }
 
 /* The difference of level i to level i + 1: max relative difference of T (through Y[0], a
- * log of T up to a function of the coordinate) at the shared nodes and of y_exp; and the
- * rounding floor of the logarithm, which a difference of two solutions cannot see. If the
- * error of the fine level is at most half that of the coarse one (asymptotically it is
+ * log of T up to a function of the coordinate) at the shared nodes that the profile reports
+ * (the closure's report_top) and of y_exp; and the floor that a difference of two solutions
+ * cannot see:
+ *  - rounding: a few tens of ulps of |ln T|;
+ *  - the closure's conditioning (est_floor): solutions of one discrete system from different
+ *    starts may differ by more than the rounding of ln T (kinetic closure, x = 3, 65 nodes:
+ *    by 2e-14 from the 129-node solution started from its dense output, by 6e-13 from the
+ *    one started from the guess, both with residuals ~1e-15); the fine level starts from the
+ *    coarse one's dense output, so the difference does not see this.
+ * If the error of the fine level is at most half that of the coarse one (asymptotically it is
  * 2^(-2k) of it; at least 1/2 on every mesh tested, tests/haff), then
  *     err_fine <= diff <= 1.5 err_coarse   and   err_coarse <= 2 diff. */
 static int level_diff(haff_solver *s, int i, double *diff, double *floor_)
@@ -308,7 +324,8 @@ static int level_diff(haff_solver *s, int i, double *diff, double *floor_)
     const int nv = s->cl->nvar;
     double yc = C->yexp, yf = F->yexp;
     double e = yc == yf ? 0 : fabs(yc - yf) / fmax(fabs(yf), 1e-300), lnmax = 0;
-    for (size_t j = 0; j < C->n; j++) {
+    double top = s->cl->report_top ? s->cl->report_top(s->par) : INFINITY;
+    for (size_t j = 0; j < C->n && C->mesh[j] <= top; j++) {
         const double *Yc = C->Y + j * (size_t)nv, *Yf = F->Y + 2 * j * (size_t)nv;
         double a = Yc[0], b = Yf[0];
         if (s->cl->lnT) {
@@ -318,11 +335,8 @@ static int level_diff(haff_solver *s, int i, double *diff, double *floor_)
         e = fmax(e, fabs(expm1(a - b)));
         lnmax = fmax(lnmax, fmax(fabs(a), fabs(b)));
     }
-    /* the rounding floor: a few tens of ulps of |ln T| (below ~1e-12 the solutions of the
-     * kinetic closure on different fine meshes, and from different starts on one mesh, agree
-     * only to ~1e-13: there this floor, not the difference, is the honest part) */
     *diff = e;
-    *floor_ = 64 * DBL_EPSILON * (1 + lnmax);
+    *floor_ = fmax(64 * DBL_EPSILON * (1 + lnmax), s->cl->est_floor);
     if (!isfinite(e)) return GV_FAIL(GV_ECONV, "the error estimate is not finite");
     return GV_OK;
 }

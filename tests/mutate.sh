@@ -57,6 +57,9 @@ haff/haff_paper.c|        gsl_matrix_set(X, i, 2, -log(N[i]));|        gsl_matri
 haff/haff_fit.c|    *T0 = mt / (M * dz);|    *T0 = 1.15 * mt / (M * dz);|haff_fit_haff|haff_fit_cli
 haff/haff_fit.c|        double dF0 = -2 * res->q[i] * res->s[i]|        double dF0 = -1 * res->q[i] * res->s[i]|haff_fit_haff
 haff/haff_fit.c|    double r = c / d, gamma = r / (lambda * lambda), a = 1;|    double r = c / d, gamma = r / lambda, a = 1;|haff_fit_haff
+haff/haff_kinetic.c|    return ZETA_OUT_TOP;|    return 0.5;|haff_kinetic
+haff/haff_kinetic.c|    .est_floor = 1e-12,|    .est_floor = 0,|haff_kinetic
+haff/haff_qi_closure.c|    .tol0 = 1e-9,|    .tol0 = 0,|haff_qi
 EOF
 )
 saved=""

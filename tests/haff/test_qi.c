@@ -255,6 +255,19 @@ static void test_bvp_accuracy(void)
         gv_check_close(res.y_exp, ye, 1e-9, 0, "BVP y_exp against closed form");
         haff_result_free(&res);
     }
+    /* error control costs one check solve: at H/l = 10 the first level is the mesh predicted
+     * for 1e-10 (11 nodes from the closure's 9 nodes at 1e-9, order 12), and the pair 11/21
+     * meets tol, so 21 nodes are returned (without the prediction: 9, 17 and 33) */
+    {
+        haff_request rq = request(10, 1.0, HAFF_BVP);
+        haff_result res;
+        double e = bvp_error(&rq, &res);
+        char what[128];
+        snprintf(what, sizeof what, "H/l = 10, tol 1e-10: %zu nodes (one pair: 21), error %.2e",
+                 res.nodes, e);
+        GV_CHECK(res.nodes == 21 && res.converged && e <= 1e-10, what);
+        haff_result_free(&res);
+    }
     /* the estimate never undercuts the actual error, on any fixed mesh */
     double zz[] = {2, 10, 40, 200};
     size_t pts[] = {3, 5, 9, 17, 33};
