@@ -178,10 +178,16 @@ static int time_adaptive(const haff_closure *cl, double x, double tol, double z0
     if (rc) return rc;
     haff_request rr = rq;
     haff_result ref, r;
-    /* the reference: a mesh of at least 1025 nodes that contains the returned one */
+    /* the reference: a mesh of at least 1025 nodes that contains the returned one; where the
+     * closure adapts its mesh to the solution (kinetic), the adaptive path's own finer levels
+     * at a tolerance of 4 est_floor, whose mesh family is the same */
     if ((rc = haff_solve(&rq, &r))) return rc;
     rr.points = r.nodes;
     while (rr.points < 1025) rr.points = 2 * rr.points - 1;
+    if (cl->adapt) {
+        rr.points = 0;
+        rr.tol = 4 * cl->est_floor;
+    }
     haff_result_free(&r);
     if ((rc = haff_solve(&rr, &ref))) return rc;
     double *ts = malloc((size_t)repeats * sizeof *ts), *tw = malloc((size_t)repeats * sizeof *tw);
@@ -307,7 +313,7 @@ static int wp_first(wp_chain *w, double x, double tol)
     return rc;
 }
 
-static int wp_build(wp_chain *w, const haff_closure *cl, double x)
+static int wp_build(wp_chain *w, const haff_closure *cl, double x, int adapt)
 {
     memset(w, 0, sizeof *w);
     w->cl = cl;
@@ -323,6 +329,12 @@ static int wp_build(wp_chain *w, const haff_closure *cl, double x)
     }
     double tol = cl->kinsol_tol(w->par);
     if ((rc = wp_first(w, x, tol))) return rc;
+    if (adapt && cl->adapt && cl->adapt(w->par, w->b[0])) {
+        /* the adaptive path's mesh family: level 0 again on the adapted mesh */
+        haff_bvp_stats st;
+        cl->mesh(w->par, wp_nodes(0), w->mesh[0]);
+        if ((rc = haff_bvp_resolve(w->b[0], w->par, w->mesh[0], w->b[0], tol, &st))) return rc;
+    }
     for (int i = 1; i < WP_LEVELS && !rc; i++) {
         haff_bvp_stats st;
         cl->mesh(w->par, wp_nodes(i), w->mesh[i]);
@@ -388,23 +400,28 @@ static void bench_wp_closures(int repeats)
            "# next coarser mesh (what each level of error control costs), guess_us = from the\n"
            "# closure's guess ('-': KINSOL fails from it); y_exp included; median of %d\n",
            repeats);
-    printf("%8s %6s %7s %12s %12s %12s\n", "closure", "x", "nodes", "refine_us", "guess_us",
-           "error");
-    const haff_closure *cls[] = {&haff_closure_kinetic, &haff_closure_haff};
-    const double xs[] = {1, 3, 10};
-    for (int c = 0; c < 2; c++)
-        for (int ix = 0; ix < 3; ix++) {
+    printf("# mesh: the closure's own (--points N), or adapted to the level-0 solution as the\n"
+           "# adaptive path does (kinetic: the contact value's merging zone; guess_us there is\n"
+           "# on the adapted mesh)\n");
+    printf("%8s %8s %6s %7s %12s %12s %12s\n", "closure", "mesh", "x", "nodes", "refine_us",
+           "guess_us", "error");
+    const haff_closure *cls[] = {&haff_closure_kinetic, &haff_closure_kinetic, &haff_closure_haff};
+    const int adapt[] = {0, 1, 0};
+    const double xs[] = {0.3, 1, 3, 10};
+    for (int c = 0; c < 3; c++)
+        for (int ix = 0; ix < 4; ix++) {
             wp_chain w;
-            int rc = wp_build(&w, cls[c], xs[ix]);
+            const char *mname = adapt[c] ? "adapted" : "closure";
+            int rc = wp_build(&w, cls[c], xs[ix], adapt[c]);
             if (rc) {
-                printf("%8s %6g   failed: %s\n", cls[c]->name, xs[ix], gv_errmsg());
+                printf("%8s %8s %6g   failed: %s\n", cls[c]->name, mname, xs[ix], gv_errmsg());
                 wp_free(&w);
                 continue;
             }
             for (int i = 0; i < WP_LEVELS - 2; i++) {
                 double ru, gu, e = wp_error(&w, i);
                 wp_time(&w, i, repeats, &ru, &gu);
-                printf("%8s %6g %7zu", cls[c]->name, xs[ix], wp_nodes(i));
+                printf("%8s %8s %6g %7zu", cls[c]->name, mname, xs[ix], wp_nodes(i));
                 if (i == 0) printf(" %12s", "-");
                 else printf(" %12.1f", ru);
                 if (isnan(gu)) printf(" %12s", "-");
@@ -423,7 +440,8 @@ static void bench_closures(int repeats)
     printf("\n# the whole solve path with error control (haff solve --tol TOL): a fresh solver per\n"
            "# solve; solve_us = numerical work (KINSOL on every mesh level, estimate, y_exp),\n"
            "# wall_us = with workspace allocation; err = actual max relative error of T at the\n"
-           "# nodes and of y_exp against a >= 1025-node mesh containing them; median of %d\n",
+           "# nodes and of y_exp against a >= 1025-node mesh containing them (kinetic: its own\n"
+           "# adapted mesh family at tol 4e-12); median of %d\n",
            repeats);
     printf("# ref = the QI closed form at 64 points (H/l = 10), timed with each row: solve/ref is\n"
            "# the drift-free figure\n");

@@ -36,6 +36,7 @@ struct haff_bvp {
     double *pmat;   /* P_j = M_j^-1 E: (nodes-1)*k*nv*nv */
     SUNContext ctx;
     N_Vector u, scale;
+    N_Vector fres; /* the residual at a near-floor stop (run_kinsol) */
     SUNLinearSolver LS; /* the condensing solver below */
     N_Vector xr, br;    /* reduced (node-only) system */
     SUNMatrix Jr;
@@ -577,11 +578,12 @@ haff_bvp *haff_bvp_alloc(const haff_closure *c, size_t nodes, int stages)
         goto nomem;
     if (SUNContext_Create(NULL, &b->ctx)) goto libfail;
     b->u = N_VNew_Serial((sunindextype)b->n, b->ctx);
+    b->fres = N_VNew_Serial((sunindextype)b->n, b->ctx);
     b->scale = N_VNew_Serial((sunindextype)b->n, b->ctx);
     sunindextype nr = (sunindextype)(nodes * nv);
     b->xr = N_VNew_Serial(nr, b->ctx);
     b->br = N_VNew_Serial(nr, b->ctx);
-    if (!b->u || !b->scale || !b->xr || !b->br) goto libfail;
+    if (!b->u || !b->fres || !b->scale || !b->xr || !b->br) goto libfail;
     N_VConst(1.0, b->scale);
     sunindextype ml = b->nb + b->nv - 1, mu = 2 * b->nv - 1 - b->nb;
     if (mu < b->nv - 1) mu = b->nv - 1;
@@ -629,6 +631,7 @@ void haff_bvp_free(haff_bvp *b)
     if (b->LSr) SUNLinSolFree(b->LSr);
     if (b->Jr) SUNMatDestroy(b->Jr);
     if (b->u) N_VDestroy(b->u);
+    if (b->fres) N_VDestroy(b->fres);
     if (b->scale) N_VDestroy(b->scale);
     if (b->xr) N_VDestroy(b->xr);
     if (b->br) N_VDestroy(b->br);
@@ -679,13 +682,17 @@ static int run_kinsol(haff_bvp *b, double tol, haff_bvp_stats *st)
     /* Success is a residual that meets tol. Near the rounding floor KINSOL may instead stop
      * because the Newton step no longer moves the iterate (KIN_STEP_LT_STPTOL, step below
      * 1e-14), because the line search finds no decrease (KIN_LINESEARCH_NONCONV) or at the
-     * iteration cap: those are accepted only with a residual within 10 tol, every other
-     * outcome is a failure. */
+     * iteration cap: those are accepted only with a residual within 10 tol in the max norm
+     * of KINSOL's own test (KINGetFuncNorm is the l2 norm, sqrt(rows) times larger for a
+     * residual at rounding in every row), every other outcome is a failure. */
     double fnorm = 0;
     KINGetFuncNorm(b->kmem, &fnorm);
-    int near_floor = (flag == KIN_STEP_LT_STPTOL || flag == KIN_LINESEARCH_NONCONV ||
-                      flag == KIN_MAXITER_REACHED) &&
-                     fnorm <= 10 * tol;
+    int near_floor = flag == KIN_STEP_LT_STPTOL || flag == KIN_LINESEARCH_NONCONV ||
+                     flag == KIN_MAXITER_REACHED;
+    if (near_floor) {
+        near_floor = !residual(b->u, b->fres, b) && N_VMaxNorm(b->fres) <= 10 * tol;
+        if (near_floor) fnorm = N_VMaxNorm(b->fres);
+    }
     if (!(flag == KIN_SUCCESS || flag == KIN_INITIAL_GUESS_OK || near_floor)) {
         char *name = KINGetReturnFlagName(flag);
         int rc = GV_FAIL(GV_ECONV, "KINSOL failed on %zu points: %s (residual %.3g, tol %.3g)",

@@ -96,6 +96,11 @@ typedef struct haff_closure {
      * reports; the error estimate compares the nodes up to it (and y_exp), i.e. what the
      * result contains. */
     double (*report_top)(const void *par);
+    /* Optional (NULL): after the first mesh level of a solve converges, move resolution to
+     * features of that solution by changing parameters of `mesh` (which stays a function of
+     * par alone, so the levels remain nested). Returns 1 if the mesh changed: the solver then
+     * solves the first level again on the new mesh before the error control starts. */
+    int (*adapt)(void *par, const haff_bvp *b);
     /* The relative accuracy of T below which the closure's discrete solutions from different
      * starts disagree (its conditioning; 0: rounding only): the error estimate's floor. */
     double est_floor;

@@ -198,6 +198,8 @@ typedef struct {
     double t_tr;                       /* centre of the mesh's transition zone (kin_mesh) */
     double c_diss;                     /* -M (4/sqrt(pi)) diss (1 + 3 a2/16)/(sigma q_s) */
     double q_guess;                    /* the guess's wall flux / q_s (kin_guess) */
+    double t_chi, w_chi;               /* the merging zone of chi in t (w_chi = 0: none) */
+    double c_tr[2], c_chi[2];          /* the mesh zones' CDF at the ends (zone_ends) */
     double cos_ph[NPHASE];             /* cos(pi (k + 1/2)/NPHASE): the phases of wall_avg */
 } kin_par;
 
@@ -395,11 +397,41 @@ static void kin_guess(const void *par, double zeta, double *Y)
     Y[1] = k->q_guess * (1 - zeta);
 }
 
+/* Mesh on zeta in [0, 1 - XI_MIN] through t = -ln(1 - zeta) in [0, t_max]: node j sits at
+ * U(t_j) = j/(n - 1) with the cumulative node density
+ *   U(t) = F_B (1 - e^-t)/(1 - e^-tmax)                      uniform in zeta: the dense bulk
+ *        + F_TR [Phi((t - t_tr)/W_TR) - Phi(-t_tr/W_TR)]/norm  the dense-to-dilute transition
+ *        + F_TOP t/t_max                                     geometric in 1 - zeta: the top
+ * t_tr = ln(g M/(rho_p theta_iso)) is where p/(rho_p theta) = 1 (phi drops from dense to dilute
+ * there) for the closure's estimate of the temperature. U depends on the parameters only, so
+ * meshes of 2n - 1 nodes contain those of n. Fractions chosen by measurement (`haff bench`). */
+#define F_B 0.3
+#define F_TR 0.5
+#define F_TOP 0.2
+#define W_TR 4.0
+/* The zone of the contact value's merging (chi_dual: Henderson to Torquato across phi_f, width
+ * LOGISTIC_W in phi) where the solution crosses it: F_CHI of the nodes, spread like a Gaussian
+ * over the t where |phi - phi_f| < W_CHI (kin_adapt). Chosen by measurement: of F_CHI = 0.1,
+ * 0.15, 0.2, 0.25, 0.35 and widths 0.7 to 3 times this one, the fewest nodes for tol 1e-8 and
+ * 1e-10 over x = 0.1 .. 10 (65 instead of 129-257 nodes at x <= 0.7, 33 instead of 65 at x = 1). */
+#define F_CHI 0.15
+#define W_CHI (3 * LOGISTIC_W)
+
+/* A Gaussian zone of the node density on [0, tmax]: centre tc, width w, normalised by its
+ * CDF at the ends, c0 and c1 (zone_ends). */
+static void zone_ends(double tc, double w, double *c)
+{
+    double tmax = -log(XI_MIN);
+    c[0] = 0.5 * erfc(tc / (w * M_SQRT2));
+    c[1] = 0.5 * erfc(-(tmax - tc) / (w * M_SQRT2));
+}
+
 static void kin_set_x(void *par, double x)
 {
     kin_par *k = par;
     k->x = x;
     k->V0 = 2 * M_PI * x;
+    k->w_chi = 0; /* the mesh's chi zone belongs to one drive's solution (kin_adapt) */
     k->theta_s = 0.5 * k->V0 * k->V0;
     k->q_s = k->M * k->g * sqrt(k->theta_s);
     k->c_diss = -k->M * 4 / sqrt(M_PI) * k->diss * (1 + 3 * a2_of(k->e) / 16) / (k->sigma * k->q_s);
@@ -409,6 +441,7 @@ static void kin_set_x(void *par, double x)
     k->theta_iso = 0.5 * (1 + k->e_w) * (1 + 3 * k->e_w) * k->theta_s /
                    ((1 - k->e_w * k->e_w) + M_PI / M_SQRT2 * k->diss * NL);
     k->t_tr = log(k->g * k->M / (k->rho_p * k->theta_iso));
+    zone_ends(k->t_tr, W_TR, k->c_tr);
     /* the guess's flux: the wall input at theta_iso, falling linearly to 0 (kin_guess) */
     double Q, dQ;
     wall_flux(k, k->theta_iso, 0.5, 0, &Q, &dQ);
@@ -481,28 +514,25 @@ static int kin_setup(const haff_model *m, void *par)
     return GV_OK;
 }
 
-/* Mesh on zeta in [0, 1 - XI_MIN] through t = -ln(1 - zeta) in [0, t_max]: node j sits at
- * U(t_j) = j/(n - 1) with the cumulative node density
- *   U(t) = F_B (1 - e^-t)/(1 - e^-tmax)                      uniform in zeta: the dense bulk
- *        + F_TR [Phi((t - t_tr)/W_TR) - Phi(-t_tr/W_TR)]/norm  the dense-to-dilute transition
- *        + F_TOP t/t_max                                     geometric in 1 - zeta: the top
- * t_tr = ln(g M/(rho_p theta_iso)) is where p/(rho_p theta) = 1 (phi drops from dense to dilute
- * there) for the closure's estimate of the temperature. U depends on the parameters only, so
- * meshes of 2n - 1 nodes contain those of n. Fractions chosen by measurement (`haff bench`). */
-#define F_B 0.3
-#define F_TR 0.5
-#define F_TOP 0.2
-#define W_TR 4.0
+static double zone_U(double t, double tc, double w, const double *c, double *dU)
+{
+    double z = (t - tc) / w;
+    *dU = exp(-0.5 * z * z) / (sqrt(2 * M_PI) * w * (c[1] - c[0]));
+    return (0.5 * erfc(-z / M_SQRT2) - c[0]) / (c[1] - c[0]);
+}
 
 static double mesh_U(const kin_par *k, double t, double *dU)
 {
-    double tmax = -log(XI_MIN), c0 = 0.5 * erfc(k->t_tr / (W_TR * M_SQRT2));
-    double c1 = 0.5 * erfc(-(tmax - k->t_tr) / (W_TR * M_SQRT2));
-    double z = (t - k->t_tr) / W_TR, G = 0.5 * erfc(-z / M_SQRT2);
-    double eb = -expm1(-tmax);
-    *dU = F_B * exp(-t) / eb + F_TR * exp(-0.5 * z * z) / (sqrt(2 * M_PI) * W_TR * (c1 - c0)) +
-          F_TOP / tmax;
-    return F_B * (-expm1(-t)) / eb + F_TR * (G - c0) / (c1 - c0) + F_TOP * t / tmax;
+    double tmax = -log(XI_MIN), eb = -expm1(-tmax), dtr, dch = 0;
+    double Utr = zone_U(t, k->t_tr, W_TR, k->c_tr, &dtr);
+    double U = F_B * (-expm1(-t)) / eb + F_TR * Utr + F_TOP * t / tmax;
+    *dU = F_B * exp(-t) / eb + F_TR * dtr + F_TOP / tmax;
+    if (k->w_chi > 0) { /* the contact value's merging zone, found by kin_adapt */
+        double Uch = zone_U(t, k->t_chi, k->w_chi, k->c_chi, &dch);
+        U = (1 - F_CHI) * U + F_CHI * Uch;
+        *dU = (1 - F_CHI) * *dU + F_CHI * dch;
+    }
+    return U;
 }
 
 static void kin_mesh(const void *par, size_t n, double *mesh)
@@ -515,6 +545,7 @@ static void kin_mesh(const void *par, size_t n, double *mesh)
         /* Newton on the increasing U, safeguarded by bisection */
         for (int it = 0; it < 60; it++) {
             double F = mesh_U(k, t, &dU) - u;
+            if (fabs(F) <= 2 * DBL_EPSILON) break; /* U(t) = u to its rounding */
             if (F > 0)
                 hi = t;
             else
@@ -628,6 +659,52 @@ static double knudsen(const haff_result *r, size_t i, double sigma, double g, do
 }
 
 #define ZETA_OUT_TOP 0.9999 /* profiles end where 1e-4 of the mass is left above */
+
+/* The mesh's chi zone from a converged solution: where phi crosses phi_f +- W_CHI, from the
+ * dense output sampled 16 times per interval (phi falls up the bed). Returns 1 if the zone
+ * moved by more than a tenth of its width (the solver then solves again on the new mesh). */
+static int kin_adapt(void *par, const haff_bvp *b)
+{
+    kin_par *k = par;
+    if (!k->dense) return 0;
+    size_t n = haff_bvp_nodes(b);
+    const double *mesh = haff_bvp_mesh(b);
+    double t_hi = NAN, t_f = NAN, t_lo = NAN, prev_phi = NAN, prev_t = 0;
+    for (size_t j = 0; j + 1 < n && isnan(t_lo); j++)
+        for (int q = 0; q < 16; q++) {
+            double z = mesh[j] + (mesh[j + 1] - mesh[j]) * q / 16.0, Y[2], t = -log1p(-z);
+            kin_state st;
+            haff_bvp_eval(b, z, Y);
+            if (kin_state_at(k, z, Y, &st)) continue;
+            double phi = st.phi.v;
+            /* the first crossings of phi_f + W_CHI (t_hi side: denser) and phi_f - W_CHI */
+            if (!isnan(prev_phi)) {
+                double a = PHI_FREEZE + W_CHI, c = PHI_FREEZE - W_CHI, f = PHI_FREEZE;
+                if (isnan(t_hi) && prev_phi >= a && phi < a)
+                    t_hi = prev_t + (t - prev_t) * (prev_phi - a) / (prev_phi - phi);
+                if (isnan(t_f) && prev_phi >= f && phi < f)
+                    t_f = prev_t + (t - prev_t) * (prev_phi - f) / (prev_phi - phi);
+                if (isnan(t_lo) && prev_phi >= c && phi < c)
+                    t_lo = prev_t + (t - prev_t) * (prev_phi - c) / (prev_phi - phi);
+            }
+            prev_phi = phi;
+            prev_t = t;
+            if (!isnan(t_lo)) break;
+        }
+    double w_old = k->w_chi, t_old = k->t_chi;
+    if (isnan(t_lo)) { /* the bed never reaches phi_f - W_CHI from above it: no zone */
+        k->w_chi = 0;
+        return w_old != 0;
+    }
+    /* centred on phi = phi_f (at the plate if the plate is below it), half-width from the
+     * crossings of phi_f +- W_CHI (the upper one alone if the plate is inside the zone) */
+    if (isnan(t_f)) t_f = 0;
+    double w = isnan(t_hi) ? t_lo - t_f : 0.5 * (t_lo - t_hi);
+    k->t_chi = t_f;
+    k->w_chi = fmax(w, 1e-6);
+    zone_ends(k->t_chi, k->w_chi, k->c_chi);
+    return !(w_old > 0 && fabs(k->t_chi - t_old) < 0.1 * w_old && fabs(k->w_chi - w_old) < 0.1 * w_old);
+}
 
 /* The profile's last node (kin_finish): the nodes above it, in the top 1e-4 of the mass, where
  * the gas turns ballistic, are neither reported nor in the error estimate (their T differs
@@ -850,6 +927,7 @@ const haff_closure haff_closure_kinetic = {
     .kinsol_tol = kin_kinsol_tol,
     .lnT = kin_lnT,
     .report_top = kin_report_top,
+    .adapt = kin_adapt,
     /* measured: 6.4e-13 between the 65-node solution and the 129- and 2049-node ones started
      * from the guess (x = 3; haff_solve.c, level_diff) */
     .est_floor = 1e-12,

@@ -399,6 +399,15 @@ static int solve_bvp(haff_solver *s, double x, haff_result *res)
         }
         if (rc) return GV_FAIL(GV_ECONV, "no solution: %s (first failure: %s)", gv_errmsg(), why);
     }
+    /* the closure may move mesh resolution to features of this first solution (kinetic: the
+     * contact value's merging zone); the first level is then solved again on the new mesh,
+     * from its own dense output, and every finer level uses the same mesh family. A fixed
+     * mesh (--points) is the closure's own, unadapted. */
+    if (!s->rq.points && cl->adapt && cl->adapt(s->par, s->lv[start].b)) {
+        s->epoch++;
+        if ((rc = solve_level(s, start, s->lv[start].b, NULL, &iters)))
+            return GV_FAIL(GV_ECONV, "no solution on the adapted mesh: %s", gv_errmsg());
+    }
     /* Refine: level i against i + 1. A fixed mesh (--points) returns level 0 with the error
      * bound 2 diff; the adaptive path returns the finer level of the last pair, whose error
      * the difference bounds (level_diff), as soon as that meets tol. */
