@@ -484,6 +484,15 @@ static double height_at(const hc_par *p, const haff_bvp *b, const double *yn, do
     return yn[lo] + p->qp.H * interval_integral(p, b, mesh[lo], c, 1);
 }
 
+/* The profile ends at c_out (hc_finish): the nodes above it, in the top 1e-6 of the mass, are
+ * neither reported nor in the error estimate (at x = 1 on 65 nodes their T differs from the
+ * 129-node solution by up to 1.4e-9 near c = 30, the reported nodes by 8e-14). */
+static double hc_report_top(const void *par)
+{
+    const hc_par *p = par;
+    return fmin(-log(XI_OUT), p->c_max);
+}
+
 static int hc_finish(const void *par, const haff_bvp *b, const haff_request *rq, haff_result *res)
 {
     const hc_par *p = par;
@@ -584,6 +593,7 @@ const haff_closure haff_closure_haff = {
     .mesh = hc_mesh,
     .kinsol_tol = hc_kinsol_tol,
     .lnT = hc_lnT,
+    .report_top = hc_report_top,
     .yexp = hc_yexp,
     .finish = hc_finish,
     .closed = NULL,

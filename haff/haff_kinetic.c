@@ -403,8 +403,10 @@ static void kin_guess(const void *par, double zeta, double *Y)
  *        + F_TR [Phi((t - t_tr)/W_TR) - Phi(-t_tr/W_TR)]/norm  the dense-to-dilute transition
  *        + F_TOP t/t_max                                     geometric in 1 - zeta: the top
  * t_tr = ln(g M/(rho_p theta_iso)) is where p/(rho_p theta) = 1 (phi drops from dense to dilute
- * there) for the closure's estimate of the temperature. U depends on the parameters only, so
- * meshes of 2n - 1 nodes contain those of n. Fractions chosen by measurement (`haff bench`). */
+ * there) for the closure's estimate of the temperature. On the adaptive path U becomes
+ * (1 - F_CHI) U + F_CHI [a Gaussian zone at the contact value's merging] once the first
+ * level's solution has located it (kin_adapt). U depends on the parameters only, so meshes of
+ * 2n - 1 nodes contain those of n. Fractions chosen by measurement (`haff bench`). */
 #define F_B 0.3
 #define F_TR 0.5
 #define F_TOP 0.2

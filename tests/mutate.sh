@@ -60,6 +60,10 @@ haff/haff_fit.c|    double r = c / d, gamma = r / (lambda * lambda), a = 1;|    
 haff/haff_kinetic.c|    return ZETA_OUT_TOP;|    return 0.5;|haff_kinetic
 haff/haff_kinetic.c|    .est_floor = 1e-12,|    .est_floor = 0,|haff_kinetic
 haff/haff_qi_closure.c|    .tol0 = 1e-9,|    .tol0 = 0,|haff_qi
+haff/haff_kinetic.c|#define F_CHI 0.15|#define F_CHI 0.0|haff_kinetic
+haff/haff_kinetic.c|    k->t_chi = t_f;|    k->t_chi = 1.15 * t_f + 0.3;|haff_kinetic
+haff/haff_compressible.c|    .report_top = hc_report_top,||haff_compressible
+haff/haff_bvp.c|N_VMaxNorm(b->fres) <= 10 * tol;|fnorm <= 10 * tol;|haff_kinetic
 EOF
 )
 saved=""

@@ -184,6 +184,37 @@ static void test_grid_convergence(void)
     haff_result_free(&ref);
 }
 
+/* 4b. The error estimate covers the reported profile (report_top): the top 1e-6 of the mass,
+ * above the profile's end, converges slowest (at x = 1 on 65 nodes its T differs from the
+ * 129-node solution by 1e-9 near c = 30, the reported nodes by 1e-13), so tol 1e-8 is met on
+ * 65 nodes, not 129; the error of what is reported stays within the estimate. */
+static void test_estimate_scope(void)
+{
+    haff_request rq = request(9, 1);
+    rq.tol = 1e-8;
+    haff_result r, ref;
+    if (haff_solve(&rq, &r) != GV_OK) {
+        GV_CHECK(0, "estimate scope: solve");
+        return;
+    }
+    haff_request rr = rq;
+    rr.points = (r.nodes - 1) * 16 + 1;
+    if (haff_solve(&rr, &ref) != GV_OK) {
+        GV_CHECK(0, "estimate scope: reference");
+        haff_result_free(&r);
+        return;
+    }
+    char what[160];
+    snprintf(what, sizeof what, "x = 1, tol 1e-8: converged on %zu nodes (at most 65)", r.nodes);
+    GV_CHECK(r.converged && r.nodes <= 65, what);
+    double e = fmax(fabs(r.T0 / ref.T0 - 1), fabs(r.y_exp / ref.y_exp - 1));
+    for (size_t j = 0; j + 1 < r.n; j++) e = fmax(e, fabs(expm1(r.lnT[j] - ref.lnT[16 * j])));
+    snprintf(what, sizeof what, "reported error %.3g within the estimate %.3g", e, r.error_estimate);
+    GV_CHECK(e <= r.error_estimate, what);
+    haff_result_free(&r);
+    haff_result_free(&ref);
+}
+
 /* 5. The top: the solution reaches the fixed point sigma = Sigma xi^(-1/D) with
  * Sigma^(2D) = (l/H)^2 (D - 1)(2D - 1)/(4 D^2) at the last node, and T0 and y_exp do not
  * depend on where the mesh ends (extended by 10 in c = -ln xi, or shortened by 5). */
@@ -355,6 +386,7 @@ int main(void)
     test_energy_balance();
     printf("test 4: grid convergence\n");
     test_grid_convergence();
+    test_estimate_scope();
     printf("test 5: the top\n");
     test_top();
     printf("test 6: hard cases\n");

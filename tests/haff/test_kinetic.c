@@ -301,6 +301,54 @@ static void test_convergence(void)
     }
 }
 
+/* 5b. The adaptive path's mesh adapts to the contact value's merging zone (kin_adapt): tol
+ * 1e-8 takes 65 nodes at x = 0.3 and 33 at x = 1 (129 and 65 on the closure's own mesh), the
+ * actual error against the same mesh family's 4e-12 solution is within the estimate and tol,
+ * and y_exp and T0 agree with a 2049-node solve on the unadapted mesh (another family). */
+static void test_adapted_mesh(void)
+{
+    const char *xs[] = {"x=0.3", "x=1"};
+    const size_t most[] = {65, 33};
+    for (int i = 0; i < 2; i++) {
+        const char *sets[] = {xs[i], NULL};
+        haff_request rq;
+        GV_CHECK(kin_request(&rq, sets) == GV_OK, "scene");
+        haff_result r, fam, ind;
+        int rc = haff_solve(&rq, &r);
+        haff_request rf = rq, ri = rq;
+        rf.tol = 4e-12;
+        ri.points = 2049;
+        int rcf = rc ? rc : haff_solve(&rf, &fam);
+        int rci = rcf ? rcf : haff_solve(&ri, &ind);
+        if (rc || rcf || rci) {
+            GV_CHECK(0, "adapted mesh: solves");
+            if (!rc) haff_result_free(&r);
+            if (!rc && !rcf) haff_result_free(&fam);
+            continue;
+        }
+        char what[200];
+        snprintf(what, sizeof what, "%s, tol 1e-8: converged on %zu nodes (at most %zu)", xs[i],
+                 r.nodes, most[i]);
+        GV_CHECK(r.converged && r.nodes <= most[i], what);
+        size_t step = (fam.nodes - 1) / (r.nodes - 1);
+        GV_CHECK((fam.nodes - 1) % (r.nodes - 1) == 0, "the finer solution's mesh contains it");
+        double err = fabs(r.y_exp / fam.y_exp - 1);
+        for (size_t j = 0; j < r.n && j * step < fam.n; j++) {
+            err = fmax(err, fabs(expm1(r.lnT[j] - fam.lnT[j * step])));
+            if (j == r.n / 2) /* the meshes are nested: a node of r is a node of fam */
+                gv_check_close(r.y[j], fam.y[j * step], 1e-9, 0, "nested nodes at the same height");
+        }
+        snprintf(what, sizeof what, "%s: error %.3g within the estimate %.3g and tol", xs[i], err,
+                 r.error_estimate);
+        GV_CHECK(err <= r.error_estimate && err <= 1e-8, what);
+        gv_check_close(r.y_exp, ind.y_exp, 1e-9, 0, "y_exp as on the unadapted mesh");
+        gv_check_close(r.T0, ind.T0, 1e-9, 0, "T0 as on the unadapted mesh");
+        haff_result_free(&r);
+        haff_result_free(&fam);
+        haff_result_free(&ind);
+    }
+}
+
 /* 5b. The plate's flux in the solution is the wall model's: q(0) against the phase average of
  * haff_kinetic_wall_moments (itself checked against quadrature) with the wall density of each
  * wall rate: momentum rho_w = g M/((1 + e_w) theta0 <M2>), contact rho_w = g M/theta0. And the
@@ -575,6 +623,7 @@ int main(void)
     test_dilute_isothermal();
     test_conservation();
     test_convergence();
+    test_adapted_mesh();
     test_wall_rates();
     test_hard_cases();
     test_sweep();
