@@ -233,18 +233,31 @@ static double lnsig_T(double ls, double D)
 }
 
 /* Guess: the exact QI solution at this drive (haff_qi.h), bent smoothly onto the top's fixed
- * point. w_QI = ln sigma + c/D with sigma the gap at which this closure's temperature
+ * point. w_QI = ln sigma - c/D with sigma the gap at which this closure's temperature
  * T_p xi sigma (1 + sigma)^D equals T_QI (lnsig_T; the QI gap sigma_QI = t T_QI/(g (H - y)),
  * H - y = H xi, itself would start the plate hotter than it can heat the bed when r d/a is
  * small, and the solve would fail from the start), and
  * v_QI from the QI flux q = -(1/2) K rho_r dT/dy = -(r d rho_r/2) T^(3/2) (d ln T/dy)/sigma,
- * d ln T/dy = -(2/l) I1/I0((H - y)/l); then w = min(w_QI, w*) softened over one unit of w, and
+ * d ln T/dy = -(2/l) I1/I0((H - y)/l); w_QI is kept above the QI top's line (guess_wq;
+ * until a sign error fixed here, the guess used ln sigma + c/D, whose slope 1 + 1/D in the top
+ * reached w* by accident and cost 2-5x the Newton steps); then w = min(w_QI, w*) softened over
+ * one unit of w, and
  * v moves from v_QI to v* with the same logistic weight. */
+/* w of the guess from the matched gap lnsig: w = ln sigma - c/D, but not below the QI top's
+ * line ln C + (1 - 1/D) c (sigma = C/xi, T flat at the QI top temperature; module comment),
+ * which the matched gap falls under where sigma >~ 1 (there it grows only like
+ * xi^(-1/(D + 1))); joined smoothly by a softplus. */
+static double guess_wq(const hc_par *p, double c, double lnsig)
+{
+    double w = lnsig - c / p->D, wl = p->lnC + (1 - 1 / p->D) * c;
+    return w + softplus(wl - w);
+}
+
 static void guess_w_only(const hc_par *p, double c, double *Y)
 {
     const haff_qi_params *q = &p->qp;
     double xi = exp(-c), lnT = haff_qi_lnT(q, q->H * (-expm1(-c)));
-    double wq = lnsig_T(log(q->t / (q->g * q->H * xi)) + lnT, p->D) + c / p->D,
+    double wq = guess_wq(p, c, lnsig_T(log(q->t / (q->g * q->H * xi)) + lnT, p->D)),
            dw = wq - p->w_star;
     Y[0] = dw > 0 ? p->w_star - softplus(-dw) : wq - softplus(dw);
 }
@@ -256,7 +269,7 @@ static void hc_guess(const void *par, double c, double *Y)
     double xi = exp(-c), z = xi * q->H / p->l;
     double lnT = haff_qi_lnT(q, q->H * (-expm1(-c)));
     double lnsig = lnsig_T(log(q->t / (q->g * q->H * xi)) + lnT, p->D);
-    double wq = lnsig + c / p->D;
+    double wq = guess_wq(p, c, lnsig);
     double ratio = z < 1e-8 ? 0.5 * z : gsl_sf_bessel_I1_scaled(z) / gsl_sf_bessel_I0_scaled(z);
     double lnq = log(q->r * q->d * q->rho_rest / p->l * ratio) + 1.5 * lnT - lnsig;
     double vq = lnq - log(p->q_s) + p->beta * c;

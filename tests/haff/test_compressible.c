@@ -213,6 +213,21 @@ static void test_estimate_scope(void)
     GV_CHECK(e <= r.error_estimate, what);
     haff_result_free(&r);
     haff_result_free(&ref);
+    /* the guess (the QI solution kept above the QI top's line and bent onto the fixed point)
+     * is close enough for KINSOL at every drive: no continuation, a few Newton steps per level
+     * (with the guess's old sign error in w = ln sigma - c/D: 57 steps at x = 1 on level 0,
+     * continuation at x = 0.3) */
+    const double xs[] = {0.05, 0.3, 1, 10, 30};
+    for (int i = 0; i < 5; i++) {
+        haff_request rg = request(9, xs[i]);
+        rg.tol = 1e-8;
+        haff_result g;
+        int rc = haff_solve(&rg, &g);
+        snprintf(what, sizeof what, "x = %g from the guess: %ld Newton steps (<= 25), %d continuation",
+                 xs[i], rc ? -1L : g.newton_iters, rc ? -1 : g.continuation);
+        GV_CHECK(rc == GV_OK && g.converged && g.continuation == 0 && g.newton_iters <= 25, what);
+        if (rc == GV_OK) haff_result_free(&g);
+    }
 }
 
 /* 5. The top: the solution reaches the fixed point sigma = Sigma xi^(-1/D) with
