@@ -246,11 +246,13 @@ static double lnsig_T(double ls, double D)
 /* w of the guess from the matched gap lnsig: w = ln sigma - c/D, but not below the QI top's
  * line ln C + (1 - 1/D) c (sigma = C/xi, T flat at the QI top temperature; module comment),
  * which the matched gap falls under where sigma >~ 1 (there it grows only like
- * xi^(-1/(D + 1))); joined smoothly by a softplus. */
+ * xi^(-1/(D + 1))); joined smoothly by a softplus, whose weight 1 - xi leaves the plate's
+ * state (matched to the QI T0, which the plate can heat) as it was: shallow beds (H ~ l) have
+ * ln C near the plate's gap. */
 static double guess_wq(const hc_par *p, double c, double lnsig)
 {
     double w = lnsig - c / p->D, wl = p->lnC + (1 - 1 / p->D) * c;
-    return w + softplus(wl - w);
+    return w + -expm1(-c) * softplus(wl - w);
 }
 
 static void guess_w_only(const hc_par *p, double c, double *Y)

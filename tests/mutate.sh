@@ -65,6 +65,7 @@ haff/haff_kinetic.c|    k->t_chi = t_f;|    k->t_chi = 1.15 * t_f + 0.3;|haff_ki
 haff/haff_compressible.c|    .report_top = hc_report_top,||haff_compressible
 haff/haff_bvp.c|N_VMaxNorm(b->fres) <= 10 * tol;|fnorm <= 10 * tol;|haff_kinetic
 haff/haff_compressible.c|    double w = lnsig - c / p->D, wl|    double w = lnsig + c / p->D, wl|haff_compressible
+haff/haff_compressible.c|    return w + -expm1(-c) * softplus(wl - w);|    return w + softplus(wl - w);|haff_compressible
 EOF
 )
 saved=""

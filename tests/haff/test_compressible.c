@@ -217,14 +217,26 @@ static void test_estimate_scope(void)
      * is close enough for KINSOL at every drive: no continuation, a few Newton steps per level
      * (with the guess's old sign error in w = ln sigma - c/D: 57 steps at x = 1 on level 0,
      * continuation at x = 0.3) */
-    const double xs[] = {0.05, 0.3, 1, 10, 30};
-    for (int i = 0; i < 5; i++) {
+    const double xs[] = {0.05, 0.3, 1, 10, 30, 0.3, 3};
+    for (int i = 0; i < 7; i++) {
+        /* the last two: the default scene's bed with the constants `haff fit --closure haff`
+         * finds on data/md (t = 1.87, r d/a = 0.032 cm, H ~ 2 l): the plate's state must stay
+         * the matched one, which the plate can heat, as the QI top's line passes near it */
         haff_request rg = request(9, xs[i]);
+        if (i >= 5) {
+            GV_CHECK(haff_model_default(&rg.model, haff_closure_haff.needs) == GV_OK, "default bed");
+            rg.model.x = xs[i];
+            rg.model.t = 1.87;
+            rg.model.r = 0.159;
+            rg.model.gamma = 0.00264;
+            rg.model.a = 1;
+        }
         rg.tol = 1e-8;
         haff_result g;
         int rc = haff_solve(&rg, &g);
-        snprintf(what, sizeof what, "x = %g from the guess: %ld Newton steps (<= 25), %d continuation",
-                 xs[i], rc ? -1L : g.newton_iters, rc ? -1 : g.continuation);
+        snprintf(what, sizeof what, "%s, x = %g from the guess: %ld Newton steps (<= 25), %d continuation",
+                 i < 5 ? "H/l = 9" : "fitted constants", xs[i], rc ? -1L : g.newton_iters,
+                 rc ? -1 : g.continuation);
         GV_CHECK(rc == GV_OK && g.converged && g.continuation == 0 && g.newton_iters <= 25, what);
         if (rc == GV_OK) haff_result_free(&g);
     }
