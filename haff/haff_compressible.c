@@ -140,6 +140,7 @@ typedef struct {
     double c_max;               /* top of the mesh */
     int top_qi;                 /* 1: the top condition of a frozen (QI) top at c_max */
     double lnC;                 /* ln(t T_top/(g H)), T_top of the QI solution */
+    double qi_K;                /* the guess's QI ln T constant (guess_point) */
     double ln_wall;             /* ln[a/(2 H g x)] */
     double drive, one_m_e2;     /* (1 + e_w)^2 x^2, 1 - e_w^2 */
     double q_s;                 /* M g x */
@@ -238,55 +239,69 @@ static double lnsig_T(double ls, double D)
  * H - y = H xi, itself would start the plate hotter than it can heat the bed when r d/a is
  * small, and the solve would fail from the start), and
  * v_QI from the QI flux q = -(1/2) K rho_r dT/dy = -(r d rho_r/2) T^(3/2) (d ln T/dy)/sigma,
- * d ln T/dy = -(2/l) I1/I0((H - y)/l); w_QI is kept above the QI top's line (guess_wq;
+ * d ln T/dy = -(2/l) I1/I0((H - y)/l); w_QI is kept above the QI top's line (guess_point;
  * until a sign error fixed here, the guess used ln sigma + c/D, whose slope 1 + 1/D in the top
  * reached w* by accident and cost 2-5x the Newton steps); then w = min(w_QI, w*) softened over
  * one unit of w, and
  * v moves from v_QI to v* with the same logistic weight. */
-/* w of the guess from the matched gap lnsig: w = ln sigma - c/D, but not below the QI top's
- * line ln C + (1 - 1/D) c (sigma = C/xi, T flat at the QI top temperature; module comment),
- * which the matched gap falls under where sigma >~ 1 (there it grows only like
- * xi^(-1/(D + 1))); joined smoothly by a softplus, whose weight 1 - xi leaves the plate's
- * state (matched to the QI T0, which the plate can heat) as it was: shallow beds (H ~ l) have
- * ln C near the plate's gap. */
-static double guess_wq(const hc_par *p, double c, double lnsig)
-{
-    double w = lnsig - c / p->D, wl = p->lnC + (1 - 1 / p->D) * c;
-    return w + -expm1(-c) * softplus(wl - w);
-}
+/* The guess at c: w with its derivative dw/dc (for the saddle top's v), and what the v guess
+ * needs. The QI temperature ln T = K + 2 ln I0s(z) - 2 y/l with z = (H - y)/l = xi H/l (the
+ * closed form of haff_qi_lnT with its drive-dependent constant K tabulated, qi_K), so that one
+ * pair of scaled Bessel functions per point gives ln T, I1/I0 and d ln T/dc = -2 z I1/I0. */
+typedef struct {
+    double w, dwdc; /* Y0 of the guess and its derivative */
+    double wq;      /* w before the fixed point's cap */
+    double lnT, lnsig, ratio;
+} hc_gpt;
 
-static void guess_w_only(const hc_par *p, double c, double *Y)
+static void guess_point(const hc_par *p, double c, hc_gpt *g)
 {
     const haff_qi_params *q = &p->qp;
-    double xi = exp(-c), lnT = haff_qi_lnT(q, q->H * (-expm1(-c)));
-    double wq = guess_wq(p, c, lnsig_T(log(q->t / (q->g * q->H * xi)) + lnT, p->D)),
-           dw = wq - p->w_star;
-    Y[0] = dw > 0 ? p->w_star - softplus(-dw) : wq - softplus(dw);
+    double xi = exp(-c), z = xi * q->H / p->l, y = q->H * (-expm1(-c));
+    double I0s = gsl_sf_bessel_I0_scaled(z);
+    g->ratio = z < 1e-8 ? 0.5 * z : gsl_sf_bessel_I1_scaled(z) / I0s;
+    g->lnT = p->qi_K + 2 * log(I0s) - 2 * y / p->l;
+    /* the matched gap: u + D softplus(u) = ls, ls = ln(t/(g H xi)) + ln T */
+    double ls = log(q->t / (q->g * q->H)) + c + g->lnT, dls = 1 - 2 * z * g->ratio;
+    double u = lnsig_T(ls, p->D), du = dls / (1 + p->D / (1 + exp(-u)));
+    g->lnsig = u;
+    /* w = ln sigma - c/D, but not below the QI top's line ln C + (1 - 1/D) c (sigma = C/xi, T
+     * flat at the QI top temperature; module comment), which the matched gap falls under where
+     * sigma >~ 1 (there it grows only like xi^(-1/(D + 1))); joined smoothly by a softplus,
+     * whose weight 1 - xi leaves the plate's state (matched to the QI T0, which the plate can
+     * heat) as it was: shallow beds (H ~ l) have ln C near the plate's gap */
+    double w = u - c / p->D, dw = du - 1 / p->D;
+    double wl = p->lnC + (1 - 1 / p->D) * c, dwl = 1 - 1 / p->D;
+    double sp = softplus(wl - w), sg = 1 / (1 + exp(w - wl)), om = -expm1(-c);
+    double wq = w + om * sp, dwq = dw + xi * sp + om * sg * (dwl - dw);
+    g->wq = wq;
+    /* min(wq, w*) softened over one unit of w */
+    double e = wq - p->w_star;
+    if (e > 0) {
+        g->w = p->w_star - softplus(-e);
+        g->dwdc = dwq / (1 + exp(e));
+    } else {
+        g->w = wq - softplus(e);
+        g->dwdc = dwq / (1 + exp(e));
+    }
 }
 
 static void hc_guess(const void *par, double c, double *Y)
 {
     const hc_par *p = par;
     const haff_qi_params *q = &p->qp;
-    double xi = exp(-c), z = xi * q->H / p->l;
-    double lnT = haff_qi_lnT(q, q->H * (-expm1(-c)));
-    double lnsig = lnsig_T(log(q->t / (q->g * q->H * xi)) + lnT, p->D);
-    double wq = guess_wq(p, c, lnsig);
-    double ratio = z < 1e-8 ? 0.5 * z : gsl_sf_bessel_I1_scaled(z) / gsl_sf_bessel_I0_scaled(z);
-    double lnq = log(q->r * q->d * q->rho_rest / p->l * ratio) + 1.5 * lnT - lnsig;
+    hc_gpt g;
+    guess_point(p, c, &g);
+    double lnq = log(q->r * q->d * q->rho_rest / p->l * g.ratio) + 1.5 * g.lnT - g.lnsig;
     double vq = lnq - log(p->q_s) + p->beta * c;
-    double dw = wq - p->w_star, wgt = 1 / (1 + exp(-dw));
-    Y[0] = dw > 0 ? p->w_star - softplus(-dw) : wq - softplus(dw);
+    double dw = g.wq - p->w_star, wgt = 1 / (1 + exp(-dw));
+    Y[0] = g.w;
     Y[1] = (1 - wgt) * vq + wgt * p->v_star;
     if (p->top_qi) return;
     /* saddle top: the larger of that v and the v implied by the w equation,
      * a = (1 - 1/D) - dw/dc (the flux this w implies; it vanishes where w has the QI-top slope
      * 1 - 1/D, where v_QI takes over); measured to need fewer Newton steps than v_QI alone */
-    double h = 1e-4, Yp[2], Ym[2];
-    guess_w_only(p, c + h, Yp);
-    guess_w_only(p, c > h ? c - h : 0, Ym);
-    double dwdc = (Yp[0] - Ym[0]) / (c > h ? 2 * h : h);
-    double a = (1 - 1 / p->D) - dwdc;
+    double a = (1 - 1 / p->D) - g.dwdc;
     double L = softplus(Y[0] + c / p->D);
     if (a > 0)
         Y[1] = fmax(Y[1], log(a) - (p->lncA - (p->beta - 0.5) * c - 0.5 * (Y[0] + c / p->D) +
@@ -313,6 +328,8 @@ static void hc_set_x(void *par, double x)
     double c0 = fmax(fmax(c_fp, -lnC), 0) + C_MARGIN / p->mu_p;
     double c_q = log(H / p->l) + C_QI_TOP;
     p->lnC = lnC;
+    /* the guess's QI temperature: ln T(y) = qi_K + 2 ln I0s((H - y)/l) - 2 y/l (guess_point) */
+    p->qi_K = haff_qi_lnT(q, 0) - 2 * log(gsl_sf_bessel_I0_scaled(H / p->l));
     p->top_qi = c0 > C_SADDLE_MAX && c_q > 0 && -lnC - log(1e3) >= c_q;
     p->c_max = p->top_qi ? c_q : fmin(c0, C_MAX_CAP);
 }
