@@ -725,15 +725,14 @@ int haff_bvp_solve(haff_bvp *b, const void *par, const double *mesh, const doubl
         else
             b->cl->guess(par, mesh[j], u + off_node(b, j));
     }
+    /* stages: linear between the nodes, for the closure's guess too (its k-fold evaluation at
+     * the stages cost the haff closure a third of a cold solve, for no fewer Newton steps:
+     * measured on 33 nodes, every closure, x = 0.3 to 10, the same or one step fewer) */
     for (size_t j = 0; j + 1 < b->nodes; j++)
         for (int s = 0; s < k; s++) {
             double *U = u + off_stage(b, j, s);
-            if (Yguess) {
-                const double *Y0 = u + off_node(b, j), *Y1 = u + off_node(b, j + 1);
-                for (int i = 0; i < nv; i++) U[i] = Y0[i] + b->c[s] * (Y1[i] - Y0[i]);
-            } else {
-                b->cl->guess(par, mesh[j] + b->c[s] * (mesh[j + 1] - mesh[j]), U);
-            }
+            const double *Y0 = u + off_node(b, j), *Y1 = u + off_node(b, j + 1);
+            for (int i = 0; i < nv; i++) U[i] = Y0[i] + b->c[s] * (Y1[i] - Y0[i]);
         }
     return run_kinsol(b, tol, st);
 }

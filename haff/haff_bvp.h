@@ -38,8 +38,8 @@ haff_bvp *haff_bvp_alloc(const haff_closure *c, size_t nodes, int stages);
 void haff_bvp_free(haff_bvp *b);
 
 /* Solve on `mesh` (nodes increasing values) with closure parameters `par`. The initial guess
- * is `Yguess` (nvar values per node; stage values interpolated linearly) or, when NULL, the
- * closure's guess function. Returns GV_OK, GV_ECONV when KINSOL fails, GV_EINVAL for a bad
+ * at the nodes is `Yguess` (nvar values per node) or, when NULL, the closure's guess function;
+ * stage values are interpolated linearly between the nodes. Returns GV_OK, GV_ECONV when KINSOL fails, GV_EINVAL for a bad
  * mesh. `tol` is the max-norm tolerance on the residuals. */
 int haff_bvp_solve(haff_bvp *b, const void *par, const double *mesh, const double *Yguess,
                    double tol, haff_bvp_stats *st);
