@@ -114,3 +114,24 @@ int gv_test_exists(const char *path)
     struct stat st;
     return stat(path, &st) == 0;
 }
+
+int gv_test_file_has(const char *path, const char *needle)
+{
+    char *s = gv_test_slurp(path);
+    int ok = s && strstr(s, needle) != NULL;
+    if (!ok) fprintf(stderr, "  %s was: %s\n", path, s ? s : "(unreadable)");
+    free(s);
+    return ok;
+}
+
+double gv_test_uniform(uint64_t *state)
+{
+    *state = *state * 6364136223846793005ull + 1442695040888963407ull;
+    return ((double)(*state >> 11) + 0.5) / 9007199254740992.0;
+}
+
+double gv_test_gauss(uint64_t *state)
+{
+    double u1 = gv_test_uniform(state), u2 = gv_test_uniform(state);
+    return sqrt(-2 * log(u1)) * cos(2 * 3.14159265358979323846 * u2);
+}

@@ -10,6 +10,7 @@
 #ifndef GV_TEST_H
 #define GV_TEST_H
 
+#include <stdint.h>
 #include <stdio.h>
 
 int gv_test_check(int ok, const char *file, int line, const char *expr, const char *what);
@@ -36,5 +37,14 @@ char *gv_test_data_lines(const char *path);
 
 /* 1 if the path exists. */
 int gv_test_exists(const char *path);
+
+/* 1 if the file at path contains needle; on a miss the file is printed to stderr. */
+int gv_test_file_has(const char *path, const char *needle);
+
+/* Synthetic test data, deterministic for a seed: a 64-bit LCG (Knuth's MMIX multiplier and
+ * increment) giving 53-bit uniforms in (0, 1), and standard normals by Box-Muller from two
+ * successive uniforms. `state` is the seed, advanced by each call. */
+double gv_test_uniform(uint64_t *state);
+double gv_test_gauss(uint64_t *state);
 
 #endif

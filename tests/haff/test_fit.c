@@ -16,20 +16,7 @@
 #include "gv_test.h"
 #include "haff_fit.h"
 
-#ifndef M_PI
-#define M_PI 3.14159265358979323846
-#endif
-
-static uint64_t lcg = 12345;
-static double uniform(void)
-{
-    lcg = lcg * 6364136223846793005ull + 1442695040888963407ull;
-    return ((double)(lcg >> 11) + 0.5) / 9007199254740992.0;
-}
-static double gauss(void)
-{
-    return sqrt(-2 * log(uniform())) * cos(2 * M_PI * uniform());
-}
+static uint64_t lcg = 12345; /* the synthetic data's seed (gv_test_gauss) */
 
 static haff_fit_point base(double x)
 {
@@ -59,9 +46,9 @@ int main(void)
         q.T0_sem = 0.02 * T0;
         q.yexp_sem = 0.02 * ye;
         exact[i] = q;
-        q.phi0 *= 1 + 0.02 * gauss();
-        q.T0 *= 1 + 0.02 * gauss();
-        q.yexp *= 1 + 0.02 * gauss();
+        q.phi0 *= 1 + 0.02 * gv_test_gauss(&lcg);
+        q.T0 *= 1 + 0.02 * gv_test_gauss(&lcg);
+        q.yexp *= 1 + 0.02 * gv_test_gauss(&lcg);
         noisy[i] = q;
     }
     /* the cell average against the closed form: over a thin cell T0 -> B^2 x^2 */

@@ -25,15 +25,6 @@ static int run(const char *args)
     return gv_test_run(cmd, out_path, err_path);
 }
 
-static int has(const char *path, const char *needle)
-{
-    char *e = gv_test_slurp(path);
-    int ok = e && strstr(e, needle);
-    if (!ok) fprintf(stderr, "  %s was: %s\n", path, e ? e : "(unreadable)");
-    free(e);
-    return ok;
-}
-
 static cJSON *run_json(const char *args, int *status)
 {
     *status = run(args);
@@ -59,7 +50,7 @@ static void fit_bad(const char *args, const char *needle)
     snprintf(what, sizeof what, "'haff fit %s' exits 2", args);
     GV_CHECK(st == 2, what);
     snprintf(what, sizeof what, "'haff fit %s' names '%s'", args, needle);
-    GV_CHECK(has(err_path, needle), what);
+    GV_CHECK(gv_test_file_has(err_path, needle), what);
     snprintf(what, sizeof what, "'haff fit %s' leaves no --save file", args);
     GV_CHECK(!gv_test_exists(save_path), what);
 }
@@ -94,8 +85,8 @@ int main(int argc, char **argv)
     char args[20000];
     int st;
 
-    GV_CHECK(run("fit --help") == 0 && has(out_path, "--closure qi|haff") &&
-                 has(out_path, "--closure haff"),
+    GV_CHECK(run("fit --help") == 0 && gv_test_file_has(out_path, "--closure qi|haff") &&
+                 gv_test_file_has(out_path, "--closure haff"),
              "haff fit --help exits 0 and describes --closure haff");
 
     /* the fit on three stored runs of the N = 50 bed (x = 1, 1.5, 2) */
@@ -143,7 +134,7 @@ int main(int argc, char **argv)
                  cJSON_IsNull(cJSON_GetObjectItem(j, "x_leaves_md")),
              "x_leaves_md reported");
     cJSON_Delete(j);
-    GV_CHECK(has(save_path, "closure = haff") && has(save_path, "gamma = "),
+    GV_CHECK(gv_test_file_has(save_path, "closure = haff") && gv_test_file_has(save_path, "gamma = "),
              "--save writes the fragment");
 
     /* the fragment is a scene for haff solve: at x = 2 (the default bed is this N = 50 bed)
@@ -189,8 +180,8 @@ int main(int argc, char **argv)
     snprintf(args, sizeof args, "fit --closure haff --md %s/%s --md %s/%s --md %s", runs_dir,
              names[0], runs_dir, names[2], fake2);
     st = run(args);
-    GV_CHECK(st == 0 && has(out_path, "left out: fake_D1_n50_f100_x1.5") &&
-                 has(out_path, "D = 1") && has(out_path, "from 2 md runs"),
+    GV_CHECK(st == 0 && gv_test_file_has(out_path, "left out: fake_D1_n50_f100_x1.5") &&
+                 gv_test_file_has(out_path, "D = 1") && gv_test_file_has(out_path, "from 2 md runs"),
              "a run without a solution is named with the reason and left out of the fit");
 
     /* bad input */
@@ -211,6 +202,6 @@ int main(int argc, char **argv)
     fit_bad(args, "D = 1");
     snprintf(args, sizeof args, "fit --closure haff --md %s --save %s/no_such_dir/f.scene",
              runs_dir, dir);
-    GV_CHECK(run(args) == 2 && has(err_path, "--save"), "an unwritable --save: exit 2");
+    GV_CHECK(run(args) == 2 && gv_test_file_has(err_path, "--save"), "an unwritable --save: exit 2");
     return gv_test_summary("test_fit_cli");
 }

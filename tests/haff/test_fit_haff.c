@@ -33,22 +33,9 @@
 #include "haff_fit.h"
 #include "haff_solve.h"
 
-#ifndef M_PI
-#define M_PI 3.14159265358979323846
-#endif
-
 static const double T_TRUE = 1.5, LAM_TRUE = 4, C_TRUE = 0.05, D_BED = 0.2;
 
-static uint64_t lcg = 424242;
-static double uniform(void)
-{
-    lcg = lcg * 6364136223846793005ull + 1442695040888963407ull;
-    return ((double)(lcg >> 11) + 0.5) / 9007199254740992.0;
-}
-static double gauss(void)
-{
-    return sqrt(-2 * log(uniform())) * cos(2 * M_PI * uniform());
-}
+static uint64_t lcg = 424242; /* the synthetic data's seed (gv_test_gauss) */
 
 /* The N = 50 bed of test_fit.c with the haff closure at drive x (constants set per solve). */
 static haff_request request(double x)
@@ -302,9 +289,9 @@ static void test_recovery(void)
         q.T0_sem = 0.02 * T0;
         q.yexp_sem = 0.02 * ye;
         exact[i] = q;
-        q.phi0 *= 1 + 0.02 * gauss();
-        q.T0 *= 1 + 0.02 * gauss();
-        q.yexp *= 1 + 0.02 * gauss();
+        q.phi0 *= 1 + 0.02 * gv_test_gauss(&lcg);
+        q.T0 *= 1 + 0.02 * gv_test_gauss(&lcg);
+        q.yexp *= 1 + 0.02 * gv_test_gauss(&lcg);
         noisy[i] = q;
     }
     const char *what[2] = {"noise-free", "noisy"};

@@ -22,15 +22,6 @@ static int run(const char *args)
     return gv_test_run(cmd, out_path, err_path);
 }
 
-static int err_has(const char *needle)
-{
-    char *e = gv_test_slurp(err_path);
-    int ok = e && strstr(e, needle);
-    if (!ok) fprintf(stderr, "  stderr was: %s\n", e ? e : "(unreadable)");
-    free(e);
-    return ok;
-}
-
 /* Bad input: exit 2, the message names `needle`, and -o FILE is not created. */
 static void expect_bad(const char *args, const char *needle)
 {
@@ -42,7 +33,7 @@ static void expect_bad(const char *args, const char *needle)
     snprintf(what, sizeof what, "'haff solve %s' exits 2", args);
     GV_CHECK(st == 2, what);
     snprintf(what, sizeof what, "'haff solve %s' names '%s'", args, needle);
-    GV_CHECK(err_has(needle), what);
+    GV_CHECK(gv_test_file_has(err_path, needle), what);
     snprintf(what, sizeof what, "'haff solve %s' leaves no output file", args);
     GV_CHECK(!gv_test_exists(file_path), what);
 }
@@ -96,7 +87,7 @@ static void compare_bad(const char *args, const char *needle)
     snprintf(what, sizeof what, "'haff %s' exits 2", args);
     GV_CHECK(st == 2, what);
     snprintf(what, sizeof what, "'haff %s' names '%s'", args, needle);
-    GV_CHECK(err_has(needle), what);
+    GV_CHECK(gv_test_file_has(err_path, needle), what);
 }
 
 /* haff compare: md's values as stored; the kinetic closure's bottom cell against this test's
@@ -346,7 +337,7 @@ int main(int argc, char **argv)
     }
     snprintf(args, sizeof args, "--scene %s", scene_path);
     expect_bad(args, "bogus_key");
-    GV_CHECK(err_has(":2"), "scene error names the line");
+    GV_CHECK(gv_test_file_has(err_path, ":2"), "scene error names the line");
     GV_CHECK(run("frobnicate") == 2, "unknown command exits 2");
 
     /* not converged: exit 3, results still written and marked */
@@ -360,21 +351,21 @@ int main(int argc, char **argv)
 
     /* outputs that cannot be written: exit 2 before any work, naming the path and the cause */
     GV_CHECK(run("solve -o /nonexistent-dir/p.csv") == 2, "-o in a missing directory exits 2");
-    GV_CHECK(err_has("/nonexistent-dir/p.csv") && err_has("does not exist"), "names the path");
-    GV_CHECK(run("solve --summary /proc/haff.json") == 2 && err_has("/proc"), "--summary under /proc");
-    GV_CHECK(run("solve -o ''") == 2 && err_has("empty"), "empty -o");
+    GV_CHECK(gv_test_file_has(err_path, "/nonexistent-dir/p.csv") && gv_test_file_has(err_path, "does not exist"), "names the path");
+    GV_CHECK(run("solve --summary /proc/haff.json") == 2 && gv_test_file_has(err_path, "/proc"), "--summary under /proc");
+    GV_CHECK(run("solve -o ''") == 2 && gv_test_file_has(err_path, "empty"), "empty -o");
     /* the output set is all or nothing: a bad --summary leaves no -o file either */
     remove(file_path);
     snprintf(args, sizeof args, "solve -o %s --summary /nonexistent-dir/s.json", file_path);
     GV_CHECK(run(args) == 2 && !gv_test_exists(file_path), "bad --summary: no -o file left");
     snprintf(args, sizeof args, "solve -o %s", dir);
-    GV_CHECK(run(args) == 2 && err_has("directory"), "-o naming a directory");
+    GV_CHECK(run(args) == 2 && gv_test_file_has(err_path, "directory"), "-o naming a directory");
     {
         char longp[4200];
         memset(longp, 'a', 4100);
         longp[4100] = '\0';
         snprintf(args, sizeof args, "solve -o %s", longp);
-        GV_CHECK(run(args) == 2 && err_has("too long"), "overlong -o");
+        GV_CHECK(run(args) == 2 && gv_test_file_has(err_path, "too long"), "overlong -o");
     }
     /* the check happens before the solve: a slow solve is not wasted (the relax method on
      * 4000 cells would take seconds) */
@@ -382,9 +373,9 @@ int main(int argc, char **argv)
              "bad -o refused before a long solve");
 
     GV_CHECK(run("bench --repeats 0") == 2, "bench rejects --repeats 0");
-    GV_CHECK(run("bench --repeats 2x") == 2 && err_has("2x"), "bench rejects --repeats 2x");
-    GV_CHECK(run("bench --repeats") == 2 && err_has("missing"), "bench: --repeats needs a value");
-    GV_CHECK(run("bench --stages 7") == 2 && err_has("--stages"), "bench rejects --stages 7");
+    GV_CHECK(run("bench --repeats 2x") == 2 && gv_test_file_has(err_path, "2x"), "bench rejects --repeats 2x");
+    GV_CHECK(run("bench --repeats") == 2 && gv_test_file_has(err_path, "missing"), "bench: --repeats needs a value");
+    GV_CHECK(run("bench --stages 7") == 2 && gv_test_file_has(err_path, "--stages"), "bench rejects --stages 7");
     GV_CHECK(run("bench --stages 1.5") == 2, "bench rejects --stages 1.5");
 
     /* one scene for both programs: an md scene file drives the kinetic closure */
@@ -448,8 +439,8 @@ int main(int argc, char **argv)
         GV_CHECK(cJSON_GetObjectItem(j, "provenance") != NULL, "sweep provenance");
     }
     cJSON_Delete(j);
-    GV_CHECK(run("sweep --closure kinetic --x-from 1") == 2 && err_has("--x-to"), "sweep needs --x-to");
-    GV_CHECK(run("sweep --x-from 0 --x-to 2") == 2 && err_has("log"), "log sweep from 0 rejected");
+    GV_CHECK(run("sweep --closure kinetic --x-from 1") == 2 && gv_test_file_has(err_path, "--x-to"), "sweep needs --x-to");
+    GV_CHECK(run("sweep --x-from 0 --x-to 2") == 2 && gv_test_file_has(err_path, "log"), "log sweep from 0 rejected");
     /* --method relax runs IDA; exact and paper exist only for qi */
     j = run_json("solve --closure kinetic --x 2 --method relax --points 60 --tol 0.5 --json", &st);
     GV_CHECK(st == 0 && j && num(j, "T0") > 0, "--method relax");

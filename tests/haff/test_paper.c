@@ -59,19 +59,14 @@ static void test_tmax(void)
 static void test_scaling(void)
 {
     double x[24], N[24], yv[24], s[24], out[5];
-    unsigned long st = 99;
+    uint64_t st = 99;
     size_t n = 0;
     for (int a = 0; a < 8; a++)
         for (int b = 0; b < 3; b++) {
             x[n] = 0.5 + 0.5 * a;
             N[n] = 50.0 * (b + 1);
             double exact = 0.3 * pow(x[n], 1.45) * pow(N[n], -1.1);
-            /* Box-Muller from an LCG: 2% Gaussian noise */
-            st = st * 6364136223846793005ul + 1442695040888963407ul;
-            double u1 = ((double)(st >> 11) + 0.5) / 9007199254740992.0;
-            st = st * 6364136223846793005ul + 1442695040888963407ul;
-            double u2 = ((double)(st >> 11) + 0.5) / 9007199254740992.0;
-            double g = sqrt(-2 * log(u1)) * cos(2 * 3.14159265358979323846 * u2);
+            double g = gv_test_gauss(&st); /* 2% Gaussian noise */
             yv[n] = exact * (1 + 0.02 * g);
             s[n] = 0.02 * exact;
             n++;

@@ -25,24 +25,15 @@ static int run_md(const char *args)
     return gv_test_run(cmd, out_path, err_path);
 }
 
-/* 1 if the captured file contains `needle`. */
-static int file_has(const char *path, const char *needle)
-{
-    char *s = gv_test_slurp(path);
-    int ok = s && strstr(s, needle) != NULL;
-    free(s);
-    return ok;
-}
-
 /* Help texts exist and name the commands and keys; an unknown command is bad input. */
 static void test_help(void)
 {
     GV_CHECK(run_md("--help") == 0, "md --help exits 0");
-    GV_CHECK(file_has(out_path, "md run") && file_has(out_path, "md bench"),
+    GV_CHECK(gv_test_file_has(out_path, "md run") && gv_test_file_has(out_path, "md bench"),
              "md --help names both commands");
     GV_CHECK(run_md("run --help") == 0, "md run --help exits 0");
-    GV_CHECK(file_has(out_path, "integrator") && file_has(out_path, "cell_h") &&
-                 file_has(out_path, "top_gap") && file_has(out_path, "mass"),
+    GV_CHECK(gv_test_file_has(out_path, "integrator") && gv_test_file_has(out_path, "cell_h") &&
+                 gv_test_file_has(out_path, "top_gap") && gv_test_file_has(out_path, "mass"),
              "md run --help lists the scene keys");
     GV_CHECK(run_md("bench --help") == 0, "md bench --help exits 0");
     GV_CHECK(run_md("frobnicate") == 2, "unknown command exits 2");
@@ -58,7 +49,7 @@ static void bad_case(const char *args, const char *needle)
     snprintf(what, sizeof what, "'%s' exits 2", args);
     GV_CHECK(st == 2, what);
     snprintf(what, sizeof what, "'%s': message names '%s'", args, needle);
-    GV_CHECK(file_has(err_path, needle), what);
+    GV_CHECK(gv_test_file_has(err_path, needle), what);
     snprintf(what, sizeof what, "'%s': no output directory", args);
     GV_CHECK(!gv_test_exists(dir), what);
 }
@@ -115,15 +106,15 @@ static void test_bad_outdir(void)
     const char *quick = "run --set relax_tol=0 --set relax_steps=10 --set transient_cycles=0 "
                         "--set measure_cycles=0.01 --set runs=1 --quiet";
     snprintf(args, sizeof args, "%s -o ''", quick);
-    GV_CHECK(run_md(args) == 2 && file_has(err_path, "-o"), "-o '': exit 2 naming -o");
+    GV_CHECK(run_md(args) == 2 && gv_test_file_has(err_path, "-o"), "-o '': exit 2 naming -o");
     snprintf(args, sizeof args, "%s -o /proc/md_test_out", quick);
-    GV_CHECK(run_md(args) == 2 && file_has(err_path, "/proc"), "-o /proc/...: exit 2");
+    GV_CHECK(run_md(args) == 2 && gv_test_file_has(err_path, "/proc"), "-o /proc/...: exit 2");
     snprintf(dir, sizeof dir, "%s/taken", scratch);
     snprintf(args, sizeof args, "mkdir -p '%s/summary.json'", dir);
     GV_CHECK(gv_test_run(args, NULL, NULL) == 0, "scratch directory made");
     snprintf(args, sizeof args, "%s -o %s", quick, dir);
-    GV_CHECK(run_md(args) == 2 && file_has(err_path, "summary.json") &&
-                 file_has(err_path, "directory"),
+    GV_CHECK(run_md(args) == 2 && gv_test_file_has(err_path, "summary.json") &&
+                 gv_test_file_has(err_path, "directory"),
              "-o DIR with DIR/summary.json a directory: exit 2 naming it");
     snprintf(dir, sizeof dir, "%s/fresh/", scratch);
     snprintf(args, sizeof args, "%s -o %s", quick, dir);
@@ -157,7 +148,7 @@ static void test_bench_options(void)
                  bad[k][0]);
         int st = run_md(args);
         snprintf(what, sizeof what, "md bench %s: exit 2 naming %s", bad[k][0], bad[k][1]);
-        GV_CHECK(st == 2 && file_has(err_path, bad[k][1]), what);
+        GV_CHECK(st == 2 && gv_test_file_has(err_path, bad[k][1]), what);
     }
     GV_CHECK(run_md("bench --relax-steps 0 --particle-steps 1000 --repeats 1") == 0,
              "md bench with the smallest budget runs");
@@ -167,7 +158,7 @@ static void test_bench_options(void)
     free(o);
     GV_CHECK(run_md("bench --n 50 --width 1 --integrator verlet --relax-steps 0 "
                     "--particle-steps 2e3 --repeats 1") == 0 &&
-                 file_has(out_path, "integrator=verlet") && file_has(out_path, "steps=40 "),
+                 gv_test_file_has(out_path, "integrator=verlet") && gv_test_file_has(out_path, "steps=40 "),
              "md bench single case with exponent notation (2e3 particle-steps: 40 steps)");
 }
 
@@ -195,9 +186,9 @@ static void test_determinism_and_outputs(void)
     free(a);
     free(b);
     free(c);
-    GV_CHECK(file_has(f1, "# param seed = 17") && file_has(f1, "# version:"),
+    GV_CHECK(gv_test_file_has(f1, "# param seed = 17") && gv_test_file_has(f1, "# version:"),
              "fields.csv header carries seed and version");
-    GV_CHECK(file_has(f1, "k,y_lo,y,rho,rho_sem"), "fields.csv column header");
+    GV_CHECK(gv_test_file_has(f1, "k,y_lo,y,rho,rho_sem"), "fields.csv column header");
 
     /* one scene for both programs: haff's keys are accepted, change nothing, and are marked
      * as not used in the provenance */
@@ -209,7 +200,7 @@ static void test_determinism_and_outputs(void)
     snprintf(f4, sizeof f4, "%s/shared/fields.csv", scratch);
     char *d = gv_test_data_lines(f4), *a0 = gv_test_data_lines(f1);
     GV_CHECK(a0 && d && strcmp(a0, d) == 0, "haff's keys do not change md's fields");
-    GV_CHECK(file_has(f4, "# param closure = kinetic") && file_has(f4, "not used"),
+    GV_CHECK(gv_test_file_has(f4, "# param closure = kinetic") && gv_test_file_has(f4, "not used"),
              "haff's keys marked as not used by md");
     free(a0);
     free(d);

@@ -48,14 +48,6 @@ static int sh(const char *fmt, ...)
     return gv_test_run(full, out_path, err_path);
 }
 
-static int file_has(const char *path, const char *needle)
-{
-    char *s = gv_test_slurp(path);
-    int ok = s && strstr(s, needle) != NULL;
-    free(s);
-    return ok;
-}
-
 /* The data lines of a summary.csv with the last (timing) field of each removed. */
 static char *summary_rows(const char *path)
 {
@@ -185,7 +177,7 @@ static void kill_resume(const char *phase, long step, int run)
     snprintf(what, sizeof what, "resumed after a kill in the %s phase: same data as the "
                                 "uninterrupted run, bit for bit", phase);
     GV_CHECK(same_outputs(ref, d), what);
-    GV_CHECK(sh("%s run --resume %s --quiet", md_bin, d) == 0 && file_has(err_path, "complete"),
+    GV_CHECK(sh("%s run --resume %s --quiet", md_bin, d) == 0 && gv_test_file_has(err_path, "complete"),
              "resuming a complete run says so and exits 0");
 }
 
@@ -202,7 +194,7 @@ static void test_resume_x_and_refusal(void)
                 "--quiet", md_bin, FAST, d) == 137,
              "x and f: killed");
     GV_CHECK(sh("%s run %s --set x=2.5 --set f=50 -o %s --quiet", md_bin, FAST, d) == 2 &&
-                 file_has(err_path, "--resume"),
+                 gv_test_file_has(err_path, "--resume"),
              "md run into a directory with an unfinished checkpoint exits 2 and names --resume");
     GV_CHECK(dir_has_ckpt(d), "the refused command left the checkpoint alone");
     GV_CHECK(sh("%s run --resume %s --quiet", md_bin, d) == 0, "x and f: resumed");
@@ -279,14 +271,14 @@ static void test_bad_checkpoints(void)
         snprintf(what, sizeof what, "%s checkpoint: resume exits 2", how[k]);
         GV_CHECK(st == 2, what);
         snprintf(what, sizeof what, "%s checkpoint: the message names the file", how[k]);
-        GV_CHECK(file_has(err_path, k == 2 ? "checkpoint/run-000" : "run-0001.ckpt"), what);
+        GV_CHECK(gv_test_file_has(err_path, k == 2 ? "checkpoint/run-000" : "run-0001.ckpt"), what);
         snprintf(what, sizeof what, "%s checkpoint: the refused files are kept", how[k]);
         GV_CHECK(dir_has_ckpt(d), what);
         snprintf(d + strlen(d), sizeof d - strlen(d), "/summary.json");
         GV_CHECK(!gv_test_exists(d), "no outputs from a refused checkpoint");
     }
     GV_CHECK(sh("%s run --resume %s/nowhere", md_bin, scratch) == 2 &&
-                 file_has(err_path, "no checkpoint"),
+                 gv_test_file_has(err_path, "no checkpoint"),
              "--resume of a directory without a checkpoint exits 2");
     GV_CHECK(sh("%s run --resume %s/bad_flip --set N=10", md_bin, scratch) == 2,
              "--resume with --set exits 2");
@@ -317,7 +309,7 @@ static void test_sweep(void)
     snprintf(d3, sizeof d3, "%s/sw_mpi", scratch);
     snprintf(d4, sizeof d4, "%s/sw_kill", scratch);
     GV_CHECK(sh("%s sweep %s -o %s --jobs 1", md_bin, sw, d1) == 0, "sweep --jobs 1");
-    GV_CHECK(file_has(out_path, "8 points, 8 complete"), "the sweep has 8 points");
+    GV_CHECK(gv_test_file_has(out_path, "8 points, 8 complete"), "the sweep has 8 points");
     GV_CHECK(sh("%s sweep %s -o %s --jobs 2 --quiet", md_bin, sw, d2) == 0, "sweep --jobs 2");
     char a[4400], b[4400];
     snprintf(a, sizeof a, "%s/sweep.csv", d1);
@@ -388,7 +380,7 @@ static void test_sweep(void)
     free(js);
     /* a rerun runs nothing: the hook would kill it at its first poll */
     GV_CHECK(sh("GV_MD_KILL_AT=relax:0 %s sweep %s -o %s", md_bin, sw, d1) == 0 &&
-                 file_has(out_path, "8 already"),
+                 gv_test_file_has(out_path, "8 already"),
              "a rerun skips the complete points");
     /* kill a sweep in mid-point, rerun, same files */
     int st = sh("GV_MD_KILL_AT=measure:3000:1 %s sweep %s -o %s --jobs 2 --quiet", md_bin, sw,
@@ -403,7 +395,7 @@ static void test_sweep(void)
     /* the sweep file changed under an existing DIR: refused */
     write_text(sw, "relax_steps = 20000\ntransient_cycles = 5\nmeasure_cycles = 10\nruns = 3\n"
                    "f = 50, 100\nx = 1, 2\n[points]\nname, mu\nsmooth, 0\nrough, 0.2\n");
-    GV_CHECK(sh("%s sweep %s -o %s", md_bin, sw, d1) == 2 && file_has(err_path, "differs"),
+    GV_CHECK(sh("%s sweep %s -o %s", md_bin, sw, d1) == 2 && gv_test_file_has(err_path, "differs"),
              "a point directory of another scene is refused (exit 2)");
 }
 
@@ -418,7 +410,7 @@ static void bad_sweep(const char *text, const char *needle)
     snprintf(what, sizeof what, "bad sweep (%s): exit 2", needle);
     GV_CHECK(st == 2, what);
     snprintf(what, sizeof what, "bad sweep: message names '%s'", needle);
-    GV_CHECK(file_has(err_path, needle), what);
+    GV_CHECK(gv_test_file_has(err_path, needle), what);
     GV_CHECK(!gv_test_exists(d), "bad sweep: nothing written");
 }
 
@@ -442,11 +434,11 @@ static void test_bad_sweeps(void)
     snprintf(d, sizeof d, "%s/tmpl_out", scratch);
     write_text(sw, "N = 50, 60\nf = 20, 50\nx = 1\nname = n{N}_f{f}\n");
     GV_CHECK(sh("%s sweep %s -o %s --list", md_bin, sw, d) == 0 &&
-                 file_has(out_path, "n50_f20") && file_has(out_path, "n60_f50") &&
+                 gv_test_file_has(out_path, "n50_f20") && gv_test_file_has(out_path, "n60_f50") &&
                  !gv_test_exists(d),
              "a name template names the points; --list writes nothing");
     GV_CHECK(sh("%s sweep", md_bin) == 2, "md sweep without a file exits 2");
-    GV_CHECK(sh("%s sweep --help", md_bin) == 0 && file_has(out_path, "[points]"),
+    GV_CHECK(sh("%s sweep --help", md_bin) == 0 && gv_test_file_has(out_path, "[points]"),
              "md sweep --help documents the syntax");
 }
 
