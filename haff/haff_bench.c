@@ -250,10 +250,10 @@ static int time_sweep(const haff_closure *cl, double x0, double x1, int n, doubl
 
 /* ---- single solves of the compressible closures on fixed meshes ---- */
 
-/* One closure's BVP at drive x on nested meshes nodes0 = 9, 17, ..., WP_FINE: each level is
- * solved from the dense output of the previous one (level 9 from the closure's guess, or, where
- * KINSOL fails from it, by continuation from 2^k x on 9 nodes), so every error is measured
- * against the WP_FINE solution at shared nodes. */
+/* One closure's BVP at drive x on nested meshes of 9, 17, ..., 1025 nodes: level 0 from the
+ * closure's guess (a chain that fails there is reported as failed), each further level from the
+ * dense output of the previous one, so every error is measured against the 1025-node solution
+ * at shared nodes. */
 #define WP_LEVELS 8 /* 9 .. 1025 nodes */
 typedef struct {
     const haff_closure *cl;
@@ -276,43 +276,6 @@ static void wp_free(wp_chain *w)
     free(w->par);
 }
 
-/* Level 0 from the guess, else continuation in x on level 0 (halving steps, shortened on a
- * failure). */
-static int wp_first(wp_chain *w, double x, double tol)
-{
-    const haff_closure *cl = w->cl;
-    haff_bvp_stats st;
-    cl->mesh(w->par, wp_nodes(0), w->mesh[0]);
-    if (!haff_bvp_solve(w->b[0], w->par, w->mesh[0], NULL, tol, &st)) return GV_OK;
-    double xs = x;
-    int rc = GV_ECONV;
-    for (int k = 0; k < 12 && rc; k++) {
-        xs *= 2;
-        cl->set_x(w->par, xs);
-        cl->mesh(w->par, wp_nodes(0), w->mesh[0]);
-        rc = haff_bvp_solve(w->b[0], w->par, w->mesh[0], NULL, cl->kinsol_tol(w->par), &st);
-    }
-    double ratio = 0.5;
-    for (int tries = 0; !rc && xs > x && tries < 400; tries++) {
-        double next = fmax(xs * ratio, x);
-        cl->set_x(w->par, next);
-        cl->mesh(w->par, wp_nodes(0), w->mesh[0]);
-        if (haff_bvp_resolve(w->b[0], w->par, w->mesh[0], w->b[0], cl->kinsol_tol(w->par), &st)) {
-            ratio = sqrt(ratio);
-            cl->set_x(w->par, xs);
-            cl->mesh(w->par, wp_nodes(0), w->mesh[0]);
-            if ((rc = haff_bvp_resolve(w->b[0], w->par, w->mesh[0], w->b[0],
-                                       cl->kinsol_tol(w->par), &st)))
-                break;
-        } else {
-            xs = next;
-            ratio = fmax(ratio * ratio, 0.25);
-        }
-    }
-    if (!rc && xs != x) rc = GV_FAIL(GV_ECONV, "continuation stalled at x = %g", xs);
-    return rc;
-}
-
 static int wp_build(wp_chain *w, const haff_closure *cl, double x, int adapt)
 {
     memset(w, 0, sizeof *w);
@@ -328,15 +291,15 @@ static int wp_build(wp_chain *w, const haff_closure *cl, double x, int adapt)
         if (!w->b[i] || !w->mesh[i]) return GV_FAIL(GV_ENOMEM, "out of memory");
     }
     double tol = cl->kinsol_tol(w->par);
-    if ((rc = wp_first(w, x, tol))) return rc;
+    haff_bvp_stats st;
+    cl->mesh(w->par, wp_nodes(0), w->mesh[0]);
+    if ((rc = haff_bvp_solve(w->b[0], w->par, w->mesh[0], NULL, tol, &st))) return rc;
     if (adapt && cl->adapt && cl->adapt(w->par, w->b[0])) {
         /* the adaptive path's mesh family: level 0 again on the adapted mesh */
-        haff_bvp_stats st;
         cl->mesh(w->par, wp_nodes(0), w->mesh[0]);
         if ((rc = haff_bvp_resolve(w->b[0], w->par, w->mesh[0], w->b[0], tol, &st))) return rc;
     }
     for (int i = 1; i < WP_LEVELS && !rc; i++) {
-        haff_bvp_stats st;
         cl->mesh(w->par, wp_nodes(i), w->mesh[i]);
         rc = haff_bvp_resolve(w->b[i], w->par, w->mesh[i], w->b[i - 1], tol, &st);
     }
