@@ -233,17 +233,6 @@ static double lnsig_T(double ls, double D)
     return u;
 }
 
-/* Guess: the exact QI solution at this drive (haff_qi.h), bent smoothly onto the top's fixed
- * point. w_QI = ln sigma - c/D with sigma the gap at which this closure's temperature
- * T_p xi sigma (1 + sigma)^D equals T_QI (lnsig_T; the QI gap sigma_QI = t T_QI/(g (H - y)),
- * H - y = H xi, itself would start the plate hotter than it can heat the bed when r d/a is
- * small, and the solve would fail from the start), and
- * v_QI from the QI flux q = -(1/2) K rho_r dT/dy = -(r d rho_r/2) T^(3/2) (d ln T/dy)/sigma,
- * d ln T/dy = -(2/l) I1/I0((H - y)/l); w_QI is kept above the QI top's line (guess_point;
- * until a sign error fixed here, the guess used ln sigma + c/D, whose slope 1 + 1/D in the top
- * reached w* by accident and cost 2-5x the Newton steps); then w = min(w_QI, w*) softened over
- * one unit of w, and
- * v moves from v_QI to v* with the same logistic weight. */
 /* The guess at c: w with its derivative dw/dc (for the saddle top's v), and what the v guess
  * needs. The QI temperature ln T = K + 2 ln I0s(z) - 2 y/l with z = (H - y)/l = xi H/l (the
  * closed form of haff_qi_lnT with its drive-dependent constant K tabulated, qi_K), so that one
@@ -275,17 +264,24 @@ static void guess_point(const hc_par *p, double c, hc_gpt *g)
     double sp = softplus(wl - w), sg = 1 / (1 + exp(w - wl)), om = -expm1(-c);
     double wq = w + om * sp, dwq = dw + xi * sp + om * sg * (dwl - dw);
     g->wq = wq;
-    /* min(wq, w*) softened over one unit of w */
+    /* min(wq, w*) softened over one unit of w (two forms of wq - softplus(wq - w*) that do not
+     * overflow), whose slope is dwq times 1 - sigmoid(wq - w*) */
     double e = wq - p->w_star;
-    if (e > 0) {
-        g->w = p->w_star - softplus(-e);
-        g->dwdc = dwq / (1 + exp(e));
-    } else {
-        g->w = wq - softplus(e);
-        g->dwdc = dwq / (1 + exp(e));
-    }
+    g->w = e > 0 ? p->w_star - softplus(-e) : wq - softplus(e);
+    g->dwdc = dwq / (1 + exp(e));
 }
 
+/* Guess: the exact QI solution at this drive (haff_qi.h), bent smoothly onto the top's fixed
+ * point. w_QI = ln sigma - c/D with sigma the gap at which this closure's temperature
+ * T_p xi sigma (1 + sigma)^D equals T_QI (lnsig_T; the QI gap sigma_QI = t T_QI/(g (H - y)),
+ * H - y = H xi, itself would start the plate hotter than it can heat the bed when r d/a is
+ * small, and the solve would fail from the start), and
+ * v_QI from the QI flux q = -(1/2) K rho_r dT/dy = -(r d rho_r/2) T^(3/2) (d ln T/dy)/sigma,
+ * d ln T/dy = -(2/l) I1/I0((H - y)/l); w_QI is kept above the QI top's line (guess_point;
+ * until a sign error fixed here, the guess used ln sigma + c/D, whose slope 1 + 1/D in the top
+ * reached w* by accident and cost 2-5x the Newton steps); then w = min(w_QI, w*) softened over
+ * one unit of w, and
+ * v moves from v_QI to v* with the same logistic weight. */
 static void hc_guess(const void *par, double c, double *Y)
 {
     const hc_par *p = par;

@@ -200,6 +200,7 @@ typedef struct {
     double q_guess;                    /* the guess's wall flux / q_s (kin_guess) */
     double t_chi, w_chi;               /* the merging zone of chi in t (w_chi = 0: none) */
     double c_tr[2], c_chi[2];          /* the mesh zones' CDF at the ends (zone_ends) */
+    double tmax, eb;                   /* the mesh's t = -ln(1 - zeta) range: -ln XI_MIN, 1 - XI_MIN */
     double cos_ph[NPHASE];             /* cos(pi (k + 1/2)/NPHASE): the phases of wall_avg */
 } kin_par;
 
@@ -421,9 +422,8 @@ static void kin_guess(const void *par, double zeta, double *Y)
 
 /* A Gaussian zone of the node density on [0, tmax]: centre tc, width w, normalised by its
  * CDF at the ends, c0 and c1 (zone_ends). */
-static void zone_ends(double tc, double w, double *c)
+static void zone_ends(double tc, double w, double tmax, double *c)
 {
-    double tmax = -log(XI_MIN);
     c[0] = 0.5 * erfc(tc / (w * M_SQRT2));
     c[1] = 0.5 * erfc(-(tmax - tc) / (w * M_SQRT2));
 }
@@ -443,7 +443,7 @@ static void kin_set_x(void *par, double x)
     k->theta_iso = 0.5 * (1 + k->e_w) * (1 + 3 * k->e_w) * k->theta_s /
                    ((1 - k->e_w * k->e_w) + M_PI / M_SQRT2 * k->diss * NL);
     k->t_tr = log(k->g * k->M / (k->rho_p * k->theta_iso));
-    zone_ends(k->t_tr, W_TR, k->c_tr);
+    zone_ends(k->t_tr, W_TR, k->tmax, k->c_tr);
     /* the guess's flux: the wall input at theta_iso, falling linearly to 0 (kin_guess) */
     double Q, dQ;
     wall_flux(k, k->theta_iso, 0.5, 0, &Q, &dQ);
@@ -500,6 +500,8 @@ static int kin_setup(const haff_model *m, void *par)
     k->dense = m->enskog;
     k->rate = (int)m->wall_rate;
     for (int i = 0; i < NPHASE; i++) k->cos_ph[i] = cos(M_PI * (i + 0.5) / NPHASE);
+    k->tmax = -log(XI_MIN);
+    k->eb = -expm1(-k->tmax);
     haff_kinetic_coef c0;
     haff_kinetic_coefficients(0, k->e, k->phi_c, 0, &c0);
     k->c_top = c0.mu / (c0.kappa - c0.mu);
@@ -525,7 +527,7 @@ static double zone_U(double t, double tc, double w, const double *c, double *dU)
 
 static double mesh_U(const kin_par *k, double t, double *dU)
 {
-    double tmax = -log(XI_MIN), eb = -expm1(-tmax), dtr, dch = 0;
+    double tmax = k->tmax, eb = k->eb, dtr, dch = 0;
     double Utr = zone_U(t, k->t_tr, W_TR, k->c_tr, &dtr);
     double U = F_B * (-expm1(-t)) / eb + F_TR * Utr + F_TOP * t / tmax;
     *dU = F_B * exp(-t) / eb + F_TR * dtr + F_TOP / tmax;
@@ -540,7 +542,7 @@ static double mesh_U(const kin_par *k, double t, double *dU)
 static void kin_mesh(const void *par, size_t n, double *mesh)
 {
     const kin_par *k = par;
-    double tmax = -log(XI_MIN), t = 0;
+    double tmax = k->tmax, t = 0;
     mesh[0] = 0;
     for (size_t j = 1; j + 1 < n; j++) {
         double u = (double)j / (double)(n - 1), lo = t, hi = tmax, dU;
@@ -704,7 +706,7 @@ static int kin_adapt(void *par, const haff_bvp *b)
     double w = isnan(t_hi) ? t_lo - t_f : 0.5 * (t_lo - t_hi);
     k->t_chi = t_f;
     k->w_chi = fmax(w, 1e-6);
-    zone_ends(k->t_chi, k->w_chi, k->c_chi);
+    zone_ends(k->t_chi, k->w_chi, k->tmax, k->c_chi);
     return !(w_old > 0 && fabs(k->t_chi - t_old) < 0.1 * w_old && fabs(k->w_chi - w_old) < 0.1 * w_old);
 }
 
