@@ -1,8 +1,10 @@
-/* haff_bench.c: `haff bench`, the work-precision benchmark of the QI boundary-value problem.
+/* haff_bench.c: `haff bench`, the work-precision benchmarks of the steady solver.
  *
- * For H/l = 2, 10, 40, 200 and a ladder of mesh sizes it times single KINSOL solves (median
- * of repeated batches, one core) and measures the max relative error of T at the nodes against
- * the closed form. When Debian's python3-scipy is present it then times
+ * For H/l = 2, 10, 40, 200 and a ladder of mesh sizes it times single KINSOL solves of the QI
+ * BVP (median of repeated batches, one core) and measures the max relative error of T at the
+ * nodes against the closed form; then single solves of the kinetic and haff closures against
+ * their own finest mesh, the whole error-controlled solve of every closure, and sweeps by
+ * continuation. When Debian's python3-scipy is present it then times
  * scipy.integrate.solve_bvp on the same problems (haff/bench_scipy.py) and prints, at matched
  * error, the ratio of the two times. Timings are medians on a shared machine: compare the
  * ratios, not the absolute numbers.
@@ -473,9 +475,13 @@ int haff_bench_main(int argc, char **argv)
         } else if (!strcmp(argv[i], "--help")) {
             printf("usage: haff bench [--repeats N] [--stages K] [--no-scipy]\n"
                    "Work-precision table of the QI BVP (single KINSOL solves, median of N\n"
-                   "batches) against the closed form for H/l = 2, 10, 40, 200; then\n"
-                   "scipy.integrate.solve_bvp on the same problems (Debian python3-scipy,\n"
-                   "skipped when absent) and the time ratio at matched error.\n");
+                   "batches) against the closed form for H/l = 2, 10, 40, 200; single solves\n"
+                   "of the kinetic (own and adapted mesh) and haff closures against their\n"
+                   "1025-node solutions at x = 0.3, 1, 3, 10; the whole `haff solve --tol`\n"
+                   "path of every closure at tol 1e-6, 1e-8, 1e-10; 60-point sweeps; then\n"
+                   "scipy.integrate.solve_bvp on the QI problems (Debian python3-scipy,\n"
+                   "skipped when absent) and the time ratio at matched error. --stages sets\n"
+                   "the QI table's collocation stages (the other tables use 6).\n");
             return 0;
         } else {
             fprintf(stderr, "haff: error: unknown bench option '%s'\n", argv[i]);
