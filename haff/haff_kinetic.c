@@ -48,8 +48,16 @@ static dual daddc(dual a, double c) { return (dual){a.v + c, a.d}; }
 #define PHI_FREEZE 0.69   /* Torquato (1995): freezing of hard disks */
 #define LOGISTIC_W 0.0111 /* Luding (2001): width of the merging function */
 
-/* chi and d ln chi/d phi at phi (dual in phi), diverging at phi_c (module comment). */
-static void chi_dual(dual phi, double phi_c, dual *chi, dual *dlnchi)
+/* The relative gap (phi_c - phi)/phi_c of a phi given as a value: by subtraction, exact to
+ * rounding in phi. The BVP's state carries it exactly instead (kin_state_at): in a cold dense
+ * layer the gap falls to 1e-13 and the subtraction would leave only its first few digits. */
+static dual gap_of(dual phi, double phi_c) { return dscale(daddc(dscale(phi, -1), phi_c), 1 / phi_c); }
+
+/* chi and d ln chi/d phi at phi (dual in phi), diverging at phi_c (module comment), with the
+ * relative gap (phi_c - phi)/phi_c as its own argument (the same dual direction): Torquato's
+ * branch is a function of the gap alone, and computing the gap by subtraction would give chi a
+ * relative error eps/gap. */
+static void chi_dual(dual phi, dual gap_rel, double phi_c, dual *chi, dual *dlnchi)
 {
     /* Henderson: chi_H = (1 - 7 phi/16)/(1 - phi)^2 */
     dual one_m = daddc(dscale(phi, -1), 1), num = daddc(dscale(phi, -7.0 / 16), 1);
@@ -62,7 +70,7 @@ static void chi_dual(dual phi, double phi_c, dual *chi, dual *dlnchi)
     }
     /* Torquato: chi_T = chi_H(phi_f) (phi_c - phi_f)/(phi_c - phi) */
     double chif = (1 - 7 * PHI_FREEZE / 16) / ((1 - PHI_FREEZE) * (1 - PHI_FREEZE));
-    dual gap = daddc(dscale(phi, -1), phi_c);
+    dual gap = dscale(gap_rel, phi_c); /* phi_c - phi */
     dual chiT = ddiv(dc(chif * (phi_c - PHI_FREEZE)), gap);
     dual dchiT = ddiv(chiT, gap);
     /* logistic weight s = 1/(1 + exp(-(phi - phi_f)/w)) */
@@ -102,11 +110,11 @@ typedef struct {
     dual chi, dlnchi, pstar, kappa, mu;
 } coef_dual;
 
-static void coef_eval(dual phi, double e, double phi_c, int dense, coef_dual *c)
+static void coef_eval(dual phi, dual gap, double e, double phi_c, int dense, coef_dual *c)
 {
     double a2 = a2_of(e), ope = 1 + e;
     if (dense) {
-        chi_dual(phi, phi_c, &c->chi, &c->dlnchi);
+        chi_dual(phi, gap, phi_c, &c->chi, &c->dlnchi);
     } else {
         c->chi = dc(1);
         c->dlnchi = dc(0);
@@ -133,7 +141,7 @@ static void coef_eval(dual phi, double e, double phi_c, int dense, coef_dual *c)
 void haff_kinetic_coefficients(double phi, double e, double phi_c, int dense, haff_kinetic_coef *c)
 {
     coef_dual d;
-    coef_eval(dc(phi), e, phi_c, dense, &d);
+    coef_eval(dc(phi), gap_of(dc(phi), phi_c), e, phi_c, dense, &d);
     double a2 = a2_of(e);
     c->chi = d.chi.v;
     c->dlnchi = d.dlnchi.v;
@@ -208,7 +216,7 @@ typedef struct {
 static double Z_of(const kin_par *k, double phi, double *dZ)
 {
     dual chi, dl, ph = {phi, 1};
-    chi_dual(ph, k->phi_c, &chi, &dl);
+    chi_dual(ph, gap_of(ph, k->phi_c), k->phi_c, &chi, &dl);
     dual Z = dmul(ph, daddc(dscale(dmul(ph, chi), 1 + k->e), 1));
     *dZ = Z.d;
     return Z.v;
@@ -277,9 +285,8 @@ static int kin_state_at(const kin_par *k, double zeta, const double *Y, kin_stat
     }
     if (!(phi > 0) || !(gap > 0)) return 1;
     st->phi = (dual){phi, -phi * gap};
-    st->gap = (dual){gap, -gap * (1 - gap)}; /* d gap/du = d/du [E/(1+E)]... = gap (1 - gap) */
-    st->gap.d = gap * (1 - gap);
-    coef_eval(st->phi, k->e, k->phi_c, k->dense, &st->c);
+    st->gap = (dual){gap, gap * (1 - gap)}; /* d gap/du = d/du [E/(1+E)] = gap (1 - gap) */
+    coef_eval(st->phi, st->gap, k->e, k->phi_c, k->dense, &st->c);
     /* theta = p/(rho_p phi P*), as a dual in u */
     st->theta = dscale(ddiv(dc(1), dmul(st->phi, st->c.pstar)), st->p / k->rho_p);
     if (!(st->theta.v > 0) || !isfinite(st->theta.v)) return 1;
@@ -842,7 +849,7 @@ static double mol_flux(const void *par, double zl, double zr, double lnTl, doubl
     double thl = exp(lnTl), thr = exp(lnTr), th = exp(0.5 * (lnTl + lnTr));
     double phi = sqrt(phil * phir);
     coef_dual c;
-    coef_eval(dc(phi), k->e, k->phi_c, k->dense, &c);
+    coef_eval(dc(phi), gap_of(dc(phi), k->phi_c), k->e, k->phi_c, k->dense, &c);
     double dy = k->M * (zr - zl) / (k->rho_p * phi);
     double K = 0.5 * sqrt(M_PI) * k->rho_p * k->sigma * sqrt(th);
     return -K * (c.kappa.v * (thr - thl) + c.mu.v * th / phi * (phir - phil)) / dy;
@@ -861,7 +868,7 @@ static double mol_sink(const void *par, double zeta, double lnT, double phi)
     const kin_par *k = par;
     (void)zeta;
     coef_dual c;
-    coef_eval(dc(phi), k->e, k->phi_c, k->dense, &c);
+    coef_eval(dc(phi), gap_of(dc(phi), k->phi_c), k->e, k->phi_c, k->dense, &c);
     return -k->c_diss * k->q_s * c.chi.v * phi * pow(exp(lnT), 1.5);
 }
 

@@ -342,6 +342,43 @@ static int level_diff(haff_solver *s, int i, double *diff, double *floor_)
 }
 
 
+/* A first solution where level 0 does not converge from the closure's guess: continuation in
+ * x, then (deep beds) in the bed's depth, then time relaxation (IDA) from the closure's guess.
+ * *start gets the level that holds it. */
+static int globalise(haff_solver *s, double x, long *iters, int *steps, int *start, int *relaxed)
+{
+    const haff_closure *cl = s->cl;
+    int rc = continuation(s, x, iters, steps);
+    if (rc && cl->set_depth && cl->depth_start(s->par) < 1) {
+        /* a deep bed: grow it from a shallow one */
+        set_drive(s, x);
+        rc = depth_continuation(s, cl->depth_start(s->par), iters, steps, start);
+    }
+    if (rc && cl->mol) {
+        /* relax the energy equation in time from the closure's guess, then start KINSOL from
+         * the relaxed profile; the relaxed profile resolves what level 0 may not: start the
+         * levels at RELAX_LEVEL (65 nodes for n0 = 9) */
+        set_drive(s, x);
+        haff_relax_state rs;
+        if ((rc = haff_relax(cl, s->par, 256, &rs))) return rc;
+        int li = RELAX_LEVEL;
+        size_t ns = ((first_nodes(s) - 1) << li) + 1;
+        double *g = malloc(ns * (size_t)cl->nvar * sizeof *g);
+        if (!g)
+            rc = GV_FAIL(GV_ENOMEM, "out of memory");
+        else if (!(rc = level_at(s, li, ns))) {
+            cl->mesh(s->par, ns, s->lv[li].mesh);
+            s->lv[li].epoch = s->epoch;
+            haff_relax_to_bvp(cl, s->par, &rs, s->lv[li].mesh, ns, g);
+            rc = solve_level(s, li, NULL, g, iters);
+            if (!rc) *start = li, *relaxed = 1;
+        }
+        free(g);
+        haff_relax_free(&rs);
+    }
+    return rc;
+}
+
 /* The BVP path: levels until the estimate meets tol (or the fixed mesh and one check). */
 static int solve_bvp(haff_solver *s, double x, haff_result *res)
 {
@@ -362,40 +399,26 @@ static int solve_bvp(haff_solver *s, double x, haff_result *res)
     if (rc) {
         char why[256];
         snprintf(why, sizeof why, "%s", gv_errmsg());
-        rc = continuation(s, x, &iters, &steps);
-        if (rc && cl->set_depth && cl->depth_start(s->par) < 1) {
-            /* a deep bed: grow it from a shallow one */
-            set_drive(s, x);
-            rc = depth_continuation(s, cl->depth_start(s->par), &iters, &steps, &start);
-        }
-        if (rc && cl->mol) {
-            /* globalisation: relax the energy equation in time (IDA) from the closure's guess,
-             * then start KINSOL from the relaxed profile */
-            set_drive(s, x);
-            haff_relax_state rs;
-            double *g = malloc(n0 * (size_t)cl->nvar * sizeof *g);
-            if (!g) return GV_FAIL(GV_ENOMEM, "out of memory");
-            rc = haff_relax(cl, s->par, 256, &rs);
+        size_t points = s->rq.points;
+        if (points) {
+            /* a fixed mesh: find the solution on the closure's own ladder of levels (which is
+             * what the continuations and the relaxed start are tuned for), then solve the
+             * requested mesh from its dense output; the ladder's level is moved to a slot a
+             * fixed-mesh solve does not use (it uses levels 0 and 1) */
+            s->rq.points = 0;
+            rc = level_at(s, 0, first_nodes(s));
+            if (!rc) rc = globalise(s, x, &iters, &steps, &start, &res->relaxed);
+            s->rq.points = points;
             if (!rc) {
-                /* the relaxed profile resolves what level 0 may not: start the levels at
-                 * RELAX_LEVEL (65 nodes for n0 = 9) */
-                start = RELAX_LEVEL;
-                size_t ns = ((n0 - 1) << start) + 1;
-                double *gs = realloc(g, ns * (size_t)cl->nvar * sizeof *g);
-                if (!gs || (rc = level_at(s, start, ns))) {
-                    haff_relax_free(&rs);
-                    free(gs ? gs : g);
-                    return gs ? rc : GV_FAIL(GV_ENOMEM, "out of memory");
-                }
-                g = gs;
-                cl->mesh(s->par, ns, s->lv[start].mesh);
-                s->lv[start].epoch = s->epoch;
-                haff_relax_to_bvp(cl, s->par, &rs, s->lv[start].mesh, ns, g);
-                rc = solve_level(s, start, NULL, g, &iters);
-                res->relaxed = 1;
-                haff_relax_free(&rs);
+                level t = s->lv[MAX_LEVELS - 1];
+                s->lv[MAX_LEVELS - 1] = s->lv[start];
+                s->lv[start] = t;
+                start = 0;
+                rc = level_at(s, 0, points);
+                if (!rc) rc = solve_level(s, 0, s->lv[MAX_LEVELS - 1].b, NULL, &iters);
             }
-            free(g);
+        } else {
+            rc = globalise(s, x, &iters, &steps, &start, &res->relaxed);
         }
         if (rc) return GV_FAIL(GV_ECONV, "no solution: %s (first failure: %s)", gv_errmsg(), why);
     }

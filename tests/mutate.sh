@@ -58,6 +58,8 @@ haff/haff_fit.c|    *T0 = mt / (M * dz);|    *T0 = 1.15 * mt / (M * dz);|haff_fi
 haff/haff_fit.c|        double dF0 = -2 * res->q[i] * res->s[i]|        double dF0 = -1 * res->q[i] * res->s[i]|haff_fit_haff
 haff/haff_fit.c|    double r = c / d, gamma = r / (lambda * lambda), a = 1;|    double r = c / d, gamma = r / lambda, a = 1;|haff_fit_haff
 haff/haff_kinetic.c|    return ZETA_OUT_TOP;|    return 0.5;|haff_kinetic
+haff/haff_kinetic.c|    dual gap = dscale(gap_rel, phi_c); /* phi_c - phi */|    dual gap = daddc(dscale(phi, -1), phi_c); (void)gap_rel;|haff_kinetic
+haff/haff_solve.c|        if (points) {|        if (0 && points) {|haff_kinetic
 haff/haff_kinetic.c|    .est_floor = 1e-12,|    .est_floor = 0,|haff_kinetic
 haff/haff_qi_closure.c|    .tol0 = 1e-9,|    .tol0 = 0,|haff_qi
 haff/haff_kinetic.c|#define F_CHI 0.15|#define F_CHI 0.0|haff_kinetic

@@ -215,45 +215,60 @@ static double trapz(const double *y, const double *v, size_t n)
 }
 
 /* 4. Conservation: the mass under the profile and the energy balance q(0) = int Gamma dy,
- * by quadrature of the sampled output (trapezoid on 20001 points: errors ~1e-7). */
+ * by quadrature of the output sampled on npts points uniform in y (trapezoid: errors ~1e-7 on
+ * 20001 points for the beds below, whose profiles vary on the scale of the bed), for the bed
+ * of the settings `sets` (NULL-ended). Gamma is computed here from the coefficients'
+ * public form, not by the closure's right-hand side. */
+static void check_conservation(const char *const *sets, size_t npts, const char *what)
+{
+    haff_request rq;
+    GV_CHECK(kin_request(&rq, sets) == GV_OK, "scene");
+    rq.out_points = npts;
+    haff_result r;
+    char msg[160];
+    snprintf(msg, sizeof msg, "%s: solve for conservation", what);
+    if (haff_solve(&rq, &r) != GV_OK) {
+        GV_CHECK(0, msg);
+        return;
+    }
+    const haff_model *m = &rq.model;
+    size_t n = r.n;
+    double *rho = malloc(n * sizeof *rho), *gam = malloc(n * sizeof *gam);
+    haff_kinetic_coef c;
+    haff_kinetic_coefficients(0, m->e_pp, m->phi_rest, 1, &c);
+    double a2 = c.a2, diss = 1 - m->e_pp * m->e_pp + m->spring_pp;
+    for (size_t j = 0; j < n; j++) {
+        haff_kinetic_coefficients(r.phi[j], m->e_pp, m->phi_rest, 1, &c);
+        double phichi = r.phi[j] * c.chi;
+        /* within 1e-6 of close packing (a cold dense layer) phi no longer resolves the gap:
+         * phi chi from the equation of state p = rho_p phi T [1 + (1 + e) phi chi] instead */
+        if (r.phi[j] > (1 - 1e-6) * m->phi_rest)
+            phichi = (r.p[j] / (m->rho_p * r.phi[j] * r.T[j]) - 1) / (1 + m->e_pp);
+        rho[j] = m->rho_p * r.phi[j];
+        gam[j] = 4 / sqrt(M_PI) * diss * phichi * (1 + 3 * a2 / 16) * m->rho_p * r.phi[j] *
+                 pow(r.T[j], 1.5) / m->sigma;
+    }
+    /* mass below the top of the profile: p = g (M - m) there */
+    double mass = trapz(r.y, rho, n), want = m->M - r.p[n - 1] / m->g;
+    snprintf(msg, sizeof msg, "%s: mass under the profile = M - p_top/g", what);
+    gv_check_close(mass, want, 2e-6, 0, msg);
+    snprintf(msg, sizeof msg, "%s: p(0) = g M (hydrostatics)", what);
+    gv_check_close(r.p[0], m->g * m->M, 1e-14, 0, msg);
+    double dq = trapz(r.y, gam, n);
+    snprintf(msg, sizeof msg, "%s: energy: q(0) - q(top) = int Gamma dy", what);
+    gv_check_close(dq, r.q[0] - r.q[n - 1], 2e-6, 0, msg);
+    snprintf(msg, sizeof msg, "%s: heat flows up and vanishes at the top", what);
+    GV_CHECK(r.q[0] > 0 && fabs(r.q[n - 1]) < 1e-3 * r.q[0], msg);
+    free(rho);
+    free(gam);
+    haff_result_free(&r);
+}
+
 static void test_conservation(void)
 {
-    const char *xs[] = {"x=1", "x=5", NULL};
-    for (int i = 0; xs[i]; i++) {
-        const char *sets[] = {xs[i], NULL};
-        haff_request rq;
-        GV_CHECK(kin_request(&rq, sets) == GV_OK, "scene");
-        rq.out_points = 20001;
-        haff_result r;
-        if (haff_solve(&rq, &r) != GV_OK) {
-            GV_CHECK(0, "solve for conservation");
-            continue;
-        }
-        const haff_model *m = &rq.model;
-        size_t n = r.n;
-        double *rho = malloc(n * sizeof *rho), *gam = malloc(n * sizeof *gam);
-        double a2 = 0;
-        haff_kinetic_coef c;
-        haff_kinetic_coefficients(0, m->e_pp, m->phi_rest, 1, &c);
-        a2 = c.a2;
-        for (size_t j = 0; j < n; j++) {
-            haff_kinetic_coefficients(r.phi[j], m->e_pp, m->phi_rest, 1, &c);
-            rho[j] = m->rho_p * r.phi[j];
-            double diss = 1 - m->e_pp * m->e_pp + m->spring_pp;
-            gam[j] = 4 / sqrt(M_PI) * diss * c.chi * (1 + 3 * a2 / 16) * m->rho_p * r.phi[j] *
-                     r.phi[j] * pow(r.T[j], 1.5) / m->sigma;
-        }
-        /* mass below the top of the profile: p = g (M - m) there */
-        double mass = trapz(r.y, rho, n), want = m->M - r.p[n - 1] / m->g;
-        gv_check_close(mass, want, 2e-6, 0, "mass under the profile = M - p_top/g");
-        gv_check_close(r.p[0], m->g * m->M, 1e-14, 0, "p(0) = g M (hydrostatics)");
-        double diss = trapz(r.y, gam, n);
-        gv_check_close(diss, r.q[0] - r.q[n - 1], 2e-6, 0, "energy: q(0) - q(top) = int Gamma dy");
-        GV_CHECK(r.q[0] > 0 && fabs(r.q[n - 1]) < 1e-3 * r.q[0], "heat flows up and vanishes at the top");
-        free(rho);
-        free(gam);
-        haff_result_free(&r);
-    }
+    const char *x1[] = {"x=1", NULL}, *x5[] = {"x=5", NULL};
+    check_conservation(x1, 20001, "x = 1");
+    check_conservation(x5, 20001, "x = 5");
 }
 
 /* 5. Grid convergence against a fine mesh, and an estimate that never undercuts the error. */
@@ -432,19 +447,67 @@ static void test_hard_cases(void)
         if (i == 8) GV_CHECK(rq.model.spring_pp == 0 && rq.model.spring_w == 0, "mu = 0: no spring loss");
         haff_result_free(&r);
     }
-    /* A known limit: N = 2000 at W = 1 (400 layers) has no solution from the closure's guess,
-     * by continuation in x, in depth (which stalls near 80 layers), or by time relaxation
-     * (IDA's step collapses in the cold jammed bed): the solver must say so, not return
-     * garbage. */
+    /* N = 2000 at W = 1 (400 layers, x = 2): a hot layer of a few grains at the plate under a
+     * cold bed whose temperature falls by ~40 orders of magnitude and whose gap to close
+     * packing (phi_c - phi)/phi_c reaches 1e-40. It is reached by continuation in the bed's
+     * depth and needs the gap carried exactly (kin_state_at): computed as phi_c - phi, the
+     * contact value loses its digits in the cold layer and KINSOL stalls near 67 layers. */
     {
-        const char *deep[] = {"N=2000", "x=2", NULL};
+        const char *deep[] = {"N=2000", "W=1", "x=2", NULL};
         haff_request rq;
-        haff_result r;
+        haff_result r, f;
         GV_CHECK(kin_request(&rq, deep) == GV_OK, "deep scene");
         int rc = haff_solve(&rq, &r);
-        GV_CHECK(rc == GV_ECONV && strstr(gv_errmsg(), "no solution"),
-                 "N = 2000: a clear failure (GV_ECONV, 'no solution')");
-        if (rc == GV_OK) haff_result_free(&r);
+        char what[160];
+        snprintf(what, sizeof what, "N = 2000 at W = 1: converged to 1e-8 (estimate %.2g)",
+                 rc ? NAN : r.error_estimate);
+        GV_CHECK(rc == GV_OK && r.converged, what);
+        /* the same bed on the closure's own (unadapted) 257-node mesh: a second discretisation */
+        rq.points = 257;
+        int rf = haff_solve(&rq, &f);
+        GV_CHECK(rf == GV_OK && f.nodes == 257, "N = 2000 on a fixed 257-node mesh");
+        if (!rc && !rf) {
+            gv_check_close(f.T0, r.T0, 1e-9, 0, "N = 2000: T0 on the two meshes");
+            gv_check_close(f.y_exp, r.y_exp, 1e-9, 0, "N = 2000: y_exp on the two meshes");
+            int mono = 1, inside = 1;
+            for (size_t j = 0; j < r.n; j++) {
+                /* below the top 1% of the mass (at the free top the mu* term makes T rise
+                 * again like (1 - zeta)^(-c_top), as in every bed) */
+                if (j && r.p[j] > 0.01 * r.p[0]) mono &= r.T[j] < r.T[j - 1];
+                inside &= r.phi[j] > 0 && r.phi[j] <= rq.model.phi_rest; /* the top rounds to phi_c */
+            }
+            GV_CHECK(mono && inside, "N = 2000: T falls up the bottom 99% of the mass, 0 < phi <= phi_c");
+            GV_CHECK(r.T[r.n - 1] < 1e-30 * r.T0, "N = 2000: the top is frozen (T < 1e-30 T0)");
+            /* the expansion is that of the hot layer: below that of a 40-layer bed */
+            const char *shallow[] = {"N=200", "W=1", "x=2", NULL};
+            haff_request r2;
+            haff_result s2;
+            if (kin_request(&r2, shallow) == GV_OK && haff_solve(&r2, &s2) == GV_OK) {
+                GV_CHECK(r.y_exp > 0 && r.y_exp < s2.y_exp, "N = 2000 expands less than N = 200");
+                haff_result_free(&s2);
+            }
+        }
+        if (!rc) haff_result_free(&r);
+        if (!rf) haff_result_free(&f);
+        check_conservation(deep, 20001, "N = 2000 at W = 1");
+    }
+    /* A fixed mesh is honoured when the solve needs continuation (N = 300 at W = 1 is grown
+     * from a 20-layer bed on the closure's ladder of levels, then solved on the requested mesh) */
+    {
+        const char *mid[] = {"N=300", "W=1", "x=2", NULL};
+        haff_request rq;
+        haff_result r, a;
+        GV_CHECK(kin_request(&rq, mid) == GV_OK, "N = 300 scene");
+        int ra = haff_solve(&rq, &a);
+        rq.points = 33;
+        int rc = haff_solve(&rq, &r);
+        GV_CHECK(rc == GV_OK && r.nodes == 33 && r.continuation > 0,
+                 "N = 300, --points 33: continuation, then the 33-node mesh");
+        if (!rc && !ra)
+            GV_CHECK(fabs(r.T0 / a.T0 - 1) <= r.error_estimate,
+                     "N = 300, --points 33: T0 within its estimate of the adaptive solution");
+        if (!rc) haff_result_free(&r);
+        if (!ra) haff_result_free(&a);
     }
     /* bad closure parameters */
     struct {
