@@ -351,7 +351,9 @@ static void wall_flux(const kin_par *k, double theta0, double phi0, double dlnph
                       double *dQ)
 {
     double a0 = k->V0 / sqrt(theta0), S, dS, M2, dM2;
-    wall_avg(a0, k->e_w, k->s_w, NPHASE, k->cos_ph, &S, &dS, &M2, &dM2);
+    int nphase = NPHASE; /* the points the phase average needs (haff_kinetic.h) */
+    while (nphase < 4 * a0 && nphase < 4096) nphase *= 2;
+    wall_avg(a0, k->e_w, k->s_w, nphase, nphase == NPHASE ? k->cos_ph : NULL, &S, &dS, &M2, &dM2);
     double r = k->g * k->M * sqrt(theta0); /* rho_w theta^(3/2) with rho_w = g M/theta */
     switch (k->rate) {
     case HAFF_RATE_MOMENTUM: { /* rho_w = g M/((1 + e_w) theta <M2>) */
@@ -599,19 +601,21 @@ static const double GX[4] = {0.1834346424956498, 0.5255324099163290, 0.796666477
 static const double GW[4] = {0.3626837833783620, 0.3137066458778873, 0.2223810344533745,
                              0.1012285362903763};
 
-/* theta P* at zeta: the integrand of y_exp. */
-static double thetaP(const kin_par *k, const haff_bvp *b, double zeta, double *dydz)
+/* The integrands over zeta at zeta: which = 0, xi E with E = phi_c/phi - 1 (y_exp, kin_yexp);
+ * which = 1, dy/dzeta = M/(rho_p phi) = theta P* /(g xi). */
+static double integrand(const kin_par *k, const haff_bvp *b, double zeta, int which)
 {
     double Y[2];
     haff_bvp_eval(b, zeta, Y);
+    double xi = 1 - zeta;
+    if (!which) /* xi E = xi e^a = e^u xi^(-c_top) (kin_state_at), exact where phi ~ phi_c */
+        return exp(Y[0] - k->c_top * log(xi));
     kin_state s;
     if (kin_state_at(k, zeta, Y, &s)) return NAN;
-    double tp = s.theta.v * s.c.pstar.v;
-    if (dydz) *dydz = tp / (k->g * s.xi); /* dy/dzeta = M/rho = theta P* /(g xi) */
-    return tp;
+    return s.theta.v * s.c.pstar.v / (k->g * s.xi);
 }
 
-/* int over [za, zb] of h(zeta) dzeta with h = theta P* (which = 0) or dy/dzeta (which = 1). */
+/* int over [za, zb] of integrand `which` dzeta. */
 static double interval_integral(const kin_par *k, const haff_bvp *b, double za, double zb,
                                 int which)
 {
@@ -619,13 +623,18 @@ static double interval_integral(const kin_par *k, const haff_bvp *b, double za, 
     double mid = 0.5 * (ta + tb), half = 0.5 * (ta - tb), acc = 0;
     for (int g = 0; g < 4; g++)
         for (int sgn = -1; sgn <= 1; sgn += 2) {
-            double t = mid + sgn * half * GX[g], xi = exp(t), dy = NAN;
-            double tp = thetaP(k, b, 1 - xi, &dy);
-            acc += GW[g] * (which ? dy : tp) * xi;
+            double t = mid + sgn * half * GX[g], xi = exp(t);
+            acc += GW[g] * integrand(k, b, 1 - xi, which) * xi;
         }
     return half * acc;
 }
 
+/* y_exp = (1/g) int_0^1 theta P* dzeta - H/2 with theta P* = g M xi/(rho_p phi) and H/2 =
+ * (M/(rho_p phi_c)) int_0^1 xi dzeta is
+ *     y_exp = H int_0^1 xi (phi_c/phi - 1) dzeta = H int_0^1 xi E dzeta,
+ * the expansion as the integral of the gap, with no difference of two numbers of size H (a
+ * frozen bed expands by 1e-6 H: the difference lost six digits). The domain ends at
+ * xi = XI_MIN, above which the rest pile's H XI_MIN^2/2 is subtracted for the same value. */
 static int kin_yexp(const void *par, const haff_bvp *b, double *yexp)
 {
     const kin_par *k = par;
@@ -635,7 +644,7 @@ static int kin_yexp(const void *par, const haff_bvp *b, double *yexp)
     for (size_t j = 0; j + 1 < n; j++) {
         acc += interval_integral(k, b, mesh[j], mesh[j + 1], 0);
     }
-    *yexp = acc / k->g - 0.5 * k->H;
+    *yexp = k->H * (acc - 0.5 * XI_MIN * XI_MIN);
     if (!isfinite(*yexp)) return GV_FAIL(GV_ECONV, "y_exp is not finite");
     return GV_OK;
 }

@@ -40,7 +40,11 @@
  * M_3 = (a^3 + 3a) Phi + (a^2 + 2) phi, dM_n/da = n M_{n-1}), the energy flux into the bed is
  *   Q = rho_w theta^(3/2) < (1 + e_w) a M_2 - (1 - e_w^2) M_3/2 - s_w M_1 >_phase
  * (s_w: the tangential-spring loss at the wall), averaged exactly over the phase (midpoint rule
- * on 32 points; the integrand is analytic and periodic). For small a it reduces to
+ * on 32 points; the integrand is analytic and periodic, so the rule converges exponentially
+ * once the points resolve its variation near a = 0, a width 1/a0 in phase: measured, 32 points
+ * reach 1e-13 up to a0 = 10, 4 a0 points (a power of two, up to 4096) beyond, where 32 would
+ * err by 1e-6: frozen beds of the gas wall rate reach a0 = V0/sqrt(theta0) ~ 100). For small
+ * a it reduces to
  * rho_w sqrt(theta/(2 pi)) [(1 + e_w)(1 + 3 e_w)/2 <V^2> - (1 - e_w^2) theta]. The wall density
  * rho_w (wall_rate):
  *   momentum: the time-averaged plate force equals the bed's weight, rho_w (1 + e_w) theta <M_2> = g M

@@ -366,7 +366,8 @@ static void test_adapted_mesh(void)
 
 /* 5b. The plate's flux in the solution is the wall model's: q(0) against the phase average of
  * haff_kinetic_wall_moments (itself checked against quadrature) with the wall density of each
- * wall rate: momentum rho_w = g M/((1 + e_w) theta0 <M2>), contact rho_w = g M/theta0. And the
+ * wall rate: momentum rho_w = g M/((1 + e_w) theta0 <M2>), contact rho_w = g M/theta0, gas
+ * rho_w = rho_p phi0. And the
  * bed at x -> 0 is the rest pile: y_exp -> 0+. */
 static void test_wall_rates(void)
 {
@@ -382,9 +383,34 @@ static void test_wall_rates(void)
         }
         const haff_model *m = &rq.model;
         double a0 = 2 * M_PI * m->x / sqrt(r.T0), S, M2;
-        haff_kinetic_wall_moments(a0, m->e_w, m->spring_w, 64, &S, &M2);
+        haff_kinetic_wall_moments(a0, m->e_w, m->spring_w, 4096, &S, &M2);
         double rho_w = m->g * m->M / r.T0 / (i == 0 ? (1 + m->e_w) * M2 : 1);
         gv_check_close(r.q[0], rho_w * pow(r.T0, 1.5) * S, 1e-10, 0, "q(0) = the plate's flux");
+        haff_result_free(&r);
+    }
+    /* the gas density at the wall, rho_w = rho_p phi0: its beds freeze (T0 ~ 1e-3 at x = 0.5,
+     * phi within 1e-6 of close packing, y_exp ~ 1e-6 H, a0 = V0/sqrt(T0) ~ 100 at the plate);
+     * they converge to 1e-10 (kin_yexp integrates the gap, not a difference of two numbers
+     * of size H) and the plate's flux is the phase average resolved at that a0 */
+    const char *gx[] = {"x=0.5", "x=3"};
+    for (int i = 0; i < 2; i++) {
+        const char *sets[] = {gx[i], "wall_rate=gas", NULL};
+        haff_request rq;
+        GV_CHECK(kin_request(&rq, sets) == GV_OK, "scene");
+        rq.tol = 1e-10;
+        haff_result r;
+        char what[128];
+        int rc = haff_solve(&rq, &r);
+        snprintf(what, sizeof what, "wall_rate = gas, %s: converged to 1e-10 (estimate %.2g)",
+                 gx[i], rc ? NAN : r.error_estimate);
+        GV_CHECK(rc == GV_OK && r.converged, what);
+        if (rc) continue;
+        const haff_model *m = &rq.model;
+        double a0 = 2 * M_PI * m->x / sqrt(r.T0), S, M2;
+        haff_kinetic_wall_moments(a0, m->e_w, m->spring_w, 4096, &S, &M2);
+        snprintf(what, sizeof what, "wall_rate = gas, %s: q(0) = rho_p phi0 T0^1.5 S", gx[i]);
+        gv_check_close(r.q[0], m->rho_p * r.phi[0] * pow(r.T0, 1.5) * S, 1e-10, 0, what);
+        if (i == 0) GV_CHECK(r.T0 < 1e-2 && r.y_exp < 1e-5 * m->H, "wall_rate = gas, x = 0.5: frozen");
         haff_result_free(&r);
     }
     const char *small[] = {"x=0.05", NULL};
