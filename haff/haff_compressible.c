@@ -138,6 +138,7 @@ typedef struct {
     double w_star, v_star;      /* the top's fixed point */
     double mu_p, mu_m, ell;     /* growing/decaying eigenvalues; top condition w + ell v */
     double c_max;               /* top of the mesh */
+    double mesh_eb, mesh_lw;    /* 1 - e^-c_max, ln(1 + c_max/C_WALL): mesh_U's normalisation */
     int top_qi;                 /* 1: the top condition of a frozen (QI) top at c_max */
     double lnC;                 /* ln(t T_top/(g H)), T_top of the QI solution */
     double qi_K;                /* the guess's QI ln T constant (guess_point) */
@@ -304,6 +305,20 @@ static void hc_guess(const void *par, double c, double *Y)
                                     0.5 * p->D * L));
 }
 
+/* Mesh on c in [0, c_max]: node j at U(c_j) = j/(n - 1) with the increasing
+ *   U(c) = F_BULK (1 - e^-c)/(1 - e^-c_max)            uniform in zeta: the bed
+ *        + F_WALL ln(1 + c/C_WALL)/ln(1 + c_max/C_WALL)  geometric at the plate
+ *        + (1 - F_BULK - F_WALL) c/c_max               uniform in c = -ln xi: the top
+ * The plate share resolves the hot dilute layer of strongly driven beds (s0/d > 1 from x ~ 100
+ * for the default bed), whose width in c shrinks with x; the top share the transition to the
+ * fixed point, where the solution varies on scales of c. U does not depend on n, so meshes of
+ * 2n - 1 nodes contain those of n. Fractions and C_WALL chosen by measurement: with them 1e-10
+ * takes at most 513 nodes for the default bed at x from 0.01 to 1e4 (C_WALL = 1e-4: 4097
+ * nodes at x = 1e4). */
+#define F_BULK 0.3
+#define F_WALL 0.2
+#define C_WALL 1e-6
+
 /* Everything that depends on the drive x (module comment). */
 static void hc_set_x(void *par, double x)
 {
@@ -328,6 +343,8 @@ static void hc_set_x(void *par, double x)
     p->qi_K = haff_qi_lnT(q, 0) - 2 * log(gsl_sf_bessel_I0_scaled(H / p->l));
     p->top_qi = c0 > C_SADDLE_MAX && c_q > 0 && -lnC - log(1e3) >= c_q;
     p->c_max = p->top_qi ? c_q : fmin(c0, C_MAX_CAP);
+    p->mesh_eb = -expm1(-p->c_max);
+    p->mesh_lw = log1p(p->c_max / C_WALL);
 }
 
 /* Check the model and derive the block. */
@@ -372,23 +389,10 @@ static int hc_setup(const haff_model *m, void *par)
     return GV_OK;
 }
 
-/* Mesh on c in [0, c_max]: node j at U(c_j) = j/(n - 1) with the increasing
- *   U(c) = F_BULK (1 - e^-c)/(1 - e^-c_max)            uniform in zeta: the bed
- *        + F_WALL ln(1 + c/C_WALL)/ln(1 + c_max/C_WALL)  geometric at the plate
- *        + (1 - F_BULK - F_WALL) c/c_max               uniform in c = -ln xi: the top
- * The plate share resolves the hot dilute layer of strongly driven beds (s0/d > 1 from x ~ 100
- * for the default bed), whose width in c shrinks with x; the top share the transition to the
- * fixed point, where the solution varies on scales of c. U does not depend on n, so meshes of
- * 2n - 1 nodes contain those of n. Fractions and C_WALL chosen by measurement: with them 1e-10
- * takes at most 513 nodes for the default bed at x from 0.01 to 1e4 (C_WALL = 1e-4: 4097
- * nodes at x = 1e4). */
-#define F_BULK 0.3
-#define F_WALL 0.2
-#define C_WALL 1e-6
 
 static double mesh_U(const hc_par *p, double c, double *dU)
 {
-    double eb = -expm1(-p->c_max), lw = log1p(p->c_max / C_WALL);
+    double eb = p->mesh_eb, lw = p->mesh_lw; /* set with c_max */
     double ft = 1 - F_BULK - F_WALL;
     *dU = F_BULK * exp(-c) / eb + F_WALL / ((C_WALL + c) * lw) + ft / p->c_max;
     return F_BULK * (-expm1(-c)) / eb + F_WALL * log1p(c / C_WALL) / lw + ft * c / p->c_max;
@@ -404,6 +408,7 @@ static void hc_mesh(const void *par, size_t n, double *mesh)
         /* Newton on the increasing U, safeguarded by bisection */
         for (int it = 0; it < 100; it++) {
             double F = mesh_U(p, c, &dU) - u;
+            if (fabs(F) <= 2 * DBL_EPSILON) break; /* U(c) = u to its rounding */
             if (F > 0)
                 hi = c;
             else
