@@ -11,6 +11,8 @@
  */
 #include "gv_util.h"
 #include "gv_error.h"
+#include "gv_keys.h"
+#include "gv_scene.h"
 #include "gv_test.h"
 #include "haff_bvp.h"
 #include "haff_solve.h"
@@ -331,6 +333,54 @@ static void test_hard_cases(void)
                  "T0 below the wall's bound");
         haff_result_free(&r);
     }
+    /* md's beds of N = 10 and N = 2000 grains at W = 1 (H = 0.39 and 78 cm from N, W and
+     * phi_rest: 2 and 400 layers, H/l = 2 and 390 with Haff's constants 1): converged from the
+     * closure's guess at x = 0.05, 2 and 30; where s0/d is small the closure is the QI solution
+     * (relative corrections O(D s0/d); measured: T0 to 7e-5, y_exp to 3e-4) */
+    int nqi = 0;
+    for (int nb = 0; nb < 2; nb++) {
+        const char *ns = nb ? "N=2000" : "N=10";
+        const char *dr[3] = {"x=0.05", "x=2", "x=30"};
+        for (int i = 0; i < 3; i++) {
+            gv_scene *sc = gv_scene_alloc_all();
+            haff_request rq, rqi;
+            memset(&rq, 0, sizeof rq);
+            int rc = !sc || gv_scene_set_kv(sc, ns, "test") || gv_scene_set_kv(sc, "W=1", "test") ||
+                     gv_scene_set_kv(sc, dr[i], "test") ||
+                     haff_model_from_scene(sc, HAFF_NEEDS_HAFF, &rq.model);
+            gv_scene_free(sc);
+            GV_CHECK(!rc, "md scene for the haff closure");
+            if (rc) continue;
+            rq.closure = &haff_closure_haff;
+            rq.method = HAFF_BVP;
+            rq.tol = 1e-10;
+            rq.stages = 6;
+            rq.threshold = 0.1;
+            rqi = rq;
+            rqi.closure = &haff_closure_qi;
+            rqi.method = HAFF_EXACT;
+            haff_result r, q;
+            rc = haff_solve(&rq, &r);
+            char what[160];
+            snprintf(what, sizeof what, "%s at W = 1 (H = %.3g cm), %s: converged (estimate %.2g)",
+                     ns, rq.model.H, dr[i], rc ? NAN : r.error_estimate);
+            GV_CHECK(rc == GV_OK && r.converged && isfinite(r.T0) && isfinite(r.y_exp), what);
+            if (rc) continue;
+            int rq_ok = haff_solve(&rqi, &q) == GV_OK;
+            GV_CHECK(rq_ok, "the exact QI solution of the same bed");
+            if (rq_ok && r.s0_over_d < 1e-3) {
+                snprintf(what, sizeof what, "%s, %s (s0/d = %.2g): T0 and y_exp within 1e-3 of QI",
+                         ns, dr[i], r.s0_over_d);
+                printf("  %s: T0/T0_QI - 1 = %.2e, y_exp/y_exp_QI - 1 = %.2e\n", what,
+                       r.T0 / q.T0 - 1, r.y_exp / q.y_exp - 1);
+                nqi++;
+                GV_CHECK(fabs(r.T0 / q.T0 - 1) < 1e-3 && fabs(r.y_exp / q.y_exp - 1) < 1e-3, what);
+            }
+            if (rq_ok) haff_result_free(&q);
+            haff_result_free(&r);
+        }
+    }
+    GV_CHECK(nqi >= 3, "the QI comparison ran on at least three of the md beds");
     {
         haff_request rq = request(9, 2);
         rq.model.e_w = 0.999;
