@@ -135,6 +135,16 @@ static void test_energy_balance(void)
                  lhs, fine, fabs(fine - coarse));
         GV_CHECK(fabs(lhs - fine) <= 10 * fabs(fine - coarse) + 1e-9 * r.q[0], what);
         printf("  %s, relative imbalance %.2e\n", what, fabs(lhs - fine) / r.q[0]);
+        /* mass: int_0^y rho dy = rho_rest H - p(y)/g (the mass coordinate's hydrostatics) up to
+         * the middle of the profile, by the same rule (rho is smooth there; the free top's
+         * front, where rho falls to 0 within a few samples, is left out): 1e-12 */
+        size_t mid = (r.n / 2) & ~(size_t)1;
+        double mf = simpson(r.rho, mid, h);
+        double mass = rq.model.rho_rest * rq.model.H - r.p[mid] / rq.model.g;
+        snprintf(what, sizeof what, "x = %g: mass below y = %.4g: %.15g = rho_rest H - p/g %.15g",
+                 xs[i], r.y[mid], mf, mass);
+        GV_CHECK(fabs(mf / mass - 1) <= 1e-12, what);
+        printf("  x = %g: mass below mid-profile, relative error %.2e\n", xs[i], mf / mass - 1);
         free(I);
         free(I2);
         haff_result_free(&r);

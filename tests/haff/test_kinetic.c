@@ -206,19 +206,25 @@ static void test_dilute_isothermal(void)
     GV_CHECK(errs[1] < 0.2 * errs[0], "closer to isothermal as e -> 1");
 }
 
-/* Composite trapezoid of v over y. */
-static double trapz(const double *y, const double *v, size_t n)
+/* Composite Simpson of v over y for points uniform in y (n odd; the spacing is taken from
+ * the end points and each step is checked against it), NAN if they are not. */
+static double simpson(const double *y, const double *v, size_t n)
 {
-    double s = 0;
-    for (size_t i = 0; i + 1 < n; i++) s += 0.5 * (v[i] + v[i + 1]) * (y[i + 1] - y[i]);
-    return s;
+    if (n < 3 || n % 2 == 0) return NAN;
+    double h = (y[n - 1] - y[0]) / (double)(n - 1), s = v[0] + v[n - 1];
+    for (size_t i = 1; i + 1 < n; i++) {
+        if (fabs(y[i] - y[0] - (double)i * h) > 1e-9 * h) return NAN;
+        s += (i % 2 ? 4 : 2) * v[i];
+    }
+    return s * h / 3;
 }
 
+
 /* 4. Conservation: the mass under the profile and the energy balance q(0) = int Gamma dy,
- * by quadrature of the output sampled on npts points uniform in y (trapezoid: errors ~1e-7 on
- * 20001 points for the beds below, whose profiles vary on the scale of the bed), for the bed
- * of the settings `sets` (NULL-ended). Gamma is computed here from the coefficients'
- * public form, not by the closure's right-hand side. */
+ * by quadrature of the output sampled on npts points uniform in y (composite Simpson: its
+ * error (h/L)^4/180 is below 1e-13 on 20001 points for profiles that vary on scales L of a
+ * few grains or more), for the bed of the settings `sets` (NULL-ended). Gamma is computed
+ * here from the coefficients' public form, not by the closure's right-hand side. */
 static void check_conservation(const char *const *sets, size_t npts, const char *what)
 {
     haff_request rq;
@@ -249,14 +255,15 @@ static void check_conservation(const char *const *sets, size_t npts, const char 
                  pow(r.T[j], 1.5) / m->sigma;
     }
     /* mass below the top of the profile: p = g (M - m) there */
-    double mass = trapz(r.y, rho, n), want = m->M - r.p[n - 1] / m->g;
+    double mass = simpson(r.y, rho, n), want = m->M - r.p[n - 1] / m->g;
     snprintf(msg, sizeof msg, "%s: mass under the profile = M - p_top/g", what);
-    gv_check_close(mass, want, 2e-6, 0, msg);
+    gv_check_close(mass, want, 1e-12, 0, msg);
     snprintf(msg, sizeof msg, "%s: p(0) = g M (hydrostatics)", what);
     gv_check_close(r.p[0], m->g * m->M, 1e-14, 0, msg);
-    double dq = trapz(r.y, gam, n);
+    double dq = simpson(r.y, gam, n);
+    printf("  %s: mass %.2e, energy %.2e (relative, Simpson on %zu points)\n", what, mass / want - 1, dq / (r.q[0] - r.q[n - 1]) - 1, n);
     snprintf(msg, sizeof msg, "%s: energy: q(0) - q(top) = int Gamma dy", what);
-    gv_check_close(dq, r.q[0] - r.q[n - 1], 2e-6, 0, msg);
+    gv_check_close(dq, r.q[0] - r.q[n - 1], 1e-11, 0, msg);
     snprintf(msg, sizeof msg, "%s: heat flows up and vanishes at the top", what);
     GV_CHECK(r.q[0] > 0 && fabs(r.q[n - 1]) < 1e-3 * r.q[0], msg);
     free(rho);
