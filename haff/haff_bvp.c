@@ -695,8 +695,16 @@ static int run_kinsol(haff_bvp *b, double tol, haff_bvp_stats *st)
     }
     if (!(flag == KIN_SUCCESS || flag == KIN_INITIAL_GUESS_OK || near_floor)) {
         char *name = KINGetReturnFlagName(flag);
+        /* SUNDIALS 6 names some flags "NONE" */
+        const char *what = flag == KIN_REPTD_SYSFUNC_ERR ? "KIN_REPTD_SYSFUNC_ERR (the closure "
+                                                           "refused every shortened step)"
+                           : flag == KIN_FIRST_SYSFUNC_ERR ? "KIN_FIRST_SYSFUNC_ERR (the closure "
+                                                             "refused the initial iterate)"
+                           : flag == KIN_SYSFUNC_FAIL      ? "KIN_SYSFUNC_FAIL"
+                           : name                          ? name
+                                                           : "?";
         int rc = GV_FAIL(GV_ECONV, "KINSOL failed on %zu points: %s (residual %.3g, tol %.3g)",
-                         b->nodes, name ? name : "?", fnorm, tol);
+                         b->nodes, what, fnorm, tol);
         free(name);
         return rc;
     }
@@ -760,6 +768,22 @@ int haff_bvp_resolve(haff_bvp *b, const void *par, const double *mesh, const haf
     }
     int rc = set_problem(b, par, mesh);
     if (rc) return rc;
+    return run_kinsol(b, tol, st);
+}
+
+int haff_bvp_solve_from(haff_bvp *b, const void *par, const double *mesh,
+                        void (*init)(void *ctx, double c, double *Y), void *ctx, double tol,
+                        haff_bvp_stats *st)
+{
+    int rc = set_problem(b, par, mesh);
+    if (rc) return rc;
+    double *u = N_VGetArrayPointer(b->u);
+    for (size_t j = 0; j < b->nodes; j++) {
+        init(ctx, mesh[j], u + off_node(b, j));
+        if (j + 1 < b->nodes)
+            for (int s = 0; s < b->k; s++)
+                init(ctx, mesh[j] + b->c[s] * (mesh[j + 1] - mesh[j]), u + off_stage(b, j, s));
+    }
     return run_kinsol(b, tol, st);
 }
 

@@ -50,6 +50,12 @@ int haff_bvp_solve(haff_bvp *b, const void *par, const double *mesh, const doubl
 int haff_bvp_resolve(haff_bvp *b, const void *par, const double *mesh, const haff_bvp *from,
                      double tol, haff_bvp_stats *st);
 
+/* Solve from an initial iterate given by a function: init(ctx, c, Y) fills Y at every node and
+ * collocation point c of the mesh. Same returns as haff_bvp_solve. */
+int haff_bvp_solve_from(haff_bvp *b, const void *par, const double *mesh,
+                        void (*init)(void *ctx, double c, double *Y), void *ctx, double tol,
+                        haff_bvp_stats *st);
+
 /* After a successful solve: node values (nodes*nvar, node-major) and the number of nodes. */
 const double *haff_bvp_node_values(const haff_bvp *b);
 size_t haff_bvp_nodes(const haff_bvp *b);

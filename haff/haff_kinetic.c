@@ -468,6 +468,69 @@ static void kin_set_depth(void *par, double frac)
     kin_set_x(k, k->x);
 }
 
+/* The continuation in depth from a bed of mass M_o (par_from, solution `from`) to one of mass
+ * M > M_o (par): the dense output at the same zeta = m/M would put the hot layer at the plate
+ * M/M_o times too deep in mass and the cold bed above it too hot by a factor e^(|s| (M - M_o)),
+ * s = d ln theta/dm in the cold layer, and KINSOL took 100-190 damped steps to undo that. The
+ * starting iterate here keeps the shallower bed's states where they belong:
+ *   m <= m_s = M_o/2 (mass from the plate):  theta and q of the shallower bed at the same m;
+ *   mass above m <= M_o/2 (from the top):  its states at the same mass above, theta and q
+ *      lowered by the decay across the added mass, e^(s (M - M_o)) and e^(s (M - M_o)/2)
+ *      (q ~ sqrt(theta) in a cold dense layer: q ~ K dtheta/dy with K ~ chi sqrt(theta) and
+ *      chi ~ p/theta);
+ *   in between (the added mass): theta decaying as e^(s (m - m_s)) from its value at m_s,
+ *      with s the shallower bed's d ln theta/dm there (at most 0).
+ * At a given theta, E = phi_c/phi - 1 scales like theta/p in the dense (E ~ gap ~ theta/p)
+ * and in the dilute limit (phi ~ p/theta), so ln E is carried as ln E_o + ln(theta/theta_o) +
+ * ln(p_o/p); u follows from ln E at the deeper bed's xi. */
+static void kin_old_state(const kin_par *k, const haff_bvp *b, double zeta, double *a,
+                          double *lnth, double *q)
+{
+    double Y[2], xi = 1 - zeta;
+    if (!(xi > 0)) xi = XI_MIN;
+    haff_bvp_eval(b, zeta, Y);
+    kin_state st;
+    *a = Y[0] - (1 + k->c_top) * log(xi);
+    if (lnth) *lnth = kin_state_at(k, zeta, Y, &st) ? NAN : log(st.theta.v);
+    *q = Y[1] * k->q_s;
+}
+
+static void kin_depth_transfer(const void *par, const void *par_from, const haff_bvp *from,
+                               double zeta, double *Y)
+{
+    const kin_par *k = par, *o = par_from;
+    double M = k->M, Mo = o->M, m = zeta * M, ms = 0.5 * Mo, added = M - Mo;
+    double xi = 1 - zeta; /* as kin_state_at */
+    if (!(xi > 0)) xi = XI_MIN;
+    double lnp = log(k->g * M * xi);
+    double a, q, zo, shift = 0, qshift = 0;
+    /* the decay rate d ln theta/dm of the shallower bed at m_s */
+    double a1, l1, q1, a2, l2, q2, dz = 1e-3;
+    kin_old_state(o, from, 0.5 - dz, &a1, &l1, &q1);
+    kin_old_state(o, from, 0.5 + dz, &a2, &l2, &q2);
+    double s = (l2 - l1) / (2 * dz * Mo);
+    if (!(s < 0)) s = 0;
+    double r = M / Mo; /* zo below is zeta exactly when the depth is unchanged */
+    if (m <= ms) {
+        zo = zeta * r;
+    } else if (M * xi <= Mo - ms) {
+        zo = zeta * r - added / Mo; /* the same mass above */
+        shift = s * added;
+    } else {
+        zo = 0.5;
+        shift = s * (m - ms);
+    }
+    qshift = 0.5 * shift;
+    kin_old_state(o, from, zo, &a, NULL, &q);
+    double xio = 1 - zo;
+    if (!(xio > 0)) xio = XI_MIN;
+    double lnpo = log(o->g * Mo * xio);
+    double lnE = a + shift + lnpo - lnp;
+    Y[0] = lnE + (1 + k->c_top) * log(xi);
+    Y[1] = q * exp(qshift) / k->q_s;
+    if (!isfinite(Y[0]) || !isfinite(Y[1])) haff_bvp_eval(from, zeta, Y);
+}
+
 /* Beds deeper than DEPTH_EASY layers start from a bed of DEPTH_EASY layers (see the define). */
 static double kin_depth_start(const void *par)
 {
@@ -942,6 +1005,7 @@ const haff_closure haff_closure_kinetic = {
     .set_x = kin_set_x,
     .set_depth = kin_set_depth,
     .depth_start = kin_depth_start,
+    .depth_transfer = kin_depth_transfer,
     .nodes0 = 9,
     .mesh = kin_mesh,
     .kinsol_tol = kin_kinsol_tol,

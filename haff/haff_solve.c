@@ -204,12 +204,25 @@ static size_t first_nodes(const haff_solver *s)
     return n0;
 }
 
+/* The closure's depth transfer as an initial-iterate function (haff_bvp_solve_from). */
+typedef struct {
+    const haff_closure *cl;
+    const void *par, *par_from;
+    const haff_bvp *from;
+} transfer_ctx;
+
+static void transfer_at(void *ctx, double c, double *Y)
+{
+    const transfer_ctx *t = ctx;
+    t->cl->depth_transfer(t->par, t->par_from, t->from, c, Y);
+}
+
 /* Walk the parameter set by `set` (the drive x, or the closure's bed depth) geometrically from
  * `from` to `to` on mesh level li, starting from li's current solution: each step is tried on
  * a spare workspace started from the dense output of that solution, which a failed step
  * leaves intact (the step is then shortened); a step that converges swaps the two. */
 static int walk(haff_solver *s, int li, double from, double to,
-                void (*set)(haff_solver *s, double v), long *iters, int *steps)
+                void (*set)(haff_solver *s, double v), int depth, long *iters, int *steps)
 {
     level *L = &s->lv[li];
     if (s->spare && haff_bvp_nodes(s->spare) != L->n) {
@@ -220,14 +233,32 @@ static int walk(haff_solver *s, int li, double from, double to,
     if (!s->spare) return GV_ENOMEM;
     double *mesh = malloc(L->n * sizeof *mesh);
     if (!mesh) return GV_FAIL(GV_ENOMEM, "out of memory");
+    /* a continuation in depth may start each step from the closure's transfer of the
+     * shallower bed's solution (par_from: its parameters) instead of the dense output */
+    void *par_from = NULL;
+    if (depth && s->cl->depth_transfer) {
+        par_from = malloc(s->cl->par_size);
+        if (!par_from) {
+            free(mesh);
+            return GV_FAIL(GV_ENOMEM, "out of memory");
+        }
+        memcpy(par_from, s->par, s->cl->par_size); /* the parameters of L's solution */
+    }
     double ratio = to < from ? 0.5 : 2.0, cur = from;
     int tries = 0, rc = GV_OK;
-    while (cur != to && tries < 200) {
+    /* give up after 200 tries, or once the step is below 1e-6 of the parameter */
+    while (cur != to && tries < 200 && fabs(ratio - 1) > 1e-6) {
         double next = to < from ? fmax(cur * ratio, to) : fmin(cur * ratio, to);
         set(s, next);
         s->cl->mesh(s->par, L->n, mesh);
         haff_bvp_stats st = {0};
-        rc = haff_bvp_resolve(s->spare, s->par, mesh, L->b, s->cl->kinsol_tol(s->par), &st);
+        double tol = s->cl->kinsol_tol(s->par);
+        if (par_from) {
+            transfer_ctx t = {s->cl, s->par, par_from, L->b};
+            rc = haff_bvp_solve_from(s->spare, s->par, mesh, transfer_at, &t, tol, &st);
+        } else {
+            rc = haff_bvp_resolve(s->spare, s->par, mesh, L->b, tol, &st);
+        }
         *iters += st.newton_iters;
         if (rc) {
             ratio = sqrt(ratio); /* a shorter step */
@@ -241,14 +272,20 @@ static int walk(haff_solver *s, int li, double from, double to,
             if ((rc = s->cl->yexp(s->par, L->b, &L->yexp))) break;
             L->have = 1;
             cur = next;
+            if (par_from) memcpy(par_from, s->par, s->cl->par_size);
             ratio = to < from ? fmax(ratio * ratio, 0.25) : fmin(ratio * ratio, 4.0);
         }
         tries++;
         (*steps)++;
     }
     free(mesh);
-    if (rc == GV_OK && cur != to)
-        rc = GV_FAIL(GV_ECONV, "continuation from %g to %g stalled at %g", from, to, cur);
+    free(par_from);
+    if (cur != to) {
+        char last[512];
+        snprintf(last, sizeof last, "%s", rc ? gv_errmsg() : "");
+        rc = GV_FAIL(GV_ECONV, "from %g to %g it stalled at %g%s%s%s", from, to, cur,
+                     *last ? " (last step: " : "", last, *last ? ")" : "");
+    }
     if (cur != to) set(s, to);
     return rc;
 }
@@ -271,7 +308,7 @@ static int continuation(haff_solver *s, double x, long *iters, int *steps)
                                  "and at every x up to %g",
                        x, xs);
     }
-    return walk(s, 0, xs, x, set_drive, iters, steps);
+    return walk(s, 0, xs, x, set_drive, 0, iters, steps);
 }
 
 /* The bed depth as a continuation parameter (closures with set_depth). */
@@ -296,7 +333,7 @@ static int depth_continuation(haff_solver *s, double frac0, long *iters, int *st
         if ((rc = level_at(s, i, ((n0 - 1) << i) + 1))) break;
         rc = i ? solve_level(s, i, s->lv[i - 1].b, NULL, iters) : solve_level(s, 0, NULL, NULL, iters);
     }
-    if (!rc) rc = walk(s, li, frac0, 1.0, set_depth, iters, steps);
+    if (!rc) rc = walk(s, li, frac0, 1.0, set_depth, 1, iters, steps);
     if (rc) {
         set_depth(s, 1.0);
         return rc;
@@ -343,16 +380,32 @@ static int level_diff(haff_solver *s, int i, double *diff, double *floor_)
 
 
 /* A first solution where level 0 does not converge from the closure's guess: continuation in
- * x, then (deep beds) in the bed's depth, then time relaxation (IDA) from the closure's guess.
- * *start gets the level that holds it. */
-static int globalise(haff_solver *s, double x, long *iters, int *steps, int *start, int *relaxed)
+ * x and, for beds deeper than the closure's guess reaches (depth_start < 1), in the bed's
+ * depth, which is tried first there (measured, kinetic closure at W = 1: 24-39 Newton steps
+ * for N = 200 to 1000 at x = 0.5 to 10, against 110-320 with the failed continuation in x
+ * first); then time relaxation (IDA) from the closure's guess. *start gets the level that
+ * holds it. */
+/* append the current error message to why (each failed method's, for the final message) */
+static void note_failure(char *why, size_t size, const char *method)
+{
+    size_t n = strlen(why);
+    if (n + 1 < size) snprintf(why + n, size - n, "; %s: %s", method, gv_errmsg());
+}
+
+static int globalise(haff_solver *s, double x, long *iters, int *steps, int *start, int *relaxed,
+                     char *why, size_t size)
 {
     const haff_closure *cl = s->cl;
-    int rc = continuation(s, x, iters, steps);
-    if (rc && cl->set_depth && cl->depth_start(s->par) < 1) {
-        /* a deep bed: grow it from a shallow one */
-        set_drive(s, x);
+    int deep = cl->set_depth && cl->depth_start(s->par) < 1, rc = GV_ECONV;
+    if (deep) {
         rc = depth_continuation(s, cl->depth_start(s->par), iters, steps, start);
+        if (rc) note_failure(why, size, "continuation in the depth (a fraction of the bed)");
+    }
+    if (rc) {
+        set_drive(s, x);
+        *start = 0;
+        rc = continuation(s, x, iters, steps);
+        if (rc) note_failure(why, size, "continuation in x");
     }
     if (rc && cl->mol) {
         /* relax the energy equation in time from the closure's guess, then start KINSOL from
@@ -360,7 +413,10 @@ static int globalise(haff_solver *s, double x, long *iters, int *steps, int *sta
          * levels at RELAX_LEVEL (65 nodes for n0 = 9) */
         set_drive(s, x);
         haff_relax_state rs;
-        if ((rc = haff_relax(cl, s->par, 256, &rs))) return rc;
+        if ((rc = haff_relax(cl, s->par, 256, &rs))) {
+            note_failure(why, size, "time relaxation");
+            return rc;
+        }
         int li = RELAX_LEVEL;
         size_t ns = ((first_nodes(s) - 1) << li) + 1;
         double *g = malloc(ns * (size_t)cl->nvar * sizeof *g);
@@ -375,6 +431,7 @@ static int globalise(haff_solver *s, double x, long *iters, int *steps, int *sta
         }
         free(g);
         haff_relax_free(&rs);
+        if (rc) note_failure(why, size, "time relaxation");
     }
     return rc;
 }
@@ -397,8 +454,8 @@ static int solve_bvp(haff_solver *s, double x, haff_result *res)
                          &iters);
     if (rc) rc = solve_level(s, 0, NULL, NULL, &iters);
     if (rc) {
-        char why[256];
-        snprintf(why, sizeof why, "%s", gv_errmsg());
+        char why[1024];
+        snprintf(why, sizeof why, "from the closure's guess: %s", gv_errmsg());
         size_t points = s->rq.points;
         if (points) {
             /* a fixed mesh: find the solution on the closure's own ladder of levels (which is
@@ -407,7 +464,7 @@ static int solve_bvp(haff_solver *s, double x, haff_result *res)
              * fixed-mesh solve does not use (it uses levels 0 and 1) */
             s->rq.points = 0;
             rc = level_at(s, 0, first_nodes(s));
-            if (!rc) rc = globalise(s, x, &iters, &steps, &start, &res->relaxed);
+            if (!rc) rc = globalise(s, x, &iters, &steps, &start, &res->relaxed, why, sizeof why);
             s->rq.points = points;
             if (!rc) {
                 level t = s->lv[MAX_LEVELS - 1];
@@ -418,9 +475,9 @@ static int solve_bvp(haff_solver *s, double x, haff_result *res)
                 if (!rc) rc = solve_level(s, 0, s->lv[MAX_LEVELS - 1].b, NULL, &iters);
             }
         } else {
-            rc = globalise(s, x, &iters, &steps, &start, &res->relaxed);
+            rc = globalise(s, x, &iters, &steps, &start, &res->relaxed, why, sizeof why);
         }
-        if (rc) return GV_FAIL(GV_ECONV, "no solution: %s (first failure: %s)", gv_errmsg(), why);
+        if (rc) return GV_FAIL(GV_ECONV, "no solution %s", why);
     }
     /* the closure may move mesh resolution to features of this first solution (kinetic: the
      * contact value's merging zone); the first level is then solved again on the new mesh,

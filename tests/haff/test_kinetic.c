@@ -22,6 +22,7 @@
 #include "gv_grain.h"
 #include "gv_keys.h"
 #include "gv_test.h"
+#include "haff_bvp.h"
 #include "haff_kinetic.h"
 #include "haff_relax.h"
 #include "haff_solve.h"
@@ -428,6 +429,47 @@ static void test_wall_rates(void)
     haff_result_free(&r);
 }
 
+/* 5c. The depth continuation's transfer (kin_depth_transfer) at no change of depth is the
+ * identity: the solution's own dense output at every node and stage of its mesh, to rounding
+ * (its two mappings, by mass from the plate and from the top, both reduce to zeta there). */
+static void test_depth_transfer(void)
+{
+    const char *sets[] = {"N=100", "W=1", "x=2", NULL};
+    haff_request rq;
+    GV_CHECK(kin_request(&rq, sets) == GV_OK, "scene");
+    const haff_closure *cl = &haff_closure_kinetic;
+    void *par = calloc(1, cl->par_size), *par2 = calloc(1, cl->par_size);
+    size_t n = 65;
+    double *mesh = malloc(n * sizeof *mesh);
+    haff_bvp *b = haff_bvp_alloc(cl, n, 6);
+    if (!par || !par2 || !mesh || !b || cl->setup(&rq.model, par)) {
+        GV_CHECK(0, "transfer: set-up");
+        goto out;
+    }
+    cl->mesh(par, n, mesh);
+    if (haff_bvp_solve(b, par, mesh, NULL, cl->kinsol_tol(par), NULL)) {
+        GV_CHECK(0, "transfer: N = 100 from the guess");
+        goto out;
+    }
+    memcpy(par2, par, cl->par_size);
+    double worst = 0;
+    for (size_t j = 0; j + 1 < n; j++)
+        for (int s = 0; s <= 6; s++) {
+            double c = mesh[j] + (mesh[j + 1] - mesh[j]) * s / 6.0, Y[2], Z[2];
+            haff_bvp_eval(b, c, Y);
+            cl->depth_transfer(par2, par, b, c, Z);
+            worst = fmax(worst, fmax(fabs(Z[0] - Y[0]) / (1 + fabs(Y[0])), fabs(Z[1] - Y[1])));
+        }
+    char what[128];
+    snprintf(what, sizeof what, "transfer to the same depth = the dense output (%.2g)", worst);
+    GV_CHECK(worst < 1e-12, what);
+out:
+    haff_bvp_free(b);
+    free(mesh);
+    free(par);
+    free(par2);
+}
+
 /* 6. Hard cases. */
 static void test_hard_cases(void)
 {
@@ -495,6 +537,12 @@ static void test_hard_cases(void)
         snprintf(what, sizeof what, "N = 2000 at W = 1: converged to 1e-8 (estimate %.2g)",
                  rc ? NAN : r.error_estimate);
         GV_CHECK(rc == GV_OK && r.converged, what);
+        /* each step of the depth continuation starts from the closure's transfer of the
+         * shallower bed (kin_depth_transfer): 47 Newton steps in all (1169 from the dense
+         * output in zeta, whose steps took 100-190 damped iterations each) */
+        snprintf(what, sizeof what, "N = 2000: %d continuation steps, %ld Newton steps (<= 150)",
+                 rc ? -1 : r.continuation, rc ? -1L : r.newton_iters);
+        GV_CHECK(rc == GV_OK && r.continuation > 0 && r.newton_iters <= 150, what);
         /* the same bed on the closure's own (unadapted) 257-node mesh: a second discretisation */
         rq.points = 257;
         int rf = haff_solve(&rq, &f);
@@ -721,6 +769,7 @@ int main(void)
     test_convergence();
     test_adapted_mesh();
     test_wall_rates();
+    test_depth_transfer();
     test_hard_cases();
     test_sweep();
     test_scene_derivations();
