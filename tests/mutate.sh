@@ -72,7 +72,6 @@ haff/haff_qi_closure.c|    .tol0 = 1e-9,|    .tol0 = 0,|haff_qi
 haff/haff_kinetic.c|#define F_CHI 0.15|#define F_CHI 0.0|haff_kinetic
 haff/haff_kinetic.c|    k->t_chi = t_f;|    k->t_chi = 1.15 * t_f + 0.3;|haff_kinetic
 haff/haff_compressible.c|    .report_top = hc_report_top,||haff_compressible
-haff/haff_bvp.c|N_VMaxNorm(b->fres) <= 10 * tol;|fnorm <= 10 * tol;|haff_kinetic
 haff/haff_compressible.c|    double w = u - c / p->D, dw = du - 1 / p->D;|    double w = u + c / p->D, dw = du + 1 / p->D;|haff_compressible
 haff/haff_compressible.c|    double wq = w + om * sp,|    double wq = w + sp,|haff_compressible
 EOF

@@ -470,6 +470,62 @@ out:
     free(par2);
 }
 
+/* 5d. y_exp (kin_yexp, H int xi E dzeta) against its textbook form (1/g) int theta P* dzeta -
+ * H/2 with theta P* = g M xi (1 + E)/(rho_p phi_c), E = phi_c/phi - 1 from the dense output
+ * (E = exp(u - (1 + c_top) ln xi), c_top from the public dilute coefficients), by a 16-point
+ * Gauss-Legendre rule in ln xi per mesh interval (the closure's own rule has 8 points), on
+ * the default bed at x = 1 and 5 and a dilute one. */
+static void test_yexp_form(void)
+{
+    const char *xs[3][3] = {{"x=1", NULL}, {"x=5", NULL}, {"N=10", "x=10", NULL}};
+    for (int i = 0; i < 3; i++) {
+        haff_request rq;
+        GV_CHECK(kin_request(&rq, xs[i]) == GV_OK, "scene");
+        const haff_closure *cl = &haff_closure_kinetic;
+        const haff_model *m = &rq.model;
+        void *par = calloc(1, cl->par_size);
+        size_t n = 129;
+        double *mesh = malloc(n * sizeof *mesh), ye = NAN;
+        haff_bvp *b = haff_bvp_alloc(cl, n, 6);
+        gsl_integration_glfixed_table *t = gsl_integration_glfixed_table_alloc(16);
+        int ok = par && mesh && b && t && !cl->setup(m, par);
+        if (ok) {
+            cl->mesh(par, n, mesh);
+            ok = !haff_bvp_solve(b, par, mesh, NULL, cl->kinsol_tol(par), NULL) &&
+                 !cl->yexp(par, b, &ye);
+        }
+        GV_CHECK(ok, "y_exp form: solve");
+        if (ok) {
+            haff_kinetic_coef c0;
+            haff_kinetic_coefficients(0, m->e_pp, m->phi_rest, 0, &c0);
+            double ctop = c0.mu / (c0.kappa - c0.mu), acc = 0;
+            for (size_t j = 0; j + 1 < n; j++) {
+                double ta = -log1p(-mesh[j]), tb = -log1p(-mesh[j + 1]);
+                for (size_t g = 0; g < 16; g++) {
+                    double tt, w, Y[2];
+                    gsl_integration_glfixed_point(ta, tb, g, &tt, &w, t);
+                    double xi = exp(-tt), E = 0;
+                    haff_bvp_eval(b, 1 - xi, Y);
+                    E = exp(Y[0] - (1 + ctop) * log(xi));
+                    acc += w * xi * (1 + E) * xi; /* d zeta = xi dt */
+                }
+            }
+            /* over the domain [0, 1 - xi_top], minus the whole rest pile's H/2 (= H int xi
+             * dzeta over [0, 1]): equal to H int xi E - H xi_top^2/2, the closure's form */
+            double want = m->H * acc - 0.5 * m->H;
+            char what[160];
+            snprintf(what, sizeof what, "%s%s%s: y_exp %.15g = (1/g) int theta P* - H/2 = %.15g",
+                     xs[i][0], xs[i][1] ? ", " : "", xs[i][1] ? xs[i][1] : "", ye, want);
+            GV_CHECK(fabs(ye / want - 1) < 1e-11, what);
+            printf("  %s (relative %.1e)\n", what, ye / want - 1);
+        }
+        gsl_integration_glfixed_table_free(t);
+        haff_bvp_free(b);
+        free(mesh);
+        free(par);
+    }
+}
+
 /* 6. Hard cases. */
 static void test_hard_cases(void)
 {
@@ -770,6 +826,7 @@ int main(void)
     test_adapted_mesh();
     test_wall_rates();
     test_depth_transfer();
+    test_yexp_form();
     test_hard_cases();
     test_sweep();
     test_scene_derivations();
