@@ -460,6 +460,8 @@ static void print_human(const haff_request *rq, const haff_result *r, const gv_s
     printf("  error estimate %.3g (tol %.3g): %s; %s", r->error_estimate, rq->tol,
            r->converged ? "converged" : "NOT converged", r->valid ? "valid" : "NOT valid");
     if (r->nodes) printf("; %zu nodes, %ld Newton iterations", r->nodes, r->newton_iters);
+    if (r->continuation) printf(" (%d continuation steps)", r->continuation);
+    if (r->relaxed) printf(" (started from a time relaxation)");
     printf("; solve %.3g ms\n", 1e3 * r->solve_seconds);
     for (int i = 0; i < r->nwarn; i++) printf("  warning: %s\n", r->warnings[i]);
     for (size_t i = 0; i < gv_scene_size(sc); i++)
