@@ -577,6 +577,15 @@ static int kin_setup(const haff_model *m, void *par)
     haff_kinetic_coef c0;
     haff_kinetic_coefficients(0, k->e, k->phi_c, 0, &c0);
     k->c_top = c0.mu / (c0.kappa - c0.mu);
+    /* the first Sonine approximation gives mu*_0 >= kappa*_0 below e_pp = 0.3449 (dilute
+     * limit): the free top's theta ~ (1 - zeta)^(-c_top) has no meaning there (c_top < 0 or
+     * infinite), nor has the flux law's kappa* - mu* / w in the dilute gas (test_kinetic) */
+    if (!(c0.kappa > c0.mu && k->c_top >= 0))
+        return GV_FAIL(GV_EINVAL,
+                       "e_pp = %g: below e_pp = 0.345 the kinetic closure's dilute "
+                       "coefficients (first Sonine approximation, Garzo and Dufty 1999) give "
+                       "mu* >= kappa*, and the bed's free top has no solution",
+                       k->e);
     k->y_wall = m->wall == HAFF_WALL_CONTACT ? 0.5 * m->sigma : 0;
     k->H = m->M / (m->rho_p * m->phi_rest);
     if (!(m->x > 0))
@@ -697,7 +706,8 @@ static double interval_integral(const kin_par *k, const haff_bvp *b, double za, 
  *     y_exp = H int_0^1 xi (phi_c/phi - 1) dzeta = H int_0^1 xi E dzeta,
  * the expansion as the integral of the gap, with no difference of two numbers of size H (a
  * frozen bed expands by 1e-6 H: the difference lost six digits). The domain ends at
- * xi = XI_MIN, above which the rest pile's H XI_MIN^2/2 is subtracted for the same value. */
+ * xi = XI_MIN: the rest pile's H XI_MIN^2/2 above it is subtracted, the bed's part above it
+ * added in closed form (below). */
 static int kin_yexp(const void *par, const haff_bvp *b, double *yexp)
 {
     const kin_par *k = par;
@@ -707,7 +717,19 @@ static int kin_yexp(const void *par, const haff_bvp *b, double *yexp)
     for (size_t j = 0; j + 1 < n; j++) {
         acc += interval_integral(k, b, mesh[j], mesh[j + 1], 0);
     }
-    *yexp = k->H * (acc - 0.5 * XI_MIN * XI_MIN);
+    /* the mass above the domain's top, 1 - zeta < xi_t: there u tends to a constant u_t (its
+     * slope vanishes like a power of xi, kin_rhs) and xi E = e^u xi^(-c_top), so that part of
+     * the integral is e^(u_t) xi_t^(1 - c_top)/(1 - c_top) for c_top < 1 (measured: with it
+     * y_exp is the same to 12 digits for xi_t = 1e-9, 1e-12, 1e-15 at e_pp >= 0.8; without it
+     * it moved by 6e-10 at the default e_pp = 0.978 and 2e-8 at 0.8). For c_top >= 1 the
+     * integral diverges at the top (e_pp < 0.695): no tail is added and kin_finish warns. */
+    double tail = 0;
+    if (k->c_top < 1) {
+        const double *Yt = haff_bvp_node_values(b) + (n - 1) * 2;
+        double xt = 1 - mesh[n - 1];
+        tail = exp(Yt[0]) * pow(xt, 1 - k->c_top) / (1 - k->c_top);
+    }
+    *yexp = k->H * (acc + tail - 0.5 * XI_MIN * XI_MIN);
     if (!isfinite(*yexp)) return GV_FAIL(GV_ECONV, "y_exp is not finite");
     return GV_OK;
 }
@@ -887,6 +909,11 @@ static int kin_finish(const void *par, const haff_bvp *b, const haff_request *rq
                          "kinetic theory: the Knudsen number exceeds 1 above y = %.4g cm, below "
                          "which only %.0f%% of the mass lies",
                          res->y_fail, 100 * zfail);
+    if (k->c_top >= 1)
+        haff_result_warn(res,
+                         "e_pp = %g < 0.695: the top's T rises like (1 - zeta)^-%.3g and its "
+                         "expansion diverges; y_exp is cut at 1 - zeta = %g (T0 is not)",
+                         k->e, k->c_top, XI_MIN);
 done:
     free(yn);
     return rc;

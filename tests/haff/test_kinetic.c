@@ -474,11 +474,35 @@ out:
  * H/2 with theta P* = g M xi (1 + E)/(rho_p phi_c), E = phi_c/phi - 1 from the dense output
  * (E = exp(u - (1 + c_top) ln xi), c_top from the public dilute coefficients), by a 16-point
  * Gauss-Legendre rule in ln xi per mesh interval (the closure's own rule has 8 points), on
- * the default bed at x = 1 and 5 and a dilute one. */
+ * the default bed at x = 1 and 5, a dilute one, and at e_pp = 0.8. The bed above the
+ * domain's top xi_t = 1e-12 (which kin_yexp adds in closed form from u at the top node) is
+ * found here by extrapolation: the integral up to a cut at xi_c behaves like I - A xi_c^(1 -
+ * c_top), so its values at xi_c = 1e-10 and xi_t give I. At e_pp = 0.8 (c_top = 0.49) that
+ * part is 5e-10 of y_exp. */
+static double yexp_range(const haff_bvp *b, const double *mesh, size_t n, double ctop,
+                         double zlo, double zhi, gsl_integration_glfixed_table *t)
+{
+    double acc = 0;
+    for (size_t j = 0; j + 1 < n; j++) {
+        double za = fmax(mesh[j], zlo), zb = fmin(mesh[j + 1], zhi);
+        if (!(zb > za)) continue;
+        double ta = -log1p(-za), tb = -log1p(-zb);
+        for (size_t g = 0; g < 16; g++) {
+            double tt, w, Y[2];
+            gsl_integration_glfixed_point(ta, tb, g, &tt, &w, t);
+            double xi = exp(-tt);
+            haff_bvp_eval(b, 1 - xi, Y);
+            double E = exp(Y[0] - (1 + ctop) * log(xi));
+            acc += w * xi * (1 + E) * xi; /* d zeta = xi dt */
+        }
+    }
+    return acc;
+}
+
 static void test_yexp_form(void)
 {
-    const char *xs[3][3] = {{"x=1", NULL}, {"x=5", NULL}, {"N=10", "x=10", NULL}};
-    for (int i = 0; i < 3; i++) {
+    const char *xs[4][3] = {{"x=1", NULL}, {"x=5", NULL}, {"N=10", "x=10"}, {"e_pp=0.8", "x=2"}};
+    for (int i = 0; i < 4; i++) {
         haff_request rq;
         GV_CHECK(kin_request(&rq, xs[i]) == GV_OK, "scene");
         const haff_closure *cl = &haff_closure_kinetic;
@@ -498,24 +522,18 @@ static void test_yexp_form(void)
         if (ok) {
             haff_kinetic_coef c0;
             haff_kinetic_coefficients(0, m->e_pp, m->phi_rest, 0, &c0);
-            double ctop = c0.mu / (c0.kappa - c0.mu), acc = 0;
-            for (size_t j = 0; j + 1 < n; j++) {
-                double ta = -log1p(-mesh[j]), tb = -log1p(-mesh[j + 1]);
-                for (size_t g = 0; g < 16; g++) {
-                    double tt, w, Y[2];
-                    gsl_integration_glfixed_point(ta, tb, g, &tt, &w, t);
-                    double xi = exp(-tt), E = 0;
-                    haff_bvp_eval(b, 1 - xi, Y);
-                    E = exp(Y[0] - (1 + ctop) * log(xi));
-                    acc += w * xi * (1 + E) * xi; /* d zeta = xi dt */
-                }
-            }
-            /* over the domain [0, 1 - xi_top], minus the whole rest pile's H/2 (= H int xi
-             * dzeta over [0, 1]): equal to H int xi E - H xi_top^2/2, the closure's form */
-            double want = m->H * acc - 0.5 * m->H;
-            char what[160];
-            snprintf(what, sizeof what, "%s%s%s: y_exp %.15g = (1/g) int theta P* - H/2 = %.15g",
-                     xs[i][0], xs[i][1] ? ", " : "", xs[i][1] ? xs[i][1] : "", ye, want);
+            double ctop = c0.mu / (c0.kappa - c0.mu), xt = 1 - mesh[n - 1], xc = 1e-10;
+            double full = yexp_range(b, mesh, n, ctop, 0, mesh[n - 1], t);
+            double upper = yexp_range(b, mesh, n, ctop, 1 - xc, mesh[n - 1], t);
+            double beta = 1 - ctop, A = upper / (pow(xc, beta) - pow(xt, beta));
+            /* minus the whole rest pile's H/2 (= H int_0^1 xi dzeta; the closure subtracts its
+             * part above 1 - xi_t, xi_t^2/2, from its int xi E) */
+            double want = m->H * (full + A * pow(xt, beta)) - 0.5 * m->H;
+            char what[200];
+            snprintf(what, sizeof what,
+                     "%s%s%s: y_exp %.15g = (1/g) int theta P* - H/2 = %.15g (top part %.1e)",
+                     xs[i][0], xs[i][1] ? ", " : "", xs[i][1] ? xs[i][1] : "", ye, want,
+                     m->H * A * pow(xt, beta) / want);
             GV_CHECK(fabs(ye / want - 1) < 1e-11, what);
             printf("  %s (relative %.1e)\n", what, ye / want - 1);
         }
@@ -654,7 +672,8 @@ static void test_hard_cases(void)
                {{"phi_rest=0.6", NULL}, "phi_rest"},
                {{"x=0", NULL}, "x"},
                {{"gamma_n=1e9", NULL}, "gamma_n"},
-               {{"e_pp=1", "spring_loss=off"}, "dissipation"}};
+               {{"e_pp=1", "spring_loss=off"}, "dissipation"},
+               {{"e_pp=0.3", NULL}, "0.345"}};
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
         haff_request rq;
         haff_result r;
