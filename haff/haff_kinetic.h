@@ -30,7 +30,10 @@
  * c_top/(1 - zeta) with c_top = mu*_0/(kappa*_0 - mu*_0) (dilute values), i.e. theta grows like
  * (1 - zeta)^(-c_top) (theta rises linearly with height in the dilute top). Subtracting that
  * in Y0 leaves a regular unknown; the top condition q = 0 is applied at 1 - zeta = 1e-12 (the
- * mass above it dissipates a fraction ~1e-22 of the input).
+ * mass above it dissipates a fraction ~1e-22 of the input), and that mass's part of y_exp is
+ * added in closed form (finite for c_top < 1, e_pp > 0.695; below, it diverges and y_exp
+ * depends on the cut, with a warning). Below e_pp = 0.345, mu*_0 >= kappa*_0 and the closure
+ * refuses the bed.
  *
  * Plate (y_w = A sin(2 pi f t), V = 2 pi A f cos(2 pi f t)), gas Maxwellian at theta_w next to
  * it, collisions at random phase (the paper's assumption): a particle meeting the plate with
