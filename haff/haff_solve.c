@@ -217,9 +217,10 @@ static void transfer_at(void *ctx, double c, double *Y)
     t->cl->depth_transfer(t->par, t->par_from, t->from, c, Y);
 }
 
-/* Walk the parameter set by `set` (the drive x, or the closure's bed depth) geometrically from
- * `from` to `to` on mesh level li, starting from li's current solution: each step is tried on
- * a spare workspace started from the dense output of that solution, which a failed step
+/* Walk the parameter set by `set` (the drive x, or the closure's bed depth: depth = 1)
+ * geometrically from `from` to `to` on mesh level li, starting from li's current solution:
+ * each step is tried on a spare workspace started from the dense output of that solution (in
+ * depth: from the closure's depth_transfer of it, where it has one), which a failed step
  * leaves intact (the step is then shortened); a step that converges swaps the two. */
 static int walk(haff_solver *s, int li, double from, double to,
                 void (*set)(haff_solver *s, double v), int depth, long *iters, int *steps)
@@ -379,12 +380,6 @@ static int level_diff(haff_solver *s, int i, double *diff, double *floor_)
 }
 
 
-/* A first solution where level 0 does not converge from the closure's guess: continuation in
- * x and, for beds deeper than the closure's guess reaches (depth_start < 1), in the bed's
- * depth, which is tried first there (measured, kinetic closure at W = 1: 24-39 Newton steps
- * for N = 200 to 1000 at x = 0.5 to 10, against 110-320 with the failed continuation in x
- * first); then time relaxation (IDA) from the closure's guess. *start gets the level that
- * holds it. */
 /* append the current error message to why (each failed method's, for the final message) */
 static void note_failure(char *why, size_t size, const char *method)
 {
@@ -392,6 +387,12 @@ static void note_failure(char *why, size_t size, const char *method)
     if (n + 1 < size) snprintf(why + n, size - n, "; %s: %s", method, gv_errmsg());
 }
 
+/* A first solution where level 0 does not converge from the closure's guess: continuation in
+ * x and, for beds deeper than the closure's guess reaches (depth_start < 1), in the bed's
+ * depth, which is tried first there (measured, kinetic closure at W = 1: 24-39 Newton steps
+ * for N = 200 to 1000 at x = 0.5 to 10, against 110-320 with the failed continuation in x
+ * first); then time relaxation (IDA) from the closure's guess. *start gets the level that
+ * holds it. */
 static int globalise(haff_solver *s, double x, long *iters, int *steps, int *start, int *relaxed,
                      char *why, size_t size)
 {
