@@ -50,7 +50,8 @@ static dual daddc(dual a, double c) { return (dual){a.v + c, a.d}; }
 
 /* The relative gap (phi_c - phi)/phi_c of a phi given as a value: by subtraction, exact to
  * rounding in phi. The BVP's state carries it exactly instead (kin_state_at): in a cold dense
- * layer the gap falls to 1e-13 and the subtraction would leave only its first few digits. */
+ * layer the gap falls to 1e-40 (N = 2000 at W = 1) and the subtraction would leave none of
+ * its digits. */
 static dual gap_of(dual phi, double phi_c) { return dscale(daddc(dscale(phi, -1), phi_c), 1 / phi_c); }
 
 /* chi and d ln chi/d phi at phi (dual in phi), diverging at phi_c (module comment), with the
