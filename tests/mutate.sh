@@ -16,7 +16,7 @@ haff/haff_kinetic.c|double F = (1 + e) * a * m2 - 0.5 * (1 - e * e) * m3 - s * m
 haff/haff_kinetic.c|k->c_diss = -k->M * 4 / sqrt(M_PI)|k->c_diss = -k->M * 4.6 / sqrt(M_PI)|haff_kinetic
 haff/haff_kinetic.c|c->pstar = daddc(dscale(pc, ope), 1);|c->pstar = daddc(dscale(pc, 0.9 * ope), 1);|haff_kinetic
 haff/haff_kinetic.c|double c = r / ((1 + k->e_w) * M2);|double c = r / M2;|haff_kinetic
-haff/haff_kinetic.c|*yexp = k->H * (acc - 0.5 * XI_MIN * XI_MIN);|*yexp = 1.15 * k->H * (acc - 0.5 * XI_MIN * XI_MIN);|haff_kinetic
+haff/haff_kinetic.c|*yexp = k->H * (acc + tail - 0.5 * XI_MIN * XI_MIN);|*yexp = 1.15 * k->H * (acc + tail - 0.5 * XI_MIN * XI_MIN);|haff_kinetic
 haff/haff_kinetic.c|        return exp(Y[0] - k->c_top * log(xi));|        return exp(Y[0] - 1.15 * k->c_top * log(xi));|haff_kinetic
 haff/haff_kinetic.c|    while (nphase < 4 * a0 && nphase < 4096) nphase *= 2;|    while (nphase < 0.5 * a0 && nphase < 4096) nphase *= 2;|haff_kinetic
 haff/haff_kinetic.c|dual muw = ddiv(s.c.mu, s.w);|dual muw = ddiv(dscale(s.c.mu, 1.15), s.w);|haff_kinetic
