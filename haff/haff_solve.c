@@ -493,7 +493,7 @@ static int solve_bvp(haff_solver *s, double x, haff_result *res)
      * bound 2 diff; the adaptive path returns the finer level of the last pair, whose error
      * the difference bounds (level_diff), as soon as that meets tol. */
     int i = start, ret = start;
-    double est = INFINITY;
+    double est = INFINITY, est_floor = 0;
     for (;;) {
         size_t nf = 2 * s->lv[i].n - 1;
         if (i + 1 >= MAX_LEVELS || (!s->rq.points && nf > MAX_NODES)) break;
@@ -501,6 +501,7 @@ static int solve_bvp(haff_solver *s, double x, haff_result *res)
         if ((rc = refine_from(s, i, i + 1, &iters))) return rc;
         double diff, fl;
         if ((rc = level_diff(s, i, &diff, &fl))) return rc;
+        est_floor = fl;
         if (s->rq.points) {
             est = 2 * diff + fl;
             ret = i;
@@ -509,6 +510,9 @@ static int solve_bvp(haff_solver *s, double x, haff_result *res)
         est = diff + fl;
         ret = i + 1;
         if (est <= s->rq.tol) break;
+        /* the floor alone exceeds tol and the levels agree within it: no finer mesh can do
+         * better (measured: the haff closure at H/l = 5000 refined to 8193 nodes for nothing) */
+        if (fl > s->rq.tol && diff <= fl) break;
         /* Collocation with k stages is of order 2k at the nodes: m more halvings should cut
          * the estimate by 2^(2k m). Jump to the level predicted to meet tol (solved from the
          * dense output of level i + 1), so error control costs about two solves beyond the
@@ -530,7 +534,14 @@ static int solve_bvp(haff_solver *s, double x, haff_result *res)
     res->continuation = steps;
     res->error_estimate = est;
     res->y_exp = s->lv[ret].yexp;
-    return cl->finish(s->par, s->lv[ret].b, &s->rq, res);
+    rc = cl->finish(s->par, s->lv[ret].b, &s->rq, res);
+    /* an estimate that is mostly its floor says why no mesh reaches tol */
+    if (!rc && est > s->rq.tol && est_floor >= 0.5 * est)
+        haff_result_warn(res,
+                         "the error estimate is at its floor %.2g (rounding of ln T where |ln T| "
+                         "is large, or the closure's conditioning): no finer mesh reaches tol",
+                         est_floor);
+    return rc;
 }
 
 /* Checks common to every closure's result: finite outputs, the converged flag. */

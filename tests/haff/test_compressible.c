@@ -391,6 +391,21 @@ static void test_hard_cases(void)
         }
     }
     GV_CHECK(nqi >= 3, "the QI comparison ran on at least three of the md beds");
+    /* H/l = 5000: ln T spans 2 H/l = 1e4, so the estimate's rounding floor (64 ulps of |ln T|,
+     * 1.4e-10) exceeds tol = 1e-10. The solver must say so and stop refining once the levels
+     * agree within the floor (it refined to 8193 nodes for nothing). */
+    {
+        haff_request rq = request(5000, 2);
+        haff_result r;
+        int rc = haff_solve(&rq, &r);
+        int floor_warned = 0;
+        for (int w = 0; !rc && w < r.nwarn; w++) floor_warned |= strstr(r.warnings[w], "floor") != NULL;
+        char what[160];
+        snprintf(what, sizeof what, "H/l = 5000: not converged, at its floor, on %zu <= 1025 nodes",
+                 rc ? 0 : r.nodes);
+        GV_CHECK(rc == GV_OK && !r.converged && floor_warned && r.nodes <= 1025, what);
+        if (!rc) haff_result_free(&r);
+    }
     {
         haff_request rq = request(9, 2);
         rq.model.e_w = 0.999;
