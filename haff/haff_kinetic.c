@@ -73,15 +73,19 @@ static void chi_dual(dual phi, dual gap_rel, double phi_c, dual *chi, dual *dlnc
     double chif = (1 - 7 * PHI_FREEZE / 16) / ((1 - PHI_FREEZE) * (1 - PHI_FREEZE));
     dual gap = dscale(gap_rel, phi_c); /* phi_c - phi */
     dual chiT = ddiv(dc(chif * (phi_c - PHI_FREEZE)), gap);
-    dual dchiT = ddiv(chiT, gap);
     /* logistic weight s = 1/(1 + exp(-(phi - phi_f)/w)) */
     dual ex = dexp(dscale(daddc(phi, -PHI_FREEZE), -1.0 / LOGISTIC_W));
     dual s = ddiv(dc(1), daddc(ex, 1));
     dual ds = dscale(dmul(s, daddc(dscale(s, -1), 1)), 1.0 / LOGISTIC_W);
     dual oms = daddc(dscale(s, -1), 1);
     *chi = dadd(dmul(oms, chiH), dmul(s, chiT));
-    dual dchi = dadd(dadd(dmul(oms, dchiH), dmul(s, dchiT)), dmul(ds, dsub(chiT, chiH)));
-    *dlnchi = ddiv(dchi, *chi);
+    /* d ln chi/d phi = [oms chi_H' + s chi_T' + s' (chi_T - chi_H)]/chi, each term divided by
+     * chi first: chi_T' = chi_T/(phi_c - phi) grows like gap^-2 and would overflow below a gap
+     * of 1e-154 (a cold layer ~1300 grains deep), its ratio to chi like 1/gap only */
+    dual t1 = ddiv(dmul(oms, dchiH), *chi);
+    dual t2 = ddiv(dmul(s, ddiv(chiT, *chi)), gap);
+    dual t3 = dmul(ds, ddiv(dsub(chiT, chiH), *chi));
+    *dlnchi = dadd(dadd(t1, t2), t3);
 }
 
 /* a2 of the homogeneous cooling state (van Noije and Ernst 1998) at d = 2:
@@ -109,6 +113,7 @@ static double a2_of(double e)
  * gives mu* = 0 and the Enskog disk conductivity kappa* = 1/chi + 3 phi + (9/4 + 4/pi) phi^2 chi. */
 typedef struct {
     dual chi, dlnchi, pstar, kappa, mu;
+    dual mk, fac; /* mu* = mu_k* fac: mu* grows like gap^-2, each factor like 1/gap (kin_rhs) */
 } coef_dual;
 
 static void coef_eval(dual phi, dual gap, double e, double phi_c, int dense, coef_dual *c)
@@ -132,10 +137,15 @@ static void coef_eval(dual phi, dual gap, double e, double phi_c, int dense, coe
     c->kappa = dadd(dmul(kk, fac), kcoll);
     dual phichi1 = dense ? daddc(dmul(phi, c->dlnchi), 1) : dc(1);             /* 1 + phi chi' */
     dual phichi2 = dense ? daddc(dscale(dmul(phi, c->dlnchi), 0.5), 1) : dc(1); /* 1 + phi chi'/2 */
-    dual term3 = dscale(dmul(pc, phichi2),
-                        0.375 * ope * (e * (e - 1) + a2 / 6 * (14 - 3 * e + 3 * e * e)));
-    dual mk_num = dadd(daddc(dmul(dmul(phichi1, zeta), kk), 0.5 * a2), term3);
-    dual mk = ddiv(dscale(mk_num, 2), dsub(dscale(nuk, 2), dscale(zeta, 3)));
+    /* mu_k* with every term of its numerator (each up to ~chi^2) divided by the denominator
+     * 2 nu_k* - 3 zeta* (~chi) first, so that nothing grows faster than 1/gap */
+    double c3 = 0.375 * ope * (e * (e - 1) + a2 / 6 * (14 - 3 * e + 3 * e * e));
+    dual dm = dsub(dscale(nuk, 2), dscale(zeta, 3));
+    dual mk1 = dmul(dmul(phichi1, ddiv(zeta, dm)), kk);
+    dual mk3 = dscale(dmul(ddiv(pc, dm), phichi2), c3);
+    dual mk = dscale(dadd(dadd(mk1, ddiv(dc(0.5 * a2), dm)), mk3), 2);
+    c->mk = mk;
+    c->fac = fac;
     c->mu = dmul(mk, fac);
 }
 
@@ -293,9 +303,9 @@ static int kin_state_at(const kin_par *k, double zeta, const double *Y, kin_stat
     if (!(st->theta.v > 0) || !isfinite(st->theta.v)) return 1;
     /* w = phi Z'/Z with w - 1 = (1+e) phi chi (1 + phi chi')/P* (no cancellation) */
     if (k->dense) {
-        dual pc = dmul(st->phi, st->c.chi);
-        st->wm1 = ddiv(dscale(dmul(pc, daddc(dmul(st->phi, st->c.dlnchi), 1)), 1 + k->e),
-                       st->c.pstar);
+        dual pc = dmul(st->phi, st->c.chi); /* (pc/P*) first: each factor grows like 1/gap */
+        st->wm1 = dscale(dmul(ddiv(pc, st->c.pstar), daddc(dmul(st->phi, st->c.dlnchi), 1)),
+                         1 + k->e);
     } else {
         st->wm1 = dc(0);
     }
@@ -323,17 +333,22 @@ static int kin_rhs(const void *par, double zeta, const double *Y, double *f, dou
     if (kin_state_at(k, zeta, Y, &s)) return 1;
     double q = Y[1] * k->q_s;
     dual K = dscale(dsqrt(s.theta), 0.5 * sqrt(M_PI) * k->rho_p * k->sigma);
-    dual muw = ddiv(s.c.mu, s.w);
-    dual den = dsub(s.c.kappa, muw); /* kappa* - mu* /w > 0 */
+    /* In a cold dense layer chi, P*, kappa*, mu_k*, w and A grow like 1/gap and mu* like
+     * gap^-2: every product below is formed from ratios of such terms (O(1)) so that nothing
+     * overflows before the gap itself underflows (the products as written in the comment
+     * above overflowed at a gap of 1e-123, a cold layer ~1070 grains deep). */
+    dual muw = dmul(s.c.mk, ddiv(s.c.fac, s.w)); /* mu* /w = mu_k* (fac/w) */
+    dual den = dsub(s.c.kappa, muw);             /* kappa* - mu* /w > 0 */
     if (!(den.v > 0)) return 1;
-    dual qterm = ddiv(dscale(s.c.pstar, -q / k->g), K); /* -q P* /(K g) */
-    dual D = ddiv(dsub(dadd(qterm, muw), dscale(den, k->c_top)), den);
-    dual A = ddiv(dc(1), s.gap);                        /* phi_c/(phi_c - phi) */
-    dual r = ddiv(s.phi, dscale(s.gap, k->phi_c));      /* phi/(phi_c - phi) */
-    dual num = dadd(dscale(dsub(r, s.wm1), 1 + k->c_top), dmul(A, D));
-    dual f0 = ddiv(num, dscale(s.w, s.xi));
-    /* d f0/d Y1: only qterm (in D) depends on q */
-    double df0dq = A.v * (-k->q_s * s.c.pstar.v / (k->g * K.v)) / den.v / (s.w.v * s.xi);
+    dual pd = ddiv(s.c.pstar, den);              /* P* over (kappa* - mu* /w) */
+    dual qd = ddiv(dscale(pd, -q / k->g), K);    /* -q P* /(K g) over den */
+    dual D = daddc(dadd(qd, ddiv(muw, den)), -k->c_top);
+    dual Aw = ddiv(dc(1), dmul(s.gap, s.w));     /* A/w, A = phi_c/(phi_c - phi) */
+    dual r = ddiv(s.phi, dscale(s.gap, k->phi_c)); /* phi/(phi_c - phi) */
+    dual numw = dadd(dscale(ddiv(dsub(r, s.wm1), s.w), 1 + k->c_top), dmul(Aw, D));
+    dual f0 = dscale(numw, 1 / s.xi);
+    /* d f0/d Y1: only qd (in D) depends on q */
+    double df0dq = Aw.v * (-k->q_s * pd.v / (k->g * K.v)) / s.xi;
     /* dq/dzeta = -M Gamma/rho = -M (4/sqrt(pi)) diss chi (1 + 3a2/16) phi theta^(3/2)/sigma */
     dual th32 = dmul(s.theta, dsqrt(s.theta));
     dual g1 = dmul(dmul(s.c.chi, s.phi), th32);

@@ -183,10 +183,14 @@ static int solve_level(haff_solver *s, int i, const haff_bvp *from, const double
     return GV_OK;
 }
 
-/* Level `to` from the dense output of the (coarser) level `from`. */
+/* Level `to` from the dense output of the (coarser) level `from`; a failure names both. */
 static int refine_from(haff_solver *s, int from, int to, long *iters)
 {
-    return solve_level(s, to, s->lv[from].b, NULL, iters);
+    int rc = solve_level(s, to, s->lv[from].b, NULL, iters);
+    if (rc == GV_ECONV)
+        rc = GV_FAIL(GV_ECONV, "no solution on %zu nodes from the %zu-node solution: %s",
+                     s->lv[to].n, s->lv[from].n, gv_errmsg());
+    return rc;
 }
 
 /* The mesh levels for this request: nodes of level 0 and how many levels may be used. */

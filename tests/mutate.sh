@@ -62,6 +62,7 @@ haff/haff_fit.c|    double r = c / d, gamma = r / (lambda * lambda), a = 1;|    
 haff/haff_kinetic.c|    return ZETA_OUT_TOP;|    return 0.5;|haff_kinetic
 haff/haff_kinetic.c|    dual gap = dscale(gap_rel, phi_c); /* phi_c - phi */|    dual gap = daddc(dscale(phi, -1), phi_c); (void)gap_rel;|haff_kinetic
 haff/haff_solve.c|        if (points) {|        if (0 && points) {|haff_kinetic
+haff/haff_kinetic.c|    double df0dq = Aw.v * (-k->q_s * pd.v / (k->g * K.v)) / s.xi;|    double df0dq = (Aw.v * s.gap.v * s.w.v) / s.gap.v * (-k->q_s * s.c.pstar.v / (k->g * K.v)) / den.v / (s.w.v * s.xi);|haff_kinetic
 haff/haff_solve.c|        if (fl > s->rq.tol && diff <= fl) break;|        if (0 && fl > s->rq.tol && diff <= fl) break;|haff_compressible
 haff/haff_kinetic.c|    if (k->c_top < 1) {|    if (0 && k->c_top < 1) {|haff_kinetic
 haff/haff_kinetic.c|    if (!(c0.kappa > c0.mu && k->c_top >= 0))|    if (0)|haff_kinetic

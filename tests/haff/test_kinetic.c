@@ -646,6 +646,21 @@ static void test_hard_cases(void)
         if (!rf) haff_result_free(&f);
         check_conservation(deep, 20001, "N = 2000 at W = 1");
     }
+    /* N = 6000 at W = 1 (1200 layers): the cold layer's gap falls below 1e-123, where the
+     * right-hand side's products of coefficients (~gap^-2.5) overflowed as first written; now
+     * formed from ratios (kin_rhs, coef_eval, chi_dual), it converges */
+    {
+        const char *deeper[] = {"N=6000", "W=1", "x=2", NULL};
+        haff_request rq;
+        haff_result r;
+        GV_CHECK(kin_request(&rq, deeper) == GV_OK, "N = 6000 scene");
+        int rc = haff_solve(&rq, &r);
+        char what[160];
+        snprintf(what, sizeof what, "N = 6000 at W = 1: converged to 1e-8 (estimate %.2g), top T %.2g",
+                 rc ? NAN : r.error_estimate, rc ? NAN : r.T[r.n - 1]);
+        GV_CHECK(rc == GV_OK && r.converged && r.T[r.n - 1] < 1e-120 * r.T0, what);
+        if (!rc) haff_result_free(&r);
+    }
     /* A fixed mesh is honoured when the solve needs continuation (N = 300 at W = 1 is grown
      * from a 20-layer bed on the closure's ladder of levels, then solved on the requested mesh) */
     {
