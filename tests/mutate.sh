@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Mutation check: plant small wrong changes in the code, one at a time, rebuild, and run the
-# tests that guard it; a mutant must make them fail ("caught"). Not part of the default suite
+# tests that guard it; a mutant must make them fail ("caught"; one that does not compile is
+# reported as broken, not counted as caught). Not part of the default suite
 # (CTest label "mutation", skipped by CI): about 1 minute per mutant.
 #
 # Usage: tests/mutate.sh [BUILD_DIR ["N N ..."]]      (default build-mutate; each mutated file is copied
@@ -19,7 +20,7 @@ haff/haff_kinetic.c|double c = r / ((1 + k->e_w) * M2);|double c = r / M2;|haff_
 haff/haff_kinetic.c|*yexp = k->H * (acc + tail - 0.5 * XI_MIN * XI_MIN);|*yexp = 1.15 * k->H * (acc + tail - 0.5 * XI_MIN * XI_MIN);|haff_kinetic
 haff/haff_kinetic.c|        return exp(Y[0] - k->c_top * log(xi));|        return exp(Y[0] - 1.15 * k->c_top * log(xi));|haff_kinetic
 haff/haff_kinetic.c|    while (nphase < 4 * a0 && nphase < 4096) nphase *= 2;|    while (nphase < 0.5 * a0 && nphase < 4096) nphase *= 2;|haff_kinetic
-haff/haff_kinetic.c|dual muw = ddiv(s.c.mu, s.w);|dual muw = ddiv(dscale(s.c.mu, 1.15), s.w);|haff_kinetic
+haff/haff_kinetic.c|dual muw = dmul(s.c.mk, ddiv(s.c.fac, s.w));|dual muw = dscale(dmul(s.c.mk, ddiv(s.c.fac, s.w)), 1.15);|haff_kinetic
 haff/haff_kinetic.c|return -K * (c.kappa.v * (thr - thl) + c.mu.v|return -K * (1.15 * c.kappa.v * (thr - thl) + c.mu.v|haff_kinetic
 haff/haff_model.c|    return 0.5 * (1 - b * b);|    return 0.6 * (1 - b * b);|haff_kinetic
 haff/haff_model.c|    m->H = m->M / (m->rho_p * m->phi_rest);|    m->H = 1.15 * m->M / (m->rho_p * m->phi_rest);|haff_kinetic
@@ -105,8 +106,10 @@ p, a, b = sys.argv[1:4]
 s = open(p).read()
 open(p, "w").write(s.replace(a, b, 1))
 PY
-  if cmake --build "$build" -j2 >/dev/null 2>&1 &&
-     ctest --test-dir "$build" -R "$tests" >/dev/null 2>&1; then
+  if ! cmake --build "$build" -j2 >/dev/null 2>&1; then
+    echo "mutant $n does not compile (a broken mutant, not a caught one): $file: $to"
+    missed+=("$n (does not compile)")
+  elif ctest --test-dir "$build" -R "$tests" >/dev/null 2>&1; then
     echo "mutant $n MISSED: $file: $from -> $to"
     missed+=("$n")
   else
