@@ -6,7 +6,8 @@
 #
 # Usage: tests/mutate.sh [BUILD_DIR ["N N ..."]]      (default build-mutate; each mutated file is copied
 #                                          first and restored after its mutant, and on exit)
-# Each line of MUTANTS: file|exact text|replacement|ctest regex of the guarding tests
+# Each line of MUTANTS: file|exact text|replacement|ctest regex of the guarding tests (the
+# text and its replacement cannot contain '|': the line is split at every one)
 set -u
 cd "$(dirname "$0")/.."
 build=${1:-build-mutate}
@@ -32,7 +33,7 @@ haff/haff_qi.c|    return p->rho_rest * pow(1 + s / p->d, -p->D);|    return p->
 haff/haff_qi_closure.c|    int half_ok = res->y_fail >= 0.5 * p->H;|    int half_ok = res->y_fail >= 0.25 * p->H;|haff_qi|haff_cli
 haff/haff_qi_closure.c|    *yexp = p->D * p->t / (p->g * p->H) * integral;|    *yexp = 1.15 * p->D * p->t / (p->g * p->H) * integral;|haff_qi|haff_cli
 haff/haff_bvp.c|for (int q = 0; q < nv; q++) acc += Jm[i * nv + q] * vU[q];|for (int q = 0; q < nv; q++) acc += 1.15 * Jm[i * nv + q] * vU[q];|haff_kinetic
-haff/haff_bvp.c|    if (!(flag == KIN_SUCCESS || flag == KIN_INITIAL_GUESS_OK || near_floor)) {|    if (0) {|haff_qi|haff_kinetic|haff_compressible
+haff/haff_bvp.c|    if (!(flag == KIN_SUCCESS|    if (0 && !(flag == KIN_SUCCESS|haff_qi|haff_kinetic|haff_compressible
 md/md_output.c|    case S_YEXP: return r->y_cm_vib - r->y_cm_rest;|    case S_YEXP: return 1.15 * (r->y_cm_vib - r->y_cm_rest);|md
 md/md_protocol.c|    out->np_over_n = ob.sum_contacts / ns / (double)p->n;|    out->np_over_n = 1.2 * ob.sum_contacts / ns / (double)p->n;|md
 md/md_integrator.c|GEAR_C1 = 251.0 / 360.0|GEAR_C1 = 250.0 / 360.0|md

@@ -661,6 +661,21 @@ static void test_hard_cases(void)
         GV_CHECK(rc == GV_OK && r.converged && r.T[r.n - 1] < 1e-120 * r.T0, what);
         if (!rc) haff_result_free(&r);
     }
+    /* A bed the closure cannot solve must be reported, not returned: at e_pp = 0.4 (c_top = 13,
+     * the top's temperature growing like (1 - zeta)^-13) every method fails, and the solver
+     * says so (GV_ECONV, "no solution from the closure's guess: ...; continuation in x: ...")
+     * rather than passing on what KINSOL stopped at */
+    {
+        const char *hard[] = {"e_pp=0.4", "x=2", NULL};
+        haff_request rq;
+        haff_result r;
+        GV_CHECK(kin_request(&rq, hard) == GV_OK, "e_pp = 0.4 scene");
+        int rc = haff_solve(&rq, &r);
+        GV_CHECK(rc == GV_ECONV && strstr(gv_errmsg(), "no solution from the closure's guess") &&
+                     strstr(gv_errmsg(), "continuation in x"),
+                 "e_pp = 0.4: a clear failure (GV_ECONV) naming the guess and each method tried");
+        if (rc == GV_OK) haff_result_free(&r);
+    }
     /* A fixed mesh is honoured when the solve needs continuation (N = 300 at W = 1 is grown
      * from a 20-layer bed on the closure's ladder of levels, then solved on the requested mesh) */
     {
