@@ -1,8 +1,9 @@
 /* test_common.c: scenes (parsing, validation, messages), atomic files, provenance, the
  * error vocabulary and the statistics helpers of common/.
  *
- * Usage: test_common SCRATCH_DIR
+ * Usage: test_common [SCRATCH_DIR]   (default: a fresh directory under /tmp)
  */
+#define _POSIX_C_SOURCE 200809L /* mkdtemp */
 #include "gv_error.h"
 #include "gv_output.h"
 #include "gv_scene.h"
@@ -243,7 +244,14 @@ static void test_errors_and_stats(void)
 int main(int argc, char **argv)
 {
     gv_init();
-    const char *dir = argc > 1 ? argv[1] : ".";
+    /* the scratch directory: ctest passes one; run by hand, a fresh one under /tmp (never the
+     * working directory, which a run from the source tree would litter) */
+    char tmpl[] = "/tmp/test_common.XXXXXX";
+    const char *dir = argc > 1 ? argv[1] : mkdtemp(tmpl);
+    if (!dir) {
+        perror("test_common: mkdtemp");
+        return 1;
+    }
     test_scene();
     test_atomic(dir);
     test_signal_cleanup(dir);
