@@ -28,13 +28,12 @@ typedef struct {
  * parents before children), removed again at exit. Aborts if it cannot. */
 void fuzz_argv_scratch(const char *tag, const fuzz_argv_file *files, size_t n);
 
-/* Enter the scratch directory for one input and go back to the directory libFuzzer runs in
- * (its corpus and artifact paths may be relative to that). */
-void fuzz_argv_enter(void);
-void fuzz_argv_leave(void);
-
-/* Forget the last error message (gv_errmsg() is "" until the next GV_FAIL). */
-void fuzz_argv_clear_error(void);
+/* One input: fuzz_argv_begin splits it (fuzz_argv_split; -1: skip the input), enters the
+ * scratch directory and forgets the last error message (gv_errmsg() is "" until the next
+ * GV_FAIL); fuzz_argv_end goes back to the directory libFuzzer runs in (its corpus and
+ * artifact paths may be relative to that) and frees the arguments. */
+int fuzz_argv_begin(const uint8_t *data, size_t size, const char *prog, char ***argv);
+void fuzz_argv_end(int argc, char **argv);
 
 /* The check of a parser's status rc: GV_OK, or a rejection that is invalid input (GV_EINVAL,
  * exit 2; or GV_ENOMEM) with a message; otherwise abort() with both, a finding. With

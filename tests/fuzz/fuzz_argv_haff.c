@@ -78,10 +78,8 @@ static void setup(const haff_request *rq)
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     char **av;
-    int ac = fuzz_argv_split(data, size, "haff", &av);
+    int ac = fuzz_argv_begin(data, size, "haff", &av);
     if (ac < 0) return 0;
-    fuzz_argv_enter();
-    fuzz_argv_clear_error();
     int solve = ac > 1 && !strcmp(av[1], "solve"), sweep = ac > 1 && !strcmp(av[1], "sweep");
     if (solve || sweep) {
         gv_scene *sc = gv_scene_alloc_all();
@@ -98,7 +96,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     } else {
         (void)fuzz_argv_call_main(guarded_main, ac, av);
     }
-    fuzz_argv_leave();
-    fuzz_argv_free(ac, av);
+    fuzz_argv_end(ac, av);
     return 0;
 }

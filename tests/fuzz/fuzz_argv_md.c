@@ -88,10 +88,8 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     char **av;
-    int ac = fuzz_argv_split(data, size, "md", &av);
+    int ac = fuzz_argv_begin(data, size, "md", &av);
     if (ac < 0) return 0;
-    fuzz_argv_enter();
-    fuzz_argv_clear_error();
     if (ac > 1 && !strcmp(av[1], "run")) {
         md_run_args a;
         int rc = md_run_parse(ac, av, &a);
@@ -104,7 +102,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     } else {
         (void)fuzz_argv_call_main(md_cli_main, ac, av);
     }
-    fuzz_argv_leave();
-    fuzz_argv_free(ac, av);
+    fuzz_argv_end(ac, av);
     return 0;
 }

@@ -96,19 +96,19 @@ void fuzz_argv_scratch(const char *tag, const fuzz_argv_file *files, size_t n)
     atexit(scratch_remove);
 }
 
-void fuzz_argv_enter(void)
+int fuzz_argv_begin(const uint8_t *data, size_t size, const char *prog, char ***argv)
 {
+    int argc = fuzz_argv_split(data, size, prog, argv);
+    if (argc < 0) return -1;
     if (chdir(scratch) != 0) abort();
+    (void)GV_FAIL(GV_OK, "%s", "");
+    return argc;
 }
 
-void fuzz_argv_leave(void)
+void fuzz_argv_end(int argc, char **argv)
 {
     if (fchdir(home_fd) != 0) abort();
-}
-
-void fuzz_argv_clear_error(void)
-{
-    (void)GV_FAIL(GV_OK, "%s", "");
+    fuzz_argv_free(argc, argv);
 }
 
 void fuzz_argv_check(const char *what, int rc)

@@ -181,7 +181,7 @@ static void test_cell(void)
                    "thin cell: phi0 = phi_rest rho(0)/rho_rest");
     gv_check_close(T0, r.T0, 1e-6, 0, "thin cell: T0 = T(0)");
     /* [0, 0.2) on the adaptive nodes, on 2049 nodes and by the trapezoids */
-    double pa, ta, pf, tf, p1, t1, p2, t2;
+    double pa = NAN, ta = NAN, pf = NAN, tf = NAN, p1, t1, p2, t2; /* NAN if a call fails */
     GV_CHECK(haff_fit_haff_cell(&rq.model, &r, 0.83, 0, 0.2, &pa, &ta) == GV_OK &&
                  haff_fit_haff_cell(&rq.model, &rf, 0.83, 0, 0.2, &pf, &tf) == GV_OK,
              "cell averages on both meshes");
