@@ -772,18 +772,23 @@ int haff_bvp_resolve(haff_bvp *b, const void *par, const double *mesh, const haf
 }
 
 int haff_bvp_solve_from(haff_bvp *b, const void *par, const double *mesh,
-                        void (*init)(void *ctx, double c, double *Y), void *ctx, double tol,
-                        haff_bvp_stats *st)
+                        void (*init)(void *ctx, size_t n, const double *c, double *Y), void *ctx,
+                        double tol, haff_bvp_stats *st)
 {
     int rc = set_problem(b, par, mesh);
     if (rc) return rc;
-    double *u = N_VGetArrayPointer(b->u);
+    /* the points in the order of the unknown vector (node j, then the stages of interval j),
+     * whose nvar values per point are exactly that vector */
+    size_t n = b->n / (size_t)b->nv, i = 0;
+    double *c = malloc(n * sizeof *c);
+    if (!c) return GV_FAIL(GV_ENOMEM, "out of memory");
     for (size_t j = 0; j < b->nodes; j++) {
-        init(ctx, mesh[j], u + off_node(b, j));
+        c[i++] = mesh[j];
         if (j + 1 < b->nodes)
-            for (int s = 0; s < b->k; s++)
-                init(ctx, mesh[j] + b->c[s] * (mesh[j + 1] - mesh[j]), u + off_stage(b, j, s));
+            for (int s = 0; s < b->k; s++) c[i++] = mesh[j] + b->c[s] * (mesh[j + 1] - mesh[j]);
     }
+    init(ctx, n, c, N_VGetArrayPointer(b->u));
+    free(c);
     return run_kinsol(b, tol, st);
 }
 

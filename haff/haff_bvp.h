@@ -39,8 +39,8 @@ void haff_bvp_free(haff_bvp *b);
 
 /* Solve on `mesh` (nodes increasing values) with closure parameters `par`. The initial guess
  * at the nodes is `Yguess` (nvar values per node) or, when NULL, the closure's guess function;
- * stage values are interpolated linearly between the nodes. Returns GV_OK, GV_ECONV when KINSOL fails, GV_EINVAL for a bad
- * mesh. `tol` is the max-norm tolerance on the residuals. */
+ * stage values are interpolated linearly between the nodes. Returns GV_OK, GV_ECONV when
+ * KINSOL fails, GV_EINVAL for a bad mesh. `tol` is the max-norm tolerance on the residuals. */
 int haff_bvp_solve(haff_bvp *b, const void *par, const double *mesh, const double *Yguess,
                    double tol, haff_bvp_stats *st);
 
@@ -50,11 +50,12 @@ int haff_bvp_solve(haff_bvp *b, const void *par, const double *mesh, const doubl
 int haff_bvp_resolve(haff_bvp *b, const void *par, const double *mesh, const haff_bvp *from,
                      double tol, haff_bvp_stats *st);
 
-/* Solve from an initial iterate given by a function: init(ctx, c, Y) fills Y at every node and
- * collocation point c of the mesh. Same returns as haff_bvp_solve. */
+/* Solve from an initial iterate given by a function: init(ctx, n, c, Y) fills Y[i*nvar ..] at
+ * the n points c[i], every node and collocation point of the mesh, in one call. Same returns
+ * as haff_bvp_solve. */
 int haff_bvp_solve_from(haff_bvp *b, const void *par, const double *mesh,
-                        void (*init)(void *ctx, double c, double *Y), void *ctx, double tol,
-                        haff_bvp_stats *st);
+                        void (*init)(void *ctx, size_t n, const double *c, double *Y), void *ctx,
+                        double tol, haff_bvp_stats *st);
 
 /* After a successful solve: node values (nodes*nvar, node-major) and the number of nodes. */
 const double *haff_bvp_node_values(const haff_bvp *b);

@@ -83,10 +83,11 @@ typedef struct haff_closure {
     void (*set_depth)(void *par, double frac);
     double (*depth_start)(const void *par);
     /* Optional (NULL: the dense output of the shallower bed at the same coordinate): a starting
-     * iterate for a step of that continuation, Y at c for the parameters par (the deeper bed)
-     * from the solution `from` of the parameters par_from (the shallower one). */
-    void (*depth_transfer)(const void *par, const void *par_from, const haff_bvp *from, double c,
-                           double *Y);
+     * iterate for a step of that continuation, Y[i*nvar ..] at the n points c[i] for the
+     * parameters par (the deeper bed) from the solution `from` of the parameters par_from
+     * (the shallower one). */
+    void (*depth_transfer)(const void *par, const void *par_from, const haff_bvp *from, size_t n,
+                           const double *c, double *Y);
 
     /* ---- discretisation ---- */
     size_t nodes0; /* mesh of the first refinement level */

@@ -212,7 +212,6 @@ typedef struct {
     double c_top;                      /* mu*_0/(kappa*_0 - mu*_0) */
     double y_wall, H;                  /* position of the theory's wall; rest height */
     double theta_iso;                  /* dilute isothermal estimate (guess) */
-    double ln_phi_s;                   /* ln phi_c */
     double M_full;                     /* the real bed's mass per width (set_depth) */
     double t_tr;                       /* centre of the mesh's transition zone (kin_mesh) */
     double c_diss;                     /* -M (4/sqrt(pi)) diss (1 + 3 a2/16)/(sigma q_s) */
@@ -499,52 +498,56 @@ static void kin_set_depth(void *par, double frac)
  * At a given theta, E = phi_c/phi - 1 scales like theta/p in the dense (E ~ gap ~ theta/p)
  * and in the dilute limit (phi ~ p/theta), so ln E is carried as ln E_o + ln(theta/theta_o) +
  * ln(p_o/p); u follows from ln E at the deeper bed's xi. */
-static void kin_old_state(const kin_par *k, const haff_bvp *b, double zeta, double *a,
-                          double *lnth, double *q)
+/* The shallower bed's state at zeta: a = u - (1 + c_top) ln xi (= ln E), and q. */
+static void kin_old_state(const kin_par *k, const haff_bvp *b, double zeta, double *a, double *q)
 {
     double Y[2], xi = 1 - zeta;
     if (!(xi > 0)) xi = XI_MIN;
     haff_bvp_eval(b, zeta, Y);
-    kin_state st;
     *a = Y[0] - (1 + k->c_top) * log(xi);
-    if (lnth) *lnth = kin_state_at(k, zeta, Y, &st) ? NAN : log(st.theta.v);
     *q = Y[1] * k->q_s;
 }
 
+/* ln theta of the shallower bed at zeta (NAN outside the closure's domain). */
+static double kin_old_lnth(const kin_par *k, const haff_bvp *b, double zeta)
+{
+    double Y[2];
+    haff_bvp_eval(b, zeta, Y);
+    kin_state st;
+    return kin_state_at(k, zeta, Y, &st) ? NAN : log(st.theta.v);
+}
+
 static void kin_depth_transfer(const void *par, const void *par_from, const haff_bvp *from,
-                               double zeta, double *Y)
+                               size_t n, const double *c, double *Yall)
 {
     const kin_par *k = par, *o = par_from;
-    double M = k->M, Mo = o->M, m = zeta * M, ms = 0.5 * Mo, added = M - Mo;
-    double xi = 1 - zeta; /* as kin_state_at */
-    if (!(xi > 0)) xi = XI_MIN;
-    double lnp = log(k->g * M * xi);
-    double a, q, zo, shift = 0, qshift = 0;
-    /* the decay rate d ln theta/dm of the shallower bed at m_s */
-    double a1, l1, q1, a2, l2, q2, dz = 1e-3;
-    kin_old_state(o, from, 0.5 - dz, &a1, &l1, &q1);
-    kin_old_state(o, from, 0.5 + dz, &a2, &l2, &q2);
-    double s = (l2 - l1) / (2 * dz * Mo);
+    double M = k->M, Mo = o->M, ms = 0.5 * Mo, added = M - Mo, dz = 1e-3;
+    /* the decay rate d ln theta/dm of the shallower bed at m_s, once for all points */
+    double s = (kin_old_lnth(o, from, 0.5 + dz) - kin_old_lnth(o, from, 0.5 - dz)) / (2 * dz * Mo);
     if (!(s < 0)) s = 0;
     double r = M / Mo; /* zo below is zeta exactly when the depth is unchanged */
-    if (m <= ms) {
-        zo = zeta * r;
-    } else if (M * xi <= Mo - ms) {
-        zo = zeta * r - added / Mo; /* the same mass above */
-        shift = s * added;
-    } else {
-        zo = 0.5;
-        shift = s * (m - ms);
+    for (size_t i = 0; i < n; i++) {
+        double zeta = c[i], *Y = Yall + 2 * i, m = zeta * M;
+        double xi = 1 - zeta; /* as kin_state_at */
+        if (!(xi > 0)) xi = XI_MIN;
+        double a, q, zo, shift = 0;
+        if (m <= ms) {
+            zo = zeta * r;
+        } else if (M * xi <= Mo - ms) {
+            zo = zeta * r - added / Mo; /* the same mass above */
+            shift = s * added;
+        } else {
+            zo = 0.5;
+            shift = s * (m - ms);
+        }
+        kin_old_state(o, from, zo, &a, &q);
+        double xio = 1 - zo;
+        if (!(xio > 0)) xio = XI_MIN;
+        double lnE = a + shift + log(o->g * Mo * xio) - log(k->g * M * xi);
+        Y[0] = lnE + (1 + k->c_top) * log(xi);
+        Y[1] = q * exp(0.5 * shift) / k->q_s;
+        if (!isfinite(Y[0]) || !isfinite(Y[1])) haff_bvp_eval(from, zeta, Y);
     }
-    qshift = 0.5 * shift;
-    kin_old_state(o, from, zo, &a, NULL, &q);
-    double xio = 1 - zo;
-    if (!(xio > 0)) xio = XI_MIN;
-    double lnpo = log(o->g * Mo * xio);
-    double lnE = a + shift + lnpo - lnp;
-    Y[0] = lnE + (1 + k->c_top) * log(xi);
-    Y[1] = q * exp(qshift) / k->q_s;
-    if (!isfinite(Y[0]) || !isfinite(Y[1])) haff_bvp_eval(from, zeta, Y);
 }
 
 /* Beds deeper than DEPTH_EASY layers start from a bed of DEPTH_EASY layers (see the define). */
@@ -577,7 +580,6 @@ static int kin_setup(const haff_model *m, void *par)
     k->rho_p = m->rho_p;
     k->sigma = m->sigma;
     k->phi_c = m->phi_rest;
-    k->ln_phi_s = log(k->phi_c);
     k->e = m->e_pp;
     k->diss = 1 - m->e_pp * m->e_pp + m->spring_pp;
     if (!(k->diss > 0))

@@ -215,10 +215,10 @@ typedef struct {
     const haff_bvp *from;
 } transfer_ctx;
 
-static void transfer_at(void *ctx, double c, double *Y)
+static void transfer_at(void *ctx, size_t n, const double *c, double *Y)
 {
     const transfer_ctx *t = ctx;
-    t->cl->depth_transfer(t->par, t->par_from, t->from, c, Y);
+    t->cl->depth_transfer(t->par, t->par_from, t->from, n, c, Y);
 }
 
 /* Walk the parameter set by `set` (the drive x, or the closure's bed depth: depth = 1)

@@ -69,7 +69,7 @@ haff/haff_solve.c|        if (fl > s->rq.tol && diff <= fl) break;|        if (0
 haff/haff_kinetic.c|    if (k->c_top < 1) {|    if (0 && k->c_top < 1) {|haff_kinetic
 haff/haff_kinetic.c|    if (!(c0.kappa > c0.mu && k->c_top >= 0))|    if (0)|haff_kinetic
 haff/haff_kinetic.c|    .depth_transfer = kin_depth_transfer,|    .depth_transfer = NULL,|haff_kinetic
-haff/haff_kinetic.c|    double lnE = a + shift + lnpo - lnp;|    double lnE = a - shift + lnpo - lnp;|haff_kinetic
+haff/haff_kinetic.c|        double lnE = a + shift + log(|        double lnE = a - shift + log(|haff_kinetic
 haff/haff_kinetic.c|    return s.theta.v * s.c.pstar.v / (k->g * s.xi);|    return (1 + 1e-9) * s.theta.v * s.c.pstar.v / (k->g * s.xi);|haff_kinetic
 haff/haff_kinetic.c|k->c_diss = -k->M * 4 / sqrt(M_PI)|k->c_diss = -k->M * 4.00000004 / sqrt(M_PI)|haff_kinetic
 haff/haff_compressible.c|    return which ? exp(p->D * L - c) : exp(-2 * c) * expm1(p->D * L);|    return which ? (1 + 1e-9) * exp(p->D * L - c) : exp(-2 * c) * expm1(p->D * L);|haff_compressible

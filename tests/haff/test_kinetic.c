@@ -457,7 +457,7 @@ static void test_depth_transfer(void)
         for (int s = 0; s <= 6; s++) {
             double c = mesh[j] + (mesh[j + 1] - mesh[j]) * s / 6.0, Y[2], Z[2];
             haff_bvp_eval(b, c, Y);
-            cl->depth_transfer(par2, par, b, c, Z);
+            cl->depth_transfer(par2, par, b, 1, &c, Z);
             worst = fmax(worst, fmax(fabs(Z[0] - Y[0]) / (1 + fabs(Y[0])), fabs(Z[1] - Y[1])));
         }
     char what[128];
