@@ -309,24 +309,17 @@ static int wp_build(wp_chain *w, const haff_closure *cl, double x, int adapt)
 }
 
 /* ln T at node j of level i, for the comparison */
-static double wp_lnT(const wp_chain *w, int i, size_t j)
-{
-    const double *Y = haff_bvp_node_values(w->b[i]) + j * (size_t)w->cl->nvar;
-    return w->cl->lnT ? w->cl->lnT(w->par, w->mesh[i][j], Y) : Y[0];
-}
-
-/* Max relative error of T at the reported nodes and of y_exp, level i against the finest. */
+/* Max relative error of T at the reported nodes and of y_exp, level i against the finest:
+ * the solver's own measure of a difference (haff_solution_diff). */
 static double wp_error(const wp_chain *w, int i)
 {
     const int f = WP_LEVELS - 1;
-    double yi, yf, top = w->cl->report_top ? w->cl->report_top(w->par) : INFINITY;
+    double yi, yf;
     w->cl->yexp(w->par, w->b[i], &yi);
     w->cl->yexp(w->par, w->b[f], &yf);
-    double e = fabs(yi / yf - 1);
-    size_t step = (size_t)1 << (f - i);
-    for (size_t j = 0; j < wp_nodes(i) && w->mesh[i][j] <= top; j++)
-        e = fmax(e, fabs(expm1(wp_lnT(w, i, j) - wp_lnT(w, f, j * step))));
-    return e;
+    return haff_solution_diff(w->cl, w->par, wp_nodes(i), w->mesh[i],
+                              haff_bvp_node_values(w->b[i]), yi, w->mesh[f],
+                              haff_bvp_node_values(w->b[f]), (size_t)1 << (f - i), yf, NULL);
 }
 
 /* Median microseconds of one solve on level i: from the dense output of level i - 1 (a

@@ -360,23 +360,32 @@ static int depth_continuation(haff_solver *s, double frac0, long *iters, int *st
  * If the error of the fine level is at most half that of the coarse one (asymptotically it is
  * 2^(-2k) of it; at least 1/2 on every mesh tested, tests/haff), then
  *     err_fine <= diff <= 1.5 err_coarse   and   err_coarse <= 2 diff. */
+double haff_solution_diff(const haff_closure *cl, const void *par, size_t nc, const double *meshc,
+                          const double *Yc, double yc, const double *meshf, const double *Yf,
+                          size_t stride, double yf, double *lnmax)
+{
+    const size_t nv = (size_t)cl->nvar;
+    double e = yc == yf ? 0 : fabs(yc - yf) / fmax(fabs(yf), 1e-300), lm = 0;
+    double top = cl->report_top ? cl->report_top(par) : INFINITY;
+    for (size_t j = 0; j < nc && meshc[j] <= top; j++) {
+        const double *yc_j = Yc + j * nv, *yf_j = Yf + j * stride * nv;
+        double a = yc_j[0], b = yf_j[0];
+        if (cl->lnT) {
+            a = cl->lnT(par, meshc[j], yc_j);
+            b = cl->lnT(par, meshf[j * stride], yf_j);
+        }
+        e = fmax(e, fabs(expm1(a - b)));
+        lm = fmax(lm, fmax(fabs(a), fabs(b)));
+    }
+    if (lnmax) *lnmax = lm;
+    return e;
+}
+
 static int level_diff(haff_solver *s, int i, double *diff, double *floor_)
 {
     const level *C = &s->lv[i], *F = &s->lv[i + 1];
-    const int nv = s->cl->nvar;
-    double yc = C->yexp, yf = F->yexp;
-    double e = yc == yf ? 0 : fabs(yc - yf) / fmax(fabs(yf), 1e-300), lnmax = 0;
-    double top = s->cl->report_top ? s->cl->report_top(s->par) : INFINITY;
-    for (size_t j = 0; j < C->n && C->mesh[j] <= top; j++) {
-        const double *Yc = C->Y + j * (size_t)nv, *Yf = F->Y + 2 * j * (size_t)nv;
-        double a = Yc[0], b = Yf[0];
-        if (s->cl->lnT) {
-            a = s->cl->lnT(s->par, C->mesh[j], Yc);
-            b = s->cl->lnT(s->par, F->mesh[2 * j], Yf);
-        }
-        e = fmax(e, fabs(expm1(a - b)));
-        lnmax = fmax(lnmax, fmax(fabs(a), fabs(b)));
-    }
+    double lnmax, e = haff_solution_diff(s->cl, s->par, C->n, C->mesh, C->Y, C->yexp, F->mesh,
+                                         F->Y, 2, F->yexp, &lnmax);
     *diff = e;
     *floor_ = fmax(64 * DBL_EPSILON * (1 + lnmax), s->cl->est_floor);
     if (!isfinite(e)) return GV_FAIL(GV_ECONV, "the error estimate is not finite");

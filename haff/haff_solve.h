@@ -85,6 +85,15 @@ void haff_result_warn(haff_result *r, const char *fmt, ...)
 
 const char *haff_method_name(haff_method m);
 
+/* The difference of two solutions of closure cl (parameters par) on nested meshes: the max
+ * relative difference of T at the nc coarse nodes that the profile reports (the closure's
+ * report_top; ln T through its lnT, or Y[0]) against fine node j * stride, and of the two
+ * y_exp. Node values Yc, Yf (nvar per node). *lnmax (may be NULL) gets the largest |ln T|
+ * compared. The solver's error estimate and the benchmark's error are this one measure. */
+double haff_solution_diff(const haff_closure *cl, const void *par, size_t nc, const double *meshc,
+                          const double *Yc, double yc, const double *meshf, const double *Yf,
+                          size_t stride, double yf, double *lnmax);
+
 /* One BVP solve of the QI problem at `nodes` mesh points with a reusable workspace; fills
  * lnT at the nodes (mesh given back in `mesh`). For the benchmark and the tests. */
 int haff_qi_bvp_once(haff_bvp *b, const haff_qi_params *p, double *mesh, double *lnT, long *iters);
