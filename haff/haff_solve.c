@@ -221,14 +221,17 @@ static void transfer_at(void *ctx, size_t n, const double *c, double *Y)
     t->cl->depth_transfer(t->par, t->par_from, t->from, n, c, Y);
 }
 
-/* Walk the parameter set by `set` (the drive x, or the closure's bed depth: depth = 1)
+static void set_depth(haff_solver *s, double frac);
+
+/* Walk the parameter set by `set` (the drive x, or the closure's bed depth)
  * geometrically from `from` to `to` on mesh level li, starting from li's current solution:
  * each step is tried on a spare workspace started from the dense output of that solution (in
  * depth: from the closure's depth_transfer of it, where it has one), which a failed step
  * leaves intact (the step is then shortened); a step that converges swaps the two. */
 static int walk(haff_solver *s, int li, double from, double to,
-                void (*set)(haff_solver *s, double v), int depth, long *iters, int *steps)
+                void (*set)(haff_solver *s, double v), long *iters, int *steps)
 {
+    const int depth = set == set_depth;
     level *L = &s->lv[li];
     if (s->spare && haff_bvp_nodes(s->spare) != L->n) {
         haff_bvp_free(s->spare);
@@ -313,7 +316,7 @@ static int continuation(haff_solver *s, double x, long *iters, int *steps)
                                  "and at every x up to %g",
                        x, xs);
     }
-    return walk(s, 0, xs, x, set_drive, 0, iters, steps);
+    return walk(s, 0, xs, x, set_drive, iters, steps);
 }
 
 /* The bed depth as a continuation parameter (closures with set_depth). */
@@ -338,7 +341,7 @@ static int depth_continuation(haff_solver *s, double frac0, long *iters, int *st
         if ((rc = level_at(s, i, ((n0 - 1) << i) + 1))) break;
         rc = i ? solve_level(s, i, s->lv[i - 1].b, NULL, iters) : solve_level(s, 0, NULL, NULL, iters);
     }
-    if (!rc) rc = walk(s, li, frac0, 1.0, set_depth, 1, iters, steps);
+    if (!rc) rc = walk(s, li, frac0, 1.0, set_depth, iters, steps);
     if (rc) {
         set_depth(s, 1.0);
         return rc;
