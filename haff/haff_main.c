@@ -13,6 +13,7 @@
 #include "gv_keys.h"
 #include "gv_output.h"
 #include "gv_scene.h"
+#include "haff_asymptotics.h"
 #include "haff_compare.h"
 #include "haff_paper.h"
 #include "haff_solve.h"
@@ -34,6 +35,7 @@ static void usage(FILE *out)
                  "       haff compare --md DIR    every closure against md runs (haff compare --help)\n"
                  "       haff fit --closure qi|haff --md DIR   Haff's constants from md runs (haff fit --help)\n"
                  "       haff paper --md DIR -o OUT  the paper's tables and figure data (haff paper --help)\n"
+                 "       haff asymptotics [options]  the paper's asymptotic I0 against the exact one\n"
                  "       haff bench [options]     work-precision benchmark (haff bench --help)\n"
                  "       haff keys                scene keys, defaults and ranges\n"
                  "       haff --version\n");
@@ -660,6 +662,10 @@ int main(int argc, char **argv)
     }
     if (!strcmp(argv[1], "paper")) {
         int rc = haff_paper_main(argc, argv);
+        return rc ? gv_report(stderr, "haff", rc) : 0;
+    }
+    if (!strcmp(argv[1], "asymptotics")) {
+        int rc = haff_asymptotics_main(argc, argv);
         return rc ? gv_report(stderr, "haff", rc) : 0;
     }
     if (!strcmp(argv[1], "compare")) {
