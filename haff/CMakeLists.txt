@@ -1,5 +1,5 @@
 # haff/: Haff's continuum equations of a vibrated bed.
-add_library(haff_lib STATIC haff_bvp.c haff_compare.c haff_compressible.c haff_fit.c haff_kinetic.c haff_model.c haff_paper.c haff_qi.c haff_qi_closure.c haff_relax.c haff_solve.c)
+add_library(haff_lib STATIC haff_bvp.c haff_compare.c haff_compare_plot.c haff_compressible.c haff_fit.c haff_kinetic.c haff_model.c haff_paper.c haff_qi.c haff_qi_closure.c haff_relax.c haff_solve.c)
 target_include_directories(haff_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(haff_lib PUBLIC gv_common GSL::gsl SUNDIALS::kinsol SUNDIALS::ida SUNDIALS::nvecserial
                       SUNDIALS::sunmatrixband SUNDIALS::sunlinsolband ${MATH_LIB})
