@@ -67,10 +67,11 @@ static const gv_key keys[] = {
      M},
 
     /* ---- haff only ---- */
-    {"closure", GV_KEY_CHOICE, "qi", 0, 0, 0, "qi|kinetic|haff|auto",
+    {"closure", GV_KEY_CHOICE, "auto", 0, 0, 0, "qi|kinetic|haff|auto",
      "qi: Haff, quasi-incompressible (paper Sec. 3); kinetic: revised Enskog theory of "
      "inelastic disks; haff: Haff's equations with the exact density law (no QI limit); "
-     "auto: qi where its validity check passes, else kinetic",
+     "auto: qi where Haff's constants are calibrated and its validity check passes, else "
+     "kinetic",
      H},
     {"method", GV_KEY_CHOICE, "bvp", 0, 0, 0, "exact|bvp|paper|relax",
      "exact closed form (qi), numerical BVP on KINSOL, the paper's asymptotic formulas (qi), or "

@@ -36,6 +36,8 @@
 #include "gv_keys.h"
 #include "gv_mdrun.h"
 #include "gv_output.h"
+#include "gv_util.h"
+#include "haff_compare_plot.h"
 #include "haff_fit.h"
 #include "haff_solve.h"
 
@@ -107,6 +109,23 @@ static int cell_mean(const double *y, const double *phi, const double *T, size_t
     return 1;
 }
 
+extern const char haff_calibration_qi[], haff_calibration_haff[];
+
+/* See haff_compare.h. */
+const char *haff_calibration(const char *cname, const char **origin)
+{
+    if (!strcmp(cname, "qi")) {
+        *origin = "data/haff/calibration_qi.scene (embedded)";
+        return haff_calibration_qi;
+    }
+    if (!strcmp(cname, "haff")) {
+        *origin = "data/haff/calibration_haff.scene (embedded)";
+        return haff_calibration_haff;
+    }
+    *origin = NULL;
+    return NULL;
+}
+
 /* See haff_compare.h. */
 int haff_solve_on_run(const gv_mdrun *run, const char *cname, const char *frag,
                       const char *frag_path, char **sets, int nsets, const char *out_points,
@@ -172,6 +191,9 @@ void haff_compare_solve(const gv_mdrun *run, const char *cname, const char *frag
     th->dist = k ? sqrt(s2 / k) : NAN;
     th->valid = res.valid;
     th->converged = res.converged;
+    th->constants = !strcmp(cname, "kinetic") ? "none"
+                    : res.uncalibrated        ? "uncalibrated"
+                                              : "calibrated";
     th->ok = 1;
 done:
     free(phi);
@@ -249,241 +271,337 @@ int haff_mdrun_fluidised(const gv_mdrun *R)
     return R->y_exp.mean > 2 * (isfinite(R->y_exp.sem) ? R->y_exp.sem : 0) && R->y_exp.mean > 0;
 }
 
+/* The options of `haff compare`. */
+typedef struct {
+    char **mdpaths, **sets, **scenes;
+    int nmd, nsets, nscenes, nclos, json, uncalibrated;
+    const char *closures[MAX_CLOSURES];
+    const char *out_path, *plot_path, *frame, *temperature;
+    char clos_buf[256];
+} compare_opts;
+
+/* --closure LIST into o->closures. */
+static int parse_closures(compare_opts *o, const char *v)
+{
+    if (strlen(v) >= sizeof o->clos_buf) return GV_FAIL(GV_EINVAL, "--closure '%s': too long", v);
+    snprintf(o->clos_buf, sizeof o->clos_buf, "%s", v);
+    o->nclos = 0;
+    for (char *tok = strtok(o->clos_buf, ","); tok; tok = strtok(NULL, ",")) {
+        if (strcmp(tok, "qi") && strcmp(tok, "haff") && strcmp(tok, "kinetic"))
+            return GV_FAIL(GV_EINVAL, "--closure '%s': expected qi, haff or kinetic", tok);
+        for (int k = 0; k < o->nclos; k++)
+            if (!strcmp(o->closures[k], tok)) return GV_FAIL(GV_EINVAL, "--closure: '%s' twice", tok);
+        if (o->nclos == MAX_CLOSURES) return GV_FAIL(GV_EINVAL, "--closure: at most %d", MAX_CLOSURES);
+        o->closures[o->nclos++] = tok;
+    }
+    return o->nclos ? GV_OK : GV_FAIL(GV_EINVAL, "--closure: empty list");
+}
+
+/* One option with a value (a is the option, v its value). */
+static int compare_value(compare_opts *o, const char *a, const char *v)
+{
+    if (!strcmp(a, "--md")) {
+        o->mdpaths[o->nmd++] = (char *)v;
+    } else if (!strcmp(a, "--frame")) {
+        o->frame = v;
+        if (strcmp(v, "lab") && strcmp(v, "plate"))
+            return GV_FAIL(GV_EINVAL, "--frame '%s': expected lab or plate", v);
+    } else if (!strcmp(a, "--temperature")) {
+        o->temperature = v;
+        if (strcmp(v, "pooled") && strcmp(v, "snapshot") && strcmp(v, "internal"))
+            return GV_FAIL(GV_EINVAL, "--temperature '%s': expected pooled, snapshot or internal",
+                           v);
+    } else if (!strcmp(a, "--scene")) {
+        o->scenes[o->nscenes++] = (char *)v;
+    } else if (!strcmp(a, "--set")) {
+        o->sets[o->nsets++] = (char *)v;
+    } else if (!strcmp(a, "-o")) {
+        o->out_path = v;
+    } else if (!strcmp(a, "--plot")) {
+        o->plot_path = v;
+    } else {
+        return parse_closures(o, v);
+    }
+    return GV_OK;
+}
+
+/* argv into *o; *help set for --help. */
+static int compare_parse(int argc, char **argv, compare_opts *o, int *help)
+{
+    static const char *with_value[] = {"--md",    "--closure", "--set",   "-o",
+                                       "--frame", "--temperature", "--scene", "--plot"};
+    for (int i = 2; i < argc; i++) {
+        const char *a = argv[i];
+        int takes = 0, rc;
+        for (size_t k = 0; k < sizeof with_value / sizeof *with_value; k++) takes |= !strcmp(a, with_value[k]);
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            *help = 1;
+            return GV_OK;
+        } else if (!strcmp(a, "--json")) {
+            o->json = 1;
+        } else if (!strcmp(a, "--uncalibrated")) {
+            o->uncalibrated = 1;
+        } else if (takes) {
+            if (i + 1 >= argc) return GV_FAIL(GV_EINVAL, "%s needs a value", a);
+            if ((rc = compare_value(o, a, argv[++i]))) return rc;
+        } else {
+            return GV_FAIL(GV_EINVAL, "unknown argument '%s' (see haff compare --help)", a);
+        }
+    }
+    if (o->nmd == 0) return GV_FAIL(GV_EINVAL, "haff compare needs --md DIR (see haff compare --help)");
+    if (o->out_path && gv_check_output_path(o->out_path, "-o")) return GV_EINVAL;
+    return o->plot_path ? haff_compare_plot_check(o->plot_path) : GV_OK;
+}
+
+/* Append text to the malloc'd *buf (NULL: empty). */
+static int append_text(char **buf, const char *text)
+{
+    size_t a = *buf ? strlen(*buf) : 0, b = strlen(text);
+    char *n = realloc(*buf, a + b + 2);
+    if (!n) return GV_FAIL(GV_ENOMEM, "out of memory");
+    memcpy(n + a, text, b);
+    n[a + b] = '\n';
+    n[a + b + 1] = '\0';
+    *buf = n;
+    return GV_OK;
+}
+
+/* The scene layers of every closure: its calibration (unless --uncalibrated), then the
+ * --scene files in order (the later wins key by key), as one text per closure in frags[c].
+ * Each file and the --set values are first checked on a scratch scene, so that a bad one is
+ * named with its own file and line before any work. */
+static int compare_frags(const compare_opts *o, char **frags)
+{
+    char *user = NULL;
+    gv_scene *probe = gv_scene_alloc_all();
+    int rc = probe ? GV_OK : GV_ENOMEM;
+    for (int i = 0; !rc && i < o->nscenes; i++) {
+        char *text = NULL;
+        rc = gv_read_file(o->scenes[i], "scene file ", (size_t)1 << 20, 1, &text, NULL);
+        if (!rc) rc = gv_scene_load_text(probe, text, o->scenes[i]);
+        if (!rc) rc = append_text(&user, text);
+        free(text);
+    }
+    for (int i = 0; !rc && i < o->nsets; i++) rc = gv_scene_set_kv(probe, o->sets[i], "--set");
+    gv_scene_free(probe);
+    for (int c = 0; !rc && c < o->nclos; c++) {
+        const char *origin, *cal = o->uncalibrated ? NULL : haff_calibration(o->closures[c], &origin);
+        if (cal) rc = append_text(&frags[c], cal);
+        if (!rc && user) rc = append_text(&frags[c], user);
+    }
+    free(user);
+    return rc;
+}
+
+/* The origin of closure c's scene layers, for messages and provenance. */
+static const char *frag_origin(const compare_opts *o, int c)
+{
+    const char *origin;
+    int cal = !o->uncalibrated && haff_calibration(o->closures[c], &origin);
+    if (cal) return o->nscenes ? "the calibration and the --scene files" : origin;
+    return "the --scene files";
+}
+
+/* The table as CSV with the provenance header. */
+static int compare_csv(const compare_opts *o, int argc, char **argv, const gv_mdrun *runs,
+                       size_t nruns, const haff_theory *th)
+{
+    gv_afile *af = gv_afile_open(o->out_path);
+    if (!af) return GV_EIO;
+    FILE *f = gv_afile_stream(af);
+    gv_provenance pv = {"haff compare", argc, argv, NULL, 0};
+    gv_provenance_write_csv(f, &pv);
+    fprintf(f, "# md cells in the %s frame, md temperature %s; cell0 = md's bottom cell "
+               "[0, cell_h): phi its area fraction, T its mass-weighted temperature, the theory "
+               "averaged over the same cell; y from the plate's mean position (the theory's "
+               "from its wall)\n",
+            o->frame, o->temperature);
+    fprintf(f, "# constants: none (kinetic, nothing fitted), calibrated (qi, haff: haff fit on "
+               "data/md), uncalibrated (Haff's constants at 1: T not in physical units)\n");
+    fprintf(f, "run,closure,x,md_phi_cell0,md_phi_cell0_sem,phi_cell0,md_T_cell0,md_T_cell0_sem,"
+               "T_cell0,md_y_exp,md_y_exp_sem,y_exp,profile_distance,bulk_cells,valid,converged,"
+               "constants,error\n");
+    for (size_t r = 0; r < nruns; r++)
+        for (int c = 0; c < o->nclos; c++) {
+            const gv_mdrun *R = &runs[r];
+            const haff_theory *t = &th[r * (size_t)o->nclos + (size_t)c];
+            gv_fputs_escaped(R->dir, f);
+            fprintf(f, ",%s", o->closures[c]);
+            double v[11] = {R->x,        R->rho0.mean,  R->rho0.sem, t->rho0,
+                            R->T0.mean,  R->T0.sem,     t->T0,       R->y_exp.mean,
+                            R->y_exp.sem, t->y_exp,     t->dist};
+            for (int k = 0; k < 11; k++) csv_num(f, v[k]);
+            fprintf(f, ",%d,%d,%d,%s,", t->ncells, t->valid, t->converged,
+                    !t->ok ? "" : t->constants);
+            /* the message without commas and quotes, so the row stays one CSV row */
+            for (const char *e = t->ok ? "" : t->err; *e; e++)
+                fputc(*e == ',' || *e == '"' || (unsigned char)*e < 0x20 ? ';' : *e, f);
+            fputc('\n', f);
+        }
+    if (ferror(f)) {
+        gv_afile_abort(af);
+        return GV_FAIL(GV_EIO, "error writing %s", o->out_path);
+    }
+    return gv_afile_commit(af);
+}
+
+/* One closure's entry of the JSON. */
+static cJSON *theory_json(const haff_theory *t)
+{
+    cJSON *ce = cJSON_CreateObject();
+    if (!ce) return NULL;
+    if (!t->ok) {
+        cJSON_AddStringToObject(ce, "error", t->err);
+        return ce;
+    }
+    haff_json_num_or_null(ce, "phi_cell0", t->rho0);
+    haff_json_num_or_null(ce, "T_cell0", t->T0);
+    haff_json_num_or_null(ce, "y_exp", t->y_exp);
+    haff_json_num_or_null(ce, "profile_distance", t->dist);
+    cJSON_AddNumberToObject(ce, "bulk_cells", t->ncells);
+    cJSON_AddBoolToObject(ce, "valid", t->valid);
+    cJSON_AddBoolToObject(ce, "converged", t->converged);
+    cJSON_AddStringToObject(ce, "constants", t->constants);
+    return ce;
+}
+
+/* The comparison as one JSON object on stdout. */
+static int compare_json(const compare_opts *o, const gv_mdrun *runs, size_t nruns,
+                        const haff_theory *th)
+{
+    cJSON *root = cJSON_CreateObject();
+    cJSON_AddStringToObject(root, "frame", o->frame);
+    cJSON_AddStringToObject(root, "temperature", o->temperature);
+    cJSON_AddStringToObject(root, "cell0", "md's bottom cell [0, cell_h): area fraction phi, "
+                                           "mass-weighted T; the theory averaged over it");
+    cJSON *arr = cJSON_AddArrayToObject(root, "runs");
+    for (size_t r = 0; root && arr && r < nruns; r++) {
+        const gv_mdrun *R = &runs[r];
+        cJSON *e = cJSON_CreateObject(), *md = cJSON_CreateObject(), *cl = cJSON_CreateObject();
+        if (!e || !md || !cl) {
+            cJSON_Delete(e), cJSON_Delete(md), cJSON_Delete(cl);
+            break;
+        }
+        cJSON_AddStringToObject(e, "name", R->name);
+        cJSON_AddStringToObject(e, "dir", R->dir);
+        cJSON_AddNumberToObject(e, "x", R->x);
+        cJSON_AddItemToObject(md, "phi_cell0", ms_json(R->rho0));
+        cJSON_AddItemToObject(md, "T_cell0", ms_json(R->T0));
+        cJSON_AddItemToObject(md, "y_exp", ms_json(R->y_exp));
+        cJSON_AddItemToObject(e, "md", md);
+        for (int c = 0; c < o->nclos; c++)
+            cJSON_AddItemToObject(cl, o->closures[c], theory_json(&th[r * (size_t)o->nclos + (size_t)c]));
+        cJSON_AddItemToObject(e, "closures", cl);
+        cJSON_AddItemToArray(arr, e);
+    }
+    char *text = root ? gv_json_print(root) : NULL;
+    cJSON_Delete(root);
+    if (!text) return GV_FAIL(GV_ENOMEM, "out of memory writing JSON");
+    printf("%s\n", text);
+    free(text);
+    return GV_OK;
+}
+
+/* The readable table on stdout. */
+static void compare_table(const compare_opts *o, const gv_mdrun *runs, size_t nruns,
+                          const haff_theory *th)
+{
+    printf("haff compare: %zu md run%s, closures", nruns, nruns == 1 ? "" : "s");
+    for (int c = 0; c < o->nclos; c++) printf(" %s", o->closures[c]);
+    printf("; md cells in the %s frame, md T %s\n", o->frame, o->temperature);
+    printf("%-18s %6s %-9s %-22s", "run", "x", "", "md (+- sem)");
+    for (int c = 0; c < o->nclos; c++) printf(" %14s", o->closures[c]);
+    printf("\n");
+    int any_u = 0;
+    for (size_t r = 0; r < nruns; r++) {
+        const gv_mdrun *R = &runs[r];
+        const char *q[4] = {"phi_cell0", "T_cell0", "y_exp", "dist"};
+        char name[64];
+        gv_escape(R->name, name, sizeof name);
+        for (int k = 0; k < 4; k++) {
+            char mdv[64] = "", xs[32] = "";
+            gv_ms v = k == 0 ? R->rho0 : k == 1 ? R->T0 : R->y_exp;
+            if (k < 3) snprintf(mdv, sizeof mdv, "%.4g +- %.2g", v.mean, v.sem);
+            if (k == 0) snprintf(xs, sizeof xs, "%.3g", R->x);
+            printf("%-18s %6s %-9s %-22s", k == 0 ? name : "", xs, q[k], mdv);
+            for (int c = 0; c < o->nclos; c++) {
+                const haff_theory *t = &th[r * (size_t)o->nclos + (size_t)c];
+                double tv = k == 0 ? t->rho0 : k == 1 ? t->T0 : k == 2 ? t->y_exp : t->dist;
+                int u = t->ok && !strcmp(t->constants, "uncalibrated");
+                any_u |= u;
+                if (!t->ok)
+                    printf(" %14s", k == 0 ? "(no solution)" : "");
+                else if (!isfinite(tv))
+                    printf(" %14s", "-");
+                else if (k == 3)
+                    printf(" %9.3g (%2d)", tv, t->ncells);
+                else
+                    printf(" %12.4g%s%s", tv, u ? "u" : " ", t->valid ? " " : "*");
+            }
+            printf("\n");
+        }
+    }
+    printf("(cell0: md's bottom cell [0, cell_h), the theory averaged over it; * the closure's "
+           "validity check fails;%s dist: rms of T_theory/T_md - 1 over the bulk cells, their "
+           "number in parentheses)\n",
+           any_u ? " u uncalibrated: Haff's constants at 1, T not in physical units;" : "");
+    for (size_t r = 0; r < nruns; r++)
+        for (int c = 0; c < o->nclos; c++) {
+            const haff_theory *t = &th[r * (size_t)o->nclos + (size_t)c];
+            if (!t->ok) printf("  %s, %s: %s\n", runs[r].name, o->closures[c], t->err);
+        }
+    if (o->out_path) printf("  wrote %s\n", o->out_path);
+}
+
 /* See haff_compare.h. */
 int haff_compare_main(int argc, char **argv)
 {
-    char **mdpaths = calloc((size_t)argc, sizeof *mdpaths);
-    char **sets = calloc((size_t)argc, sizeof *sets);
-    const char *closures[MAX_CLOSURES] = {"qi", "haff", "kinetic"};
-    int nclos = 3, nmd = 0, nsets = 0, json = 0, rc = GV_OK;
-    const char *out_path = NULL, *frame = "lab", *temperature = "pooled", *scene_path = NULL;
-    char clos_buf[256], *frag = NULL;
+    compare_opts o = {.closures = {"qi", "haff", "kinetic"}, .nclos = 3, .frame = "lab",
+                      .temperature = "pooled"};
+    char *frags[MAX_CLOSURES] = {NULL};
     gv_mdrun *runs = NULL;
     size_t nruns = 0;
     haff_theory *th = NULL;
-    if (!mdpaths || !sets) {
+    int help = 0, rc = GV_OK;
+    o.mdpaths = calloc((size_t)argc, sizeof *o.mdpaths);
+    o.sets = calloc((size_t)argc, sizeof *o.sets);
+    o.scenes = calloc((size_t)argc, sizeof *o.scenes);
+    if (!o.mdpaths || !o.sets || !o.scenes) {
         rc = GV_FAIL(GV_ENOMEM, "out of memory");
         goto out;
     }
-    for (int i = 2; i < argc && !rc; i++) {
-        const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-            usage(stdout);
-            goto out;
-        } else if (!strcmp(a, "--json")) {
-            json = 1;
-        } else if (!strcmp(a, "--md") || !strcmp(a, "--closure") || !strcmp(a, "--set") ||
-                   !strcmp(a, "-o") || !strcmp(a, "--frame") || !strcmp(a, "--temperature") ||
-                   !strcmp(a, "--scene")) {
-            if (!v) {
-                rc = GV_FAIL(GV_EINVAL, "%s needs a value", a);
-                break;
-            }
-            i++;
-            if (!strcmp(a, "--md"))
-                mdpaths[nmd++] = (char *)v;
-            else if (!strcmp(a, "--frame")) {
-                frame = v;
-                if (strcmp(v, "lab") && strcmp(v, "plate"))
-                    rc = GV_FAIL(GV_EINVAL, "--frame '%s': expected lab or plate", v);
-            } else if (!strcmp(a, "--temperature")) {
-                temperature = v;
-                if (strcmp(v, "pooled") && strcmp(v, "snapshot") && strcmp(v, "internal"))
-                    rc = GV_FAIL(GV_EINVAL,
-                                 "--temperature '%s': expected pooled, snapshot or internal", v);
-            } else if (!strcmp(a, "--scene"))
-                scene_path = v;
-            else if (!strcmp(a, "--set"))
-                sets[nsets++] = (char *)v;
-            else if (!strcmp(a, "-o"))
-                out_path = v;
-            else {
-                if (strlen(v) >= sizeof clos_buf) {
-                    rc = GV_FAIL(GV_EINVAL, "--closure '%s': too long", v);
-                    break;
-                }
-                snprintf(clos_buf, sizeof clos_buf, "%s", v);
-                nclos = 0;
-                for (char *tok = strtok(clos_buf, ","); tok && !rc; tok = strtok(NULL, ",")) {
-                    if (strcmp(tok, "qi") && strcmp(tok, "haff") && strcmp(tok, "kinetic"))
-                        rc = GV_FAIL(GV_EINVAL, "--closure '%s': expected qi, haff or kinetic",
-                                     tok);
-                    for (int k = 0; !rc && k < nclos; k++)
-                        if (!strcmp(closures[k], tok))
-                            rc = GV_FAIL(GV_EINVAL, "--closure: '%s' twice", tok);
-                    if (!rc && nclos == MAX_CLOSURES)
-                        rc = GV_FAIL(GV_EINVAL, "--closure: at most %d", MAX_CLOSURES);
-                    if (!rc) closures[nclos++] = tok;
-                }
-                if (!rc && nclos == 0) rc = GV_FAIL(GV_EINVAL, "--closure: empty list");
-            }
-        } else {
-            rc = GV_FAIL(GV_EINVAL, "unknown argument '%s' (see haff compare --help)", a);
-        }
-    }
-    if (rc) goto out;
-    if (nmd == 0) {
-        rc = GV_FAIL(GV_EINVAL, "haff compare needs --md DIR (see haff compare --help)");
+    if ((rc = compare_parse(argc, argv, &o, &help)) || help) {
+        if (help) usage(stdout);
         goto out;
     }
-    /* --set values are checked once on a scratch scene, so a bad one is named up front */
-    {
-        gv_scene *probe = gv_scene_alloc_all();
-        if (!probe) {
-            rc = GV_ENOMEM;
-            goto out;
-        }
-        if (scene_path) {
-            rc = gv_read_file(scene_path, "scene file ", (size_t)1 << 20, 1, &frag, NULL);
-            if (!rc) rc = gv_scene_load_text(probe, frag, scene_path);
-        }
-        for (int i = 0; !rc && i < nsets; i++) rc = gv_scene_set_kv(probe, sets[i], "--set");
-        gv_scene_free(probe);
-        if (rc) goto out;
-    }
-    if (out_path && (rc = gv_check_output_path(out_path, "-o"))) goto out;
+    if ((rc = compare_frags(&o, frags))) goto out;
     /* read every run before solving anything */
-    rc = haff_read_mdruns_view(mdpaths, nmd, frame, temperature, &runs, &nruns);
-    if (rc) goto out;
-    th = calloc(nruns * (size_t)nclos, sizeof *th);
-    if (!th) {
+    if ((rc = haff_read_mdruns_view(o.mdpaths, o.nmd, o.frame, o.temperature, &runs, &nruns)))
+        goto out;
+    if (!(th = calloc(nruns * (size_t)o.nclos, sizeof *th))) {
         rc = GV_FAIL(GV_ENOMEM, "out of memory");
         goto out;
     }
     for (size_t r = 0; r < nruns; r++)
-        for (int c = 0; c < nclos; c++) haff_compare_solve(&runs[r], closures[c], frag, scene_path, sets, nsets,
-                      &th[r * (size_t)nclos + (size_t)c]);
-
-    if (out_path) {
-        gv_afile *af = gv_afile_open(out_path);
-        if (!af) {
-            rc = GV_EIO;
-            goto out;
-        }
-        FILE *f = gv_afile_stream(af);
-        gv_provenance pv = {"haff compare", argc, argv, NULL, 0};
-        gv_provenance_write_csv(f, &pv);
-        fprintf(f, "# md cells in the %s frame, md temperature %s\n", frame, temperature);
-        fprintf(f, "run,closure,x,md_rho0,md_rho0_sem,rho0,md_T0,md_T0_sem,T0,md_y_exp,"
-                   "md_y_exp_sem,y_exp,profile_distance,bulk_cells,valid,converged,error\n");
-        for (size_t r = 0; r < nruns; r++)
-            for (int c = 0; c < nclos; c++) {
-                const gv_mdrun *R = &runs[r];
-                const haff_theory *t = &th[r * (size_t)nclos + (size_t)c];
-                fprintf(f, "%s,%s", R->dir, closures[c]);
-                csv_num(f, R->x);
-                csv_num(f, R->rho0.mean);
-                csv_num(f, R->rho0.sem);
-                csv_num(f, t->rho0);
-                csv_num(f, R->T0.mean);
-                csv_num(f, R->T0.sem);
-                csv_num(f, t->T0);
-                csv_num(f, R->y_exp.mean);
-                csv_num(f, R->y_exp.sem);
-                csv_num(f, t->y_exp);
-                csv_num(f, t->dist);
-                fprintf(f, ",%d,%d,%d,", t->ncells, t->valid, t->converged);
-                /* the message without commas and quotes, so the row stays one CSV row */
-                for (const char *e = t->ok ? "" : t->err; *e; e++)
-                    fputc(*e == ',' || *e == '"' || *e == '\n' ? ';' : *e, f);
-                fputc('\n', f);
-            }
-        if (ferror(f)) {
-            gv_afile_abort(af);
-            rc = GV_FAIL(GV_EIO, "error writing %s", out_path);
-            goto out;
-        }
-        if ((rc = gv_afile_commit(af))) goto out;
-    }
-    if (json) {
-        cJSON *o = cJSON_CreateObject();
-        cJSON_AddStringToObject(o, "frame", frame);
-        cJSON_AddStringToObject(o, "temperature", temperature);
-        cJSON *arr = cJSON_AddArrayToObject(o, "runs");
-        for (size_t r = 0; o && arr && r < nruns; r++) {
-            const gv_mdrun *R = &runs[r];
-            cJSON *e = cJSON_CreateObject(), *md = cJSON_CreateObject(), *cl = cJSON_CreateObject();
-            if (!e || !md || !cl) break;
-            cJSON_AddStringToObject(e, "name", R->name);
-            cJSON_AddStringToObject(e, "dir", R->dir);
-            cJSON_AddNumberToObject(e, "x", R->x);
-            cJSON_AddItemToObject(md, "rho0", ms_json(R->rho0));
-            cJSON_AddItemToObject(md, "T0", ms_json(R->T0));
-            cJSON_AddItemToObject(md, "y_exp", ms_json(R->y_exp));
-            cJSON_AddItemToObject(e, "md", md);
-            for (int c = 0; c < nclos; c++) {
-                const haff_theory *t = &th[r * (size_t)nclos + (size_t)c];
-                cJSON *ce = cJSON_CreateObject();
-                if (!ce) break;
-                if (t->ok) {
-                    haff_json_num_or_null(ce, "rho0", t->rho0);
-                    haff_json_num_or_null(ce, "T0", t->T0);
-                    haff_json_num_or_null(ce, "y_exp", t->y_exp);
-                    haff_json_num_or_null(ce, "profile_distance", t->dist);
-                    cJSON_AddNumberToObject(ce, "bulk_cells", t->ncells);
-                    cJSON_AddBoolToObject(ce, "valid", t->valid);
-                    cJSON_AddBoolToObject(ce, "converged", t->converged);
-                } else {
-                    cJSON_AddStringToObject(ce, "error", t->err);
-                }
-                cJSON_AddItemToObject(cl, closures[c], ce);
-            }
-            cJSON_AddItemToObject(e, "closures", cl);
-            cJSON_AddItemToArray(arr, e);
-        }
-        char *text = o ? gv_json_print(o) : NULL;
-        cJSON_Delete(o);
-        if (!text) {
-            rc = GV_FAIL(GV_ENOMEM, "out of memory writing JSON");
-            goto out;
-        }
-        printf("%s\n", text);
-        free(text);
-    } else {
-        printf("haff compare: %zu md run%s, closures", nruns, nruns == 1 ? "" : "s");
-        for (int c = 0; c < nclos; c++) printf(" %s", closures[c]);
-        printf("; md cells in the %s frame, md T %s\n", frame, temperature);
-        printf("%-18s %6s %-8s %-22s", "run", "x", "", "md (+- sem)");
-        for (int c = 0; c < nclos; c++) printf(" %14s", closures[c]);
-        printf("\n");
-        for (size_t r = 0; r < nruns; r++) {
-            const gv_mdrun *R = &runs[r];
-            const char *q[4] = {"rho0", "T0", "y_exp", "dist"};
-            for (int k = 0; k < 4; k++) {
-                char mdv[64] = "";
-                gv_ms v = k == 0 ? R->rho0 : k == 1 ? R->T0 : R->y_exp;
-                if (k < 3) snprintf(mdv, sizeof mdv, "%.4g +- %.2g", v.mean, v.sem);
-                char xs[32] = "";
-                if (k == 0) snprintf(xs, sizeof xs, "%.3g", R->x);
-                printf("%-18s %6s %-8s %-22s", k == 0 ? R->name : "", xs, q[k], mdv);
-                for (int c = 0; c < nclos; c++) {
-                    const haff_theory *t = &th[r * (size_t)nclos + (size_t)c];
-                    double tv = k == 0 ? t->rho0 : k == 1 ? t->T0 : k == 2 ? t->y_exp : t->dist;
-                    if (!t->ok)
-                        printf(" %14s", k == 0 ? "(no solution)" : "");
-                    else if (k == 3)
-                        printf(" %9.3g (%2d)", tv, t->ncells);
-                    else
-                        printf(" %13.4g%s", tv, t->valid ? " " : "*");
-                }
-                printf("\n");
-            }
-        }
-        printf("(* the closure's validity check fails; dist: rms of T_theory/T_md - 1 over the "
-               "bulk cells, their number in parentheses)\n");
-        for (size_t r = 0; r < nruns; r++)
-            for (int c = 0; c < nclos; c++) {
-                const haff_theory *t = &th[r * (size_t)nclos + (size_t)c];
-                if (!t->ok) printf("  %s, %s: %s\n", runs[r].name, closures[c], t->err);
-            }
-        if (out_path) printf("  wrote %s\n", out_path);
-    }
+        for (int c = 0; c < o.nclos; c++)
+            haff_compare_solve(&runs[r], o.closures[c], frags[c], frag_origin(&o, c), o.sets,
+                               o.nsets, &th[r * (size_t)o.nclos + (size_t)c]);
+    if (o.out_path && (rc = compare_csv(&o, argc, argv, runs, nruns, th))) goto out;
+    if (o.plot_path &&
+        (rc = haff_compare_plot(o.plot_path, runs, nruns, o.closures, o.nclos, frags[0],
+                                frag_origin(&o, 0), o.sets, o.nsets)))
+        goto out;
+    if (o.json)
+        rc = compare_json(&o, runs, nruns, th);
+    else
+        compare_table(&o, runs, nruns, th);
 out:
     for (size_t r = 0; r < nruns; r++) gv_mdrun_free(&runs[r]);
+    for (int c = 0; c < MAX_CLOSURES; c++) free(frags[c]);
     free(runs);
     free(th);
-    free(frag);
-    free(mdpaths);
-    free(sets);
+    free(o.mdpaths);
+    free(o.sets);
+    free(o.scenes);
     return rc;
 }

@@ -33,6 +33,7 @@ typedef struct {
     char err[300]; /* why not */
     double rho0, T0, y_exp, dist;
     int ncells, valid, converged;
+    const char *constants; /* haff_constants_label of the solve: none, calibrated, uncalibrated */
 } haff_theory;
 
 /* Solve closure `cname` on the run's scene (then the keys of the scene text `frag`, origin
@@ -48,6 +49,12 @@ int haff_solve_on_run(const gv_mdrun *run, const char *cname, const char *frag,
  * with th->err when there is no solution). */
 void haff_compare_solve(const gv_mdrun *run, const char *cname, const char *frag,
                         const char *frag_path, char **sets, int nsets, haff_theory *th);
+
+/* The calibration of closure cname's constants against data/md, embedded at build time
+ * (data/haff/calibration_qi.scene, calibration_haff.scene: haff fit --save with its
+ * provenance), or NULL for a closure with nothing to calibrate (kinetic). *origin gets the
+ * name for messages and provenance. */
+const char *haff_calibration(const char *cname, const char **origin);
 
 /* o[k] = v, or null when v is not finite. */
 void haff_json_num_or_null(cJSON *o, const char *k, double v);

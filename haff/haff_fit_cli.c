@@ -51,7 +51,7 @@ static void fit_usage(FILE *out)
             "  --json          one JSON object: closure, t, lambda, c with their _se (null if\n"
             "                  undefined), chi2_dof, dof, fitted_runs, x_leaves_md, seconds,\n"
             "                  iterations, at_edge, constants {t, r, gamma, a} (the scene's),\n"
-            "                  excluded [{name, reason}], runs [{name, x, phi0, T0, y_exp,\n"
+            "                  excluded [{name, reason}], runs [{name, x, phi_cell0, T_cell0, y_exp,\n"
             "                  outside_2sem, fitted, error (no solution)}]; haff also start\n"
             "                  {t, lambda, c}, c_edge, no_solution_evals\n"
             "\n"
@@ -145,6 +145,23 @@ static void start_c(const haff_fit_point *pts, size_t n, double v[3])
             v[2] = w[2];
         }
     }
+}
+
+/* The fitted constants as a scene fragment: the provenance ('#' lines: version, libraries,
+ * date, the command) and then `text`, written atomically. */
+static int save_fragment(const char *path, int argc, char **argv, const char *text)
+{
+    gv_afile *af = gv_afile_open(path);
+    if (!af) return GV_EIO;
+    FILE *f = gv_afile_stream(af);
+    gv_provenance pv = {"haff fit", argc, argv, NULL, 0};
+    gv_provenance_write_csv(f, &pv);
+    fputs(text, f);
+    if (ferror(f)) {
+        gv_afile_abort(af);
+        return GV_FAIL(GV_EIO, "error writing %s", path);
+    }
+    return gv_afile_commit(af);
 }
 
 int haff_fit_main(int argc, char **argv)
@@ -332,7 +349,7 @@ int haff_fit_main(int argc, char **argv)
         for (size_t k = 0; k < npts; k++)
             if (ex[k].excluded)
                 printf("  left out: %s: %s\n", runs[prun[k]].name, ex[k].why);
-        printf("%-18s %6s %20s %9s %20s %9s %20s %9s\n", "run", "x", "md phi0", cname, "md T0",
+        printf("%-18s %6s %20s %9s %20s %9s %20s %9s\n", "run", "x", "md phi_cell0", cname, "md T_cell0",
                cname, "md y_exp", cname);
     }
     /* runs in order of x for the "leaves the error bars" search */
@@ -370,8 +387,8 @@ int haff_fit_main(int argc, char **argv)
             if (!e) continue;
             cJSON_AddStringToObject(e, "name", R->name);
             cJSON_AddNumberToObject(e, "x", R->x);
-            haff_json_num_or_null(e, "phi0", p0);
-            haff_json_num_or_null(e, "T0", t0);
+            haff_json_num_or_null(e, "phi_cell0", p0);
+            haff_json_num_or_null(e, "T_cell0", t0);
             haff_json_num_or_null(e, "y_exp", ye);
             cJSON_AddBoolToObject(e, "outside_2sem", out2);
             cJSON_AddBoolToObject(e, "fitted",
@@ -468,7 +485,7 @@ int haff_fit_main(int argc, char **argv)
                      "t = %.10g\nr = 1\ngamma = %.10g\na = %.10g\n",
                      npts, xmin, xmax, best.t, best.t_se, best.lambda, best.lambda_se, best.c,
                      best.c_se, best.chi2_dof, d, kc[0], kc[2], kc[3]);
-        if ((rc = gv_write_text_atomic(save, text))) goto out;
+        if ((rc = save_fragment(save, argc, argv, text))) goto out;
         if (!json) printf("  wrote %s\n", save);
     }
 out:

@@ -206,6 +206,7 @@ void haff_kinetic_wall_moments(double a0, double e, double s, int nphase, double
 typedef struct {
     double x, V0, theta_s, q_s;        /* drive and scales */
     double M, g, rho_p, sigma, phi_c;  /* bed */
+    double d;                          /* mean diameter 2 radius_mean (for s/d) */
     double e, diss;                    /* pair restitution, 1 - e^2 + s_pp */
     double e_w, s_w;                   /* wall restitution and tangential loss */
     int dense, rate;                   /* enskog on; wall_rate */
@@ -579,6 +580,7 @@ static int kin_setup(const haff_model *m, void *par)
     k->g = m->g;
     k->rho_p = m->rho_p;
     k->sigma = m->sigma;
+    k->d = m->d;
     k->phi_c = m->phi_rest;
     k->e = m->e_pp;
     k->diss = 1 - m->e_pp * m->e_pp + m->spring_pp;
@@ -899,7 +901,7 @@ static int kin_finish(const void *par, const haff_bvp *b, const haff_request *rq
     res->T0 = res->T[0];
     res->rho0 = res->phi[0];
     res->s0 = res->s[0];
-    res->s0_over_d = res->s0 / k->sigma;
+    res->s0_over_d = res->s0 / k->d;
     res->B2 = res->T0 / (k->x * k->x);
     res->y0 = ytop;
     res->l = NAN;

@@ -25,6 +25,31 @@
 #include <string.h>
 
 extern const char haff_default_scene[];
+#define HAFF_EMBEDDED_ORIGIN "embedded default scene"
+
+/* v printed with fmt into buf, or "-" when it is not finite: no printed value is nan or inf. */
+static const char *fnum(char *buf, size_t n, const char *fmt, double v)
+{
+    if (!isfinite(v)) return "-";
+#if defined(__GNUC__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wformat-nonliteral"
+#endif
+    snprintf(buf, n, fmt, v);
+#if defined(__GNUC__)
+#pragma GCC diagnostic pop
+#endif
+    return buf;
+}
+
+/* Key i was set by the user (a --scene file or the command line, not the embedded default
+ * scene) and never read by the closure at hand. */
+static int user_unused(const gv_scene *sc, size_t i)
+{
+    const char *o = gv_scene_origin(sc, i);
+    return gv_scene_is_unused(sc, i) &&
+           !(o && !strncmp(o, HAFF_EMBEDDED_ORIGIN, strlen(HAFF_EMBEDDED_ORIGIN)));
+}
 int haff_bench_main(int argc, char **argv);
 
 /* One-line summary of the commands. */
@@ -169,21 +194,23 @@ static int sweep_option(int argc, char **argv, int *i, cli_opts *o)
  * argument. */
 static int parse_args(int argc, char **argv, gv_scene *sc, cli_opts *o, int sweep, int *help)
 {
-    const char *scene_path = NULL;
     for (int i = 2; i < argc; i++) {
         if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
             *help = 1;
             return GV_OK;
         }
+    }
+    /* the embedded default scene, then every --scene FILE in order (the later wins key by
+     * key), then the options in order */
+    int rc = gv_scene_load_text(sc, haff_default_scene, HAFF_EMBEDDED_ORIGIN);
+    for (int i = 2; i < argc && !rc; i++) {
         if (!strcmp(argv[i], "--scene")) {
             if (i + 1 >= argc) return GV_FAIL(GV_EINVAL, "--scene needs a file name");
-            scene_path = argv[++i];
+            rc = gv_scene_load_file(sc, argv[++i]);
         } else if (!strncmp(argv[i], "--scene=", 8)) {
-            scene_path = argv[i] + 8;
+            rc = gv_scene_load_file(sc, argv[i] + 8);
         }
     }
-    int rc = scene_path ? gv_scene_load_file(sc, scene_path)
-                        : gv_scene_load_text(sc, haff_default_scene, "embedded default scene");
     if (rc) return rc;
     if (gv_scene_warnings(sc)) gv_print_warnings(stderr, "haff", gv_scene_warnings(sc));
     int cl_x = 0, cl_af = 0;
@@ -270,12 +297,11 @@ static int solve_parse(int argc, char **argv, gv_scene *sc, cli_opts *o, int *he
 {
     int rc;
     if ((rc = parse_args(argc, argv, sc, o, 0, help)) || *help) return rc;
-    /* --closure auto: the cheapest closure whose validity check passes. QI first (closed
-     * form or one small BVP); if its own test fails (s/d above `threshold` at the plate or
-     * below half the pile), the kinetic closure, which has no such limit. */
-    *auto_closure = !strcmp(gv_scene_str(sc, "closure"), "auto");
-    if (*auto_closure && (rc = gv_scene_set(sc, "closure", "qi", "--closure auto"))) return rc;
+    /* closure = auto (the default): haff_request_from_scene picks kinetic, or qi where
+     * Haff's constants are calibrated; cmd_solve falls back to kinetic when qi's own
+     * validity check fails (s/d above `threshold` at the plate or below half the pile). */
     if ((rc = haff_request_from_scene(sc, rq))) return rc;
+    *auto_closure = rq->auto_closure;
     /* outputs that cannot be written are refused before any work (exit 2) */
     if (o->csv_path && (rc = gv_check_output_path(o->csv_path, "-o"))) return rc;
     if (o->summary_path && (rc = gv_check_output_path(o->summary_path, "--summary"))) return rc;
@@ -332,9 +358,28 @@ static cJSON *unused_json(const gv_scene *sc)
 {
     cJSON *a = cJSON_CreateArray();
     for (size_t i = 0; a && i < gv_scene_size(sc); i++)
-        if (gv_scene_is_unused(sc, i))
+        if (user_unused(sc, i))
             cJSON_AddItemToArray(a, cJSON_CreateString(gv_scene_key(sc, i)->name));
     return a;
+}
+
+/* What discrete problem the result solves: relax solves first-order cells, not the BVP. */
+static const char *discretisation(const haff_result *r)
+{
+    switch (r->method) {
+    case HAFF_EXACT: return "closed form (exact)";
+    case HAFF_PAPER: return "the paper's asymptotic closed form";
+    case HAFF_RELAX: return "first-order cells of the mass coordinate (profile at cell centres)";
+    default: return "Gauss collocation, error-controlled";
+    }
+}
+
+/* Where y = 0 and the wall values sit. */
+static const char *wall_plane(const haff_request *rq)
+{
+    if (rq->closure->needs == HAFF_NEEDS_HAFF) return "the plate's mean position";
+    return rq->model.wall == HAFF_WALL_CONTACT ? "sigma/2 above the plate's mean position"
+                                               : "the plate's mean position";
 }
 
 /* The summary as JSON (caller frees with cJSON_Delete). */
@@ -347,18 +392,23 @@ static cJSON *result_json(const haff_request *rq, const haff_result *r, const gv
     cJSON_AddStringToObject(o, "method", haff_method_name(r->method));
     cJSON_AddNumberToObject(o, "x", m->x);
     cJSON_AddNumberToObject(o, "H", m->H);
-    cJSON_AddNumberToObject(o, "l", r->l);
-    if (rq->closure->needs == HAFF_NEEDS_HAFF) cJSON_AddNumberToObject(o, "H_over_l", m->H / r->l);
-    cJSON_AddNumberToObject(o, "y0", r->y0);
-    cJSON_AddNumberToObject(o, "B2", r->B2);
-    cJSON_AddNumberToObject(o, "T0", r->T0);
-    cJSON_AddNumberToObject(o, "s0", r->s0);
-    cJSON_AddNumberToObject(o, "s0_over_d", r->s0_over_d);
-    cJSON_AddNumberToObject(o, "rho0", r->rho0);
-    cJSON_AddNumberToObject(o, "y_exp", r->y_exp);
-    cJSON_AddNumberToObject(o, "y_fail", r->y_fail);
+    haff_json_num_or_null(o, "l", r->l);
+    if (rq->closure->needs == HAFF_NEEDS_HAFF) haff_json_num_or_null(o, "H_over_l", m->H / r->l);
+    cJSON_AddStringToObject(o, "constants", haff_constants_label(rq));
+    cJSON_AddStringToObject(o, "discretisation", discretisation(r));
+    cJSON_AddStringToObject(o, "wall_plane", wall_plane(rq));
+    haff_json_num_or_null(o, "y0", r->y0);
+    haff_json_num_or_null(o, "B2", r->B2);
+    haff_json_num_or_null(o, "T_wall", r->T0);
+    haff_json_num_or_null(o, "s_wall", r->s0);
+    haff_json_num_or_null(o, "s_wall_over_d", r->s0_over_d);
+    haff_json_num_or_null(o, "rho_wall", r->rho0);
+    haff_json_num_or_null(o, "phi_wall", isfinite(r->phi[0]) ? r->phi[0]
+                                          : m->phi_rest * r->rho0 / m->rho_rest);
+    haff_json_num_or_null(o, "y_exp", r->y_exp);
+    haff_json_num_or_null(o, "y_fail", r->y_fail);
     if (rq->closure->needs == HAFF_NEEDS_HAFF) cJSON_AddNumberToObject(o, "threshold", rq->threshold);
-    cJSON_AddNumberToObject(o, "error_estimate", r->error_estimate);
+    haff_json_num_or_null(o, "error_estimate", r->error_estimate);
     cJSON_AddNumberToObject(o, "tol", rq->tol);
     cJSON_AddBoolToObject(o, "converged", r->converged);
     cJSON_AddBoolToObject(o, "valid", r->valid);
@@ -389,25 +439,47 @@ static cJSON *result_json(const haff_request *rq, const haff_result *r, const gv
     return o;
 }
 
+/* v as %.17g, or nothing when it is not finite (a quantity the closure does not define there,
+ * e.g. s at the free surface where it diverges): CSV rows never hold nan or inf. */
+static void csv_field(FILE *f, double v, int first)
+{
+    if (!first) fputc(',', f);
+    if (isfinite(v)) fprintf(f, "%.17g", v);
+}
+
 /* The profile as CSV with the provenance header, into an open (uncommitted) atomic file. */
 static void write_csv(gv_afile *af, const haff_request *rq, const haff_result *r,
                       const gv_provenance *pv)
 {
     FILE *f = gv_afile_stream(af);
     gv_provenance_write_csv(f, pv);
+    char tw[32], sw[32], ye[32], ee[32];
     fprintf(f,
-            "# closure %s, method %s: T0 = %.17g, s0 = %.17g, y_exp = %.17g, error_estimate = "
-            "%.3g, converged = %s, valid = %s\n",
-            rq->closure->name, haff_method_name(r->method), r->T0, r->s0, r->y_exp,
-            r->error_estimate, r->converged ? "true" : "false", r->valid ? "true" : "false");
+            "# closure %s, method %s (%s), constants %s: T_wall = %s, s_wall = %s, y_exp = %s, "
+            "error_estimate = %s, converged = %s, valid = %s\n",
+            rq->closure->name, haff_method_name(r->method), discretisation(r),
+            haff_constants_label(rq), fnum(tw, sizeof tw, "%.17g", r->T0),
+            fnum(sw, sizeof sw, "%.17g", r->s0), fnum(ye, sizeof ye, "%.17g", r->y_exp),
+            fnum(ee, sizeof ee, "%.3g", r->error_estimate), r->converged ? "true" : "false",
+            r->valid ? "true" : "false");
+    fprintf(f, "# y from the theory's wall: %s; T is the granular temperature per unit mass\n",
+            wall_plane(rq));
+    if (rq->uncalibrated)
+        fprintf(f, "# uncalibrated: Haff's constants t = r = gamma = a = 1, T is not in physical "
+                   "units (calibrate with haff fit, or --scene data/haff/calibration_%s.scene)\n",
+                rq->closure->name);
     fprintf(f, "# units: y cm, T cm^2/s^2, sqrtT cm/s, s cm, rho %s, phi area fraction, "
-               "p dyn/cm, q erg/(cm s)\n",
+               "p dyn/cm, q erg/(cm s); an empty field: not defined there (s diverges at the "
+               "free surface; relax has no s or p)\n",
             rq->closure->needs == HAFF_NEEDS_GRAINS ? "= phi (area fraction)"
                                                     : "in units of rho_rest");
     fprintf(f, "y,T,sqrtT,s,rho,lnT,phi,p,q\n");
-    for (size_t i = 0; i < r->n; i++)
-        fprintf(f, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", r->y[i], r->T[i],
-                sqrt(r->T[i]), r->s[i], r->rho[i], r->lnT[i], r->phi[i], r->p[i], r->q[i]);
+    for (size_t i = 0; i < r->n; i++) {
+        double v[9] = {r->y[i], r->T[i],   sqrt(r->T[i]), r->s[i], r->rho[i],
+                       r->lnT[i], r->phi[i], r->p[i],     r->q[i]};
+        for (int k = 0; k < 9; k++) csv_field(f, v[k], k == 0);
+        fputc('\n', f);
+    }
 }
 
 /* The output set (-o CSV and --summary JSON) all or nothing: both are written in full to
@@ -436,52 +508,80 @@ static int write_outputs(const cli_opts *o, const haff_request *rq, const haff_r
     return sum ? gv_afile_commit(sum) : GV_OK;
 }
 
-/* The readable summary and profile table on stdout. */
-static void print_human(const haff_request *rq, const haff_result *r, const gv_scene *sc)
+/* The readable summary's head: the closure, the bed and the wall values. */
+static void print_head(const haff_request *rq, const haff_result *r)
 {
     const haff_model *m = &rq->model;
     int kin = rq->closure->needs == HAFF_NEEDS_GRAINS;
+    char b[5][40];
     printf("haff solve: closure %s, method %s, x = A f = %g cm/s, H = %g cm", rq->closure->name,
            haff_method_name(r->method), m->x, m->H);
     if (!kin)
-        printf(", l = %g cm (H/l = %g)\n", r->l, m->H / r->l);
+        printf(", l = %s cm (H/l = %s)\n", fnum(b[0], 40, "%g", r->l),
+               fnum(b[1], 40, "%g", m->H / r->l));
     else
         printf(", e_pp = %.5g, e_w = %.5g, spring loss %.3g/%.3g\n", m->e_pp, m->e_w, m->spring_pp,
                m->spring_w);
+    if (rq->uncalibrated)
+        printf("  UNCALIBRATED: Haff's constants t = r = gamma = a = 1, so T is not in physical "
+               "units\n  (use --scene data/haff/calibration_%s.scene, fitted to md, or the kinetic "
+               "closure)\n",
+               rq->closure->name);
+    printf("  wall values at y = 0 (%s):\n", wall_plane(rq));
     if (kin)
-        printf("  T(0) = %.10g cm^2/s^2 (T0/x^2 = %.6g), phi(0) = %.6g\n", r->T0, r->B2, r->rho0);
+        printf("  T_wall = %s cm^2/s^2 (T_wall/x^2 = %s), phi_wall = %s, s_wall/d = %s\n",
+               fnum(b[0], 40, "%.10g", r->T0), fnum(b[1], 40, "%.6g", r->B2),
+               fnum(b[2], 40, "%.6g", r->rho0), fnum(b[3], 40, "%.4g", r->s0_over_d));
     else
-        printf("  T(0) = %.10g cm^2/s^2 (B^2 = %.10g), s(0)/d = %.4g, rho(0)/rho_rest = %.6g\n",
-               r->T0, r->B2, r->s0_over_d, r->rho0 / m->rho_rest);
-    if (kin)
-        printf("  y_exp = %.6g cm, hydrodynamics valid below y = %.6g cm (Knudsen number < 1)\n",
-               r->y_exp, r->y_fail);
+        printf("  T_wall = %s cm^2/s^2 (B^2 = %s), s_wall/d = %s, rho_wall/rho_rest = %s\n",
+               fnum(b[0], 40, "%.10g", r->T0), fnum(b[1], 40, "%.10g", r->B2),
+               fnum(b[2], 40, "%.4g", r->s0_over_d), fnum(b[3], 40, "%.6g", r->rho0 / m->rho_rest));
+    printf("  y_exp = %s cm (centre-of-mass rise over the rest pile)", fnum(b[0], 40, "%.6g", r->y_exp));
+    if (!isfinite(r->y_fail))
+        printf(", validity not evaluated by this method\n");
+    else if (kin)
+        printf(", hydrodynamics valid below y = %.6g cm (Knudsen number < 1)\n", r->y_fail);
     else
-        printf("  y_exp = %.6g cm, top y0 = %g cm (H = %g cm), valid below y = %.6g cm (s/d < %g)\n",
-               r->y_exp, r->y0, m->H, r->y_fail, rq->threshold);
-    printf("  error estimate %.3g (tol %.3g): %s; %s", r->error_estimate, rq->tol,
-           r->converged ? "converged" : "NOT converged", r->valid ? "valid" : "NOT valid");
-    if (r->nodes) printf("; %zu nodes, %ld Newton iterations", r->nodes, r->newton_iters);
+        printf(", top y0 = %g cm, valid below y = %.6g cm (s/d < %g)\n", r->y0, r->y_fail,
+               rq->threshold);
+}
+
+/* The readable summary and profile table on stdout. */
+static void print_human(const haff_request *rq, const haff_result *r, const gv_scene *sc)
+{
+    int kin = rq->closure->needs == HAFF_NEEDS_GRAINS;
+    char b[6][40];
+    print_head(rq, r);
+    printf("  error estimate %s (tol %.3g): %s; %s", fnum(b[0], 40, "%.3g", r->error_estimate),
+           rq->tol, r->converged ? "converged" : "NOT converged", r->valid ? "valid" : "NOT valid");
+    if (r->nodes) printf("; %zu %s, %ld Newton iterations", r->nodes,
+                         r->method == HAFF_RELAX ? "cells" : "nodes", r->newton_iters);
     if (r->continuation) printf(" (%d continuation steps)", r->continuation);
     if (r->relaxed) printf(" (started from a time relaxation)");
     printf("; solve %.3g ms\n", 1e3 * r->solve_seconds);
+    if (r->method == HAFF_RELAX || r->method == HAFF_PAPER)
+        printf("  discretisation: %s\n", discretisation(r));
     for (int i = 0; i < r->nwarn; i++) printf("  warning: %s\n", r->warnings[i]);
     for (size_t i = 0; i < gv_scene_size(sc); i++)
-        if (gv_scene_is_unused(sc, i))
+        if (user_unused(sc, i))
             printf("  note: key %s is set but not used by this closure\n",
                    gv_scene_key(sc, i)->name);
     if (kin)
         printf("%14s %14s %14s %14s %14s %14s\n", "y", "T", "sqrtT", "phi", "p", "q");
     else
         printf("%14s %14s %14s %14s %14s\n", "y", "T", "sqrtT", "s", "rho");
+    int undefined = 0;
     for (size_t i = 0; i < r->n; i++) {
-        if (kin)
-            printf("%14.8g %14.8g %14.8g %14.8g %14.8g %14.8g\n", r->y[i], r->T[i], sqrt(r->T[i]),
-                   r->phi[i], r->p[i], r->q[i]);
-        else
-            printf("%14.8g %14.8g %14.8g %14.8g %14.8g\n", r->y[i], r->T[i], sqrt(r->T[i]),
-                   r->s[i], r->rho[i]);
+        double v[6] = {r->y[i], r->T[i], sqrt(r->T[i]), kin ? r->phi[i] : r->s[i],
+                       kin ? r->p[i] : r->rho[i], r->q[i]};
+        for (int k = 0; k < (kin ? 6 : 5); k++) {
+            printf("%s%14s", k ? " " : "", fnum(b[k], 40, "%.8g", v[k]));
+            undefined |= !isfinite(v[k]);
+        }
+        printf("\n");
     }
+    if (undefined)
+        printf("(-: not defined there: s diverges at the free surface; relax has no s or p)\n");
 }
 
 /* `haff solve`: parse, solve, write; returns the exit status (0, 1, 2 or 3). */
@@ -500,28 +600,25 @@ static int cmd_solve(int argc, char **argv)
         solve_help();
         goto out;
     }
-    char reason[400] = "";
+    char reason[600] = "";
     if ((rc = haff_solve(&rq, &res))) goto out;
     if (auto_closure) {
-        if (res.valid) {
-            snprintf(reason, sizeof reason,
-                     "qi is valid: s(0)/d = %.3g <= threshold %.3g and the QI assumption holds "
-                     "over the lower half of the pile",
-                     res.s0_over_d, rq.threshold);
+        int qi = rq.closure->needs == HAFF_NEEDS_HAFF;
+        if (!qi || rq.method == HAFF_EXACT || rq.method == HAFF_PAPER || res.valid) {
+            snprintf(reason, sizeof reason, "%s%s", haff_auto_reason(&rq),
+                     qi && res.valid ? ", and its validity check passes (s/d below threshold "
+                                       "at the plate and over the lower half of the pile)"
+                                     : "");
         } else {
-            snprintf(reason, sizeof reason, "qi is not valid (%s)",
+            snprintf(reason, sizeof reason, "kinetic: qi (calibrated) is not valid (%s)",
                      res.nwarn ? res.warnings[0] : "its validity check fails");
             haff_result_free(&res);
             memset(&res, 0, sizeof res);
-            const char *m = gv_scene_str(sc, "method");
             if ((rc = gv_scene_set(sc, "closure", "kinetic", "--closure auto"))) goto out;
-            if ((!strcmp(m, "exact") || !strcmp(m, "paper")) &&
-                (rc = gv_scene_set(sc, "method", "bvp", "--closure auto")))
-                goto out;
             if ((rc = haff_request_from_scene(sc, &rq))) goto out;
             if ((rc = haff_solve(&rq, &res))) goto out;
         }
-        if (!o.json) printf("closure auto: %s: %s\n", rq.closure->name, reason);
+        if (!o.json) printf("closure auto: %s\n", reason);
     }
     gv_provenance pv = {"haff solve", argc, argv, sc, GV_USE_HAFF};
     if (o.json || o.summary_path) {
@@ -582,7 +679,8 @@ static int cmd_sweep(int argc, char **argv)
     } else {
         printf("# haff sweep: closure %s, %ld points, x from %g to %g (%s spacing)\n",
                rq.closure->name, o.n, o.x_from, o.x_to, o.log_spacing ? "log" : "lin");
-        printf("%14s %16s %14s %14s %10s %8s\n", "x", "T0", "rho0", "y_exp", "converged", "ms");
+        printf("%14s %16s %14s %14s %10s %8s\n", "x", "T_wall", "rho_wall", "y_exp", "converged",
+               "ms");
     }
     for (long k = 0; k < o.n; k++) {
         double f = o.n > 1 ? (double)k / (double)(o.n - 1) : 0;
@@ -600,11 +698,11 @@ static int cmd_sweep(int argc, char **argv)
                 goto out;
             }
             cJSON_AddNumberToObject(pt, "x", x);
-            cJSON_AddNumberToObject(pt, "T0", res.T0);
-            cJSON_AddNumberToObject(pt, "rho0", res.rho0);
-            cJSON_AddNumberToObject(pt, "y_exp", res.y_exp);
+            haff_json_num_or_null(pt, "T_wall", res.T0);
+            haff_json_num_or_null(pt, "rho_wall", res.rho0);
+            haff_json_num_or_null(pt, "y_exp", res.y_exp);
             cJSON_AddBoolToObject(pt, "converged", res.converged);
-            cJSON_AddNumberToObject(pt, "error_estimate", res.error_estimate);
+            haff_json_num_or_null(pt, "error_estimate", res.error_estimate);
             cJSON_AddNumberToObject(pt, "nodes", (double)res.nodes);
             cJSON_AddNumberToObject(pt, "newton_iters", (double)res.newton_iters);
             cJSON_AddItemToArray(points, pt);

@@ -673,6 +673,7 @@ int haff_solver_solve(haff_solver *s, double x, haff_result *res)
 {
     memset(res, 0, sizeof *res);
     res->method = s->rq.method;
+    res->uncalibrated = s->rq.uncalibrated;
     int rc;
     if (s->rq.method == HAFF_RELAX && x > 0) {
         rc = solve_relax(s, x, res);
@@ -706,16 +707,34 @@ int haff_solve(const haff_request *rq, haff_result *res)
     return rc;
 }
 
+/* Haff's constants of the scene are not all at their defaults of 1 (read by index, so that a
+ * kinetic bed still reports them as unused). */
+static int haff_scene_calibrated(const gv_scene *sc)
+{
+    const char *k[4] = {"t", "r", "gamma", "a"};
+    for (int i = 0; i < 4; i++) {
+        const char *v = gv_scene_value(sc, (size_t)gv_scene_find(sc, k[i]));
+        if (v && strtod(v, NULL) != 1) return 1;
+    }
+    return 0;
+}
+
 /* See haff_solve.h. */
 int haff_request_from_scene(const gv_scene *sc, haff_request *rq)
 {
     memset(rq, 0, sizeof *rq);
     const char *cname = gv_scene_str(sc, "closure");
+    const char *mname = gv_scene_str(sc, "method");
+    if (!strcmp(cname, "auto")) {
+        int qi_method = !strcmp(mname, "exact") || !strcmp(mname, "paper");
+        rq->auto_closure = 1;
+        cname = qi_method || haff_scene_calibrated(sc) ? "qi" : "kinetic";
+    }
     rq->closure = haff_closure_find(cname);
     if (!rq->closure) return GV_FAIL(GV_EINVAL, "closure = '%s': unknown closure", cname);
     int rc = haff_model_from_scene(sc, rq->closure->needs, &rq->model);
     if (rc) return rc;
-    const char *m = gv_scene_str(sc, "method");
+    const char *m = mname;
     rq->method = !strcmp(m, "exact")   ? HAFF_EXACT
                  : !strcmp(m, "paper") ? HAFF_PAPER
                  : !strcmp(m, "relax") ? HAFF_RELAX
@@ -730,7 +749,30 @@ int haff_request_from_scene(const gv_scene *sc, haff_request *rq)
     rq->out_points = gv_scene_has(sc, "out_points") ? (size_t)gv_scene_int(sc, "out_points") : 0;
     rq->tol = gv_scene_real(sc, "tol");
     rq->stages = (int)gv_scene_int(sc, "stages");
-    if (rq->closure->needs == HAFF_NEEDS_HAFF) rq->threshold = gv_scene_real(sc, "threshold");
+    if (rq->closure->needs == HAFF_NEEDS_HAFF) {
+        rq->threshold = gv_scene_real(sc, "threshold");
+        const haff_model *md = &rq->model;
+        rq->uncalibrated = md->t == 1 && md->r == 1 && md->gamma == 1 && md->a == 1;
+    }
     return GV_OK;
+}
+
+/* See haff_solve.h. */
+const char *haff_auto_reason(const haff_request *rq)
+{
+    if (rq->closure->needs == HAFF_NEEDS_GRAINS)
+        return "kinetic: its temperature is in physical units with nothing fitted (qi and haff "
+               "need Haff's constants t, r, gamma, a calibrated: they are at their defaults "
+               "of 1)";
+    if (rq->uncalibrated)
+        return "qi: the method asked for is qi's own (its constants are uncalibrated)";
+    return "qi: Haff's constants are calibrated";
+}
+
+/* See haff_solve.h. */
+const char *haff_constants_label(const haff_request *rq)
+{
+    if (rq->closure->needs == HAFF_NEEDS_GRAINS) return "none";
+    return rq->uncalibrated ? "uncalibrated" : "calibrated";
 }
 

@@ -25,6 +25,9 @@ typedef struct haff_request {
     double tol;        /* relative accuracy in T asked for */
     int stages;        /* Gauss points per interval of the BVP */
     double threshold;  /* s/d above which QI is considered broken */
+    int auto_closure;  /* closure = auto: chosen by haff_request_from_scene (haff_auto_reason) */
+    int uncalibrated;  /* qi, haff: Haff's constants t = r = gamma = a = 1, the defaults: T is
+                          then not in physical units */
 } haff_request;
 
 typedef struct haff_result {
@@ -42,6 +45,7 @@ typedef struct haff_result {
     double error_estimate; /* estimated max relative error of T on the profile */
     int converged;         /* error_estimate <= tol */
     int valid;             /* the closure's own validity test */
+    int uncalibrated;      /* qi, haff at Haff's default constants (haff_request.uncalibrated) */
     size_t nodes;          /* BVP mesh nodes (0 for closed forms) */
     long newton_iters;     /* summed over the solves of the error estimate */
     int continuation;      /* continuation steps a cold start needed (0: direct) */
@@ -59,6 +63,17 @@ typedef struct haff_result {
  * tolerance (what `haff solve` runs). GV_OK or GV_EINVAL naming the key. */
 struct gv_scene;
 int haff_request_from_scene(const struct gv_scene *sc, haff_request *rq);
+
+/* closure = auto: the kinetic closure (physical units, nothing fitted), or qi when Haff's
+ * constants are calibrated (not all 1) or a method only qi has (exact, paper) is asked for;
+ * `haff solve` then falls back to kinetic when qi's validity check fails. The reason for the
+ * choice haff_request_from_scene made, in words. */
+const char *haff_auto_reason(const haff_request *rq);
+
+/* How the closure's constants stand, for every output: "uncalibrated" (qi, haff at Haff's
+ * defaults of 1: T not in physical units), "calibrated" (qi, haff with constants set), or
+ * "none" (kinetic: every coefficient follows from the contact parameters). */
+const char *haff_constants_label(const haff_request *rq);
 
 /* Solve. `res` is filled (arrays malloc'd: release with haff_result_free). Returns GV_OK,
  * GV_EINVAL for bad parameters, GV_ECONV only when no solution at all was obtained (a solution

@@ -33,9 +33,9 @@ endforeach()
 # an input is the arguments, one per line or NUL-separated.
 set(FUZZ_HAFF_SCENE_C ${CMAKE_CURRENT_BINARY_DIR}/haff_default_scene.c)
 add_custom_command(OUTPUT ${FUZZ_HAFF_SCENE_C}
-  COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_SOURCE_DIR}/data/haff/qi_default.scene
+  COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_SOURCE_DIR}/data/haff/default.scene
           -DOUT=${FUZZ_HAFF_SCENE_C} -DNAME=haff_default_scene -P ${CMAKE_SOURCE_DIR}/common/embed.cmake
-  DEPENDS ${CMAKE_SOURCE_DIR}/data/haff/qi_default.scene ${CMAKE_SOURCE_DIR}/common/embed.cmake)
+  DEPENDS ${CMAKE_SOURCE_DIR}/data/haff/default.scene ${CMAKE_SOURCE_DIR}/common/embed.cmake)
 add_executable(fuzz_argv_md fuzz_argv_md.c fuzz_argv_util.c)
 target_link_libraries(fuzz_argv_md PRIVATE gv_md)
 add_executable(fuzz_argv_haff fuzz_argv_haff.c fuzz_argv_haff_bench.c fuzz_argv_haff_compare.c

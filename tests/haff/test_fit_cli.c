@@ -124,10 +124,10 @@ int main(int argc, char **argv)
     for (int i = 0; i < cJSON_GetArraySize(runs); i++) {
         const cJSON *r = cJSON_GetArrayItem(runs, i);
         all_ok = all_ok && cJSON_IsTrue(cJSON_GetObjectItem(r, "fitted")) &&
-                 num(r, "phi0") > 0 && num(r, "T0") > 0 && num(r, "y_exp") > 0;
+                 num(r, "phi_cell0") > 0 && num(r, "T_cell0") > 0 && num(r, "y_exp") > 0;
         const cJSON *nm = cJSON_GetObjectItem(r, "name");
         if (cJSON_IsString(nm) && !strcmp(nm->valuestring, "n50_f50_x2"))
-            ye2 = num(r, "y_exp"), p2 = num(r, "phi0"), T2 = num(r, "T0");
+            ye2 = num(r, "y_exp"), p2 = num(r, "phi_cell0"), T2 = num(r, "T_cell0");
     }
     GV_CHECK(all_ok, "every run against the fitted theory");
     GV_CHECK(cJSON_IsNumber(cJSON_GetObjectItem(j, "x_leaves_md")) ||
@@ -167,8 +167,8 @@ int main(int argc, char **argv)
                               "haff")
                         : NULL;
     GV_CHECK(st == 0 && hc, "haff compare with the fitted constants");
-    gv_check_close(num(hc, "rho0"), p2, 1e-6, 0, "compare's rho0 = the fit's phi0");
-    gv_check_close(num(hc, "T0"), T2, 1e-6, 0, "compare's T0 = the fit's T0");
+    gv_check_close(num(hc, "phi_cell0"), p2, 1e-6, 0, "compare's phi_cell0 = the fit's");
+    gv_check_close(num(hc, "T_cell0"), T2, 1e-6, 0, "compare's T_cell0 = the fit's");
     gv_check_close(num(hc, "y_exp"), ye2, 1e-12, 0, "compare's y_exp = the fit's");
     cJSON_Delete(j);
 

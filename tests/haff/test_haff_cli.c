@@ -53,6 +53,13 @@ static double num(const cJSON *j, const char *k)
     return cJSON_IsNumber(v) ? v->valuedouble : NAN;
 }
 
+/* j[k] as a string, or "" */
+static const char *str(const cJSON *j, const char *k)
+{
+    const cJSON *v = cJSON_GetObjectItem(j, k);
+    return cJSON_IsString(v) ? v->valuestring : "";
+}
+
 /* Mean of phi and mass-weighted mean of T over [lo, hi) on a profile (trapezoids, with the
  * profile linearly interpolated at lo and hi): this test's own average, to check haff
  * compare's. */
@@ -110,9 +117,9 @@ static void test_compare(void)
     free(stext);
     if (r0 && sum) {
         cJSON *md = cJSON_GetObjectItem(r0, "md"), *bot = cJSON_GetObjectItem(sum, "bottom");
-        GV_CHECK(num(cJSON_GetObjectItem(md, "rho0"), "mean") ==
+        GV_CHECK(num(cJSON_GetObjectItem(md, "phi_cell0"), "mean") ==
                          num(cJSON_GetObjectItem(bot, "rho"), "mean") &&
-                     num(cJSON_GetObjectItem(md, "T0"), "sem") ==
+                     num(cJSON_GetObjectItem(md, "T_cell0"), "sem") ==
                          num(cJSON_GetObjectItem(bot, "T"), "sem") &&
                      num(cJSON_GetObjectItem(md, "y_exp"), "mean") ==
                          num(cJSON_GetObjectItem(sum, "y_exp"), "mean"),
@@ -129,8 +136,8 @@ static void test_compare(void)
         if (sol && kin) {
             double pm, tm;
             cell_average(cJSON_GetObjectItem(sol, "profile"), 0, 0.2, &pm, &tm);
-            gv_check_close(num(kin, "rho0"), pm, 1e-9, 0, "kinetic rho0 = mean phi over [0, 0.2)");
-            gv_check_close(num(kin, "T0"), tm, 1e-9, 0, "kinetic T0 = mass-weighted T there");
+            gv_check_close(num(kin, "phi_cell0"), pm, 1e-9, 0, "kinetic phi_cell0 = mean phi over [0, 0.2)");
+            gv_check_close(num(kin, "T_cell0"), tm, 1e-9, 0, "kinetic T_cell0 = mass-weighted T there");
             GV_CHECK(num(kin, "y_exp") == num(sol, "y_exp"), "kinetic y_exp as haff solve's");
             GV_CHECK(num(kin, "profile_distance") > 0 && num(kin, "profile_distance") < 1 &&
                          num(kin, "bulk_cells") >= 5,
@@ -147,11 +154,11 @@ static void test_compare(void)
     GV_CHECK(st == 0 && rp && bp, "haff compare --frame plate --temperature internal");
     if (rp && bp) {
         cJSON *md = cJSON_GetObjectItem(rp, "md");
-        GV_CHECK(num(cJSON_GetObjectItem(md, "rho0"), "mean") ==
+        GV_CHECK(num(cJSON_GetObjectItem(md, "phi_cell0"), "mean") ==
                          num(cJSON_GetObjectItem(bp, "rho"), "mean") &&
-                     num(cJSON_GetObjectItem(md, "T0"), "mean") ==
+                     num(cJSON_GetObjectItem(md, "T_cell0"), "mean") ==
                          num(cJSON_GetObjectItem(bp, "T_internal"), "mean") &&
-                     num(cJSON_GetObjectItem(md, "T0"), "sem") ==
+                     num(cJSON_GetObjectItem(md, "T_cell0"), "sem") ==
                          num(cJSON_GetObjectItem(bp, "T_internal"), "sem"),
                  "plate frame: md's bottom rho and internal T as stored (bottom_plate)");
         cJSON *fr = cJSON_GetObjectItem(jp, "frame"), *te = cJSON_GetObjectItem(jp, "temperature");
@@ -225,6 +232,87 @@ static void test_compare(void)
     gv_test_run(sh, NULL, NULL);
 }
 
+/* The defaults a new user meets: closure auto answers a physical bed in physical units
+ * (kinetic, or qi only with calibrated constants, falling back to kinetic where qi's validity
+ * check fails); qi and haff at Haff's constants of 1 say so; the embedded scene is md's
+ * default bed, from which every closure derives its H; unused-key notes name only keys the
+ * user set; several --scene files layer. */
+static void test_auto(void)
+{
+    int st;
+    char args[9000], cal[4200], sa[4300], sb[4300];
+    snprintf(cal, sizeof cal, "%s/data/haff/calibration_qi.scene", src);
+    cJSON *d = run_json("solve --x 2 --json", &st);
+    cJSON *a = run_json("solve --closure auto --x 2 --json", &st);
+    cJSON *k = run_json("solve --closure kinetic --x 2 --json", &st);
+    cJSON *c = a ? cJSON_GetObjectItem(a, "closure_choice") : NULL;
+    GV_CHECK(d && a && k && c && !strcmp(str(d, "closure"), "kinetic") &&
+                 !strcmp(str(c, "chosen"), "kinetic") && num(a, "T_wall") == num(k, "T_wall") &&
+                 num(d, "T_wall") == num(k, "T_wall") && strstr(str(c, "reason"), "defaults of 1") &&
+                 !strcmp(str(k, "constants"), "none"),
+             "no --closure and --closure auto: kinetic (qi uncalibrated), its solution, the reason");
+    cJSON *der = k ? cJSON_GetObjectItem(k, "derived") : NULL;
+    GV_CHECK(der && num(der, "d") == 0.2 &&
+                 fabs(num(k, "s_wall_over_d") - num(k, "s_wall") / 0.2) < 1e-12 * num(k, "s_wall_over_d"),
+             "kinetic s_wall_over_d divides by d = 2 radius_mean (not sigma)");
+    cJSON_Delete(d), cJSON_Delete(a), cJSON_Delete(k);
+    snprintf(args, sizeof args, "solve --scene %s --x 1 --json", cal);
+    a = run_json(args, &st);
+    snprintf(args, sizeof args, "solve --scene %s --closure qi --x 1 --json", cal);
+    cJSON *q = run_json(args, &st);
+    c = a ? cJSON_GetObjectItem(a, "closure_choice") : NULL;
+    GV_CHECK(a && q && c && !strcmp(str(c, "chosen"), "qi") &&
+                 !strcmp(str(a, "constants"), "calibrated") && num(a, "T_wall") == num(q, "T_wall") &&
+                 num(a, "T_wall") > 10,
+             "calibrated qi at x = 1 (valid): auto takes qi, in md's units (T_wall > 10)");
+    cJSON_Delete(a), cJSON_Delete(q);
+    snprintf(args, sizeof args, "solve --scene %s --x 10 --json", cal);
+    a = run_json(args, &st);
+    k = run_json("solve --closure kinetic --x 10 --json", &st);
+    c = a ? cJSON_GetObjectItem(a, "closure_choice") : NULL;
+    GV_CHECK(a && k && c && !strcmp(str(c, "chosen"), "kinetic") &&
+                 num(a, "T_wall") == num(k, "T_wall") && strstr(str(c, "reason"), "not valid"),
+             "calibrated qi at x = 10 (s(0)/d > 0.1): kinetic, its solution, the reason");
+    cJSON_Delete(a), cJSON_Delete(k);
+    a = run_json("solve --closure auto --x 2 --method exact --json", &st);
+    GV_CHECK(st == 0 && a && !strcmp(str(a, "closure"), "qi") &&
+                 !strcmp(str(a, "constants"), "uncalibrated"),
+             "auto with qi's own method: qi, marked uncalibrated");
+    cJSON_Delete(a);
+    char *o = NULL;
+    GV_CHECK(run("solve --closure qi --x 2") == 0 && (o = gv_test_slurp(out_path)) &&
+                 strstr(o, "UNCALIBRATED") && !strstr(o, "nan") && !strstr(o, "inf"),
+             "qi at Haff's constants says so in its summary; no nan or inf printed");
+    free(o);
+    /* one physical bed for every closure: --set N=80 --set W=2 gives each its H */
+    q = run_json("solve --closure qi --set N=80 --set W=2 --x 2 --json", &st);
+    k = run_json("solve --closure kinetic --set N=80 --set W=2 --x 2 --json", &st);
+    GV_CHECK(q && k && fabs(num(q, "H") - num(k, "H")) < 1e-12 && fabs(num(q, "H") - 1.5609) < 1e-3,
+             "N = 80, W = 2: qi and kinetic solve the same H (N pi <r^2> / (W phi_rest) = 1.561)");
+    cJSON_Delete(q), cJSON_Delete(k);
+    GV_CHECK(run("solve --closure kinetic --set N=80 --x 2") == 0 &&
+                 (o = gv_test_slurp(out_path)) && !strstr(o, "note: key"),
+             "no unused-key note for keys the user did not set");
+    free(o);
+    GV_CHECK(run("solve --closure kinetic --x 2 --H 1.8") == 0 && (o = gv_test_slurp(out_path)) &&
+                 strstr(o, "note: key H is set but not used"),
+             "a key the user set and the closure ignores is noted");
+    free(o);
+    /* --scene twice: the later wins key by key, the earlier's other keys stay */
+    snprintf(sa, sizeof sa, "%s/layer_a.scene", dir);
+    snprintf(sb, sizeof sb, "%s/layer_b.scene", dir);
+    FILE *f = fopen(sa, "w");
+    if (f) fputs("x = 1\nN = 80\n", f), fclose(f);
+    f = fopen(sb, "w");
+    if (f) fputs("x = 3\n", f), fclose(f);
+    snprintf(args, sizeof args, "solve --closure kinetic --scene %s --scene %s --json", sa, sb);
+    a = run_json(args, &st);
+    k = run_json("solve --closure kinetic --x 3 --set N=80 --json", &st);
+    GV_CHECK(a && k && num(a, "x") == 3 && num(a, "H") == num(k, "H"),
+             "--scene A --scene B layers: B's x, A's N");
+    cJSON_Delete(a), cJSON_Delete(k);
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 4) {
@@ -241,7 +329,8 @@ int main(int argc, char **argv)
     /* the default run works and prints the summary */
     GV_CHECK(run("solve") == 0, "haff solve on the embedded scene exits 0");
     char *o = gv_test_slurp(out_path);
-    GV_CHECK(o && strstr(o, "converged") && strstr(o, "T(0)"), "summary printed");
+    GV_CHECK(o && strstr(o, "converged") && strstr(o, "T_wall") && strstr(o, "closure kinetic"),
+             "the default: md's default bed answered by the kinetic closure, summary printed");
     free(o);
     GV_CHECK(run("--help") == 0 && run("solve --help") == 0, "--help exits 0");
     o = gv_test_slurp(out_path);
@@ -256,9 +345,10 @@ int main(int argc, char **argv)
 
     /* JSON: the fields the issue lists, and consistent values */
     int st;
-    cJSON *j = run_json("solve --x 2 --H 1.8 --json", &st);
+    cJSON *j = run_json("solve --closure qi --x 2 --H 1.8 --json", &st);
     GV_CHECK(st == 0 && j, "--json prints one JSON object");
-    const char *fields[] = {"T0",        "s0",        "rho0",     "y_exp",
+    const char *fields[] = {"T_wall",    "s_wall",    "rho_wall", "y_exp", "phi_wall",
+                            "s_wall_over_d", "constants", "wall_plane", "discretisation",
                             "y0",        "l",         "profile",  "error_estimate",
                             "converged", "valid",     "warnings", "solve_seconds",
                             "method",    "provenance"};
@@ -274,13 +364,14 @@ int main(int argc, char **argv)
             GV_CHECK(cJSON_GetArraySize(cJSON_GetObjectItem(prof, cols[i])) > 2, cols[i]);
         cJSON *pv = cJSON_GetObjectItem(j, "provenance");
         GV_CHECK(cJSON_GetObjectItem(pv, "git") && cJSON_GetObjectItem(pv, "sundials") &&
-                     cJSON_GetObjectItem(cJSON_GetObjectItem(pv, "parameters"), "e_wall"),
+                     cJSON_GetObjectItem(cJSON_GetObjectItem(pv, "parameters"), "kn") &&
+                     cJSON_GetObjectItem(cJSON_GetObjectItem(pv, "parameters"), "N"),
                  "provenance has versions and parameters");
     }
     /* exact and bvp agree through the CLI; x = A f */
-    cJSON *je = run_json("solve --A 0.04 --f 50 --H 1.8 --method exact --json", &st);
+    cJSON *je = run_json("solve --closure qi --A 0.04 --f 50 --H 1.8 --method exact --json", &st);
     GV_CHECK(st == 0 && je, "exact method");
-    if (j && je) gv_check_close(num(je, "T0"), num(j, "T0"), 1e-10, 0, "exact T0 = bvp T0");
+    if (j && je) gv_check_close(num(je, "T_wall"), num(j, "T_wall"), 1e-10, 0, "exact T_wall = bvp T_wall");
     cJSON_Delete(j);
     cJSON_Delete(je);
 
@@ -289,10 +380,10 @@ int main(int argc, char **argv)
     snprintf(sum_path, sizeof sum_path, "%s/summary.json", dir);
     remove(file_path);
     remove(sum_path);
-    snprintf(args, sizeof args, "solve --x 1.5 -o %s --summary %s", file_path, sum_path);
+    snprintf(args, sizeof args, "solve --closure qi --x 1.5 -o %s --summary %s", file_path, sum_path);
     GV_CHECK(run(args) == 0, "writes -o and --summary");
     char *csv = gv_test_slurp(file_path), *sj = gv_test_slurp(sum_path);
-    GV_CHECK(csv && strstr(csv, "# version:") && strstr(csv, "# param e_wall = ") &&
+    GV_CHECK(csv && strstr(csv, "# version:") && strstr(csv, "# param kn = ") &&
                  strstr(csv, "y,T,sqrtT,s,rho,lnT"),
              "CSV has provenance and columns");
     cJSON *js = sj ? cJSON_Parse(sj) : NULL;
@@ -432,10 +523,10 @@ int main(int argc, char **argv)
         int ok = 1;
         for (int i = 0; i < cJSON_GetArraySize(pts); i++) {
             cJSON *p = cJSON_GetArrayItem(pts, i);
-            ok &= cJSON_IsTrue(cJSON_GetObjectItem(p, "converged")) && num(p, "T0") > 0 &&
-                  cJSON_GetObjectItem(p, "rho0") && cJSON_GetObjectItem(p, "y_exp");
+            ok &= cJSON_IsTrue(cJSON_GetObjectItem(p, "converged")) && num(p, "T_wall") > 0 &&
+                  cJSON_GetObjectItem(p, "rho_wall") && cJSON_GetObjectItem(p, "y_exp");
         }
-        GV_CHECK(ok, "every sweep point converged with T0, rho0, y_exp");
+        GV_CHECK(ok, "every sweep point converged with T_wall, rho_wall, y_exp");
         GV_CHECK(cJSON_GetObjectItem(j, "provenance") != NULL, "sweep provenance");
     }
     cJSON_Delete(j);
@@ -443,7 +534,7 @@ int main(int argc, char **argv)
     GV_CHECK(run("sweep --x-from 0 --x-to 2") == 2 && gv_test_file_has(err_path, "log"), "log sweep from 0 rejected");
     /* --method relax runs IDA; exact and paper exist only for qi */
     j = run_json("solve --closure kinetic --x 2 --method relax --points 60 --tol 0.5 --json", &st);
-    GV_CHECK(st == 0 && j && num(j, "T0") > 0, "--method relax");
+    GV_CHECK(st == 0 && j && num(j, "T_wall") > 0, "--method relax");
     cJSON_Delete(j);
     expect_bad("--closure kinetic --method exact --x 2", "closed form");
     expect_bad("--closure qi --method relax", "relax");
@@ -456,30 +547,7 @@ int main(int argc, char **argv)
     GV_CHECK(o && strstr(o, "radius_mean") && strstr(o, "phi_rest") && !strstr(o, "relax_steps"),
              "haff keys lists haff's keys from the shared table, not md-only ones");
     free(o);
-    /* --closure auto: qi where its validity check passes (the same solution as --closure
-     * qi), else kinetic (the same as --closure kinetic), with the choice and its reason */
-    cJSON *a1 = run_json("solve --closure auto --x 2 --json", &st);
-    cJSON *q1 = run_json("solve --closure qi --x 2 --json", &st);
-    cJSON *a2 = run_json("solve --closure auto --x 20 --method exact --json", &st);
-    GV_CHECK(st == 0, "auto with --method exact falls back to the kinetic BVP");
-    cJSON *k2 = run_json("solve --closure kinetic --x 20 --json", &st);
-    cJSON *c1 = a1 ? cJSON_GetObjectItem(a1, "closure_choice") : NULL;
-    cJSON *c2 = a2 ? cJSON_GetObjectItem(a2, "closure_choice") : NULL;
-    GV_CHECK(c1 && !strcmp(cJSON_GetObjectItem(c1, "chosen")->valuestring, "qi") && q1 &&
-                 num(a1, "T0") == num(q1, "T0") && num(a1, "y_exp") == num(q1, "y_exp"),
-             "auto at x = 2 (s(0)/d = 0.005): qi, its solution");
-    GV_CHECK(c2 && !strcmp(cJSON_GetObjectItem(c2, "chosen")->valuestring, "kinetic") && k2 &&
-                 num(a2, "T0") == num(k2, "T0") &&
-                 strstr(cJSON_GetObjectItem(c2, "reason")->valuestring, "s(0)/d"),
-             "auto at x = 20 (qi: s(0)/d = 0.45 > 0.1): kinetic, its solution, the reason");
-    cJSON_Delete(a1);
-    cJSON_Delete(q1);
-    cJSON_Delete(a2);
-    cJSON_Delete(k2);
-    GV_CHECK(run("solve --closure auto --x 20") == 0 && (o = gv_test_slurp(out_path)) &&
-                 strstr(o, "closure auto: kinetic"),
-             "auto prints its choice");
-    free(o);
+    test_auto();
     test_compare();
     /* haff fit: QI constants from the stored N = 50 runs, saved as a scene fragment that
      * haff solve reads */
@@ -494,9 +562,12 @@ int main(int argc, char **argv)
                      isfinite(num(jf, "chi2_dof")) && num(jf, "fitted_runs") >= 10,
                  "haff fit --json: constants, chi^2/dof, the runs fitted");
         cJSON_Delete(jf);
-        snprintf(fa, sizeof fa, "solve --scene %s --x 2 --json", sv);
+        snprintf(fa, sizeof fa, "solve --scene %s --x 1 --json", sv);
         jf = run_json(fa, &st);
-        GV_CHECK(st == 0 && jf && num(jf, "T0") > 0, "the saved constants are a scene for haff solve");
+        GV_CHECK(st == 0 && jf && num(jf, "T_wall") > 0 &&
+                     !strcmp(cJSON_GetObjectItem(jf, "constants")->valuestring, "calibrated") &&
+                     !strcmp(cJSON_GetObjectItem(jf, "closure")->valuestring, "qi"),
+                 "the saved constants are a scene for haff solve: auto takes qi, calibrated");
         cJSON_Delete(jf);
         snprintf(fa, sizeof fa, "fit --closure kinetic --md %s/data/md/runs/figs1-4", src);
         compare_bad(fa, "kinetic");
