@@ -1,5 +1,6 @@
 # gnuplot script: md's fields against the kinetic closure on the same scene (the quick start's
-# comparison figure).
+# comparison figure). Superseded by `haff compare --md RUN --plot FILE.png` (every closure,
+# Kn = 1 and the calibration marked, axes fitted to md): kept only while .ci/quickstart runs it.
 # usage: gnuplot -e "md='RUN/fields.csv'; th='kinetic_profile.csv'; png='compare.png'" haff/plot_compare.gp
 #   md: md run's fields.csv (columns k,y_lo,y,rho,rho_sem,...,T,T_sem,...); th: the profile of
 #   `haff solve --closure kinetic --scene RUN/scene -o FILE` (columns y,T,...,phi,...)
