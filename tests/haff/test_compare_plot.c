@@ -4,7 +4,7 @@
  * would break a gnuplot string, a scene text for each closure, the uncalibrated test, and no
  * temporary directory or file left behind on success or failure.
  *
- * Usage: test_compare_plot SOURCE_DIR SCRATCH_DIR
+ * Usage: test_compare_plot SOURCE_DIR SCRATCH_DIR (exit status 77, a skip, without gnuplot)
  */
 #define _POSIX_C_SOURCE 200809L
 #include "gv_test.h"
@@ -169,6 +169,12 @@ int main(int argc, char **argv)
     snprintf(tmp, sizeof tmp, "%s/tmpdir", scratch);
     mkdir(tmp, 0700);
     setenv("TMPDIR", tmp, 1);
+    char probe[4400];
+    snprintf(probe, sizeof probe, "%s/probe.png", scratch);
+    if (haff_compare_plot_check(probe) != GV_OK && strstr(gv_errmsg(), "needs gnuplot")) {
+        printf("test_compare_plot: skipped: %s\n", gv_errmsg());
+        return 77; /* ctest: SKIP_RETURN_CODE */
+    }
     const char *path = getenv("PATH");
     char *saved_path = strdup(path ? path : "/usr/bin:/bin");
     check_refusals(saved_path);
