@@ -64,3 +64,8 @@ add_custom_target(reproduce-quick
   COMMAND sh ${CMAKE_SOURCE_DIR}/data/paper/reproduce.sh ${CMAKE_BINARY_DIR}/bin
           ${CMAKE_BINARY_DIR}/reproduce quick
   DEPENDS md haff WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} USES_TERMINAL)
+# The calibration haff ships (data/haff/calibrate.sh): Haff's constants fitted to data/md and
+# every closure's measured error against it, regenerated in the source tree.
+add_custom_target(calibration
+  COMMAND sh ${CMAKE_SOURCE_DIR}/data/haff/calibrate.sh ${CMAKE_BINARY_DIR}/bin
+  DEPENDS haff WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} USES_TERMINAL)

@@ -402,6 +402,18 @@ static const char *frag_origin(const compare_opts *o, int c)
     return "the --scene files";
 }
 
+/* The value of scene key k that the run used (its own, else the schema default), or NAN. */
+static double run_key(const gv_mdrun *R, const char *k)
+{
+    for (size_t i = 0; i < R->nparam; i++)
+        if (!strcmp(R->key[i], k)) return strtod(R->value[i], NULL);
+    size_t n;
+    const gv_key *keys = gv_scene_keys(&n);
+    for (size_t i = 0; i < n; i++)
+        if (!strcmp(keys[i].name, k) && keys[i].def) return strtod(keys[i].def, NULL);
+    return NAN;
+}
+
 /* The table as CSV with the provenance header. */
 static int compare_csv(const compare_opts *o, int argc, char **argv, const gv_mdrun *runs,
                        size_t nruns, const haff_theory *th)
@@ -418,7 +430,7 @@ static int compare_csv(const compare_opts *o, int argc, char **argv, const gv_md
             o->frame, o->temperature);
     fprintf(f, "# constants: none (kinetic, nothing fitted), calibrated (qi, haff: haff fit on "
                "data/md), uncalibrated (Haff's constants at 1: T not in physical units)\n");
-    fprintf(f, "run,closure,x,md_phi_cell0,md_phi_cell0_sem,phi_cell0,md_T_cell0,md_T_cell0_sem,"
+    fprintf(f, "run,closure,N,W,f,x,md_phi_cell0,md_phi_cell0_sem,phi_cell0,md_T_cell0,md_T_cell0_sem,"
                "T_cell0,md_y_exp,md_y_exp_sem,y_exp,profile_distance,bulk_cells,valid,converged,"
                "constants,error\n");
     for (size_t r = 0; r < nruns; r++)
@@ -427,6 +439,7 @@ static int compare_csv(const compare_opts *o, int argc, char **argv, const gv_md
             const haff_theory *t = &th[r * (size_t)o->nclos + (size_t)c];
             gv_fputs_escaped(R->dir, f);
             fprintf(f, ",%s", o->closures[c]);
+            for (int k = 0; k < 3; k++) csv_num(f, run_key(R, (const char *[]){"N", "W", "f"}[k]));
             double v[11] = {R->x,        R->rho0.mean,  R->rho0.sem, t->rho0,
                             R->T0.mean,  R->T0.sem,     t->T0,       R->y_exp.mean,
                             R->y_exp.sem, t->y_exp,     t->dist};
@@ -587,10 +600,14 @@ int haff_compare_main(int argc, char **argv)
             haff_compare_solve(&runs[r], o.closures[c], frags[c], frag_origin(&o, c), o.sets,
                                o.nsets, &th[r * (size_t)o.nclos + (size_t)c]);
     if (o.out_path && (rc = compare_csv(&o, argc, argv, runs, nruns, th))) goto out;
-    if (o.plot_path &&
-        (rc = haff_compare_plot(o.plot_path, runs, nruns, o.closures, o.nclos, frags[0],
-                                frag_origin(&o, 0), o.sets, o.nsets)))
-        goto out;
+    if (o.plot_path) {
+        const char *origins[MAX_CLOSURES];
+        for (int c = 0; c < o.nclos; c++) origins[c] = frag_origin(&o, c);
+        if ((rc = haff_compare_plot_layers(o.plot_path, runs, nruns, o.closures, o.nclos,
+                                           (const char *const *)frags, origins, o.sets,
+                                           o.nsets)))
+            goto out;
+    }
     if (o.json)
         rc = compare_json(&o, runs, nruns, th);
     else

@@ -17,6 +17,7 @@
 #include "haff_compare.h"
 #include "haff_paper.h"
 #include "haff_solve.h"
+#include "haff_uncertainty.h"
 
 #include <errno.h>
 #include <math.h>
@@ -49,8 +50,7 @@ static int user_unused(const gv_scene *sc, size_t i)
     const char *o = gv_scene_origin(sc, i);
     return gv_scene_is_unused(sc, i) &&
            !(o && !strncmp(o, HAFF_EMBEDDED_ORIGIN, strlen(HAFF_EMBEDDED_ORIGIN)));
-}
-int haff_bench_main(int argc, char **argv);
+}int haff_bench_main(int argc, char **argv);
 
 /* One-line summary of the commands. */
 static void usage(FILE *out)
@@ -140,7 +140,7 @@ static void sweep_help(void)
 }
 
 typedef struct {
-    int json;
+    int json, uncertainty;
     const char *csv_path, *summary_path;
     /* sweep */
     double x_from, x_to;
@@ -223,6 +223,10 @@ static int parse_args(int argc, char **argv, gv_scene *sc, cli_opts *o, int swee
         if (!strncmp(arg, "--scene=", 8)) continue;
         if (!strcmp(arg, "--json")) {
             o->json = 1;
+            continue;
+        }
+        if (!sweep && !strcmp(arg, "--uncertainty")) {
+            o->uncertainty = 1;
             continue;
         }
         if (sweep) {
@@ -382,8 +386,50 @@ static const char *wall_plane(const haff_request *rq)
                                                : "the plate's mean position";
 }
 
+/* The error band as JSON: variants, their spread, the measured error against md. */
+static cJSON *uncertainty_json(const haff_uncertainty *u)
+{
+    cJSON *o = cJSON_CreateObject(), *vars = o ? cJSON_AddArrayToObject(o, "variants") : NULL;
+    cJSON *sp = o ? cJSON_AddObjectToObject(o, "spread") : NULL;
+    if (!vars || !sp) {
+        cJSON_Delete(o);
+        return NULL;
+    }
+    for (int k = 0; k < u->nvar; k++) {
+        cJSON *v = cJSON_CreateObject();
+        if (!v) break;
+        cJSON_AddStringToObject(v, "variant", u->var[k].name);
+        cJSON_AddBoolToObject(v, "solved", u->var[k].ok);
+        for (int q = 0; u->var[k].ok && q < 3; q++)
+            haff_json_num_or_null(v, haff_band_names[q], u->var[k].value[q]);
+        cJSON_AddItemToArray(vars, v);
+    }
+    for (int q = 0; q < 3; q++) {
+        cJSON *r = cJSON_AddObjectToObject(sp, haff_band_names[q]);
+        if (!r) break;
+        haff_json_num_or_null(r, "rel_lo", u->lo[q]);
+        haff_json_num_or_null(r, "rel_hi", u->hi[q]);
+    }
+    if (!u->has_md) {
+        cJSON_AddNullToObject(o, "md_error");
+        return o;
+    }
+    cJSON *m = cJSON_AddObjectToObject(o, "md_error");
+    if (!m) return o;
+    cJSON_AddStringToObject(m, "run", u->md_run);
+    cJSON_AddStringToObject(m, "source", "data/haff/md_error.csv (theory/md - 1; cell0: md's "
+                                         "bottom cell, the theory averaged over it)");
+    haff_json_num_or_null(m, "x", u->md_x);
+    haff_json_num_or_null(m, "f", u->md_f);
+    haff_json_num_or_null(m, "N", u->md_N);
+    haff_json_num_or_null(m, "W", u->md_W);
+    for (int q = 0; q < 3; q++) haff_json_num_or_null(m, haff_md_err_names[q], u->md_err[q]);
+    return o;
+}
+
 /* The summary as JSON (caller frees with cJSON_Delete). */
-static cJSON *result_json(const haff_request *rq, const haff_result *r, const gv_provenance *pv)
+static cJSON *result_json(const haff_request *rq, const haff_result *r, const gv_provenance *pv,
+                          const haff_uncertainty *u)
 {
     cJSON *o = cJSON_CreateObject();
     if (!o) return NULL;
@@ -403,8 +449,7 @@ static cJSON *result_json(const haff_request *rq, const haff_result *r, const gv
     haff_json_num_or_null(o, "s_wall", r->s0);
     haff_json_num_or_null(o, "s_wall_over_d", r->s0_over_d);
     haff_json_num_or_null(o, "rho_wall", r->rho0);
-    haff_json_num_or_null(o, "phi_wall", isfinite(r->phi[0]) ? r->phi[0]
-                                          : m->phi_rest * r->rho0 / m->rho_rest);
+    haff_json_num_or_null(o, "phi_wall", haff_result_phi_wall(rq, r));
     haff_json_num_or_null(o, "y_exp", r->y_exp);
     haff_json_num_or_null(o, "y_fail", r->y_fail);
     if (rq->closure->needs == HAFF_NEEDS_HAFF) cJSON_AddNumberToObject(o, "threshold", rq->threshold);
@@ -425,6 +470,8 @@ static cJSON *result_json(const haff_request *rq, const haff_result *r, const gv
     if (der) cJSON_AddItemToObject(o, "derived", der);
     cJSON *un = unused_json(pv->scene);
     if (un) cJSON_AddItemToObject(o, "unused_keys", un);
+    cJSON *uj = u ? uncertainty_json(u) : NULL;
+    if (uj) cJSON_AddItemToObject(o, "uncertainty", uj);
     cJSON *prof = cJSON_AddObjectToObject(o, "profile");
     if (!prof || gv_json_add_array(prof, "y", r->y, r->n) ||
         gv_json_add_array(prof, "T", r->T, r->n) || gv_json_add_array(prof, "lnT", r->lnT, r->n) ||
@@ -439,6 +486,33 @@ static cJSON *result_json(const haff_request *rq, const haff_result *r, const gv
     return o;
 }
 
+/* A relative difference as a signed percentage: +18, -3.7, +0.0; "-" when undefined. */
+static const char *pct(char *buf, size_t n, double rel)
+{
+    return fnum(buf, n, fabs(rel) < 0.1 ? "%+.1f" : "%+.0f", 100 * rel);
+}
+
+/* The three lines of the error band: each quantity with the spread over the variants, and for
+ * md's comparable quantities the measured error at the nearest md run. */
+static void band_lines(const haff_uncertainty *u, char band[3][200])
+{
+    static const char *unit[3] = {" cm^2/s^2", "", " cm"};
+    for (int q = 0; q < 3; q++) {
+        char v[40], lo[40], hi[40];
+        int n = snprintf(band[q], 200, "%-8s %s%s (variants %s..%s%%", haff_band_names[q],
+                         fnum(v, 40, "%.4g", u->nominal[q]), unit[q], pct(lo, 40, u->lo[q]),
+                         pct(hi, 40, u->hi[q]));
+        if (q == 2 && u->has_md)
+            snprintf(band[q] + n, (size_t)(200 - n), "; against md at x = %g, f = %g Hz, N = %g, W = %g: %s%%)",
+                     u->md_x, u->md_f, u->md_N, u->md_W, pct(v, 40, u->md_err[2]));
+        else if (q < 2 && u->has_md)
+            snprintf(band[q] + n, (size_t)(200 - n), "; md's bottom cell there: %s %s%%)",
+                     haff_md_err_names[q == 0 ? 1 : 0], pct(v, 40, u->md_err[q == 0 ? 1 : 0]));
+        else
+            snprintf(band[q] + n, (size_t)(200 - n), "; no md run to compare)");
+    }
+}
+
 /* v as %.17g, or nothing when it is not finite (a quantity the closure does not define there,
  * e.g. s at the free surface where it diverges): CSV rows never hold nan or inf. */
 static void csv_field(FILE *f, double v, int first)
@@ -449,7 +523,7 @@ static void csv_field(FILE *f, double v, int first)
 
 /* The profile as CSV with the provenance header, into an open (uncommitted) atomic file. */
 static void write_csv(gv_afile *af, const haff_request *rq, const haff_result *r,
-                      const gv_provenance *pv)
+                      const gv_provenance *pv, const haff_uncertainty *u)
 {
     FILE *f = gv_afile_stream(af);
     gv_provenance_write_csv(f, pv);
@@ -473,6 +547,11 @@ static void write_csv(gv_afile *af, const haff_request *rq, const haff_result *r
                "free surface; relax has no s or p)\n",
             rq->closure->needs == HAFF_NEEDS_GRAINS ? "= phi (area fraction)"
                                                     : "in units of rho_rest");
+    if (u) {
+        char band[3][200];
+        band_lines(u, band);
+        for (int q = 0; q < 3; q++) fprintf(f, "# uncertainty: %s\n", band[q]);
+    }
     fprintf(f, "y,T,sqrtT,s,rho,lnT,phi,p,q\n");
     for (size_t i = 0; i < r->n; i++) {
         double v[9] = {r->y[i], r->T[i],   sqrt(r->T[i]), r->s[i], r->rho[i],
@@ -485,7 +564,8 @@ static void write_csv(gv_afile *af, const haff_request *rq, const haff_result *r
 /* The output set (-o CSV and --summary JSON) all or nothing: both are written in full to
  * temporary files first and renamed only when both are complete. */
 static int write_outputs(const cli_opts *o, const haff_request *rq, const haff_result *r,
-                         const gv_provenance *pv, const char *json_text)
+                         const gv_provenance *pv, const char *json_text,
+                         const haff_uncertainty *u)
 {
     gv_afile *csv = NULL, *sum = NULL;
     if (o->csv_path && !(csv = gv_afile_open(o->csv_path))) return GV_EIO;
@@ -493,7 +573,7 @@ static int write_outputs(const cli_opts *o, const haff_request *rq, const haff_r
         gv_afile_abort(csv);
         return GV_EIO;
     }
-    if (csv) write_csv(csv, rq, r, pv);
+    if (csv) write_csv(csv, rq, r, pv, u);
     if (sum) fprintf(gv_afile_stream(sum), "%s\n", json_text);
     if ((csv && ferror(gv_afile_stream(csv))) || (sum && ferror(gv_afile_stream(sum)))) {
         gv_afile_abort(csv);
@@ -547,7 +627,8 @@ static void print_head(const haff_request *rq, const haff_result *r)
 }
 
 /* The readable summary and profile table on stdout. */
-static void print_human(const haff_request *rq, const haff_result *r, const gv_scene *sc)
+static void print_human(const haff_request *rq, const haff_result *r, const gv_scene *sc,
+                        const haff_uncertainty *u)
 {
     int kin = rq->closure->needs == HAFF_NEEDS_GRAINS;
     char b[6][40];
@@ -561,6 +642,16 @@ static void print_human(const haff_request *rq, const haff_result *r, const gv_s
     printf("; solve %.3g ms\n", 1e3 * r->solve_seconds);
     if (r->method == HAFF_RELAX || r->method == HAFF_PAPER)
         printf("  discretisation: %s\n", discretisation(r));
+    if (u) {
+        char band[3][200];
+        band_lines(u, band);
+        printf("  error band (--uncertainty):\n");
+        for (int q = 0; q < 3; q++) printf("    %s\n", band[q]);
+        printf("    variants:");
+        for (int k = 0; k < u->nvar; k++)
+            printf(" %s%s%s", u->var[k].name, u->var[k].ok ? "" : " (no solution)",
+                   k + 1 < u->nvar ? "," : "\n");
+    }
     for (int i = 0; i < r->nwarn; i++) printf("  warning: %s\n", r->warnings[i]);
     for (size_t i = 0; i < gv_scene_size(sc); i++)
         if (user_unused(sc, i))
@@ -591,6 +682,7 @@ static int cmd_solve(int argc, char **argv)
     int help = 0, auto_closure = 0, rc;
     haff_request rq;
     haff_result res = {0};
+    haff_uncertainty unc;
     cJSON *json = NULL;
     char *text = NULL;
     gv_scene *sc = gv_scene_alloc_all();
@@ -620,9 +712,10 @@ static int cmd_solve(int argc, char **argv)
         }
         if (!o.json) printf("closure auto: %s\n", reason);
     }
+    if (o.uncertainty && (rc = haff_uncertainty_eval(sc, &rq, &res, &unc))) goto out;
     gv_provenance pv = {"haff solve", argc, argv, sc, GV_USE_HAFF};
     if (o.json || o.summary_path) {
-        json = result_json(&rq, &res, &pv);
+        json = result_json(&rq, &res, &pv, o.uncertainty ? &unc : NULL);
         if (json && auto_closure) {
             cJSON *ch = cJSON_CreateObject();
             if (ch) {
@@ -638,11 +731,13 @@ static int cmd_solve(int argc, char **argv)
             goto out;
         }
     }
-    if ((o.csv_path || o.summary_path) && (rc = write_outputs(&o, &rq, &res, &pv, text))) goto out;
+    if ((o.csv_path || o.summary_path) && (rc = write_outputs(&o, &rq, &res, &pv, text,
+                                                              o.uncertainty ? &unc : NULL)))
+        goto out;
     if (o.json)
         printf("%s\n", text);
     else
-        print_human(&rq, &res, sc);
+        print_human(&rq, &res, sc, o.uncertainty ? &unc : NULL);
 out:
     free(text);
     cJSON_Delete(json);

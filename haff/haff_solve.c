@@ -776,3 +776,9 @@ const char *haff_constants_label(const haff_request *rq)
     return rq->uncalibrated ? "uncalibrated" : "calibrated";
 }
 
+/* See haff_solve.h. */
+double haff_result_phi_wall(const haff_request *rq, const haff_result *r)
+{
+    if (r->n && isfinite(r->phi[0])) return r->phi[0];
+    return rq->model.phi_rest * r->rho0 / rq->model.rho_rest;
+}

@@ -75,6 +75,10 @@ const char *haff_auto_reason(const haff_request *rq);
  * "none" (kinetic: every coefficient follows from the contact parameters). */
 const char *haff_constants_label(const haff_request *rq);
 
+/* The area fraction at the wall: the profile's phi (kinetic), or phi_rest rho/rho_rest (qi,
+ * haff: their density is in units of the rest pile's, whose area fraction is phi_rest). */
+double haff_result_phi_wall(const haff_request *rq, const haff_result *r);
+
 /* Solve. `res` is filled (arrays malloc'd: release with haff_result_free). Returns GV_OK,
  * GV_EINVAL for bad parameters, GV_ECONV only when no solution at all was obtained (a solution
  * that misses the tolerance is returned with converged = 0 and a warning). */

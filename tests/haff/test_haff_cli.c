@@ -232,6 +232,58 @@ static void test_compare(void)
     gv_test_run(sh, NULL, NULL);
 }
 
+/* haff solve --uncertainty: the spread over the closure's variants (each one key changed,
+ * checked against its own solve) and the measured error against md at the nearest md run of
+ * data/haff/md_error.csv (checked against md's own summary.json and the solve). */
+static void test_uncertainty(void)
+{
+    int st;
+    char args[9000], sp[4400];
+    snprintf(args, sizeof args, "solve --scene %s/data/md/runs/default/md_default/scene "
+                                "--uncertainty --json", src);
+    cJSON *j = run_json(args, &st);
+    cJSON *u = j ? cJSON_GetObjectItem(j, "uncertainty") : NULL;
+    cJSON *vars = u ? cJSON_GetObjectItem(u, "variants") : NULL;
+    GV_CHECK(st == 0 && u && cJSON_GetArraySize(vars) == 5, "--uncertainty: five kinetic variants");
+    snprintf(args, sizeof args, "solve --scene %s/data/md/runs/default/md_default/scene "
+                                "--set wall=contact --json", src);
+    cJSON *w = run_json(args, &st);
+    double ye = num(j, "y_exp"), yw = num(w, "y_exp");
+    cJSON *ys = u ? cJSON_GetObjectItem(cJSON_GetObjectItem(u, "spread"), "y_exp") : NULL;
+    int found = 0, inside = 1, moved = 0;
+    for (int k = 0; k < cJSON_GetArraySize(vars); k++) {
+        cJSON *v = cJSON_GetArrayItem(vars, k);
+        double rel = num(v, "y_exp") / ye - 1;
+        inside &= num(ys, "rel_lo") <= rel && rel <= num(ys, "rel_hi");
+        moved |= fabs(rel) > 1e-3;
+        if (!strcmp(str(v, "variant"), "wall=contact"))
+            found = cJSON_IsTrue(cJSON_GetObjectItem(v, "solved")) && num(v, "y_exp") == yw;
+    }
+    GV_CHECK(found && inside && moved && num(ys, "rel_lo") <= 0 && num(ys, "rel_hi") >= 0,
+             "the wall=contact variant is its own solve; every variant inside the spread");
+    cJSON *pv = cJSON_GetObjectItem(cJSON_GetObjectItem(j, "provenance"), "parameters");
+    GV_CHECK(!strcmp(str(pv, "wall"), "plate") && !strcmp(str(pv, "closure"), "auto"),
+             "the variants leave the scene as it was (provenance: wall = plate, closure = auto)");
+    cJSON *me = u ? cJSON_GetObjectItem(u, "md_error") : NULL;
+    snprintf(sp, sizeof sp, "%s/data/md/runs/default/md_default/summary.json", src);
+    char *text = gv_test_slurp(sp);
+    cJSON *sum = text ? cJSON_Parse(text) : NULL;
+    free(text);
+    double md_ye = num(cJSON_GetObjectItem(sum, "y_exp"), "mean");
+    GV_CHECK(me && !strcmp(str(me, "run"), "data/md/runs/default/md_default") && num(me, "x") == 2.5,
+             "the nearest md run to md's default bed is its own run");
+    gv_check_close(num(me, "y_exp"), ye / md_ye - 1, 1e-8, 0,
+                   "md_error.y_exp = haff solve's y_exp / md's y_exp - 1 (regenerate md_error.csv)");
+    cJSON_Delete(sum), cJSON_Delete(w), cJSON_Delete(j);
+    remove(file_path);
+    snprintf(args, sizeof args, "solve --uncertainty --closure qi -o %s", file_path);
+    char *csv = run(args) == 0 ? gv_test_slurp(file_path) : NULL;
+    GV_CHECK(csv && strstr(csv, "# uncertainty: y_exp") && strstr(csv, "D=2") == NULL &&
+                 !strstr(csv, "nan") && !strstr(csv, "inf,") && strstr(csv, "# uncalibrated"),
+             "-o with --uncertainty: the band in the header, marked uncalibrated, no nan/inf");
+    free(csv);
+}
+
 /* The defaults a new user meets: closure auto answers a physical bed in physical units
  * (kinetic, or qi only with calibrated constants, falling back to kinetic where qi's validity
  * check fails); qi and haff at Haff's constants of 1 say so; the embedded scene is md's
@@ -548,6 +600,7 @@ int main(int argc, char **argv)
              "haff keys lists haff's keys from the shared table, not md-only ones");
     free(o);
     test_auto();
+    test_uncertainty();
     test_compare();
     /* haff fit: QI constants from the stored N = 50 runs, saved as a scene fragment that
      * haff solve reads */
