@@ -86,7 +86,8 @@ static void usage(FILE *out)
             "\n"
             "The paper's tables and figure data from md sweeps laid out as data/md/runs (DIR/\n"
             "figs1-4, fig5, gaseous, gamma), with the QI closure (constants from --qi-fit, the\n"
-            "fragment `haff fit --save` writes; 1 without it) and the kinetic closure (nothing\n"
+            "fragment `haff fit --save` writes; without it the shipped calibration,\n"
+            "data/haff/calibration_qi.scene, embedded) and the kinetic closure (nothing\n"
             "fitted) solved on every run of figs1-4 and fig5 and averaged over md's cells.\n"
             "Writes OUTDIR/intervals.csv, t0_peak.csv, scaling.csv, runs.csv and the figure\n"
             "data fig*.dat for data/paper/plot_paper.gp. `cmake --build build --target\n"
@@ -345,9 +346,15 @@ int haff_paper_main(int argc, char **argv)
     struct stat st;
     if (stat(mddir, &st) != 0 || !S_ISDIR(st.st_mode))
         return GV_FAIL(GV_EINVAL, "--md %s: not a directory", mddir);
-    if (fit_path) {
+    if (!fit_path) { /* the shipped calibration */
+        const char *cal = haff_calibration("qi", &fit_path);
+        if (!(frag = malloc(strlen(cal) + 1))) return GV_FAIL(GV_ENOMEM, "out of memory");
+        memcpy(frag, cal, strlen(cal) + 1);
+    } else {
         rc = gv_read_file(fit_path, "scene file ", (size_t)1 << 20, 1, &frag, NULL);
         if (rc) return rc;
+    }
+    {
         gv_scene *probe = gv_scene_alloc_all();
         rc = probe ? gv_scene_load_text(probe, frag, fit_path) : GV_ENOMEM;
         gv_scene_free(probe);

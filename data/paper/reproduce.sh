@@ -12,7 +12,9 @@
 #          on 2 cores). JOBS sets --jobs.
 #   quick  runs no md: it takes the points data/md/runs holds with the same scene and
 #          leaves the others out (md sweep --reuse-only); at most a minute.
-# Then: haff fit --closure qi (x <= 3, N = 50) -> OUT_DIR/qi_fit.scene and qi_fit.txt;
+# Then: data/haff/calibrate.sh -> OUT_DIR/calibration (the shipped calibration regenerated
+# from data/md and compared with data/haff's copies); haff fit --closure qi (x <= 3, N = 50)
+# on OUT_DIR/md -> OUT_DIR/qi_fit.scene and qi_fit.txt;
 # haff paper (the closures on every run, intervals.csv, t0_peak.csv, tmax.csv, scaling.csv,
 # runs.csv, figure data); gnuplot data/paper/plot_paper.gp -> OUT_DIR/fig1.png ... fig6.png
 # (skipped, with a note, when gnuplot is missing). The times of the steps go to
@@ -47,6 +49,19 @@ for s in figs1-4 fig5 gaseous gamma; do
     fi
     echo "md sweep $s: $(( $(date +%s) - ts )) s" >>"$OUT/timing.txt"
 done
+# the calibration haff ships (Haff's constants fitted to data/md, every closure's error against
+# it) regenerated, and checked against the shipped copies in data/haff
+ts=$(date +%s)
+sh "$SRC/data/haff/calibrate.sh" "$BIN" "$OUT/calibration" >/dev/null
+cal_state="matches the shipped data/haff copies"
+for f in calibration_qi.scene calibration_haff.scene md_error.csv; do
+    grep -v '^#' "$OUT/calibration/$f" >"$OUT/calibration/.new"
+    grep -v '^#' "$SRC/data/haff/$f" >"$OUT/calibration/.shipped"
+    cmp -s "$OUT/calibration/.new" "$OUT/calibration/.shipped" ||
+        cal_state="differs from data/haff ($f): cmake --build build --target calibration"
+    rm -f "$OUT/calibration/.new" "$OUT/calibration/.shipped"
+done
+echo "calibration: $(( $(date +%s) - ts )) s" >>"$OUT/timing.txt"
 ts=$(date +%s)
 "$BIN/haff" fit --closure qi --md "$OUT/md/figs1-4" --x-max 3 --save "$OUT/qi_fit.scene" \
     >"$OUT/qi_fit.txt"
@@ -71,6 +86,8 @@ grep -v '^#' "$OUT/intervals.csv"
 echo
 echo "scaling.csv (y_exp = C x^alpha N^-beta):"
 grep -v '^#' "$OUT/scaling.csv" | cut -d, -f1-9
+echo
+echo "calibration (OUT_DIR/calibration): $cal_state"
 echo
 cat "$OUT/timing.txt"
 echo "reproduce.sh: wrote $OUT: $figs, intervals.csv, t0_peak.csv, tmax.csv, scaling.csv, runs.csv, qi_fit.scene"

@@ -7,6 +7,8 @@
 #    from the np_over_n column, independently of haff paper);
 #  - intervals.csv has the 14 rows of its kinds, scaling.csv the 4 fits with finite exponents,
 #    runs.csv one row per run of figs1-4 and fig5 (50);
+#  - the calibration data/haff ships (calibration_*.scene, md_error.csv) equals its
+#    regeneration from data/md by data/haff/calibrate.sh (comment lines aside);
 #  - a bad mode exits 2.
 # usage: test_reproduce.sh BIN_DIR SCRATCH SOURCE_DIR
 set -u
@@ -56,6 +58,14 @@ done
 n=$(grep -v '^#' "$OUT/scaling.csv" | sed 1d | awk -F, '$5 + 0 > 0.5 && $5 + 0 < 3' | wc -l)
 [ "$n" -eq 4 ]
 check $? "scaling.csv: 4 fits with alpha in (0.5, 3) (got $n)"
+# the shipped calibration (data/haff) is what this code computes from data/md: a change that
+# moves it must regenerate it (cmake --build build --target calibration)
+for f in calibration_qi.scene calibration_haff.scene md_error.csv; do
+    [ -s "$OUT/calibration/$f" ]
+    check $? "calibration/$f written"
+done
+grep -q "calibration (OUT_DIR/calibration): matches the shipped data/haff copies" "$2/reproduce.log"
+check $? "the shipped calibration and md_error.csv match their regeneration"
 n=$(grep -v '^#' "$OUT/runs.csv" | sed 1d | wc -l)
 [ "$n" -eq 50 ]
 check $? "runs.csv: 50 runs (got $n)"
