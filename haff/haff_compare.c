@@ -40,6 +40,7 @@
 #include "haff_compare_plot.h"
 #include "haff_fit.h"
 #include "haff_solve.h"
+#include "haff_uncertainty.h"
 
 #define MAX_CLOSURES 3
 
@@ -49,35 +50,47 @@ static void usage(FILE *out)
     fprintf(out,
             "usage: haff compare --md DIR [--md DIR ...] [--closure qi,haff,kinetic]\n"
             "                    [--frame lab|plate] [--temperature pooled|snapshot|internal]\n"
-            "                    [--scene FILE] [--set key=value ...] [--json] [-o FILE]\n"
+            "                    [--scene FILE ...] [--set key=value ...] [--uncalibrated]\n"
+            "                    [--uncertainty] [--json] [-o FILE.csv] [--plot FILE.png]\n"
             "\n"
             "Every closure against md runs, like for like. DIR is an md run directory (with\n"
             "fields.csv and summary.json), or a directory holding runs one or two levels\n"
             "down (`haff compare --md data/md/runs` compares all of data/md). Each run's\n"
             "recorded scene (the keys it set, from fields.csv) is solved with each closure,\n"
             "and the theory is averaged over md's own cells:\n"
-            "  rho0   area fraction of md's bottom cell [0, cell_h) against the theory's mean\n"
-            "         over the same interval (qi, haff: phi_rest rho / rho_rest);\n"
-            "  T0     md's T there (--temperature: pooled, the default; snapshot; internal,\n"
-            "         the cell's mean velocity removed per phase of the cycle) against the\n"
-            "         theory's mass-weighted mean;\n"
-            "  y_exp  md's y_cm vibrated - at rest against the closure's y_exp;\n"
-            "  dist   rms of T_theory / T_md - 1 over md's bulk cells (area fraction >= 1/10\n"
-            "         of its largest, bottom cell excluded), with the number of cells.\n"
-            "qi and haff keep their constants t, r, gamma, a at the scene's values (1 unless\n"
-            "set): their T is in md's units only once fitted. --scene FILE (e.g. the fragment\n"
-            "`haff fit --save` writes) and then --set apply keys to every run's scene (e.g.\n"
+            "  phi_cell0  area fraction of md's bottom cell [0, cell_h) against the theory's\n"
+            "             mean over the same interval (qi, haff: phi_rest rho / rho_rest);\n"
+            "  T_cell0    md's T there (--temperature: pooled, the default; snapshot;\n"
+            "             internal, the cell's mean velocity removed per phase of the cycle)\n"
+            "             against the theory's mass-weighted mean over the cell;\n"
+            "  y_exp      md's y_cm vibrated - at rest against the closure's y_exp;\n"
+            "  dist       rms of T_theory / T_md - 1 over md's bulk cells (area fraction >=\n"
+            "             1/10 of its largest, bottom cell excluded), with the number of cells.\n"
+            "qi and haff take Haff's constants from the shipped calibration (haff fit on\n"
+            "data/md: data/haff/calibration_qi.scene, calibration_haff.scene, embedded);\n"
+            "--uncalibrated leaves them at the scene's values (1: T not in md's units, marked\n"
+            "u). Then every --scene FILE in order (the later wins key by key; e.g. a fragment\n"
+            "`haff fit --save` writes) and the --set values apply to every run's scene (e.g.\n"
             "--set wall=contact). --frame lab (default) reads md's cells in the lab frame\n"
             "(fields.csv: y from the plate's mean position), plate its plate frame\n"
             "(fields_plate.csv: y from the plate's position at each sample); the theory's\n"
             "y is from its wall in both.\n"
             "\n"
             "  --closure LIST  comma-separated closures (default qi,haff,kinetic)\n"
+            "  --uncertainty   also the spread of phi_cell0, T_cell0, y_exp over each closure's\n"
+            "                  variants, each solved with one setting changed (kinetic:\n"
+            "                  wall_rate=contact, spring_loss=off, wall=contact, phi_rest=0.815\n"
+            "                  and 0.852; qi, haff: the phi_rest pair and D=2); '!' marks a\n"
+            "                  closure with a variant that found no solution\n"
             "  --json          one JSON object on stdout: {\"runs\": [{\"name\", \"x\", \"md\":\n"
-            "                  {\"rho0\", \"T0\", \"y_exp\"} as {mean, sem}, \"closures\": {NAME:\n"
-            "                  {\"rho0\", \"T0\", \"y_exp\", \"profile_distance\", \"bulk_cells\",\n"
-            "                  \"valid\", \"converged\"} or {\"error\"}}}]}\n"
+            "                  {\"phi_cell0\", \"T_cell0\", \"y_exp\"} as {mean, sem}, \"closures\":\n"
+            "                  {NAME: {\"phi_cell0\", \"T_cell0\", \"y_exp\", \"profile_distance\",\n"
+            "                  \"bulk_cells\", \"valid\", \"converged\", \"constants\",\n"
+            "                  \"variants_spread\"} or {\"error\"}}}]}\n"
             "  -o FILE         the table as CSV (provenance header), one row per run and closure\n"
+            "  --plot FILE     md's phi(y) and T(y) with error bars against every closure, the\n"
+            "                  height where the kinetic Knudsen number reaches 1 marked (gnuplot;\n"
+            "                  several runs: FILE for the first, FILE-NAME.png for the others)\n"
             "\n"
             "Exit status: 0; 2 for bad input (an unreadable or malformed md output is named with\n"
             "its file and line, before anything is solved); 1 otherwise. A closure that finds\n"
@@ -274,7 +287,7 @@ int haff_mdrun_fluidised(const gv_mdrun *R)
 /* The options of `haff compare`. */
 typedef struct {
     char **mdpaths, **sets, **scenes;
-    int nmd, nsets, nscenes, nclos, json, uncalibrated;
+    int nmd, nsets, nscenes, nclos, json, uncalibrated, uncertainty;
     const char *closures[MAX_CLOSURES];
     const char *out_path, *plot_path, *frame, *temperature;
     char clos_buf[256];
@@ -341,6 +354,8 @@ static int compare_parse(int argc, char **argv, compare_opts *o, int *help)
             o->json = 1;
         } else if (!strcmp(a, "--uncalibrated")) {
             o->uncalibrated = 1;
+        } else if (!strcmp(a, "--uncertainty")) {
+            o->uncertainty = 1;
         } else if (takes) {
             if (i + 1 >= argc) return GV_FAIL(GV_EINVAL, "%s needs a value", a);
             if ((rc = compare_value(o, a, argv[++i]))) return rc;
@@ -414,6 +429,36 @@ static double run_key(const gv_mdrun *R, const char *k)
     return NAN;
 }
 
+/* --uncertainty: the spread of phi_cell0, T_cell0 and y_exp over the closure's variants
+ * (haff_variant_list), each solved with its setting after the --set values, as th->lo/hi
+ * (theory/nominal - 1; 0 included). A variant without a solution is counted in th->nvar_failed. */
+static int compare_band(const compare_opts *o, const gv_mdrun *R, int c, const char *frag,
+                        const char *origin, haff_theory *th)
+{
+    int nv;
+    const char *const *vl = haff_variant_list(o->closures[c], &nv);
+    char **sets = malloc((size_t)(o->nsets + 1) * sizeof *sets);
+    if (!sets) return GV_FAIL(GV_ENOMEM, "out of memory");
+    memcpy(sets, o->sets, (size_t)o->nsets * sizeof *sets);
+    double nom[3] = {th->rho0, th->T0, th->y_exp};
+    for (int q = 0; q < 3; q++) th->lo[q] = th->hi[q] = isfinite(nom[q]) ? 0 : NAN;
+    for (int k = 0; k < nv; k++) {
+        haff_theory v;
+        sets[o->nsets] = (char *)vl[k];
+        haff_compare_solve(R, o->closures[c], frag, origin, sets, o->nsets + 1, &v);
+        double val[3] = {v.rho0, v.T0, v.y_exp};
+        th->nvar_failed += !v.ok;
+        for (int q = 0; v.ok && q < 3; q++) {
+            double rel = val[q] / nom[q] - 1;
+            if (!isfinite(rel)) continue;
+            th->lo[q] = fmin(th->lo[q], rel);
+            th->hi[q] = fmax(th->hi[q], rel);
+        }
+    }
+    free(sets);
+    return GV_OK;
+}
+
 /* The table as CSV with the provenance header. */
 static int compare_csv(const compare_opts *o, int argc, char **argv, const gv_mdrun *runs,
                        size_t nruns, const haff_theory *th)
@@ -428,11 +473,14 @@ static int compare_csv(const compare_opts *o, int argc, char **argv, const gv_md
                "averaged over the same cell; y from the plate's mean position (the theory's "
                "from its wall)\n",
             o->frame, o->temperature);
+    fprintf(f, "# *_var_lo, *_var_hi: with --uncertainty, the spread (theory/nominal - 1) over "
+               "the closure's variants (haff compare --help)\n");
     fprintf(f, "# constants: none (kinetic, nothing fitted), calibrated (qi, haff: haff fit on "
                "data/md), uncalibrated (Haff's constants at 1: T not in physical units)\n");
     fprintf(f, "run,closure,N,W,f,x,md_phi_cell0,md_phi_cell0_sem,phi_cell0,md_T_cell0,md_T_cell0_sem,"
                "T_cell0,md_y_exp,md_y_exp_sem,y_exp,profile_distance,bulk_cells,valid,converged,"
-               "constants,error\n");
+               "constants,phi_cell0_var_lo,phi_cell0_var_hi,T_cell0_var_lo,T_cell0_var_hi,"
+               "y_exp_var_lo,y_exp_var_hi,error\n");
     for (size_t r = 0; r < nruns; r++)
         for (int c = 0; c < o->nclos; c++) {
             const gv_mdrun *R = &runs[r];
@@ -444,8 +492,10 @@ static int compare_csv(const compare_opts *o, int argc, char **argv, const gv_md
                             R->T0.mean,  R->T0.sem,     t->T0,       R->y_exp.mean,
                             R->y_exp.sem, t->y_exp,     t->dist};
             for (int k = 0; k < 11; k++) csv_num(f, v[k]);
-            fprintf(f, ",%d,%d,%d,%s,", t->ncells, t->valid, t->converged,
+            fprintf(f, ",%d,%d,%d,%s", t->ncells, t->valid, t->converged,
                     !t->ok ? "" : t->constants);
+            for (int q = 0; q < 3; q++) csv_num(f, t->lo[q]), csv_num(f, t->hi[q]);
+            fputc(',', f);
             /* the message without commas and quotes, so the row stays one CSV row */
             for (const char *e = t->ok ? "" : t->err; *e; e++)
                 fputc(*e == ',' || *e == '"' || (unsigned char)*e < 0x20 ? ';' : *e, f);
@@ -475,6 +525,16 @@ static cJSON *theory_json(const haff_theory *t)
     cJSON_AddBoolToObject(ce, "valid", t->valid);
     cJSON_AddBoolToObject(ce, "converged", t->converged);
     cJSON_AddStringToObject(ce, "constants", t->constants);
+    if (!isfinite(t->lo[2])) return ce;
+    cJSON *b = cJSON_AddObjectToObject(ce, "variants_spread");
+    static const char *q[3] = {"phi_cell0", "T_cell0", "y_exp"};
+    for (int k = 0; b && k < 3; k++) {
+        cJSON *r = cJSON_AddObjectToObject(b, q[k]);
+        if (!r) break;
+        haff_json_num_or_null(r, "rel_lo", t->lo[k]);
+        haff_json_num_or_null(r, "rel_hi", t->hi[k]);
+    }
+    cJSON_AddNumberToObject(ce, "variants_failed", t->nvar_failed);
     return ce;
 }
 
@@ -515,6 +575,23 @@ static int compare_json(const compare_opts *o, const gv_mdrun *runs, size_t nrun
     return GV_OK;
 }
 
+/* The band row under quantity k's row of one run: each closure's spread over its variants
+ * (th: the run's closures). */
+static void band_row_q(const compare_opts *o, const haff_theory *th, int k)
+{
+    printf("%-18s %6s %-9s %-22s", "", "", "", "  variants");
+    for (int c = 0; c < o->nclos; c++) {
+        char b[64];
+        if (isfinite(th[c].lo[k]))
+            snprintf(b, sizeof b, "%+.0f..%+.0f%%%s", 100 * th[c].lo[k], 100 * th[c].hi[k],
+                     th[c].nvar_failed ? "!" : "");
+        else
+            snprintf(b, sizeof b, "-");
+        printf(" %14s", b);
+    }
+    printf("\n");
+}
+
 /* The readable table on stdout. */
 static void compare_table(const compare_opts *o, const gv_mdrun *runs, size_t nruns,
                           const haff_theory *th)
@@ -552,12 +629,16 @@ static void compare_table(const compare_opts *o, const gv_mdrun *runs, size_t nr
                     printf(" %12.4g%s%s", tv, u ? "u" : " ", t->valid ? " " : "*");
             }
             printf("\n");
+            if (o->uncertainty && k < 3) band_row_q(o, &th[r * (size_t)o->nclos], k);
         }
     }
     printf("(cell0: md's bottom cell [0, cell_h), the theory averaged over it; * the closure's "
            "validity check fails;%s dist: rms of T_theory/T_md - 1 over the bulk cells, their "
-           "number in parentheses)\n",
-           any_u ? " u uncalibrated: Haff's constants at 1, T not in physical units;" : "");
+           "number in parentheses%s)\n",
+           any_u ? " u uncalibrated: Haff's constants at 1, T not in physical units;" : "",
+           o->uncertainty ? "; variants: the spread over the closure's variants (--help), ! one "
+                            "found no solution"
+                          : "");
     for (size_t r = 0; r < nruns; r++)
         for (int c = 0; c < o->nclos; c++) {
             const haff_theory *t = &th[r * (size_t)o->nclos + (size_t)c];
@@ -596,9 +677,15 @@ int haff_compare_main(int argc, char **argv)
         goto out;
     }
     for (size_t r = 0; r < nruns; r++)
-        for (int c = 0; c < o.nclos; c++)
+        for (int c = 0; c < o.nclos; c++) {
+            haff_theory *t = &th[r * (size_t)o.nclos + (size_t)c];
             haff_compare_solve(&runs[r], o.closures[c], frags[c], frag_origin(&o, c), o.sets,
-                               o.nsets, &th[r * (size_t)o.nclos + (size_t)c]);
+                               o.nsets, t);
+            for (int q = 0; q < 3; q++) t->lo[q] = t->hi[q] = NAN;
+            if (o.uncertainty && t->ok &&
+                (rc = compare_band(&o, &runs[r], c, frags[c], frag_origin(&o, c), t)))
+                goto out;
+        }
     if (o.out_path && (rc = compare_csv(&o, argc, argv, runs, nruns, th))) goto out;
     if (o.plot_path) {
         const char *origins[MAX_CLOSURES];

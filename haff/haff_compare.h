@@ -34,6 +34,9 @@ typedef struct {
     double rho0, T0, y_exp, dist;
     int ncells, valid, converged;
     const char *constants; /* haff_constants_label of the solve: none, calibrated, uncalibrated */
+    double lo[3], hi[3];   /* haff compare --uncertainty: spread of rho0, T0, y_exp over the
+                              closure's variants (theory/nominal - 1); NAN: not evaluated */
+    int nvar_failed;       /* variants without a solution */
 } haff_theory;
 
 /* Solve closure `cname` on the run's scene (then the keys of the scene text `frag`, origin

@@ -21,6 +21,15 @@ static const char *const kinetic_variants[] = {"wall_rate=contact", "spring_loss
                                                "phi_rest=0.852"};
 static const char *const haff_variants[] = {"phi_rest=0.815", "phi_rest=0.852", "D=2"};
 
+/* See haff_uncertainty.h. */
+const char *const *haff_variant_list(const char *cname, int *n)
+{
+    int kin = !strcmp(cname, "kinetic");
+    *n = kin ? (int)(sizeof kinetic_variants / sizeof *kinetic_variants)
+             : (int)(sizeof haff_variants / sizeof *haff_variants);
+    return kin ? kinetic_variants : haff_variants;
+}
+
 /* A scene key's value and origin, to put it back after a variant. */
 typedef struct {
     char key[32];
@@ -173,10 +182,8 @@ int haff_uncertainty_eval(gv_scene *sc, const haff_request *rq, const haff_resul
 {
     memset(u, 0, sizeof *u);
     band_values(rq, res, u->nominal);
-    int kin = rq->closure->needs == HAFF_NEEDS_GRAINS;
-    const char *const *list = kin ? kinetic_variants : haff_variants;
-    int n = kin ? (int)(sizeof kinetic_variants / sizeof *list)
-                : (int)(sizeof haff_variants / sizeof *list);
+    int n;
+    const char *const *list = haff_variant_list(rq->closure->name, &n);
     for (int q = 0; q < 3; q++) u->lo[q] = u->hi[q] = isfinite(u->nominal[q]) ? 0 : NAN;
     for (int k = 0; k < n; k++) {
         haff_variant *v = &u->var[u->nvar++];

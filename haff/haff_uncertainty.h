@@ -41,6 +41,9 @@ typedef struct {
 extern const char *const haff_band_names[3];
 extern const char *const haff_md_err_names[3];
 
+/* The variants of closure cname as "key=value" settings (kinetic's, or qi's and haff's). */
+const char *const *haff_variant_list(const char *cname, int *n);
+
 /* Evaluate the band of the answer res of request rq, solved from scene sc. The variants
  * change one key of sc at a time and put it back as it was (value and origin). GV_OK or a
  * gv error (allocation; a variant that fails to solve is not an error). */

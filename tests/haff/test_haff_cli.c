@@ -97,6 +97,45 @@ static void compare_bad(const char *args, const char *needle)
     GV_CHECK(gv_test_file_has(err_path, needle), what);
 }
 
+/* The closure entry NAME of run 0 in haff compare's JSON. */
+static cJSON *compare_entry(cJSON *j, const char *name)
+{
+    cJSON *r0 = j ? cJSON_GetArrayItem(cJSON_GetObjectItem(j, "runs"), 0) : NULL;
+    return r0 ? cJSON_GetObjectItem(cJSON_GetObjectItem(r0, "closures"), name) : NULL;
+}
+
+/* haff compare's calibration (default), --uncalibrated, --uncertainty and --plot. */
+static void test_compare_band(void)
+{
+    char args[9000], run_dir[4400], png[4400];
+    int st;
+    snprintf(run_dir, sizeof run_dir, "%s/data/md/runs/figs1-4/n50_f50_x1", src);
+    snprintf(args, sizeof args, "compare --md %s --closure qi,kinetic --uncertainty --json", run_dir);
+    cJSON *j = run_json(args, &st);
+    snprintf(args, sizeof args, "compare --md %s --closure qi --uncalibrated --json", run_dir);
+    cJSON *ju = run_json(args, &st);
+    snprintf(args, sizeof args, "compare --md %s --closure kinetic --set spring_loss=off --json",
+             run_dir);
+    cJSON *js = run_json(args, &st);
+    cJSON *q = compare_entry(j, "qi"), *k = compare_entry(j, "kinetic");
+    cJSON *qu = compare_entry(ju, "qi"), *ks = compare_entry(js, "kinetic");
+    GV_CHECK(q && qu && !strcmp(str(q, "constants"), "calibrated") &&
+                 !strcmp(str(qu, "constants"), "uncalibrated") && num(q, "T_cell0") > 10 * num(qu, "T_cell0"),
+             "compare: qi calibrated by default (T_cell0 in md's units), --uncalibrated marks it");
+    cJSON *ys = k ? cJSON_GetObjectItem(cJSON_GetObjectItem(k, "variants_spread"), "y_exp") : NULL;
+    double rel = num(ks, "y_exp") / num(k, "y_exp") - 1;
+    GV_CHECK(ys && rel > 0.01 && num(ys, "rel_hi") >= rel - 1e-12 && num(ys, "rel_lo") <= 0,
+             "compare --uncertainty: the spring_loss=off variant's y_exp inside the spread");
+    cJSON_Delete(j), cJSON_Delete(ju), cJSON_Delete(js);
+    if (system("command -v gnuplot >/dev/null 2>&1") != 0) return;
+    snprintf(png, sizeof png, "%s/compare.png", dir);
+    remove(png);
+    snprintf(args, sizeof args, "compare --md %s --closure kinetic --plot %s", run_dir, png);
+    char *p = run(args) == 0 ? gv_test_slurp(png) : NULL;
+    GV_CHECK(p && !memcmp(p, "\x89PNG", 4), "compare --plot writes a PNG");
+    free(p);
+}
+
 /* haff compare: md's values as stored; the kinetic closure's bottom cell against this test's
  * own average of `haff solve`'s profile; closures chosen; discovery of runs; bad input. */
 static void test_compare(void)
@@ -602,6 +641,7 @@ int main(int argc, char **argv)
     test_auto();
     test_uncertainty();
     test_compare();
+    test_compare_band();
     /* haff fit: QI constants from the stored N = 50 runs, saved as a scene fragment that
      * haff solve reads */
     {
