@@ -162,6 +162,52 @@ double haff_i0_asym_scaled(double z, int nterms)
     return sum / sqrt(2 * M_PI * z);
 }
 
+/* A&S 9.6.10 (nu = 0): t_k = (z^2/4)^k / (k!)^2, summed relative to the largest kept term
+ * (log-sum-exp), so that neither the terms (z^(2k) at large z) nor e^-z overflow. */
+double haff_i0_series_scaled(double z, int nterms)
+{
+    double lq = 2 * log(0.5 * z), lt = 0, lmax = 0, sum = 0;
+    for (int k = 1; k < nterms; k++) {
+        lt += lq - 2 * log((double)k); /* ln t_k */
+        if (lt > lmax) lmax = lt;
+    }
+    lt = 0;
+    for (int k = 0; k < nterms; k++) {
+        if (k) lt += lq - 2 * log((double)k);
+        sum += exp(lt - lmax);
+    }
+    return exp(lmax + log(sum) - z);
+}
+
+double haff_qi_paper_relerr(const haff_qi_params *p, double y)
+{
+    if (y >= p->H) return INFINITY;
+    haff_qi_params q = *p;
+    if (!(q.x > 0)) q.x = 1; /* both T are B^2 x^2 f(y): the ratio is the same for any x */
+    return expm1(haff_qi_paper_lnT(&q, y) - haff_qi_lnT(&q, y));
+}
+
+double haff_qi_paper_holds_below(const haff_qi_params *p, size_t n, double tol)
+{
+    double H = p->H;
+    if (!(fabs(haff_qi_paper_relerr(p, 0)) <= tol)) return -1;
+    for (size_t i = 1; i < n; i++) {
+        /* the grid of qi_closed (haff_qi_closure.c), with the top at H itself */
+        double y = i + 1 == n ? H : H * (double)i / (double)(n - 1);
+        if (fabs(haff_qi_paper_relerr(p, y)) <= tol) continue;
+        double a = H * (double)(i - 1) / (double)(n - 1), b = y;
+        while (b - a > 1e-12 * H) {
+            double m = 0.5 * (a + b);
+            if (fabs(haff_qi_paper_relerr(p, m)) <= tol)
+                a = m;
+            else
+                b = m;
+        }
+        return a;
+    }
+    return -1; /* not reached: the error is infinite at the top */
+}
+
 int haff_qi_bvp_setup(const haff_qi_params *p, haff_qi_bvp_par *bp)
 {
     if (!(p->x > 0)) return GV_FAIL(GV_EINVAL, "the QI BVP needs x > 0 (x = %g)", p->x);

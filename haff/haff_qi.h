@@ -73,6 +73,25 @@ double haff_qi_paper_B2_printed(const haff_qi_params *p);
  * (compare with gsl_sf_bessel_I0_scaled). */
 double haff_i0_asym_scaled(double z, int nterms);
 
+/* Ascending series I0(z) = sum_{k>=0} (z^2/4)^k / (k!)^2 (Abramowitz & Stegun 9.6.10 with
+ * nu = 0, i.e. 9.6.12) truncated to its first n >= 1 terms, divided by e^z like the above
+ * (summed in logarithms: finite for every z > 0, 0 where e^-z underflows the sum). */
+double haff_i0_series_scaled(double z, int nterms);
+
+/* The paper's T(y) (haff_qi_paper_lnT) against the exact T(y) (haff_qi_lnT): relative error
+ * T_paper/T_exact - 1 at height y. It does not depend on x (both are B^2 x^2 times a
+ * function of y): x = 0 gives the error of any x > 0. +INFINITY at y >= H, where the
+ * paper's form diverges (Eq. (tsol)); the exact T is finite there. */
+double haff_qi_paper_relerr(const haff_qi_params *p, double y);
+
+/* Where the paper's T holds: on the uniform grid y_i = H i/(n-1), i = 0..n-1 (n >= 2; the
+ * grid of `haff solve --method exact`), the first height y_j at which |relative error| >
+ * tol (the top y = H always qualifies: the paper's T diverges there); the boundary is refined
+ * by bisection between y_{j-1} and y_j to 1e-12 H, so every grid height below the returned y
+ * is within tol. Returns that height in [0, H), or -1 if the error at the plate already
+ * exceeds tol. */
+double haff_qi_paper_holds_below(const haff_qi_params *p, size_t n, double tol);
+
 /* The QI system for haff_bvp (the rhs, bc and guess of haff_closure_qi, whose parameter
  * block starts with a haff_qi_bvp_par): unknowns Y = (ln T, chi) with chi = d ln u / d xi = I1/I0,
  * xi = (H - y)/l, on y in [0, H]:
