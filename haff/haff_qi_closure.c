@@ -261,57 +261,92 @@ static int qi_finish(const void *par, const haff_bvp *b, const haff_request *rq,
     return GV_OK;
 }
 
-/* Closed forms (exact, paper) on a uniform grid of `points` points in [0, H] (paper: [0, H),
- * its T and s diverge at y0 = H), and the rest state x = 0 of any method. */
+/* Tolerance of the paper's "holds below" height in its warning: the paper's T is an
+ * approximation (errors of order l/H at the plate), so a percent is what it can be asked. */
+#define PAPER_HOLD_TOL 1e-2
+
+/* --method paper: its error_estimate is its measured error against the exact QI solution,
+ * the largest |T_paper/T_exact - 1| over the reported heights (so a paper solve misses any
+ * tol it is given: exit 3), and two warnings say where it holds (the height below which its
+ * T is within PAPER_HOLD_TOL of the exact T, haff_qi_paper_holds_below on the exact
+ * method's grid of n points) and that the top point is left out. */
+static void paper_estimate(const haff_qi_params *p, size_t n, haff_result *r)
+{
+    r->y_exp = haff_qi_paper_yexp(p);
+    r->B2 = haff_qi_paper_B2(p);
+    r->error_estimate = 0; /* x = 0, the rest state: T = 0 in both, no error */
+    double ymax = 0, l = haff_qi_l(p);
+    for (size_t i = 0; i < r->n && p->x > 0; i++) {
+        double e = fabs(haff_qi_paper_relerr(p, r->y[i]));
+        if (e > r->error_estimate) {
+            r->error_estimate = e;
+            ymax = r->y[i];
+        }
+    }
+    double yh = p->x > 0 ? haff_qi_paper_holds_below(p, n, PAPER_HOLD_TOL) : p->H;
+    if (p->x > 0 && yh >= 0)
+        haff_result_warn(r,
+                         "method paper (asymptotic I0, Eq. asymi): T within %g of the exact T "
+                         "below y = %.4g cm (%.3g l); max relative error %.3g at y = %.4g cm",
+                         PAPER_HOLD_TOL, yh, yh / l, r->error_estimate, ymax);
+    else if (p->x > 0)
+        haff_result_warn(r,
+                         "method paper (asymptotic I0, Eq. asymi): T not within %g of the exact "
+                         "T even at the plate (%.3g); max relative error %.3g at y = %.4g cm",
+                         PAPER_HOLD_TOL, haff_qi_paper_relerr(p, 0), r->error_estimate, ymax);
+    haff_result_warn(r,
+                     "method paper: the top y = H = %.4g cm, where Eq. (tsol) diverges, "
+                     "is left out: %zu heights, the exact method's %zu less the top",
+                     p->H, r->n, n);
+}
+
+/* The exact closed form's y_exp, B^2 and error estimate (GSL's own error estimates of the
+ * Bessel values and of the quadrature bound the closed form's error). */
+static int exact_estimate(const haff_qi_params *p, haff_result *r)
+{
+    double qerr = 0;
+    int rc = haff_qi_yexp(p, &r->y_exp, &qerr);
+    if (rc) return rc;
+    r->B2 = haff_qi_B2(p);
+    double l = haff_qi_l(p), emax = qerr;
+    gsl_sf_result b0, b1;
+    if (!gsl_sf_bessel_I0_scaled_e(p->H / l, &b0) && b0.val > 0)
+        emax = fmax(emax, 4 * b0.err / b0.val);
+    if (!gsl_sf_bessel_I1_scaled_e(p->H / l, &b1) && b1.val > 0)
+        emax = fmax(emax, 2 * b1.err / b1.val);
+    r->error_estimate = p->x == 0 ? 0 : fmax(emax, 4 * 2.2e-16 * (1 + 2 * p->H / l));
+    return GV_OK;
+}
+
+/* Closed forms (exact, paper) on the uniform grid y_i = H i/(n-1) of n points in [0, H]
+ * (n: out_points, else points, else 101), and the rest state x = 0 of any method. The
+ * paper's T and s diverge at the top y0 = H (Eq. (tsol)), where the exact T is finite: its
+ * profile is the same grid less that point (the n - 1 heights below the surface, the same
+ * values of y as the exact method's), so no infinite T is reported, and a warning says so. */
 static int qi_closed(const void *par, const haff_request *rq, haff_result *r)
 {
     const qi_par *q = par;
     const haff_qi_params *p = &q->p;
     haff_method m = rq->method == HAFF_PAPER ? HAFF_PAPER : HAFF_EXACT;
     size_t n = rq->out_points ? rq->out_points : rq->points ? rq->points : 101;
-    int rc = haff_result_alloc(r, n);
+    size_t nrep = m == HAFF_PAPER ? n - 1 : n;
+    int rc = haff_result_alloc(r, nrep);
     if (rc) return rc;
     double t0 = gv_now();
-    double *dlnT = malloc(n * sizeof *dlnT);
+    double *dlnT = malloc(nrep * sizeof *dlnT);
     if (!dlnT) return GV_FAIL(GV_ENOMEM, "out of memory");
-    /* the paper's forms diverge at y0 = H: its grid stops a step below */
-    double span = m == HAFF_PAPER ? (double)n : (double)(n - 1);
-    for (size_t i = 0; i < n; i++) {
-        r->y[i] = p->H * (double)i / span;
+    for (size_t i = 0; i < nrep; i++) {
+        r->y[i] = p->H * (double)i / (double)(n - 1);
         r->lnT[i] = m == HAFF_EXACT ? haff_qi_lnT(p, r->y[i]) : haff_qi_paper_lnT(p, r->y[i]);
         dlnT[i] = m == HAFF_EXACT ? haff_qi_dlnT(p, r->y[i]) : NAN;
     }
     if (m == HAFF_EXACT) {
-        double qerr = 0;
-        rc = haff_qi_yexp(p, &r->y_exp, &qerr);
-        if (rc) {
+        if ((rc = exact_estimate(p, r))) {
             free(dlnT);
             return rc;
         }
-        r->B2 = haff_qi_B2(p);
-        /* GSL's own error estimates of the Bessel values bound the closed form's error */
-        double l = haff_qi_l(p), emax = qerr;
-        gsl_sf_result b0, b1;
-        if (!gsl_sf_bessel_I0_scaled_e(p->H / l, &b0) && b0.val > 0)
-            emax = fmax(emax, 4 * b0.err / b0.val);
-        if (!gsl_sf_bessel_I1_scaled_e(p->H / l, &b1) && b1.val > 0)
-            emax = fmax(emax, 2 * b1.err / b1.val);
-        r->error_estimate = p->x == 0 ? 0 : fmax(emax, 4 * 2.2e-16 * (1 + 2 * p->H / l));
     } else {
-        r->y_exp = haff_qi_paper_yexp(p);
-        r->B2 = haff_qi_paper_B2(p);
-        /* the approximation's error against the exact QI solution, below the surface */
-        double emax = 0;
-        for (size_t i = 0; i < n; i++)
-            if (r->y[i] < p->H && p->x > 0) {
-                double e = fabs(expm1(r->lnT[i] - haff_qi_lnT(p, r->y[i])));
-                if (e > emax) emax = e;
-            }
-        r->error_estimate = emax;
-        haff_result_warn(r,
-                         "method paper: asymptotic I0 (Eq. asymi); max relative error in T "
-                         "against the exact solution below the surface: %.3g (x = %g)",
-                         emax, p->x);
+        paper_estimate(p, n, r);
     }
     r->solve_seconds = gv_now() - t0;
     derive_fields(p, r, m == HAFF_EXACT ? dlnT : NULL);

@@ -496,6 +496,55 @@ static void test_methods_agree(void)
     haff_result_free(&pa);
 }
 
+/* 10a. --method paper samples the heights of --method exact, less the top y = H where the
+ * paper's T diverges (Eq. (tsol)), so that every value it reports is finite; its
+ * error_estimate is its measured error against the exact T over those heights, and its
+ * warnings say where it holds (within 1e-2 below haff_qi_paper_holds_below's height, on the
+ * exact method's grid) and that the top is left out. */
+static void test_paper_method_grid(void)
+{
+    size_t outs[] = {0, 11};
+    for (int k = 0; k < 2; k++) {
+        haff_request rq = request(9, 1.0, HAFF_EXACT);
+        rq.out_points = outs[k];
+        haff_result ex, pa;
+        GV_CHECK(haff_solve(&rq, &ex) == GV_OK, "exact");
+        rq.method = HAFF_PAPER;
+        GV_CHECK(haff_solve(&rq, &pa) == GV_OK, "paper");
+        haff_qi_params p = haff_qi_params_of(&rq.model);
+        size_t n = outs[k] ? outs[k] : 101;
+        GV_CHECK(ex.n == n && pa.n == n - 1 && ex.y[n - 1] == p.H,
+                 "paper: the exact method's n heights less the top");
+        int same = 1, finite = 1;
+        double emax = 0, ediff = 0;
+        for (size_t i = 0; i < pa.n; i++) {
+            same &= pa.y[i] == ex.y[i];
+            finite &= isfinite(pa.lnT[i]) && isfinite(pa.T[i]) && isfinite(pa.s[i]) &&
+                      isfinite(pa.rho[i]);
+            emax = fmax(emax, fabs(haff_qi_paper_relerr(&p, pa.y[i])));
+            ediff = fmax(ediff, fabs(expm1(pa.lnT[i] - ex.lnT[i])));
+        }
+        GV_CHECK(same && finite, "paper: the same y as exact below the top, every value finite");
+        gv_check_close(pa.error_estimate, emax, 1e-14, 0, "paper: error_estimate = measured max");
+        gv_check_close(pa.error_estimate, ediff, 1e-10, 0, "paper: error against exact's profile");
+        GV_CHECK(!pa.converged, "paper: misses tol (exit 3)");
+        double yh = haff_qi_paper_holds_below(&p, n, 1e-2), ysaid = -1;
+        int left_out = 0;
+        for (int w = 0; w < pa.nwarn; w++) {
+            const char *at = strstr(pa.warnings[w], "of the exact T below y = ");
+            if (at) ysaid = strtod(at + strlen("of the exact T below y = "), NULL);
+            left_out |= strstr(pa.warnings[w], "left out") != NULL;
+        }
+        char what[160];
+        snprintf(what, sizeof what, "paper's warning: holds (1e-2) below y = %.4g (said %.4g)", yh,
+                 ysaid);
+        GV_CHECK(yh > 0 && fabs(ysaid - yh) <= 5e-4 * yh, what);
+        GV_CHECK(left_out, "paper's warning: the top is left out");
+        haff_result_free(&ex);
+        haff_result_free(&pa);
+    }
+}
+
 /* 10b. Tiny drives: ln T = 2 ln x + ... stays finite where x^2 underflows (x = 1e-200, 1e-300),
  * and B2 = T0/x^2 is the same as at x = 1. */
 static void test_tiny_drive(void)
@@ -578,6 +627,7 @@ int main(void)
     test_closure_jacobian();
     test_hard_cases();
     test_methods_agree();
+    test_paper_method_grid();
     test_validity_rules();
     test_tiny_drive();
     return gv_test_summary("test_qi");
