@@ -11,6 +11,18 @@ target_link_libraries(test_kinetic haff_lib gv_testlib)
 add_test(NAME haff_kinetic COMMAND test_kinetic)
 set_tests_properties(haff_kinetic PROPERTIES LABELS "unit")
 
+# the I0 approximations of `haff asymptotics` against mpmath's 40-digit values and their proved
+# error bounds, the paper's T(y) against the exact one; then the command line
+add_executable(test_asymptotics test_asymptotics.c)
+target_link_libraries(test_asymptotics haff_lib gv_testlib cjson)
+add_test(NAME haff_asymptotics COMMAND test_asymptotics ${CMAKE_SOURCE_DIR})
+set_tests_properties(haff_asymptotics PROPERTIES LABELS "unit")
+set(HAFF_ASYM_SCRATCH ${CMAKE_BINARY_DIR}/test-scratch/haff-asymptotics)
+file(MAKE_DIRECTORY ${HAFF_ASYM_SCRATCH})
+add_test(NAME haff_asymptotics_cli
+  COMMAND test_asymptotics ${CMAKE_SOURCE_DIR} $<TARGET_FILE:haff> ${HAFF_ASYM_SCRATCH})
+set_tests_properties(haff_asymptotics_cli PROPERTIES LABELS "cli")
+
 set(HAFF_CLI_SCRATCH ${CMAKE_BINARY_DIR}/test-scratch/haff-cli)
 file(MAKE_DIRECTORY ${HAFF_CLI_SCRATCH})
 add_executable(test_haff_cli test_haff_cli.c)
