@@ -674,10 +674,19 @@ static void print_human(const haff_request *rq, const haff_result *r, const gv_s
                    k + 1 < u->nvar ? "," : "\n");
     }
     for (int i = 0; i < r->nwarn; i++) printf("  warning: %s\n", r->warnings[i]);
-    for (size_t i = 0; i < gv_scene_size(sc); i++)
-        if (user_unused(sc, i))
-            printf("  note: key %s is set but not used by this closure\n",
-                   gv_scene_key(sc, i)->name);
+    int md_only = 0;
+    for (size_t i = 0; i < gv_scene_size(sc); i++) {
+        if (!user_unused(sc, i)) continue;
+        if (gv_scene_key(sc, i)->use & GV_USE_HAFF)
+            printf("  note: key %s is set but not used by this closure\n", gv_scene_key(sc, i)->name);
+        else
+            md_only++;
+    }
+    if (md_only) printf("  note: md's own keys, set but not read by haff:");
+    for (size_t i = 0; md_only && i < gv_scene_size(sc); i++) /* md's own keys: one line */
+        if (user_unused(sc, i) && !(gv_scene_key(sc, i)->use & GV_USE_HAFF))
+            printf(" %s", gv_scene_key(sc, i)->name);
+    if (md_only) printf("\n");
     if (kin)
         printf("%14s %14s %14s %14s %14s %14s\n", "y", "T", "sqrtT", "phi", "p", "q");
     else
