@@ -28,7 +28,7 @@ foreach(t sweep mdrun)
 endforeach()
 
 # command lines: md's (md/md_main.c) and haff's (haff/haff_main.c, and the option parsing of
-# haff/haff_bench.c, haff_compare.c, haff_fit_cli.c and haff_paper.c). The targets compile the programs'
+# haff/haff_asymptotics.c, haff_bench.c, haff_compare.c, haff_fit_cli.c and haff_paper.c). The targets compile the programs'
 # sources in (fuzz_argv_*.c, with main renamed and stand-ins for the first step of work);
 # an input is the arguments, one per line or NUL-separated.
 set(FUZZ_HAFF_SCENE_C ${CMAKE_CURRENT_BINARY_DIR}/haff_default_scene.c)
@@ -38,7 +38,8 @@ add_custom_command(OUTPUT ${FUZZ_HAFF_SCENE_C}
   DEPENDS ${CMAKE_SOURCE_DIR}/data/haff/default.scene ${CMAKE_SOURCE_DIR}/common/embed.cmake)
 add_executable(fuzz_argv_md fuzz_argv_md.c fuzz_argv_util.c)
 target_link_libraries(fuzz_argv_md PRIVATE gv_md)
-add_executable(fuzz_argv_haff fuzz_argv_haff.c fuzz_argv_haff_bench.c fuzz_argv_haff_compare.c
+add_executable(fuzz_argv_haff fuzz_argv_haff.c fuzz_argv_haff_asymptotics.c fuzz_argv_haff_bench.c
+               fuzz_argv_haff_compare.c
                fuzz_argv_haff_fit.c fuzz_argv_haff_paper.c fuzz_argv_util.c ${FUZZ_HAFF_SCENE_C})
 target_link_libraries(fuzz_argv_haff PRIVATE haff_lib)
 target_compile_definitions(fuzz_argv_haff PRIVATE
