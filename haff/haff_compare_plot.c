@@ -143,22 +143,9 @@ static int run_scene(const gv_mdrun *run, const char *frag, const char *frag_pat
     return rc;
 }
 
-/* See haff_compare_plot.h. */
-int haff_closure_uncalibrated(const gv_mdrun *run, const char *cname, const char *frag,
-                              const char *frag_path, char **sets, int nsets, int *uncal)
-{
-    *uncal = 0;
-    if (strcmp(cname, "qi") && strcmp(cname, "haff")) return GV_OK;
-    gv_scene *sc;
-    int rc = run_scene(run, frag, frag_path, sets, nsets, &sc);
-    if (!rc)
-        *uncal = gv_scene_real(sc, "t") == 1 && gv_scene_real(sc, "r") == 1 &&
-                 gv_scene_real(sc, "gamma") == 1 && gv_scene_real(sc, "a") == 1;
-    gv_scene_free(sc);
-    return rc;
-}
 
-/* The figure's title: md's run and its scene (the keys it set, the rest md's defaults). */
+/* The figure's title: md's run and its scene (the keys it set, the rest md's defaults); A is
+ * the amplitude the run used, x / f (a run given x has the scene's A beside it unused). */
 static int scene_title(const gv_mdrun *run, char *buf, size_t n)
 {
     gv_scene *sc;
@@ -167,8 +154,8 @@ static int scene_title(const gv_mdrun *run, char *buf, size_t n)
         snprintf(buf, n,
                  "md run %.200s: N = %ld grains, W = %g cm, A = %g cm, f = %g Hz, "
                  "x = A f = %g cm/s",
-                 run->name, gv_scene_int(sc, "N"), gv_scene_real(sc, "W"), gv_scene_real(sc, "A"),
-                 gv_scene_real(sc, "f"), run->x);
+                 run->name, gv_scene_int(sc, "N"), gv_scene_real(sc, "W"),
+                 run->x / gv_scene_real(sc, "f"), gv_scene_real(sc, "f"), run->x);
     gv_scene_free(sc);
     return rc;
 }
@@ -249,11 +236,14 @@ static int curve_make(const char *dir, int k, curve *cv, const gv_mdrun *R, cons
     cv->tmin = INFINITY;
     cv->tmax = -INFINITY;
     cv->pmax = 0;
-    int rc = haff_closure_uncalibrated(R, cname, frag, frag_path, sets, nsets, &cv->uncal);
+    gv_scene *sc; /* a scene that cannot be built is an error, a closure without a solution not */
+    int rc = run_scene(R, frag, frag_path, sets, nsets, &sc);
+    gv_scene_free(sc);
     if (rc) return rc;
     cv->ok = haff_solve_on_run(R, cname, frag, frag_path, sets, nsets, OUT_POINTS, &cv->res,
                                &cv->phi) == GV_OK &&
              cv->res.n > 0;
+    cv->uncal = cv->ok && cv->res.uncalibrated; /* qi, haff at Haff's constants of 1 */
     if (!cv->ok) return GV_OK;
     char name[16];
     snprintf(name, sizeof name, "th%d.dat", k);

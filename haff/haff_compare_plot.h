@@ -51,10 +51,4 @@ int haff_compare_plot_layers(const char *png, const gv_mdrun *runs, size_t nruns
  * as '_', and "-2", "-3", ... after NAME while the path equals an earlier one. */
 char **haff_compare_plot_paths(const char *png, const gv_mdrun *runs, size_t nruns);
 
-/* *uncal = 1 if closure cname is qi or haff and the scene haff_solve_on_run builds for it
- * (the run's, then frag, then sets) has Haff's default constants t = r = gamma = a = 1, else
- * 0 (kinetic has no constant to calibrate). GV_OK or the scene's error. */
-int haff_closure_uncalibrated(const gv_mdrun *run, const char *cname, const char *frag,
-                              const char *frag_path, char **sets, int nsets, int *uncal);
-
 #endif

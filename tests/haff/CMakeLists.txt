@@ -64,3 +64,10 @@ add_executable(test_fit_cli test_fit_cli.c)
 target_link_libraries(test_fit_cli gv_testlib cjson)
 add_test(NAME haff_fit_cli COMMAND test_fit_cli $<TARGET_FILE:haff> ${HAFF_FIT_CLI_SCRATCH} ${CMAKE_SOURCE_DIR})
 set_tests_properties(haff_fit_cli PROPERTIES LABELS "cli")
+
+# haff compare --plot: the figure of one stored md run against kinetic and qi (a PNG, a bad
+# path refused, no temporary directory left); skipped without gnuplot
+add_executable(test_compare_plot test_compare_plot.c)
+target_link_libraries(test_compare_plot haff_lib gv_testlib)
+add_test(NAME haff_compare_plot COMMAND test_compare_plot ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-scratch/compare-plot)
+set_tests_properties(haff_compare_plot PROPERTIES LABELS "unit" SKIP_RETURN_CODE 77)

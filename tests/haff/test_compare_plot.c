@@ -80,19 +80,26 @@ static void check_refusals(const char *gnuplot_path)
     rmdir(nobin);
 }
 
+/* The uncalibrated mark the figure's legend uses: the solve's own (haff_result). */
+static int uncal_of(const gv_mdrun *run, const char *cname, const char *frag, char **sets,
+                    int nsets)
+{
+    haff_result res = {0};
+    double *phi = NULL;
+    int rc = haff_solve_on_run(run, cname, frag, "frag", sets, nsets, "11", &res, &phi);
+    int u = rc ? -1 : res.uncalibrated;
+    haff_result_free(&res);
+    free(phi);
+    return u;
+}
+
 static void check_uncalibrated(const gv_mdrun *run)
 {
-    int u = -1;
     char set_t[] = "t=2", *sets[] = {set_t};
-    GV_CHECK(haff_closure_uncalibrated(run, "qi", NULL, NULL, NULL, 0, &u) == GV_OK && u == 1,
-             "qi on md's scene: constants at 1");
-    GV_CHECK(haff_closure_uncalibrated(run, "haff", NULL, NULL, sets, 1, &u) == GV_OK && u == 0,
-             "haff with --set t=2: calibrated");
-    GV_CHECK(haff_closure_uncalibrated(run, "qi", "r = 0.5\n", "frag", NULL, 0, &u) == GV_OK &&
-                 u == 0,
-             "qi with a fragment setting r: calibrated");
-    GV_CHECK(haff_closure_uncalibrated(run, "kinetic", NULL, NULL, NULL, 0, &u) == GV_OK && u == 0,
-             "kinetic has nothing to calibrate");
+    GV_CHECK(uncal_of(run, "qi", NULL, NULL, 0) == 1, "qi on md's scene: constants at 1");
+    GV_CHECK(uncal_of(run, "haff", NULL, sets, 1) == 0, "haff with --set t=2: calibrated");
+    GV_CHECK(uncal_of(run, "qi", "r = 0.5\n", NULL, 0) == 0, "qi with a fragment setting r: calibrated");
+    GV_CHECK(uncal_of(run, "kinetic", NULL, NULL, 0) == 0, "kinetic has nothing to calibrate");
 }
 
 static void check_one_run(const gv_mdrun *run)
