@@ -125,6 +125,18 @@ static int cell_mean(const double *y, const double *phi, const double *T, size_t
 extern const char haff_calibration_qi[], haff_calibration_haff[];
 
 /* See haff_compare.h. */
+const char *haff_fmt_ms(char *buf, size_t n, gv_ms v)
+{
+    if (!isfinite(v.mean))
+        snprintf(buf, n, "-");
+    else if (!isfinite(v.sem))
+        snprintf(buf, n, "%.4g", v.mean);
+    else
+        snprintf(buf, n, "%.4g +- %.2g", v.mean, v.sem);
+    return buf;
+}
+
+/* See haff_compare.h. */
 const char *haff_calibration(const char *cname, const char **origin)
 {
     if (!strcmp(cname, "qi")) {
@@ -611,7 +623,7 @@ static void compare_table(const compare_opts *o, const gv_mdrun *runs, size_t nr
         for (int k = 0; k < 4; k++) {
             char mdv[64] = "", xs[32] = "";
             gv_ms v = k == 0 ? R->rho0 : k == 1 ? R->T0 : R->y_exp;
-            if (k < 3) snprintf(mdv, sizeof mdv, "%.4g +- %.2g", v.mean, v.sem);
+            if (k < 3) haff_fmt_ms(mdv, sizeof mdv, v);
             if (k == 0) snprintf(xs, sizeof xs, "%.3g", R->x);
             printf("%-18s %6s %-9s %-22s", k == 0 ? name : "", xs, q[k], mdv);
             for (int c = 0; c < o->nclos; c++) {

@@ -59,6 +59,10 @@ void haff_compare_solve(const gv_mdrun *run, const char *cname, const char *frag
  * name for messages and provenance. */
 const char *haff_calibration(const char *cname, const char **origin);
 
+/* "mean +- sem" with the widths of haff compare's and haff fit's tables ("mean" alone when the
+ * sem is undefined, a single run; "-" when the mean is): no table shows nan. Returns buf. */
+const char *haff_fmt_ms(char *buf, size_t n, gv_ms v);
+
 /* o[k] = v, or null when v is not finite. */
 void haff_json_num_or_null(cJSON *o, const char *k, double v);
 

@@ -395,16 +395,20 @@ int haff_fit_main(int argc, char **argv)
                                   fluid && R->x >= xmin && R->x <= xmax && !left_out);
             if (!ok) cJSON_AddStringToObject(e, "error", err[r]);
             cJSON_AddItemToArray(jr, e);
-        } else if (!ok) {
-            printf("%-18s %6.3g %11.4g +- %-6.2g %9s %11.4g +- %-6.2g %9s %11.4g +- %-6.2g "
-                   "%9s  (no solution)\n",
-                   R->name, R->x, R->rho0.mean, R->rho0.sem, "-", R->T0.mean, R->T0.sem, "-",
-                   R->y_exp.mean, R->y_exp.sem, "-");
         } else {
-            printf("%-18s %6.3g %11.4g +- %-6.2g %9.4g %11.4g +- %-6.2g %9.4g %11.4g +- %-6.2g "
-                   "%9.4g%s\n",
-                   R->name, R->x, R->rho0.mean, R->rho0.sem, p0, R->T0.mean, R->T0.sem, t0,
-                   R->y_exp.mean, R->y_exp.sem, ye, out2 ? "  (outside 2 sem)" : "");
+            char m[3][40], th[3][24];
+            gv_ms v[3] = {R->rho0, R->T0, R->y_exp};
+            double t[3] = {p0, t0, ye};
+            for (int q = 0; q < 3; q++) {
+                haff_fmt_ms(m[q], sizeof m[q], v[q]);
+                if (ok && isfinite(t[q]))
+                    snprintf(th[q], sizeof th[q], "%.4g", t[q]);
+                else
+                    snprintf(th[q], sizeof th[q], "-");
+            }
+            printf("%-18s %6.3g %20s %9s %20s %9s %20s %9s%s\n", R->name, R->x, m[0], th[0], m[1],
+                   th[1], m[2], th[2],
+                   !ok ? "  (no solution)" : out2 ? "  (outside 2 sem)" : "");
         }
     }
     free(ord);

@@ -127,6 +127,23 @@ static void test_compare_band(void)
     GV_CHECK(ys && rel > 0.01 && num(ys, "rel_hi") >= rel - 1e-12 && num(ys, "rel_lo") <= 0,
              "compare --uncertainty: the spring_loss=off variant's y_exp inside the spread");
     cJSON_Delete(j), cJSON_Delete(ju), cJSON_Delete(js);
+    /* a run without sems (a single md run: "sem": null): the tables print no nan */
+    char one[4500], sh[24000];
+    snprintf(one, sizeof one, "%s/one_run", dir);
+    snprintf(sh, sizeof sh, "rm -rf '%s' && mkdir -p '%s' && cp '%s'/* '%s'/ && "
+             "sed -i 's/\"sem\":\t[-0-9.e+]*/\"sem\":\tnull/' '%s/summary.json'",
+             one, one, run_dir, one, one);
+    GV_CHECK(system(sh) == 0, "a copy of the run without sems");
+    snprintf(args, sizeof args, "compare --md %s --closure qi,kinetic --uncertainty", one);
+    char *o = run(args) == 0 ? gv_test_slurp(out_path) : NULL;
+    GV_CHECK(o && !strstr(o, "nan") && !strstr(o, "inf") && strstr(o, "phi_cell0"),
+             "compare's table of a run without sems shows no nan");
+    free(o);
+    snprintf(args, sizeof args, "fit --closure qi --md %s/data/md/runs/figs1-4 --md %s", src, one);
+    o = run(args) == 0 ? gv_test_slurp(out_path) : NULL;
+    GV_CHECK(o && !strstr(o, "nan") && strstr(o, "one_run"),
+             "fit's table with a run without sems shows no nan");
+    free(o);
     if (system("command -v gnuplot >/dev/null 2>&1") != 0) return;
     snprintf(png, sizeof png, "%s/compare.png", dir);
     remove(png);
