@@ -802,8 +802,12 @@ static int cmd_sweep(int argc, char **argv)
             goto out;
         }
     } else {
-        printf("# haff sweep: closure %s, %ld points, x from %g to %g (%s spacing)\n",
-               rq.closure->name, o.n, o.x_from, o.x_to, o.log_spacing ? "log" : "lin");
+        printf("# haff sweep: closure %s%s, %ld points, x from %g to %g (%s spacing)%s\n",
+               rq.closure->name, rq.auto_closure ? " (auto)" : "", o.n, o.x_from, o.x_to,
+               o.log_spacing ? "log" : "lin",
+               rq.uncalibrated ? "; UNCALIBRATED: Haff's constants t = r = gamma = a = 1, T "
+                                 "not in physical units"
+                               : "");
         printf("%14s %16s %14s %14s %10s %8s\n", "x", "T_wall", "rho_wall", "y_exp", "converged",
                "ms");
     }
@@ -832,13 +836,16 @@ static int cmd_sweep(int argc, char **argv)
             cJSON_AddNumberToObject(pt, "newton_iters", (double)res.newton_iters);
             cJSON_AddItemToArray(points, pt);
         } else {
-            printf("%14.8g %16.10g %14.8g %14.8g %10s %8.3f\n", x, res.T0, res.rho0, res.y_exp,
+            char b[3][40];
+            printf("%14.8g %16s %14s %14s %10s %8.3f\n", x, fnum(b[0], 40, "%.10g", res.T0),
+                   fnum(b[1], 40, "%.8g", res.rho0), fnum(b[2], 40, "%.8g", res.y_exp),
                    res.converged ? "true" : "false", 1e3 * res.solve_seconds);
         }
         haff_result_free(&res);
     }
     if (o.json) {
         cJSON_AddStringToObject(json, "closure", rq.closure->name);
+        cJSON_AddStringToObject(json, "constants", haff_constants_label(&rq));
         cJSON *un = unused_json(sc);
         if (un) cJSON_AddItemToObject(json, "unused_keys", un);
         gv_provenance pv = {"haff sweep", argc, argv, sc, GV_USE_HAFF};
