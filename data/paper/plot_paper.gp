@@ -44,16 +44,16 @@ set yrange [*:*]
 set terminal pngcairo size 1200,500 font ",10" noenhanced
 set output dir."/fig2.png"
 set multiplot layout 1,2 title "Fig. 2: md's bottom cell [0, 0.2 cm) against x (N = 50), the closures averaged over the same cell"
-set title "(a) area fraction rho(0)"
-set ylabel "rho(0)"
+set title "(a) phi_cell0, its area fraction (the paper's rho(0))"
+set ylabel "phi_cell0"
 set logscale x
 set yrange [0:*]
 set key top right
 plot for [i=0:2] dir."/fig2.dat" index i using 1:2:3 with yerrorbars pt 7 ps 0.7 lc c(i) title "md f = ".word(fs, i+1)." Hz", \
      for [i=0:2] dir."/fig2.dat" index i using 1:6 with lines lw 2 lc rgb "black" title once(i, qi_title), \
      for [i=0:2] dir."/fig2.dat" index i using 1:7 with lines lw 2 dt 2 lc rgb "black" title once(i, kin_title)
-set title "(b) sqrt T(0), md: lab frame, T pooled over samples (log axes)"
-set ylabel "sqrt T(0) (cm/s)"
+set title "(b) sqrt T_cell0 (the paper's T(0)), md: lab frame, T pooled over samples (log axes)"
+set ylabel "sqrt T_cell0 (cm/s)"
 set logscale xy
 # md's range (over the three f) with a margin
 lo = 1e30
@@ -93,9 +93,9 @@ ifh(y, v) = y <= hmax ? v : NaN
 
 # ---- Fig. 3: rho(y) at x = 3 and 10
 set output dir."/fig3.png"
-set multiplot layout 1,2 title "Fig. 3: area fraction rho(y) at fixed x (N = 50); md: 0.2 cm cells at their centres, lab frame (y from the plate's mean position)"
+set multiplot layout 1,2 title "Fig. 3: area fraction phi(y) (the paper's rho(y)) at fixed x (N = 50); md: 0.2 cm cells at their centres, lab frame (y from the plate's mean position)"
 set xlabel "y (cm); theory: from its wall"
-set ylabel "rho(y)"
+set ylabel "area fraction phi(y) (the paper's rho)"
 set yrange [0:*]
 set key top right
 do for [xv in "3 10"] {
@@ -160,9 +160,9 @@ set terminal pngcairo size 760,560 font ",10" noenhanced
 set output dir."/fig6.png"
 x2max = 27
 in6(x2, v) = x2 <= x2max ? v : NaN
-set title "Fig. 6: rho(0)^(-1/3) against x^2 (N = 50), md's bottom cell: a straight line for QI (Eq. tsy)\nx <= 5 shown (x = 7, 10, 15 beyond the axis)"
+set title "Fig. 6: phi_cell0^(-1/3) against x^2 (N = 50), a straight line for QI (Eq. tsy)\nmd's bottom cell (the paper's rho(0)); x <= 5 shown (x = 7, 10, 15 beyond the axis)"
 set xlabel "x^2 (cm^2/s^2)"
-set ylabel "rho(0)^(-1/3)"
+set ylabel "phi_cell0^(-1/3)"
 set xrange [0:x2max]
 set key top left
 plot for [i=0:2] dir."/fig6.dat" index i using 1:(in6($1, $2)):(in6($1, $3)) with yerrorbars pt 7 ps 0.7 lc c(i) title "md f = ".word(fs, i+1)." Hz", \
