@@ -5,6 +5,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <stdint.h>
 #include <string.h>
 
 #include <cjson/cJSON.h>
@@ -23,7 +24,7 @@ static void fit_usage(FILE *out)
 {
     fprintf(out,
             "usage: haff fit --closure qi|haff --md DIR [--md DIR ...] [--x-max X] [--x-min X]\n"
-            "                [--save FILE] [--json]\n"
+            "                [--allow-missing-sem] [--save FILE] [--json]\n"
             "\n"
             "Fits Haff's undetermined constants to md runs: t, lambda = l/d = sqrt(r/gamma)\n"
             "and c = r d/a (cm), the combinations both the QI and the haff closure depend on,\n"
@@ -33,7 +34,13 @@ static void fit_usage(FILE *out)
             "fitted. Prints the constants with standard errors, chi^2 per degree of freedom,\n"
             "every run's md values against the fitted theory (all x), and the smallest x at\n"
             "which the fitted theory leaves md's error bars (2 sem in any of the three).\n"
+            "A run is counted once: one whose fields.csv and summary.json are those of an\n"
+            "earlier one (given twice, copied, hard-linked) is dropped with a warning. A\n"
+            "fitted run without sems (a single md run) is refused: its weight is undefined.\n"
+            "A constant the data do not resolve (standard error 0 or over 1000 times the\n"
+            "value) is reported without a standard error (null), with a warning.\n"
             "\n"
+            "  --allow-missing-sem  fit runs without sems too, weighted by 1%% of the value\n"
             "  --closure qi    the QI theory in closed form (haff_qi.h): a fraction of a second\n"
             "  --closure haff  Haff's equations with the exact density law (haff solve\n"
             "                  --closure haff): every residual solves the run's scene, like\n"
@@ -49,7 +56,8 @@ static void fit_usage(FILE *out)
             "                  (qi: t, r = 1, gamma, a for the runs' d; haff: closure = haff,\n"
             "                  t, r, gamma, a for the runs' d, the largest of r, gamma, a = 1)\n"
             "  --json          one JSON object: closure, t, lambda, c with their _se (null if\n"
-            "                  undefined), chi2_dof, dof, fitted_runs, x_leaves_md, seconds,\n"
+            "                  undefined or unresolved), unresolved [names], weights,\n"
+            "                  runs_read, duplicates, chi2_dof, dof, fitted_runs, x_leaves_md, seconds,\n"
             "                  iterations, at_edge, constants {t, r, gamma, a} (the scene's),\n"
             "                  excluded [{name, reason}], runs [{name, x, phi_cell0, T_cell0, y_exp,\n"
             "                  outside_2sem, fitted, error (no solution)}]; haff also start\n"
@@ -147,6 +155,99 @@ static void start_c(const haff_fit_point *pts, size_t n, double v[3])
     }
 }
 
+/* 64-bit FNV-1a of a byte string, continuing from h (identity of md outputs, not security). */
+static uint64_t fnv1a(uint64_t h, const char *s, size_t n)
+{
+    for (size_t i = 0; i < n; i++) h = (h ^ (unsigned char)s[i]) * 1099511628211u;
+    return h;
+}
+
+/* A run's identity: the digest of its fields.csv and summary.json (a copy or a hard link of a
+ * run is the same run). */
+static int run_digest(const gv_mdrun *R, uint64_t *h)
+{
+    static const char *files[2] = {"fields.csv", "summary.json"};
+    *h = 14695981039346656037u;
+    for (int k = 0; k < 2; k++) {
+        char path[4200], *text = NULL;
+        size_t len = 0;
+        snprintf(path, sizeof path, "%s/%s", R->dir, files[k]);
+        int rc = gv_read_file(path, "md output ", (size_t)1 << 30, 1, &text, &len);
+        if (rc) return rc;
+        *h = fnv1a(*h, text, len);
+        free(text);
+    }
+    return GV_OK;
+}
+
+/* Every run counted once: a run whose files are byte for byte those of an earlier one (the
+ * same run given twice, copied or hard-linked) is dropped with a warning on stderr. */
+static int dedupe_runs(gv_mdrun *runs, size_t *n)
+{
+    uint64_t *h = malloc((*n ? *n : 1) * sizeof *h);
+    if (!h) return GV_FAIL(GV_ENOMEM, "out of memory");
+    size_t k = 0;
+    int rc = GV_OK;
+    for (size_t r = 0; r < *n; r++) {
+        size_t j = 0;
+        if (!rc && (rc = run_digest(&runs[r], &h[k]))) {
+            gv_mdrun_free(&runs[r]);
+            continue;
+        }
+        while (!rc && j < k && h[j] != h[k]) j++;
+        if (rc || j < k) {
+            if (!rc)
+                fprintf(stderr, "haff: warning: %s is the same run as %s (the same fields.csv "
+                                "and summary.json): counted once\n",
+                        gv_esc(runs[r].dir), gv_esc(runs[j].dir));
+            gv_mdrun_free(&runs[r]);
+            continue;
+        }
+        runs[k++] = runs[r];
+    }
+    *n = k;
+    free(h);
+    return rc;
+}
+
+/* A fitted run must carry md's sems (its weights): one without (a single md run) is refused
+ * unless --allow-missing-sem, which weights it by the 1% floor. */
+static int check_sems(const gv_mdrun *R, int allow)
+{
+    const gv_ms v[3] = {R->rho0, R->T0, R->y_exp};
+    static const char *name[3] = {"phi_cell0", "T_cell0", "y_exp"};
+    for (int q = 0; q < 3; q++)
+        if (!isfinite(v[q].sem) && !allow)
+            return GV_FAIL(GV_EINVAL, "fit: %s has no sem of %s (a single md run?): its weight "
+                                      "is undefined; --allow-missing-sem weights it by 1%% of "
+                                      "the value",
+                           gv_esc(R->dir), name[q]);
+    return GV_OK;
+}
+
+/* A parameter the data do not resolve: GSL's covariance zeroes the standard error of a
+ * dependent column, and one larger than 1000 times the value leaves it undetermined. Its
+ * standard error becomes NAN (null); returns 1 if so. */
+static int unresolved(double v, double *se)
+{
+    if (isfinite(*se) && *se > 0 && *se <= 1e3 * fabs(v)) return 0;
+    if (isnan(*se)) return 0; /* undefined for other reasons (held at the edge, not fitted) */
+    *se = NAN;
+    return 1;
+}
+
+/* "v +- se unit" of a fitted constant, or "v unit (unresolved by the data)" */
+static const char *fmt_param(char *buf, size_t n, double v, double se, int unres, const char *unit)
+{
+    if (unres)
+        snprintf(buf, n, "%.6g%s (unresolved by the data)", v, unit);
+    else if (isfinite(se))
+        snprintf(buf, n, "%.6g +- %.2g%s", v, se, unit);
+    else
+        snprintf(buf, n, "%.6g%s", v, unit);
+    return buf;
+}
+
 /* The fitted constants as a scene fragment: the provenance ('#' lines: version, libraries,
  * date, the command) and then `text`, written atomically. */
 static int save_fragment(const char *path, int argc, char **argv, const char *text)
@@ -167,7 +268,8 @@ static int save_fragment(const char *path, int argc, char **argv, const char *te
 int haff_fit_main(int argc, char **argv)
 {
     char **mdpaths = calloc((size_t)argc, sizeof *mdpaths);
-    int nmd = 0, json = 0, rc = GV_OK, haff = 0;
+    int nmd = 0, json = 0, rc = GV_OK, haff = 0, allow_nosem = 0;
+    size_t nread = 0;
     double xmax = 3, xmin = 0;
     const char *save = NULL, *closure = NULL;
     gv_mdrun *runs = NULL;
@@ -184,6 +286,8 @@ int haff_fit_main(int argc, char **argv)
             goto out;
         } else if (!strcmp(a, "--json")) {
             json = 1;
+        } else if (!strcmp(a, "--allow-missing-sem")) {
+            allow_nosem = 1;
         } else if (!strcmp(a, "--md") || !strcmp(a, "--closure") || !strcmp(a, "--save") ||
                    !strcmp(a, "--x-max") || !strcmp(a, "--x-min")) {
             if (!v) {
@@ -229,7 +333,8 @@ int haff_fit_main(int argc, char **argv)
     }
     if (save && (rc = gv_check_output_path(save, "--save"))) goto out;
     rc = haff_read_mdruns(mdpaths, nmd, &runs, &nruns);
-    if (rc) goto out;
+    nread = nruns;
+    if (rc || (rc = dedupe_runs(runs, &nruns))) goto out;
     size_t cap = nruns ? nruns : 1;
     pts = calloc(cap, sizeof *pts);
     all = calloc(cap, sizeof *all);
@@ -244,7 +349,7 @@ int haff_fit_main(int argc, char **argv)
         rc = fit_point_of(&runs[r], closure, &all[r]);
         const gv_mdrun *R = &runs[r];
         int fluid = haff_mdrun_fluidised(R);
-        if (!rc && R->x >= xmin && R->x <= xmax && fluid) {
+        if (!rc && R->x >= xmin && R->x <= xmax && fluid && !(rc = check_sems(R, allow_nosem))) {
             prun[npts] = r;
             pts[npts++] = all[r];
         }
@@ -313,6 +418,15 @@ int haff_fit_main(int argc, char **argv)
         goto out;
     }
     double fit_seconds = gv_now() - t_start;
+    /* parameters the data cannot resolve: no standard error, a warning */
+    int unres[3] = {unresolved(best.t, &best.t_se), unresolved(best.lambda, &best.lambda_se),
+                    best.at_edge ? 0 : unresolved(best.c, &best.c_se)};
+    static const char *pname[3] = {"t", "l/d", "r d/a"};
+    for (int k = 0; k < 3; k++)
+        if (unres[k])
+            fprintf(stderr, "haff: warning: fit: %s is not resolved by the data (its standard "
+                            "error is 0 or over 1000 times its value): reported without one\n",
+                    pname[k]);
     const char *cname = haff ? "haff" : "qi";
     double d = pts[0].p.d, kc[4];
     scene_constants(haff, &best, d, kc);
@@ -320,24 +434,28 @@ int haff_fit_main(int argc, char **argv)
     double x_leave = NAN;
     cJSON *jo = json ? cJSON_CreateObject() : NULL, *jr = jo ? cJSON_AddArrayToObject(jo, "runs") : NULL;
     if (!json) {
-        printf("haff fit: %s constants from %zu md runs with x in [%g, %g] (of %zu read)\n",
-               haff ? "haff-closure" : "QI", best.fitted ? best.fitted : npts, xmin, xmax, nruns);
+        printf("haff fit: %s constants from %zu md runs with x in [%g, %g] (of %zu read%s)\n",
+               haff ? "haff-closure" : "QI", best.fitted ? best.fitted : npts, xmin, xmax, nread,
+               nread > nruns ? ", duplicates counted once" : "");
+        printf("  weights: 1/sem^2, md's sem over its runs, floored at 1%% of the value%s\n",
+               allow_nosem ? " (also where a run has none: --allow-missing-sem)" : "");
         if (haff)
             printf("  start: t = %.6g, l/d = %.6g, r d/a = %.4g cm (%s)\n", hstart[0],
                    hstart[1], hstart[2],
                    !hstart_qi                ? "a QI start: the haff closure solves more runs"
                    : hstart[2] != qi.c ? "the QI fit, r d/a raised to where the closure solves"
                                        : "the QI fit");
-        printf("  t        = %.6g +- %.2g\n", best.t, best.t_se);
-        printf("  l/d      = %.6g +- %.2g   (sqrt(r/gamma))\n", best.lambda, best.lambda_se);
+        char pb[2][96];
+        printf("  t        = %s\n", fmt_param(pb[0], sizeof pb[0], best.t, best.t_se, unres[0], ""));
+        printf("  l/d      = %s   (sqrt(r/gamma))\n",
+               fmt_param(pb[1], sizeof pb[1], best.lambda, best.lambda_se, unres[1], ""));
         if (best.at_edge)
             printf("  r d/a    = %.6g cm   (held: the edge of the closure's solutions, met at "
                    "%.4g cm)\n", best.c, best.c_edge);
         else
-            printf("  r d/a    = %.6g +- %.2g cm%s\n", best.c, best.c_se,
-                   best.c < 3 * best.c_se || best.c < 1e-6 * pts[0].p.d
-                       ? "   (consistent with 0: the wall's conduction term "
-                                            "is not resolved)"
+            printf("  r d/a    = %s%s\n", fmt_param(pb[0], sizeof pb[0], best.c, best.c_se, unres[2], " cm"),
+                   unres[2] || best.c < 3 * best.c_se || best.c < 1e-6 * pts[0].p.d
+                       ? ": consistent with 0, the wall's conduction term is not resolved"
                                           : "");
         printf("  chi^2/dof = %.4g (%zu dof), %d iterations, %.3g s\n", best.chi2_dof, best.dof,
                best.iterations, fit_seconds);
@@ -427,6 +545,15 @@ int haff_fit_main(int argc, char **argv)
         cJSON_AddNumberToObject(jo, "seconds", fit_seconds);
         cJSON_AddNumberToObject(jo, "iterations", best.iterations);
         cJSON_AddBoolToObject(jo, "at_edge", best.at_edge);
+        cJSON *uj = cJSON_AddArrayToObject(jo, "unresolved");
+        static const char *jname[3] = {"t", "lambda", "c"};
+        for (int k = 0; uj && k < 3; k++)
+            if (unres[k]) cJSON_AddItemToArray(uj, cJSON_CreateString(jname[k]));
+        cJSON_AddStringToObject(jo, "weights", allow_nosem ? "1/sem^2, sem floored at 1% of the "
+                                                             "value (also where a run has none)"
+                                                           : "1/sem^2, sem floored at 1% of the value");
+        cJSON_AddNumberToObject(jo, "runs_read", (double)nread);
+        cJSON_AddNumberToObject(jo, "duplicates", (double)(nread - nruns));
         if (haff) {
             haff_json_num_or_null(jo, "c_edge", best.at_edge ? best.c_edge : NAN);
             cJSON_AddNumberToObject(jo, "no_solution_evals", (double)best.no_solution_evals);
@@ -465,30 +592,31 @@ int haff_fit_main(int argc, char **argv)
         printf("the fitted theory stays within md's error bars (2 sem) for every run\n");
     }
     if (save) {
-        char text[1536];
-        if (haff) {
-            char cs[96];
-            if (best.at_edge)
-                snprintf(cs, sizeof cs, "%.6g cm (held at the edge of the closure's solutions)",
-                         best.c);
-            else
-                snprintf(cs, sizeof cs, "%.6g +- %.2g cm", best.c, best.c_se);
+        char text[1536], pt[96], pl[96], cs[120];
+        fmt_param(pt, sizeof pt, best.t, best.t_se, unres[0], "");
+        fmt_param(pl, sizeof pl, best.lambda, best.lambda_se, unres[1], "");
+        if (best.at_edge) {
+            snprintf(cs, sizeof cs, "%.6g cm (held at the edge of the closure's solutions)", best.c);
+        } else {
+            char pc[96];
+            snprintf(cs, sizeof cs, "%s", fmt_param(pc, sizeof pc, best.c, best.c_se, unres[2], " cm"));
+        }
+        if (haff)
             snprintf(text, sizeof text,
                      "# haff-closure constants fitted by haff fit to %zu md runs, x in [%g, %g]\n"
-                     "# t = %.6g +- %.2g, l/d = %.6g +- %.2g, r d/a = %s, chi^2/dof = %.4g\n"
+                     "# t = %s, l/d = %s, r d/a = %s, chi^2/dof = %.4g\n"
                      "# the solution depends on t, sqrt(r/gamma) and r d/a only: r, gamma, a "
                      "below are for d = %g cm\n"
                      "closure = haff\nt = %.17g\nr = %.17g\ngamma = %.17g\na = %.17g\n",
-                     best.fitted, xmin, xmax, best.t, best.t_se, best.lambda, best.lambda_se, cs,
-                     best.chi2_dof, d, kc[0], kc[1], kc[2], kc[3]);
-        } else
+                     best.fitted, xmin, xmax, pt, pl, cs, best.chi2_dof, d, kc[0], kc[1], kc[2],
+                     kc[3]);
+        else
             snprintf(text, sizeof text,
                      "# QI constants fitted by haff fit to %zu md runs, x in [%g, %g]\n"
-                     "# t = %.6g +- %.2g, l/d = %.6g +- %.2g, r d/a = %.6g +- %.2g cm, "
-                     "chi^2/dof = %.4g; a below is for d = %g cm\n"
+                     "# t = %s, l/d = %s, r d/a = %s, chi^2/dof = %.4g; a below is for d = %g "
+                     "cm\n"
                      "t = %.10g\nr = 1\ngamma = %.10g\na = %.10g\n",
-                     npts, xmin, xmax, best.t, best.t_se, best.lambda, best.lambda_se, best.c,
-                     best.c_se, best.chi2_dof, d, kc[0], kc[2], kc[3]);
+                     npts, xmin, xmax, pt, pl, cs, best.chi2_dof, d, kc[0], kc[2], kc[3]);
         if ((rc = save_fragment(save, argc, argv, text))) goto out;
         if (!json) printf("  wrote %s\n", save);
     }

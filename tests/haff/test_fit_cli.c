@@ -69,6 +69,52 @@ static int fake_run(const char *name, char *out, size_t len)
     return gv_test_run(c, NULL, NULL) == 0;
 }
 
+/* Honest statistics: a run given twice, copied or hard-linked counts once; a parameter the
+ * data cannot resolve has no standard error (null, a warning), never +- 0; a run without sems
+ * is refused unless --allow-missing-sem, and the weighting is stated. */
+static void test_honest_stats(void)
+{
+    char args[20000], c[40000], one[4300], link[4300];
+    int st;
+    snprintf(args, sizeof args, "fit --closure qi --md %s --x-max 3 --json", runs_dir);
+    cJSON *a = run_json(args, &st);
+    snprintf(link, sizeof link, "%s/linked", dir);
+    snprintf(c, sizeof c, "(rm -rf %s && mkdir -p %s && (ln %s/n50_f50_x2/fields.csv "
+                          "%s/n50_f50_x2/summary.json %s/ 2>/dev/null || cp %s/n50_f50_x2/fields.csv "
+                          "%s/n50_f50_x2/summary.json %s/))",
+             link, link, runs_dir, runs_dir, link, runs_dir, runs_dir, link);
+    GV_CHECK(gv_test_run(c, NULL, NULL) == 0, "a hard-linked (or copied) run");
+    snprintf(args, sizeof args, "fit --closure qi --md %s --md %s --md %s --x-max 3 --json",
+             runs_dir, runs_dir, link);
+    cJSON *b = run_json(args, &st);
+    GV_CHECK(st == 0 && a && b && num(b, "fitted_runs") == num(a, "fitted_runs") &&
+                 num(b, "t") == num(a, "t") && num(b, "duplicates") == num(a, "runs_read") + 1 &&
+                 gv_test_file_has(err_path, "counted once"),
+             "the same runs given twice and a linked copy: counted once, the same fit");
+    const cJSON *u = a ? cJSON_GetObjectItem(a, "unresolved") : NULL;
+    GV_CHECK(cJSON_GetArraySize(u) == 1 && !strcmp(cJSON_GetArrayItem(u, 0)->valuestring, "c") &&
+                 cJSON_IsNull(cJSON_GetObjectItem(a, "c_se")) && num(a, "t_se") > 0 &&
+                 cJSON_IsString(cJSON_GetObjectItem(a, "weights")),
+             "qi on data/md: r d/a unresolved (c_se null), t resolved, the weighting stated");
+    cJSON_Delete(a), cJSON_Delete(b);
+    /* a run without sems (its summary.json's sems null) */
+    snprintf(one, sizeof one, "%s/no_sem", dir);
+    snprintf(c, sizeof c, "(rm -rf %s && mkdir -p %s && cp %s/n50_f50_x2/* %s/ && "
+                          "sed -i 's/\"sem\":\t[-0-9.e+]*/\"sem\":\tnull/' %s/summary.json)",
+             one, one, runs_dir, one, one);
+    GV_CHECK(gv_test_run(c, NULL, NULL) == 0, "a run without sems");
+    snprintf(args, sizeof args, "--closure qi --md %s --md %s/n50_f50_x1 --md %s/n50_f100_x1",
+             one, runs_dir, runs_dir);
+    fit_bad(args, "no sem");
+    snprintf(args, sizeof args, "fit --closure qi --md %s --md %s/n50_f50_x1 --md %s/n50_f100_x1 "
+                                "--allow-missing-sem --json", one, runs_dir, runs_dir);
+    a = run_json(args, &st);
+    GV_CHECK(st == 0 && a && num(a, "fitted_runs") == 3 &&
+                 strstr(cJSON_GetObjectItem(a, "weights")->valuestring, "where a run has none"),
+             "--allow-missing-sem: fitted, the weighting says so");
+    cJSON_Delete(a);
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 4) {
@@ -85,6 +131,7 @@ int main(int argc, char **argv)
     char args[20000];
     int st;
 
+    test_honest_stats();
     GV_CHECK(run("fit --help") == 0 && gv_test_file_has(out_path, "--closure qi|haff") &&
                  gv_test_file_has(out_path, "--closure haff"),
              "haff fit --help exits 0 and describes --closure haff");

@@ -139,7 +139,8 @@ static void test_compare_band(void)
     GV_CHECK(o && !strstr(o, "nan") && !strstr(o, "inf") && strstr(o, "phi_cell0"),
              "compare's table of a run without sems shows no nan");
     free(o);
-    snprintf(args, sizeof args, "fit --closure qi --md %s/data/md/runs/figs1-4 --md %s", src, one);
+    snprintf(args, sizeof args, "fit --closure qi --md %s/data/md/runs/figs1-4 --md %s "
+                                "--allow-missing-sem", src, one);
     o = run(args) == 0 ? gv_test_slurp(out_path) : NULL;
     GV_CHECK(o && !strstr(o, "nan") && strstr(o, "one_run"),
              "fit's table with a run without sems shows no nan");
