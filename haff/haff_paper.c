@@ -51,6 +51,7 @@
 #include "gv_mdrun.h"
 #include "gv_output.h"
 #include "gv_scene.h"
+#include "gv_util.h"
 #include "haff_compare.h"
 #include "haff_solve.h"
 
@@ -91,7 +92,11 @@ static void usage(FILE *out)
             "fitted) solved on every run of figs1-4 and fig5 and averaged over md's cells.\n"
             "Writes OUTDIR/intervals.csv, t0_peak.csv, scaling.csv, runs.csv and the figure\n"
             "data fig*.dat for data/paper/plot_paper.gp. `cmake --build build --target\n"
-            "reproduce` runs md (reusing data/md), haff fit, this and the plots.\n");
+            "reproduce` runs md (reusing data/md), haff fit, this and the plots.\n"
+            "An --md holding no run (exit 2) and every output path (a directory, an unwritable\n"
+            "name: exit 2) are checked before any work, and the files are written as one set:\n"
+            "each complete in a temporary file, all renamed only when every one is written (a\n"
+            "failure leaves OUTDIR's previous files as they were).\n");
 }
 
 /* Read the runs of one sweep directory (missing: 0 runs, not an error). */
@@ -252,15 +257,33 @@ static void csv(FILE *f, double v)
         fputc(',', f);
 }
 
+/* Every file haff paper writes into OUTDIR, checked before any work. */
+static const char *const paper_files[] = {
+    "runs.csv",    "fig1.dat",         "fig2.dat",     "fig6.dat",
+    "fig5.dat",    "fig34_x3.dat",     "fig34_theory_x3.dat", "fig34_x10.dat",
+    "fig34_theory_x10.dat", "intervals.csv", "tmax.csv", "t0_peak.csv", "scaling.csv"};
+#define PAPER_NFILES (sizeof paper_files / sizeof *paper_files)
+
+/* The output set, all or nothing: each file is written in full to its temporary file and
+ * kept there (out_close); set_commit renames them all once every one is complete, and
+ * set_abort, on any failure, removes them all, leaving OUTDIR's previous files as they were. */
+typedef struct {
+    gv_afile *af[PAPER_NFILES];
+    size_t n;
+} paper_set;
+
 typedef struct {
     gv_afile *af;
     FILE *f;
+    paper_set *set;
     char path[4200];
 } outf;
 
-static int out_open(outf *o, const char *dir, const char *name, int argc, char **argv)
+static int out_open(paper_set *set, outf *o, const char *dir, const char *name, int argc,
+                    char **argv)
 {
     snprintf(o->path, sizeof o->path, "%s/%s", dir, name);
+    o->set = set;
     o->af = gv_afile_open(o->path);
     if (!o->af) return GV_EIO;
     o->f = gv_afile_stream(o->af);
@@ -275,7 +298,31 @@ static int out_close(outf *o)
         gv_afile_abort(o->af);
         return GV_FAIL(GV_EIO, "error writing %s", o->path);
     }
-    return gv_afile_commit(o->af);
+    if (o->set->n == PAPER_NFILES) {
+        gv_afile_abort(o->af);
+        return GV_FAIL(GV_EINTERNAL, "haff paper: more files than paper_files lists");
+    }
+    o->set->af[o->set->n++] = o->af;
+    return GV_OK;
+}
+
+static int set_commit(paper_set *set)
+{
+    int rc = GV_OK;
+    for (size_t i = 0; i < set->n; i++) {
+        if (!rc)
+            rc = gv_afile_commit(set->af[i]);
+        else
+            gv_afile_abort(set->af[i]);
+    }
+    set->n = 0;
+    return rc;
+}
+
+static void set_abort(paper_set *set)
+{
+    for (size_t i = 0; i < set->n; i++) gv_afile_abort(set->af[i]);
+    set->n = 0;
 }
 
 /* A theory profile of closure cname on the run's scene (+ the fragment): y, phi, T. */
@@ -362,16 +409,21 @@ int haff_paper_main(int argc, char **argv)
     }
     /* an output directory that cannot be made or written is refused before any work */
     if (stat(outdir, &st) != 0 && (rc = gv_check_output_path(outdir, "-o"))) goto out;
-    if ((rc = gv_mkdir(outdir))) goto out;
-    {
-        char probe[4200];
-        snprintf(probe, sizeof probe, "%s/intervals.csv", outdir);
-        if ((rc = gv_check_output_path(probe, "-o"))) goto out;
-    }
     if ((rc = read_set(mddir, "figs1-4", &F14, &n14))) goto out;
     if ((rc = read_set(mddir, "fig5", &F5, &n5))) goto out;
     if ((rc = read_set(mddir, "gaseous", &GAS, &ngas))) goto out;
     if ((rc = read_set(mddir, "gamma", &GAM, &ngam))) goto out;
+    if (n14 + n5 + ngas + ngam == 0) {
+        rc = GV_FAIL(GV_EINVAL, "--md %s: no md run in its figs1-4, fig5, gaseous or gamma "
+                                "(laid out as data/md/runs)", gv_esc(mddir));
+        goto out;
+    }
+    if ((rc = gv_mkdir(outdir))) goto out;
+    for (size_t k = 0; k < PAPER_NFILES; k++) { /* every output, before any work */
+        char probe[4200];
+        snprintf(probe, sizeof probe, "%s/%s", outdir, paper_files[k]);
+        if ((rc = gv_check_output_path(probe, "-o"))) goto out;
+    }
     size_t nmax = n14 + n5 + ngas + ngam + 1;
     size_t *idx = malloc(nmax * sizeof *idx);
     int *holds = malloc(nmax * sizeof *holds);
@@ -392,13 +444,15 @@ int haff_paper_main(int argc, char **argv)
             sets[s][k].solved = 1;
         }
     outf o;
+    paper_set set = {.n = 0};
     /* runs.csv */
-    if ((rc = out_open(&o, outdir, "runs.csv", argc, argv))) goto out2;
-    fprintf(o.f, "# md (lab frame, pooled T) against QI (%s) and kinetic (nothing fitted), "
-                 "theory averaged over md's bottom cell\n",
-            fit_path ? "constants fitted by haff fit" : "constants 1");
-    fprintf(o.f, "name,N,f,A,x,md_y_exp,md_y_exp_sem,md_rho0,md_rho0_sem,md_T0,md_T0_sem,"
-                 "qi_y_exp,qi_rho0,qi_T0,kinetic_y_exp,kinetic_rho0,kinetic_T0\n");
+    if ((rc = out_open(&set, &o, outdir, "runs.csv", argc, argv))) goto out2;
+    fprintf(o.f, "# md (lab frame, pooled T) against QI (constants: %s) and kinetic (nothing "
+                 "fitted), theory averaged over md's bottom cell (cell0)\n",
+            fit_path);
+    fprintf(o.f, "name,N,f,A,x,md_y_exp,md_y_exp_sem,md_phi_cell0,md_phi_cell0_sem,md_T_cell0,"
+                 "md_T_cell0_sem,qi_y_exp,qi_phi_cell0,qi_T_cell0,kinetic_y_exp,kinetic_phi_cell0,"
+                 "kinetic_T_cell0\n");
     for (int s = 0; s < 2; s++)
         for (size_t k = 0; k < ns[s]; k++) {
             const prun *r = &sets[s][k];
@@ -420,7 +474,7 @@ int haff_paper_main(int argc, char **argv)
         "# x md_rho0 sem md_T0 sem qi_rho0 kinetic_rho0 qi_T0 kinetic_T0",
         "# x^2 md_rho0^(-1/3) sem qi kinetic"};
     for (int g = 0; g < 3; g++) {
-        if ((rc = out_open(&o, outdir, fname[g], argc, argv))) goto out2;
+        if ((rc = out_open(&set, &o, outdir, fname[g], argc, argv))) goto out2;
         for (int fi = 0; fi < 3; fi++) {
             size_t k = select_runs(F14, n14, 50, freqs[fi], idx);
             fprintf(o.f, "# f = %g Hz, N = 50\n%s\n", freqs[fi], fhead[g]);
@@ -453,7 +507,7 @@ int haff_paper_main(int argc, char **argv)
         if ((rc = out_close(&o))) goto out2;
     }
     /* fig5: scaled expansion y_exp N/50 (the theory's y_exp H is independent of H, Eq. ts) */
-    if ((rc = out_open(&o, outdir, "fig5.dat", argc, argv))) goto out2;
+    if ((rc = out_open(&set, &o, outdir, "fig5.dat", argc, argv))) goto out2;
     {
         static const long Ns[3] = {50, 100, 150};
         for (int ni = 0; ni < 3; ni++) {
@@ -479,10 +533,10 @@ int haff_paper_main(int argc, char **argv)
     for (int xi = 0; xi < 2; xi++) {
         char nm[64];
         snprintf(nm, sizeof nm, "fig34_x%g.dat", xprof[xi]);
-        if ((rc = out_open(&o, outdir, nm, argc, argv))) goto out2;
+        if ((rc = out_open(&set, &o, outdir, nm, argc, argv))) goto out2;
         outf ot;
         snprintf(nm, sizeof nm, "fig34_theory_x%g.dat", xprof[xi]);
-        if ((rc = out_open(&ot, outdir, nm, argc, argv))) {
+        if ((rc = out_open(&set, &ot, outdir, nm, argc, argv))) {
             gv_afile_abort(o.af);
             goto out2;
         }
@@ -520,7 +574,7 @@ int haff_paper_main(int argc, char **argv)
         if (rc || (rc = rc2)) goto out2;
     }
     /* intervals.csv */
-    if ((rc = out_open(&o, outdir, "intervals.csv", argc, argv))) goto out2;
+    if ((rc = out_open(&set, &o, outdir, "intervals.csv", argc, argv))) goto out2;
     fprintf(o.f, "# gaseous: scan points of A (cm) between which N_p/N falls through 0.1; tmax_*: "
                  "between which the local maximum of T(y) disappears (lab frame); t0_peak: the "
                  "neighbours of the largest T(0) (lab, pooled); paper: Sec. 4.1-4.2 of arXiv "
@@ -553,7 +607,7 @@ int haff_paper_main(int argc, char **argv)
         fputc('\n', o.f);
     }
     outf otm;
-    if ((rc = out_open(&otm, outdir, "tmax.csv", argc, argv))) {
+    if ((rc = out_open(&set, &otm, outdir, "tmax.csv", argc, argv))) {
         gv_afile_abort(o.af);
         goto out2;
     }
@@ -601,7 +655,7 @@ int haff_paper_main(int argc, char **argv)
         if (rc || (rc = rc2)) goto out2;
     }
     /* t0_peak.csv: every frame and temperature */
-    if ((rc = out_open(&o, outdir, "t0_peak.csv", argc, argv))) goto out2;
+    if ((rc = out_open(&set, &o, outdir, "t0_peak.csv", argc, argv))) goto out2;
     fprintf(o.f, "# x of the largest T(0) (bottom cell [0, cell_h)) on the x grid of Figs. 1-4, "
                  "N = 50; rises/decays: T(0) at the peak exceeds the first/last x's by more "
                  "than 2 combined sem (the paper: rises, peaks near x = 4, then decays)\n");
@@ -627,7 +681,7 @@ int haff_paper_main(int argc, char **argv)
             }
     if ((rc = out_close(&o))) goto out2;
     /* scaling.csv: f = 100, N = 50 (figs1-4), 100 and 150 (fig5) */
-    if ((rc = out_open(&o, outdir, "scaling.csv", argc, argv))) goto out2;
+    if ((rc = out_open(&set, &o, outdir, "scaling.csv", argc, argv))) goto out2;
     fprintf(o.f, "# y_exp = C x^alpha N^-beta, weighted least squares in logs (sems floored at "
                  "1%%, errors scaled by sqrt(chi2/dof) when above 1), fluidised runs (y_exp > 2 "
                  "sem) at f = 100 Hz; qi: Eq. (ts) of arXiv cond-mat/9502028; published 2D "
@@ -675,11 +729,12 @@ int haff_paper_main(int argc, char **argv)
             goto out2;
         }
     }
-    if ((rc = out_close(&o))) goto out2;
+    if ((rc = out_close(&o)) || (rc = set_commit(&set))) goto out2;
     printf("haff paper: %zu + %zu + %zu + %zu md runs (figs1-4, fig5, gaseous, gamma); wrote "
            "%s/intervals.csv, t0_peak.csv, scaling.csv, runs.csv and the figure data\n",
            n14, n5, ngas, ngam, outdir);
 out2:
+    set_abort(&set); /* nothing of a failed set is left (empty after set_commit) */
     free(idx);
     free(holds);
 out:

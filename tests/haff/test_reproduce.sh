@@ -69,6 +69,17 @@ check $? "the shipped calibration and md_error.csv match their regeneration"
 n=$(grep -v '^#' "$OUT/runs.csv" | sed 1d | wc -l)
 [ "$n" -eq 50 ]
 check $? "runs.csv: 50 runs (got $n)"
+# haff paper: an --md without a usable run, and an output name that is a directory, are refused
+# (exit 2) before any work: no output directory made, no file of the set written
+mkdir -p "$2/empty_md"
+rm -rf "$2/paper_none"
+"$BIN/haff" paper --md "$2/empty_md" -o "$2/paper_none" >/dev/null 2>&1
+[ $? -eq 2 ] && [ ! -e "$2/paper_none" ]
+check $? "haff paper --md with no run: exit 2, no output directory"
+rm -rf "$2/paper_dir" && mkdir -p "$2/paper_dir/scaling.csv"
+"$BIN/haff" paper --md "$SRC/data/md/runs" -o "$2/paper_dir" >/dev/null 2>"$2/paper_dir.err"
+[ $? -eq 2 ] && [ ! -e "$2/paper_dir/runs.csv" ] && grep -q "scaling.csv" "$2/paper_dir.err"
+check $? "haff paper with an output name that is a directory: exit 2 before writing runs.csv"
 sh "$SRC/data/paper/reproduce.sh" "$BIN" "$OUT" sideways >/dev/null 2>&1
 [ $? -eq 2 ]
 check $? "a bad mode exits 2"
