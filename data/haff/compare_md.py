@@ -33,8 +33,8 @@ def md_values(run):
     return {
         "y_exp": (s["y_exp"]["mean"], s["y_exp"]["sem"]),
         "T_bed": (num / den, float("nan")),
-        "T0": (s["bottom"]["T"]["mean"], s["bottom"]["T"]["sem"]),
-        "phi0": (s["bottom"]["rho"]["mean"], s["bottom"]["rho"]["sem"]),
+        "T_cell0": (s["bottom"]["T"]["mean"], s["bottom"]["T"]["sem"]),
+        "phi_cell0": (s["bottom"]["rho"]["mean"], s["bottom"]["rho"]["sem"]),
         "cell": (s["bottom"]["y_lo"], s["bottom"]["y_hi"]),
         "x": s["derived"]["x_Af"],
     }
@@ -63,7 +63,7 @@ def theory(haff, scene, cell, extra):
             continue
         m += 0.5 * (phi[i] + phi[i + 1]) * (b - a)
         mt += 0.5 * (phi[i] * T[i] + phi[i + 1] * T[i + 1]) * (b - a)
-    return {"y_exp": d["y_exp"], "T_bed": tb, "T0": mt / m, "phi0": m / (hi - lo),
+    return {"y_exp": d["y_exp"], "T_bed": tb, "T_cell0": mt / m, "phi_cell0": m / (hi - lo),
             "converged": d["converged"]}
 
 
@@ -87,7 +87,7 @@ def main():
         for f in (20, 50, 100):
             for x in ("1", "1.5", "2", "3", "4", "5", "7", "10", "15"):
                 runs.append(os.path.join(base, "figs1-4", "n50_f%d_x%s" % (f, x)))
-    keys = ("y_exp", "T_bed", "T0", "phi0")
+    keys = ("y_exp", "T_bed", "T_cell0", "phi_cell0")
     print("%-16s %5s | %-21s %-21s %-21s %-21s" % ("run", "x", *("%s md/th/diff" % k for k in keys)))
     worst = {k: [] for k in keys}
     for run in runs:
