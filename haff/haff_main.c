@@ -155,7 +155,8 @@ static void sweep_help(void)
            "Solves at K values of x from X0 to X1 (default K = 60, geometric spacing), each\n"
            "solve starting from the previous solution (continuation in x) with the same\n"
            "workspaces (closure auto: kinetic, or qi with calibrated constants). Prints x,\n"
-           "T_wall, rho_wall, y_exp, converged per point; --json prints\n"
+           "T_wall, rho_wall, y_exp, converged, valid (the closure's own check) per point;\n"
+           "--json prints\n"
            "{\"points\": [...]} with those keys and the provenance. Exit 3 if any point misses\n"
            "its tolerance.\n");
 }
@@ -808,8 +809,8 @@ static int cmd_sweep(int argc, char **argv)
                rq.uncalibrated ? "; UNCALIBRATED: Haff's constants t = r = gamma = a = 1, T "
                                  "not in physical units"
                                : "");
-        printf("%14s %16s %14s %14s %10s %8s\n", "x", "T_wall", "rho_wall", "y_exp", "converged",
-               "ms");
+        printf("%14s %16s %14s %14s %10s %6s %8s\n", "x", "T_wall", "rho_wall", "y_exp",
+               "converged", "valid", "ms");
     }
     for (long k = 0; k < o.n; k++) {
         double f = o.n > 1 ? (double)k / (double)(o.n - 1) : 0;
@@ -831,15 +832,17 @@ static int cmd_sweep(int argc, char **argv)
             haff_json_num_or_null(pt, "rho_wall", res.rho0);
             haff_json_num_or_null(pt, "y_exp", res.y_exp);
             cJSON_AddBoolToObject(pt, "converged", res.converged);
+            cJSON_AddBoolToObject(pt, "valid", res.valid);
             haff_json_num_or_null(pt, "error_estimate", res.error_estimate);
             cJSON_AddNumberToObject(pt, "nodes", (double)res.nodes);
             cJSON_AddNumberToObject(pt, "newton_iters", (double)res.newton_iters);
             cJSON_AddItemToArray(points, pt);
         } else {
             char b[3][40];
-            printf("%14.8g %16s %14s %14s %10s %8.3f\n", x, fnum(b[0], 40, "%.10g", res.T0),
+            printf("%14.8g %16s %14s %14s %10s %6s %8.3f\n", x, fnum(b[0], 40, "%.10g", res.T0),
                    fnum(b[1], 40, "%.8g", res.rho0), fnum(b[2], 40, "%.8g", res.y_exp),
-                   res.converged ? "true" : "false", 1e3 * res.solve_seconds);
+                   res.converged ? "true" : "false", res.valid ? "true" : "FALSE",
+                   1e3 * res.solve_seconds);
         }
         haff_result_free(&res);
     }

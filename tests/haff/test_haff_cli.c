@@ -393,9 +393,9 @@ static void test_auto(void)
                  strstr(o, "UNCALIBRATED") && !strstr(o, "nan") && !strstr(o, "inf"),
              "qi at Haff's constants says so in its summary; no nan or inf printed");
     free(o);
-    GV_CHECK(run("sweep --closure qi --x-from 1 --x-to 2 --n 2") == 0 &&
-                 (o = gv_test_slurp(out_path)) && strstr(o, "UNCALIBRATED"),
-             "haff sweep of qi at Haff's constants says so");
+    GV_CHECK(run("sweep --closure qi --x-from 1 --x-to 20 --n 2") == 0 &&
+                 (o = gv_test_slurp(out_path)) && strstr(o, "UNCALIBRATED") && strstr(o, "FALSE"),
+             "haff sweep of qi at Haff's constants says so, and marks x = 20 as not valid");
     free(o);
     /* one physical bed for every closure: --set N=80 --set W=2 gives each its H */
     q = run_json("solve --closure qi --set N=80 --set W=2 --x 2 --json", &st);
