@@ -31,7 +31,7 @@ add_custom_command(OUTPUT ${HAFF_SCENE_C}
           -DOUT=${HAFF_SCENE_C} -DNAME=haff_default_scene -P ${CMAKE_SOURCE_DIR}/common/embed.cmake
   DEPENDS ${CMAKE_SOURCE_DIR}/data/haff/default.scene ${CMAKE_SOURCE_DIR}/common/embed.cmake)
 
-add_executable(haff haff_main.c haff_asymptotics.c haff_bench.c haff_fit_cli.c ${HAFF_SCENE_C})
+add_executable(haff haff_main.c haff_args.c haff_asymptotics.c haff_bench.c haff_fit_cli.c ${HAFF_SCENE_C})
 target_link_libraries(haff haff_lib)
 target_compile_definitions(haff PRIVATE
   HAFF_SCIPY_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/bench_scipy.py")

@@ -19,6 +19,7 @@
  */
 #define _POSIX_C_SOURCE 200809L
 #include "haff_asymptotics.h"
+#include "haff_args.h"
 #include "gv_error.h"
 #include "gv_keys.h"
 #include "gv_output.h"
@@ -36,7 +37,6 @@
 #include <gsl/gsl_math.h>
 #include <gsl/gsl_sf_bessel.h>
 
-extern const char haff_default_scene[];
 
 #define NTOL 3
 static const double range_tols[NTOL] = {1e-2, 1e-4, 1e-8};
@@ -194,89 +194,27 @@ static int own_option(int argc, char **argv, int *i, asym_opts *o)
     return rc ? rc : 1;
 }
 
-/* A scene key given as --set key=value, --key value or --key=value: set in sc. 1 if argv[*i]
- * was one, < 0 an error. *xset / *afset record a command-line x or A, f. */
-static int scene_option(int argc, char **argv, int *i, gv_scene *sc, int *xset, int *afset)
-{
-    const char *arg = argv[*i], *val = NULL;
-    char key[128];
-    if (!strcmp(arg, "--set")) {
-        if (*i + 1 >= argc) return GV_FAIL(GV_EINVAL, "--set needs key=value");
-        const char *kv = argv[++*i], *eq = strchr(kv, '=');
-        if (!eq || eq == kv || (size_t)(eq - kv) >= sizeof key)
-            return GV_FAIL(GV_EINVAL, "--set '%s': expected key=value", kv);
-        memcpy(key, kv, (size_t)(eq - kv));
-        key[eq - kv] = '\0';
-        val = eq + 1;
-    } else if (!strncmp(arg, "--", 2) && arg[2]) {
-        const char *name = arg + 2, *eq = strchr(name, '=');
-        size_t len = eq ? (size_t)(eq - name) : strlen(name);
-        if (len >= sizeof key) return GV_FAIL(GV_EINVAL, "unknown option '%s'", arg);
-        memcpy(key, name, len);
-        key[len] = '\0';
-        if (gv_scene_find(sc, key) < 0)
-            return GV_FAIL(GV_EINVAL, "unknown option '%s' (see haff asymptotics --help)", arg);
-        if (eq) {
-            val = eq + 1;
-        } else {
-            if (*i + 1 >= argc) return GV_FAIL(GV_EINVAL, "option '%s' needs a value", arg);
-            val = argv[++*i];
-        }
-    } else {
-        return GV_FAIL(GV_EINVAL, "unexpected argument '%s' (see haff asymptotics --help)", arg);
-    }
-    char origin[160];
-    snprintf(origin, sizeof origin, "command line (%s)", arg);
-    int rc = gv_scene_set(sc, key, val, origin);
-    if (rc) return rc;
-    const char *kname = gv_scene_key(sc, (size_t)gv_scene_find(sc, key))->name;
-    if (!strcmp(kname, "x")) *xset = 1;
-    if (!strcmp(kname, "A") || !strcmp(kname, "f")) *afset = 1;
-    return 1;
-}
-
-/* The embedded default scene, then each --scene FILE in order (the later wins key by key). */
-static int load_scenes(int argc, char **argv, gv_scene *sc)
-{
-    int rc = gv_scene_load_text(sc, haff_default_scene, "embedded default scene");
-    for (int i = 2; i < argc && !rc; i++) {
-        if (!strcmp(argv[i], "--scene")) {
-            if (i + 1 >= argc) return GV_FAIL(GV_EINVAL, "--scene needs a file name");
-            rc = gv_scene_load_file(sc, argv[++i]);
-        } else if (!strncmp(argv[i], "--scene=", 8)) {
-            rc = gv_scene_load_file(sc, argv[i] + 8);
-        }
-    }
-    if (!rc && gv_scene_warnings(sc)) gv_print_warnings(stderr, "haff", gv_scene_warnings(sc));
-    return rc;
-}
-
 /* The options in order after the scenes. *help: -h or --help seen, nothing else done. */
 static int parse_args(int argc, char **argv, gv_scene *sc, asym_opts *o, int *help)
 {
     for (int i = 2; i < argc; i++)
         if (!strcmp(argv[i], "-h") || !strcmp(argv[i], "--help")) return *help = 1, GV_OK;
-    int rc = load_scenes(argc, argv, sc), xset = 0, afset = 0;
+    int rc = haff_args_load_scenes(argc, argv, sc);
+    haff_drive_args drive = {0, 0};
     for (int i = 2; i < argc && !rc; i++) {
-        if (!strcmp(argv[i], "--scene")) {
-            i++;
+        int skip = haff_args_scene_skip(argc, argv, i);
+        if (skip) {
+            i += skip - 1;
             continue;
         }
-        if (!strncmp(argv[i], "--scene=", 8)) continue;
         int r = own_option(argc, argv, &i, o);
-        if (r == 0) r = scene_option(argc, argv, &i, sc, &xset, &afset);
+        if (r == 0) r = haff_args_scene_option(argc, argv, &i, sc, "haff asymptotics", &drive);
         if (r < 0) rc = r;
     }
     if (rc) return rc;
     if (!(o->z_min < o->z_max))
         return GV_FAIL(GV_EINVAL, "--z-min = %g must be below --z-max = %g", o->z_min, o->z_max);
-    if (xset && afset) return GV_FAIL(GV_EINVAL, "give either --x or --A and --f, not both");
-    if (xset) {
-        gv_scene_reset(sc, "A");
-        gv_scene_reset(sc, "f");
-    } else if (afset) {
-        gv_scene_unset(sc, "x");
-    }
+    if ((rc = haff_args_drive(sc, &drive))) return rc;
     return GV_OK;
 }
 

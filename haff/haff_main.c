@@ -13,6 +13,7 @@
 #include "gv_keys.h"
 #include "gv_output.h"
 #include "gv_scene.h"
+#include "haff_args.h"
 #include "haff_asymptotics.h"
 #include "haff_compare.h"
 #include "haff_paper.h"
@@ -25,8 +26,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-extern const char haff_default_scene[];
-#define HAFF_EMBEDDED_ORIGIN "embedded default scene"
 
 /* v printed with fmt into buf, or "-" when it is not finite: no printed value is nan or inf. */
 static const char *fnum(char *buf, size_t n, const char *fmt, double v)
@@ -224,25 +223,16 @@ static int parse_args(int argc, char **argv, gv_scene *sc, cli_opts *o, int swee
     }
     /* the embedded default scene, then every --scene FILE in order (the later wins key by
      * key), then the options in order */
-    int rc = gv_scene_load_text(sc, haff_default_scene, HAFF_EMBEDDED_ORIGIN);
-    for (int i = 2; i < argc && !rc; i++) {
-        if (!strcmp(argv[i], "--scene")) {
-            if (i + 1 >= argc) return GV_FAIL(GV_EINVAL, "--scene needs a file name");
-            rc = gv_scene_load_file(sc, argv[++i]);
-        } else if (!strncmp(argv[i], "--scene=", 8)) {
-            rc = gv_scene_load_file(sc, argv[i] + 8);
-        }
-    }
+    int rc = haff_args_load_scenes(argc, argv, sc);
     if (rc) return rc;
-    if (gv_scene_warnings(sc)) gv_print_warnings(stderr, "haff", gv_scene_warnings(sc));
-    int cl_x = 0, cl_af = 0;
+    haff_drive_args drive = {0, 0};
     for (int i = 2; i < argc; i++) {
         const char *arg = argv[i];
-        if (!strcmp(arg, "--scene")) {
-            i++;
+        int skip = haff_args_scene_skip(argc, argv, i);
+        if (skip) {
+            i += skip - 1;
             continue;
         }
-        if (!strncmp(arg, "--scene=", 8)) continue;
         if (!strcmp(arg, "--json")) {
             o->json = 1;
             continue;
@@ -264,53 +254,11 @@ static int parse_args(int argc, char **argv, gv_scene *sc, cli_opts *o, int swee
                 o->summary_path = argv[++i];
             continue;
         }
-        char key[128];
-        const char *val = NULL;
-        if (!strcmp(arg, "--set")) {
-            if (i + 1 >= argc) return GV_FAIL(GV_EINVAL, "--set needs key=value");
-            const char *kv = argv[++i], *eq = strchr(kv, '=');
-            if (!eq || eq == kv || (size_t)(eq - kv) >= sizeof key)
-                return GV_FAIL(GV_EINVAL, "--set '%s': expected key=value", kv);
-            memcpy(key, kv, (size_t)(eq - kv));
-            key[eq - kv] = '\0';
-            val = eq + 1;
-        } else if (!strncmp(arg, "--", 2) && arg[2]) {
-            const char *name = arg + 2, *eq = strchr(name, '=');
-            size_t len = eq ? (size_t)(eq - name) : strlen(name);
-            if (len >= sizeof key) return GV_FAIL(GV_EINVAL, "unknown option '%s'", arg);
-            memcpy(key, name, len);
-            key[len] = '\0';
-            if (gv_scene_find(sc, key) < 0)
-                return GV_FAIL(GV_EINVAL, "unknown option '%s' (see haff %s --help)", arg,
-                               sweep ? "sweep" : "solve");
-            if (eq) {
-                val = eq + 1;
-            } else {
-                if (i + 1 >= argc) return GV_FAIL(GV_EINVAL, "option '%s' needs a value", arg);
-                val = argv[++i];
-            }
-        } else {
-            return GV_FAIL(GV_EINVAL, "unexpected argument '%s' (see haff %s --help)", arg,
-                           sweep ? "sweep" : "solve");
-        }
-        char origin[160];
-        snprintf(origin, sizeof origin, "command line (%s)", arg);
-        if ((rc = gv_scene_set(sc, key, val, origin))) return rc;
-        int idx = gv_scene_find(sc, key);
-        const char *kname = gv_scene_key(sc, (size_t)idx)->name;
-        if (!strcmp(kname, "x")) {
-            cl_x = 1;
-        } else if (!strcmp(kname, "A") || !strcmp(kname, "f")) {
-            cl_af = 1;
-        }
+        int r = haff_args_scene_option(argc, argv, &i, sc, sweep ? "haff sweep" : "haff solve",
+                                       &drive);
+        if (r < 0) return r;
     }
-    if (cl_x && cl_af) return GV_FAIL(GV_EINVAL, "give either --x or --A and --f, not both");
-    if (cl_x) {
-        gv_scene_reset(sc, "A");
-        gv_scene_reset(sc, "f");
-    } else if (cl_af) {
-        gv_scene_unset(sc, "x");
-    }
+    if ((rc = haff_args_drive(sc, &drive))) return rc;
     return GV_OK;
 }
 

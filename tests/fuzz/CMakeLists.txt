@@ -38,7 +38,7 @@ add_custom_command(OUTPUT ${FUZZ_HAFF_SCENE_C}
   DEPENDS ${CMAKE_SOURCE_DIR}/data/haff/default.scene ${CMAKE_SOURCE_DIR}/common/embed.cmake)
 add_executable(fuzz_argv_md fuzz_argv_md.c fuzz_argv_util.c)
 target_link_libraries(fuzz_argv_md PRIVATE gv_md)
-add_executable(fuzz_argv_haff fuzz_argv_haff.c fuzz_argv_haff_asymptotics.c fuzz_argv_haff_bench.c
+add_executable(fuzz_argv_haff fuzz_argv_haff.c ${CMAKE_SOURCE_DIR}/haff/haff_args.c fuzz_argv_haff_asymptotics.c fuzz_argv_haff_bench.c
                fuzz_argv_haff_compare.c
                fuzz_argv_haff_fit.c fuzz_argv_haff_paper.c fuzz_argv_util.c ${FUZZ_HAFF_SCENE_C})
 target_link_libraries(fuzz_argv_haff PRIVATE haff_lib)

@@ -37,6 +37,7 @@ int haff_cli_main(int argc, char **argv);
 #include "fuzz_argv.h"
 #include "fuzz_argv_haff.h"
 
+extern const char haff_default_scene[];
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 int LLVMFuzzerInitialize(int *argc, char ***argv);
 
