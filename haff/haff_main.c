@@ -674,8 +674,8 @@ static int cmd_solve(int argc, char **argv)
     char reason[600] = "";
     if ((rc = haff_solve(&rq, &res))) goto out;
     if (auto_closure) {
-        int qi = rq.closure->needs == HAFF_NEEDS_HAFF;
-        if (!qi || rq.method == HAFF_EXACT || rq.method == HAFF_PAPER || res.valid) {
+        int qi = rq.closure->needs == HAFF_NEEDS_HAFF, qi_valid = res.valid;
+        if (!qi || rq.method == HAFF_EXACT || rq.method == HAFF_PAPER || qi_valid) {
             snprintf(reason, sizeof reason, "%s%s", haff_auto_reason(&rq),
                      qi && res.valid ? ", and its validity check passes (s/d below threshold "
                                        "at the plate and over the lower half of the pile)"

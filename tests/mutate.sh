@@ -44,7 +44,7 @@ md/md_protocol.c|    for (long s = c->st->phase_step + 1; s <= steps; s++) {|   
 md/md_checkpoint.c|        get(&b, sys->nb_ds, len * sizeof *sys->nb_ds);|        get(&b, sys->nb_ds, len * sizeof *sys->nb_ds); memset(sys->nb_ds, 0, len * sizeof *sys->nb_ds);|md_scaleout
 md/md_params.c|(seed ^ 0xD1B54A32D192ED03ull) + (uint64_t)(i + 1)|(seed ^ 0xD1B54A32D192ED03ull) + (uint64_t)(0 * i + 1)|md_scaleout
 md/md_checkpoint.c|    if (fnv1a(buf, len - 8, FNV_OFFSET) != stored) {|    if (0) {|md_scaleout
-haff/haff_main.c|rq.method == HAFF_PAPER || res.valid) {|rq.method == HAFF_PAPER || 1) {|haff_cli
+haff/haff_main.c|qi_valid = res.valid;|qi_valid = 1;|haff_cli
 haff/haff_compare.c|        mt += 0.5 * (qa + qb) * (b - a);|        mt += 0.5 * (qa + qa) * (b - a);|haff_cli
 common/gv_mdrun.c|    if ((size_t)(ln + ll - 1 - origin) == 7 && !strncmp(origin, "default", 7)) return GV_OK;|    if (0) return GV_OK;|common_mdrun
 common/gv_mdrun.c|    out->sem = cJSON_IsNumber(s) ? s->valuedouble : NAN;|    out->sem = cJSON_IsNumber(s) ? 1.15 * s->valuedouble : NAN;|common_mdrun|haff_cli
@@ -80,7 +80,7 @@ haff/haff_kinetic.c|    k->t_chi = t_f;|    k->t_chi = 1.15 * t_f + 0.3;|haff_ki
 haff/haff_compressible.c|    .report_top = hc_report_top,||haff_compressible
 haff/haff_compressible.c|    double w = u - c / p->D, dw = du - 1 / p->D;|    double w = u + c / p->D, dw = du + 1 / p->D;|haff_compressible
 haff/haff_compressible.c|    double wq = w + om * sp,|    double wq = w + sp,|haff_compressible
-haff/haff_solve.c|cname = qi_method || haff_scene_calibrated(sc) ? "qi" : "kinetic";|cname = qi_method ? "qi" : "kinetic";|haff_cli
+haff/haff_solve.c|        if (v && strtod(v, NULL) != 1) return 1;|        if (v && strtod(v, NULL) != 1) return 0;|haff_cli
 haff/haff_solve.c|rq->uncalibrated = md->t == 1 && md->r == 1 && md->gamma == 1 && md->a == 1;|rq->uncalibrated = md->t == 1 && md->r == 1 && md->gamma == 1;|haff_cli
 haff/haff_kinetic.c|    res->s0_over_d = res->s0 / k->d;|    res->s0_over_d = res->s0 / k->sigma;|haff_cli
 haff/haff_uncertainty.c|    u->md_err[2] = v[C_Y] / v[C_MDY] - 1;|    u->md_err[2] = v[C_MDY] / v[C_Y] - 1;|haff_cli
