@@ -14,11 +14,13 @@
 
 #include "gv_error.h"
 #include "gv_output.h"
+#include "gv_util.h"
 
-/* A whole file as a NUL-terminated string (md's outputs are text). */
+/* A whole file as a NUL-terminated string (md's outputs are text): a regular file of at most
+ * 1 GiB (gv_read_file). */
 static int slurp(const char *path, char **out)
 {
-    return gv_read_file(path, "", (size_t)1 << 30, 1, out, NULL);
+    return gv_read_file(path, "md output ", (size_t)1 << 30, 1, out, NULL);
 }
 
 /* A CSV field: empty (or "nan", written by early versions) is NaN; otherwise a number that
@@ -69,11 +71,13 @@ static int param_line(gv_mdrun *r, const char *ln, const char *path, int line)
     return GV_OK;
 }
 
-/* fields.csv (or fields_plate.csv) into r; the temperature read as T is column `tname`. */
-static int read_fields(gv_mdrun *r, const char *path, const char *tname)
+/* fields.csv (or fields_plate.csv) at `file` into r; the temperature read as T is column
+ * `tname`. Messages name the file escaped (`path`). */
+static int read_fields(gv_mdrun *r, const char *file, const char *tname)
 {
-    char *text;
-    int rc = slurp(path, &text);
+    char *text, path[GV_ESC_MAX];
+    gv_escape(file, path, sizeof path);
+    int rc = slurp(file, &text);
     if (rc) return rc;
     /* columns we read, by header name */
     char tsem[64];
@@ -140,8 +144,10 @@ static int read_fields(gv_mdrun *r, const char *path, const char *tname)
             size_t len = comma ? (size_t)(comma - tok) : strlen(tok);
             for (int w = 0; w < 8; w++)
                 if (col[w] == c && field_number(tok, len, &(*dst[w])[r->ncell]) != 0) {
-                    rc = GV_FAIL(GV_EINVAL, "%s:%d: column %s: '%.*s' is not a number", path,
-                                 line, want[w], (int)(len > 40 ? 40 : len), tok);
+                    char raw[41]; /* the field, escaped in the message: a CR, an ESC */
+                    snprintf(raw, sizeof raw, "%.*s", (int)(len > 40 ? 40 : len), tok);
+                    rc = GV_FAIL(GV_EINVAL, "%s:%d: column %s: '%s' is not a number", path,
+                                 line, want[w], gv_esc(raw));
                     break;
                 }
             if (rc || !comma) break;
@@ -177,10 +183,12 @@ static int ms_of(const cJSON *obj, const char *name, gv_ms *out, const char *pat
     return GV_OK;
 }
 
-static int read_summary(gv_mdrun *r, const char *path, const char *bname, const char *tname)
+/* summary.json at `file` into r; messages name it escaped (`path`). */
+static int read_summary(gv_mdrun *r, const char *file, const char *bname, const char *tname)
 {
-    char *text;
-    int rc = slurp(path, &text);
+    char *text, path[GV_ESC_MAX];
+    gv_escape(file, path, sizeof path);
+    int rc = slurp(file, &text);
     if (rc) return rc;
     cJSON *j = cJSON_Parse(text);
     if (!j) {
@@ -245,7 +253,8 @@ int gv_mdrun_read_view(const char *dir, const char *frame, const char *temperatu
         return GV_FAIL(GV_EINVAL, "temperature '%s': expected pooled, snapshot or internal",
                        temperature);
     size_t n = strlen(dir);
-    if (n == 0 || n > 4000) return GV_FAIL(GV_EINVAL, "md run directory '%s': empty or too long", dir);
+    if (n == 0 || n > 4000)
+        return GV_FAIL(GV_EINVAL, "md run directory '%s': empty or too long", gv_esc(dir));
     r->dir = strdup(dir);
     while (n > 1 && dir[n - 1] == '/') n--;
     const char *base = dir + n;
@@ -283,8 +292,8 @@ void gv_mdrun_free(gv_mdrun *r)
 /* See gv_mdrun.h. */
 int gv_mdrun_apply_scene(const gv_mdrun *r, gv_scene *sc)
 {
-    char origin[4300];
-    snprintf(origin, sizeof origin, "%s/fields.csv", r->dir);
+    char origin[GV_ESC_MAX + 16]; /* escaped: it goes into provenance and messages */
+    snprintf(origin, sizeof origin, "%s/fields.csv", gv_esc(r->dir));
     for (size_t i = 0; i < r->nparam; i++) {
         if (gv_scene_find(sc, r->key[i]) < 0) continue;
         int rc = gv_scene_set(sc, r->key[i], r->value[i], origin);
@@ -315,12 +324,16 @@ static int push(strlist *l, const char *s)
     return GV_OK;
 }
 
+/* 1 if dir holds an md run (its summary.json exists), 0 if not; GV_EINVAL when that
+ * summary.json is not a regular file (a FIFO, a device: gv_check_input_file). */
 static int is_run(const char *dir)
 {
     char p[4200];
     struct stat st;
     snprintf(p, sizeof p, "%s/summary.json", dir);
-    return stat(p, &st) == 0 && S_ISREG(st.st_mode);
+    if (lstat(p, &st) != 0) return 0;
+    int rc = gv_check_input_file(p, "md output ");
+    return rc ? rc : 1;
 }
 
 static int cmp_str(const void *a, const void *b)
@@ -330,7 +343,9 @@ static int cmp_str(const void *a, const void *b)
 
 static int scan(const char *dir, int depth, strlist *out)
 {
-    if (is_run(dir)) return push(out, dir);
+    int run = is_run(dir);
+    if (run < 0) return run;
+    if (run) return push(out, dir);
     if (depth == 0) return GV_OK;
     DIR *d = opendir(dir);
     if (!d) return GV_OK;
@@ -359,11 +374,11 @@ int gv_mdrun_find(const char *path, char ***dirs, size_t *n)
     *n = 0;
     struct stat st;
     if (stat(path, &st) != 0 || !S_ISDIR(st.st_mode))
-        return GV_FAIL(GV_EINVAL, "--md %s: not a directory", path);
+        return GV_FAIL(GV_EINVAL, "--md %s: not a directory", gv_esc(path));
     int rc = scan(path, 2, &l);
     if (!rc && l.n == 0)
         rc = GV_FAIL(GV_EINVAL, "--md %s: no md run (a directory with summary.json) in it or "
-                                "two levels below", path);
+                                "two levels below", gv_esc(path));
     if (rc) {
         gv_mdrun_free_list(l.v, l.n);
         return rc;

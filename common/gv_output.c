@@ -3,10 +3,14 @@
 #include "gv_output.h"
 #include "gv_error.h"
 #include "gv_build_info.h"
+#include "gv_util.h"
 
+#include <dirent.h>
 #include <errno.h>
+#include <fcntl.h>
 #include <signal.h>
 #include <stdatomic.h>
+#include <stdint.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -77,7 +81,8 @@ gv_afile *gv_afile_open(const char *path)
     snprintf(af->tmp, n + 16, "%s.tmp.XXXXXX", path);
     int fd = mkstemp(af->tmp);
     if (fd < 0) {
-        GV_FAIL(GV_EIO, "cannot create a temporary file for '%s': %s", path, strerror(errno));
+        GV_FAIL(GV_EIO, "cannot create a temporary file for '%s': %s", gv_esc(path),
+                strerror(errno));
         free(af->path);
         free(af->tmp);
         free(af);
@@ -91,7 +96,7 @@ gv_afile *gv_afile_open(const char *path)
     if (!af->f) {
         close(fd);
         unlink(af->tmp);
-        GV_FAIL(GV_EIO, "cannot open '%s': %s", af->tmp, strerror(errno));
+        GV_FAIL(GV_EIO, "cannot open '%s': %s", gv_esc(af->tmp), strerror(errno));
         free(af->path);
         free(af->tmp);
         free(af);
@@ -105,7 +110,7 @@ nomem:
         free(af->tmp);
         free(af);
     }
-    GV_FAIL(GV_ENOMEM, "out of memory opening '%s'", path);
+    GV_FAIL(GV_ENOMEM, "out of memory opening '%s'", gv_esc(path));
     return NULL;
 }
 
@@ -127,11 +132,11 @@ int gv_afile_commit(gv_afile *af)
 {
     int rc = GV_OK;
     if (fflush(af->f) != 0 || ferror(af->f) || fsync(fileno(af->f)) != 0)
-        rc = GV_FAIL(GV_EIO, "error writing '%s': %s", af->path, strerror(errno));
+        rc = GV_FAIL(GV_EIO, "error writing '%s': %s", gv_esc(af->path), strerror(errno));
     if (fclose(af->f) != 0 && rc == GV_OK)
-        rc = GV_FAIL(GV_EIO, "error closing '%s': %s", af->path, strerror(errno));
+        rc = GV_FAIL(GV_EIO, "error closing '%s': %s", gv_esc(af->path), strerror(errno));
     if (rc == GV_OK && rename(af->tmp, af->path) != 0)
-        rc = GV_FAIL(GV_EIO, "cannot rename onto '%s': %s", af->path, strerror(errno));
+        rc = GV_FAIL(GV_EIO, "cannot rename onto '%s': %s", gv_esc(af->path), strerror(errno));
     if (rc != GV_OK) unlink(af->tmp);
     afile_release(af);
     return rc;
@@ -152,7 +157,7 @@ int gv_check_output_path(const char *path, const char *what)
     if (len >= 4000) return GV_FAIL(GV_EINVAL, "%s: file name of %zu characters is too long", what, len);
     struct stat st;
     if (stat(path, &st) == 0 && S_ISDIR(st.st_mode))
-        return GV_FAIL(GV_EINVAL, "%s %s: is a directory", what, path);
+        return GV_FAIL(GV_EINVAL, "%s %s: is a directory", what, gv_esc(path));
     char dir[4096];
     snprintf(dir, sizeof dir, "%s", path);
     char *slash = strrchr(dir, '/');
@@ -163,7 +168,8 @@ int gv_check_output_path(const char *path, const char *what)
     else
         *slash = '\0';
     if (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode))
-        return GV_FAIL(GV_EINVAL, "%s %s: directory '%s' does not exist", what, path, dir);
+        return GV_FAIL(GV_EINVAL, "%s %s: directory '%s' does not exist", what, gv_esc(path),
+                       gv_esc(dir));
     /* the very file the atomic writer will create (gv_afile_open: PATH.tmp.XXXXXX), made and
      * removed now: access() would not do (root passes it, and /proc refuses new files
      * regardless), and a probe with a shorter name would pass a final name that leaves no
@@ -172,31 +178,110 @@ int gv_check_output_path(const char *path, const char *what)
     snprintf(probe, sizeof probe, "%s.tmp.XXXXXX", path);
     int fd = mkstemp(probe);
     if (fd < 0)
-        return GV_FAIL(GV_EINVAL, "%s %s: cannot create files in '%s' (%s)", what, path, dir,
-                       strerror(errno));
+        return GV_FAIL(GV_EINVAL, "%s %s: cannot create files in '%s' (%s)", what,
+                       gv_esc(path), gv_esc(dir), strerror(errno));
     close(fd);
     unlink(probe);
     return GV_OK;
+}
+
+/* What a file of mode m is, when not a regular file. */
+static const char *file_kind(mode_t m)
+{
+    return S_ISFIFO(m)   ? "a FIFO"
+           : S_ISCHR(m)  ? "a character device"
+           : S_ISBLK(m)  ? "a block device"
+           : S_ISDIR(m)  ? "a directory"
+           : S_ISSOCK(m) ? "a socket"
+                         : "a special file";
+}
+
+/* GV_EINVAL: path, of mode m, is not a regular file (saying so when a link led there). */
+static int refuse_kind(const char *path, const char *what, mode_t m)
+{
+    struct stat lst;
+    int link = lstat(path, &lst) == 0 && S_ISLNK(lst.st_mode);
+    return GV_FAIL(GV_EINVAL, "%s'%s' is %s%s, not a regular file", what, gv_esc(path),
+                   link ? "a symbolic link to " : "", file_kind(m));
+}
+
+int gv_check_input_file(const char *path, const char *what)
+{
+    struct stat st;
+    if (stat(path, &st) != 0)
+        return GV_FAIL(GV_EINVAL, "cannot open %s'%s': %s", what, gv_esc(path), strerror(errno));
+    return S_ISREG(st.st_mode) ? GV_OK : refuse_kind(path, what, st.st_mode);
+}
+
+int gv_check_input_dir(const char *dir, const char *what)
+{
+    DIR *d = opendir(dir);
+    if (!d) return errno == ENOENT ? GV_OK : gv_check_input_file(dir, what);
+    int rc = GV_OK;
+    struct dirent *e;
+    while (!rc && (e = readdir(d))) {
+        char p[4200];
+        struct stat st;
+        if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, "..")) continue;
+        if (snprintf(p, sizeof p, "%s/%s", dir, e->d_name) >= (int)sizeof p) continue;
+        if (stat(p, &st) == 0 && S_ISDIR(st.st_mode)) continue;
+        rc = gv_check_input_file(p, what);
+    }
+    closedir(d);
+    return rc;
+}
+
+/* GV_EINVAL: path is larger than max, the limit of its kind of file. */
+static int too_large(const char *path, const char *what, size_t max)
+{
+    return GV_FAIL(GV_EINVAL, "%s'%s' is larger than %zu bytes (%.4g MiB), the limit for this "
+                              "kind of file", what, gv_esc(path), max, (double)max / 1048576.0);
+}
+
+/* path opened for reading, if it is a regular file of at most max bytes. stat() first, so
+ * that a FIFO or a device is never opened; then the descriptor is opened without blocking
+ * and checked again (the path may have changed in between), and set back to blocking. */
+static int open_input(const char *path, const char *what, size_t max, FILE **out)
+{
+    *out = NULL;
+    int rc = gv_check_input_file(path, what);
+    if (rc) return rc;
+    int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0)
+        return GV_FAIL(GV_EINVAL, "cannot open %s'%s': %s", what, gv_esc(path), strerror(errno));
+    struct stat st;
+    int fl = fcntl(fd, F_GETFL);
+    if (fstat(fd, &st) != 0 || fl < 0 || fcntl(fd, F_SETFL, fl & ~O_NONBLOCK) != 0)
+        rc = GV_FAIL(GV_EINVAL, "cannot read %s'%s': %s", what, gv_esc(path), strerror(errno));
+    else if (!S_ISREG(st.st_mode))
+        rc = refuse_kind(path, what, st.st_mode);
+    else if ((uintmax_t)st.st_size > max)
+        rc = too_large(path, what, max);
+    else if (!(*out = fdopen(fd, "rb")))
+        rc = GV_FAIL(GV_EIO, "cannot read %s'%s': %s", what, gv_esc(path), strerror(errno));
+    if (rc) close(fd);
+    return rc;
 }
 
 int gv_read_file(const char *path, const char *what, size_t max, int text, char **out,
                  size_t *outlen)
 {
     *out = NULL;
-    FILE *f = fopen(path, "rb");
-    if (!f) return GV_FAIL(GV_EINVAL, "cannot open %s'%s': %s", what, path, strerror(errno));
+    FILE *f;
+    int rc = open_input(path, what, max, &f);
+    if (rc) return rc;
     size_t cap = 4096, len = 0;
     char *buf = malloc(cap);
-    int rc = buf ? GV_OK : GV_FAIL(GV_ENOMEM, "out of memory reading %s'%s'", what, path);
+    rc = buf ? GV_OK : GV_FAIL(GV_ENOMEM, "out of memory reading %s'%s'", what, gv_esc(path));
     while (!rc) {
         if (len + 1 >= cap) {
-            if (cap > max) {
-                rc = GV_FAIL(GV_EINVAL, "%s'%s' is larger than %zu bytes", what, path, max);
+            if (cap > max) { /* the file grew since it was opened */
+                rc = too_large(path, what, max);
                 break;
             }
             char *nb = realloc(buf, cap * 2);
             if (!nb) {
-                rc = GV_FAIL(GV_ENOMEM, "out of memory reading %s'%s'", what, path);
+                rc = GV_FAIL(GV_ENOMEM, "out of memory reading %s'%s'", what, gv_esc(path));
                 break;
             }
             buf = nb;
@@ -206,12 +291,13 @@ int gv_read_file(const char *path, const char *what, size_t max, int text, char 
         len += got;
         if (got == 0) break;
     }
-    if (!rc && ferror(f)) rc = GV_FAIL(GV_EINVAL, "error reading %s'%s'", what, path);
+    if (!rc && ferror(f)) rc = GV_FAIL(GV_EINVAL, "error reading %s'%s'", what, gv_esc(path));
     fclose(f);
     if (!rc) {
         buf[len] = '\0';
         if (text && strlen(buf) != len)
-            rc = GV_FAIL(GV_EINVAL, "%s'%s' contains a NUL byte (not a text file)", what, path);
+            rc = GV_FAIL(GV_EINVAL, "%s'%s' contains a NUL byte (not a text file)", what,
+                         gv_esc(path));
     }
     if (rc) {
         free(buf);
@@ -228,7 +314,7 @@ int gv_write_text_atomic(const char *path, const char *text)
     if (!af) return GV_EIO;
     if (fputs(text, af->f) == EOF) {
         gv_afile_abort(af);
-        return GV_FAIL(GV_EIO, "error writing '%s'", path);
+        return GV_FAIL(GV_EIO, "error writing '%s'", gv_esc(path));
     }
     return gv_afile_commit(af);
 }
@@ -239,7 +325,7 @@ int gv_write_line_atomic(const char *path, const char *text)
     if (!af) return GV_EIO;
     if (fputs(text, af->f) == EOF || fputc('\n', af->f) == EOF) {
         gv_afile_abort(af);
-        return GV_FAIL(GV_EIO, "error writing '%s'", path);
+        return GV_FAIL(GV_EIO, "error writing '%s'", gv_esc(path));
     }
     return gv_afile_commit(af);
 }
@@ -249,7 +335,7 @@ int gv_mkdir(const char *dir)
     if (mkdir(dir, 0777) == 0) return GV_OK;
     struct stat st;
     if (errno == EEXIST && stat(dir, &st) == 0 && S_ISDIR(st.st_mode)) return GV_OK;
-    return GV_FAIL(GV_EIO, "cannot create directory '%s': %s", dir, strerror(errno));
+    return GV_FAIL(GV_EIO, "cannot create directory '%s': %s", gv_esc(dir), strerror(errno));
 }
 
 const char *gv_project_version(void)
@@ -297,22 +383,30 @@ int gv_provenance_lists(const gv_provenance *pv, size_t i)
            gv_scene_user_set_at(pv->scene, i);
 }
 
+/* Every user text (arguments, values, origins) is escaped (gv_escape): a newline in a path
+ * would end the '#' line and start a data line. */
 void gv_provenance_write_csv(FILE *out, const gv_provenance *pv)
 {
-    fprintf(out, "# program: %s\n", pv->program);
+    fprintf(out, "# program: %s\n", gv_esc(pv->program));
     fprintf(out, "# version: %s (git %s)\n", gv_project_version(), gv_git_hash());
     fprintf(out, "# libraries: GSL %s, SUNDIALS %s, cJSON %s\n", gv_gsl_version(),
             gv_sundials_version(), gv_cjson_version());
     fprintf(out, "# date: %s\n", now_utc());
     fprintf(out, "# command:");
-    for (int i = 0; i < pv->argc; i++) fprintf(out, " %s", pv->argv[i]);
+    for (int i = 0; i < pv->argc; i++) {
+        fputc(' ', out);
+        gv_fputs_escaped(pv->argv[i], out);
+    }
     fprintf(out, "\n");
     if (pv->scene) {
         for (size_t i = 0; i < gv_scene_size(pv->scene); i++) {
             const char *v = gv_scene_value(pv->scene, i);
             if (!gv_provenance_lists(pv, i)) continue;
-            fprintf(out, "# param %s = %s  (%s%s)\n", gv_scene_key(pv->scene, i)->name, v,
-                    gv_scene_origin(pv->scene, i),
+            fprintf(out, "# param %s = ", gv_scene_key(pv->scene, i)->name);
+            gv_fputs_escaped(v, out);
+            fputs("  (", out);
+            gv_fputs_escaped(gv_scene_origin(pv->scene, i), out);
+            fprintf(out, "%s)\n",
                     pv->use && gv_scene_is_unused(pv->scene, i) ? "; not used" : "");
         }
     }

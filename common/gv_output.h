@@ -6,7 +6,8 @@
  *
  * Provenance: every CSV starts with '#' lines giving the program, project version and git hash,
  * library versions (GSL, SUNDIALS, cJSON), the command line and every scene parameter with its
- * origin. JSON summaries carry the same in a "provenance" object.
+ * origin, escaped (gv_escape: a control character in a path or value cannot split a line).
+ * JSON summaries carry the same in a "provenance" object (cJSON escapes control characters).
  */
 #ifndef GV_OUTPUT_H
 #define GV_OUTPUT_H
@@ -38,10 +39,26 @@ int gv_check_output_path(const char *path, const char *what);
  * the signal (exit status 130/143). Called by gv_init(). */
 void gv_output_install_signal_cleanup(void);
 
+/* Every input file is checked with this before it is opened: GV_EINVAL unless `path` is a
+ * regular file or a symbolic link to one. A FIFO (which blocks an open without a writer), a
+ * character or block device (/dev/zero never ends), a directory or a socket is refused, with
+ * a message naming `what` (put before the quoted path: "scene file "), the path (escaped,
+ * gv_escape) and what it is: "scene file 'x' is a FIFO, not a regular file". Only stat() is
+ * called: nothing is opened or read. A path that cannot be looked at is refused as well. */
+int gv_check_input_file(const char *path, const char *what);
+
+/* gv_check_input_file on every entry of directory `dir` but the directories in it, for a
+ * directory whose files a program reads by name (md's DIR/checkpoint): GV_OK when `dir` does
+ * not exist. */
+int gv_check_input_dir(const char *dir, const char *what);
+
 /* Read the whole file at `path` into a malloc'd buffer with a NUL appended (*len, if not NULL,
- * gets the size without it). `what` is put before the quoted path in messages ("scene file ",
- * or ""). GV_EINVAL if the file cannot be opened or read, is larger than `max` bytes, or, with
- * `text`, holds a NUL byte; GV_ENOMEM. */
+ * gets the size without it). `what` names the kind of file, put before the quoted path in
+ * messages ("scene file "). GV_EINVAL if it is not a regular file (gv_check_input_file, and
+ * the opened descriptor checked again: opened without blocking, so a FIFO put in place in
+ * between cannot block), cannot be opened or read, is larger than `max` bytes (the limit of
+ * its kind, stated in the message), or, with `text`, holds a NUL byte; GV_ENOMEM. Paths in
+ * messages are escaped (gv_escape). */
 int gv_read_file(const char *path, const char *what, size_t max, int text, char **buf,
                  size_t *len);
 

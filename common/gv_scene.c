@@ -2,6 +2,7 @@
 #include "gv_scene.h"
 #include "gv_error.h"
 #include "gv_output.h"
+#include "gv_util.h"
 
 #include <ctype.h>
 #include <errno.h>
@@ -329,12 +330,17 @@ int gv_scene_load_text(gv_scene *sc, const char *text, const char *origin)
     return rc;
 }
 
+/* The file is read as any input (gv_read_file: a regular file of at most 16 MiB); the path,
+ * escaped (gv_escape), is the origin of its values, so that a control character in it cannot
+ * split a provenance line, a warning or a message. */
 int gv_scene_load_file(gv_scene *sc, const char *path)
 {
     char *buf;
     int rc = gv_read_file(path, "scene file ", (size_t)1 << 24, 1, &buf, NULL);
     if (rc) return rc;
-    rc = gv_scene_load_text(sc, buf, path);
+    char origin[GV_ESC_MAX];
+    gv_escape(path, origin, sizeof origin);
+    rc = gv_scene_load_text(sc, buf, origin);
     free(buf);
     return rc;
 }

@@ -1,4 +1,4 @@
-/* gv_util.c: clock, progress bar and small statistics (see gv_util.h). */
+/* gv_util.c: clock, progress bar, small statistics and escaping (see gv_util.h). */
 #define _POSIX_C_SOURCE 200809L
 #include "gv_util.h"
 #include "gv_output.h"
@@ -103,4 +103,54 @@ void gv_init(void)
 {
     gsl_set_error_handler_off();
     gv_output_install_signal_cleanup();
+}
+
+/* The escape of byte c into e (NUL-terminated); its length, 1 for a byte copied as it is. */
+static size_t escape_byte(unsigned char c, char e[5])
+{
+    static const char letter[] = "abtnvfr"; /* the C escapes of 0x07 .. 0x0d */
+    if (c >= 0x20 && c != 0x7f) {
+        e[0] = (char)c;
+        e[1] = '\0';
+        return 1;
+    }
+    if (c >= 0x07 && c <= 0x0d) return (size_t)snprintf(e, 5, "\\%c", letter[c - 0x07]);
+    return (size_t)snprintf(e, 5, "\\x%02x", c);
+}
+
+size_t gv_escape(const char *in, char *out, size_t n)
+{
+    size_t len = 0, w = 0;
+    int full = 0; /* once an escape does not fit, nothing more is written */
+    for (const unsigned char *p = (const unsigned char *)in; *p; p++) {
+        char e[5];
+        size_t k = escape_byte(*p, e);
+        if (!full && w + k < n) {
+            memcpy(out + w, e, k);
+            w += k;
+        } else {
+            full = 1;
+        }
+        len += k;
+    }
+    if (n > 0) out[w] = '\0';
+    return len;
+}
+
+void gv_fputs_escaped(const char *s, FILE *f)
+{
+    for (const unsigned char *p = (const unsigned char *)s; *p; p++) {
+        char e[5];
+        escape_byte(*p, e);
+        fputs(e, f);
+    }
+}
+
+const char *gv_esc(const char *s)
+{
+    static _Thread_local char buf[4][GV_ESC_MAX];
+    static _Thread_local unsigned next;
+    char *b = buf[next++ % 4];
+    gv_escape(s ? s : "", b, GV_ESC_MAX);
+    return b;
 }

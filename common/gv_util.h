@@ -1,8 +1,10 @@
-/* gv_util.h: small shared utilities: a monotonic clock, a progress bar, statistics. */
+/* gv_util.h: small shared utilities: a monotonic clock, a progress bar, statistics, and the
+ * escaping of control characters for headers, tables and messages. */
 #ifndef GV_UTIL_H
 #define GV_UTIL_H
 
 #include <stddef.h>
+#include <stdio.h>
 
 /* Process-wide settings, called once at the start of main(): GSL's error handler off (the
  * library checks the status of every GSL call instead of toggling the global handler inside
@@ -37,5 +39,24 @@ size_t gv_bracket(const double *x, size_t n, double v);
 
 /* Median of n values (the array is sorted in place). */
 double gv_median(double *v, size_t n);
+
+/* Escaping for display. Every byte below 0x20 and 0x7f becomes a C escape: \n, \r, \t, \a,
+ * \b, \f, \v, or \xNN (two lower-case hex digits: ESC is \x1b); every other byte, backslash
+ * and UTF-8 included, is copied. An escaped text holds no control character, so it cannot
+ * split a '#' header line, a table row or a message, and escaping it again changes nothing
+ * (a value escaped where it enters and again where it is written is not mangled). The
+ * backslash is not doubled, so the rule is for reading, not for parsing back.
+ *
+ * gv_escape writes the escaped `in` to out[n] (NUL-terminated when n > 0; cut only between
+ * two whole escapes) and returns the length of the whole escaped text, as snprintf does. */
+size_t gv_escape(const char *in, char *out, size_t n);
+
+/* Write `s` escaped to `f`. */
+void gv_fputs_escaped(const char *s, FILE *f);
+
+/* `s` escaped in one of 4 buffers of this thread, used in turn (up to 4 in one message;
+ * cut at GV_ESC_MAX - 1 bytes): for GV_FAIL(..., "'%s'", gv_esc(path)). NULL gives "". */
+#define GV_ESC_MAX 8192
+const char *gv_esc(const char *s);
 
 #endif

@@ -27,6 +27,7 @@
 
 #include "gv_error.h"
 #include "gv_output.h"
+#include "gv_util.h"
 
 #define CK_VERSION 2u
 #define CK_BOM 0x01020304u
@@ -167,7 +168,7 @@ static int write_buf(wbuf *b, const char *path)
     if (!b->oom) put_u64(b, fnv1a(b->p, b->len, FNV_OFFSET));
     if (b->oom) {
         free(b->p);
-        return GV_FAIL(GV_ENOMEM, "out of memory writing the checkpoint '%s'", path);
+        return GV_FAIL(GV_ENOMEM, "out of memory writing the checkpoint '%s'", gv_esc(path));
     }
     gv_afile *af = gv_afile_open(path);
     if (!af) {
@@ -178,21 +179,24 @@ static int write_buf(wbuf *b, const char *path)
     free(b->p);
     if (w != b->len) {
         gv_afile_abort(af);
-        return GV_FAIL(GV_EIO, "error writing '%s': %s", path, strerror(errno));
+        return GV_FAIL(GV_EIO, "error writing '%s': %s", gv_esc(path), strerror(errno));
     }
     return gv_afile_commit(af);
 }
 
-/* Read the whole file at path and check magic, checksum, format and parameters; on success
+/* Read the whole file at `file` and check magic, checksum, format and parameters; on success
  * *b reads the payload (b->p owned by the caller). Every refusal is GV_EINVAL naming the
- * file: the user pointed at a file that cannot be resumed from. */
-static int read_file_checked(const char *path, const char *magic, const md_params *p,
+ * file (escaped: `path`): the user pointed at a file that cannot be resumed from. Only a
+ * regular file is read (gv_read_file: not a FIFO, not /dev/zero); no size limit but memory. */
+static int read_file_checked(const char *file, const char *magic, const md_params *p,
                              uint64_t seed, rbuf *b, unsigned char **owned)
 {
     *owned = NULL;
-    char *text;
+    char *text, path[GV_ESC_MAX];
     size_t len;
-    int rc = gv_read_file(path, "", SIZE_MAX / 2, 0, &text, &len);
+    gv_escape(file, path, sizeof path);
+    int rc = gv_read_file(file, magic[4] == 'C' ? "checkpoint " : "run result ", SIZE_MAX / 2,
+                          0, &text, &len);
     if (rc) return rc;
     unsigned char *buf = (unsigned char *)text;
     const size_t head = 8 + 4 * 4 + 8 + 8 + 48;
@@ -461,7 +465,7 @@ int md_checkpoint_load(const char *path, const md_params *p, uint64_t seed, md_s
         if (b.bad || b.pos != b.len) why = "observer sums (length)";
     }
     if (why) {
-        rc = GV_FAIL(GV_EINVAL, "'%s': inconsistent checkpoint (%s)", path, why);
+        rc = GV_FAIL(GV_EINVAL, "'%s': inconsistent checkpoint (%s)", gv_esc(path), why);
         goto fail;
     }
     free(owned);
@@ -515,20 +519,20 @@ int md_run_result_load(const char *path, const md_params *p, uint64_t seed, md_r
     if (b.bad || nc != ncell) {
         free(owned);
         return GV_FAIL(GV_EINVAL, "'%s': inconsistent run result (%zu cells, expected %zu)",
-                       path, nc, ncell);
+                       gv_esc(path), nc, ncell);
     }
     double **a[MD_RUN_NFIELD];
     md_run_result_profiles(r, a);
     for (int k = 0; k < MD_RUN_NFIELD; k++) {
         *a[k] = malloc((ncell ? ncell : 1) * sizeof(double));
         if (!*a[k]) {
-            rc = GV_FAIL(GV_ENOMEM, "out of memory reading '%s'", path);
+            rc = GV_FAIL(GV_ENOMEM, "out of memory reading '%s'", gv_esc(path));
             break;
         }
         get(&b, *a[k], ncell * sizeof(double));
     }
     if (!rc && (b.bad || b.pos != b.len))
-        rc = GV_FAIL(GV_EINVAL, "'%s': inconsistent run result (length)", path);
+        rc = GV_FAIL(GV_EINVAL, "'%s': inconsistent run result (length)", gv_esc(path));
     free(owned);
     if (rc)
         for (int k = 0; k < MD_RUN_NFIELD; k++) {

@@ -310,6 +310,12 @@ static int md_run_parse(int argc, char **argv, md_run_args *o)
             return GV_FAIL(GV_EINVAL, "--resume %s: no checkpoint there (%s: %s)", resume_dir,
                            resume_scene, strerror(errno));
         }
+        /* the run reads its checkpoints from there: a FIFO would block it, /dev/zero never
+         * end (the whole directory is checked now, before anything is opened) */
+        char ckdir[4200];
+        snprintf(ckdir, sizeof ckdir, "%s/checkpoint", resume_dir);
+        int ck = gv_check_input_dir(ckdir, "checkpoint file ");
+        if (ck) return ck;
         scene_path = resume_scene;
         o->outdir = resume_dir;
     }

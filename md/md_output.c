@@ -1,4 +1,5 @@
-/* md_output.c: fields.csv, summary.json and the printed summary of `md run`. */
+/* md_output.c: fields.csv, summary.json and the printed summary of `md run`. The provenance
+ * headers come escaped from gv_provenance_write_csv (gv_escape); paths in messages too. */
 #include "md.h"
 
 #include <math.h>
@@ -6,6 +7,7 @@
 #include <string.h>
 
 #include "gv_error.h"
+#include "gv_util.h"
 
 #ifndef M_PI
 #define M_PI 3.14159265358979323846
@@ -307,7 +309,7 @@ int md_write_fields(const md_result *res, const gv_provenance *pv, md_frame fram
     }
     if (ferror(f)) {
         gv_afile_abort(af);
-        return GV_FAIL(GV_EIO, "error writing %s", path);
+        return GV_FAIL(GV_EIO, "error writing %s", gv_esc(path));
     }
     return gv_afile_commit(af);
 }
@@ -351,7 +353,7 @@ int md_write_summary_csv(const md_result *res, const gv_provenance *pv, const ch
     fputc('\n', f);
     if (ferror(f)) {
         gv_afile_abort(af);
-        return GV_FAIL(GV_EIO, "error writing %s", path);
+        return GV_FAIL(GV_EIO, "error writing %s", gv_esc(path));
     }
     return gv_afile_commit(af);
 }

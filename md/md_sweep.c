@@ -13,6 +13,7 @@
 
 #include "gv_error.h"
 #include "gv_output.h"
+#include "gv_util.h"
 
 #define MAX_POINTS 1000000
 #define MAX_NAME 120
@@ -94,10 +95,11 @@ static int split(char *s, const char *where, char ***out, size_t *nout)
     return GV_OK;
 }
 
-/* The text of a whole file (NUL-terminated). GV_EINVAL if it cannot be read. */
-static int read_text(const char *path, char **out)
+/* The text of a whole file (NUL-terminated; `what` names it in messages): a regular file of
+ * at most 256 MiB (gv_read_file). GV_EINVAL if it cannot be read. */
+static int read_text(const char *path, const char *what, char **out)
 {
-    return gv_read_file(path, "", (size_t)1 << 28, 1, out, NULL);
+    return gv_read_file(path, what, (size_t)1 << 28, 1, out, NULL);
 }
 
 /* Parse the sweep text into the single values and axes (`keys`) and the [points] table
@@ -297,7 +299,7 @@ static int read_summary_row(const char *path, char **header, char **row)
 {
     char *text;
     *header = *row = NULL;
-    int rc = read_text(path, &text);
+    int rc = read_text(path, "md output ", &text);
     if (rc) return GV_FAIL(GV_EIO, "%s", gv_errmsg());
     char *lines[2] = {NULL, NULL};
     int got = 0;
@@ -309,7 +311,7 @@ static int read_summary_row(const char *path, char **header, char **row)
     }
     if (got < 2) {
         free(text);
-        return GV_FAIL(GV_EIO, "'%s': no header and data line", path);
+        return GV_FAIL(GV_EIO, "'%s': no header and data line", gv_esc(path));
     }
     for (int k = 0; k < 2; k++) {
         char *comma = strrchr(lines[k], ',');
@@ -359,9 +361,58 @@ static int cmp_str(const void *a, const void *b)
     return strcmp(*(char *const *)a, *(char *const *)b);
 }
 
-/* See md_sweep.h. */
-int md_sweep_load(md_sweep *sw, const char *path, const char *dir)
+/* What DIR/NAME of point i already holds (`path`: the sweep file, escaped, for messages):
+ * nothing; or its scene, which must be this point's, its checkpoints (files that can be
+ * read: gv_check_input_dir), and when complete its summary row (the point is skipped). */
+static int existing_point(md_sweep *sw, size_t i, const char *path, const char *dir)
 {
+    md_point *pt = &sw->points[i];
+    char path2[4200];
+    struct stat st;
+    if (stat(pt->dir, &st) != 0) return GV_OK;
+    if (!S_ISDIR(st.st_mode))
+        return GV_FAIL(GV_EINVAL, "%s: exists and is not a directory", gv_esc(pt->dir));
+    snprintf(path2, sizeof path2, "%s/scene", pt->dir);
+    char *old = NULL;
+    if (lstat(path2, &st) != 0) {
+        snprintf(path2, sizeof path2, "%s/summary.json", pt->dir);
+        if (stat(path2, &st) == 0)
+            return GV_FAIL(GV_EINVAL, "%s: has outputs but no scene file: not a point of this "
+                                      "sweep (use another -o DIR)", gv_esc(pt->dir));
+        return GV_OK;
+    }
+    int rc = read_text(path2, "scene file ", &old);
+    if (rc) return rc;
+    int same = !strcmp(body(old), body(sw->scene_text[i]));
+    free(old);
+    if (!same)
+        return GV_FAIL(GV_EINVAL,
+                       "%s/scene differs from point %s of %s (the sweep file changed since %s "
+                       "was written?): use another -o DIR, or remove %s",
+                       gv_esc(pt->dir), pt->name, path, gv_esc(dir), gv_esc(pt->dir));
+    snprintf(path2, sizeof path2, "%s/checkpoint", pt->dir);
+    rc = gv_check_input_dir(path2, "checkpoint file ");
+    if (rc) return rc;
+    snprintf(path2, sizeof path2, "%s/summary.json", pt->dir);
+    if (stat(path2, &st) != 0) return GV_OK;
+    rc = load_row(sw, i);
+    if (rc) {
+        char msg[1024];
+        snprintf(msg, sizeof msg, "%s", gv_errmsg());
+        return GV_FAIL(GV_EINVAL, "%s: complete but unreadable: %s (remove it to redo the point)",
+                       gv_esc(pt->dir), msg);
+    }
+    pt->skip = 1;
+    sw->nskipped++;
+    return GV_OK;
+}
+
+/* See md_sweep.h. The sweep file is read from `file`; messages and the origins of the values
+ * name it escaped (gv_escape). */
+int md_sweep_load(md_sweep *sw, const char *file, const char *dir)
+{
+    char path[4000]; /* room for ":LINE" and more in the 4200 bytes of `where` */
+    gv_escape(file, path, sizeof path);
     memset(sw, 0, sizeof *sw);
     size_t nkeys;
     const gv_key *schema_keys = md_scene_keys(&nkeys);
@@ -370,7 +421,7 @@ int md_sweep_load(md_sweep *sw, const char *path, const char *dir)
     char *text = NULL, *tmpl = NULL;
     size_t nrows = 0;
     int rc = schema ? GV_OK : GV_ENOMEM;
-    if (!rc) rc = read_text(path, &text);
+    if (!rc) rc = read_text(file, "sweep file ", &text);
     if (!rc) rc = parse(text, path, schema, &keys, &cols, &nrows, &tmpl);
     if (rc) goto done;
     /* the number of points: the product of the axes, times the rows */
@@ -383,7 +434,7 @@ int md_sweep_load(md_sweep *sw, const char *path, const char *dir)
         total *= keys.e[k].nval;
     }
     if (!*dir || strlen(dir) > 3000) {
-        rc = GV_FAIL(GV_EINVAL, "-o '%s': empty or too long", dir);
+        rc = GV_FAIL(GV_EINVAL, "-o '%s': empty or too long", gv_esc(dir));
         goto done;
     }
     sw->dir = strdup(dir);
@@ -509,57 +560,13 @@ int md_sweep_load(md_sweep *sw, const char *path, const char *dir)
         snprintf(probe, sizeof probe, "%s/sweep.csv", dir);
         struct stat st;
         if (stat(dir, &st) == 0 && !S_ISDIR(st.st_mode)) {
-            rc = GV_FAIL(GV_EINVAL, "-o %s: exists and is not a directory", dir);
+            rc = GV_FAIL(GV_EINVAL, "-o %s: exists and is not a directory", gv_esc(dir));
             goto done;
         }
         rc = stat(dir, &st) == 0 ? gv_check_output_path(probe, "-o") : gv_check_output_path(dir, "-o");
         if (rc) goto done;
     }
-    for (size_t i = 0; i < total; i++) {
-        md_point *pt = &sw->points[i];
-        char path2[4200];
-        struct stat st;
-        if (stat(pt->dir, &st) != 0) continue;
-        if (!S_ISDIR(st.st_mode)) {
-            rc = GV_FAIL(GV_EINVAL, "%s: exists and is not a directory", pt->dir);
-            goto done;
-        }
-        snprintf(path2, sizeof path2, "%s/scene", pt->dir);
-        char *old = NULL;
-        if (stat(path2, &st) != 0) {
-            snprintf(path2, sizeof path2, "%s/summary.json", pt->dir);
-            if (stat(path2, &st) == 0) {
-                rc = GV_FAIL(GV_EINVAL, "%s: has outputs but no scene file: not a point of "
-                                        "this sweep (use another -o DIR)", pt->dir);
-                goto done;
-            }
-            continue;
-        }
-        rc = read_text(path2, &old);
-        if (rc) goto done;
-        int same = !strcmp(body(old), body(sw->scene_text[i]));
-        free(old);
-        if (!same) {
-            rc = GV_FAIL(GV_EINVAL,
-                         "%s/scene differs from point %s of %s (the sweep file changed since "
-                         "%s was written?): use another -o DIR, or remove %s",
-                         pt->dir, pt->name, path, dir, pt->dir);
-            goto done;
-        }
-        snprintf(path2, sizeof path2, "%s/summary.json", pt->dir);
-        if (stat(path2, &st) == 0) {
-            rc = load_row(sw, i);
-            if (rc) {
-                char msg[1024];
-                snprintf(msg, sizeof msg, "%s", gv_errmsg());
-                rc = GV_FAIL(GV_EINVAL, "%s: complete but unreadable: %s (remove it to redo the point)",
-                             pt->dir, msg);
-                goto done;
-            }
-            pt->skip = 1;
-            sw->nskipped++;
-        }
-    }
+    for (size_t i = 0; !rc && i < total; i++) rc = existing_point(sw, i, path, dir);
 done:
     entries_free(&keys);
     entries_free(&cols);
@@ -593,7 +600,21 @@ void md_sweep_free(md_sweep *sw)
 static const char *const point_files[] = {"fields.csv", "fields_plate.csv", "summary.csv",
                                           "summary.json"};
 
-/* See md_sweep.h. */
+/* The files FROM/NAME/FILE of a point to reuse that exist must be regular files (not a
+ * FIFO, a device: gv_check_input_file), checked before any is read or copied. */
+static int check_reusable(const char *from, const char *name)
+{
+    for (size_t k = 0; k < sizeof point_files / sizeof point_files[0]; k++) {
+        char src[4200];
+        struct stat st;
+        snprintf(src, sizeof src, "%s/%s/%s", from, name, point_files[k]);
+        int rc = lstat(src, &st) == 0 ? gv_check_input_file(src, "reused md output ") : GV_OK;
+        if (rc) return rc;
+    }
+    return GV_OK;
+}
+
+/* See md_sweep.h. A scene or output of `from` that is not a regular file is an error. */
 int md_sweep_reuse(md_sweep *sw, const char *from, int dry, size_t *nreused)
 {
     *nreused = 0;
@@ -606,13 +627,18 @@ int md_sweep_reuse(md_sweep *sw, const char *from, int dry, size_t *nreused)
         if (stat(src, &st) != 0) continue;
         snprintf(src, sizeof src, "%s/%s/scene", from, pt->name);
         char *old = NULL;
-        if (stat(src, &st) != 0 || read_text(src, &old) != GV_OK) continue;
+        if (lstat(src, &st) != 0) continue;
+        int rc = gv_check_input_file(src, "reused scene file ");
+        if (rc) return rc;
+        if (read_text(src, "reused scene file ", &old) != GV_OK) continue;
         int same = !strcmp(body(old), body(sw->scene_text[i]));
         free(old);
         if (!same) continue; /* another scene: the point runs */
+        rc = check_reusable(from, pt->name);
+        if (rc) return rc;
         (*nreused)++;
         if (dry) continue;
-        int rc = gv_mkdir(sw->dir);
+        rc = gv_mkdir(sw->dir);
         if (!rc) rc = gv_mkdir(pt->dir);
         snprintf(dst, sizeof dst, "%s/scene", pt->dir);
         if (!rc) rc = gv_write_text_atomic(dst, sw->scene_text[i]);
@@ -621,7 +647,7 @@ int md_sweep_reuse(md_sweep *sw, const char *from, int dry, size_t *nreused)
             snprintf(src, sizeof src, "%s/%s/%s", from, pt->name, point_files[k]);
             if (k == 1 && stat(src, &st) != 0) continue;
             snprintf(dst, sizeof dst, "%s/%s", pt->dir, point_files[k]);
-            rc = gv_read_file(src, "reused md output", (size_t)1 << 30, 1, &text, NULL);
+            rc = gv_read_file(src, "reused md output ", (size_t)1 << 30, 1, &text, NULL);
             if (!rc) rc = gv_write_text_atomic(dst, text);
             free(text);
         }

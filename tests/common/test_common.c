@@ -1,5 +1,6 @@
 /* test_common.c: scenes (parsing, validation, messages), atomic files, provenance, the
- * error vocabulary and the statistics helpers of common/.
+ * error vocabulary, the statistics helpers, the escaping of control characters and the
+ * refusal of inputs that are not regular files, of common/.
  *
  * Usage: test_common [SCRATCH_DIR]   (default: a fresh directory under /tmp)
  */
@@ -11,6 +12,7 @@
 #include "gv_util.h"
 
 #include <dirent.h>
+#include <sys/stat.h>
 #include <unistd.h>
 #include <sys/wait.h>
 #include <signal.h>
@@ -241,6 +243,115 @@ static void test_errors_and_stats(void)
     GV_CHECK(pr.total == 15, "gv_progress_extend adds work, ignores negative amounts");
 }
 
+/* gv_escape: each control character class, copied bytes, the length, a cut between whole
+ * escapes, idempotence; gv_esc's four buffers. */
+static void test_escape(void)
+{
+    char out[64];
+    size_t n = gv_escape("a\nb\tc\rd\033e\x7f\x01\\f\xc3\xa9", out, sizeof out);
+    GV_CHECK(!strcmp(out, "a\\nb\\tc\\rd\\x1be\\x7f\\x01\\f\xc3\xa9") && n == strlen(out),
+             "gv_escape: \\n \\t \\r, \\xNN for ESC, DEL and 0x01; backslash and UTF-8 copied");
+    char again[64];
+    gv_escape(out, again, sizeof again);
+    GV_CHECK(!strcmp(out, again), "gv_escape: escaping an escaped text changes nothing");
+    char small[5];
+    n = gv_escape("ab\ncd", small, sizeof small);
+    GV_CHECK(n == 6 && !strcmp(small, "ab\\n"), "gv_escape: cut after a whole escape, full length");
+    n = gv_escape("abc\n", small, sizeof small);
+    GV_CHECK(n == 5 && !strcmp(small, "abc"), "gv_escape: an escape that does not fit is left out");
+    GV_CHECK(gv_escape("x", NULL, 0) == 1, "gv_escape: n = 0 only measures");
+    const char *e[4] = {gv_esc("1\n"), gv_esc("2\t"), gv_esc(NULL), gv_esc("4")};
+    GV_CHECK(!strcmp(e[0], "1\\n") && !strcmp(e[1], "2\\t") && !strcmp(e[2], "") &&
+                 !strcmp(e[3], "4"),
+             "gv_esc: four results usable at once");
+}
+
+/* A FIFO (no writer), a device and a directory are refused by gv_check_input_file and
+ * gv_read_file with a message saying what they are, without blocking (an alarm ends the test
+ * if the FIFO is opened); a regular file and a link to one are read; a control character in a
+ * path is escaped in the message; the CSV and JSON provenance of a value whose origin holds a
+ * newline. */
+static void test_inputs(const char *dir)
+{
+    char fifo[4096], link[4096], file[4096];
+    snprintf(fifo, sizeof fifo, "%s/in.fifo", dir);
+    snprintf(link, sizeof link, "%s/in.link", dir);
+    snprintf(file, sizeof file, "%s/in.txt", dir);
+    unlink(fifo);
+    unlink(link);
+    GV_CHECK(mkfifo(fifo, 0600) == 0 && symlink("in.fifo", link) == 0, "FIFO and link made");
+    alarm(20);
+    char *buf = NULL;
+    GV_CHECK(gv_read_file(fifo, "test file ", 100, 1, &buf, NULL) == GV_EINVAL && !buf &&
+                 msg_has("test file '") && msg_has("in.fifo' is a FIFO, not a regular file"),
+             "gv_read_file: a FIFO is refused, named");
+    GV_CHECK(gv_read_file(link, "", 100, 1, &buf, NULL) == GV_EINVAL &&
+                 msg_has("is a symbolic link to a FIFO, not a regular file"),
+             "gv_read_file: a link to a FIFO is refused");
+    GV_CHECK(gv_read_file("/dev/zero", "", 100, 0, &buf, NULL) == GV_EINVAL &&
+                 msg_has("'/dev/zero' is a character device"),
+             "gv_read_file: /dev/zero is refused");
+    GV_CHECK(gv_check_input_file(dir, "") == GV_EINVAL && msg_has("is a directory"),
+             "gv_check_input_file: a directory is refused");
+    GV_CHECK(gv_check_input_dir(dir, "") == GV_EINVAL && msg_has("in.fifo"),
+             "gv_check_input_dir: the FIFO in the directory is found");
+    alarm(0);
+    unlink(link);
+    unlink(fifo);
+    GV_CHECK(gv_write_text_atomic(file, "0123456789") == GV_OK && symlink("in.txt", link) == 0,
+             "regular file and a link to it");
+    size_t len = 0;
+    GV_CHECK(gv_read_file(link, "", 100, 1, &buf, &len) == GV_OK && len == 10, "link to a file read");
+    free(buf);
+    GV_CHECK(gv_read_file(file, "test file ", 9, 1, &buf, NULL) == GV_EINVAL &&
+                 msg_has("larger than 9 bytes"),
+             "the size limit is stated");
+    unlink(link);
+    GV_CHECK(gv_check_input_dir(dir, "") == GV_OK, "gv_check_input_dir: regular files only");
+    GV_CHECK(gv_read_file("/nonexistent/a\nb", "", 100, 1, &buf, NULL) == GV_EINVAL &&
+                 msg_has("/nonexistent/a\\nb") && !strchr(gv_errmsg(), '\n'),
+             "a newline in a path is escaped in the message");
+}
+
+/* Provenance of a value set with an origin holding a newline and a tab, and of such an
+ * argument: the CSV lines stay '#' lines, the JSON string keeps the text (cJSON escapes it). */
+static void test_provenance_escaped(const char *dir)
+{
+    gv_scene *sc = gv_scene_alloc(keys, NK);
+    char *argv[] = {"prog", "a\nb\tc"};
+    if (!sc) return;
+    GV_CHECK(gv_scene_set(sc, "label", "v\x1bw", "file\nname:3") == GV_OK, "a string value set");
+    gv_provenance pv = {"test prog", 2, argv, sc, 0};
+    char path[4096];
+    snprintf(path, sizeof path, "%s/prov_esc.csv", dir);
+    gv_afile *af = gv_afile_open(path);
+    if (af) {
+        gv_provenance_write_csv(gv_afile_stream(af), &pv);
+        gv_afile_commit(af);
+    }
+    char *t = gv_test_slurp(path);
+    int lines_ok = t != NULL;
+    for (const char *ln = t; lines_ok && *ln; ln = strchr(ln, '\n') + 1)
+        lines_ok = ln[0] == '#' && strchr(ln, '\n');
+    GV_CHECK(lines_ok, "CSV provenance: every line starts with '#'");
+    GV_CHECK(t && strstr(t, "# command: prog a\\nb\\tc\n") &&
+                 strstr(t, "# param label = v\\x1bw  (file\\nname:3)\n"),
+             "CSV provenance: argument, value and origin escaped");
+    free(t);
+    cJSON *j = gv_provenance_json(&pv);
+    char *txt = j ? cJSON_PrintUnformatted(j) : NULL;
+    int raw = 0;
+    for (const char *c = txt; c && *c; c++) raw |= (unsigned char)*c < 0x20;
+    cJSON *back = txt ? cJSON_Parse(txt) : NULL;
+    const cJSON *arg = cJSON_GetArrayItem(cJSON_GetObjectItem(back, "command"), 1);
+    GV_CHECK(txt && !raw && cJSON_IsString(arg) && !strcmp(arg->valuestring, "a\nb\tc"),
+             "JSON provenance: no raw control character, the argument parses back");
+    cJSON_Delete(back);
+    free(txt);
+    cJSON_Delete(j);
+    gv_scene_free(sc);
+}
+
 int main(int argc, char **argv)
 {
     gv_init();
@@ -257,5 +368,8 @@ int main(int argc, char **argv)
     test_signal_cleanup(dir);
     test_provenance(dir);
     test_errors_and_stats();
+    test_escape();
+    test_inputs(dir);
+    test_provenance_escaped(dir);
     return gv_test_summary("test_common");
 }

@@ -1,6 +1,6 @@
 /* test_md_cli.c: the `md` command line: help, bad input (exit 2, a message naming the key,
- * nothing written), outputs and their keys, determinism for a seed, and the rest pile of the
- * paper's N = 50, W = 1 scene.
+ * nothing written), outputs and their keys, determinism for a seed, the rest pile of the
+ * paper's N = 50, W = 1 scene, and a sweep point's checkpoint that is not a regular file.
  *
  * usage: test_md_cli PATH_TO_MD SCRATCH_DIR
  */
@@ -160,6 +160,40 @@ static void test_bench_options(void)
                     "--particle-steps 2e3 --repeats 1") == 0 &&
                  gv_test_file_has(out_path, "integrator=verlet") && gv_test_file_has(out_path, "steps=40 "),
              "md bench single case with exponent notation (2e3 particle-steps: 40 steps)");
+}
+
+/* A sweep resumes from the checkpoints in its point directories: one that is a FIFO (which
+ * would block the run that opens it) or a link to /dev/zero (which would never end) is
+ * refused when the sweep file is loaded, exit 2 naming it, under `timeout -k 5 10` (124 or
+ * 137: a hang; SIGTERM alone does not end an md whose run thread is blocked in open()). */
+static void test_sweep_checkpoint_input(void)
+{
+    char sweep[4200], dir[3000], ck[3100], cmd[16384];
+    snprintf(sweep, sizeof sweep, "%s/ck.sweep", scratch);
+    snprintf(dir, sizeof dir, "%s/ck_sweep", scratch);
+    snprintf(ck, sizeof ck, "%s/p1/checkpoint/run-0000.ckpt", dir);
+    FILE *f = fopen(sweep, "w");
+    GV_CHECK(f && fputs("relax_tol = 0\nrelax_steps = 10\ntransient_cycles = 0\n"
+                        "measure_cycles = 0.01\nruns = 1\n[points]\nname, N\np1, 30\n", f) >= 0,
+             "sweep file written");
+    if (f) fclose(f);
+    snprintf(cmd, sizeof cmd, "timeout -k 5 10 %s sweep %s -o %s --quiet", md_bin, sweep, dir);
+    GV_CHECK(gv_test_run(cmd, out_path, err_path) == 0, "a one-point sweep runs");
+    static const char *const make[2] = {"mkfifo", "ln -s /dev/zero"};
+    for (int k = 0; k < 2; k++) {
+        snprintf(cmd, sizeof cmd, "rm -rf %s/p1/summary.json %s/p1/checkpoint && "
+                                  "mkdir %s/p1/checkpoint && %s %s", dir, dir, dir, make[k], ck);
+        GV_CHECK(gv_test_run(cmd, NULL, NULL) == 0, "checkpoint replaced");
+        snprintf(cmd, sizeof cmd, "timeout -k 5 10 %s sweep %s -o %s --quiet", md_bin, sweep, dir);
+        int st = gv_test_run(cmd, out_path, err_path);
+        char what[200];
+        snprintf(what, sizeof what, "sweep with a checkpoint made by '%s': exit 2 (got %d)",
+                 make[k], st);
+        GV_CHECK(st == 2, what);
+        GV_CHECK(gv_test_file_has(err_path, "run-0000.ckpt' is ") &&
+                     gv_test_file_has(err_path, ", not a regular file"),
+                 "the message names the checkpoint and what it is");
+    }
 }
 
 /* A short protocol (N = 30, W = 1) so the determinism test is fast. */
@@ -439,5 +473,6 @@ int main(int argc, char **argv)
     test_undefined_fields();
     test_rest_pile();
     test_settling();
+    test_sweep_checkpoint_input();
     return gv_test_summary("test_md_cli");
 }
