@@ -1,5 +1,6 @@
 /* gv_error.c: recording and reporting of errors (see gv_error.h). */
 #include "gv_error.h"
+#include "gv_util.h"
 
 #include <stdarg.h>
 #include <stdlib.h>
@@ -61,20 +62,26 @@ int gv_report(FILE *out, const char *prog, int code)
 {
     if (code != GV_OK) {
         const char *m = msg_buf[0] ? msg_buf : gv_status_name(code);
-        if (getenv("GV_DEBUG"))
-            fprintf(out, "%s: error: %s [%s, %s]\n", prog, m, gv_status_name(code), loc_buf);
-        else
-            fprintf(out, "%s: error: %s\n", prog, m);
+        /* escaped: a control character of a path or value in the message cannot split the
+         * line or reach the terminal (gv_escape) */
+        fprintf(out, "%s: error: ", prog);
+        gv_fputs_escaped(m, out);
+        if (getenv("GV_DEBUG")) fprintf(out, " [%s, %s]", gv_status_name(code), loc_buf);
+        fputc('\n', out);
     }
     return gv_exit_status(code);
 }
 
 void gv_print_warnings(FILE *out, const char *prog, const char *lines)
 {
-    while (lines && *lines) {
+    while (lines && *lines) { /* one line each, its control characters escaped */
         const char *nl = strchr(lines, '\n');
-        int len = nl ? (int)(nl - lines) : (int)strlen(lines);
-        fprintf(out, "%s: warning: %.*s\n", prog, len, lines);
+        size_t len = nl ? (size_t)(nl - lines) : strlen(lines);
+        char line[1024];
+        snprintf(line, sizeof line, "%.*s", (int)(len < sizeof line ? len : sizeof line - 1), lines);
+        fprintf(out, "%s: warning: ", prog);
+        gv_fputs_escaped(line, out);
+        fputc('\n', out);
         lines = nl ? nl + 1 : NULL;
     }
 }

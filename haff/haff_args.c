@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "gv_error.h"
+#include "gv_util.h"
 
 extern const char haff_default_scene[]; /* data/haff/default.scene, embedded */
 
@@ -68,7 +69,7 @@ int haff_args_scene_option(int argc, char **argv, int *i, gv_scene *sc, const ch
     char key[128], origin[160];
     int rc = key_value(argc, argv, i, sc, cmd, key, sizeof key, &val);
     if (rc) return rc;
-    snprintf(origin, sizeof origin, "command line (%s)", arg);
+    snprintf(origin, sizeof origin, "command line (%s)", gv_esc(arg));
     if ((rc = gv_scene_set(sc, key, val, origin))) return rc;
     const char *kname = gv_scene_key(sc, (size_t)gv_scene_find(sc, key))->name;
     if (!strcmp(kname, "x")) d->x = 1;

@@ -161,7 +161,7 @@ int haff_solve_on_run(const gv_mdrun *run, const char *cname, const char *frag,
     haff_request rq;
     int rc = sc ? GV_OK : GV_ENOMEM;
     if (!rc) rc = gv_mdrun_apply_scene(run, sc);
-    if (!rc && frag) rc = gv_scene_load_text(sc, frag, frag_path);
+    if (!rc && frag) rc = gv_scene_load_text(sc, frag, gv_esc(frag_path));
     for (int i = 0; !rc && i < nsets; i++) rc = gv_scene_set_kv(sc, sets[i], "--set");
     if (!rc) rc = gv_scene_set(sc, "closure", cname, "--closure");
     if (!rc) rc = gv_scene_set(sc, "out_points", out_points, "haff compare");
@@ -405,7 +405,7 @@ static int compare_frags(const compare_opts *o, char **frags)
     for (int i = 0; !rc && i < o->nscenes; i++) {
         char *text = NULL;
         rc = gv_read_file(o->scenes[i], "scene file ", (size_t)1 << 20, 1, &text, NULL);
-        if (!rc) rc = gv_scene_load_text(probe, text, o->scenes[i]);
+        if (!rc) rc = gv_scene_load_text(probe, text, gv_esc(o->scenes[i]));
         if (!rc) rc = append_text(&user, text);
         free(text);
     }
@@ -654,9 +654,9 @@ static void compare_table(const compare_opts *o, const gv_mdrun *runs, size_t nr
     for (size_t r = 0; r < nruns; r++)
         for (int c = 0; c < o->nclos; c++) {
             const haff_theory *t = &th[r * (size_t)o->nclos + (size_t)c];
-            if (!t->ok) printf("  %s, %s: %s\n", runs[r].name, o->closures[c], t->err);
+            if (!t->ok) printf("  %s, %s: %s\n", gv_esc(runs[r].name), o->closures[c], gv_esc(t->err));
         }
-    if (o->out_path) printf("  wrote %s\n", o->out_path);
+    if (o->out_path) printf("  wrote %s\n", gv_esc(o->out_path));
 }
 
 /* See haff_compare.h. */

@@ -260,7 +260,7 @@ static int save_fragment(const char *path, int argc, char **argv, const char *te
     fputs(text, f);
     if (ferror(f)) {
         gv_afile_abort(af);
-        return GV_FAIL(GV_EIO, "error writing %s", path);
+        return GV_FAIL(GV_EIO, "error writing %s", gv_esc(path));
     }
     return gv_afile_commit(af);
 }
@@ -404,8 +404,8 @@ int haff_fit_main(int argc, char **argv)
             if (r2 == GV_EINVAL) /* too few runs with a solution: which, and why */
                 for (size_t k = 0; k < npts; k++)
                     if (ex[k].excluded)
-                        fprintf(stderr, "haff: left out: %s: %s\n", runs[prun[k]].name,
-                                ex[k].why);
+                        fprintf(stderr, "haff: left out: %s: %s\n", gv_esc(runs[prun[k]].name),
+                                gv_esc(ex[k].why));
             rc = r2 == GV_EINVAL ? r2
                                  : GV_FAIL(GV_ECONV, "fit: the haff fit did not converge (%s)",
                                            gv_errmsg());
@@ -466,7 +466,7 @@ int haff_fit_main(int argc, char **argv)
                    "  conditional on it\n", best.no_solution_evals);
         for (size_t k = 0; k < npts; k++)
             if (ex[k].excluded)
-                printf("  left out: %s: %s\n", runs[prun[k]].name, ex[k].why);
+                printf("  left out: %s: %s\n", gv_esc(runs[prun[k]].name), gv_esc(ex[k].why));
         printf("%-18s %6s %20s %9s %20s %9s %20s %9s\n", "run", "x", "md phi_cell0", cname, "md T_cell0",
                cname, "md y_exp", cname);
     }
@@ -524,7 +524,7 @@ int haff_fit_main(int argc, char **argv)
                 else
                     snprintf(th[q], sizeof th[q], "-");
             }
-            printf("%-18s %6.3g %20s %9s %20s %9s %20s %9s%s\n", R->name, R->x, m[0], th[0], m[1],
+            printf("%-18s %6.3g %20s %9s %20s %9s %20s %9s%s\n", gv_esc(R->name), R->x, m[0], th[0], m[1],
                    th[1], m[2], th[2],
                    !ok ? "  (no solution)" : out2 ? "  (outside 2 sem)" : "");
         }
@@ -618,7 +618,7 @@ int haff_fit_main(int argc, char **argv)
                      "t = %.10g\nr = 1\ngamma = %.10g\na = %.10g\n",
                      npts, xmin, xmax, pt, pl, cs, best.chi2_dof, d, kc[0], kc[2], kc[3]);
         if ((rc = save_fragment(save, argc, argv, text))) goto out;
-        if (!json) printf("  wrote %s\n", save);
+        if (!json) printf("  wrote %s\n", gv_esc(save));
     }
 out:
     for (size_t r = 0; r < nruns; r++) gv_mdrun_free(&runs[r]);

@@ -860,7 +860,7 @@ int main(int argc, char **argv)
         gv_scene_free(sc);
         return 0;
     }
-    fprintf(stderr, "haff: error: unknown command '%s'\n", argv[1]);
+    fprintf(stderr, "haff: error: unknown command '%s'\n", gv_esc(argv[1]));
     usage(stderr);
     return 2;
 }

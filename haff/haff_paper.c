@@ -108,7 +108,7 @@ static int read_set(const char *dir, const char *sub, prun **out, size_t *n)
     *n = 0;
     snprintf(path, sizeof path, "%s/%s", dir, sub);
     if (stat(path, &st) != 0 || !S_ISDIR(st.st_mode)) {
-        fprintf(stderr, "haff paper: %s: not there; its figures and rows are left out\n", path);
+        fprintf(stderr, "haff paper: %s: not there; its figures and rows are left out\n", gv_esc(path));
         return GV_OK;
     }
     char **dirs;
@@ -332,8 +332,8 @@ static void theory_profile(FILE *f, const prun *r, const char *cname, const char
     haff_result res = {0};
     double *phi = NULL;
     int rc = haff_solve_on_run(&r->v[0][0], cname, frag, frag_path, NULL, 0, "301", &res, &phi);
-    fprintf(f, "# %s on %s (f = %g, x = %g)%s%s\n", cname, r->v[0][0].name, r->f, r->x,
-            rc ? ": no solution: " : "", rc ? gv_errmsg() : "");
+    fprintf(f, "# %s on %s (f = %g, x = %g)%s%s\n", cname, gv_esc(r->v[0][0].name), r->f, r->x,
+            rc ? ": no solution: " : "", rc ? gv_esc(gv_errmsg()) : "");
     if (!rc) {
         fprintf(f, "# y phi T\n");
         for (size_t i = 0; i < res.n; i++)
@@ -403,7 +403,7 @@ int haff_paper_main(int argc, char **argv)
     }
     {
         gv_scene *probe = gv_scene_alloc_all();
-        rc = probe ? gv_scene_load_text(probe, frag, fit_path) : GV_ENOMEM;
+        rc = probe ? gv_scene_load_text(probe, frag, gv_esc(fit_path)) : GV_ENOMEM;
         gv_scene_free(probe);
         if (rc) goto out;
     }
@@ -457,7 +457,7 @@ int haff_paper_main(int argc, char **argv)
         for (size_t k = 0; k < ns[s]; k++) {
             const prun *r = &sets[s][k];
             const gv_mdrun *R = &r->v[0][0];
-            fprintf(o.f, "%s,%ld", R->name, r->N);
+            fprintf(o.f, "%s,%ld", gv_esc(R->name), r->N);
             const double v[] = {r->f,        r->A,       r->x,        R->y_exp.mean,
                                 R->y_exp.sem, R->rho0.mean, R->rho0.sem, R->T0.mean,
                                 R->T0.sem,   r->qi.y_exp, r->qi.rho0,  r->qi.T0,
@@ -621,7 +621,7 @@ int haff_paper_main(int argc, char **argv)
                 holds[j] = haff_paper_has_tmax(P->y_lo, P->rho, def ? P->T : P->Ts,
                                                def ? P->T_sem : P->Ts_sem, P->ncell, P->cell_h);
                 if (holds[j] < 0) rc = GV_FAIL(GV_ENOMEM, "out of memory");
-                fprintf(otm.f, "%s,%g,%g,%g,%s,%d\n", P->name, freqs[fi], F14[idx[j]].x,
+                fprintf(otm.f, "%s,%g,%g,%g,%s,%d\n", gv_esc(P->name), freqs[fi], F14[idx[j]].x,
                         F14[idx[j]].A, def ? "pooled" : "snapshot", holds[j]);
             }
             double lo, hi;

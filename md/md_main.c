@@ -303,7 +303,7 @@ static int md_run_parse(int argc, char **argv, md_run_args *o)
             if (stat(done, &st) == 0) {
                 fprintf(stderr, "md: %s: the run is complete (summary.json, no checkpoint): "
                                 "nothing to resume\n",
-                        resume_dir);
+                        gv_esc(resume_dir));
                 o->complete = 1;
                 return GV_OK;
             }
@@ -427,7 +427,7 @@ static int cmd_run(int argc, char **argv)
     if (rc == GV_ESTOPPED) {
         fprintf(stderr, "md: stopped by signal %d; checkpoint in %s/checkpoint; continue with "
                         "md run --resume %s\n",
-                md_stop_signal(), outdir, outdir);
+                md_stop_signal(), gv_esc(outdir), gv_esc(outdir));
         goto done;
     }
     if (rc) goto done;
@@ -442,8 +442,9 @@ static int cmd_run(int argc, char **argv)
         printf("%s\n", pt->json_text);
     else if (!quiet) {
         md_print_summary(stdout, &pt->res);
+        const char *od = gv_esc(outdir);
         printf("  wrote %s/fields.csv, %s/fields_plate.csv, %s/summary.csv and %s/summary.json\n",
-               outdir, outdir, outdir, outdir);
+               od, od, od, od);
     }
 done:
     md_batch_free_points(pt, pt ? 1 : 0);
@@ -583,7 +584,7 @@ static int cmd_sweep(int argc, char **argv)
         if (rc) goto free_sweep;
         if (rank == 0 && !quiet && !json)
             fprintf(stderr, "md sweep: %zu point%s %s from %s\n", nre, nre == 1 ? "" : "s",
-                    list ? "reusable" : "reused", reuse);
+                    list ? "reusable" : "reused", gv_esc(reuse));
         if (reuse_only && !list) { /* the other points are left out, not run */
             size_t left = 0;
             for (size_t i = 0; i < sw.npoints; i++)
@@ -593,7 +594,7 @@ static int cmd_sweep(int argc, char **argv)
                 }
             if (left && rank == 0 && !quiet && !json)
                 fprintf(stderr, "md sweep: --reuse-only: %zu point%s not in %s left out\n", left,
-                        left == 1 ? "" : "s", reuse);
+                        left == 1 ? "" : "s", gv_esc(reuse));
         }
 #ifdef GV_HAVE_MPI
         if (mpi && !list) {
@@ -662,7 +663,7 @@ static int cmd_sweep(int argc, char **argv)
         ran++;
         if (pt->status != GV_OK) {
             failed++;
-            fprintf(stderr, "md: point %s failed: %s\n", pt->name, pt->err);
+            fprintf(stderr, "md: point %s failed: %s\n", gv_esc(pt->name), gv_esc(pt->err));
         }
     }
 #ifdef GV_HAVE_MPI

@@ -661,6 +661,12 @@ int main(int argc, char **argv)
              "haff keys lists haff's keys from the shared table, not md-only ones");
     free(o);
     test_auto();
+    /* a control character in a value reaches no message raw: one line, escaped */
+    GV_CHECK(run("solve --closure \"$(printf 'q\\ni\\033x')\"") == 2, "a closure with control characters: exit 2");
+    char *e = gv_test_slurp(err_path);
+    GV_CHECK(e && !strchr(e, '\033') && strstr(e, "q\\ni\\x1bx") && strchr(e, '\n') == e + strlen(e) - 1,
+             "its message is one line with the control characters escaped");
+    free(e);
     test_uncertainty();
     test_compare();
     test_compare_band();
