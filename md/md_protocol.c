@@ -6,6 +6,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include <signal.h>
 #include <stdatomic.h>
@@ -218,9 +219,9 @@ int md_protocol_exec(const md_params *p, uint64_t seed, md_run_result *out, size
         rc = GV_FAIL(GV_EINTERNAL, "observer has %zu cells, expected %zu", ob.ncell, ncell);
         goto fail;
     }
-    FILE *probe = ctl && ctl->resume && ctl->ckpt_path ? fopen(ctl->ckpt_path, "rb") : NULL;
-    if (probe) {
-        fclose(probe);
+    /* a checkpoint to resume from, if there is one: looked up without opening it (a FIFO put
+     * there would block an open; md_checkpoint_load refuses anything but a regular file) */
+    if (ctl && ctl->resume && ctl->ckpt_path && access(ctl->ckpt_path, F_OK) == 0) {
         rc = md_checkpoint_load(ctl->ckpt_path, p, seed, &sys, &st, &ob);
         if (rc) goto fail;
     } else {
