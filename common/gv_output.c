@@ -52,21 +52,39 @@ static void tmp_unregister(const char *tmp)
     }
 }
 
-/* Remove the open temporary files, then die of the same signal. */
+static const int stop_signals[3] = {SIGINT, SIGTERM, SIGHUP};
+
+/* sig to handler h (SIG_DFL, or a function), with the stop signals held while h runs. */
+static void set_action(int sig, void (*h)(int))
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = h;
+    sigemptyset(&sa.sa_mask);
+    for (int k = 0; k < 3; k++) sigaddset(&sa.sa_mask, stop_signals[k]);
+    sigaction(sig, &sa, NULL);
+}
+
+void gv_on_stop_signals(void (*handler)(int))
+{
+    for (int k = 0; k < 3; k++) set_action(stop_signals[k], handler);
+}
+
+/* Remove the open temporary files, then die of the same signal (it is delivered, with the
+ * default action, when the handler returns and the signal is no longer held). */
 static void tmp_cleanup_handler(int sig)
 {
     for (int i = 0; i < MAX_OPEN_TMP; i++) {
         const char *t = atomic_load(&open_tmp[i]);
         if (t) unlink(t);
     }
-    signal(sig, SIG_DFL);
+    set_action(sig, SIG_DFL);
     raise(sig);
 }
 
 void gv_output_install_signal_cleanup(void)
 {
-    signal(SIGINT, tmp_cleanup_handler);
-    signal(SIGTERM, tmp_cleanup_handler);
+    gv_on_stop_signals(tmp_cleanup_handler);
 }
 
 gv_afile *gv_afile_open(const char *path)

@@ -35,8 +35,13 @@ void gv_afile_abort(gv_afile *af);
  * directory that does not exist or is not writable. */
 int gv_check_output_path(const char *path, const char *what);
 
-/* SIGINT and SIGTERM remove the temporary files of open gv_afiles, then end the process with
- * the signal (exit status 130/143). Called by gv_init(). */
+/* The stop signals, SIGINT, SIGTERM and SIGHUP (a closed terminal or ssh session), all sent
+ * to `handler` through sigaction: it stays installed (no one-shot semantics), and while it
+ * runs the other stop signals are held. */
+void gv_on_stop_signals(void (*handler)(int));
+
+/* The stop signals remove the temporary files of open gv_afiles, then end the process with
+ * the signal (exit status 130, 143, 129). Called by gv_init(). */
 void gv_output_install_signal_cleanup(void);
 
 /* Every input file is checked with this before it is opened: GV_EINVAL unless `path` is a

@@ -68,17 +68,20 @@ void md_stop_request(int sig)
     atomic_store(&stop_sig, sig);
 }
 
-/* The handler: record the signal; the runs see it between steps. */
+/* The handler: record the first stop signal (a later one, while the runs write their
+ * checkpoints, changes nothing: the exit status is the first's); the runs see it between
+ * steps. */
 static void stop_handler(int sig)
 {
-    atomic_store(&stop_sig, sig);
+    int none = 0;
+    atomic_compare_exchange_strong(&stop_sig, &none, sig);
 }
 
 void md_stop_install(int install)
 {
-    if (install) {
-        signal(SIGINT, stop_handler);
-        signal(SIGTERM, stop_handler);
+    if (install) { /* sigaction: a second signal while the checkpoint is written is held
+                      and recorded, never the default action that would end md inside it */
+        gv_on_stop_signals(stop_handler);
     } else {
         gv_output_install_signal_cleanup();
     }

@@ -397,6 +397,16 @@ static void test_auto(void)
                  (o = gv_test_slurp(out_path)) && strstr(o, "UNCALIBRATED") && strstr(o, "FALSE"),
              "haff sweep of qi at Haff's constants says so, and marks x = 20 as not valid");
     free(o);
+    /* any one of Haff's four constants set away from 1 is a calibration */
+    const char *consts[4] = {"t", "r", "gamma", "a"};
+    int each = 1;
+    for (int kc = 0; kc < 4; kc++) {
+        snprintf(args, sizeof args, "solve --closure qi --x 1 --set %s=2 --json", consts[kc]);
+        cJSON *jc = run_json(args, &st);
+        each &= jc && !strcmp(str(jc, "constants"), "calibrated");
+        cJSON_Delete(jc);
+    }
+    GV_CHECK(each, "qi with t, r, gamma or a (each alone) away from 1: calibrated");
     /* one physical bed for every closure: --set N=80 --set W=2 gives each its H */
     q = run_json("solve --closure qi --set N=80 --set W=2 --x 2 --json", &st);
     k = run_json("solve --closure kinetic --set N=80 --set W=2 --x 2 --json", &st);

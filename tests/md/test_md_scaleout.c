@@ -5,8 +5,10 @@
  *     N = 12000 with its force loop on 2 threads and on one, also across a kill and resume;
  *   - a run killed with SIGKILL in each phase (relaxation, settling, transient, measurement;
  *     the GV_MD_KILL_AT hook writes the checkpoint and kills at a chosen step), by an
- *     asynchronous SIGKILL after periodic checkpoints, or stopped by SIGTERM (exit 143) or
- *     SIGINT (exit 130), then resumed with md run --resume, ends with the same data;
+ *     asynchronous SIGKILL after periodic checkpoints, or stopped by SIGTERM (exit 143),
+ *     SIGINT (exit 130) or SIGHUP (exit 129), also doubled a few milliseconds apart (the second
+ *     held until the checkpoint is on disk), then resumed with md run --resume, ends with the
+ *     same data;
  *   - a corrupted or truncated checkpoint, or one of other parameters, is refused with
  *     exit 2 naming the file;
  *   - md sweep --jobs 1, --jobs 2 and mpirun -np 2 (when built with MPI) write identical
@@ -209,7 +211,8 @@ static void test_kill_phases(void)
     kill_resume("measure", 3000, 1);
 }
 
-/* Signals from outside: an asynchronous SIGKILL after periodic checkpoints, SIGTERM, SIGINT. */
+/* Signals from outside: an asynchronous SIGKILL after periodic checkpoints, SIGTERM, SIGINT,
+ * SIGHUP, and two in quick succession. */
 static void test_signals(void)
 {
     /* longer runs (measure 100 cycles: about 0.3 s each in Release) */
@@ -227,16 +230,24 @@ static void test_signals(void)
     GV_CHECK(sh("%s run --resume %s --quiet", md_bin, d) == 0, "resume after SIGKILL");
     GV_CHECK(same_outputs(r, d), "resumed after an asynchronous SIGKILL: same data");
 
-    const char *sig[2] = {"TERM", "INT"};
-    const int code[2] = {143, 130};
-    for (int k = 0; k < 2; k++) {
+    /* every stop signal writes a final checkpoint; a second one a few milliseconds after
+     * the first (while the checkpoint is written) is held until it is on disk; at different
+     * moments of the run */
+    const char *sig[5] = {"TERM", "INT", "HUP", "INT", "TERM"};
+    const int code[5] = {143, 130, 129, 130, 143};
+    const char *again[5] = {"", "", "", "sleep 0.003; kill -INT $p; ", "kill -HUP $p; "};
+    const char *delay[5] = {"0.3", "0.3", "0.2", "0.25", "0.15"};
+    for (int k = 0; k < 5; k++) {
         char what[256];
-        snprintf(d, sizeof d, "%s/long_%s", scratch, sig[k]);
+        snprintf(d, sizeof d, "%s/long_%s%d", scratch, sig[k], k);
         st = sh("%s run %s --set checkpoint_seconds=0 --jobs 2 -o %s --quiet & p=$!; "
-                "sleep 0.3; kill -%s $p; wait $p",
-                md_bin, LONG, d, sig[k]);
-        snprintf(what, sizeof what, "SIG%s: exit %d", sig[k], code[k]);
-        GV_CHECK(st == code[k], what);
+                "sleep %s; kill -%s $p; %swait $p",
+                md_bin, LONG, d, delay[k], sig[k], again[k]);
+        snprintf(what, sizeof what, "SIG%s%s: exit %d", sig[k], *again[k] ? " doubled" : "",
+                 code[k]);
+        /* TERM and HUP sent back to back may be pending together, and the kernel delivers
+         * the lower-numbered HUP first: then HUP's status */
+        GV_CHECK(st == code[k] || (k == 4 && st == 129), what);
         snprintf(what, sizeof what, "SIG%s writes a final checkpoint (checkpoint_seconds = 0)",
                  sig[k]);
         GV_CHECK(dir_has_ckpt(d), what);
