@@ -155,12 +155,12 @@ static void test_atomic(const char *dir)
              "unwritable path reported");
 }
 
-/* SIGTERM and SIGINT during a write remove the temporary file (gv_init installs the
+/* SIGTERM, SIGINT and SIGHUP during a write remove the temporary file (gv_init installs the
  * handler) and end the process with the signal; the final name is never created. */
 static void test_signal_cleanup(const char *dir)
 {
-    int sigs[2] = {SIGTERM, SIGINT};
-    for (int k = 0; k < 2; k++) {
+    int sigs[3] = {SIGTERM, SIGINT, SIGHUP};
+    for (int k = 0; k < 3; k++) {
         char path[4096];
         snprintf(path, sizeof path, "%s/sig%d.txt", dir, k);
         pid_t pid = fork();
