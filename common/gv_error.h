@@ -24,7 +24,7 @@ typedef enum {
     GV_ELIB = -5,      /* an external library (GSL, SUNDIALS, cJSON) reported failure */
     GV_EINTERNAL = -6, /* a bug: an invariant of this code was violated */
     GV_EUNSTABLE = -7, /* a simulation became unphysical (overlap blow-up, NaN) */
-    GV_ESTOPPED = -8   /* stopped on request (SIGINT, SIGTERM) after saving a checkpoint */
+    GV_ESTOPPED = -8   /* stopped on request (SIGINT, SIGTERM, SIGHUP) after saving a checkpoint */
 } gv_status;
 
 #if defined(__GNUC__)

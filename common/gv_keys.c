@@ -63,7 +63,7 @@ static const gv_key keys[] = {
      "area fraction of the random insertion region", M},
     {"checkpoint_seconds", GV_KEY_REAL, "60", 0, 1e7, 0, NULL,
      "wall-clock seconds between checkpoints of a run in its -o directory (0: only when "
-     "stopped by SIGINT/SIGTERM); results do not depend on it",
+     "stopped by SIGINT/SIGTERM/SIGHUP); results do not depend on it",
      M},
 
     /* ---- haff only ---- */

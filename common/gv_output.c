@@ -27,7 +27,7 @@ struct gv_afile {
     char *tmp;
 };
 
-/* The temporary files open right now, for the signal handler: SIGINT and SIGTERM remove them
+/* The temporary files open right now, for the signal handler: SIGINT, SIGTERM and SIGHUP remove them
  * before the process dies (the final names are never touched). Slots hold the tmp strings of
  * open gv_afiles; a handler only reads them and calls unlink(), which is async-signal-safe.
  * Slots are claimed with a compare-and-swap, so threads writing files at once (md's parallel

@@ -8,7 +8,7 @@
 
 /* Process-wide settings, called once at the start of main(): GSL's error handler off (the
  * library checks the status of every GSL call instead of toggling the global handler inside
- * a solve, which threads could not share), and SIGINT/SIGTERM handlers that remove the
+ * a solve, which threads could not share), and SIGINT/SIGTERM/SIGHUP handlers that remove the
  * temporary files of unfinished outputs (gv_output.h). */
 void gv_init(void);
 

@@ -7,7 +7,7 @@
  * every output is written from those alone.
  *
  * Checkpoints: run k of a point keeps DIR/checkpoint/run-K.ckpt (the run's whole state,
- * written every checkpoint_seconds and when stopped by SIGINT/SIGTERM) and, once finished,
+ * written every checkpoint_seconds and when stopped by SIGINT/SIGTERM/SIGHUP) and, once finished,
  * DIR/checkpoint/run-K.done (its result). DIR/checkpoint/scene holds the point's scene.
  * When the point's outputs (fields.csv, summary.csv, then summary.json) are written, the
  * checkpoint directory is removed. A batch started with `resume` loads finished runs and
