@@ -73,8 +73,41 @@ static int param_line(gv_mdrun *r, const char *ln, const char *path, int line)
 
 /* fields.csv (or fields_plate.csv) at `file` into r; the temperature read as T is column
  * `tname`. Messages name the file escaped (`path`). */
+/* Physical ranges a consumer holds md's numbers to (a foreign or damaged file is refused, not
+ * compared): the area fraction counts whole disks in the cell of their centre, so a dense cell
+ * exceeds 1 a little (data/md: at most 1.023); T is a temperature per unit mass, finite and
+ * at most 1e12 cm^2/s^2 (speeds of 1e6 cm/s); sems are not negative. */
+#define PHI_MAX 1.5
+#define T_MAX 1e12
+
+static int check_range(double v, double lo, double hi, int nan_ok, const char *path, int line,
+                       const char *what)
+{
+    if (isnan(v) && nan_ok) return GV_OK;
+    if (v >= lo && v <= hi) return GV_OK;
+    if (line > 0)
+        return GV_FAIL(GV_EINVAL, "%s:%d: %s = %g is outside [%g, %g]", path, line, what, v, lo, hi);
+    return GV_FAIL(GV_EINVAL, "%s: %s = %g is outside [%g, %g]", path, what, v, lo, hi);
+}
+
+/* One cell's values (index i of r) in their ranges. */
+static int check_cell(const gv_mdrun *r, size_t i, const char *tname, const char *path, int line)
+{
+    char tsem[64];
+    snprintf(tsem, sizeof tsem, "%s_sem", tname);
+    int rc = check_range(r->rho[i], 0, PHI_MAX, 0, path, line, "rho (area fraction)");
+    if (!rc) rc = check_range(r->rho_sem[i], 0, PHI_MAX, 1, path, line, "rho_sem");
+    if (!rc) rc = check_range(r->T[i], 0, T_MAX, 1, path, line, tname);
+    if (!rc) rc = check_range(r->T_sem[i], 0, T_MAX, 1, path, line, tsem);
+    if (!rc) rc = check_range(r->Ts[i], 0, T_MAX, 1, path, line, "T_snapshot");
+    if (!rc) rc = check_range(r->Ts_sem[i], 0, T_MAX, 1, path, line, "T_snapshot_sem");
+    return rc;
+}
+
 static int read_fields(gv_mdrun *r, const char *file, const char *tname)
 {
+    int nparam_lines = 0, frame_ok = 0;
+    const char *frame_text = !strcmp(r->frame, "plate") ? "plate frame" : "lab frame";
     char *text, path[GV_ESC_MAX];
     gv_escape(file, path, sizeof path);
     int rc = slurp(file, &text);
@@ -101,7 +134,8 @@ static int read_fields(gv_mdrun *r, const char *file, const char *tname)
             break;
         }
         if (cur[0] == '#') {
-            if (!strncmp(cur, "# param ", 8)) rc = param_line(r, cur, path, line);
+            if (!strncmp(cur, "# param ", 8)) rc = param_line(r, cur, path, line), nparam_lines++;
+            if (!strncmp(cur, "# fields of ", 12) && strstr(cur, frame_text)) frame_ok = 1;
             continue;
         }
         if (!have_header) {
@@ -160,10 +194,18 @@ static int read_fields(gv_mdrun *r, const char *file, const char *tname)
             rc = GV_FAIL(GV_EINVAL, "%s:%d: y_lo, y and rho must be numbers", path, line);
         if (!rc && r->ncell > 0 && !(r->y_lo[r->ncell] > r->y_lo[r->ncell - 1]))
             rc = GV_FAIL(GV_EINVAL, "%s:%d: cells not in increasing y", path, line);
+        if (!rc) rc = check_cell(r, r->ncell, tname, path, line);
         r->ncell++;
     }
     free(text);
     if (!rc && !have_header) rc = GV_FAIL(GV_EINVAL, "%s: no header line", path);
+    if (!rc && !nparam_lines)
+        rc = GV_FAIL(GV_EINVAL, "%s: no '# param' lines: the run's scene is not recorded (not an "
+                                "md output, or its provenance removed)", path);
+    if (!rc && !frame_ok)
+        rc = GV_FAIL(GV_EINVAL, "%s: no '# fields of ...' line naming the %s: not this "
+                                "frame's md output (a file of the other frame copied in?)",
+                     path, frame_text);
     if (!rc && r->ncell < 1) rc = GV_FAIL(GV_EINVAL, "%s: no cells", path);
     if (!rc) r->cell_h = r->ncell > 1 ? r->y_lo[1] - r->y_lo[0] : 2 * (r->y[0] - r->y_lo[0]);
     return rc;
@@ -180,6 +222,49 @@ static int ms_of(const cJSON *obj, const char *name, gv_ms *out, const char *pat
         return GV_FAIL(GV_EINVAL, "%s: %s%s is missing or not {mean, sem}", path, where, name);
     out->mean = m->valuedouble;
     out->sem = cJSON_IsNumber(s) ? s->valuedouble : NAN;
+    return GV_OK;
+}
+
+/* The bottom cell's scalars and y_exp in their ranges (check_range). */
+static int summary_ranges(const gv_mdrun *r, const char *path, const char *where, const char *tname)
+{
+    char w[3][96];
+    snprintf(w[0], sizeof w[0], "%srho.mean", where);
+    snprintf(w[1], sizeof w[1], "%s%s.mean", where, tname);
+    snprintf(w[2], sizeof w[2], "%s%s.sem", where, tname);
+    int rc = check_range(r->rho0.mean, 0, PHI_MAX, 0, path, 0, w[0]);
+    if (!rc) rc = check_range(r->T0.mean, 0, T_MAX, 0, path, 0, w[1]);
+    if (!rc) rc = check_range(r->T0.sem, 0, T_MAX, 1, path, 0, w[2]);
+    if (!rc) rc = check_range(r->rho0.sem, 0, PHI_MAX, 1, path, 0, "rho.sem");
+    if (!rc) rc = check_range(r->y_exp.mean, -1e6, 1e6, 0, path, 0, "y_exp.mean");
+    if (!rc) rc = check_range(r->y_exp.sem, 0, 1e6, 1, path, 0, "y_exp.sem");
+    return rc;
+}
+
+/* The files of one run: every key fields.csv records as set (not default) has the value that
+ * summary.json's provenance records (numbers compared as numbers: 5e6 = 5000000, to 1e-12). A
+ * summary.json of another run is refused, naming the key. */
+static int same_scene(const gv_mdrun *r, const cJSON *j, const char *path)
+{
+    const cJSON *pv = cJSON_GetObjectItemCaseSensitive(j, "provenance");
+    const cJSON *par = pv ? cJSON_GetObjectItemCaseSensitive(pv, "parameters") : NULL;
+    if (!cJSON_IsObject(par))
+        return GV_FAIL(GV_EINVAL, "%s: no provenance.parameters: the run's scene is not recorded",
+                       path);
+    for (size_t i = 0; i < r->nparam; i++) {
+        const cJSON *v = cJSON_GetObjectItemCaseSensitive(par, r->key[i]);
+        char *end;
+        double fv = strtod(r->value[i], &end);
+        /* cJSON writes numbers with about 15 digits (a 16-digit seed loses its last one) */
+        int same = cJSON_IsNumber(v)   ? (*end == '\0' && end != r->value[i] &&
+                                        fabs(fv - v->valuedouble) <= 1e-12 * fabs(fv))
+                   : cJSON_IsString(v) ? !strcmp(v->valuestring, r->value[i])
+                                       : 0;
+        if (!same)
+            return GV_FAIL(GV_EINVAL, "%s: %s = %s in fields.csv but not in summary.json's "
+                                      "provenance: the files are of different runs",
+                           path, gv_esc(r->key[i]), gv_esc(r->value[i]));
+    }
     return GV_OK;
 }
 
@@ -222,6 +307,8 @@ static int read_summary(gv_mdrun *r, const char *file, const char *bname, const 
     if (!rc && !cJSON_IsNumber(x)) rc = GV_FAIL(GV_EINVAL, "%s: no derived.x_Af", path);
     if (!rc && (!cJSON_IsNumber(runs) || runs->valuedouble < 1))
         rc = GV_FAIL(GV_EINVAL, "%s: no \"runs\" count", path);
+    if (!rc) rc = summary_ranges(r, path, where, tname);
+    if (!rc) rc = same_scene(r, j, path);
     if (!rc) {
         r->bottom_lo = lo->valuedouble;
         r->bottom_hi = hi->valuedouble;

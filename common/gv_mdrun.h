@@ -6,7 +6,10 @@
  * empty field for an undefined value). summary.json: the scalars as {"mean", "sem"}, the
  * bottom cell, "derived" and "provenance". Every number is parsed strictly; a file that is
  * missing, truncated or malformed is refused with GV_EINVAL naming the file and the line (or
- * the JSON key).
+ * the JSON key), and so is a run a consumer cannot trust: an area fraction outside [0, 1.5]
+ * (whole disks are counted in the cell of their centre), a temperature outside [0, 1e12], a
+ * negative sem, a fields.csv without its '# param' lines or not of the frame asked for, a
+ * summary.json whose provenance records a scene key otherwise than fields.csv.
  */
 #ifndef GV_MDRUN_H
 #define GV_MDRUN_H

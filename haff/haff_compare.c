@@ -93,7 +93,9 @@ static void usage(FILE *out)
             "                  several runs: FILE for the first, FILE-NAME.png for the others)\n"
             "\n"
             "Exit status: 0; 2 for bad input (an unreadable or malformed md output is named with\n"
-            "its file and line, before anything is solved); 1 otherwise. A closure that finds\n"
+            "its file and line, before anything is solved: also values outside their physical\n"
+            "range, a fields.csv without its '# param' lines or of the other frame, and a\n"
+            "summary.json of another run); 1 otherwise. A closure that finds\n"
             "no solution for a run is reported in its row, not as a failure of the command.\n");
 }
 

@@ -241,6 +241,100 @@ static void test_malformed(void)
     free(j);
 }
 
+/* A copy of text with the first occurrence of `from` replaced by `to` (malloc'd). */
+static char *replace1(const char *text, const char *from, const char *to)
+{
+    const char *at = strstr(text, from);
+    if (!at) return NULL;
+    size_t a = (size_t)(at - text), nf = strlen(from), nt = strlen(to);
+    char *out = malloc(strlen(text) - nf + nt + 1);
+    if (!out) return NULL;
+    memcpy(out, text, a);
+    memcpy(out + a, to, nt);
+    strcpy(out + a + nt, at + nf);
+    return out;
+}
+
+/* A copy of fields.csv text f with column `col` of the first data line set to `val`. */
+static char *set_field(const char *f, const char *col, const char *val)
+{
+    const char *hdr = f;
+    while (*hdr == '#') hdr = strchr(hdr, '\n') + 1;
+    const char *data = strchr(hdr, '\n') + 1;
+    int k = 0;
+    for (const char *c = hdr; c < data; k++) { /* the column's index */
+        size_t len = strcspn(c, ",\n");
+        if (len == strlen(col) && !strncmp(c, col, len)) break;
+        c += len + 1;
+    }
+    const char *fld = data;
+    for (int i = 0; i < k; i++) fld = strchr(fld, ',') + 1;
+    size_t len = strcspn(fld, ",\n");
+    char *out = malloc(strlen(f) + strlen(val) + 1);
+    if (!out) return NULL;
+    memcpy(out, f, (size_t)(fld - f));
+    strcpy(out + (fld - f), val);
+    strcat(out, fld + len);
+    return out;
+}
+
+/* Values outside their physical range, a run without its provenance and files of different
+ * runs (or frames) put together are refused, naming the file and what is wrong. */
+static void test_foreign(void)
+{
+    char path[4300];
+    snprintf(path, sizeof path, "%s/fields.csv", dir);
+    char *f = gv_test_slurp(path);
+    snprintf(path, sizeof path, "%s/summary.json", dir);
+    char *j = gv_test_slurp(path);
+    GV_CHECK(f && j, "the files to change");
+    if (!f || !j) return;
+    static const struct { const char *col, *val, *needle; } cells[] = {
+        {"rho", "-0.5", "rho (area fraction) = -0.5"},
+        {"rho", "7", "rho (area fraction) = 7"},
+        {"T", "1e308", "T = 1e+308"},
+        {"T", "-3", "T = -3"},
+        {"rho_sem", "-0.01", "rho_sem = -0.01"},
+        {"T_sem", "-1", "T_sem = -1"},
+    };
+    for (size_t k = 0; k < sizeof cells / sizeof *cells; k++) {
+        char *t = set_field(f, cells[k].col, cells[k].val), what[128];
+        snprintf(what, sizeof what, "fields.csv with %s = %s", cells[k].col, cells[k].val);
+        if (t) bad("fields.csv", t, cells[k].needle, what);
+        free(t);
+    }
+    /* every '# param' line removed */
+    char *t = strdup(f), *o = t;
+    for (const char *c = f; *c;) {
+        const char *nl = strchr(c, '\n');
+        size_t len = nl ? (size_t)(nl - c + 1) : strlen(c);
+        if (strncmp(c, "# param ", 8)) memcpy(o, c, len), o += len;
+        c += len;
+    }
+    *o = '\0';
+    bad("fields.csv", t, "no '# param' lines", "fields.csv without its scene");
+    free(t);
+    /* the plate frame's file copied in as fields.csv */
+    t = replace1(f, "lab frame", "plate frame");
+    GV_CHECK(t != NULL, "a fields.csv of the plate frame");
+    if (t) bad("fields.csv", t, "lab frame", "a plate-frame file as fields.csv");
+    free(t);
+    /* summary.json of another run (x = 3 where fields.csv says 2.5) */
+    t = replace1(j, "\"x\":\t2.5", "\"x\":\t3");
+    GV_CHECK(t != NULL, "a summary.json of another run");
+    if (t) bad("summary.json", t, "x = 2.5 in fields.csv", "a summary.json of another run");
+    free(t);
+    t = replace1(j, "\"mean\":\t111.5", "\"mean\":\t-111.5");
+    GV_CHECK(t != NULL, "a summary.json with a negative bottom T");
+    if (t) bad("summary.json", t, "bottom.T.mean = -111.5", "a negative bottom T in summary.json");
+    free(t);
+    t = replace1(j, "\"provenance\"", "\"provenance_gone\"");
+    if (t) bad("summary.json", t, "provenance.parameters", "summary.json without provenance");
+    free(t);
+    free(f);
+    free(j);
+}
+
 static void test_find(void)
 {
     char **dirs;
@@ -264,6 +358,7 @@ int main(int argc, char **argv)
     write_run();
     test_round_trip();
     test_malformed();
+    test_foreign();
     test_find();
     md_result_free(&res);
     return gv_test_summary("test_mdrun");

@@ -56,13 +56,16 @@ static void fit_bad(const char *args, const char *needle)
 }
 
 /* A copy of stored run `name` (fields.csv, summary.json) under dir/fake, with the scene key
- * D = 1 added: a bed the haff closure refuses (it needs D > 1), which qi accepts. */
+ * D = 1 added to both files' records of the scene: a bed the haff closure refuses (it needs
+ * D > 1), which qi accepts. */
 static int fake_run(const char *name, char *out, size_t len)
 {
     snprintf(out, len, "%s/fake_D1_%s", dir, name);
     char c[12000];
     /* in parentheses: gv_test_run redirects the command's output */
-    snprintf(c, sizeof c, "(rm -rf %s && mkdir -p %s && cp %s/%s/summary.json %s/ && "
+    snprintf(c, sizeof c, "(rm -rf %s && mkdir -p %s && "
+                          "sed 's/\"parameters\":\t{/\"parameters\":\t{\"D\": 1,/' "
+                          "%s/%s/summary.json > %s/summary.json && "
                           "sed '0,/^# param /s//# param D = 1  (test_fit_cli)\\n# param /' "
                           "%s/%s/fields.csv > %s/fields.csv)",
              out, out, runs_dir, name, out, runs_dir, name, out);
