@@ -146,18 +146,42 @@ static void afile_release(gv_afile *af)
     free(af);
 }
 
-int gv_afile_commit(gv_afile *af)
+/* Flush, fsync and close af's temporary file (no rename): GV_OK or GV_EIO. */
+static int afile_finish(gv_afile *af)
 {
     int rc = GV_OK;
     if (fflush(af->f) != 0 || ferror(af->f) || fsync(fileno(af->f)) != 0)
         rc = GV_FAIL(GV_EIO, "error writing '%s': %s", gv_esc(af->path), strerror(errno));
     if (fclose(af->f) != 0 && rc == GV_OK)
         rc = GV_FAIL(GV_EIO, "error closing '%s': %s", gv_esc(af->path), strerror(errno));
-    if (rc == GV_OK && rename(af->tmp, af->path) != 0)
-        rc = GV_FAIL(GV_EIO, "cannot rename onto '%s': %s", gv_esc(af->path), strerror(errno));
-    if (rc != GV_OK) unlink(af->tmp);
-    afile_release(af);
+    af->f = NULL;
     return rc;
+}
+
+int gv_afile_commit_set(gv_afile **af, size_t n)
+{
+    int rc = GV_OK;
+    for (size_t i = 0; i < n; i++) /* every file on disk before any final name is touched */
+        if (af[i]) {
+            int r = afile_finish(af[i]);
+            if (!rc) rc = r;
+        }
+    for (size_t i = 0; i < n; i++) {
+        if (!af[i]) continue;
+        if (rc == GV_OK && rename(af[i]->tmp, af[i]->path) != 0)
+            rc = GV_FAIL(GV_EIO, "cannot rename onto '%s': %s", gv_esc(af[i]->path),
+                         strerror(errno));
+        else if (rc != GV_OK)
+            unlink(af[i]->tmp);
+        afile_release(af[i]);
+        af[i] = NULL;
+    }
+    return rc;
+}
+
+int gv_afile_commit(gv_afile *af)
+{
+    return gv_afile_commit_set(&af, 1);
 }
 
 void gv_afile_abort(gv_afile *af)

@@ -29,6 +29,12 @@ FILE *gv_afile_stream(gv_afile *af);
 int gv_afile_commit(gv_afile *af);
 /* Close and remove the temporary file; frees af. Safe with NULL. */
 void gv_afile_abort(gv_afile *af);
+/* Commit n files as one set (NULL entries skipped): every one is flushed, fsync'd and closed
+ * first, and only when all of them are complete on disk are they renamed onto their final
+ * names, in order; on any failure every temporary file is removed and no final name is
+ * touched (a failing rename itself, after earlier ones, is the only partial case). Each af[i]
+ * is released and set to NULL. GV_OK or GV_EIO with a message. */
+int gv_afile_commit_set(gv_afile **af, size_t n);
 
 /* Can a file be written at `path` (checked before any work is done)? GV_EINVAL, naming the
  * option `what` and the reason, for an empty or overlong path, an existing directory, or a

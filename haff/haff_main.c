@@ -550,12 +550,8 @@ static int write_outputs(const cli_opts *o, const haff_request *rq, const haff_r
         gv_afile_abort(sum);
         return GV_FAIL(GV_EIO, "error writing the output files");
     }
-    int rc = csv ? gv_afile_commit(csv) : GV_OK;
-    if (rc) {
-        gv_afile_abort(sum);
-        return rc;
-    }
-    return sum ? gv_afile_commit(sum) : GV_OK;
+    gv_afile *set[2] = {csv, sum};
+    return gv_afile_commit_set(set, 2);
 }
 
 /* The readable summary's head: the closure, the bed and the wall values. */

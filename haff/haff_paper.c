@@ -265,7 +265,8 @@ static const char *const paper_files[] = {
 #define PAPER_NFILES (sizeof paper_files / sizeof *paper_files)
 
 /* The output set, all or nothing: each file is written in full to its temporary file and
- * kept there (out_close); set_commit renames them all once every one is complete, and
+ * kept there (out_close); set_commit (gv_afile_commit_set) renames them all once every one
+ * is complete on disk, and
  * set_abort, on any failure, removes them all, leaving OUTDIR's previous files as they were. */
 typedef struct {
     gv_afile *af[PAPER_NFILES];
@@ -308,13 +309,7 @@ static int out_close(outf *o)
 
 static int set_commit(paper_set *set)
 {
-    int rc = GV_OK;
-    for (size_t i = 0; i < set->n; i++) {
-        if (!rc)
-            rc = gv_afile_commit(set->af[i]);
-        else
-            gv_afile_abort(set->af[i]);
-    }
+    int rc = gv_afile_commit_set(set->af, set->n);
     set->n = 0;
     return rc;
 }

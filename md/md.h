@@ -389,6 +389,9 @@ int md_write_fields(const md_result *res, const gv_provenance *pv, md_frame fram
 /* One-row CSV of the scalars (mean, sem) and the bottom cell, with provenance header, for
  * collecting scans; written atomically. The last column (timing) is not reproducible. */
 int md_write_summary_csv(const md_result *res, const gv_provenance *pv, const char *path);
+/* The same two tables printed to an open stream (an uncommitted gv_afile of an output set). */
+void md_print_fields(FILE *f, const md_result *res, const gv_provenance *pv, md_frame frame);
+void md_print_summary_csv(FILE *f, const md_result *res, const gv_provenance *pv);
 /* Human-readable summary. */
 void md_print_summary(FILE *out, const md_result *res);
 

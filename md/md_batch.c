@@ -155,16 +155,24 @@ static int write_point(md_batch *b, md_point *pt)
     char *text = gv_json_print(summary);
     cJSON_Delete(summary);
     if (!text) return GV_FAIL(GV_ENOMEM, "out of memory printing the summary");
+    /* the four files as one set: all complete on disk before any is renamed, summary.json
+     * (whose presence marks the point complete) last; a failure leaves the previous set */
+    static const char *const names[4] = {"fields.csv", "fields_plate.csv", "summary.csv",
+                                         "summary.json"};
+    gv_afile *af[4] = {NULL, NULL, NULL, NULL};
     char path[4200];
     int rc = gv_mkdir(pt->dir);
-    if (!rc) rc = join(path, sizeof path, pt->dir, "fields.csv");
-    if (!rc) rc = md_write_fields(&pt->res, &pv, MD_FRAME_LAB, path);
-    if (!rc) rc = join(path, sizeof path, pt->dir, "fields_plate.csv");
-    if (!rc) rc = md_write_fields(&pt->res, &pv, MD_FRAME_PLATE, path);
-    if (!rc) rc = join(path, sizeof path, pt->dir, "summary.csv");
-    if (!rc) rc = md_write_summary_csv(&pt->res, &pv, path);
-    if (!rc) rc = join(path, sizeof path, pt->dir, "summary.json");
-    if (!rc) rc = gv_write_line_atomic(path, text);
+    for (int k = 0; k < 4 && !rc; k++)
+        if (!(rc = join(path, sizeof path, pt->dir, names[k])) && !(af[k] = gv_afile_open(path)))
+            rc = GV_EIO;
+    if (!rc) {
+        md_print_fields(gv_afile_stream(af[0]), &pt->res, &pv, MD_FRAME_LAB);
+        md_print_fields(gv_afile_stream(af[1]), &pt->res, &pv, MD_FRAME_PLATE);
+        md_print_summary_csv(gv_afile_stream(af[2]), &pt->res, &pv);
+        fprintf(gv_afile_stream(af[3]), "%s\n", text);
+        rc = gv_afile_commit_set(af, 4);
+    }
+    for (int k = 0; k < 4; k++) gv_afile_abort(af[k]); /* those not committed (NULL: none) */
     if (rc) {
         free(text);
         return rc;
@@ -247,6 +255,7 @@ static void *worker(void *arg)
             continue;
         }
         if (--pt->remaining == 0 && pt->status == GV_OK) {
+            pt->computed = 1;
             rc = write_point(b, pt);
             if (!rc && b->point_done) rc = b->point_done(b, t->pt);
             if (rc) {
@@ -274,6 +283,7 @@ int md_batch_run(md_batch *b)
     for (size_t i = 0; i < b->npoints; i++) {
         md_point *pt = &b->points[i];
         pt->status = GV_OK;
+        pt->computed = 0;
         pt->err[0] = '\0';
         if (pt->skip) continue;
         int rc = md_result_alloc(&pt->res, &pt->p);
@@ -343,6 +353,9 @@ int md_batch_run(md_batch *b)
      * (a damaged or mismatched checkpoint, say) leaves the files as they were. */
     if (rc && rc != GV_ESTOPPED && b->fail_fast && !b->resume)
         for (size_t i = 0; i < b->npoints; i++) {
+            /* a point whose runs all finished keeps its .done records: its outputs failed
+             * to be written (a full disk, say), and md run --resume writes them from those */
+            if (b->points[i].computed) continue;
             remove_checkpoints(&b->points[i]);
             if (b->points[i].made_dir) rmdir(b->points[i].dir);
         }
@@ -350,7 +363,15 @@ int md_batch_run(md_batch *b)
     if (rc && rc != GV_ESTOPPED)
         for (size_t i = 0; i < b->npoints; i++)
             if (b->points[i].status != GV_OK) {
-                GV_FAIL(b->points[i].status, "%s", b->points[i].err);
+                const md_point *pt = &b->points[i];
+                GV_FAIL(pt->status, "%s%s%s%s", pt->err,
+                        pt->computed && pt->p.checkpoint_seconds > 0
+                            ? "; the runs' results are kept in "
+                            : "",
+                        pt->computed && pt->p.checkpoint_seconds > 0 ? gv_esc(pt->dir) : "",
+                        pt->computed && pt->p.checkpoint_seconds > 0
+                            ? "/checkpoint: md run --resume writes the outputs from them"
+                            : "");
                 break;
             }
     if (rc == GV_ESTOPPED)

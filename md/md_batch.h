@@ -33,6 +33,7 @@ typedef struct {
     int status;        /* GV_OK, or the first failure of one of its runs */
     char err[1024];    /* message of that failure */
     int written;       /* outputs written */
+    int computed;      /* every run finished (its .done records hold the results) */
     char *json_text;   /* the summary JSON as written (md run prints it) */
     int made_dir;      /* the batch created dir */
 } md_point;

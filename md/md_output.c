@@ -272,12 +272,8 @@ static void csv_num(FILE *f, double v, int prec)
 }
 
 /* See md.h. Columns: k, y_lo, y (centre), then mean and sem over runs of each field. */
-int md_write_fields(const md_result *res, const gv_provenance *pv, md_frame frame,
-                    const char *path)
+void md_print_fields(FILE *f, const md_result *res, const gv_provenance *pv, md_frame frame)
 {
-    gv_afile *af = gv_afile_open(path);
-    if (!af) return GV_EIO;
-    FILE *f = gv_afile_stream(af);
     gv_provenance_write_csv(f, pv);
     fprintf(f,
             "# fields of %ld runs (mean and sem over runs); cells [k h, (k+1) h), h = %.17g, "
@@ -307,20 +303,22 @@ int md_write_fields(const md_result *res, const gv_provenance *pv, md_frame fram
         csv_num(f, s.Ti_sem, 17);
         fputc('\n', f);
     }
-    if (ferror(f)) {
-        gv_afile_abort(af);
-        return GV_FAIL(GV_EIO, "error writing %s", gv_esc(path));
-    }
+}
+
+/* See md.h. */
+int md_write_fields(const md_result *res, const gv_provenance *pv, md_frame frame,
+                    const char *path)
+{
+    gv_afile *af = gv_afile_open(path);
+    if (!af) return GV_EIO;
+    md_print_fields(gv_afile_stream(af), res, pv, frame);
     return gv_afile_commit(af);
 }
 
 /* See md.h. */
-int md_write_summary_csv(const md_result *res, const gv_provenance *pv, const char *path)
+void md_print_summary_csv(FILE *f, const md_result *res, const gv_provenance *pv)
 {
     const md_params *p = &res->p;
-    gv_afile *af = gv_afile_open(path);
-    if (!af) return GV_EIO;
-    FILE *f = gv_afile_stream(af);
     gv_provenance_write_csv(f, pv);
     fprintf(f, "N,W,A,f,x,Gamma,integrator,mass,runs");
     for (int w = 0; w < S_COUNT; w++) fprintf(f, ",%s,%s_sem", scalar_name[w], scalar_name[w]);
@@ -351,10 +349,14 @@ int md_write_summary_csv(const md_result *res, const gv_provenance *pv, const ch
     }
     csv_num(f, 1e9 * res->wall_seconds / ((double)res->steps * (double)p->n), 6);
     fputc('\n', f);
-    if (ferror(f)) {
-        gv_afile_abort(af);
-        return GV_FAIL(GV_EIO, "error writing %s", gv_esc(path));
-    }
+}
+
+/* See md.h. */
+int md_write_summary_csv(const md_result *res, const gv_provenance *pv, const char *path)
+{
+    gv_afile *af = gv_afile_open(path);
+    if (!af) return GV_EIO;
+    md_print_summary_csv(gv_afile_stream(af), res, pv);
     return gv_afile_commit(af);
 }
 

@@ -166,8 +166,13 @@ static int poll_control(run_ctx *c)
         fflush(stderr);
         raise(SIGKILL);
     }
-    if (ctl->ckpt_path && ctl->interval > 0 && gv_now() - c->last_ckpt >= ctl->interval)
-        return checkpoint(c);
+    if (ctl->ckpt_path && ctl->interval > 0 && gv_now() - c->last_ckpt >= ctl->interval &&
+        checkpoint(c) != GV_OK) {
+        /* a periodic checkpoint is insurance: its failure (a full disk) is reported and the
+         * run goes on (the previous checkpoint stays; the next try is an interval later) */
+        fprintf(stderr, "md: warning: run %ld: periodic checkpoint not written (%s); the run goes "
+                        "on\n", ctl->run_index, gv_esc(gv_errmsg()));
+    }
     return GV_OK;
 }
 

@@ -14,6 +14,7 @@
 #include <dirent.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <signal.h>
 #include <math.h>
@@ -153,6 +154,40 @@ static void test_atomic(const char *dir)
     GV_CHECK(gv_write_text_atomic("/nonexistent-dir/x", "a") == GV_EIO &&
                  msg_has("/nonexistent-dir/x"),
              "unwritable path reported");
+}
+
+/* A set of files is committed all or nothing (gv_afile_commit_set): with the second file
+ * unwritable in full (a file-size limit stands in for a full disk), neither final name
+ * changes and no temporary file is left; committed one by one, the first would have been
+ * replaced. */
+static void test_commit_set(const char *dir)
+{
+    char a[4096], b[4096];
+    snprintf(a, sizeof a, "%s/set_a.txt", dir);
+    snprintf(b, sizeof b, "%s/set_b.txt", dir);
+    GV_CHECK(gv_write_text_atomic(a, "old a\n") == GV_OK && gv_write_text_atomic(b, "old b\n") == GV_OK,
+             "the previous set");
+    pid_t pid = fork();
+    if (pid == 0) {
+        signal(SIGXFSZ, SIG_IGN);
+        struct rlimit rl = {4096, 4096};
+        setrlimit(RLIMIT_FSIZE, &rl);
+        gv_afile *f[2] = {gv_afile_open(a), gv_afile_open(b)};
+        if (!f[0] || !f[1]) _exit(3);
+        fprintf(gv_afile_stream(f[0]), "new a\n");
+        for (int k = 0; k < 2000; k++) fprintf(gv_afile_stream(f[1]), "0123456789\n");
+        _exit(gv_afile_commit_set(f, 2) == GV_EIO ? 0 : 1);
+    }
+    int st = 0;
+    GV_CHECK(pid > 0 && waitpid(pid, &st, 0) == pid && WIFEXITED(st) && WEXITSTATUS(st) == 0,
+             "the set whose second file cannot be written fails with GV_EIO");
+    char *ta = gv_test_slurp(a), *tb = gv_test_slurp(b);
+    GV_CHECK(ta && tb && !strcmp(ta, "old a\n") && !strcmp(tb, "old b\n"),
+             "both final files keep the previous set");
+    free(ta);
+    free(tb);
+    GV_CHECK(dir_count_prefix(dir, "set_a.txt.") == 0 && dir_count_prefix(dir, "set_b.txt.") == 0,
+             "no temporary file left");
 }
 
 /* SIGTERM, SIGINT and SIGHUP during a write remove the temporary file (gv_init installs the
@@ -366,6 +401,7 @@ int main(int argc, char **argv)
     test_scene();
     test_atomic(dir);
     test_signal_cleanup(dir);
+    test_commit_set(dir);
     test_provenance(dir);
     test_errors_and_stats();
     test_escape();

@@ -452,6 +452,93 @@ static void test_settling(void)
 }
 
 /* Runs all CLI checks in a fresh scratch directory. */
+/* The data lines of a CSV file (its '#' provenance lines dropped), malloc'd. */
+static char *data_lines(const char *path)
+{
+    char *t = gv_test_slurp(path);
+    if (!t) return NULL;
+    char *o = t;
+    for (const char *c = t; *c;) {
+        const char *nl = strchr(c, '\n');
+        size_t len = nl ? (size_t)(nl - c + 1) : strlen(c);
+        if (*c != '#') memmove(o, c, len), o += len;
+        c += len;
+    }
+    *o = '\0';
+    return t;
+}
+
+/* md run's outputs are one set, and a run whose outputs cannot be written keeps its results:
+ * (a) a rerun whose summary.json cannot be written in full (a file-size limit standing in for
+ * a full disk) fails and leaves the previous run's four files as they were, none replaced;
+ * (b) a fresh run with checkpoints whose outputs fail to be written (too few file descriptors
+ * for the set) keeps its .done records and says so; md run --resume then writes the outputs,
+ * with the data of an uninterrupted run. */
+static void test_output_set(void)
+{
+    const char *F = "--set relax_steps=20000 --set transient_cycles=5 --set measure_cycles=10 "
+                    "--set runs=2";
+    char d[4200], args[12000], path[4400], ref[4400];
+    snprintf(d, sizeof d, "%s/set", scratch);
+    snprintf(args, sizeof args, "run %s --set checkpoint_seconds=0 -o %s --quiet", F, d);
+    GV_CHECK(run_md(args) == 0, "a complete run (the previous set)");
+    static const char *names[4] = {"fields.csv", "fields_plate.csv", "summary.csv", "summary.json"};
+    char *before[4];
+    for (int k = 0; k < 4; k++) {
+        snprintf(path, sizeof path, "%s/%s", d, names[k]);
+        before[k] = gv_test_slurp(path);
+    }
+    snprintf(args, sizeof args, "sh -c \"trap '' XFSZ; ulimit -f 24; exec %s run %s "
+                                "--set checkpoint_seconds=0 --set seed=2 -o %s --quiet\"",
+             md_bin, F, d);
+    GV_CHECK(gv_test_run(args, out_path, err_path) == 1 && gv_test_file_has(err_path, "summary.json"),
+             "a rerun whose summary.json cannot be written: exit 1, naming it");
+    int same = 1;
+    for (int k = 0; k < 4; k++) {
+        snprintf(path, sizeof path, "%s/%s", d, names[k]);
+        char *now = gv_test_slurp(path);
+        same &= before[k] && now && !strcmp(before[k], now);
+        free(now);
+        free(before[k]);
+    }
+    GV_CHECK(same, "the previous run's four files are all as they were (none replaced)");
+    /* (b) */
+    char e[4250];
+    snprintf(e, sizeof e, "%s/set_done", scratch);
+    snprintf(args, sizeof args, "rm -rf %s", e);
+    GV_CHECK(gv_test_run(args, NULL, NULL) == 0, "a fresh directory");
+    /* three free descriptors: each checkpoint and .done record (one file at a time) is
+     * written, the output set (four files open at once) is not */
+    snprintf(args, sizeof args, "sh -c \"ulimit -n 6; exec %s run %s --set checkpoint_seconds=1e6 "
+                                "-o %s --quiet\"", md_bin, F, e);
+    GV_CHECK(gv_test_run(args, out_path, err_path) == 1 && gv_test_file_has(err_path, "--resume"),
+             "outputs that cannot be written: exit 1, the message says the results are kept");
+    snprintf(path, sizeof path, "%s/checkpoint/run-0001.done", e);
+    GV_CHECK(gv_test_exists(path), "the runs' .done records survive the failed write");
+    snprintf(args, sizeof args, "run --resume %s --quiet", e);
+    GV_CHECK(run_md(args) == 0, "md run --resume writes the outputs from the .done records");
+    snprintf(path, sizeof path, "%s/fields.csv", e);
+    snprintf(ref, sizeof ref, "%s/fields.csv", d);
+    char *a = data_lines(path), *b = data_lines(ref);
+    GV_CHECK(a && b && !strcmp(a, b), "with the data of the uninterrupted run");
+    free(a);
+    free(b);
+    /* (c) periodic checkpoints that cannot be written (a file-size limit under their 285 kB,
+     * above the .done records' 24 kB and the outputs) are reported; the run finishes */
+    snprintf(e, sizeof e, "%s/set_ckpt", scratch);
+    snprintf(args, sizeof args, "rm -rf %s; sh -c \"trap '' XFSZ; ulimit -f 64; exec %s run %s "
+                                "--set checkpoint_seconds=0.02 -o %s --quiet\"", e, md_bin, F, e);
+    GV_CHECK(gv_test_run(args, out_path, err_path) == 0 &&
+                 gv_test_file_has(err_path, "periodic checkpoint not written"),
+             "failed periodic checkpoints: reported, and the run finishes (exit 0)");
+    snprintf(path, sizeof path, "%s/fields.csv", e);
+    a = data_lines(path);
+    b = data_lines(ref);
+    GV_CHECK(a && b && !strcmp(a, b), "with the data of the uninterrupted run");
+    free(a);
+    free(b);
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 3) {
@@ -474,5 +561,6 @@ int main(int argc, char **argv)
     test_rest_pile();
     test_settling();
     test_sweep_checkpoint_input();
+    test_output_set();
     return gv_test_summary("test_md_cli");
 }
