@@ -5,6 +5,7 @@
 #include <ctype.h>
 #include <errno.h>
 #include <fcntl.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -12,6 +13,7 @@
 #include <unistd.h>
 
 #include "gv_error.h"
+#include "gv_mdrun.h"
 #include "gv_output.h"
 #include "gv_util.h"
 
@@ -361,6 +363,47 @@ static int cmp_str(const void *a, const void *b)
     return strcmp(*(char *const *)a, *(char *const *)b);
 }
 
+/* Two recorded values of a scene key: equal as numbers (to 1e-12: cJSON and %g round) or as
+ * text. */
+static int same_value(const char *a, const char *b)
+{
+    char *ea, *eb;
+    double x = strtod(a, &ea), y = strtod(b, &eb);
+    if (ea != a && eb != b && !*ea && !*eb) return fabs(x - y) <= 1e-12 * fabs(x);
+    return !strcmp(a, b);
+}
+
+/* The outputs in `dir` are a run of point pt: they read as one run (gv_mdrun_read: its files
+ * agree with each other, values in range) and record the scene pt has, key by key (every key
+ * the run set, and every key the point sets, with the same value). A point rerun by hand with
+ * another setting, a summary.json of another point or a missing fields.csv is refused,
+ * naming the directory and the key. */
+static int outputs_of_point(const md_point *pt, const char *dir)
+{
+    gv_mdrun r;
+    int rc = gv_mdrun_read(dir, &r);
+    if (rc) return rc;
+    for (size_t i = 0; !rc && i < r.nparam; i++) {
+        int k = gv_scene_find(pt->scene, r.key[i]);
+        const char *v = k >= 0 ? gv_scene_value(pt->scene, (size_t)k) : NULL;
+        if (!v || !same_value(v, r.value[i]))
+            rc = GV_FAIL(GV_EINVAL, "%s: its outputs record %s = %s, point %s has %s", gv_esc(dir),
+                         gv_esc(r.key[i]), gv_esc(r.value[i]), pt->name, v ? gv_esc(v) : "its default");
+    }
+    for (size_t k = 0; !rc && k < gv_scene_size(pt->scene); k++) {
+        if (!gv_scene_user_set_at(pt->scene, k) || !(gv_scene_key(pt->scene, k)->use & GV_USE_MD))
+            continue;
+        const char *name = gv_scene_key(pt->scene, k)->name;
+        size_t i = 0;
+        while (i < r.nparam && strcmp(r.key[i], name)) i++;
+        if (i == r.nparam)
+            rc = GV_FAIL(GV_EINVAL, "%s: point %s sets %s = %s, its outputs do not record it",
+                         gv_esc(dir), pt->name, name, gv_esc(gv_scene_value(pt->scene, k)));
+    }
+    gv_mdrun_free(&r);
+    return rc;
+}
+
 /* What DIR/NAME of point i already holds (`path`: the sweep file, escaped, for messages):
  * nothing; or its scene, which must be this point's, its checkpoints (files that can be
  * read: gv_check_input_dir), and when complete its summary row (the point is skipped). */
@@ -395,7 +438,8 @@ static int existing_point(md_sweep *sw, size_t i, const char *path, const char *
     if (rc) return rc;
     snprintf(path2, sizeof path2, "%s/summary.json", pt->dir);
     if (stat(path2, &st) != 0) return GV_OK;
-    rc = load_row(sw, i);
+    rc = outputs_of_point(pt, pt->dir);
+    if (!rc) rc = load_row(sw, i);
     if (rc) {
         char msg[1024];
         snprintf(msg, sizeof msg, "%s", gv_errmsg());
@@ -635,6 +679,10 @@ int md_sweep_reuse(md_sweep *sw, const char *from, int dry, size_t *nreused)
         free(old);
         if (!same) continue; /* another scene: the point runs */
         rc = check_reusable(from, pt->name);
+        if (!rc) {
+            snprintf(src, sizeof src, "%s/%s", from, pt->name);
+            rc = outputs_of_point(pt, src);
+        }
         if (rc) return rc;
         (*nreused)++;
         if (dry) continue;

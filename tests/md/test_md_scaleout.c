@@ -453,6 +453,48 @@ static void test_bad_sweeps(void)
              "md sweep --help documents the syntax");
 }
 
+/* A complete point counts only as the run its scene describes: outputs rerun by hand with
+ * another setting, a summary.json of another point, a deleted fields.csv or an empty
+ * summary.json are refused by the next sweep (exit 2, naming the directory and what is
+ * wrong), never listed complete or reused. */
+static void test_sweep_identity(void)
+{
+    char sw[4200], d[4200], p0[4400], p1[4400];
+    snprintf(sw, sizeof sw, "%s/id.sweep", scratch);
+    write_text(sw, "relax_steps = 20000\ntransient_cycles = 5\nmeasure_cycles = 10\nruns = 2\n"
+                   "x = 1, 2\n");
+    snprintf(d, sizeof d, "%s/sw_id", scratch);
+    GV_CHECK(sh("%s sweep %s -o %s --quiet", md_bin, sw, d) == 0, "a two-point sweep");
+    GV_CHECK(sh("%s sweep %s -o %s", md_bin, sw, d) == 0 && gv_test_file_has(out_path, "2 complete"),
+             "rerun: both points complete");
+    snprintf(p0, sizeof p0, "%s/x1", d);
+    snprintf(p1, sizeof p1, "%s/x2", d);
+    GV_CHECK(sh("test -d %s && test -d %s", p0, p1) == 0, "the points are x1 and x2");
+    /* point x1 rerun by hand with another time step */
+    GV_CHECK(sh("%s run %s/scene --set dt=4e-6 -o %s --quiet", md_bin, p0, p0) == 0,
+             "x1 rerun by hand with dt = 4e-6");
+    GV_CHECK(sh("%s sweep %s -o %s", md_bin, sw, d) == 2 && gv_test_file_has(err_path, "dt") &&
+                 gv_test_file_has(err_path, "x1"),
+             "the next sweep refuses x1's outputs, naming dt");
+    GV_CHECK(sh("%s sweep %s -o %s --reuse %s --list", md_bin, sw, d, d) != 0 ||
+                 !gv_test_file_has(out_path, "reusable"),
+             "and does not offer them for reuse");
+    GV_CHECK(sh("rm -rf %s && %s sweep %s -o %s --quiet", p0, md_bin, sw, d) == 0,
+             "x1 removed and redone by the sweep");
+    GV_CHECK(sh("cp %s/summary.json %s/summary.json && %s sweep %s -o %s", p1, p0, md_bin, sw, d) ==
+                     2 &&
+                 gv_test_file_has(err_path, "x1") && gv_test_file_has(err_path, "different runs"),
+             "x2's summary.json in x1 is refused: the files are of different runs");
+    GV_CHECK(sh("rm -rf %s && %s sweep %s -o %s --quiet", p0, md_bin, sw, d) == 0,
+             "x1 redone again");
+    GV_CHECK(sh("rm -f %s/fields.csv && %s sweep %s -o %s", p1, md_bin, sw, d) == 2 &&
+                 gv_test_file_has(err_path, "fields.csv"),
+             "a point without its fields.csv is refused, naming it");
+    GV_CHECK(sh("rm -rf %s && %s sweep %s -o %s --quiet && : > %s/summary.json && %s sweep %s -o %s",
+                p1, md_bin, sw, d, p1, md_bin, sw, d) == 2,
+             "a point with an empty summary.json is refused");
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 3) {
@@ -475,6 +517,7 @@ int main(int argc, char **argv)
     test_signals();
     test_bad_checkpoints();
     test_sweep();
+    test_sweep_identity();
     test_bad_sweeps();
     return gv_test_summary("test_md_scaleout");
 }
