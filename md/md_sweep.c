@@ -629,6 +629,10 @@ void md_sweep_free(md_sweep *sw)
     if (sw->rows)
         for (size_t i = 0; i < sw->npoints; i++) free(sw->rows[i]);
     free(sw->scene_text);
+    if (sw->lock_fd)
+        for (size_t i = 0; i < sw->npoints; i++)
+            if (sw->lock_fd[i] >= 0) close(sw->lock_fd[i]);
+    free(sw->lock_fd);
     free(sw->rows);
     free(sw->seeds);
     free(sw->header);
@@ -708,13 +712,39 @@ int md_sweep_reuse(md_sweep *sw, const char *from, int dry, size_t *nreused)
 }
 
 /* See md_sweep.h. */
+/* The exclusive lock on DIR/.lock of a point directory, or GV_EINVAL when another process
+ * holds it (a lock is the process's: the threads of this one share it). */
+static int lock_point(const char *dir, int *fd)
+{
+    char path[4200];
+    snprintf(path, sizeof path, "%s/.lock", dir);
+    *fd = open(path, O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+    if (*fd < 0) return GV_FAIL(GV_EIO, "cannot create %s: %s", gv_esc(path), strerror(errno));
+    struct flock fl;
+    memset(&fl, 0, sizeof fl);
+    fl.l_type = F_WRLCK;
+    fl.l_whence = SEEK_SET;
+    if (fcntl(*fd, F_SETLK, &fl) == 0) return GV_OK;
+    close(*fd);
+    *fd = -1;
+    return GV_FAIL(GV_EINVAL, "%s: another md process is writing this point (it holds %s): "
+                              "wait for it to finish, or use another -o DIR",
+                   gv_esc(dir), gv_esc(path));
+}
+
 int md_sweep_prepare(md_sweep *sw)
 {
     int rc = gv_mkdir(sw->dir);
+    if (!rc && !sw->lock_fd) {
+        sw->lock_fd = malloc((sw->npoints ? sw->npoints : 1) * sizeof *sw->lock_fd);
+        if (!sw->lock_fd) return GV_FAIL(GV_ENOMEM, "out of memory");
+        for (size_t i = 0; i < sw->npoints; i++) sw->lock_fd[i] = -1;
+    }
     for (size_t i = 0; !rc && i < sw->npoints; i++) {
         md_point *pt = &sw->points[i];
         if (pt->skip) continue;
         rc = gv_mkdir(pt->dir);
+        if (!rc && sw->lock_fd[i] < 0) rc = lock_point(pt->dir, &sw->lock_fd[i]);
         char path[4200];
         snprintf(path, sizeof path, "%s/scene", pt->dir);
         if (!rc) rc = gv_write_text_atomic(path, sw->scene_text[i]);

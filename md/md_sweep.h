@@ -35,6 +35,7 @@ typedef struct {
     char **rows;       /* sweep.csv row of each completed point (NULL: not complete) */
     char *header;      /* sweep.csv header line */
     size_t nskipped;   /* complete before this run */
+    int *lock_fd;      /* per point: the descriptor holding DIR/NAME/.lock (-1: none) */
 } md_sweep;
 
 /* Parse and validate the sweep file at `path` into sw for output directory `dir`, checking
@@ -50,7 +51,10 @@ void md_sweep_free(md_sweep *sw);
 int md_sweep_reuse(md_sweep *sw, const char *from, int dry, size_t *nreused);
 
 /* Create DIR and the point directories with their scene files, for the points this process
- * runs (skip == 0). */
+ * runs (skip == 0), each locked first (an exclusive fcntl lock on DIR/NAME/.lock, held until
+ * md_sweep_free or the process ends): a point another md process is writing is refused
+ * (GV_EINVAL) before its scene file is touched, so two writers of one point cannot both
+ * succeed. */
 int md_sweep_prepare(md_sweep *sw);
 
 /* Rewrite DIR/sweep.csv from the completed points (atomically, under an advisory lock on

@@ -493,6 +493,23 @@ static void test_sweep_identity(void)
     GV_CHECK(sh("rm -rf %s && %s sweep %s -o %s --quiet && : > %s/summary.json && %s sweep %s -o %s",
                 p1, md_bin, sw, d, p1, md_bin, sw, d) == 2,
              "a point with an empty summary.json is refused");
+    /* two sweeps started together into one directory: the second is refused while the first
+     * writes its points (their locks), the first finishes, and a rerun finds both complete */
+    char lk[4200], two[4200];
+    snprintf(lk, sizeof lk, "%s/sw_lock", scratch);
+    snprintf(two, sizeof two, "%s/long.sweep", scratch);
+    write_text(two, "relax_steps = 20000\ntransient_cycles = 5\nmeasure_cycles = 100\nruns = 2\n"
+                    "x = 1, 2\n");
+    int st = sh("%s sweep %s -o %s --jobs 2 --quiet & p=$!; sleep 0.2; "
+                "%s sweep %s -o %s --jobs 2 --quiet 2>%s/second.err; s=$?; wait $p; a=$?; "
+                "test $s -eq 2 && test $a -eq 0",
+                md_bin, two, lk, md_bin, two, lk, scratch);
+    char err2[4300];
+    snprintf(err2, sizeof err2, "%s/second.err", scratch);
+    GV_CHECK(st == 0 && gv_test_file_has(err2, "another md process"),
+             "a second sweep into the same points while the first runs: exit 2, naming the lock");
+    GV_CHECK(sh("%s sweep %s -o %s", md_bin, two, lk) == 0 && gv_test_file_has(out_path, "2 complete"),
+             "the first sweep's points are complete");
 }
 
 int main(int argc, char **argv)
