@@ -452,22 +452,6 @@ static void test_settling(void)
 }
 
 /* Runs all CLI checks in a fresh scratch directory. */
-/* The data lines of a CSV file (its '#' provenance lines dropped), malloc'd. */
-static char *data_lines(const char *path)
-{
-    char *t = gv_test_slurp(path);
-    if (!t) return NULL;
-    char *o = t;
-    for (const char *c = t; *c;) {
-        const char *nl = strchr(c, '\n');
-        size_t len = nl ? (size_t)(nl - c + 1) : strlen(c);
-        if (*c != '#') memmove(o, c, len), o += len;
-        c += len;
-    }
-    *o = '\0';
-    return t;
-}
-
 /* md run's outputs are one set, and a run whose outputs cannot be written keeps its results:
  * (a) a rerun whose summary.json cannot be written in full (a file-size limit standing in for
  * a full disk) fails and leaves the previous run's four files as they were, none replaced;
@@ -519,7 +503,7 @@ static void test_output_set(void)
     GV_CHECK(run_md(args) == 0, "md run --resume writes the outputs from the .done records");
     snprintf(path, sizeof path, "%s/fields.csv", e);
     snprintf(ref, sizeof ref, "%s/fields.csv", d);
-    char *a = data_lines(path), *b = data_lines(ref);
+    char *a = gv_test_data_lines(path), *b = gv_test_data_lines(ref);
     GV_CHECK(a && b && !strcmp(a, b), "with the data of the uninterrupted run");
     free(a);
     free(b);
@@ -532,8 +516,8 @@ static void test_output_set(void)
                  gv_test_file_has(err_path, "periodic checkpoint not written"),
              "failed periodic checkpoints: reported, and the run finishes (exit 0)");
     snprintf(path, sizeof path, "%s/fields.csv", e);
-    a = data_lines(path);
-    b = data_lines(ref);
+    a = gv_test_data_lines(path);
+    b = gv_test_data_lines(ref);
     GV_CHECK(a && b && !strcmp(a, b), "with the data of the uninterrupted run");
     free(a);
     free(b);
