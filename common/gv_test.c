@@ -2,6 +2,8 @@
 #define _POSIX_C_SOURCE 200809L
 #include "gv_test.h"
 
+#include <cjson/cJSON.h>
+
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -134,4 +136,18 @@ double gv_test_gauss(uint64_t *state)
 {
     double u1 = gv_test_uniform(state), u2 = gv_test_uniform(state);
     return sqrt(-2 * log(u1)) * cos(2 * 3.14159265358979323846 * u2);
+}
+
+struct cJSON *gv_test_json_file(const char *path)
+{
+    char *o = gv_test_slurp(path);
+    cJSON *j = o ? cJSON_Parse(o) : NULL;
+    free(o);
+    return j;
+}
+
+double gv_test_num(const cJSON *j, const char *k)
+{
+    const cJSON *v = cJSON_GetObjectItem(j, k);
+    return cJSON_IsNumber(v) ? v->valuedouble : NAN;
 }

@@ -35,6 +35,12 @@ char *gv_test_slurp(const char *path);
  * NULL if the file cannot be read. */
 char *gv_test_data_lines(const char *path);
 
+/* The JSON document in the file at path (cJSON_Delete it), or NULL if it cannot be read or
+ * parsed; j[k] as a number, or NAN when it is missing or not a number. */
+struct cJSON;
+struct cJSON *gv_test_json_file(const char *path);
+double gv_test_num(const struct cJSON *j, const char *k);
+
 /* 1 if the path exists. */
 int gv_test_exists(const char *path);
 

@@ -28,16 +28,12 @@ static int run(const char *args)
 static cJSON *run_json(const char *args, int *status)
 {
     *status = run(args);
-    char *o = gv_test_slurp(out_path);
-    cJSON *j = o ? cJSON_Parse(o) : NULL;
-    free(o);
-    return j;
+    return gv_test_json_file(out_path);
 }
 
 static double num(const cJSON *j, const char *k)
 {
-    const cJSON *v = cJSON_GetObjectItem(j, k);
-    return cJSON_IsNumber(v) ? v->valuedouble : NAN;
+    return gv_test_num(j, k);
 }
 
 /* `haff fit ARGS --save FILE` is bad input: exit 2, the message names `needle`, no FILE. */

@@ -41,16 +41,12 @@ static void expect_bad(const char *args, const char *needle)
 static cJSON *run_json(const char *args, int *status)
 {
     *status = run(args);
-    char *o = gv_test_slurp(out_path);
-    cJSON *j = o ? cJSON_Parse(o) : NULL;
-    free(o);
-    return j;
+    return gv_test_json_file(out_path);
 }
 
 static double num(const cJSON *j, const char *k)
 {
-    const cJSON *v = cJSON_GetObjectItem(j, k);
-    return cJSON_IsNumber(v) ? v->valuedouble : NAN;
+    return gv_test_num(j, k);
 }
 
 /* j[k] as a string, or "" */
