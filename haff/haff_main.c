@@ -1,9 +1,8 @@
 /* haff_main.c: the `haff` command line: steady continuum solutions of a vibrated bed.
  *
  *   haff solve [options]    profile T(y), s(y), rho(y) and summary for one x = A f
- *   haff sweep [options]    T0, rho0, y_exp over a range of x, by continuation
- *   haff bench [options]    work-precision table of the BVP, and scipy's solve_bvp if present
- *   haff keys               the scene keys with defaults and ranges
+ *   haff sweep [options]    T_wall, rho_wall, y_exp over a range of x, by continuation
+ *   haff compare, fit, paper, asymptotics, bench (their own files), keys (the scene keys)
  *
  * Exit status: 0 success, 1 failure (I/O, library, no solution), 2 bad input, 3 a solution that
  * misses the tolerance asked for (written, with converged = false).
