@@ -5,6 +5,7 @@
 #include "gv_build_info.h"
 #include "gv_util.h"
 
+#include <ctype.h>
 #include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
@@ -190,6 +191,32 @@ void gv_afile_abort(gv_afile *af)
     fclose(af->f);
     unlink(af->tmp);
     afile_release(af);
+}
+
+/* name ends in ".tmp." and six characters of mkstemp's alphabet */
+static int is_afile_tmp(const char *name)
+{
+    size_t n = strlen(name);
+    if (n < 12 || strncmp(name + n - 11, ".tmp.", 5)) return 0;
+    for (size_t i = n - 6; i < n; i++)
+        if (!isalnum((unsigned char)name[i])) return 0;
+    return 1;
+}
+
+int gv_remove_stale_tmp(const char *dir)
+{
+    DIR *d = opendir(dir);
+    if (!d) return 0;
+    int removed = 0;
+    for (struct dirent *e; (e = readdir(d));) {
+        char path[4200];
+        struct stat st;
+        if (!is_afile_tmp(e->d_name)) continue;
+        if (snprintf(path, sizeof path, "%s/%s", dir, e->d_name) >= (int)sizeof path) continue;
+        if (lstat(path, &st) == 0 && S_ISREG(st.st_mode) && unlink(path) == 0) removed++;
+    }
+    closedir(d);
+    return removed;
 }
 
 int gv_check_output_path(const char *path, const char *what)

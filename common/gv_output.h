@@ -79,6 +79,11 @@ int gv_write_text_atomic(const char *path, const char *text);
 /* Write `text` followed by a newline atomically (a JSON document, say). */
 int gv_write_line_atomic(const char *path, const char *text);
 
+/* Remove from `dir` the temporary files of gv_afile writes that a killed process left behind
+ * (regular files named NAME.tmp.XXXXXX, the pattern gv_afile_open uses); for a caller that
+ * owns the directory (holds its lock, or resumes its own run). Returns how many it removed. */
+int gv_remove_stale_tmp(const char *dir);
+
 /* Create directory `dir` (one level; an existing directory is fine). */
 int gv_mkdir(const char *dir);
 

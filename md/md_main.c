@@ -418,6 +418,12 @@ static int cmd_run(int argc, char **argv)
      * loop, where it pays (N >= MD_THREAD_MIN_N); the results are the same either way */
     if (pt->p.n >= MD_THREAD_MIN_N && avail > b.jobs) b.run_threads = avail / b.jobs;
     b.resume = resume_dir != NULL;
+    if (resume_dir) { /* resuming its own run: the temporary files a kill left behind go */
+        char ck[4300];
+        snprintf(ck, sizeof ck, "%s/checkpoint", resume_dir);
+        gv_remove_stale_tmp(resume_dir);
+        gv_remove_stale_tmp(ck);
+    }
     b.fail_fast = 1;
     b.program = "md run";
     b.argc = argc;

@@ -745,6 +745,12 @@ int md_sweep_prepare(md_sweep *sw)
         if (pt->skip) continue;
         rc = gv_mkdir(pt->dir);
         if (!rc && sw->lock_fd[i] < 0) rc = lock_point(pt->dir, &sw->lock_fd[i]);
+        if (!rc) { /* the point is this process's now: what a killed writer left goes */
+            char ck[4200];
+            snprintf(ck, sizeof ck, "%s/checkpoint", pt->dir);
+            gv_remove_stale_tmp(pt->dir);
+            gv_remove_stale_tmp(ck);
+        }
         char path[4200];
         snprintf(path, sizeof path, "%s/scene", pt->dir);
         if (!rc) rc = gv_write_text_atomic(path, sw->scene_text[i]);

@@ -100,6 +100,7 @@ common/gv_output.c|        if (rc == GV_OK && rename(af[i]->tmp, af[i]->path) !=
 md/md_protocol.c|        checkpoint(c) != GV_OK) {|        checkpoint(c) != GV_OK) { return GV_EIO;|test_md_cli
 md/md_sweep.c|    rc = outputs_of_point(pt, pt->dir);|    rc = GV_OK;|test_md_scaleout
 md/md_sweep.c|    if (fcntl(*fd, F_SETLK, &fl) == 0) return GV_OK;|    if (fcntl(*fd, F_SETLK, &fl) >= -1) return GV_OK;|test_md_scaleout
+md/md_main.c|        gv_remove_stale_tmp(resume_dir);|        (void)resume_dir;|test_md_scaleout
 EOF
 )
 saved=""

@@ -227,7 +227,14 @@ static void test_signals(void)
                 md_bin, LONG, d);
     GV_CHECK(st == 137, "asynchronous SIGKILL: exit 137");
     GV_CHECK(dir_has_ckpt(d), "asynchronous SIGKILL: periodic checkpoints were written");
+    /* what a writer killed mid-write leaves (gv_afile's NAME.tmp.XXXXXX) goes on resume */
+    GV_CHECK(sh("touch %s/fields.csv.tmp.Ab12Cd %s/checkpoint/run-0000.ckpt.tmp.XyZ123 "
+                "%s/notes.tmp.txt", d, d, d) == 0,
+             "stale temporary files of a killed write");
     GV_CHECK(sh("%s run --resume %s --quiet", md_bin, d) == 0, "resume after SIGKILL");
+    GV_CHECK(sh("test ! -e %s/fields.csv.tmp.Ab12Cd && test ! -e %s/checkpoint/run-0000.ckpt.tmp.XyZ123 "
+                "&& test -e %s/notes.tmp.txt", d, d, d) == 0,
+             "the resume removed the killed write's temporary files, nothing else");
     GV_CHECK(same_outputs(r, d), "resumed after an asynchronous SIGKILL: same data");
 
     /* every stop signal writes a final checkpoint; a second one a few milliseconds after
@@ -510,6 +517,12 @@ static void test_sweep_identity(void)
              "a second sweep into the same points while the first runs: exit 2, naming the lock");
     GV_CHECK(sh("%s sweep %s -o %s", md_bin, two, lk) == 0 && gv_test_file_has(out_path, "2 complete"),
              "the first sweep's points are complete");
+    /* a point left incomplete with a killed write's temporary file: the sweep that takes it
+     * over (its lock held) removes the file and completes the point */
+    GV_CHECK(sh("rm %s/x1/summary.json && touch %s/x1/summary.json.tmp.QQ12zz && %s sweep %s -o %s "
+                "--quiet && test ! -e %s/x1/summary.json.tmp.QQ12zz && test -s %s/x1/summary.json",
+                lk, lk, md_bin, two, lk, lk, lk) == 0,
+             "the sweep redoing a point removes its stale temporary file");
 }
 
 int main(int argc, char **argv)
