@@ -254,7 +254,8 @@ static void name_append(char *name, size_t cap, const char *key, const char *val
 }
 
 /* Expand a name template: {key} becomes the point's value of key (characters outside
- * [A-Za-z0-9.+-] as '_'); other characters are kept. */
+ * [A-Za-z0-9.+-] as '_'; {A} of a point given x is the amplitude it runs, x / f); other
+ * characters are kept. */
 static int expand_name(const char *tmpl, const gv_scene *sc, const char *path, char *out,
                        size_t cap)
 {
@@ -277,6 +278,13 @@ static int expand_name(const char *tmpl, const gv_scene *sc, const char *path, c
         key[kl] = '\0';
         int i = gv_scene_find(sc, key);
         const char *v = i >= 0 ? gv_scene_value(sc, (size_t)i) : NULL;
+        char derived[40];
+        if (v && !strcmp(gv_scene_key(sc, (size_t)i)->name, "A") && gv_scene_has(sc, "x") &&
+            !gv_scene_is_user_set(sc, "A")) { /* the amplitude the run uses: A = x / f */
+            snprintf(derived, sizeof derived, "%.10g",
+                     gv_scene_real(sc, "x") / gv_scene_real(sc, "f"));
+            v = derived;
+        }
         if (!v)
             return GV_FAIL(GV_EINVAL, "%s: name template '%s': '%s' is not a key with a value",
                            path, tmpl, key);

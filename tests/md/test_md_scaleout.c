@@ -455,6 +455,10 @@ static void test_bad_sweeps(void)
                  gv_test_file_has(out_path, "n50_f20") && gv_test_file_has(out_path, "n60_f50") &&
                  !gv_test_exists(d),
              "a name template names the points; --list writes nothing");
+    write_text(sw, "x = 1, 2\nf = 50\nname = a{A}_x{x}\n");
+    GV_CHECK(sh("%s sweep %s -o %s --list", md_bin, sw, d) == 0 &&
+                 gv_test_file_has(out_path, "a0.02_x1") && gv_test_file_has(out_path, "a0.04_x2"),
+             "{A} of a point given x names the amplitude it runs, x / f");
     GV_CHECK(sh("%s sweep", md_bin) == 2, "md sweep without a file exits 2");
     GV_CHECK(sh("%s sweep --help", md_bin) == 0 && gv_test_file_has(out_path, "[points]"),
              "md sweep --help documents the syntax");
