@@ -275,6 +275,10 @@ static void csv_num(FILE *f, double v, int prec)
 void md_print_fields(FILE *f, const md_result *res, const gv_provenance *pv, md_frame frame)
 {
     gv_provenance_write_csv(f, pv);
+    /* the drive as run: with x given, A = x / f (the param A line above is then the scene's
+     * unused value) */
+    fprintf(f, "# drive as run: A = %.10g cm, f = %.10g Hz, x = A f = %.10g cm/s\n", res->p.amp,
+            res->p.freq, res->p.amp * res->p.freq);
     fprintf(f,
             "# fields of %ld runs (mean and sem over runs); cells [k h, (k+1) h), h = %.17g, "
             "%s; rho = area fraction; T pooled over samples, T_snapshot = Eq. "

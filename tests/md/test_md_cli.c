@@ -507,6 +507,13 @@ static void test_output_set(void)
     GV_CHECK(a && b && !strcmp(a, b), "with the data of the uninterrupted run");
     free(a);
     free(b);
+    /* the drive as run beside the scene's keys: with x = 1 at f = 50, A = 0.02, not the
+     * scene's default 0.05 */
+    snprintf(e, sizeof e, "%s/set_x", scratch);
+    snprintf(args, sizeof args, "run %s --set x=1 --set checkpoint_seconds=0 -o %s --quiet", F, e);
+    snprintf(path, sizeof path, "%s/fields.csv", e);
+    GV_CHECK(run_md(args) == 0 && gv_test_file_has(path, "# drive as run: A = 0.02 cm, f = 50 Hz"),
+             "fields.csv records the amplitude the runs used (x / f)");
     /* (c) periodic checkpoints that cannot be written (a file-size limit under their 285 kB,
      * above the .done records' 24 kB and the outputs) are reported; the run finishes */
     snprintf(e, sizeof e, "%s/set_ckpt", scratch);
