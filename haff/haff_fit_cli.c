@@ -265,369 +265,430 @@ static int save_fragment(const char *path, int argc, char **argv, const char *te
     return gv_afile_commit(af);
 }
 
-int haff_fit_main(int argc, char **argv)
+/* The options of `haff fit`. */
+typedef struct {
+    char **mdpaths;
+    int nmd, json, allow_nosem, haff;
+    double xmin, xmax;
+    const char *save, *closure;
+} fit_opts;
+
+/* One fit: the runs read, the points fitted, the result and what is reported of it. */
+typedef struct {
+    gv_mdrun *runs;
+    size_t nruns, nread;   /* after and before duplicates are dropped */
+    haff_fit_point *pts;   /* the fitted points (npts) */
+    haff_fit_point *all;   /* the point of every run */
+    size_t *prun;          /* the run of each fitted point */
+    haff_fit_excl *ex;     /* haff: a fitted point left out, and why */
+    char (*err)[300];      /* per run: why the fitted theory has no value */
+    size_t npts;
+    haff_fit_result best, qi;
+    double hstart[3];      /* haff: the start */
+    int hstart_qi;         /* haff: the start is the QI fit */
+    int unres[3];          /* t, l/d, r d/a not resolved by the data */
+    double seconds, d, kc[4], x_leave;
+} fit_job;
+
+/* --x-max / --x-min: a number >= 0. */
+static int fit_number(const char *a, const char *v, double *out)
 {
-    char **mdpaths = calloc((size_t)argc, sizeof *mdpaths);
-    int nmd = 0, json = 0, rc = GV_OK, haff = 0, allow_nosem = 0;
-    size_t nread = 0;
-    double xmax = 3, xmin = 0;
-    const char *save = NULL, *closure = NULL;
-    gv_mdrun *runs = NULL;
-    haff_fit_point *pts = NULL, *all = NULL;
-    size_t *prun = NULL; /* the run of each fitted point */
-    haff_fit_excl *ex = NULL;
-    char (*err)[300] = NULL; /* per run: why the fitted theory has no value */
-    size_t nruns = 0, npts = 0;
-    if (!mdpaths) return GV_FAIL(GV_ENOMEM, "out of memory");
+    char *end;
+    double x = strtod(v, &end);
+    if (*end || end == v || !isfinite(x) || x < 0 || strspn(v, "0123456789+-.eE") != strlen(v))
+        return GV_FAIL(GV_EINVAL, "%s = '%s': expected a number >= 0", a, v);
+    *out = x;
+    return GV_OK;
+}
+
+/* argv into *o, validated (*help: --help seen, nothing else done). */
+static int fit_parse(int argc, char **argv, fit_opts *o, int *help)
+{
+    int rc = GV_OK;
     for (int i = 2; i < argc && !rc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-            fit_usage(stdout);
-            goto out;
+            *help = 1;
+            return GV_OK;
         } else if (!strcmp(a, "--json")) {
-            json = 1;
+            o->json = 1;
         } else if (!strcmp(a, "--allow-missing-sem")) {
-            allow_nosem = 1;
+            o->allow_nosem = 1;
         } else if (!strcmp(a, "--md") || !strcmp(a, "--closure") || !strcmp(a, "--save") ||
                    !strcmp(a, "--x-max") || !strcmp(a, "--x-min")) {
-            if (!v) {
-                rc = GV_FAIL(GV_EINVAL, "%s needs a value", a);
-                break;
-            }
+            if (!v) return GV_FAIL(GV_EINVAL, "%s needs a value", a);
             i++;
             if (!strcmp(a, "--md"))
-                mdpaths[nmd++] = (char *)v;
+                o->mdpaths[o->nmd++] = (char *)v;
             else if (!strcmp(a, "--closure"))
-                closure = v;
+                o->closure = v;
             else if (!strcmp(a, "--save"))
-                save = v;
-            else {
-                char *end;
-                double x = strtod(v, &end);
-                if (*end || end == v || !isfinite(x) || x < 0 ||
-                    strspn(v, "0123456789+-.eE") != strlen(v))
-                    rc = GV_FAIL(GV_EINVAL, "%s = '%s': expected a number >= 0", a, v);
-                else if (!strcmp(a, "--x-max"))
-                    xmax = x;
-                else
-                    xmin = x;
-            }
+                o->save = v;
+            else
+                rc = fit_number(a, v, !strcmp(a, "--x-max") ? &o->xmax : &o->xmin);
         } else {
             rc = GV_FAIL(GV_EINVAL, "unknown argument '%s' (see haff fit --help)", a);
         }
     }
-    if (rc) goto out;
-    if (!closure || (strcmp(closure, "qi") && strcmp(closure, "haff"))) {
-        rc = closure ? GV_FAIL(GV_EINVAL, "--closure '%s': haff fit fits qi or haff", closure)
-                     : GV_FAIL(GV_EINVAL, "haff fit needs --closure qi or --closure haff");
-        goto out;
-    }
-    haff = !strcmp(closure, "haff");
-    if (nmd == 0) {
-        rc = GV_FAIL(GV_EINVAL, "haff fit needs --md DIR (see haff fit --help)");
-        goto out;
-    }
-    if (!(xmax > xmin)) {
-        rc = GV_FAIL(GV_EINVAL, "--x-max %g must exceed --x-min %g", xmax, xmin);
-        goto out;
-    }
-    if (save && (rc = gv_check_output_path(save, "--save"))) goto out;
-    rc = haff_read_mdruns(mdpaths, nmd, &runs, &nruns);
-    nread = nruns;
-    if (rc || (rc = dedupe_runs(runs, &nruns))) goto out;
-    size_t cap = nruns ? nruns : 1;
-    pts = calloc(cap, sizeof *pts);
-    all = calloc(cap, sizeof *all);
-    prun = calloc(cap, sizeof *prun);
-    ex = calloc(cap, sizeof *ex);
-    err = calloc(cap, sizeof *err);
-    if (!pts || !all || !prun || !ex || !err) {
-        rc = GV_FAIL(GV_ENOMEM, "out of memory");
-        goto out;
-    }
-    for (size_t r = 0; r < nruns && !rc; r++) {
-        rc = fit_point_of(&runs[r], closure, &all[r]);
-        const gv_mdrun *R = &runs[r];
-        int fluid = haff_mdrun_fluidised(R);
-        if (!rc && R->x >= xmin && R->x <= xmax && fluid && !(rc = check_sems(R, allow_nosem))) {
-            prun[npts] = r;
-            pts[npts++] = all[r];
+    if (rc) return rc;
+    if (!o->closure || (strcmp(o->closure, "qi") && strcmp(o->closure, "haff")))
+        return o->closure ? GV_FAIL(GV_EINVAL, "--closure '%s': haff fit fits qi or haff", o->closure)
+                          : GV_FAIL(GV_EINVAL, "haff fit needs --closure qi or --closure haff");
+    o->haff = !strcmp(o->closure, "haff");
+    if (o->nmd == 0) return GV_FAIL(GV_EINVAL, "haff fit needs --md DIR (see haff fit --help)");
+    if (!(o->xmax > o->xmin))
+        return GV_FAIL(GV_EINVAL, "--x-max %g must exceed --x-min %g", o->xmax, o->xmin);
+    return o->save ? gv_check_output_path(o->save, "--save") : GV_OK;
+}
+
+/* The md runs (each once) and the points to fit: the fluidised runs with x in range. */
+static int fit_load(const fit_opts *o, fit_job *j)
+{
+    int rc = haff_read_mdruns(o->mdpaths, o->nmd, &j->runs, &j->nruns);
+    j->nread = j->nruns;
+    if (rc || (rc = dedupe_runs(j->runs, &j->nruns))) return rc;
+    size_t cap = j->nruns ? j->nruns : 1;
+    j->pts = calloc(cap, sizeof *j->pts);
+    j->all = calloc(cap, sizeof *j->all);
+    j->prun = calloc(cap, sizeof *j->prun);
+    j->ex = calloc(cap, sizeof *j->ex);
+    j->err = calloc(cap, sizeof *j->err);
+    if (!j->pts || !j->all || !j->prun || !j->ex || !j->err)
+        return GV_FAIL(GV_ENOMEM, "out of memory");
+    for (size_t r = 0; r < j->nruns && !rc; r++) {
+        const gv_mdrun *R = &j->runs[r];
+        rc = fit_point_of(R, o->closure, &j->all[r]);
+        if (!rc && R->x >= o->xmin && R->x <= o->xmax && haff_mdrun_fluidised(R) &&
+            !(rc = check_sems(R, o->allow_nosem))) {
+            j->prun[j->npts] = r;
+            j->pts[j->npts++] = j->all[r];
         }
     }
-    if (rc) goto out;
-    if (npts < 2) {
+    if (!rc && j->npts < 2)
         rc = GV_FAIL(GV_EINVAL, "fit: %zu fluidised md runs with x in [%g, %g]; at least 2 are "
-                                "needed", npts, xmin, xmax);
-        goto out;
+                                "needed", j->npts, o->xmin, o->xmax);
+    return rc;
+}
+
+/* The QI starts: the constants at 1 (c = d), then a spread. */
+static const double qi_starts[4][3] = {{1, 1, 0.2}, {0.3, 3, 0.05}, {3, 0.3, 1}, {1, 5, 0.5}};
+
+/* The haff fit's start: the QI fit (its r d/a raised where the closure has no solution there,
+ * start_c), or, if the closure has solutions for more runs at one of the QI starts, that. */
+static void haff_start(fit_job *j, int have_qi)
+{
+    double cand[5][3];
+    int ncand = 0;
+    if (have_qi) {
+        cand[0][0] = j->qi.t, cand[0][1] = j->qi.lambda, cand[0][2] = j->qi.c;
+        start_c(j->pts, j->npts, cand[0]);
+        ncand = 1;
     }
+    for (int s = 0; s < 4; s++, ncand++)
+        for (int k = 0; k < 3; k++) cand[ncand][k] = qi_starts[s][k];
+    size_t nbest = 0, m;
+    int ibest = 0;
+    if (!have_qi || !solvable(j->pts, j->npts, cand[0], 0, &m)) {
+        for (int s = 0; s < ncand && nbest < j->npts; s++) {
+            solvable(j->pts, j->npts, cand[s], 1, &m);
+            if (m > nbest) nbest = m, ibest = s;
+        }
+    }
+    for (int k = 0; k < 3; k++) j->hstart[k] = cand[ibest][k];
+    j->hstart_qi = have_qi && ibest == 0;
+}
+
+/* The fit: QI from its starts, keeping the best converged one; haff from haff_start. Then
+ * the constants the data do not resolve (a warning each) and the scene's t, r, gamma, a. */
+static int fit_compute(const fit_opts *o, fit_job *j)
+{
     double t_start = gv_now();
-    /* QI starts: the constants at 1 (c = d), then a spread, keeping the best converged fit */
-    static const double starts[4][3] = {{1, 1, 0.2}, {0.3, 3, 0.05}, {3, 0.3, 1}, {1, 5, 0.5}};
-    haff_fit_result best = {0}, qi = {0};
-    int have = 0, hstart_qi = 0;
-    double hstart[3] = {NAN, NAN, NAN}; /* haff: the start */
+    int have = 0;
     for (int s = 0; s < 4; s++) {
         haff_fit_result fr;
-        int r2 = haff_fit_qi(pts, npts, starts[s], &fr);
-        if (r2 == GV_OK && (!have || fr.chi2 < qi.chi2)) {
-            qi = fr;
+        if (haff_fit_qi(j->pts, j->npts, qi_starts[s], &fr) == GV_OK && (!have || fr.chi2 < j->qi.chi2)) {
+            j->qi = fr;
             have = 1;
         }
     }
-    if (!haff) {
-        best = qi;
+    if (!o->haff) {
+        j->best = j->qi;
     } else {
-        /* the haff closure from the QI fit (its r d/a raised where the closure has no
-         * solution there, start_c), or, if the closure has solutions for more runs at one of
-         * the QI starts, from that */
-        double cand[5][3];
-        int ncand = 0;
-        if (have) {
-            cand[0][0] = qi.t, cand[0][1] = qi.lambda, cand[0][2] = qi.c;
-            start_c(pts, npts, cand[0]);
-            ncand = 1;
-        }
-        for (int s = 0; s < 4; s++, ncand++)
-            for (int k = 0; k < 3; k++) cand[ncand][k] = starts[s][k];
-        size_t nbest = 0, m;
-        int ibest = 0;
-        if (!have || !solvable(pts, npts, cand[0], 0, &m)) {
-            for (int s = 0; s < ncand && nbest < npts; s++) {
-                solvable(pts, npts, cand[s], 1, &m);
-                if (m > nbest) nbest = m, ibest = s;
-            }
-        }
-        for (int k = 0; k < 3; k++) hstart[k] = cand[ibest][k];
-        hstart_qi = have && ibest == 0;
-        int r2 = haff_fit_haff(pts, npts, hstart, &best, ex);
+        haff_start(j, have);
+        int r2 = haff_fit_haff(j->pts, j->npts, j->hstart, &j->best, j->ex);
         if (r2 != GV_OK) {
             if (r2 == GV_EINVAL) /* too few runs with a solution: which, and why */
-                for (size_t k = 0; k < npts; k++)
-                    if (ex[k].excluded)
-                        fprintf(stderr, "haff: left out: %s: %s\n", gv_esc(runs[prun[k]].name),
-                                gv_esc(ex[k].why));
-            rc = r2 == GV_EINVAL ? r2
-                                 : GV_FAIL(GV_ECONV, "fit: the haff fit did not converge (%s)",
-                                           gv_errmsg());
-            goto out;
+                for (size_t k = 0; k < j->npts; k++)
+                    if (j->ex[k].excluded)
+                        fprintf(stderr, "haff: left out: %s: %s\n",
+                                gv_esc(j->runs[j->prun[k]].name), gv_esc(j->ex[k].why));
+            return r2 == GV_EINVAL ? r2
+                                   : GV_FAIL(GV_ECONV, "fit: the haff fit did not converge (%s)",
+                                             gv_errmsg());
         }
         have = 1;
     }
-    if (!have) {
-        rc = GV_FAIL(GV_ECONV, "fit: no start converged (%s)", gv_errmsg());
-        goto out;
-    }
-    double fit_seconds = gv_now() - t_start;
-    /* parameters the data cannot resolve: no standard error, a warning */
-    int unres[3] = {unresolved(best.t, &best.t_se), unresolved(best.lambda, &best.lambda_se),
-                    best.at_edge ? 0 : unresolved(best.c, &best.c_se)};
+    if (!have) return GV_FAIL(GV_ECONV, "fit: no start converged (%s)", gv_errmsg());
+    j->seconds = gv_now() - t_start;
+    haff_fit_result *b = &j->best;
+    j->unres[0] = unresolved(b->t, &b->t_se);
+    j->unres[1] = unresolved(b->lambda, &b->lambda_se);
+    j->unres[2] = b->at_edge ? 0 : unresolved(b->c, &b->c_se);
     static const char *pname[3] = {"t", "l/d", "r d/a"};
     for (int k = 0; k < 3; k++)
-        if (unres[k])
+        if (j->unres[k])
             fprintf(stderr, "haff: warning: fit: %s is not resolved by the data (its standard "
                             "error is 0 or over 1000 times its value): reported without one\n",
                     pname[k]);
-    const char *cname = haff ? "haff" : "qi";
-    double d = pts[0].p.d, kc[4];
-    scene_constants(haff, &best, d, kc);
-    /* every run against the fitted theory; where it leaves md's error bars */
-    double x_leave = NAN;
-    cJSON *jo = json ? cJSON_CreateObject() : NULL, *jr = jo ? cJSON_AddArrayToObject(jo, "runs") : NULL;
-    if (!json) {
-        printf("haff fit: %s constants from %zu md runs with x in [%g, %g] (of %zu read%s)\n",
-               haff ? "haff-closure" : "QI", best.fitted ? best.fitted : npts, xmin, xmax, nread,
-               nread > nruns ? ", duplicates counted once" : "");
-        printf("  weights: 1/sem^2, md's sem over its runs, floored at 1%% of the value%s\n",
-               allow_nosem ? " (also where a run has none: --allow-missing-sem)" : "");
-        if (haff)
-            printf("  start: t = %.6g, l/d = %.6g, r d/a = %.4g cm (%s)\n", hstart[0],
-                   hstart[1], hstart[2],
-                   !hstart_qi                ? "a QI start: the haff closure solves more runs"
-                   : hstart[2] != qi.c ? "the QI fit, r d/a raised to where the closure solves"
-                                       : "the QI fit");
-        char pb[2][96];
-        printf("  t        = %s\n", fmt_param(pb[0], sizeof pb[0], best.t, best.t_se, unres[0], ""));
-        printf("  l/d      = %s   (sqrt(r/gamma))\n",
-               fmt_param(pb[1], sizeof pb[1], best.lambda, best.lambda_se, unres[1], ""));
-        if (best.at_edge)
-            printf("  r d/a    = %.6g cm   (held: the edge of the closure's solutions, met at "
-                   "%.4g cm)\n", best.c, best.c_edge);
+    j->d = j->pts[0].p.d;
+    scene_constants(o->haff, b, j->d, j->kc);
+    return GV_OK;
+}
+
+/* The readable head: the runs fitted, the weights, the constants, chi^2, the table's head. */
+static void print_head(const fit_opts *o, const fit_job *j)
+{
+    const haff_fit_result *b = &j->best;
+    const char *cname = o->haff ? "haff" : "qi";
+    printf("haff fit: %s constants from %zu md runs with x in [%g, %g] (of %zu read%s)\n",
+           o->haff ? "haff-closure" : "QI", b->fitted ? b->fitted : j->npts, o->xmin, o->xmax,
+           j->nread, j->nread > j->nruns ? ", duplicates counted once" : "");
+    printf("  weights: 1/sem^2, md's sem over its runs, floored at 1%% of the value%s\n",
+           o->allow_nosem ? " (also where a run has none: --allow-missing-sem)" : "");
+    if (o->haff)
+        printf("  start: t = %.6g, l/d = %.6g, r d/a = %.4g cm (%s)\n", j->hstart[0],
+               j->hstart[1], j->hstart[2],
+               !j->hstart_qi              ? "a QI start: the haff closure solves more runs"
+               : j->hstart[2] != j->qi.c ? "the QI fit, r d/a raised to where the closure solves"
+                                          : "the QI fit");
+    char pb[2][96];
+    printf("  t        = %s\n", fmt_param(pb[0], sizeof pb[0], b->t, b->t_se, j->unres[0], ""));
+    printf("  l/d      = %s   (sqrt(r/gamma))\n",
+           fmt_param(pb[1], sizeof pb[1], b->lambda, b->lambda_se, j->unres[1], ""));
+    if (b->at_edge)
+        printf("  r d/a    = %.6g cm   (held: the edge of the closure's solutions, met at "
+               "%.4g cm)\n", b->c, b->c_edge);
+    else
+        printf("  r d/a    = %s%s\n", fmt_param(pb[0], sizeof pb[0], b->c, b->c_se, j->unres[2], " cm"),
+               j->unres[2] || b->c < 3 * b->c_se || b->c < 1e-6 * j->d
+                   ? ": consistent with 0, the wall's conduction term is not resolved"
+                   : "");
+    printf("  chi^2/dof = %.4g (%zu dof), %d iterations, %.3g s\n", b->chi2_dof, b->dof,
+           b->iterations, j->seconds);
+    if (b->at_edge)
+        printf("  at the edge: chi^2 still falls where the haff closure has no solution (%ld\n"
+               "  trial points of the fit), so r d/a is held at the edge and t, l/d are\n"
+               "  fitted there: r d/a is an upper bound, not an optimum, and t, l/d are\n"
+               "  conditional on it\n", b->no_solution_evals);
+    for (size_t k = 0; k < j->npts; k++)
+        if (j->ex[k].excluded)
+            printf("  left out: %s: %s\n", gv_esc(j->runs[j->prun[k]].name), gv_esc(j->ex[k].why));
+    printf("%-18s %6s %20s %9s %20s %9s %20s %9s\n", "run", "x", "md phi_cell0", cname,
+           "md T_cell0", cname, "md y_exp", cname);
+}
+
+/* Run r's row: md against the fitted theory, as a JSON entry of jr or a table line. */
+static void run_row(const fit_opts *o, fit_job *j, size_t r, int ok, const double t[3], int out2,
+                    cJSON *jr)
+{
+    const gv_mdrun *R = &j->runs[r];
+    if (o->json) {
+        int left_out = 0;
+        for (size_t k = 0; k < j->npts; k++)
+            if (j->prun[k] == r && j->ex[k].excluded) left_out = 1;
+        cJSON *e = cJSON_CreateObject();
+        if (!e) return;
+        cJSON_AddStringToObject(e, "name", R->name);
+        cJSON_AddNumberToObject(e, "x", R->x);
+        haff_json_num_or_null(e, "phi_cell0", t[0]);
+        haff_json_num_or_null(e, "T_cell0", t[1]);
+        haff_json_num_or_null(e, "y_exp", t[2]);
+        cJSON_AddBoolToObject(e, "outside_2sem", out2);
+        cJSON_AddBoolToObject(e, "fitted", haff_mdrun_fluidised(R) && R->x >= o->xmin &&
+                                               R->x <= o->xmax && !left_out);
+        if (!ok) cJSON_AddStringToObject(e, "error", j->err[r]);
+        cJSON_AddItemToArray(jr, e);
+        return;
+    }
+    char m[3][40], th[3][24];
+    gv_ms v[3] = {R->rho0, R->T0, R->y_exp};
+    for (int q = 0; q < 3; q++) {
+        haff_fmt_ms(m[q], sizeof m[q], v[q]);
+        if (ok && isfinite(t[q]))
+            snprintf(th[q], sizeof th[q], "%.4g", t[q]);
         else
-            printf("  r d/a    = %s%s\n", fmt_param(pb[0], sizeof pb[0], best.c, best.c_se, unres[2], " cm"),
-                   unres[2] || best.c < 3 * best.c_se || best.c < 1e-6 * pts[0].p.d
-                       ? ": consistent with 0, the wall's conduction term is not resolved"
-                                          : "");
-        printf("  chi^2/dof = %.4g (%zu dof), %d iterations, %.3g s\n", best.chi2_dof, best.dof,
-               best.iterations, fit_seconds);
-        if (best.at_edge)
-            printf("  at the edge: chi^2 still falls where the haff closure has no solution (%ld\n"
-                   "  trial points of the fit), so r d/a is held at the edge and t, l/d are\n"
-                   "  fitted there: r d/a is an upper bound, not an optimum, and t, l/d are\n"
-                   "  conditional on it\n", best.no_solution_evals);
-        for (size_t k = 0; k < npts; k++)
-            if (ex[k].excluded)
-                printf("  left out: %s: %s\n", gv_esc(runs[prun[k]].name), gv_esc(ex[k].why));
-        printf("%-18s %6s %20s %9s %20s %9s %20s %9s\n", "run", "x", "md phi_cell0", cname, "md T_cell0",
-               cname, "md y_exp", cname);
+            snprintf(th[q], sizeof th[q], "-");
     }
-    /* runs in order of x for the "leaves the error bars" search */
-    size_t *ord = malloc((nruns ? nruns : 1) * sizeof *ord);
-    if (!ord) {
-        cJSON_Delete(jo);
-        rc = GV_FAIL(GV_ENOMEM, "out of memory");
-        goto out;
-    }
-    for (size_t r = 0; r < nruns; r++) ord[r] = r;
-    for (size_t a = 1; a < nruns; a++)
-        for (size_t b = a; b > 0 && runs[ord[b - 1]].x > runs[ord[b]].x; b--) {
+    printf("%-18s %6.3g %20s %9s %20s %9s %20s %9s%s\n", gv_esc(R->name), R->x, m[0], th[0], m[1],
+           th[1], m[2], th[2], !ok ? "  (no solution)" : out2 ? "  (outside 2 sem)" : "");
+}
+
+/* Every run, in order of x, against the fitted theory (all x); j->x_leave gets the smallest
+ * x >= x-min at which the theory leaves md's error bars (2 sem in any of the three). */
+static int run_rows(const fit_opts *o, fit_job *j, cJSON *jr)
+{
+    size_t n = j->nruns, *ord = malloc((n ? n : 1) * sizeof *ord);
+    if (!ord) return GV_FAIL(GV_ENOMEM, "out of memory");
+    for (size_t r = 0; r < n; r++) ord[r] = r;
+    for (size_t a = 1; a < n; a++)
+        for (size_t b = a; b > 0 && j->runs[ord[b - 1]].x > j->runs[ord[b]].x; b--) {
             size_t tmp = ord[b];
             ord[b] = ord[b - 1];
             ord[b - 1] = tmp;
         }
-    for (size_t k = 0; k < nruns; k++) {
+    const haff_fit_result *b = &j->best;
+    j->x_leave = NAN;
+    for (size_t k = 0; k < n; k++) {
         size_t r = ord[k];
-        const gv_mdrun *R = &runs[r];
-        double p0 = NAN, t0 = NAN, ye = NAN;
-        int ok = (haff ? haff_fit_theory_haff(&all[r], best.t, best.lambda, best.c, &p0, &t0, &ye)
-                       : haff_fit_theory(&all[r], best.t, best.lambda, best.c, &p0, &t0, &ye)) ==
+        const gv_mdrun *R = &j->runs[r];
+        double t[3] = {NAN, NAN, NAN};
+        int ok = (o->haff ? haff_fit_theory_haff(&j->all[r], b->t, b->lambda, b->c, &t[0], &t[1], &t[2])
+                          : haff_fit_theory(&j->all[r], b->t, b->lambda, b->c, &t[0], &t[1], &t[2])) ==
                  GV_OK;
-        if (!ok) snprintf(err[r], sizeof err[r], "%s", gv_errmsg());
-        int fluid = haff_mdrun_fluidised(R), left_out = 0;
-        for (size_t j = 0; j < npts; j++)
-            if (prun[j] == r && ex[j].excluded) left_out = 1;
-        int out2 = ok && fluid &&
-                   (fabs(p0 - R->rho0.mean) > 2 * R->rho0.sem ||
-                    fabs(t0 - R->T0.mean) > 2 * R->T0.sem ||
-                    fabs(ye - R->y_exp.mean) > 2 * R->y_exp.sem);
-        if (out2 && R->x >= xmin && !isfinite(x_leave)) x_leave = R->x;
-        if (json) {
-            cJSON *e = cJSON_CreateObject();
-            if (!e) continue;
-            cJSON_AddStringToObject(e, "name", R->name);
-            cJSON_AddNumberToObject(e, "x", R->x);
-            haff_json_num_or_null(e, "phi_cell0", p0);
-            haff_json_num_or_null(e, "T_cell0", t0);
-            haff_json_num_or_null(e, "y_exp", ye);
-            cJSON_AddBoolToObject(e, "outside_2sem", out2);
-            cJSON_AddBoolToObject(e, "fitted",
-                                  fluid && R->x >= xmin && R->x <= xmax && !left_out);
-            if (!ok) cJSON_AddStringToObject(e, "error", err[r]);
-            cJSON_AddItemToArray(jr, e);
-        } else {
-            char m[3][40], th[3][24];
-            gv_ms v[3] = {R->rho0, R->T0, R->y_exp};
-            double t[3] = {p0, t0, ye};
-            for (int q = 0; q < 3; q++) {
-                haff_fmt_ms(m[q], sizeof m[q], v[q]);
-                if (ok && isfinite(t[q]))
-                    snprintf(th[q], sizeof th[q], "%.4g", t[q]);
-                else
-                    snprintf(th[q], sizeof th[q], "-");
-            }
-            printf("%-18s %6.3g %20s %9s %20s %9s %20s %9s%s\n", gv_esc(R->name), R->x, m[0], th[0], m[1],
-                   th[1], m[2], th[2],
-                   !ok ? "  (no solution)" : out2 ? "  (outside 2 sem)" : "");
-        }
+        if (!ok) snprintf(j->err[r], sizeof j->err[r], "%s", gv_errmsg());
+        int out2 = ok && haff_mdrun_fluidised(R) &&
+                   (fabs(t[0] - R->rho0.mean) > 2 * R->rho0.sem ||
+                    fabs(t[1] - R->T0.mean) > 2 * R->T0.sem ||
+                    fabs(t[2] - R->y_exp.mean) > 2 * R->y_exp.sem);
+        if (out2 && R->x >= o->xmin && !isfinite(j->x_leave)) j->x_leave = R->x;
+        run_row(o, j, r, ok, t, out2, jr);
     }
     free(ord);
-    if (json) {
-        cJSON_AddStringToObject(jo, "closure", cname);
-        cJSON_AddNumberToObject(jo, "t", best.t);
-        haff_json_num_or_null(jo, "t_se", best.t_se);
-        cJSON_AddNumberToObject(jo, "lambda", best.lambda);
-        haff_json_num_or_null(jo, "lambda_se", best.lambda_se);
-        cJSON_AddNumberToObject(jo, "c", best.c);
-        haff_json_num_or_null(jo, "c_se", best.c_se);
-        haff_json_num_or_null(jo, "chi2_dof", best.chi2_dof);
-        cJSON_AddNumberToObject(jo, "dof", (double)best.dof);
-        cJSON_AddNumberToObject(jo, "fitted_runs", (double)(best.fitted ? best.fitted : npts));
-        haff_json_num_or_null(jo, "x_leaves_md", x_leave);
-        cJSON_AddNumberToObject(jo, "seconds", fit_seconds);
-        cJSON_AddNumberToObject(jo, "iterations", best.iterations);
-        cJSON_AddBoolToObject(jo, "at_edge", best.at_edge);
-        cJSON *uj = cJSON_AddArrayToObject(jo, "unresolved");
-        static const char *jname[3] = {"t", "lambda", "c"};
-        for (int k = 0; uj && k < 3; k++)
-            if (unres[k]) cJSON_AddItemToArray(uj, cJSON_CreateString(jname[k]));
-        cJSON_AddStringToObject(jo, "weights", allow_nosem ? "1/sem^2, sem floored at 1% of the "
-                                                             "value (also where a run has none)"
-                                                           : "1/sem^2, sem floored at 1% of the value");
-        cJSON_AddNumberToObject(jo, "runs_read", (double)nread);
-        cJSON_AddNumberToObject(jo, "duplicates", (double)(nread - nruns));
-        if (haff) {
-            haff_json_num_or_null(jo, "c_edge", best.at_edge ? best.c_edge : NAN);
-            cJSON_AddNumberToObject(jo, "no_solution_evals", (double)best.no_solution_evals);
+    return GV_OK;
+}
+
+/* The fit's scalars into the JSON object jo (its runs array is filled by run_rows). */
+static void fit_json(const fit_opts *o, const fit_job *j, cJSON *jo)
+{
+    const haff_fit_result *b = &j->best;
+    cJSON_AddStringToObject(jo, "closure", o->haff ? "haff" : "qi");
+    cJSON_AddNumberToObject(jo, "t", b->t);
+    haff_json_num_or_null(jo, "t_se", b->t_se);
+    cJSON_AddNumberToObject(jo, "lambda", b->lambda);
+    haff_json_num_or_null(jo, "lambda_se", b->lambda_se);
+    cJSON_AddNumberToObject(jo, "c", b->c);
+    haff_json_num_or_null(jo, "c_se", b->c_se);
+    haff_json_num_or_null(jo, "chi2_dof", b->chi2_dof);
+    cJSON_AddNumberToObject(jo, "dof", (double)b->dof);
+    cJSON_AddNumberToObject(jo, "fitted_runs", (double)(b->fitted ? b->fitted : j->npts));
+    haff_json_num_or_null(jo, "x_leaves_md", j->x_leave);
+    cJSON_AddNumberToObject(jo, "seconds", j->seconds);
+    cJSON_AddNumberToObject(jo, "iterations", b->iterations);
+    cJSON_AddBoolToObject(jo, "at_edge", b->at_edge);
+    cJSON *uj = cJSON_AddArrayToObject(jo, "unresolved");
+    static const char *jname[3] = {"t", "lambda", "c"};
+    for (int k = 0; uj && k < 3; k++)
+        if (j->unres[k]) cJSON_AddItemToArray(uj, cJSON_CreateString(jname[k]));
+    cJSON_AddStringToObject(jo, "weights", o->allow_nosem ? "1/sem^2, sem floored at 1% of the "
+                                                            "value (also where a run has none)"
+                                                          : "1/sem^2, sem floored at 1% of the value");
+    cJSON_AddNumberToObject(jo, "runs_read", (double)j->nread);
+    cJSON_AddNumberToObject(jo, "duplicates", (double)(j->nread - j->nruns));
+    if (o->haff) {
+        haff_json_num_or_null(jo, "c_edge", b->at_edge ? b->c_edge : NAN);
+        cJSON_AddNumberToObject(jo, "no_solution_evals", (double)b->no_solution_evals);
+    }
+    cJSON *kj = cJSON_AddObjectToObject(jo, "constants");
+    static const char *kname[4] = {"t", "r", "gamma", "a"};
+    for (int k = 0; kj && k < 4; k++) cJSON_AddNumberToObject(kj, kname[k], j->kc[k]);
+    if (o->haff) {
+        cJSON *sj = cJSON_AddObjectToObject(jo, "start");
+        static const char *sname[3] = {"t", "lambda", "c"};
+        for (int k = 0; sj && k < 3; k++) cJSON_AddNumberToObject(sj, sname[k], j->hstart[k]);
+    }
+    cJSON *ej = cJSON_AddArrayToObject(jo, "excluded");
+    for (size_t k = 0; ej && k < j->npts; k++)
+        if (j->ex[k].excluded) {
+            cJSON *e = cJSON_CreateObject();
+            if (!e) break;
+            cJSON_AddStringToObject(e, "name", j->runs[j->prun[k]].name);
+            cJSON_AddStringToObject(e, "reason", j->ex[k].why);
+            cJSON_AddItemToArray(ej, e);
         }
-        cJSON *kj = cJSON_AddObjectToObject(jo, "constants");
-        if (kj) {
-            cJSON_AddNumberToObject(kj, "t", kc[0]);
-            cJSON_AddNumberToObject(kj, "r", kc[1]);
-            cJSON_AddNumberToObject(kj, "gamma", kc[2]);
-            cJSON_AddNumberToObject(kj, "a", kc[3]);
-        }
-        if (haff) {
-            cJSON *sj = cJSON_AddObjectToObject(jo, "start");
-            if (sj) {
-                cJSON_AddNumberToObject(sj, "t", hstart[0]);
-                cJSON_AddNumberToObject(sj, "lambda", hstart[1]);
-                cJSON_AddNumberToObject(sj, "c", hstart[2]);
-            }
-        }
-        cJSON *ej = cJSON_AddArrayToObject(jo, "excluded");
-        for (size_t k = 0; ej && k < npts; k++)
-            if (ex[k].excluded) {
-                cJSON *e = cJSON_CreateObject();
-                if (!e) break;
-                cJSON_AddStringToObject(e, "name", runs[prun[k]].name);
-                cJSON_AddStringToObject(e, "reason", ex[k].why);
-                cJSON_AddItemToArray(ej, e);
-            }
-        char *text = gv_json_print(jo);
+}
+
+/* --save: the constants as a scene fragment (save_fragment adds the provenance). */
+static int fit_save(const fit_opts *o, const fit_job *j, int argc, char **argv)
+{
+    const haff_fit_result *b = &j->best;
+    char text[1536], pt[96], pl[96], cs[120];
+    fmt_param(pt, sizeof pt, b->t, b->t_se, j->unres[0], "");
+    fmt_param(pl, sizeof pl, b->lambda, b->lambda_se, j->unres[1], "");
+    if (b->at_edge) {
+        snprintf(cs, sizeof cs, "%.6g cm (held at the edge of the closure's solutions)", b->c);
+    } else {
+        char pc[96];
+        snprintf(cs, sizeof cs, "%s", fmt_param(pc, sizeof pc, b->c, b->c_se, j->unres[2], " cm"));
+    }
+    const double *kc = j->kc;
+    if (o->haff)
+        snprintf(text, sizeof text,
+                 "# haff-closure constants fitted by haff fit to %zu md runs, x in [%g, %g]\n"
+                 "# t = %s, l/d = %s, r d/a = %s, chi^2/dof = %.4g\n"
+                 "# the solution depends on t, sqrt(r/gamma) and r d/a only: r, gamma, a "
+                 "below are for d = %g cm\n"
+                 "closure = haff\nt = %.17g\nr = %.17g\ngamma = %.17g\na = %.17g\n",
+                 b->fitted, o->xmin, o->xmax, pt, pl, cs, b->chi2_dof, j->d, kc[0], kc[1], kc[2],
+                 kc[3]);
+    else
+        snprintf(text, sizeof text,
+                 "# QI constants fitted by haff fit to %zu md runs, x in [%g, %g]\n"
+                 "# t = %s, l/d = %s, r d/a = %s, chi^2/dof = %.4g; a below is for d = %g "
+                 "cm\n"
+                 "t = %.10g\nr = 1\ngamma = %.10g\na = %.10g\n",
+                 j->npts, o->xmin, o->xmax, pt, pl, cs, b->chi2_dof, j->d, kc[0], kc[2], kc[3]);
+    int rc = save_fragment(o->save, argc, argv, text);
+    if (!rc && !o->json) printf("  wrote %s\n", gv_esc(o->save));
+    return rc;
+}
+
+/* The fit's report: the head and every run's row (or one JSON object), then where the
+ * theory leaves md's error bars. */
+static int fit_report(const fit_opts *o, fit_job *j)
+{
+    cJSON *jo = o->json ? cJSON_CreateObject() : NULL;
+    cJSON *jr = jo ? cJSON_AddArrayToObject(jo, "runs") : NULL;
+    if (!o->json) print_head(o, j);
+    int rc = run_rows(o, j, jr);
+    if (rc) {
+        cJSON_Delete(jo);
+        return rc;
+    }
+    if (o->json) {
+        if (jo) fit_json(o, j, jo);
+        char *text = jo ? gv_json_print(jo) : NULL;
         if (text) printf("%s\n", text);
         free(text);
         cJSON_Delete(jo);
-    } else if (isfinite(x_leave)) {
-        printf("the fitted theory leaves md's error bars (2 sem) first at x = %g\n", x_leave);
+    } else if (isfinite(j->x_leave)) {
+        printf("the fitted theory leaves md's error bars (2 sem) first at x = %g\n", j->x_leave);
     } else {
         printf("the fitted theory stays within md's error bars (2 sem) for every run\n");
     }
-    if (save) {
-        char text[1536], pt[96], pl[96], cs[120];
-        fmt_param(pt, sizeof pt, best.t, best.t_se, unres[0], "");
-        fmt_param(pl, sizeof pl, best.lambda, best.lambda_se, unres[1], "");
-        if (best.at_edge) {
-            snprintf(cs, sizeof cs, "%.6g cm (held at the edge of the closure's solutions)", best.c);
-        } else {
-            char pc[96];
-            snprintf(cs, sizeof cs, "%s", fmt_param(pc, sizeof pc, best.c, best.c_se, unres[2], " cm"));
-        }
-        if (haff)
-            snprintf(text, sizeof text,
-                     "# haff-closure constants fitted by haff fit to %zu md runs, x in [%g, %g]\n"
-                     "# t = %s, l/d = %s, r d/a = %s, chi^2/dof = %.4g\n"
-                     "# the solution depends on t, sqrt(r/gamma) and r d/a only: r, gamma, a "
-                     "below are for d = %g cm\n"
-                     "closure = haff\nt = %.17g\nr = %.17g\ngamma = %.17g\na = %.17g\n",
-                     best.fitted, xmin, xmax, pt, pl, cs, best.chi2_dof, d, kc[0], kc[1], kc[2],
-                     kc[3]);
-        else
-            snprintf(text, sizeof text,
-                     "# QI constants fitted by haff fit to %zu md runs, x in [%g, %g]\n"
-                     "# t = %s, l/d = %s, r d/a = %s, chi^2/dof = %.4g; a below is for d = %g "
-                     "cm\n"
-                     "t = %.10g\nr = 1\ngamma = %.10g\na = %.10g\n",
-                     npts, xmin, xmax, pt, pl, cs, best.chi2_dof, d, kc[0], kc[2], kc[3]);
-        if ((rc = save_fragment(save, argc, argv, text))) goto out;
-        if (!json) printf("  wrote %s\n", gv_esc(save));
+    return GV_OK;
+}
+
+int haff_fit_main(int argc, char **argv)
+{
+    fit_opts o = {.xmax = 3, .xmin = 0};
+    fit_job j;
+    memset(&j, 0, sizeof j);
+    int help = 0, rc;
+    if (!(o.mdpaths = calloc((size_t)argc, sizeof *o.mdpaths)))
+        return GV_FAIL(GV_ENOMEM, "out of memory");
+    if ((rc = fit_parse(argc, argv, &o, &help)) || help) {
+        if (help) fit_usage(stdout);
+    } else if (!(rc = fit_load(&o, &j)) && !(rc = fit_compute(&o, &j)) &&
+               !(rc = fit_report(&o, &j)) && o.save) {
+        rc = fit_save(&o, &j, argc, argv);
     }
-out:
-    for (size_t r = 0; r < nruns; r++) gv_mdrun_free(&runs[r]);
-    free(runs);
-    free(pts);
-    free(all);
-    free(prun);
-    free(ex);
-    free(err);
-    free(mdpaths);
+    for (size_t r = 0; r < j.nruns; r++) gv_mdrun_free(&j.runs[r]);
+    free(j.runs);
+    free(j.pts);
+    free(j.all);
+    free(j.prun);
+    free(j.ex);
+    free(j.err);
+    free(o.mdpaths);
     return rc;
 }
