@@ -358,96 +358,39 @@ static void change_interval(const prun *r, const size_t *idx, size_t k, const in
 }
 
 /* See haff_paper.h. */
-int haff_paper_main(int argc, char **argv)
+/* One `haff paper`: its inputs, the md runs of each sweep, scratch arrays and the output set. */
+typedef struct {
+    const char *mddir, *fit_path, *outdir;
+    int argc;
+    char **argv;
+    char *frag;              /* the QI constants (scene text) */
+    prun *F14, *F5, *GAS, *GAM;
+    size_t n14, n5, ngas, ngam;
+    size_t nmax, *idx;       /* nmax: room for every run; idx: select_runs' indexes */
+    int *holds;              /* per selected run: whether a property holds */
+    paper_set set;
+} paper_job;
+
+/* Open OUTDIR/name as a member of the job's set, with the provenance header. */
+static int job_open(paper_job *p, outf *o, const char *name)
 {
-    const char *mddir = NULL, *fit_path = NULL, *outdir = NULL;
-    int rc = GV_OK;
-    char *frag = NULL;
-    prun *F14 = NULL, *F5 = NULL, *GAS = NULL, *GAM = NULL;
-    size_t n14 = 0, n5 = 0, ngas = 0, ngam = 0;
-    for (int i = 2; i < argc && !rc; i++) {
-        const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-            usage(stdout);
-            return GV_OK;
-        } else if (!strcmp(a, "--md") || !strcmp(a, "--qi-fit") || !strcmp(a, "-o")) {
-            if (!v) return GV_FAIL(GV_EINVAL, "%s needs a value", a);
-            i++;
-            if (!strcmp(a, "--md"))
-                mddir = v;
-            else if (!strcmp(a, "--qi-fit"))
-                fit_path = v;
-            else
-                outdir = v;
-        } else {
-            return GV_FAIL(GV_EINVAL, "unknown argument '%s' (see haff paper --help)", a);
-        }
-    }
-    if (!mddir || !outdir)
-        return GV_FAIL(GV_EINVAL, "haff paper needs --md DIR and -o OUTDIR (see --help)");
-    struct stat st;
-    if (stat(mddir, &st) != 0 || !S_ISDIR(st.st_mode))
-        return GV_FAIL(GV_EINVAL, "--md %s: not a directory", mddir);
-    if (!fit_path) { /* the shipped calibration */
-        const char *cal = haff_calibration("qi", &fit_path);
-        if (!(frag = malloc(strlen(cal) + 1))) return GV_FAIL(GV_ENOMEM, "out of memory");
-        memcpy(frag, cal, strlen(cal) + 1);
-    } else {
-        rc = gv_read_file(fit_path, "scene file ", (size_t)1 << 20, 1, &frag, NULL);
-        if (rc) return rc;
-    }
-    {
-        gv_scene *probe = gv_scene_alloc_all();
-        rc = probe ? gv_scene_load_text(probe, frag, gv_esc(fit_path)) : GV_ENOMEM;
-        gv_scene_free(probe);
-        if (rc) goto out;
-    }
-    /* an output directory that cannot be made or written is refused before any work */
-    if (stat(outdir, &st) != 0 && (rc = gv_check_output_path(outdir, "-o"))) goto out;
-    if ((rc = read_set(mddir, "figs1-4", &F14, &n14))) goto out;
-    if ((rc = read_set(mddir, "fig5", &F5, &n5))) goto out;
-    if ((rc = read_set(mddir, "gaseous", &GAS, &ngas))) goto out;
-    if ((rc = read_set(mddir, "gamma", &GAM, &ngam))) goto out;
-    if (n14 + n5 + ngas + ngam == 0) {
-        rc = GV_FAIL(GV_EINVAL, "--md %s: no md run in its figs1-4, fig5, gaseous or gamma "
-                                "(laid out as data/md/runs)", gv_esc(mddir));
-        goto out;
-    }
-    if ((rc = gv_mkdir(outdir))) goto out;
-    for (size_t k = 0; k < PAPER_NFILES; k++) { /* every output, before any work */
-        char probe[4200];
-        snprintf(probe, sizeof probe, "%s/%s", outdir, paper_files[k]);
-        if ((rc = gv_check_output_path(probe, "-o"))) goto out;
-    }
-    size_t nmax = n14 + n5 + ngas + ngam + 1;
-    size_t *idx = malloc(nmax * sizeof *idx);
-    int *holds = malloc(nmax * sizeof *holds);
-    if (!idx || !holds) {
-        free(idx);
-        free(holds);
-        rc = GV_FAIL(GV_ENOMEM, "out of memory");
-        goto out;
-    }
-    /* the closures on every run of figs1-4 and fig5 */
-    prun *sets[2] = {F14, F5};
-    size_t ns[2] = {n14, n5};
-    for (int s = 0; s < 2; s++)
-        for (size_t k = 0; k < ns[s]; k++) {
-            haff_compare_solve(&sets[s][k].v[0][0], "qi", frag, fit_path, NULL, 0, &sets[s][k].qi);
-            haff_compare_solve(&sets[s][k].v[0][0], "kinetic", NULL, NULL, NULL, 0,
-                               &sets[s][k].kin);
-            sets[s][k].solved = 1;
-        }
+    return out_open(&p->set, o, p->outdir, name, p->argc, p->argv);
+}
+
+/* runs.csv: every run of figs1-4 and fig5, md against QI and kinetic. */
+static int write_runs(paper_job *p)
+{
     outf o;
-    paper_set set = {.n = 0};
-    /* runs.csv */
-    if ((rc = out_open(&set, &o, outdir, "runs.csv", argc, argv))) goto out2;
+    int rc = job_open(p, &o, "runs.csv");
+    if (rc) return rc;
     fprintf(o.f, "# md (lab frame, pooled T) against QI (constants: %s) and kinetic (nothing "
                  "fitted), theory averaged over md's bottom cell (cell0)\n",
-            fit_path);
+            p->fit_path);
     fprintf(o.f, "name,N,f,A,x,md_y_exp,md_y_exp_sem,md_phi_cell0,md_phi_cell0_sem,md_T_cell0,"
                  "md_T_cell0_sem,qi_y_exp,qi_phi_cell0,qi_T_cell0,kinetic_y_exp,kinetic_phi_cell0,"
                  "kinetic_T_cell0\n");
+    const prun *sets[2] = {p->F14, p->F5};
+    size_t ns[2] = {p->n14, p->n5};
     for (int s = 0; s < 2; s++)
         for (size_t k = 0; k < ns[s]; k++) {
             const prun *r = &sets[s][k];
@@ -457,286 +400,465 @@ int haff_paper_main(int argc, char **argv)
                                 R->y_exp.sem, R->rho0.mean, R->rho0.sem, R->T0.mean,
                                 R->T0.sem,   r->qi.y_exp, r->qi.rho0,  r->qi.T0,
                                 r->kin.y_exp, r->kin.rho0, r->kin.T0};
-            for (size_t j = 0; j < sizeof v / sizeof v[0]; j++) csv(o.f, v[j]);
+            for (size_t q = 0; q < sizeof v / sizeof v[0]; q++) csv(o.f, v[q]);
             fputc('\n', o.f);
         }
-    if ((rc = out_close(&o))) goto out2;
+    return out_close(&o);
+}
 
-    /* fig1 (y_exp), fig2 (rho(0), T(0)), fig6 (rho(0)^(-1/3) against x^2): N = 50 */
+/* One row of fig1 (g = 0: y_exp), fig2 (1: rho(0), T(0)) or fig6 (2: rho(0)^(-1/3) on x^2). */
+static void fig126_row(FILE *f, int g, const prun *r)
+{
+    const gv_mdrun *R = &r->v[0][0];
+    if (g == 0) {
+        fprintf(f, "%.8g", r->x);
+        dat(f, R->y_exp.mean);
+        dat(f, R->y_exp.sem);
+        dat(f, r->qi.y_exp);
+        dat(f, r->kin.y_exp);
+    } else if (g == 1) {
+        fprintf(f, "%.8g", r->x);
+        const double v[] = {R->rho0.mean, R->rho0.sem, R->T0.mean, R->T0.sem,
+                            r->qi.rho0,   r->kin.rho0, r->qi.T0,   r->kin.T0};
+        for (size_t q = 0; q < 8; q++) dat(f, v[q]);
+    } else {
+        double rho = R->rho0.mean;
+        fprintf(f, "%.8g", r->x * r->x);
+        dat(f, pow(rho, -1.0 / 3));
+        dat(f, R->rho0.sem * pow(rho, -4.0 / 3) / 3);
+        dat(f, pow(r->qi.rho0, -1.0 / 3));
+        dat(f, pow(r->kin.rho0, -1.0 / 3));
+    }
+    fputc('\n', f);
+}
+
+/* fig1.dat, fig2.dat, fig6.dat: N = 50, one block per frequency. */
+static int write_fig126(paper_job *p)
+{
     static const char *const fname[3] = {"fig1.dat", "fig2.dat", "fig6.dat"};
     static const char *const fhead[3] = {
         "# x md_y_exp sem qi kinetic",
         "# x md_rho0 sem md_T0 sem qi_rho0 kinetic_rho0 qi_T0 kinetic_T0",
         "# x^2 md_rho0^(-1/3) sem qi kinetic"};
     for (int g = 0; g < 3; g++) {
-        if ((rc = out_open(&set, &o, outdir, fname[g], argc, argv))) goto out2;
+        outf o;
+        int rc = job_open(p, &o, fname[g]);
+        if (rc) return rc;
         for (int fi = 0; fi < 3; fi++) {
-            size_t k = select_runs(F14, n14, 50, freqs[fi], idx);
+            size_t k = select_runs(p->F14, p->n14, 50, freqs[fi], p->idx);
             fprintf(o.f, "# f = %g Hz, N = 50\n%s\n", freqs[fi], fhead[g]);
-            for (size_t j = 0; j < k; j++) {
-                const prun *r = &F14[idx[j]];
-                const gv_mdrun *R = &r->v[0][0];
-                if (g == 0) {
-                    fprintf(o.f, "%.8g", r->x);
-                    dat(o.f, R->y_exp.mean);
-                    dat(o.f, R->y_exp.sem);
-                    dat(o.f, r->qi.y_exp);
-                    dat(o.f, r->kin.y_exp);
-                } else if (g == 1) {
-                    fprintf(o.f, "%.8g", r->x);
-                    const double v[] = {R->rho0.mean, R->rho0.sem, R->T0.mean, R->T0.sem,
-                                        r->qi.rho0,   r->kin.rho0, r->qi.T0,   r->kin.T0};
-                    for (size_t q = 0; q < 8; q++) dat(o.f, v[q]);
-                } else {
-                    double rho = R->rho0.mean;
-                    fprintf(o.f, "%.8g", r->x * r->x);
-                    dat(o.f, pow(rho, -1.0 / 3));
-                    dat(o.f, R->rho0.sem * pow(rho, -4.0 / 3) / 3);
-                    dat(o.f, pow(r->qi.rho0, -1.0 / 3));
-                    dat(o.f, pow(r->kin.rho0, -1.0 / 3));
-                }
-                fputc('\n', o.f);
-            }
+            for (size_t q = 0; q < k; q++) fig126_row(o.f, g, &p->F14[p->idx[q]]);
             fprintf(o.f, "\n\n");
         }
-        if ((rc = out_close(&o))) goto out2;
+        if ((rc = out_close(&o))) return rc;
     }
-    /* fig5: scaled expansion y_exp N/50 (the theory's y_exp H is independent of H, Eq. ts) */
-    if ((rc = out_open(&set, &o, outdir, "fig5.dat", argc, argv))) goto out2;
-    {
-        static const long Ns[3] = {50, 100, 150};
-        for (int ni = 0; ni < 3; ni++) {
-            prun *src = ni == 0 ? F14 : F5;
-            size_t k = select_runs(src, ni == 0 ? n14 : n5, Ns[ni], 100, idx);
-            fprintf(o.f, "# N = %ld, f = 100 Hz\n# x md_y_exp*N/50 sem qi kinetic\n", Ns[ni]);
-            for (size_t j = 0; j < k; j++) {
-                const prun *r = &src[idx[j]];
-                double sc = (double)Ns[ni] / 50;
-                fprintf(o.f, "%.8g", r->x);
-                dat(o.f, r->v[0][0].y_exp.mean * sc);
-                dat(o.f, r->v[0][0].y_exp.sem * sc);
-                dat(o.f, r->qi.y_exp * sc);
-                dat(o.f, r->kin.y_exp * sc);
-                fputc('\n', o.f);
-            }
-            fprintf(o.f, "\n\n");
+    return GV_OK;
+}
+
+/* fig5.dat: scaled expansion y_exp N/50 (the theory's y_exp H is independent of H, Eq. ts). */
+static int write_fig5(paper_job *p)
+{
+    outf o;
+    int rc = job_open(p, &o, "fig5.dat");
+    if (rc) return rc;
+    static const long Ns[3] = {50, 100, 150};
+    for (int ni = 0; ni < 3; ni++) {
+        prun *src = ni == 0 ? p->F14 : p->F5;
+        size_t k = select_runs(src, ni == 0 ? p->n14 : p->n5, Ns[ni], 100, p->idx);
+        fprintf(o.f, "# N = %ld, f = 100 Hz\n# x md_y_exp*N/50 sem qi kinetic\n", Ns[ni]);
+        for (size_t q = 0; q < k; q++) {
+            const prun *r = &src[p->idx[q]];
+            double sc = (double)Ns[ni] / 50;
+            fprintf(o.f, "%.8g", r->x);
+            dat(o.f, r->v[0][0].y_exp.mean * sc);
+            dat(o.f, r->v[0][0].y_exp.sem * sc);
+            dat(o.f, r->qi.y_exp * sc);
+            dat(o.f, r->kin.y_exp * sc);
+            fputc('\n', o.f);
         }
+        fprintf(o.f, "\n\n");
     }
-    if ((rc = out_close(&o))) goto out2;
-    /* figs 3 and 4: profiles at x = 3 and 10 */
+    return out_close(&o);
+}
+
+/* md's profile block of fig34 at one frequency (pick: the run at that x, or NULL). */
+static void fig34_md_block(FILE *f, double freq, double x, const prun *pick)
+{
+    fprintf(f, "# f = %g Hz, x = %g%s\n# y rho rho_sem T T_sem T_snapshot "
+               "T_snapshot_sem T_internal T_internal_sem\n",
+            freq, x, pick ? "" : ": no md run");
+    if (!pick) fprintf(f, "NaN NaN NaN NaN NaN NaN NaN NaN NaN\n");
+    for (size_t c = 0; pick && c < pick->v[0][0].ncell; c++) {
+        const gv_mdrun *P = &pick->v[0][0], *I = &pick->v[0][2];
+        fprintf(f, "%.8g", P->y[c]);
+        const double v[] = {P->rho[c], P->rho_sem[c], P->T[c], P->T_sem[c],
+                            P->Ts[c],  P->Ts_sem[c],  c < I->ncell ? I->T[c] : NAN,
+                            c < I->ncell ? I->T_sem[c] : NAN};
+        for (size_t q = 0; q < 8; q++) dat(f, v[q]);
+        fputc('\n', f);
+    }
+    fprintf(f, "\n\n");
+}
+
+/* figs 3 and 4: md's profiles and the closures' at x = 3 and 10. */
+static int write_fig34(paper_job *p)
+{
     static const double xprof[2] = {3, 10};
     for (int xi = 0; xi < 2; xi++) {
         char nm[64];
+        outf o, ot;
         snprintf(nm, sizeof nm, "fig34_x%g.dat", xprof[xi]);
-        if ((rc = out_open(&set, &o, outdir, nm, argc, argv))) goto out2;
-        outf ot;
+        int rc = job_open(p, &o, nm);
+        if (rc) return rc;
         snprintf(nm, sizeof nm, "fig34_theory_x%g.dat", xprof[xi]);
-        if ((rc = out_open(&set, &ot, outdir, nm, argc, argv))) {
+        if ((rc = job_open(p, &ot, nm))) {
             gv_afile_abort(o.af);
-            goto out2;
+            return rc;
         }
         fprintf(ot.f, "# indexes 0-2: kinetic at f = 20, 50, 100; 3-5: qi\n");
         const prun *pick[3] = {NULL, NULL, NULL};
         for (int fi = 0; fi < 3; fi++) {
-            size_t k = select_runs(F14, n14, 50, freqs[fi], idx);
-            for (size_t j = 0; j < k; j++)
-                if (fabs(F14[idx[j]].x - xprof[xi]) < 1e-9) pick[fi] = &F14[idx[j]];
-            fprintf(o.f, "# f = %g Hz, x = %g%s\n# y rho rho_sem T T_sem T_snapshot "
-                         "T_snapshot_sem T_internal T_internal_sem\n",
-                    freqs[fi], xprof[xi], pick[fi] ? "" : ": no md run");
-            if (!pick[fi]) fprintf(o.f, "NaN NaN NaN NaN NaN NaN NaN NaN NaN\n");
-            for (size_t c = 0; pick[fi] && c < pick[fi]->v[0][0].ncell; c++) {
-                const gv_mdrun *P = &pick[fi]->v[0][0], *I = &pick[fi]->v[0][2];
-                fprintf(o.f, "%.8g", P->y[c]);
-                const double v[] = {P->rho[c], P->rho_sem[c], P->T[c], P->T_sem[c],
-                                    P->Ts[c],  P->Ts_sem[c],  c < I->ncell ? I->T[c] : NAN,
-                                    c < I->ncell ? I->T_sem[c] : NAN};
-                for (size_t q = 0; q < 8; q++) dat(o.f, v[q]);
-                fputc('\n', o.f);
-            }
-            fprintf(o.f, "\n\n");
+            size_t k = select_runs(p->F14, p->n14, 50, freqs[fi], p->idx);
+            for (size_t q = 0; q < k; q++)
+                if (fabs(p->F14[p->idx[q]].x - xprof[xi]) < 1e-9) pick[fi] = &p->F14[p->idx[q]];
+            fig34_md_block(o.f, freqs[fi], xprof[xi], pick[fi]);
         }
         for (int cl = 0; cl < 2; cl++)
             for (int fi = 0; fi < 3; fi++) {
                 if (pick[fi])
-                    theory_profile(ot.f, pick[fi], cl ? "qi" : "kinetic", cl ? frag : NULL,
-                                   cl ? fit_path : NULL);
+                    theory_profile(ot.f, pick[fi], cl ? "qi" : "kinetic", cl ? p->frag : NULL,
+                                   cl ? p->fit_path : NULL);
                 else
                     fprintf(ot.f, "# no md run\nNaN NaN NaN\n\n\n");
             }
         rc = out_close(&o);
         int rc2 = out_close(&ot);
-        if (rc || (rc = rc2)) goto out2;
+        if (rc || (rc = rc2)) return rc;
     }
-    /* intervals.csv */
-    if ((rc = out_open(&set, &o, outdir, "intervals.csv", argc, argv))) goto out2;
+    return GV_OK;
+}
+
+/* One interval row of intervals.csv: kind, f, N, md's A interval, the paper's. */
+static void interval_row(FILE *f, const char *kind, double freq, long N, double lo, double hi,
+                         double plo, double phi)
+{
+    fprintf(f, "%s,%g,%ld", kind, freq, N);
+    csv(f, lo);
+    csv(f, hi);
+    csv(f, plo);
+    csv(f, phi);
+    fputc('\n', f);
+}
+
+/* intervals.csv's gaseous rows: N = 50 at each f, N = 100 and 150 at f = 100. */
+static void gaseous_rows(paper_job *p, FILE *f)
+{
+    for (int fi = 0; fi < 3; fi++) {
+        size_t k = select_runs(p->GAS, p->ngas, 50, freqs[fi], p->idx);
+        for (size_t q = 0; q < k; q++) p->holds[q] = p->GAS[p->idx[q]].v[0][0].np_over_n.mean >= 0.1;
+        double lo, hi;
+        change_interval(p->GAS, p->idx, k, p->holds, &lo, &hi);
+        interval_row(f, "gaseous", freqs[fi], 50, lo, hi, paper_gas_A[fi][0], paper_gas_A[fi][1]);
+    }
+    for (int ni = 0; ni < 2; ni++) {
+        long N = ni ? 150 : 100;
+        size_t k = select_runs(p->GAM, p->ngam, N, 100, p->idx);
+        for (size_t q = 0; q < k; q++) p->holds[q] = p->GAM[p->idx[q]].v[0][0].np_over_n.mean >= 0.1;
+        double lo, hi, conv = G_CGS / (4 * M_PI * M_PI * 100 * 100);
+        change_interval(p->GAM, p->idx, k, p->holds, &lo, &hi);
+        interval_row(f, "gaseous", 100, N, lo, hi, paper_gas_Gamma[ni][0] * conv,
+                     paper_gas_Gamma[ni][1] * conv);
+    }
+}
+
+/* tmax.csv's rows and intervals.csv's tmax_* rows: where T(y)'s local maximum disappears. */
+static int tmax_rows(paper_job *p, FILE *f, FILE *ftm)
+{
+    int rc = GV_OK;
+    for (int def = 0; def < 2; def++) /* tmax_snapshot, tmax_pooled */
+        for (int fi = 0; fi < 3; fi++) {
+            size_t k = select_runs(p->F14, p->n14, 50, freqs[fi], p->idx);
+            for (size_t q = 0; q < k; q++) {
+                const prun *r = &p->F14[p->idx[q]];
+                const gv_mdrun *P = &r->v[0][0];
+                p->holds[q] = haff_paper_has_tmax(P->y_lo, P->rho, def ? P->T : P->Ts,
+                                                  def ? P->T_sem : P->Ts_sem, P->ncell, P->cell_h);
+                if (p->holds[q] < 0) rc = GV_FAIL(GV_ENOMEM, "out of memory");
+                fprintf(ftm, "%s,%g,%g,%g,%s,%d\n", gv_esc(P->name), freqs[fi], r->x, r->A,
+                        def ? "pooled" : "snapshot", p->holds[q]);
+            }
+            double lo, hi;
+            change_interval(p->F14, p->idx, k, p->holds, &lo, &hi);
+            interval_row(f, def ? "tmax_pooled" : "tmax_snapshot", freqs[fi], 50, lo, hi,
+                         paper_tmax_A[fi][0], paper_tmax_A[fi][1]);
+        }
+    return rc;
+}
+
+/* intervals.csv's t0_peak rows: the neighbours of the largest T(0) (lab, pooled). */
+static void t0_peak_rows(paper_job *p, FILE *f)
+{
+    for (int fi = 0; fi < 3; fi++) {
+        size_t k = select_runs(p->F14, p->n14, 50, freqs[fi], p->idx), best = 0;
+        const prun *F = p->F14;
+        for (size_t q = 1; q < k; q++)
+            if (F[p->idx[q]].v[0][0].T0.mean > F[p->idx[best]].v[0][0].T0.mean) best = q;
+        interval_row(f, "t0_peak", freqs[fi], 50, k && best > 0 ? F[p->idx[best - 1]].A : NAN,
+                     k && best + 1 < k ? F[p->idx[best + 1]].A : NAN, paper_t0_peak_x / freqs[fi],
+                     paper_t0_peak_x / freqs[fi]);
+    }
+}
+
+/* intervals.csv and tmax.csv. */
+static int write_intervals(paper_job *p)
+{
+    outf o, otm;
+    int rc = job_open(p, &o, "intervals.csv");
+    if (rc) return rc;
     fprintf(o.f, "# gaseous: scan points of A (cm) between which N_p/N falls through 0.1; tmax_*: "
                  "between which the local maximum of T(y) disappears (lab frame); t0_peak: the "
                  "neighbours of the largest T(0) (lab, pooled); paper: Sec. 4.1-4.2 of arXiv "
                  "cond-mat/9502028 (Gamma intervals and x = 4 converted to A = Gamma g/(4 pi^2 "
                  "f^2) and x/f)\n");
     fprintf(o.f, "kind,f,N,A_low,A_high,paper_low,paper_high\n");
-    for (int fi = 0; fi < 3; fi++) { /* gaseous, N = 50 */
-        size_t k = select_runs(GAS, ngas, 50, freqs[fi], idx);
-        for (size_t j = 0; j < k; j++) holds[j] = GAS[idx[j]].v[0][0].np_over_n.mean >= 0.1;
-        double lo, hi;
-        change_interval(GAS, idx, k, holds, &lo, &hi);
-        fprintf(o.f, "gaseous,%g,50", freqs[fi]);
-        csv(o.f, lo);
-        csv(o.f, hi);
-        csv(o.f, paper_gas_A[fi][0]);
-        csv(o.f, paper_gas_A[fi][1]);
-        fputc('\n', o.f);
-    }
-    for (int ni = 0; ni < 2; ni++) { /* gaseous, N = 100, 150 at f = 100 */
-        long N = ni ? 150 : 100;
-        size_t k = select_runs(GAM, ngam, N, 100, idx);
-        for (size_t j = 0; j < k; j++) holds[j] = GAM[idx[j]].v[0][0].np_over_n.mean >= 0.1;
-        double lo, hi, conv = G_CGS / (4 * M_PI * M_PI * 100 * 100);
-        change_interval(GAM, idx, k, holds, &lo, &hi);
-        fprintf(o.f, "gaseous,100,%ld", N);
-        csv(o.f, lo);
-        csv(o.f, hi);
-        csv(o.f, paper_gas_Gamma[ni][0] * conv);
-        csv(o.f, paper_gas_Gamma[ni][1] * conv);
-        fputc('\n', o.f);
-    }
-    outf otm;
-    if ((rc = out_open(&set, &otm, outdir, "tmax.csv", argc, argv))) {
+    gaseous_rows(p, o.f);
+    if ((rc = job_open(p, &otm, "tmax.csv"))) {
         gv_afile_abort(o.af);
-        goto out2;
+        return rc;
     }
     fprintf(otm.f, "# 1: T(y) has a local maximum in the bed (lab frame; the rule at the top "
                    "of haff/haff_paper.c)\nname,f,x,A,definition,local_max\n");
-    for (int def = 0; def < 2; def++) /* tmax_snapshot, tmax_pooled */
-        for (int fi = 0; fi < 3; fi++) {
-            size_t k = select_runs(F14, n14, 50, freqs[fi], idx);
-            for (size_t j = 0; j < k; j++) {
-                const gv_mdrun *P = &F14[idx[j]].v[0][0];
-                holds[j] = haff_paper_has_tmax(P->y_lo, P->rho, def ? P->T : P->Ts,
-                                               def ? P->T_sem : P->Ts_sem, P->ncell, P->cell_h);
-                if (holds[j] < 0) rc = GV_FAIL(GV_ENOMEM, "out of memory");
-                fprintf(otm.f, "%s,%g,%g,%g,%s,%d\n", gv_esc(P->name), freqs[fi], F14[idx[j]].x,
-                        F14[idx[j]].A, def ? "pooled" : "snapshot", holds[j]);
-            }
-            double lo, hi;
-            change_interval(F14, idx, k, holds, &lo, &hi);
-            fprintf(o.f, "%s,%g,50", def ? "tmax_pooled" : "tmax_snapshot", freqs[fi]);
-            csv(o.f, lo);
-            csv(o.f, hi);
-            csv(o.f, paper_tmax_A[fi][0]);
-            csv(o.f, paper_tmax_A[fi][1]);
-            fputc('\n', o.f);
-        }
-    for (int fi = 0; fi < 3; fi++) { /* t0_peak: lab, pooled */
-        size_t k = select_runs(F14, n14, 50, freqs[fi], idx), best = 0;
-        for (size_t j = 1; j < k; j++)
-            if (F14[idx[j]].v[0][0].T0.mean > F14[idx[best]].v[0][0].T0.mean) best = j;
-        fprintf(o.f, "t0_peak,%g,50", freqs[fi]);
-        csv(o.f, k && best > 0 ? F14[idx[best - 1]].A : NAN);
-        csv(o.f, k && best + 1 < k ? F14[idx[best + 1]].A : NAN);
-        csv(o.f, paper_t0_peak_x / freqs[fi]);
-        csv(o.f, paper_t0_peak_x / freqs[fi]);
-        fputc('\n', o.f);
-    }
+    rc = tmax_rows(p, o.f, otm.f);
+    t0_peak_rows(p, o.f);
     if (rc) {
         gv_afile_abort(o.af);
         gv_afile_abort(otm.af);
-        goto out2;
+        return rc;
     }
     rc = out_close(&o);
-    {
-        int rc2 = out_close(&otm);
-        if (rc || (rc = rc2)) goto out2;
-    }
-    /* t0_peak.csv: every frame and temperature */
-    if ((rc = out_open(&set, &o, outdir, "t0_peak.csv", argc, argv))) goto out2;
+    int rc2 = out_close(&otm);
+    return rc ? rc : rc2;
+}
+
+/* t0_peak.csv: the x of the largest T(0) in every frame and temperature. */
+static int write_t0_peak(paper_job *p)
+{
+    outf o;
+    int rc = job_open(p, &o, "t0_peak.csv");
+    if (rc) return rc;
     fprintf(o.f, "# x of the largest T(0) (bottom cell [0, cell_h)) on the x grid of Figs. 1-4, "
                  "N = 50; rises/decays: T(0) at the peak exceeds the first/last x's by more "
                  "than 2 combined sem (the paper: rises, peaks near x = 4, then decays)\n");
     fprintf(o.f, "f,frame,temperature,x_peak,T0_peak,T0_peak_sem,rises,decays\n");
+    const prun *F = p->F14;
     for (int fr = 0; fr < 2; fr++)
         for (int t = 0; t < 3; t++)
             for (int fi = 0; fi < 3; fi++) {
-                size_t k = select_runs(F14, n14, 50, freqs[fi], idx), best = 0;
+                size_t k = select_runs(p->F14, p->n14, 50, freqs[fi], p->idx), best = 0;
+                const size_t *ix = p->idx;
                 if (!k) continue;
-                for (size_t j = 1; j < k; j++)
-                    if (F14[idx[j]].v[fr][t].T0.mean > F14[idx[best]].v[fr][t].T0.mean)
-                        best = j;
-                gv_ms p = F14[idx[best]].v[fr][t].T0, a = F14[idx[0]].v[fr][t].T0,
-                      z = F14[idx[k - 1]].v[fr][t].T0;
-                int rises = best > 0 && p.mean - a.mean > 2 * sqrt(p.sem * p.sem + a.sem * a.sem);
+                for (size_t q = 1; q < k; q++)
+                    if (F[ix[q]].v[fr][t].T0.mean > F[ix[best]].v[fr][t].T0.mean) best = q;
+                gv_ms pk = F[ix[best]].v[fr][t].T0, a = F[ix[0]].v[fr][t].T0,
+                      z = F[ix[k - 1]].v[fr][t].T0;
+                int rises = best > 0 && pk.mean - a.mean > 2 * sqrt(pk.sem * pk.sem + a.sem * a.sem);
                 int decays = best + 1 < k &&
-                             p.mean - z.mean > 2 * sqrt(p.sem * p.sem + z.sem * z.sem);
+                             pk.mean - z.mean > 2 * sqrt(pk.sem * pk.sem + z.sem * z.sem);
                 fprintf(o.f, "%g,%s,%s", freqs[fi], frame_name[fr], temp_name[t]);
-                csv(o.f, F14[idx[best]].x);
-                csv(o.f, p.mean);
-                csv(o.f, p.sem);
+                csv(o.f, F[ix[best]].x);
+                csv(o.f, pk.mean);
+                csv(o.f, pk.sem);
                 fprintf(o.f, ",%d,%d\n", rises, decays);
             }
-    if ((rc = out_close(&o))) goto out2;
-    /* scaling.csv: f = 100, N = 50 (figs1-4), 100 and 150 (fig5) */
-    if ((rc = out_open(&set, &o, outdir, "scaling.csv", argc, argv))) goto out2;
+    return out_close(&o);
+}
+
+/* The fluidised runs at f = 100 with x in [lo, hi] (figs1-4 and fig5): md's y_exp (src 0) or
+ * the kinetic closure's (src 1), weighted by md's relative sem. *m gets how many. */
+static void scaling_points(const paper_job *p, int src, double lo, double hi, double *xs,
+                           double *Nv, double *yv, double *sv, size_t *m)
+{
+    const prun *sets[2] = {p->F14, p->F5};
+    size_t ns[2] = {p->n14, p->n5};
+    *m = 0;
+    for (int s = 0; s < 2; s++)
+        for (size_t k = 0; k < ns[s]; k++) {
+            const prun *r = &sets[s][k];
+            const gv_mdrun *R = &r->v[0][0];
+            if (fabs(r->f - 100) > 1e-9 || r->x < lo || r->x > hi || !haff_mdrun_fluidised(R))
+                continue;
+            double y = src ? r->kin.y_exp : R->y_exp.mean;
+            if (!(y > 0)) continue;
+            xs[*m] = r->x;
+            Nv[*m] = (double)r->N;
+            yv[*m] = y;
+            /* the theory has no sem: md's relative sem weights it alike */
+            sv[*m] = src ? R->y_exp.sem / R->y_exp.mean * y : R->y_exp.sem;
+            (*m)++;
+        }
+}
+
+/* scaling.csv: y_exp = C x^alpha N^-beta over x <= 2 and x >= 3, md and kinetic. */
+static int write_scaling(paper_job *p)
+{
+    outf o;
+    int rc = job_open(p, &o, "scaling.csv");
+    if (rc) return rc;
     fprintf(o.f, "# y_exp = C x^alpha N^-beta, weighted least squares in logs (sems floored at "
                  "1%%, errors scaled by sqrt(chi2/dof) when above 1), fluidised runs (y_exp > 2 "
                  "sem) at f = 100 Hz; qi: Eq. (ts) of arXiv cond-mat/9502028; published 2D "
                  "alpha range as summarised by Yang and Candela, arXiv cond-mat/0001115\n");
     fprintf(o.f, "source,x_min,x_max,points,alpha,alpha_se,beta,beta_se,chi2_dof,qi_alpha,"
                  "qi_beta,published_alpha_low,published_alpha_high\n");
-    {
-        static const double ranges[2][2] = {{0, 2}, {3, 1e9}};
-        double *xs = malloc(nmax * sizeof *xs), *Nv = malloc(nmax * sizeof *Nv),
-               *yv = malloc(nmax * sizeof *yv), *sv = malloc(nmax * sizeof *sv);
-        if (!xs || !Nv || !yv || !sv) rc = GV_FAIL(GV_ENOMEM, "out of memory");
-        for (int src = 0; !rc && src < 2; src++)
-            for (int rg = 0; rg < 2; rg++) {
-                size_t m = 0;
-                for (int s = 0; s < 2; s++)
-                    for (size_t k = 0; k < ns[s]; k++) {
-                        const prun *r = &sets[s][k];
-                        const gv_mdrun *R = &r->v[0][0];
-                        if (fabs(r->f - 100) > 1e-9 || r->x < ranges[rg][0] ||
-                            r->x > ranges[rg][1] || !haff_mdrun_fluidised(R))
-                            continue;
-                        double y = src ? r->kin.y_exp : R->y_exp.mean;
-                        if (!(y > 0)) continue;
-                        xs[m] = r->x;
-                        Nv[m] = (double)r->N;
-                        yv[m] = y;
-                        /* the theory has no sem: md's relative sem weights it alike */
-                        sv[m] = src ? R->y_exp.sem / R->y_exp.mean * y : R->y_exp.sem;
-                        m++;
-                    }
-                double res[5];
-                int frc = haff_paper_fit_scaling(xs, Nv, yv, sv, m, res);
-                fprintf(o.f, "%s,%g,", src ? "kinetic" : "md", ranges[rg][0]);
-                if (ranges[rg][1] < 1e8) fprintf(o.f, "%g", ranges[rg][1]);
-                fprintf(o.f, ",%zu", m);
-                for (int q = 0; q < 5; q++) csv(o.f, frc ? NAN : res[q]);
-                fprintf(o.f, ",2,1,1.3,1.5\n");
-            }
-        free(xs);
-        free(Nv);
-        free(yv);
-        free(sv);
-        if (rc) {
-            gv_afile_abort(o.af);
-            goto out2;
+    static const double ranges[2][2] = {{0, 2}, {3, 1e9}};
+    size_t n = p->nmax;
+    double *xs = malloc(n * sizeof *xs), *Nv = malloc(n * sizeof *Nv), *yv = malloc(n * sizeof *yv),
+           *sv = malloc(n * sizeof *sv);
+    if (!xs || !Nv || !yv || !sv) rc = GV_FAIL(GV_ENOMEM, "out of memory");
+    for (int src = 0; !rc && src < 2; src++)
+        for (int rg = 0; rg < 2; rg++) {
+            size_t m;
+            scaling_points(p, src, ranges[rg][0], ranges[rg][1], xs, Nv, yv, sv, &m);
+            double res[5];
+            int frc = haff_paper_fit_scaling(xs, Nv, yv, sv, m, res);
+            fprintf(o.f, "%s,%g,", src ? "kinetic" : "md", ranges[rg][0]);
+            if (ranges[rg][1] < 1e8) fprintf(o.f, "%g", ranges[rg][1]);
+            fprintf(o.f, ",%zu", m);
+            for (int q = 0; q < 5; q++) csv(o.f, frc ? NAN : res[q]);
+            fprintf(o.f, ",2,1,1.3,1.5\n");
+        }
+    free(xs);
+    free(Nv);
+    free(yv);
+    free(sv);
+    if (rc) {
+        gv_afile_abort(o.af);
+        return rc;
+    }
+    return out_close(&o);
+}
+
+/* The options into *p; *help: --help seen, nothing else done. */
+static int paper_parse(int argc, char **argv, paper_job *p, int *help)
+{
+    for (int i = 2; i < argc; i++) {
+        const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            *help = 1;
+            return GV_OK;
+        } else if (!strcmp(a, "--md") || !strcmp(a, "--qi-fit") || !strcmp(a, "-o")) {
+            if (!v) return GV_FAIL(GV_EINVAL, "%s needs a value", a);
+            i++;
+            if (!strcmp(a, "--md"))
+                p->mddir = v;
+            else if (!strcmp(a, "--qi-fit"))
+                p->fit_path = v;
+            else
+                p->outdir = v;
+        } else {
+            return GV_FAIL(GV_EINVAL, "unknown argument '%s' (see haff paper --help)", a);
         }
     }
-    if ((rc = out_close(&o)) || (rc = set_commit(&set))) goto out2;
-    printf("haff paper: %zu + %zu + %zu + %zu md runs (figs1-4, fig5, gaseous, gamma); wrote "
-           "%s/intervals.csv, t0_peak.csv, scaling.csv, runs.csv and the figure data\n",
-           n14, n5, ngas, ngam, outdir);
-out2:
-    set_abort(&set); /* nothing of a failed set is left (empty after set_commit) */
-    free(idx);
-    free(holds);
-out:
-    free_set(F14, n14);
-    free_set(F5, n5);
-    free_set(GAS, ngas);
-    free_set(GAM, ngam);
-    free(frag);
+    if (!p->mddir || !p->outdir)
+        return GV_FAIL(GV_EINVAL, "haff paper needs --md DIR and -o OUTDIR (see --help)");
+    struct stat st;
+    if (stat(p->mddir, &st) != 0 || !S_ISDIR(st.st_mode))
+        return GV_FAIL(GV_EINVAL, "--md %s: not a directory", p->mddir);
+    return GV_OK;
+}
+
+/* The QI constants: --qi-fit's scene text, or the shipped calibration; checked as a scene. */
+static int paper_constants(paper_job *p)
+{
+    int rc = GV_OK;
+    if (!p->fit_path) { /* the shipped calibration */
+        const char *cal = haff_calibration("qi", &p->fit_path);
+        if (!(p->frag = malloc(strlen(cal) + 1))) return GV_FAIL(GV_ENOMEM, "out of memory");
+        memcpy(p->frag, cal, strlen(cal) + 1);
+    } else if ((rc = gv_read_file(p->fit_path, "scene file ", (size_t)1 << 20, 1, &p->frag, NULL))) {
+        return rc;
+    }
+    gv_scene *probe = gv_scene_alloc_all();
+    rc = probe ? gv_scene_load_text(probe, p->frag, gv_esc(p->fit_path)) : GV_ENOMEM;
+    gv_scene_free(probe);
+    return rc;
+}
+
+/* Everything checked before any work: the runs of the four sweeps (at least one), the output
+ * directory (made) and every output path in it; then the scratch arrays. */
+static int paper_inputs(paper_job *p)
+{
+    struct stat st;
+    int rc;
+    /* an output directory that cannot be made or written is refused before any work */
+    if (stat(p->outdir, &st) != 0 && (rc = gv_check_output_path(p->outdir, "-o"))) return rc;
+    if ((rc = read_set(p->mddir, "figs1-4", &p->F14, &p->n14)) ||
+        (rc = read_set(p->mddir, "fig5", &p->F5, &p->n5)) ||
+        (rc = read_set(p->mddir, "gaseous", &p->GAS, &p->ngas)) ||
+        (rc = read_set(p->mddir, "gamma", &p->GAM, &p->ngam)))
+        return rc;
+    if (p->n14 + p->n5 + p->ngas + p->ngam == 0)
+        return GV_FAIL(GV_EINVAL, "--md %s: no md run in its figs1-4, fig5, gaseous or gamma "
+                                  "(laid out as data/md/runs)", gv_esc(p->mddir));
+    if ((rc = gv_mkdir(p->outdir))) return rc;
+    for (size_t k = 0; k < PAPER_NFILES; k++) { /* every output, before any work */
+        char probe[4200];
+        snprintf(probe, sizeof probe, "%s/%s", p->outdir, paper_files[k]);
+        if ((rc = gv_check_output_path(probe, "-o"))) return rc;
+    }
+    p->nmax = p->n14 + p->n5 + p->ngas + p->ngam + 1;
+    p->idx = malloc(p->nmax * sizeof *p->idx);
+    p->holds = malloc(p->nmax * sizeof *p->holds);
+    return p->idx && p->holds ? GV_OK : GV_FAIL(GV_ENOMEM, "out of memory");
+}
+
+/* The closures on every run of figs1-4 and fig5. */
+static void paper_solve(paper_job *p)
+{
+    prun *sets[2] = {p->F14, p->F5};
+    size_t ns[2] = {p->n14, p->n5};
+    for (int s = 0; s < 2; s++)
+        for (size_t k = 0; k < ns[s]; k++) {
+            prun *r = &sets[s][k];
+            haff_compare_solve(&r->v[0][0], "qi", p->frag, p->fit_path, NULL, 0, &r->qi);
+            haff_compare_solve(&r->v[0][0], "kinetic", NULL, NULL, NULL, 0, &r->kin);
+            r->solved = 1;
+        }
+}
+
+/* The writers of the output set, in order. */
+static int (*const paper_writers[])(paper_job *) = {write_runs,      write_fig126, write_fig5,
+                                                    write_fig34,     write_intervals,
+                                                    write_t0_peak,   write_scaling};
+
+int haff_paper_main(int argc, char **argv)
+{
+    paper_job p;
+    memset(&p, 0, sizeof p);
+    p.argc = argc;
+    p.argv = argv;
+    int help = 0, rc = paper_parse(argc, argv, &p, &help);
+    if (rc || help) {
+        if (help) usage(stdout);
+        return rc;
+    }
+    if (!(rc = paper_constants(&p)) && !(rc = paper_inputs(&p))) {
+        paper_solve(&p);
+        for (size_t w = 0; !rc && w < sizeof paper_writers / sizeof *paper_writers; w++)
+            rc = paper_writers[w](&p);
+        if (!rc) rc = set_commit(&p.set);
+        set_abort(&p.set); /* the one cleanup: nothing of a failed set is left */
+    }
+    if (!rc)
+        printf("haff paper: %zu + %zu + %zu + %zu md runs (figs1-4, fig5, gaseous, gamma); wrote "
+               "%s/intervals.csv, t0_peak.csv, scaling.csv, runs.csv and the figure data\n",
+               p.n14, p.n5, p.ngas, p.ngam, p.outdir);
+    free(p.idx);
+    free(p.holds);
+    free_set(p.F14, p.n14);
+    free_set(p.F5, p.n5);
+    free_set(p.GAS, p.ngas);
+    free_set(p.GAM, p.ngam);
+    free(p.frag);
     return rc;
 }
