@@ -55,7 +55,7 @@ md/md_observe.c|        bin = (size_t)(ph * ob->nphase);|        bin = (size_t)(
 md/md_observe.c|                    coh += (f->pmvx[cb] * f->pmvx[cb] + f->pmvy[cb] * f->pmvy[cb]) / f->pm[cb];|                    coh += 1.15 * (f->pmvx[cb] * f->pmvx[cb] + f->pmvy[cb] * f->pmvy[cb]) / f->pm[cb];|test_md_observe
 md/md_checkpoint.c|        md_cells *fr[2] = {&ob->lab, &ob->plate};|        md_cells *fr[2] = {&ob->lab, &ob->lab};|test_md_scaleout
 common/gv_mdrun.c|        rc = read_summary(r, path, plate ? "bottom_plate" : "bottom", tname);|        rc = read_summary(r, path, "bottom", tname);|haff_cli
-haff/haff_paper.c|        for (size_t j = 0; j < k; j++) holds[j] = GAS[idx[j]].v[0][0].np_over_n.mean >= 0.1;|        for (size_t j = 0; j < k; j++) holds[j] = GAS[idx[j]].v[0][0].np_over_n.mean >= 0.12;|reproduce_quick
+haff/haff_paper.c|        for (size_t q = 0; q < k; q++) p->holds[q] = p->GAS[p->idx[q]].v[0][0].np_over_n.mean >= 0.1;|        for (size_t q = 0; q < k; q++) p->holds[q] = p->GAS[p->idx[q]].v[0][0].np_over_n.mean >= 0.12;|reproduce_quick
 haff/haff_paper.c|            below = T[c] - T[b] > 2 * sqrt(T_sem[c] * T_sem[c] + T_sem[b] * T_sem[b]);|            below = T[c] - T[b] > 1 * sqrt(T_sem[c] * T_sem[c] + T_sem[b] * T_sem[b]);|haff_paper
 haff/haff_paper.c|        gsl_matrix_set(X, i, 2, -log(N[i]));|        gsl_matrix_set(X, i, 2, -1.15 * log(N[i]));|haff_paper
 haff/haff_fit.c|    *T0 = mt / (M * dz);|    *T0 = 1.15 * mt / (M * dz);|haff_fit_haff|haff_fit_cli
@@ -89,7 +89,7 @@ haff/haff_compare.c|        if (cal) rc = append_text(&frags[c], cal);|        (
 haff/haff_compare.c|            th->hi[q] = fmax(th->hi[q], rel);|            th->hi[q] = fmax(th->hi[q], 0.5 * rel);|haff_cli
 haff/haff_fit_cli.c|        while (!rc && j < k && h[j] != h[k]) j++;|        while (!rc && j < k && h[j] != h[k] + 1) j++;|haff_fit_cli
 haff/haff_fit_cli.c|    if (isfinite(*se) && *se > 0 && *se <= 1e3 * fabs(v)) return 0;|    if (isfinite(*se) && *se >= 0 && *se <= 1e9 * fabs(v)) return 0;|haff_fit_cli
-haff/haff_paper.c|    if (n14 + n5 + ngas + ngam == 0) {|    if (n14 + n5 + ngas + ngam == 0 && 0) {|reproduce_quick
+haff/haff_paper.c|    if (p->n14 + p->n5 + p->ngas + p->ngam == 0)|    if (p->n14 + p->n5 + p->ngas + p->ngam == 0 && 0)|reproduce_quick
 common/gv_mdrun.c|        if (!rc) rc = check_cell(r, r->ncell, tname, path, line);|        if (0) rc = check_cell(r, r->ncell, tname, path, line);|common_mdrun
 common/gv_mdrun.c|    if (!rc) rc = same_scene(r, j, path);|    if (0) rc = same_scene(r, j, path);|common_mdrun
 common/gv_mdrun.c|    if (!rc && !nparam_lines)|    if (!rc && !nparam_lines && 0)|common_mdrun
