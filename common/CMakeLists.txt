@@ -13,4 +13,4 @@ target_link_libraries(gv_common PUBLIC cjson GSL::gsl SUNDIALS::generic ${MATH_L
 
 add_library(gv_testlib STATIC gv_test.c)
 target_include_directories(gv_testlib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(gv_testlib PUBLIC cjson ${MATH_LIB})
+target_link_libraries(gv_testlib PUBLIC gv_common cjson ${MATH_LIB})

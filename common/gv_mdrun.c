@@ -18,9 +18,25 @@
 
 /* A whole file as a NUL-terminated string (md's outputs are text): a regular file of at most
  * 1 GiB (gv_read_file). */
-static int slurp(const char *path, char **out)
+static int slurp(const char *path, char **out, size_t *len)
 {
-    return gv_read_file(path, "md output ", (size_t)1 << 30, 1, out, NULL);
+    return gv_read_file(path, "md output ", (size_t)1 << 30, 1, out, len);
+}
+
+/* The text of a digest ("fnv1a64:" and 16 hex digits, as md writes them). */
+static void digest_text(uint64_t h, char out[32])
+{
+    snprintf(out, 32, "fnv1a64:%016llx", (unsigned long long)h);
+}
+
+/* "# run identity: fnv1a64:XXXXXXXXXXXXXXXX ..." into id; -1 when malformed. */
+static int identity_line(const char *ln, char id[32])
+{
+    const char *v = ln + strlen("# run identity: ");
+    size_t n = strspn(v + 8, "0123456789abcdef");
+    if (strncmp(v, "fnv1a64:", 8) || n != 16) return -1;
+    snprintf(id, 32, "%.24s", v);
+    return 0;
 }
 
 /* A CSV field: empty (or "nan", written by early versions) is NaN; otherwise a number that
@@ -110,8 +126,10 @@ static int read_fields(gv_mdrun *r, const char *file, const char *tname)
     const char *frame_text = !strcmp(r->frame, "plate") ? "plate frame" : "lab frame";
     char *text, path[GV_ESC_MAX];
     gv_escape(file, path, sizeof path);
-    int rc = slurp(file, &text);
+    size_t tlen = 0;
+    int rc = slurp(file, &text, &tlen);
     if (rc) return rc;
+    digest_text(gv_fnv1a64(text, tlen, GV_FNV1A64_INIT), r->fields_digest);
     /* columns we read, by header name */
     char tsem[64];
     snprintf(tsem, sizeof tsem, "%s_sem", tname);
@@ -136,6 +154,8 @@ static int read_fields(gv_mdrun *r, const char *file, const char *tname)
         if (cur[0] == '#') {
             if (!strncmp(cur, "# param ", 8)) rc = param_line(r, cur, path, line), nparam_lines++;
             if (!strncmp(cur, "# fields of ", 12) && strstr(cur, frame_text)) frame_ok = 1;
+            if (!strncmp(cur, "# run identity: ", 16) && identity_line(cur, r->identity))
+                rc = GV_FAIL(GV_EINVAL, "%s:%d: a malformed run identity", path, line);
             continue;
         }
         if (!have_header) {
@@ -206,6 +226,9 @@ static int read_fields(gv_mdrun *r, const char *file, const char *tname)
         rc = GV_FAIL(GV_EINVAL, "%s: no '# fields of ...' line naming the %s: not this "
                                 "frame's md output (a file of the other frame copied in?)",
                      path, frame_text);
+    if (!rc && !r->identity[0])
+        rc = GV_FAIL(GV_EINVAL, "%s: no '# run identity' line: not an md output, or one written "
+                                "before md recorded run identities (rerun it)", path);
     if (!rc && r->ncell < 1) rc = GV_FAIL(GV_EINVAL, "%s: no cells", path);
     if (!rc) r->cell_h = r->ncell > 1 ? r->y_lo[1] - r->y_lo[0] : 2 * (r->y[0] - r->y_lo[0]);
     return rc;
@@ -268,12 +291,36 @@ static int same_scene(const gv_mdrun *r, const cJSON *j, const char *path)
     return GV_OK;
 }
 
+/* The files of one set: summary.json's identity names the run fields.csv names, and records
+ * for the fields file read (`fname`, its base name) the digest of its bytes. A file of
+ * another run, one changed afterwards, or a set renamed only in part is refused. */
+static int same_set(const gv_mdrun *r, const cJSON *j, const char *path, const char *fname)
+{
+    const cJSON *id = cJSON_GetObjectItemCaseSensitive(j, "identity");
+    const cJSON *run = id ? cJSON_GetObjectItemCaseSensitive(id, "run") : NULL;
+    const cJSON *files = id ? cJSON_GetObjectItemCaseSensitive(id, "files") : NULL;
+    const cJSON *fd = files ? cJSON_GetObjectItemCaseSensitive(files, fname) : NULL;
+    if (!cJSON_IsString(run) || !cJSON_IsString(fd))
+        return GV_FAIL(GV_EINVAL, "%s: no identity.run and identity.files.%s: not an md output, "
+                                  "or one written before md recorded run identities (rerun it)",
+                       path, fname);
+    if (strcmp(run->valuestring, r->identity))
+        return GV_FAIL(GV_EINVAL, "%s is of run %s, %s of run %s: the files are of different "
+                                  "runs", path, gv_esc(run->valuestring), fname, r->identity);
+    if (strcmp(fd->valuestring, r->fields_digest))
+        return GV_FAIL(GV_EINVAL, "%s: %s has digest %s, not the %s recorded here: it was "
+                                  "changed, or is of another output set of the same run",
+                       path, fname, r->fields_digest, gv_esc(fd->valuestring));
+    return GV_OK;
+}
+
 /* summary.json at `file` into r; messages name it escaped (`path`). */
-static int read_summary(gv_mdrun *r, const char *file, const char *bname, const char *tname)
+static int read_summary(gv_mdrun *r, const char *file, const char *bname, const char *tname,
+                        const char *fname)
 {
     char *text, path[GV_ESC_MAX];
     gv_escape(file, path, sizeof path);
-    int rc = slurp(file, &text);
+    int rc = slurp(file, &text, NULL);
     if (rc) return rc;
     cJSON *j = cJSON_Parse(text);
     if (!j) {
@@ -309,6 +356,7 @@ static int read_summary(gv_mdrun *r, const char *file, const char *bname, const 
         rc = GV_FAIL(GV_EINVAL, "%s: no \"runs\" count", path);
     if (!rc) rc = summary_ranges(r, path, where, tname);
     if (!rc) rc = same_scene(r, j, path);
+    if (!rc) rc = same_set(r, j, path, fname);
     if (!rc) {
         r->bottom_lo = lo->valuedouble;
         r->bottom_hi = hi->valuedouble;
@@ -355,7 +403,8 @@ int gv_mdrun_read_view(const char *dir, const char *frame, const char *temperatu
     int rc = read_fields(r, path, tname);
     if (!rc) {
         snprintf(path, sizeof path, "%s/summary.json", dir);
-        rc = read_summary(r, path, plate ? "bottom_plate" : "bottom", tname);
+        rc = read_summary(r, path, plate ? "bottom_plate" : "bottom", tname,
+                          plate ? "fields_plate.csv" : "fields.csv");
     }
     if (rc) gv_mdrun_free(r);
     return rc;

@@ -9,7 +9,11 @@
  * the JSON key), and so is a run a consumer cannot trust: an area fraction outside [0, 1.5]
  * (whole disks are counted in the cell of their centre), a temperature outside [0, 1e12], a
  * negative sem, a fields.csv without its '# param' lines or not of the frame asked for, a
- * summary.json whose provenance records a scene key otherwise than fields.csv.
+ * summary.json whose provenance records a scene key otherwise than fields.csv, and a set
+ * whose files do not belong together: both files record the run identity (a digest of md's
+ * parameters as run) and summary.json the digest of every other file of its set, so a fields
+ * file of another run, one changed afterwards or a set renamed only in part is refused, as is
+ * a run without these records (written before md kept them).
  */
 #ifndef GV_MDRUN_H
 #define GV_MDRUN_H
@@ -40,6 +44,8 @@ typedef struct {
     double cell_h;
     char frame[8];        /* the view read (gv_mdrun_read_view): "lab" or "plate" */
     char temperature[16]; /* "pooled", "snapshot" or "internal": what T and T0 hold */
+    char identity[32];      /* the run identity both files record ("fnv1a64:" 16 hex) */
+    char fields_digest[32]; /* the digest of the fields file read, as summary.json records it */
 } gv_mdrun;
 
 /* Read DIR/fields.csv and DIR/summary.json into *r (zeroed first; free with gv_mdrun_free).

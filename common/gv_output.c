@@ -448,6 +448,11 @@ static const char *now_utc(void)
 int gv_provenance_lists(const gv_provenance *pv, size_t i)
 {
     if (!gv_scene_value(pv->scene, i)) return 0;
+    /* with x = A f given, both programs run A = x / f: A's default value is not the one run */
+    int x = gv_scene_find(pv->scene, "x");
+    if (!strcmp(gv_scene_key(pv->scene, i)->name, "A") && !gv_scene_user_set_at(pv->scene, i) &&
+        x >= 0 && gv_scene_user_set_at(pv->scene, (size_t)x))
+        return 0;
     return !pv->use || (gv_scene_key(pv->scene, i)->use & pv->use) ||
            gv_scene_user_set_at(pv->scene, i);
 }

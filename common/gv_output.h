@@ -104,7 +104,8 @@ typedef struct {
                               user; 0: every key with a value */
 } gv_provenance;
 
-/* 1 if key i of the scene belongs in the provenance of pv (see gv_provenance.use). */
+/* 1 if key i of the scene belongs in the provenance of pv (see gv_provenance.use); never A's
+ * default when x is set (the run's A is then x / f, not that value). */
 int gv_provenance_lists(const gv_provenance *pv, size_t i);
 
 /* Write '#'-prefixed provenance lines to a CSV stream. */

@@ -97,11 +97,17 @@ static int in_choices(const char *choices, const char *v)
     return 0;
 }
 
+/* describe_range into buf, returned. */
+static const char *range_of(const gv_key *k, char *buf, size_t len)
+{
+    describe_range(k, buf, len);
+    return buf;
+}
+
 /* Parse and range-check `text` for key k; store the number in *out. */
 static int check_value(const gv_key *k, const char *text, const char *origin, double *out)
 {
-    char range[160];
-    describe_range(k, range, sizeof range);
+    char range[160]; /* described only for a message: formatting it costs more than the check */
     if (k->type == GV_KEY_STRING) {
         *out = 0;
         return GV_OK;
@@ -109,7 +115,7 @@ static int check_value(const gv_key *k, const char *text, const char *origin, do
     if (k->type == GV_KEY_CHOICE) {
         if (!in_choices(k->choices, text))
             return GV_FAIL(GV_EINVAL, "%s: %s = '%s' is not allowed: expected %s", origin, k->name,
-                           text, range);
+                           text, range_of(k, range, sizeof range));
         *out = 0;
         return GV_OK;
     }
@@ -118,27 +124,27 @@ static int check_value(const gv_key *k, const char *text, const char *origin, do
     double v = strtod(text, &end);
     if (end == text || *end != '\0')
         return GV_FAIL(GV_EINVAL, "%s: %s = '%s' is not a number: expected %s", origin, k->name,
-                       text, range);
+                       text, range_of(k, range, sizeof range));
     if (errno == ERANGE && fabs(v) < 1) /* underflow: 0 or a subnormal */
         return GV_FAIL(GV_EINVAL,
                        "%s: %s = '%s' is below the smallest normal number (%g): expected %s",
-                       origin, k->name, text, DBL_MIN, range);
+                       origin, k->name, text, DBL_MIN, range_of(k, range, sizeof range));
     if (errno == ERANGE || !isfinite(v))
         return GV_FAIL(GV_EINVAL, "%s: %s = '%s' is not a finite number: expected %s", origin,
-                       k->name, text, range);
+                       k->name, text, range_of(k, range, sizeof range));
     if (k->type == GV_KEY_INT && fabs(v) > 9007199254740992.0)
         return GV_FAIL(GV_EINVAL,
                        "%s: %s = '%s' is beyond 2^53, where doubles no longer hold every integer: "
                        "expected %s",
-                       origin, k->name, text, range);
+                       origin, k->name, text, range_of(k, range, sizeof range));
     if (k->type == GV_KEY_INT && v != floor(v))
         return GV_FAIL(GV_EINVAL, "%s: %s = '%s' is not an integer: expected %s", origin, k->name,
-                       text, range);
+                       text, range_of(k, range, sizeof range));
     int lo_bad = (k->flags & GV_LO_OPEN) ? !(v > k->lo) : !(v >= k->lo);
     int hi_bad = (k->flags & GV_HI_OPEN) ? !(v < k->hi) : !(v <= k->hi);
     if (lo_bad || hi_bad)
         return GV_FAIL(GV_EINVAL, "%s: %s = %s is out of range: expected %s", origin, k->name, text,
-                       range);
+                       range_of(k, range, sizeof range));
     *out = v;
     return GV_OK;
 }

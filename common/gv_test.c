@@ -4,6 +4,8 @@
 
 #include <cjson/cJSON.h>
 
+#include "gv_util.h"
+
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -150,4 +152,32 @@ double gv_test_num(const cJSON *j, const char *k)
 {
     const cJSON *v = cJSON_GetObjectItem(j, k);
     return cJSON_IsNumber(v) ? v->valuedouble : NAN;
+}
+
+int gv_test_md_reseal(const char *dir)
+{
+    static const char *const names[3] = {"fields.csv", "fields_plate.csv", "summary.csv"};
+    char path[4300];
+    snprintf(path, sizeof path, "%s/summary.json", dir);
+    cJSON *j = gv_test_json_file(path);
+    cJSON *files = j ? cJSON_GetObjectItem(cJSON_GetObjectItem(j, "identity"), "files") : NULL;
+    int bad = !files;
+    for (int k = 0; k < 3 && !bad; k++) {
+        snprintf(path, sizeof path, "%s/%s", dir, names[k]);
+        char *t = gv_test_slurp(path), d[32];
+        if (!t) continue;
+        snprintf(d, sizeof d, "fnv1a64:%016llx",
+                 (unsigned long long)gv_fnv1a64(t, strlen(t), GV_FNV1A64_INIT));
+        free(t);
+        cJSON_DeleteItemFromObject(files, names[k]);
+        bad = !cJSON_AddStringToObject(files, names[k], d);
+    }
+    char *text = bad ? NULL : cJSON_Print(j);
+    cJSON_Delete(j);
+    snprintf(path, sizeof path, "%s/summary.json", dir);
+    FILE *f = text ? fopen(path, "w") : NULL;
+    bad = !f || fprintf(f, "%s\n", text) < 0;
+    if (f) bad |= fclose(f) != 0;
+    free(text);
+    return bad ? -1 : 0;
 }

@@ -44,6 +44,12 @@ double gv_test_num(const struct cJSON *j, const char *k);
 /* 1 if the path exists. */
 int gv_test_exists(const char *path);
 
+/* Make a hand-edited md output set in `dir` consistent again, as a forger would: the digests
+ * of fields.csv, fields_plate.csv and summary.csv (those present) written into summary.json's
+ * identity.files. For tests of what only the run identity, not the file digests, can catch,
+ * and of consumers given a run changed on purpose. 0 on success. */
+int gv_test_md_reseal(const char *dir);
+
 /* 1 if the file at path contains needle; on a miss the file is printed to stderr. */
 int gv_test_file_has(const char *path, const char *needle);
 

@@ -72,6 +72,16 @@ void gv_mean_sem(const double *v, size_t n, double *mean, double *sem)
     *sem = n > 1 ? sqrt(ss / (double)(n - 1) / (double)n) : NAN;
 }
 
+uint64_t gv_fnv1a64(const void *p, size_t n, uint64_t h)
+{
+    const unsigned char *b = p;
+    for (size_t i = 0; i < n; i++) {
+        h ^= b[i];
+        h *= 0x100000001B3ull;
+    }
+    return h;
+}
+
 size_t gv_bracket(const double *x, size_t n, double v)
 {
     size_t lo = 0, hi = n - 1;

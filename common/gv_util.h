@@ -4,6 +4,7 @@
 #define GV_UTIL_H
 
 #include <stddef.h>
+#include <stdint.h>
 #include <stdio.h>
 
 /* Process-wide settings, called once at the start of main(): GSL's error handler off (the
@@ -36,6 +37,12 @@ void gv_mean_sem(const double *v, size_t n, double *mean, double *sem);
 /* The interval of a sorted grid x[0..n-1] (n >= 2) that holds v: the index lo in [0, n-2]
  * with x[lo] <= v < x[lo+1]; v below x[0] gives 0, v at or above x[n-1] gives n-2. */
 size_t gv_bracket(const double *x, size_t n, double v);
+
+/* 64-bit FNV-1a of n bytes, continuing from h (start with GV_FNV1A64_INIT): the digest md
+ * records of its parameters and output files, to tell one run's files from another's. It
+ * detects accidental mixing and change, not deliberate forgery (it is not cryptographic). */
+#define GV_FNV1A64_INIT 0xCBF29CE484222325ull
+uint64_t gv_fnv1a64(const void *p, size_t n, uint64_t h);
 
 /* Median of n values (the array is sorted in place). */
 double gv_median(double *v, size_t n);

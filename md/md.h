@@ -383,13 +383,16 @@ void md_mean_sem_finite(const double *v, size_t n, double *mean, double *sem);
  * The caller owns it (cJSON_Delete). */
 struct cJSON;
 struct cJSON *md_summary_json(const md_result *res, const gv_provenance *pv);
-/* Write the profile table with provenance header to `path` atomically. GV_OK or GV_EIO. */
-int md_write_fields(const md_result *res, const gv_provenance *pv, md_frame frame,
-                    const char *path);
-/* One-row CSV of the scalars (mean, sem) and the bottom cell, with provenance header, for
- * collecting scans; written atomically. The last column (timing) is not reproducible. */
-int md_write_summary_csv(const md_result *res, const gv_provenance *pv, const char *path);
-/* The same two tables printed to an open stream (an uncommitted gv_afile of an output set). */
+/* The output set of a point, in directory `dir` (which exists): fields.csv (the profile
+ * table, lab frame), fields_plate.csv (plate frame), summary.csv (one row of the scalars and
+ * the bottom cell, for collecting scans; its last column, timing, is not reproducible) and
+ * summary.json, committed as one set (gv_afile_commit_set: the previous set or the new one,
+ * never a mix). Every file carries the run identity (md_run_identity); summary.json, the
+ * manifest, also the FNV-1a digest of each of the other three files' bytes, which the
+ * readers check (gv_mdrun.h), so a file of another run or a set half renamed is refused.
+ * *json (may be NULL) receives summary.json's text (malloc'd). GV_OK, GV_ENOMEM or GV_EIO. */
+int md_write_outputs(const md_result *res, const gv_provenance *pv, const char *dir, char **json);
+/* The two tables printed to a stream, each with its provenance and identity line. */
 void md_print_fields(FILE *f, const md_result *res, const gv_provenance *pv, md_frame frame);
 void md_print_summary_csv(FILE *f, const md_result *res, const gv_provenance *pv);
 /* Human-readable summary. */
@@ -473,5 +476,9 @@ int md_run_result_load(const char *path, const md_params *p, uint64_t seed, md_r
                        size_t ncell);
 /* Hash of every parameter that changes a run's trajectory (not runs, checkpoint_seconds). */
 uint64_t md_params_hash(const md_params *p);
+/* The identity of an output set: md_params_hash and the number of runs, that is every
+ * parameter as run (after x -> A and every derivation) that changes the outputs' numbers.
+ * Written as "fnv1a64:" and 16 hex digits in every output file (md_output.c). */
+uint64_t md_run_identity(const md_params *p);
 
 #endif

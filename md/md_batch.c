@@ -4,6 +4,7 @@
 #include "md_batch.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -128,6 +129,26 @@ static int prepare_cb(void *arg)
     return rc;
 }
 
+/* See md_batch.h. */
+int md_lock_dir(const char *dir, int *fd)
+{
+    char path[4200];
+    if (strlen(dir) > 4000) return GV_FAIL(GV_EINVAL, "'%s': too long", gv_esc(dir));
+    snprintf(path, sizeof path, "%s/.lock", dir);
+    *fd = open(path, O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0666);
+    if (*fd < 0) return GV_FAIL(GV_EIO, "cannot create %s: %s", gv_esc(path), strerror(errno));
+    struct flock fl;
+    memset(&fl, 0, sizeof fl);
+    fl.l_type = F_WRLCK;
+    fl.l_whence = SEEK_SET;
+    if (fcntl(*fd, F_SETLK, &fl) == 0) return GV_OK;
+    close(*fd);
+    *fd = -1;
+    return GV_FAIL(GV_EINVAL, "%s: another md process is writing this directory (it holds "
+                              "%s): wait for it to finish, or use another -o DIR",
+                   gv_esc(dir), gv_esc(path));
+}
+
 /* Remove DIR/checkpoint and what is in it (only the files this program writes there). */
 static void remove_checkpoints(const md_point *pt)
 {
@@ -144,39 +165,15 @@ static void remove_checkpoints(const md_point *pt)
     rmdir(path);
 }
 
-/* Write fields.csv, fields_plate.csv, summary.csv and summary.json of a finished point (summary.json last: its
- * presence marks the point complete), then drop the checkpoints. */
+/* Write the point's output set (md_write_outputs), then drop its checkpoints. */
 static int write_point(md_batch *b, md_point *pt)
 {
     md_result_tally(&pt->res);
     gv_provenance pv = {b->program, b->argc, b->argv, pt->scene, GV_USE_MD};
-    cJSON *summary = md_summary_json(&pt->res, &pv);
-    if (!summary) return GV_ENOMEM;
-    char *text = gv_json_print(summary);
-    cJSON_Delete(summary);
-    if (!text) return GV_FAIL(GV_ENOMEM, "out of memory printing the summary");
-    /* the four files as one set: all complete on disk before any is renamed, summary.json
-     * (whose presence marks the point complete) last; a failure leaves the previous set */
-    static const char *const names[4] = {"fields.csv", "fields_plate.csv", "summary.csv",
-                                         "summary.json"};
-    gv_afile *af[4] = {NULL, NULL, NULL, NULL};
-    char path[4200];
+    char *text = NULL;
     int rc = gv_mkdir(pt->dir);
-    for (int k = 0; k < 4 && !rc; k++)
-        if (!(rc = join(path, sizeof path, pt->dir, names[k])) && !(af[k] = gv_afile_open(path)))
-            rc = GV_EIO;
-    if (!rc) {
-        md_print_fields(gv_afile_stream(af[0]), &pt->res, &pv, MD_FRAME_LAB);
-        md_print_fields(gv_afile_stream(af[1]), &pt->res, &pv, MD_FRAME_PLATE);
-        md_print_summary_csv(gv_afile_stream(af[2]), &pt->res, &pv);
-        fprintf(gv_afile_stream(af[3]), "%s\n", text);
-        rc = gv_afile_commit_set(af, 4);
-    }
-    for (int k = 0; k < 4; k++) gv_afile_abort(af[k]); /* those not committed (NULL: none) */
-    if (rc) {
-        free(text);
-        return rc;
-    }
+    if (!rc) rc = md_write_outputs(&pt->res, &pv, pt->dir, &text);
+    if (rc) return rc;
     pt->json_text = text;
     pt->written = 1;
     remove_checkpoints(pt);
@@ -357,7 +354,12 @@ int md_batch_run(md_batch *b)
              * to be written (a full disk, say), and md run --resume writes them from those */
             if (b->points[i].computed) continue;
             remove_checkpoints(&b->points[i]);
-            if (b->points[i].made_dir) rmdir(b->points[i].dir);
+            if (b->points[i].made_dir) { /* with the lock file of md run, if any */
+                char lock[4200];
+                snprintf(lock, sizeof lock, "%s/.lock", b->points[i].dir);
+                unlink(lock);
+                rmdir(b->points[i].dir);
+            }
         }
     /* the message of the first failure, for the caller's report */
     if (rc && rc != GV_ESTOPPED)

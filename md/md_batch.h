@@ -64,6 +64,11 @@ int md_batch_run(md_batch *b);
 /* Free what the batch allocated in the points (results, JSON text), and dir, name, scene. */
 void md_batch_free_points(md_point *pts, size_t n);
 
+/* Take the exclusive lock on DIR/.lock (an fcntl lock, created if need be, held until fd is
+ * closed or the process ends; the threads of one process share it), so that two md
+ * processes cannot both write one output directory: GV_EINVAL, naming DIR, when another
+ * process holds it; GV_EIO when the file cannot be created. DIR must exist. */
+int md_lock_dir(const char *dir, int *fd);
 /* The number of online processors (at least 1). */
 int md_ncpu(void);
 

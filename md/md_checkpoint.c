@@ -32,16 +32,6 @@
 #define CK_VERSION 2u
 #define CK_BOM 0x01020304u
 
-/* FNV-1a, 64 bit. */
-static uint64_t fnv1a(const unsigned char *p, size_t n, uint64_t h)
-{
-    for (size_t i = 0; i < n; i++) {
-        h ^= p[i];
-        h *= 0x100000001B3ull;
-    }
-    return h;
-}
-#define FNV_OFFSET 0xCBF29CE484222325ull
 
 /* ---- a growable byte buffer for writing ---- */
 typedef struct {
@@ -141,9 +131,21 @@ uint64_t md_params_hash(const md_params *p)
     put_i64(&b, p->phase_bins);
     put_u64(&b, p->seed);
     put(&b, p->integrator->name, strlen(p->integrator->name));
-    uint64_t h = b.oom ? 0 : fnv1a(b.p, b.len, FNV_OFFSET);
+    uint64_t h = b.oom ? 0 : gv_fnv1a64(b.p, b.len, GV_FNV1A64_INIT);
     free(b.p);
     return h;
+}
+
+/* See md.h. */
+uint64_t md_run_identity(const md_params *p)
+{
+    unsigned char b[16];
+    uint64_t h = md_params_hash(p), runs = (uint64_t)p->runs;
+    for (int k = 0; k < 8; k++) {
+        b[k] = (unsigned char)(h >> (8 * k));
+        b[8 + k] = (unsigned char)(runs >> (8 * k));
+    }
+    return gv_fnv1a64(b, sizeof b, GV_FNV1A64_INIT);
 }
 
 /* ---- header and trailer ---- */
@@ -165,7 +167,7 @@ static void put_header(wbuf *b, const char *magic, const md_params *p, uint64_t 
 /* Append the checksum and write the buffer atomically to path. */
 static int write_buf(wbuf *b, const char *path)
 {
-    if (!b->oom) put_u64(b, fnv1a(b->p, b->len, FNV_OFFSET));
+    if (!b->oom) put_u64(b, gv_fnv1a64(b->p, b->len, GV_FNV1A64_INIT));
     if (b->oom) {
         free(b->p);
         return GV_FAIL(GV_ENOMEM, "out of memory writing the checkpoint '%s'", gv_esc(path));
@@ -212,7 +214,7 @@ static int read_file_checked(const char *file, const char *magic, const md_param
     }
     uint64_t stored;
     memcpy(&stored, buf + len - 8, 8);
-    if (fnv1a(buf, len - 8, FNV_OFFSET) != stored) {
+    if (gv_fnv1a64(buf, len - 8, GV_FNV1A64_INIT) != stored) {
         free(buf);
         return GV_FAIL(GV_EINVAL, "'%s': checksum mismatch: the file is truncated or corrupted",
                        path);

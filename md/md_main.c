@@ -379,6 +379,7 @@ static int cmd_run(int argc, char **argv)
 {
     md_run_args a;
     md_point *pt = NULL;
+    int lock_fd = -1;
     int rc = md_run_parse(argc, argv, &a);
     if (rc || a.complete) return rc;
     if (a.help) {
@@ -405,6 +406,16 @@ static int cmd_run(int argc, char **argv)
     sc = NULL;
     if (!pt->dir || !pt->name) {
         rc = GV_FAIL(GV_ENOMEM, "out of memory");
+        goto done;
+    }
+    /* DIR locked for the whole run (md_lock_dir): a second md run or --resume into it is
+     * refused before it touches anything; a failed run removes a DIR it created */
+    struct stat dst;
+    pt->made_dir = stat(pt->dir, &dst) != 0;
+    rc = gv_mkdir(pt->dir);
+    if (!rc) rc = md_lock_dir(pt->dir, &lock_fd);
+    if (rc) {
+        if (pt->made_dir) rmdir(pt->dir);
         goto done;
     }
     md_batch b;
@@ -453,6 +464,7 @@ static int cmd_run(int argc, char **argv)
                od, od, od, od);
     }
 done:
+    if (lock_fd >= 0) close(lock_fd);
     md_batch_free_points(pt, pt ? 1 : 0);
     gv_scene_free(sc);
     return rc;
@@ -594,8 +606,8 @@ static int cmd_sweep(int argc, char **argv)
         if (reuse_only && !list) { /* the other points are left out, not run */
             size_t left = 0;
             for (size_t i = 0; i < sw.npoints; i++)
-                if (!sw.points[i].skip) {
-                    sw.points[i].skip = 2;
+                if (!sw.skip[i]) {
+                    sw.skip[i] = 2;
                     left++;
                 }
             if (left && rank == 0 && !quiet && !json)
@@ -617,11 +629,13 @@ static int cmd_sweep(int argc, char **argv)
         if (rank == 0) {
             printf("%-6s %-32s %-17s %8s %10s %10s %s\n", "index", "name", "seed", "N", "f",
                    "A", "state");
-            for (size_t i = 0; i < sw.npoints; i++) {
-                const md_params *q = &sw.points[i].p;
-                printf("%-6zu %-32s %-17llu %8ld %10g %10g %s\n", i, sw.points[i].name,
-                       (unsigned long long)sw.seeds[i], q->n, q->freq, q->amp,
-                       sw.points[i].skip ? "complete" : "to run");
+            for (size_t i = 0; !rc && i < sw.npoints; i++) { /* built one at a time */
+                md_point pt;
+                if ((rc = md_sweep_get(&sw, i, &pt, NULL)) != GV_OK) break;
+                printf("%-6zu %-32s %-17llu %8ld %10g %10g %s\n", i, pt.name,
+                       (unsigned long long)sw.seeds[i], pt.p.n, pt.p.freq, pt.p.amp,
+                       sw.skip[i] ? "complete" : "to run");
+                md_sweep_put(&pt, NULL);
             }
         }
         goto free_sweep;
@@ -630,14 +644,15 @@ static int cmd_sweep(int argc, char **argv)
      * barrier keeps any rank from finishing a point before all have looked) */
     size_t todo = 0;
     for (size_t i = 0; i < sw.npoints; i++)
-        if (!sw.points[i].skip) {
-            if ((long)(todo % (size_t)size) != rank) sw.points[i].skip = 2; /* another rank's */
+        if (!sw.skip[i]) {
+            if ((long)(todo % (size_t)size) != rank) sw.skip[i] = 2; /* another rank's */
             todo++;
         }
 #ifdef GV_HAVE_MPI
     if (mpi) MPI_Barrier(MPI_COMM_WORLD);
 #endif
-    rc = md_sweep_prepare(&sw);
+    rc = md_sweep_materialize(&sw);
+    if (!rc) rc = md_sweep_prepare(&sw);
     if (!rc && rank == 0) rc = md_sweep_write_table(&sw);
     if (rc) goto free_sweep;
     md_batch b;

@@ -1,12 +1,15 @@
 /* md_output.c: fields.csv, summary.json and the printed summary of `md run`. The provenance
  * headers come escaped from gv_provenance_write_csv (gv_escape); paths in messages too. */
+#define _POSIX_C_SOURCE 200809L
 #include "md.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "gv_error.h"
+#include "gv_output.h"
 #include "gv_util.h"
 
 #ifndef M_PI
@@ -135,6 +138,21 @@ static int add_num(cJSON *obj, const char *name, double v)
 }
 
 /* See md.h. */
+/* A digest as its text: "fnv1a64:" and 16 lower-case hex digits. */
+static void digest_text(uint64_t h, char out[32])
+{
+    snprintf(out, 32, "fnv1a64:%016llx", (unsigned long long)h);
+}
+
+/* The identity line of every CSV output, after its provenance. */
+static void identity_line(FILE *f, const md_params *p)
+{
+    char id[32];
+    digest_text(md_run_identity(p), id);
+    fprintf(f, "# run identity: %s (md's parameters as run and the number of runs; summary.json "
+               "records the digest of each file of the set)\n", id);
+}
+
 cJSON *md_summary_json(const md_result *res, const gv_provenance *pv)
 {
     const md_params *p = &res->p;
@@ -250,6 +268,10 @@ cJSON *md_summary_json(const md_result *res, const gv_provenance *pv)
         cJSON_AddStringToObject(prov, "seed", sbuf);
         cJSON_AddItemToObject(o, "provenance", prov);
     }
+    cJSON *ident = cJSON_AddObjectToObject(o, "identity");
+    char id[32];
+    digest_text(md_run_identity(p), id);
+    bad |= !ident || !cJSON_AddStringToObject(ident, "run", id);
 done:
     free(buf);
     if (bad) {
@@ -275,8 +297,8 @@ static void csv_num(FILE *f, double v, int prec)
 void md_print_fields(FILE *f, const md_result *res, const gv_provenance *pv, md_frame frame)
 {
     gv_provenance_write_csv(f, pv);
-    /* the drive as run: with x given, A = x / f (the param A line above is then the scene's
-     * unused value) */
+    identity_line(f, &res->p);
+    /* the drive as run: with x given, A = x / f (the provenance then lists no A) */
     fprintf(f, "# drive as run: A = %.10g cm, f = %.10g Hz, x = A f = %.10g cm/s\n", res->p.amp,
             res->p.freq, res->p.amp * res->p.freq);
     fprintf(f,
@@ -309,21 +331,13 @@ void md_print_fields(FILE *f, const md_result *res, const gv_provenance *pv, md_
     }
 }
 
-/* See md.h. */
-int md_write_fields(const md_result *res, const gv_provenance *pv, md_frame frame,
-                    const char *path)
-{
-    gv_afile *af = gv_afile_open(path);
-    if (!af) return GV_EIO;
-    md_print_fields(gv_afile_stream(af), res, pv, frame);
-    return gv_afile_commit(af);
-}
 
 /* See md.h. */
 void md_print_summary_csv(FILE *f, const md_result *res, const gv_provenance *pv)
 {
     const md_params *p = &res->p;
     gv_provenance_write_csv(f, pv);
+    identity_line(f, p);
     fprintf(f, "N,W,A,f,x,Gamma,integrator,mass,runs");
     for (int w = 0; w < S_COUNT; w++) fprintf(f, ",%s,%s_sem", scalar_name[w], scalar_name[w]);
     fprintf(f, ",rho0,rho0_sem,T0,T0_sem,T0_snapshot,T0_snapshot_sem,T0_internal,"
@@ -355,13 +369,60 @@ void md_print_summary_csv(FILE *f, const md_result *res, const gv_provenance *pv
     fputc('\n', f);
 }
 
-/* See md.h. */
-int md_write_summary_csv(const md_result *res, const gv_provenance *pv, const char *path)
+/* The three tables of the set rendered in memory (their digests go into summary.json before
+ * any file is written). GV_OK or GV_ENOMEM. */
+static int render_tables(const md_result *res, const gv_provenance *pv, char *text[3],
+                         size_t len[3])
 {
-    gv_afile *af = gv_afile_open(path);
-    if (!af) return GV_EIO;
-    md_print_summary_csv(gv_afile_stream(af), res, pv);
-    return gv_afile_commit(af);
+    for (int k = 0; k < 3; k++) {
+        FILE *f = open_memstream(&text[k], &len[k]);
+        if (!f) return GV_FAIL(GV_ENOMEM, "out of memory rendering the outputs");
+        if (k < 2)
+            md_print_fields(f, res, pv, k == 0 ? MD_FRAME_LAB : MD_FRAME_PLATE);
+        else
+            md_print_summary_csv(f, res, pv);
+        if (fclose(f) != 0) return GV_FAIL(GV_ENOMEM, "out of memory rendering the outputs");
+    }
+    return GV_OK;
+}
+
+/* See md.h. */
+int md_write_outputs(const md_result *res, const gv_provenance *pv, const char *dir, char **json)
+{
+    static const char *const names[4] = {"fields.csv", "fields_plate.csv", "summary.csv",
+                                         "summary.json"};
+    char *text[4] = {NULL, NULL, NULL, NULL}, path[4200];
+    size_t len[4] = {0, 0, 0, 0};
+    gv_afile *af[4] = {NULL, NULL, NULL, NULL};
+    cJSON *summary = NULL;
+    int rc = strlen(dir) > 4000 ? GV_FAIL(GV_EINVAL, "'%s': too long", gv_esc(dir)) : GV_OK;
+    if (!rc) rc = render_tables(res, pv, text, len);
+    if (!rc && !(summary = md_summary_json(res, pv))) rc = GV_ENOMEM;
+    cJSON *files = summary ? cJSON_AddObjectToObject(cJSON_GetObjectItem(summary, "identity"), "files") : NULL;
+    for (int k = 0; k < 3 && !rc; k++) {
+        char d[32];
+        digest_text(gv_fnv1a64(text[k], len[k], GV_FNV1A64_INIT), d);
+        if (!files || !cJSON_AddStringToObject(files, names[k], d)) rc = GV_FAIL(GV_ENOMEM, "out of memory");
+    }
+    if (!rc && !(text[3] = gv_json_print(summary))) rc = GV_FAIL(GV_ENOMEM, "out of memory printing the summary");
+    if (!rc) len[3] = strlen(text[3]);
+    /* the four files as one set: all complete on disk before any is renamed */
+    for (int k = 0; k < 4 && !rc; k++) {
+        snprintf(path, sizeof path, "%s/%s", dir, names[k]);
+        if (!(af[k] = gv_afile_open(path))) rc = GV_EIO;
+        else if (fwrite(text[k], 1, len[k], gv_afile_stream(af[k])) != len[k] ||
+                 (k == 3 && fputc('\n', gv_afile_stream(af[k])) == EOF))
+            rc = GV_FAIL(GV_EIO, "%s: write failed", gv_esc(path));
+    }
+    if (!rc) rc = gv_afile_commit_set(af, 4);
+    for (int k = 0; k < 4; k++) gv_afile_abort(af[k]); /* those not committed (NULL: none) */
+    cJSON_Delete(summary);
+    for (int k = 0; k < 3; k++) free(text[k]);
+    if (!rc && json)
+        *json = text[3];
+    else
+        free(text[3]);
+    return rc;
 }
 
 /* See md.h. */

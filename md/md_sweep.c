@@ -228,13 +228,17 @@ static int parse(char *text, const char *path, const gv_scene *schema, entries *
     return GV_OK;
 }
 
-/* A name made of characters that are safe in a path. */
+/* A name made of characters that are safe in a path, and not one of the sweep's own files in
+ * DIR (sweep.csv and its temporary files sweep.csv.tmp.XXXXXX; .sweep.lock starts with '.'). */
 static int check_name(const char *name, const char *where)
 {
     size_t n = strlen(name);
     if (n == 0 || n > MAX_NAME || name[0] == '.' || name[0] == '-')
         return GV_FAIL(GV_EINVAL, "%s: point name '%s': 1 to %d characters, not starting with "
                                   "'.' or '-'", where, name, MAX_NAME);
+    if (!strncmp(name, "sweep.csv", 9) && (name[9] == '\0' || name[9] == '.'))
+        return GV_FAIL(GV_EINVAL, "%s: point name '%s' is the sweep's own file DIR/sweep.csv "
+                                  "(or its temporary file): choose another name", where, name);
     for (size_t i = 0; i < n; i++)
         if (!isalnum((unsigned char)name[i]) && !strchr("._+-", name[i]))
             return GV_FAIL(GV_EINVAL, "%s: point name '%s': only letters, digits and ._+- "
@@ -339,21 +343,21 @@ static int read_summary_row(const char *path, char **header, char **row)
     return GV_OK;
 }
 
-/* Note the sweep.csv row of point i from its summary.csv. */
-static int load_row(md_sweep *sw, size_t i)
+/* Note the sweep.csv row of point i (built in pt) from its summary.csv. */
+static int load_row(md_sweep *sw, size_t i, const md_point *pt)
 {
     char path[4200], *header, *row;
-    snprintf(path, sizeof path, "%s/summary.csv", sw->points[i].dir);
+    snprintf(path, sizeof path, "%s/summary.csv", pt->dir);
     int rc = read_summary_row(path, &header, &row);
     if (rc) return rc;
-    size_t need = strlen(sw->points[i].name) + strlen(row) + 32;
+    size_t need = strlen(pt->name) + strlen(row) + 32;
     char *full = malloc(need);
     if (!full) {
         free(header);
         free(row);
         return GV_FAIL(GV_ENOMEM, "out of memory");
     }
-    snprintf(full, need, "%s,%llu,%s", sw->points[i].name, (unsigned long long)sw->seeds[i], row);
+    snprintf(full, need, "%s,%llu,%s", pt->name, (unsigned long long)sw->seeds[i], row);
     free(row);
     free(sw->rows[i]);
     sw->rows[i] = full;
@@ -364,11 +368,6 @@ static int load_row(md_sweep *sw, size_t i)
     }
     free(header);
     return sw->header ? GV_OK : GV_FAIL(GV_ENOMEM, "out of memory");
-}
-
-static int cmp_str(const void *a, const void *b)
-{
-    return strcmp(*(char *const *)a, *(char *const *)b);
 }
 
 /* Two recorded values of a scene key: equal as numbers (to 1e-12: cJSON and %g round) or as
@@ -382,7 +381,8 @@ static int same_value(const char *a, const char *b)
 }
 
 /* The outputs in `dir` are a run of point pt: they read as one run (gv_mdrun_read: its files
- * agree with each other, values in range) and record the scene pt has, key by key (every key
+ * agree with each other, values in range), are of its run identity (md_run_identity: the
+ * parameters as run) and record the scene pt has, key by key (every key
  * the run set, and every key the point sets, with the same value). A point rerun by hand with
  * another setting, a summary.json of another point or a missing fields.csv is refused,
  * naming the directory and the key. */
@@ -408,16 +408,23 @@ static int outputs_of_point(const md_point *pt, const char *dir)
             rc = GV_FAIL(GV_EINVAL, "%s: point %s sets %s = %s, its outputs do not record it",
                          gv_esc(dir), pt->name, name, gv_esc(gv_scene_value(pt->scene, k)));
     }
+    /* last: what the keys do not show (a default of another md version, say) */
+    char id[32];
+    snprintf(id, sizeof id, "fnv1a64:%016llx", (unsigned long long)md_run_identity(&pt->p));
+    if (!rc && strcmp(id, r.identity))
+        rc = GV_FAIL(GV_EINVAL, "%s: its outputs are of run %s, point %s is run %s (other "
+                                "parameters as run)", gv_esc(dir), r.identity, pt->name, id);
     gv_mdrun_free(&r);
     return rc;
 }
 
-/* What DIR/NAME of point i already holds (`path`: the sweep file, escaped, for messages):
- * nothing; or its scene, which must be this point's, its checkpoints (files that can be
- * read: gv_check_input_dir), and when complete its summary row (the point is skipped). */
-static int existing_point(md_sweep *sw, size_t i, const char *path, const char *dir)
+/* What DIR/NAME of point i (built in pt, its scene file's text in `text`) already holds
+ * (`path`: the sweep file, escaped, for messages): nothing; or its scene, which must be this
+ * point's, its checkpoints (files that can be read: gv_check_input_dir), and when complete
+ * its summary row (the point is skipped: sw->skip[i] = 1). */
+static int existing_point(md_sweep *sw, size_t i, const md_point *pt, const char *text,
+                          const char *path)
 {
-    md_point *pt = &sw->points[i];
     char path2[4200];
     struct stat st;
     if (stat(pt->dir, &st) != 0) return GV_OK;
@@ -434,199 +441,310 @@ static int existing_point(md_sweep *sw, size_t i, const char *path, const char *
     }
     int rc = read_text(path2, "scene file ", &old);
     if (rc) return rc;
-    int same = !strcmp(body(old), body(sw->scene_text[i]));
+    int same = !strcmp(body(old), body(text));
     free(old);
     if (!same)
         return GV_FAIL(GV_EINVAL,
                        "%s/scene differs from point %s of %s (the sweep file changed since %s "
                        "was written?): use another -o DIR, or remove %s",
-                       gv_esc(pt->dir), pt->name, path, gv_esc(dir), gv_esc(pt->dir));
+                       gv_esc(pt->dir), pt->name, path, gv_esc(sw->dir), gv_esc(pt->dir));
     snprintf(path2, sizeof path2, "%s/checkpoint", pt->dir);
     rc = gv_check_input_dir(path2, "checkpoint file ");
     if (rc) return rc;
     snprintf(path2, sizeof path2, "%s/summary.json", pt->dir);
     if (stat(path2, &st) != 0) return GV_OK;
     rc = outputs_of_point(pt, pt->dir);
-    if (!rc) rc = load_row(sw, i);
+    if (!rc) rc = load_row(sw, i, pt);
     if (rc) {
         char msg[1024];
         snprintf(msg, sizeof msg, "%s", gv_errmsg());
         return GV_FAIL(GV_EINVAL, "%s: complete but unreadable: %s (remove it to redo the point)",
                        gv_esc(pt->dir), msg);
     }
-    pt->skip = 1;
+    sw->skip[i] = 1;
     sw->nskipped++;
     return GV_OK;
+}
+
+/* The parsed sweep file: what every point is built from (build_point), so that a grid of a
+ * million points is validated and listed one point at a time, never held whole. */
+struct md_sweep_spec {
+    entries keys, cols; /* single values and axes; the [points] columns */
+    size_t nrows;       /* rows of [points] (0: none) */
+    char *tmpl;         /* the name template, or NULL */
+    int name_col;       /* the column `name`, or -1 */
+    char path[4000];    /* the sweep file, escaped, for messages and origins */
+    const gv_key *schema_keys;
+    size_t nkeys;
+};
+
+static void spec_free(struct md_sweep_spec *sp)
+{
+    if (!sp) return;
+    entries_free(&sp->keys);
+    entries_free(&sp->cols);
+    free(sp->tmpl);
+    free(sp);
+}
+
+/* The scene keys of point i: the axis values (mixed radix, the last axis fastest) and the
+ * row's columns, with the automatic name (KEYVALUE_...) in name[MAX_NAME + 8]. */
+static int point_keys(const struct md_sweep_spec *sp, size_t i, gv_scene *sc, char *name,
+                      size_t *row)
+{
+    char where[4200];
+    size_t rest = i / (sp->nrows ? sp->nrows : 1);
+    *row = sp->nrows ? i % sp->nrows : 0;
+    int rc = GV_OK;
+    name[0] = '\0';
+    size_t pick[64], nk = sp->keys.n;
+    size_t *pk = nk <= 64 ? pick : malloc(nk * sizeof *pk);
+    if (!pk) return GV_FAIL(GV_ENOMEM, "out of memory");
+    for (size_t k = nk; k-- > 0;) {
+        pk[k] = rest % sp->keys.e[k].nval;
+        rest /= sp->keys.e[k].nval;
+    }
+    for (size_t k = 0; !rc && k < nk; k++) {
+        const entry *e = &sp->keys.e[k];
+        snprintf(where, sizeof where, "%s:%d", sp->path, e->line);
+        rc = gv_scene_set(sc, e->key, e->val[pk[k]], where);
+        if (e->nval > 1) name_append(name, MAX_NAME + 8, e->key, e->val[pk[k]]);
+    }
+    if (pk != pick) free(pk);
+    for (size_t c = 0; !rc && c < sp->cols.n; c++) {
+        if ((int)c == sp->name_col) continue;
+        snprintf(where, sizeof where, "%s [points] row %zu", sp->path, *row + 1);
+        rc = gv_scene_set(sc, sp->cols.e[c].key, sp->cols.e[c].val[*row], where);
+        if (sp->name_col < 0) name_append(name, MAX_NAME + 8, sp->cols.e[c].key, sp->cols.e[c].val[*row]);
+    }
+    return rc;
+}
+
+/* The name of point i (name[MAX_NAME + 8]: the automatic name on entry): the template, or the
+ * name column (with the axis part), or the automatic name, or "point"; checked. */
+static int point_name(const struct md_sweep_spec *sp, size_t i, size_t row, const gv_scene *sc,
+                      char *name)
+{
+    char where[4200];
+    if (sp->tmpl) {
+        if (sp->name_col >= 0)
+            return GV_FAIL(GV_EINVAL, "%s: a name template and a name column: give one", sp->path);
+        int rc = expand_name(sp->tmpl, sc, sp->path, name, MAX_NAME + 8);
+        if (rc) return rc;
+    } else if (sp->name_col >= 0) {
+        char both[2 * MAX_NAME + 16] = "";
+        /* with axes as well, the axis part keeps the names of a row's points apart */
+        snprintf(both, sizeof both, "%s%s%s", sp->cols.e[sp->name_col].val[row],
+                 sp->keys.n && name[0] ? "_" : "", name);
+        size_t bl = strlen(both);
+        if (bl > MAX_NAME)
+            return GV_FAIL(GV_EINVAL, "%s [points] row %zu: name '%s' too long", sp->path,
+                           row + 1, both);
+        memcpy(name, both, bl + 1); /* bl <= MAX_NAME < MAX_NAME + 8 */
+    } else if (!name[0]) {
+        snprintf(name, MAX_NAME + 8, "point");
+    }
+    snprintf(where, sizeof where, "%s (point %zu)", sp->path, i);
+    return check_name(name, where);
+}
+
+/* Free what build_point put into pt (its scene, name and dir) and zero it. */
+static void point_clear(md_point *pt)
+{
+    gv_scene_free(pt->scene);
+    free(pt->name);
+    free(pt->dir);
+    memset(pt, 0, sizeof *pt);
+}
+
+/* Build point i of the sweep into pt (zeroed first): its scene with the per-point seed
+ * (md_point_seed), validated parameters, name and directory; with `text`, also the text of
+ * its DIR/NAME/scene file (malloc'd). On failure pt holds nothing. */
+static int build_point(const md_sweep *sw, size_t i, md_point *pt, char **text)
+{
+    const struct md_sweep_spec *sp = sw->spec;
+    memset(pt, 0, sizeof *pt);
+    if (text) *text = NULL;
+    char name[MAX_NAME + 8];
+    size_t row;
+    gv_scene *sc = gv_scene_alloc(sp->schema_keys, sp->nkeys);
+    if (!sc) return GV_FAIL(GV_ENOMEM, "out of memory");
+    pt->scene = sc;
+    int rc = point_keys(sp, i, sc, name, &row);
+    if (!rc) rc = point_name(sp, i, row, sc, name);
+    uint64_t seed = rc ? 0 : md_point_seed((uint64_t)gv_scene_int(sc, "seed"), (long)i);
+    char seedtxt[32];
+    snprintf(seedtxt, sizeof seedtxt, "%llu", (unsigned long long)seed);
+    if (!rc) rc = gv_scene_set(sc, "seed", seedtxt, "md sweep: md_point_seed(seed, index)");
+    if (!rc && (rc = md_params_from_scene(sc, &pt->p)) != GV_OK) {
+        char msg[1024];
+        snprintf(msg, sizeof msg, "%s", gv_errmsg());
+        rc = GV_FAIL(rc, "%s, point %s: %s", sp->path, name, msg);
+    }
+    size_t dn = strlen(sw->dir) + strlen(name) + 2;
+    if (!rc && (!(pt->name = strdup(name)) || !(pt->dir = malloc(dn))))
+        rc = GV_FAIL(GV_ENOMEM, "out of memory");
+    if (!rc) snprintf(pt->dir, dn, "%s/%s", sw->dir, name);
+    if (!rc && text) {
+        char comment[600];
+        snprintf(comment, sizeof comment,
+                 "point %s (index %zu) of an md sweep; md run SCENE reruns it", name, i);
+        if (!(*text = md_scene_text(sc, comment))) rc = GV_FAIL(GV_ENOMEM, "out of memory");
+    }
+    if (rc) point_clear(pt);
+    return rc;
+}
+
+/* A point's name hashed, with its index: the names are checked unique by sorting these. */
+typedef struct {
+    uint64_t h;
+    size_t i;
+} name_hash;
+
+static int cmp_name_hash(const void *a, const void *b)
+{
+    const name_hash *x = a, *y = b;
+    return x->h < y->h ? -1 : x->h > y->h ? 1 : x->i < y->i ? -1 : x->i > y->i;
+}
+
+/* The names of the points are unique (a [points] table may repeat one): equal hashes are
+ * told apart by building both points again. */
+static int unique_names(md_sweep *sw, name_hash *nh)
+{
+    qsort(nh, sw->npoints, sizeof *nh, cmp_name_hash);
+    int rc = GV_OK;
+    for (size_t k = 1; !rc && k < sw->npoints; k++) {
+        if (nh[k].h != nh[k - 1].h) continue;
+        md_point a, b;
+        rc = build_point(sw, nh[k - 1].i, &a, NULL);
+        if (rc) return rc;
+        rc = build_point(sw, nh[k].i, &b, NULL);
+        if (!rc && !strcmp(a.name, b.name))
+            rc = GV_FAIL(GV_EINVAL, "%s: two points are named '%s' (give each row its own name)",
+                         sw->spec->path, a.name);
+        point_clear(&a);
+        point_clear(&b);
+    }
+    return rc;
+}
+
+/* The number of points: the product of the axes, times the rows (at most MAX_POINTS). */
+static int count_points(const struct md_sweep_spec *sp, size_t *total)
+{
+    *total = sp->nrows ? sp->nrows : 1;
+    for (size_t k = 0; k < sp->keys.n; k++) {
+        if (sp->keys.e[k].nval > 1 && *total > MAX_POINTS / sp->keys.e[k].nval)
+            return GV_FAIL(GV_EINVAL, "%s: more than %d points", sp->path, MAX_POINTS);
+        *total *= sp->keys.e[k].nval;
+    }
+    return GV_OK;
+}
+
+/* -o DIR: a directory (or nothing yet) that can be written. */
+static int check_outdir(const char *dir)
+{
+    if (!*dir || strlen(dir) > 3000)
+        return GV_FAIL(GV_EINVAL, "-o '%s': empty or too long", gv_esc(dir));
+    char probe[4200];
+    snprintf(probe, sizeof probe, "%s/sweep.csv", dir);
+    struct stat st;
+    if (stat(dir, &st) == 0 && !S_ISDIR(st.st_mode))
+        return GV_FAIL(GV_EINVAL, "-o %s: exists and is not a directory", gv_esc(dir));
+    return stat(dir, &st) == 0 ? gv_check_output_path(probe, "-o") : gv_check_output_path(dir, "-o");
+}
+
+/* Every point built once, validated, its name hashed, and what DIR already holds of it
+ * looked at (existing_point), one point at a time. */
+static int check_points(md_sweep *sw)
+{
+    name_hash *nh = malloc((sw->npoints ? sw->npoints : 1) * sizeof *nh);
+    if (!nh) return GV_FAIL(GV_ENOMEM, "out of memory for %zu points", sw->npoints);
+    int rc = GV_OK;
+    for (size_t i = 0; !rc && i < sw->npoints; i++) {
+        md_point pt;
+        char *text = NULL;
+        struct stat st;
+        rc = build_point(sw, i, &pt, NULL);
+        if (rc) break;
+        nh[i].h = gv_fnv1a64(pt.name, strlen(pt.name), GV_FNV1A64_INIT);
+        nh[i].i = i;
+        sw->seeds[i] = pt.p.seed;
+        if (stat(pt.dir, &st) == 0) { /* only then is the scene text needed */
+            point_clear(&pt);
+            rc = build_point(sw, i, &pt, &text);
+            if (!rc) rc = existing_point(sw, i, &pt, text, sw->spec->path);
+            free(text);
+        }
+        point_clear(&pt);
+    }
+    if (!rc) rc = unique_names(sw, nh);
+    free(nh);
+    return rc;
 }
 
 /* See md_sweep.h. The sweep file is read from `file`; messages and the origins of the values
  * name it escaped (gv_escape). */
 int md_sweep_load(md_sweep *sw, const char *file, const char *dir)
 {
-    char path[4000]; /* room for ":LINE" and more in the 4200 bytes of `where` */
-    gv_escape(file, path, sizeof path);
     memset(sw, 0, sizeof *sw);
-    size_t nkeys;
-    const gv_key *schema_keys = md_scene_keys(&nkeys);
-    gv_scene *schema = gv_scene_alloc(schema_keys, nkeys);
-    entries keys = {0}, cols = {0};
-    char *text = NULL, *tmpl = NULL;
-    size_t nrows = 0;
-    int rc = schema ? GV_OK : GV_ENOMEM;
+    struct md_sweep_spec *sp = calloc(1, sizeof *sp);
+    if (!sp) return GV_FAIL(GV_ENOMEM, "out of memory");
+    sw->spec = sp;
+    gv_escape(file, sp->path, sizeof sp->path);
+    sp->name_col = -1;
+    sp->schema_keys = md_scene_keys(&sp->nkeys);
+    gv_scene *schema = gv_scene_alloc(sp->schema_keys, sp->nkeys);
+    char *text = NULL;
+    int rc = schema ? GV_OK : GV_FAIL(GV_ENOMEM, "out of memory");
     if (!rc) rc = read_text(file, "sweep file ", &text);
-    if (!rc) rc = parse(text, path, schema, &keys, &cols, &nrows, &tmpl);
-    if (rc) goto done;
-    /* the number of points: the product of the axes, times the rows */
-    size_t total = nrows ? nrows : 1;
-    for (size_t k = 0; k < keys.n; k++) {
-        if (keys.e[k].nval > 1 && total > MAX_POINTS / keys.e[k].nval) {
-            rc = GV_FAIL(GV_EINVAL, "%s: more than %d points", path, MAX_POINTS);
-            goto done;
-        }
-        total *= keys.e[k].nval;
-    }
-    if (!*dir || strlen(dir) > 3000) {
-        rc = GV_FAIL(GV_EINVAL, "-o '%s': empty or too long", gv_esc(dir));
-        goto done;
-    }
-    sw->dir = strdup(dir);
-    sw->points = calloc(total, sizeof *sw->points);
-    sw->seeds = calloc(total, sizeof *sw->seeds);
-    sw->scene_text = calloc(total, sizeof *sw->scene_text);
-    sw->rows = calloc(total, sizeof *sw->rows);
-    if (!sw->dir || !sw->points || !sw->seeds || !sw->scene_text || !sw->rows) {
-        rc = GV_FAIL(GV_ENOMEM, "out of memory for %zu points", total);
-        goto done;
-    }
-    sw->npoints = total;
-    int name_col = -1;
-    for (size_t c = 0; c < cols.n; c++)
-        if (!strcmp(cols.e[c].key, "name")) name_col = (int)c;
-    for (size_t i = 0; i < total; i++) {
-        md_point *pt = &sw->points[i];
-        gv_scene *sc = gv_scene_alloc(schema_keys, nkeys);
-        if (!sc) {
-            rc = GV_ENOMEM;
-            goto done;
-        }
-        pt->scene = sc;
-        char name[MAX_NAME + 8] = "", where[4200];
-        size_t rest = i / (nrows ? nrows : 1), row = nrows ? i % nrows : 0;
-        /* mixed radix over the axes, the last axis fastest */
-        size_t *pick = calloc(keys.n ? keys.n : 1, sizeof *pick);
-        if (!pick) {
-            rc = GV_FAIL(GV_ENOMEM, "out of memory");
-            goto done;
-        }
-        for (size_t k = keys.n; k-- > 0;) {
-            pick[k] = rest % keys.e[k].nval;
-            rest /= keys.e[k].nval;
-        }
-        for (size_t k = 0; !rc && k < keys.n; k++) {
-            snprintf(where, sizeof where, "%s:%d", path, keys.e[k].line);
-            rc = gv_scene_set(sc, keys.e[k].key, keys.e[k].val[pick[k]], where);
-            if (keys.e[k].nval > 1) name_append(name, sizeof name, keys.e[k].key, keys.e[k].val[pick[k]]);
-        }
-        free(pick);
-        for (size_t c = 0; !rc && c < cols.n; c++) {
-            if ((int)c == name_col) continue;
-            snprintf(where, sizeof where, "%s [points] row %zu", path, row + 1);
-            rc = gv_scene_set(sc, cols.e[c].key, cols.e[c].val[row], where);
-            if (name_col < 0) name_append(name, sizeof name, cols.e[c].key, cols.e[c].val[row]);
-        }
-        if (rc) goto done;
-        if (tmpl) {
-            if (name_col >= 0) {
-                rc = GV_FAIL(GV_EINVAL, "%s: a name template and a name column: give one", path);
-                goto done;
-            }
-            rc = expand_name(tmpl, sc, path, name, sizeof name);
-            if (rc) goto done;
-        } else if (name_col >= 0) {
-            char both[2 * MAX_NAME + 16] = "";
-            /* with axes as well, the axis part keeps the names of a row's points apart */
-            snprintf(both, sizeof both, "%s%s%s", cols.e[name_col].val[row],
-                     keys.n && name[0] ? "_" : "", name);
-            size_t bl = strlen(both);
-            if (bl > MAX_NAME) {
-                rc = GV_FAIL(GV_EINVAL, "%s [points] row %zu: name '%s' too long", path,
-                             row + 1, both);
-                goto done;
-            }
-            memcpy(name, both, bl + 1); /* bl <= MAX_NAME < sizeof name */
-        } else if (!name[0]) {
-            snprintf(name, sizeof name, "point");
-        }
-        snprintf(where, sizeof where, "%s (point %zu)", path, i);
-        rc = check_name(name, where);
-        if (rc) goto done;
-        uint64_t seed = md_point_seed((uint64_t)gv_scene_int(sc, "seed"), (long)i);
-        char seedtxt[32];
-        snprintf(seedtxt, sizeof seedtxt, "%llu", (unsigned long long)seed);
-        rc = gv_scene_set(sc, "seed", seedtxt, "md sweep: md_point_seed(seed, index)");
-        if (rc) goto done;
-        sw->seeds[i] = seed;
-        rc = md_params_from_scene(sc, &pt->p);
-        if (rc) {
-            char msg[1024];
-            snprintf(msg, sizeof msg, "%s", gv_errmsg());
-            rc = GV_FAIL(rc, "%s, point %s: %s", path, name, msg);
-            goto done;
-        }
-        pt->name = strdup(name);
-        size_t dn = strlen(dir) + strlen(name) + 2;
-        pt->dir = malloc(dn);
-        if (!pt->name || !pt->dir) {
-            rc = GV_FAIL(GV_ENOMEM, "out of memory");
-            goto done;
-        }
-        snprintf(pt->dir, dn, "%s/%s", dir, name);
-        char comment[600];
-        snprintf(comment, sizeof comment, "point %s (index %zu) of an md sweep; md run SCENE reruns it",
-                 name, i);
-        sw->scene_text[i] = md_scene_text(sc, comment);
-        if (!sw->scene_text[i]) {
-            rc = GV_FAIL(GV_ENOMEM, "out of memory");
-            goto done;
-        }
-    }
-    /* names are unique (a [points] table may repeat one) */
-    {
-        char **sorted = malloc(total * sizeof *sorted);
-        if (!sorted) {
-            rc = GV_FAIL(GV_ENOMEM, "out of memory");
-            goto done;
-        }
-        for (size_t i = 0; i < total; i++) sorted[i] = sw->points[i].name;
-        qsort(sorted, total, sizeof *sorted, cmp_str);
-        for (size_t i = 1; !rc && i < total; i++)
-            if (!strcmp(sorted[i - 1], sorted[i]))
-                rc = GV_FAIL(GV_EINVAL, "%s: two points are named '%s' (give each row its own "
-                                        "name)", path, sorted[i]);
-        free(sorted);
-        if (rc) goto done;
-    }
-    /* the output directory and what is already in it */
-    {
-        char probe[4200];
-        snprintf(probe, sizeof probe, "%s/sweep.csv", dir);
-        struct stat st;
-        if (stat(dir, &st) == 0 && !S_ISDIR(st.st_mode)) {
-            rc = GV_FAIL(GV_EINVAL, "-o %s: exists and is not a directory", gv_esc(dir));
-            goto done;
-        }
-        rc = stat(dir, &st) == 0 ? gv_check_output_path(probe, "-o") : gv_check_output_path(dir, "-o");
-        if (rc) goto done;
-    }
-    for (size_t i = 0; !rc && i < total; i++) rc = existing_point(sw, i, path, dir);
-done:
-    entries_free(&keys);
-    entries_free(&cols);
+    if (!rc) rc = parse(text, sp->path, schema, &sp->keys, &sp->cols, &sp->nrows, &sp->tmpl);
     free(text);
-    free(tmpl);
     gv_scene_free(schema);
+    for (size_t c = 0; c < sp->cols.n; c++)
+        if (!strcmp(sp->cols.e[c].key, "name")) sp->name_col = (int)c;
+    if (!rc) rc = count_points(sp, &sw->npoints);
+    if (!rc) rc = check_outdir(dir);
+    if (!rc) {
+        size_t n = sw->npoints;
+        sw->dir = strdup(dir);
+        sw->seeds = calloc(n, sizeof *sw->seeds);
+        sw->rows = calloc(n, sizeof *sw->rows);
+        sw->skip = calloc(n, 1);
+        if (!sw->dir || !sw->seeds || !sw->rows || !sw->skip)
+            rc = GV_FAIL(GV_ENOMEM, "out of memory for %zu points", n);
+    }
+    if (!rc) rc = check_points(sw);
     if (rc) md_sweep_free(sw);
     return rc;
+}
+
+/* See md_sweep.h. */
+int md_sweep_get(const md_sweep *sw, size_t i, md_point *pt, char **text)
+{
+    return build_point(sw, i, pt, text);
+}
+
+/* See md_sweep.h. */
+void md_sweep_put(md_point *pt, char *text)
+{
+    point_clear(pt);
+    free(text);
+}
+
+/* See md_sweep.h. */
+int md_sweep_materialize(md_sweep *sw)
+{
+    if (sw->points) return GV_OK;
+    sw->points = calloc(sw->npoints ? sw->npoints : 1, sizeof *sw->points);
+    sw->scene_text = calloc(sw->npoints ? sw->npoints : 1, sizeof *sw->scene_text);
+    if (!sw->points || !sw->scene_text)
+        return GV_FAIL(GV_ENOMEM, "out of memory for %zu points", sw->npoints);
+    for (size_t i = 0; i < sw->npoints; i++) {
+        int rc = build_point(sw, i, &sw->points[i], &sw->scene_text[i]);
+        if (rc) return rc;
+        sw->points[i].skip = sw->skip[i];
+    }
+    return GV_OK;
 }
 
 /* See md_sweep.h. */
@@ -643,8 +761,10 @@ void md_sweep_free(md_sweep *sw)
     free(sw->lock_fd);
     free(sw->rows);
     free(sw->seeds);
+    free(sw->skip);
     free(sw->header);
     free(sw->dir);
+    spec_free(sw->spec);
     /* the points array may hold fewer initialised entries than npoints after a failure:
      * calloc made the rest zero, which md_batch_free_points accepts */
     md_batch_free_points(sw->points, sw->points ? sw->npoints : 0);
@@ -670,76 +790,85 @@ static int check_reusable(const char *from, const char *name)
     return GV_OK;
 }
 
-/* See md_sweep.h. A scene or output of `from` that is not a regular file is an error. */
+/* Copy the complete point pt (its scene file's text `text`) from FROM/NAME into DIR/NAME. */
+static int copy_point(md_sweep *sw, const md_point *pt, const char *text, const char *from)
+{
+    char src[4200], dst[4200];
+    struct stat st;
+    int rc = gv_mkdir(sw->dir);
+    if (!rc) rc = gv_mkdir(pt->dir);
+    snprintf(dst, sizeof dst, "%s/scene", pt->dir);
+    if (!rc) rc = gv_write_text_atomic(dst, text);
+    for (size_t k = 0; !rc && k < sizeof point_files / sizeof point_files[0]; k++) {
+        char *t = NULL;
+        snprintf(src, sizeof src, "%s/%s/%s", from, pt->name, point_files[k]);
+        if (k == 1 && stat(src, &st) != 0) continue;
+        snprintf(dst, sizeof dst, "%s/%s", pt->dir, point_files[k]);
+        rc = gv_read_file(src, "reused md output ", (size_t)1 << 30, 1, &t, NULL);
+        if (!rc) rc = gv_write_text_atomic(dst, t);
+        free(t);
+    }
+    return rc;
+}
+
+/* Point i (built in pt, scene text `text`) is complete in FROM with the same scene: 1; not
+ * there or of another scene: 0; a file there that cannot be trusted: the error (< 0 never:
+ * GV_* codes are positive). */
+static int reusable(const md_point *pt, const char *text, const char *from, int *yes)
+{
+    char src[4200];
+    struct stat st;
+    *yes = 0;
+    snprintf(src, sizeof src, "%s/%s/summary.json", from, pt->name);
+    if (stat(src, &st) != 0) return GV_OK;
+    snprintf(src, sizeof src, "%s/%s/scene", from, pt->name);
+    if (lstat(src, &st) != 0) return GV_OK;
+    int rc = gv_check_input_file(src, "reused scene file ");
+    if (rc) return rc;
+    char *old = NULL;
+    if (read_text(src, "reused scene file ", &old) != GV_OK) return GV_OK;
+    int same = !strcmp(body(old), body(text));
+    free(old);
+    if (!same) return GV_OK; /* another scene: the point runs */
+    rc = check_reusable(from, pt->name);
+    if (!rc) {
+        snprintf(src, sizeof src, "%s/%s", from, pt->name);
+        rc = outputs_of_point(pt, src);
+    }
+    *yes = !rc;
+    return rc;
+}
+
+/* See md_sweep.h. A scene or output of `from` that is not a regular file is an error. The
+ * points are built one at a time (the sweep need not be materialized). */
 int md_sweep_reuse(md_sweep *sw, const char *from, int dry, size_t *nreused)
 {
     *nreused = 0;
-    for (size_t i = 0; i < sw->npoints; i++) {
-        md_point *pt = &sw->points[i];
-        if (pt->skip) continue;
-        char src[4200], dst[4200];
-        struct stat st;
-        snprintf(src, sizeof src, "%s/%s/summary.json", from, pt->name);
-        if (stat(src, &st) != 0) continue;
-        snprintf(src, sizeof src, "%s/%s/scene", from, pt->name);
-        char *old = NULL;
-        if (lstat(src, &st) != 0) continue;
-        int rc = gv_check_input_file(src, "reused scene file ");
-        if (rc) return rc;
-        if (read_text(src, "reused scene file ", &old) != GV_OK) continue;
-        int same = !strcmp(body(old), body(sw->scene_text[i]));
-        free(old);
-        if (!same) continue; /* another scene: the point runs */
-        rc = check_reusable(from, pt->name);
-        if (!rc) {
-            snprintf(src, sizeof src, "%s/%s", from, pt->name);
-            rc = outputs_of_point(pt, src);
+    int rc = GV_OK;
+    for (size_t i = 0; !rc && i < sw->npoints; i++) {
+        if (sw->skip[i]) continue;
+        md_point pt;
+        char *text = NULL;
+        int yes = 0;
+        rc = build_point(sw, i, &pt, &text);
+        if (rc) break;
+        rc = reusable(&pt, text, from, &yes);
+        if (!rc && yes) {
+            (*nreused)++;
+            if (!dry) rc = copy_point(sw, &pt, text, from);
+            if (!dry && !rc) rc = load_row(sw, i, &pt);
+            if (!dry && !rc) {
+                sw->skip[i] = 1;
+                sw->nskipped++;
+                if (sw->points) sw->points[i].skip = 1;
+            }
         }
-        if (rc) return rc;
-        (*nreused)++;
-        if (dry) continue;
-        rc = gv_mkdir(sw->dir);
-        if (!rc) rc = gv_mkdir(pt->dir);
-        snprintf(dst, sizeof dst, "%s/scene", pt->dir);
-        if (!rc) rc = gv_write_text_atomic(dst, sw->scene_text[i]);
-        for (size_t k = 0; !rc && k < sizeof point_files / sizeof point_files[0]; k++) {
-            char *text = NULL;
-            snprintf(src, sizeof src, "%s/%s/%s", from, pt->name, point_files[k]);
-            if (k == 1 && stat(src, &st) != 0) continue;
-            snprintf(dst, sizeof dst, "%s/%s", pt->dir, point_files[k]);
-            rc = gv_read_file(src, "reused md output ", (size_t)1 << 30, 1, &text, NULL);
-            if (!rc) rc = gv_write_text_atomic(dst, text);
-            free(text);
-        }
-        if (!rc) rc = load_row(sw, i);
-        if (rc) return rc;
-        pt->skip = 1;
-        sw->nskipped++;
+        md_sweep_put(&pt, text);
     }
-    return GV_OK;
+    return rc;
 }
 
 /* See md_sweep.h. */
-/* The exclusive lock on DIR/.lock of a point directory, or GV_EINVAL when another process
- * holds it (a lock is the process's: the threads of this one share it). */
-static int lock_point(const char *dir, int *fd)
-{
-    char path[4200];
-    snprintf(path, sizeof path, "%s/.lock", dir);
-    *fd = open(path, O_RDWR | O_CREAT | O_CLOEXEC, 0666);
-    if (*fd < 0) return GV_FAIL(GV_EIO, "cannot create %s: %s", gv_esc(path), strerror(errno));
-    struct flock fl;
-    memset(&fl, 0, sizeof fl);
-    fl.l_type = F_WRLCK;
-    fl.l_whence = SEEK_SET;
-    if (fcntl(*fd, F_SETLK, &fl) == 0) return GV_OK;
-    close(*fd);
-    *fd = -1;
-    return GV_FAIL(GV_EINVAL, "%s: another md process is writing this point (it holds %s): "
-                              "wait for it to finish, or use another -o DIR",
-                   gv_esc(dir), gv_esc(path));
-}
-
 int md_sweep_prepare(md_sweep *sw)
 {
     int rc = gv_mkdir(sw->dir);
@@ -752,7 +881,7 @@ int md_sweep_prepare(md_sweep *sw)
         md_point *pt = &sw->points[i];
         if (pt->skip) continue;
         rc = gv_mkdir(pt->dir);
-        if (!rc && sw->lock_fd[i] < 0) rc = lock_point(pt->dir, &sw->lock_fd[i]);
+        if (!rc && sw->lock_fd[i] < 0) rc = md_lock_dir(pt->dir, &sw->lock_fd[i]);
         if (!rc) { /* the point is this process's now: what a killed writer left goes */
             char ck[4200];
             snprintf(ck, sizeof ck, "%s/checkpoint", pt->dir);
@@ -784,7 +913,7 @@ int md_sweep_write_table(md_sweep *sw)
         if (sw->rows[i]) continue;
         struct stat st;
         snprintf(path, sizeof path, "%s/summary.json", sw->points[i].dir);
-        if (stat(path, &st) == 0) load_row(sw, i);
+        if (stat(path, &st) == 0) load_row(sw, i, &sw->points[i]);
     }
     int rc = GV_OK;
     snprintf(path, sizeof path, "%s/sweep.csv", sw->dir);
@@ -812,7 +941,7 @@ int md_sweep_write_table(md_sweep *sw)
 int md_sweep_point_done(md_batch *b, size_t i)
 {
     md_sweep *sw = b->user;
-    int rc = load_row(sw, i);
+    int rc = load_row(sw, i, &sw->points[i]);
     if (rc) return rc;
     return md_sweep_write_table(sw);
 }

@@ -98,15 +98,7 @@ static void write_run(void)
     GV_CHECK(gv_mkdir(dir) == GV_OK, "run directory");
     char *argv[2] = {"test", NULL};
     gv_provenance pv = {"md run", 1, argv, sc, GV_USE_MD};
-    char path[4300];
-    snprintf(path, sizeof path, "%s/fields.csv", dir);
-    GV_CHECK(md_write_fields(&res, &pv, MD_FRAME_LAB, path) == GV_OK, "fields.csv written");
-    cJSON *j = md_summary_json(&res, &pv);
-    char *text = j ? gv_json_print(j) : NULL;
-    snprintf(path, sizeof path, "%s/summary.json", dir);
-    GV_CHECK(text && gv_write_line_atomic(path, text) == GV_OK, "summary.json written");
-    free(text);
-    cJSON_Delete(j);
+    GV_CHECK(md_write_outputs(&res, &pv, dir, NULL) == GV_OK, "the output set written");
     gv_scene_free(sc);
 }
 
@@ -335,6 +327,67 @@ static void test_foreign(void)
     free(j);
 }
 
+/* The same result written as another set (another command line: same identity, other bytes)
+ * and as a run of other parameters (another seed), into scratch/NAME. */
+static void write_other(const char *name, const char *cmd, uint64_t seed, char *out, size_t n)
+{
+    size_t nk;
+    const gv_key *keys = md_scene_keys(&nk);
+    gv_scene *sc = gv_scene_alloc(keys, nk);
+    GV_CHECK(sc && !gv_scene_set(sc, "N", "50", "test") && !gv_scene_set(sc, "f", "50", "test") &&
+                 !gv_scene_set(sc, "x", "2.5", "test") &&
+                 !gv_scene_set(sc, "measure_cycles", "10", "test"),
+             "the other set's scene");
+    char *argv[2] = {(char *)cmd, NULL};
+    gv_provenance pv = {"md run", 1, argv, sc, GV_USE_MD};
+    uint64_t keep = res.p.seed;
+    res.p.seed = seed;
+    snprintf(out, n, "%s/%s", scratch, name);
+    GV_CHECK(gv_mkdir(out) == GV_OK && md_write_outputs(&res, &pv, out, NULL) == GV_OK,
+             "the other set written");
+    res.p.seed = keep;
+    gv_scene_free(sc);
+}
+
+/* Run identity: files of two sets (of the same run or of two runs), a fields.csv changed after
+ * its set was written, and a set without its identity records are refused. */
+static void test_identity(void)
+{
+    char same[4300], other[4300], path[4400];
+    write_other("same_run", "again", res.p.seed, same, sizeof same);
+    write_other("other_run", "test", res.p.seed + 1, other, sizeof other);
+    gv_mdrun r;
+    for (int k = 0; k < 2; k++) {
+        int rc = gv_mdrun_read(k ? other : same, &r);
+        GV_CHECK(rc == GV_OK, "the other sets read back whole");
+        if (!rc) gv_mdrun_free(&r);
+    }
+    snprintf(path, sizeof path, "%s/fields.csv", same);
+    char *fs = gv_test_slurp(path);
+    snprintf(path, sizeof path, "%s/fields.csv", other);
+    char *fo = gv_test_slurp(path);
+    snprintf(path, sizeof path, "%s/fields.csv", dir);
+    char *f = gv_test_slurp(path);
+    snprintf(path, sizeof path, "%s/summary.json", dir);
+    char *j = gv_test_slurp(path);
+    GV_CHECK(fs && fo && f && j && strcmp(fs, f), "the files to mix");
+    if (fs && fo && f && j) {
+        bad("fields.csv", fs, "has digest", "fields.csv of another set of the same run");
+        bad("fields.csv", fo, "of different runs", "fields.csv of a run of another seed");
+        char *t = set_field(f, "T", "123.25");
+        if (t) bad("fields.csv", t, "has digest", "fields.csv changed after the set was written");
+        free(t);
+        t = replace1(f, "# run identity: ", "# run identity gone: ");
+        if (t) bad("fields.csv", t, "no '# run identity' line", "fields.csv without its identity");
+        free(t);
+        t = replace1(j, "\"identity\"", "\"identity_gone\"");
+        GV_CHECK(t != NULL, "summary.json has an identity");
+        if (t) bad("summary.json", t, "no identity.run", "summary.json without its identity");
+        free(t);
+    }
+    free(fs), free(fo), free(f), free(j);
+}
+
 static void test_find(void)
 {
     char **dirs;
@@ -359,6 +412,7 @@ int main(int argc, char **argv)
     test_round_trip();
     test_malformed();
     test_foreign();
+    test_identity();
     test_find();
     md_result_free(&res);
     return gv_test_summary("test_mdrun");

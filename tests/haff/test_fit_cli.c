@@ -52,8 +52,8 @@ static void fit_bad(const char *args, const char *needle)
 }
 
 /* A copy of stored run `name` (fields.csv, summary.json) under dir/fake, with the scene key
- * D = 1 added to both files' records of the scene: a bed the haff closure refuses (it needs
- * D > 1), which qi accepts. */
+ * D = 1 added to both files' records of the scene (and fields.csv's new digest to
+ * summary.json's): a bed the haff closure refuses (it needs D > 1), which qi accepts. */
 static int fake_run(const char *name, char *out, size_t len)
 {
     snprintf(out, len, "%s/fake_D1_%s", dir, name);
@@ -65,7 +65,8 @@ static int fake_run(const char *name, char *out, size_t len)
                           "sed '0,/^# param /s//# param D = 1  (test_fit_cli)\\n# param /' "
                           "%s/%s/fields.csv > %s/fields.csv)",
              out, out, runs_dir, name, out, runs_dir, name, out);
-    return gv_test_run(c, NULL, NULL) == 0;
+    /* the changed fields.csv's digest recorded in summary.json, as if md had written it */
+    return gv_test_run(c, NULL, NULL) == 0 && gv_test_md_reseal(out) == 0;
 }
 
 /* Honest statistics: a run given twice, copied or hard-linked counts once; a parameter the

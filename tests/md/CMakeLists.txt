@@ -34,7 +34,7 @@ else()
   set(MD_MPIRUN "")
 endif()
 add_executable(test_md_scaleout test_md_scaleout.c)
-target_link_libraries(test_md_scaleout PRIVATE gv_testlib cjson)
+target_link_libraries(test_md_scaleout PRIVATE gv_testlib gv_common cjson)
 add_test(NAME test_md_scaleout
          COMMAND test_md_scaleout $<TARGET_FILE:md> ${CMAKE_CURRENT_BINARY_DIR}/scaleout_scratch "${MD_MPIRUN}")
 set_tests_properties(test_md_scaleout PROPERTIES LABELS "cli" ENVIRONMENT "${MD_TEST_ENV}")

@@ -141,8 +141,12 @@ static int summary_identical(const cJSON *stored, const cJSON *fresh, char *firs
         for (size_t k = 0; k < sizeof skip / sizeof skip[0]; k++)
             skipped |= strcmp(e->string, skip[k]) == 0;
         if (skipped) continue;
-        const cJSON *f = cJSON_GetObjectItem(fresh, e->string);
-        char *p = cJSON_PrintUnformatted(e), *q = f ? cJSON_PrintUnformatted(f) : NULL;
+        const cJSON *f = cJSON_GetObjectItem(fresh, e->string), *g = e;
+        if (!strcmp(e->string, "identity")) { /* the run identity, not the file digests */
+            g = cJSON_GetObjectItem(e, "run");
+            f = cJSON_GetObjectItem(f, "run");
+        }
+        char *p = g ? cJSON_PrintUnformatted(g) : NULL, *q = f ? cJSON_PrintUnformatted(f) : NULL;
         int same = p && q && strcmp(p, q) == 0;
         free(p);
         free(q);

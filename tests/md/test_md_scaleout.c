@@ -23,7 +23,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cjson/cJSON.h>
 
@@ -73,7 +76,8 @@ static char *summary_rows(const char *path)
     return out;
 }
 
-/* summary.json without what may differ between equal runs: provenance and timing. */
+/* summary.json without what may differ between equal runs: provenance, timing and the file
+ * digests (the files' provenance differs); the run identity stays. */
 static cJSON *summary_data(const char *path)
 {
     char *s = gv_test_slurp(path);
@@ -83,6 +87,7 @@ static cJSON *summary_data(const char *path)
     cJSON_DeleteItemFromObject(j, "provenance");
     cJSON_DeleteItemFromObject(j, "wall_seconds");
     cJSON_DeleteItemFromObject(j, "ns_per_particle_step");
+    cJSON_DeleteItemFromObject(cJSON_GetObjectItem(j, "identity"), "files");
     return j;
 }
 
@@ -446,6 +451,10 @@ static void test_bad_sweeps(void)
     bad_sweep("[points]\nname, N\n../up, 50\n", "point name");
     bad_sweep("N = 50\nname = n{N}_{nokey}\n", "nokey");
     bad_sweep("N = 50\nname = n{N\n", "unbalanced");
+    /* names of the sweep's own files in DIR, refused before anything is written */
+    bad_sweep("N = 50\nname = sweep.csv\n", "the sweep's own file");
+    bad_sweep("[points]\nname, N\nsweep.csv.tmp.Ab12Cd, 50\n", "the sweep's own file");
+    bad_sweep("x = 1, 2\nname = sweep.csv\n", "the sweep's own file");
     /* a name template, listed without running */
     char sw[4200], d[4200];
     snprintf(sw, sizeof sw, "%s/tmpl.sweep", scratch);
@@ -462,6 +471,53 @@ static void test_bad_sweeps(void)
     GV_CHECK(sh("%s sweep", md_bin) == 2, "md sweep without a file exits 2");
     GV_CHECK(sh("%s sweep --help", md_bin) == 0 && gv_test_file_has(out_path, "[points]"),
              "md sweep --help documents the syntax");
+}
+
+/* A grid of 2e5 points (400 x 500) is validated and listed one point at a time: the listing is
+ * whole and md's peak resident memory stays under 200 MB (it was about 8 kB a point, 1.6 GB
+ * here, when the points were all built first). Measured in a child process, whose
+ * RUSAGE_CHILDREN then holds only this md; ASan's quarantine is kept small. */
+static void test_big_list(void)
+{
+    char sw[4200], d[4200], lst[4300];
+    snprintf(sw, sizeof sw, "%s/big.sweep", scratch);
+    snprintf(d, sizeof d, "%s/big_out", scratch);
+    snprintf(lst, sizeof lst, "%s/big.list", scratch);
+    size_t cap = 400 * 12 + 500 * 12 + 64, len = 0;
+    char *text = malloc(cap);
+    if (!text) return;
+    len += (size_t)snprintf(text + len, cap - len, "x = 1");
+    for (int k = 1; k < 400; k++) len += (size_t)snprintf(text + len, cap - len, ", %g", 1 + 0.01 * k);
+    len += (size_t)snprintf(text + len, cap - len, "\nf = 20");
+    for (int k = 1; k < 500; k++) len += (size_t)snprintf(text + len, cap - len, ", %g", 20 + 0.1 * k);
+    snprintf(text + len, cap - len, "\n");
+    write_text(sw, text);
+    free(text);
+    fflush(NULL);
+    pid_t pid = fork();
+    if (pid == 0) {
+        char cmd[13000];
+        snprintf(cmd, sizeof cmd, "ASAN_OPTIONS=\"${ASAN_OPTIONS:+$ASAN_OPTIONS:}"
+                                  "quarantine_size_mb=8\" %s sweep %s -o %s --list > %s",
+                 md_bin, sw, d, lst);
+        int st = system(cmd);
+        struct rusage ru;
+        getrusage(RUSAGE_CHILDREN, &ru);
+        _exit(st != 0 ? 255 : ru.ru_maxrss / 1024 > 254 ? 254 : (int)(ru.ru_maxrss / 1024));
+    }
+    int status = 0;
+    GV_CHECK(pid > 0 && waitpid(pid, &status, 0) == pid && WIFEXITED(status), "the listing ran");
+    int mb = WEXITSTATUS(status);
+    char what[200];
+    snprintf(what, sizeof what, "md sweep --list of 2e5 points: exit 0, peak memory %d MB < 200 MB",
+             mb);
+    GV_CHECK(mb < 200, what);
+    char *l = gv_test_slurp(lst);
+    size_t lines = 0;
+    for (const char *c = l; c && *c; c++) lines += *c == '\n';
+    GV_CHECK(l && lines == 200001 && strstr(l, "x4.99_f69.9") && !gv_test_exists(d),
+             "every point listed (the last x4.99_f69.9), nothing written");
+    free(l);
 }
 
 /* A complete point counts only as the run its scene describes: outputs rerun by hand with
@@ -529,6 +585,82 @@ static void test_sweep_identity(void)
              "the sweep redoing a point removes its stale temporary file");
 }
 
+/* A copy of text with the first `from` replaced by `to` (malloc'd; NULL when absent). */
+static char *replace_first(const char *text, const char *from, const char *to)
+{
+    const char *at = strstr(text, from);
+    if (!at) return NULL;
+    size_t a = (size_t)(at - text), nf = strlen(from), nt = strlen(to), n = strlen(text);
+    char *out = malloc(n - nf + nt + 1);
+    if (!out) return NULL;
+    memcpy(out, text, a);
+    memcpy(out + a, to, nt);
+    memcpy(out + a + nt, at + nf, n - a - nf + 1);
+    return out;
+}
+
+/* In `path`, the first `from` replaced by `to`; 0 when done. */
+static int edit_file(const char *path, const char *from, const char *to)
+{
+    char *t = gv_test_slurp(path), *u = t ? replace_first(t, from, to) : NULL;
+    if (u) write_text(path, u);
+    free(t);
+    free(u);
+    return u ? 0 : -1;
+}
+
+/* md run -o DIR is locked while it runs: a second md run, or --resume once the first has
+ * checkpointed, into DIR is refused (exit 2), the first finishes. A point whose outputs record its keys but are of other
+ * parameters as run (an md with another default dt, made by hand here: the dt line dropped,
+ * the digests made consistent) is refused by its sweep through the run identity alone. */
+static void test_run_lock_and_identity(void)
+{
+    char d[4200], e2[4300], e3[4300];
+    snprintf(d, sizeof d, "%s/run_lock", scratch);
+    snprintf(e2, sizeof e2, "%s/second_run.err", scratch);
+    snprintf(e3, sizeof e3, "%s/resume_run.err", scratch);
+    /* before its first checkpoint only the lock stands in the way; after it, --resume too */
+    const char *lng = "--set relax_steps=20000 --set transient_cycles=5 --set measure_cycles=1000 "
+                      "--set runs=2 --jobs 2";
+    int st = sh("rm -rf %s; %s run %s -o %s --quiet & p=$!; sleep 0.3; %s run --set runs=1 -o %s "
+                "--quiet 2>%s; s=$?; wait $p; a=$?; test $s -eq 2 && test $a -eq 0",
+                d, md_bin, lng, d, md_bin, d, e2);
+    GV_CHECK(st == 0 && gv_test_file_has(e2, "another md process"),
+             "md run -o DIR while another md run writes DIR: exit 2, the first finishes");
+    st = sh("rm -rf %s; %s run %s --set checkpoint_seconds=0.05 -o %s --quiet & p=$!; sleep 0.5; "
+            "%s run --resume %s --quiet 2>%s; r=$?; wait $p; a=$?; test $r -eq 2 && test $a -eq 0",
+            d, md_bin, lng, d, md_bin, d, e3);
+    GV_CHECK(st == 0 && gv_test_file_has(e3, "another md process"),
+             "md run --resume DIR while the run writes DIR: exit 2, the run finishes");
+    char sumj[4600], fl[4600], fp[4600];
+    snprintf(sumj, sizeof sumj, "%s/summary.json", d);
+    snprintf(fl, sizeof fl, "%s/fields.csv", d);
+    snprintf(fp, sizeof fp, "%s/fields_plate.csv", d);
+    GV_CHECK(gv_test_exists(sumj) && gv_test_exists(fl), "the first run's outputs");
+    /* the identity-only case, on a point of a one-point sweep */
+    char sw[4200], sd[4200], pt[4400];
+    snprintf(sw, sizeof sw, "%s/one.sweep", scratch);
+    write_text(sw, "relax_steps = 20000\ntransient_cycles = 5\nmeasure_cycles = 10\nruns = 2\n"
+                   "x = 1, 2\n");
+    snprintf(sd, sizeof sd, "%s/sw_one", scratch);
+    snprintf(pt, sizeof pt, "%s/x1", sd);
+    GV_CHECK(sh("%s sweep %s -o %s --quiet && %s run %s/scene --set dt=4e-6 -o %s --quiet", md_bin,
+                sw, sd, md_bin, pt, pt) == 0,
+             "a sweep, and its point x1 rerun by hand with dt = 4e-6");
+    snprintf(sumj, sizeof sumj, "%s/summary.json", pt);
+    snprintf(fl, sizeof fl, "%s/fields.csv", pt);
+    snprintf(fp, sizeof fp, "%s/fields_plate.csv", pt);
+    int edited = edit_file(fl, "# param dt = 4e-6  (--set)\n", "") == 0 &&
+                 edit_file(fp, "# param dt = 4e-6  (--set)\n", "") == 0 &&
+                 edit_file(sumj, "\"dt\":\t4e-06", "\"dt\":\t5e-06") == 0 &&
+                 gv_test_md_reseal(pt) == 0;
+    GV_CHECK(edited, "x1's outputs made to record the sweep's keys");
+    GV_CHECK(sh("%s sweep %s -o %s", md_bin, sw, sd) == 2 &&
+                 gv_test_file_has(err_path, "other parameters as run") &&
+                 gv_test_file_has(err_path, "x1"),
+             "the sweep refuses x1: its run identity is of other parameters");
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 3) {
@@ -552,6 +684,8 @@ int main(int argc, char **argv)
     test_bad_checkpoints();
     test_sweep();
     test_sweep_identity();
+    test_run_lock_and_identity();
     test_bad_sweeps();
+    test_big_list();
     return gv_test_summary("test_md_scaleout");
 }
