@@ -149,6 +149,17 @@ int md_lock_dir(const char *dir, int *fd)
                    gv_esc(dir), gv_esc(path));
 }
 
+/* See md_batch.h. */
+void md_unlock_dir(const char *dir, int *fd)
+{
+    if (*fd < 0) return;
+    char path[4200];
+    snprintf(path, sizeof path, "%s/.lock", dir);
+    unlink(path);
+    close(*fd);
+    *fd = -1;
+}
+
 /* Remove DIR/checkpoint and what is in it (only the files this program writes there). */
 static void remove_checkpoints(const md_point *pt)
 {

@@ -69,6 +69,10 @@ void md_batch_free_points(md_point *pts, size_t n);
  * processes cannot both write one output directory: GV_EINVAL, naming DIR, when another
  * process holds it; GV_EIO when the file cannot be created. DIR must exist. */
 int md_lock_dir(const char *dir, int *fd);
+/* Give the lock up: DIR/.lock removed, then fd closed (set to -1; nothing when it is -1). A
+ * process that opened the old file meanwhile is refused as before; one that opens it later
+ * creates a new one and gets the lock, and finds DIR as this process left it. */
+void md_unlock_dir(const char *dir, int *fd);
 /* The number of online processors (at least 1). */
 int md_ncpu(void);
 

@@ -464,7 +464,7 @@ static int cmd_run(int argc, char **argv)
                od, od, od, od);
     }
 done:
-    if (lock_fd >= 0) close(lock_fd);
+    if (pt && pt->dir) md_unlock_dir(pt->dir, &lock_fd);
     md_batch_free_points(pt, pt ? 1 : 0);
     gv_scene_free(sc);
     return rc;

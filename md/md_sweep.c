@@ -757,7 +757,7 @@ void md_sweep_free(md_sweep *sw)
     free(sw->scene_text);
     if (sw->lock_fd)
         for (size_t i = 0; i < sw->npoints; i++)
-            if (sw->lock_fd[i] >= 0) close(sw->lock_fd[i]);
+            md_unlock_dir(sw->points[i].dir, &sw->lock_fd[i]); /* locks: materialized */
     free(sw->lock_fd);
     free(sw->rows);
     free(sw->seeds);

@@ -353,6 +353,14 @@ static void write_other(const char *name, const char *cmd, uint64_t seed, char *
  * its set was written, and a set without its identity records are refused. */
 static void test_identity(void)
 {
+    md_params q = res.p;
+    uint64_t id = md_run_identity(&q);
+    q.runs++;
+    uint64_t id_runs = md_run_identity(&q);
+    q = res.p;
+    q.dt *= 1.0000001;
+    GV_CHECK(id != id_runs && id != md_run_identity(&q) && id == md_run_identity(&res.p),
+             "the run identity changes with the number of runs and with dt, not between equal ones");
     char same[4300], other[4300], path[4400];
     write_other("same_run", "again", res.p.seed, same, sizeof same);
     write_other("other_run", "test", res.p.seed + 1, other, sizeof other);

@@ -636,7 +636,10 @@ static void test_run_lock_and_identity(void)
     snprintf(sumj, sizeof sumj, "%s/summary.json", d);
     snprintf(fl, sizeof fl, "%s/fields.csv", d);
     snprintf(fp, sizeof fp, "%s/fields_plate.csv", d);
-    GV_CHECK(gv_test_exists(sumj) && gv_test_exists(fl), "the first run's outputs");
+    char lk[4600];
+    snprintf(lk, sizeof lk, "%s/.lock", d);
+    GV_CHECK(gv_test_exists(sumj) && gv_test_exists(fl) && !gv_test_exists(lk),
+             "the first run's outputs, and its lock file gone");
     /* the identity-only case, on a point of a one-point sweep */
     char sw[4200], sd[4200], pt[4400];
     snprintf(sw, sizeof sw, "%s/one.sweep", scratch);
@@ -647,6 +650,8 @@ static void test_run_lock_and_identity(void)
     GV_CHECK(sh("%s sweep %s -o %s --quiet && %s run %s/scene --set dt=4e-6 -o %s --quiet", md_bin,
                 sw, sd, md_bin, pt, pt) == 0,
              "a sweep, and its point x1 rerun by hand with dt = 4e-6");
+    snprintf(lk, sizeof lk, "%s/x2/.lock", sd);
+    GV_CHECK(!gv_test_exists(lk), "a finished sweep leaves no lock file in its points");
     snprintf(sumj, sizeof sumj, "%s/summary.json", pt);
     snprintf(fl, sizeof fl, "%s/fields.csv", pt);
     snprintf(fp, sizeof fp, "%s/fields_plate.csv", pt);
