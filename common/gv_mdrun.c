@@ -291,9 +291,23 @@ static int same_scene(const gv_mdrun *r, const cJSON *j, const char *path)
     return GV_OK;
 }
 
+/* The digest of DIR/NAME as md writes it, into d; GV_EINVAL if it cannot be read. */
+static int file_digest(const char *dir, const char *name, char d[32])
+{
+    char p[4200], *t = NULL;
+    size_t n = 0;
+    snprintf(p, sizeof p, "%s/%s", dir, name);
+    int rc = slurp(p, &t, &n);
+    if (!rc) digest_text(gv_fnv1a64(t, n, GV_FNV1A64_INIT), d);
+    free(t);
+    return rc;
+}
+
 /* The files of one set: summary.json's identity names the run fields.csv names, and records
- * for the fields file read (`fname`, its base name) the digest of its bytes. A file of
- * another run, one changed afterwards, or a set renamed only in part is refused. */
+ * for the fields file read (`fname`, its base name) the digest of its bytes, and for every
+ * other file of the set that is present (in r->dir; a copy may leave out files this reader
+ * does not need) the digest that file has. A file of another run, one changed afterwards or
+ * a set renamed only in part is refused. */
 static int same_set(const gv_mdrun *r, const cJSON *j, const char *path, const char *fname)
 {
     const cJSON *id = cJSON_GetObjectItemCaseSensitive(j, "identity");
@@ -307,10 +321,28 @@ static int same_set(const gv_mdrun *r, const cJSON *j, const char *path, const c
     if (strcmp(run->valuestring, r->identity))
         return GV_FAIL(GV_EINVAL, "%s is of run %s, %s of run %s: the files are of different "
                                   "runs", path, gv_esc(run->valuestring), fname, r->identity);
-    if (strcmp(fd->valuestring, r->fields_digest))
-        return GV_FAIL(GV_EINVAL, "%s: %s has digest %s, not the %s recorded here: it was "
-                                  "changed, or is of another output set of the same run",
-                       path, fname, r->fields_digest, gv_esc(fd->valuestring));
+    for (const cJSON *f = files->child; f; f = f->next) {
+        char d[32], name[64];
+        snprintf(name, sizeof name, "%s", f->string ? f->string : "");
+        if (!cJSON_IsString(f) || strchr(name, '/') || !strcmp(name, "..") || !*name)
+            return GV_FAIL(GV_EINVAL, "%s: identity.files holds a malformed entry", path);
+        char p[4200];
+        struct stat st;
+        snprintf(p, sizeof p, "%s/%s", r->dir, name);
+        if (strcmp(name, fname) && lstat(p, &st) != 0 && errno == ENOENT)
+            continue; /* a file this reader does not need may be left out of a copy */
+        if (!strcmp(name, fname))
+            snprintf(d, sizeof d, "%s", r->fields_digest);
+        else if (file_digest(r->dir, name, d) != GV_OK) {
+            char msg[1024];
+            snprintf(msg, sizeof msg, "%s", gv_errmsg());
+            return GV_FAIL(GV_EINVAL, "%s records %s, which cannot be read: %s", path, name, msg);
+        }
+        if (strcmp(f->valuestring, d))
+            return GV_FAIL(GV_EINVAL, "%s: %s has digest %s, not the %s recorded here: it was "
+                                      "changed, or is of another output set of the same run",
+                           path, gv_esc(name), d, gv_esc(f->valuestring));
+    }
     return GV_OK;
 }
 

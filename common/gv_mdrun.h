@@ -11,9 +11,10 @@
  * negative sem, a fields.csv without its '# param' lines or not of the frame asked for, a
  * summary.json whose provenance records a scene key otherwise than fields.csv, and a set
  * whose files do not belong together: both files record the run identity (a digest of md's
- * parameters as run) and summary.json the digest of every other file of its set, so a fields
- * file of another run, one changed afterwards or a set renamed only in part is refused, as is
- * a run without these records (written before md kept them).
+ * parameters as run) and summary.json the digest of every other file of its set, each checked
+ * when present (fields_plate.csv and summary.csv too), so a file of another run, one changed
+ * afterwards or a set renamed only in part is refused, as is a run without these records
+ * (written before md kept them).
  */
 #ifndef GV_MDRUN_H
 #define GV_MDRUN_H

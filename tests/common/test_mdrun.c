@@ -385,6 +385,15 @@ static void test_identity(void)
         char *t = set_field(f, "T", "123.25");
         if (t) bad("fields.csv", t, "has digest", "fields.csv changed after the set was written");
         free(t);
+        snprintf(path, sizeof path, "%s/summary.csv", same);
+        char *cs = gv_test_slurp(path);
+        if (cs) bad("summary.csv", cs, "summary.csv has digest", "summary.csv of another set");
+        free(cs);
+        snprintf(path, sizeof path, "%s/fields_plate.csv", same);
+        char *fp = gv_test_slurp(path);
+        if (fp) bad("fields_plate.csv", fp, "fields_plate.csv has digest",
+                    "fields_plate.csv of another set, read in the lab frame");
+        free(fp);
         t = replace1(f, "# run identity: ", "# run identity gone: ");
         if (t) bad("fields.csv", t, "no '# run identity' line", "fields.csv without its identity");
         free(t);
