@@ -163,15 +163,50 @@ long md_relax_chunk(const md_params *p);
 
 /* ---- the particle system ---- */
 
+/* Gear's history (md_integrator.c): the scaled derivatives dt^k/k! d^k q/dt^k, k = 2..5, held
+ * in their predicted values for the next step between steps, and the predicted position and
+ * velocity for the next step (arrays of n; NULL with Verlet). */
+typedef struct {
+    double *gx[4], *gy[4];
+    double *px, *py, *pvx, *pvy;
+} md_gear;
+
+/* The cell and neighbour lists (md_neighbor.c) with the shear history of the listed pairs. */
+typedef struct {
+    double cut;      /* list cut-off: 2 r_max + skin */
+    double *x0, *y0; /* positions at the last rebuild */
+    size_t *start;   /* n+1 offsets into j / ds */
+    uint32_t *j;
+    double *ds;      /* shear history per list entry */
+    uint32_t *i;     /* i of each entry (the force loop runs over entries, not particles) */
+    double *rs2;     /* (r_i + r_j)^2 of each entry: contact if |R_i - R_j|^2 < this */
+    uint32_t *hit;   /* scratch of the force loop: entries in contact */
+    uint32_t *live;  /* ascending entries whose ds may be nonzero (the contacts of the last
+                        force evaluation, or the carried history after a rebuild) */
+    size_t n_live;
+    size_t hit_cap;  /* capacity of hit and live (swapped by the force loop) */
+    size_t cap;      /* capacity of j and ds (swapped with old_j, old_ds at a rebuild) */
+    size_t i_cap;    /* capacity of i and rs2 (not swapped) */
+    size_t *old_start; /* previous list, for moving the shear history on a rebuild */
+    uint32_t *old_j;
+    double *old_ds;
+    size_t old_cap;
+    uint32_t *cell_of, *cell_start, *cell_list;
+    uint32_t *newpos; /* scratch of a rebuild: new index of an old index */
+    double *scratch;  /* scratch of a rebuild: one array of n doubles */
+    size_t cell_cap;
+    uint32_t *bot, *top; /* particles that can touch the bottom / top plate */
+    size_t n_bot, n_top;
+    long rebuilds;
+} md_nlist;
+
 struct md_system {
     md_params p;
     const md_contact_law *law;
     size_t n;
     /* state, structure of arrays (length n) */
     double *x, *y, *vx, *vy, *fx, *fy, *r, *m, *inv_m;
-    double *gx[4], *gy[4];       /* Gear: scaled derivatives dt^k/k! d^k q/dt^k, k = 2..5, held
-                                    in their predicted values for the next step between steps */
-    double *px, *py, *pvx, *pvy; /* Gear: predicted position and velocity for the next step */
+    md_gear gear;
     double *ds_bot, *ds_top;     /* shear history of wall contacts */
     /* time and walls */
     double t;      /* time (s) */
@@ -179,34 +214,9 @@ struct md_system {
     int vibrating; /* 0: plates fixed at y = 0 and top_gap; 1: y_b = A sin(2 pi f (t - t0)) */
     double t_vib0; /* time the vibration started */
     double wall_y, wall_v; /* bottom plate position and velocity used by the current force */
-    /* neighbour list (md_neighbor.c) */
-    double cut;       /* list cut-off: 2 r_max + skin */
-    double *x0, *y0;  /* positions at the last rebuild */
-    size_t *nb_start; /* n+1 offsets into nb_j / nb_ds */
-    uint32_t *nb_j;
-    double *nb_ds;    /* shear history per list entry */
-    uint32_t *nb_i;   /* i of each entry (the force loop runs over entries, not particles) */
-    double *nb_rs2;   /* (r_i + r_j)^2 of each entry: contact if |R_i - R_j|^2 < this */
-    uint32_t *nb_hit; /* scratch of the force loop: entries in contact */
-    uint32_t *nb_live; /* ascending entries whose nb_ds may be nonzero (the contacts of the last
-                          force evaluation, or the carried history after a rebuild) */
-    size_t n_live;
-    size_t hit_cap; /* capacity of nb_hit and nb_live (swapped by the force loop) */
-    size_t nb_cap;  /* capacity of nb_j and nb_ds (swapped with old_j, old_ds at a rebuild) */
-    size_t nbi_cap; /* capacity of nb_i and nb_rs2 (not swapped) */
-    size_t *old_start; /* previous list, for moving the shear history on a rebuild */
-    uint32_t *old_j;
-    double *old_ds;
-    size_t old_cap;
-    uint32_t *cell_of, *cell_start, *cell_list;
+    md_nlist nl;
     uint32_t *id;     /* id[i]: insertion index of the particle now stored at i (a rebuild
                          reorders the particles by cell) */
-    uint32_t *newpos; /* scratch of a rebuild: new index of an old index */
-    double *scratch;  /* scratch of a rebuild: one array of n doubles */
-    size_t cell_cap;
-    uint32_t *bot_list, *top_list; /* particles that can touch the bottom / top plate */
-    size_t n_bot, n_top;
-    long rebuilds;
     /* diagnostics of the last force evaluation */
     long contacts;      /* particle pairs in contact */
     double max_overlap; /* largest overlap (cm) */

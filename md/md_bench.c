@@ -33,7 +33,7 @@ int md_bench_case(const md_params *base, long n, double width, const md_integrat
     /* one period unmeasured so the timed window is the vibrated state */
     long warm = (long)(1.0 / (p.freq * p.dt));
     for (long s = 0; !rc && s < warm; s++) rc = integ->step(sys);
-    long rb0 = sys->rebuilds, st0 = sys->steps;
+    long rb0 = sys->nl.rebuilds, st0 = sys->steps;
     for (int k = 0; !rc && k < repeats; k++) {
         double t0 = gv_now();
         for (long s = 0; !rc && s < steps; s++) rc = integ->step(sys);
@@ -41,7 +41,7 @@ int md_bench_case(const md_params *base, long n, double width, const md_integrat
     }
     if (!rc) {
         *ns_median = gv_median(ns, (size_t)repeats);
-        *steps_per_rebuild = (double)(sys->steps - st0) / (double)(sys->rebuilds - rb0 + 1);
+        *steps_per_rebuild = (double)(sys->steps - st0) / (double)(sys->nl.rebuilds - rb0 + 1);
     }
 done:
     md_system_free(sys);

@@ -250,18 +250,18 @@ static size_t particle_arrays(const md_system *sys, double **a)
 {
     size_t k = 0;
     double *base[] = {sys->x,      sys->y,      sys->vx, sys->vy, sys->fx,    sys->fy, sys->r,
-                      sys->m,      sys->inv_m,  sys->ds_bot, sys->ds_top, sys->x0, sys->y0};
+                      sys->m,      sys->inv_m,  sys->ds_bot, sys->ds_top, sys->nl.x0, sys->nl.y0};
     for (size_t i = 0; i < sizeof base / sizeof base[0]; i++) a[k++] = base[i];
     for (int i = 0; i < 4; i++)
-        if (sys->gx[i]) {
-            a[k++] = sys->gx[i];
-            a[k++] = sys->gy[i];
+        if (sys->gear.gx[i]) {
+            a[k++] = sys->gear.gx[i];
+            a[k++] = sys->gear.gy[i];
         }
-    if (sys->px) {
-        a[k++] = sys->px;
-        a[k++] = sys->py;
-        a[k++] = sys->pvx;
-        a[k++] = sys->pvy;
+    if (sys->gear.px) {
+        a[k++] = sys->gear.px;
+        a[k++] = sys->gear.py;
+        a[k++] = sys->gear.pvx;
+        a[k++] = sys->gear.pvy;
     }
     return k;
 }
@@ -294,7 +294,7 @@ int md_checkpoint_save(const char *path, const md_params *p, uint64_t seed,
     put_f64(&b, st->y_center_rest);
     put_f64(&b, st->v_rms_rest);
     /* system scalars */
-    size_t n = sys->n, len = sys->nb_start[n];
+    size_t n = sys->n, len = sys->nl.start[n];
     put_u64(&b, n);
     put_f64(&b, sys->t);
     put_i64(&b, sys->steps);
@@ -302,13 +302,13 @@ int md_checkpoint_save(const char *path, const md_params *p, uint64_t seed,
     put_f64(&b, sys->t_vib0);
     put_f64(&b, sys->wall_y);
     put_f64(&b, sys->wall_v);
-    put_i64(&b, sys->rebuilds);
+    put_i64(&b, sys->nl.rebuilds);
     put_i64(&b, sys->contacts);
     put_f64(&b, sys->max_overlap);
     put_u64(&b, len);
-    put_u64(&b, sys->n_live);
-    put_u64(&b, sys->n_bot);
-    put_u64(&b, sys->n_top);
+    put_u64(&b, sys->nl.n_live);
+    put_u64(&b, sys->nl.n_bot);
+    put_u64(&b, sys->nl.n_top);
     /* particles */
     double *arr[32];
     size_t na = particle_arrays(sys, arr);
@@ -316,14 +316,14 @@ int md_checkpoint_save(const char *path, const md_params *p, uint64_t seed,
     for (size_t k = 0; k < na; k++) put(&b, arr[k], n * sizeof(double));
     put(&b, sys->id, n * sizeof *sys->id);
     /* neighbour list */
-    for (size_t i = 0; i <= n; i++) put_u64(&b, sys->nb_start[i]);
-    put(&b, sys->nb_j, len * sizeof *sys->nb_j);
-    put(&b, sys->nb_i, len * sizeof *sys->nb_i);
-    put(&b, sys->nb_ds, len * sizeof *sys->nb_ds);
-    put(&b, sys->nb_rs2, len * sizeof *sys->nb_rs2);
-    put(&b, sys->nb_live, sys->n_live * sizeof *sys->nb_live);
-    put(&b, sys->bot_list, sys->n_bot * sizeof *sys->bot_list);
-    put(&b, sys->top_list, sys->n_top * sizeof *sys->top_list);
+    for (size_t i = 0; i <= n; i++) put_u64(&b, sys->nl.start[i]);
+    put(&b, sys->nl.j, len * sizeof *sys->nl.j);
+    put(&b, sys->nl.i, len * sizeof *sys->nl.i);
+    put(&b, sys->nl.ds, len * sizeof *sys->nl.ds);
+    put(&b, sys->nl.rs2, len * sizeof *sys->nl.rs2);
+    put(&b, sys->nl.live, sys->nl.n_live * sizeof *sys->nl.live);
+    put(&b, sys->nl.bot, sys->nl.n_bot * sizeof *sys->nl.bot);
+    put(&b, sys->nl.top, sys->nl.n_top * sizeof *sys->nl.top);
     /* observer */
     put_u64(&b, ob->ncell);
     put_u64(&b, (uint64_t)ob->nphase);
@@ -348,17 +348,17 @@ int md_checkpoint_save(const char *path, const md_params *p, uint64_t seed,
 static int alloc_list(md_system *sys, size_t len)
 {
     size_t cap = len ? len : 1;
-    sys->nb_j = malloc(cap * sizeof *sys->nb_j);
-    sys->nb_ds = malloc(cap * sizeof *sys->nb_ds);
-    sys->nb_i = malloc(cap * sizeof *sys->nb_i);
-    sys->nb_rs2 = malloc(cap * sizeof *sys->nb_rs2);
-    sys->nb_hit = malloc(cap * sizeof *sys->nb_hit);
-    sys->nb_live = malloc(cap * sizeof *sys->nb_live);
-    if (!sys->nb_j || !sys->nb_ds || !sys->nb_i || !sys->nb_rs2 || !sys->nb_hit ||
-        !sys->nb_live)
+    sys->nl.j = malloc(cap * sizeof *sys->nl.j);
+    sys->nl.ds = malloc(cap * sizeof *sys->nl.ds);
+    sys->nl.i = malloc(cap * sizeof *sys->nl.i);
+    sys->nl.rs2 = malloc(cap * sizeof *sys->nl.rs2);
+    sys->nl.hit = malloc(cap * sizeof *sys->nl.hit);
+    sys->nl.live = malloc(cap * sizeof *sys->nl.live);
+    if (!sys->nl.j || !sys->nl.ds || !sys->nl.i || !sys->nl.rs2 || !sys->nl.hit ||
+        !sys->nl.live)
         return GV_FAIL(GV_ENOMEM, "out of memory restoring a neighbour list of %zu entries",
                        len);
-    sys->nb_cap = sys->nbi_cap = sys->hit_cap = cap;
+    sys->nl.cap = sys->nl.i_cap = sys->nl.hit_cap = cap;
     return GV_OK;
 }
 
@@ -397,7 +397,7 @@ int md_checkpoint_load(const char *path, const md_params *p, uint64_t seed, md_s
     sys->t_vib0 = get_f64(&b);
     sys->wall_y = get_f64(&b);
     sys->wall_v = get_f64(&b);
-    sys->rebuilds = get_i64(&b);
+    sys->nl.rebuilds = get_i64(&b);
     sys->contacts = get_i64(&b);
     sys->max_overlap = get_f64(&b);
     size_t len = (size_t)get_u64(&b), nlive = (size_t)get_u64(&b), nbot = (size_t)get_u64(&b),
@@ -412,34 +412,34 @@ int md_checkpoint_load(const char *path, const md_params *p, uint64_t seed, md_s
     if (!why) {
         for (size_t k = 0; k < na; k++) get(&b, arr[k], n * sizeof(double));
         get(&b, sys->id, n * sizeof *sys->id);
-        for (size_t i = 0; i <= n; i++) sys->nb_start[i] = (size_t)get_u64(&b);
-        if (b.bad || sys->nb_start[n] != len) why = "neighbour list offsets";
+        for (size_t i = 0; i <= n; i++) sys->nl.start[i] = (size_t)get_u64(&b);
+        if (b.bad || sys->nl.start[n] != len) why = "neighbour list offsets";
         for (size_t i = 0; !why && i < n; i++)
-            if (sys->nb_start[i] > sys->nb_start[i + 1]) why = "neighbour list offsets";
+            if (sys->nl.start[i] > sys->nl.start[i + 1]) why = "neighbour list offsets";
     }
     if (!why) {
         rc = alloc_list(sys, len);
         if (rc) goto fail;
-        get(&b, sys->nb_j, len * sizeof *sys->nb_j);
-        get(&b, sys->nb_i, len * sizeof *sys->nb_i);
-        get(&b, sys->nb_ds, len * sizeof *sys->nb_ds);
-        get(&b, sys->nb_rs2, len * sizeof *sys->nb_rs2);
-        get(&b, sys->nb_live, nlive * sizeof *sys->nb_live);
-        get(&b, sys->bot_list, nbot * sizeof *sys->bot_list);
-        get(&b, sys->top_list, ntop * sizeof *sys->top_list);
-        sys->n_live = nlive;
-        sys->n_bot = nbot;
-        sys->n_top = ntop;
+        get(&b, sys->nl.j, len * sizeof *sys->nl.j);
+        get(&b, sys->nl.i, len * sizeof *sys->nl.i);
+        get(&b, sys->nl.ds, len * sizeof *sys->nl.ds);
+        get(&b, sys->nl.rs2, len * sizeof *sys->nl.rs2);
+        get(&b, sys->nl.live, nlive * sizeof *sys->nl.live);
+        get(&b, sys->nl.bot, nbot * sizeof *sys->nl.bot);
+        get(&b, sys->nl.top, ntop * sizeof *sys->nl.top);
+        sys->nl.n_live = nlive;
+        sys->nl.n_bot = nbot;
+        sys->nl.n_top = ntop;
         /* indices in range: a corrupted index would be read out of bounds by the force loop
          * (the checksum makes this a second line of defence) */
         for (size_t k = 0; !why && k < len; k++)
-            if (sys->nb_j[k] >= n || sys->nb_i[k] >= n) why = "neighbour list entries";
+            if (sys->nl.j[k] >= n || sys->nl.i[k] >= n) why = "neighbour list entries";
         for (size_t k = 0; !why && k < nlive; k++)
-            if (sys->nb_live[k] >= len) why = "contact list";
+            if (sys->nl.live[k] >= len) why = "contact list";
         for (size_t k = 0; !why && k < nbot; k++)
-            if (sys->bot_list[k] >= n) why = "plate list";
+            if (sys->nl.bot[k] >= n) why = "plate list";
         for (size_t k = 0; !why && k < ntop; k++)
-            if (sys->top_list[k] >= n) why = "plate list";
+            if (sys->nl.top[k] >= n) why = "plate list";
         for (size_t k = 0; !why && k < n; k++)
             if (sys->id[k] >= n) why = "particle ids";
     }

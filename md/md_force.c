@@ -80,8 +80,8 @@ MD_INLINE int finish_walls(md_system *sys, int mode, long contacts, int unstable
                      *restrict m = sys->m;
     /* bottom plate: n = (0, 1), s = (1, 0), v = particle velocity - plate velocity, m_e = m_i */
     const double yb = sys->wall_y, vb = sys->wall_v;
-    for (size_t a = 0; a < sys->n_bot; a++) {
-        const size_t i = sys->bot_list[a];
+    for (size_t a = 0; a < sys->nl.n_bot; a++) {
+        const size_t i = sys->nl.bot[a];
         const double ov = r[i] - (y[i] - yb);
         if (!(ov > 0)) {
             sys->ds_bot[i] = 0;
@@ -98,8 +98,8 @@ MD_INLINE int finish_walls(md_system *sys, int mode, long contacts, int unstable
     }
     /* top plate: n = (0, -1), s = (-1, 0); the list is empty while no particle can reach it */
     const double yt = yb + p->top_gap;
-    for (size_t a = 0; a < sys->n_top; a++) {
-        const size_t i = sys->top_list[a];
+    for (size_t a = 0; a < sys->nl.n_top; a++) {
+        const size_t i = sys->nl.top[a];
         const double ov = r[i] - (yt - y[i]);
         if (!(ov > 0)) {
             sys->ds_top[i] = 0;
@@ -127,7 +127,7 @@ MD_INLINE int finish_walls(md_system *sys, int mode, long contacts, int unstable
 
 /* ---- the threaded force loop (sys->threads > 1, n >= MD_THREAD_MIN_N) ----
  *
- * It gives the serial loop's results bit for bit (fx, fy, nb_ds, ds_bot, ds_top, the live
+ * It gives the serial loop's results bit for bit (fx, fy, nl.ds, ds_bot, ds_top, the live
  * list, contacts, max_overlap, the status), so a run's trajectory does not depend on the
  * number of threads. Floating-point addition is not associative: exactness means that every
  * fx[k], fy[k] receives the same terms in the same order as in the serial loop, and every
@@ -144,7 +144,7 @@ MD_INLINE int finish_walls(md_system *sys, int mode, long contacts, int unstable
  * about the same number of list entries plus particles) and with them the list entries
  * [start[lo_t], start[lo_{t+1}]) of which they are the i. Phase A (no writes that another
  * thread reads in the same phase): pass 1 over its entries, its hits written in ascending
- * order at the front of its own entry range of nb_hit; the force of each of its hits into
+ * order at the front of its own entry range of nl.hit; the force of each of its hits into
  * per-hit scratch (cfx, cfy at the hit's slot), the shear update of that entry (an entry
  * belongs to exactly one thread), the overlap diagnostics; the slots of its hits whose j lies
  * beyond its particles ("cross" hits, listed in ascending order); the reset of the history of
@@ -158,7 +158,7 @@ MD_INLINE int finish_walls(md_system *sys, int mode, long contacts, int unstable
  * smaller i, then its own local sum. Contributions to a particle of a later thread are left
  * to that thread. The max of the overlaps and the OR of the instability flags do not depend
  * on the order. The hits are copied, in order, into one ascending live list (the serial
- * loop's swap of nb_hit and nb_live leaves the same list in nb_live).
+ * loop's swap of nl.hit and nl.live leaves the same list in nl.live).
  *
  * Why no transpose. A per-particle reduction needs, for each k, the contacts with j = k in
  * ascending order: in general a CSR transpose of the hits (per call: O(n + hits), an n-array
@@ -183,7 +183,7 @@ typedef struct {
 
 typedef struct {
     md_system *sys;
-    double *cfx, *cfy; /* force on i of each hit, at the hit's slot in nb_hit */
+    double *cfx, *cfy; /* force on i of each hit, at the hit's slot in nl.hit */
     uint32_t *cross;   /* slots of the cross hits, in the part's own entry range */
     size_t lo[MD_THREADS_MAX + 1];
     force_part_out out[MD_THREADS_MAX];
@@ -211,11 +211,11 @@ MD_INLINE void force_part(force_job *jb, int t, int nt, int mode)
     const double W = p->width, halfW = 0.5 * W, g = p->gravity;
     const double *restrict x = sys->x, *restrict y = sys->y, *restrict vx = sys->vx,
                            *restrict vy = sys->vy, *restrict r = sys->r, *restrict m = sys->m;
-    double *restrict fx = sys->fx, *restrict fy = sys->fy, *restrict nbds = sys->nb_ds;
-    const size_t *restrict start = sys->nb_start;
-    const uint32_t *restrict nbi = sys->nb_i, *restrict nbj = sys->nb_j;
-    const double *restrict nbrs2 = sys->nb_rs2;
-    uint32_t *restrict hit = sys->nb_hit, *restrict cross = jb->cross;
+    double *restrict fx = sys->fx, *restrict fy = sys->fy, *restrict nbds = sys->nl.ds;
+    const size_t *restrict start = sys->nl.start;
+    const uint32_t *restrict nbi = sys->nl.i, *restrict nbj = sys->nl.j;
+    const double *restrict nbrs2 = sys->nl.rs2;
+    uint32_t *restrict hit = sys->nl.hit, *restrict cross = jb->cross;
     double *restrict cfx = jb->cfx, *restrict cfy = jb->cfy;
     const size_t p0 = jb->lo[t], p1 = jb->lo[t + 1], e0 = start[p0], e1 = start[p1];
 
@@ -249,9 +249,9 @@ MD_INLINE void force_part(force_job *jb, int t, int nt, int mode)
     }
     /* the history reset of the part's live entries out of contact (as the serial merge) */
     if (mode != SHEAR_NONE) {
-        const uint32_t *restrict live = sys->nb_live;
-        const size_t a0 = lower_bound_u32(live, sys->n_live, e0),
-                     a1 = lower_bound_u32(live, sys->n_live, e1);
+        const uint32_t *restrict live = sys->nl.live;
+        const size_t a0 = lower_bound_u32(live, sys->nl.n_live, e0),
+                     a1 = lower_bound_u32(live, sys->nl.n_live, e1);
         for (size_t a = a0, h = e0; a < a1; a++) {
             while (h < h1 && hit[h] < live[a]) h++;
             if (h == h1 || hit[h] != live[a]) nbds[live[a]] = 0;
@@ -303,7 +303,7 @@ MD_INLINE void force_part(force_job *jb, int t, int nt, int mode)
     if (mode != SHEAR_NONE && nh > 0) {
         size_t off = 0;
         for (int s = 0; s < t; s++) off += jb->out[s].nh;
-        memcpy(sys->nb_live + off, hit + e0, nh * sizeof *hit);
+        memcpy(sys->nl.live + off, hit + e0, nh * sizeof *hit);
     }
     (void)nt;
 }
@@ -327,7 +327,7 @@ MD_HOT static void force_task_rescale(void *ctx, int t, int nt)
  * not be had (nothing was changed; the caller runs the serial loop). */
 static int compute_threaded(md_system *sys, int mode, int *rc)
 {
-    const size_t n = sys->n, len = sys->nb_start[n];
+    const size_t n = sys->n, len = sys->nl.start[n];
     const size_t bytes = len * (2 * sizeof(double) + sizeof(uint32_t)) + 1;
     char *scr = md_threads_scratch(sys, bytes);
     if (!scr) return 0;
@@ -338,7 +338,7 @@ static int compute_threaded(md_system *sys, int mode, int *rc)
     jb.cfy = jb.cfx + len;
     jb.cross = (uint32_t *)(void *)(jb.cfy + len);
     /* parts of about equal entries + particles: lo_t = first p with start[p] + p >= t W / nt */
-    const size_t *start = sys->nb_start;
+    const size_t *start = sys->nl.start;
     const double work = (double)(len + n);
     jb.lo[0] = 0;
     for (int t = 1; t < nt; t++) {
@@ -364,7 +364,7 @@ static int compute_threaded(md_system *sys, int mode, int *rc)
         unstable |= jb.out[t].unstable;
         if (jb.out[t].maxov > maxov) maxov = jb.out[t].maxov;
     }
-    if (mode != SHEAR_NONE) sys->n_live = nhit;
+    if (mode != SHEAR_NONE) sys->nl.n_live = nhit;
     *rc = finish_walls(sys, mode, (long)nhit, unstable, maxov);
     return 1;
 }
@@ -382,9 +382,9 @@ MD_INLINE int compute_impl(md_system *sys, int mode)
     double *restrict x = sys->x, *restrict y = sys->y, *restrict vx = sys->vx,
                      *restrict vy = sys->vy, *restrict fx = sys->fx, *restrict fy = sys->fy,
                      *restrict r = sys->r, *restrict m = sys->m;
-    const size_t *restrict start = sys->nb_start;
-    const uint32_t *restrict nbj = sys->nb_j;
-    double *restrict nbds = sys->nb_ds;
+    const size_t *restrict start = sys->nl.start;
+    const uint32_t *restrict nbj = sys->nl.j;
+    double *restrict nbds = sys->nl.ds;
     long contacts = 0;
     int unstable = 0;
     double maxov = 0; /* largest overlap (cm) */
@@ -397,9 +397,9 @@ MD_INLINE int compute_impl(md_system *sys, int mode)
      * particle has ~1.5 entries and ~0.02 contacts: a loop per particle would pay a
      * mispredicted exit for nearly every particle): collect the entries in contact (most
      * listed pairs are not) */
-    const uint32_t *restrict nbi = sys->nb_i;
-    const double *restrict nbrs2 = sys->nb_rs2;
-    uint32_t *restrict hit = sys->nb_hit;
+    const uint32_t *restrict nbi = sys->nl.i;
+    const double *restrict nbrs2 = sys->nl.rs2;
+    uint32_t *restrict hit = sys->nl.hit;
     const size_t len = start[n];
     size_t nhit = 0;
     for (size_t k = 0; k < len; k++) {
@@ -444,14 +444,14 @@ MD_INLINE int compute_impl(md_system *sys, int mode)
         /* reset the history of pairs out of contact (the contact broke): only entries of the
          * live list can hold a nonzero ds, so merge it with the (ascending) hits; the hits
          * become the live list */
-        const uint32_t *restrict live = sys->nb_live;
-        for (size_t a = 0, h = 0; a < sys->n_live; a++) {
+        const uint32_t *restrict live = sys->nl.live;
+        for (size_t a = 0, h = 0; a < sys->nl.n_live; a++) {
             while (h < nhit && hit[h] < live[a]) h++;
             if (h == nhit || hit[h] != live[a]) nbds[live[a]] = 0;
         }
-        sys->nb_live = sys->nb_hit;
-        sys->nb_hit = (uint32_t *)live;
-        sys->n_live = nhit;
+        sys->nl.live = sys->nl.hit;
+        sys->nl.hit = (uint32_t *)live;
+        sys->nl.n_live = nhit;
     }
     return finish_walls(sys, mode, contacts, unstable, maxov);
 }

@@ -52,10 +52,10 @@ static void gear_predict_all(md_system *sys)
 {
     const double dt = sys->p.dt, inv_dt = 1.0 / dt;
     for (size_t i = 0; i < sys->n; i++) {
-        gear_predict_one(sys->x[i], sys->vx[i], &sys->gx[0][i], &sys->gx[1][i], &sys->gx[2][i],
-                         sys->gx[3][i], dt, inv_dt, &sys->px[i], &sys->pvx[i]);
-        gear_predict_one(sys->y[i], sys->vy[i], &sys->gy[0][i], &sys->gy[1][i], &sys->gy[2][i],
-                         sys->gy[3][i], dt, inv_dt, &sys->py[i], &sys->pvy[i]);
+        gear_predict_one(sys->x[i], sys->vx[i], &sys->gear.gx[0][i], &sys->gear.gx[1][i], &sys->gear.gx[2][i],
+                         sys->gear.gx[3][i], dt, inv_dt, &sys->gear.px[i], &sys->gear.pvx[i]);
+        gear_predict_one(sys->y[i], sys->vy[i], &sys->gear.gy[0][i], &sys->gear.gy[1][i], &sys->gear.gy[2][i],
+                         sys->gear.gy[3][i], dt, inv_dt, &sys->gear.py[i], &sys->gear.pvy[i]);
     }
 }
 
@@ -72,9 +72,9 @@ static int gear_init(md_system *sys)
     if (rc) return rc;
     double h2 = 0.5 * sys->p.dt * sys->p.dt;
     for (size_t i = 0; i < sys->n; i++) {
-        sys->gx[0][i] = h2 * sys->fx[i] * sys->inv_m[i];
-        sys->gy[0][i] = h2 * sys->fy[i] * sys->inv_m[i];
-        for (int k = 1; k < 4; k++) sys->gx[k][i] = sys->gy[k][i] = 0;
+        sys->gear.gx[0][i] = h2 * sys->fx[i] * sys->inv_m[i];
+        sys->gear.gy[0][i] = h2 * sys->fy[i] * sys->inv_m[i];
+        for (int k = 1; k < 4; k++) sys->gear.gx[k][i] = sys->gear.gy[k][i] = 0;
     }
     gear_predict_all(sys);
     return GV_OK;
@@ -85,10 +85,10 @@ static int gear_init(md_system *sys)
 static void gear_swap(md_system *sys)
 {
     double *t;
-    t = sys->x, sys->x = sys->px, sys->px = t;
-    t = sys->y, sys->y = sys->py, sys->py = t;
-    t = sys->vx, sys->vx = sys->pvx, sys->pvx = t;
-    t = sys->vy, sys->vy = sys->pvy, sys->pvy = t;
+    t = sys->x, sys->x = sys->gear.px, sys->gear.px = t;
+    t = sys->y, sys->y = sys->gear.py, sys->gear.py = t;
+    t = sys->vx, sys->vx = sys->gear.pvx, sys->gear.pvx = t;
+    t = sys->vy, sys->vy = sys->gear.pvy, sys->gear.pvy = t;
 }
 
 /* Corrector of one coordinate for the step just evaluated, fused with the predictor of the
@@ -137,11 +137,11 @@ static void gear_correct_task(void *ctx, int t, int nt)
     size_t lo, hi;
     part_range(sys->n, t, nt, &lo, &hi);
     const double dt = sys->p.dt;
-    gear_correct_predict(hi - lo, sys->x + lo, sys->vx + lo, sys->px + lo, sys->pvx + lo,
-                         sys->gx[0] + lo, sys->gx[1] + lo, sys->gx[2] + lo, sys->gx[3] + lo,
+    gear_correct_predict(hi - lo, sys->x + lo, sys->vx + lo, sys->gear.px + lo, sys->gear.pvx + lo,
+                         sys->gear.gx[0] + lo, sys->gear.gx[1] + lo, sys->gear.gx[2] + lo, sys->gear.gx[3] + lo,
                          sys->fx + lo, sys->inv_m + lo, dt);
-    gear_correct_predict(hi - lo, sys->y + lo, sys->vy + lo, sys->py + lo, sys->pvy + lo,
-                         sys->gy[0] + lo, sys->gy[1] + lo, sys->gy[2] + lo, sys->gy[3] + lo,
+    gear_correct_predict(hi - lo, sys->y + lo, sys->vy + lo, sys->gear.py + lo, sys->gear.pvy + lo,
+                         sys->gear.gy[0] + lo, sys->gear.gy[1] + lo, sys->gear.gy[2] + lo, sys->gear.gy[3] + lo,
                          sys->fy + lo, sys->inv_m + lo, dt);
 }
 
@@ -158,10 +158,10 @@ static int gear_step(md_system *sys)
     gear_swap(sys);
     if (rc) return rc;
     if (md_threaded(sys) && !md_threads_run(sys, gear_correct_task, sys)) return GV_OK;
-    gear_correct_predict(sys->n, sys->x, sys->vx, sys->px, sys->pvx, sys->gx[0], sys->gx[1],
-                         sys->gx[2], sys->gx[3], sys->fx, sys->inv_m, dt);
-    gear_correct_predict(sys->n, sys->y, sys->vy, sys->py, sys->pvy, sys->gy[0], sys->gy[1],
-                         sys->gy[2], sys->gy[3], sys->fy, sys->inv_m, dt);
+    gear_correct_predict(sys->n, sys->x, sys->vx, sys->gear.px, sys->gear.pvx, sys->gear.gx[0], sys->gear.gx[1],
+                         sys->gear.gx[2], sys->gear.gx[3], sys->fx, sys->inv_m, dt);
+    gear_correct_predict(sys->n, sys->y, sys->vy, sys->gear.py, sys->gear.pvy, sys->gear.gy[0], sys->gear.gy[1],
+                         sys->gear.gy[2], sys->gear.gy[3], sys->fy, sys->inv_m, dt);
     return GV_OK;
 }
 

@@ -50,22 +50,22 @@ static void permute(md_system *sys, const uint32_t *order)
                        &sys->r, &sys->m, &sys->inv_m, &sys->ds_bot, &sys->ds_top};
     for (size_t k = 0; k < sizeof base / sizeof base[0]; k++) arr[na++] = base[k];
     for (int k = 0; k < 4; k++)
-        if (sys->gx[k]) {
-            arr[na++] = &sys->gx[k];
-            arr[na++] = &sys->gy[k];
+        if (sys->gear.gx[k]) {
+            arr[na++] = &sys->gear.gx[k];
+            arr[na++] = &sys->gear.gy[k];
         }
-    double **gear_pred[] = {&sys->px, &sys->py, &sys->pvx, &sys->pvy};
+    double **gear_pred[] = {&sys->gear.px, &sys->gear.py, &sys->gear.pvx, &sys->gear.pvy};
     for (int k = 0; k < 4; k++)
         if (*gear_pred[k]) arr[na++] = gear_pred[k];
     for (int a = 0; a < na; a++) {
-        double *src = *arr[a], *dst = sys->scratch;
+        double *src = *arr[a], *dst = sys->nl.scratch;
         for (size_t k = 0; k < n; k++) dst[k] = src[order[k]];
         *arr[a] = dst;
-        sys->scratch = src;
+        sys->nl.scratch = src;
     }
-    uint32_t *tmp = sys->cell_of; /* free at this point */
+    uint32_t *tmp = sys->nl.cell_of; /* free at this point */
     for (size_t k = 0; k < n; k++) tmp[k] = sys->id[order[k]];
-    sys->cell_of = sys->id;
+    sys->nl.cell_of = sys->id;
     sys->id = tmp;
 }
 
@@ -79,7 +79,7 @@ MD_HOT int md_neighbor_rebuild(md_system *sys)
 {
     const md_params *p = &sys->p;
     size_t n = sys->n;
-    double W = p->width, cut = sys->cut;
+    double W = p->width, cut = sys->nl.cut;
     double ymin = INFINITY, ymax = -INFINITY;
     for (size_t i = 0; i < n; i++) {
         /* periodic x: back into [0, W) (the integrators do not wrap) */
@@ -115,45 +115,45 @@ MD_HOT int md_neighbor_rebuild(md_system *sys)
         ny = (long)floor(span / cy) + 1;
     }
     size_t ncell = (size_t)(nx * ny);
-    void *cs = sys->cell_start;
-    if (grow(&cs, &sys->cell_cap, ncell + 1, sizeof *sys->cell_start)) return GV_ENOMEM;
-    sys->cell_start = cs;
-    uint32_t *cell_start = sys->cell_start;
+    void *cs = sys->nl.cell_start;
+    if (grow(&cs, &sys->nl.cell_cap, ncell + 1, sizeof *sys->nl.cell_start)) return GV_ENOMEM;
+    sys->nl.cell_start = cs;
+    uint32_t *cell_start = sys->nl.cell_start;
     memset(cell_start, 0, (ncell + 1) * sizeof *cell_start);
     for (size_t i = 0; i < n; i++) {
         long cx = (long)(sys->x[i] / cwx), cyi = (long)((sys->y[i] - ymin) / cy);
         if (cx < 0) cx = 0;
         if (cx >= nx) cx = nx - 1;
         if (cyi >= ny) cyi = ny - 1;
-        sys->cell_of[i] = (uint32_t)(cyi * nx + cx);
-        cell_start[sys->cell_of[i] + 1]++;
+        sys->nl.cell_of[i] = (uint32_t)(cyi * nx + cx);
+        cell_start[sys->nl.cell_of[i] + 1]++;
     }
     for (size_t c = 0; c < ncell; c++) cell_start[c + 1] += cell_start[c];
     /* order[k] = old index of new particle k; cell_start[c] advances, then is restored */
-    uint32_t *order = sys->cell_list;
+    uint32_t *order = sys->nl.cell_list;
     for (size_t i = 0; i < n; i++) {
-        uint32_t k = cell_start[sys->cell_of[i]]++;
+        uint32_t k = cell_start[sys->nl.cell_of[i]]++;
         order[k] = (uint32_t)i;
-        sys->newpos[i] = k;
+        sys->nl.newpos[i] = k;
     }
     for (size_t c = ncell; c > 0; c--) cell_start[c] = cell_start[c - 1];
     cell_start[0] = 0;
     permute(sys, order);
 
     /* keep the previous list (old indices) for the history transfer */
-    size_t *ts = sys->old_start;
-    sys->old_start = sys->nb_start;
-    sys->nb_start = ts;
-    uint32_t *tj = sys->old_j;
-    sys->old_j = sys->nb_j;
-    sys->nb_j = tj;
-    double *td = sys->old_ds;
-    sys->old_ds = sys->nb_ds;
-    sys->nb_ds = td;
-    size_t tc = sys->old_cap;
-    sys->old_cap = sys->nb_cap;
-    sys->nb_cap = tc;
-    int had_list = sys->rebuilds > 0;
+    size_t *ts = sys->nl.old_start;
+    sys->nl.old_start = sys->nl.start;
+    sys->nl.start = ts;
+    uint32_t *tj = sys->nl.old_j;
+    sys->nl.old_j = sys->nl.j;
+    sys->nl.j = tj;
+    double *td = sys->nl.old_ds;
+    sys->nl.old_ds = sys->nl.ds;
+    sys->nl.ds = td;
+    size_t tc = sys->nl.old_cap;
+    sys->nl.old_cap = sys->nl.cap;
+    sys->nl.cap = tc;
+    int had_list = sys->nl.rebuilds > 0;
 
     const double *restrict x = sys->x, *restrict y = sys->y, *restrict r = sys->r;
     const double skin = p->skin, halfW = 0.5 * W;
@@ -198,7 +198,7 @@ MD_HOT int md_neighbor_rebuild(md_system *sys)
         }
         const uint32_t own_end = cell_start[c + 1];
         for (uint32_t i = cell_start[c]; i < own_end; i++) {
-            sys->nb_start[i] = len;
+            sys->nl.start[i] = len;
             const double xi = x[i], yi = y[i], rs_skin = r[i] + skin;
             for (int s = -1; s < nr; s++) {
                 uint32_t a0, a1;
@@ -215,27 +215,27 @@ MD_HOT int md_neighbor_rebuild(md_system *sys)
                 }
                 if (a1 <= a0) continue;
                 /* room for every candidate of this range, so the loop below is branch-free */
-                if (len + (a1 - a0) > sys->nbi_cap) { /* nb_i, nb_rs2 are not swapped */
-                    void *pi = sys->nb_i, *pr = sys->nb_rs2;
-                    size_t cap_r = sys->nbi_cap;
-                    if (grow(&pi, &sys->nbi_cap, len + (a1 - a0), sizeof *sys->nb_i))
+                if (len + (a1 - a0) > sys->nl.i_cap) { /* nb_i, nb_rs2 are not swapped */
+                    void *pi = sys->nl.i, *pr = sys->nl.rs2;
+                    size_t cap_r = sys->nl.i_cap;
+                    if (grow(&pi, &sys->nl.i_cap, len + (a1 - a0), sizeof *sys->nl.i))
                         return GV_ENOMEM;
-                    sys->nb_i = pi;
-                    if (grow(&pr, &cap_r, len + (a1 - a0), sizeof *sys->nb_rs2))
+                    sys->nl.i = pi;
+                    if (grow(&pr, &cap_r, len + (a1 - a0), sizeof *sys->nl.rs2))
                         return GV_ENOMEM;
-                    sys->nb_rs2 = pr;
+                    sys->nl.rs2 = pr;
                 }
-                if (len + (a1 - a0) > sys->nb_cap) {
-                    size_t cap_j = sys->nb_cap, cap_d = sys->nb_cap, need = len + (a1 - a0);
-                    void *pj = sys->nb_j, *pd = sys->nb_ds;
-                    if (grow(&pj, &cap_j, need, sizeof *sys->nb_j)) return GV_ENOMEM;
-                    sys->nb_j = pj;
-                    if (grow(&pd, &cap_d, need, sizeof *sys->nb_ds)) return GV_ENOMEM;
-                    sys->nb_ds = pd;
-                    sys->nb_cap = cap_j;
+                if (len + (a1 - a0) > sys->nl.cap) {
+                    size_t cap_j = sys->nl.cap, cap_d = sys->nl.cap, need = len + (a1 - a0);
+                    void *pj = sys->nl.j, *pd = sys->nl.ds;
+                    if (grow(&pj, &cap_j, need, sizeof *sys->nl.j)) return GV_ENOMEM;
+                    sys->nl.j = pj;
+                    if (grow(&pd, &cap_d, need, sizeof *sys->nl.ds)) return GV_ENOMEM;
+                    sys->nl.ds = pd;
+                    sys->nl.cap = cap_j;
                 }
-                uint32_t *restrict nbj = sys->nb_j, *restrict nbi = sys->nb_i;
-                double *restrict nbds = sys->nb_ds, *restrict nbrs2 = sys->nb_rs2;
+                uint32_t *restrict nbj = sys->nl.j, *restrict nbi = sys->nl.i;
+                double *restrict nbds = sys->nl.ds, *restrict nbrs2 = sys->nl.rs2;
                 for (uint32_t j = a0; j < a1; j++) {
                     double dx = xi - x[j];
                     const double dy = yi - y[j];
@@ -254,58 +254,58 @@ MD_HOT int md_neighbor_rebuild(md_system *sys)
             }
         }
     }
-    sys->nb_start[n] = len;
-    if (len > sys->hit_cap) {
-        void *ph = sys->nb_hit, *pl = sys->nb_live;
-        size_t cap_h = sys->hit_cap, cap_l = sys->hit_cap;
-        if (grow(&ph, &cap_h, len, sizeof *sys->nb_hit)) return GV_ENOMEM;
-        sys->nb_hit = ph;
-        if (grow(&pl, &cap_l, len, sizeof *sys->nb_live)) return GV_ENOMEM;
-        sys->nb_live = pl;
-        sys->hit_cap = cap_h;
+    sys->nl.start[n] = len;
+    if (len > sys->nl.hit_cap) {
+        void *ph = sys->nl.hit, *pl = sys->nl.live;
+        size_t cap_h = sys->nl.hit_cap, cap_l = sys->nl.hit_cap;
+        if (grow(&ph, &cap_h, len, sizeof *sys->nl.hit)) return GV_ENOMEM;
+        sys->nl.hit = ph;
+        if (grow(&pl, &cap_l, len, sizeof *sys->nl.live)) return GV_ENOMEM;
+        sys->nl.live = pl;
+        sys->nl.hit_cap = cap_h;
     }
 
     /* carry over the shear history of pairs in contact (ds != 0), keyed by the pair; those
      * entries are the new list's live ones (md.h) */
-    sys->n_live = 0;
+    sys->nl.n_live = 0;
     if (had_list && sys->law != &md_contact_frictionless) {
         for (size_t o = 0; o < n; o++) {
-            for (size_t e = sys->old_start[o]; e < sys->old_start[o + 1]; e++) {
-                if (sys->old_ds[e] == 0) continue;
-                uint32_t a = sys->newpos[o], b = sys->newpos[sys->old_j[e]];
+            for (size_t e = sys->nl.old_start[o]; e < sys->nl.old_start[o + 1]; e++) {
+                if (sys->nl.old_ds[e] == 0) continue;
+                uint32_t a = sys->nl.newpos[o], b = sys->nl.newpos[sys->nl.old_j[e]];
                 if (a > b) {
                     uint32_t t = a;
                     a = b;
                     b = t;
                 }
-                for (size_t k = sys->nb_start[a]; k < sys->nb_start[a + 1]; k++)
-                    if (sys->nb_j[k] == b) {
-                        sys->nb_ds[k] = sys->old_ds[e];
-                        sys->nb_live[sys->n_live++] = (uint32_t)k;
+                for (size_t k = sys->nl.start[a]; k < sys->nl.start[a + 1]; k++)
+                    if (sys->nl.j[k] == b) {
+                        sys->nl.ds[k] = sys->nl.old_ds[e];
+                        sys->nl.live[sys->nl.n_live++] = (uint32_t)k;
                         break;
                     }
             }
         }
-        if (sys->n_live > 1) qsort(sys->nb_live, sys->n_live, sizeof *sys->nb_live, cmp_u32);
+        if (sys->nl.n_live > 1) qsort(sys->nl.live, sys->nl.n_live, sizeof *sys->nl.live, cmp_u32);
     }
 
     /* particles that can reach a plate before the next rebuild */
     double half = 0.5 * p->skin;
     double bot_max = p->amp, top_min = p->top_gap - p->amp;
-    sys->n_bot = sys->n_top = 0;
+    sys->nl.n_bot = sys->nl.n_top = 0;
     for (size_t i = 0; i < n; i++) {
         if (sys->y[i] - sys->r[i] - half <= bot_max)
-            sys->bot_list[sys->n_bot++] = (uint32_t)i;
+            sys->nl.bot[sys->nl.n_bot++] = (uint32_t)i;
         else
             sys->ds_bot[i] = 0;
         if (sys->y[i] + sys->r[i] + half >= top_min)
-            sys->top_list[sys->n_top++] = (uint32_t)i;
+            sys->nl.top[sys->nl.n_top++] = (uint32_t)i;
         else
             sys->ds_top[i] = 0;
-        sys->x0[i] = sys->x[i];
-        sys->y0[i] = sys->y[i];
+        sys->nl.x0[i] = sys->x[i];
+        sys->nl.y0[i] = sys->y[i];
     }
-    sys->rebuilds++;
+    sys->nl.rebuilds++;
     return GV_OK;
 }
 
@@ -315,8 +315,8 @@ MD_HOT int md_neighbor_rebuild(md_system *sys)
 MD_INLINE int moved_any(const md_system *sys, size_t lo, size_t hi)
 {
     const double W = sys->p.width, halfW = 0.5 * W, lim2 = 0.25 * sys->p.skin * sys->p.skin;
-    const double *restrict x = sys->x, *restrict y = sys->y, *restrict x0 = sys->x0,
-                           *restrict y0 = sys->y0;
+    const double *restrict x = sys->x, *restrict y = sys->y, *restrict x0 = sys->nl.x0,
+                           *restrict y0 = sys->nl.y0;
     int moved = 0;
     for (size_t i = lo; i < hi; i++) {
         double dx = x[i] - x0[i];

@@ -334,7 +334,7 @@ int md_protocol_exec(const md_params *p, uint64_t seed, md_run_result *out, size
     out->np_over_n = ob.sum_contacts / ns / (double)p->n;
     out->outside_fraction = (double)ob.lab.outside / (ns * (double)p->n);
     out->steps = sys->steps;
-    out->rebuilds = sys->rebuilds;
+    out->rebuilds = sys->nl.rebuilds;
     out->wall_seconds = gv_now() - t0;
     md_observer_free(&ob);
     md_system_free(sys);

@@ -39,33 +39,33 @@ md_system *md_system_alloc(const md_params *p)
     int bad = 0;
     double **arrays[] = {&sys->x,      &sys->y,  &sys->vx, &sys->vy,    &sys->fx,
                          &sys->fy,     &sys->r,  &sys->m,  &sys->inv_m, &sys->ds_bot,
-                         &sys->ds_top, &sys->x0, &sys->y0};
+                         &sys->ds_top, &sys->nl.x0, &sys->nl.y0};
     for (size_t k = 0; k < sizeof arrays / sizeof arrays[0]; k++) *arrays[k] = zalloc(n, &bad);
     if (p->integrator == &md_integrator_gear)
         for (int k = 0; k < 4; k++) {
-            sys->gx[k] = zalloc(n, &bad);
-            sys->gy[k] = zalloc(n, &bad);
+            sys->gear.gx[k] = zalloc(n, &bad);
+            sys->gear.gy[k] = zalloc(n, &bad);
         }
     if (p->integrator == &md_integrator_gear) {
-        sys->px = zalloc(n, &bad);
-        sys->py = zalloc(n, &bad);
-        sys->pvx = zalloc(n, &bad);
-        sys->pvy = zalloc(n, &bad);
+        sys->gear.px = zalloc(n, &bad);
+        sys->gear.py = zalloc(n, &bad);
+        sys->gear.pvx = zalloc(n, &bad);
+        sys->gear.pvy = zalloc(n, &bad);
     }
-    sys->nb_start = calloc(n + 1, sizeof *sys->nb_start);
-    sys->old_start = calloc(n + 1, sizeof *sys->old_start);
-    sys->cell_of = calloc(n ? n : 1, sizeof *sys->cell_of);
-    sys->cell_list = calloc(n ? n : 1, sizeof *sys->cell_list);
-    sys->bot_list = calloc(n ? n : 1, sizeof *sys->bot_list);
+    sys->nl.start = calloc(n + 1, sizeof *sys->nl.start);
+    sys->nl.old_start = calloc(n + 1, sizeof *sys->nl.old_start);
+    sys->nl.cell_of = calloc(n ? n : 1, sizeof *sys->nl.cell_of);
+    sys->nl.cell_list = calloc(n ? n : 1, sizeof *sys->nl.cell_list);
+    sys->nl.bot = calloc(n ? n : 1, sizeof *sys->nl.bot);
     sys->id = calloc(n ? n : 1, sizeof *sys->id);
-    sys->newpos = calloc(n ? n : 1, sizeof *sys->newpos);
-    sys->scratch = calloc(n ? n : 1, sizeof *sys->scratch);
-    sys->top_list = calloc(n ? n : 1, sizeof *sys->top_list);
-    if (bad || !sys->nb_start || !sys->old_start || !sys->cell_of || !sys->cell_list ||
-        !sys->bot_list || !sys->top_list || !sys->id || !sys->newpos || !sys->scratch)
+    sys->nl.newpos = calloc(n ? n : 1, sizeof *sys->nl.newpos);
+    sys->nl.scratch = calloc(n ? n : 1, sizeof *sys->nl.scratch);
+    sys->nl.top = calloc(n ? n : 1, sizeof *sys->nl.top);
+    if (bad || !sys->nl.start || !sys->nl.old_start || !sys->nl.cell_of || !sys->nl.cell_list ||
+        !sys->nl.bot || !sys->nl.top || !sys->id || !sys->nl.newpos || !sys->nl.scratch)
         goto nomem;
     for (size_t i = 0; i < n; i++) sys->id[i] = (uint32_t)i;
-    sys->cut = 2 * md_radius_max(p) + p->skin;
+    sys->nl.cut = 2 * md_radius_max(p) + p->skin;
     sys->threads = 1;
     return sys;
 nomem:
@@ -80,34 +80,34 @@ void md_system_free(md_system *sys)
     if (!sys) return;
     md_threads_free(sys);
     double *arrays[] = {sys->x, sys->y,     sys->vx,     sys->vy,     sys->fx, sys->fy, sys->r,
-                        sys->m, sys->inv_m, sys->ds_bot, sys->ds_top, sys->x0, sys->y0};
+                        sys->m, sys->inv_m, sys->ds_bot, sys->ds_top, sys->nl.x0, sys->nl.y0};
     for (size_t k = 0; k < sizeof arrays / sizeof arrays[0]; k++) free(arrays[k]);
     for (int k = 0; k < 4; k++) {
-        free(sys->gx[k]);
-        free(sys->gy[k]);
+        free(sys->gear.gx[k]);
+        free(sys->gear.gy[k]);
     }
-    free(sys->px);
-    free(sys->py);
-    free(sys->pvx);
-    free(sys->pvy);
-    free(sys->nb_start);
-    free(sys->nb_j);
-    free(sys->nb_ds);
-    free(sys->nb_hit);
-    free(sys->nb_rs2);
-    free(sys->nb_live);
-    free(sys->nb_i);
-    free(sys->old_start);
-    free(sys->old_j);
-    free(sys->old_ds);
-    free(sys->cell_of);
-    free(sys->cell_start);
-    free(sys->cell_list);
-    free(sys->bot_list);
-    free(sys->top_list);
+    free(sys->gear.px);
+    free(sys->gear.py);
+    free(sys->gear.pvx);
+    free(sys->gear.pvy);
+    free(sys->nl.start);
+    free(sys->nl.j);
+    free(sys->nl.ds);
+    free(sys->nl.hit);
+    free(sys->nl.rs2);
+    free(sys->nl.live);
+    free(sys->nl.i);
+    free(sys->nl.old_start);
+    free(sys->nl.old_j);
+    free(sys->nl.old_ds);
+    free(sys->nl.cell_of);
+    free(sys->nl.cell_start);
+    free(sys->nl.cell_list);
+    free(sys->nl.bot);
+    free(sys->nl.top);
     free(sys->id);
-    free(sys->newpos);
-    free(sys->scratch);
+    free(sys->nl.newpos);
+    free(sys->nl.scratch);
     free(sys);
 }
 
@@ -157,7 +157,7 @@ static int spatial_order(md_system *sys)
         goto done;
     }
     for (size_t i = 0; i < n; i++) {
-        key[i].row = (long)floor(sys->y[i] / sys->cut);
+        key[i].row = (long)floor(sys->y[i] / sys->nl.cut);
         key[i].x = sys->x[i];
         key[i].idx = i;
     }
@@ -299,8 +299,8 @@ double md_system_energy(const md_system *sys)
         double ob = sys->r[i] - (sys->y[i] - yb), ot = sys->r[i] - (yt - sys->y[i]);
         if (ob > 0) e += 0.5 * p->kn * ob * ob;
         if (ot > 0) e += 0.5 * p->kn * ot * ot;
-        for (size_t k = sys->nb_start[i]; k < sys->nb_start[i + 1]; k++) {
-            size_t j = sys->nb_j[k];
+        for (size_t k = sys->nl.start[i]; k < sys->nl.start[i + 1]; k++) {
+            size_t j = sys->nl.j[k];
             double dx = sys->x[i] - sys->x[j], dy = sys->y[i] - sys->y[j];
             if (dx > 0.5 * W) dx -= W;
             if (dx < -0.5 * W) dx += W;

@@ -41,9 +41,9 @@ md/md_force.c|        const double vn = vy[i] - vb, vs = vx[i];|        const do
 md/md_integrator.c|    md_wall_state(sys, sys->t - hdt, &yv, &sys->wall_v);|    md_wall_state(sys, sys->t, &yv, &sys->wall_v);|md
 md/md_checkpoint.c|    sys->t_vib0 = get_f64(&b);|    sys->t_vib0 = 0 * get_f64(&b);|md_scaleout
 md/md_protocol.c|    for (long s = c->st->phase_step + 1; s <= steps; s++) {|    for (long s = c->st->phase_step + 1 - (c->st->phase_step > 0); s <= steps; s++) {|md_scaleout
-md/md_checkpoint.c|        get(&b, sys->nb_ds, len * sizeof *sys->nb_ds);|        get(&b, sys->nb_ds, len * sizeof *sys->nb_ds); memset(sys->nb_ds, 0, len * sizeof *sys->nb_ds);|md_scaleout
+md/md_checkpoint.c|        get(&b, sys->nl.ds, len * sizeof *sys->nl.ds);|        get(&b, sys->nl.ds, len * sizeof *sys->nl.ds); memset(sys->nl.ds, 0, len * sizeof *sys->nl.ds);|md_scaleout
 md/md_params.c|(seed ^ 0xD1B54A32D192ED03ull) + (uint64_t)(i + 1)|(seed ^ 0xD1B54A32D192ED03ull) + (uint64_t)(0 * i + 1)|md_scaleout
-md/md_checkpoint.c|    if (fnv1a(buf, len - 8, FNV_OFFSET) != stored) {|    if (0) {|md_scaleout
+md/md_checkpoint.c|    if (gv_fnv1a64(buf, len - 8, GV_FNV1A64_INIT) != stored) {|    if (0) {|md_scaleout
 haff/haff_main.c|qi_valid = res.valid;|qi_valid = 1;|haff_cli
 haff/haff_compare.c|        mt += 0.5 * (qa + qb) * (b - a);|        mt += 0.5 * (qa + qa) * (b - a);|haff_cli
 common/gv_mdrun.c|    if ((size_t)(ln + ll - 1 - origin) == 7 && !strncmp(origin, "default", 7)) return GV_OK;|    if (0) return GV_OK;|common_mdrun

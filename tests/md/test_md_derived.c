@@ -232,11 +232,11 @@ static double gear_error(double dt)
     d[0] = e0 * (u0 * c + b * u0 / w * sn);
     d[1] = e0 * (-u0 * w * sn + b * u0 * c) - b * d[0];
     for (int k = 2; k < 6; k++) d[k] = -w0sq * d[k - 2] - 2 * b * d[k - 1];
-    sys->py[0] = 0.5 * sys->p.top_gap + d[0];
-    sys->pvy[0] = d[1];
+    sys->gear.py[0] = 0.5 * sys->p.top_gap + d[0];
+    sys->gear.pvy[0] = d[1];
     for (int k = 2; k < 6; k++) {
         fac *= dt / k;
-        sys->gy[k - 2][0] = fac * d[k];
+        sys->gear.gy[k - 2][0] = fac * d[k];
     }
     long nsteps = lround(T / dt);
     int rc = 0;

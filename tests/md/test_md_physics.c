@@ -318,8 +318,8 @@ static double pair_ds(const md_system *sys, uint32_t ida, uint32_t idb)
         a = b;
         b = t;
     }
-    for (size_t k = sys->nb_start[a]; k < sys->nb_start[a + 1]; k++)
-        if (sys->nb_j[k] == b) return sys->nb_ds[k];
+    for (size_t k = sys->nl.start[a]; k < sys->nl.start[a + 1]; k++)
+        if (sys->nl.j[k] == b) return sys->nl.ds[k];
     return NAN;
 }
 
@@ -391,24 +391,24 @@ static void test_history_reset(void)
         rc = p.integrator->step(sys);
         if (rc || s < 20000) continue;
         for (size_t i = 0; i < sys->n; i++)
-            for (size_t k = sys->nb_start[i]; k < sys->nb_start[i + 1]; k++) {
-                size_t j = sys->nb_j[k];
+            for (size_t k = sys->nl.start[i]; k < sys->nl.start[i + 1]; k++) {
+                size_t j = sys->nl.j[k];
                 double dx = sys->x[i] - sys->x[j], dy = sys->y[i] - sys->y[j];
                 dx -= W * floor(dx / W + 0.5);
                 double rs = sys->r[i] + sys->r[j];
                 int in = dx * dx + dy * dy < rs * rs;
-                if (sys->nb_ds[k] == 0) continue;
+                if (sys->nl.ds[k] == 0) continue;
                 nonzero++;
                 if (!in) stale++;
                 int listed = 0;
-                for (size_t a = 0; a < sys->n_live && !listed; a++) listed = sys->nb_live[a] == k;
+                for (size_t a = 0; a < sys->nl.n_live && !listed; a++) listed = sys->nl.live[a] == k;
                 if (!listed) unlisted++;
             }
         if (prev >= 0 && sys->contacts < prev) breaks += prev - sys->contacts;
         prev = sys->contacts;
     }
     printf("# history reset: %ld nonzero histories checked, >= %ld contacts broke, %ld rebuilds\n",
-           nonzero, breaks, sys->rebuilds);
+           nonzero, breaks, sys->nl.rebuilds);
     GV_CHECK(rc == GV_OK, "vibrated frictional run");
     GV_CHECK(nonzero > 1000 && breaks > 100, "the run makes and breaks many sheared contacts");
     GV_CHECK(stale == 0, "no pair out of contact keeps a shear history");

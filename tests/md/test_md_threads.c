@@ -129,24 +129,24 @@ static void compare(const md_system *a, const md_system *b, const char *what)
         snprintf(msg, sizeof msg, "%s: %s identical", what, field);                                \
         GV_CHECK(cond, msg);                                                                       \
     } while (0)
-    CMP(a->steps == b->steps && a->rebuilds == b->rebuilds, "steps and rebuilds");
+    CMP(a->steps == b->steps && a->nl.rebuilds == b->nl.rebuilds, "steps and rebuilds");
     CMP(same(a->id, b->id, n * sizeof *a->id), "particle order (id)");
     CMP(same(a->x, b->x, nd) && same(a->y, b->y, nd), "x, y");
     CMP(same(a->vx, b->vx, nd) && same(a->vy, b->vy, nd), "vx, vy");
     CMP(same(a->fx, b->fx, nd) && same(a->fy, b->fy, nd), "fx, fy");
     int gear = 1;
     for (int k = 0; k < 4; k++)
-        gear &= same(a->gx[k], b->gx[k], nd) && same(a->gy[k], b->gy[k], nd);
-    gear &= same(a->px, b->px, nd) && same(a->py, b->py, nd) && same(a->pvx, b->pvx, nd) &&
-            same(a->pvy, b->pvy, nd);
+        gear &= same(a->gear.gx[k], b->gear.gx[k], nd) && same(a->gear.gy[k], b->gear.gy[k], nd);
+    gear &= same(a->gear.px, b->gear.px, nd) && same(a->gear.py, b->gear.py, nd) && same(a->gear.pvx, b->gear.pvx, nd) &&
+            same(a->gear.pvy, b->gear.pvy, nd);
     CMP(gear, "Gear derivatives and predictions");
     CMP(same(a->ds_bot, b->ds_bot, nd) && same(a->ds_top, b->ds_top, nd), "plate shear history");
-    const size_t len = a->nb_start[n];
-    int list = same(a->nb_start, b->nb_start, (n + 1) * sizeof *a->nb_start);
-    list = list && same(a->nb_j, b->nb_j, len * sizeof *a->nb_j);
+    const size_t len = a->nl.start[n];
+    int list = same(a->nl.start, b->nl.start, (n + 1) * sizeof *a->nl.start);
+    list = list && same(a->nl.j, b->nl.j, len * sizeof *a->nl.j);
     CMP(list, "neighbour list");
-    CMP(list && same(a->nb_ds, b->nb_ds, len * sizeof *a->nb_ds), "pair shear history nb_ds");
-    CMP(a->n_live == b->n_live && same(a->nb_live, b->nb_live, a->n_live * sizeof *a->nb_live),
+    CMP(list && same(a->nl.ds, b->nl.ds, len * sizeof *a->nl.ds), "pair shear history nb_ds");
+    CMP(a->nl.n_live == b->nl.n_live && same(a->nl.live, b->nl.live, a->nl.n_live * sizeof *a->nl.live),
         "live list");
     CMP(a->contacts == b->contacts, "contacts");
     CMP(same(&a->max_overlap, &b->max_overlap, sizeof a->max_overlap), "max_overlap");
@@ -167,11 +167,11 @@ static void test_case(const tcase *c)
         printf("  %-22s %ld steps, %ld rebuilds, most contacts %ld (%ld at the end, %ld live, %zu "
                "on the "
                "bottom list), max overlap %.3g cm\n",
-               c->name, s1->steps, s1->rebuilds, mc1, s1->contacts, (long)s1->n_live, s1->n_bot,
+               c->name, s1->steps, s1->nl.rebuilds, mc1, s1->contacts, (long)s1->nl.n_live, s1->nl.n_bot,
                s1->max_overlap);
         /* the test means something: contacts, rebuilds, the threaded path taken */
         snprintf(what, sizeof what, "%s: thousands of contacts, several rebuilds", c->name);
-        GV_CHECK(mc1 > 1000 && s1->rebuilds >= 3, what);
+        GV_CHECK(mc1 > 1000 && s1->nl.rebuilds >= 3, what);
         snprintf(what, sizeof what, "%s: the threaded runs used the pool", c->name);
         GV_CHECK(s1->pool == NULL && s2->pool && s9->pool && sv->pool && s2->threads == 2 &&
                      s9->threads == 9 && sv->threads == 2,
