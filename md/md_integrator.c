@@ -19,6 +19,8 @@
  */
 #include "md.h"
 
+#include <string.h>
+
 #include <math.h>
 
 #include "gv_error.h"
@@ -243,3 +245,14 @@ MD_HOT static int verlet_step(md_system *sys)
 /* The stability limits (last two fields) are explained in md.h. */
 const md_integrator_type md_integrator_gear = {"gear", gear_init, gear_step, 4.1, 0.12};
 const md_integrator_type md_integrator_verlet = {"verlet", verlet_init, verlet_step, 3.0, 1.0};
+
+/* See md.h. */
+const md_integrator_type *const md_integrators[] = {&md_integrator_gear, &md_integrator_verlet,
+                                                     NULL};
+
+const md_integrator_type *md_integrator_find(const char *name)
+{
+    for (size_t k = 0; name && md_integrators[k]; k++)
+        if (!strcmp(md_integrators[k]->name, name)) return md_integrators[k];
+    return NULL;
+}

@@ -811,13 +811,9 @@ static int md_bench_parse(int argc, char **argv, md_bench_args *o)
             rc = parse_real(a, v, 0, 1e4, 1, &width); /* the scene key W's range */
             i++;
         } else if (!strcmp(a, "--integrator")) {
-            if (v && !strcmp(v, "gear"))
-                only = &md_integrator_gear;
-            else if (v && !strcmp(v, "verlet"))
-                only = &md_integrator_verlet;
-            else
+            if (!(only = md_integrator_find(v)))
                 rc = GV_FAIL(GV_EINVAL, "--integrator = '%s': expected gear|verlet",
-                             v ? v : "(missing)");
+                             v ? gv_esc(v) : "(missing)");
             i++;
         } else {
             rc = GV_FAIL(GV_EINVAL, "unknown option '%s' (see md bench --help)", a);
@@ -874,9 +870,9 @@ static int cmd_bench(int argc, char **argv)
     const long *cn = bench_cn;
     const double *cw = bench_cw;
     if (n > 0) {
-        const md_integrator_type *list[2] = {only ? only : &md_integrator_gear,
-                                             only ? NULL : &md_integrator_verlet};
-        for (int k = 0; k < 2 && list[k]; k++) {
+        const md_integrator_type *one[2] = {only, NULL};
+        const md_integrator_type *const *list = only ? one : md_integrators;
+        for (int k = 0; list[k]; k++) {
             double ns, spr;
             long steps = bench_steps(pst, n);
             if (ckpt) {

@@ -300,8 +300,10 @@ int md_params_from_scene(const gv_scene *sc, md_params *p)
     p->radius_sd = gv_scene_real(sc, "radius_sd");
     p->density = gv_scene_real(sc, "density");
     p->mass = strcmp(gv_scene_str(sc, "mass"), "disk") == 0 ? MD_MASS_DISK : MD_MASS_SPHERE;
-    p->integrator = strcmp(gv_scene_str(sc, "integrator"), "verlet") == 0 ? &md_integrator_verlet
-                                                                          : &md_integrator_gear;
+    p->integrator = md_integrator_find(gv_scene_str(sc, "integrator"));
+    if (!p->integrator)
+        return GV_FAIL(GV_EINVAL, "integrator = '%s': not one of md's integrators",
+                       gv_esc(gv_scene_str(sc, "integrator")));
     p->relax_steps = gv_scene_int(sc, "relax_steps");
     p->relax_tol = gv_scene_real(sc, "relax_tol");
     p->relax_max_steps = gv_scene_int(sc, "relax_max_steps");
