@@ -529,224 +529,280 @@ static int under_mpirun(void)
     return getenv("OMPI_COMM_WORLD_SIZE") || getenv("PMI_SIZE") || getenv("PMIX_RANK");
 }
 
-/* `md sweep`. */
-static int cmd_sweep(int argc, char **argv)
+/* The arguments of `md sweep`, parsed by md_sweep_parse. */
+typedef struct {
+    int help;
+    const char *path, *outdir, *reuse;
+    int json, quiet, jobs, list, reuse_only;
+} md_sweep_args;
+
+/* Parse the arguments of `md sweep` (argv[1] is "sweep") into *o: the options and the
+ * environment's test hook; the sweep file itself is md_sweep_load's. Used by cmd_sweep and
+ * tests/fuzz/fuzz_argv_md.c. */
+static int md_sweep_parse(int argc, char **argv, md_sweep_args *o)
 {
-    const char *path = NULL, *outdir = "sweep", *reuse = NULL;
-    int json = 0, quiet = 0, jobs = 0, list = 0, reuse_only = 0, rc = GV_OK;
+    int rc = GV_OK;
+    memset(o, 0, sizeof *o);
+    o->outdir = "sweep";
     for (int i = 2; i < argc; i++)
         if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
-            usage_sweep(stdout);
+            o->help = 1;
             return GV_OK;
         }
     for (int i = 2; i < argc && !rc; i++) {
         const char *a = argv[i];
         if (!strcmp(a, "--json"))
-            json = 1;
+            o->json = 1;
         else if (!strcmp(a, "--quiet"))
-            quiet = 1;
+            o->quiet = 1;
         else if (!strcmp(a, "--list"))
-            list = 1;
+            o->list = 1;
         else if (!strcmp(a, "--reuse-only"))
-            reuse_only = 1;
+            o->reuse_only = 1;
         else if (!strcmp(a, "-o") || !strcmp(a, "--jobs") || !strcmp(a, "--reuse")) {
             if (i + 1 >= argc) return GV_FAIL(GV_EINVAL, "%s needs a value", a);
             if (!strcmp(a, "-o"))
-                outdir = argv[++i];
+                o->outdir = argv[++i];
             else if (!strcmp(a, "--reuse"))
-                reuse = argv[++i];
+                o->reuse = argv[++i];
             else
-                rc = parse_jobs(argv[++i], &jobs);
+                rc = parse_jobs(argv[++i], &o->jobs);
         } else if (a[0] == '-' && a[1] != '\0')
             rc = GV_FAIL(GV_EINVAL, "unknown option '%s' (see md sweep --help)", a);
-        else if (path)
-            rc = GV_FAIL(GV_EINVAL, "more than one sweep file: '%s' and '%s'", path, a);
+        else if (o->path)
+            rc = GV_FAIL(GV_EINVAL, "more than one sweep file: '%s' and '%s'", o->path, a);
         else
-            path = a;
+            o->path = a;
     }
     if (rc) return rc;
-    if (!path) return GV_FAIL(GV_EINVAL, "md sweep needs a sweep file (see md sweep --help)");
-    if (reuse_only && !reuse) return GV_FAIL(GV_EINVAL, "--reuse-only needs --reuse DIR2");
-    {
-        md_run_control probe;
-        rc = md_run_control_env(&probe);
-        if (rc) return rc;
-    }
-    int rank = 0, size = 1, mpi = 0;
+    if (!o->path) return GV_FAIL(GV_EINVAL, "md sweep needs a sweep file (see md sweep --help)");
+    if (o->reuse_only && !o->reuse) return GV_FAIL(GV_EINVAL, "--reuse-only needs --reuse DIR2");
+    md_run_control probe;
+    return md_run_control_env(&probe);
+}
+
+/* The ranks of an MPI sweep (rank 0 of 1 without mpirun). */
+typedef struct {
+    int rank, size, mpi;
+} sweep_ranks;
+
+static int sweep_mpi_init(int *argc, char ***argv, sweep_ranks *r)
+{
+    r->rank = 0, r->size = 1, r->mpi = 0;
 #ifdef GV_HAVE_MPI
     if (under_mpirun()) {
         int provided;
-        if (MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided) != MPI_SUCCESS)
+        if (MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided) != MPI_SUCCESS)
             return GV_FAIL(GV_ELIB, "MPI_Init_thread failed");
-        mpi = 1;
-        MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-        MPI_Comm_size(MPI_COMM_WORLD, &size);
+        r->mpi = 1;
+        MPI_Comm_rank(MPI_COMM_WORLD, &r->rank);
+        MPI_Comm_size(MPI_COMM_WORLD, &r->size);
     }
 #else
+    (void)argc, (void)argv;
     if (under_mpirun())
         fprintf(stderr, "md: warning: started by mpirun, but this md was built without MPI: "
                         "every rank runs the whole sweep\n");
 #endif
-    md_sweep sw;
-    rc = md_sweep_load(&sw, path, outdir);
-    if (rc) goto finish;
-    if (reuse) {
-        struct stat rst;
-        if (stat(reuse, &rst) != 0 || !S_ISDIR(rst.st_mode)) {
-            rc = GV_FAIL(GV_EINVAL, "--reuse %s: not a directory", reuse);
-            goto free_sweep;
-        }
-        size_t nre = 0;
-        /* rank 0 copies; the others wait at the barrier below and then load what it wrote */
-        rc = md_sweep_reuse(&sw, reuse, list || rank != 0, &nre);
-        if (rc) goto free_sweep;
-        if (rank == 0 && !quiet && !json)
-            fprintf(stderr, "md sweep: %zu point%s %s from %s\n", nre, nre == 1 ? "" : "s",
-                    list ? "reusable" : "reused", gv_esc(reuse));
-        if (reuse_only && !list) { /* the other points are left out, not run */
-            size_t left = 0;
-            for (size_t i = 0; i < sw.npoints; i++)
-                if (!sw.skip[i]) {
-                    sw.skip[i] = 2;
-                    left++;
-                }
-            if (left && rank == 0 && !quiet && !json)
-                fprintf(stderr, "md sweep: --reuse-only: %zu point%s not in %s left out\n", left,
-                        left == 1 ? "" : "s", gv_esc(reuse));
-        }
+    return GV_OK;
+}
+
+static void sweep_barrier(const sweep_ranks *r)
+{
 #ifdef GV_HAVE_MPI
-        if (mpi && !list) {
-            MPI_Barrier(MPI_COMM_WORLD);
-            if (rank != 0) {
-                md_sweep_free(&sw);
-                rc = md_sweep_load(&sw, path, outdir);
-                if (rc) goto finish;
-            }
-        }
+    if (r->mpi) MPI_Barrier(MPI_COMM_WORLD);
+#else
+    (void)r;
 #endif
-    }
-    if (list) { /* the points, validated, and what DIR holds of them; nothing is written */
-        if (rank == 0) {
-            printf("%-6s %-32s %-17s %8s %10s %10s %s\n", "index", "name", "seed", "N", "f",
-                   "A", "state");
-            for (size_t i = 0; !rc && i < sw.npoints; i++) { /* built one at a time */
-                md_point pt;
-                if ((rc = md_sweep_get(&sw, i, &pt, NULL)) != GV_OK) break;
-                printf("%-6zu %-32s %-17llu %8ld %10g %10g %s\n", i, pt.name,
-                       (unsigned long long)sw.seeds[i], pt.p.n, pt.p.freq, pt.p.amp,
-                       sw.skip[i] ? "complete" : "to run");
-                md_sweep_put(&pt, NULL);
+}
+
+/* --reuse DIR2: the points complete there copied in (rank 0; the others load what it wrote);
+ * with --reuse-only the others are left out. */
+static int sweep_reuse(md_sweep *sw, const md_sweep_args *a, const sweep_ranks *r)
+{
+    struct stat rst;
+    if (stat(a->reuse, &rst) != 0 || !S_ISDIR(rst.st_mode))
+        return GV_FAIL(GV_EINVAL, "--reuse %s: not a directory", a->reuse);
+    size_t nre = 0;
+    int rc = md_sweep_reuse(sw, a->reuse, a->list || r->rank != 0, &nre);
+    if (rc) return rc;
+    if (r->rank == 0 && !a->quiet && !a->json)
+        fprintf(stderr, "md sweep: %zu point%s %s from %s\n", nre, nre == 1 ? "" : "s",
+                a->list ? "reusable" : "reused", gv_esc(a->reuse));
+    if (a->reuse_only && !a->list) { /* the other points are left out, not run */
+        size_t left = 0;
+        for (size_t i = 0; i < sw->npoints; i++)
+            if (!sw->skip[i]) {
+                sw->skip[i] = 2;
+                left++;
             }
-        }
-        goto free_sweep;
+        if (left && r->rank == 0 && !a->quiet && !a->json)
+            fprintf(stderr, "md sweep: --reuse-only: %zu point%s not in %s left out\n", left,
+                    left == 1 ? "" : "s", gv_esc(a->reuse));
     }
-    /* deal the unfinished points out over the ranks (every rank sees the same list: the
-     * barrier keeps any rank from finishing a point before all have looked) */
+    if (r->mpi && !a->list) {
+        sweep_barrier(r);
+        if (r->rank != 0) {
+            md_sweep_free(sw);
+            return md_sweep_load(sw, a->path, a->outdir);
+        }
+    }
+    return GV_OK;
+}
+
+/* --list: the points, validated, and what DIR holds of them, built one at a time. */
+static int sweep_list(const md_sweep *sw)
+{
+    printf("%-6s %-32s %-17s %8s %10s %10s %s\n", "index", "name", "seed", "N", "f", "A",
+           "state");
+    for (size_t i = 0; i < sw->npoints; i++) {
+        md_point pt;
+        int rc = md_sweep_get(sw, i, &pt, NULL);
+        if (rc) return rc;
+        printf("%-6zu %-32s %-17llu %8ld %10g %10g %s\n", i, pt.name,
+               (unsigned long long)sw->seeds[i], pt.p.n, pt.p.freq, pt.p.amp,
+               sw->skip[i] ? "complete" : "to run");
+        md_sweep_put(&pt, NULL);
+    }
+    return GV_OK;
+}
+
+/* Deal the unfinished points out over the ranks (every rank sees the same list: the barrier
+ * keeps any rank from finishing a point before all have looked), materialize and prepare
+ * them, and run this rank's. */
+static int sweep_run(md_sweep *sw, const md_sweep_args *a, const sweep_ranks *r, int argc,
+                     char **argv, md_batch *b)
+{
     size_t todo = 0;
-    for (size_t i = 0; i < sw.npoints; i++)
-        if (!sw.skip[i]) {
-            if ((long)(todo % (size_t)size) != rank) sw.skip[i] = 2; /* another rank's */
+    memset(b, 0, sizeof *b); /* b->points stays NULL unless the batch runs */
+    for (size_t i = 0; i < sw->npoints; i++)
+        if (!sw->skip[i]) {
+            if ((long)(todo % (size_t)r->size) != r->rank) sw->skip[i] = 2; /* another rank's */
             todo++;
         }
-#ifdef GV_HAVE_MPI
-    if (mpi) MPI_Barrier(MPI_COMM_WORLD);
-#endif
-    rc = md_sweep_materialize(&sw);
-    if (!rc) rc = md_sweep_prepare(&sw);
-    if (!rc && rank == 0) rc = md_sweep_write_table(&sw);
-    if (rc) goto free_sweep;
-    md_batch b;
-    memset(&b, 0, sizeof b);
-    b.points = sw.points;
-    b.npoints = sw.npoints;
-    if (jobs > 0)
-        b.jobs = jobs;
+    sweep_barrier(r);
+    int rc = md_sweep_materialize(sw);
+    if (!rc) rc = md_sweep_prepare(sw);
+    if (!rc && r->rank == 0) rc = md_sweep_write_table(sw);
+    if (rc) return rc;
+    b->points = sw->points;
+    b->npoints = sw->npoints;
+    if (a->jobs > 0)
+        b->jobs = a->jobs;
     else {
         const char *local = getenv("OMPI_COMM_WORLD_LOCAL_SIZE");
-        int per = local ? atoi(local) : (mpi ? size : 1);
-        b.jobs = md_ncpu() / (per > 0 ? per : 1);
-        if (b.jobs < 1) b.jobs = 1;
+        int per = local ? atoi(local) : (r->mpi ? r->size : 1);
+        b->jobs = md_ncpu() / (per > 0 ? per : 1);
+        if (b->jobs < 1) b->jobs = 1;
     }
-    b.resume = 1;
-    b.fail_fast = 0;
-    b.program = "md sweep";
-    b.argc = argc;
-    b.argv = argv;
-    b.point_done = md_sweep_point_done;
-    b.user = &sw;
-    b.progress = rank == 0;
-    rc = md_batch_run(&b);
-    int stopped = rc == GV_ESTOPPED;
-    size_t failed = 0, ran = 0;
-    for (size_t i = 0; i < sw.npoints; i++) {
-        md_point *pt = &sw.points[i];
-        if (pt->skip) continue;
-        ran++;
-        if (pt->status != GV_OK) {
-            failed++;
-            fprintf(stderr, "md: point %s failed: %s\n", gv_esc(pt->name), gv_esc(pt->err));
+    b->resume = 1;
+    b->fail_fast = 0;
+    b->program = "md sweep";
+    b->argc = argc;
+    b->argv = argv;
+    b->point_done = md_sweep_point_done;
+    b->user = sw;
+    b->progress = r->rank == 0;
+    return md_batch_run(b);
+}
+
+/* The --json report of a finished sweep. */
+static void sweep_json(const md_sweep *sw, const char *outdir, size_t complete, int ranks,
+                       int jobs)
+{
+    cJSON *o = cJSON_CreateObject(), *arr = cJSON_CreateArray();
+    if (o && arr) {
+        cJSON_AddStringToObject(o, "dir", outdir);
+        cJSON_AddNumberToObject(o, "points", (double)sw->npoints);
+        cJSON_AddNumberToObject(o, "complete", (double)complete);
+        cJSON_AddNumberToObject(o, "skipped", (double)sw->nskipped);
+        cJSON_AddNumberToObject(o, "ranks", ranks);
+        cJSON_AddNumberToObject(o, "jobs", jobs);
+        cJSON_AddItemToObject(o, "list", arr);
+        for (size_t i = 0; i < sw->npoints; i++) {
+            const md_point *pt = &sw->points[i];
+            cJSON *e = cJSON_CreateObject();
+            if (!e) break;
+            cJSON_AddStringToObject(e, "name", pt->name);
+            char seed[32];
+            snprintf(seed, sizeof seed, "%llu", (unsigned long long)sw->seeds[i]);
+            cJSON_AddStringToObject(e, "seed", seed);
+            const char *status = sw->rows[i] ? (pt->skip == 1 ? "skipped" : "done")
+                                 : pt->status != GV_OK ? "failed" : "missing";
+            cJSON_AddStringToObject(e, "status", status);
+            if (pt->status != GV_OK) cJSON_AddStringToObject(e, "error", pt->err);
+            cJSON_AddItemToArray(arr, e);
         }
+        char *t = gv_json_print(o);
+        if (t) printf("%s\n", t);
+        free(t);
     }
-#ifdef GV_HAVE_MPI
-    if (mpi && !stopped) MPI_Barrier(MPI_COMM_WORLD);
-#endif
-    if (rank == 0 && !stopped) {
-        int rc2 = md_sweep_write_table(&sw);
+    cJSON_Delete(o);
+    if (!arr || !o) cJSON_Delete(arr);
+}
+
+/* After the batch: the failed points named, sweep.csv rewritten (rank 0), the report. */
+static int sweep_report(md_sweep *sw, const md_sweep_args *a, const sweep_ranks *r,
+                        const md_batch *b, int rc)
+{
+    int stopped = rc == GV_ESTOPPED;
+    size_t failed = 0;
+    for (size_t i = 0; i < sw->npoints; i++) {
+        const md_point *pt = &sw->points[i];
+        if (pt->skip || pt->status == GV_OK) continue;
+        failed++;
+        fprintf(stderr, "md: point %s failed: %s\n", gv_esc(pt->name), gv_esc(pt->err));
+    }
+    if (!stopped) sweep_barrier(r);
+    if (r->rank == 0 && !stopped) {
+        int rc2 = md_sweep_write_table(sw);
         if (!rc) rc = rc2;
         char lock[4200]; /* every rank is past its last table write (barrier) */
-        snprintf(lock, sizeof lock, "%s/.sweep.lock", outdir);
+        snprintf(lock, sizeof lock, "%s/.sweep.lock", a->outdir);
         unlink(lock);
     }
     size_t complete = 0;
-    for (size_t i = 0; i < sw.npoints; i++) complete += sw.rows[i] != NULL;
+    for (size_t i = 0; i < sw->npoints; i++) complete += sw->rows[i] != NULL;
     if (stopped)
         fprintf(stderr, "md: stopped by signal %d; checkpoints written; rerun the same command "
                         "to continue\n", md_stop_signal());
-    if (rank == 0 && !stopped && json) {
-        cJSON *o = cJSON_CreateObject(), *arr = cJSON_CreateArray();
-        if (o && arr) {
-            cJSON_AddStringToObject(o, "dir", outdir);
-            cJSON_AddNumberToObject(o, "points", (double)sw.npoints);
-            cJSON_AddNumberToObject(o, "complete", (double)complete);
-            cJSON_AddNumberToObject(o, "skipped", (double)sw.nskipped);
-            cJSON_AddNumberToObject(o, "ranks", size);
-            cJSON_AddNumberToObject(o, "jobs", b.jobs);
-            cJSON_AddItemToObject(o, "list", arr);
-            for (size_t i = 0; i < sw.npoints; i++) {
-                cJSON *e = cJSON_CreateObject();
-                if (!e) break;
-                cJSON_AddStringToObject(e, "name", sw.points[i].name);
-                char seed[32];
-                snprintf(seed, sizeof seed, "%llu", (unsigned long long)sw.seeds[i]);
-                cJSON_AddStringToObject(e, "seed", seed);
-                const char *status = sw.rows[i] ? (sw.points[i].skip == 1 ? "skipped" : "done")
-                                     : sw.points[i].status != GV_OK ? "failed" : "missing";
-                cJSON_AddStringToObject(e, "status", status);
-                if (sw.points[i].status != GV_OK)
-                    cJSON_AddStringToObject(e, "error", sw.points[i].err);
-                cJSON_AddItemToArray(arr, e);
-            }
-            char *t = gv_json_print(o);
-            if (t) printf("%s\n", t);
-            free(t);
-        }
-        cJSON_Delete(o);
-        if (!arr || !o) cJSON_Delete(arr);
-    } else if (rank == 0 && !stopped && !quiet) {
+    if (r->rank == 0 && !stopped && a->json)
+        sweep_json(sw, a->outdir, complete, r->size, b->jobs);
+    else if (r->rank == 0 && !stopped && !a->quiet)
         printf("md sweep: %zu point%s, %zu complete (%zu already before this run)%s%s; "
                "%s/sweep.csv\n",
-               sw.npoints, sw.npoints == 1 ? "" : "s", complete, sw.nskipped,
-               failed ? ", failed on rank 0: " : "",
-               failed ? "see above" : "", outdir);
+               sw->npoints, sw->npoints == 1 ? "" : "s", complete, sw->nskipped,
+               failed ? ", failed on rank 0: " : "", failed ? "see above" : "", a->outdir);
+    return rc;
+}
+
+/* `md sweep`: parse, load and validate, reuse, then list or run and report. */
+static int cmd_sweep(int argc, char **argv)
+{
+    md_sweep_args a;
+    int rc = md_sweep_parse(argc, argv, &a);
+    if (rc || a.help) {
+        if (!rc) usage_sweep(stdout);
+        return rc;
     }
-    (void)ran;
-free_sweep:
-    md_sweep_free(&sw);
-finish:
+    sweep_ranks r;
+    rc = sweep_mpi_init(&argc, &argv, &r);
+    if (rc) return rc;
+    md_sweep sw;
+    rc = md_sweep_load(&sw, a.path, a.outdir);
+    if (!rc) {
+        if (a.reuse) rc = sweep_reuse(&sw, &a, &r);
+        if (!rc && a.list && r.rank == 0) rc = sweep_list(&sw);
+        if (!rc && !a.list) {
+            md_batch b;
+            rc = sweep_run(&sw, &a, &r, argc, argv, &b);
+            if (b.points) rc = sweep_report(&sw, &a, &r, &b, rc); /* the batch ran */
+        }
+        md_sweep_free(&sw);
+    }
 #ifdef GV_HAVE_MPI
-    if (mpi) MPI_Finalize();
+    if (r.mpi) MPI_Finalize();
 #endif
-    (void)mpi;
     return rc;
 }
 

@@ -96,6 +96,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         fuzz_argv_check("md_run_parse", rc);
         if (!rc && !a.help && !a.complete) check_outdir_made(&a);
         gv_scene_free(a.sc);
+    } else if (ac > 1 && !strcmp(av[1], "sweep")) {
+        md_sweep_args w;
+        fuzz_argv_check("md_sweep_parse", md_sweep_parse(ac, av, &w));
     } else if (ac > 1 && !strcmp(av[1], "bench")) {
         md_bench_args b;
         fuzz_argv_check("md_bench_parse", md_bench_parse(ac, av, &b));
