@@ -69,20 +69,22 @@ static void permute(md_system *sys, const uint32_t *order)
     sys->id = tmp;
 }
 
-/* See md.h. Steps: (1) bin particles into cells (counting sort, stable in the old index);
- * (2) renumber the particles in cell order, so a cell's particles are contiguous and pair
- * (i, j) with i < j means cell(i) <= cell(j); (3) list, for each i, the later particles of its
- * own cell and of the neighbouring cells with a larger index (each pair found exactly once,
- * with no index test per candidate); (4) carry the shear displacement of every old entry in
- * contact over to the same pair in the new list. */
-MD_HOT int md_neighbor_rebuild(md_system *sys)
+/* The cell grid of a rebuild: nx columns of width cwx >= cut (one column if fewer than 3
+ * fit: the stencil would otherwise visit a column twice), ny rows of height cy >= cut from
+ * ymin, at most ~4 n + 4096 cells. */
+typedef struct {
+    long nx, ny;
+    size_t ncell;
+    double cwx, cy, ymin;
+} cell_grid;
+
+/* Step 0: x wrapped back into [0, W) (the integrators do not wrap), the range of y; a
+ * non-finite position or velocity is GV_EUNSTABLE. */
+MD_INLINE int wrap_and_range(md_system *sys, double *ymin, double *ymax)
 {
-    const md_params *p = &sys->p;
-    size_t n = sys->n;
-    double W = p->width, cut = sys->nl.cut;
-    double ymin = INFINITY, ymax = -INFINITY;
-    for (size_t i = 0; i < n; i++) {
-        /* periodic x: back into [0, W) (the integrators do not wrap) */
+    const double W = sys->p.width;
+    *ymin = INFINITY, *ymax = -INFINITY;
+    for (size_t i = 0; i < sys->n; i++) {
         double xi = sys->x[i];
         xi -= xi >= W ? W : 0.0;
         xi += xi < 0 ? W : 0.0;
@@ -93,39 +95,50 @@ MD_HOT int md_neighbor_rebuild(md_system *sys)
                            "particle %u has a non-finite position or velocity at t = %g s "
                            "(step %ld): the integration blew up",
                            (unsigned)sys->id[i], sys->t, sys->steps);
-        if (sys->y[i] < ymin) ymin = sys->y[i];
-        if (sys->y[i] > ymax) ymax = sys->y[i];
+        if (sys->y[i] < *ymin) *ymin = sys->y[i];
+        if (sys->y[i] > *ymax) *ymax = sys->y[i];
     }
-    if (n == 0) ymin = ymax = 0;
+    if (sys->n == 0) *ymin = *ymax = 0;
+    return GV_OK;
+}
 
-    /* cell grid: columns of width >= cut (one column if fewer than 3 fit: the stencil would
-     * otherwise visit a column twice), rows of height >= cut, at most ~4 n + 4096 cells */
-    long nx = (long)floor(W / cut);
-    if (nx < 3) nx = 1;
-    double cwx = W / (double)nx;
-    double cy = cut;
+static void grid_of(const md_system *sys, double ymin, double ymax, cell_grid *g)
+{
+    const double W = sys->p.width, cut = sys->nl.cut;
+    g->nx = (long)floor(W / cut);
+    if (g->nx < 3) g->nx = 1;
+    g->cwx = W / (double)g->nx;
+    g->cy = cut;
+    g->ymin = ymin;
     double span = ymax - ymin;
-    long ny = (long)floor(span / cy) + 1;
-    long max_cells = 4 * (long)n + 4096;
-    if (ny * nx > max_cells) {
-        ny = max_cells / nx;
-        if (ny < 1) ny = 1;
-        cy = span / (double)ny * (1 + 1e-12);
-        if (cy < cut) cy = cut;
-        ny = (long)floor(span / cy) + 1;
+    g->ny = (long)floor(span / g->cy) + 1;
+    long max_cells = 4 * (long)sys->n + 4096;
+    if (g->ny * g->nx > max_cells) {
+        g->ny = max_cells / g->nx;
+        if (g->ny < 1) g->ny = 1;
+        g->cy = span / (double)g->ny * (1 + 1e-12);
+        if (g->cy < cut) g->cy = cut;
+        g->ny = (long)floor(span / g->cy) + 1;
     }
-    size_t ncell = (size_t)(nx * ny);
+    g->ncell = (size_t)(g->nx * g->ny);
+}
+
+/* Steps 1 and 2: bin the particles into cells (a counting sort, stable in the old index) and
+ * renumber them in cell order (cell_start[c]: the first particle of cell c). */
+MD_INLINE int bin_and_order(md_system *sys, const cell_grid *g)
+{
+    const size_t n = sys->n, ncell = g->ncell;
     void *cs = sys->nl.cell_start;
     if (grow(&cs, &sys->nl.cell_cap, ncell + 1, sizeof *sys->nl.cell_start)) return GV_ENOMEM;
     sys->nl.cell_start = cs;
     uint32_t *cell_start = sys->nl.cell_start;
     memset(cell_start, 0, (ncell + 1) * sizeof *cell_start);
     for (size_t i = 0; i < n; i++) {
-        long cx = (long)(sys->x[i] / cwx), cyi = (long)((sys->y[i] - ymin) / cy);
+        long cx = (long)(sys->x[i] / g->cwx), cyi = (long)((sys->y[i] - g->ymin) / g->cy);
         if (cx < 0) cx = 0;
-        if (cx >= nx) cx = nx - 1;
-        if (cyi >= ny) cyi = ny - 1;
-        sys->nl.cell_of[i] = (uint32_t)(cyi * nx + cx);
+        if (cx >= g->nx) cx = g->nx - 1;
+        if (cyi >= g->ny) cyi = g->ny - 1;
+        sys->nl.cell_of[i] = (uint32_t)(cyi * g->nx + cx);
         cell_start[sys->nl.cell_of[i] + 1]++;
     }
     for (size_t c = 0; c < ncell; c++) cell_start[c + 1] += cell_start[c];
@@ -139,67 +152,132 @@ MD_HOT int md_neighbor_rebuild(md_system *sys)
     for (size_t c = ncell; c > 0; c--) cell_start[c] = cell_start[c - 1];
     cell_start[0] = 0;
     permute(sys, order);
+    return GV_OK;
+}
 
-    /* keep the previous list (old indices) for the history transfer */
-    size_t *ts = sys->nl.old_start;
-    sys->nl.old_start = sys->nl.start;
-    sys->nl.start = ts;
-    uint32_t *tj = sys->nl.old_j;
-    sys->nl.old_j = sys->nl.j;
-    sys->nl.j = tj;
-    double *td = sys->nl.old_ds;
-    sys->nl.old_ds = sys->nl.ds;
-    sys->nl.ds = td;
-    size_t tc = sys->nl.old_cap;
-    sys->nl.old_cap = sys->nl.cap;
-    sys->nl.cap = tc;
-    int had_list = sys->nl.rebuilds > 0;
+/* The current list becomes the old one (old indices), for the history transfer; the old
+ * arrays are reused for the new list. */
+static void keep_old_list(md_nlist *nl)
+{
+    size_t *ts = nl->old_start;
+    nl->old_start = nl->start;
+    nl->start = ts;
+    uint32_t *tj = nl->old_j;
+    nl->old_j = nl->j;
+    nl->j = tj;
+    double *td = nl->old_ds;
+    nl->old_ds = nl->ds;
+    nl->ds = td;
+    size_t tc = nl->old_cap;
+    nl->old_cap = nl->cap;
+    nl->cap = tc;
+}
 
+/* Room for `need` list entries (i and rs2 are not swapped; j and ds are). */
+static int reserve_entries(md_nlist *nl, size_t need)
+{
+    if (need > nl->i_cap) {
+        void *pi = nl->i, *pr = nl->rs2;
+        size_t cap_r = nl->i_cap;
+        if (grow(&pi, &nl->i_cap, need, sizeof *nl->i)) return GV_ENOMEM;
+        nl->i = pi;
+        if (grow(&pr, &cap_r, need, sizeof *nl->rs2)) return GV_ENOMEM;
+        nl->rs2 = pr;
+    }
+    if (need > nl->cap) {
+        size_t cap_j = nl->cap, cap_d = nl->cap;
+        void *pj = nl->j, *pd = nl->ds;
+        if (grow(&pj, &cap_j, need, sizeof *nl->j)) return GV_ENOMEM;
+        nl->j = pj;
+        if (grow(&pd, &cap_d, need, sizeof *nl->ds)) return GV_ENOMEM;
+        nl->ds = pd;
+        nl->cap = cap_j;
+    }
+    return GV_OK;
+}
+
+/* The candidate ranges of cell c (column cx, row cyi) after its own cell: the neighbour cells
+ * with a larger index, in the order left across the seam, right, upper left, upper, upper
+ * right; ranges that touch are merged (away from the seam: [own, right] and [upper left ..
+ * upper right], two loops per particle). The right neighbour across the seam has a smaller
+ * index: that pair is found from the other side. Returns the number of ranges. */
+MD_INLINE int cell_ranges(const cell_grid *g, const uint32_t *cell_start, long c, long cx,
+                          long cyi, uint32_t ra0[6], uint32_t ra1[6])
+{
+    const long nx = g->nx;
+    long nb[4];
+    int nnb = 0, nr = 0;
+    if (nx > 1) nb[nnb++] = cx + 1 < nx ? c + 1 : c + 1 - nx; /* right (may wrap) */
+    if (cyi + 1 < g->ny) {
+        long up = c + nx;
+        if (nx > 1) {
+            nb[nnb++] = cx > 0 ? up - 1 : up - 1 + nx;
+            nb[nnb++] = up;
+            nb[nnb++] = cx + 1 < nx ? up + 1 : up + 1 - nx;
+        } else {
+            nb[nnb++] = up;
+        }
+    }
+    long left_wrap = (nx > 1 && cx == 0) ? c + nx - 1 : -1;
+    for (int s = -1; s < nnb; s++) {
+        long cc = s < 0 ? left_wrap : nb[s];
+        if (cc <= c) continue; /* also skips left_wrap = -1 */
+        const uint32_t a0 = cell_start[cc], a1 = cell_start[cc + 1];
+        if (a1 <= a0) continue;
+        if (nr > 0 && ra1[nr - 1] == a0) {
+            ra1[nr - 1] = a1;
+        } else {
+            ra0[nr] = a0;
+            ra1[nr] = a1;
+            nr++;
+        }
+    }
+    return nr;
+}
+
+/* Entries (i, j) for j in [a0, a1) within the pair cut-off r_i + r_j + skin (no pair outside
+ * it can touch before one of the two has moved skin/2), appended at *len: every candidate is
+ * written and the length advanced only for the kept ones, so the loop is branch-free. */
+MD_INLINE int list_range(md_system *sys, uint32_t i, uint32_t a0, uint32_t a1, size_t *len)
+{
+    if (reserve_entries(&sys->nl, *len + (a1 - a0))) return GV_ENOMEM;
+    const double W = sys->p.width, halfW = 0.5 * W;
     const double *restrict x = sys->x, *restrict y = sys->y, *restrict r = sys->r;
-    const double skin = p->skin, halfW = 0.5 * W;
+    const double xi = x[i], yi = y[i], rs_skin = r[i] + sys->p.skin;
+    uint32_t *restrict nbj = sys->nl.j, *restrict nbi = sys->nl.i;
+    double *restrict nbds = sys->nl.ds, *restrict nbrs2 = sys->nl.rs2;
+    size_t l = *len;
+    for (uint32_t j = a0; j < a1; j++) {
+        double dx = xi - x[j];
+        const double dy = yi - y[j];
+        dx -= dx > halfW ? W : 0.0;
+        dx += dx < -halfW ? W : 0.0;
+        const double rc = rs_skin + r[j];
+        const double rs = r[i] + r[j];
+        nbrs2[l] = rs * rs;
+        nbi[l] = i;
+        nbj[l] = j;
+        nbds[l] = 0;
+        l += (size_t)(dx * dx + dy * dy < rc * rc);
+    }
+    *len = l;
+    return GV_OK;
+}
+
+/* Step 3: for each i, the later particles of its own cell and of the neighbouring cells with
+ * a larger index (each pair found exactly once, with no index test per candidate). */
+MD_INLINE int list_pairs(md_system *sys, const cell_grid *g)
+{
+    const uint32_t *cell_start = sys->nl.cell_start;
     size_t len = 0;
-    for (long c = 0, cx = 0, cyi = 0; c < (long)ncell; c++, cx = cx + 1 < nx ? cx + 1 : 0,
-              cyi += cx == 0) {
+    for (long c = 0, cx = 0, cyi = 0; c < (long)g->ncell;
+         c++, cx = cx + 1 < g->nx ? cx + 1 : 0, cyi += cx == 0) {
         if (cell_start[c + 1] == cell_start[c]) continue; /* empty: nothing to list */
-        /* neighbour cells with a larger index, in increasing order */
-        long nb[4];
-        int nnb = 0;
-        if (nx > 1) nb[nnb++] = cx + 1 < nx ? c + 1 : c + 1 - nx; /* right (may wrap) */
-        if (cyi + 1 < ny) {
-            long up = c + nx;
-            if (nx > 1) {
-                nb[nnb++] = cx > 0 ? up - 1 : up - 1 + nx;
-                nb[nnb++] = up;
-                nb[nnb++] = cx + 1 < nx ? up + 1 : up + 1 - nx;
-            } else {
-                nb[nnb++] = up;
-            }
-        }
-        /* the right neighbour across the seam has a smaller index: that pair is found from
-         * the other side (its left neighbour is this cell, with a larger index) */
-        long left_wrap = (nx > 1 && cx == 0) ? c + nx - 1 : -1;
-        /* candidate ranges after the own cell, in the order own, left across the seam,
-         * right, upper left, upper, upper right; ranges that touch are merged (away from
-         * the seam: [own, right] and [upper left .. upper right], two loops per particle) */
         uint32_t ra0[6], ra1[6];
-        int nr = 0;
-        for (int s = -1; s < nnb; s++) {
-            long cc = s < 0 ? left_wrap : nb[s];
-            if (cc <= c) continue; /* also skips left_wrap = -1 */
-            const uint32_t a0 = cell_start[cc], a1 = cell_start[cc + 1];
-            if (a1 <= a0) continue;
-            if (nr > 0 && ra1[nr - 1] == a0) {
-                ra1[nr - 1] = a1;
-            } else {
-                ra0[nr] = a0;
-                ra1[nr] = a1;
-                nr++;
-            }
-        }
+        const int nr = cell_ranges(g, cell_start, c, cx, cyi, ra0, ra1);
         const uint32_t own_end = cell_start[c + 1];
         for (uint32_t i = cell_start[c]; i < own_end; i++) {
             sys->nl.start[i] = len;
-            const double xi = x[i], yi = y[i], rs_skin = r[i] + skin;
             for (int s = -1; s < nr; s++) {
                 uint32_t a0, a1;
                 if (s < 0) { /* own cell after i, merged with the first range if it follows */
@@ -213,48 +291,11 @@ MD_HOT int md_neighbor_rebuild(md_system *sys)
                     a0 = ra0[s];
                     a1 = ra1[s];
                 }
-                if (a1 <= a0) continue;
-                /* room for every candidate of this range, so the loop below is branch-free */
-                if (len + (a1 - a0) > sys->nl.i_cap) { /* nb_i, nb_rs2 are not swapped */
-                    void *pi = sys->nl.i, *pr = sys->nl.rs2;
-                    size_t cap_r = sys->nl.i_cap;
-                    if (grow(&pi, &sys->nl.i_cap, len + (a1 - a0), sizeof *sys->nl.i))
-                        return GV_ENOMEM;
-                    sys->nl.i = pi;
-                    if (grow(&pr, &cap_r, len + (a1 - a0), sizeof *sys->nl.rs2))
-                        return GV_ENOMEM;
-                    sys->nl.rs2 = pr;
-                }
-                if (len + (a1 - a0) > sys->nl.cap) {
-                    size_t cap_j = sys->nl.cap, cap_d = sys->nl.cap, need = len + (a1 - a0);
-                    void *pj = sys->nl.j, *pd = sys->nl.ds;
-                    if (grow(&pj, &cap_j, need, sizeof *sys->nl.j)) return GV_ENOMEM;
-                    sys->nl.j = pj;
-                    if (grow(&pd, &cap_d, need, sizeof *sys->nl.ds)) return GV_ENOMEM;
-                    sys->nl.ds = pd;
-                    sys->nl.cap = cap_j;
-                }
-                uint32_t *restrict nbj = sys->nl.j, *restrict nbi = sys->nl.i;
-                double *restrict nbds = sys->nl.ds, *restrict nbrs2 = sys->nl.rs2;
-                for (uint32_t j = a0; j < a1; j++) {
-                    double dx = xi - x[j];
-                    const double dy = yi - y[j];
-                    dx -= dx > halfW ? W : 0.0;
-                    dx += dx < -halfW ? W : 0.0;
-                    /* pair cut-off r_i + r_j + skin: no pair outside it can touch before
-                     * one of the two has moved skin/2 */
-                    const double rc = rs_skin + r[j];
-                    const double rs = r[i] + r[j];
-                    nbrs2[len] = rs * rs;
-                    nbi[len] = i;
-                    nbj[len] = j;
-                    nbds[len] = 0;
-                    len += (size_t)(dx * dx + dy * dy < rc * rc);
-                }
+                if (a1 > a0 && list_range(sys, i, a0, a1, &len)) return GV_ENOMEM;
             }
         }
     }
-    sys->nl.start[n] = len;
+    sys->nl.start[sys->n] = len;
     if (len > sys->nl.hit_cap) {
         void *ph = sys->nl.hit, *pl = sys->nl.live;
         size_t cap_h = sys->nl.hit_cap, cap_l = sys->nl.hit_cap;
@@ -264,36 +305,44 @@ MD_HOT int md_neighbor_rebuild(md_system *sys)
         sys->nl.live = pl;
         sys->nl.hit_cap = cap_h;
     }
+    return GV_OK;
+}
 
-    /* carry over the shear history of pairs in contact (ds != 0), keyed by the pair; those
-     * entries are the new list's live ones (md.h) */
-    sys->nl.n_live = 0;
-    if (had_list && sys->law != &md_contact_frictionless) {
-        for (size_t o = 0; o < n; o++) {
-            for (size_t e = sys->nl.old_start[o]; e < sys->nl.old_start[o + 1]; e++) {
-                if (sys->nl.old_ds[e] == 0) continue;
-                uint32_t a = sys->nl.newpos[o], b = sys->nl.newpos[sys->nl.old_j[e]];
-                if (a > b) {
-                    uint32_t t = a;
-                    a = b;
-                    b = t;
-                }
-                for (size_t k = sys->nl.start[a]; k < sys->nl.start[a + 1]; k++)
-                    if (sys->nl.j[k] == b) {
-                        sys->nl.ds[k] = sys->nl.old_ds[e];
-                        sys->nl.live[sys->nl.n_live++] = (uint32_t)k;
-                        break;
-                    }
+/* Step 4: the shear history of pairs in contact (ds != 0) in the old list carried over to the
+ * same pair in the new one; those entries are the new list's live ones (md_system.h). */
+static void carry_history(md_system *sys)
+{
+    md_nlist *nl = &sys->nl;
+    nl->n_live = 0;
+    for (size_t o = 0; o < sys->n; o++) {
+        for (size_t e = nl->old_start[o]; e < nl->old_start[o + 1]; e++) {
+            if (nl->old_ds[e] == 0) continue;
+            uint32_t a = nl->newpos[o], b = nl->newpos[nl->old_j[e]];
+            if (a > b) {
+                uint32_t t = a;
+                a = b;
+                b = t;
             }
+            for (size_t k = nl->start[a]; k < nl->start[a + 1]; k++)
+                if (nl->j[k] == b) {
+                    nl->ds[k] = nl->old_ds[e];
+                    nl->live[nl->n_live++] = (uint32_t)k;
+                    break;
+                }
         }
-        if (sys->nl.n_live > 1) qsort(sys->nl.live, sys->nl.n_live, sizeof *sys->nl.live, cmp_u32);
     }
+    if (nl->n_live > 1) qsort(nl->live, nl->n_live, sizeof *nl->live, cmp_u32);
+}
 
-    /* particles that can reach a plate before the next rebuild */
+/* Step 5: the particles that can reach a plate before the next rebuild (the others' wall
+ * shear history is cleared), and the positions of this rebuild. */
+static void plate_lists(md_system *sys)
+{
+    const md_params *p = &sys->p;
     double half = 0.5 * p->skin;
     double bot_max = p->amp, top_min = p->top_gap - p->amp;
     sys->nl.n_bot = sys->nl.n_top = 0;
-    for (size_t i = 0; i < n; i++) {
+    for (size_t i = 0; i < sys->n; i++) {
         if (sys->y[i] - sys->r[i] - half <= bot_max)
             sys->nl.bot[sys->nl.n_bot++] = (uint32_t)i;
         else
@@ -305,6 +354,25 @@ MD_HOT int md_neighbor_rebuild(md_system *sys)
         sys->nl.x0[i] = sys->x[i];
         sys->nl.y0[i] = sys->y[i];
     }
+}
+
+/* See md_system.h. Steps 0-5 above: wrap and check, bin, renumber in cell order (so a cell's
+ * particles are contiguous and pair (i, j) with i < j means cell(i) <= cell(j)), list the
+ * pairs, carry the shear history over, and list the particles near the plates. */
+MD_HOT int md_neighbor_rebuild(md_system *sys)
+{
+    double ymin, ymax;
+    cell_grid g;
+    int rc = wrap_and_range(sys, &ymin, &ymax);
+    if (rc) return rc;
+    grid_of(sys, ymin, ymax, &g);
+    if ((rc = bin_and_order(sys, &g)) != GV_OK) return rc;
+    keep_old_list(&sys->nl);
+    int had_list = sys->nl.rebuilds > 0;
+    if ((rc = list_pairs(sys, &g)) != GV_OK) return rc;
+    sys->nl.n_live = 0;
+    if (had_list && sys->law != &md_contact_frictionless) carry_history(sys);
+    plate_lists(sys);
     sys->nl.rebuilds++;
     return GV_OK;
 }
