@@ -122,9 +122,9 @@ long md_relax_chunk(const md_params *p)
     return p->relax_steps / 10 > 1000 ? p->relax_steps / 10 : 1000;
 }
 
-/* Checks that involve several keys. Single-key ranges are enforced by the schema, but tests
- * build md_params by hand, so the basic signs are checked again here. */
-int md_params_validate(const md_params *p)
+/* The keys one at a time: signs, ranges and the integrator set. Single-key ranges are
+ * enforced by the schema, but tests build md_params by hand, so they are checked again. */
+static int check_ranges(const md_params *p)
 {
     if (p->n < 1) return GV_FAIL(GV_EINVAL, "N = %ld: must be >= 1", p->n);
     if (!(p->width > 0)) return GV_FAIL(GV_EINVAL, "W = %g: must be > 0", p->width);
@@ -153,14 +153,19 @@ int md_params_validate(const md_params *p)
     if (!(p->skin > 0)) return GV_FAIL(GV_EINVAL, "skin = %g: must be > 0", p->skin);
     if (!(p->fill_fraction > 0 && p->fill_fraction <= 0.45))
         return GV_FAIL(GV_EINVAL, "fill_fraction = %g: must be in (0, 0.45]", p->fill_fraction);
+    return GV_OK;
+}
+
+/* The relaxation: a settling test needs a first relaxation and room for its two chunks. */
+static int check_relaxation(const md_params *p)
+{
     if (!(p->relax_tol >= 0))
         return GV_FAIL(GV_EINVAL, "relax_tol = %g: must be >= 0", p->relax_tol);
     if (p->relax_steps < 0)
         return GV_FAIL(GV_EINVAL, "relax_steps = %ld: must be >= 0", p->relax_steps);
     /* relax_steps = 0 with the settling test would mean chunks of 1000 steps (5 ms) from the
-     * random insertion on; measured (default scene, seed 1, 2 runs) the second run then
-     * stopped at y_cm = 0.9311 where 6e5 steps give 0.9160: a creep below relax_tol per 5 ms
-     * passes the test. So the combination is rejected rather than run. */
+     * random insertion on, and a creep below relax_tol per chunk passes the test before the
+     * pile has settled (measured: md/README.md, "Protocol"). So it is refused, not run. */
     if (p->relax_tol > 0 && p->relax_steps == 0)
         return GV_FAIL(GV_EINVAL,
                        "relax_steps = 0 with relax_tol = %g: the settling test needs a first "
@@ -180,6 +185,12 @@ int md_params_validate(const md_params *p)
     if (!(p->measure_cycles > 0 && p->transient_cycles >= 0))
         return GV_FAIL(GV_EINVAL, "measure_cycles must be > 0 and transient_cycles >= 0");
 
+    return GV_OK;
+}
+
+/* The time step against the contacts: resolved, not gaining energy, damping stable. */
+static int check_time_step(const md_params *p)
+{
     /* Time step: the mean-radius pair must be resolved by >= 5 steps per contact. */
     double m_mean = md_particle_mass(p, p->radius_mean);
     double tc = md_contact_time(p->kn, p->gamma_n, 0.5 * m_mean);
@@ -193,11 +204,10 @@ int md_params_validate(const md_params *p)
                        "dt = %g is larger than t_c/5 = %g (t_c = %g s for a mean-radius pair): "
                        "expected dt in (0, %g]",
                        p->dt, tc / 5, tc, tc / 5);
-    /* The smallest pair (radius_mean - 2 radius_sd) has the shortest contact: 4.23 steps at
-     * the paper's settings. Below the integrator's min_contact_steps its contacts gain energy
-     * on average (Gear: phase-averaged e of that pair 1.009 at 3.9 steps, 1.105 at 3, against
-     * 0.996 at 4.1 and 0.993 at 4.23; Verlet: 1.006 at 2.8, 0.994 at 3; test_md_collision).
-     * Its contact is not overdamped when the mean pair's is not (smaller m_e). */
+    /* The smallest pair (radius_mean - 2 radius_sd) has the shortest contact. Below the
+     * integrator's min_contact_steps its contacts gain energy on average (measured by
+     * test_md_collision; md/README.md, "Stability bounds"). Its contact is not overdamped
+     * when the mean pair's is not (smaller m_e). */
     const md_integrator_type *ig = p->integrator;
     double rmin = p->radius_mean - 2 * p->radius_sd;
     double tc_min = md_contact_time(p->kn, p->gamma_n, 0.5 * md_particle_mass(p, rmin));
@@ -210,7 +220,7 @@ int md_params_validate(const md_params *p)
                        tc_min / ig->min_contact_steps);
     /* Explicit damping: the relative velocity of a contact decays at the rate gamma (m_e
      * (1/m_i + 1/m_j) = 1, walls alike); per step by 1 - gamma dt with Verlet, which must stay
-     * in (0, 1), and by Gear's dominant root, which does up to gamma dt = 0.1265 (md.h). */
+     * in (0, 1), and by Gear's dominant root (md_integrator_type.max_damping_dt). */
     const char *gname[2] = {"gamma_n", "gamma_s"};
     const double gval[2] = {p->gamma_n, p->gamma_s};
     for (int k = 0; k < 2; k++)
@@ -221,6 +231,12 @@ int md_params_validate(const md_params *p)
                            "velocity leaves (0, 1)); expected %s <= %g at dt = %g",
                            gname[k], gval[k], gname[k], gval[k] * p->dt, ig->max_damping_dt,
                            ig->name, gname[k], ig->max_damping_dt / p->dt, p->dt);
+    return GV_OK;
+}
+
+/* The box: one periodic image per pair, the observation cells, room to insert the pile. */
+static int check_geometry(const md_params *p)
+{
     double rmax = md_radius_max(p);
     double cut = 2 * rmax + p->skin;
     if (p->width < 2 * cut)
@@ -253,6 +269,12 @@ int md_params_validate(const md_params *p)
                        p->top_gap, fill_h, fill_h + 2 * rmax + 2 * p->amp);
     if (p->amp >= 0.5 * p->top_gap)
         return GV_FAIL(GV_EINVAL, "A = %g: must be < top_gap/2 = %g", p->amp, 0.5 * p->top_gap);
+    return GV_OK;
+}
+
+/* The run's length: within a budget, the plate motion resolved, the window sampled. */
+static int check_budget(const md_params *p)
+{
     double steps =
         (p->transient_cycles + p->measure_cycles) / (p->freq * p->dt) +
         (double)(p->relax_tol > 0 ? p->relax_max_steps : p->relax_steps);
@@ -275,6 +297,17 @@ int md_params_validate(const md_params *p)
                        p->measure_cycles, n_me, p->freq, p->dt, p->sample_interval,
                        (double)p->sample_interval * p->freq * p->dt, n_me > 1 ? n_me : 1);
     return GV_OK;
+}
+
+/* See md_params.h: the checks that involve several keys, in groups. */
+int md_params_validate(const md_params *p)
+{
+    int rc = check_ranges(p);
+    if (!rc) rc = check_relaxation(p);
+    if (!rc) rc = check_time_step(p);
+    if (!rc) rc = check_geometry(p);
+    if (!rc) rc = check_budget(p);
+    return rc;
 }
 
 /* See md.h. */

@@ -31,16 +31,14 @@ typedef struct {
     const char *name;
     int (*init)(md_system *sys);
     int (*step)(md_system *sys);
-    /* Stability limits checked by md_params_validate (measured and derived in
-     * tests/md/test_md_collision.c, see md/README.md):
+    /* Stability limits checked by md_params_validate, measured and derived in
+     * tests/md/test_md_collision.c (the numbers: md/README.md, "Stability bounds"):
      * min_contact_steps: least t_c/dt for the smallest pair (radius_mean - 2 radius_sd); with
-     * fewer steps its head-on contacts gain energy when averaged over the phase at which they
-     * start within a step (mean e > 1 below 4.03 steps with Gear, 2.89 with Verlet): Gear 4.1,
-     * Verlet 3 (the paper's settings give 4.23);
+     * fewer steps its head-on contacts gain energy on average over the phase at which they
+     * start within a step;
      * max_damping_dt: largest gamma dt (gamma_n and gamma_s) for which the explicit damping
-     * of a relative velocity decays by a factor in (0, 1) per step (Verlet: 1 - gamma dt,
-     * so 1; Gear: the corrector's amplification matrix has its dominant root in (0, 1) up to
-     * gamma dt = 0.1265, a negative parasitic root above, |root| > 1 from 0.1633: 0.12). */
+     * of a relative velocity decays by a factor in (0, 1) per step (Verlet: 1 - gamma dt;
+     * Gear: the dominant root of the corrector's amplification matrix). */
     double min_contact_steps;
     double max_damping_dt;
 } md_integrator_type;
