@@ -153,20 +153,10 @@ static void identity_line(FILE *f, const md_params *p)
                "records the digest of each file of the set)\n", id);
 }
 
-cJSON *md_summary_json(const md_result *res, const gv_provenance *pv)
+/* The bottom cell [0, h) and the profile of one frame (fr 0: lab, 1: plate) into o; buf holds
+ * 11 columns of res->ncell. 1 on allocation failure. */
+static int json_frame(cJSON *o, const md_result *res, int fr, double *buf)
 {
-    const md_params *p = &res->p;
-    size_t c0 = 0, nc = res->ncell; /* the most cells a profile can have */
-    double *buf = malloc((nc ? nc : 1) * 11 * sizeof *buf);
-    cJSON *o = cJSON_CreateObject();
-    int bad = !buf || !o;
-    if (bad) goto done;
-    double mean, sem;
-    for (int w = 0; w < S_COUNT; w++) {
-        scalar_stat(res, w, &mean, &sem);
-        bad |= gv_json_add_mean_sem(o, scalar_name[w], mean, sem) != GV_OK;
-    }
-    long kb = -res->k_first; /* array index of the bottom cell [0, h) in either frame */
     static const char *const bname[2] = {"bottom", "bottom_plate"};
     static const char *const prname[2] = {"profile", "profile_plate"};
     static const char *const pdef[2] = {
@@ -177,55 +167,51 @@ cJSON *md_summary_json(const md_result *res, const gv_provenance *pv)
         "y: cell centre, cells [k h, (k+1) h) in the plate frame (y from the plate's position "
         "at each sample, velocities relative to the plate's); rho, T, T_snapshot, T_internal "
         "as in profile; mean and sem over runs"};
-    for (int fr = 0; fr < 2 && !bad; fr++) {
-        md_frame frame = fr ? MD_FRAME_PLATE : MD_FRAME_LAB;
-        cJSON *bot = cJSON_AddObjectToObject(o, bname[fr]);
-        bad |= !bot;
-        if (!bad && kb >= 0 && (size_t)kb < res->ncell) {
-            cell_stats s = cell_stat(res, frame, (size_t)kb);
-            bad |= gv_json_add_mean_sem(bot, "rho", s.rho, s.rho_sem) != GV_OK;
-            bad |= gv_json_add_mean_sem(bot, "T", s.T, s.T_sem) != GV_OK;
-            bad |= gv_json_add_mean_sem(bot, "T_snapshot", s.Ts, s.Ts_sem) != GV_OK;
-            bad |= gv_json_add_mean_sem(bot, "T_internal", s.Ti, s.Ti_sem) != GV_OK;
-            bad |= gv_json_add_mean_sem(bot, "vx", s.vx, s.vx_sem) != GV_OK;
-            bad |= gv_json_add_mean_sem(bot, "vy", s.vy, s.vy_sem) != GV_OK;
-            bad |= add_num(bot, "y_lo", 0) | add_num(bot, "y_hi", p->cell_h);
-        }
-        cJSON *prof = cJSON_AddObjectToObject(o, prname[fr]);
-        bad |= !prof;
-        if (bad) goto done;
-        size_t top = used_cells(res, frame, &c0), n = top > c0 ? top - c0 : 0;
-        double *col[11];
-        for (int k = 0; k < 11; k++) col[k] = buf + (size_t)k * (nc ? nc : 1);
-        for (size_t j = 0; j < n; j++) {
-            size_t c = c0 + j;
-            cell_stats s = cell_stat(res, frame, c);
-            col[0][j] = ((double)(res->k_first + (long)c) + 0.5) * p->cell_h;
-            col[1][j] = s.rho;
-            col[2][j] = s.rho_sem;
-            col[3][j] = s.T;
-            col[4][j] = s.T_sem;
-            col[5][j] = s.Ts;
-            col[6][j] = s.Ts_sem;
-            col[7][j] = s.vx;
-            col[8][j] = s.vy;
-            col[9][j] = s.Ti;
-            col[10][j] = s.Ti_sem;
-        }
-        static const char *const pname[11] = {"y",          "rho",        "rho_sem",
-                                              "T",          "T_sem",      "T_snapshot",
-                                              "T_snapshot_sem", "vx",     "vy",
-                                              "T_internal", "T_internal_sem"};
-        for (int k = 0; k < 11; k++) bad |= gv_json_add_array(prof, pname[k], col[k], n) != GV_OK;
-        bad |= !cJSON_AddStringToObject(prof, "definitions", pdef[fr]);
+    static const char *const pname[11] = {"y",          "rho",        "rho_sem",
+                                          "T",          "T_sem",      "T_snapshot",
+                                          "T_snapshot_sem", "vx",     "vy",
+                                          "T_internal", "T_internal_sem"};
+    const md_params *p = &res->p;
+    const size_t nc = res->ncell;
+    const md_frame frame = fr ? MD_FRAME_PLATE : MD_FRAME_LAB;
+    long kb = -res->k_first; /* array index of the bottom cell [0, h) in either frame */
+    cJSON *bot = cJSON_AddObjectToObject(o, bname[fr]);
+    int bad = !bot;
+    if (!bad && kb >= 0 && (size_t)kb < nc) {
+        cell_stats s = cell_stat(res, frame, (size_t)kb);
+        bad |= gv_json_add_mean_sem(bot, "rho", s.rho, s.rho_sem) != GV_OK;
+        bad |= gv_json_add_mean_sem(bot, "T", s.T, s.T_sem) != GV_OK;
+        bad |= gv_json_add_mean_sem(bot, "T_snapshot", s.Ts, s.Ts_sem) != GV_OK;
+        bad |= gv_json_add_mean_sem(bot, "T_internal", s.Ti, s.Ti_sem) != GV_OK;
+        bad |= gv_json_add_mean_sem(bot, "vx", s.vx, s.vx_sem) != GV_OK;
+        bad |= gv_json_add_mean_sem(bot, "vy", s.vy, s.vy_sem) != GV_OK;
+        bad |= add_num(bot, "y_lo", 0) | add_num(bot, "y_hi", p->cell_h);
     }
-    if (bad) goto done;
+    cJSON *prof = cJSON_AddObjectToObject(o, prname[fr]);
+    if (bad || !prof) return 1;
+    size_t c0 = 0, top = used_cells(res, frame, &c0), n = top > c0 ? top - c0 : 0;
+    double *col[11];
+    for (int k = 0; k < 11; k++) col[k] = buf + (size_t)k * (nc ? nc : 1);
+    for (size_t j = 0; j < n; j++) {
+        size_t c = c0 + j;
+        cell_stats s = cell_stat(res, frame, c);
+        const double v[11] = {((double)(res->k_first + (long)c) + 0.5) * p->cell_h,
+                              s.rho, s.rho_sem, s.T, s.T_sem, s.Ts, s.Ts_sem, s.vx, s.vy,
+                              s.Ti, s.Ti_sem};
+        for (int k = 0; k < 11; k++) col[k][j] = v[k];
+    }
+    for (int k = 0; k < 11; k++) bad |= gv_json_add_array(prof, pname[k], col[k], n) != GV_OK;
+    return bad | !cJSON_AddStringToObject(prof, "definitions", pdef[fr]);
+}
+
+/* The derived contact and drive numbers, the integrator and contact law. 1 on failure. */
+static int json_derived(cJSON *o, const md_params *p)
+{
     double tc_pp, e_pp, tc_w, e_w;
     contact_numbers(p, &tc_pp, &e_pp, &tc_w, &e_w);
     cJSON *der = cJSON_AddObjectToObject(o, "derived");
-    bad |= !der;
-    if (bad) goto done;
-    bad |= add_num(der, "x_Af", p->amp * p->freq);
+    if (!der) return 1;
+    int bad = add_num(der, "x_Af", p->amp * p->freq);
     bad |= add_num(der, "Gamma", 4 * M_PI * M_PI * p->amp * p->freq * p->freq / p->gravity);
     bad |= add_num(der, "t_c_pair", tc_pp) | add_num(der, "e_pair", e_pp);
     bad |= add_num(der, "t_c_wall", tc_w) | add_num(der, "e_wall", e_w);
@@ -240,7 +226,14 @@ cJSON *md_summary_json(const md_result *res, const gv_provenance *pv)
         (p->mu > 0 && p->ks > 0)
             ? (p->shear_rule == MD_SHEAR_RESCALE ? "rescaled-shear" : "total-shear")
             : "frictionless");
-    bad |= add_num(o, "runs", (double)res->runs);
+    return bad;
+}
+
+/* The runs: counts, timing, diagnostics and seeds. 1 on failure. */
+static int json_runs(cJSON *o, const md_result *res)
+{
+    const md_params *p = &res->p;
+    int bad = add_num(o, "runs", (double)res->runs);
     bad |= add_num(o, "steps", (double)res->steps);
     bad |= add_num(o, "wall_seconds", res->wall_seconds);
     bad |= add_num(o, "ns_per_particle_step",
@@ -260,8 +253,14 @@ cJSON *md_summary_json(const md_result *res, const gv_provenance *pv)
         snprintf(sbuf, sizeof sbuf, "%llu", (unsigned long long)md_run_seed(p->seed, k));
         bad |= !cJSON_AddItemToArray(seeds, cJSON_CreateString(sbuf));
     }
+    return bad;
+}
+
+/* The provenance (with the scene's seed) and the run identity. 1 on failure. */
+static int json_provenance(cJSON *o, const md_params *p, const gv_provenance *pv)
+{
     cJSON *prov = gv_provenance_json(pv);
-    bad |= !prov;
+    int bad = !prov;
     if (prov) {
         char sbuf[32];
         snprintf(sbuf, sizeof sbuf, "%llu", (unsigned long long)p->seed);
@@ -271,8 +270,24 @@ cJSON *md_summary_json(const md_result *res, const gv_provenance *pv)
     cJSON *ident = cJSON_AddObjectToObject(o, "identity");
     char id[32];
     digest_text(md_run_identity(p), id);
-    bad |= !ident || !cJSON_AddStringToObject(ident, "run", id);
-done:
+    return bad | !ident || !cJSON_AddStringToObject(ident, "run", id);
+}
+
+cJSON *md_summary_json(const md_result *res, const gv_provenance *pv)
+{
+    size_t nc = res->ncell; /* the most cells a profile can have */
+    double *buf = malloc((nc ? nc : 1) * 11 * sizeof *buf);
+    cJSON *o = cJSON_CreateObject();
+    int bad = !buf || !o;
+    double mean, sem;
+    for (int w = 0; !bad && w < S_COUNT; w++) {
+        scalar_stat(res, w, &mean, &sem);
+        bad |= gv_json_add_mean_sem(o, scalar_name[w], mean, sem) != GV_OK;
+    }
+    for (int fr = 0; fr < 2 && !bad; fr++) bad |= json_frame(o, res, fr, buf);
+    if (!bad) bad |= json_derived(o, &res->p);
+    if (!bad) bad |= json_runs(o, res);
+    if (!bad) bad |= json_provenance(o, &res->p, pv);
     free(buf);
     if (bad) {
         cJSON_Delete(o);
