@@ -207,7 +207,126 @@ static int alloc_profiles(md_run_result *out, size_t ncell)
     return bad ? GV_FAIL(GV_ENOMEM, "out of memory for the profiles") : GV_OK;
 }
 
-/* See md.h. The phases follow the paper's protocol; the fields follow the definitions in
+/* The system a run starts from: its checkpoint when resuming (looked up without opening it:
+ * a FIFO put there would block an open; md_checkpoint_load refuses anything but a regular
+ * file), else inserted at random and relaxed from the relaxation phase on. */
+static int start_system(const md_params *p, uint64_t seed, const md_run_control *ctl,
+                        md_system **sys, md_run_state *st, md_observer *ob)
+{
+    if (ctl && ctl->resume && ctl->ckpt_path && access(ctl->ckpt_path, F_OK) == 0)
+        return md_checkpoint_load(ctl->ckpt_path, p, seed, sys, st, ob);
+    if (!(*sys = md_system_alloc(p))) return GV_ENOMEM;
+    int rc = md_system_insert(*sys, seed);
+    if (!rc) rc = p->integrator->init(*sys);
+    st->phase = MD_PHASE_RELAX;
+    return rc;
+}
+
+/* The settling phase, one chunk per call: relax on in chunks until y_cm has moved less than
+ * relax_tol over each of two consecutive chunks (one quiet chunk could be the turning point of
+ * a collective bounce), up to relax_max_steps; then note the rest state and start the
+ * vibration. From the random insertion the nearly elastic pile takes longer to settle than
+ * the paper's fixed 1e5 steps, and that bias would enter y_exp = y_cm_vib - y_cm_rest directly
+ * (measured: md/README.md, "Protocol"). */
+static int settle_chunk(run_ctx *c, long chunk)
+{
+    const md_params *p = c->p;
+    md_run_state *st = c->st;
+    md_system *sys = c->sys;
+    if (p->relax_tol > 0 && st->relax_steps + chunk <= p->relax_max_steps) {
+        int rc = advance(c, chunk, 0);
+        if (rc) return rc;
+        st->relax_steps += chunk;
+        st->phase_step = 0;
+        double y = md_ycm(sys);
+        st->quiet = fabs(y - st->y_before) < p->relax_tol ? st->quiet + 1 : 0;
+        st->y_before = y;
+        if (st->quiet == 2) st->relax_settled = 1;
+        if (st->quiet < 2) return GV_OK; /* next chunk */
+    }
+    st->y_cm_rest = md_ycm(sys);
+    st->y_center_rest = md_ycenter(sys, c->ob->yscratch);
+    double v2 = 0;
+    for (size_t i = 0; i < sys->n; i++) v2 += sys->vx[i] * sys->vx[i] + sys->vy[i] * sys->vy[i];
+    st->v_rms_rest = sqrt(v2 / (double)sys->n);
+    md_system_start_vibration(sys);
+    st->phase = MD_PHASE_TRANSIENT;
+    return GV_OK;
+}
+
+/* The protocol's phases from the current one to the end (md_phase). */
+static int run_phases(run_ctx *c)
+{
+    const md_params *p = c->p;
+    md_run_state *st = c->st;
+    const long n_tr = md_cycle_steps(p, p->transient_cycles);
+    const long n_me = md_cycle_steps(p, p->measure_cycles);
+    const long chunk = md_relax_chunk(p);
+    int rc = GV_OK;
+    while (!rc && st->phase != MD_PHASE_DONE) {
+        switch (st->phase) {
+        case MD_PHASE_RELAX: /* fixed plates for relax_steps; then settling, if asked for */
+            if ((rc = advance(c, p->relax_steps, 0)) != GV_OK) break;
+            st->relax_steps = p->relax_steps;
+            st->relax_settled = 1;
+            st->phase_step = 0;
+            st->phase = MD_PHASE_SETTLE;
+            if (p->relax_tol > 0) {
+                st->relax_settled = 0;
+                st->y_before = md_ycm(c->sys);
+            }
+            break;
+        case MD_PHASE_SETTLE:
+            rc = settle_chunk(c, chunk);
+            break;
+        case MD_PHASE_TRANSIENT:
+            if ((rc = advance(c, n_tr, 0)) != GV_OK) break;
+            st->phase_step = 0;
+            st->phase = MD_PHASE_MEASURE;
+            break;
+        case MD_PHASE_MEASURE:
+            if ((rc = advance(c, n_me, 1)) != GV_OK) break;
+            st->phase_step = 0;
+            st->phase = MD_PHASE_DONE;
+            break;
+        default:
+            rc = GV_FAIL(GV_EINTERNAL, "run in unknown phase %d", st->phase);
+        }
+    }
+    if (!rc && c->ob->samples < 1)
+        rc = GV_FAIL(GV_EINVAL,
+                     "measure_cycles = %g gives %ld steps, fewer than sample_interval = %ld: "
+                     "no sample taken",
+                     p->measure_cycles, n_me, p->sample_interval);
+    return rc;
+}
+
+/* The finished run's result from its observer and state. */
+static void collect(const run_ctx *c, md_run_result *out, double t0)
+{
+    const md_params *p = c->p;
+    const md_observer *ob = c->ob;
+    const md_run_state *st = c->st;
+    double ns = (double)ob->samples;
+    md_observer_fields(ob, p, MD_FRAME_LAB, out->rho, out->vx, out->vy, out->T, out->T_snap,
+                       out->T_int);
+    md_observer_fields(ob, p, MD_FRAME_PLATE, out->rho_p, out->vx_p, out->vy_p, out->T_p,
+                       out->T_snap_p, out->T_int_p);
+    out->relax_steps = st->relax_steps;
+    out->relax_settled = st->relax_settled;
+    out->y_cm_rest = st->y_cm_rest;
+    out->y_center_rest = st->y_center_rest;
+    out->v_rms_rest = st->v_rms_rest;
+    out->y_cm_vib = ob->sum_ycm / ns;
+    out->y_center_vib = ob->sum_ycenter / ns;
+    out->np_over_n = ob->sum_contacts / ns / (double)p->n;
+    out->outside_fraction = (double)ob->lab.outside / (ns * (double)p->n);
+    out->steps = c->sys->steps;
+    out->rebuilds = c->sys->nl.rebuilds;
+    out->wall_seconds = gv_now() - t0;
+}
+
+/* See md_run.h. The phases follow the paper's protocol; the fields follow the definitions in
  * md_observe.c (rho 0 in empty cells, velocities and temperatures NaN there). */
 int md_protocol_exec(const md_params *p, uint64_t seed, md_run_result *out, size_t ncell,
                      const md_run_control *ctl)
@@ -220,129 +339,23 @@ int md_protocol_exec(const md_params *p, uint64_t seed, md_run_result *out, size
     double t0 = gv_now();
     md_system *sys = NULL;
     int rc = alloc_profiles(out, ncell);
-    if (rc) goto fail;
-    rc = md_observer_init(&ob, p);
-    if (rc) goto fail;
-    if (ob.ncell != ncell) {
+    if (!rc) rc = md_observer_init(&ob, p);
+    if (!rc && ob.ncell != ncell)
         rc = GV_FAIL(GV_EINTERNAL, "observer has %zu cells, expected %zu", ob.ncell, ncell);
-        goto fail;
-    }
-    /* a checkpoint to resume from, if there is one: looked up without opening it (a FIFO put
-     * there would block an open; md_checkpoint_load refuses anything but a regular file) */
-    if (ctl && ctl->resume && ctl->ckpt_path && access(ctl->ckpt_path, F_OK) == 0) {
-        rc = md_checkpoint_load(ctl->ckpt_path, p, seed, &sys, &st, &ob);
-        if (rc) goto fail;
-    } else {
-        sys = md_system_alloc(p);
-        if (!sys) {
-            rc = GV_ENOMEM;
-            goto fail;
-        }
-        rc = md_system_insert(sys, seed);
-        if (rc) goto fail;
-        rc = p->integrator->init(sys);
-        if (rc) goto fail;
-        st.phase = MD_PHASE_RELAX;
-    }
-    if (ctl && ctl->threads > 1) sys->threads = ctl->threads > MD_THREADS_MAX ? MD_THREADS_MAX
-                                                                         : ctl->threads;
-    run_ctx c = {p, seed, sys, &ob, &st, ctl, t0, sys->steps};
-    const long n_tr = md_cycle_steps(p, p->transient_cycles);
-    const long n_me = md_cycle_steps(p, p->measure_cycles);
-    const long chunk = md_relax_chunk(p);
-    while (st.phase != MD_PHASE_DONE) {
-        switch (st.phase) {
-        case MD_PHASE_RELAX:
-            rc = advance(&c, p->relax_steps, 0);
-            if (rc) goto fail;
-            st.relax_steps = p->relax_steps;
-            st.relax_settled = 1;
-            st.phase_step = 0;
-            st.phase = MD_PHASE_SETTLE;
-            /* Settling. The paper waits 1e5 steps and reports speeds ~1e-2 at the end; from
-             * our random insertion (fill_fraction) the nearly elastic pile (e ~ 0.98) takes
-             * longer (N = 50: y_cm is still 0.01 cm, 1%, high after 1e5 steps and settles
-             * within ~1.6e5), and that bias would enter y_exp = y_cm_vib - y_cm_rest
-             * directly. So relax on in chunks until y_cm has moved less than relax_tol over
-             * each of two consecutive chunks (one quiet chunk could be the turning point of a
-             * collective bounce), up to relax_max_steps. md_params_validate rejects
-             * relax_steps = 0 with relax_tol > 0 (chunks of 1000 steps from the insertion on
-             * stop too early: the test of two quiet chunks is too weak over 5 ms). */
-            if (p->relax_tol > 0) {
-                st.relax_settled = 0;
-                st.y_before = md_ycm(sys);
-            }
-            break;
-        case MD_PHASE_SETTLE:
-            if (p->relax_tol > 0 && st.relax_steps + chunk <= p->relax_max_steps) {
-                rc = advance(&c, chunk, 0);
-                if (rc) goto fail;
-                st.relax_steps += chunk;
-                st.phase_step = 0;
-                double y = md_ycm(sys);
-                st.quiet = fabs(y - st.y_before) < p->relax_tol ? st.quiet + 1 : 0;
-                st.y_before = y;
-                if (st.quiet == 2) st.relax_settled = 1;
-                if (st.quiet < 2) break; /* next chunk */
-            }
-            st.y_cm_rest = md_ycm(sys);
-            st.y_center_rest = md_ycenter(sys, ob.yscratch);
-            double v2 = 0;
-            for (size_t i = 0; i < sys->n; i++)
-                v2 += sys->vx[i] * sys->vx[i] + sys->vy[i] * sys->vy[i];
-            st.v_rms_rest = sqrt(v2 / (double)sys->n);
-            md_system_start_vibration(sys);
-            st.phase = MD_PHASE_TRANSIENT;
-            break;
-        case MD_PHASE_TRANSIENT:
-            rc = advance(&c, n_tr, 0);
-            if (rc) goto fail;
-            st.phase_step = 0;
-            st.phase = MD_PHASE_MEASURE;
-            break;
-        case MD_PHASE_MEASURE:
-            rc = advance(&c, n_me, 1);
-            if (rc) goto fail;
-            st.phase_step = 0;
-            st.phase = MD_PHASE_DONE;
-            break;
-        default:
-            rc = GV_FAIL(GV_EINTERNAL, "run in unknown phase %d", st.phase);
-            goto fail;
+    if (!rc) rc = start_system(p, seed, ctl, &sys, &st, &ob);
+    if (!rc) {
+        if (ctl && ctl->threads > 1)
+            sys->threads = ctl->threads > MD_THREADS_MAX ? MD_THREADS_MAX : ctl->threads;
+        run_ctx c = {p, seed, sys, &ob, &st, ctl, t0, sys->steps};
+        rc = run_phases(&c);
+        if (!rc) {
+            if (ctl && ctl->steps_done) *ctl->steps_done += sys->steps - c.reported;
+            collect(&c, out, t0);
         }
     }
-    if (ob.samples < 1) {
-        rc = GV_FAIL(GV_EINVAL,
-                     "measure_cycles = %g gives %ld steps, fewer than sample_interval = %ld: "
-                     "no sample taken",
-                     p->measure_cycles, n_me, p->sample_interval);
-        goto fail;
-    }
-    if (ctl && ctl->steps_done) *ctl->steps_done += sys->steps - c.reported;
-    double ns = (double)ob.samples;
-    md_observer_fields(&ob, p, MD_FRAME_LAB, out->rho, out->vx, out->vy, out->T, out->T_snap,
-                       out->T_int);
-    md_observer_fields(&ob, p, MD_FRAME_PLATE, out->rho_p, out->vx_p, out->vy_p, out->T_p,
-                       out->T_snap_p, out->T_int_p);
-    out->relax_steps = st.relax_steps;
-    out->relax_settled = st.relax_settled;
-    out->y_cm_rest = st.y_cm_rest;
-    out->y_center_rest = st.y_center_rest;
-    out->v_rms_rest = st.v_rms_rest;
-    out->y_cm_vib = ob.sum_ycm / ns;
-    out->y_center_vib = ob.sum_ycenter / ns;
-    out->np_over_n = ob.sum_contacts / ns / (double)p->n;
-    out->outside_fraction = (double)ob.lab.outside / (ns * (double)p->n);
-    out->steps = sys->steps;
-    out->rebuilds = sys->nl.rebuilds;
-    out->wall_seconds = gv_now() - t0;
     md_observer_free(&ob);
     md_system_free(sys);
-    return GV_OK;
-fail:
-    md_observer_free(&ob);
-    md_system_free(sys);
-    md_run_result_free(out);
+    if (rc) md_run_result_free(out);
     return rc;
 }
 

@@ -35,7 +35,7 @@ haff/haff_qi_closure.c|    *yexp = p->D * p->t / (p->g * p->H) * integral;|    *
 haff/haff_bvp.c|for (int q = 0; q < nv; q++) acc += Jm[i * nv + q] * vU[q];|for (int q = 0; q < nv; q++) acc += 1.15 * Jm[i * nv + q] * vU[q];|haff_kinetic
 haff/haff_bvp.c|    if (!(flag == KIN_SUCCESS|    if (0 && !(flag == KIN_SUCCESS|haff_qi|haff_kinetic|haff_compressible
 md/md_output.c|    case S_YEXP: return r->y_cm_vib - r->y_cm_rest;|    case S_YEXP: return 1.15 * (r->y_cm_vib - r->y_cm_rest);|md
-md/md_protocol.c|    out->np_over_n = ob.sum_contacts / ns / (double)p->n;|    out->np_over_n = 1.2 * ob.sum_contacts / ns / (double)p->n;|md
+md/md_protocol.c|    out->np_over_n = ob->sum_contacts / ns / (double)p->n;|    out->np_over_n = 1.2 * ob->sum_contacts / ns / (double)p->n;|md
 md/md_integrator.c|GEAR_C1 = 251.0 / 360.0|GEAR_C1 = 250.0 / 360.0|md
 md/md_force.c|        const double vn = vy[i] - vb, vs = vx[i];|        const double vn = vy[i], vs = vx[i];|md
 md/md_integrator.c|    md_wall_state(sys, sys->t - hdt, &yv, &sys->wall_v);|    md_wall_state(sys, sys->t, &yv, &sys->wall_v);|md
@@ -54,7 +54,7 @@ md/md_observe.c|        double m = sys->m[i], vx = sys->vx[i], vy = sys->vy[i] -
 md/md_observe.c|        bin = (size_t)(ph * ob->nphase);|        bin = (size_t)(ph * ob->nphase * 0.5);|test_md_observe
 md/md_observe.c|                    coh += (f->pmvx[cb] * f->pmvx[cb] + f->pmvy[cb] * f->pmvy[cb]) / f->pm[cb];|                    coh += 1.15 * (f->pmvx[cb] * f->pmvx[cb] + f->pmvy[cb] * f->pmvy[cb]) / f->pm[cb];|test_md_observe
 md/md_checkpoint.c|        md_cells *fr[2] = {&ob->lab, &ob->plate};|        md_cells *fr[2] = {&ob->lab, &ob->lab};|test_md_scaleout
-common/gv_mdrun.c|        rc = read_summary(r, path, plate ? "bottom_plate" : "bottom", tname);|        rc = read_summary(r, path, "bottom", tname);|haff_cli
+common/gv_mdrun.c|        rc = read_summary(r, path, plate ? "bottom_plate" : "bottom", tname,|        rc = read_summary(r, path, "bottom", tname,|haff_cli
 haff/haff_paper.c|        for (size_t q = 0; q < k; q++) p->holds[q] = p->GAS[p->idx[q]].v[0][0].np_over_n.mean >= 0.1;|        for (size_t q = 0; q < k; q++) p->holds[q] = p->GAS[p->idx[q]].v[0][0].np_over_n.mean >= 0.12;|reproduce_quick
 haff/haff_paper.c|            below = T[c] - T[b] > 2 * sqrt(T_sem[c] * T_sem[c] + T_sem[b] * T_sem[b]);|            below = T[c] - T[b] > 1 * sqrt(T_sem[c] * T_sem[c] + T_sem[b] * T_sem[b]);|haff_paper
 haff/haff_paper.c|        gsl_matrix_set(X, i, 2, -log(N[i]));|        gsl_matrix_set(X, i, 2, -1.15 * log(N[i]));|haff_paper
