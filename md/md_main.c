@@ -230,29 +230,12 @@ typedef struct {
     md_params p;  /* its parameters, validated */
 } md_run_args;
 
-/* Parse and validate the arguments of `md run` (argv[1] is "run") into *o: everything
- * cmd_run checks before any work (the options, the scene file or the embedded default scene
- * with --set applied, its parameters, the environment's test hook, the output directory and
- * an unfinished run's checkpoint in it). Reads files and writes none (gv_check_output_path's
- * probe file apart); on failure o->sc is NULL. Used by cmd_run and tests/fuzz/fuzz_argv_md.c. */
-static int md_run_parse(int argc, char **argv, md_run_args *o)
+/* The options of `md run` (the --set values are only noted here: they are applied after the
+ * scene file is read). */
+static int run_options(int argc, char **argv, md_run_args *o, const char **scene_path,
+                       int *have_o, int *have_set)
 {
-    size_t nkeys;
-    const gv_key *keys = md_scene_keys(&nkeys);
-    gv_scene *sc = NULL;
     int rc = GV_OK;
-    const char *scene_path = NULL;
-    int have_o = 0, have_set = 0;
-    char resume_scene[4200];
-    memset(o, 0, sizeof *o);
-    o->outdir = "out";
-    for (int i = 2; i < argc; i++) {
-        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
-            o->help = 1;
-            return GV_OK;
-        }
-    }
-    /* options first; the scene file is read before the --set values are applied */
     for (int i = 2; i < argc && !rc; i++) {
         const char *a = argv[i];
         if (!strcmp(a, "--json")) {
@@ -261,69 +244,67 @@ static int md_run_parse(int argc, char **argv, md_run_args *o)
             o->quiet = 1;
         } else if (!strcmp(a, "-o") || !strcmp(a, "--resume") || !strcmp(a, "--jobs") ||
                    !strcmp(a, "--set")) {
-            if (i + 1 >= argc) {
-                rc = GV_FAIL(GV_EINVAL, "%s needs a value", a);
-                break;
-            }
+            if (i + 1 >= argc) return GV_FAIL(GV_EINVAL, "%s needs a value", a);
             const char *v = argv[++i];
             if (!strcmp(a, "-o")) {
                 o->outdir = v;
-                have_o = 1;
+                *have_o = 1;
             } else if (!strcmp(a, "--resume")) {
                 o->resume_dir = v;
             } else if (!strcmp(a, "--jobs")) {
                 rc = parse_jobs(v, &o->jobs);
             } else {
-                have_set = 1;
+                *have_set = 1;
             }
         } else if (!strncmp(a, "--set=", 6)) {
-            have_set = 1;
+            *have_set = 1;
         } else if (a[0] == '-' && a[1] != '\0') {
             rc = GV_FAIL(GV_EINVAL, "unknown option '%s' (see md run --help)", a);
-        } else if (scene_path) {
-            rc = GV_FAIL(GV_EINVAL, "more than one scene file: '%s' and '%s'", scene_path, a);
+        } else if (*scene_path) {
+            rc = GV_FAIL(GV_EINVAL, "more than one scene file: '%s' and '%s'", *scene_path, a);
         } else {
-            scene_path = a;
+            *scene_path = a;
         }
     }
-    if (rc) return rc;
-    const char *resume_dir = o->resume_dir;
-    if (resume_dir) {
-        if (scene_path || have_o || have_set)
-            return GV_FAIL(GV_EINVAL, "--resume DIR takes the scene and the output directory "
-                                      "from DIR: no SCENE, -o or --set with it");
-        if (!*resume_dir) return GV_FAIL(GV_EINVAL, "--resume: empty directory name");
-        if (snprintf(resume_scene, sizeof resume_scene, "%s/checkpoint/scene", resume_dir) >=
-            (int)sizeof resume_scene)
-            return GV_FAIL(GV_EINVAL, "--resume %s: path too long", resume_dir);
-        struct stat st;
-        if (stat(resume_scene, &st) != 0) {
-            char done[4200];
-            snprintf(done, sizeof done, "%s/summary.json", resume_dir);
-            if (stat(done, &st) == 0) {
-                fprintf(stderr, "md: %s: the run is complete (summary.json, no checkpoint): "
-                                "nothing to resume\n",
-                        gv_esc(resume_dir));
-                o->complete = 1;
-                return GV_OK;
-            }
-            return GV_FAIL(GV_EINVAL, "--resume %s: no checkpoint there (%s: %s)", resume_dir,
-                           resume_scene, strerror(errno));
+    return rc;
+}
+
+/* --resume DIR: the scene is DIR/checkpoint/scene (into scene[n]) and the outputs go to DIR;
+ * a complete run there is noted (o->complete) and nothing else done. */
+static int resume_source(md_run_args *o, char *scene, size_t n)
+{
+    const char *dir = o->resume_dir;
+    if (!*dir) return GV_FAIL(GV_EINVAL, "--resume: empty directory name");
+    if (snprintf(scene, n, "%s/checkpoint/scene", dir) >= (int)n)
+        return GV_FAIL(GV_EINVAL, "--resume %s: path too long", dir);
+    struct stat st;
+    if (stat(scene, &st) != 0) {
+        char done[4200];
+        snprintf(done, sizeof done, "%s/summary.json", dir);
+        if (stat(done, &st) == 0) {
+            fprintf(stderr, "md: %s: the run is complete (summary.json, no checkpoint): "
+                            "nothing to resume\n", gv_esc(dir));
+            o->complete = 1;
+            return GV_OK;
         }
-        /* the run reads its checkpoints from there: a FIFO would block it, /dev/zero never
-         * end (the whole directory is checked now, before anything is opened) */
-        char ckdir[4200];
-        snprintf(ckdir, sizeof ckdir, "%s/checkpoint", resume_dir);
-        int ck = gv_check_input_dir(ckdir, "checkpoint file ");
-        if (ck) return ck;
-        scene_path = resume_scene;
-        o->outdir = resume_dir;
+        return GV_FAIL(GV_EINVAL, "--resume %s: no checkpoint there (%s: %s)", dir, scene,
+                       strerror(errno));
     }
-    sc = gv_scene_alloc(keys, nkeys);
-    if (!sc) return GV_ENOMEM;
-    rc = scene_path ? gv_scene_load_file(sc, scene_path)
-                    : gv_scene_load_text(sc, md_default_scene, "embedded default scene");
-    int set_x = 0, set_a = 0; /* the last of --set x / --set A replaces the other */
+    /* the run reads its checkpoints from there: a FIFO would block it, /dev/zero never end
+     * (the whole directory is checked now, before anything is opened) */
+    char ckdir[4200];
+    snprintf(ckdir, sizeof ckdir, "%s/checkpoint", dir);
+    int rc = gv_check_input_dir(ckdir, "checkpoint file ");
+    if (!rc) o->outdir = dir;
+    return rc;
+}
+
+/* The --set values applied in order to sc. As in haff, a command-line x replaces the
+ * scene's A (A = x / f) and a command-line A the scene's x (the last of the two wins); both
+ * in one scene file is a contradiction (md_params_from_scene). */
+static int apply_sets(int argc, char **argv, gv_scene *sc)
+{
+    int rc = GV_OK, set_x = 0, set_a = 0;
     for (int i = 2; i < argc && !rc; i++) {
         const char *kv = NULL;
         if (!strcmp(argv[i], "-o") || !strcmp(argv[i], "--resume") || !strcmp(argv[i], "--jobs"))
@@ -338,40 +319,73 @@ static int md_run_parse(int argc, char **argv, md_run_args *o)
         if (kl == 1 && kv[0] == 'x') set_x = 1, set_a = 0;
         if (kl == 1 && kv[0] == 'A') set_a = 1, set_x = 0;
     }
-    /* as in haff: a command-line x replaces the scene's A (A = x / f), a command-line A the
-     * scene's x; both in one scene file is a contradiction (md_params_from_scene) */
     if (!rc && set_x) rc = gv_scene_reset(sc, "A");
     if (!rc && set_a && gv_scene_has(sc, "x")) rc = gv_scene_unset(sc, "x");
-    if (rc) goto fail;
-    if (gv_scene_warnings(sc)) gv_print_warnings(stderr, "md", gv_scene_warnings(sc));
-    rc = md_params_from_scene(sc, &o->p);
-    if (rc) goto fail;
-    {
-        md_run_control probe;
-        rc = md_run_control_env(&probe); /* a malformed test hook is bad input, up front */
-        if (rc) goto fail;
-    }
-    const char *outdir = o->outdir;
-    rc = check_outdir(outdir);
-    if (rc) goto fail;
-    if (!resume_dir) {
-        /* hours of an unfinished run are not thrown away by a repeated command */
-        char ck[4200];
-        struct stat st;
-        snprintf(ck, sizeof ck, "%s/checkpoint", outdir);
-        if (stat(ck, &st) == 0) {
-            rc = GV_FAIL(GV_EINVAL,
-                         "-o %s holds the checkpoint of an unfinished run: continue it with "
-                         "md run --resume %s, or remove %s to start over",
-                         outdir, outdir, ck);
-            goto fail;
+    return rc;
+}
+
+/* The output directory of a fresh run: writable, and not holding an unfinished run's
+ * checkpoint (hours of work are not thrown away by a repeated command). */
+static int fresh_outdir(const char *outdir)
+{
+    int rc = check_outdir(outdir);
+    if (rc) return rc;
+    char ck[4200];
+    struct stat st;
+    snprintf(ck, sizeof ck, "%s/checkpoint", outdir);
+    if (stat(ck, &st) == 0)
+        return GV_FAIL(GV_EINVAL,
+                       "-o %s holds the checkpoint of an unfinished run: continue it with md run "
+                       "--resume %s, or remove %s to start over",
+                       outdir, outdir, ck);
+    return GV_OK;
+}
+
+/* Parse and validate the arguments of `md run` (argv[1] is "run") into *o: everything
+ * cmd_run checks before any work (the options, the scene file or the embedded default scene
+ * with --set applied, its parameters, the environment's test hook, the output directory and
+ * an unfinished run's checkpoint in it). Reads files and writes none (gv_check_output_path's
+ * probe file apart); on failure o->sc is NULL. Used by cmd_run and tests/fuzz/fuzz_argv_md.c. */
+static int md_run_parse(int argc, char **argv, md_run_args *o)
+{
+    size_t nkeys;
+    const gv_key *keys = md_scene_keys(&nkeys);
+    const char *scene_path = NULL;
+    int have_o = 0, have_set = 0;
+    char resume_scene[4200];
+    memset(o, 0, sizeof *o);
+    o->outdir = "out";
+    for (int i = 2; i < argc; i++)
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            o->help = 1;
+            return GV_OK;
         }
+    int rc = run_options(argc, argv, o, &scene_path, &have_o, &have_set);
+    if (rc) return rc;
+    if (o->resume_dir) {
+        if (scene_path || have_o || have_set)
+            return GV_FAIL(GV_EINVAL, "--resume DIR takes the scene and the output directory "
+                                      "from DIR: no SCENE, -o or --set with it");
+        rc = resume_source(o, resume_scene, sizeof resume_scene);
+        if (rc || o->complete) return rc;
+        scene_path = resume_scene;
+    }
+    gv_scene *sc = gv_scene_alloc(keys, nkeys);
+    if (!sc) return GV_ENOMEM;
+    rc = scene_path ? gv_scene_load_file(sc, scene_path)
+                    : gv_scene_load_text(sc, md_default_scene, "embedded default scene");
+    if (!rc) rc = apply_sets(argc, argv, sc);
+    if (!rc && gv_scene_warnings(sc)) gv_print_warnings(stderr, "md", gv_scene_warnings(sc));
+    if (!rc) rc = md_params_from_scene(sc, &o->p);
+    md_run_control probe;
+    if (!rc) rc = md_run_control_env(&probe); /* a malformed test hook is bad input, up front */
+    if (!rc) rc = o->resume_dir ? check_outdir(o->outdir) : fresh_outdir(o->outdir);
+    if (rc) {
+        gv_scene_free(sc);
+        return rc;
     }
     o->sc = sc;
     return GV_OK;
-fail:
-    gv_scene_free(sc);
-    return rc;
 }
 
 /* `md run` and `md run --resume DIR`. */
