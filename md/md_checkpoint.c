@@ -362,7 +362,114 @@ static int alloc_list(md_system *sys, size_t len)
     return GV_OK;
 }
 
-/* See md.h. */
+/* The run state and the system's scalars; *n (particles) and the list sizes read. NULL, or
+ * what is inconsistent. */
+static const char *load_state(rbuf *b, md_system *sys, md_run_state *st, size_t *n,
+                              size_t sizes[4])
+{
+    memset(st, 0, sizeof *st);
+    st->phase = (int)get_i64(b);
+    st->phase_step = get_i64(b);
+    st->relax_steps = get_i64(b);
+    st->quiet = (int)get_i64(b);
+    st->relax_settled = (int)get_i64(b);
+    st->y_before = get_f64(b);
+    st->y_cm_rest = get_f64(b);
+    st->y_center_rest = get_f64(b);
+    st->v_rms_rest = get_f64(b);
+    *n = (size_t)get_u64(b);
+    const char *why = NULL;
+    if (b->bad || *n != sys->n || st->phase < MD_PHASE_RELAX || st->phase >= MD_PHASE_DONE ||
+        st->phase_step < 0)
+        why = "run state";
+    sys->t = get_f64(b);
+    sys->steps = get_i64(b);
+    sys->vibrating = (int)get_i64(b);
+    sys->t_vib0 = get_f64(b);
+    sys->wall_y = get_f64(b);
+    sys->wall_v = get_f64(b);
+    sys->nl.rebuilds = get_i64(b);
+    sys->contacts = get_i64(b);
+    sys->max_overlap = get_f64(b);
+    for (int k = 0; k < 4; k++) sizes[k] = (size_t)get_u64(b); /* len, live, bot, top */
+    /* every count is bounded by what the file can hold before anything is allocated */
+    size_t left = b->len - b->pos;
+    if (!why && (b->bad || sizes[0] > left / 8 || sizes[1] > sizes[0] || sizes[2] > *n ||
+                 sizes[3] > *n))
+        why = "system sizes";
+    return why;
+}
+
+/* The particle arrays, ids and list offsets. NULL, or what is inconsistent. */
+static const char *load_particles(rbuf *b, md_system *sys, size_t n, size_t len)
+{
+    double *arr[32];
+    size_t na = particle_arrays(sys, arr);
+    if (get_u64(b) != na) return "particle arrays (another integrator?)";
+    for (size_t k = 0; k < na; k++) get(b, arr[k], n * sizeof(double));
+    get(b, sys->id, n * sizeof *sys->id);
+    for (size_t i = 0; i <= n; i++) sys->nl.start[i] = (size_t)get_u64(b);
+    if (b->bad || sys->nl.start[n] != len) return "neighbour list offsets";
+    for (size_t i = 0; i < n; i++)
+        if (sys->nl.start[i] > sys->nl.start[i + 1]) return "neighbour list offsets";
+    return NULL;
+}
+
+/* The neighbour, contact and plate lists (allocated here), every index checked in range: a
+ * corrupted index would be read out of bounds by the force loop (the checksum makes this a
+ * second line of defence). NULL, or what is inconsistent; *rc GV_ENOMEM on allocation. */
+static const char *load_lists(rbuf *b, md_system *sys, size_t n, const size_t sz[4], int *rc)
+{
+    const size_t len = sz[0], nlive = sz[1], nbot = sz[2], ntop = sz[3];
+    if ((*rc = alloc_list(sys, len)) != GV_OK) return NULL;
+    get(b, sys->nl.j, len * sizeof *sys->nl.j);
+    get(b, sys->nl.i, len * sizeof *sys->nl.i);
+    get(b, sys->nl.ds, len * sizeof *sys->nl.ds);
+    get(b, sys->nl.rs2, len * sizeof *sys->nl.rs2);
+    get(b, sys->nl.live, nlive * sizeof *sys->nl.live);
+    get(b, sys->nl.bot, nbot * sizeof *sys->nl.bot);
+    get(b, sys->nl.top, ntop * sizeof *sys->nl.top);
+    sys->nl.n_live = nlive;
+    sys->nl.n_bot = nbot;
+    sys->nl.n_top = ntop;
+    for (size_t k = 0; k < len; k++)
+        if (sys->nl.j[k] >= n || sys->nl.i[k] >= n) return "neighbour list entries";
+    for (size_t k = 0; k < nlive; k++)
+        if (sys->nl.live[k] >= len) return "contact list";
+    for (size_t k = 0; k < nbot; k++)
+        if (sys->nl.bot[k] >= n) return "plate list";
+    for (size_t k = 0; k < ntop; k++)
+        if (sys->nl.top[k] >= n) return "plate list";
+    for (size_t k = 0; k < n; k++)
+        if (sys->id[k] >= n) return "particle ids";
+    return NULL;
+}
+
+/* The observer's sums, to the end of the file. NULL, or what is inconsistent. */
+static const char *load_observer(rbuf *b, md_observer *ob)
+{
+    size_t nc = (size_t)get_u64(b);
+    if (b->bad || nc != ob->ncell) return "observer cells";
+    size_t nph = (size_t)get_u64(b);
+    if (b->bad || nph != (size_t)ob->nphase) return "observer phase bins";
+    md_cells *fr[2] = {&ob->lab, &ob->plate};
+    for (int w = 0; w < 2; w++) {
+        double *oa[7], *ph[3];
+        observer_arrays(fr[w], oa, ph);
+        for (size_t k = 0; k < 7; k++) get(b, oa[k], ob->ncell * sizeof(double));
+        for (size_t k = 0; k < 3; k++)
+            get(b, ph[k], ob->ncell * (size_t)ob->nphase * sizeof(double));
+        for (size_t c = 0; c < ob->ncell; c++) fr[w]->tsnap_n[c] = get_i64(b);
+        fr[w]->outside = get_i64(b);
+    }
+    ob->samples = get_i64(b);
+    ob->sum_ycm = get_f64(b);
+    ob->sum_ycenter = get_f64(b);
+    ob->sum_contacts = get_f64(b);
+    return b->bad || b->pos != b->len ? "observer sums (length)" : NULL;
+}
+
+/* See md_run.h. */
 int md_checkpoint_load(const char *path, const md_params *p, uint64_t seed, md_system **out,
                        md_run_state *st, md_observer *ob)
 {
@@ -376,107 +483,19 @@ int md_checkpoint_load(const char *path, const md_params *p, uint64_t seed, md_s
         free(owned);
         return GV_ENOMEM;
     }
-    memset(st, 0, sizeof *st);
-    st->phase = (int)get_i64(&b);
-    st->phase_step = get_i64(&b);
-    st->relax_steps = get_i64(&b);
-    st->quiet = (int)get_i64(&b);
-    st->relax_settled = (int)get_i64(&b);
-    st->y_before = get_f64(&b);
-    st->y_cm_rest = get_f64(&b);
-    st->y_center_rest = get_f64(&b);
-    st->v_rms_rest = get_f64(&b);
-    size_t n = (size_t)get_u64(&b);
-    const char *why = NULL;
-    if (b.bad || n != sys->n || st->phase < MD_PHASE_RELAX || st->phase >= MD_PHASE_DONE ||
-        st->phase_step < 0)
-        why = "run state";
-    sys->t = get_f64(&b);
-    sys->steps = get_i64(&b);
-    sys->vibrating = (int)get_i64(&b);
-    sys->t_vib0 = get_f64(&b);
-    sys->wall_y = get_f64(&b);
-    sys->wall_v = get_f64(&b);
-    sys->nl.rebuilds = get_i64(&b);
-    sys->contacts = get_i64(&b);
-    sys->max_overlap = get_f64(&b);
-    size_t len = (size_t)get_u64(&b), nlive = (size_t)get_u64(&b), nbot = (size_t)get_u64(&b),
-           ntop = (size_t)get_u64(&b);
-    /* every count is bounded by what the file can hold before anything is allocated */
-    size_t left = b.len - b.pos;
-    if (!why && (b.bad || len > left / 8 || nlive > len || nbot > n || ntop > n))
-        why = "system sizes";
-    double *arr[32];
-    size_t na = particle_arrays(sys, arr);
-    if (!why && get_u64(&b) != na) why = "particle arrays (another integrator?)";
-    if (!why) {
-        for (size_t k = 0; k < na; k++) get(&b, arr[k], n * sizeof(double));
-        get(&b, sys->id, n * sizeof *sys->id);
-        for (size_t i = 0; i <= n; i++) sys->nl.start[i] = (size_t)get_u64(&b);
-        if (b.bad || sys->nl.start[n] != len) why = "neighbour list offsets";
-        for (size_t i = 0; !why && i < n; i++)
-            if (sys->nl.start[i] > sys->nl.start[i + 1]) why = "neighbour list offsets";
-    }
-    if (!why) {
-        rc = alloc_list(sys, len);
-        if (rc) goto fail;
-        get(&b, sys->nl.j, len * sizeof *sys->nl.j);
-        get(&b, sys->nl.i, len * sizeof *sys->nl.i);
-        get(&b, sys->nl.ds, len * sizeof *sys->nl.ds);
-        get(&b, sys->nl.rs2, len * sizeof *sys->nl.rs2);
-        get(&b, sys->nl.live, nlive * sizeof *sys->nl.live);
-        get(&b, sys->nl.bot, nbot * sizeof *sys->nl.bot);
-        get(&b, sys->nl.top, ntop * sizeof *sys->nl.top);
-        sys->nl.n_live = nlive;
-        sys->nl.n_bot = nbot;
-        sys->nl.n_top = ntop;
-        /* indices in range: a corrupted index would be read out of bounds by the force loop
-         * (the checksum makes this a second line of defence) */
-        for (size_t k = 0; !why && k < len; k++)
-            if (sys->nl.j[k] >= n || sys->nl.i[k] >= n) why = "neighbour list entries";
-        for (size_t k = 0; !why && k < nlive; k++)
-            if (sys->nl.live[k] >= len) why = "contact list";
-        for (size_t k = 0; !why && k < nbot; k++)
-            if (sys->nl.bot[k] >= n) why = "plate list";
-        for (size_t k = 0; !why && k < ntop; k++)
-            if (sys->nl.top[k] >= n) why = "plate list";
-        for (size_t k = 0; !why && k < n; k++)
-            if (sys->id[k] >= n) why = "particle ids";
-    }
-    if (!why) {
-        size_t nc = (size_t)get_u64(&b);
-        if (b.bad || nc != ob->ncell) why = "observer cells";
-        size_t nph = (size_t)get_u64(&b);
-        if (!why && (b.bad || nph != (size_t)ob->nphase)) why = "observer phase bins";
-    }
-    if (!why) {
-        md_cells *fr[2] = {&ob->lab, &ob->plate};
-        for (int w = 0; w < 2; w++) {
-            double *oa[7], *ph[3];
-            observer_arrays(fr[w], oa, ph);
-            for (size_t k = 0; k < 7; k++) get(&b, oa[k], ob->ncell * sizeof(double));
-            for (size_t k = 0; k < 3; k++)
-                get(&b, ph[k], ob->ncell * (size_t)ob->nphase * sizeof(double));
-            for (size_t c = 0; c < ob->ncell; c++) fr[w]->tsnap_n[c] = get_i64(&b);
-            fr[w]->outside = get_i64(&b);
-        }
-        ob->samples = get_i64(&b);
-        ob->sum_ycm = get_f64(&b);
-        ob->sum_ycenter = get_f64(&b);
-        ob->sum_contacts = get_f64(&b);
-        if (b.bad || b.pos != b.len) why = "observer sums (length)";
-    }
-    if (why) {
-        rc = GV_FAIL(GV_EINVAL, "'%s': inconsistent checkpoint (%s)", gv_esc(path), why);
-        goto fail;
-    }
+    size_t n = 0, sizes[4];
+    const char *why = load_state(&b, sys, st, &n, sizes);
+    if (!why) why = load_particles(&b, sys, n, sizes[0]);
+    if (!why) why = load_lists(&b, sys, n, sizes, &rc);
+    if (!why && !rc) why = load_observer(&b, ob);
+    if (why) rc = GV_FAIL(GV_EINVAL, "'%s': inconsistent checkpoint (%s)", gv_esc(path), why);
     free(owned);
+    if (rc) {
+        md_system_free(sys);
+        return rc;
+    }
     *out = sys;
     return GV_OK;
-fail:
-    free(owned);
-    md_system_free(sys);
-    return rc;
 }
 
 /* ---- finished runs ---- */

@@ -39,9 +39,9 @@ md/md_protocol.c|    out->np_over_n = ob->sum_contacts / ns / (double)p->n;|    
 md/md_integrator.c|GEAR_C1 = 251.0 / 360.0|GEAR_C1 = 250.0 / 360.0|md
 md/md_force.c|        const double vn = vy[i] - vb, vs = vx[i];|        const double vn = vy[i], vs = vx[i];|md
 md/md_integrator.c|    md_wall_state(sys, sys->t - hdt, &yv, &sys->wall_v);|    md_wall_state(sys, sys->t, &yv, &sys->wall_v);|md
-md/md_checkpoint.c|    sys->t_vib0 = get_f64(&b);|    sys->t_vib0 = 0 * get_f64(&b);|md_scaleout
+md/md_checkpoint.c|    sys->t_vib0 = get_f64(b);|    sys->t_vib0 = 0 * get_f64(b);|md_scaleout
 md/md_protocol.c|    for (long s = c->st->phase_step + 1; s <= steps; s++) {|    for (long s = c->st->phase_step + 1 - (c->st->phase_step > 0); s <= steps; s++) {|md_scaleout
-md/md_checkpoint.c|        get(&b, sys->nl.ds, len * sizeof *sys->nl.ds);|        get(&b, sys->nl.ds, len * sizeof *sys->nl.ds); memset(sys->nl.ds, 0, len * sizeof *sys->nl.ds);|md_scaleout
+md/md_checkpoint.c|    get(b, sys->nl.ds, len * sizeof *sys->nl.ds);|    get(b, sys->nl.ds, len * sizeof *sys->nl.ds); memset(sys->nl.ds, 0, len * sizeof *sys->nl.ds);|md_scaleout
 md/md_params.c|(seed ^ 0xD1B54A32D192ED03ull) + (uint64_t)(i + 1)|(seed ^ 0xD1B54A32D192ED03ull) + (uint64_t)(0 * i + 1)|md_scaleout
 md/md_checkpoint.c|    if (gv_fnv1a64(buf, len - 8, GV_FNV1A64_INIT) != stored) {|    if (0) {|md_scaleout
 haff/haff_main.c|qi_valid = res.valid;|qi_valid = 1;|haff_cli
@@ -53,7 +53,7 @@ haff/haff_fit.c|        se[k] = v[k] * scale * sqrt(gsl_matrix_get(cov, k, k));|
 md/md_observe.c|        double m = sys->m[i], vx = sys->vx[i], vy = sys->vy[i] - vshift;|        double m = sys->m[i], vx = sys->vx[i], vy = sys->vy[i] + vshift;|test_md_observe
 md/md_observe.c|        bin = (size_t)(ph * ob->nphase);|        bin = (size_t)(ph * ob->nphase * 0.5);|test_md_observe
 md/md_observe.c|                    coh += (f->pmvx[cb] * f->pmvx[cb] + f->pmvy[cb] * f->pmvy[cb]) / f->pm[cb];|                    coh += 1.15 * (f->pmvx[cb] * f->pmvx[cb] + f->pmvy[cb] * f->pmvy[cb]) / f->pm[cb];|test_md_observe
-md/md_checkpoint.c|        md_cells *fr[2] = {&ob->lab, &ob->plate};|        md_cells *fr[2] = {&ob->lab, &ob->lab};|test_md_scaleout
+md/md_checkpoint.c|    md_cells *fr[2] = {&ob->lab, &ob->plate};|    md_cells *fr[2] = {&ob->lab, &ob->lab};|test_md_scaleout
 common/gv_mdrun.c|        rc = read_summary(r, path, plate ? "bottom_plate" : "bottom", tname,|        rc = read_summary(r, path, "bottom", tname,|haff_cli
 haff/haff_paper.c|        for (size_t q = 0; q < k; q++) p->holds[q] = p->GAS[p->idx[q]].v[0][0].np_over_n.mean >= 0.1;|        for (size_t q = 0; q < k; q++) p->holds[q] = p->GAS[p->idx[q]].v[0][0].np_over_n.mean >= 0.12;|reproduce_quick
 haff/haff_paper.c|            below = T[c] - T[b] > 2 * sqrt(T_sem[c] * T_sem[c] + T_sem[b] * T_sem[b]);|            below = T[c] - T[b] > 1 * sqrt(T_sem[c] * T_sem[c] + T_sem[b] * T_sem[b]);|haff_paper
