@@ -280,14 +280,12 @@ static void *worker(void *arg)
     return NULL;
 }
 
-/* See md_batch.h. */
-int md_batch_run(md_batch *b)
+/* The tasks of the batch (every run of every point not skipped), their results allocated;
+ * *total: the steps they take, for the progress bar. */
+static int make_tasks(md_batch *b, pool *pl, double *total)
 {
-    pool pl;
-    memset(&pl, 0, sizeof pl);
-    pl.b = b;
     size_t ntask = 0;
-    double total = 0;
+    *total = 0;
     for (size_t i = 0; i < b->npoints; i++) {
         md_point *pt = &b->points[i];
         pt->status = GV_OK;
@@ -298,44 +296,40 @@ int md_batch_run(md_batch *b)
         if (rc) return rc;
         pt->remaining = pt->p.runs;
         ntask += (size_t)pt->p.runs;
-        total += (double)pt->p.runs *
-                 ((double)pt->p.relax_steps + (double)md_cycle_steps(&pt->p, pt->p.transient_cycles) +
-                  (double)md_cycle_steps(&pt->p, pt->p.measure_cycles));
+        *total += (double)pt->p.runs *
+                  ((double)pt->p.relax_steps + (double)md_cycle_steps(&pt->p, pt->p.transient_cycles) +
+                   (double)md_cycle_steps(&pt->p, pt->p.measure_cycles));
     }
+    pl->ntasks = ntask;
     if (ntask == 0) return GV_OK;
-    pl.tasks = calloc(ntask, sizeof *pl.tasks);
-    pthread_t *th = calloc((size_t)(b->jobs > 0 ? b->jobs : 1), sizeof *th);
-    if (!pl.tasks || !th) {
-        free(pl.tasks);
-        free(th);
-        return GV_FAIL(GV_ENOMEM, "out of memory for %zu tasks", ntask);
-    }
+    pl->tasks = calloc(ntask, sizeof *pl->tasks);
+    if (!pl->tasks) return GV_FAIL(GV_ENOMEM, "out of memory for %zu tasks", ntask);
     for (size_t i = 0, t = 0; i < b->npoints; i++)
         for (long k = 0; !b->points[i].skip && k < b->points[i].p.runs; k++) {
-            pl.tasks[t].pt = i;
-            pl.tasks[t++].k = k;
+            pl->tasks[t].pt = i;
+            pl->tasks[t++].k = k;
         }
-    pl.ntasks = ntask;
-    pthread_mutex_init(&pl.lock, NULL);
-    pthread_cond_init(&pl.idle, NULL);
-    int nth = b->jobs > 0 ? b->jobs : 1;
-    if ((size_t)nth > ntask) nth = (int)ntask;
+    return GV_OK;
+}
+
+/* Start nth workers and draw the progress bar until every one is done; joined on return. */
+static int run_workers(md_batch *b, pool *pl, pthread_t *th, int nth, double total)
+{
     gv_progress prog;
     if (b->progress) gv_progress_start(&prog, b->program, total);
     md_stop_install(1);
     int started = 0, rc = GV_OK;
-    pthread_mutex_lock(&pl.lock);
+    pthread_mutex_lock(&pl->lock);
     for (int i = 0; i < nth; i++) {
-        if (pthread_create(&th[i], NULL, worker, &pl) != 0) {
+        if (pthread_create(&th[i], NULL, worker, pl) != 0) {
             rc = GV_FAIL(GV_ENOMEM, "cannot start worker thread %d of %d", i + 1, nth);
-            pl.cancel = 1;
+            pl->cancel = 1;
             break;
         }
         started++;
-        pl.running++;
+        pl->running++;
     }
-    /* the main thread draws the progress bar until every worker is done */
-    while (pl.running > 0) {
+    while (pl->running > 0) {
         struct timespec ts;
         clock_gettime(CLOCK_REALTIME, &ts);
         ts.tv_nsec += 250000000L;
@@ -343,50 +337,70 @@ int md_batch_run(md_batch *b)
             ts.tv_sec++;
             ts.tv_nsec -= 1000000000L;
         }
-        pthread_cond_timedwait(&pl.idle, &pl.lock, &ts);
+        pthread_cond_timedwait(&pl->idle, &pl->lock, &ts);
         if (b->progress) {
             double done = 0;
-            for (size_t t = 0; t < ntask; t++) done += (double)pl.tasks[t].steps;
+            for (size_t t = 0; t < pl->ntasks; t++) done += (double)pl->tasks[t].steps;
             gv_progress_update(&prog, done);
         }
     }
-    pthread_mutex_unlock(&pl.lock);
+    pthread_mutex_unlock(&pl->lock);
     for (int i = 0; i < started; i++) pthread_join(th[i], NULL);
     md_stop_install(0);
     if (b->progress) gv_progress_finish(&prog);
+    return rc;
+}
+
+/* After a failure that is not a stop: in a fresh md run (fail_fast) no checkpoint directory
+ * of a failed point is left behind (resuming would only fail again), but a point whose runs
+ * all finished keeps its .done records (its outputs failed to be written, a full disk say,
+ * and md run --resume writes them from those). A resume that fails (a damaged or mismatched
+ * checkpoint) leaves the files as they were. Then the message of the first failure. */
+static void after_failure(md_batch *b)
+{
+    for (size_t i = 0; b->fail_fast && !b->resume && i < b->npoints; i++) {
+        if (b->points[i].computed) continue;
+        remove_checkpoints(&b->points[i]);
+        if (b->points[i].made_dir) { /* with the lock file of md run, if any */
+            char lock[4200];
+            snprintf(lock, sizeof lock, "%s/.lock", b->points[i].dir);
+            unlink(lock);
+            rmdir(b->points[i].dir);
+        }
+    }
+    for (size_t i = 0; i < b->npoints; i++) {
+        const md_point *pt = &b->points[i];
+        if (pt->status == GV_OK) continue;
+        int kept = pt->computed && pt->p.checkpoint_seconds > 0;
+        GV_FAIL(pt->status, "%s%s%s%s", pt->err, kept ? "; the runs' results are kept in " : "",
+                kept ? gv_esc(pt->dir) : "",
+                kept ? "/checkpoint: md run --resume writes the outputs from them" : "");
+        break;
+    }
+}
+
+/* See md_batch.h. */
+int md_batch_run(md_batch *b)
+{
+    pool pl;
+    memset(&pl, 0, sizeof pl);
+    pl.b = b;
+    double total;
+    int rc = make_tasks(b, &pl, &total);
+    if (rc || pl.ntasks == 0) return rc;
+    int nth = b->jobs > 0 ? b->jobs : 1;
+    if ((size_t)nth > pl.ntasks) nth = (int)pl.ntasks;
+    pthread_t *th = calloc((size_t)(b->jobs > 0 ? b->jobs : 1), sizeof *th);
+    if (!th) {
+        free(pl.tasks);
+        return GV_FAIL(GV_ENOMEM, "out of memory for %zu tasks", pl.ntasks);
+    }
+    pthread_mutex_init(&pl.lock, NULL);
+    pthread_cond_init(&pl.idle, NULL);
+    rc = run_workers(b, &pl, th, nth, total);
     if (!rc) rc = pl.first_rc;
     if (!rc && md_stop_signal()) rc = GV_ESTOPPED;
-    /* a failure that is not a stop leaves no checkpoint directory of a failed point behind
-     * in a fresh md run (fail_fast): resuming would only fail again. A resume that fails
-     * (a damaged or mismatched checkpoint, say) leaves the files as they were. */
-    if (rc && rc != GV_ESTOPPED && b->fail_fast && !b->resume)
-        for (size_t i = 0; i < b->npoints; i++) {
-            /* a point whose runs all finished keeps its .done records: its outputs failed
-             * to be written (a full disk, say), and md run --resume writes them from those */
-            if (b->points[i].computed) continue;
-            remove_checkpoints(&b->points[i]);
-            if (b->points[i].made_dir) { /* with the lock file of md run, if any */
-                char lock[4200];
-                snprintf(lock, sizeof lock, "%s/.lock", b->points[i].dir);
-                unlink(lock);
-                rmdir(b->points[i].dir);
-            }
-        }
-    /* the message of the first failure, for the caller's report */
-    if (rc && rc != GV_ESTOPPED)
-        for (size_t i = 0; i < b->npoints; i++)
-            if (b->points[i].status != GV_OK) {
-                const md_point *pt = &b->points[i];
-                GV_FAIL(pt->status, "%s%s%s%s", pt->err,
-                        pt->computed && pt->p.checkpoint_seconds > 0
-                            ? "; the runs' results are kept in "
-                            : "",
-                        pt->computed && pt->p.checkpoint_seconds > 0 ? gv_esc(pt->dir) : "",
-                        pt->computed && pt->p.checkpoint_seconds > 0
-                            ? "/checkpoint: md run --resume writes the outputs from them"
-                            : "");
-                break;
-            }
+    if (rc && rc != GV_ESTOPPED) after_failure(b);
     if (rc == GV_ESTOPPED)
         GV_FAIL(GV_ESTOPPED, "stopped by signal %d; checkpoints written", md_stop_signal());
     pthread_cond_destroy(&pl.idle);

@@ -95,7 +95,7 @@ common/gv_mdrun.c|    if (!rc) rc = same_scene(r, j, path);|    if (0) rc = same
 common/gv_mdrun.c|    if (!rc && !nparam_lines)|    if (!rc && !nparam_lines && 0)|common_mdrun
 md/md_protocol.c|        gv_on_stop_signals(stop_handler);|        signal(SIGINT, stop_handler), signal(SIGTERM, stop_handler);|test_md_scaleout
 common/gv_error.c|        gv_fputs_escaped(m, out);|        fputs(m, out);|haff_cli
-md/md_batch.c|            if (b->points[i].computed) continue;|            if (b->points[i].computed && 0) continue;|test_md_cli
+md/md_batch.c|        if (b->points[i].computed) continue;|        if (b->points[i].computed && 0) continue;|test_md_cli
 common/gv_output.c|        if (rc == GV_OK && rename(af[i]->tmp, af[i]->path) != 0)|        if ((i == 0 ? 1 : rc == GV_OK) && rename(af[i]->tmp, af[i]->path) != 0)|common$
 md/md_protocol.c|        checkpoint(c) != GV_OK) {|        checkpoint(c) != GV_OK) { return GV_EIO;|test_md_cli
 md/md_sweep.c|    rc = outputs_of_point(pt, pt->dir);|    rc = GV_OK;|test_md_scaleout
