@@ -120,25 +120,126 @@ static int check_cell(const gv_mdrun *r, size_t i, const char *tname, const char
     return rc;
 }
 
+/* The state of reading one fields file: the columns wanted (by header name) and where they
+ * go, and what the '#' lines told. */
+typedef struct {
+    const char *path, *tname, *frame_text;
+    char tsem[64];
+    const char *want[8];
+    int col[8], ncol, have_header, nparam_lines, frame_ok;
+    size_t cap;
+    double **dst[8];
+} fields_parse;
+
+/* A '#' line: a scene key, the frame, the run identity. */
+static int comment_line(gv_mdrun *r, fields_parse *fp, const char *cur, int line)
+{
+    int rc = GV_OK;
+    if (!strncmp(cur, "# param ", 8)) rc = param_line(r, cur, fp->path, line), fp->nparam_lines++;
+    if (!strncmp(cur, "# fields of ", 12) && strstr(cur, fp->frame_text)) fp->frame_ok = 1;
+    if (!rc && !strncmp(cur, "# run identity: ", 16) && identity_line(cur, r->identity))
+        rc = GV_FAIL(GV_EINVAL, "%s:%d: a malformed run identity", fp->path, line);
+    return rc;
+}
+
+/* The header line: the columns of the wanted names. */
+static int header_line(fields_parse *fp, const char *cur, int line)
+{
+    int c = 0;
+    for (const char *tok = cur;; c++) {
+        const char *comma = strchr(tok, ',');
+        size_t len = comma ? (size_t)(comma - tok) : strlen(tok);
+        for (int w = 0; w < 8; w++)
+            if (strlen(fp->want[w]) == len && !strncmp(tok, fp->want[w], len)) fp->col[w] = c;
+        if (!comma) break;
+        tok = comma + 1;
+    }
+    fp->ncol = c + 1;
+    if (fp->col[0] < 0 || fp->col[1] < 0 || fp->col[2] < 0 || fp->col[4] < 0)
+        return GV_FAIL(GV_EINVAL, "%s:%d: header without the columns y_lo, y, rho and %s "
+                                  "(not an md fields.csv, or one older than md 0.2%s?)",
+                       fp->path, line, fp->tname,
+                       strcmp(fp->tname, "T") ? ", which has no T_internal" : "");
+    fp->have_header = 1;
+    return GV_OK;
+}
+
+/* A data line: one cell, its numbers parsed strictly and checked. */
+static int data_line(gv_mdrun *r, fields_parse *fp, const char *cur, int line)
+{
+    if (r->ncell == fp->cap) {
+        fp->cap = fp->cap ? 2 * fp->cap : 64;
+        for (int w = 0; w < 8; w++) {
+            double *nv = realloc(*fp->dst[w], fp->cap * sizeof **fp->dst[w]);
+            if (!nv) return GV_FAIL(GV_ENOMEM, "out of memory");
+            *fp->dst[w] = nv;
+        }
+    }
+    for (int w = 0; w < 8; w++) (*fp->dst[w])[r->ncell] = NAN;
+    int c = 0, rc = GV_OK;
+    for (const char *tok = cur;; c++) {
+        const char *comma = strchr(tok, ',');
+        size_t len = comma ? (size_t)(comma - tok) : strlen(tok);
+        for (int w = 0; w < 8; w++)
+            if (fp->col[w] == c && field_number(tok, len, &(*fp->dst[w])[r->ncell]) != 0) {
+                char raw[41]; /* the field, escaped in the message: a CR, an ESC */
+                snprintf(raw, sizeof raw, "%.*s", (int)(len > 40 ? 40 : len), tok);
+                return GV_FAIL(GV_EINVAL, "%s:%d: column %s: '%s' is not a number", fp->path,
+                               line, fp->want[w], gv_esc(raw));
+            }
+        if (!comma) break;
+        tok = comma + 1;
+    }
+    const size_t k = r->ncell;
+    if (c + 1 != fp->ncol)
+        rc = GV_FAIL(GV_EINVAL, "%s:%d: %d fields, the header has %d", fp->path, line, c + 1,
+                     fp->ncol);
+    if (!rc && (isnan(r->y_lo[k]) || isnan(r->y[k]) || isnan(r->rho[k])))
+        rc = GV_FAIL(GV_EINVAL, "%s:%d: y_lo, y and rho must be numbers", fp->path, line);
+    if (!rc && k > 0 && !(r->y_lo[k] > r->y_lo[k - 1]))
+        rc = GV_FAIL(GV_EINVAL, "%s:%d: cells not in increasing y", fp->path, line);
+    if (!rc) rc = check_cell(r, k, fp->tname, fp->path, line);
+    r->ncell++;
+    return rc;
+}
+
+/* What a whole fields file must have told. */
+static int fields_complete(gv_mdrun *r, const fields_parse *fp)
+{
+    const char *path = fp->path;
+    if (!fp->have_header) return GV_FAIL(GV_EINVAL, "%s: no header line", path);
+    if (!fp->nparam_lines)
+        return GV_FAIL(GV_EINVAL, "%s: no '# param' lines: the run's scene is not recorded (not "
+                                  "an md output, or its provenance removed)", path);
+    if (!fp->frame_ok)
+        return GV_FAIL(GV_EINVAL, "%s: no '# fields of ...' line naming the %s: not this "
+                                  "frame's md output (a file of the other frame copied in?)",
+                       path, fp->frame_text);
+    if (!r->identity[0])
+        return GV_FAIL(GV_EINVAL, "%s: no '# run identity' line: not an md output, or one "
+                                  "written before md recorded run identities (rerun it)", path);
+    if (r->ncell < 1) return GV_FAIL(GV_EINVAL, "%s: no cells", path);
+    r->cell_h = r->ncell > 1 ? r->y_lo[1] - r->y_lo[0] : 2 * (r->y[0] - r->y_lo[0]);
+    return GV_OK;
+}
+
 static int read_fields(gv_mdrun *r, const char *file, const char *tname)
 {
-    int nparam_lines = 0, frame_ok = 0;
-    const char *frame_text = !strcmp(r->frame, "plate") ? "plate frame" : "lab frame";
     char *text, path[GV_ESC_MAX];
     gv_escape(file, path, sizeof path);
     size_t tlen = 0;
     int rc = slurp(file, &text, &tlen);
     if (rc) return rc;
     digest_text(gv_fnv1a64(text, tlen, GV_FNV1A64_INIT), r->fields_digest);
-    /* columns we read, by header name */
-    char tsem[64];
-    snprintf(tsem, sizeof tsem, "%s_sem", tname);
-    const char *const want[8] = {"y_lo", "y",  "rho",        "rho_sem",
-                                 tname,  tsem, "T_snapshot", "T_snapshot_sem"};
-    int col[8] = {-1, -1, -1, -1, -1, -1, -1, -1};
-    int ncol = 0, line = 0, have_header = 0;
-    size_t cap = 0;
-    double **dst[8] = {&r->y_lo, &r->y, &r->rho, &r->rho_sem, &r->T, &r->T_sem, &r->Ts, &r->Ts_sem};
+    fields_parse fp = {path, tname, !strcmp(r->frame, "plate") ? "plate frame" : "lab frame",
+                       "", {NULL}, {-1, -1, -1, -1, -1, -1, -1, -1}, 0, 0, 0, 0, 0,
+                       {&r->y_lo, &r->y, &r->rho, &r->rho_sem, &r->T, &r->T_sem, &r->Ts,
+                        &r->Ts_sem}};
+    snprintf(fp.tsem, sizeof fp.tsem, "%s_sem", tname);
+    const char *const want[8] = {"y_lo", "y",     "rho",        "rho_sem",
+                                 tname,  fp.tsem, "T_snapshot", "T_snapshot_sem"};
+    memcpy(fp.want, want, sizeof want);
+    int line = 0;
     for (char *ln = text; ln && !rc;) {
         char *nl = strchr(ln, '\n');
         if (nl) *nl = '\0';
@@ -146,92 +247,18 @@ static int read_fields(gv_mdrun *r, const char *file, const char *tname)
         char *cur = ln;
         ln = nl ? nl + 1 : NULL;
         if (!nl && !*cur) break; /* the end of the file */
-        if (!nl) {
+        if (!nl)
             rc = GV_FAIL(GV_EINVAL, "%s:%d: the last line has no newline (truncated file?)",
                          path, line);
-            break;
-        }
-        if (cur[0] == '#') {
-            if (!strncmp(cur, "# param ", 8)) rc = param_line(r, cur, path, line), nparam_lines++;
-            if (!strncmp(cur, "# fields of ", 12) && strstr(cur, frame_text)) frame_ok = 1;
-            if (!strncmp(cur, "# run identity: ", 16) && identity_line(cur, r->identity))
-                rc = GV_FAIL(GV_EINVAL, "%s:%d: a malformed run identity", path, line);
-            continue;
-        }
-        if (!have_header) {
-            int c = 0;
-            for (char *tok = cur;; c++) {
-                char *comma = strchr(tok, ',');
-                size_t len = comma ? (size_t)(comma - tok) : strlen(tok);
-                for (int w = 0; w < 8; w++)
-                    if (strlen(want[w]) == len && !strncmp(tok, want[w], len)) col[w] = c;
-                if (!comma) break;
-                tok = comma + 1;
-            }
-            ncol = c + 1;
-            if (col[0] < 0 || col[1] < 0 || col[2] < 0 || col[4] < 0) {
-                rc = GV_FAIL(GV_EINVAL, "%s:%d: header without the columns y_lo, y, rho and %s "
-                                        "(not an md fields.csv, or one older than md 0.2%s?)",
-                             path, line, tname,
-                             strcmp(tname, "T") ? ", which has no T_internal" : "");
-                break;
-            }
-            have_header = 1;
-            continue;
-        }
-        if (r->ncell == cap) {
-            cap = cap ? 2 * cap : 64;
-            for (int w = 0; w < 8; w++) {
-                double *nv = realloc(*dst[w], cap * sizeof **dst[w]);
-                if (!nv) {
-                    rc = GV_FAIL(GV_ENOMEM, "out of memory");
-                    break;
-                }
-                *dst[w] = nv;
-            }
-            if (rc) break;
-        }
-        for (int w = 0; w < 8; w++) (*dst[w])[r->ncell] = NAN;
-        int c = 0;
-        for (char *tok = cur;; c++) {
-            char *comma = strchr(tok, ',');
-            size_t len = comma ? (size_t)(comma - tok) : strlen(tok);
-            for (int w = 0; w < 8; w++)
-                if (col[w] == c && field_number(tok, len, &(*dst[w])[r->ncell]) != 0) {
-                    char raw[41]; /* the field, escaped in the message: a CR, an ESC */
-                    snprintf(raw, sizeof raw, "%.*s", (int)(len > 40 ? 40 : len), tok);
-                    rc = GV_FAIL(GV_EINVAL, "%s:%d: column %s: '%s' is not a number", path,
-                                 line, want[w], gv_esc(raw));
-                    break;
-                }
-            if (rc || !comma) break;
-            tok = comma + 1;
-        }
-        if (!rc && c + 1 != ncol)
-            rc = GV_FAIL(GV_EINVAL, "%s:%d: %d fields, the header has %d", path, line, c + 1,
-                         ncol);
-        if (!rc && (isnan(r->y_lo[r->ncell]) || isnan(r->y[r->ncell]) || isnan(r->rho[r->ncell])))
-            rc = GV_FAIL(GV_EINVAL, "%s:%d: y_lo, y and rho must be numbers", path, line);
-        if (!rc && r->ncell > 0 && !(r->y_lo[r->ncell] > r->y_lo[r->ncell - 1]))
-            rc = GV_FAIL(GV_EINVAL, "%s:%d: cells not in increasing y", path, line);
-        if (!rc) rc = check_cell(r, r->ncell, tname, path, line);
-        r->ncell++;
+        else if (cur[0] == '#')
+            rc = comment_line(r, &fp, cur, line);
+        else if (!fp.have_header)
+            rc = header_line(&fp, cur, line);
+        else
+            rc = data_line(r, &fp, cur, line);
     }
     free(text);
-    if (!rc && !have_header) rc = GV_FAIL(GV_EINVAL, "%s: no header line", path);
-    if (!rc && !nparam_lines)
-        rc = GV_FAIL(GV_EINVAL, "%s: no '# param' lines: the run's scene is not recorded (not an "
-                                "md output, or its provenance removed)", path);
-    if (!rc && !frame_ok)
-        rc = GV_FAIL(GV_EINVAL, "%s: no '# fields of ...' line naming the %s: not this "
-                                "frame's md output (a file of the other frame copied in?)",
-                     path, frame_text);
-    if (!rc && !r->identity[0])
-        rc = GV_FAIL(GV_EINVAL, "%s: no '# run identity' line: not an md output, or one written "
-                                "before md recorded run identities (rerun it)", path);
-    if (!rc && r->ncell < 1) rc = GV_FAIL(GV_EINVAL, "%s: no cells", path);
-    if (!rc) r->cell_h = r->ncell > 1 ? r->y_lo[1] - r->y_lo[0] : 2 * (r->y[0] - r->y_lo[0]);
-    return rc;
+    return rc ? rc : fields_complete(r, &fp);
 }
 
 /* obj[name] as {mean, sem} (sem may be null). */

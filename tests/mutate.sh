@@ -90,9 +90,9 @@ haff/haff_compare.c|            th->hi[q] = fmax(th->hi[q], rel);|            th
 haff/haff_fit_cli.c|        while (!rc && j < k && h[j] != h[k]) j++;|        while (!rc && j < k && h[j] != h[k] + 1) j++;|haff_fit_cli
 haff/haff_fit_cli.c|    if (isfinite(*se) && *se > 0 && *se <= 1e3 * fabs(v)) return 0;|    if (isfinite(*se) && *se >= 0 && *se <= 1e9 * fabs(v)) return 0;|haff_fit_cli
 haff/haff_paper.c|    if (p->n14 + p->n5 + p->ngas + p->ngam == 0)|    if (p->n14 + p->n5 + p->ngas + p->ngam == 0 && 0)|reproduce_quick
-common/gv_mdrun.c|        if (!rc) rc = check_cell(r, r->ncell, tname, path, line);|        if (0) rc = check_cell(r, r->ncell, tname, path, line);|common_mdrun
+common/gv_mdrun.c|    if (!rc) rc = check_cell(r, k, fp->tname, fp->path, line);|    if (0) rc = check_cell(r, k, fp->tname, fp->path, line);|common_mdrun
 common/gv_mdrun.c|    if (!rc) rc = same_scene(r, j, path);|    if (0) rc = same_scene(r, j, path);|common_mdrun
-common/gv_mdrun.c|    if (!rc && !nparam_lines)|    if (!rc && !nparam_lines && 0)|common_mdrun
+common/gv_mdrun.c|    if (!fp->nparam_lines)|    if (!fp->nparam_lines && 0)|common_mdrun
 md/md_protocol.c|        gv_on_stop_signals(stop_handler);|        signal(SIGINT, stop_handler), signal(SIGTERM, stop_handler);|test_md_scaleout
 common/gv_error.c|        gv_fputs_escaped(m, out);|        fputs(m, out);|haff_cli
 md/md_batch.c|        if (b->points[i].computed) continue;|        if (b->points[i].computed && 0) continue;|test_md_cli
