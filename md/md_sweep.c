@@ -104,15 +104,115 @@ static int read_text(const char *path, const char *what, char **out)
     return gv_read_file(path, what, (size_t)1 << 28, 1, out, NULL);
 }
 
+/* One line of the [points] table: the header (the column keys, and optionally `name`), or a
+ * row of values, one per column. */
+static int points_line(char *s, const char *where, int line, const gv_scene *schema,
+                       entries *cols, size_t *nrows, int *have_header)
+{
+    char **v;
+    size_t nv;
+    int rc = split(s, where, &v, &nv);
+    if (rc) return rc;
+    if (!*have_header) {
+        for (size_t k = 0; k < nv; k++)
+            for (size_t j = 0; !rc && j < k; j++)
+                if (!strcmp(v[j], v[k])) rc = GV_FAIL(GV_EINVAL, "%s: column '%s' twice", where, v[k]);
+        for (size_t k = 0; !rc && k < nv; k++) {
+            if (strcmp(v[k], "name") && gv_scene_find(schema, v[k]) < 0)
+                rc = GV_FAIL(GV_EINVAL, "%s: unknown key '%s' in the [points] header", where,
+                             v[k]);
+            entry *e = rc ? NULL : entries_add(cols);
+            if (!rc && !e) rc = GV_FAIL(GV_ENOMEM, "out of memory");
+            if (!rc) {
+                e->key = v[k];
+                v[k] = NULL;
+                e->line = line;
+            }
+        }
+        for (size_t k = 0; k < nv; k++) free(v[k]);
+        free(v);
+        *have_header = !rc;
+        return rc;
+    }
+    if (nv != cols->n) {
+        for (size_t k = 0; k < nv; k++) free(v[k]);
+        free(v);
+        return GV_FAIL(GV_EINVAL, "%s: %zu values for the %zu columns of [points]", where, nv,
+                       cols->n);
+    }
+    for (size_t k = 0; k < nv; k++) {
+        entry *e = &cols->e[k];
+        char **nvv = realloc(e->val, (e->nval + 1) * sizeof *nvv);
+        if (!nvv) {
+            for (size_t j = k; j < nv; j++) free(v[j]);
+            free(v);
+            return GV_FAIL(GV_ENOMEM, "out of memory");
+        }
+        e->val = nvv;
+        e->val[e->nval++] = v[k];
+    }
+    free(v);
+    if (++*nrows > MAX_POINTS)
+        return GV_FAIL(GV_EINVAL, "%s: more than %d points", where, MAX_POINTS);
+    return GV_OK;
+}
+
+/* A `key = value[, value...]` line (a single value or an axis), or the name template. */
+static int key_line(char *s, const char *where, int line, const gv_scene *schema, entries *keys,
+                    char **tmpl)
+{
+    char *eq = strchr(s, '=');
+    if (!eq) return GV_FAIL(GV_EINVAL, "%s: expected 'key = value', got '%s'", where, s);
+    *eq = '\0';
+    char *key = trim(s), *val = trim(eq + 1);
+    if (!strcmp(key, "name")) {
+        if (*tmpl) return GV_FAIL(GV_EINVAL, "%s: a second name template", where);
+        if (!*val) return GV_FAIL(GV_EINVAL, "%s: empty name template", where);
+        *tmpl = strdup(val);
+        return *tmpl ? GV_OK : GV_FAIL(GV_ENOMEM, "out of memory");
+    }
+    if (gv_scene_find(schema, key) < 0)
+        return GV_FAIL(GV_EINVAL, "%s: unknown key '%s' (see md run --help)", where, key);
+    if (!*val) return GV_FAIL(GV_EINVAL, "%s: key '%s' has no value", where, key);
+    for (size_t k = 0; k < keys->n; k++)
+        if (gv_scene_find(schema, keys->e[k].key) == gv_scene_find(schema, key))
+            return GV_FAIL(GV_EINVAL, "%s: key '%s' already set on line %d", where, key,
+                           keys->e[k].line);
+    entry *e = entries_add(keys);
+    if (!e) return GV_FAIL(GV_ENOMEM, "out of memory");
+    e->key = strdup(key);
+    e->line = line;
+    if (!e->key) return GV_FAIL(GV_ENOMEM, "out of memory");
+    return split(val, where, &e->val, &e->nval);
+}
+
+/* A section header: only [points], once and last. */
+static int section_line(char *s, const char *where, int *in_points)
+{
+    char *close = strchr(s, ']');
+    if (!close || trim(close + 1)[0])
+        return GV_FAIL(GV_EINVAL, "%s: malformed section header '%s'", where, s);
+    *close = '\0';
+    char *name = trim(s + 1);
+    if (!strcmp(name, "points")) {
+        if (*in_points) return GV_FAIL(GV_EINVAL, "%s: a second [points] section", where);
+        *in_points = 1;
+    } else if (*in_points) {
+        return GV_FAIL(GV_EINVAL, "%s: [%s] after [points]: the points table must come last",
+                       where, name);
+    }
+    return GV_OK;
+}
+
 /* Parse the sweep text into the single values and axes (`keys`) and the [points] table
  * (`cols`: one entry per column, its values the rows). */
 static int parse(char *text, const char *path, const gv_scene *schema, entries *keys,
                  entries *cols, size_t *nrows, char **tmpl)
 {
-    int in_points = 0, have_header = 0, line = 0;
+    int in_points = 0, have_header = 0, line = 0, rc = GV_OK;
     *nrows = 0;
     char where[4200];
-    for (char *ln = text; ln;) {
+    for (char *ln = text; ln && !rc;) {
         char *nl = strchr(ln, '\n');
         if (nl) *nl = '\0';
         line++;
@@ -123,99 +223,14 @@ static int parse(char *text, const char *path, const gv_scene *schema, entries *
         s = trim(s);
         if (!*s || *s == ';') continue;
         snprintf(where, sizeof where, "%s:%d", path, line);
-        if (*s == '[') {
-            char *close = strchr(s, ']');
-            if (!close || trim(close + 1)[0])
-                return GV_FAIL(GV_EINVAL, "%s: malformed section header '%s'", where, s);
-            *close = '\0';
-            char *name = trim(s + 1);
-            if (!strcmp(name, "points")) {
-                if (in_points)
-                    return GV_FAIL(GV_EINVAL, "%s: a second [points] section", where);
-                in_points = 1;
-            } else if (in_points) {
-                return GV_FAIL(GV_EINVAL, "%s: [%s] after [points]: the points table must "
-                                          "come last", where, name);
-            }
-            continue;
-        }
-        if (in_points) {
-            char **v;
-            size_t nv;
-            int rc = split(s, where, &v, &nv);
-            if (rc) return rc;
-            if (!have_header) {
-                for (size_t k = 0; k < nv; k++)
-                    for (size_t j = 0; !rc && j < k; j++)
-                        if (!strcmp(v[j], v[k]))
-                            rc = GV_FAIL(GV_EINVAL, "%s: column '%s' twice", where, v[k]);
-                for (size_t k = 0; !rc && k < nv; k++) {
-                    if (!rc && strcmp(v[k], "name") && gv_scene_find(schema, v[k]) < 0)
-                        rc = GV_FAIL(GV_EINVAL, "%s: unknown key '%s' in the [points] header",
-                                     where, v[k]);
-                    entry *e = rc ? NULL : entries_add(cols);
-                    if (!rc && !e) rc = GV_FAIL(GV_ENOMEM, "out of memory");
-                    if (!rc) {
-                        e->key = v[k];
-                        v[k] = NULL;
-                        e->line = line;
-                    }
-                }
-                for (size_t k = 0; k < nv; k++) free(v[k]);
-                free(v);
-                if (rc) return rc;
-                have_header = 1;
-                continue;
-            }
-            if (nv != cols->n) {
-                for (size_t k = 0; k < nv; k++) free(v[k]);
-                free(v);
-                return GV_FAIL(GV_EINVAL, "%s: %zu values for the %zu columns of [points]",
-                               where, nv, cols->n);
-            }
-            for (size_t k = 0; k < nv; k++) {
-                entry *e = &cols->e[k];
-                char **nvv = realloc(e->val, (e->nval + 1) * sizeof *nvv);
-                if (!nvv) {
-                    for (size_t j = k; j < nv; j++) free(v[j]);
-                    free(v);
-                    return GV_FAIL(GV_ENOMEM, "out of memory");
-                }
-                e->val = nvv;
-                e->val[e->nval++] = v[k];
-            }
-            free(v);
-            (*nrows)++;
-            if (*nrows > MAX_POINTS)
-                return GV_FAIL(GV_EINVAL, "%s: more than %d points", where, MAX_POINTS);
-            continue;
-        }
-        char *eq = strchr(s, '=');
-        if (!eq) return GV_FAIL(GV_EINVAL, "%s: expected 'key = value', got '%s'", where, s);
-        *eq = '\0';
-        char *key = trim(s), *val = trim(eq + 1);
-        if (!strcmp(key, "name")) {
-            if (*tmpl) return GV_FAIL(GV_EINVAL, "%s: a second name template", where);
-            if (!*val) return GV_FAIL(GV_EINVAL, "%s: empty name template", where);
-            *tmpl = strdup(val);
-            if (!*tmpl) return GV_FAIL(GV_ENOMEM, "out of memory");
-            continue;
-        }
-        if (gv_scene_find(schema, key) < 0)
-            return GV_FAIL(GV_EINVAL, "%s: unknown key '%s' (see md run --help)", where, key);
-        if (!*val) return GV_FAIL(GV_EINVAL, "%s: key '%s' has no value", where, key);
-        for (size_t k = 0; k < keys->n; k++)
-            if (gv_scene_find(schema, keys->e[k].key) == gv_scene_find(schema, key))
-                return GV_FAIL(GV_EINVAL, "%s: key '%s' already set on line %d", where, key,
-                               keys->e[k].line);
-        entry *e = entries_add(keys);
-        if (!e) return GV_FAIL(GV_ENOMEM, "out of memory");
-        e->key = strdup(key);
-        e->line = line;
-        if (!e->key) return GV_FAIL(GV_ENOMEM, "out of memory");
-        int rc = split(val, where, &e->val, &e->nval);
-        if (rc) return rc;
+        if (*s == '[')
+            rc = section_line(s, where, &in_points);
+        else if (in_points)
+            rc = points_line(s, where, line, schema, cols, nrows, &have_header);
+        else
+            rc = key_line(s, where, line, schema, keys, tmpl);
     }
+    if (rc) return rc;
     if (in_points && (!have_header || *nrows == 0))
         return GV_FAIL(GV_EINVAL, "%s: [points] needs a header line and at least one row", path);
     for (size_t c = 0; c < cols->n; c++)
