@@ -388,65 +388,56 @@ static int md_run_parse(int argc, char **argv, md_run_args *o)
     return GV_OK;
 }
 
-/* `md run` and `md run --resume DIR`. */
-static int cmd_run(int argc, char **argv)
+/* md run --help: the usage with every key's default and range. */
+static int run_help(void)
 {
-    md_run_args a;
-    md_point *pt = NULL;
-    int lock_fd = -1;
-    int rc = md_run_parse(argc, argv, &a);
-    if (rc || a.complete) return rc;
-    if (a.help) {
-        size_t nkeys;
-        const gv_key *keys = md_scene_keys(&nkeys);
-        gv_scene *ksc = gv_scene_alloc(keys, nkeys);
-        if (!ksc) return GV_ENOMEM;
-        usage_run(stdout, ksc);
-        gv_scene_free(ksc);
-        return GV_OK;
-    }
-    gv_scene *sc = a.sc;
-    const char *outdir = a.outdir, *resume_dir = a.resume_dir;
-    int json = a.json, quiet = a.quiet, jobs = a.jobs;
-    pt = calloc(1, sizeof *pt);
-    if (!pt) {
-        rc = GV_FAIL(GV_ENOMEM, "out of memory");
-        goto done;
-    }
-    pt->p = a.p;
-    pt->dir = strdup(outdir);
-    pt->name = strdup(outdir);
-    pt->scene = sc;
-    sc = NULL;
-    if (!pt->dir || !pt->name) {
-        rc = GV_FAIL(GV_ENOMEM, "out of memory");
-        goto done;
-    }
-    /* DIR locked for the whole run (md_lock_dir): a second md run or --resume into it is
-     * refused before it touches anything; a failed run removes a DIR it created */
+    size_t nkeys;
+    const gv_key *keys = md_scene_keys(&nkeys);
+    gv_scene *ksc = gv_scene_alloc(keys, nkeys);
+    if (!ksc) return GV_ENOMEM;
+    usage_run(stdout, ksc);
+    gv_scene_free(ksc);
+    return GV_OK;
+}
+
+/* The one point of md run, taking a's scene. DIR locked for the whole run (md_lock_dir): a
+ * second md run or --resume into it is refused before it touches anything; a failed run
+ * removes a DIR it created. */
+static int run_point(md_run_args *a, md_point **out, int *lock_fd)
+{
+    md_point *pt = *out = calloc(1, sizeof *pt);
+    if (!pt) return GV_FAIL(GV_ENOMEM, "out of memory");
+    pt->p = a->p;
+    pt->dir = strdup(a->outdir);
+    pt->name = strdup(a->outdir);
+    pt->scene = a->sc;
+    a->sc = NULL;
+    if (!pt->dir || !pt->name) return GV_FAIL(GV_ENOMEM, "out of memory");
     struct stat dst;
     pt->made_dir = stat(pt->dir, &dst) != 0;
-    rc = gv_mkdir(pt->dir);
-    if (!rc) rc = md_lock_dir(pt->dir, &lock_fd);
-    if (rc) {
-        if (pt->made_dir) rmdir(pt->dir);
-        goto done;
-    }
+    int rc = gv_mkdir(pt->dir);
+    if (!rc) rc = md_lock_dir(pt->dir, lock_fd);
+    if (rc && pt->made_dir) rmdir(pt->dir);
+    return rc;
+}
+
+/* Run the point's runs in parallel, at most one thread per run; threads left over when there
+ * are fewer runs than threads go into each run's force loop, where it pays (N >=
+ * MD_THREAD_MIN_N; the results are the same either way). */
+static int run_batch(md_point *pt, const md_run_args *a, int argc, char **argv)
+{
     md_batch b;
     memset(&b, 0, sizeof b);
     b.points = pt;
     b.npoints = 1;
-    /* runs in parallel, at most one thread per run */
-    int avail = jobs > 0 ? jobs : md_ncpu();
+    int avail = a->jobs > 0 ? a->jobs : md_ncpu();
     b.jobs = avail > pt->p.runs ? (int)pt->p.runs : avail;
-    /* threads left over when there are fewer runs than threads go into each run's force
-     * loop, where it pays (N >= MD_THREAD_MIN_N); the results are the same either way */
     if (pt->p.n >= MD_THREAD_MIN_N && avail > b.jobs) b.run_threads = avail / b.jobs;
-    b.resume = resume_dir != NULL;
-    if (resume_dir) { /* resuming its own run: the temporary files a kill left behind go */
+    b.resume = a->resume_dir != NULL;
+    if (a->resume_dir) { /* resuming its own run: the temporary files a kill left behind go */
         char ck[4300];
-        snprintf(ck, sizeof ck, "%s/checkpoint", resume_dir);
-        gv_remove_stale_tmp(resume_dir);
+        snprintf(ck, sizeof ck, "%s/checkpoint", a->resume_dir);
+        gv_remove_stale_tmp(a->resume_dir);
         gv_remove_stale_tmp(ck);
     }
     b.fail_fast = 1;
@@ -454,14 +445,20 @@ static int cmd_run(int argc, char **argv)
     b.argc = argc;
     b.argv = argv;
     b.progress = 1;
-    rc = md_batch_run(&b);
+    return md_batch_run(&b);
+}
+
+/* What md run prints: a stop's resume hint, or the settling warning and the summary. */
+static void run_report(const md_point *pt, const md_run_args *a, int rc)
+{
+    const char *outdir = a->outdir;
     if (rc == GV_ESTOPPED) {
         fprintf(stderr, "md: stopped by signal %d; checkpoint in %s/checkpoint; continue with "
                         "md run --resume %s\n",
                 md_stop_signal(), gv_esc(outdir), gv_esc(outdir));
-        goto done;
+        return;
     }
-    if (rc) goto done;
+    if (rc) return;
     long unsettled = md_result_unsettled(&pt->res);
     if (unsettled > 0)
         fprintf(stderr,
@@ -469,18 +466,33 @@ static int cmd_run(int argc, char **argv)
                 ">= relax_tol = %g cm per chunk) after relax_max_steps = %ld steps; y_cm_rest "
                 "and y_exp carry that bias (summary: relax_settled = false)\n",
                 unsettled, pt->res.runs, pt->p.relax_tol, pt->p.relax_max_steps);
-    if (json)
+    if (a->json)
         printf("%s\n", pt->json_text);
-    else if (!quiet) {
+    else if (!a->quiet) {
         md_print_summary(stdout, &pt->res);
         const char *od = gv_esc(outdir);
         printf("  wrote %s/fields.csv, %s/fields_plate.csv, %s/summary.csv and %s/summary.json\n",
                od, od, od, od);
     }
-done:
+}
+
+/* `md run` and `md run --resume DIR`: parse, lock DIR, run, report. */
+static int cmd_run(int argc, char **argv)
+{
+    md_run_args a;
+    md_point *pt = NULL;
+    int lock_fd = -1;
+    int rc = md_run_parse(argc, argv, &a);
+    if (rc || a.complete) return rc;
+    if (a.help) return run_help();
+    rc = run_point(&a, &pt, &lock_fd);
+    if (!rc) {
+        rc = run_batch(pt, &a, argc, argv);
+        run_report(pt, &a, rc);
+    }
     if (pt && pt->dir) md_unlock_dir(pt->dir, &lock_fd);
     md_batch_free_points(pt, pt ? 1 : 0);
-    gv_scene_free(sc);
+    gv_scene_free(a.sc);
     return rc;
 }
 
