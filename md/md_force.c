@@ -203,7 +203,9 @@ static size_t lower_bound_u32(const uint32_t *v, size_t nv, size_t key)
     return a;
 }
 
-/* Part t of nt of the pair forces (phases A and B above). */
+/* Part t of nt of the pair forces (phases A and B above). Kept whole although over 80 lines:
+ * it is the hot loop nest, whose two phases share the restrict-qualified array pointers and
+ * the per-part scratch, and each MD_HOT clone must compile it into one vectorised loop. */
 MD_INLINE void force_part(force_job *jb, int t, int nt, int mode)
 {
     md_system *sys = jb->sys;
@@ -369,7 +371,9 @@ static int compute_threaded(md_system *sys, int mode, int *rc)
     return 1;
 }
 
-/* The force loop for one shear mode (serial; the threaded loop above when sys is threaded). */
+/* The force loop for one shear mode (serial; the threaded loop above when sys is threaded).
+ * Kept whole although over 80 lines: the serial hot loop, the reference the threaded one is
+ * bit-identical to, reads best beside its own comments in one piece. */
 MD_INLINE int compute_impl(md_system *sys, int mode)
 {
     if (md_threaded(sys)) {
