@@ -1,28 +1,8 @@
 /* md_observe.c: cell statistics of the measurement window (paper Eqs. defrho, defavg, defvel,
- * defgrt), centre of mass, y_center and contact counts.
- *
- * Cells are [k h, (k+1) h), of full width W (the paper's w = W), in two frames, both kept:
- *  - lab: y from the plate's mean position, lab velocities (the paper's frame);
- *  - plate: y' = y - y_b(t) from the plate's position at the sample and velocities relative
- *    to the plate's, v' = v - (0, v_b(t)). When A exceeds the cell height the plate sweeps
- *    the lab frame's bottom cells; in the plate frame the bottom cell [0, h) is always the
- *    layer on the plate.
- * Three temperatures are kept in each frame:
- *  - pooled: sums of m, m v, m v^2 over every particle of every sample in the cell, combined at
- *    the end: T = (1/2) sum_c (S_mvc2/S_m - (S_mvc/S_m)^2). A sample holding one particle
- *    still contributes its velocity's deviation from the window's mean;
- *  - snapshot: Eq. (defgrt) for the particles in the cell at one sample, averaged over the
- *    samples in which the cell holds at least one particle (a cell of n particles is biased
- *    low by about 1 - 1/n; a single particle gives 0);
- *  - internal: the samples are also binned by the phase of the cycle, b = floor(nphase
- *    frac(f (t - t_vib))), and the mean velocity u_b of the cell is removed in each bin:
- *    T_int = (1/2) sum_b S_m,b (S_mv2,b/S_m,b - |u_b|^2) / S_m. Since sum_b S_mv2,b is the
- *    pooled S_mv2, T_int = (1/2)(S_mv2 - sum_b |S_mv,b|^2/S_m,b)/S_m, and
- *        T_pooled - T_int = (1/2) sum_b (S_m,b/S_m) |u_b - u|^2 >= 0,
- *    the kinetic energy (per unit mass) of the cell's coherent motion over the cycle: the
- *    layer riding on the plate moves with it, and its pooled T carries about V^2/4 of that
- *    motion (V = 2 pi A f). What is left is the coherent motion within a bin (the plate's
- *    velocity changes by about V 2 pi/nphase across one).
+ * defgrt), centre of mass, y_center and contact counts. Cells are [k h, (k+1) h), of full
+ * width W, in two frames (lab: y from the plate's mean position; plate: y and v relative to
+ * the plate at each sample), each with three temperatures (pooled, snapshot, internal); their
+ * definitions and the identity T_pooled - T_int >= 0 are derived in md/README.md, Notes N1.
  */
 #include "md.h"
 
