@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "gv_error.h"
+#include "gv_opt.h"
 #include "gv_output.h"
 #include "md.h"
 #include "md_batch.h"
@@ -136,47 +137,6 @@ static void usage_bench(FILE *out)
             "exits 2 with a message naming the option.\n");
 }
 
-/* Parse a number given to option `opt` strictly: decimal digits with an optional sign,
- * point and exponent only (no hex, inf, nan or whitespace), the whole text consumed, no
- * overflow, finite. GV_EINVAL naming the option otherwise. */
-static int parse_number(const char *opt, const char *s, double *out)
-{
-    if (!s || !*s || strspn(s, "0123456789+-.eE") != strlen(s))
-        return GV_FAIL(GV_EINVAL, "%s = '%s': not a decimal number", opt, s ? s : "(missing)");
-    char *end = NULL;
-    errno = 0;
-    double v = strtod(s, &end);
-    if (end == s || *end || errno || !isfinite(v))
-        return GV_FAIL(GV_EINVAL, "%s = '%s': not a decimal number in range", opt, s);
-    *out = v;
-    return GV_OK;
-}
-
-/* Parse an integer option value in [lo, hi] (exponent notation such as 2e7 allowed, as in
- * scene files, when the value is a whole number). */
-static int parse_long(const char *opt, const char *s, long lo, long hi, long *out)
-{
-    double v = 0;
-    if (parse_number(opt, s, &v) || v < (double)lo || v > (double)hi || v != floor(v))
-        return GV_FAIL(GV_EINVAL, "%s = '%s': expected an integer in [%ld, %ld]", opt,
-                       s ? s : "(missing)", lo, hi);
-    *out = (long)v;
-    return GV_OK;
-}
-
-/* Parse a real option value in the interval (lo, hi) (open at lo; at hi closed when
- * hi_closed). */
-static int parse_real(const char *opt, const char *s, double lo, double hi, int hi_closed,
-                      double *out)
-{
-    double v = 0;
-    if (parse_number(opt, s, &v) || !(v > lo) || (hi_closed ? !(v <= hi) : !(v < hi)))
-        return GV_FAIL(GV_EINVAL, "%s = '%s': expected a number in (%g, %g%c", opt,
-                       s ? s : "(missing)", lo, hi, hi_closed ? ']' : ')');
-    *out = v;
-    return GV_OK;
-}
-
 /* Is dir usable as an output directory? Checked before the run, so that a long run does not
  * end in a path it cannot write (exit 1 after all the work): not empty or overlong; an
  * existing directory in which the output set (fields.csv, fields_plate.csv, summary.csv,
@@ -211,61 +171,68 @@ static int check_outdir(const char *dir)
     return GV_OK;
 }
 
-/* Parse --jobs: an integer in [1, 4096]. */
-static int parse_jobs(const char *v, int *jobs)
-{
-    long j = 0;
-    int rc = parse_long("--jobs", v, 1, 4096, &j);
-    if (!rc) *jobs = (int)j;
-    return rc;
-}
-
 /* The arguments of `md run`, parsed and validated by md_run_parse. */
 typedef struct {
     int help;     /* --help or -h: print usage_run, nothing else */
     int complete; /* --resume DIR of a complete run (noted on stderr): nothing to do */
-    int json, quiet, jobs;
+    int json, quiet;
+    long jobs;
     const char *outdir, *resume_dir;
     gv_scene *sc; /* the scene with the --set values applied (the caller frees it) */
     md_params p;  /* its parameters, validated */
 } md_run_args;
 
-/* The options of `md run` (the --set values are only noted here: they are applied after the
- * scene file is read). */
-static int run_options(int argc, char **argv, md_run_args *o, const char **scene_path,
-                       int *have_o, int *have_set)
+/* What the options of `md run` tell beyond md_run_args: the scene file, whether -o and --set
+ * were given, and, once the scene is read (sc set), the --set values applied to it. */
+typedef struct {
+    const char *scene_path;
+    const char *outdir_given;
+    int have_set;
+    gv_scene *sc;
+    int set_x, set_a; /* the last of --set x / --set A given */
+} run_ctx_args;
+
+/* --set KEY=VALUE: noted on the first pass, applied in order on the second. */
+static int run_set(void *dest, const char *name, const char *kv)
 {
-    int rc = GV_OK;
-    for (int i = 2; i < argc && !rc; i++) {
-        const char *a = argv[i];
-        if (!strcmp(a, "--json")) {
-            o->json = 1;
-        } else if (!strcmp(a, "--quiet")) {
-            o->quiet = 1;
-        } else if (!strcmp(a, "-o") || !strcmp(a, "--resume") || !strcmp(a, "--jobs") ||
-                   !strcmp(a, "--set")) {
-            if (i + 1 >= argc) return GV_FAIL(GV_EINVAL, "%s needs a value", a);
-            const char *v = argv[++i];
-            if (!strcmp(a, "-o")) {
-                o->outdir = v;
-                *have_o = 1;
-            } else if (!strcmp(a, "--resume")) {
-                o->resume_dir = v;
-            } else if (!strcmp(a, "--jobs")) {
-                rc = parse_jobs(v, &o->jobs);
-            } else {
-                *have_set = 1;
-            }
-        } else if (!strncmp(a, "--set=", 6)) {
-            *have_set = 1;
-        } else if (a[0] == '-' && a[1] != '\0') {
-            rc = GV_FAIL(GV_EINVAL, "unknown option '%s' (see md run --help)", a);
-        } else if (*scene_path) {
-            rc = GV_FAIL(GV_EINVAL, "more than one scene file: '%s' and '%s'", *scene_path, a);
-        } else {
-            *scene_path = a;
-        }
-    }
+    (void)name;
+    run_ctx_args *c = dest;
+    c->have_set = 1;
+    if (!c->sc) return GV_OK;
+    int rc = gv_scene_set_kv(c->sc, kv, "--set");
+    size_t kl = strcspn(kv, "= ");
+    if (kl == 1 && kv[0] == 'x') c->set_x = 1, c->set_a = 0;
+    if (kl == 1 && kv[0] == 'A') c->set_a = 1, c->set_x = 0;
+    return rc;
+}
+
+static int run_scene_arg(void *ctx, const char *a)
+{
+    run_ctx_args *c = ctx;
+    if (c->sc) return GV_OK; /* the second pass */
+    if (c->scene_path)
+        return GV_FAIL(GV_EINVAL, "more than one scene file: '%s' and '%s'", c->scene_path, a);
+    c->scene_path = a;
+    return GV_OK;
+}
+
+/* The options of `md run`, as a table (gv_opt); with c->sc set, the pass that applies the
+ * --set values. */
+static int run_options(int argc, char **argv, md_run_args *o, run_ctx_args *c)
+{
+    const gv_opt opts[] = {
+        {"--json", NULL, GV_OPT_FLAG, &o->json, 0, 0, 0, NULL, NULL, "print the summary JSON"},
+        {"--quiet", NULL, GV_OPT_FLAG, &o->quiet, 0, 0, 0, NULL, NULL, "no summary"},
+        {"-o", NULL, GV_OPT_TEXT, &c->outdir_given, 0, 0, 0, NULL, "DIR", "output directory"},
+        {"--resume", NULL, GV_OPT_TEXT, &o->resume_dir, 0, 0, 0, NULL, "DIR",
+         "continue the run in DIR"},
+        {"--jobs", NULL, GV_OPT_LONG, &o->jobs, 1, 4096, 0, NULL, "N", "worker threads"},
+        {"--set", NULL, GV_OPT_CALL, c, 0, 0, 0, run_set, "KEY=VALUE", "set a scene key"},
+    };
+    int help = 0;
+    int rc = gv_opt_parse(argc, argv, 2, opts, sizeof opts / sizeof opts[0], "md run",
+                          run_scene_arg, c, &help);
+    if (!rc && c->outdir_given) o->outdir = c->outdir_given;
     return rc;
 }
 
@@ -299,28 +266,15 @@ static int resume_source(md_run_args *o, char *scene, size_t n)
     return rc;
 }
 
-/* The --set values applied in order to sc. As in haff, a command-line x replaces the
- * scene's A (A = x / f) and a command-line A the scene's x (the last of the two wins); both
- * in one scene file is a contradiction (md_params_from_scene). */
-static int apply_sets(int argc, char **argv, gv_scene *sc)
+/* The --set values applied in order to sc (the second pass of run_options). As in haff, a
+ * command-line x replaces the scene's A (A = x / f) and a command-line A the scene's x (the
+ * last of the two wins); both in one scene file is a contradiction (md_params_from_scene). */
+static int apply_sets(int argc, char **argv, md_run_args *o, run_ctx_args *c, gv_scene *sc)
 {
-    int rc = GV_OK, set_x = 0, set_a = 0;
-    for (int i = 2; i < argc && !rc; i++) {
-        const char *kv = NULL;
-        if (!strcmp(argv[i], "-o") || !strcmp(argv[i], "--resume") || !strcmp(argv[i], "--jobs"))
-            i++;
-        else if (!strcmp(argv[i], "--set"))
-            kv = argv[++i];
-        else if (!strncmp(argv[i], "--set=", 6))
-            kv = argv[i] + 6;
-        if (!kv) continue;
-        rc = gv_scene_set_kv(sc, kv, "--set");
-        size_t kl = strcspn(kv, "= ");
-        if (kl == 1 && kv[0] == 'x') set_x = 1, set_a = 0;
-        if (kl == 1 && kv[0] == 'A') set_a = 1, set_x = 0;
-    }
-    if (!rc && set_x) rc = gv_scene_reset(sc, "A");
-    if (!rc && set_a && gv_scene_has(sc, "x")) rc = gv_scene_unset(sc, "x");
+    c->sc = sc;
+    int rc = run_options(argc, argv, o, c);
+    if (!rc && c->set_x) rc = gv_scene_reset(sc, "A");
+    if (!rc && c->set_a && gv_scene_has(sc, "x")) rc = gv_scene_unset(sc, "x");
     return rc;
 }
 
@@ -350,8 +304,7 @@ static int md_run_parse(int argc, char **argv, md_run_args *o)
 {
     size_t nkeys;
     const gv_key *keys = md_scene_keys(&nkeys);
-    const char *scene_path = NULL;
-    int have_o = 0, have_set = 0;
+    run_ctx_args c = {NULL, NULL, 0, NULL, 0, 0};
     char resume_scene[4200];
     memset(o, 0, sizeof *o);
     o->outdir = "out";
@@ -360,10 +313,11 @@ static int md_run_parse(int argc, char **argv, md_run_args *o)
             o->help = 1;
             return GV_OK;
         }
-    int rc = run_options(argc, argv, o, &scene_path, &have_o, &have_set);
+    int rc = run_options(argc, argv, o, &c);
     if (rc) return rc;
+    const char *scene_path = c.scene_path;
     if (o->resume_dir) {
-        if (scene_path || have_o || have_set)
+        if (scene_path || c.outdir_given || c.have_set)
             return GV_FAIL(GV_EINVAL, "--resume DIR takes the scene and the output directory "
                                       "from DIR: no SCENE, -o or --set with it");
         rc = resume_source(o, resume_scene, sizeof resume_scene);
@@ -374,7 +328,7 @@ static int md_run_parse(int argc, char **argv, md_run_args *o)
     if (!sc) return GV_ENOMEM;
     rc = scene_path ? gv_scene_load_file(sc, scene_path)
                     : gv_scene_load_text(sc, md_default_scene, "embedded default scene");
-    if (!rc) rc = apply_sets(argc, argv, sc);
+    if (!rc) rc = apply_sets(argc, argv, o, &c, sc);
     if (!rc && gv_scene_warnings(sc)) gv_print_warnings(stderr, "md", gv_scene_warnings(sc));
     if (!rc) rc = md_params_from_scene(sc, &o->p);
     md_run_control probe;
@@ -430,7 +384,7 @@ static int run_batch(md_point *pt, const md_run_args *a, int argc, char **argv)
     memset(&b, 0, sizeof b);
     b.points = pt;
     b.npoints = 1;
-    int avail = a->jobs > 0 ? a->jobs : md_ncpu();
+    int avail = a->jobs > 0 ? (int)a->jobs : md_ncpu();
     b.jobs = avail > pt->p.runs ? (int)pt->p.runs : avail;
     if (pt->p.n >= MD_THREAD_MIN_N && avail > b.jobs) b.run_threads = avail / b.jobs;
     b.resume = a->resume_dir != NULL;
@@ -559,48 +513,39 @@ static int under_mpirun(void)
 typedef struct {
     int help;
     const char *path, *outdir, *reuse;
-    int json, quiet, jobs, list, reuse_only;
+    int json, quiet, list, reuse_only;
+    long jobs;
 } md_sweep_args;
 
-/* Parse the arguments of `md sweep` (argv[1] is "sweep") into *o: the options and the
- * environment's test hook; the sweep file itself is md_sweep_load's. Used by cmd_sweep and
- * tests/fuzz/fuzz_argv_md.c. */
+static int sweep_file_arg(void *ctx, const char *a)
+{
+    md_sweep_args *o = ctx;
+    if (o->path) return GV_FAIL(GV_EINVAL, "more than one sweep file: '%s' and '%s'", o->path, a);
+    o->path = a;
+    return GV_OK;
+}
+
+/* Parse the arguments of `md sweep` (argv[1] is "sweep") into *o: the options (a gv_opt
+ * table) and the environment's test hook; the sweep file itself is md_sweep_load's. Used by
+ * cmd_sweep and tests/fuzz/fuzz_argv_md.c. */
 static int md_sweep_parse(int argc, char **argv, md_sweep_args *o)
 {
-    int rc = GV_OK;
     memset(o, 0, sizeof *o);
     o->outdir = "sweep";
-    for (int i = 2; i < argc; i++)
-        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
-            o->help = 1;
-            return GV_OK;
-        }
-    for (int i = 2; i < argc && !rc; i++) {
-        const char *a = argv[i];
-        if (!strcmp(a, "--json"))
-            o->json = 1;
-        else if (!strcmp(a, "--quiet"))
-            o->quiet = 1;
-        else if (!strcmp(a, "--list"))
-            o->list = 1;
-        else if (!strcmp(a, "--reuse-only"))
-            o->reuse_only = 1;
-        else if (!strcmp(a, "-o") || !strcmp(a, "--jobs") || !strcmp(a, "--reuse")) {
-            if (i + 1 >= argc) return GV_FAIL(GV_EINVAL, "%s needs a value", a);
-            if (!strcmp(a, "-o"))
-                o->outdir = argv[++i];
-            else if (!strcmp(a, "--reuse"))
-                o->reuse = argv[++i];
-            else
-                rc = parse_jobs(argv[++i], &o->jobs);
-        } else if (a[0] == '-' && a[1] != '\0')
-            rc = GV_FAIL(GV_EINVAL, "unknown option '%s' (see md sweep --help)", a);
-        else if (o->path)
-            rc = GV_FAIL(GV_EINVAL, "more than one sweep file: '%s' and '%s'", o->path, a);
-        else
-            o->path = a;
-    }
-    if (rc) return rc;
+    const gv_opt opts[] = {
+        {"--json", NULL, GV_OPT_FLAG, &o->json, 0, 0, 0, NULL, NULL, "print a JSON report"},
+        {"--quiet", NULL, GV_OPT_FLAG, &o->quiet, 0, 0, 0, NULL, NULL, "no report"},
+        {"--list", NULL, GV_OPT_FLAG, &o->list, 0, 0, 0, NULL, NULL, "list the points only"},
+        {"--reuse-only", NULL, GV_OPT_FLAG, &o->reuse_only, 0, 0, 0, NULL, NULL,
+         "run none but the reused points"},
+        {"-o", NULL, GV_OPT_TEXT, &o->outdir, 0, 0, 0, NULL, "DIR", "output directory"},
+        {"--jobs", NULL, GV_OPT_LONG, &o->jobs, 1, 4096, 0, NULL, "N", "worker threads"},
+        {"--reuse", NULL, GV_OPT_TEXT, &o->reuse, 0, 0, 0, NULL, "DIR2",
+         "copy the points complete in DIR2"},
+    };
+    int rc = gv_opt_parse(argc, argv, 2, opts, sizeof opts / sizeof opts[0], "md sweep",
+                          sweep_file_arg, o, &o->help);
+    if (rc || o->help) return rc;
     if (!o->path) return GV_FAIL(GV_EINVAL, "md sweep needs a sweep file (see md sweep --help)");
     if (o->reuse_only && !o->reuse) return GV_FAIL(GV_EINVAL, "--reuse-only needs --reuse DIR2");
     md_run_control probe;
@@ -714,7 +659,7 @@ static int sweep_run(md_sweep *sw, const md_sweep_args *a, const sweep_ranks *r,
     b->points = sw->points;
     b->npoints = sw->npoints;
     if (a->jobs > 0)
-        b->jobs = a->jobs;
+        b->jobs = (int)a->jobs;
     else {
         const char *local = getenv("OMPI_COMM_WORLD_LOCAL_SIZE");
         int per = local ? atoi(local) : (r->mpi ? r->size : 1);
@@ -856,52 +801,37 @@ typedef struct {
 /* Parse and validate the arguments of `md bench` (argv[1] is "bench") into *o: the options
  * and every case it would run (before any is run). Used by cmd_bench and
  * tests/fuzz/fuzz_argv_md.c. */
+static int bench_integrator(void *dest, const char *name, const char *v)
+{
+    const md_integrator_type **only = dest;
+    if (!(*only = md_integrator_find(v)))
+        return GV_FAIL(GV_EINVAL, "%s = '%s': expected gear|verlet", name, gv_esc(v));
+    return GV_OK;
+}
+
 static int md_bench_parse(int argc, char **argv, md_bench_args *o)
 {
     long repeats = 5, pst = 20000000, relax = 40000, n = 0, threads = 1;
     int ckpt = 0;
     double width = 0, skin = 0;
     const md_integrator_type *only = NULL;
-    int rc = GV_OK;
     memset(o, 0, sizeof *o);
-    for (int i = 2; i < argc && !rc; i++) {
-        const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-            o->help = 1;
-            return GV_OK;
-        } else if (!strcmp(a, "--repeats")) {
-            rc = parse_long(a, v, 1, 1000, &repeats);
-            i++;
-        } else if (!strcmp(a, "--particle-steps")) {
-            rc = parse_long(a, v, 1000, 100000000000L, &pst);
-            i++;
-        } else if (!strcmp(a, "--relax-steps")) {
-            rc = parse_long(a, v, 0, 100000000L, &relax);
-            i++;
-        } else if (!strcmp(a, "--n")) {
-            rc = parse_long(a, v, 1, 1000000, &n);
-            i++;
-        } else if (!strcmp(a, "--skin")) {
-            rc = parse_real(a, v, 0, 1, 0, &skin);
-            i++;
-        } else if (!strcmp(a, "--threads")) {
-            rc = parse_long(a, v, 1, MD_THREADS_MAX, &threads);
-            i++;
-        } else if (!strcmp(a, "--checkpoint")) {
-            ckpt = 1;
-        } else if (!strcmp(a, "--width")) {
-            rc = parse_real(a, v, 0, 1e4, 1, &width); /* the scene key W's range */
-            i++;
-        } else if (!strcmp(a, "--integrator")) {
-            if (!(only = md_integrator_find(v)))
-                rc = GV_FAIL(GV_EINVAL, "--integrator = '%s': expected gear|verlet",
-                             v ? gv_esc(v) : "(missing)");
-            i++;
-        } else {
-            rc = GV_FAIL(GV_EINVAL, "unknown option '%s' (see md bench --help)", a);
-        }
-    }
-    if (rc) return rc;
+    const gv_opt opts[] = {
+        {"--repeats", NULL, GV_OPT_LONG, &repeats, 1, 1000, 0, NULL, "R", "repeats per case"},
+        {"--particle-steps", NULL, GV_OPT_LONG, &pst, 1000, 1e11, 0, NULL, "P",
+         "particle-steps per timed window"},
+        {"--relax-steps", NULL, GV_OPT_LONG, &relax, 0, 1e8, 0, NULL, "S", "relaxation steps"},
+        {"--n", NULL, GV_OPT_LONG, &n, 1, 1e6, 0, NULL, "N", "one case of N particles"},
+        {"--skin", NULL, GV_OPT_REAL, &skin, 0, 1, GV_OPT_HI_OPEN, NULL, "S", "list skin (cm)"},
+        {"--threads", NULL, GV_OPT_LONG, &threads, 1, MD_THREADS_MAX, 0, NULL, "T", "threads"},
+        {"--checkpoint", NULL, GV_OPT_FLAG, &ckpt, 0, 0, 0, NULL, NULL, "time checkpoints"},
+        {"--width", NULL, GV_OPT_REAL, &width, 0, 1e4, 0, NULL, "W", "box width (cm)"},
+        {"--integrator", NULL, GV_OPT_CALL, &only, 0, 0, 0, bench_integrator, "NAME",
+         "gear or verlet"},
+    };
+    int rc = gv_opt_parse(argc, argv, 2, opts, sizeof opts / sizeof opts[0], "md bench", NULL,
+                          NULL, &o->help);
+    if (rc || o->help) return rc;
     if ((n > 0) != (width > 0)) return GV_FAIL(GV_EINVAL, "--n and --width go together");
     if (only && n == 0)
         return GV_FAIL(GV_EINVAL, "--integrator applies to a single case: give --n and --width");

@@ -6,6 +6,7 @@
  */
 #define _POSIX_C_SOURCE 200809L /* mkdtemp */
 #include "gv_error.h"
+#include "gv_opt.h"
 #include "gv_output.h"
 #include "gv_scene.h"
 #include "gv_test.h"
@@ -387,6 +388,83 @@ static void test_provenance_escaped(const char *dir)
     gv_scene_free(sc);
 }
 
+/* gv_opt: a --set-like option called in order, positional arguments collected. */
+static int opt_call(void *dest, const char *name, const char *v)
+{
+    (void)name;
+    char *acc = dest;
+    strncat(acc, v, 63 - strlen(acc));
+    strncat(acc, ";", 63 - strlen(acc));
+    return GV_OK;
+}
+
+static int opt_pos(void *ctx, const char *a)
+{
+    int *n = ctx;
+    (*n)++;
+    return strcmp(a, "bad") ? GV_OK : GV_FAIL(GV_EINVAL, "positional '%s' refused", a);
+}
+
+/* Parse the words of `line` (split at spaces) against a small table; *err the message. */
+static int opt_run(const char *line, long *jobs, double *w, int *flag, const char **dir,
+                   char *acc, int *npos, int *help)
+{
+    char buf[256], *argv[32];
+    int argc = 0;
+    snprintf(buf, sizeof buf, "prog cmd %s", line);
+    for (char *t = strtok(buf, " "); t && argc < 31; t = strtok(NULL, " ")) argv[argc++] = t;
+    argv[argc] = NULL;
+    const gv_opt opts[] = {
+        {"--jobs", NULL, GV_OPT_LONG, jobs, 1, 4096, 0, NULL, "N", "worker threads"},
+        {"--width", NULL, GV_OPT_REAL, w, 0, 1e4, 0, NULL, "W", "width"},
+        {"--flag", NULL, GV_OPT_FLAG, flag, 0, 0, 0, NULL, NULL, "a flag"},
+        {"--dir", "-o", GV_OPT_TEXT, dir, 0, 0, 0, NULL, "DIR", "a directory"},
+        {"--set", NULL, GV_OPT_CALL, acc, 0, 0, 0, opt_call, "KV", "repeatable"},
+    };
+    return gv_opt_parse(argc, argv, 2, opts, sizeof opts / sizeof opts[0], "prog cmd", opt_pos,
+                        npos, help);
+}
+
+/* The one option grammar: decimal numbers only, ranges, both value forms, flags without a
+ * value, a missing value, an unknown option, positional arguments, --help anywhere. */
+static void test_options(void)
+{
+    long jobs = 0;
+    double w = 0;
+    int flag = 0, npos = 0, help = 0;
+    const char *dir = NULL;
+    char acc[64] = "";
+    GV_CHECK(opt_run("--jobs 3 --width=2.5 --flag -o d1 --set a=1 x --set=b=2 y", &jobs, &w,
+                     &flag, &dir, acc, &npos, &help) == GV_OK &&
+                 jobs == 3 && w == 2.5 && flag && dir && !strcmp(dir, "d1") &&
+                 !strcmp(acc, "a=1;b=2;") && npos == 2 && !help,
+             "gv_opt: values, both forms, a flag, an alias, a repeated option in order, "
+             "positional arguments");
+    GV_CHECK(opt_run("--jobs 2e1", &jobs, &w, &flag, &dir, acc, &npos, &help) == GV_OK &&
+                 jobs == 20, "gv_opt: 2e1 is the integer 20");
+    static const struct { const char *line, *needle; } bad[] = {
+        {"--jobs 0x10", "not a decimal number"},  {"--jobs inf", "not a decimal number"},
+        {"--jobs 1.5", "expected an integer in [1, 4096]"},
+        {"--jobs 0", "expected an integer in [1, 4096]"},
+        {"--width 0", "expected a number in (0, 10000]"},
+        {"--width 1e400", "not a decimal number in range"},
+        {"--width nan", "not a decimal number"}, {"--width 1,5", "not a decimal number"},
+        {"--jobs", "--jobs needs a value"},    {"--flag=1", "--flag takes no value"},
+        {"--bogus", "unknown option '--bogus' (see prog cmd --help)"},
+        {"bad", "positional 'bad' refused"},
+    };
+    for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+        char what[160];
+        acc[0] = '\0';
+        int rc = opt_run(bad[k].line, &jobs, &w, &flag, &dir, acc, &npos, &help);
+        snprintf(what, sizeof what, "gv_opt: '%s' refused naming '%s' (%s)", bad[k].line,
+                 bad[k].needle, gv_errmsg());
+        GV_CHECK(rc == GV_EINVAL && strstr(gv_errmsg(), bad[k].needle), what);
+    }
+    GV_CHECK(opt_run("--bogus -h", &jobs, &w, &flag, &dir, acc, &npos, &help) == GV_OK && help,
+             "gv_opt: -h anywhere asks for help before anything is parsed");
+}
+
 int main(int argc, char **argv)
 {
     gv_init();
@@ -405,6 +483,7 @@ int main(int argc, char **argv)
     test_provenance(dir);
     test_errors_and_stats();
     test_escape();
+    test_options();
     test_inputs(dir);
     test_provenance_escaped(dir);
     return gv_test_summary("test_common");
