@@ -119,13 +119,44 @@ int gv_opt_parse(int argc, char **argv, int first, const gv_opt *opts, size_t n,
     return rc;
 }
 
+/* One piece of a help line at column *col, wrapped at 90 columns under the first line's text;
+ * `space`: a space before it (a word), else glued to the previous one. */
+static void put_piece(FILE *f, const char *w, size_t wl, size_t *col, int space)
+{
+    if (*col > 25 && *col + (space ? 1 : 0) + wl > 90) {
+        fprintf(f, "\n%25s", "");
+        *col = 25;
+    } else if (*col > 25 && space) {
+        fputc(' ', f);
+        (*col)++;
+    }
+    fprintf(f, "%.*s", (int)wl, w);
+    *col += wl;
+}
+
 void gv_opt_help(FILE *f, const gv_opt *opts, size_t n)
 {
     for (size_t k = 0; k < n; k++) {
         const gv_opt *o = &opts[k];
-        char left[96];
+        char left[96], range[96] = "";
         snprintf(left, sizeof left, "%s%s%s%s%s", o->name, o->alias ? ", " : "",
                  o->alias ? o->alias : "", o->arg ? " " : "", o->arg ? o->arg : "");
-        fprintf(f, "  %-26s %s\n", left, o->help ? o->help : "");
+        if (o->type == GV_OPT_LONG)
+            snprintf(range, sizeof range, "an integer in [%.0f, %.0f]", o->lo, o->hi);
+        else if (o->type == GV_OPT_REAL)
+            snprintf(range, sizeof range, "in %c%g, %g%c",
+                     (o->flags & GV_OPT_LO_CLOSED) ? '[' : '(', o->lo, o->hi,
+                     (o->flags & GV_OPT_HI_OPEN) ? ')' : ']');
+        fprintf(f, "  %-22s ", left);
+        size_t col = 25;
+        for (const char *w = o->help ? o->help : ""; *w;) {
+            size_t wl = strcspn(w, " ");
+            if (wl) put_piece(f, w, wl, &col, 1);
+            w += wl;
+            while (*w == ' ') w++;
+        }
+        if (range[0] && col > 25) put_piece(f, ";", 1, &col, 0);
+        if (range[0]) put_piece(f, range, strlen(range), &col, 1); /* never split */
+        fputc('\n', f);
     }
 }

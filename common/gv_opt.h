@@ -50,7 +50,8 @@ int gv_opt_value(const gv_opt *o, const char *s, double *out);
 int gv_opt_parse(int argc, char **argv, int first, const gv_opt *opts, size_t n, const char *cmd,
                  int (*positional)(void *ctx, const char *arg), void *ctx, int *help);
 
-/* The help lines of the table: "  --jobs N        worker threads, in [1, 4096]". */
+/* The help lines of the table, with each number's range from the table itself:
+ * "  --jobs N               worker threads; an integer in [1, 4096]". */
 void gv_opt_help(FILE *f, const gv_opt *opts, size_t n);
 
 #endif

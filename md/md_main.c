@@ -50,25 +50,18 @@ static void usage(FILE *out)
 }
 
 /* Usage of `md run` with every scene key. */
+static void run_help_options(FILE *out);
 static void usage_run(FILE *out, const gv_scene *sc)
 {
     fprintf(out,
             "usage: md run [SCENE] [--set key=value ...] [--json] [-o DIR] [--quiet] [--jobs N]\n"
             "       md run --resume DIR [--json] [--quiet] [--jobs N]\n"
             "\n"
-            "  SCENE          INI scene file (key = value; '#' comments). Without it the\n"
-            "                 embedded default scene is used (N = 50, W = 1, A = 0.05, f = 50,\n"
-            "                 the paper's contact parameters).\n"
-            "  --set k=v      override a scene key (repeatable; '-' and '_' are equal)\n"
-            "  -o DIR         output directory (default: out); checked before the run, created\n"
-            "                 at the first checkpoint or at the end\n"
-            "  --json         print the summary JSON on stdout instead of the text summary\n"
-            "  --quiet        no summary on stdout\n"
-            "  --jobs N       run the runs on N threads (default: all cores, at most `runs`);\n"
-            "                 the results do not depend on N\n"
-            "  --resume DIR   continue the run whose checkpoint is in DIR/checkpoint (after\n"
-            "                 SIGKILL, SIGINT, SIGTERM or SIGHUP); ends with the data of an\n"
-            "                 uninterrupted run\n"
+            "  SCENE                  INI scene file (key = value; '#' comments). Without it the\n"
+            "                         embedded default scene is used (N = 50, W = 1, A = 0.05,\n"
+            "                         f = 50, the paper's contact parameters).\n");
+    run_help_options(out);
+    fprintf(out,
             "\n"
             "Checkpoints: every checkpoint_seconds (default 60; 0: only on a signal) each run\n"
             "saves its whole state to DIR/checkpoint/run-K.ckpt, and a finished run its result\n"
@@ -106,35 +99,6 @@ static void usage_run(FILE *out, const gv_scene *sc)
                  "of at least sample_interval steps, at most 1e6 cells, and -o (writable, not a\n"
                  "directory in place of an output file). CSV fields that are undefined (sem of\n"
                  "one run, a cell no run occupied) are empty; the JSON has null.\n");
-}
-
-/* Usage of `md bench`. */
-static void usage_bench(FILE *out)
-{
-    fprintf(out,
-            "usage: md bench [--repeats R] [--particle-steps P] [--relax-steps S]\n"
-            "                [--skin S] [--threads T]\n"
-            "                [--n N --width W [--integrator gear|verlet] [--checkpoint]]\n"
-            "\n"
-            "Each case inserts N particles (paper parameters, A = 0.05, f = 50), relaxes for S\n"
-            "steps (default 40000) with fixed plates, vibrates one period, then times R windows\n"
-            "(default 5) of P/N steps (default P = 2e7 particle-steps) and prints the median\n"
-            "ns per particle-step. With --n and --width only that case is run (used by\n"
-            "md/bench_lammps.sh); otherwise N = 50/W = 1, 1000/20, 5000/100 with both\n"
-            "integrators and the machine-independent ratio gear/verlet. --skin sets the\n"
-            "neighbour-list skin (default 0.05 cm, the scene default). --threads T (default 1)\n"
-            "runs the force loop and the integrator updates on T threads when N >= 10000 (the\n"
-            "trajectory is bitwise the same; the default cases are all below 10000).\n"
-            "--checkpoint (with --n and --width) times R checkpoints of the vibrated system in\n"
-            "a temporary directory under /tmp instead (ms each, the file size, and the share of\n"
-            "the default checkpoint_seconds = 60).\n"
-            "\n"
-            "Values are decimal (2e7 allowed; no hex, inf, nan, spaces or trailing text):\n"
-            "R in [1, 1000], P in [1000, 1e11] (at least 10 steps per window), S in [0, 1e8],\n"
-            "N in [1, 1e6], W in (0, 1e4], skin in (0, 1), T in [1, 64]; --integrator needs\n"
-            "--n and --width.\n"
-            "Every case is validated before any runs (e.g. W >= 2 (2 r_max + skin)); bad input\n"
-            "exits 2 with a message naming the option.\n");
 }
 
 /* Is dir usable as an output directory? Checked before the run, so that a long run does not
@@ -216,24 +180,49 @@ static int run_scene_arg(void *ctx, const char *a)
     return GV_OK;
 }
 
-/* The options of `md run`, as a table (gv_opt); with c->sc set, the pass that applies the
- * --set values. */
+#define RUN_NOPT 6
+/* md run's options, into o and c (the parser's and the help's one table). */
+static void run_table(md_run_args *o, run_ctx_args *c, gv_opt opts[RUN_NOPT])
+{
+    const gv_opt t[RUN_NOPT] = {
+        {"--set", NULL, GV_OPT_CALL, c, 0, 0, 0, run_set, "k=v",
+         "override a scene key (repeatable; '-' and '_' are equal)"},
+        {"-o", NULL, GV_OPT_TEXT, &c->outdir_given, 0, 0, 0, NULL, "DIR",
+         "output directory (default: out); checked before the run, created and locked "
+         "(DIR/.lock) while it runs"},
+        {"--json", NULL, GV_OPT_FLAG, &o->json, 0, 0, 0, NULL, NULL,
+         "print the summary JSON on stdout instead of the text summary"},
+        {"--quiet", NULL, GV_OPT_FLAG, &o->quiet, 0, 0, 0, NULL, NULL, "no summary on stdout"},
+        {"--jobs", NULL, GV_OPT_LONG, &o->jobs, 1, 4096, 0, NULL, "N",
+         "run the runs on N threads (default: all cores, at most `runs`); the results do not "
+         "depend on N"},
+        {"--resume", NULL, GV_OPT_TEXT, &o->resume_dir, 0, 0, 0, NULL, "DIR",
+         "continue the run whose checkpoint is in DIR/checkpoint (after SIGKILL, SIGINT, "
+         "SIGTERM or SIGHUP); ends with the data of an uninterrupted run"},
+    };
+    memcpy(opts, t, sizeof t);
+}
+
+/* The options of `md run` (run_table); with c->sc set, the pass that applies the --set
+ * values. */
 static int run_options(int argc, char **argv, md_run_args *o, run_ctx_args *c)
 {
-    const gv_opt opts[] = {
-        {"--json", NULL, GV_OPT_FLAG, &o->json, 0, 0, 0, NULL, NULL, "print the summary JSON"},
-        {"--quiet", NULL, GV_OPT_FLAG, &o->quiet, 0, 0, 0, NULL, NULL, "no summary"},
-        {"-o", NULL, GV_OPT_TEXT, &c->outdir_given, 0, 0, 0, NULL, "DIR", "output directory"},
-        {"--resume", NULL, GV_OPT_TEXT, &o->resume_dir, 0, 0, 0, NULL, "DIR",
-         "continue the run in DIR"},
-        {"--jobs", NULL, GV_OPT_LONG, &o->jobs, 1, 4096, 0, NULL, "N", "worker threads"},
-        {"--set", NULL, GV_OPT_CALL, c, 0, 0, 0, run_set, "KEY=VALUE", "set a scene key"},
-    };
+    gv_opt opts[RUN_NOPT];
+    run_table(o, c, opts);
     int help = 0;
-    int rc = gv_opt_parse(argc, argv, 2, opts, sizeof opts / sizeof opts[0], "md run",
-                          run_scene_arg, c, &help);
+    int rc = gv_opt_parse(argc, argv, 2, opts, RUN_NOPT, "md run", run_scene_arg, c, &help);
     if (!rc && c->outdir_given) o->outdir = c->outdir_given;
     return rc;
+}
+
+/* The option lines of md run --help, from run_table. */
+static void run_help_options(FILE *out)
+{
+    md_run_args o;
+    run_ctx_args c;
+    gv_opt opts[RUN_NOPT];
+    run_table(&o, &c, opts);
+    gv_opt_help(out, opts, RUN_NOPT);
 }
 
 /* --resume DIR: the scene is DIR/checkpoint/scene (into scene[n]) and the outputs go to DIR;
@@ -450,53 +439,6 @@ static int cmd_run(int argc, char **argv)
     return rc;
 }
 
-/* Usage of `md sweep`. */
-static void usage_sweep(FILE *out)
-{
-    fprintf(out,
-            "usage: md sweep SWEEP [-o DIR] [--reuse DIR2 [--reuse-only]] [--jobs N] [--json]\n"
-            "                [--quiet] [--list]\n"
-            "       mpirun -np R md sweep SWEEP -o DIR [--jobs N]\n"
-            "\n"
-            "Run every point of a sweep file and collect the results.\n"
-            "\n"
-            "SWEEP is a scene file in which a key may hold a comma-separated list (an axis; the\n"
-            "points are the product of the axes, the first axis varying slowest), followed\n"
-            "optionally by a [points] table of explicit points:\n"
-            "\n"
-            "    N = 50\n"
-            "    f = 20, 50, 100\n"
-            "    x = 0.5, 1, 2          # x = A f: md runs A = x / f\n"
-            "    [points]               # optional; the first line names the columns\n"
-            "    name, mu, ks\n"
-            "    smooth, 0, 0\n"
-            "    rough, 0.5, 1e4\n"
-            "\n"
-            "With both, every axis combination is taken with every row. Point i gets the seed\n"
-            "md_point_seed(seed, i), so no two points share runs. Point NAME (the name column,\n"
-            "a template `name = n50_f{f}_x{x}` ({key}: the point's value), or else the varying\n"
-            "keys and values: f20_x0.5) writes DIR/NAME/scene (runnable by md\n"
-            "run), fields.csv, summary.csv and summary.json; DIR/sweep.csv (name, seed and the\n"
-            "summary.csv columns without the timing one) is rewritten atomically as points\n"
-            "finish and depends only on the results, not on --jobs or the number of ranks.\n"
-            "\n"
-            "  -o DIR     output directory (default: sweep)\n"
-            "  --jobs N   worker threads (default: all cores; under mpirun: cores / local ranks);\n"
-            "             every run of every point is one task\n"
-            "  --json     print a JSON summary of the points on stdout\n"
-            "  --quiet    no summary on stdout\n"
-            "  --list     list the points (validated) and which DIR holds complete; run nothing\n"
-            "  --reuse DIR2  take the points that DIR2 (an earlier sweep's DIR, such as\n"
-            "             data/md/runs/NAME) holds complete with the same scene: their files are\n"
-            "             copied into DIR and only the other points run\n"
-            "  --reuse-only  with --reuse: run nothing; the points DIR2 lacks are left out\n"
-            "\n"
-            "Rerunning the same command skips complete points, continues interrupted ones from\n"
-            "their checkpoints (checkpoint_seconds) and refuses a DIR whose point scenes differ\n"
-            "from the sweep file's. SIGINT/SIGTERM write checkpoints and exit 130/143. Under\n"
-            "mpirun (a build with MPI) the unfinished points are dealt out over the ranks.\n"
-            "Every point is validated before anything is written; bad input exits 2.\n");
-}
 
 #ifdef GV_HAVE_MPI
 #include <mpi.h>
@@ -525,26 +467,42 @@ static int sweep_file_arg(void *ctx, const char *a)
     return GV_OK;
 }
 
-/* Parse the arguments of `md sweep` (argv[1] is "sweep") into *o: the options (a gv_opt
- * table) and the environment's test hook; the sweep file itself is md_sweep_load's. Used by
+#define SWEEP_NOPT 7
+/* md sweep's options, into o (the parser's and the help's one table). */
+static void sweep_table(md_sweep_args *o, gv_opt opts[SWEEP_NOPT])
+{
+    const gv_opt t[SWEEP_NOPT] = {
+        {"-o", NULL, GV_OPT_TEXT, &o->outdir, 0, 0, 0, NULL, "DIR",
+         "output directory (default: sweep)"},
+        {"--jobs", NULL, GV_OPT_LONG, &o->jobs, 1, 4096, 0, NULL, "N",
+         "worker threads (default: all cores; under mpirun: cores / local ranks); every run "
+         "of every point is one task"},
+        {"--json", NULL, GV_OPT_FLAG, &o->json, 0, 0, 0, NULL, NULL,
+         "print a JSON summary of the points on stdout"},
+        {"--quiet", NULL, GV_OPT_FLAG, &o->quiet, 0, 0, 0, NULL, NULL, "no summary on stdout"},
+        {"--list", NULL, GV_OPT_FLAG, &o->list, 0, 0, 0, NULL, NULL,
+         "list the points (validated) and which DIR holds complete; run nothing"},
+        {"--reuse", NULL, GV_OPT_TEXT, &o->reuse, 0, 0, 0, NULL, "DIR2",
+         "take the points that DIR2 (an earlier sweep's DIR, such as data/md/runs/NAME) holds "
+         "complete with the same scene: their files are copied into DIR and only the other "
+         "points run"},
+        {"--reuse-only", NULL, GV_OPT_FLAG, &o->reuse_only, 0, 0, 0, NULL, NULL,
+         "with --reuse: run nothing; the points DIR2 lacks are left out"},
+    };
+    memcpy(opts, t, sizeof t);
+}
+
+/* Parse the arguments of `md sweep` (argv[1] is "sweep") into *o: the options (sweep_table)
+ * and the environment's test hook; the sweep file itself is md_sweep_load's. Used by
  * cmd_sweep and tests/fuzz/fuzz_argv_md.c. */
 static int md_sweep_parse(int argc, char **argv, md_sweep_args *o)
 {
     memset(o, 0, sizeof *o);
     o->outdir = "sweep";
-    const gv_opt opts[] = {
-        {"--json", NULL, GV_OPT_FLAG, &o->json, 0, 0, 0, NULL, NULL, "print a JSON report"},
-        {"--quiet", NULL, GV_OPT_FLAG, &o->quiet, 0, 0, 0, NULL, NULL, "no report"},
-        {"--list", NULL, GV_OPT_FLAG, &o->list, 0, 0, 0, NULL, NULL, "list the points only"},
-        {"--reuse-only", NULL, GV_OPT_FLAG, &o->reuse_only, 0, 0, 0, NULL, NULL,
-         "run none but the reused points"},
-        {"-o", NULL, GV_OPT_TEXT, &o->outdir, 0, 0, 0, NULL, "DIR", "output directory"},
-        {"--jobs", NULL, GV_OPT_LONG, &o->jobs, 1, 4096, 0, NULL, "N", "worker threads"},
-        {"--reuse", NULL, GV_OPT_TEXT, &o->reuse, 0, 0, 0, NULL, "DIR2",
-         "copy the points complete in DIR2"},
-    };
-    int rc = gv_opt_parse(argc, argv, 2, opts, sizeof opts / sizeof opts[0], "md sweep",
-                          sweep_file_arg, o, &o->help);
+    gv_opt opts[SWEEP_NOPT];
+    sweep_table(o, opts);
+    int rc = gv_opt_parse(argc, argv, 2, opts, SWEEP_NOPT, "md sweep", sweep_file_arg, o,
+                          &o->help);
     if (rc || o->help) return rc;
     if (!o->path) return GV_FAIL(GV_EINVAL, "md sweep needs a sweep file (see md sweep --help)");
     if (o->reuse_only && !o->reuse) return GV_FAIL(GV_EINVAL, "--reuse-only needs --reuse DIR2");
@@ -747,6 +705,50 @@ static int sweep_report(md_sweep *sw, const md_sweep_args *a, const sweep_ranks 
     return rc;
 }
 
+/* Usage of `md sweep`. */
+static void usage_sweep(FILE *out)
+{
+    fprintf(out,
+            "usage: md sweep SWEEP [-o DIR] [--reuse DIR2 [--reuse-only]] [--jobs N] [--json]\n"
+            "                [--quiet] [--list]\n"
+            "       mpirun -np R md sweep SWEEP -o DIR [--jobs N]\n"
+            "\n"
+            "Run every point of a sweep file and collect the results.\n"
+            "\n"
+            "SWEEP is a scene file in which a key may hold a comma-separated list (an axis; the\n"
+            "points are the product of the axes, the first axis varying slowest), followed\n"
+            "optionally by a [points] table of explicit points:\n"
+            "\n"
+            "    N = 50\n"
+            "    f = 20, 50, 100\n"
+            "    x = 0.5, 1, 2          # x = A f: md runs A = x / f\n"
+            "    [points]               # optional; the first line names the columns\n"
+            "    name, mu, ks\n"
+            "    smooth, 0, 0\n"
+            "    rough, 0.5, 1e4\n"
+            "\n"
+            "With both, every axis combination is taken with every row. Point i gets the seed\n"
+            "md_point_seed(seed, i), so no two points share runs. Point NAME (the name column,\n"
+            "a template `name = n50_f{f}_x{x}` ({key}: the point's value), or else the varying\n"
+            "keys and values: f20_x0.5) writes DIR/NAME/scene (runnable by md\n"
+            "run), fields.csv, summary.csv and summary.json; DIR/sweep.csv (name, seed and the\n"
+            "summary.csv columns without the timing one) is rewritten atomically as points\n"
+            "finish and depends only on the results, not on --jobs or the number of ranks.\n"
+            "\n"
+            "\n");
+    md_sweep_args dummy;
+    gv_opt opts[SWEEP_NOPT];
+    sweep_table(&dummy, opts);
+    gv_opt_help(out, opts, SWEEP_NOPT);
+    fprintf(out,
+            "\n"
+            "Rerunning the same command skips complete points, continues interrupted ones from\n"
+            "their checkpoints (checkpoint_seconds) and refuses a DIR whose point scenes differ\n"
+            "from the sweep file's. SIGINT/SIGTERM write checkpoints and exit 130/143. Under\n"
+            "mpirun (a build with MPI) the unfinished points are dealt out over the ranks.\n"
+            "Every point is validated before anything is written; bad input exits 2.\n");
+}
+
 /* `md sweep`: parse, load and validate, reuse, then list or run and report. */
 static int cmd_sweep(int argc, char **argv)
 {
@@ -809,29 +811,51 @@ static int bench_integrator(void *dest, const char *name, const char *v)
     return GV_OK;
 }
 
+/* The values md bench's options set, with their defaults. */
+typedef struct {
+    long repeats, pst, relax, n, threads;
+    int ckpt;
+    double width, skin;
+    const md_integrator_type *only;
+} bench_vars;
+
+#define BENCH_NOPT 9
+/* md bench's options, into v (the parser's and the help's one table). */
+static void bench_table(bench_vars *v, gv_opt opts[BENCH_NOPT])
+{
+    const gv_opt t[BENCH_NOPT] = {
+        {"--repeats", NULL, GV_OPT_LONG, &v->repeats, 1, 1000, 0, NULL, "R",
+         "timed windows per case (default 5)"},
+        {"--particle-steps", NULL, GV_OPT_LONG, &v->pst, 1000, 1e11, 0, NULL, "P",
+         "particle-steps per window (default 2e7)"},
+        {"--relax-steps", NULL, GV_OPT_LONG, &v->relax, 0, 1e8, 0, NULL, "S",
+         "relaxation steps (default 40000)"},
+        {"--skin", NULL, GV_OPT_REAL, &v->skin, 0, 1, GV_OPT_HI_OPEN, NULL, "S",
+         "neighbour-list skin, cm (default 0.05)"},
+        {"--threads", NULL, GV_OPT_LONG, &v->threads, 1, MD_THREADS_MAX, 0, NULL, "T",
+         "threads of each run (default 1)"},
+        {"--n", NULL, GV_OPT_LONG, &v->n, 1, 1e6, 0, NULL, "N", "one case: N particles"},
+        {"--width", NULL, GV_OPT_REAL, &v->width, 0, 1e4, 0, NULL, "W", "one case: width, cm"},
+        {"--integrator", NULL, GV_OPT_CALL, &v->only, 0, 0, 0, bench_integrator, "NAME",
+         "one case: gear or verlet (default both)"},
+        {"--checkpoint", NULL, GV_OPT_FLAG, &v->ckpt, 0, 0, 0, NULL, NULL,
+         "one case: time its checkpoints instead"},
+    };
+    memcpy(opts, t, sizeof t);
+}
+
 static int md_bench_parse(int argc, char **argv, md_bench_args *o)
 {
-    long repeats = 5, pst = 20000000, relax = 40000, n = 0, threads = 1;
-    int ckpt = 0;
-    double width = 0, skin = 0;
-    const md_integrator_type *only = NULL;
+    bench_vars bv = {5, 20000000, 40000, 0, 1, 0, 0, 0, NULL};
     memset(o, 0, sizeof *o);
-    const gv_opt opts[] = {
-        {"--repeats", NULL, GV_OPT_LONG, &repeats, 1, 1000, 0, NULL, "R", "repeats per case"},
-        {"--particle-steps", NULL, GV_OPT_LONG, &pst, 1000, 1e11, 0, NULL, "P",
-         "particle-steps per timed window"},
-        {"--relax-steps", NULL, GV_OPT_LONG, &relax, 0, 1e8, 0, NULL, "S", "relaxation steps"},
-        {"--n", NULL, GV_OPT_LONG, &n, 1, 1e6, 0, NULL, "N", "one case of N particles"},
-        {"--skin", NULL, GV_OPT_REAL, &skin, 0, 1, GV_OPT_HI_OPEN, NULL, "S", "list skin (cm)"},
-        {"--threads", NULL, GV_OPT_LONG, &threads, 1, MD_THREADS_MAX, 0, NULL, "T", "threads"},
-        {"--checkpoint", NULL, GV_OPT_FLAG, &ckpt, 0, 0, 0, NULL, NULL, "time checkpoints"},
-        {"--width", NULL, GV_OPT_REAL, &width, 0, 1e4, 0, NULL, "W", "box width (cm)"},
-        {"--integrator", NULL, GV_OPT_CALL, &only, 0, 0, 0, bench_integrator, "NAME",
-         "gear or verlet"},
-    };
-    int rc = gv_opt_parse(argc, argv, 2, opts, sizeof opts / sizeof opts[0], "md bench", NULL,
-                          NULL, &o->help);
+    gv_opt opts[BENCH_NOPT];
+    bench_table(&bv, opts);
+    int rc = gv_opt_parse(argc, argv, 2, opts, BENCH_NOPT, "md bench", NULL, NULL, &o->help);
     if (rc || o->help) return rc;
+    long repeats = bv.repeats, pst = bv.pst, relax = bv.relax, n = bv.n, threads = bv.threads;
+    int ckpt = bv.ckpt;
+    double width = bv.width, skin = bv.skin;
+    const md_integrator_type *only = bv.only;
     if ((n > 0) != (width > 0)) return GV_FAIL(GV_EINVAL, "--n and --width go together");
     if (only && n == 0)
         return GV_FAIL(GV_EINVAL, "--integrator applies to a single case: give --n and --width");
@@ -862,6 +886,35 @@ static int md_bench_parse(int argc, char **argv, md_bench_args *o)
     o->only = only;
     o->base = base;
     return GV_OK;
+}
+
+/* Usage of `md bench`: its options from the parser's table, then what the cases are. */
+static void usage_bench(FILE *out)
+{
+    bench_vars bv;
+    gv_opt opts[BENCH_NOPT];
+    bench_table(&bv, opts);
+    fprintf(out, "usage: md bench [--repeats R] [--particle-steps P] [--relax-steps S]\n"
+                 "                [--skin S] [--threads T]\n"
+                 "                [--n N --width W [--integrator gear|verlet] [--checkpoint]]\n"
+                 "\n");
+    gv_opt_help(out, opts, BENCH_NOPT);
+    fprintf(out,
+            "\n"
+            "Each case inserts N particles (paper parameters, A = 0.05, f = 50), relaxes for S\n"
+            "steps with fixed plates, vibrates one period, then times R windows of P/N steps\n"
+            "(at least 10) and prints the median ns per particle-step. With --n and --width\n"
+            "only that case is run (used by md/bench_lammps.sh); otherwise N = 50/W = 1,\n"
+            "1000/20, 5000/100 with both integrators and the machine-independent ratio\n"
+            "gear/verlet. --threads T runs the force loop and the integrator updates on T\n"
+            "threads when N >= 10000 (the trajectory is bitwise the same; the default cases are\n"
+            "all below 10000). --checkpoint times R checkpoints of the vibrated system in a\n"
+            "temporary directory under /tmp instead (ms each, the file size, and the share of\n"
+            "the default checkpoint_seconds = 60).\n"
+            "\n"
+            "Values are decimal (2e7 allowed; no hex, inf, nan, spaces or trailing text).\n"
+            "Every case is validated before any runs (e.g. W >= 2 (2 r_max + skin)); bad input\n"
+            "exits 2 with a message naming the option.\n");
 }
 
 /* `md bench`. */
