@@ -45,10 +45,9 @@ static void ms2(double a, double b, double *m, double *s)
 static md_result res;
 static char dir[4200];
 
-/* A result of 2 runs over the cells of N = 50, W = 1, A = 0.05, cell_h = 0.2, written to
- * scratch/run with a scene that sets N, f and x (the reader must return those, not the
- * defaults). */
-static void write_run(void)
+/* The scene of the test run: N, f and x set (the reader must return those, not the
+ * defaults), a short measurement. */
+static gv_scene *test_scene(void)
 {
     size_t nk;
     const gv_key *keys = md_scene_keys(&nk);
@@ -57,6 +56,15 @@ static void write_run(void)
                  !gv_scene_set(sc, "x", "2.5", "test") &&
                  !gv_scene_set(sc, "measure_cycles", "10", "test"),
              "a scene");
+    return sc;
+}
+
+/* A result of 2 runs over the cells of N = 50, W = 1, A = 0.05, cell_h = 0.2, written to
+ * scratch/run with a scene that sets N, f and x (the reader must return those, not the
+ * defaults). */
+static void write_run(void)
+{
+    gv_scene *sc = test_scene();
     md_params p;
     GV_CHECK(md_params_from_scene(sc, &p) == GV_OK, "its parameters");
     p.runs = 2;
@@ -331,13 +339,7 @@ static void test_foreign(void)
  * and as a run of other parameters (another seed), into scratch/NAME. */
 static void write_other(const char *name, const char *cmd, uint64_t seed, char *out, size_t n)
 {
-    size_t nk;
-    const gv_key *keys = md_scene_keys(&nk);
-    gv_scene *sc = gv_scene_alloc(keys, nk);
-    GV_CHECK(sc && !gv_scene_set(sc, "N", "50", "test") && !gv_scene_set(sc, "f", "50", "test") &&
-                 !gv_scene_set(sc, "x", "2.5", "test") &&
-                 !gv_scene_set(sc, "measure_cycles", "10", "test"),
-             "the other set's scene");
+    gv_scene *sc = test_scene();
     char *argv[2] = {(char *)cmd, NULL};
     gv_provenance pv = {"md run", 1, argv, sc, GV_USE_MD};
     uint64_t keep = res.p.seed;
