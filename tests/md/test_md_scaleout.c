@@ -619,27 +619,32 @@ static void test_run_lock_and_identity(void)
     snprintf(d, sizeof d, "%s/run_lock", scratch);
     snprintf(e2, sizeof e2, "%s/second_run.err", scratch);
     snprintf(e3, sizeof e3, "%s/resume_run.err", scratch);
-    /* before its first checkpoint only the lock stands in the way; after it, --resume too */
-    const char *lng = "--set relax_steps=20000 --set transient_cycles=5 --set measure_cycles=1000 "
-                      "--set runs=2 --jobs 2";
-    int st = sh("rm -rf %s; %s run %s -o %s --quiet & p=$!; sleep 0.3; %s run --set runs=1 -o %s "
-                "--quiet 2>%s; s=$?; wait $p; a=$?; test $s -eq 2 && test $a -eq 0",
+    /* before its first checkpoint only the lock stands in the way; after it, --resume too.
+     * The first run is long and stopped by SIGTERM once the second has been refused (exit
+     * 143: it checkpoints and gives its lock up), so the test takes seconds in every build. */
+    const char *lng = "--set relax_steps=20000 --set transient_cycles=5 --set "
+                      "measure_cycles=100000 --set runs=2 --jobs 2";
+    char lk[4600];
+    snprintf(lk, sizeof lk, "%s/.lock", d);
+    int st = sh("rm -rf %s; %s run %s -o %s --quiet & p=$!; sleep 0.3; timeout 60 %s run --set "
+                "runs=1 -o %s --quiet 2>%s; s=$?; kill -TERM $p; wait $p; a=$?; test $s -eq 2 && test $a -eq 143",
                 d, md_bin, lng, d, md_bin, d, e2);
-    GV_CHECK(st == 0 && gv_test_file_has(e2, "another md process"),
-             "md run -o DIR while another md run writes DIR: exit 2, the first finishes");
-    st = sh("rm -rf %s; %s run %s --set checkpoint_seconds=0.05 -o %s --quiet & p=$!; sleep 0.5; "
-            "%s run --resume %s --quiet 2>%s; r=$?; wait $p; a=$?; test $r -eq 2 && test $a -eq 0",
-            d, md_bin, lng, d, md_bin, d, e3);
+    GV_CHECK(st == 0 && gv_test_file_has(e2, "another md process") && !gv_test_exists(lk),
+             "md run -o DIR while another md run writes DIR: exit 2; the first, stopped, leaves "
+             "no lock file");
+    st = sh("rm -rf %s; %s run %s --set checkpoint_seconds=0.05 -o %s --quiet & p=$!; "
+            "for k in $(seq 100); do test -e %s/checkpoint/scene && break; sleep 0.1; done; "
+            "timeout 60 %s run --resume %s --quiet 2>%s; r=$?; kill -TERM $p; wait $p; a=$?; "
+            "test $r -eq 2 && test $a -eq 143",
+            d, md_bin, lng, d, d, md_bin, d, e3);
     GV_CHECK(st == 0 && gv_test_file_has(e3, "another md process"),
-             "md run --resume DIR while the run writes DIR: exit 2, the run finishes");
+             "md run --resume DIR while the run writes DIR: exit 2");
     char sumj[4600], fl[4600], fp[4600];
     snprintf(sumj, sizeof sumj, "%s/summary.json", d);
     snprintf(fl, sizeof fl, "%s/fields.csv", d);
-    snprintf(fp, sizeof fp, "%s/fields_plate.csv", d);
-    char lk[4600];
-    snprintf(lk, sizeof lk, "%s/.lock", d);
-    GV_CHECK(gv_test_exists(sumj) && gv_test_exists(fl) && !gv_test_exists(lk),
-             "the first run's outputs, and its lock file gone");
+    GV_CHECK(sh("rm -rf %s; %s run %s -o %s --quiet", d, md_bin, FAST, d) == 0 &&
+                 gv_test_exists(sumj) && gv_test_exists(fl) && !gv_test_exists(lk),
+             "a finished run's outputs, and its lock file gone");
     /* the identity-only case, on a point of a one-point sweep */
     char sw[4200], sd[4200], pt[4400];
     snprintf(sw, sizeof sw, "%s/one.sweep", scratch);
