@@ -3,11 +3,15 @@
  * program that uses them. */
 #include "gv_keys.h"
 
+#include <string.h>
+
+#include "gv_error.h"
+
 #define M GV_USE_MD
 #define H GV_USE_HAFF
 #define MH (GV_USE_MD | GV_USE_HAFF)
 
-static const gv_key keys[] = {
+static gv_key keys[] = {
     /* ---- the bed and its drive (both programs) ---- */
     {"N", GV_KEY_INT, "50", 1, 1e6, 0, NULL, "number of particles", MH},
     {"W", GV_KEY_REAL, "1", 0, 1e4, GV_LO_OPEN, NULL, "periodic box width (cm)", MH},
@@ -67,11 +71,9 @@ static const gv_key keys[] = {
      M},
 
     /* ---- haff only ---- */
-    {"closure", GV_KEY_CHOICE, "auto", 0, 0, 0, "qi|kinetic|haff|auto",
-     "qi: Haff, quasi-incompressible (paper Sec. 3); kinetic: revised Enskog theory of "
-     "inelastic disks; haff: Haff's equations with the exact density law (no QI limit); "
-     "auto: qi where Haff's constants are calibrated and its validity check passes, else "
-     "kinetic",
+    /* closure: its choices and help come from haff's closure registry
+     * (gv_scene_keys_set_choices); until a program installs them, any text (md never reads it) */
+    {"closure", GV_KEY_STRING, "auto", 0, 0, 0, NULL, "the continuum closure (haff keys lists them)",
      H},
     {"method", GV_KEY_CHOICE, "bvp", 0, 0, 0, "exact|bvp|paper|relax",
      "exact closed form (qi), numerical BVP on KINSOL, the paper's asymptotic formulas (qi), or "
@@ -126,6 +128,18 @@ const gv_key *gv_scene_keys(size_t *nkeys)
 {
     *nkeys = sizeof keys / sizeof keys[0];
     return keys;
+}
+
+int gv_scene_keys_set_choices(const char *name, const char *choices, const char *help)
+{
+    for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++) {
+        if (strcmp(keys[i].name, name)) continue;
+        keys[i].type = GV_KEY_CHOICE;
+        keys[i].choices = choices;
+        keys[i].help = help;
+        return GV_OK;
+    }
+    return GV_FAIL(GV_EINTERNAL, "gv_scene_keys_set_choices: no key '%s'", name);
 }
 
 gv_scene *gv_scene_alloc_all(void)

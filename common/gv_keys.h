@@ -17,6 +17,13 @@
 /* The schema array (static storage) and its length. */
 const gv_key *gv_scene_keys(size_t *nkeys);
 
+/* A key whose allowed values a program owns (haff: `closure`, from its closure registry)
+ * becomes a choice of `choices` ('|'-separated) with the help line `help`; both must outlive
+ * every scene (static storage). Call before allocating scenes. Until then such a key takes
+ * any text, so md, which never reads it, accepts every scene haff accepts. GV_OK, or
+ * GV_EINTERNAL for a key not in the schema. */
+int gv_scene_keys_set_choices(const char *name, const char *choices, const char *help);
+
 /* A scene over the whole schema with every default set (NULL on failure, error recorded). */
 gv_scene *gv_scene_alloc_all(void);
 

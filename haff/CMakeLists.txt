@@ -19,7 +19,7 @@ add_custom_command(OUTPUT ${HAFF_MDERR_C}
           -DOUT=${HAFF_MDERR_C} -DNAME=haff_md_error -P ${CMAKE_SOURCE_DIR}/common/embed.cmake
   DEPENDS ${CMAKE_SOURCE_DIR}/data/haff/md_error.csv ${CMAKE_SOURCE_DIR}/common/embed.cmake)
 
-add_library(haff_lib STATIC ${HAFF_CAL_SRCS} ${HAFF_MDERR_C} haff_uncertainty.c haff_bvp.c haff_compare.c haff_compare_plot.c haff_compressible.c haff_fit.c haff_kinetic.c haff_model.c haff_paper.c haff_qi.c haff_qi_closure.c haff_relax.c haff_solve.c)
+add_library(haff_lib STATIC ${HAFF_CAL_SRCS} ${HAFF_MDERR_C} haff_uncertainty.c haff_bvp.c haff_compare.c haff_compare_plot.c haff_compressible.c haff_fit.c haff_kinetic.c haff_model.c haff_paper.c haff_qi.c haff_qi_closure.c haff_registry.c haff_relax.c haff_solve.c)
 target_include_directories(haff_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(haff_lib PUBLIC gv_common GSL::gsl SUNDIALS::kinsol SUNDIALS::ida SUNDIALS::nvecserial
                       SUNDIALS::sunmatrixband SUNDIALS::sunlinsolband ${MATH_LIB})

@@ -730,7 +730,7 @@ static void run_free(asym_run *R)
 int haff_asymptotics_main(int argc, char **argv)
 {
     asym_run *R = calloc(1, sizeof *R);
-    gv_scene *sc = gv_scene_alloc_all();
+    gv_scene *sc = haff_scene_alloc();
     cJSON *json = NULL;
     char *text = NULL;
     int help = 0, rc = GV_OK;

@@ -363,10 +363,17 @@ static void bench_wp_closures(int repeats)
            "# on the adapted mesh)\n");
     printf("%8s %8s %6s %7s %12s %12s %12s\n", "closure", "mesh", "x", "nodes", "refine_us",
            "guess_us", "error");
-    const haff_closure *cls[] = {&haff_closure_kinetic, &haff_closure_kinetic, &haff_closure_haff};
-    const int adapt[] = {0, 1, 0};
+    /* every closure without a closed form, on its own mesh and (if it adapts) the adapted one */
+    const haff_closure *cls[2 * HAFF_MAX_CLOSURES];
+    int adapt[2 * HAFF_MAX_CLOSURES], ncl = 0;
+    for (size_t i = 0; i < haff_closure_count(); i++) {
+        const haff_closure *cl = haff_closure_at(i);
+        if (cl->closed) continue;
+        cls[ncl] = cl, adapt[ncl++] = 0;
+        if (cl->adapt) cls[ncl] = cl, adapt[ncl++] = 1;
+    }
     const double xs[] = {0.3, 1, 3, 10};
-    for (int c = 0; c < 3; c++)
+    for (int c = 0; c < ncl; c++)
         for (int ix = 0; ix < 4; ix++) {
             wp_chain w;
             const char *mname = adapt[c] ? "adapted" : "closure";
@@ -406,9 +413,11 @@ static void bench_closures(int repeats)
     printf("%8s %6s %8s %7s %11s %11s %10s %12s\n", "closure", "x", "tol", "nodes", "solve_us",
            "wall_us", "solve/ref", "err");
     haff_qi_params refp = bench_params(10);
-    const haff_closure *cls[] = {&haff_closure_qi, &haff_closure_kinetic, &haff_closure_haff};
+    const haff_closure *cls[HAFF_MAX_CLOSURES]; /* every closure */
+    int ncl = (int)haff_closure_count();
+    for (int c = 0; c < ncl; c++) cls[c] = haff_closure_at((size_t)c);
     const double xs[] = {1, 3, 10}, tols[] = {1e-6, 1e-8, 1e-10};
-    for (int c = 0; c < 3; c++)
+    for (int c = 0; c < ncl; c++)
         for (int ix = 0; ix < 3; ix++)
             for (int it = 0; it < 3; it++) {
                 double su = 0, wu = 0, err = 0;
@@ -428,7 +437,7 @@ static void bench_closures(int repeats)
             }
     printf("\n# sweeps by continuation (haff sweep): 60 points, x = 0.05 .. 30 (geometric)\n");
     printf("%8s %8s %10s %12s %10s\n", "closure", "tol", "seconds", "ms/point", "converged");
-    for (int c = 0; c < 3; c++)
+    for (int c = 0; c < ncl; c++)
         for (int it = 0; it < 2; it++) {
             double tol = it ? 1e-10 : 1e-8, sec = 0;
             int nconv = 0;

@@ -54,10 +54,31 @@ typedef struct {
     double (*rest_ycm)(const void *par);
 } haff_mol;
 
+/* The density variable of a closure's profile and wall values: rho in units of the rest
+ * pile's rho_rest, with the gap s and Haff's length l (HAFF_DENSITY_REST), or the area
+ * fraction phi, with the pressure p and the heat flux q (HAFF_DENSITY_PHI). */
+typedef enum { HAFF_DENSITY_REST = 0, HAFF_DENSITY_PHI = 1 } haff_density_var;
+/* A closure's own validity test: s/d below the scene's `threshold` (HAFF_VALID_GAP), or a
+ * Knudsen number below 1 (HAFF_VALID_KNUDSEN); y_fail is where it fails. */
+typedef enum { HAFF_VALID_GAP = 0, HAFF_VALID_KNUDSEN = 1 } haff_validity_test;
+
 typedef struct haff_closure {
     const char *name;
-    const char *description; /* one line for the help text */
+    const char *description; /* one line: the `closure` key's help (haff keys) */
     haff_needs needs;        /* which scene keys the model must read */
+
+    /* ---- how its results are named and shown: the commands read these, never its name ---- */
+    const char *help; /* its paragraph of `haff solve --help`, lines separated by '\n' */
+    haff_density_var density;
+    haff_validity_test validity;
+    int wall_key; /* the `wall` key can put its wall sigma/2 above the plate's mean position */
+    /* haff solve/compare --uncertainty: "key=value" settings, one changed at a time */
+    const char *const *variants;
+    int nvariants;
+    /* Haff's constants fitted to data/md (haff fit --save, embedded at build time) and the
+     * name of that file; NULL: nothing to calibrate */
+    const char *calibration, *calibration_origin;
+    const char *colour; /* its line in haff compare --plot */
 
     /* ---- the first-order system dY/dc = f(c, Y) on the closure's coordinate c ---- */
     int nvar;    /* unknowns per point, <= HAFF_BVP_MAXVAR */
@@ -125,11 +146,36 @@ typedef struct haff_closure {
     const haff_mol *mol;
 } haff_closure;
 
+/* ---- the registry (haff_registry.c): the one list of closures ---- */
+
+#define HAFF_MAX_CLOSURES 8 /* room for the registry (checked there at compile time) */
+
+/* The closures in the registry's order (that of the `closure` key's choices): i < count. */
+size_t haff_closure_count(void);
+const haff_closure *haff_closure_at(size_t i);
+/* The closure called `name`, or NULL ("auto" is not a closure: haff_request_from_scene). */
+const haff_closure *haff_closure_find(const char *name);
+/* The closure reads Haff's constants t, r, gamma, a (with d, H, e_wall): its T is in
+ * physical units only when they are calibrated. */
+int haff_closure_has_constants(const haff_closure *cl);
+/* "qi|kinetic|haff|auto": the registry's names and auto. */
+const char *haff_closure_choices(void);
+/* A scene over the whole schema (gv_scene_alloc_all) with the `closure` key's choices and help
+ * installed from the registry: every scene haff reads is made here. NULL on failure, error
+ * recorded. */
+struct gv_scene *haff_scene_alloc(void);
+
+/* closure = auto: the closure chosen when Haff's constants are at their defaults (nothing
+ * fitted, physical units), and the one chosen where they are calibrated or a method only it
+ * has is asked for. */
+const haff_closure *haff_auto_physical(void);
+const haff_closure *haff_auto_calibrated(void);
+/* Its paragraph of `haff solve --help`, lines separated by '\n'. */
+extern const char haff_auto_help[];
+
+/* The entries of the registry, for the tests and the benchmark's own problems. */
 extern const haff_closure haff_closure_qi;
 extern const haff_closure haff_closure_kinetic;
 extern const haff_closure haff_closure_haff;
-
-/* The closure called `name`, or NULL. */
-const haff_closure *haff_closure_find(const char *name);
 
 #endif

@@ -42,13 +42,40 @@
 #include "haff_solve.h"
 #include "haff_uncertainty.h"
 
-#define MAX_CLOSURES 3
+#define MAX_CLOSURES HAFF_MAX_CLOSURES
+
+/* Compare's closures in its order: those with Haff's constants (fitted to md) first, then
+ * those with nothing fitted, each in the registry's order. Returns their number. */
+static int compare_closures(const haff_closure **cl)
+{
+    int n = 0;
+    for (int fitted = 1; fitted >= 0; fitted--)
+        for (size_t i = 0; i < haff_closure_count(); i++)
+            if (haff_closure_has_constants(haff_closure_at(i)) == fitted)
+                cl[n++] = haff_closure_at(i);
+    return n;
+}
+
+/* Compare's closures as "qi<sep>haff<last>kinetic" into buf. */
+static const char *closure_list(char *buf, size_t len, const char *sep, const char *last)
+{
+    const haff_closure *cl[MAX_CLOSURES];
+    int n = compare_closures(cl);
+    size_t k = 0;
+    buf[0] = '\0';
+    for (int c = 0; c < n && k < len; c++)
+        k += (size_t)snprintf(buf + k, len - k, "%s%s", c == 0 ? "" : c + 1 < n ? sep : last,
+                              cl[c]->name);
+    return buf;
+}
 
 
 static void usage(FILE *out)
 {
+    char all[256];
+    closure_list(all, sizeof all, ",", ",");
     fprintf(out,
-            "usage: haff compare --md DIR [--md DIR ...] [--closure qi,haff,kinetic]\n"
+            "usage: haff compare --md DIR [--md DIR ...] [--closure %s]\n"
             "                    [--frame lab|plate] [--temperature pooled|snapshot|internal]\n"
             "                    [--scene FILE ...] [--set key=value ...] [--uncalibrated]\n"
             "                    [--uncertainty] [--json] [-o FILE.csv] [--plot FILE.png]\n"
@@ -76,7 +103,7 @@ static void usage(FILE *out)
             "(fields_plate.csv: y from the plate's position at each sample); the theory's\n"
             "y is from its wall in both.\n"
             "\n"
-            "  --closure LIST  comma-separated closures (default qi,haff,kinetic)\n"
+            "  --closure LIST  comma-separated closures (default %s)\n"
             "  --uncertainty   also the spread of phi_cell0, T_cell0, y_exp over each closure's\n"
             "                  variants, each solved with one setting changed (kinetic:\n"
             "                  wall_rate=contact, spring_loss=off, wall=contact, phi_rest=0.815\n"
@@ -96,7 +123,8 @@ static void usage(FILE *out)
             "its file and line, before anything is solved: also values outside their physical\n"
             "range, a fields.csv without its '# param' lines or of the other frame, and a\n"
             "summary.json of another run); 1 otherwise. A closure that finds\n"
-            "no solution for a run is reported in its row, not as a failure of the command.\n");
+            "no solution for a run is reported in its row, not as a failure of the command.\n",
+            all, all);
 }
 
 /* Trapezoid means over [lo, hi) of phi and of phi T on the profile (y, phi, T; n points);
@@ -124,8 +152,6 @@ static int cell_mean(const double *y, const double *phi, const double *T, size_t
     return 1;
 }
 
-extern const char haff_calibration_qi[], haff_calibration_haff[];
-
 /* See haff_compare.h. */
 const char *haff_fmt_ms(char *buf, size_t n, gv_ms v)
 {
@@ -141,16 +167,9 @@ const char *haff_fmt_ms(char *buf, size_t n, gv_ms v)
 /* See haff_compare.h. */
 const char *haff_calibration(const char *cname, const char **origin)
 {
-    if (!strcmp(cname, "qi")) {
-        *origin = "data/haff/calibration_qi.scene (embedded)";
-        return haff_calibration_qi;
-    }
-    if (!strcmp(cname, "haff")) {
-        *origin = "data/haff/calibration_haff.scene (embedded)";
-        return haff_calibration_haff;
-    }
-    *origin = NULL;
-    return NULL;
+    const haff_closure *cl = haff_closure_find(cname);
+    *origin = cl ? cl->calibration_origin : NULL;
+    return cl ? cl->calibration : NULL;
 }
 
 /* See haff_compare.h. */
@@ -159,7 +178,7 @@ int haff_solve_on_run(const gv_mdrun *run, const char *cname, const char *frag,
                       haff_result *res, double **phi)
 {
     *phi = NULL;
-    gv_scene *sc = gv_scene_alloc_all();
+    gv_scene *sc = haff_scene_alloc();
     haff_request rq;
     int rc = sc ? GV_OK : GV_ENOMEM;
     if (!rc) rc = gv_mdrun_apply_scene(run, sc);
@@ -218,9 +237,10 @@ void haff_compare_solve(const gv_mdrun *run, const char *cname, const char *frag
     th->dist = k ? sqrt(s2 / k) : NAN;
     th->valid = res.valid;
     th->converged = res.converged;
-    th->constants = !strcmp(cname, "kinetic") ? "none"
-                    : res.uncalibrated        ? "uncalibrated"
-                                              : "calibrated";
+    const haff_closure *cl = haff_closure_find(cname);
+    th->constants = !cl || !haff_closure_has_constants(cl) ? "none"
+                    : res.uncalibrated                     ? "uncalibrated"
+                                                           : "calibrated";
     th->ok = 1;
 done:
     free(phi);
@@ -314,8 +334,11 @@ static int parse_closures(compare_opts *o, const char *v)
     snprintf(o->clos_buf, sizeof o->clos_buf, "%s", v);
     o->nclos = 0;
     for (char *tok = strtok(o->clos_buf, ","); tok; tok = strtok(NULL, ",")) {
-        if (strcmp(tok, "qi") && strcmp(tok, "haff") && strcmp(tok, "kinetic"))
-            return GV_FAIL(GV_EINVAL, "--closure '%s': expected qi, haff or kinetic", tok);
+        if (!haff_closure_find(tok)) {
+            char all[256];
+            return GV_FAIL(GV_EINVAL, "--closure '%s': expected %s", tok,
+                           closure_list(all, sizeof all, ", ", " or "));
+        }
         for (int k = 0; k < o->nclos; k++)
             if (!strcmp(o->closures[k], tok)) return GV_FAIL(GV_EINVAL, "--closure: '%s' twice", tok);
         if (o->nclos == MAX_CLOSURES) return GV_FAIL(GV_EINVAL, "--closure: at most %d", MAX_CLOSURES);
@@ -402,7 +425,7 @@ static int append_text(char **buf, const char *text)
 static int compare_frags(const compare_opts *o, char **frags)
 {
     char *user = NULL;
-    gv_scene *probe = gv_scene_alloc_all();
+    gv_scene *probe = haff_scene_alloc();
     int rc = probe ? GV_OK : GV_ENOMEM;
     for (int i = 0; !rc && i < o->nscenes; i++) {
         char *text = NULL;
@@ -664,8 +687,10 @@ static void compare_table(const compare_opts *o, const gv_mdrun *runs, size_t nr
 /* See haff_compare.h. */
 int haff_compare_main(int argc, char **argv)
 {
-    compare_opts o = {.closures = {"qi", "haff", "kinetic"}, .nclos = 3, .frame = "lab",
-                      .temperature = "pooled"};
+    compare_opts o = {.frame = "lab", .temperature = "pooled"};
+    const haff_closure *all[MAX_CLOSURES];
+    o.nclos = compare_closures(all);
+    for (int c = 0; c < o.nclos; c++) o.closures[c] = all[c]->name;
     char *frags[MAX_CLOSURES] = {NULL};
     gv_mdrun *runs = NULL;
     size_t nruns = 0;

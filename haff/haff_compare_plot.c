@@ -35,7 +35,7 @@
 #define OCCUPIED 0.01    /* md cells shown: area fraction >= this fraction of the run's largest */
 #define WIDEN 10.0       /* the theories widen md's T axis by at most this factor each way */
 #define OUT_POINTS "801" /* profile points of each closure */
-#define MAX_CLOS 3
+#define MAX_CLOS HAFF_MAX_CLOSURES
 #define NAME_MAX_BYTES 96 /* of a run's name in a file name */
 #define PATH_BYTES 4352
 
@@ -135,7 +135,7 @@ char **haff_compare_plot_paths(const char *png, const gv_mdrun *runs, size_t nru
 static int run_scene(const gv_mdrun *run, const char *frag, const char *frag_path, char **sets,
                      int nsets, gv_scene **sc)
 {
-    *sc = gv_scene_alloc_all();
+    *sc = haff_scene_alloc();
     int rc = *sc ? GV_OK : GV_ENOMEM;
     if (!rc) rc = gv_mdrun_apply_scene(run, *sc);
     if (!rc && frag) rc = gv_scene_load_text(*sc, frag, frag_path);
@@ -319,10 +319,18 @@ static void gp_str(FILE *f, const char *fmt, ...)
 
 static const char *closure_colour(const char *name)
 {
-    return !strcmp(name, "kinetic") ? "#0072b2" : !strcmp(name, "qi") ? "#d55e00" : "#009e73";
+    const haff_closure *cl = haff_closure_find(name);
+    return cl ? cl->colour : "#009e73";
 }
 
-/* Does the kinetic closure cv reach Kn = 1 below its profile's top? */
+/* Is the closure's validity a Knudsen number below 1 (y_fail: where Kn = 1), and solved? */
+static int knudsen(const curve *cv)
+{
+    const haff_closure *cl = haff_closure_find(cv->name);
+    return cv->ok && cl && cl->validity == HAFF_VALID_KNUDSEN;
+}
+
+/* Does the closure cv (a Knudsen test) reach Kn = 1 below its profile's top? */
 static int reaches_kn1(const curve *cv)
 {
     const haff_result *r = &cv->res;
@@ -352,15 +360,15 @@ static void plot_closures(FILE *f, const axes *ax, const curve *cv, int nc, int 
             gp_str(f, "%s%s", c->name, cal);
     }
     for (int k = 0; k < nc; k++) {
-        if (strcmp(cv[k].name, "kinetic") || !cv[k].ok) continue;
+        if (!knudsen(&cv[k])) continue;
         double yf = cv[k].res.y_fail;
         fputs(", \\\n     keyentry with lines dt 2 lw 1.5 lc rgb 'gray30' title ", f);
         if (!reaches_kn1(&cv[k]))
-            gp_str(f, "Kn < 1 up to the top of the kinetic profile");
+            gp_str(f, "Kn < 1 up to the top of the %s profile", cv[k].name);
         else if (yf > ax->y1)
-            gp_str(f, "Kn = 1 at y = %.3g cm (kinetic), above this plot", yf);
+            gp_str(f, "Kn = 1 at y = %.3g cm (%s), above this plot", yf, cv[k].name);
         else
-            gp_str(f, "Kn = 1 (kinetic, y = %.3g cm)", yf);
+            gp_str(f, "Kn = 1 (%s, y = %.3g cm)", cv[k].name, yf);
     }
     fputc('\n', f);
 }
@@ -442,7 +450,7 @@ static int script_write(const char *dir, const char *title, const gv_mdrun *R, c
           "maxcols 1\n",
           f);
     int rows = 1 + nc;
-    for (int k = 0; k < nc; k++) rows += !strcmp(cv[k].name, "kinetic") && cv[k].ok;
+    for (int k = 0; k < nc; k++) rows += knudsen(&cv[k]);
     fprintf(f, "set bmargin %d\nset multiplot layout 1,2 title ", 4 + (11 * rows + 9) / 10);
     gp_str(f, "%s", title);
     fputs(" . \"\\n\" . ", f);
@@ -453,7 +461,7 @@ static int script_write(const char *dir, const char *title, const gv_mdrun *R, c
     fprintf(f, "\nset xrange [%.6g:%.6g]\n", ax->y0, ax->y1);
     height_label(f, R);
     for (int k = 0; k < nc; k++)
-        if (!strcmp(cv[k].name, "kinetic") && cv[k].ok && reaches_kn1(&cv[k]) &&
+        if (knudsen(&cv[k]) && reaches_kn1(&cv[k]) &&
             cv[k].res.y_fail <= ax->y1)
             fprintf(f,
                     "set arrow 1 from %.9g, graph 0 to %.9g, graph 1 nohead dt 2 lw 1.5 "
@@ -610,7 +618,7 @@ int haff_compare_plot(const char *png, const gv_mdrun *runs, size_t nruns,
                       const char *const *closures, int nclos, const char *frag,
                       const char *frag_path, char **sets, int nsets)
 {
-    const char *frags[MAX_CLOS] = {frag, frag, frag},
-               *paths[MAX_CLOS] = {frag_path, frag_path, frag_path};
+    const char *frags[MAX_CLOS], *paths[MAX_CLOS];
+    for (int k = 0; k < MAX_CLOS; k++) frags[k] = frag, paths[k] = frag_path;
     return haff_compare_plot_layers(png, runs, nruns, closures, nclos, frags, paths, sets, nsets);
 }

@@ -609,11 +609,24 @@ done:
     return rc;
 }
 
+/* The --uncertainty variants of Haff's closures: phi_rest over md's settled piles, and the
+ * disk value of the density law's exponent. */
+static const char *const haff_variants[] = {"phi_rest=0.815", "phi_rest=0.852", "D=2"};
+extern const char haff_calibration_haff[]; /* data/haff/calibration_haff.scene (haff/CMakeLists.txt) */
+
 const haff_closure haff_closure_haff = {
     .name = "haff",
-    .description = "Haff's equations with the exact density law rho(s) (no QI limit), mass "
-                   "coordinate",
-    .needs = HAFF_NEEDS_HAFF,
+    .description = "Haff's equations with the exact density law (no QI limit)",
+    .needs = HAFF_NEEDS_CONSTANTS,
+    .help = "Haff's equations with the density law rho(s) exact (no QI\n"
+            "limit) on the mass coordinate; tends to qi as x -> 0",
+    .density = HAFF_DENSITY_REST,
+    .validity = HAFF_VALID_GAP,
+    .variants = haff_variants,
+    .nvariants = (int)(sizeof haff_variants / sizeof haff_variants[0]),
+    .calibration = haff_calibration_haff,
+    .calibration_origin = "data/haff/calibration_haff.scene (embedded)",
+    .colour = "#009e73",
     .nvar = 2,
     .nbottom = 1,
     .rhs = hc_rhs,

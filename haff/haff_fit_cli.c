@@ -71,7 +71,7 @@ static void fit_usage(FILE *out)
  * fit. */
 static int fit_point_of(const gv_mdrun *run, const char *closure, haff_fit_point *q)
 {
-    gv_scene *sc = gv_scene_alloc_all();
+    gv_scene *sc = haff_scene_alloc();
     if (!sc) return GV_ENOMEM;
     haff_request rq;
     int rc = gv_mdrun_apply_scene(run, sc);

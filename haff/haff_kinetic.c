@@ -1038,10 +1038,26 @@ static double mol_rest_ycm(const void *par)
 static const haff_mol kin_mol = {mol_eos,  mol_phi_of, mol_flux,   mol_wall,    mol_sink,
                                  mol_enthalpy, mol_dydc, mol_to_Y, mol_y_wall, mol_rest_ycm};
 
+/* The --uncertainty variants: one scene key changed at a time. wall_rate = gas is not among
+ * them: with it dense beds freeze (haff/README.md), a known failure, not a variant. */
+static const char *const kinetic_variants[] = {"wall_rate=contact", "spring_loss=off",
+                                               "wall=contact", "phi_rest=0.815",
+                                               "phi_rest=0.852"};
+
 const haff_closure haff_closure_kinetic = {
     .name = "kinetic",
-    .description = "revised Enskog theory of inelastic disks (Garzo and Dufty 1999), mass coordinate",
+    .description = "revised Enskog theory of inelastic disks",
     .needs = HAFF_NEEDS_GRAINS,
+    .help = "revised Enskog theory of smooth inelastic disks (Garzo and\n"
+            "Dufty 1999) on the mass coordinate, every coefficient from md's\n"
+            "contact parameters (kn, gamma_n, ks, mu, radii, density, mass):\n"
+            "nothing fitted; T and phi comparable with md's fields",
+    .density = HAFF_DENSITY_PHI,
+    .validity = HAFF_VALID_KNUDSEN,
+    .wall_key = 1,
+    .variants = kinetic_variants,
+    .nvariants = (int)(sizeof kinetic_variants / sizeof kinetic_variants[0]),
+    .colour = "#0072b2",
     .nvar = 2,
     .nbottom = 1,
     .rhs = kin_rhs,

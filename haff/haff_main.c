@@ -65,10 +65,21 @@ static void usage(FILE *out)
 }
 
 /* `haff solve --help`: every flag, then every scene key with default and range. */
+/* One `--closure NAME` paragraph of the help: lines separated by '\n', indented. */
+static void closure_help(const char *name, const char *text)
+{
+    printf("  --closure %-9s", name);
+    for (const char *c = text; *c; c++) {
+        putchar(*c);
+        if (*c == '\n') printf("%21s", "");
+    }
+    putchar('\n');
+}
+
 static void solve_help(void)
 {
     printf(
-        "usage: haff solve [--closure qi|kinetic|haff|auto] [--method exact|bvp|paper|relax]\n"
+        "usage: haff solve [--closure %s] [--method exact|bvp|paper|relax]\n"
         "                  (--x X | --A A --f F)\n"
         "                  [--H H] [--t T] [--r R] [--gamma G] [--a A] [--e-wall E] [--d D]\n"
         "                  [--D DIM] [--g G] [--rho-rest RHO] [--points N | --tol TOL]\n"
@@ -76,23 +87,12 @@ static void solve_help(void)
         "                  [--set key=value] [--uncertainty] [--json] [-o FILE.csv]\n"
         "                  [--summary FILE.json]\n"
         "\n"
-        "Solves the steady equations of a vibrated bed for one drive x = A f.\n"
-        "  --closure qi       Haff's equations in the quasi-incompressible limit (J. Lee,\n"
-        "                     Sec. 3): T(y) = A^2 I0^2((H-y)/l), l = d sqrt(r/gamma), wall\n"
-        "                     condition Eq. (bc), y0 = H; Haff's constants t, r, gamma, a\n"
-        "  --closure kinetic  revised Enskog theory of smooth inelastic disks (Garzo and\n"
-        "                     Dufty 1999) on the mass coordinate, every coefficient from md's\n"
-        "                     contact parameters (kn, gamma_n, ks, mu, radii, density, mass):\n"
-        "                     nothing fitted; T and phi comparable with md's fields\n"
-        "  --closure haff     Haff's equations with the density law rho(s) exact (no QI\n"
-        "                     limit) on the mass coordinate; tends to qi as x -> 0\n"
-        "  --closure auto     (the default) kinetic, whose T is in physical units with\n"
-        "                     nothing fitted; qi only where Haff's constants t, r, gamma, a\n"
-        "                     are calibrated (e.g. --scene data/haff/calibration_qi.scene)\n"
-        "                     and its validity check passes (s(0)/d <= threshold and the QI\n"
-        "                     assumption over the lower half of the pile), or for a method\n"
-        "                     only qi has (exact, paper); the choice and its reason are\n"
-        "                     printed and in the JSON (closure_choice)\n"
+        "Solves the steady equations of a vibrated bed for one drive x = A f.\n",
+        haff_closure_choices());
+    for (size_t i = 0; i < haff_closure_count(); i++)
+        closure_help(haff_closure_at(i)->name, haff_closure_at(i)->help);
+    closure_help("auto", haff_auto_help);
+    printf(
         "qi and haff with Haff's constants at their defaults of 1 are marked uncalibrated\n"
         "(summary, JSON \"constants\", CSV header): their T is then not in physical units.\n"
         "\n"
@@ -138,7 +138,7 @@ static void solve_help(void)
         "Exit status: 0 ok, 1 failure, 2 bad input, 3 not converged (results written).\n"
         "\n"
         "Scene keys:\n");
-    gv_scene *sc = gv_scene_alloc_all();
+    gv_scene *sc = haff_scene_alloc();
     if (sc) gv_scene_print_keys(sc, stdout, GV_USE_HAFF);
     gv_scene_free(sc);
 }
@@ -146,7 +146,7 @@ static void solve_help(void)
 /* `haff sweep --help`. */
 static void sweep_help(void)
 {
-    printf("usage: haff sweep [--closure qi|kinetic|haff|auto] --x-from X0 --x-to X1 [--n K]\n"
+    printf("usage: haff sweep [--closure %s] --x-from X0 --x-to X1 [--n K]\n"
            "                  [--spacing log|lin] [--scene FILE ...] [--set key=value] [--json]\n"
            "                  [any solve option]\n"
            "\n"
@@ -156,7 +156,8 @@ static void sweep_help(void)
            "T_wall, rho_wall, y_exp, converged, valid (the closure's own check) per point;\n"
            "--json prints\n"
            "{\"points\": [...]} with those keys and the provenance. Exit 3 if any point misses\n"
-           "its tolerance.\n");
+           "its tolerance.\n",
+           haff_closure_choices());
 }
 
 typedef struct {
@@ -313,7 +314,7 @@ static cJSON *model_json(const haff_request *rq)
     cJSON_AddNumberToObject(o, "H", m->H);
     cJSON_AddNumberToObject(o, "d", m->d);
     cJSON_AddNumberToObject(o, "e_wall", m->e_w);
-    if (rq->closure->needs == HAFF_NEEDS_GRAINS) {
+    if (rq->closure->needs == HAFF_NEEDS_GRAINS) { /* what the model derived from the grains */
         cJSON_AddNumberToObject(o, "e_pp", m->e_pp);
         cJSON_AddNumberToObject(o, "sigma", m->sigma);
         cJSON_AddNumberToObject(o, "m_mean", m->m);
@@ -350,7 +351,7 @@ static const char *discretisation(const haff_result *r)
 /* Where y = 0 and the wall values sit. */
 static const char *wall_plane(const haff_request *rq)
 {
-    if (rq->closure->needs == HAFF_NEEDS_HAFF) return "the plate's mean position";
+    if (!rq->closure->wall_key) return "the plate's mean position";
     return rq->model.wall == HAFF_WALL_CONTACT ? "sigma/2 above the plate's mean position"
                                                : "the plate's mean position";
 }
@@ -408,7 +409,7 @@ static cJSON *result_json(const haff_request *rq, const haff_result *r, const gv
     cJSON_AddNumberToObject(o, "x", m->x);
     cJSON_AddNumberToObject(o, "H", m->H);
     haff_json_num_or_null(o, "l", r->l);
-    if (rq->closure->needs == HAFF_NEEDS_HAFF) haff_json_num_or_null(o, "H_over_l", m->H / r->l);
+    if (rq->closure->density == HAFF_DENSITY_REST) haff_json_num_or_null(o, "H_over_l", m->H / r->l);
     cJSON_AddStringToObject(o, "constants", haff_constants_label(rq));
     cJSON_AddStringToObject(o, "discretisation", discretisation(r));
     cJSON_AddStringToObject(o, "wall_plane", wall_plane(rq));
@@ -421,7 +422,7 @@ static cJSON *result_json(const haff_request *rq, const haff_result *r, const gv
     haff_json_num_or_null(o, "phi_wall", haff_result_phi_wall(rq, r));
     haff_json_num_or_null(o, "y_exp", r->y_exp);
     haff_json_num_or_null(o, "y_fail", r->y_fail);
-    if (rq->closure->needs == HAFF_NEEDS_HAFF) cJSON_AddNumberToObject(o, "threshold", rq->threshold);
+    if (rq->closure->validity == HAFF_VALID_GAP) cJSON_AddNumberToObject(o, "threshold", rq->threshold);
     haff_json_num_or_null(o, "error_estimate", r->error_estimate);
     cJSON_AddNumberToObject(o, "tol", rq->tol);
     cJSON_AddBoolToObject(o, "converged", r->converged);
@@ -514,8 +515,8 @@ static void write_csv(gv_afile *af, const haff_request *rq, const haff_result *r
     fprintf(f, "# units: y cm, T cm^2/s^2, sqrtT cm/s, s cm, rho %s, phi area fraction, "
                "p dyn/cm, q erg/(cm s); an empty field: not defined there (s diverges at the "
                "free surface; relax has no s or p)\n",
-            rq->closure->needs == HAFF_NEEDS_GRAINS ? "= phi (area fraction)"
-                                                    : "in units of rho_rest");
+            rq->closure->density == HAFF_DENSITY_PHI ? "= phi (area fraction)"
+                                                      : "in units of rho_rest");
     if (u) {
         char band[3][200];
         band_lines(u, band);
@@ -557,11 +558,11 @@ static int write_outputs(const cli_opts *o, const haff_request *rq, const haff_r
 static void print_head(const haff_request *rq, const haff_result *r)
 {
     const haff_model *m = &rq->model;
-    int kin = rq->closure->needs == HAFF_NEEDS_GRAINS;
+    int phi = rq->closure->density == HAFF_DENSITY_PHI;
     char b[5][40];
     printf("haff solve: closure %s, method %s, x = A f = %g cm/s, H = %g cm", rq->closure->name,
            haff_method_name(r->method), m->x, m->H);
-    if (!kin)
+    if (!phi)
         printf(", l = %s cm (H/l = %s)\n", fnum(b[0], 40, "%g", r->l),
                fnum(b[1], 40, "%g", m->H / r->l));
     else
@@ -573,7 +574,7 @@ static void print_head(const haff_request *rq, const haff_result *r)
                "closure)\n",
                rq->closure->name);
     printf("  wall values at y = 0 (%s):\n", wall_plane(rq));
-    if (kin)
+    if (phi)
         printf("  T_wall = %s cm^2/s^2 (T_wall/x^2 = %s), phi_wall = %s, s_wall/d = %s\n",
                fnum(b[0], 40, "%.10g", r->T0), fnum(b[1], 40, "%.6g", r->B2),
                fnum(b[2], 40, "%.6g", r->rho0), fnum(b[3], 40, "%.4g", r->s0_over_d));
@@ -584,7 +585,7 @@ static void print_head(const haff_request *rq, const haff_result *r)
     printf("  y_exp = %s cm (centre-of-mass rise over the rest pile)", fnum(b[0], 40, "%.6g", r->y_exp));
     if (!isfinite(r->y_fail))
         printf(", validity not evaluated by this method\n");
-    else if (kin)
+    else if (rq->closure->validity == HAFF_VALID_KNUDSEN)
         printf(", hydrodynamics valid below y = %.6g cm (Knudsen number < 1)\n", r->y_fail);
     else
         printf(", top y0 = %g cm, valid below y = %.6g cm (s/d < %g)\n", r->y0, r->y_fail,
@@ -595,7 +596,7 @@ static void print_head(const haff_request *rq, const haff_result *r)
 static void print_human(const haff_request *rq, const haff_result *r, const gv_scene *sc,
                         const haff_uncertainty *u)
 {
-    int kin = rq->closure->needs == HAFF_NEEDS_GRAINS;
+    int phi = rq->closure->density == HAFF_DENSITY_PHI; /* its columns: phi, p, q or s, rho */
     char b[6][40];
     print_head(rq, r);
     printf("  error estimate %s (tol %.3g): %s; %s", fnum(b[0], 40, "%.3g", r->error_estimate),
@@ -631,15 +632,15 @@ static void print_human(const haff_request *rq, const haff_result *r, const gv_s
         if (user_unused(sc, i) && !(gv_scene_key(sc, i)->use & GV_USE_HAFF))
             printf(" %s", gv_scene_key(sc, i)->name);
     if (md_only) printf("\n");
-    if (kin)
+    if (phi)
         printf("%14s %14s %14s %14s %14s %14s\n", "y", "T", "sqrtT", "phi", "p", "q");
     else
         printf("%14s %14s %14s %14s %14s\n", "y", "T", "sqrtT", "s", "rho");
     int undefined = 0;
     for (size_t i = 0; i < r->n; i++) {
-        double v[6] = {r->y[i], r->T[i], sqrt(r->T[i]), kin ? r->phi[i] : r->s[i],
-                       kin ? r->p[i] : r->rho[i], r->q[i]};
-        for (int k = 0; k < (kin ? 6 : 5); k++) {
+        double v[6] = {r->y[i], r->T[i], sqrt(r->T[i]), phi ? r->phi[i] : r->s[i],
+                       phi ? r->p[i] : r->rho[i], r->q[i]};
+        for (int k = 0; k < (phi ? 6 : 5); k++) {
             printf("%s%14s", k ? " " : "", fnum(b[k], 40, "%.8g", v[k]));
             undefined |= !isfinite(v[k]);
         }
@@ -659,7 +660,7 @@ static int cmd_solve(int argc, char **argv)
     haff_uncertainty unc;
     cJSON *json = NULL;
     char *text = NULL;
-    gv_scene *sc = gv_scene_alloc_all();
+    gv_scene *sc = haff_scene_alloc();
     if (!sc) return gv_report(stderr, "haff", GV_ENOMEM);
     if ((rc = solve_parse(argc, argv, sc, &o, &help, &auto_closure, &rq))) goto out;
     if (help) {
@@ -669,18 +670,20 @@ static int cmd_solve(int argc, char **argv)
     char reason[600] = "";
     if ((rc = haff_solve(&rq, &res))) goto out;
     if (auto_closure) {
-        int qi = rq.closure->needs == HAFF_NEEDS_HAFF, qi_valid = res.valid;
+        int qi = rq.closure != haff_auto_physical(), qi_valid = res.valid;
         if (!qi || rq.method == HAFF_EXACT || rq.method == HAFF_PAPER || qi_valid) {
             snprintf(reason, sizeof reason, "%s%s", haff_auto_reason(&rq),
                      qi && res.valid ? ", and its validity check passes (s/d below threshold "
                                        "at the plate and over the lower half of the pile)"
                                      : "");
         } else {
-            snprintf(reason, sizeof reason, "kinetic: qi (calibrated) is not valid (%s)",
+            snprintf(reason, sizeof reason, "%s: %s (calibrated) is not valid (%s)",
+                     haff_auto_physical()->name, rq.closure->name,
                      res.nwarn ? res.warnings[0] : "its validity check fails");
             haff_result_free(&res);
             memset(&res, 0, sizeof res);
-            if ((rc = gv_scene_set(sc, "closure", "kinetic", "--closure auto"))) goto out;
+            if ((rc = gv_scene_set(sc, "closure", haff_auto_physical()->name, "--closure auto")))
+                goto out;
             if ((rc = haff_request_from_scene(sc, &rq))) goto out;
             if ((rc = haff_solve(&rq, &res))) goto out;
         }
@@ -730,7 +733,7 @@ static int cmd_sweep(int argc, char **argv)
     haff_request rq;
     haff_solver *solver = NULL;
     cJSON *json = NULL, *points = NULL;
-    gv_scene *sc = gv_scene_alloc_all();
+    gv_scene *sc = haff_scene_alloc();
     if (!sc) return gv_report(stderr, "haff", GV_ENOMEM);
     if ((rc = sweep_parse(argc, argv, sc, &o, &help, &rq))) goto out;
     if (help) {
@@ -849,7 +852,7 @@ int main(int argc, char **argv)
         return rc ? gv_report(stderr, "haff", rc) : 0;
     }
     if (!strcmp(argv[1], "keys")) {
-        gv_scene *sc = gv_scene_alloc_all();
+        gv_scene *sc = haff_scene_alloc();
         if (!sc) return gv_report(stderr, "haff", GV_ENOMEM);
         gv_scene_print_keys(sc, stdout, GV_USE_HAFF);
         gv_scene_free(sc);

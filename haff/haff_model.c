@@ -1,5 +1,6 @@
 /* haff_model.c: a closure's view of the bed, derived from the shared scene (haff_model.h). */
 #include "haff_model.h"
+#include "haff_closure.h"
 #include "gv_error.h"
 #include "gv_grain.h"
 #include "gv_keys.h"
@@ -174,7 +175,7 @@ int haff_model_from_scene(const gv_scene *sc, haff_needs needs, haff_model *m)
 
 int haff_model_default(haff_model *m, haff_needs needs)
 {
-    gv_scene *sc = gv_scene_alloc_all();
+    gv_scene *sc = haff_scene_alloc();
     if (!sc) return GV_ENOMEM;
     int rc = haff_model_from_scene(sc, needs, m);
     gv_scene_free(sc);

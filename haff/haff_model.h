@@ -52,9 +52,10 @@ typedef struct {
     int enskog; /* dense-gas terms on */
 } haff_model;
 
-/* The closures that need the particle and contact keys (the kinetic theory); the others use
- * d, H, e_wall and Haff's constants, with the derived values as defaults. */
-typedef enum { HAFF_NEEDS_HAFF = 0, HAFF_NEEDS_GRAINS = 1 } haff_needs;
+/* What a closure reads from the scene: d, H, e_wall and Haff's constants t, r, gamma, a, with
+ * the derived values as defaults (HAFF_NEEDS_CONSTANTS: qi, haff), or the particle and
+ * contact keys (HAFF_NEEDS_GRAINS: the kinetic theory). */
+typedef enum { HAFF_NEEDS_CONSTANTS = 0, HAFF_NEEDS_GRAINS = 1 } haff_needs;
 
 /* Fill *m from the scene, reading only what a closure with the given needs uses. GV_EINVAL
  * with a message naming the key for a bad or missing value. */

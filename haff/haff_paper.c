@@ -127,7 +127,7 @@ static int read_set(const char *dir, const char *sub, prun **out, size_t *n)
                 if (!rc) r[k].have_view[fr][t] = 1;
             }
         if (rc) break;
-        gv_scene *sc = gv_scene_alloc_all();
+        gv_scene *sc = haff_scene_alloc();
         if (!sc) {
             rc = GV_ENOMEM;
             break;
@@ -778,7 +778,7 @@ static int paper_constants(paper_job *p)
     } else if ((rc = gv_read_file(p->fit_path, "scene file ", (size_t)1 << 20, 1, &p->frag, NULL))) {
         return rc;
     }
-    gv_scene *probe = gv_scene_alloc_all();
+    gv_scene *probe = haff_scene_alloc();
     rc = probe ? gv_scene_load_text(probe, p->frag, gv_esc(p->fit_path)) : GV_ENOMEM;
     gv_scene_free(probe);
     return rc;

@@ -361,10 +361,25 @@ static int qi_closed(const void *par, const haff_request *rq, haff_result *r)
     return GV_OK;
 }
 
+/* The --uncertainty variants of Haff's closures: phi_rest over md's settled piles, and the
+ * disk value of the density law's exponent. */
+static const char *const qi_variants[] = {"phi_rest=0.815", "phi_rest=0.852", "D=2"};
+extern const char haff_calibration_qi[]; /* data/haff/calibration_qi.scene (haff/CMakeLists.txt) */
+
 const haff_closure haff_closure_qi = {
     .name = "qi",
-    .description = "Haff's equations, quasi-incompressible limit (paper Sec. 3)",
-    .needs = HAFF_NEEDS_HAFF,
+    .description = "Haff, quasi-incompressible (paper Sec. 3)",
+    .needs = HAFF_NEEDS_CONSTANTS,
+    .help = "Haff's equations in the quasi-incompressible limit (J. Lee,\n"
+            "Sec. 3): T(y) = A^2 I0^2((H-y)/l), l = d sqrt(r/gamma), wall\n"
+            "condition Eq. (bc), y0 = H; Haff's constants t, r, gamma, a",
+    .density = HAFF_DENSITY_REST,
+    .validity = HAFF_VALID_GAP,
+    .variants = qi_variants,
+    .nvariants = (int)(sizeof qi_variants / sizeof qi_variants[0]),
+    .calibration = haff_calibration_qi,
+    .calibration_origin = "data/haff/calibration_qi.scene (embedded)",
+    .colour = "#d55e00",
     .nvar = 2,
     .nbottom = 1,
     .rhs = haff_qi_bvp_rhs,

@@ -23,15 +23,6 @@
 #define MAX_NODES 8193
 #define RELAX_LEVEL 3 /* the level a relaxed start begins at */
 
-const haff_closure *haff_closure_find(const char *name)
-{
-    static const haff_closure *const all[] = {&haff_closure_qi, &haff_closure_kinetic,
-                                                  &haff_closure_haff};
-    for (size_t i = 0; i < sizeof all / sizeof all[0]; i++)
-        if (!strcmp(all[i]->name, name)) return all[i];
-    return NULL;
-}
-
 const char *haff_method_name(haff_method m)
 {
     switch (m) {
@@ -728,7 +719,8 @@ int haff_request_from_scene(const gv_scene *sc, haff_request *rq)
     if (!strcmp(cname, "auto")) {
         int qi_method = !strcmp(mname, "exact") || !strcmp(mname, "paper");
         rq->auto_closure = 1;
-        cname = qi_method || haff_scene_calibrated(sc) ? "qi" : "kinetic";
+        cname = qi_method || haff_scene_calibrated(sc) ? haff_auto_calibrated()->name
+                                                       : haff_auto_physical()->name;
     }
     rq->closure = haff_closure_find(cname);
     if (!rq->closure) return GV_FAIL(GV_EINVAL, "closure = '%s': unknown closure", cname);
@@ -749,8 +741,8 @@ int haff_request_from_scene(const gv_scene *sc, haff_request *rq)
     rq->out_points = gv_scene_has(sc, "out_points") ? (size_t)gv_scene_int(sc, "out_points") : 0;
     rq->tol = gv_scene_real(sc, "tol");
     rq->stages = (int)gv_scene_int(sc, "stages");
-    if (rq->closure->needs == HAFF_NEEDS_HAFF) {
-        rq->threshold = gv_scene_real(sc, "threshold");
+    if (rq->closure->validity == HAFF_VALID_GAP) rq->threshold = gv_scene_real(sc, "threshold");
+    if (haff_closure_has_constants(rq->closure)) {
         const haff_model *md = &rq->model;
         rq->uncalibrated = md->t == 1 && md->r == 1 && md->gamma == 1 && md->a == 1;
     }
@@ -760,7 +752,7 @@ int haff_request_from_scene(const gv_scene *sc, haff_request *rq)
 /* See haff_solve.h. */
 const char *haff_auto_reason(const haff_request *rq)
 {
-    if (rq->closure->needs == HAFF_NEEDS_GRAINS)
+    if (rq->closure == haff_auto_physical())
         return "kinetic: its temperature is in physical units with nothing fitted (qi and haff "
                "need Haff's constants t, r, gamma, a calibrated: they are at their defaults "
                "of 1)";
@@ -772,7 +764,7 @@ const char *haff_auto_reason(const haff_request *rq)
 /* See haff_solve.h. */
 const char *haff_constants_label(const haff_request *rq)
 {
-    if (rq->closure->needs == HAFF_NEEDS_GRAINS) return "none";
+    if (!haff_closure_has_constants(rq->closure)) return "none";
     return rq->uncalibrated ? "uncalibrated" : "calibrated";
 }
 

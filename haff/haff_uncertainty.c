@@ -14,20 +14,12 @@ extern const char haff_md_error[]; /* data/haff/md_error.csv, embedded (haff/CMa
 const char *const haff_band_names[3] = {"T_wall", "phi_wall", "y_exp"};
 const char *const haff_md_err_names[3] = {"phi_cell0", "T_cell0", "y_exp"};
 
-/* The variants of each closure: one scene key changed at a time. wall_rate = gas is not
- * among them: with it dense beds freeze (haff/README.md), a known failure, not a variant. */
-static const char *const kinetic_variants[] = {"wall_rate=contact", "spring_loss=off",
-                                               "wall=contact", "phi_rest=0.815",
-                                               "phi_rest=0.852"};
-static const char *const haff_variants[] = {"phi_rest=0.815", "phi_rest=0.852", "D=2"};
-
 /* See haff_uncertainty.h. */
 const char *const *haff_variant_list(const char *cname, int *n)
 {
-    int kin = !strcmp(cname, "kinetic");
-    *n = kin ? (int)(sizeof kinetic_variants / sizeof *kinetic_variants)
-             : (int)(sizeof haff_variants / sizeof *haff_variants);
-    return kin ? kinetic_variants : haff_variants;
+    const haff_closure *cl = haff_closure_find(cname);
+    *n = cl ? cl->nvariants : 0;
+    return cl ? cl->variants : NULL;
 }
 
 /* A scene key's value and origin, to put it back after a variant. */

@@ -41,7 +41,7 @@ typedef struct {
 extern const char *const haff_band_names[3];
 extern const char *const haff_md_err_names[3];
 
-/* The variants of closure cname as "key=value" settings (kinetic's, or qi's and haff's). */
+/* The variants of closure cname as "key=value" settings (its table's `variants`). */
 const char *const *haff_variant_list(const char *cname, int *n);
 
 /* Evaluate the band of the answer res of request rq, solved from scene sc. The variants

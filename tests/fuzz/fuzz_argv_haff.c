@@ -83,7 +83,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (ac < 0) return 0;
     int solve = ac > 1 && !strcmp(av[1], "solve"), sweep = ac > 1 && !strcmp(av[1], "sweep");
     if (solve || sweep) {
-        gv_scene *sc = gv_scene_alloc_all();
+        gv_scene *sc = haff_scene_alloc();
         if (sc) {
             cli_opts o = {0};
             int help = 0, auto_closure = 0, rc;

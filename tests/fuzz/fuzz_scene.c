@@ -53,17 +53,17 @@ static void read_all(gv_scene *sc)
 /* Each closure's setup on the model the scene describes (no solve). */
 static void setup_closures(const gv_scene *sc)
 {
-    const haff_closure *cls[] = {&haff_closure_qi, &haff_closure_kinetic, &haff_closure_haff};
-    for (size_t c = 0; c < sizeof cls / sizeof cls[0]; c++) {
+    for (size_t i = 0; i < haff_closure_count(); i++) {
+        const haff_closure *cl = haff_closure_at(i);
         haff_model m;
-        if (haff_model_from_scene(sc, cls[c]->needs, &m) != GV_OK) continue;
-        void *par = calloc(1, cls[c]->par_size);
+        if (haff_model_from_scene(sc, cl->needs, &m) != GV_OK) continue;
+        void *par = calloc(1, cl->par_size);
         if (!par) continue;
-        if (cls[c]->setup(&m, par) == GV_OK && m.x > 0) {
+        if (cl->setup(&m, par) == GV_OK && m.x > 0) {
             /* the mesh of the first level, and the guess on it */
             double mesh[9], Y[HAFF_BVP_MAXVAR];
-            cls[c]->mesh(par, 9, mesh);
-            for (int j = 0; j < 9; j++) cls[c]->guess(par, mesh[j], Y);
+            cl->mesh(par, 9, mesh);
+            for (int j = 0; j < 9; j++) cl->guess(par, mesh[j], Y);
         }
         free(par);
     }
@@ -76,7 +76,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (!buf) return 0;
     memcpy(buf, data, size);
     buf[size] = '\0';
-    gv_scene *sc = gv_scene_alloc_all();
+    gv_scene *sc = haff_scene_alloc();
     if (!sc) {
         free(buf);
         return 0;

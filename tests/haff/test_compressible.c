@@ -352,12 +352,12 @@ static void test_hard_cases(void)
         const char *ns = nb ? "N=2000" : "N=10";
         const char *dr[3] = {"x=0.05", "x=2", "x=30"};
         for (int i = 0; i < 3; i++) {
-            gv_scene *sc = gv_scene_alloc_all();
+            gv_scene *sc = haff_scene_alloc();
             haff_request rq, rqi;
             memset(&rq, 0, sizeof rq);
             int rc = !sc || gv_scene_set_kv(sc, ns, "test") || gv_scene_set_kv(sc, "W=1", "test") ||
                      gv_scene_set_kv(sc, dr[i], "test") ||
-                     haff_model_from_scene(sc, HAFF_NEEDS_HAFF, &rq.model);
+                     haff_model_from_scene(sc, HAFF_NEEDS_CONSTANTS, &rq.model);
             gv_scene_free(sc);
             GV_CHECK(!rc, "md scene for the haff closure");
             if (rc) continue;

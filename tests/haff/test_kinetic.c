@@ -40,7 +40,7 @@
 /* A kinetic request from the shared scene schema plus "key=value" settings (NULL-ended). */
 static int kin_request(haff_request *rq, const char *const *sets)
 {
-    gv_scene *sc = gv_scene_alloc_all();
+    gv_scene *sc = haff_scene_alloc();
     if (!sc) return GV_ENOMEM;
     int rc = gv_scene_set(sc, "closure", "kinetic", "test");
     for (int i = 0; !rc && sets && sets[i]; i++) rc = gv_scene_set_kv(sc, sets[i], "test");
