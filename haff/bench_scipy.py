@@ -8,7 +8,7 @@ T = A^2 I0^2((H - y)/l) (scipy.special.i0e, i1e; no overflow) at the final mesh 
 
 Prints one JSON object per line: z0 (= H/l), tol, nodes, us (median time per solve),
 err (max relative error of T), success (solve_bvp's own verdict). Used by `haff bench`.
-Problem parameters match haff/haff_bench.c: d = 0.2, t = r = gamma = a = 1, e_w = 0.9684,
+Problem parameters match haff/cli/cmd_bench.c: d = 0.2, t = r = gamma = a = 1, e_w = 0.9684,
 x = 1.
 """
 import json
@@ -24,7 +24,7 @@ L = D_DIAM * np.sqrt(R / GAMMA)
 
 
 def exact_lnT(y, H):
-    """ln T of the closed form (haff/haff_qi.h), in scaled Bessel functions."""
+    """ln T of the closed form (haff/closures/qi_exact.h), in scaled Bessel functions."""
     z0 = H / L
     xi = np.maximum((H - y) / L, 0.0)
     c = 2 * R * D_DIAM / (A_WALL * L)

@@ -2,12 +2,12 @@
  *
  * A closure is one const table. The solver (haff_solve.c) and the command line see only the
  * table: the closure owns its parameters (derived from haff_model), its unknowns and their
- * first-order system for the collocation BVP (haff_bvp.h), the mesh, the residual tolerance,
+ * first-order system for the collocation BVP (bvp_collocation.h), the mesh, the residual tolerance,
  * the initial guess, the expansion, the derived output fields and the validity check.
  *
  * Closures: haff_closure_qi (Haff's equations in the quasi-incompressible limit, paper
- * Sec. 3; haff_qi.h) and haff_closure_kinetic (revised Enskog theory of inelastic disks on the
- * mass coordinate; haff_kinetic.h).
+ * Sec. 3; qi_exact.h) and haff_closure_kinetic (revised Enskog theory of inelastic disks on the
+ * mass coordinate; closure_kinetic.h).
  */
 #ifndef HAFF_CLOSURE_H
 #define HAFF_CLOSURE_H
@@ -23,7 +23,7 @@ struct haff_result;
 struct haff_request;
 
 /* The time-dependent energy equation under the hydrostatic constraint, by the method of lines
- * on cells of the closure's coordinate c (haff_relax.c): for each cell, with T differential
+ * on cells of the closure's coordinate c (relax_mol.c): for each cell, with T differential
  * and the density variable phi algebraic (its equation of state),
  *     (dh/d ln T) (ln T)' + (dh/d phi) phi' = [q(c_lo) - q(c_hi)] / dc - sink,
  * where h is the enthalpy per unit of c (at fixed pressure: the cell's mass is fixed and its
@@ -142,7 +142,7 @@ typedef struct haff_closure {
     /* Closed-form methods (exact, paper) and the rest state x = 0; NULL if the closure has
      * none. */
     int (*closed)(const void *par, const struct haff_request *rq, struct haff_result *res);
-    /* Method of lines in time (haff_relax.c); NULL if the closure has none. */
+    /* Method of lines in time (relax_mol.c); NULL if the closure has none. */
     const haff_mol *mol;
 } haff_closure;
 
@@ -173,7 +173,7 @@ const haff_closure *haff_auto_calibrated(void);
 /* Its paragraph of `haff solve --help`, lines separated by '\n'. */
 extern const char haff_auto_help[];
 
-/* The entries of the registry, for the tests and the benchmark's own problems. */
+/* Three entries of the registry, for the tests and the benchmark's own problems. */
 extern const haff_closure haff_closure_qi;
 extern const haff_closure haff_closure_kinetic;
 extern const haff_closure haff_closure_haff;

@@ -53,7 +53,7 @@ static double pair_loss(double r1, double r2, void *ctx)
 
 /* (1 - beta^2)/2: the share of a collision's tangential relative energy lost in the shear
  * spring, weighted as the normal loss 1 - e^2 is (for a Maxwellian gas the collision-weighted
- * mean of g_t^2 is half that of g_n^2: haff_kinetic.h). */
+ * mean of g_t^2 is half that of g_n^2: closure_kinetic.h). */
 static double spring_loss_of(double me, const grains *g)
 {
     double tc = gv_contact_time(g->kn, g->gamma_n, me);
@@ -71,7 +71,7 @@ static double pair_spring(double r1, double r2, void *ctx)
     return spring_loss_of(pair_me(r1, r2, ctx), ctx);
 }
 
-/* x from x, or from A and f; the command line resets A and f when it sets x (haff_main.c).
+/* x from x, or from A and f; the command line resets A and f when it sets x (main.c).
  * x with f is the scene md runs as A = x / f (md_params.c), so it is accepted the same way
  * here; x with A is contradictory in both programs. */
 static int read_drive(const gv_scene *sc, haff_model *m)

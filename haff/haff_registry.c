@@ -11,11 +11,15 @@
 #include "gv_error.h"
 #include "gv_keys.h"
 
-static const haff_closure *const registry[] = {
-    &haff_closure_qi,
-    &haff_closure_kinetic,
-    &haff_closure_haff,
-};
+/* The closures, in the order of the `closure` key's choices: each is the table
+ * haff_closure_NAME of its file closures/closure_NAME.c (haff/CMakeLists.txt compiles every
+ * file there). Adding a closure: its file, and its name here. */
+#define CLOSURES(X) X(qi) X(kinetic) X(haff)
+
+#define DECLARE(n) extern const haff_closure haff_closure_##n;
+CLOSURES(DECLARE)
+#define ENTRY(n) &haff_closure_##n,
+static const haff_closure *const registry[] = {CLOSURES(ENTRY)};
 #define NCLOSURES (sizeof registry / sizeof registry[0])
 _Static_assert(NCLOSURES <= HAFF_MAX_CLOSURES, "HAFF_MAX_CLOSURES is too small");
 

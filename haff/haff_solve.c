@@ -10,7 +10,7 @@
 #include "gv_error.h"
 #include "gv_util.h"
 #include "gv_scene.h"
-#include "haff_relax.h"
+#include "relax_mol.h"
 
 #include <float.h>
 #include <math.h>
@@ -570,7 +570,7 @@ static int check_result(const haff_request *rq, haff_result *res)
     return GV_OK;
 }
 
-/* --method relax: the cell solution of haff_relax.h (IDA to the steady state, then KINSOL on
+/* --method relax: the cell solution of relax_mol.h (IDA to the steady state, then KINSOL on
  * the same cells), its error estimated from the steady state on twice as many cells: the
  * difference of y_exp and of the bed's mass-weighted T, times 4. The cell scheme converges at
  * first order (its wall flux takes the first cell's state; measured: the difference falls 4x
@@ -626,7 +626,7 @@ static int solve_relax(haff_solver *s, double x, haff_result *res)
     res->solve_seconds = gv_now() - t0;
     res->t_steady = rs.t_steady;
     res->ida_vs_kinsol = rs.ida_vs_kinsol;
-    res->newton_iters = rs.kin_iters + r2.kin_iters;
+    res->newton_iters = rs.kinsol_iters + r2.kinsol_iters;
     res->nodes = n;
     /* the profile at the cell centres */
     if ((rc = haff_result_alloc(res, n))) goto done;

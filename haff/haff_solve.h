@@ -7,10 +7,10 @@
 
 #include <stddef.h>
 
-#include "haff_bvp.h"
+#include "bvp_collocation.h"
 #include "haff_closure.h"
 #include "haff_model.h"
-#include "haff_qi.h"
+#include "qi_exact.h"
 
 typedef enum { HAFF_EXACT, HAFF_BVP, HAFF_PAPER, HAFF_RELAX } haff_method;
 
@@ -49,7 +49,7 @@ typedef struct haff_result {
     size_t nodes;          /* BVP mesh nodes (0 for closed forms) */
     long newton_iters;     /* summed over the solves of the error estimate */
     int continuation;      /* continuation steps a cold start needed (0: direct) */
-    int relaxed;           /* the BVP started from a time relaxation (haff_relax.h) */
+    int relaxed;           /* the BVP started from a time relaxation (relax_mol.h) */
     double t_steady;       /* relax: time (s) at which IDA reached the steady state */
     double ida_vs_kinsol;  /* relax: max |ln T| difference of IDA's and KINSOL's steady states */
     double solve_seconds;  /* wall time of the numerical work (KINSOL, estimate, y_exp) */

@@ -12,28 +12,28 @@ set -u
 cd "$(dirname "$0")/.."
 build=${1:-build-mutate}
 MUTANTS=$(cat <<'EOF'
-haff/haff_kinetic.c|kcoll = dense ? dscale(dmul(phi, pc), 2 / M_PI|kcoll = dense ? dscale(dmul(phi, pc), 2.3 / M_PI|haff_kinetic
-haff/haff_kinetic.c|dual fac = daddc(dscale(pc, 0.75 * ope), 1);|dual fac = daddc(dscale(pc, 0.8 * ope), 1);|haff_kinetic
-haff/haff_kinetic.c|double F = (1 + e) * a * m2 - 0.5 * (1 - e * e) * m3 - s * m1;|double F = 1.15 * (1 + e) * a * m2 - 0.5 * (1 - e * e) * m3 - s * m1;|haff_kinetic
-haff/haff_kinetic.c|k->c_diss = -k->M * 4 / sqrt(M_PI)|k->c_diss = -k->M * 4.6 / sqrt(M_PI)|haff_kinetic
-haff/haff_kinetic.c|c->pstar = daddc(dscale(pc, ope), 1);|c->pstar = daddc(dscale(pc, 0.9 * ope), 1);|haff_kinetic
-haff/haff_kinetic.c|double c = r / ((1 + k->e_w) * M2);|double c = r / M2;|haff_kinetic
-haff/haff_kinetic.c|*yexp = k->H * (acc + tail - 0.5 * XI_MIN * XI_MIN);|*yexp = 1.15 * k->H * (acc + tail - 0.5 * XI_MIN * XI_MIN);|haff_kinetic
-haff/haff_kinetic.c|        return exp(Y[0] - k->c_top * log(xi));|        return exp(Y[0] - 1.15 * k->c_top * log(xi));|haff_kinetic
-haff/haff_kinetic.c|    while (nphase < 4 * a0 && nphase < 4096) nphase *= 2;|    while (nphase < 0.5 * a0 && nphase < 4096) nphase *= 2;|haff_kinetic
-haff/haff_kinetic.c|dual muw = dmul(s.c.mk, ddiv(s.c.fac, s.w));|dual muw = dscale(dmul(s.c.mk, ddiv(s.c.fac, s.w)), 1.15);|haff_kinetic
-haff/haff_kinetic.c|return -K * (c.kappa.v * (thr - thl) + c.mu.v|return -K * (1.15 * c.kappa.v * (thr - thl) + c.mu.v|haff_kinetic
+haff/closures/closure_kinetic.c|kcoll = dense ? dscale(dmul(phi, pc), 2 / M_PI|kcoll = dense ? dscale(dmul(phi, pc), 2.3 / M_PI|haff_kinetic
+haff/closures/closure_kinetic.c|dual fac = daddc(dscale(pc, 0.75 * ope), 1);|dual fac = daddc(dscale(pc, 0.8 * ope), 1);|haff_kinetic
+haff/closures/closure_kinetic.c|double F = (1 + e) * a * m2 - 0.5 * (1 - e * e) * m3 - s * m1;|double F = 1.15 * (1 + e) * a * m2 - 0.5 * (1 - e * e) * m3 - s * m1;|haff_kinetic
+haff/closures/closure_kinetic.c|k->c_diss = -k->M * 4 / sqrt(M_PI)|k->c_diss = -k->M * 4.6 / sqrt(M_PI)|haff_kinetic
+haff/closures/closure_kinetic.c|c->pstar = daddc(dscale(pc, ope), 1);|c->pstar = daddc(dscale(pc, 0.9 * ope), 1);|haff_kinetic
+haff/closures/closure_kinetic.c|double c = r / ((1 + k->e_w) * M2);|double c = r / M2;|haff_kinetic
+haff/closures/closure_kinetic.c|*yexp = k->H * (acc + tail - 0.5 * XI_MIN * XI_MIN);|*yexp = 1.15 * k->H * (acc + tail - 0.5 * XI_MIN * XI_MIN);|haff_kinetic
+haff/closures/closure_kinetic.c|        return exp(Y[0] - k->c_top * log(xi));|        return exp(Y[0] - 1.15 * k->c_top * log(xi));|haff_kinetic
+haff/closures/closure_kinetic.c|    while (nphase < 4 * a0 && nphase < 4096) nphase *= 2;|    while (nphase < 0.5 * a0 && nphase < 4096) nphase *= 2;|haff_kinetic
+haff/closures/closure_kinetic.c|dual muw = dmul(s.c.mk, ddiv(s.c.fac, s.w));|dual muw = dscale(dmul(s.c.mk, ddiv(s.c.fac, s.w)), 1.15);|haff_kinetic
+haff/closures/closure_kinetic.c|return -K * (c.kappa.v * (thr - thl) + c.mu.v|return -K * (1.15 * c.kappa.v * (thr - thl) + c.mu.v|haff_kinetic
 haff/haff_model.c|    return 0.5 * (1 - b * b);|    return 0.6 * (1 - b * b);|haff_kinetic
 haff/haff_model.c|    m->H = m->M / (m->rho_p * m->phi_rest);|    m->H = 1.15 * m->M / (m->rho_p * m->phi_rest);|haff_kinetic
-haff/haff_kinetic.c|#define PHI_FREEZE 0.69 |#define PHI_FREEZE 0.66 |haff_kinetic
-haff/haff_qi.c|    return (1 + p->e_w) * (1 + p->e_w) / ((1 - p->e_w * p->e_w) + c_wall(p) * ratio);|    return (1 + p->e_w) * (1 + p->e_w) / ((1 - p->e_w * p->e_w) - c_wall(p) * ratio);|haff_qi
+haff/closures/closure_kinetic.c|#define PHI_FREEZE 0.69 |#define PHI_FREEZE 0.66 |haff_kinetic
+haff/closures/qi_exact.c|    return (1 + p->e_w) * (1 + p->e_w) / ((1 - p->e_w * p->e_w) + c_wall(p) * ratio);|    return (1 + p->e_w) * (1 + p->e_w) / ((1 - p->e_w * p->e_w) - c_wall(p) * ratio);|haff_qi
 haff/haff_solve.c|            est = 2 * diff + fl;|            est = 0.2 * diff + fl;|haff_qi|haff_kinetic
-haff/haff_compressible.c|dscale(L, 0.5 * p->D)),|dscale(L, 0.4 * p->D)),|haff_compressible
-haff/haff_qi.c|    return p->rho_rest * pow(1 + s / p->d, -p->D);|    return p->rho_rest * pow(1 + s / p->d, -0.5 * p->D);|haff_qi|haff_cli
-haff/haff_qi_closure.c|    int half_ok = res->y_fail >= 0.5 * p->H;|    int half_ok = res->y_fail >= 0.25 * p->H;|haff_qi|haff_cli
-haff/haff_qi_closure.c|    *yexp = p->D * p->t / (p->g * p->H) * integral;|    *yexp = 1.15 * p->D * p->t / (p->g * p->H) * integral;|haff_qi|haff_cli
-haff/haff_bvp.c|for (int q = 0; q < nv; q++) acc += Jm[i * nv + q] * vU[q];|for (int q = 0; q < nv; q++) acc += 1.15 * Jm[i * nv + q] * vU[q];|haff_kinetic
-haff/haff_bvp.c|    if (!(flag == KIN_SUCCESS|    if (0 && !(flag == KIN_SUCCESS|haff_qi|haff_kinetic|haff_compressible
+haff/closures/closure_haff.c|dscale(L, 0.5 * p->D)),|dscale(L, 0.4 * p->D)),|haff_compressible
+haff/closures/qi_exact.c|    return p->rho_rest * pow(1 + s / p->d, -p->D);|    return p->rho_rest * pow(1 + s / p->d, -0.5 * p->D);|haff_qi|haff_cli
+haff/closures/closure_qi.c|    int half_ok = res->y_fail >= 0.5 * p->H;|    int half_ok = res->y_fail >= 0.25 * p->H;|haff_qi|haff_cli
+haff/closures/closure_qi.c|    *yexp = p->D * p->t / (p->g * p->H) * integral;|    *yexp = 1.15 * p->D * p->t / (p->g * p->H) * integral;|haff_qi|haff_cli
+haff/numerics/bvp_collocation.c|for (int q = 0; q < nv; q++) acc += Jm[i * nv + q] * vU[q];|for (int q = 0; q < nv; q++) acc += 1.15 * Jm[i * nv + q] * vU[q];|haff_kinetic
+haff/numerics/bvp_collocation.c|    if (!(flag == KIN_SUCCESS|    if (0 && !(flag == KIN_SUCCESS|haff_qi|haff_kinetic|haff_compressible
 md/md_output.c|    case S_YEXP: return r->y_cm_vib - r->y_cm_rest;|    case S_YEXP: return 1.15 * (r->y_cm_vib - r->y_cm_rest);|md
 md/md_protocol.c|    out->np_over_n = ob.sum_contacts / ns / (double)p->n;|    out->np_over_n = 1.2 * ob.sum_contacts / ns / (double)p->n;|md
 md/md_integrator.c|GEAR_C1 = 251.0 / 360.0|GEAR_C1 = 250.0 / 360.0|md
@@ -44,52 +44,52 @@ md/md_protocol.c|    for (long s = c->st->phase_step + 1; s <= steps; s++) {|   
 md/md_checkpoint.c|        get(&b, sys->nb_ds, len * sizeof *sys->nb_ds);|        get(&b, sys->nb_ds, len * sizeof *sys->nb_ds); memset(sys->nb_ds, 0, len * sizeof *sys->nb_ds);|md_scaleout
 md/md_params.c|(seed ^ 0xD1B54A32D192ED03ull) + (uint64_t)(i + 1)|(seed ^ 0xD1B54A32D192ED03ull) + (uint64_t)(0 * i + 1)|md_scaleout
 md/md_checkpoint.c|    if (fnv1a(buf, len - 8, FNV_OFFSET) != stored) {|    if (0) {|md_scaleout
-haff/haff_main.c|qi_valid = res.valid;|qi_valid = 1;|haff_cli
-haff/haff_compare.c|        mt += 0.5 * (qa + qb) * (b - a);|        mt += 0.5 * (qa + qa) * (b - a);|haff_cli
+haff/cli/cmd_solve.c|qi_valid = res.valid;|qi_valid = 1;|haff_cli
+haff/analysis/bed.c|        mt += 0.5 * (qa + qb) * (b - a);|        mt += 0.5 * (qa + qa) * (b - a);|haff_cli
 common/gv_mdrun.c|    if ((size_t)(ln + ll - 1 - origin) == 7 && !strncmp(origin, "default", 7)) return GV_OK;|    if (0) return GV_OK;|common_mdrun
 common/gv_mdrun.c|    out->sem = cJSON_IsNumber(s) ? s->valuedouble : NAN;|    out->sem = cJSON_IsNumber(s) ? 1.15 * s->valuedouble : NAN;|common_mdrun|haff_cli
-haff/haff_fit.c|    *T0 = mt / m;|    *T0 = 1.15 * mt / m;|haff_fit
-haff/haff_fit.c|        se[k] = v[k] * scale * sqrt(gsl_matrix_get(cov, k, k));|        se[k] = 0.2 * v[k] * scale * sqrt(gsl_matrix_get(cov, k, k));|haff_fit
+haff/analysis/fit.c|    *T0 = mt / m;|    *T0 = 1.15 * mt / m;|haff_fit
+haff/analysis/fit.c|        se[k] = v[k] * scale * sqrt(gsl_matrix_get(cov, k, k));|        se[k] = 0.2 * v[k] * scale * sqrt(gsl_matrix_get(cov, k, k));|haff_fit
 md/md_observe.c|        double m = sys->m[i], vx = sys->vx[i], vy = sys->vy[i] - vshift;|        double m = sys->m[i], vx = sys->vx[i], vy = sys->vy[i] + vshift;|test_md_observe
 md/md_observe.c|        bin = (size_t)(ph * ob->nphase);|        bin = (size_t)(ph * ob->nphase * 0.5);|test_md_observe
 md/md_observe.c|                    coh += (f->pmvx[cb] * f->pmvx[cb] + f->pmvy[cb] * f->pmvy[cb]) / f->pm[cb];|                    coh += 1.15 * (f->pmvx[cb] * f->pmvx[cb] + f->pmvy[cb] * f->pmvy[cb]) / f->pm[cb];|test_md_observe
 md/md_checkpoint.c|        md_cells *fr[2] = {&ob->lab, &ob->plate};|        md_cells *fr[2] = {&ob->lab, &ob->lab};|test_md_scaleout
 common/gv_mdrun.c|        rc = read_summary(r, path, plate ? "bottom_plate" : "bottom", tname);|        rc = read_summary(r, path, "bottom", tname);|haff_cli
-haff/haff_paper.c|        for (size_t q = 0; q < k; q++) p->holds[q] = p->GAS[p->idx[q]].v[0][0].np_over_n.mean >= 0.1;|        for (size_t q = 0; q < k; q++) p->holds[q] = p->GAS[p->idx[q]].v[0][0].np_over_n.mean >= 0.12;|reproduce_quick
-haff/haff_paper.c|            below = T[c] - T[b] > 2 * sqrt(T_sem[c] * T_sem[c] + T_sem[b] * T_sem[b]);|            below = T[c] - T[b] > 1 * sqrt(T_sem[c] * T_sem[c] + T_sem[b] * T_sem[b]);|haff_paper
-haff/haff_paper.c|        gsl_matrix_set(X, i, 2, -log(N[i]));|        gsl_matrix_set(X, i, 2, -1.15 * log(N[i]));|haff_paper
-haff/haff_fit.c|    *T0 = mt / (M * dz);|    *T0 = 1.15 * mt / (M * dz);|haff_fit_haff|haff_fit_cli
-haff/haff_fit.c|        double dF0 = -2 * res->q[i] * res->s[i]|        double dF0 = -1 * res->q[i] * res->s[i]|haff_fit_haff
-haff/haff_fit.c|    double r = c / d, gamma = r / (lambda * lambda), a = 1;|    double r = c / d, gamma = r / lambda, a = 1;|haff_fit_haff
-haff/haff_kinetic.c|    return ZETA_OUT_TOP;|    return 0.5;|haff_kinetic
-haff/haff_kinetic.c|    dual gap = dscale(gap_rel, phi_c); /* phi_c - phi */|    dual gap = daddc(dscale(phi, -1), phi_c); (void)gap_rel;|haff_kinetic
+haff/analysis/paper.c|        for (size_t q = 0; q < k; q++) p->holds[q] = p->GAS[p->idx[q]].v[0][0].np_over_n.mean >= 0.1;|        for (size_t q = 0; q < k; q++) p->holds[q] = p->GAS[p->idx[q]].v[0][0].np_over_n.mean >= 0.12;|reproduce_quick
+haff/analysis/paper.c|            below = T[c] - T[b] > 2 * sqrt(T_sem[c] * T_sem[c] + T_sem[b] * T_sem[b]);|            below = T[c] - T[b] > 1 * sqrt(T_sem[c] * T_sem[c] + T_sem[b] * T_sem[b]);|haff_paper
+haff/analysis/paper.c|        gsl_matrix_set(X, i, 2, -log(N[i]));|        gsl_matrix_set(X, i, 2, -1.15 * log(N[i]));|haff_paper
+haff/analysis/fit.c|    *T0 = mt / (M * dz);|    *T0 = 1.15 * mt / (M * dz);|haff_fit_haff|haff_fit_cli
+haff/analysis/fit.c|        double dF0 = -2 * res->q[i] * res->s[i]|        double dF0 = -1 * res->q[i] * res->s[i]|haff_fit_haff
+haff/analysis/fit.c|    double r = c / d, gamma = r / (lambda * lambda), a = 1;|    double r = c / d, gamma = r / lambda, a = 1;|haff_fit_haff
+haff/closures/closure_kinetic.c|    return ZETA_OUT_TOP;|    return 0.5;|haff_kinetic
+haff/closures/closure_kinetic.c|    dual gap = dscale(gap_rel, phi_c); /* phi_c - phi */|    dual gap = daddc(dscale(phi, -1), phi_c); (void)gap_rel;|haff_kinetic
 haff/haff_solve.c|        if (points) {|        if (0 && points) {|haff_kinetic
-haff/haff_kinetic.c|    double df0dq = Aw.v * (-k->q_s * pd.v / (k->g * K.v)) / s.xi;|    double df0dq = (Aw.v * s.gap.v * s.w.v) / s.gap.v * (-k->q_s * s.c.pstar.v / (k->g * K.v)) / den.v / (s.w.v * s.xi);|haff_kinetic
+haff/closures/closure_kinetic.c|    double df0dq = Aw.v * (-k->q_s * pd.v / (k->g * K.v)) / s.xi;|    double df0dq = (Aw.v * s.gap.v * s.w.v) / s.gap.v * (-k->q_s * s.c.pstar.v / (k->g * K.v)) / den.v / (s.w.v * s.xi);|haff_kinetic
 haff/haff_solve.c|        if (fl > s->rq.tol && diff <= fl) break;|        if (0 && fl > s->rq.tol && diff <= fl) break;|haff_compressible
-haff/haff_kinetic.c|    if (k->c_top < 1) {|    if (0 && k->c_top < 1) {|haff_kinetic
-haff/haff_kinetic.c|    if (!(c0.kappa > c0.mu && k->c_top >= 0))|    if (0)|haff_kinetic
-haff/haff_kinetic.c|    .depth_transfer = kin_depth_transfer,|    .depth_transfer = NULL,|haff_kinetic
-haff/haff_kinetic.c|        double lnE = a + shift + log(|        double lnE = a - shift + log(|haff_kinetic
-haff/haff_kinetic.c|    return s.theta.v * s.c.pstar.v / (k->g * s.xi);|    return (1 + 1e-9) * s.theta.v * s.c.pstar.v / (k->g * s.xi);|haff_kinetic
-haff/haff_kinetic.c|k->c_diss = -k->M * 4 / sqrt(M_PI)|k->c_diss = -k->M * 4.00000004 / sqrt(M_PI)|haff_kinetic
-haff/haff_compressible.c|    return which ? exp(p->D * L - c) : exp(-2 * c) * expm1(p->D * L);|    return which ? (1 + 1e-9) * exp(p->D * L - c) : exp(-2 * c) * expm1(p->D * L);|haff_compressible
-haff/haff_kinetic.c|    .est_floor = 1e-12,|    .est_floor = 0,|haff_kinetic
-haff/haff_qi_closure.c|    .tol0 = 1e-9,|    .tol0 = 0,|haff_qi
-haff/haff_kinetic.c|#define F_CHI 0.15|#define F_CHI 0.0|haff_kinetic
-haff/haff_kinetic.c|    k->t_chi = t_f;|    k->t_chi = 1.15 * t_f + 0.3;|haff_kinetic
-haff/haff_compressible.c|    .report_top = hc_report_top,||haff_compressible
-haff/haff_compressible.c|    double w = u - c / p->D, dw = du - 1 / p->D;|    double w = u + c / p->D, dw = du + 1 / p->D;|haff_compressible
-haff/haff_compressible.c|    double wq = w + om * sp,|    double wq = w + sp,|haff_compressible
+haff/closures/closure_kinetic.c|    if (k->c_top < 1) {|    if (0 && k->c_top < 1) {|haff_kinetic
+haff/closures/closure_kinetic.c|    if (!(c0.kappa > c0.mu && k->c_top >= 0))|    if (0)|haff_kinetic
+haff/closures/closure_kinetic.c|    .depth_transfer = kin_depth_transfer,|    .depth_transfer = NULL,|haff_kinetic
+haff/closures/closure_kinetic.c|        double lnE = a + shift + log(|        double lnE = a - shift + log(|haff_kinetic
+haff/closures/closure_kinetic.c|    return s.theta.v * s.c.pstar.v / (k->g * s.xi);|    return (1 + 1e-9) * s.theta.v * s.c.pstar.v / (k->g * s.xi);|haff_kinetic
+haff/closures/closure_kinetic.c|k->c_diss = -k->M * 4 / sqrt(M_PI)|k->c_diss = -k->M * 4.00000004 / sqrt(M_PI)|haff_kinetic
+haff/closures/closure_haff.c|    return which ? exp(p->D * L - c) : exp(-2 * c) * expm1(p->D * L);|    return which ? (1 + 1e-9) * exp(p->D * L - c) : exp(-2 * c) * expm1(p->D * L);|haff_compressible
+haff/closures/closure_kinetic.c|    .est_floor = 1e-12,|    .est_floor = 0,|haff_kinetic
+haff/closures/closure_qi.c|    .tol0 = 1e-9,|    .tol0 = 0,|haff_qi
+haff/closures/closure_kinetic.c|#define F_CHI 0.15|#define F_CHI 0.0|haff_kinetic
+haff/closures/closure_kinetic.c|    k->t_chi = t_f;|    k->t_chi = 1.15 * t_f + 0.3;|haff_kinetic
+haff/closures/closure_haff.c|    .report_top = hc_report_top,||haff_compressible
+haff/closures/closure_haff.c|    double w = u - c / p->D, dw = du - 1 / p->D;|    double w = u + c / p->D, dw = du + 1 / p->D;|haff_compressible
+haff/closures/closure_haff.c|    double wq = w + om * sp,|    double wq = w + sp,|haff_compressible
 haff/haff_solve.c|        if (v && strtod(v, NULL) != 1) return 1;|        if (v && strtod(v, NULL) != 1) return 0;|haff_cli
 haff/haff_solve.c|rq->uncalibrated = md->t == 1 && md->r == 1 && md->gamma == 1 && md->a == 1;|rq->uncalibrated = md->t == 1 && md->r == 1 && md->gamma == 1;|haff_cli
-haff/haff_kinetic.c|    res->s0_over_d = res->s0 / k->d;|    res->s0_over_d = res->s0 / k->sigma;|haff_cli
-haff/haff_uncertainty.c|    u->md_err[2] = v[C_Y] / v[C_MDY] - 1;|    u->md_err[2] = v[C_MDY] / v[C_Y] - 1;|haff_cli
-haff/haff_uncertainty.c|            u->hi[q] = fmax(u->hi[q], rel);|            u->hi[q] = fmax(u->hi[q], 0.5 * rel);|haff_cli
-haff/haff_compare.c|        if (cal) rc = append_text(&frags[c], cal);|        (void)cal;|haff_cli
-haff/haff_compare.c|            th->hi[q] = fmax(th->hi[q], rel);|            th->hi[q] = fmax(th->hi[q], 0.5 * rel);|haff_cli
-haff/haff_fit_cli.c|        while (!rc && j < k && h[j] != h[k]) j++;|        while (!rc && j < k && h[j] != h[k] + 1) j++;|haff_fit_cli
-haff/haff_fit_cli.c|    if (isfinite(*se) && *se > 0 && *se <= 1e3 * fabs(v)) return 0;|    if (isfinite(*se) && *se >= 0 && *se <= 1e9 * fabs(v)) return 0;|haff_fit_cli
-haff/haff_paper.c|    if (p->n14 + p->n5 + p->ngas + p->ngam == 0)|    if (p->n14 + p->n5 + p->ngas + p->ngam == 0 && 0)|reproduce_quick
+haff/closures/closure_kinetic.c|    res->s0_over_d = res->s0 / k->d;|    res->s0_over_d = res->s0 / k->sigma;|haff_cli
+haff/analysis/uncertainty.c|    u->md_err[2] = v[C_Y] / v[C_MDY] - 1;|    u->md_err[2] = v[C_MDY] / v[C_Y] - 1;|haff_cli
+haff/analysis/uncertainty.c|            u->hi[q] = fmax(u->hi[q], rel);|            u->hi[q] = fmax(u->hi[q], 0.5 * rel);|haff_cli
+haff/cli/cmd_compare.c|        if (cal) rc = append_text(&frags[c], cal);|        (void)cal;|haff_cli
+haff/cli/cmd_compare.c|            th->hi[q] = fmax(th->hi[q], rel);|            th->hi[q] = fmax(th->hi[q], 0.5 * rel);|haff_cli
+haff/cli/cmd_fit.c|        while (!rc && j < k && h[j] != h[k]) j++;|        while (!rc && j < k && h[j] != h[k] + 1) j++;|haff_fit_cli
+haff/cli/cmd_fit.c|    if (isfinite(*se) && *se > 0 && *se <= 1e3 * fabs(v)) return 0;|    if (isfinite(*se) && *se >= 0 && *se <= 1e9 * fabs(v)) return 0;|haff_fit_cli
+haff/analysis/paper.c|    if (p->n14 + p->n5 + p->ngas + p->ngam == 0)|    if (p->n14 + p->n5 + p->ngas + p->ngam == 0 && 0)|reproduce_quick
 common/gv_mdrun.c|        if (!rc) rc = check_cell(r, r->ncell, tname, path, line);|        if (0) rc = check_cell(r, r->ncell, tname, path, line);|common_mdrun
 common/gv_mdrun.c|    if (!rc) rc = same_scene(r, j, path);|    if (0) rc = same_scene(r, j, path);|common_mdrun
 common/gv_mdrun.c|    if (!rc && !nparam_lines)|    if (!rc && !nparam_lines && 0)|common_mdrun

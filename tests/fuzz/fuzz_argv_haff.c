@@ -1,5 +1,5 @@
-/* fuzz_argv_haff.c: libFuzzer target for haff's command line (haff/haff_main.c, and the
- * option parsing of haff/haff_bench.c, haff_compare.c, haff_fit_cli.c and haff_paper.c). The
+/* fuzz_argv_haff.c: libFuzzer target for haff's command line (haff/cli/main.c, cmd_solve.c, and the
+ * option parsing of haff/cli/cmd_bench.c, compare.c, cmd_fit.c and paper.c). The
  * input is split into arguments at NUL and newline bytes (at most 32, fuzz_argv_split):
  * "solve\n--x\n2\n" is `haff solve --x 2`. Then, in a scratch directory that holds a few
  * files to name (below):
@@ -28,7 +28,8 @@
 int haff_cli_main(int argc, char **argv);
 #define main haff_cli_main
 #define gv_check_output_path fuzz_check_output_path
-#include "haff_main.c"
+#include "main.c"
+#include "cmd_solve.c"
 #undef main
 
 #include <setjmp.h>

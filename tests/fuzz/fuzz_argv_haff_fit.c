@@ -1,5 +1,5 @@
-/* fuzz_argv_haff_fit.c: haff/haff_fit_cli.c for fuzz_argv_haff: its output path is probed
+/* fuzz_argv_haff_fit.c: haff/cli/cmd_fit.c for fuzz_argv_haff: its output path is probed
  * only in the scratch directory; the md runs are read by fuzz_argv_haff_compare.c's
  * haff_read_mdruns, which stops at gv_mdrun_find. */
 #define gv_check_output_path fuzz_check_output_path
-#include "haff_fit_cli.c"
+#include "cmd_fit.c"

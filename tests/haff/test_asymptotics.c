@@ -1,4 +1,4 @@
-/* test_asymptotics.c: the I0 approximations of `haff asymptotics` (haff/haff_qi.c) against an
+/* test_asymptotics.c: the I0 approximations of `haff asymptotics` (haff/closures/qi_exact.c) against an
  * independent reference and against what can be proved about their errors, the paper's T(y)
  * against the exact T(y), and the command line.
  *

@@ -1,4 +1,4 @@
-/* test_compare_plot.c: the figure of `haff compare --plot` (haff_compare_plot.h) on md's stored
+/* test_compare_plot.c: the figure of `haff compare --plot` (compare_plot.h) on md's stored
  * default run: the checks before any work (a missing gnuplot, an unwritable path), a PNG
  * written for closures kinetic and qi, one figure per run for several runs with a name that
  * would break a gnuplot string, a scene text for each closure, the uncalibrated test, and no
@@ -18,8 +18,8 @@
 
 #include "gv_error.h"
 #include "gv_mdrun.h"
-#include "haff_compare.h"
-#include "haff_compare_plot.h"
+#include "compare.h"
+#include "compare_plot.h"
 
 static char scratch[4096], tmp[4200];
 

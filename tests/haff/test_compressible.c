@@ -1,8 +1,8 @@
 /* test_compressible.c: the "haff" closure (Haff's equations with the exact density law,
- * haff/haff_compressible.c).
+ * haff/closures/closure_haff.c).
  *
  * Reference values: none are outputs of this closure typed in. The references are the exact
- * QI solution (haff_qi.h: closed form with GSL Bessel functions), which the closure must
+ * QI solution (qi_exact.h: closed form with GSL Bessel functions), which the closure must
  * approach as x -> 0; the paper's relations themselves (wall condition Eq. (bc), energy
  * balance dq/dy = -I with I = gamma rho T^(3/2)/s, Eq. (I)) evaluated on the output profile;
  * the top's fixed point Sigma^(2D) = (l/H)^2 (D - 1)(2D - 1)/(4 D^2) derived in the closure's
@@ -14,7 +14,7 @@
 #include "gv_keys.h"
 #include "gv_scene.h"
 #include "gv_test.h"
-#include "haff_bvp.h"
+#include "bvp_collocation.h"
 #include "haff_solve.h"
 
 #include <math.h>

@@ -1,4 +1,4 @@
-/* test_fit.c: haff fit's least squares (haff/haff_fit.c) recovers known QI constants.
+/* test_fit.c: haff fit's least squares (haff/analysis/fit.c) recovers known QI constants.
  *
  * Synthetic md data: the QI theory's own bottom-cell area fraction, mass-weighted T and y_exp
  * at x = 0.5 ... 3 for known constants (t = 1.5, l/d = 4, r d/a = 0.05 cm; the paper's N = 50
@@ -14,7 +14,7 @@
 #include <stdio.h>
 
 #include "gv_test.h"
-#include "haff_fit.h"
+#include "fit.h"
 
 static uint64_t lcg = 12345; /* the synthetic data's seed (gv_test_gauss) */
 

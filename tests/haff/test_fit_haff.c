@@ -1,7 +1,7 @@
-/* test_fit_haff.c: `haff fit --closure haff` (haff/haff_fit.c): the haff closure's constants
+/* test_fit_haff.c: `haff fit --closure haff` (haff/analysis/fit.c): the haff closure's constants
  * from md-like data, through the real solver.
  *
- * 1. Invariance (haff_fit.h's derivation): the haff solution depends on (t, r, gamma, a) only
+ * 1. Invariance (fit.h's derivation): the haff solution depends on (t, r, gamma, a) only
  *    through t, l/d = sqrt(r/gamma) and c = r d/a. Three constant sets with the same
  *    combinations (r = 1; r, gamma, a all 7.3 times larger; the fit's own normalisation,
  *    haff_fit_haff_constants) must give the same profile at every node, y_exp and bottom-cell
@@ -30,7 +30,7 @@
 
 #include "gv_error.h"
 #include "gv_test.h"
-#include "haff_fit.h"
+#include "fit.h"
 #include "haff_solve.h"
 
 static const double T_TRUE = 1.5, LAM_TRUE = 4, C_TRUE = 0.05, D_BED = 0.2;

@@ -1,4 +1,4 @@
-/* test_kinetic.c: the kinetic closure (haff/haff_kinetic.h): its transport coefficients in the
+/* test_kinetic.c: the kinetic closure (haff/closures/closure_kinetic.h): its transport coefficients in the
  * limits the literature gives, the exact phase-averaged plate flux against direct quadrature,
  * the dilute isothermal bed against its closed form, conservation of mass and energy, grid
  * convergence with an honest error estimate, the hard cases, a 60-point sweep, and the scene
@@ -22,9 +22,9 @@
 #include "gv_grain.h"
 #include "gv_keys.h"
 #include "gv_test.h"
-#include "haff_bvp.h"
-#include "haff_kinetic.h"
-#include "haff_relax.h"
+#include "bvp_collocation.h"
+#include "closure_kinetic.h"
+#include "relax_mol.h"
 #include "haff_solve.h"
 
 #include <math.h>
@@ -111,7 +111,7 @@ static void test_coefficients(void)
     }
 }
 
-/* The defining integral of the plate flux at one phase (haff_kinetic.h):
+/* The defining integral of the plate flux at one phase (closure_kinetic.h):
  * int_0^inf phi(w - a) [(1 + e) a w^2 - (1 - e^2) w^3/2 - s w] dw. */
 struct flux_ctx {
     double a, e, s;
@@ -836,7 +836,7 @@ static void test_relax(void)
     haff_result_free(&ref);
 }
 
-/* 10. The exact Jacobian-vector product KINSOL uses (haff_bvp.c) against a difference of the
+/* 10. The exact Jacobian-vector product KINSOL uses (bvp_collocation.c) against a difference of the
  * residual, for the kinetic and the QI closures; and no residual sweeps for it: a solve costs
  * one residual evaluation per Newton iteration (plus the first). */
 static void test_jtimes(void)

@@ -1,4 +1,4 @@
-/* test_paper.c: the rules of `haff paper` (haff_paper.c) on hand-built inputs whose answers
+/* test_paper.c: the rules of `haff paper` (paper.c) on hand-built inputs whose answers
  * are known here:
  *  - the local maximum of T(y): a dip, a rise and a fall each beyond twice the combined sem
  *    is a maximum; the same profile with sems too large to resolve it, a monotone profile, a
@@ -12,7 +12,7 @@
 
 #include "gv_test.h"
 #include "gv_util.h"
-#include "haff_paper.h"
+#include "paper.h"
 
 #define NC 12
 

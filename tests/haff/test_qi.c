@@ -68,7 +68,7 @@ static void test_i0_asymptotics(void)
 }
 
 /* 2. The closed form solves the paper's Eq. (st1) for u = sqrt(T) and the wall condition
- * Eq. (bc) with the sign derived in haff_qi.h. */
+ * Eq. (bc) with the sign derived in qi_exact.h. */
 static void test_closed_form_equations(void)
 {
     double zs[] = {0.7, 3, 12};

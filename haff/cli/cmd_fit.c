@@ -1,6 +1,6 @@
-/* haff_fit_cli.c: `haff fit --closure qi|haff` (the command; the least squares, the theory of
+/* cmd_fit.c: `haff fit --closure qi|haff` (the command; the least squares, the theory of
  * both closures and the invariance of the haff closure under equal t, sqrt(r/gamma), r d/a
- * are in haff_fit.c / haff_fit.h). */
+ * are in fit.c / fit.h). */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdio.h>
@@ -16,8 +16,10 @@
 #include "gv_output.h"
 #include "gv_scene.h"
 #include "gv_util.h"
-#include "haff_compare.h"
-#include "haff_fit.h"
+#include "compare.h"
+#include "bed.h"
+#include "commands.h"
+#include "fit.h"
 #include "haff_solve.h"
 
 static void fit_usage(FILE *out)
@@ -41,7 +43,7 @@ static void fit_usage(FILE *out)
             "value) is reported without a standard error (null), with a warning.\n"
             "\n"
             "  --allow-missing-sem  fit runs without sems too, weighted by 1%% of the value\n"
-            "  --closure qi    the QI theory in closed form (haff_qi.h): a fraction of a second\n"
+            "  --closure qi    the QI theory in closed form (qi_exact.h): a fraction of a second\n"
             "  --closure haff  Haff's equations with the exact density law (haff solve\n"
             "                  --closure haff): every residual solves the run's scene, like\n"
             "                  haff compare; started from the QI fit (the haff closure tends\n"

@@ -1,4 +1,4 @@
-/* haff_asymptotics.c: `haff asymptotics`, the I0 approximations of the paper against the exact
+/* cmd_asymptotics.c: `haff asymptotics`, the I0 approximations of the paper against the exact
  * I0, and what the paper's asymptotic I0 does to its T(y) on a scene.
  *
  * The paper (J. Lee, Sec. 3) replaces I0(z) by e^z/sqrt(2 pi z) (its Eq. (asymi)) to reach the
@@ -18,13 +18,13 @@
  * --tol. No value printed or written is nan or inf: JSON has null, the text a word.
  */
 #define _POSIX_C_SOURCE 200809L
-#include "haff_asymptotics.h"
-#include "haff_args.h"
+#include "commands.h"
+#include "args.h"
 #include "gv_error.h"
 #include "gv_keys.h"
 #include "gv_output.h"
 #include "gv_scene.h"
-#include "haff_compare.h"
+#include "compare.h"
 #include "haff_solve.h"
 
 #include <errno.h>
@@ -325,7 +325,7 @@ static asym_range find_range(const asym_run *R, int fi, double tol)
 }
 
 /* Height i of n on [0, H]: the grid of haff solve --method exact (qi_closed in
- * haff_qi_closure.c), with the top at H itself. */
+ * closure_qi.c), with the top at H itself. */
 static double p_height(const haff_qi_params *p, size_t i, size_t n)
 {
     return i + 1 == n ? p->H : p->H * (double)i / (double)(n - 1);
@@ -361,7 +361,7 @@ static int compute(asym_run *R)
     }
     for (int f = 0; f < R->nforms; f++)
         for (int t = 0; t < NTOL; t++) R->range[f][t] = find_range(R, f, range_tols[t]);
-    /* the scene: the heights of haff solve --method exact (haff_qi_closure.c), the top y = H */
+    /* the scene: the heights of haff solve --method exact (closure_qi.c), the top y = H */
     for (size_t i = 0; i < R->ny; i++) {
         R->y[i] = p_height(&R->p, i, R->ny);
         R->yerr[i] = i + 1 == R->ny ? NAN : haff_qi_paper_relerr(&R->p, R->y[i]);

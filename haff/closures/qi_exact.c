@@ -1,5 +1,5 @@
-/* haff_qi.c: the quasi-incompressible Haff solution (see haff_qi.h for the derivation). */
-#include "haff_qi.h"
+/* qi_exact.c: the quasi-incompressible Haff solution (see qi_exact.h for the derivation). */
+#include "qi_exact.h"
 #include "gv_error.h"
 
 #include <math.h>
@@ -192,7 +192,7 @@ double haff_qi_paper_holds_below(const haff_qi_params *p, size_t n, double tol)
     double H = p->H;
     if (!(fabs(haff_qi_paper_relerr(p, 0)) <= tol)) return -1;
     for (size_t i = 1; i < n; i++) {
-        /* the grid of qi_closed (haff_qi_closure.c), with the top at H itself */
+        /* the grid of qi_closed (closure_qi.c), with the top at H itself */
         double y = i + 1 == n ? H : H * (double)i / (double)(n - 1);
         if (fabs(haff_qi_paper_relerr(p, y)) <= tol) continue;
         double a = H * (double)(i - 1) / (double)(n - 1), b = y;
@@ -221,7 +221,7 @@ int haff_qi_bvp_setup(const haff_qi_params *p, haff_qi_bvp_par *bp)
     return GV_OK;
 }
 
-/* QI right-hand side (haff_qi.h): Y = (ln T, chi). */
+/* QI right-hand side (qi_exact.h): Y = (ln T, chi). */
 int haff_qi_bvp_rhs(const void *par, double y, const double *Y, double *f, double *J)
 {
     const haff_qi_bvp_par *p = par;

@@ -1,5 +1,5 @@
-/* haff_bvp.c: Gauss-Legendre collocation on KINSOL with a band Jacobian (see haff_bvp.h). */
-#include "haff_bvp.h"
+/* bvp_collocation.c: Gauss-Legendre collocation on KINSOL with a band Jacobian (see bvp_collocation.h). */
+#include "bvp_collocation.h"
 #include "gv_error.h"
 #include "gv_util.h"
 
@@ -115,7 +115,7 @@ int haff_gauss_collocation(int k, double *c, double *w, double *a)
 }
 
 /* KINSOL error messages are recorded, not printed: the caller reports failures. */
-static void kin_err(int code, const char *module, const char *function, char *msg, void *data)
+static void kinsol_err(int code, const char *module, const char *function, char *msg, void *data)
 {
     (void)data;
     GV_FAIL(GV_ECONV, "%s %s (%d): %s", module, function, code, msg);
@@ -414,7 +414,7 @@ static int ls_solve(SUNLinearSolver LS, SUNMatrix A, N_Vector xv, N_Vector bv, r
  *   top rows      dres_N v_YN
  * with the stage Jacobians J_m at u (those of the last residual evaluation when it was at u,
  * which it is after every KINSOL step; re-evaluated otherwise). */
-static int kin_jtimes(N_Vector vv, N_Vector Jvv, N_Vector uv, booleantype *new_u, void *data)
+static int kinsol_jtimes(N_Vector vv, N_Vector Jvv, N_Vector uv, booleantype *new_u, void *data)
 {
     haff_bvp *b = data;
     (void)new_u;
@@ -514,14 +514,14 @@ static int ls_free(SUNLinearSolver LS)
 
 /* KINSOL calls the linear solver's setup only when a preconditioner setup exists: these
  * no-ops switch that on (the real work is ls_setup above). */
-static int kin_psetup(N_Vector u, N_Vector us, N_Vector f, N_Vector fs, void *data)
+static int kinsol_psetup(N_Vector u, N_Vector us, N_Vector f, N_Vector fs, void *data)
 {
     (void)u, (void)us, (void)f, (void)fs, (void)data;
     return 0;
 }
 
 /* The matching no-op preconditioner solve (never called: the solver is exact). */
-static int kin_psolve(N_Vector u, N_Vector us, N_Vector f, N_Vector fs, N_Vector v, void *data)
+static int kinsol_psolve(N_Vector u, N_Vector us, N_Vector f, N_Vector fs, N_Vector v, void *data)
 {
     (void)u, (void)us, (void)f, (void)fs, (void)v, (void)data;
     return 0;
@@ -607,9 +607,9 @@ haff_bvp *haff_bvp_alloc(const haff_closure *c, size_t nodes, int stages)
     b->kmem = KINCreate(b->ctx);
     if (!b->kmem) goto libfail;
     if (KINInit(b->kmem, residual, b->u) || KINSetUserData(b->kmem, b) ||
-        KINSetErrHandlerFn(b->kmem, kin_err, NULL) || KINSetLinearSolver(b->kmem, b->LS, NULL) ||
-        KINSetPreconditioner(b->kmem, kin_psetup, kin_psolve) ||
-        KINSetJacTimesVecFn(b->kmem, kin_jtimes) || KINSetMaxSetupCalls(b->kmem, 1) ||
+        KINSetErrHandlerFn(b->kmem, kinsol_err, NULL) || KINSetLinearSolver(b->kmem, b->LS, NULL) ||
+        KINSetPreconditioner(b->kmem, kinsol_psetup, kinsol_psolve) ||
+        KINSetJacTimesVecFn(b->kmem, kinsol_jtimes) || KINSetMaxSetupCalls(b->kmem, 1) ||
         KINSetNumMaxIters(b->kmem, 200) || KINSetScaledStepTol(b->kmem, 1e-14))
         goto libfail;
     return b;
@@ -832,7 +832,7 @@ double haff_bvp_jtimes_error(haff_bvp *b, const void *par, const double *mesh, c
         const double eps = 1e-7;
         N_VLinearSum(1.0, b->u, eps, d, u1);
         booleantype nu = SUNTRUE;
-        if (!residual(b->u, f0, b) && !kin_jtimes(d, Jd, b->u, &nu, b) && !residual(u1, f1, b)) {
+        if (!residual(b->u, f0, b) && !kinsol_jtimes(d, Jd, b->u, &nu, b) && !residual(u1, f1, b)) {
             const double *a = N_VGetArrayPointer(Jd), *p0 = N_VGetArrayPointer(f0),
                          *p1 = N_VGetArrayPointer(f1);
             double num = 0, den = 0;

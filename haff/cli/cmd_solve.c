@@ -1,23 +1,18 @@
-/* haff_main.c: the `haff` command line: steady continuum solutions of a vibrated bed.
- *
- *   haff solve [options]    profile T(y), s(y), rho(y) and summary for one x = A f
- *   haff sweep [options]    T_wall, rho_wall, y_exp over a range of x, by continuation
- *   haff compare, fit, paper, asymptotics, bench (their own files), keys (the scene keys)
- *
- * Exit status: 0 success, 1 failure (I/O, library, no solution), 2 bad input, 3 a solution that
- * misses the tolerance asked for (written, with converged = false).
+/* cmd_solve.c: `haff solve` (the profile and summary for one drive x = A f) and `haff sweep`
+ * (the wall values and y_exp over a range of x, by continuation): parse the options into a
+ * scene and a request, solve (haff_solve.h), and print or write the result. What a result is
+ * called and which fields it has come from the closure's table (haff_closure.h).
  */
 #include "gv_util.h"
 #include "gv_error.h"
 #include "gv_keys.h"
 #include "gv_output.h"
 #include "gv_scene.h"
-#include "haff_args.h"
-#include "haff_asymptotics.h"
-#include "haff_compare.h"
-#include "haff_paper.h"
+#include "args.h"
+#include "commands.h"
+#include "compare.h"
 #include "haff_solve.h"
-#include "haff_uncertainty.h"
+#include "uncertainty.h"
 
 #include <errno.h>
 #include <math.h>
@@ -48,23 +43,8 @@ static int user_unused(const gv_scene *sc, size_t i)
     const char *o = gv_scene_origin(sc, i);
     return gv_scene_is_unused(sc, i) &&
            !(o && !strncmp(o, HAFF_EMBEDDED_ORIGIN, strlen(HAFF_EMBEDDED_ORIGIN)));
-}int haff_bench_main(int argc, char **argv);
-
-/* One-line summary of the commands. */
-static void usage(FILE *out)
-{
-    fprintf(out, "usage: haff solve [options]     steady profile for one x = A f\n"
-                 "       haff sweep [options]     T0, rho0, y_exp over a range of x (continuation)\n"
-                 "       haff compare --md DIR    every closure against md runs (haff compare --help)\n"
-                 "       haff fit --closure qi|haff --md DIR   Haff's constants from md runs (haff fit --help)\n"
-                 "       haff paper --md DIR -o OUT  the paper's tables and figure data (haff paper --help)\n"
-                 "       haff asymptotics [options]  the paper's asymptotic I0 against the exact one\n"
-                 "       haff bench [options]     work-precision benchmark (haff bench --help)\n"
-                 "       haff keys                scene keys, defaults and ranges\n"
-                 "       haff --version\n");
 }
 
-/* `haff solve --help`: every flag, then every scene key with default and range. */
 /* One `--closure NAME` paragraph of the help: lines separated by '\n', indented. */
 static void closure_help(const char *name, const char *text)
 {
@@ -76,6 +56,7 @@ static void closure_help(const char *name, const char *text)
     putchar('\n');
 }
 
+/* `haff solve --help`: every flag, then every scene key with default and range. */
 static void solve_help(void)
 {
     printf(
@@ -651,7 +632,7 @@ static void print_human(const haff_request *rq, const haff_result *r, const gv_s
 }
 
 /* `haff solve`: parse, solve, write; returns the exit status (0, 1, 2 or 3). */
-static int cmd_solve(int argc, char **argv)
+int haff_solve_main(int argc, char **argv)
 {
     cli_opts o = {0};
     int help = 0, auto_closure = 0, rc;
@@ -726,7 +707,7 @@ out:
 }
 
 /* `haff sweep`: continuation over x; returns the exit status. */
-static int cmd_sweep(int argc, char **argv)
+int haff_sweep_main(int argc, char **argv)
 {
     cli_opts o;
     int help = 0, rc, all_converged = 1;
@@ -814,51 +795,4 @@ out:
     gv_scene_free(sc);
     if (rc) return gv_report(stderr, "haff", rc);
     return help || all_converged ? 0 : 3;
-}
-
-int main(int argc, char **argv)
-{
-    gv_init();
-    if (argc < 2) {
-        usage(stderr);
-        return 2;
-    }
-    if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help")) {
-        usage(stdout);
-        return 0;
-    }
-    if (!strcmp(argv[1], "--version")) {
-        printf("haff %s (git %s), GSL %s, SUNDIALS %s, cJSON %s\n", gv_project_version(),
-               gv_git_hash(), gv_gsl_version(), gv_sundials_version(), gv_cjson_version());
-        return 0;
-    }
-    if (!strcmp(argv[1], "solve")) return cmd_solve(argc, argv);
-    if (!strcmp(argv[1], "sweep")) return cmd_sweep(argc, argv);
-    if (!strcmp(argv[1], "bench")) return haff_bench_main(argc, argv);
-    if (!strcmp(argv[1], "fit")) {
-        int rc = haff_fit_main(argc, argv);
-        return rc ? gv_report(stderr, "haff", rc) : 0;
-    }
-    if (!strcmp(argv[1], "paper")) {
-        int rc = haff_paper_main(argc, argv);
-        return rc ? gv_report(stderr, "haff", rc) : 0;
-    }
-    if (!strcmp(argv[1], "asymptotics")) {
-        int rc = haff_asymptotics_main(argc, argv);
-        return rc ? gv_report(stderr, "haff", rc) : 0;
-    }
-    if (!strcmp(argv[1], "compare")) {
-        int rc = haff_compare_main(argc, argv);
-        return rc ? gv_report(stderr, "haff", rc) : 0;
-    }
-    if (!strcmp(argv[1], "keys")) {
-        gv_scene *sc = haff_scene_alloc();
-        if (!sc) return gv_report(stderr, "haff", GV_ENOMEM);
-        gv_scene_print_keys(sc, stdout, GV_USE_HAFF);
-        gv_scene_free(sc);
-        return 0;
-    }
-    fprintf(stderr, "haff: error: unknown command '%s'\n", gv_esc(argv[1]));
-    usage(stderr);
-    return 2;
 }

@@ -1,4 +1,4 @@
-/* haff_bench.c: `haff bench`, the work-precision benchmarks of the steady solver.
+/* cmd_bench.c: `haff bench`, the work-precision benchmarks of the steady solver.
  *
  * For H/l = 2, 10, 40, 200 and a ladder of mesh sizes it times single KINSOL solves of the QI
  * BVP (median of repeated batches, one core) and measures the max relative error of T at the
@@ -13,6 +13,7 @@
 #include "gv_error.h"
 #include "gv_output.h"
 #include "gv_util.h"
+#include "commands.h"
 #include "haff_solve.h"
 
 #include <math.h>

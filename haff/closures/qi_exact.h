@@ -1,4 +1,4 @@
-/* haff_qi.h: Haff's steady equations of a vibrated bed in the quasi-incompressible (QI) limit
+/* qi_exact.h: Haff's steady equations of a vibrated bed in the quasi-incompressible (QI) limit
  * (J. Lee, Sec. 3), in closed form, as the paper's approximations, and as a BVP closure.
  *
  * Units are CGS. With u = sqrt(T) the steady energy balance (paper Eq. (nenergy)) and

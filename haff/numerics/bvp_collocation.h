@@ -1,4 +1,4 @@
-/* haff_bvp.h: steady 1D boundary-value problems of the Haff family, solved by Gauss-Legendre
+/* bvp_collocation.h: steady 1D boundary-value problems of the Haff family, solved by Gauss-Legendre
  * collocation on SUNDIALS KINSOL with a banded Jacobian.
  *
  * A closure (haff_closure.h) describes a first-order system dY/dy = f(y, Y) of `nvar`

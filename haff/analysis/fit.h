@@ -1,8 +1,8 @@
-/* haff_fit.h: calibration of Haff's undetermined constants against md (`haff fit`), for the QI
- * closure (closed form, haff_qi.h) and for the compressible "haff" closure (haff_compressible.c,
+/* fit.h: calibration of Haff's undetermined constants against md (`haff fit`), for the QI
+ * closure (closed form, qi_exact.h) and for the compressible "haff" closure (closure_haff.c,
  * through the real solver haff_solve).
  *
- * In the QI solution (haff_qi.h) the temperature profile depends on Haff's constants only
+ * In the QI solution (qi_exact.h) the temperature profile depends on Haff's constants only
  * through lambda = l/d = sqrt(r/gamma) and c = r d / a (a length: the wall term of Eq. (bc)),
  * and the gap, the density and the expansion in addition through t (s = t d T/(g (H - y)),
  * y_exp = (D t/(g H)) int T dy). So (t, lambda, c) are what md's data can determine; r itself
@@ -10,7 +10,7 @@
  * other r with the same lambda and c).
  *
  * The haff closure depends on the same three combinations. Derivation (the closure's equations
- * in the mass coordinate zeta = m/M, xi = 1 - zeta, sigma = s/d; haff_compressible.c): with
+ * in the mass coordinate zeta = m/M, xi = 1 - zeta, sigma = s/d; closure_haff.c): with
  * p = t d rho T/s (Eq. (intp)) and p = g M xi (hydrostatics), T = T_p tau with T_p = g H/t and
  * tau = xi sigma (1 + sigma)^D, rho = rho_r (1 + sigma)^-D (Eq. (sandr)). The flux q = -K dE/dy,
  * E = rho T/2, K = r d^2 sqrt(T)/s (Eq. (K)), and dq/dy = -I, I = gamma rho T^(3/2)/s (Eq. (I)),
@@ -50,7 +50,7 @@
  * (three runs give rough sems). The parameters are fitted as logarithms (positive), by
  * GSL's gsl_multifit_nlinear (trust region, Levenberg-Marquardt with geodesic acceleration
  * off; QI: GSL's finite-difference Jacobian; haff: forward differences of step 1e-6 in each
- * logarithm, haff_fit.c); their standard errors come from the covariance
+ * logarithm, fit.c); their standard errors come from the covariance
  * (J^T J)^-1 at the optimum, scaled by chi^2/dof when that exceeds 1, and are propagated to
  * the constants (sigma_t = t sigma_ln t, ...).
  */
@@ -59,7 +59,7 @@
 
 #include <stddef.h>
 
-#include "haff_qi.h"
+#include "qi_exact.h"
 #include "haff_solve.h"
 
 /* One md run: the QI parameters of its scene (constants ignored), its bottom cell, and md's
@@ -107,7 +107,7 @@ int haff_fit_qi(const haff_fit_point *pts, size_t n, const double guess[3], haff
 void haff_fit_haff_constants(double t, double lambda, double c, double d, double k[4]);
 
 /* Bottom-cell mean area fraction phi_rest rho/rho_rest and mass-weighted mean T over [lo, hi)
- * of a haff-closure solution on its own nodes (haff_fit.c: cubic Hermite interpolation in y
+ * of a haff-closure solution on its own nodes (fit.c: cubic Hermite interpolation in y
  * with the derivatives the closure's equations give). GV_OK or GV_EINVAL (cell outside the
  * profile). */
 int haff_fit_haff_cell(const haff_model *m, const haff_result *res, double phi_rest, double lo,

@@ -1,6 +1,6 @@
-/* haff_uncertainty.c: the error band of `haff solve --uncertainty` (haff_uncertainty.h). */
+/* uncertainty.c: the error band of `haff solve --uncertainty` (uncertainty.h). */
 #define _POSIX_C_SOURCE 200809L
-#include "haff_uncertainty.h"
+#include "uncertainty.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -14,7 +14,7 @@ extern const char haff_md_error[]; /* data/haff/md_error.csv, embedded (haff/CMa
 const char *const haff_band_names[3] = {"T_wall", "phi_wall", "y_exp"};
 const char *const haff_md_err_names[3] = {"phi_cell0", "T_cell0", "y_exp"};
 
-/* See haff_uncertainty.h. */
+/* See uncertainty.h. */
 const char *const *haff_variant_list(const char *cname, int *n)
 {
     const haff_closure *cl = haff_closure_find(cname);
@@ -168,7 +168,7 @@ static int nearest_md(const char *closure, const haff_model *m, double freq, haf
     return rc;
 }
 
-/* See haff_uncertainty.h. */
+/* See uncertainty.h. */
 int haff_uncertainty_eval(gv_scene *sc, const haff_request *rq, const haff_result *res,
                           haff_uncertainty *u)
 {

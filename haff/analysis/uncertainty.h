@@ -1,4 +1,4 @@
-/* haff_uncertainty.h: the error band of `haff solve --uncertainty`.
+/* uncertainty.h: the error band of `haff solve --uncertainty`.
  *
  * Two parts, both beside the answer, never folded into one number:
  *   (a) the spread of T_wall, phi_wall and y_exp over the closure's documented variants, each

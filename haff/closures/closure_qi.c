@@ -1,6 +1,6 @@
-/* haff_qi_closure.c: the quasi-incompressible closure's table (haff_closure.h): its
+/* closure_qi.c: the quasi-incompressible closure's table (haff_closure.h): its
  * parameters from the model, mesh, tolerance, expansion, output fields and validity, and the
- * closed-form methods (exact, paper). The mathematics is in haff_qi.c. */
+ * closed-form methods (exact, paper). The mathematics is in qi_exact.c. */
 #include "gv_error.h"
 #include "gv_util.h"
 #include "haff_solve.h"
@@ -13,7 +13,7 @@
 #include <gsl/gsl_sf_bessel.h>
 
 /* The parameter block: the BVP part first, so that the block is a haff_qi_bvp_par for the
- * system functions of haff_qi.c. */
+ * system functions of qi_exact.c. */
 typedef struct {
     haff_qi_bvp_par bp;
     haff_qi_params p;

@@ -1,4 +1,4 @@
-/* haff_args.h: the scene part of the command lines of haff solve, sweep and asymptotics: the
+/* args.h: the scene part of the command lines of haff solve, sweep and asymptotics: the
  * embedded default scene, every --scene FILE in order (the later wins key by key), then the
  * scene keys as options (--set key=value, --key value, --key=value) in order, with a
  * command-line x replacing A and f and a command-line A or f replacing x. */

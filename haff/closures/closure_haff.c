@@ -1,5 +1,5 @@
-/* haff_compressible.c: the "haff" closure: Haff's equations with the density law rho(s) kept
- * exact, i.e. without the quasi-incompressible (QI) limit of haff_qi.h. CGS units.
+/* closure_haff.c: the "haff" closure: Haff's equations with the density law rho(s) kept
+ * exact, i.e. without the quasi-incompressible (QI) limit of qi_exact.h. CGS units.
  *
  * ---- Haff's relations (J. Lee, cond-mat/9502028) ----
  *   pressure      p = t d rho T / s                        (Eq. (intp))
@@ -77,14 +77,14 @@
  *
  * ---- outputs ----
  * y(c) = H int_0^c xi (1 + sigma)^D dc;  y_exp = int_0^1 y dzeta - H/2 = int_0^1 xi dy/dzeta
- * dzeta - H/2 (by parts, as haff_kinetic.c) = H int_0^inf xi^2 [(1 + sigma)^D - 1] dc, which at
+ * dzeta - H/2 (by parts, as closure_kinetic.c) = H int_0^inf xi^2 [(1 + sigma)^D - 1] dc, which at
  * first order in sigma is (D t/(g H)) int T dy, the QI expansion. The profile ends at
  * xi = XI_OUT (1e-6 of the mass above). Validity as QI: s0/d <= threshold and y_fail >= H/2,
  * y_fail the lowest height where s/d > threshold.
  */
 #include "gv_error.h"
 #include "gv_util.h"
-#include "haff_bvp.h"
+#include "bvp_collocation.h"
 #include "haff_solve.h"
 
 #include <float.h>
@@ -272,7 +272,7 @@ static void guess_point(const hc_par *p, double c, hc_gpt *g)
     g->dwdc = dwq / (1 + exp(e));
 }
 
-/* Guess: the exact QI solution at this drive (haff_qi.h), bent smoothly onto the top's fixed
+/* Guess: the exact QI solution at this drive (qi_exact.h), bent smoothly onto the top's fixed
  * point. w_QI = ln sigma - c/D with sigma the gap at which this closure's temperature
  * T_p xi sigma (1 + sigma)^D equals T_QI (lnsig_T; the QI gap sigma_QI = t T_QI/(g (H - y)),
  * H - y = H xi, itself would start the plate hotter than it can heat the bed when r d/a is

@@ -1,30 +1,10 @@
-/* haff_compare.c: `haff compare --md DIR...`: every closure against md runs, like for like.
- *
- * For each md run (DIR/fields.csv and DIR/summary.json, read by common/gv_mdrun.c) the scene
- * the run recorded (the keys it set) is solved with each closure asked for, and the theory is
- * averaged over md's own cells:
- *   - rho0: the area fraction of md's bottom cell [y_lo, y_hi) against the theory's mean area
- *     fraction over the same interval of its profile (y from the theory's wall, as md's y from
- *     the plate's mean position). qi and haff have a density in units of the rest density
- *     rho_rest; their area fraction is phi_rest rho / rho_rest (the rest pile's packing,
- *     `phi_rest`, is where rho = rho_rest);
- *   - T0: md's T of that cell (pooled by default; --temperature snapshot or internal, the
- *     latter with the cell's mean velocity removed per phase of the cycle) against the
- *     theory's mass-weighted mean int phi T dy / int phi dy over it;
- *   - y_exp: md's y_cm vibrated minus at rest against the closure's own y_exp;
- *   - profile distance: the rms of T_theory / T_md - 1 over md's bulk cells (area fraction at
- *     least a tenth of md's largest, the bottom cell excluded, and inside the theory's
- *     profile), T_theory mass-weighted over each cell; with the number of cells used.
- * md's cells are read in the lab frame (y from the plate's mean position) or, with --frame
- * plate, in the plate frame (y from the plate's position at each sample); the theory's y is
- * from its wall in both (the wall's position is the closure's documented choice).
- * qi and haff use the scene's t, r, gamma, a (1 unless set: `haff fit` is what puts them in
- * md's units); kinetic has nothing to fit. Every run is read before anything is solved, so a
- * malformed md output is refused (exit 2) before any work.
+/* cmd_compare.c: `haff compare --md DIR...`: every closure against md runs, like for like
+ * (what is compared and how: analysis/compare.c). Parse the options, read every run before
+ * anything is solved (a malformed md output is refused, exit 2, before any work), solve each
+ * closure on each run (with --uncertainty its variants), then print the table or the JSON and
+ * write the CSV and the figure. The closures and their order come from the registry.
  */
 #define _POSIX_C_SOURCE 200809L
-#include "haff_compare.h"
-
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -32,15 +12,18 @@
 
 #include <cjson/cJSON.h>
 
+#include "bed.h"
+#include "commands.h"
+#include "compare.h"
+#include "compare_plot.h"
 #include "gv_error.h"
 #include "gv_keys.h"
 #include "gv_mdrun.h"
 #include "gv_output.h"
 #include "gv_util.h"
-#include "haff_compare_plot.h"
-#include "haff_fit.h"
 #include "haff_solve.h"
-#include "haff_uncertainty.h"
+#include "uncertainty.h"
+
 
 #define MAX_CLOSURES HAFF_MAX_CLOSURES
 
@@ -127,126 +110,6 @@ static void usage(FILE *out)
             all, all);
 }
 
-/* Trapezoid means over [lo, hi) of phi and of phi T on the profile (y, phi, T; n points);
- * 0 if the profile does not cover the interval. */
-static int cell_mean(const double *y, const double *phi, const double *T, size_t n, double lo,
-                     double hi, double *phi_mean, double *T_mean)
-{
-    if (n < 2 || y[0] > lo + 1e-12 * (1 + fabs(lo)) || y[n - 1] < hi) return 0;
-    double m = 0, mt = 0;
-    for (size_t i = 0; i + 1 < n; i++) {
-        double a = y[i] > lo ? y[i] : lo, b = y[i + 1] < hi ? y[i + 1] : hi;
-        if (!(b > a)) continue;
-        /* linear interpolation of phi and phi T inside [y_i, y_i+1] at a and b */
-        double h = y[i + 1] - y[i];
-        double wa = (a - y[i]) / h, wb = (b - y[i]) / h;
-        double pa = phi[i] + wa * (phi[i + 1] - phi[i]), pb = phi[i] + wb * (phi[i + 1] - phi[i]);
-        double qa = phi[i] * T[i] + wa * (phi[i + 1] * T[i + 1] - phi[i] * T[i]);
-        double qb = phi[i] * T[i] + wb * (phi[i + 1] * T[i + 1] - phi[i] * T[i]);
-        m += 0.5 * (pa + pb) * (b - a);
-        mt += 0.5 * (qa + qb) * (b - a);
-    }
-    if (!(m > 0)) return 0;
-    *phi_mean = m / (hi - lo);
-    *T_mean = mt / m;
-    return 1;
-}
-
-/* See haff_compare.h. */
-const char *haff_fmt_ms(char *buf, size_t n, gv_ms v)
-{
-    if (!isfinite(v.mean))
-        snprintf(buf, n, "-");
-    else if (!isfinite(v.sem))
-        snprintf(buf, n, "%.4g", v.mean);
-    else
-        snprintf(buf, n, "%.4g +- %.2g", v.mean, v.sem);
-    return buf;
-}
-
-/* See haff_compare.h. */
-const char *haff_calibration(const char *cname, const char **origin)
-{
-    const haff_closure *cl = haff_closure_find(cname);
-    *origin = cl ? cl->calibration_origin : NULL;
-    return cl ? cl->calibration : NULL;
-}
-
-/* See haff_compare.h. */
-int haff_solve_on_run(const gv_mdrun *run, const char *cname, const char *frag,
-                      const char *frag_path, char **sets, int nsets, const char *out_points,
-                      haff_result *res, double **phi)
-{
-    *phi = NULL;
-    gv_scene *sc = haff_scene_alloc();
-    haff_request rq;
-    int rc = sc ? GV_OK : GV_ENOMEM;
-    if (!rc) rc = gv_mdrun_apply_scene(run, sc);
-    if (!rc && frag) rc = gv_scene_load_text(sc, frag, gv_esc(frag_path));
-    for (int i = 0; !rc && i < nsets; i++) rc = gv_scene_set_kv(sc, sets[i], "--set");
-    if (!rc) rc = gv_scene_set(sc, "closure", cname, "--closure");
-    if (!rc) rc = gv_scene_set(sc, "out_points", out_points, "haff compare");
-    if (!rc) rc = haff_request_from_scene(sc, &rq);
-    if (!rc) rc = haff_solve(&rq, res);
-    gv_scene_free(sc);
-    if (rc) return rc;
-    size_t n = res->n;
-    *phi = malloc((n ? n : 1) * sizeof **phi);
-    if (!*phi) return GV_FAIL(GV_ENOMEM, "out of memory");
-    int has_phi = n > 0 && isfinite(res->phi[0]);
-    for (size_t i = 0; i < n; i++)
-        (*phi)[i] = has_phi ? res->phi[i] : rq.model.phi_rest * res->rho[i] / rq.model.rho_rest;
-    return GV_OK;
-}
-
-/* See haff_compare.h. */
-void haff_compare_solve(const gv_mdrun *run, const char *cname, const char *frag,
-                        const char *frag_path, char **sets, int nsets, haff_theory *th)
-{
-    memset(th, 0, sizeof *th);
-    th->rho0 = th->T0 = th->y_exp = th->dist = NAN;
-    haff_result res = {0};
-    double *phi = NULL;
-    if (haff_solve_on_run(run, cname, frag, frag_path, sets, nsets, "4001", &res, &phi)) {
-        snprintf(th->err, sizeof th->err, "%s", gv_errmsg());
-        goto done;
-    }
-    size_t n = res.n;
-    double p0, t0;
-    if (cell_mean(res.y, phi, res.T, n, run->bottom_lo, run->bottom_hi, &p0, &t0)) {
-        th->rho0 = p0;
-        th->T0 = t0;
-    }
-    th->y_exp = res.y_exp;
-    double rmax = 0;
-    for (size_t c = 0; c < run->ncell; c++)
-        if (run->rho[c] > rmax) rmax = run->rho[c];
-    double s2 = 0;
-    int k = 0;
-    for (size_t c = 0; c < run->ncell; c++) {
-        double lo = run->y_lo[c], hi = lo + run->cell_h;
-        if (lo < run->bottom_hi - 1e-12 || !(run->rho[c] >= 0.1 * rmax) || !(run->T[c] > 0))
-            continue;
-        double pm, tm;
-        if (!cell_mean(res.y, phi, res.T, n, lo, hi, &pm, &tm)) continue;
-        double d = tm / run->T[c] - 1;
-        s2 += d * d;
-        k++;
-    }
-    th->ncells = k;
-    th->dist = k ? sqrt(s2 / k) : NAN;
-    th->valid = res.valid;
-    th->converged = res.converged;
-    const haff_closure *cl = haff_closure_find(cname);
-    th->constants = !cl || !haff_closure_has_constants(cl) ? "none"
-                    : res.uncalibrated                     ? "uncalibrated"
-                                                           : "calibrated";
-    th->ok = 1;
-done:
-    free(phi);
-    haff_result_free(&res);
-}
-
 static cJSON *ms_json(gv_ms v)
 {
     cJSON *o = cJSON_CreateObject();
@@ -262,60 +125,12 @@ static cJSON *ms_json(gv_ms v)
     return o;
 }
 
-void haff_json_num_or_null(cJSON *o, const char *k, double v)
-{
-    if (isfinite(v))
-        cJSON_AddNumberToObject(o, k, v);
-    else
-        cJSON_AddNullToObject(o, k);
-}
-
 static void csv_num(FILE *f, double v)
 {
     if (isfinite(v))
         fprintf(f, ",%.10g", v);
     else
         fputc(',', f);
-}
-
-/* See haff_compare.h. */
-int haff_read_mdruns(char **paths, int npaths, gv_mdrun **runs, size_t *n)
-{
-    return haff_read_mdruns_view(paths, npaths, "lab", "pooled", runs, n);
-}
-
-/* See haff_compare.h. */
-int haff_read_mdruns_view(char **paths, int npaths, const char *frame, const char *temperature,
-                          gv_mdrun **runs, size_t *n)
-{
-    size_t cap = 0;
-    int rc = GV_OK;
-    for (int m = 0; m < npaths && !rc; m++) {
-        char **dirs;
-        size_t nd;
-        rc = gv_mdrun_find(paths[m], &dirs, &nd);
-        for (size_t k = 0; !rc && k < nd; k++) {
-            if (*n == cap) {
-                cap = cap ? 2 * cap : 64;
-                gv_mdrun *nr = realloc(*runs, cap * sizeof *nr);
-                if (!nr) {
-                    rc = GV_FAIL(GV_ENOMEM, "out of memory");
-                    break;
-                }
-                *runs = nr;
-            }
-            rc = gv_mdrun_read_view(dirs[k], frame, temperature, &(*runs)[*n]);
-            if (!rc) (*n)++;
-        }
-        gv_mdrun_free_list(dirs, nd);
-    }
-    return rc;
-}
-
-/* See haff_compare.h. */
-int haff_mdrun_fluidised(const gv_mdrun *R)
-{
-    return R->y_exp.mean > 2 * (isfinite(R->y_exp.sem) ? R->y_exp.sem : 0) && R->y_exp.mean > 0;
 }
 
 /* The options of `haff compare`. */
@@ -684,7 +499,7 @@ static void compare_table(const compare_opts *o, const gv_mdrun *runs, size_t nr
     if (o->out_path) printf("  wrote %s\n", gv_esc(o->out_path));
 }
 
-/* See haff_compare.h. */
+/* See compare.h. */
 int haff_compare_main(int argc, char **argv)
 {
     compare_opts o = {.frame = "lab", .temperature = "pooled"};

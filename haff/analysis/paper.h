@@ -1,4 +1,4 @@
-/* haff_paper.h: `haff paper` (haff_paper.c): the paper's tables and figure data from md runs. */
+/* paper.h: `haff paper` (paper.c): the paper's tables and figure data from md runs. */
 #ifndef HAFF_PAPER_H
 #define HAFF_PAPER_H
 
@@ -8,7 +8,7 @@
 int haff_paper_main(int argc, char **argv);
 
 /* Does T(y) on md's cells (y_lo, rho, T, T_sem; n cells of height cell_h) have a local maximum
- * in the bed (definition at the top of haff_paper.c)? 1 or 0; -1 when out of memory. */
+ * in the bed (definition at the top of paper.c)? 1 or 0; -1 when out of memory. */
 int haff_paper_has_tmax(const double *y_lo, const double *rho, const double *T,
                         const double *T_sem, size_t n, double cell_h);
 

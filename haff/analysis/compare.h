@@ -1,33 +1,18 @@
-/* haff_compare.h: `haff compare` (haff_compare.c). */
+/* compare.h: `haff compare` (compare.c). */
 #ifndef HAFF_COMPARE_H
 #define HAFF_COMPARE_H
 
-/* The command; argv[1] is "compare". Returns a gv_status (GV_OK, GV_EINVAL, ...). */
-int haff_compare_main(int argc, char **argv);
-
-/* `haff fit` (QI constants against md runs). */
-int haff_fit_main(int argc, char **argv);
-
-/* Shared by compare and fit. */
 #include <stddef.h>
 
 #include <cjson/cJSON.h>
 
+#include "bed.h"
 #include "gv_mdrun.h"
 #include "haff_solve.h"
 
-/* Read every md run under the given paths (gv_mdrun_find, then gv_mdrun_read) into a malloc'd
- * array. On failure the runs read so far stay in *runs (count *n) for the caller to free. */
-int haff_read_mdruns(char **paths, int npaths, gv_mdrun **runs, size_t *n);
-/* The same in a chosen view of each run (gv_mdrun_read_view: frame lab|plate, temperature
- * pooled|snapshot|internal). */
-int haff_read_mdruns_view(char **paths, int npaths, const char *frame, const char *temperature,
-                          gv_mdrun **runs, size_t *n);
 
-/* md measured an expansion: y_exp above twice its sem (a solid pile has none). */
-int haff_mdrun_fluidised(const gv_mdrun *R);
 
-/* One closure on one md run, averaged over md's cells (see haff_compare.c). */
+/* One closure on one md run, averaged over md's cells (see compare.c). */
 typedef struct {
     int ok;        /* solved */
     char err[300]; /* why not */

@@ -1,4 +1,4 @@
-/* haff_relax.h: time relaxation of the energy equation under the hydrostatic constraint, by
+/* relax_mol.h: time relaxation of the energy equation under the hydrostatic constraint, by
  * the method of lines on cells of the closure's coordinate (haff_mol in haff_closure.h), on
  * SUNDIALS IDA (a DAE: ln T differential, the density variable algebraic through the equation
  * of state, consistent initial values by IDACalcIC), followed by KINSOL on the same discrete
@@ -19,7 +19,7 @@ typedef struct {
     double *q;             /* heat flux at the faces (ncell + 1) */
     double t_steady;       /* time (s) at which IDA reached the steady state */
     long ida_steps;        /* IDA steps */
-    long kin_iters;        /* KINSOL iterations of the steady polish */
+    long kinsol_iters;        /* KINSOL iterations of the steady polish */
     double ida_vs_kinsol;  /* max |ln T_IDA - ln T_KINSOL| over the cells */
 } haff_relax_state;
 

@@ -1,4 +1,4 @@
-/* haff_compare_plot.h: the figure of `haff compare --plot FILE.png`: md's profiles against
+/* compare_plot.h: the figure of `haff compare --plot FILE.png`: md's profiles against
  * every closure asked for.
  *
  * One figure per md run, each with two panels: the area fraction phi(y) and the granular

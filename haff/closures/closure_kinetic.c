@@ -1,8 +1,8 @@
-/* haff_kinetic.c: the revised-Enskog closure of the vibrated bed (see haff_kinetic.h). */
-#include "haff_kinetic.h"
+/* closure_kinetic.c: the revised-Enskog closure of the vibrated bed (see closure_kinetic.h). */
+#include "closure_kinetic.h"
 #include "gv_error.h"
 #include "gv_util.h"
-#include "haff_bvp.h"
+#include "bvp_collocation.h"
 #include "haff_solve.h"
 
 #include <float.h>
@@ -107,7 +107,7 @@ static double a2_of(double e)
  *              / (2 nu_k* - 3 zeta*)
  *   mu*      = mu_k* [1 + (3/4) phi chi (1 + e)]
  * with chi' = d ln chi/d phi. The normalisation (kappa_0 m = (sqrt(pi)/2) rho_p sigma sqrt(theta),
- * the dilute elastic first-Sonine conductivity of disks) is the prefactor in haff_kinetic.h.
+ * the dilute elastic first-Sonine conductivity of disks) is the prefactor in closure_kinetic.h.
  * Limits tested in tests/haff/test_kinetic.c: phi -> 0 at e = 0.9 gives kappa* = 1.0205,
  * mu* = 0.1625 (the dilute values of Brey, Dufty, Kim and Santos 1998 in two dimensions); e = 1
  * gives mu* = 0 and the Enskog disk conductivity kappa* = 1/chi + 3 phi + (9/4 + 4/pi) phi^2 chi. */
@@ -313,7 +313,7 @@ static int kin_state_at(const kin_par *k, double zeta, const double *Y, kin_stat
     return 0;
 }
 
-/* dY/dzeta (haff_kinetic.h) with its Jacobian: Y = (u, q/q_s) with
+/* dY/dzeta (closure_kinetic.h) with its Jacobian: Y = (u, q/q_s) with
  *   u = ln(phi_c/phi - 1) + (1 + c_top) ln xi,   xi = 1 - zeta,
  * so that phi = phi_c/(1 + e^u xi^-(1+c_top)) lies in (0, phi_c) for every u (a Newton step
  * cannot leave the domain, however close the bed is to close packing) and theta =
@@ -367,7 +367,7 @@ static void wall_flux(const kin_par *k, double theta0, double phi0, double dlnph
                       double *dQ)
 {
     double a0 = k->V0 / sqrt(theta0), S, dS, M2, dM2;
-    int nphase = NPHASE; /* the points the phase average needs (haff_kinetic.h) */
+    int nphase = NPHASE; /* the points the phase average needs (closure_kinetic.h) */
     while (nphase < 4 * a0 && nphase < 4096) nphase *= 2;
     wall_avg(a0, k->e_w, k->s_w, nphase, nphase == NPHASE ? k->cos_ph : NULL, &S, &dS, &M2, &dM2);
     double r = k->g * k->M * sqrt(theta0); /* rho_w theta^(3/2) with rho_w = g M/theta */
@@ -462,7 +462,7 @@ static void kin_set_x(void *par, double x)
     k->theta_s = 0.5 * k->V0 * k->V0;
     k->q_s = k->M * k->g * sqrt(k->theta_s);
     k->c_diss = -k->M * 4 / sqrt(M_PI) * k->diss * (1 + 3 * a2_of(k->e) / 16) / (k->sigma * k->q_s);
-    /* dilute, nearly isothermal bed (chi = 1, N_L layers; haff_kinetic.h, tests):
+    /* dilute, nearly isothermal bed (chi = 1, N_L layers; closure_kinetic.h, tests):
      * theta = [(1 + e_w)(1 + 3 e_w)/2] <V^2> / [(1 - e_w^2) + (pi/sqrt 2) diss N_L] */
     double NL = 4 * k->M / (M_PI * k->rho_p * k->sigma);
     k->theta_iso = 0.5 * (1 + k->e_w) * (1 + 3 * k->e_w) * k->theta_s /
@@ -939,7 +939,7 @@ done:
     return rc;
 }
 
-/* ---- the method of lines (haff_relax.c): the same physics cell by cell ---- */
+/* ---- the method of lines (relax_mol.c): the same physics cell by cell ---- */
 
 /* ln(rho_p phi theta P*) - ln p: the equation of state. */
 static double mol_eos(const void *par, double zeta, double lnT, double phi)

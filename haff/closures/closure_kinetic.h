@@ -1,4 +1,4 @@
-/* haff_kinetic.h: the kinetic closure: revised Enskog theory of smooth inelastic disks for the
+/* closure_kinetic.h: the kinetic closure: revised Enskog theory of smooth inelastic disks for the
  * steady vibrated bed, with every coefficient from md's contact parameters (nothing fitted).
  *
  * Theory (d = 2; theta = T is the temperature per unit mass, phi the area fraction, rho_p the
@@ -7,7 +7,7 @@
  *   dissipation   Gamma = (4/sqrt(pi)) [1 - e^2 + s_pp] chi (1 + 3 a2/16) rho_p phi^2 theta^(3/2)/sigma
  *   heat flux     q = -(sqrt(pi)/2) rho_p sigma sqrt(theta) [kappa* dtheta/dy + mu* (theta/phi) dphi/dy]
  * with kappa*(phi, e), mu*(phi, e) of Garzo and Dufty, Phys. Rev. E 59, 5895 (1999) in the
- * first Sonine approximation (their general-d forms at d = 2, written out in haff_kinetic.c),
+ * first Sonine approximation (their general-d forms at d = 2, written out in closure_kinetic.c),
  * a2(e) of van Noije and Ernst, Granular Matter 1, 57 (1998), and s_pp = (1 - beta^2)/2 the
  * loss of md's tangential spring (haff_model.h; 0 with spring_loss = off).
  * chi(phi): Henderson's (1 - 7 phi/16)/(1 - phi)^2 (Mol. Phys. 30, 971 (1975)) below freezing,
@@ -22,7 +22,7 @@
  *   Y0 = u = ln(phi_c/phi - 1) + (1 + c_top) ln(1 - zeta),   Y1 = q / (M g sqrt(theta_s)),
  * so that phi = phi_c/(1 + e^u (1 - zeta)^-(1 + c_top)) lies in (0, phi_c) for any u and
  * theta = g M (1 - zeta)/(rho_p phi P*) is explicit; theta_s = <V^2> = 2 pi^2 x^2 (the mean
- * square plate velocity). The system for u is derived in haff_kinetic.c (kin_rhs) from the
+ * square plate velocity). The system for u is derived in closure_kinetic.c (kin_rhs) from the
  * heat-flux law and hydrostatics (w = d ln(phi P*)/d ln phi):
  *   d ln theta/dzeta = [ -q P* /(K g) + mu* /w ] / [ (kappa* - mu* /w) (1 - zeta) ],  K = (sqrt(pi)/2) rho_p sigma sqrt(theta)
  *   dq/dzeta = -M Gamma/rho.

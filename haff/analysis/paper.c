@@ -1,4 +1,4 @@
-/* haff_paper.c: `haff paper`: the tables and figure data of the paper's Sec. 4 (J. Lee, arXiv
+/* paper.c: `haff paper`: the tables and figure data of the paper's Sec. 4 (J. Lee, arXiv
  * cond-mat/9502028) from md runs, with the theory overlaid like for like.
  *
  * Input: an md directory laid out as data/md/runs (DIR/figs1-4, DIR/fig5, DIR/gaseous and
@@ -34,7 +34,7 @@
  * the paper notes the dip in density there).
  */
 #define _POSIX_C_SOURCE 200809L
-#include "haff_paper.h"
+#include "paper.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -52,7 +52,7 @@
 #include "gv_output.h"
 #include "gv_scene.h"
 #include "gv_util.h"
-#include "haff_compare.h"
+#include "compare.h"
 #include "haff_solve.h"
 
 #ifndef M_PI
@@ -202,7 +202,7 @@ int haff_paper_has_tmax(const double *y_lo, const double *rho, const double *T,
     return found;
 }
 
-/* See haff_paper.h. */
+/* See paper.h. */
 int haff_paper_fit_scaling(const double *x, const double *N, const double *y, const double *sem,
                            size_t n, double out[5])
 {
@@ -357,7 +357,7 @@ static void change_interval(const prun *r, const size_t *idx, size_t k, const in
         }
 }
 
-/* See haff_paper.h. */
+/* See paper.h. */
 /* One `haff paper`: its inputs, the md runs of each sweep, scratch arrays and the output set. */
 typedef struct {
     const char *mddir, *fit_path, *outdir;
@@ -627,7 +627,7 @@ static int write_intervals(paper_job *p)
         return rc;
     }
     fprintf(otm.f, "# 1: T(y) has a local maximum in the bed (lab frame; the rule at the top "
-                   "of haff/haff_paper.c)\nname,f,x,A,definition,local_max\n");
+                   "of haff/analysis/paper.c)\nname,f,x,A,definition,local_max\n");
     rc = tmax_rows(p, o.f, otm.f);
     t0_peak_rows(p, o.f);
     if (rc) {

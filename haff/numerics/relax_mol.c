@@ -1,4 +1,4 @@
-/* haff_relax.c: the method of lines of haff_relax.h on IDA, and its steady state on KINSOL.
+/* relax_mol.c: the method of lines of relax_mol.h on IDA, and its steady state on KINSOL.
  *
  * Unknowns, interleaved cell by cell: z = (ln T_0, ln phi_0, ln T_1, ln phi_1, ...) (logs: the
  * top cells hold phi ~ 1e-13, where a difference quotient in phi itself would be useless).
@@ -11,7 +11,7 @@
  * the Jacobian is banded (3 sub- and super-diagonals), built by IDA's and KINSOL's
  * difference-quotient band routines.
  */
-#include "haff_relax.h"
+#include "relax_mol.h"
 #include "gv_error.h"
 
 #include <math.h>
@@ -77,7 +77,7 @@ static int ida_res(realtype t, N_Vector z, N_Vector zp, N_Vector r, void *data)
                         N_VGetArrayPointer(r));
 }
 
-static int kin_res(N_Vector z, N_Vector r, void *data)
+static int kinsol_res(N_Vector z, N_Vector r, void *data)
 {
     return mol_residual(data, N_VGetArrayPointer(z), NULL, N_VGetArrayPointer(r));
 }
@@ -89,7 +89,7 @@ static void ida_err(int code, const char *module, const char *function, char *ms
     GV_FAIL(GV_ECONV, "%s %s (%d): %s", module, function, code, msg);
 }
 
-static void kin_err(int code, const char *module, const char *function, char *msg, void *data)
+static void kinsol_err(int code, const char *module, const char *function, char *msg, void *data)
 {
     (void)data;
     GV_FAIL(GV_ECONV, "%s %s (%d): %s", module, function, code, msg);
@@ -126,8 +126,8 @@ static int steady_solve(relax_ctx *x, SUNContext ctx, N_Vector z, long *iters, d
         goto done;
     }
     N_VConst(1.0, sc);
-    if (KINInit(kmem, kin_res, z) || KINSetUserData(kmem, x) ||
-        KINSetErrHandlerFn(kmem, kin_err, NULL) || KINSetLinearSolver(kmem, LS, J) ||
+    if (KINInit(kmem, kinsol_res, z) || KINSetUserData(kmem, x) ||
+        KINSetErrHandlerFn(kmem, kinsol_err, NULL) || KINSetLinearSolver(kmem, LS, J) ||
         KINSetMaxSetupCalls(kmem, 1) || KINSetNumMaxIters(kmem, 200) ||
         KINSetFuncNormTol(kmem, tol) || KINSetScaledStepTol(kmem, 1e-14) ||
         KINSetMaxNewtonStep(kmem, 1e8)) {
@@ -257,7 +257,7 @@ int haff_relax(const haff_closure *cl, const void *par, size_t ncell, haff_relax
         goto done;
     }
     N_VScale(1.0, z, zk);
-    rc = steady_solve(&x, ctx, zk, &st->kin_iters, 1e-11);
+    rc = steady_solve(&x, ctx, zk, &st->kinsol_iters, 1e-11);
     if (!rc) {
         const double *a = N_VGetArrayPointer(z), *b = N_VGetArrayPointer(zk);
         double d = 0;
@@ -302,7 +302,7 @@ int haff_relax_steady(const haff_closure *cl, const void *par, haff_relax_state 
     if (!(x.q_ref > 0)) x.q_ref = 1;
     long it = 0;
     rc = steady_solve(&x, ctx, z, &it, 1e-11);
-    st->kin_iters = it;
+    st->kinsol_iters = it;
     if (!rc) store(&x, zz, st);
     N_VDestroy(z);
 done:

@@ -1,6 +1,6 @@
-/* haff_fit.c: Haff's constants fitted to md's bottom values and expansion, for the QI closure
- * (closed form) and the haff closure (through haff_solve); see haff_fit.h. */
-#include "haff_fit.h"
+/* fit.c: Haff's constants fitted to md's bottom values and expansion, for the QI closure
+ * (closed form) and the haff closure (through haff_solve); see fit.h. */
+#include "fit.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -19,7 +19,7 @@
  * on [0, H), and the cell is far below the surface singularity of s). */
 #define CELL_PANELS 64
 
-/* See haff_fit.h. */
+/* See fit.h. */
 int haff_fit_theory(const haff_fit_point *q, double t, double lambda, double c, double *phi0,
                     double *T0, double *yexp)
 {
@@ -179,7 +179,7 @@ static int check_guess(size_t n, const double guess[3])
     return GV_OK;
 }
 
-/* See haff_fit.h. */
+/* See fit.h. */
 int haff_fit_qi(const haff_fit_point *pts, size_t n, const double guess[3], haff_fit_result *out)
 {
     memset(out, 0, sizeof *out);
@@ -198,10 +198,10 @@ int haff_fit_qi(const haff_fit_point *pts, size_t n, const double guess[3], haff
 
 /* ---- the haff closure ---- */
 
-/* See haff_fit.h. */
+/* See fit.h. */
 void haff_fit_haff_constants(double t, double lambda, double c, double d, double k[4])
 {
-    /* r d/a = c and r/gamma = lambda^2 with a = 1; then the common factor (haff_fit.h) */
+    /* r d/a = c and r/gamma = lambda^2 with a = 1; then the common factor (fit.h) */
     double r = c / d, gamma = r / (lambda * lambda), a = 1;
     double m = fmax(a, fmax(r, gamma));
     k[0] = t;
@@ -225,7 +225,7 @@ static double herm_int(double h, double f0, double d0, double f1, double d1, dou
            f1 * (u3 - 0.5 * u4) + h * d1 * (0.25 * u4 - u3 / 3);
 }
 
-/* See haff_fit.h. The averages, in terms of the mass coordinate zeta (mass below / M,
+/* See fit.h. The averages, in terms of the mass coordinate zeta (mass below / M,
  * M = rho_rest H):
  *     int_lo^hi rho dy = M [zeta(hi) - zeta(lo)],   so   phi0 = phi_rest H dzeta/(hi - lo),
  *     T0 = int_lo^hi rho T dy / (M dzeta),
@@ -233,7 +233,7 @@ static double herm_int(double h, double f0, double d0, double f1, double d1, dou
  * nodes, whose derivatives the closure's equations give at every node:
  *     dzeta/dy = rho/M                                  (the mass coordinate),
  *     dF/dy = 2 dE/dy = -2 q/K,   K = r d^2 sqrt(T)/s    (q = -K dE/dy, E = rho T/2: Eqs. (K),
- *                                                        (energy) of haff_compressible.c);
+ *                                                        (energy) of closure_haff.c);
  * zeta itself from the pressure, p = g M (1 - zeta) (hydrostatics). The error is O(h^4) in the
  * node spacing h (the closure's mesh puts several nodes in a bottom cell; against a dense
  * reference ~1e-9 relative, tests/haff/test_fit_haff.c), and it changes smoothly with the
@@ -269,7 +269,7 @@ int haff_fit_haff_cell(const haff_model *m, const haff_result *res, double phi_r
     return GV_OK;
 }
 
-/* See haff_fit.h. */
+/* See fit.h. */
 int haff_fit_theory_haff(const haff_fit_point *q, double t, double lambda, double c,
                          double *phi0, double *T0, double *yexp)
 {
@@ -483,7 +483,7 @@ static int haff_lsq(hfit_data *d, size_t np, const double v0[3], haff_fit_result
     return rc;
 }
 
-/* See haff_fit.h. */
+/* See fit.h. */
 int haff_fit_haff(const haff_fit_point *pts, size_t n, const double guess[3],
                   haff_fit_result *out, haff_fit_excl *ex)
 {

@@ -1,4 +1,4 @@
-/* haff_compare_plot.c: the figure of `haff compare --plot FILE.png` (see haff_compare_plot.h).
+/* compare_plot.c: the figure of `haff compare --plot FILE.png` (see compare_plot.h).
  *
  * For each run: the closures are solved on the run's scene (haff_solve_on_run), md's shown
  * cells and every profile are written as whitespace-separated columns into a temporary
@@ -10,7 +10,7 @@
  * wrote something, removed otherwise, with gnuplot's stderr in the error message.
  */
 #define _POSIX_C_SOURCE 200809L
-#include "haff_compare_plot.h"
+#include "compare_plot.h"
 
 #include <dirent.h>
 #include <errno.h>
@@ -29,7 +29,7 @@
 #include "gv_keys.h"
 #include "gv_output.h"
 #include "gv_scene.h"
-#include "haff_compare.h"
+#include "compare.h"
 #include "haff_solve.h"
 
 #define OCCUPIED 0.01    /* md cells shown: area fraction >= this fraction of the run's largest */
@@ -80,7 +80,7 @@ static int find_on_path(const char *prog, char *buf, size_t size)
     }
 }
 
-/* See haff_compare_plot.h. */
+/* See compare_plot.h. */
 int haff_compare_plot_check(const char *png)
 {
     char gp[PATH_BYTES];
@@ -110,7 +110,7 @@ static char *figure_path(const char *png, const char *name, size_t k)
     return s;
 }
 
-/* See haff_compare_plot.h. */
+/* See compare_plot.h. */
 char **haff_compare_plot_paths(const char *png, const gv_mdrun *runs, size_t nruns)
 {
     char **p = calloc(nruns ? nruns : 1, sizeof *p);
@@ -592,7 +592,7 @@ static int plot_run(const char *dir, const char *gp, const char *png, const gv_m
     return rc;
 }
 
-/* See haff_compare_plot.h. */
+/* See compare_plot.h. */
 int haff_compare_plot_layers(const char *png, const gv_mdrun *runs, size_t nruns,
                              const char *const *closures, int nclos, const char *const *frags,
                              const char *const *frag_paths, char **sets, int nsets)
@@ -613,7 +613,7 @@ int haff_compare_plot_layers(const char *png, const gv_mdrun *runs, size_t nruns
     return rc;
 }
 
-/* See haff_compare_plot.h. */
+/* See compare_plot.h. */
 int haff_compare_plot(const char *png, const gv_mdrun *runs, size_t nruns,
                       const char *const *closures, int nclos, const char *frag,
                       const char *frag_path, char **sets, int nsets)

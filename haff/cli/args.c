@@ -1,5 +1,5 @@
-/* haff_args.c: the scene part of haff's command lines (haff_args.h). */
-#include "haff_args.h"
+/* args.c: the scene part of haff's command lines (args.h). */
+#include "args.h"
 
 #include <stdio.h>
 #include <string.h>

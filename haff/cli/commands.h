@@ -1,0 +1,23 @@
+/* commands.h: the commands of the `haff` program (cli/), one file each, dispatched by main.c.
+ * argv[1] is the command's name. haff solve and haff sweep return the exit status themselves
+ * (0, 1, 2, or 3 for a result that misses its tolerance); the others return GV_OK or a gv
+ * error code with its message recorded, which main reports (gv_report) and maps to the exit
+ * status. */
+#ifndef HAFF_COMMANDS_H
+#define HAFF_COMMANDS_H
+
+#include "paper.h" /* haff_paper_main: the paper's tables and figures (analysis/paper.c) */
+
+/* haff solve, haff sweep (cmd_solve.c) */
+int haff_solve_main(int argc, char **argv);
+int haff_sweep_main(int argc, char **argv);
+/* haff compare: every closure against md runs (cmd_compare.c) */
+int haff_compare_main(int argc, char **argv);
+/* haff fit: Haff's constants from md runs (cmd_fit.c) */
+int haff_fit_main(int argc, char **argv);
+/* haff asymptotics: the paper's I0 asymptotics against the exact I0 (cmd_asymptotics.c) */
+int haff_asymptotics_main(int argc, char **argv);
+/* haff bench: the work-precision benchmark (cmd_bench.c) */
+int haff_bench_main(int argc, char **argv);
+
+#endif
