@@ -27,7 +27,7 @@ file(GLOB HAFF_CLOSURE_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/closur
 add_library(haff_lib STATIC ${HAFF_CAL_SRCS} ${HAFF_MDERR_C}
             haff_model.c haff_registry.c haff_solve.c
             ${HAFF_CLOSURE_SRCS}
-            numerics/bvp_collocation.c numerics/relax_mol.c
+            numerics/bvp_collocation.c numerics/quadrature.c numerics/relax_mol.c
             analysis/bed.c analysis/compare.c analysis/compare_plot.c analysis/fit.c analysis/paper.c
             analysis/uncertainty.c)
 target_include_directories(haff_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}

@@ -85,6 +85,8 @@
 #include "gv_error.h"
 #include "gv_util.h"
 #include "bvp_collocation.h"
+#include "dual.h"
+#include "quadrature.h"
 #include "haff_solve.h"
 
 #include <float.h>
@@ -94,25 +96,7 @@
 
 #include <gsl/gsl_sf_bessel.h>
 
-/* ---- forward-mode derivatives (one direction: d/dw) ---- */
-typedef struct {
-    double v, d;
-} dual;
-
-/* a + b */
-static dual dadd(dual a, dual b) { return (dual){a.v + b.v, a.d + b.d}; }
-/* a s */
-static dual dscale(dual a, double s) { return (dual){a.v * s, a.d * s}; }
-/* a + c for a constant c */
-static dual daddc(dual a, double c) { return (dual){a.v + c, a.d}; }
-/* e^a */
-static dual dexp(dual a)
-{
-    double e = exp(a.v);
-    return (dual){e, e * a.d};
-}
-/* ln a */
-static dual dlog(dual a) { return (dual){log(a.v), a.d / a.v}; }
+/* ---- forward-mode derivatives (dual.h; one direction: d/dw) ---- */
 
 /* ln(1 + e^x) without overflow, and its derivative 1/(1 + e^-x). */
 static double softplus(double x) { return x > 30 ? x + log1p(exp(-x)) : log1p(exp(x)); }
@@ -440,12 +424,8 @@ static double hc_lnT(const void *par, double c, const double *Y)
     return lnT_dual(par, c, w).v;
 }
 
-/* ---- integrals over c on the dense output (8-point Gauss-Legendre per mesh interval;
- * nodes and weights: Abramowitz and Stegun Table 25.4) ---- */
-static const double GX[4] = {0.1834346424956498, 0.5255324099163290, 0.7966664774136267,
-                             0.9602898564975363};
-static const double GW[4] = {0.3626837833783620, 0.3137066458778873, 0.2223810344533745,
-                             0.1012285362903763};
+/* ---- integrals over c on the dense output (8-point Gauss-Legendre per mesh interval,
+ * quadrature.h) ---- */
 
 /* The integrand at c: which = 0, xi^2 [(1 + sigma)^D - 1] (y_exp/H); which = 1,
  * xi (1 + sigma)^D (dy/dc / H). */
@@ -463,9 +443,15 @@ static double interval_integral(const hc_par *p, const haff_bvp *b, double ca, d
 {
     double mid = 0.5 * (ca + cb), half = 0.5 * (cb - ca), acc = 0;
     for (int g = 0; g < 4; g++)
-        acc += GW[g] * (integrand(p, b, mid - half * GX[g], which) +
-                        integrand(p, b, mid + half * GX[g], which));
+        acc += haff_gl8_w[g] * (integrand(p, b, mid - half * haff_gl8_x[g], which) +
+                                integrand(p, b, mid + half * haff_gl8_x[g], which));
     return half * acc;
+}
+
+/* The y_exp integrand's integral over [ca, cb]. */
+static double yexp_interval(const void *par, const haff_bvp *b, double ca, double cb)
+{
+    return interval_integral(par, b, ca, cb, 0);
 }
 
 /* y_exp = H int_0^c_max xi^2 [(1 + sigma)^D - 1] dc + H e^(D w*) xi_max (the mass above). */
@@ -474,8 +460,7 @@ static int hc_yexp(const void *par, const haff_bvp *b, double *yexp)
     const hc_par *p = par;
     size_t n = haff_bvp_nodes(b);
     const double *mesh = haff_bvp_mesh(b);
-    double acc = 0;
-    for (size_t j = 0; j + 1 < n; j++) acc += interval_integral(p, b, mesh[j], mesh[j + 1], 0);
+    double acc = haff_mesh_integral(p, b, yexp_interval);
     /* the mass above the mesh: at the fixed point xi^2 sigma^D = e^(D w*) xi; in a frozen top
      * sigma = C/xi << 1, int_0^xi_max xi D sigma dxi = D C xi_max */
     acc += p->top_qi ? p->D * exp(p->lnC - mesh[n - 1]) : exp(p->D * p->w_star - mesh[n - 1]);

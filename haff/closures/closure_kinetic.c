@@ -3,6 +3,8 @@
 #include "gv_error.h"
 #include "gv_util.h"
 #include "bvp_collocation.h"
+#include "dual.h"
+#include "quadrature.h"
 #include "haff_solve.h"
 
 #include <float.h>
@@ -17,32 +19,6 @@
 #define M_SQRT2 1.41421356237309504880
 #endif
 
-/* ---- forward-mode derivatives: a value and its derivative along one direction ---- */
-typedef struct {
-    double v, d;
-} dual;
-
-static dual dc(double v) { return (dual){v, 0}; }
-static dual dadd(dual a, dual b) { return (dual){a.v + b.v, a.d + b.d}; }
-static dual dsub(dual a, dual b) { return (dual){a.v - b.v, a.d - b.d}; }
-static dual dmul(dual a, dual b) { return (dual){a.v * b.v, a.d * b.v + a.v * b.d}; }
-static dual dscale(dual a, double s) { return (dual){a.v * s, a.d * s}; }
-static dual ddiv(dual a, dual b)
-{
-    double q = a.v / b.v;
-    return (dual){q, (a.d - q * b.d) / b.v};
-}
-static dual dsqrt(dual a)
-{
-    double r = sqrt(a.v);
-    return (dual){r, 0.5 * a.d / r};
-}
-static dual dexp(dual a)
-{
-    double e = exp(a.v);
-    return (dual){e, e * a.d};
-}
-static dual daddc(dual a, double c) { return (dual){a.v + c, a.d}; }
 
 /* ---- contact value ---- */
 #define PHI_FREEZE 0.69   /* Torquato (1995): freezing of hard disks */
@@ -686,12 +662,9 @@ static double kin_kinsol_tol(const void *par)
     return 2e-14 * r * r;
 }
 
-/* Integrals over zeta of g(state) on the dense output: per mesh interval, Gauss-Legendre in
- * t = ln(1 - zeta) (smooth near the top, where integrands behave like (1 - zeta)^-c). */
-static const double GX[4] = {0.1834346424956498, 0.5255324099163290, 0.7966664774136267,
-                             0.9602898564975363};
-static const double GW[4] = {0.3626837833783620, 0.3137066458778873, 0.2223810344533745,
-                             0.1012285362903763};
+/* Integrals over zeta of g(state) on the dense output: per mesh interval, Gauss-Legendre
+ * (quadrature.h) in t = ln(1 - zeta) (smooth near the top, where integrands behave like
+ * (1 - zeta)^-c). */
 
 /* The integrands over zeta at zeta: which = 0, xi E with E = phi_c/phi - 1 (y_exp, kin_yexp);
  * which = 1, dy/dzeta = M/(rho_p phi) = theta P* /(g xi). */
@@ -715,8 +688,8 @@ static double interval_integral(const kin_par *k, const haff_bvp *b, double za, 
     double mid = 0.5 * (ta + tb), half = 0.5 * (ta - tb), acc = 0;
     for (int g = 0; g < 4; g++)
         for (int sgn = -1; sgn <= 1; sgn += 2) {
-            double t = mid + sgn * half * GX[g], xi = exp(t);
-            acc += GW[g] * integrand(k, b, 1 - xi, which) * xi;
+            double t = mid + sgn * half * haff_gl8_x[g], xi = exp(t);
+            acc += haff_gl8_w[g] * integrand(k, b, 1 - xi, which) * xi;
         }
     return half * acc;
 }
@@ -728,15 +701,17 @@ static double interval_integral(const kin_par *k, const haff_bvp *b, double za, 
  * frozen bed expands by 1e-6 H: the difference lost six digits). The domain ends at
  * xi = XI_MIN: the rest pile's H XI_MIN^2/2 above it is subtracted, the bed's part above it
  * added in closed form (below). */
+static double yexp_interval(const void *par, const haff_bvp *b, double za, double zb)
+{
+    return interval_integral(par, b, za, zb, 0);
+}
+
 static int kin_yexp(const void *par, const haff_bvp *b, double *yexp)
 {
     const kin_par *k = par;
     size_t n = haff_bvp_nodes(b);
     const double *mesh = haff_bvp_mesh(b);
-    double acc = 0;
-    for (size_t j = 0; j + 1 < n; j++) {
-        acc += interval_integral(k, b, mesh[j], mesh[j + 1], 0);
-    }
+    double acc = haff_mesh_integral(k, b, yexp_interval);
     /* the mass above the domain's top, 1 - zeta < xi_t: there u tends to a constant u_t (its
      * slope vanishes like a power of xi, kin_rhs) and xi E = e^u xi^(-c_top), so that part of
      * the integral is e^(u_t) xi_t^(1 - c_top)/(1 - c_top) for c_top < 1 (measured: with it
