@@ -21,8 +21,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-int haff_bench_main(int argc, char **argv);
-
 #ifndef HAFF_SCIPY_SCRIPT
 #define HAFF_SCIPY_SCRIPT "haff/bench_scipy.py"
 #endif
@@ -454,9 +452,27 @@ static void bench_closures(int repeats)
         }
 }
 
-int haff_bench_main(int argc, char **argv)
+typedef struct {
+    int repeats, stages, use_scipy, help;
+} bench_opts;
+
+static void bench_help(void)
 {
-    int repeats = 9, stages = 6, use_scipy = 1;
+    printf("usage: haff bench [--repeats N] [--stages K] [--no-scipy]\n"
+           "Work-precision table of the QI BVP (single KINSOL solves, median of N\n"
+           "batches) against the closed form for H/l = 2, 10, 40, 200; single solves\n"
+           "of the kinetic (own and adapted mesh) and haff closures against their\n"
+           "1025-node solutions at x = 0.3, 1, 3, 10; the whole `haff solve --tol`\n"
+           "path of every closure at tol 1e-6, 1e-8, 1e-10; 60-point sweeps; then\n"
+           "scipy.integrate.solve_bvp on the QI problems (Debian python3-scipy,\n"
+           "skipped when absent) and the time ratio at matched error. --stages sets\n"
+           "the QI table's collocation stages (the other tables use 6).\n");
+}
+
+/* argv into *o; GV_EINVAL with a message for a bad option. */
+static int bench_parse(int argc, char **argv, bench_opts *o)
+{
+    *o = (bench_opts){.repeats = 9, .stages = 6, .use_scipy = 1};
     for (int i = 2; i < argc; i++) {
         if (!strcmp(argv[i], "--repeats") || !strcmp(argv[i], "--stages")) {
             int is_rep = argv[i][2] == 'r', hi = is_rep ? 1000 : HAFF_BVP_MAXSTAGES;
@@ -464,33 +480,29 @@ int haff_bench_main(int argc, char **argv)
             char *end = NULL;
             long val = v ? strtol(v, &end, 10) : 0;
             /* the whole value must be an integer in range ("2x", "", "1e3" are refused) */
-            if (!v || !*v || *end || val < 1 || val > hi) {
-                fprintf(stderr, "haff: error: %s '%s': expected an integer in 1..%d\n",
-                        is_rep ? "--repeats" : "--stages", v ? v : "(missing)", hi);
-                return 2;
-            }
+            if (!v || !*v || *end || val < 1 || val > hi)
+                return GV_FAIL(GV_EINVAL, "%s '%s': expected an integer in 1..%d",
+                               is_rep ? "--repeats" : "--stages", v ? v : "(missing)", hi);
             if (is_rep)
-                repeats = (int)val;
+                o->repeats = (int)val;
             else
-                stages = (int)val;
+                o->stages = (int)val;
         } else if (!strcmp(argv[i], "--no-scipy")) {
-            use_scipy = 0;
-        } else if (!strcmp(argv[i], "--help")) {
-            printf("usage: haff bench [--repeats N] [--stages K] [--no-scipy]\n"
-                   "Work-precision table of the QI BVP (single KINSOL solves, median of N\n"
-                   "batches) against the closed form for H/l = 2, 10, 40, 200; single solves\n"
-                   "of the kinetic (own and adapted mesh) and haff closures against their\n"
-                   "1025-node solutions at x = 0.3, 1, 3, 10; the whole `haff solve --tol`\n"
-                   "path of every closure at tol 1e-6, 1e-8, 1e-10; 60-point sweeps; then\n"
-                   "scipy.integrate.solve_bvp on the QI problems (Debian python3-scipy,\n"
-                   "skipped when absent) and the time ratio at matched error. --stages sets\n"
-                   "the QI table's collocation stages (the other tables use 6).\n");
-            return 0;
+            o->use_scipy = 0;
+        } else if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            o->help = 1;
+            return GV_OK;
         } else {
-            fprintf(stderr, "haff: error: unknown bench option '%s'\n", argv[i]);
-            return 2;
+            return GV_FAIL(GV_EINVAL, "unknown bench option '%s'", argv[i]);
         }
     }
+    return GV_OK;
+}
+
+/* The QI table: single solves on the nested meshes against the closed form, into rows;
+ * returns their number. */
+static int bench_qi(int stages, int repeats, bench_row *rows)
+{
     printf("# haff bench: QI BVP, Gauss collocation with %d stages (order %d) on KINSOL\n", stages,
            2 * stages);
     printf("# version %s (git %s), GSL %s, SUNDIALS %s; median of %d batches\n",
@@ -500,7 +512,6 @@ int haff_bench_main(int argc, char **argv)
     printf("# ref = the closed form at 64 points, timed after each batch (drift-free ratio)\n");
     printf("%8s %7s %12s %10s %14s %8s\n", "H/l", "nodes", "us/solve", "solve/ref", "max_rel_err_T",
            "newton");
-    bench_row rows[NZ * NN];
     int nrows = 0;
     for (size_t iz = 0; iz < NZ; iz++) {
         for (size_t in = 0; in < NN; in++) {
@@ -517,14 +528,18 @@ int haff_bench_main(int argc, char **argv)
             if (r.err < 1e-13) break;
         }
     }
-    bench_wp_closures(repeats);
-    bench_closures(repeats);
-    if (!use_scipy) return 0;
+    return nrows;
+}
+
+/* scipy.integrate.solve_bvp on the same problems, against the cheapest haff mesh that is as
+ * accurate (rows: the QI table). */
+static void bench_scipy(const bench_row *rows, int nrows)
+{
     scipy_row sc[128];
     int ns = run_scipy(sc, 128);
     if (ns < 0) {
         printf("# scipy.integrate.solve_bvp: skipped (/usr/bin/python3 with scipy not found)\n");
-        return 0;
+        return;
     }
     printf("\n# scipy.integrate.solve_bvp on the same problems (haff/bench_scipy.py)\n");
     printf("# ratio = scipy time / time of the cheapest haff mesh with error <= scipy's error;\n"
@@ -546,5 +561,21 @@ int haff_bench_main(int argc, char **argv)
         else
             printf(" %12s %10s\n", "-", "-");
     }
-    return 0;
+}
+
+int haff_bench_main(int argc, char **argv)
+{
+    bench_opts o;
+    int rc = bench_parse(argc, argv, &o);
+    if (rc) return rc;
+    if (o.help) {
+        bench_help();
+        return GV_OK;
+    }
+    bench_row rows[NZ * NN];
+    int nrows = bench_qi(o.stages, o.repeats, rows);
+    bench_wp_closures(o.repeats);
+    bench_closures(o.repeats);
+    if (o.use_scipy) bench_scipy(rows, nrows);
+    return GV_OK;
 }

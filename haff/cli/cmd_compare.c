@@ -216,7 +216,8 @@ static int compare_parse(int argc, char **argv, compare_opts *o, int *help)
         }
     }
     if (o->nmd == 0) return GV_FAIL(GV_EINVAL, "haff compare needs --md DIR (see haff compare --help)");
-    if (o->out_path && gv_check_output_path(o->out_path, "-o")) return GV_EINVAL;
+    int rc = o->out_path ? gv_check_output_path(o->out_path, "-o") : GV_OK;
+    if (rc) return rc;
     return o->plot_path ? haff_compare_plot_check(o->plot_path) : GV_OK;
 }
 

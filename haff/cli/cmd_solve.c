@@ -642,7 +642,7 @@ int haff_solve_main(int argc, char **argv)
     cJSON *json = NULL;
     char *text = NULL;
     gv_scene *sc = haff_scene_alloc();
-    if (!sc) return gv_report(stderr, "haff", GV_ENOMEM);
+    if (!sc) return GV_ENOMEM;
     if ((rc = solve_parse(argc, argv, sc, &o, &help, &auto_closure, &rq))) goto out;
     if (help) {
         solve_help();
@@ -702,7 +702,7 @@ out:
     int converged = res.converged || help || rc;
     haff_result_free(&res);
     gv_scene_free(sc);
-    if (rc) return gv_report(stderr, "haff", rc);
+    if (rc) return rc;
     return converged ? 0 : 3;
 }
 
@@ -715,7 +715,7 @@ int haff_sweep_main(int argc, char **argv)
     haff_solver *solver = NULL;
     cJSON *json = NULL, *points = NULL;
     gv_scene *sc = haff_scene_alloc();
-    if (!sc) return gv_report(stderr, "haff", GV_ENOMEM);
+    if (!sc) return GV_ENOMEM;
     if ((rc = sweep_parse(argc, argv, sc, &o, &help, &rq))) goto out;
     if (help) {
         sweep_help();
@@ -793,6 +793,6 @@ out:
     cJSON_Delete(json);
     haff_solver_free(solver);
     gv_scene_free(sc);
-    if (rc) return gv_report(stderr, "haff", rc);
+    if (rc) return rc;
     return help || all_converged ? 0 : 3;
 }

@@ -1,8 +1,8 @@
 /* commands.h: the commands of the `haff` program (cli/), one file each, dispatched by main.c.
- * argv[1] is the command's name. haff solve and haff sweep return the exit status themselves
- * (0, 1, 2, or 3 for a result that misses its tolerance); the others return GV_OK or a gv
- * error code with its message recorded, which main reports (gv_report) and maps to the exit
- * status. */
+ * argv[1] is the command's name. Each returns a gv error code (< 0) with its message
+ * recorded, which main reports (gv_report) and turns into the exit status, or GV_OK; haff
+ * solve and haff sweep may also return 3, the exit status of a result that misses the
+ * tolerance asked for (written, with converged = false). */
 #ifndef HAFF_COMMANDS_H
 #define HAFF_COMMANDS_H
 

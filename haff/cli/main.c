@@ -28,6 +28,29 @@ static void usage(FILE *out)
                  "       haff --version\n");
 }
 
+/* haff keys: the scene keys haff reads, their defaults and ranges. */
+static int keys_main(int argc, char **argv)
+{
+    (void)argc, (void)argv;
+    gv_scene *sc = haff_scene_alloc();
+    if (!sc) return GV_ENOMEM;
+    gv_scene_print_keys(sc, stdout, GV_USE_HAFF);
+    gv_scene_free(sc);
+    return GV_OK;
+}
+
+/* The commands: each returns a gv status (< 0, its message recorded) or an exit status
+ * (0, or 3 for solve and sweep: a result that misses its tolerance). */
+static const struct {
+    const char *name;
+    int (*run)(int argc, char **argv);
+} commands[] = {
+    {"solve", haff_solve_main},   {"sweep", haff_sweep_main},
+    {"bench", haff_bench_main},   {"fit", haff_fit_main},
+    {"paper", haff_paper_main},   {"asymptotics", haff_asymptotics_main},
+    {"compare", haff_compare_main}, {"keys", keys_main},
+};
+
 int main(int argc, char **argv)
 {
     gv_init();
@@ -44,31 +67,11 @@ int main(int argc, char **argv)
                gv_git_hash(), gv_gsl_version(), gv_sundials_version(), gv_cjson_version());
         return 0;
     }
-    if (!strcmp(argv[1], "solve")) return haff_solve_main(argc, argv);
-    if (!strcmp(argv[1], "sweep")) return haff_sweep_main(argc, argv);
-    if (!strcmp(argv[1], "bench")) return haff_bench_main(argc, argv);
-    if (!strcmp(argv[1], "fit")) {
-        int rc = haff_fit_main(argc, argv);
-        return rc ? gv_report(stderr, "haff", rc) : 0;
-    }
-    if (!strcmp(argv[1], "paper")) {
-        int rc = haff_paper_main(argc, argv);
-        return rc ? gv_report(stderr, "haff", rc) : 0;
-    }
-    if (!strcmp(argv[1], "asymptotics")) {
-        int rc = haff_asymptotics_main(argc, argv);
-        return rc ? gv_report(stderr, "haff", rc) : 0;
-    }
-    if (!strcmp(argv[1], "compare")) {
-        int rc = haff_compare_main(argc, argv);
-        return rc ? gv_report(stderr, "haff", rc) : 0;
-    }
-    if (!strcmp(argv[1], "keys")) {
-        gv_scene *sc = haff_scene_alloc();
-        if (!sc) return gv_report(stderr, "haff", GV_ENOMEM);
-        gv_scene_print_keys(sc, stdout, GV_USE_HAFF);
-        gv_scene_free(sc);
-        return 0;
+    for (size_t k = 0; k < sizeof commands / sizeof commands[0]; k++) {
+        if (strcmp(argv[1], commands[k].name)) continue;
+        int rc = commands[k].run(argc, argv);
+        /* the one place where a status becomes the exit status */
+        return rc < 0 ? gv_report(stderr, "haff", rc) : rc;
     }
     fprintf(stderr, "haff: error: unknown command '%s'\n", gv_esc(argv[1]));
     usage(stderr);

@@ -668,8 +668,11 @@ static int run_kinsol(haff_bvp *b, double tol, haff_bvp_stats *st)
     /* A Newton step may be as long as the problem needs: the default cap (1000 |u0|) stops
      * cold starts far from the solution. */
     double unorm = N_VMaxNorm(b->u);
-    KINSetMaxNewtonStep(b->kmem, 1e8 * (1.0 + unorm));
-    KINSetFuncNormTol(b->kmem, tol);
+    int set = KINSetMaxNewtonStep(b->kmem, 1e8 * (1.0 + unorm));
+    if (set == KIN_SUCCESS) set = KINSetFuncNormTol(b->kmem, tol);
+    if (set != KIN_SUCCESS)
+        return GV_FAIL(GV_ELIB, "KINSOL refused its step cap or tolerance (tol %.3g): flag %d",
+                       tol, set);
     b->solved = 0;
     int flag = KINSol(b->kmem, b->u, KIN_LINESEARCH, b->scale, b->scale);
     if (st) {
