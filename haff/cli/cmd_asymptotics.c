@@ -26,6 +26,7 @@
 #include "gv_scene.h"
 #include "compare.h"
 #include "haff_solve.h"
+#include "qi_exact.h"
 
 #include <errno.h>
 #include <math.h>

@@ -15,6 +15,7 @@
 #include "gv_util.h"
 #include "commands.h"
 #include "haff_solve.h"
+#include "qi_exact.h"
 
 #include <math.h>
 #include <stdio.h>

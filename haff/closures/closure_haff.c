@@ -87,7 +87,8 @@
 #include "bvp_collocation.h"
 #include "dual.h"
 #include "quadrature.h"
-#include "haff_solve.h"
+#include "haff_result.h"
+#include "qi_exact.h"
 
 #include <float.h>
 #include <math.h>

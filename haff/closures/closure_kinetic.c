@@ -5,7 +5,7 @@
 #include "bvp_collocation.h"
 #include "dual.h"
 #include "quadrature.h"
-#include "haff_solve.h"
+#include "haff_result.h"
 
 #include <float.h>
 #include <math.h>

@@ -3,7 +3,9 @@
  * closed-form methods (exact, paper). The mathematics is in qi_exact.c. */
 #include "gv_error.h"
 #include "gv_util.h"
-#include "haff_solve.h"
+#include "bvp_collocation.h"
+#include "haff_result.h"
+#include "qi_exact.h"
 
 #include <float.h>
 #include <math.h>

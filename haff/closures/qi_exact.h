@@ -26,6 +26,7 @@
 #define HAFF_QI_H
 
 #include "haff_closure.h"
+#include "haff_model.h"
 
 typedef struct {
     double x;              /* wall velocity scale v_w = A f (cm/s), the paper's scaling variable */
@@ -118,5 +119,16 @@ void haff_qi_bvp_guess(const void *bp, double y, double *Y);
  * c = 1.5 (chosen by measurement: c = 1 to 2 are within a factor 3 in error). Meshes with
  * 2n - 1 nodes contain those with n. */
 void haff_qi_mesh(const haff_qi_params *p, size_t nodes, double *mesh);
+
+/* ---- the QI closure's own entry points (closure_qi.c) ---- */
+
+/* One BVP solve of the QI problem at `nodes` mesh points with a reusable workspace; fills
+ * lnT at the nodes (mesh given back in `mesh`). For the benchmark and the tests. */
+int haff_qi_bvp_once(haff_bvp *b, const haff_qi_params *p, double *mesh, double *lnT, long *iters);
+
+/* The request's QI parameters (the fields of the model that the QI closure reads), and a
+ * model holding exactly the parameters p (the other fields zero). */
+haff_qi_params haff_qi_params_of(const haff_model *m);
+haff_model haff_model_of_qi(const haff_qi_params *p);
 
 #endif

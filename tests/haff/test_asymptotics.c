@@ -13,6 +13,7 @@
 #include "gv_test.h"
 #include "gv_util.h"
 #include "haff_solve.h"
+#include "qi_exact.h"
 
 #include <cjson/cJSON.h>
 #include <math.h>

@@ -16,6 +16,7 @@
 #include "gv_test.h"
 #include "bvp_collocation.h"
 #include "haff_solve.h"
+#include "qi_exact.h"
 
 #include <math.h>
 #include <stdio.h>

@@ -10,6 +10,7 @@
 #include "gv_error.h"
 #include "gv_test.h"
 #include "haff_solve.h"
+#include "qi_exact.h"
 
 #include <math.h>
 #include <stdio.h>
