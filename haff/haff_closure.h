@@ -1,13 +1,16 @@
-/* haff_closure.h: what a closure of the steady vibrated-bed problem provides.
+/* haff_closure.h: what a closure of the steady vibrated-bed problem provides, and the
+ * registry that lists them.
  *
- * A closure is one const table. The solver (haff_solve.c) and the command line see only the
- * table: the closure owns its parameters (derived from haff_model), its unknowns and their
- * first-order system for the collocation BVP (bvp_collocation.h), the mesh, the residual tolerance,
- * the initial guess, the expansion, the derived output fields and the validity check.
+ * A closure is one const table in its own file of closures/. The solver (haff_solve.c) and the
+ * command line see only the table: the closure owns its parameters (derived from haff_model),
+ * its unknowns and their first-order system for the collocation BVP (bvp_collocation.h), the
+ * mesh, the residual tolerance, the initial guess, the expansion, the derived output fields,
+ * the validity check, and how its results are named and shown (the output descriptor).
  *
- * Closures: haff_closure_qi (Haff's equations in the quasi-incompressible limit, paper
- * Sec. 3; qi_exact.h) and haff_closure_kinetic (revised Enskog theory of inelastic disks on the
- * mass coordinate; closure_kinetic.h).
+ * The closures are those of the registry (haff_registry.c): qi (Haff's equations in the
+ * quasi-incompressible limit, paper Sec. 3; closure_qi.c, qi_exact.h), kinetic (revised
+ * Enskog theory of inelastic disks on the mass coordinate; closure_kinetic.c) and haff (Haff's
+ * equations with the exact density law; closure_haff.c).
  */
 #ifndef HAFF_CLOSURE_H
 #define HAFF_CLOSURE_H

@@ -53,7 +53,7 @@ static double pair_loss(double r1, double r2, void *ctx)
 
 /* (1 - beta^2)/2: the share of a collision's tangential relative energy lost in the shear
  * spring, weighted as the normal loss 1 - e^2 is (for a Maxwellian gas the collision-weighted
- * mean of g_t^2 is half that of g_n^2: closure_kinetic.h). */
+ * mean of g_t^2 is half that of g_n^2: haff/README.md, Notes 14.2). */
 static double spring_loss_of(double me, const grains *g)
 {
     double tc = gv_contact_time(g->kn, g->gamma_n, me);

@@ -12,7 +12,7 @@
  *     the dissipation factors 1 - e^2 are averaged over pairs (over particles for the wall),
  *     and e = sqrt(1 - <1 - e^2>);
  *   - the tangential-spring loss (1 - beta^2)/2 per collision (gv_tangential_restitution,
- *     averaged the same way; see closure_kinetic.h for how it enters);
+ *     averaged the same way; see haff/README.md, Notes 14.2, for how it enters);
  *   - the mass per unit width M = N <m> / W and the rest height H = N pi <r^2> / (W phi_rest);
  *   - x = A f.
  * Keys given explicitly (x, H, d, e_wall, e_pp) replace the derived values. Only the keys a

@@ -396,9 +396,8 @@ static void note_failure(char *why, size_t size, const char *method)
 
 /* A first solution where level 0 does not converge from the closure's guess: continuation in
  * x and, for beds deeper than the closure's guess reaches (depth_start < 1), in the bed's
- * depth, which is tried first there (measured, kinetic closure at W = 1: 24-39 Newton steps
- * for N = 200 to 1000 at x = 0.5 to 10, against 110-320 with the failed continuation in x
- * first); then time relaxation (IDA) from the closure's guess. *start gets the level that
+ * depth, which is tried first there (far fewer Newton steps than a failed continuation in x
+ * first: README Notes 14.4); then time relaxation (IDA) from the closure's guess. *start gets the level that
  * holds it. */
 static int globalise(haff_solver *s, double x, long *iters, int *steps, int *start, int *relaxed,
                      char *why, size_t size)
@@ -518,7 +517,7 @@ static int solve_bvp(haff_solver *s, double x, haff_result *res)
         ret = i + 1;
         if (est <= s->rq.tol) break;
         /* the floor alone exceeds tol and the levels agree within it: no finer mesh can do
-         * better (measured: the haff closure at H/l = 5000 refined to 8193 nodes for nothing) */
+         * better (without this test deep beds refine to the largest mesh for nothing) */
         if (fl > s->rq.tol && diff <= fl) break;
         /* Collocation with k stages is of order 2k at the nodes: m more halvings should cut
          * the estimate by 2^(2k m). Jump to the level predicted to meet tol (solved from the
@@ -573,8 +572,7 @@ static int check_result(const haff_request *rq, haff_result *res)
 /* --method relax: the cell solution of relax_mol.h (IDA to the steady state, then KINSOL on
  * the same cells), its error estimated from the steady state on twice as many cells: the
  * difference of y_exp and of the bed's mass-weighted T, times 4. The cell scheme converges at
- * first order (its wall flux takes the first cell's state; measured: the difference falls 4x
- * per 4x cells), for which the error of the coarse solution is twice the difference. The
+ * first order (its wall flux takes the first cell's state; README Notes 14.4), for which the error of the coarse solution is twice the difference. The
  * profile is at the cell centres. */
 static int solve_relax(haff_solver *s, double x, haff_result *res)
 {

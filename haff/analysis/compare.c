@@ -1,4 +1,5 @@
-/* compare.c: `haff compare --md DIR...`: every closure against md runs, like for like.
+/* compare.c: a closure against one md run, like for like (the analysis behind `haff compare`,
+ * cli/cmd_compare.c, and haff paper).
  *
  * For each md run (DIR/fields.csv and DIR/summary.json, read by common/gv_mdrun.c) the scene
  * the run recorded (the keys it set) is solved with each closure asked for, and the theory is
@@ -19,8 +20,7 @@
  * plate, in the plate frame (y from the plate's position at each sample); the theory's y is
  * from its wall in both (the wall's position is the closure's documented choice).
  * qi and haff use the scene's t, r, gamma, a (1 unless set: `haff fit` is what puts them in
- * md's units); kinetic has nothing to fit. Every run is read before anything is solved, so a
- * malformed md output is refused (exit 2) before any work.
+ * md's units); kinetic has nothing to fit.
  */
 #define _POSIX_C_SOURCE 200809L
 #include "compare.h"

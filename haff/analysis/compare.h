@@ -1,4 +1,6 @@
-/* compare.h: `haff compare` (compare.c). */
+/* compare.h: one closure solved on one md run's scene and compared with md like for like
+ * (compare.c): what `haff compare` (cli/cmd_compare.c), haff paper and haff fit share, with
+ * the closures' embedded calibrations and the tables' number formats. */
 #ifndef HAFF_COMPARE_H
 #define HAFF_COMPARE_H
 

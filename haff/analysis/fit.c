@@ -201,7 +201,7 @@ int haff_fit_qi(const haff_fit_point *pts, size_t n, const double guess[3], haff
 /* See fit.h. */
 void haff_fit_haff_constants(double t, double lambda, double c, double d, double k[4])
 {
-    /* r d/a = c and r/gamma = lambda^2 with a = 1; then the common factor (fit.h) */
+    /* r d/a = c and r/gamma = lambda^2 with a = 1; then the common factor (README Notes 14.3) */
     double r = c / d, gamma = r / (lambda * lambda), a = 1;
     double m = fmax(a, fmax(r, gamma));
     k[0] = t;

@@ -1,58 +1,9 @@
 /* fit.h: calibration of Haff's undetermined constants against md (`haff fit`), for the QI
  * closure (closed form, qi_exact.h) and for the compressible "haff" closure (closure_haff.c,
- * through the real solver haff_solve).
- *
- * In the QI solution (qi_exact.h) the temperature profile depends on Haff's constants only
- * through lambda = l/d = sqrt(r/gamma) and c = r d / a (a length: the wall term of Eq. (bc)),
- * and the gap, the density and the expansion in addition through t (s = t d T/(g (H - y)),
- * y_exp = (D t/(g H)) int T dy). So (t, lambda, c) are what md's data can determine; r itself
- * is not (the fit sets r = 1, gamma = 1/lambda^2, a = d/c, which give the same solution as any
- * other r with the same lambda and c).
- *
- * The haff closure depends on the same three combinations. Derivation (the closure's equations
- * in the mass coordinate zeta = m/M, xi = 1 - zeta, sigma = s/d; closure_haff.c): with
- * p = t d rho T/s (Eq. (intp)) and p = g M xi (hydrostatics), T = T_p tau with T_p = g H/t and
- * tau = xi sigma (1 + sigma)^D, rho = rho_r (1 + sigma)^-D (Eq. (sandr)). The flux q = -K dE/dy,
- * E = rho T/2, K = r d^2 sqrt(T)/s (Eq. (K)), and dq/dy = -I, I = gamma rho T^(3/2)/s (Eq. (I)),
- * become, for Q = q/(r T_p^(3/2)),
- *     d ln sigma/dzeta = 1/xi - 2 M sigma Q/(d rho^2 tau^(3/2)),
- *     dQ/dzeta = -(gamma/r) M tau^(3/2)/(d sigma),
- * (r and T_p cancel from the first), and the plate condition (the general form of Eq. (bc),
- * q(0) = (a d/2) rho0 sqrt(T0)/s0 [(1 + e_w)^2 x^2 - (1 - e_w^2) T0]) becomes
- *     Q(0) = (a/r) rho0 sqrt(tau0)/(2 sigma0) [(1 + e_w)^2 x^2 t/(g H) - (1 - e_w^2) tau0];
- * the top condition (q -> 0 at xi -> 0, the saddle of the closure) involves Q only through
- * these equations. So sigma(zeta) is fixed by gamma/r = 1/lambda^2, a/r = d/c and t (through
- * x^2 t/(g H)), for the run's bed (M, d, D, e_w, g, H, x). md's observables are functionals of
- * sigma(zeta) and T: the density rho(sigma), the height y(zeta) = H int (1 + sigma)^D dzeta
- * (dy/dzeta = M/rho), y_exp (of y(zeta)) and T = (g H/t) tau. They depend on (t, lambda, c)
- * only: (t, r, gamma, a) and (t, k r, k gamma, k a) give the same solution for every k > 0.
- * The discretised closure keeps this exactly (its unknowns are w = ln sigma + ..., which is
- * invariant, and v = ln q + ..., which shifts by ln k, with a plate row that shifts with it;
- * the mesh depends on l and the top's fixed point only), so the two solves agree to rounding:
- * tests/haff/test_fit_haff.c checks it (to ~1e-14). The haff fit therefore fits (t, lambda, c)
- * as well, and evaluates the closure with (haff_fit_haff_constants)
- *     t,  r = c/d,  gamma = r/lambda^2,  a = 1,   all three of r, gamma, a divided by the
- *                                                 largest of them (which changes nothing),
- * so every value lies in (0, 1] and the scene's ranges ((0, 1e6]) hold for any c > 0.
- *
- * Where the haff closure has no solution. Its solver starts KINSOL from the QI profile with the
- * QI gap, so the start's plate temperature is T_QI(0) (1 + sigma_QI(0))^D (T = T_p xi sigma
- * (1 + sigma)^D); as c -> 0 the QI T(0) tends to the most the plate can heat,
- * (1 + e_w)^2 x^2/(1 - e_w^2) (Eq. (bc) with r d/a = 0), and the start exceeds it: the plate
- * row has no value there and KINSOL fails (on the N = 50 bed below c ~ 3e-3 cm at x = 3 for
- * t ~ 1.2, l/d ~ 6; the failures are ragged, they depend on KINSOL's path). md's bottom
- * temperatures lie near that bound, so the fit of data/md/runs/figs1-4 meets this edge, with
- * chi^2 still falling beyond it: haff_fit_haff reports it (at_edge) and holds c there.
- *
- * Observables, per md run (like for like with haff compare): the bottom cell's mean area
- * fraction, phi_rest rho/rho_rest averaged over [lo, hi); its mass-weighted mean T; y_exp.
- * Each enters the least-squares sum as (theory - md)/sem, the sem floored at 1% of |md|
- * (three runs give rough sems). The parameters are fitted as logarithms (positive), by
- * GSL's gsl_multifit_nlinear (trust region, Levenberg-Marquardt with geodesic acceleration
- * off; QI: GSL's finite-difference Jacobian; haff: forward differences of step 1e-6 in each
- * logarithm, fit.c); their standard errors come from the covariance
- * (J^T J)^-1 at the optimum, scaled by chi^2/dof when that exceeds 1, and are propagated to
- * the constants (sigma_t = t sigma_ln t, ...).
+ * through the real solver haff_solve). Both depend on Haff's constants only through
+ * t, lambda = l/d = sqrt(r/gamma) and c = r d/a, which are fitted (as logarithms, by GSL's
+ * gsl_multifit_nlinear) to md's bottom-cell area fraction and temperature and y_exp; why, and
+ * the edge where the haff closure has no solution: haff/README.md, Notes 14.3.
  */
 #ifndef HAFF_FIT_H
 #define HAFF_FIT_H
@@ -103,7 +54,7 @@ int haff_fit_qi(const haff_fit_point *pts, size_t n, const double guess[3], haff
 
 /* The constants the haff closure is solved with for (t, lambda, c) on a bed of diameter d:
  * k = {t, r, gamma, a} = {t, c/d, c/(d lambda^2), 1} / (1, m, m, m), m the largest of the
- * last three (module comment: only t, sqrt(r/gamma) and r d/a matter). */
+ * last three (README Notes 14.3: only t, sqrt(r/gamma) and r d/a matter). */
 void haff_fit_haff_constants(double t, double lambda, double c, double d, double k[4]);
 
 /* Bottom-cell mean area fraction phi_rest rho/rho_rest and mass-weighted mean T over [lo, hi)

@@ -1,86 +1,8 @@
 /* closure_haff.c: the "haff" closure: Haff's equations with the density law rho(s) kept
- * exact, i.e. without the quasi-incompressible (QI) limit of qi_exact.h. CGS units.
- *
- * ---- Haff's relations (J. Lee, cond-mat/9502028) ----
- *   pressure      p = t d rho T / s                        (Eq. (intp))
- *   density       rho = m/(d + s)^D = rho_r (d/(d + s))^D,  rho_r = m/d^D = rho_rest  (Eq. (sandr))
- *   conductivity  K = r d^2 sqrt(T) / s                    (Eq. (K))
- *   dissipation   I = gamma rho T^(3/2) / s                (Eq. (I))
- *   heat flux     q = -K dE/dy,  E = rho T/2               (Eq. (energy), steady, no mean flow)
- *   energy        dq/dy = -I,     hydrostatics  dp/dy = -rho g.
- * The bed has mass per width M = rho_r H (H: the rest height, where s = 0 everywhere).
- *
- * ---- mass coordinate ----
- * zeta = m/M in [0, 1] (m: mass per width below the point), xi = 1 - zeta. Hydrostatics gives
- * p = g M xi exactly and dy/dzeta = M/rho. Write sigma = s/d. Then E = p s/(2 t d) (from
- * Eq. (intp)) = g M xi sigma/(2 t): given the unknown sigma the state is explicit,
- *   rho = rho_r (1 + sigma)^(-D),   T = 2E/rho = T_p xi sigma (1 + sigma)^D,   T_p = g H/t.
- * Energy flux: dE/dzeta = (dE/dy)(M/rho) = -q M/(K rho), and with d ln E/dzeta =
- * -1/xi + d ln sigma/dzeta,
- *   d ln sigma/dzeta = 1/xi - q M/(K rho E),   K rho E = r d rho^2 T^(3/2)/(2 sigma),
- *   dq/dzeta = -M I/rho = -M gamma T^(3/2)/(d sigma).
- * QI limit (sigma << 1): rho -> rho_r, and q = -(K/2) d(rho T)/dy = -(1/2) K rho dT/dy
- * [1 + O(D sigma)] since d ln rho/dy = -D sigma/(1 + sigma) d ln sigma/dy: the QI flux (paper
- * Eq. (thrm)). Also sigma -> t T/(g H xi) = t T/(g (H - y)) there, the QI gap (Eq. (solts)).
- *
- * ---- the free top (xi -> 0) ----
- * p -> 0. If q -> 0 fast, d(rho T)/dy -> 0, so E = p s/(2 t d) ~ const and s ~ 1/p -> infinity,
- * rho ~ p^D -> 0 and T = 2E/rho -> infinity: no ideal-gas limit. That "constant-E" layer cannot
- * reach xi = 0: its dissipation per unit mass, gamma T^(3/2)/s ~ xi^(1 - 3D/2), is not
- * integrable. A power-law balance (sigma >> 1, sigma = S xi^-u, q ~ xi^b) of both equations
- * gives the only consistent top: u = 1/D, b = 1 - 1/(2D), and a universal amplitude
- *   sigma -> Sigma xi^(-1/D),   Sigma^(2D) = (l/H)^2 (D - 1)(2D - 1)/(4 D^2),   l = d sqrt(r/gamma),
- * independent of the drive (so s ~ xi^(-1/D), T ~ xi^(-1/D), rho ~ xi, q ~ xi^(1 - 1/(2D)), and
- * y ~ -H Sigma^D ln xi: an exponential atmosphere of finite mass moment). We remove it with
- *   Y0 = w = ln sigma + (1/D) ln xi,    Y1 = v = ln[ q / (q_s xi^beta) ],   beta = 1 - 1/(2D),
- * q_s = M g x, on the coordinate c = -ln xi = -ln(1 - zeta) in [0, c_max] (still a mass
- * coordinate: dzeta = xi dc; xi = e^-c keeps full relative precision near the top, where
- * 1 - zeta would not). The system becomes
- *   dw/dc = (1 - 1/D) - a,   a = c_A e^v xi^(beta - 1/2) sigma^(-1/2) (1 + sigma)^(D/2),
- *   dv/dc = beta - b,        b = c_B e^-v xi^(5/2 - beta) sigma^(1/2) (1 + sigma)^(3D/2),
- *   c_A = 2 H^2 g x/(r d T_p^(3/2)),   c_B = gamma T_p^(3/2)/(d g x),   sigma = e^(w + c/D).
- * For sigma >> 1 the c dependence cancels: the system is autonomous and has the fixed point
- * a = 1 - 1/D, b = beta, i.e. 2D w* = ln[(1 - 1/D) beta/(c_A c_B)] (= 2D ln Sigma, with
- * c_A c_B = 2 H^2/l^2) and v* = ln[(1 - 1/D)/c_A] - (1/2)(D - 1) w*. Its Jacobian in (w, v) is
- *   J = [[-(1 - 1/D)(D - 1)/2, -(1 - 1/D)], [-beta (3D + 1)/2, beta]],
- * det J = -2 (D - 1) beta < 0 for D > 1: a saddle. One mode decays towards the top (e^(mu_- c),
- * mu_- < 0: the physical solution approaches the fixed point along it), the other grows (mu_+ >
- * 0: it is what q = 0 at the top excludes; with it q/xi^beta is unbounded). The top condition
- * is therefore "no growing mode": l_+ . (Y - Y*) = 0 with l_+ the left eigenvector of mu_+
- * (it is orthogonal to the decaying mode, which stays free). It is linear and exact for
- * c_max -> infinity; at finite c_max its error, O(D/sigma(c_max)) from the (1 + sigma)
- * corrections, decays downwards like e^(-mu_+ (c_max - c)). (D = 3: mu_+ = 1.911, mu_- = -1.744.)
- *
- * Where the solution reaches the fixed point: a bed close to QI has sigma = C/xi in its top
- * (T -> T_top of the QI solution, C = t T_top/(g H)); above sigma ~ 1 the gap grows at the same
- * rate in w, dw/dc = 1 - 1/D, until w = w*, i.e. c_fp = (D/(D - 1)) (D w* - ln C). The mesh
- * ends at c_max = max(c_fp, -ln C, 0) + C_MARGIN/mu_+ (a margin of 40/mu_+: e^-40 of the
- * top-condition error is left at c_fp). The mass above c_max adds H e^(D w*) xi_max to y_exp
- * (the fixed point's sigma^D xi^2 = e^(D w*) xi), included.
- * Frozen tops: for tall beds (H/l >~ 30) the QI top temperature is ~ e^(-2 H/l) T0 and c_fp
- * grows like 3 H/l. When c_max would exceed C_SADDLE_MAX = 150 the mesh instead ends inside the
- * QI top, at xi_q = e^-14 l/H (c_q = ln(H/l) + 14), provided sigma = C/xi_q <= 1e-3 there. In
- * that layer T is flat and q is the dissipation of the mass above, q ~ xi^2, i.e.
- * dv/dc = beta - 2: the condition is b = 2 at c_q. Its error is O((xi_q H/l)^2, sigma(xi_q))
- * ~ 1e-12 relative in a flux that is itself ~ xi_q^2 of q(0); the mass above adds
- * H D C xi_q to y_exp (first order in sigma), included.
- *
- * ---- the plate ----
- * The conducted flux into the bed equals the collisional transfer (the general form of the
- * paper's Eq. (bc) before its QI simplification):
- *   q(0) = (a d/2) rho0 sqrt(T0)/s0 [(1 + e_w)^2 x^2 - (1 - e_w^2) T0].
- * QI check: with q = -(1/2) K rho dT/dy and K = r d^2 sqrt(T)/s the common factor
- * rho0 sqrt(T0)/s0 cancels: -(r d^2/2) T'(0) = (a d/2) [(1 + e_w)^2 x^2 - (1 - e_w^2) T0], i.e.
- * (1 - e_w^2) T0 - (1 + e_w)^2 x^2 = (r d/a) dT/dy, the paper's Eq. (bc) exactly.
- * In the unknowns: v0 = ln[a/(2 H g x)] - D ln(1 + sigma0) + ln(T0)/2 - w0
- *                       + ln[(1 + e_w)^2 x^2 - (1 - e_w^2) T0]   (xi = 1, c = 0).
- *
- * ---- outputs ----
- * y(c) = H int_0^c xi (1 + sigma)^D dc;  y_exp = int_0^1 y dzeta - H/2 = int_0^1 xi dy/dzeta
- * dzeta - H/2 (by parts, as closure_kinetic.c) = H int_0^inf xi^2 [(1 + sigma)^D - 1] dc, which at
- * first order in sigma is (D t/(g H)) int T dy, the QI expansion. The profile ends at
- * xi = XI_OUT (1e-6 of the mass above). Validity as QI: s0/d <= threshold and y_fail >= H/2,
- * y_fail the lowest height where s/d > threshold.
+ * exact, i.e. without the quasi-incompressible (QI) limit of qi_exact.h; CGS units. The
+ * unknowns w (the gap with its top behaviour removed) and v (the scaled heat flux) live on
+ * c = -ln(1 - zeta), a mass coordinate that keeps full precision near the free top, whose
+ * saddle sets the top condition (the derivation: haff/README.md, Notes 14.1).
  */
 #include "gv_error.h"
 #include "gv_util.h"
@@ -111,7 +33,7 @@ static dual dsoftplus(dual a)
 #define XI_OUT 1e-6     /* the profile ends where this fraction of the mass is left above */
 #define C_MARGIN 40.0   /* the mesh extends 40/mu_+ beyond the estimated fixed-point entry */
 #define C_MAX_CAP 600.0 /* xi = e^-600: far above DBL_MIN */
-#define C_SADDLE_MAX 150.0 /* beyond: the frozen-top condition (module comment) */
+#define C_SADDLE_MAX 150.0 /* beyond: the frozen-top condition (haff/README.md, Notes 14.1) */
 #define C_QI_TOP 14.0   /* frozen top at xi = e^-14 l/H */
 #define THRESHOLD_DEFAULT 0.1
 
@@ -119,7 +41,7 @@ typedef struct {
     haff_qi_params qp;          /* the model's Haff parameters (x is the current drive) */
     double D, beta, Tp, lnTp;   /* exponent, 1 - 1/(2D), g H/t */
     double l;                   /* d sqrt(r/gamma) */
-    double lncA, lncB;          /* ln c_A, ln c_B (module comment) */
+    double lncA, lncB;          /* ln c_A, ln c_B (haff/README.md, Notes 14.1) */
     double w_star, v_star;      /* the top's fixed point */
     double mu_p, mu_m, ell;     /* growing/decaying eigenvalues; top condition w + ell v */
     double c_max;               /* top of the mesh */
@@ -147,7 +69,7 @@ static dual lnT_dual(const hc_par *p, double c, dual w)
     return daddc(dadd(lnsig, dscale(L, p->D)), p->lnTp - c);
 }
 
-/* The system dY/dc (module comment) with its Jacobian. */
+/* The system dY/dc (haff/README.md, Notes 14.1) with its Jacobian. */
 static int hc_rhs(const void *par, double c, const double *Y, double *f, double *J)
 {
     const hc_par *p = par;
@@ -171,7 +93,7 @@ static int hc_rhs(const void *par, double c, const double *Y, double *f, double 
     return isfinite(f[0]) && isfinite(f[1]) ? 0 : 1;
 }
 
-/* Plate: v0 equals the collisional transfer; top: no growing mode (module comment). */
+/* Plate: v0 equals the collisional transfer; top: no growing mode (haff/README.md, Notes 14.1). */
 static int hc_bc(const void *par, int top, const double *Y, double *res, double *J)
 {
     const hc_par *p = par;
@@ -241,7 +163,7 @@ static void guess_point(const hc_par *p, double c, hc_gpt *g)
     double u = lnsig_T(ls, p->D), du = dls / (1 + p->D / (1 + exp(-u)));
     g->lnsig = u;
     /* w = ln sigma - c/D, but not below the QI top's line ln C + (1 - 1/D) c (sigma = C/xi, T
-     * flat at the QI top temperature; module comment), which the matched gap falls under where
+     * flat at the QI top temperature; README Notes 14.1), which the matched gap falls under where
      * sigma >~ 1 (there it grows only like xi^(-1/(D + 1))); joined smoothly by a softplus,
      * whose weight 1 - xi leaves the plate's state (matched to the QI T0, which the plate can
      * heat) as it was: shallow beds (H ~ l) have ln C near the plate's gap */
@@ -304,7 +226,7 @@ static void hc_guess(const void *par, double c, double *Y)
 #define F_WALL 0.2
 #define C_WALL 1e-6
 
-/* Everything that depends on the drive x (module comment). */
+/* Everything that depends on the drive x (haff/README.md, Notes 14.1). */
 static void hc_set_x(void *par, double x)
 {
     hc_par *p = par;

@@ -1,4 +1,6 @@
-/* closure_kinetic.c: the revised-Enskog closure of the vibrated bed (see closure_kinetic.h). */
+/* closure_kinetic.c: the revised-Enskog closure of the vibrated bed: its coefficients, the
+ * plate flux averaged over the phase, the system on the mass coordinate and its table
+ * (closure_kinetic.h; the derivations: haff/README.md, Notes 14.2). */
 #include "closure_kinetic.h"
 #include "gv_error.h"
 #include "gv_util.h"
@@ -30,7 +32,7 @@
  * its digits. */
 static dual gap_of(dual phi, double phi_c) { return dscale(daddc(dscale(phi, -1), phi_c), 1 / phi_c); }
 
-/* chi and d ln chi/d phi at phi (dual in phi), diverging at phi_c (module comment), with the
+/* chi and d ln chi/d phi at phi (dual in phi), diverging at phi_c (haff/README.md, Notes 14.2), with the
  * relative gap (phi_c - phi)/phi_c as its own argument (the same dual direction): Torquato's
  * branch is a function of the gap alone, and computing the gap by subtraction would give chi a
  * relative error eps/gap. */
@@ -141,7 +143,7 @@ void haff_kinetic_coefficients(double phi, double e, double phi_c, int dense, ha
 
 /* ---- the wall ---- */
 
-/* Phase average over psi in (0, pi) by the midpoint rule of S and <M_2> (module comment) and
+/* Phase average over psi in (0, pi) by the midpoint rule of S and <M_2> (README Notes 14.2) and
  * their derivatives with respect to ln theta (a = a0 cos psi, da/d ln theta = -a/2). */
 static void wall_avg(double a0, double e, double s, int nphase, const double *cosk, double *S,
                      double *dS, double *M2, double *dM2)
@@ -174,8 +176,8 @@ void haff_kinetic_wall_moments(double a0, double e, double s, int nphase, double
 
 /* ---- the closure's parameters ---- */
 #define XI_MIN 1e-12
-/* the depth (layers) from which the closure's guess converges (measured: N = 100 at W = 1,
- * 20 layers, converges; from about 60 layers it fails): deeper beds start from this depth */
+/* the depth (layers) from which the closure's guess converges (measured: haff/README.md,
+ * Notes 14.4): deeper beds start from this depth */
 #define DEPTH_EASY 20.0 /* the top condition q = 0 is applied at 1 - zeta = XI_MIN */
 #define NPHASE 32
 
@@ -289,7 +291,7 @@ static int kin_state_at(const kin_par *k, double zeta, const double *Y, kin_stat
     return 0;
 }
 
-/* dY/dzeta (closure_kinetic.h) with its Jacobian: Y = (u, q/q_s) with
+/* dY/dzeta (README Notes 14.2) with its Jacobian: Y = (u, q/q_s) with
  *   u = ln(phi_c/phi - 1) + (1 + c_top) ln xi,   xi = 1 - zeta,
  * so that phi = phi_c/(1 + e^u xi^-(1+c_top)) lies in (0, phi_c) for every u (a Newton step
  * cannot leave the domain, however close the bed is to close packing) and theta =
@@ -343,7 +345,7 @@ static void wall_flux(const kin_par *k, double theta0, double phi0, double dlnph
                       double *dQ)
 {
     double a0 = k->V0 / sqrt(theta0), S, dS, M2, dM2;
-    int nphase = NPHASE; /* the points the phase average needs (closure_kinetic.h) */
+    int nphase = NPHASE; /* the points the phase average needs (README Notes 14.2) */
     while (nphase < 4 * a0 && nphase < 4096) nphase *= 2;
     wall_avg(a0, k->e_w, k->s_w, nphase, nphase == NPHASE ? k->cos_ph : NULL, &S, &dS, &M2, &dM2);
     double r = k->g * k->M * sqrt(theta0); /* rho_w theta^(3/2) with rho_w = g M/theta */
@@ -714,9 +716,8 @@ static int kin_yexp(const void *par, const haff_bvp *b, double *yexp)
     double acc = haff_mesh_integral(k, b, yexp_interval);
     /* the mass above the domain's top, 1 - zeta < xi_t: there u tends to a constant u_t (its
      * slope vanishes like a power of xi, kin_rhs) and xi E = e^u xi^(-c_top), so that part of
-     * the integral is e^(u_t) xi_t^(1 - c_top)/(1 - c_top) for c_top < 1 (measured: with it
-     * y_exp is the same to 12 digits for xi_t = 1e-9, 1e-12, 1e-15 at e_pp >= 0.8; without it
-     * it moved by 6e-10 at the default e_pp = 0.978 and 2e-8 at 0.8). For c_top >= 1 the
+     * the integral is e^(u_t) xi_t^(1 - c_top)/(1 - c_top) for c_top < 1 (with it y_exp does
+     * not depend on where the domain ends: README Notes 14.4). For c_top >= 1 the
      * integral diverges at the top (e_pp < 0.695): no tail is added and kin_finish warns. */
     double tail = 0;
     if (k->c_top < 1) {
@@ -1050,8 +1051,8 @@ const haff_closure haff_closure_kinetic = {
     .lnT = kin_lnT,
     .report_top = kin_report_top,
     .adapt = kin_adapt,
-    /* measured: 6.4e-13 between the 65-node solution and the 129- and 2049-node ones started
-     * from the guess (x = 3; haff_solve.c, level_diff) */
+    /* how far solutions from different starts disagree (haff_solve.c, level_diff; measured:
+     * README Notes 14.4) */
     .est_floor = 1e-12,
     .yexp = kin_yexp,
     .finish = kin_finish,

@@ -391,7 +391,7 @@ const haff_closure haff_closure_qi = {
     .setup = qi_setup,
     .set_x = qi_set_x,
     .nodes0 = 9,
-    /* 9 nodes: relative error 1.7e-10 at H/l = 10, 1.2e-8 at H/l = 40 (haff bench) */
+    /* the error 9 nodes reach on typical beds (haff bench; README Notes 14.4) */
     .tol0 = 1e-9,
     .mesh = qi_mesh,
     .kinsol_tol = qi_kinsol_tol,

@@ -251,7 +251,7 @@ HAFF_INLINE void lu_solve(const double *LU, int n, const int *piv, double *x)
 }
 
 /* Calls with a compile-time n for the common stage-system sizes, so the compiler can unroll
- * the small loops (a measured 10-20% of a whole solve); any other n takes the generic path. */
+ * the small loops (README Notes 14.4); any other n takes the generic path. */
 static int lu_factor_n(double *A, int n, int *piv)
 {
     switch (n) {
@@ -736,9 +736,8 @@ int haff_bvp_solve(haff_bvp *b, const void *par, const double *mesh, const doubl
         else
             b->cl->guess(par, mesh[j], u + off_node(b, j));
     }
-    /* stages: linear between the nodes, for the closure's guess too (its k-fold evaluation at
-     * the stages cost the haff closure a third of a cold solve, for no fewer Newton steps:
-     * measured on 33 nodes, every closure, x = 0.3 to 10, the same or one step fewer) */
+    /* stages: linear between the nodes, for the closure's guess too (evaluating the guess at
+     * every stage costs time for no fewer Newton steps: README Notes 14.4) */
     for (size_t j = 0; j + 1 < b->nodes; j++)
         for (int s = 0; s < k; s++) {
             double *U = u + off_stage(b, j, s);
