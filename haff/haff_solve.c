@@ -443,23 +443,16 @@ static int globalise(haff_solver *s, double x, long *iters, int *steps, int *sta
     return rc;
 }
 
-/* The BVP path: levels until the estimate meets tol (or the fixed mesh and one check). */
-static int solve_bvp(haff_solver *s, double x, haff_result *res)
+/* Level 0 of a BVP solve: from the last solve of this solver, else the closure's guess, else
+ * globalise (continuation, relaxation); *start gets the level that holds the solution. */
+static int first_level(haff_solver *s, double x, long *iters, int *steps, int *start,
+                       haff_result *res)
 {
-    const haff_closure *cl = s->cl;
-    long iters = 0;
-    int steps = 0, rc, start = 0;
-    set_drive(s, x);
-    s->setup_seconds = 0;
-    double t0 = gv_now();
-    size_t n0 = first_nodes(s);
-    if ((rc = level_at(s, 0, n0))) return rc;
-    /* level 0: from the last solve of this solver, else the closure's guess, else continuation */
-    rc = GV_ECONV;
+    int rc = GV_ECONV;
     if (s->lv[0].have)
         rc = solve_level(s, 0, haff_bvp_solved(s->lv[0].b) ? s->lv[0].b : NULL, s->lv[0].Y,
-                         &iters);
-    if (rc) rc = solve_level(s, 0, NULL, NULL, &iters);
+                         iters);
+    if (rc) rc = solve_level(s, 0, NULL, NULL, iters);
     if (rc) {
         char why[1024];
         snprintf(why, sizeof why, "from the closure's guess: %s", gv_errmsg());
@@ -471,21 +464,36 @@ static int solve_bvp(haff_solver *s, double x, haff_result *res)
              * fixed-mesh solve does not use (it uses levels 0 and 1) */
             s->rq.points = 0;
             rc = level_at(s, 0, first_nodes(s));
-            if (!rc) rc = globalise(s, x, &iters, &steps, &start, &res->relaxed, why, sizeof why);
+            if (!rc) rc = globalise(s, x, iters, steps, start, &res->relaxed, why, sizeof why);
             s->rq.points = points;
             if (!rc) {
                 level t = s->lv[MAX_LEVELS - 1];
-                s->lv[MAX_LEVELS - 1] = s->lv[start];
-                s->lv[start] = t;
-                start = 0;
+                s->lv[MAX_LEVELS - 1] = s->lv[*start];
+                s->lv[*start] = t;
+                *start = 0;
                 rc = level_at(s, 0, points);
-                if (!rc) rc = solve_level(s, 0, s->lv[MAX_LEVELS - 1].b, NULL, &iters);
+                if (!rc) rc = solve_level(s, 0, s->lv[MAX_LEVELS - 1].b, NULL, iters);
             }
         } else {
-            rc = globalise(s, x, &iters, &steps, &start, &res->relaxed, why, sizeof why);
+            rc = globalise(s, x, iters, steps, start, &res->relaxed, why, sizeof why);
         }
         if (rc) return GV_FAIL(GV_ECONV, "no solution %s", why);
     }
+    return GV_OK;
+}
+
+/* The BVP path: levels until the estimate meets tol (or the fixed mesh and one check). */
+static int solve_bvp(haff_solver *s, double x, haff_result *res)
+{
+    const haff_closure *cl = s->cl;
+    long iters = 0;
+    int steps = 0, rc, start = 0;
+    set_drive(s, x);
+    s->setup_seconds = 0;
+    double t0 = gv_now();
+    size_t n0 = first_nodes(s);
+    if ((rc = level_at(s, 0, n0))) return rc;
+    if ((rc = first_level(s, x, &iters, &steps, &start, res))) return rc;
     /* the closure may move mesh resolution to features of this first solution (kinetic: the
      * contact value's merging zone); the first level is then solved again on the new mesh,
      * from its own dense output, and every finer level uses the same mesh family. A fixed
@@ -574,6 +582,8 @@ static int check_result(const haff_request *rq, haff_result *res)
  * difference of y_exp and of the bed's mass-weighted T, times 4. The cell scheme converges at
  * first order (its wall flux takes the first cell's state; README Notes 14.4), for which the error of the coarse solution is twice the difference. The
  * profile is at the cell centres. */
+/* The relaxation, its error estimate on twice the cells and the result in one function (a
+ * little over 80 lines: they share the two relax states and one cleanup path). */
 static int solve_relax(haff_solver *s, double x, haff_result *res)
 {
     const haff_closure *cl = s->cl;

@@ -483,7 +483,8 @@ static int haff_lsq(hfit_data *d, size_t np, const double v0[3], haff_fit_result
     return rc;
 }
 
-/* See fit.h. */
+/* See fit.h. (A little over 80 lines: the exclusion of unsolvable runs and the refit share
+ * the workspace and one cleanup path.) */
 int haff_fit_haff(const haff_fit_point *pts, size_t n, const double guess[3],
                   haff_fit_result *out, haff_fit_excl *ex)
 {

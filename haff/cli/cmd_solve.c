@@ -706,6 +706,62 @@ out:
     return converged ? 0 : 3;
 }
 
+/* The readable sweep's head. */
+static void sweep_head(const cli_opts *o, const haff_request *rq)
+{
+    printf("# haff sweep: closure %s%s, %ld points, x from %g to %g (%s spacing)%s\n",
+           rq->closure->name, rq->auto_closure ? " (auto)" : "", o->n, o->x_from, o->x_to,
+           o->log_spacing ? "log" : "lin",
+           rq->uncalibrated ? "; UNCALIBRATED: Haff's constants t = r = gamma = a = 1, T "
+                              "not in physical units"
+                            : "");
+    printf("%14s %16s %14s %14s %10s %6s %8s\n", "x", "T_wall", "rho_wall", "y_exp",
+           "converged", "valid", "ms");
+}
+
+/* One point of the sweep: into the JSON array points, or a row of the table (points NULL). */
+static int sweep_point(cJSON *points, double x, const haff_result *res)
+{
+    if (!points) {
+        char b[3][40];
+        printf("%14.8g %16s %14s %14s %10s %6s %8.3f\n", x, fnum(b[0], 40, "%.10g", res->T0),
+               fnum(b[1], 40, "%.8g", res->rho0), fnum(b[2], 40, "%.8g", res->y_exp),
+               res->converged ? "true" : "false", res->valid ? "true" : "FALSE",
+               1e3 * res->solve_seconds);
+        return GV_OK;
+    }
+    cJSON *pt = cJSON_CreateObject();
+    if (!pt) return GV_FAIL(GV_ENOMEM, "out of memory");
+    cJSON_AddNumberToObject(pt, "x", x);
+    haff_json_num_or_null(pt, "T_wall", res->T0);
+    haff_json_num_or_null(pt, "rho_wall", res->rho0);
+    haff_json_num_or_null(pt, "y_exp", res->y_exp);
+    cJSON_AddBoolToObject(pt, "converged", res->converged);
+    cJSON_AddBoolToObject(pt, "valid", res->valid);
+    haff_json_num_or_null(pt, "error_estimate", res->error_estimate);
+    cJSON_AddNumberToObject(pt, "nodes", (double)res->nodes);
+    cJSON_AddNumberToObject(pt, "newton_iters", (double)res->newton_iters);
+    cJSON_AddItemToArray(points, pt);
+    return GV_OK;
+}
+
+/* The sweep's JSON on stdout: its points, the closure and the provenance. */
+static int sweep_json(cJSON *json, const haff_request *rq, gv_scene *sc, int argc, char **argv)
+{
+    cJSON_AddStringToObject(json, "closure", rq->closure->name);
+    cJSON_AddStringToObject(json, "constants", haff_constants_label(rq));
+    cJSON *un = unused_json(sc);
+    if (un) cJSON_AddItemToObject(json, "unused_keys", un);
+    gv_provenance pv = {"haff sweep", argc, argv, sc, GV_USE_HAFF};
+    cJSON *prov = gv_provenance_json(&pv);
+    if (prov) cJSON_AddItemToObject(json, "provenance", prov);
+    char *text = gv_json_print(json);
+    if (!text) return GV_FAIL(GV_ENOMEM, "out of memory writing JSON");
+    printf("%s\n", text);
+    free(text);
+    return GV_OK;
+}
+
 /* `haff sweep`: continuation over x; returns the exit status. */
 int haff_sweep_main(int argc, char **argv)
 {
@@ -730,14 +786,7 @@ int haff_sweep_main(int argc, char **argv)
             goto out;
         }
     } else {
-        printf("# haff sweep: closure %s%s, %ld points, x from %g to %g (%s spacing)%s\n",
-               rq.closure->name, rq.auto_closure ? " (auto)" : "", o.n, o.x_from, o.x_to,
-               o.log_spacing ? "log" : "lin",
-               rq.uncalibrated ? "; UNCALIBRATED: Haff's constants t = r = gamma = a = 1, T "
-                                 "not in physical units"
-                               : "");
-        printf("%14s %16s %14s %14s %10s %6s %8s\n", "x", "T_wall", "rho_wall", "y_exp",
-               "converged", "valid", "ms");
+        sweep_head(&o, &rq);
     }
     for (long k = 0; k < o.n; k++) {
         double f = o.n > 1 ? (double)k / (double)(o.n - 1) : 0;
@@ -747,48 +796,11 @@ int haff_sweep_main(int argc, char **argv)
         haff_result res;
         if ((rc = haff_solver_solve(solver, x, &res))) goto out;
         all_converged &= res.converged;
-        if (o.json) {
-            cJSON *pt = cJSON_CreateObject();
-            if (!pt) {
-                haff_result_free(&res);
-                rc = GV_FAIL(GV_ENOMEM, "out of memory");
-                goto out;
-            }
-            cJSON_AddNumberToObject(pt, "x", x);
-            haff_json_num_or_null(pt, "T_wall", res.T0);
-            haff_json_num_or_null(pt, "rho_wall", res.rho0);
-            haff_json_num_or_null(pt, "y_exp", res.y_exp);
-            cJSON_AddBoolToObject(pt, "converged", res.converged);
-            cJSON_AddBoolToObject(pt, "valid", res.valid);
-            haff_json_num_or_null(pt, "error_estimate", res.error_estimate);
-            cJSON_AddNumberToObject(pt, "nodes", (double)res.nodes);
-            cJSON_AddNumberToObject(pt, "newton_iters", (double)res.newton_iters);
-            cJSON_AddItemToArray(points, pt);
-        } else {
-            char b[3][40];
-            printf("%14.8g %16s %14s %14s %10s %6s %8.3f\n", x, fnum(b[0], 40, "%.10g", res.T0),
-                   fnum(b[1], 40, "%.8g", res.rho0), fnum(b[2], 40, "%.8g", res.y_exp),
-                   res.converged ? "true" : "false", res.valid ? "true" : "FALSE",
-                   1e3 * res.solve_seconds);
-        }
+        rc = sweep_point(points, x, &res);
         haff_result_free(&res);
+        if (rc) goto out;
     }
-    if (o.json) {
-        cJSON_AddStringToObject(json, "closure", rq.closure->name);
-        cJSON_AddStringToObject(json, "constants", haff_constants_label(&rq));
-        cJSON *un = unused_json(sc);
-        if (un) cJSON_AddItemToObject(json, "unused_keys", un);
-        gv_provenance pv = {"haff sweep", argc, argv, sc, GV_USE_HAFF};
-        cJSON *prov = gv_provenance_json(&pv);
-        if (prov) cJSON_AddItemToObject(json, "provenance", prov);
-        char *text = gv_json_print(json);
-        if (!text) {
-            rc = GV_FAIL(GV_ENOMEM, "out of memory writing JSON");
-            goto out;
-        }
-        printf("%s\n", text);
-        free(text);
-    }
+    if (o.json) rc = sweep_json(json, &rq, sc, argc, argv);
 out:
     cJSON_Delete(json);
     haff_solver_free(solver);

@@ -434,6 +434,8 @@ static double hc_report_top(const void *par)
     return fmin(-log(XI_OUT), p->c_max);
 }
 
+/* The profile, the wall values and the validity in one pass over the nodes (a little over
+ * 80 lines: the pieces share the node heights). */
 static int hc_finish(const void *par, const haff_bvp *b, const haff_request *rq, haff_result *res)
 {
     const hc_par *p = par;

@@ -816,6 +816,71 @@ static double kin_report_top(const void *par)
     return ZETA_OUT_TOP;
 }
 
+/* zeta(y) for a height y in [yn[0], ytop] of the profile (yn: the node heights, nout of
+ * them): bisection on the node heights, then the root of the increasing F(z) = y(z) - y on
+ * the interval by the Illinois variant of regula falsi (superlinear, always bracketed; a few
+ * quadratures a point where bisection to 1e-15 takes many), ending when the bracket or F is
+ * at rounding level. */
+static double zeta_at(const kin_par *k, const haff_bvp *b, const double *yn, size_t nout,
+                      double ytop, double y)
+{
+    const double *mesh = haff_bvp_mesh(b);
+    size_t lo = gv_bracket(yn, nout, y);
+    double za = mesh[lo], zb = mesh[lo + 1];
+    double fa = yn[lo] - y, fb = yn[lo + 1] - y, z = 0.5 * (za + zb);
+    const double ftol = 4 * DBL_EPSILON * (fabs(y) + fabs(ytop));
+    if (fa >= 0) return za;
+    if (fb <= 0) return zb;
+    int side = 0;
+    for (int it = 0; it < 100 && zb - za > 1e-15 * (1 + zb); it++) {
+        z = (za * fb - zb * fa) / (fb - fa);
+        if (!(z > za && z < zb)) z = 0.5 * (za + zb);
+        double fz = yn[lo] + interval_integral(k, b, mesh[lo], z, 1) - y;
+        if (fabs(fz) <= ftol) break;
+        if (fz < 0) {
+            za = z;
+            fa = fz;
+            if (side == -1) fb *= 0.5;
+            side = -1;
+        } else {
+            zb = z;
+            fb = fz;
+            if (side == 1) fa *= 0.5;
+            side = 1;
+        }
+    }
+    return z;
+}
+
+/* Validity: the hydrodynamic description needs a mean free path short against the scale
+ * height theta/g; y_fail is the lowest node height where Kn > 1 (ytop if none), and the bed
+ * is valid when at least 90% of its mass lies below it. */
+static void kin_validity(const kin_par *k, const haff_bvp *b, const double *yn, size_t nout,
+                         double ytop, haff_result *res)
+{
+    const double *mesh = haff_bvp_mesh(b);
+    res->y_fail = ytop;
+    double zfail = 1;
+    haff_result pt = {0};
+    if (haff_result_alloc(&pt, 1) == GV_OK) {
+        for (size_t j = 0; j < nout; j++) {
+            fill_point(k, b, mesh[j], yn[j], &pt, 0);
+            if (knudsen(&pt, 0, k->sigma, k->g, k->phi_c, k->dense) > 1) {
+                res->y_fail = yn[j];
+                zfail = mesh[j];
+                break;
+            }
+        }
+    }
+    haff_result_free(&pt);
+    res->valid = zfail >= 0.9;
+    if (!res->valid)
+        haff_result_warn(res,
+                         "kinetic theory: the Knudsen number exceeds 1 above y = %.4g cm, below "
+                         "which only %.0f%% of the mass lies",
+                         res->y_fail, 100 * zfail);
+}
+
 static int kin_finish(const void *par, const haff_bvp *b, const haff_request *rq, haff_result *res)
 {
     const kin_par *k = par;
@@ -839,38 +904,7 @@ static int kin_finish(const void *par, const haff_bvp *b, const haff_request *rq
         if ((rc = haff_result_alloc(res, n))) goto done;
         for (size_t i = 0; i < n; i++) {
             double y = k->y_wall + (ytop - k->y_wall) * (double)i / (double)(n - 1);
-            /* zeta(y): bisection on the node heights, then the root of the increasing
-             * F(z) = y(z) - y on the interval by the Illinois variant of regula falsi
-             * (superlinear, always bracketed; about 8 quadratures a point where bisection to
-             * 1e-15 took 50), ending when the bracket or F is at rounding level */
-            size_t lo = gv_bracket(yn, nout, y);
-            double za = mesh[lo], zb = mesh[lo + 1];
-            double fa = yn[lo] - y, fb = yn[lo + 1] - y, z = 0.5 * (za + zb);
-            const double ftol = 4 * DBL_EPSILON * (fabs(y) + fabs(ytop));
-            if (fa >= 0) {
-                z = za;
-            } else if (fb <= 0) {
-                z = zb;
-            } else {
-                int side = 0;
-                for (int it = 0; it < 100 && zb - za > 1e-15 * (1 + zb); it++) {
-                    z = (za * fb - zb * fa) / (fb - fa);
-                    if (!(z > za && z < zb)) z = 0.5 * (za + zb);
-                    double fz = yn[lo] + interval_integral(k, b, mesh[lo], z, 1) - y;
-                    if (fabs(fz) <= ftol) break;
-                    if (fz < 0) {
-                        za = z;
-                        fa = fz;
-                        if (side == -1) fb *= 0.5;
-                        side = -1;
-                    } else {
-                        zb = z;
-                        fb = fz;
-                        if (side == 1) fa *= 0.5;
-                        side = 1;
-                    }
-                }
-            }
+            double z = zeta_at(k, b, yn, nout, ytop, y);
             fill_point(k, b, i == 0 ? 0 : z, y, res, i);
         }
     }
@@ -881,30 +915,7 @@ static int kin_finish(const void *par, const haff_bvp *b, const haff_request *rq
     res->B2 = res->T0 / (k->x * k->x);
     res->y0 = ytop;
     res->l = NAN;
-    /* validity: the hydrodynamic description needs a mean free path short against the scale
-     * height theta/g; y_fail is the lowest node height where Kn > 1 */
-    res->y_fail = ytop;
-    double zfail = 1;
-    {
-        haff_result pt = {0};
-        if (haff_result_alloc(&pt, 1) == GV_OK) {
-            for (size_t j = 0; j < nout; j++) {
-                fill_point(k, b, mesh[j], yn[j], &pt, 0);
-                if (knudsen(&pt, 0, k->sigma, k->g, k->phi_c, k->dense) > 1) {
-                    res->y_fail = yn[j];
-                    zfail = mesh[j];
-                    break;
-                }
-            }
-        }
-        haff_result_free(&pt);
-    }
-    res->valid = zfail >= 0.9;
-    if (!res->valid)
-        haff_result_warn(res,
-                         "kinetic theory: the Knudsen number exceeds 1 above y = %.4g cm, below "
-                         "which only %.0f%% of the mass lies",
-                         res->y_fail, 100 * zfail);
+    kin_validity(k, b, yn, nout, ytop, res);
     if (k->c_top >= 1)
         haff_result_warn(res,
                          "e_pp = %g < 0.695: the top's T rises like (1 - zeta)^-%.3g and its "

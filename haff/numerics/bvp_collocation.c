@@ -541,6 +541,7 @@ static int dense_coefficients(haff_bvp *b)
     return solve_small(k, V, R, b->bpoly, "dense-output coefficients");
 }
 
+/* One allocation sequence with one cleanup path (a little over 80 lines). */
 haff_bvp *haff_bvp_alloc(const haff_closure *c, size_t nodes, int stages)
 {
     if (!c || c->nvar < 1 || c->nvar > HAFF_BVP_MAXVAR || c->nbottom < 0 || c->nbottom > c->nvar) {

@@ -165,6 +165,8 @@ static void store(relax_ctx *x, const double *z, haff_relax_state *st)
     memcpy(st->q, x->q, (st->ncell + 1) * sizeof *st->q);
 }
 
+/* Longer than 80 lines on purpose: the SUNDIALS objects of the set-up, the integration to the
+ * steady state and the KINSOL polish share one cleanup path. */
 int haff_relax(const haff_closure *cl, const void *par, size_t ncell, haff_relax_state *st)
 {
     if (!cl->mol) return GV_FAIL(GV_EINVAL, "the %s closure has no time relaxation", cl->name);
