@@ -125,12 +125,11 @@ static cJSON *ms_json(gv_ms v)
     return o;
 }
 
+/* ",v", or "," alone when v is not finite (CSV fields never hold nan). */
 static void csv_num(FILE *f, double v)
 {
-    if (isfinite(v))
-        fprintf(f, ",%.10g", v);
-    else
-        fputc(',', f);
+    fputc(',', f);
+    if (isfinite(v)) fprintf(f, "%.10g", v);
 }
 
 /* The options of `haff compare`. */

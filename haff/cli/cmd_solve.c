@@ -733,9 +733,9 @@ static int sweep_point(cJSON *points, double x, const haff_result *res)
     cJSON *pt = cJSON_CreateObject();
     if (!pt) return GV_FAIL(GV_ENOMEM, "out of memory");
     cJSON_AddNumberToObject(pt, "x", x);
-    haff_json_num_or_null(pt, "T_wall", res->T0);
-    haff_json_num_or_null(pt, "rho_wall", res->rho0);
-    haff_json_num_or_null(pt, "y_exp", res->y_exp);
+    static const char *const wall[3] = {"T_wall", "rho_wall", "y_exp"};
+    const double wv[3] = {res->T0, res->rho0, res->y_exp};
+    for (int q = 0; q < 3; q++) haff_json_num_or_null(pt, wall[q], wv[q]);
     cJSON_AddBoolToObject(pt, "converged", res->converged);
     cJSON_AddBoolToObject(pt, "valid", res->valid);
     haff_json_num_or_null(pt, "error_estimate", res->error_estimate);
