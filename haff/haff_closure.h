@@ -1,13 +1,16 @@
-/* haff_closure.h: what a closure of the steady vibrated-bed problem provides.
+/* haff_closure.h: what a closure of the steady vibrated-bed problem provides, and the
+ * registry that lists them.
  *
- * A closure is one const table. The solver (haff_solve.c) and the command line see only the
- * table: the closure owns its parameters (derived from haff_model), its unknowns and their
- * first-order system for the collocation BVP (haff_bvp.h), the mesh, the residual tolerance,
- * the initial guess, the expansion, the derived output fields and the validity check.
+ * A closure is one const table in its own file of closures/. The solver (haff_solve.c) and the
+ * command line see only the table: the closure owns its parameters (derived from haff_model),
+ * its unknowns and their first-order system for the collocation BVP (bvp_collocation.h), the
+ * mesh, the residual tolerance, the initial guess, the expansion, the derived output fields,
+ * the validity check, and how its results are named and shown (the output descriptor).
  *
- * Closures: haff_closure_qi (Haff's equations in the quasi-incompressible limit, paper
- * Sec. 3; haff_qi.h) and haff_closure_kinetic (revised Enskog theory of inelastic disks on the
- * mass coordinate; haff_kinetic.h).
+ * The closures are those of the registry (haff_registry.c): qi (Haff's equations in the
+ * quasi-incompressible limit, paper Sec. 3; closure_qi.c, qi_exact.h), kinetic (revised
+ * Enskog theory of inelastic disks on the mass coordinate; closure_kinetic.c) and haff (Haff's
+ * equations with the exact density law; closure_haff.c).
  */
 #ifndef HAFF_CLOSURE_H
 #define HAFF_CLOSURE_H
@@ -23,7 +26,7 @@ struct haff_result;
 struct haff_request;
 
 /* The time-dependent energy equation under the hydrostatic constraint, by the method of lines
- * on cells of the closure's coordinate c (haff_relax.c): for each cell, with T differential
+ * on cells of the closure's coordinate c (relax_mol.c): for each cell, with T differential
  * and the density variable phi algebraic (its equation of state),
  *     (dh/d ln T) (ln T)' + (dh/d phi) phi' = [q(c_lo) - q(c_hi)] / dc - sink,
  * where h is the enthalpy per unit of c (at fixed pressure: the cell's mass is fixed and its
@@ -54,10 +57,31 @@ typedef struct {
     double (*rest_ycm)(const void *par);
 } haff_mol;
 
+/* The density variable of a closure's profile and wall values: rho in units of the rest
+ * pile's rho_rest, with the gap s and Haff's length l (HAFF_DENSITY_REST), or the area
+ * fraction phi, with the pressure p and the heat flux q (HAFF_DENSITY_PHI). */
+typedef enum { HAFF_DENSITY_REST = 0, HAFF_DENSITY_PHI = 1 } haff_density_var;
+/* A closure's own validity test: s/d below the scene's `threshold` (HAFF_VALID_GAP), or a
+ * Knudsen number below 1 (HAFF_VALID_KNUDSEN); y_fail is where it fails. */
+typedef enum { HAFF_VALID_GAP = 0, HAFF_VALID_KNUDSEN = 1 } haff_validity_test;
+
 typedef struct haff_closure {
     const char *name;
-    const char *description; /* one line for the help text */
+    const char *description; /* one line: the `closure` key's help (haff keys) */
     haff_needs needs;        /* which scene keys the model must read */
+
+    /* ---- how its results are named and shown: the commands read these, never its name ---- */
+    const char *help; /* its paragraph of `haff solve --help`, lines separated by '\n' */
+    haff_density_var density;
+    haff_validity_test validity;
+    int wall_key; /* the `wall` key can put its wall sigma/2 above the plate's mean position */
+    /* haff solve/compare --uncertainty: "key=value" settings, one changed at a time */
+    const char *const *variants;
+    int nvariants;
+    /* Haff's constants fitted to data/md (haff fit --save, embedded at build time) and the
+     * name of that file; NULL: nothing to calibrate */
+    const char *calibration, *calibration_origin;
+    const char *colour; /* its line in haff compare --plot */
 
     /* ---- the first-order system dY/dc = f(c, Y) on the closure's coordinate c ---- */
     int nvar;    /* unknowns per point, <= HAFF_BVP_MAXVAR */
@@ -121,15 +145,40 @@ typedef struct haff_closure {
     /* Closed-form methods (exact, paper) and the rest state x = 0; NULL if the closure has
      * none. */
     int (*closed)(const void *par, const struct haff_request *rq, struct haff_result *res);
-    /* Method of lines in time (haff_relax.c); NULL if the closure has none. */
+    /* Method of lines in time (relax_mol.c); NULL if the closure has none. */
     const haff_mol *mol;
 } haff_closure;
 
+/* ---- the registry (haff_registry.c): the one list of closures ---- */
+
+#define HAFF_MAX_CLOSURES 8 /* room for the registry (checked there at compile time) */
+
+/* The closures in the registry's order (that of the `closure` key's choices): i < count. */
+size_t haff_closure_count(void);
+const haff_closure *haff_closure_at(size_t i);
+/* The closure called `name`, or NULL ("auto" is not a closure: haff_request_from_scene). */
+const haff_closure *haff_closure_find(const char *name);
+/* The closure reads Haff's constants t, r, gamma, a (with d, H, e_wall): its T is in
+ * physical units only when they are calibrated. */
+int haff_closure_has_constants(const haff_closure *cl);
+/* "qi|kinetic|haff|auto": the registry's names and auto. */
+const char *haff_closure_choices(void);
+/* A scene over the whole schema (gv_scene_alloc_all) with the `closure` key's choices and help
+ * installed from the registry: every scene haff reads is made here. NULL on failure, error
+ * recorded. */
+struct gv_scene *haff_scene_alloc(void);
+
+/* closure = auto: the closure chosen when Haff's constants are at their defaults (nothing
+ * fitted, physical units), and the one chosen where they are calibrated or a method only it
+ * has is asked for. */
+const haff_closure *haff_auto_physical(void);
+const haff_closure *haff_auto_calibrated(void);
+/* Its paragraph of `haff solve --help`, lines separated by '\n'. */
+extern const char haff_auto_help[];
+
+/* Three entries of the registry, for the tests and the benchmark's own problems. */
 extern const haff_closure haff_closure_qi;
 extern const haff_closure haff_closure_kinetic;
 extern const haff_closure haff_closure_haff;
-
-/* The closure called `name`, or NULL. */
-const haff_closure *haff_closure_find(const char *name);
 
 #endif

@@ -1,5 +1,6 @@
 /* haff_model.c: a closure's view of the bed, derived from the shared scene (haff_model.h). */
 #include "haff_model.h"
+#include "haff_closure.h"
 #include "gv_error.h"
 #include "gv_grain.h"
 #include "gv_keys.h"
@@ -52,7 +53,7 @@ static double pair_loss(double r1, double r2, void *ctx)
 
 /* (1 - beta^2)/2: the share of a collision's tangential relative energy lost in the shear
  * spring, weighted as the normal loss 1 - e^2 is (for a Maxwellian gas the collision-weighted
- * mean of g_t^2 is half that of g_n^2: haff_kinetic.h). */
+ * mean of g_t^2 is half that of g_n^2: haff/README.md, Notes 14.2). */
 static double spring_loss_of(double me, const grains *g)
 {
     double tc = gv_contact_time(g->kn, g->gamma_n, me);
@@ -70,7 +71,7 @@ static double pair_spring(double r1, double r2, void *ctx)
     return spring_loss_of(pair_me(r1, r2, ctx), ctx);
 }
 
-/* x from x, or from A and f; the command line resets A and f when it sets x (haff_main.c).
+/* x from x, or from A and f; the command line resets A and f when it sets x (main.c).
  * x with f is the scene md runs as A = x / f (md_params.c), so it is accepted the same way
  * here; x with A is contradictory in both programs. */
 static int read_drive(const gv_scene *sc, haff_model *m)
@@ -174,7 +175,7 @@ int haff_model_from_scene(const gv_scene *sc, haff_needs needs, haff_model *m)
 
 int haff_model_default(haff_model *m, haff_needs needs)
 {
-    gv_scene *sc = gv_scene_alloc_all();
+    gv_scene *sc = haff_scene_alloc();
     if (!sc) return GV_ENOMEM;
     int rc = haff_model_from_scene(sc, needs, m);
     gv_scene_free(sc);

@@ -12,7 +12,7 @@
  *     the dissipation factors 1 - e^2 are averaged over pairs (over particles for the wall),
  *     and e = sqrt(1 - <1 - e^2>);
  *   - the tangential-spring loss (1 - beta^2)/2 per collision (gv_tangential_restitution,
- *     averaged the same way; see haff_kinetic.h for how it enters);
+ *     averaged the same way; see haff/README.md, Notes 14.2, for how it enters);
  *   - the mass per unit width M = N <m> / W and the rest height H = N pi <r^2> / (W phi_rest);
  *   - x = A f.
  * Keys given explicitly (x, H, d, e_wall, e_pp) replace the derived values. Only the keys a
@@ -52,9 +52,10 @@ typedef struct {
     int enskog; /* dense-gas terms on */
 } haff_model;
 
-/* The closures that need the particle and contact keys (the kinetic theory); the others use
- * d, H, e_wall and Haff's constants, with the derived values as defaults. */
-typedef enum { HAFF_NEEDS_HAFF = 0, HAFF_NEEDS_GRAINS = 1 } haff_needs;
+/* What a closure reads from the scene: d, H, e_wall and Haff's constants t, r, gamma, a, with
+ * the derived values as defaults (HAFF_NEEDS_CONSTANTS: qi, haff), or the particle and
+ * contact keys (HAFF_NEEDS_GRAINS: the kinetic theory). */
+typedef enum { HAFF_NEEDS_CONSTANTS = 0, HAFF_NEEDS_GRAINS = 1 } haff_needs;
 
 /* Fill *m from the scene, reading only what a closure with the given needs uses. GV_EINVAL
  * with a message naming the key for a bad or missing value. */

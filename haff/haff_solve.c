@@ -10,7 +10,7 @@
 #include "gv_error.h"
 #include "gv_util.h"
 #include "gv_scene.h"
-#include "haff_relax.h"
+#include "relax_mol.h"
 
 #include <float.h>
 #include <math.h>
@@ -22,15 +22,6 @@
 #define MAX_LEVELS 12 /* up to (n0 - 1) 2^11 + 1 nodes */
 #define MAX_NODES 8193
 #define RELAX_LEVEL 3 /* the level a relaxed start begins at */
-
-const haff_closure *haff_closure_find(const char *name)
-{
-    static const haff_closure *const all[] = {&haff_closure_qi, &haff_closure_kinetic,
-                                                  &haff_closure_haff};
-    for (size_t i = 0; i < sizeof all / sizeof all[0]; i++)
-        if (!strcmp(all[i]->name, name)) return all[i];
-    return NULL;
-}
 
 const char *haff_method_name(haff_method m)
 {
@@ -405,9 +396,8 @@ static void note_failure(char *why, size_t size, const char *method)
 
 /* A first solution where level 0 does not converge from the closure's guess: continuation in
  * x and, for beds deeper than the closure's guess reaches (depth_start < 1), in the bed's
- * depth, which is tried first there (measured, kinetic closure at W = 1: 24-39 Newton steps
- * for N = 200 to 1000 at x = 0.5 to 10, against 110-320 with the failed continuation in x
- * first); then time relaxation (IDA) from the closure's guess. *start gets the level that
+ * depth, which is tried first there (far fewer Newton steps than a failed continuation in x
+ * first: README Notes 14.4); then time relaxation (IDA) from the closure's guess. *start gets the level that
  * holds it. */
 static int globalise(haff_solver *s, double x, long *iters, int *steps, int *start, int *relaxed,
                      char *why, size_t size)
@@ -453,23 +443,16 @@ static int globalise(haff_solver *s, double x, long *iters, int *steps, int *sta
     return rc;
 }
 
-/* The BVP path: levels until the estimate meets tol (or the fixed mesh and one check). */
-static int solve_bvp(haff_solver *s, double x, haff_result *res)
+/* Level 0 of a BVP solve: from the last solve of this solver, else the closure's guess, else
+ * globalise (continuation, relaxation); *start gets the level that holds the solution. */
+static int first_level(haff_solver *s, double x, long *iters, int *steps, int *start,
+                       haff_result *res)
 {
-    const haff_closure *cl = s->cl;
-    long iters = 0;
-    int steps = 0, rc, start = 0;
-    set_drive(s, x);
-    s->setup_seconds = 0;
-    double t0 = gv_now();
-    size_t n0 = first_nodes(s);
-    if ((rc = level_at(s, 0, n0))) return rc;
-    /* level 0: from the last solve of this solver, else the closure's guess, else continuation */
-    rc = GV_ECONV;
+    int rc = GV_ECONV;
     if (s->lv[0].have)
         rc = solve_level(s, 0, haff_bvp_solved(s->lv[0].b) ? s->lv[0].b : NULL, s->lv[0].Y,
-                         &iters);
-    if (rc) rc = solve_level(s, 0, NULL, NULL, &iters);
+                         iters);
+    if (rc) rc = solve_level(s, 0, NULL, NULL, iters);
     if (rc) {
         char why[1024];
         snprintf(why, sizeof why, "from the closure's guess: %s", gv_errmsg());
@@ -481,21 +464,36 @@ static int solve_bvp(haff_solver *s, double x, haff_result *res)
              * fixed-mesh solve does not use (it uses levels 0 and 1) */
             s->rq.points = 0;
             rc = level_at(s, 0, first_nodes(s));
-            if (!rc) rc = globalise(s, x, &iters, &steps, &start, &res->relaxed, why, sizeof why);
+            if (!rc) rc = globalise(s, x, iters, steps, start, &res->relaxed, why, sizeof why);
             s->rq.points = points;
             if (!rc) {
                 level t = s->lv[MAX_LEVELS - 1];
-                s->lv[MAX_LEVELS - 1] = s->lv[start];
-                s->lv[start] = t;
-                start = 0;
+                s->lv[MAX_LEVELS - 1] = s->lv[*start];
+                s->lv[*start] = t;
+                *start = 0;
                 rc = level_at(s, 0, points);
-                if (!rc) rc = solve_level(s, 0, s->lv[MAX_LEVELS - 1].b, NULL, &iters);
+                if (!rc) rc = solve_level(s, 0, s->lv[MAX_LEVELS - 1].b, NULL, iters);
             }
         } else {
-            rc = globalise(s, x, &iters, &steps, &start, &res->relaxed, why, sizeof why);
+            rc = globalise(s, x, iters, steps, start, &res->relaxed, why, sizeof why);
         }
         if (rc) return GV_FAIL(GV_ECONV, "no solution %s", why);
     }
+    return GV_OK;
+}
+
+/* The BVP path: levels until the estimate meets tol (or the fixed mesh and one check). */
+static int solve_bvp(haff_solver *s, double x, haff_result *res)
+{
+    const haff_closure *cl = s->cl;
+    long iters = 0;
+    int steps = 0, rc, start = 0;
+    set_drive(s, x);
+    s->setup_seconds = 0;
+    double t0 = gv_now();
+    size_t n0 = first_nodes(s);
+    if ((rc = level_at(s, 0, n0))) return rc;
+    if ((rc = first_level(s, x, &iters, &steps, &start, res))) return rc;
     /* the closure may move mesh resolution to features of this first solution (kinetic: the
      * contact value's merging zone); the first level is then solved again on the new mesh,
      * from its own dense output, and every finer level uses the same mesh family. A fixed
@@ -527,7 +525,7 @@ static int solve_bvp(haff_solver *s, double x, haff_result *res)
         ret = i + 1;
         if (est <= s->rq.tol) break;
         /* the floor alone exceeds tol and the levels agree within it: no finer mesh can do
-         * better (measured: the haff closure at H/l = 5000 refined to 8193 nodes for nothing) */
+         * better (without this test deep beds refine to the largest mesh for nothing) */
         if (fl > s->rq.tol && diff <= fl) break;
         /* Collocation with k stages is of order 2k at the nodes: m more halvings should cut
          * the estimate by 2^(2k m). Jump to the level predicted to meet tol (solved from the
@@ -579,12 +577,13 @@ static int check_result(const haff_request *rq, haff_result *res)
     return GV_OK;
 }
 
-/* --method relax: the cell solution of haff_relax.h (IDA to the steady state, then KINSOL on
+/* --method relax: the cell solution of relax_mol.h (IDA to the steady state, then KINSOL on
  * the same cells), its error estimated from the steady state on twice as many cells: the
  * difference of y_exp and of the bed's mass-weighted T, times 4. The cell scheme converges at
- * first order (its wall flux takes the first cell's state; measured: the difference falls 4x
- * per 4x cells), for which the error of the coarse solution is twice the difference. The
+ * first order (its wall flux takes the first cell's state; README Notes 14.4), for which the error of the coarse solution is twice the difference. The
  * profile is at the cell centres. */
+/* The relaxation, its error estimate on twice the cells and the result in one function (a
+ * little over 80 lines: they share the two relax states and one cleanup path). */
 static int solve_relax(haff_solver *s, double x, haff_result *res)
 {
     const haff_closure *cl = s->cl;
@@ -635,7 +634,7 @@ static int solve_relax(haff_solver *s, double x, haff_result *res)
     res->solve_seconds = gv_now() - t0;
     res->t_steady = rs.t_steady;
     res->ida_vs_kinsol = rs.ida_vs_kinsol;
-    res->newton_iters = rs.kin_iters + r2.kin_iters;
+    res->newton_iters = rs.kinsol_iters + r2.kinsol_iters;
     res->nodes = n;
     /* the profile at the cell centres */
     if ((rc = haff_result_alloc(res, n))) goto done;
@@ -728,7 +727,8 @@ int haff_request_from_scene(const gv_scene *sc, haff_request *rq)
     if (!strcmp(cname, "auto")) {
         int qi_method = !strcmp(mname, "exact") || !strcmp(mname, "paper");
         rq->auto_closure = 1;
-        cname = qi_method || haff_scene_calibrated(sc) ? "qi" : "kinetic";
+        cname = qi_method || haff_scene_calibrated(sc) ? haff_auto_calibrated()->name
+                                                       : haff_auto_physical()->name;
     }
     rq->closure = haff_closure_find(cname);
     if (!rq->closure) return GV_FAIL(GV_EINVAL, "closure = '%s': unknown closure", cname);
@@ -749,8 +749,8 @@ int haff_request_from_scene(const gv_scene *sc, haff_request *rq)
     rq->out_points = gv_scene_has(sc, "out_points") ? (size_t)gv_scene_int(sc, "out_points") : 0;
     rq->tol = gv_scene_real(sc, "tol");
     rq->stages = (int)gv_scene_int(sc, "stages");
-    if (rq->closure->needs == HAFF_NEEDS_HAFF) {
-        rq->threshold = gv_scene_real(sc, "threshold");
+    if (rq->closure->validity == HAFF_VALID_GAP) rq->threshold = gv_scene_real(sc, "threshold");
+    if (haff_closure_has_constants(rq->closure)) {
         const haff_model *md = &rq->model;
         rq->uncalibrated = md->t == 1 && md->r == 1 && md->gamma == 1 && md->a == 1;
     }
@@ -760,7 +760,7 @@ int haff_request_from_scene(const gv_scene *sc, haff_request *rq)
 /* See haff_solve.h. */
 const char *haff_auto_reason(const haff_request *rq)
 {
-    if (rq->closure->needs == HAFF_NEEDS_GRAINS)
+    if (rq->closure == haff_auto_physical())
         return "kinetic: its temperature is in physical units with nothing fitted (qi and haff "
                "need Haff's constants t, r, gamma, a calibrated: they are at their defaults "
                "of 1)";
@@ -772,7 +772,7 @@ const char *haff_auto_reason(const haff_request *rq)
 /* See haff_solve.h. */
 const char *haff_constants_label(const haff_request *rq)
 {
-    if (rq->closure->needs == HAFF_NEEDS_GRAINS) return "none";
+    if (!haff_closure_has_constants(rq->closure)) return "none";
     return rq->uncalibrated ? "uncalibrated" : "calibrated";
 }
 

@@ -1,5 +1,5 @@
-/* fuzz_argv_haff.c: libFuzzer target for haff's command line (haff/haff_main.c, and the
- * option parsing of haff/haff_bench.c, haff_compare.c, haff_fit_cli.c and haff_paper.c). The
+/* fuzz_argv_haff.c: libFuzzer target for haff's command line (haff/cli/main.c, cmd_solve.c, and the
+ * option parsing of haff/cli/cmd_bench.c, compare.c, cmd_fit.c and paper.c). The
  * input is split into arguments at NUL and newline bytes (at most 32, fuzz_argv_split):
  * "solve\n--x\n2\n" is `haff solve --x 2`. Then, in a scratch directory that holds a few
  * files to name (below):
@@ -28,7 +28,8 @@
 int haff_cli_main(int argc, char **argv);
 #define main haff_cli_main
 #define gv_check_output_path fuzz_check_output_path
-#include "haff_main.c"
+#include "main.c"
+#include "cmd_solve.c"
 #undef main
 
 #include <setjmp.h>
@@ -83,7 +84,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (ac < 0) return 0;
     int solve = ac > 1 && !strcmp(av[1], "solve"), sweep = ac > 1 && !strcmp(av[1], "sweep");
     if (solve || sweep) {
-        gv_scene *sc = gv_scene_alloc_all();
+        gv_scene *sc = haff_scene_alloc();
         if (sc) {
             cli_opts o = {0};
             int help = 0, auto_closure = 0, rc;

@@ -1,8 +1,8 @@
 /* test_compressible.c: the "haff" closure (Haff's equations with the exact density law,
- * haff/haff_compressible.c).
+ * haff/closures/closure_haff.c).
  *
  * Reference values: none are outputs of this closure typed in. The references are the exact
- * QI solution (haff_qi.h: closed form with GSL Bessel functions), which the closure must
+ * QI solution (qi_exact.h: closed form with GSL Bessel functions), which the closure must
  * approach as x -> 0; the paper's relations themselves (wall condition Eq. (bc), energy
  * balance dq/dy = -I with I = gamma rho T^(3/2)/s, Eq. (I)) evaluated on the output profile;
  * the top's fixed point Sigma^(2D) = (l/H)^2 (D - 1)(2D - 1)/(4 D^2) derived in the closure's
@@ -14,8 +14,9 @@
 #include "gv_keys.h"
 #include "gv_scene.h"
 #include "gv_test.h"
-#include "haff_bvp.h"
+#include "bvp_collocation.h"
 #include "haff_solve.h"
+#include "qi_exact.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -352,12 +353,12 @@ static void test_hard_cases(void)
         const char *ns = nb ? "N=2000" : "N=10";
         const char *dr[3] = {"x=0.05", "x=2", "x=30"};
         for (int i = 0; i < 3; i++) {
-            gv_scene *sc = gv_scene_alloc_all();
+            gv_scene *sc = haff_scene_alloc();
             haff_request rq, rqi;
             memset(&rq, 0, sizeof rq);
             int rc = !sc || gv_scene_set_kv(sc, ns, "test") || gv_scene_set_kv(sc, "W=1", "test") ||
                      gv_scene_set_kv(sc, dr[i], "test") ||
-                     haff_model_from_scene(sc, HAFF_NEEDS_HAFF, &rq.model);
+                     haff_model_from_scene(sc, HAFF_NEEDS_CONSTANTS, &rq.model);
             gv_scene_free(sc);
             GV_CHECK(!rc, "md scene for the haff closure");
             if (rc) continue;

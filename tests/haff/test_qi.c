@@ -10,6 +10,7 @@
 #include "gv_error.h"
 #include "gv_test.h"
 #include "haff_solve.h"
+#include "qi_exact.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -68,7 +69,7 @@ static void test_i0_asymptotics(void)
 }
 
 /* 2. The closed form solves the paper's Eq. (st1) for u = sqrt(T) and the wall condition
- * Eq. (bc) with the sign derived in haff_qi.h. */
+ * Eq. (bc) with the sign derived in qi_exact.h. */
 static void test_closed_form_equations(void)
 {
     double zs[] = {0.7, 3, 12};

@@ -1,0 +1,565 @@
+/* cmd_compare.c: `haff compare --md DIR...`: every closure against md runs, like for like
+ * (what is compared and how: analysis/compare.c). Parse the options, read every run before
+ * anything is solved (a malformed md output is refused, exit 2, before any work), solve each
+ * closure on each run (with --uncertainty its variants), then print the table or the JSON and
+ * write the CSV and the figure. The closures and their order come from the registry.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cjson/cJSON.h>
+
+#include "bed.h"
+#include "commands.h"
+#include "compare.h"
+#include "compare_plot.h"
+#include "gv_error.h"
+#include "gv_keys.h"
+#include "gv_mdrun.h"
+#include "gv_output.h"
+#include "gv_util.h"
+#include "haff_solve.h"
+#include "uncertainty.h"
+
+
+#define MAX_CLOSURES HAFF_MAX_CLOSURES
+
+/* Compare's closures in its order: those with Haff's constants (fitted to md) first, then
+ * those with nothing fitted, each in the registry's order. Returns their number. */
+static int compare_closures(const haff_closure **cl)
+{
+    int n = 0;
+    for (int fitted = 1; fitted >= 0; fitted--)
+        for (size_t i = 0; i < haff_closure_count(); i++)
+            if (haff_closure_has_constants(haff_closure_at(i)) == fitted)
+                cl[n++] = haff_closure_at(i);
+    return n;
+}
+
+/* Compare's closures as "qi<sep>haff<last>kinetic" into buf. */
+static const char *closure_list(char *buf, size_t len, const char *sep, const char *last)
+{
+    const haff_closure *cl[MAX_CLOSURES];
+    int n = compare_closures(cl);
+    size_t k = 0;
+    buf[0] = '\0';
+    for (int c = 0; c < n && k < len; c++)
+        k += (size_t)snprintf(buf + k, len - k, "%s%s", c == 0 ? "" : c + 1 < n ? sep : last,
+                              cl[c]->name);
+    return buf;
+}
+
+
+static void usage(FILE *out)
+{
+    char all[256];
+    closure_list(all, sizeof all, ",", ",");
+    fprintf(out,
+            "usage: haff compare --md DIR [--md DIR ...] [--closure %s]\n"
+            "                    [--frame lab|plate] [--temperature pooled|snapshot|internal]\n"
+            "                    [--scene FILE ...] [--set key=value ...] [--uncalibrated]\n"
+            "                    [--uncertainty] [--json] [-o FILE.csv] [--plot FILE.png]\n"
+            "\n"
+            "Every closure against md runs, like for like. DIR is an md run directory (with\n"
+            "fields.csv and summary.json), or a directory holding runs one or two levels\n"
+            "down (`haff compare --md data/md/runs` compares all of data/md). Each run's\n"
+            "recorded scene (the keys it set, from fields.csv) is solved with each closure,\n"
+            "and the theory is averaged over md's own cells:\n"
+            "  phi_cell0  area fraction of md's bottom cell [0, cell_h) against the theory's\n"
+            "             mean over the same interval (qi, haff: phi_rest rho / rho_rest);\n"
+            "  T_cell0    md's T there (--temperature: pooled, the default; snapshot;\n"
+            "             internal, the cell's mean velocity removed per phase of the cycle)\n"
+            "             against the theory's mass-weighted mean over the cell;\n"
+            "  y_exp      md's y_cm vibrated - at rest against the closure's y_exp;\n"
+            "  dist       rms of T_theory / T_md - 1 over md's bulk cells (area fraction >=\n"
+            "             1/10 of its largest, bottom cell excluded), with the number of cells.\n"
+            "qi and haff take Haff's constants from the shipped calibration (haff fit on\n"
+            "data/md: data/haff/calibration_qi.scene, calibration_haff.scene, embedded);\n"
+            "--uncalibrated leaves them at the scene's values (1: T not in md's units, marked\n"
+            "u). Then every --scene FILE in order (the later wins key by key; e.g. a fragment\n"
+            "`haff fit --save` writes) and the --set values apply to every run's scene (e.g.\n"
+            "--set wall=contact). --frame lab (default) reads md's cells in the lab frame\n"
+            "(fields.csv: y from the plate's mean position), plate its plate frame\n"
+            "(fields_plate.csv: y from the plate's position at each sample); the theory's\n"
+            "y is from its wall in both.\n"
+            "\n"
+            "  --closure LIST  comma-separated closures (default %s)\n"
+            "  --uncertainty   also the spread of phi_cell0, T_cell0, y_exp over each closure's\n"
+            "                  variants, each solved with one setting changed (kinetic:\n"
+            "                  wall_rate=contact, spring_loss=off, wall=contact, phi_rest=0.815\n"
+            "                  and 0.852; qi, haff: the phi_rest pair and D=2); '!' marks a\n"
+            "                  closure with a variant that found no solution\n"
+            "  --json          one JSON object on stdout: {\"runs\": [{\"name\", \"x\", \"md\":\n"
+            "                  {\"phi_cell0\", \"T_cell0\", \"y_exp\"} as {mean, sem}, \"closures\":\n"
+            "                  {NAME: {\"phi_cell0\", \"T_cell0\", \"y_exp\", \"profile_distance\",\n"
+            "                  \"bulk_cells\", \"valid\", \"converged\", \"constants\",\n"
+            "                  \"variants_spread\"} or {\"error\"}}}]}\n"
+            "  -o FILE         the table as CSV (provenance header), one row per run and closure\n"
+            "  --plot FILE     md's phi(y) and T(y) with error bars against every closure, the\n"
+            "                  height where the kinetic Knudsen number reaches 1 marked (gnuplot;\n"
+            "                  several runs: FILE for the first, FILE-NAME.png for the others)\n"
+            "\n"
+            "Exit status: 0; 2 for bad input (an unreadable or malformed md output is named with\n"
+            "its file and line, before anything is solved: also values outside their physical\n"
+            "range, a fields.csv without its '# param' lines or of the other frame, and a\n"
+            "summary.json of another run); 1 otherwise. A closure that finds\n"
+            "no solution for a run is reported in its row, not as a failure of the command.\n",
+            all, all);
+}
+
+static cJSON *ms_json(gv_ms v)
+{
+    cJSON *o = cJSON_CreateObject();
+    if (!o) return NULL;
+    if (isfinite(v.mean))
+        cJSON_AddNumberToObject(o, "mean", v.mean);
+    else
+        cJSON_AddNullToObject(o, "mean");
+    if (isfinite(v.sem))
+        cJSON_AddNumberToObject(o, "sem", v.sem);
+    else
+        cJSON_AddNullToObject(o, "sem");
+    return o;
+}
+
+/* ",v", or "," alone when v is not finite (CSV fields never hold nan). */
+static void csv_num(FILE *f, double v)
+{
+    fputc(',', f);
+    if (isfinite(v)) fprintf(f, "%.10g", v);
+}
+
+/* The options of `haff compare`. */
+typedef struct {
+    char **mdpaths, **sets, **scenes;
+    int nmd, nsets, nscenes, nclos, json, uncalibrated, uncertainty;
+    const char *closures[MAX_CLOSURES];
+    const char *out_path, *plot_path, *frame, *temperature;
+    char clos_buf[256];
+} compare_opts;
+
+/* --closure LIST into o->closures. */
+static int parse_closures(compare_opts *o, const char *v)
+{
+    if (strlen(v) >= sizeof o->clos_buf) return GV_FAIL(GV_EINVAL, "--closure '%s': too long", v);
+    snprintf(o->clos_buf, sizeof o->clos_buf, "%s", v);
+    o->nclos = 0;
+    for (char *tok = strtok(o->clos_buf, ","); tok; tok = strtok(NULL, ",")) {
+        if (!haff_closure_find(tok)) {
+            char all[256];
+            return GV_FAIL(GV_EINVAL, "--closure '%s': expected %s", tok,
+                           closure_list(all, sizeof all, ", ", " or "));
+        }
+        for (int k = 0; k < o->nclos; k++)
+            if (!strcmp(o->closures[k], tok)) return GV_FAIL(GV_EINVAL, "--closure: '%s' twice", tok);
+        if (o->nclos == MAX_CLOSURES) return GV_FAIL(GV_EINVAL, "--closure: at most %d", MAX_CLOSURES);
+        o->closures[o->nclos++] = tok;
+    }
+    return o->nclos ? GV_OK : GV_FAIL(GV_EINVAL, "--closure: empty list");
+}
+
+/* One option with a value (a is the option, v its value). */
+static int compare_value(compare_opts *o, const char *a, const char *v)
+{
+    if (!strcmp(a, "--md")) {
+        o->mdpaths[o->nmd++] = (char *)v;
+    } else if (!strcmp(a, "--frame")) {
+        o->frame = v;
+        if (strcmp(v, "lab") && strcmp(v, "plate"))
+            return GV_FAIL(GV_EINVAL, "--frame '%s': expected lab or plate", v);
+    } else if (!strcmp(a, "--temperature")) {
+        o->temperature = v;
+        if (strcmp(v, "pooled") && strcmp(v, "snapshot") && strcmp(v, "internal"))
+            return GV_FAIL(GV_EINVAL, "--temperature '%s': expected pooled, snapshot or internal",
+                           v);
+    } else if (!strcmp(a, "--scene")) {
+        o->scenes[o->nscenes++] = (char *)v;
+    } else if (!strcmp(a, "--set")) {
+        o->sets[o->nsets++] = (char *)v;
+    } else if (!strcmp(a, "-o")) {
+        o->out_path = v;
+    } else if (!strcmp(a, "--plot")) {
+        o->plot_path = v;
+    } else {
+        return parse_closures(o, v);
+    }
+    return GV_OK;
+}
+
+/* argv into *o; *help set for --help. */
+static int compare_parse(int argc, char **argv, compare_opts *o, int *help)
+{
+    static const char *with_value[] = {"--md",    "--closure", "--set",   "-o",
+                                       "--frame", "--temperature", "--scene", "--plot"};
+    for (int i = 2; i < argc; i++) {
+        const char *a = argv[i];
+        int takes = 0, rc;
+        for (size_t k = 0; k < sizeof with_value / sizeof *with_value; k++) takes |= !strcmp(a, with_value[k]);
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            *help = 1;
+            return GV_OK;
+        } else if (!strcmp(a, "--json")) {
+            o->json = 1;
+        } else if (!strcmp(a, "--uncalibrated")) {
+            o->uncalibrated = 1;
+        } else if (!strcmp(a, "--uncertainty")) {
+            o->uncertainty = 1;
+        } else if (takes) {
+            if (i + 1 >= argc) return GV_FAIL(GV_EINVAL, "%s needs a value", a);
+            if ((rc = compare_value(o, a, argv[++i]))) return rc;
+        } else {
+            return GV_FAIL(GV_EINVAL, "unknown argument '%s' (see haff compare --help)", a);
+        }
+    }
+    if (o->nmd == 0) return GV_FAIL(GV_EINVAL, "haff compare needs --md DIR (see haff compare --help)");
+    int rc = o->out_path ? gv_check_output_path(o->out_path, "-o") : GV_OK;
+    if (rc) return rc;
+    return o->plot_path ? haff_compare_plot_check(o->plot_path) : GV_OK;
+}
+
+/* Append text to the malloc'd *buf (NULL: empty). */
+static int append_text(char **buf, const char *text)
+{
+    size_t a = *buf ? strlen(*buf) : 0, b = strlen(text);
+    char *n = realloc(*buf, a + b + 2);
+    if (!n) return GV_FAIL(GV_ENOMEM, "out of memory");
+    memcpy(n + a, text, b);
+    n[a + b] = '\n';
+    n[a + b + 1] = '\0';
+    *buf = n;
+    return GV_OK;
+}
+
+/* The scene layers of every closure: its calibration (unless --uncalibrated), then the
+ * --scene files in order (the later wins key by key), as one text per closure in frags[c].
+ * Each file and the --set values are first checked on a scratch scene, so that a bad one is
+ * named with its own file and line before any work. */
+static int compare_frags(const compare_opts *o, char **frags)
+{
+    char *user = NULL;
+    gv_scene *probe = haff_scene_alloc();
+    int rc = probe ? GV_OK : GV_ENOMEM;
+    for (int i = 0; !rc && i < o->nscenes; i++) {
+        char *text = NULL;
+        rc = gv_read_file(o->scenes[i], "scene file ", (size_t)1 << 20, 1, &text, NULL);
+        if (!rc) rc = gv_scene_load_text(probe, text, gv_esc(o->scenes[i]));
+        if (!rc) rc = append_text(&user, text);
+        free(text);
+    }
+    for (int i = 0; !rc && i < o->nsets; i++) rc = gv_scene_set_kv(probe, o->sets[i], "--set");
+    gv_scene_free(probe);
+    for (int c = 0; !rc && c < o->nclos; c++) {
+        const char *origin, *cal = o->uncalibrated ? NULL : haff_calibration(o->closures[c], &origin);
+        if (cal) rc = append_text(&frags[c], cal);
+        if (!rc && user) rc = append_text(&frags[c], user);
+    }
+    free(user);
+    return rc;
+}
+
+/* The origin of closure c's scene layers, for messages and provenance. */
+static const char *frag_origin(const compare_opts *o, int c)
+{
+    const char *origin;
+    int cal = !o->uncalibrated && haff_calibration(o->closures[c], &origin);
+    if (cal) return o->nscenes ? "the calibration and the --scene files" : origin;
+    return "the --scene files";
+}
+
+/* The value of scene key k that the run used (its own, else the schema default), or NAN. */
+static double run_key(const gv_mdrun *R, const char *k)
+{
+    for (size_t i = 0; i < R->nparam; i++)
+        if (!strcmp(R->key[i], k)) return strtod(R->value[i], NULL);
+    size_t n;
+    const gv_key *keys = gv_scene_keys(&n);
+    for (size_t i = 0; i < n; i++)
+        if (!strcmp(keys[i].name, k) && keys[i].def) return strtod(keys[i].def, NULL);
+    return NAN;
+}
+
+/* --uncertainty: the spread of phi_cell0, T_cell0 and y_exp over the closure's variants
+ * (haff_variant_list), each solved with its setting after the --set values, as th->lo/hi
+ * (theory/nominal - 1; 0 included). A variant without a solution is counted in th->nvar_failed. */
+static int compare_band(const compare_opts *o, const gv_mdrun *R, int c, const char *frag,
+                        const char *origin, haff_theory *th)
+{
+    int nv;
+    const char *const *vl = haff_variant_list(o->closures[c], &nv);
+    char **sets = malloc((size_t)(o->nsets + 1) * sizeof *sets);
+    if (!sets) return GV_FAIL(GV_ENOMEM, "out of memory");
+    memcpy(sets, o->sets, (size_t)o->nsets * sizeof *sets);
+    double nom[3] = {th->rho0, th->T0, th->y_exp};
+    for (int q = 0; q < 3; q++) th->lo[q] = th->hi[q] = isfinite(nom[q]) ? 0 : NAN;
+    for (int k = 0; k < nv; k++) {
+        haff_theory v;
+        sets[o->nsets] = (char *)vl[k];
+        haff_compare_solve(R, o->closures[c], frag, origin, sets, o->nsets + 1, &v);
+        double val[3] = {v.rho0, v.T0, v.y_exp};
+        th->nvar_failed += !v.ok;
+        for (int q = 0; v.ok && q < 3; q++) {
+            double rel = val[q] / nom[q] - 1;
+            if (!isfinite(rel)) continue;
+            th->lo[q] = fmin(th->lo[q], rel);
+            th->hi[q] = fmax(th->hi[q], rel);
+        }
+    }
+    free(sets);
+    return GV_OK;
+}
+
+/* The table as CSV with the provenance header. */
+static int compare_csv(const compare_opts *o, int argc, char **argv, const gv_mdrun *runs,
+                       size_t nruns, const haff_theory *th)
+{
+    gv_afile *af = gv_afile_open(o->out_path);
+    if (!af) return GV_EIO;
+    FILE *f = gv_afile_stream(af);
+    gv_provenance pv = {"haff compare", argc, argv, NULL, 0};
+    gv_provenance_write_csv(f, &pv);
+    fprintf(f, "# md cells in the %s frame, md temperature %s; cell0 = md's bottom cell "
+               "[0, cell_h): phi its area fraction, T its mass-weighted temperature, the theory "
+               "averaged over the same cell; y from the plate's mean position (the theory's "
+               "from its wall)\n",
+            o->frame, o->temperature);
+    fprintf(f, "# *_var_lo, *_var_hi: with --uncertainty, the spread (theory/nominal - 1) over "
+               "the closure's variants (haff compare --help)\n");
+    fprintf(f, "# constants: none (kinetic, nothing fitted), calibrated (qi, haff: haff fit on "
+               "data/md), uncalibrated (Haff's constants at 1: T not in physical units)\n");
+    fprintf(f, "run,closure,N,W,f,x,md_phi_cell0,md_phi_cell0_sem,phi_cell0,md_T_cell0,md_T_cell0_sem,"
+               "T_cell0,md_y_exp,md_y_exp_sem,y_exp,profile_distance,bulk_cells,valid,converged,"
+               "constants,phi_cell0_var_lo,phi_cell0_var_hi,T_cell0_var_lo,T_cell0_var_hi,"
+               "y_exp_var_lo,y_exp_var_hi,error\n");
+    for (size_t r = 0; r < nruns; r++)
+        for (int c = 0; c < o->nclos; c++) {
+            const gv_mdrun *R = &runs[r];
+            const haff_theory *t = &th[r * (size_t)o->nclos + (size_t)c];
+            gv_fputs_escaped(R->dir, f);
+            fprintf(f, ",%s", o->closures[c]);
+            for (int k = 0; k < 3; k++) csv_num(f, run_key(R, (const char *[]){"N", "W", "f"}[k]));
+            double v[11] = {R->x,        R->rho0.mean,  R->rho0.sem, t->rho0,
+                            R->T0.mean,  R->T0.sem,     t->T0,       R->y_exp.mean,
+                            R->y_exp.sem, t->y_exp,     t->dist};
+            for (int k = 0; k < 11; k++) csv_num(f, v[k]);
+            fprintf(f, ",%d,%d,%d,%s", t->ncells, t->valid, t->converged,
+                    !t->ok ? "" : t->constants);
+            for (int q = 0; q < 3; q++) csv_num(f, t->lo[q]), csv_num(f, t->hi[q]);
+            fputc(',', f);
+            /* the message without commas and quotes, so the row stays one CSV row */
+            for (const char *e = t->ok ? "" : t->err; *e; e++)
+                fputc(*e == ',' || *e == '"' || (unsigned char)*e < 0x20 ? ';' : *e, f);
+            fputc('\n', f);
+        }
+    if (ferror(f)) {
+        gv_afile_abort(af);
+        return GV_FAIL(GV_EIO, "error writing %s", o->out_path);
+    }
+    return gv_afile_commit(af);
+}
+
+/* One closure's entry of the JSON. */
+static cJSON *theory_json(const haff_theory *t)
+{
+    cJSON *ce = cJSON_CreateObject();
+    if (!ce) return NULL;
+    if (!t->ok) {
+        cJSON_AddStringToObject(ce, "error", t->err);
+        return ce;
+    }
+    haff_json_num_or_null(ce, "phi_cell0", t->rho0);
+    haff_json_num_or_null(ce, "T_cell0", t->T0);
+    haff_json_num_or_null(ce, "y_exp", t->y_exp);
+    haff_json_num_or_null(ce, "profile_distance", t->dist);
+    cJSON_AddNumberToObject(ce, "bulk_cells", t->ncells);
+    cJSON_AddBoolToObject(ce, "valid", t->valid);
+    cJSON_AddBoolToObject(ce, "converged", t->converged);
+    cJSON_AddStringToObject(ce, "constants", t->constants);
+    if (!isfinite(t->lo[2])) return ce;
+    cJSON *b = cJSON_AddObjectToObject(ce, "variants_spread");
+    static const char *q[3] = {"phi_cell0", "T_cell0", "y_exp"};
+    for (int k = 0; b && k < 3; k++) {
+        cJSON *r = cJSON_AddObjectToObject(b, q[k]);
+        if (!r) break;
+        haff_json_num_or_null(r, "rel_lo", t->lo[k]);
+        haff_json_num_or_null(r, "rel_hi", t->hi[k]);
+    }
+    cJSON_AddNumberToObject(ce, "variants_failed", t->nvar_failed);
+    return ce;
+}
+
+/* The comparison as one JSON object on stdout. */
+static int compare_json(const compare_opts *o, const gv_mdrun *runs, size_t nruns,
+                        const haff_theory *th)
+{
+    cJSON *root = cJSON_CreateObject();
+    cJSON_AddStringToObject(root, "frame", o->frame);
+    cJSON_AddStringToObject(root, "temperature", o->temperature);
+    cJSON_AddStringToObject(root, "cell0", "md's bottom cell [0, cell_h): area fraction phi, "
+                                           "mass-weighted T; the theory averaged over it");
+    cJSON *arr = cJSON_AddArrayToObject(root, "runs");
+    for (size_t r = 0; root && arr && r < nruns; r++) {
+        const gv_mdrun *R = &runs[r];
+        cJSON *e = cJSON_CreateObject(), *md = cJSON_CreateObject(), *cl = cJSON_CreateObject();
+        if (!e || !md || !cl) {
+            cJSON_Delete(e), cJSON_Delete(md), cJSON_Delete(cl);
+            break;
+        }
+        cJSON_AddStringToObject(e, "name", R->name);
+        cJSON_AddStringToObject(e, "dir", R->dir);
+        cJSON_AddNumberToObject(e, "x", R->x);
+        cJSON_AddItemToObject(md, "phi_cell0", ms_json(R->rho0));
+        cJSON_AddItemToObject(md, "T_cell0", ms_json(R->T0));
+        cJSON_AddItemToObject(md, "y_exp", ms_json(R->y_exp));
+        cJSON_AddItemToObject(e, "md", md);
+        for (int c = 0; c < o->nclos; c++)
+            cJSON_AddItemToObject(cl, o->closures[c], theory_json(&th[r * (size_t)o->nclos + (size_t)c]));
+        cJSON_AddItemToObject(e, "closures", cl);
+        cJSON_AddItemToArray(arr, e);
+    }
+    char *text = root ? gv_json_print(root) : NULL;
+    cJSON_Delete(root);
+    if (!text) return GV_FAIL(GV_ENOMEM, "out of memory writing JSON");
+    printf("%s\n", text);
+    free(text);
+    return GV_OK;
+}
+
+/* The band row under quantity k's row of one run: each closure's spread over its variants
+ * (th: the run's closures). */
+static void band_row_q(const compare_opts *o, const haff_theory *th, int k)
+{
+    printf("%-18s %6s %-9s %-22s", "", "", "", "  variants");
+    for (int c = 0; c < o->nclos; c++) {
+        char b[64];
+        if (isfinite(th[c].lo[k]))
+            snprintf(b, sizeof b, "%+.0f..%+.0f%%%s", 100 * th[c].lo[k], 100 * th[c].hi[k],
+                     th[c].nvar_failed ? "!" : "");
+        else
+            snprintf(b, sizeof b, "-");
+        printf(" %14s", b);
+    }
+    printf("\n");
+}
+
+/* The readable table on stdout. */
+static void compare_table(const compare_opts *o, const gv_mdrun *runs, size_t nruns,
+                          const haff_theory *th)
+{
+    printf("haff compare: %zu md run%s, closures", nruns, nruns == 1 ? "" : "s");
+    for (int c = 0; c < o->nclos; c++) printf(" %s", o->closures[c]);
+    printf("; md cells in the %s frame, md T %s\n", o->frame, o->temperature);
+    printf("%-18s %6s %-9s %-22s", "run", "x", "", "md (+- sem)");
+    for (int c = 0; c < o->nclos; c++) printf(" %14s", o->closures[c]);
+    printf("\n");
+    int any_u = 0;
+    for (size_t r = 0; r < nruns; r++) {
+        const gv_mdrun *R = &runs[r];
+        const char *q[4] = {"phi_cell0", "T_cell0", "y_exp", "dist"};
+        char name[64];
+        gv_escape(R->name, name, sizeof name);
+        for (int k = 0; k < 4; k++) {
+            char mdv[64] = "", xs[32] = "";
+            gv_ms v = k == 0 ? R->rho0 : k == 1 ? R->T0 : R->y_exp;
+            if (k < 3) haff_fmt_ms(mdv, sizeof mdv, v);
+            if (k == 0) snprintf(xs, sizeof xs, "%.3g", R->x);
+            printf("%-18s %6s %-9s %-22s", k == 0 ? name : "", xs, q[k], mdv);
+            for (int c = 0; c < o->nclos; c++) {
+                const haff_theory *t = &th[r * (size_t)o->nclos + (size_t)c];
+                double tv = k == 0 ? t->rho0 : k == 1 ? t->T0 : k == 2 ? t->y_exp : t->dist;
+                int u = t->ok && !strcmp(t->constants, "uncalibrated");
+                any_u |= u;
+                if (!t->ok)
+                    printf(" %14s", k == 0 ? "(no solution)" : "");
+                else if (!isfinite(tv))
+                    printf(" %14s", "-");
+                else if (k == 3)
+                    printf(" %9.3g (%2d)", tv, t->ncells);
+                else
+                    printf(" %12.4g%s%s", tv, u ? "u" : " ", t->valid ? " " : "*");
+            }
+            printf("\n");
+            if (o->uncertainty && k < 3) band_row_q(o, &th[r * (size_t)o->nclos], k);
+        }
+    }
+    printf("(cell0: md's bottom cell [0, cell_h), the theory averaged over it; * the closure's "
+           "validity check fails;%s dist: rms of T_theory/T_md - 1 over the bulk cells, their "
+           "number in parentheses%s)\n",
+           any_u ? " u uncalibrated: Haff's constants at 1, T not in physical units;" : "",
+           o->uncertainty ? "; variants: the spread over the closure's variants (--help), ! one "
+                            "found no solution"
+                          : "");
+    for (size_t r = 0; r < nruns; r++)
+        for (int c = 0; c < o->nclos; c++) {
+            const haff_theory *t = &th[r * (size_t)o->nclos + (size_t)c];
+            if (!t->ok) printf("  %s, %s: %s\n", gv_esc(runs[r].name), o->closures[c], gv_esc(t->err));
+        }
+    if (o->out_path) printf("  wrote %s\n", gv_esc(o->out_path));
+}
+
+/* See compare.h. */
+int haff_compare_main(int argc, char **argv)
+{
+    compare_opts o = {.frame = "lab", .temperature = "pooled"};
+    const haff_closure *all[MAX_CLOSURES];
+    o.nclos = compare_closures(all);
+    for (int c = 0; c < o.nclos; c++) o.closures[c] = all[c]->name;
+    char *frags[MAX_CLOSURES] = {NULL};
+    gv_mdrun *runs = NULL;
+    size_t nruns = 0;
+    haff_theory *th = NULL;
+    int help = 0, rc = GV_OK;
+    o.mdpaths = calloc((size_t)argc, sizeof *o.mdpaths);
+    o.sets = calloc((size_t)argc, sizeof *o.sets);
+    o.scenes = calloc((size_t)argc, sizeof *o.scenes);
+    if (!o.mdpaths || !o.sets || !o.scenes) {
+        rc = GV_FAIL(GV_ENOMEM, "out of memory");
+        goto out;
+    }
+    if ((rc = compare_parse(argc, argv, &o, &help)) || help) {
+        if (help) usage(stdout);
+        goto out;
+    }
+    if ((rc = compare_frags(&o, frags))) goto out;
+    /* read every run before solving anything */
+    if ((rc = haff_read_mdruns_view(o.mdpaths, o.nmd, o.frame, o.temperature, &runs, &nruns)))
+        goto out;
+    if (!(th = calloc(nruns * (size_t)o.nclos, sizeof *th))) {
+        rc = GV_FAIL(GV_ENOMEM, "out of memory");
+        goto out;
+    }
+    for (size_t r = 0; r < nruns; r++)
+        for (int c = 0; c < o.nclos; c++) {
+            haff_theory *t = &th[r * (size_t)o.nclos + (size_t)c];
+            haff_compare_solve(&runs[r], o.closures[c], frags[c], frag_origin(&o, c), o.sets,
+                               o.nsets, t);
+            for (int q = 0; q < 3; q++) t->lo[q] = t->hi[q] = NAN;
+            if (o.uncertainty && t->ok &&
+                (rc = compare_band(&o, &runs[r], c, frags[c], frag_origin(&o, c), t)))
+                goto out;
+        }
+    if (o.out_path && (rc = compare_csv(&o, argc, argv, runs, nruns, th))) goto out;
+    if (o.plot_path) {
+        const char *origins[MAX_CLOSURES];
+        for (int c = 0; c < o.nclos; c++) origins[c] = frag_origin(&o, c);
+        if ((rc = haff_compare_plot_layers(o.plot_path, runs, nruns, o.closures, o.nclos,
+                                           (const char *const *)frags, origins, o.sets,
+                                           o.nsets)))
+            goto out;
+    }
+    if (o.json)
+        rc = compare_json(&o, runs, nruns, th);
+    else
+        compare_table(&o, runs, nruns, th);
+out:
+    for (size_t r = 0; r < nruns; r++) gv_mdrun_free(&runs[r]);
+    for (int c = 0; c < MAX_CLOSURES; c++) free(frags[c]);
+    free(runs);
+    free(th);
+    free(o.mdpaths);
+    free(o.sets);
+    free(o.scenes);
+    return rc;
+}

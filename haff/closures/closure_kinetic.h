@@ -1,0 +1,30 @@
+/* closure_kinetic.h: the kinetic closure: revised Enskog theory of smooth inelastic disks for
+ * the steady vibrated bed, with every coefficient from md's contact parameters (nothing
+ * fitted), on the mass coordinate with the free top's behaviour removed from the unknowns. Its
+ * theory, formulation, plate and expansion: haff/README.md, Notes 14.2. The coefficients are
+ * exposed here for the tests.
+ */
+#ifndef HAFF_KINETIC_H
+#define HAFF_KINETIC_H
+
+#include "haff_closure.h"
+
+/* Transport coefficients at area fraction phi for restitution e (the pieces are exposed for
+ * the tests). `dense` = 0 gives the dilute (Boltzmann) gas: chi = 1 and no collisional terms. */
+typedef struct {
+    double chi, dlnchi; /* contact value and d ln chi/d phi */
+    double pstar;       /* P* = p/(rho_p phi theta) */
+    double kappa, mu;   /* kappa*, mu* */
+    double a2;          /* fourth cumulant of the homogeneous cooling state */
+    double zeta_fac;    /* (1 - e^2) chi (1 + 3 a2/16), without the spring loss */
+} haff_kinetic_coef;
+
+void haff_kinetic_coefficients(double phi, double e, double phi_c, int dense,
+                               haff_kinetic_coef *c);
+
+/* Energy flux into the gas per unit area and mass density of the wall gas: <...> above,
+ * S(a0) = <(1 + e) a M_2 - (1 - e^2) M_3/2 - s M_1> over the phase with a = a0 cos(psi), and
+ * <M_2>; nphase midpoints on [0, pi]. */
+void haff_kinetic_wall_moments(double a0, double e, double s, int nphase, double *S, double *M2);
+
+#endif
