@@ -88,7 +88,8 @@ haff/analysis/uncertainty.c|    u->md_err[2] = v[C_Y] / v[C_MDY] - 1;|    u->md_
 haff/analysis/uncertainty.c|            u->hi[q] = fmax(u->hi[q], rel);|            u->hi[q] = fmax(u->hi[q], 0.5 * rel);|haff_cli
 haff/cli/cmd_compare.c|        if (cal) rc = append_text(&frags[c], cal);|        (void)cal;|haff_cli
 haff/cli/cmd_compare.c|            th->hi[q] = fmax(th->hi[q], rel);|            th->hi[q] = fmax(th->hi[q], 0.5 * rel);|haff_cli
-haff/cli/cmd_fit.c|        while (!rc && j < k && h[j] != h[k]) j++;|        while (!rc && j < k && h[j] != h[k] + 1) j++;|haff_fit_cli
+haff/cli/cmd_fit.c|        while (j < k && h[j] != h[k]) j++;|        while (j < k && h[j] != h[k] + 1) j++;|haff_fit_cli
+haff/cli/cmd_fit.c|    uint64_t h = gv_fnv1a64(R->identity, strlen(R->identity), GV_FNV1A64_INIT);|    uint64_t h = gv_fnv1a64(R->fields_digest, strlen(R->fields_digest), GV_FNV1A64_INIT);|haff_fit_cli
 haff/cli/cmd_fit.c|    if (isfinite(*se) && *se > 0 && *se <= 1e3 * fabs(v)) return 0;|    if (isfinite(*se) && *se >= 0 && *se <= 1e9 * fabs(v)) return 0;|haff_fit_cli
 haff/analysis/paper.c|    if (p->n14 + p->n5 + p->ngas + p->ngam == 0)|    if (p->n14 + p->n5 + p->ngas + p->ngam == 0 && 0)|reproduce_quick
 common/gv_mdrun.c|    if (!rc) rc = same_scene(r, j, path);|    if (0) rc = same_scene(r, j, path);|common_mdrun

@@ -3,7 +3,7 @@
 
 For every run directory given (default: the N = 50 runs at f = 20, 50, 100), solve
 `haff solve --closure kinetic --scene RUN/scene` and compare like for like:
-  - y_exp (md: y_cm vibrated - y_cm at rest; theory: its own rest pile, haff_kinetic.h);
+  - y_exp (md: y_cm vibrated - y_cm at rest; theory: its own rest pile, haff/closures/closure_kinetic.h);
   - the bed's mass-weighted temperature (md: sum rho_i T_i / sum rho_i over its cells, pooled T;
     theory: int theta dm / M up to the 1e-4 mass fraction where its profile ends);
   - the bottom cell [0, cell_h) in the lab frame: area fraction phi and mass-weighted T

@@ -157,51 +157,36 @@ static void start_c(const haff_fit_point *pts, size_t n, double v[3])
     }
 }
 
-/* 64-bit FNV-1a of a byte string, continuing from h (identity of md outputs, not security). */
-static uint64_t fnv1a(uint64_t h, const char *s, size_t n)
+/* A run's identity for the fit: md's run identity (every parameter as run and the number of
+ * runs: the same trajectory) and the scene keys the run records as set, which haff applies
+ * to the bed (gv_mdrun_apply_scene). The same run given twice, copied, hard-linked or written
+ * again by md (other dates, other bytes) is the same run; one whose recorded scene differs
+ * is another bed. */
+static uint64_t run_digest(const gv_mdrun *R)
 {
-    for (size_t i = 0; i < n; i++) h = (h ^ (unsigned char)s[i]) * 1099511628211u;
+    uint64_t h = gv_fnv1a64(R->identity, strlen(R->identity), GV_FNV1A64_INIT);
+    for (size_t i = 0; i < R->nparam; i++) {
+        h = gv_fnv1a64("\n", 1, gv_fnv1a64(R->key[i], strlen(R->key[i]), h));
+        h = gv_fnv1a64("=", 1, gv_fnv1a64(R->value[i], strlen(R->value[i]), h));
+    }
     return h;
 }
 
-/* A run's identity: the digest of its fields.csv and summary.json (a copy or a hard link of a
- * run is the same run). */
-static int run_digest(const gv_mdrun *R, uint64_t *h)
-{
-    static const char *files[2] = {"fields.csv", "summary.json"};
-    *h = 14695981039346656037u;
-    for (int k = 0; k < 2; k++) {
-        char path[4200], *text = NULL;
-        size_t len = 0;
-        snprintf(path, sizeof path, "%s/%s", R->dir, files[k]);
-        int rc = gv_read_file(path, "md output ", (size_t)1 << 30, 1, &text, &len);
-        if (rc) return rc;
-        *h = fnv1a(*h, text, len);
-        free(text);
-    }
-    return GV_OK;
-}
-
-/* Every run counted once: a run whose files are byte for byte those of an earlier one (the
- * same run given twice, copied or hard-linked) is dropped with a warning on stderr. */
+/* Every run counted once: a run of the same identity as an earlier one (run_digest) is
+ * dropped with a warning on stderr. */
 static int dedupe_runs(gv_mdrun *runs, size_t *n)
 {
     uint64_t *h = malloc((*n ? *n : 1) * sizeof *h);
     if (!h) return GV_FAIL(GV_ENOMEM, "out of memory");
     size_t k = 0;
-    int rc = GV_OK;
     for (size_t r = 0; r < *n; r++) {
         size_t j = 0;
-        if (!rc && (rc = run_digest(&runs[r], &h[k]))) {
-            gv_mdrun_free(&runs[r]);
-            continue;
-        }
-        while (!rc && j < k && h[j] != h[k]) j++;
-        if (rc || j < k) {
-            if (!rc)
-                fprintf(stderr, "haff: warning: %s is the same run as %s (the same fields.csv "
-                                "and summary.json): counted once\n",
-                        gv_esc(runs[r].dir), gv_esc(runs[j].dir));
+        h[k] = run_digest(&runs[r]);
+        while (j < k && h[j] != h[k]) j++;
+        if (j < k) {
+            fprintf(stderr, "haff: warning: %s is the same run as %s (the same run identity "
+                            "%s and recorded scene): counted once\n",
+                    gv_esc(runs[r].dir), gv_esc(runs[j].dir), runs[r].identity);
             gv_mdrun_free(&runs[r]);
             continue;
         }
@@ -209,7 +194,7 @@ static int dedupe_runs(gv_mdrun *runs, size_t *n)
     }
     *n = k;
     free(h);
-    return rc;
+    return GV_OK;
 }
 
 /* A fitted run must carry md's sems (its weights): one without (a single md run) is refused

@@ -91,6 +91,21 @@ static void test_honest_stats(void)
                  num(b, "t") == num(a, "t") && num(b, "duplicates") == num(a, "runs_read") + 1 &&
                  gv_test_file_has(err_path, "counted once"),
              "the same runs given twice and a linked copy: counted once, the same fit");
+    /* the same run written again by md (another date: other bytes, the same identity) */
+    char again[4300];
+    snprintf(again, sizeof again, "%s/again", dir);
+    snprintf(c, sizeof c, "(rm -rf %s && mkdir -p %s && cp %s/n50_f50_x2/* %s/ && "
+                          "sed -i 's/^# date: .*/# date: 2030-01-01T00:00:00Z/' %s/fields.csv)",
+             again, again, runs_dir, again, again);
+    GV_CHECK(gv_test_run(c, NULL, NULL) == 0 && gv_test_md_reseal(again) == 0,
+             "the run as md would write it again on another day");
+    snprintf(args, sizeof args, "fit --closure qi --md %s --md %s --x-max 3 --json", runs_dir,
+             again);
+    cJSON *g = run_json(args, &st);
+    GV_CHECK(st == 0 && a && g && num(g, "fitted_runs") == num(a, "fitted_runs") &&
+                 num(g, "duplicates") == 1 && gv_test_file_has(err_path, "same run identity"),
+             "a run written again (other bytes, the same run identity) is counted once");
+    cJSON_Delete(g);
     const cJSON *u = a ? cJSON_GetObjectItem(a, "unresolved") : NULL;
     GV_CHECK(cJSON_GetArraySize(u) == 1 && !strcmp(cJSON_GetArrayItem(u, 0)->valuestring, "c") &&
                  cJSON_IsNull(cJSON_GetObjectItem(a, "c_se")) && num(a, "t_se") > 0 &&
