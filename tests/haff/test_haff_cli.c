@@ -135,8 +135,10 @@ static void test_compare_band(void)
     GV_CHECK(o && !strstr(o, "nan") && !strstr(o, "inf") && strstr(o, "phi_cell0"),
              "compare's table of a run without sems shows no nan");
     free(o);
-    snprintf(args, sizeof args, "fit --closure qi --md %s/data/md/runs/figs1-4 --md %s "
-                                "--allow-missing-sem", src, one);
+    /* one_run first: it is the same md run as figs1-4/n50_f50_x1 (its identity), which is
+     * then the one counted once */
+    snprintf(args, sizeof args, "fit --closure qi --md %s --md %s/data/md/runs/figs1-4 "
+                                "--allow-missing-sem", one, src);
     o = run(args) == 0 ? gv_test_slurp(out_path) : NULL;
     GV_CHECK(o && !strstr(o, "nan") && strstr(o, "one_run"),
              "fit's table with a run without sems shows no nan");
