@@ -49,6 +49,7 @@
 #include "gv_error.h"
 #include "gv_keys.h"
 #include "gv_mdrun.h"
+#include "gv_opt.h"
 #include "gv_output.h"
 #include "gv_scene.h"
 #include "gv_util.h"
@@ -80,10 +81,13 @@ typedef struct {
 static const char *const frame_name[2] = {"lab", "plate"};
 static const char *const temp_name[3] = {"pooled", "snapshot", "internal"};
 
+static void paper_help_options(FILE *out);
+
 static void usage(FILE *out)
 {
+    fprintf(out, "usage: haff paper --md DIR [--qi-fit FILE] -o OUTDIR\n");
+    paper_help_options(out);
     fprintf(out,
-            "usage: haff paper --md DIR [--qi-fit FILE] -o OUTDIR\n"
             "\n"
             "The paper's tables and figure data from md sweeps laid out as data/md/runs (DIR/\n"
             "figs1-4, fig5, gaseous, gamma), with the QI closure (constants from --qi-fit, the\n"
@@ -738,27 +742,38 @@ static int write_scaling(paper_job *p)
     return out_close(&o);
 }
 
-/* The options into *p; *help: --help seen, nothing else done. */
+#define PAPER_NOPT 3
+/* haff paper's options, into p (the parser's and the help's one table). */
+static void paper_table(paper_job *p, gv_opt opts[PAPER_NOPT])
+{
+    const gv_opt t[PAPER_NOPT] = {
+        {"--md", NULL, GV_OPT_TEXT, &p->mddir, 0, 0, 0, NULL, "DIR",
+         "the md sweeps, laid out as data/md/runs"},
+        {"--qi-fit", NULL, GV_OPT_TEXT, &p->fit_path, 0, 0, 0, NULL, "FILE",
+         "the QI constants (haff fit --save); default the shipped calibration"},
+        {"-o", NULL, GV_OPT_TEXT, &p->outdir, 0, 0, 0, NULL, "OUTDIR",
+         "the output directory"},
+    };
+    memcpy(opts, t, sizeof t);
+}
+
+/* The option lines of haff paper --help, from paper_table. */
+static void paper_help_options(FILE *out)
+{
+    paper_job p;
+    gv_opt opts[PAPER_NOPT];
+    paper_table(&p, opts);
+    gv_opt_help(out, opts, PAPER_NOPT);
+}
+
+/* The options (paper_table) into *p; *help: --help seen, nothing else done. Used by
+ * haff_paper_main and tests/fuzz/fuzz_argv_haff_paper.c. */
 static int paper_parse(int argc, char **argv, paper_job *p, int *help)
 {
-    for (int i = 2; i < argc; i++) {
-        const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-            *help = 1;
-            return GV_OK;
-        } else if (!strcmp(a, "--md") || !strcmp(a, "--qi-fit") || !strcmp(a, "-o")) {
-            if (!v) return GV_FAIL(GV_EINVAL, "%s needs a value", a);
-            i++;
-            if (!strcmp(a, "--md"))
-                p->mddir = v;
-            else if (!strcmp(a, "--qi-fit"))
-                p->fit_path = v;
-            else
-                p->outdir = v;
-        } else {
-            return GV_FAIL(GV_EINVAL, "unknown argument '%s' (see haff paper --help)", a);
-        }
-    }
+    gv_opt opts[PAPER_NOPT];
+    paper_table(p, opts);
+    int rc = gv_opt_parse(argc, argv, 2, opts, PAPER_NOPT, "haff paper", NULL, NULL, help);
+    if (rc || *help) return rc;
     if (!p->mddir || !p->outdir)
         return GV_FAIL(GV_EINVAL, "haff paper needs --md DIR and -o OUTDIR (see --help)");
     struct stat st;

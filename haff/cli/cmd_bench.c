@@ -11,6 +11,7 @@
  */
 #define _POSIX_C_SOURCE 200809L
 #include "gv_error.h"
+#include "gv_opt.h"
 #include "gv_output.h"
 #include "gv_util.h"
 #include "commands.h"
@@ -454,13 +455,33 @@ static void bench_closures(int repeats)
 }
 
 typedef struct {
-    int repeats, stages, use_scipy, help;
+    long repeats, stages;
+    int no_scipy, help;
 } bench_opts;
+
+#define BENCH_NOPT 3
+/* haff bench's options, into o (the parser's and the help's one table). */
+static void bench_table(bench_opts *o, gv_opt opts[BENCH_NOPT])
+{
+    const gv_opt t[BENCH_NOPT] = {
+        {"--repeats", NULL, GV_OPT_LONG, &o->repeats, 1, 1000, 0, NULL, "N",
+         "batches per timing, the median reported (default 9)"},
+        {"--stages", NULL, GV_OPT_LONG, &o->stages, 1, HAFF_BVP_MAXSTAGES, 0, NULL, "K",
+         "collocation stages of the QI table (default 6)"},
+        {"--no-scipy", NULL, GV_OPT_FLAG, &o->no_scipy, 0, 0, 0, NULL, NULL,
+         "skip scipy.integrate.solve_bvp"},
+    };
+    memcpy(opts, t, sizeof t);
+}
 
 static void bench_help(void)
 {
-    printf("usage: haff bench [--repeats N] [--stages K] [--no-scipy]\n"
-           "Work-precision table of the QI BVP (single KINSOL solves, median of N\n"
+    bench_opts o;
+    gv_opt opts[BENCH_NOPT];
+    bench_table(&o, opts);
+    printf("usage: haff bench [--repeats N] [--stages K] [--no-scipy]\n");
+    gv_opt_help(stdout, opts, BENCH_NOPT);
+    printf("Work-precision table of the QI BVP (single KINSOL solves, median of N\n"
            "batches) against the closed form for H/l = 2, 10, 40, 200; single solves\n"
            "of the kinetic (own and adapted mesh) and haff closures against their\n"
            "1025-node solutions at x = 0.3, 1, 3, 10; the whole `haff solve --tol`\n"
@@ -470,34 +491,14 @@ static void bench_help(void)
            "the QI table's collocation stages (the other tables use 6).\n");
 }
 
-/* argv into *o; GV_EINVAL with a message for a bad option. */
+/* argv into *o (the options of bench_table); GV_EINVAL with a message for a bad option.
+ * Used by haff_bench_main and tests/fuzz/fuzz_argv_haff_bench.c. */
 static int bench_parse(int argc, char **argv, bench_opts *o)
 {
-    *o = (bench_opts){.repeats = 9, .stages = 6, .use_scipy = 1};
-    for (int i = 2; i < argc; i++) {
-        if (!strcmp(argv[i], "--repeats") || !strcmp(argv[i], "--stages")) {
-            int is_rep = argv[i][2] == 'r', hi = is_rep ? 1000 : HAFF_BVP_MAXSTAGES;
-            const char *v = i + 1 < argc ? argv[++i] : NULL;
-            char *end = NULL;
-            long val = v ? strtol(v, &end, 10) : 0;
-            /* the whole value must be an integer in range ("2x", "", "1e3" are refused) */
-            if (!v || !*v || *end || val < 1 || val > hi)
-                return GV_FAIL(GV_EINVAL, "%s '%s': expected an integer in 1..%d",
-                               is_rep ? "--repeats" : "--stages", v ? v : "(missing)", hi);
-            if (is_rep)
-                o->repeats = (int)val;
-            else
-                o->stages = (int)val;
-        } else if (!strcmp(argv[i], "--no-scipy")) {
-            o->use_scipy = 0;
-        } else if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
-            o->help = 1;
-            return GV_OK;
-        } else {
-            return GV_FAIL(GV_EINVAL, "unknown bench option '%s'", argv[i]);
-        }
-    }
-    return GV_OK;
+    *o = (bench_opts){.repeats = 9, .stages = 6};
+    gv_opt opts[BENCH_NOPT];
+    bench_table(o, opts);
+    return gv_opt_parse(argc, argv, 2, opts, BENCH_NOPT, "haff bench", NULL, NULL, &o->help);
 }
 
 /* The QI table: single solves on the nested meshes against the closed form, into rows;
@@ -574,9 +575,9 @@ int haff_bench_main(int argc, char **argv)
         return GV_OK;
     }
     bench_row rows[NZ * NN];
-    int nrows = bench_qi(o.stages, o.repeats, rows);
-    bench_wp_closures(o.repeats);
-    bench_closures(o.repeats);
-    if (o.use_scipy) bench_scipy(rows, nrows);
+    int nrows = bench_qi((int)o.stages, (int)o.repeats, rows);
+    bench_wp_closures((int)o.repeats);
+    bench_closures((int)o.repeats);
+    if (!o.no_scipy) bench_scipy(rows, nrows);
     return GV_OK;
 }

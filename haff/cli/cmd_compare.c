@@ -17,6 +17,7 @@
 #include "compare.h"
 #include "compare_plot.h"
 #include "gv_error.h"
+#include "gv_opt.h"
 #include "gv_keys.h"
 #include "gv_mdrun.h"
 #include "gv_output.h"
@@ -52,63 +53,6 @@ static const char *closure_list(char *buf, size_t len, const char *sep, const ch
     return buf;
 }
 
-
-static void usage(FILE *out)
-{
-    char all[256];
-    closure_list(all, sizeof all, ",", ",");
-    fprintf(out,
-            "usage: haff compare --md DIR [--md DIR ...] [--closure %s]\n"
-            "                    [--frame lab|plate] [--temperature pooled|snapshot|internal]\n"
-            "                    [--scene FILE ...] [--set key=value ...] [--uncalibrated]\n"
-            "                    [--uncertainty] [--json] [-o FILE.csv] [--plot FILE.png]\n"
-            "\n"
-            "Every closure against md runs, like for like. DIR is an md run directory (with\n"
-            "fields.csv and summary.json), or a directory holding runs one or two levels\n"
-            "down (`haff compare --md data/md/runs` compares all of data/md). Each run's\n"
-            "recorded scene (the keys it set, from fields.csv) is solved with each closure,\n"
-            "and the theory is averaged over md's own cells:\n"
-            "  phi_cell0  area fraction of md's bottom cell [0, cell_h) against the theory's\n"
-            "             mean over the same interval (qi, haff: phi_rest rho / rho_rest);\n"
-            "  T_cell0    md's T there (--temperature: pooled, the default; snapshot;\n"
-            "             internal, the cell's mean velocity removed per phase of the cycle)\n"
-            "             against the theory's mass-weighted mean over the cell;\n"
-            "  y_exp      md's y_cm vibrated - at rest against the closure's y_exp;\n"
-            "  dist       rms of T_theory / T_md - 1 over md's bulk cells (area fraction >=\n"
-            "             1/10 of its largest, bottom cell excluded), with the number of cells.\n"
-            "qi and haff take Haff's constants from the shipped calibration (haff fit on\n"
-            "data/md: data/haff/calibration_qi.scene, calibration_haff.scene, embedded);\n"
-            "--uncalibrated leaves them at the scene's values (1: T not in md's units, marked\n"
-            "u). Then every --scene FILE in order (the later wins key by key; e.g. a fragment\n"
-            "`haff fit --save` writes) and the --set values apply to every run's scene (e.g.\n"
-            "--set wall=contact). --frame lab (default) reads md's cells in the lab frame\n"
-            "(fields.csv: y from the plate's mean position), plate its plate frame\n"
-            "(fields_plate.csv: y from the plate's position at each sample); the theory's\n"
-            "y is from its wall in both.\n"
-            "\n"
-            "  --closure LIST  comma-separated closures (default %s)\n"
-            "  --uncertainty   also the spread of phi_cell0, T_cell0, y_exp over each closure's\n"
-            "                  variants, each solved with one setting changed (kinetic:\n"
-            "                  wall_rate=contact, spring_loss=off, wall=contact, phi_rest=0.815\n"
-            "                  and 0.852; qi, haff: the phi_rest pair and D=2); '!' marks a\n"
-            "                  closure with a variant that found no solution\n"
-            "  --json          one JSON object on stdout: {\"runs\": [{\"name\", \"x\", \"md\":\n"
-            "                  {\"phi_cell0\", \"T_cell0\", \"y_exp\"} as {mean, sem}, \"closures\":\n"
-            "                  {NAME: {\"phi_cell0\", \"T_cell0\", \"y_exp\", \"profile_distance\",\n"
-            "                  \"bulk_cells\", \"valid\", \"converged\", \"constants\",\n"
-            "                  \"variants_spread\"} or {\"error\"}}}]}\n"
-            "  -o FILE         the table as CSV (provenance header), one row per run and closure\n"
-            "  --plot FILE     md's phi(y) and T(y) with error bars against every closure, the\n"
-            "                  height where the kinetic Knudsen number reaches 1 marked (gnuplot;\n"
-            "                  several runs: FILE for the first, FILE-NAME.png for the others)\n"
-            "\n"
-            "Exit status: 0; 2 for bad input (an unreadable or malformed md output is named with\n"
-            "its file and line, before anything is solved: also values outside their physical\n"
-            "range, a fields.csv without its '# param' lines or of the other frame, and a\n"
-            "summary.json of another run); 1 otherwise. A closure that finds\n"
-            "no solution for a run is reported in its row, not as a failure of the command.\n",
-            all, all);
-}
 
 static cJSON *ms_json(gv_ms v)
 {
@@ -161,61 +105,159 @@ static int parse_closures(compare_opts *o, const char *v)
     return o->nclos ? GV_OK : GV_FAIL(GV_EINVAL, "--closure: empty list");
 }
 
-/* One option with a value (a is the option, v its value). */
-static int compare_value(compare_opts *o, const char *a, const char *v)
+/* --md DIR, --scene FILE, --set k=v: one more of each (the lists have room for argc). */
+static int compare_md(void *dest, const char *name, const char *v)
 {
-    if (!strcmp(a, "--md")) {
-        o->mdpaths[o->nmd++] = (char *)v;
-    } else if (!strcmp(a, "--frame")) {
-        o->frame = v;
-        if (strcmp(v, "lab") && strcmp(v, "plate"))
-            return GV_FAIL(GV_EINVAL, "--frame '%s': expected lab or plate", v);
-    } else if (!strcmp(a, "--temperature")) {
-        o->temperature = v;
-        if (strcmp(v, "pooled") && strcmp(v, "snapshot") && strcmp(v, "internal"))
-            return GV_FAIL(GV_EINVAL, "--temperature '%s': expected pooled, snapshot or internal",
-                           v);
-    } else if (!strcmp(a, "--scene")) {
-        o->scenes[o->nscenes++] = (char *)v;
-    } else if (!strcmp(a, "--set")) {
-        o->sets[o->nsets++] = (char *)v;
-    } else if (!strcmp(a, "-o")) {
-        o->out_path = v;
-    } else if (!strcmp(a, "--plot")) {
-        o->plot_path = v;
-    } else {
-        return parse_closures(o, v);
-    }
+    (void)name;
+    compare_opts *o = dest;
+    o->mdpaths[o->nmd++] = (char *)v;
     return GV_OK;
 }
 
-/* argv into *o; *help set for --help. */
+static int compare_scene(void *dest, const char *name, const char *v)
+{
+    (void)name;
+    compare_opts *o = dest;
+    o->scenes[o->nscenes++] = (char *)v;
+    return GV_OK;
+}
+
+static int compare_set(void *dest, const char *name, const char *v)
+{
+    (void)name;
+    compare_opts *o = dest;
+    o->sets[o->nsets++] = (char *)v;
+    return GV_OK;
+}
+
+static int compare_closure(void *dest, const char *name, const char *v)
+{
+    (void)name;
+    return parse_closures(dest, v);
+}
+
+/* --frame lab|plate. */
+static int compare_frame(void *dest, const char *name, const char *v)
+{
+    (void)name;
+    compare_opts *o = dest;
+    o->frame = v;
+    if (strcmp(v, "lab") && strcmp(v, "plate"))
+        return GV_FAIL(GV_EINVAL, "--frame '%s': expected lab or plate", v);
+    return GV_OK;
+}
+
+/* --temperature pooled|snapshot|internal. */
+static int compare_temperature(void *dest, const char *name, const char *v)
+{
+    (void)name;
+    compare_opts *o = dest;
+    o->temperature = v;
+    if (strcmp(v, "pooled") && strcmp(v, "snapshot") && strcmp(v, "internal"))
+        return GV_FAIL(GV_EINVAL, "--temperature '%s': expected pooled, snapshot or internal",
+                       v);
+    return GV_OK;
+}
+
+#define COMPARE_NOPT 11
+/* haff compare's options, into o (the parser's and the help's one table); clhelp: the help
+ * line of --closure. */
+static void compare_opt_table(compare_opts *o, gv_opt opts[COMPARE_NOPT], const char *clhelp)
+{
+    const gv_opt t[COMPARE_NOPT] = {
+        {"--md", NULL, GV_OPT_CALL, o, 0, 0, 0, compare_md, "DIR",
+         "an md run, or a directory of runs (repeatable)"},
+        {"--closure", NULL, GV_OPT_CALL, o, 0, 0, 0, compare_closure, "LIST", clhelp},
+        {"--frame", NULL, GV_OPT_CALL, o, 0, 0, 0, compare_frame, "lab|plate",
+         "md's lab frame (default) or plate frame"},
+        {"--temperature", NULL, GV_OPT_CALL, o, 0, 0, 0, compare_temperature, "T",
+         "md's T: pooled (default), snapshot or internal"},
+        {"--scene", NULL, GV_OPT_CALL, o, 0, 0, 0, compare_scene, "FILE",
+         "a scene fragment over every run's scene (repeatable, in order)"},
+        {"--set", NULL, GV_OPT_CALL, o, 0, 0, 0, compare_set, "key=value",
+         "a scene key over every run's scene (repeatable)"},
+        {"--uncalibrated", NULL, GV_OPT_FLAG, &o->uncalibrated, 0, 0, 0, NULL, NULL,
+         "qi and haff with the scene's constants, not the shipped calibration"},
+        {"--uncertainty", NULL, GV_OPT_FLAG, &o->uncertainty, 0, 0, 0, NULL, NULL,
+         "also the spread of phi_cell0, T_cell0, y_exp over each closure's variants, each "
+         "solved with one setting changed (kinetic: wall_rate=contact, spring_loss=off, "
+         "wall=contact, phi_rest=0.815 and 0.852; qi, haff: the phi_rest pair and D=2); '!' "
+         "marks a closure with a variant that found no solution"},
+        {"--json", NULL, GV_OPT_FLAG, &o->json, 0, 0, 0, NULL, NULL,
+         "one JSON object on stdout: {\"runs\": [{\"name\", \"x\", \"md\": {\"phi_cell0\", "
+         "\"T_cell0\", \"y_exp\"} as {mean, sem}, \"closures\": {NAME: {\"phi_cell0\", "
+         "\"T_cell0\", \"y_exp\", \"profile_distance\", \"bulk_cells\", \"valid\", "
+         "\"converged\", \"constants\", \"variants_spread\"} or {\"error\"}}}]}"},
+        {"-o", NULL, GV_OPT_TEXT, &o->out_path, 0, 0, 0, NULL, "FILE",
+         "the table as CSV (provenance header), one row per run and closure"},
+        {"--plot", NULL, GV_OPT_TEXT, &o->plot_path, 0, 0, 0, NULL, "FILE",
+         "md's phi(y) and T(y) with error bars against every closure, the height where the "
+         "kinetic Knudsen number reaches 1 marked (gnuplot; several runs: FILE for the first, "
+         "FILE-NAME.png for the others)"},
+    };
+    memcpy(opts, t, sizeof t);
+}
+
+/* haff compare --help: the text, and the option lines from compare_opt_table. */
+static void usage(FILE *out)
+{
+    char all[256];
+    closure_list(all, sizeof all, ",", ",");
+    fprintf(out,
+            "usage: haff compare --md DIR [--md DIR ...] [--closure %s]\n"
+            "                    [--frame lab|plate] [--temperature pooled|snapshot|internal]\n"
+            "                    [--scene FILE ...] [--set key=value ...] [--uncalibrated]\n"
+            "                    [--uncertainty] [--json] [-o FILE.csv] [--plot FILE.png]\n"
+            "\n"
+            "Every closure against md runs, like for like. DIR is an md run directory (with\n"
+            "fields.csv and summary.json), or a directory holding runs one or two levels\n"
+            "down (`haff compare --md data/md/runs` compares all of data/md). Each run's\n"
+            "recorded scene (the keys it set, from fields.csv) is solved with each closure,\n"
+            "and the theory is averaged over md's own cells:\n"
+            "  phi_cell0  area fraction of md's bottom cell [0, cell_h) against the theory's\n"
+            "             mean over the same interval (qi, haff: phi_rest rho / rho_rest);\n"
+            "  T_cell0    md's T there (--temperature: pooled, the default; snapshot;\n"
+            "             internal, the cell's mean velocity removed per phase of the cycle)\n"
+            "             against the theory's mass-weighted mean over the cell;\n"
+            "  y_exp      md's y_cm vibrated - at rest against the closure's y_exp;\n"
+            "  dist       rms of T_theory / T_md - 1 over md's bulk cells (area fraction >=\n"
+            "             1/10 of its largest, bottom cell excluded), with the number of cells.\n"
+            "qi and haff take Haff's constants from the shipped calibration (haff fit on\n"
+            "data/md: data/haff/calibration_qi.scene, calibration_haff.scene, embedded);\n"
+            "--uncalibrated leaves them at the scene's values (1: T not in md's units, marked\n"
+            "u). Then every --scene FILE in order (the later wins key by key; e.g. a fragment\n"
+            "`haff fit --save` writes) and the --set values apply to every run's scene (e.g.\n"
+            "--set wall=contact). --frame lab (default) reads md's cells in the lab frame\n"
+            "(fields.csv: y from the plate's mean position), plate its plate frame\n"
+            "(fields_plate.csv: y from the plate's position at each sample); the theory's\n"
+            "y is from its wall in both.\n"
+            "\n",
+            all);
+    char clhelp[300];
+    snprintf(clhelp, sizeof clhelp, "comma-separated closures (default %s)", all);
+    compare_opts o;
+    gv_opt opts[COMPARE_NOPT];
+    compare_opt_table(&o, opts, clhelp);
+    gv_opt_help(out, opts, COMPARE_NOPT);
+    fprintf(out,
+            "\n"
+            "Exit status: 0; 2 for bad input (an unreadable or malformed md output is named with\n"
+            "its file and line, before anything is solved: also values outside their physical\n"
+            "range, a fields.csv without its '# param' lines or of the other frame, and a\n"
+            "summary.json of another run); 1 otherwise. A closure that finds\n"
+            "no solution for a run is reported in its row, not as a failure of the command.\n");
+}
+
+/* argv into *o (the options of compare_opt_table), validated; *help set for --help. Used by
+ * haff_compare_main and tests/fuzz/fuzz_argv_haff_compare.c. */
 static int compare_parse(int argc, char **argv, compare_opts *o, int *help)
 {
-    static const char *with_value[] = {"--md",    "--closure", "--set",   "-o",
-                                       "--frame", "--temperature", "--scene", "--plot"};
-    for (int i = 2; i < argc; i++) {
-        const char *a = argv[i];
-        int takes = 0, rc;
-        for (size_t k = 0; k < sizeof with_value / sizeof *with_value; k++) takes |= !strcmp(a, with_value[k]);
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-            *help = 1;
-            return GV_OK;
-        } else if (!strcmp(a, "--json")) {
-            o->json = 1;
-        } else if (!strcmp(a, "--uncalibrated")) {
-            o->uncalibrated = 1;
-        } else if (!strcmp(a, "--uncertainty")) {
-            o->uncertainty = 1;
-        } else if (takes) {
-            if (i + 1 >= argc) return GV_FAIL(GV_EINVAL, "%s needs a value", a);
-            if ((rc = compare_value(o, a, argv[++i]))) return rc;
-        } else {
-            return GV_FAIL(GV_EINVAL, "unknown argument '%s' (see haff compare --help)", a);
-        }
-    }
+    gv_opt opts[COMPARE_NOPT];
+    compare_opt_table(o, opts, NULL);
+    int rc = gv_opt_parse(argc, argv, 2, opts, COMPARE_NOPT, "haff compare", NULL, NULL, help);
+    if (rc || *help) return rc;
     if (o->nmd == 0) return GV_FAIL(GV_EINVAL, "haff compare needs --md DIR (see haff compare --help)");
-    int rc = o->out_path ? gv_check_output_path(o->out_path, "-o") : GV_OK;
+    rc = o->out_path ? gv_check_output_path(o->out_path, "-o") : GV_OK;
     if (rc) return rc;
     return o->plot_path ? haff_compare_plot_check(o->plot_path) : GV_OK;
 }

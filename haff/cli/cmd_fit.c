@@ -13,6 +13,7 @@
 #include "gv_error.h"
 #include "gv_keys.h"
 #include "gv_mdrun.h"
+#include "gv_opt.h"
 #include "gv_output.h"
 #include "gv_scene.h"
 #include "gv_util.h"
@@ -21,53 +22,6 @@
 #include "commands.h"
 #include "fit.h"
 #include "haff_solve.h"
-
-static void fit_usage(FILE *out)
-{
-    fprintf(out,
-            "usage: haff fit --closure qi|haff --md DIR [--md DIR ...] [--x-max X] [--x-min X]\n"
-            "                [--allow-missing-sem] [--save FILE] [--json]\n"
-            "\n"
-            "Fits Haff's undetermined constants to md runs: t, lambda = l/d = sqrt(r/gamma)\n"
-            "and c = r d/a (cm), the combinations both the QI and the haff closure depend on,\n"
-            "to md's bottom-cell area fraction and mass-weighted T and to y_exp, weighted by\n"
-            "md's sems (floored at 1%%), with GSL's gsl_multifit_nlinear; the runs with x in\n"
-            "[x-min, x-max] (default [0, 3]) whose y_exp exceeds twice its sem (fluidised) are\n"
-            "fitted. Prints the constants with standard errors, chi^2 per degree of freedom,\n"
-            "every run's md values against the fitted theory (all x), and the smallest x at\n"
-            "which the fitted theory leaves md's error bars (2 sem in any of the three).\n"
-            "A run is counted once: one whose fields.csv and summary.json are those of an\n"
-            "earlier one (given twice, copied, hard-linked) is dropped with a warning. A\n"
-            "fitted run without sems (a single md run) is refused: its weight is undefined.\n"
-            "A constant the data do not resolve (standard error 0 or over 1000 times the\n"
-            "value) is reported without a standard error (null), with a warning.\n"
-            "\n"
-            "  --allow-missing-sem  fit runs without sems too, weighted by 1%% of the value\n"
-            "  --closure qi    the QI theory in closed form (qi_exact.h): a fraction of a second\n"
-            "  --closure haff  Haff's equations with the exact density law (haff solve\n"
-            "                  --closure haff): every residual solves the run's scene, like\n"
-            "                  haff compare; started from the QI fit (the haff closure tends\n"
-            "                  to QI as x -> 0). A run on which the closure finds no solution\n"
-            "                  at the start is named with the reason and left out. Where the\n"
-            "                  fit runs into constants at which the closure has no solution\n"
-            "                  (small r d/a) with chi^2 still falling, r d/a is held at that\n"
-            "                  edge and reported as such (at_edge), t and l/d fitted there.\n"
-            "                  Seconds to a minute (each solve takes milliseconds, more near\n"
-            "                  the edge)\n"
-            "  --save FILE     the constants as a scene fragment for haff solve --scene\n"
-            "                  (qi: t, r = 1, gamma, a for the runs' d; haff: closure = haff,\n"
-            "                  t, r, gamma, a for the runs' d, the largest of r, gamma, a = 1)\n"
-            "  --json          one JSON object: closure, t, lambda, c with their _se (null if\n"
-            "                  undefined or unresolved), unresolved [names], weights,\n"
-            "                  runs_read, duplicates, chi2_dof, dof, fitted_runs, x_leaves_md, seconds,\n"
-            "                  iterations, at_edge, constants {t, r, gamma, a} (the scene's),\n"
-            "                  excluded [{name, reason}], runs [{name, x, phi_cell0, T_cell0, y_exp,\n"
-            "                  outside_2sem, fitted, error (no solution)}]; haff also start\n"
-            "                  {t, lambda, c}, c_edge, no_solution_evals\n"
-            "\n"
-            "Exit status: 0; 2 for bad input (an option, an unreadable md run, fewer than 2\n"
-            "runs to fit, or with a solution); 1 if the fit does not converge.\n");
-}
 
 /* The fit point of a run: its scene's bed for the closure, with the constants left to the
  * fit. */
@@ -277,47 +231,91 @@ typedef struct {
     double seconds, d, kc[4], x_leave;
 } fit_job;
 
-/* --x-max / --x-min: a number >= 0. */
-static int fit_number(const char *a, const char *v, double *out)
+/* --md DIR: one more run directory (o->mdpaths has room for argc). */
+static int fit_md(void *dest, const char *name, const char *v)
 {
-    char *end;
-    double x = strtod(v, &end);
-    if (*end || end == v || !isfinite(x) || x < 0 || strspn(v, "0123456789+-.eE") != strlen(v))
-        return GV_FAIL(GV_EINVAL, "%s = '%s': expected a number >= 0", a, v);
-    *out = x;
+    (void)name;
+    fit_opts *o = dest;
+    o->mdpaths[o->nmd++] = (char *)v;
     return GV_OK;
 }
 
-/* argv into *o, validated (*help: --help seen, nothing else done). */
+#define FIT_NOPT 7
+/* haff fit's options, into o (the parser's and the help's one table). */
+static void fit_table(fit_opts *o, gv_opt opts[FIT_NOPT])
+{
+    const gv_opt t[FIT_NOPT] = {
+        {"--closure", NULL, GV_OPT_TEXT, &o->closure, 0, 0, 0, NULL, "qi|haff",
+         "qi: the QI theory in closed form (qi_exact.h): a fraction of a second. haff: Haff's "
+         "equations with the exact density law (haff solve --closure haff): every residual "
+         "solves the run's scene, like haff compare; started from the QI fit (the haff closure "
+         "tends to QI as x -> 0). A run on which the closure finds no solution at the start is "
+         "named with the reason and left out. Where the fit runs into constants at which the "
+         "closure has no solution (small r d/a) with chi^2 still falling, r d/a is held at "
+         "that edge and reported as such (at_edge), t and l/d fitted there. Seconds to a "
+         "minute (each solve takes milliseconds, more near the edge)"},
+        {"--md", NULL, GV_OPT_CALL, o, 0, 0, 0, fit_md, "DIR",
+         "an md run directory, or a directory of them (repeatable)"},
+        {"--x-max", NULL, GV_OPT_REAL, &o->xmax, 0, HUGE_VAL, GV_OPT_LO_CLOSED | GV_OPT_HI_OPEN,
+         NULL, "X", "fit the runs with x <= X (default 3)"},
+        {"--x-min", NULL, GV_OPT_REAL, &o->xmin, 0, HUGE_VAL, GV_OPT_LO_CLOSED | GV_OPT_HI_OPEN,
+         NULL, "X", "fit the runs with x >= X (default 0)"},
+        {"--allow-missing-sem", NULL, GV_OPT_FLAG, &o->allow_nosem, 0, 0, 0, NULL, NULL,
+         "fit runs without sems too, weighted by 1% of the value"},
+        {"--save", NULL, GV_OPT_TEXT, &o->save, 0, 0, 0, NULL, "FILE",
+         "the constants as a scene fragment for haff solve --scene (qi: t, r = 1, gamma, a "
+         "for the runs' d; haff: closure = haff, t, r, gamma, a for the runs' d, the largest "
+         "of r, gamma, a = 1)"},
+        {"--json", NULL, GV_OPT_FLAG, &o->json, 0, 0, 0, NULL, NULL,
+         "one JSON object: closure, t, lambda, c with their _se (null if undefined or "
+         "unresolved), unresolved [names], weights, runs_read, duplicates, chi2_dof, dof, "
+         "fitted_runs, x_leaves_md, seconds, iterations, at_edge, constants {t, r, gamma, a} "
+         "(the scene's), excluded [{name, reason}], runs [{name, x, phi_cell0, T_cell0, y_exp, "
+         "outside_2sem, fitted, error (no solution)}]; haff also start {t, lambda, c}, c_edge, "
+         "no_solution_evals"},
+    };
+    memcpy(opts, t, sizeof t);
+}
+
+static void fit_usage(FILE *out)
+{
+    fprintf(out,
+            "usage: haff fit --closure qi|haff --md DIR [--md DIR ...] [--x-max X] [--x-min X]\n"
+            "                [--allow-missing-sem] [--save FILE] [--json]\n"
+            "\n"
+            "Fits Haff's undetermined constants to md runs: t, lambda = l/d = sqrt(r/gamma)\n"
+            "and c = r d/a (cm), the combinations both the QI and the haff closure depend on,\n"
+            "to md's bottom-cell area fraction and mass-weighted T and to y_exp, weighted by\n"
+            "md's sems (floored at 1%%), with GSL's gsl_multifit_nlinear; the runs with x in\n"
+            "[x-min, x-max] (default [0, 3]) whose y_exp exceeds twice its sem (fluidised) are\n"
+            "fitted. Prints the constants with standard errors, chi^2 per degree of freedom,\n"
+            "every run's md values against the fitted theory (all x), and the smallest x at\n"
+            "which the fitted theory leaves md's error bars (2 sem in any of the three).\n"
+            "A run is counted once: one whose fields.csv and summary.json are those of an\n"
+            "earlier one (given twice, copied, hard-linked) is dropped with a warning. A\n"
+            "fitted run without sems (a single md run) is refused: its weight is undefined.\n"
+            "A constant the data do not resolve (standard error 0 or over 1000 times the\n"
+            "value) is reported without a standard error (null), with a warning.\n"
+            "\n"
+            );
+    fit_opts o;
+    gv_opt opts[FIT_NOPT];
+    fit_table(&o, opts);
+    gv_opt_help(out, opts, FIT_NOPT);
+    fprintf(out,
+            "\n"
+            "Exit status: 0; 2 for bad input (an option, an unreadable md run, fewer than 2\n"
+            "runs to fit, or with a solution); 1 if the fit does not converge.\n");
+}
+
+/* argv into *o (the options of fit_table), validated (*help: --help seen, nothing else done).
+ * Used by haff_fit_main and tests/fuzz/fuzz_argv_haff_fit.c. */
 static int fit_parse(int argc, char **argv, fit_opts *o, int *help)
 {
-    int rc = GV_OK;
-    for (int i = 2; i < argc && !rc; i++) {
-        const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-            *help = 1;
-            return GV_OK;
-        } else if (!strcmp(a, "--json")) {
-            o->json = 1;
-        } else if (!strcmp(a, "--allow-missing-sem")) {
-            o->allow_nosem = 1;
-        } else if (!strcmp(a, "--md") || !strcmp(a, "--closure") || !strcmp(a, "--save") ||
-                   !strcmp(a, "--x-max") || !strcmp(a, "--x-min")) {
-            if (!v) return GV_FAIL(GV_EINVAL, "%s needs a value", a);
-            i++;
-            if (!strcmp(a, "--md"))
-                o->mdpaths[o->nmd++] = (char *)v;
-            else if (!strcmp(a, "--closure"))
-                o->closure = v;
-            else if (!strcmp(a, "--save"))
-                o->save = v;
-            else
-                rc = fit_number(a, v, !strcmp(a, "--x-max") ? &o->xmax : &o->xmin);
-        } else {
-            rc = GV_FAIL(GV_EINVAL, "unknown argument '%s' (see haff fit --help)", a);
-        }
-    }
-    if (rc) return rc;
+    gv_opt opts[FIT_NOPT];
+    fit_table(o, opts);
+    int rc = gv_opt_parse(argc, argv, 2, opts, FIT_NOPT, "haff fit", NULL, NULL, help);
+    if (rc || *help) return rc;
     if (!o->closure || (strcmp(o->closure, "qi") && strcmp(o->closure, "haff")))
         return o->closure ? GV_FAIL(GV_EINVAL, "--closure '%s': haff fit fits qi or haff", o->closure)
                           : GV_FAIL(GV_EINVAL, "haff fit needs --closure qi or --closure haff");

@@ -259,7 +259,13 @@ int main(int argc, char **argv)
     snprintf(args, sizeof args, "--closure haff --md %s/no_such_run", dir);
     fit_bad(args, "no_such_run");
     snprintf(args, sizeof args, "--closure haff --md %s --bogus", runs_dir);
-    fit_bad(args, "unknown argument");
+    fit_bad(args, "unknown option");
+    /* one number grammar (gv_opt): no hex; --name=value for every option */
+    snprintf(args, sizeof args, "--closure qi --md %s --x-max 0x1p1", runs_dir);
+    fit_bad(args, "not a decimal number");
+    snprintf(args, sizeof args, "fit --closure=qi --md=%s --x-max=2 --x-min=0.5", runs_dir);
+    GV_CHECK(run(args) == 0 && gv_test_file_has(out_path, "x in [0.5, 2]"),
+             "--closure=qi --md=DIR --x-max=2 --x-min=0.5 accepted");
     snprintf(args, sizeof args, "--closure haff --md %s --md %s", fake1, fake2);
     fit_bad(args, "D = 1");
     snprintf(args, sizeof args, "fit --closure haff --md %s --save %s/no_such_dir/f.scene",

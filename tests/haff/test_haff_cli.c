@@ -224,6 +224,13 @@ static void test_compare(void)
     compare_bad(args, "moving");
     snprintf(args, sizeof args, "compare --md %s --temperature kinetic", run_dir);
     compare_bad(args, "kinetic");
+    /* --name=value for every option (gv_opt); compare has no number options */
+    snprintf(args, sizeof args, "compare --md=%s --closure=qi --frame=plate --temperature=snapshot",
+             run_dir);
+    GV_CHECK(run(args) == 0 && gv_test_file_has(out_path, "closures qi; md cells in the plate frame"),
+             "compare: --md=DIR --closure=qi --frame=plate --temperature=snapshot accepted");
+    snprintf(args, sizeof args, "compare --md %s --closure qi --scene=/nonexistent.scene", run_dir);
+    compare_bad(args, "cannot open scene file '/nonexistent.scene'");
     /* a name the file system takes, but not with the atomic writer's ".tmp.XXXXXX" suffix:
      * refused up front (exit 2), not after the work */
     {
@@ -240,6 +247,10 @@ static void test_compare(void)
     compare_bad(args, "/nonexistent.scene");
     snprintf(args, sizeof args, "paper --md %s/data/md/runs -o /proc/paper", src);
     compare_bad(args, "/proc/paper");
+    /* --name=value for every option (gv_opt); paper has no number options */
+    snprintf(args, sizeof args, "paper --md=%s/data/md/runs --qi-fit=/nonexistent.scene -o %s/p",
+             src, dir);
+    compare_bad(args, "cannot open scene file '/nonexistent.scene'");
     cJSON_Delete(sum);
     cJSON_Delete(j);
     /* one closure, every run of a sweep directory, and the CSV */
@@ -584,7 +595,12 @@ int main(int argc, char **argv)
 
     GV_CHECK(run("bench --repeats 0") == 2, "bench rejects --repeats 0");
     GV_CHECK(run("bench --repeats 2x") == 2 && gv_test_file_has(err_path, "2x"), "bench rejects --repeats 2x");
-    GV_CHECK(run("bench --repeats") == 2 && gv_test_file_has(err_path, "missing"), "bench: --repeats needs a value");
+    GV_CHECK(run("bench --repeats") == 2 && gv_test_file_has(err_path, "needs a value"), "bench: --repeats needs a value");
+    /* one number grammar (gv_opt): no hex; --name=value for every option */
+    GV_CHECK(run("bench --repeats 0x10") == 2 && gv_test_file_has(err_path, "not a decimal number"),
+             "bench: a hex --repeats is refused as not decimal");
+    GV_CHECK(run("bench --repeats=3 --stages=2 --bogus") == 2 && gv_test_file_has(err_path, "'--bogus'"),
+             "bench: --repeats=3 and --stages=2 accepted (the error is the unknown option)");
     GV_CHECK(run("bench --stages 7") == 2 && gv_test_file_has(err_path, "--stages"), "bench rejects --stages 7");
     GV_CHECK(run("bench --stages 1.5") == 2, "bench rejects --stages 1.5");
 
