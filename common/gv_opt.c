@@ -44,12 +44,12 @@ int gv_opt_value(const gv_opt *o, const char *s, double *out)
     return GV_OK;
 }
 
-/* The option of the table that `a` names ("--name", the alias, or "--name=value": *value then
- * points after the '='). NULL when none does. */
+/* The option of the table that `a` names ("--name", the alias, or "--name=value", "-o=value"
+ * alike: *value then points after the '='). NULL when none does. */
 static const gv_opt *find(const gv_opt *opts, size_t n, const char *a, const char **value)
 {
     *value = NULL;
-    const char *eq = !strncmp(a, "--", 2) ? strchr(a, '=') : NULL;
+    const char *eq = a[0] == '-' ? strchr(a, '=') : NULL;
     size_t len = eq ? (size_t)(eq - a) : strlen(a);
     for (size_t k = 0; k < n; k++) {
         const gv_opt *o = &opts[k];

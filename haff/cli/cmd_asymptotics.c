@@ -82,6 +82,8 @@ typedef struct {
     char gp[4096];    /* the gnuplot script */
 } asym_run;
 
+static void asym_help_options(void);
+
 static void help_text(void)
 {
     printf(
@@ -111,111 +113,103 @@ static void help_text(void)
         "--tol at every height from the plate up. The top y = H is reported as 'diverges' (JSON:\n"
         "null): the paper's T is infinite there, the exact T finite.\n"
         "\n"
-        "  --z-min Z, --z-max Z  the z range, in [%g, %g] (default 1e-3, 1e3)\n"
-        "  --n K              grid points, 2 to 100000 (default 121: 20 a decade)\n"
-        "  --terms N          the series with n = 1..N terms, N in [1, %d] (default 6)\n"
-        "  --tol TOL          tolerance of the paper's T(y), in [1e-15, 1] (default 1e-2); not\n"
-        "                     the scene key tol of haff solve\n"
-        "  --scene FILE       a scene layered over the embedded default; several are read in\n"
-        "                     order, the later wins key by key\n"
-        "  --set key=value, --key value, --key=value   any scene key (haff keys), after the\n"
-        "                     scenes; closure and method are forced to qi and exact\n"
-        "  --json             print one JSON object (everything, with provenance) only\n"
-        "  -o FILE.csv        one row per z: z, i0_scaled = e^-z I0(z), then the relative error\n"
-        "                     of every form; a provenance header and the ranges as '#' lines\n"
-        "  --summary FILE     the JSON object to FILE\n"
-        "  --plot FILE.png    |rel err| against z, log-log, every form (gnuplot, with\n"
-        "                     haff/plot_asymptotics.gp); without gnuplot: exit 2 before any work\n"
-        "  -h, --help         this text\n"
+        );
+    asym_help_options();
+    printf(
+        "  -h, --help             this text\n"
+        "The scene's closure and method are forced to qi and exact.\n"
         "Files are checked before any work and written atomically, all or nothing. A value\n"
         "that is not a finite number is never written: null in JSON, 'diverges' or 'none' in\n"
         "the text, an empty CSV field (none occurs for z and N in the ranges allowed).\n"
-        "Exit status: 0 ok, 1 failure (I/O, gnuplot), 2 bad input.\n",
-        Z_LO, Z_HI, MAX_TERMS);
+        "Exit status: 0 ok, 1 failure (I/O, gnuplot), 2 bad input.\n");
 }
 
-/* A real number for option `opt`: the whole string, finite, in [lo, hi]. */
-static int parse_real(const char *opt, const char *s, double lo, double hi, double *out)
+/* -o, --summary, --plot FILE: a file name, not empty. */
+static int file_arg(const char **dest, const char *name, const char *v)
 {
-    char *end = NULL;
-    errno = 0;
-    double v = strtod(s, &end);
-    if (end == s || *end || errno || !isfinite(v) || v < lo || v > hi)
-        return GV_FAIL(GV_EINVAL, "%s = '%s': expected a number in [%g, %g]", opt, s, lo, hi);
-    *out = v;
+    if (!*v) return GV_FAIL(GV_EINVAL, "%s needs a file name", name);
+    *dest = v;
     return GV_OK;
 }
 
-static int parse_count(const char *opt, const char *s, long lo, long hi, long *out)
+static int csv_arg(void *dest, const char *name, const char *v)
 {
-    double v = 0;
-    int rc = parse_real(opt, s, (double)lo, (double)hi, &v);
-    if (rc) return rc;
-    if (v != floor(v)) return GV_FAIL(GV_EINVAL, "%s = '%s': expected an integer", opt, s);
-    *out = (long)v;
-    return GV_OK;
+    return file_arg(&((asym_opts *)dest)->csv, name, v);
 }
 
-/* The command's own options; 1 if argv[*i] is one (its value consumed), 0 if not, < 0 an
- * error. `--opt value` and `--opt=value` both work. */
-static int own_option(int argc, char **argv, int *i, asym_opts *o)
+static int summary_arg(void *dest, const char *name, const char *v)
 {
-    static const char *names[] = {"--z-min", "--z-max", "--n",  "--terms",  "--tol",
-                                  "-o",      "--summary", "--plot", "--json"};
-    const char *a = argv[*i], *val = NULL;
-    int which = -1;
-    for (int k = 0; k < 9 && which < 0; k++) {
-        size_t len = strlen(names[k]);
-        if (!strncmp(a, names[k], len) && (a[len] == '\0' || (a[len] == '=' && k < 8))) {
-            which = k;
-            val = a[len] == '=' ? a + len + 1 : NULL;
-        }
-    }
-    if (which < 0) return 0;
-    if (which == 8) return o->json = 1;
-    if (!val) {
-        if (*i + 1 >= argc) return GV_FAIL(GV_EINVAL, "option '%s' needs a value", a);
-        val = argv[++*i];
-    }
-    long v = 0;
-    int rc = GV_OK;
-    switch (which) {
-    case 0: rc = parse_real("--z-min", val, Z_LO, Z_HI, &o->z_min); break;
-    case 1: rc = parse_real("--z-max", val, Z_LO, Z_HI, &o->z_max); break;
-    case 2: rc = parse_count("--n", val, 2, 100000, &o->n); break;
-    case 3:
-        if (!(rc = parse_count("--terms", val, 1, MAX_TERMS, &v))) o->terms = (int)v;
-        break;
-    case 4: rc = parse_real("--tol", val, 1e-15, 1, &o->tol); break;
-    case 5: o->csv = val; break;
-    case 6: o->summary = val; break;
-    default: o->plot = val; break;
-    }
-    if (!rc && which >= 5 && !*val) rc = GV_FAIL(GV_EINVAL, "%s needs a file name", names[which]);
-    return rc ? rc : 1;
+    return file_arg(&((asym_opts *)dest)->summary, name, v);
 }
 
-/* The options in order after the scenes. *help: -h or --help seen, nothing else done. */
+static int plot_arg(void *dest, const char *name, const char *v)
+{
+    return file_arg(&((asym_opts *)dest)->plot, name, v);
+}
+
+#define ASYM_NOPT 9
+/* haff asymptotics' own options, into o and *terms (the parser's and the help's one table,
+ * before the scene part of args.h). */
+static void asym_table(asym_opts *o, long *terms, gv_opt opts[ASYM_NOPT])
+{
+    const gv_opt t[ASYM_NOPT] = {
+        {"--z-min", NULL, GV_OPT_REAL, &o->z_min, Z_LO, Z_HI, GV_OPT_LO_CLOSED, NULL, "Z",
+         "the z range's lower end (default 1e-3)"},
+        {"--z-max", NULL, GV_OPT_REAL, &o->z_max, Z_LO, Z_HI, GV_OPT_LO_CLOSED, NULL, "Z",
+         "the z range's upper end (default 1e3)"},
+        {"--n", NULL, GV_OPT_LONG, &o->n, 2, 100000, 0, NULL, "K",
+         "grid points (default 121: 20 a decade)"},
+        {"--terms", NULL, GV_OPT_LONG, terms, 1, MAX_TERMS, 0, NULL, "N",
+         "the series with n = 1..N terms (default 6)"},
+        {"--tol", NULL, GV_OPT_REAL, &o->tol, 1e-15, 1, GV_OPT_LO_CLOSED, NULL, "TOL",
+         "tolerance of the paper's T(y) (default 1e-2); not the scene key tol of haff solve"},
+        {"--json", NULL, GV_OPT_FLAG, &o->json, 0, 0, 0, NULL, NULL,
+         "print one JSON object (everything, with provenance) only"},
+        {"-o", NULL, GV_OPT_CALL, o, 0, 0, 0, csv_arg, "FILE.csv",
+         "one row per z: z, i0_scaled = e^-z I0(z), then the relative error of every form; a "
+         "provenance header and the ranges as '#' lines"},
+        {"--summary", NULL, GV_OPT_CALL, o, 0, 0, 0, summary_arg, "FILE",
+         "the JSON object to FILE"},
+        {"--plot", NULL, GV_OPT_CALL, o, 0, 0, 0, plot_arg, "FILE.png",
+         "|rel err| against z, log-log, every form (gnuplot, with haff/plot_asymptotics.gp); "
+         "without gnuplot: exit 2 before any work"},
+    };
+    memcpy(opts, t, sizeof t);
+}
+
+/* The option lines of haff asymptotics --help: its own, --scene and --set. */
+static void asym_help_options(void)
+{
+    asym_opts o;
+    long terms;
+    gv_opt own[ASYM_NOPT];
+    asym_table(&o, &terms, own);
+    haff_scene_opts s;
+    gv_scene *sc = haff_scene_alloc();
+    if (sc && !haff_args_table(&s, sc, own, ASYM_NOPT)) {
+        gv_opt_help(stdout, s.opts, ASYM_NOPT + HAFF_ARGS_NSCENE);
+        haff_args_free(&s);
+    }
+    gv_scene_free(sc);
+}
+
+/* The options (asym_table, then the scene part of args.h) in order after the scenes. *help:
+ * -h or --help seen, nothing else done. Used by haff_asymptotics_main and
+ * tests/fuzz/fuzz_argv_haff_asymptotics.c. */
 static int parse_args(int argc, char **argv, gv_scene *sc, asym_opts *o, int *help)
 {
-    for (int i = 2; i < argc; i++)
-        if (!strcmp(argv[i], "-h") || !strcmp(argv[i], "--help")) return *help = 1, GV_OK;
-    int rc = haff_args_load_scenes(argc, argv, sc);
-    haff_drive_args drive = {0, 0};
-    for (int i = 2; i < argc && !rc; i++) {
-        int skip = haff_args_scene_skip(argc, argv, i);
-        if (skip) {
-            i += skip - 1;
-            continue;
-        }
-        int r = own_option(argc, argv, &i, o);
-        if (r == 0) r = haff_args_scene_option(argc, argv, &i, sc, "haff asymptotics", &drive);
-        if (r < 0) rc = r;
-    }
+    long terms = o->terms;
+    gv_opt own[ASYM_NOPT];
+    asym_table(o, &terms, own);
+    haff_scene_opts s;
+    int rc = haff_args_table(&s, sc, own, ASYM_NOPT);
     if (rc) return rc;
+    rc = haff_args_parse(argc, argv, &s, "haff asymptotics", help);
+    haff_args_free(&s);
+    o->terms = (int)terms;
+    if (rc || *help) return rc;
     if (!(o->z_min < o->z_max))
         return GV_FAIL(GV_EINVAL, "--z-min = %g must be below --z-max = %g", o->z_min, o->z_max);
-    if ((rc = haff_args_drive(sc, &drive))) return rc;
     return GV_OK;
 }
 

@@ -6,6 +6,7 @@
 #include "gv_util.h"
 #include "gv_error.h"
 #include "gv_keys.h"
+#include "gv_opt.h"
 #include "gv_output.h"
 #include "gv_scene.h"
 #include "args.h"
@@ -56,6 +57,8 @@ static void closure_help(const char *name, const char *text)
     putchar('\n');
 }
 
+static void own_help(int sweep);
+
 /* `haff solve --help`: every flag, then every scene key with default and range. */
 static void solve_help(void)
 {
@@ -100,15 +103,9 @@ static void solve_help(void)
         "  --out-points N   the profile on N uniform points in y (dense output)\n"
         "  --tol TOL        relative accuracy in T; bvp refines the mesh until the error\n"
         "                   estimate meets it; converged = (error_estimate <= TOL)\n"
-        "  --uncertainty    an error band beside T_wall, phi_wall and y_exp: their spread\n"
-        "                   over the closure's variants, each solved with one setting\n"
-        "                   changed (kinetic: wall_rate=contact, spring_loss=off,\n"
-        "                   wall=contact, phi_rest=0.815 and 0.852; qi, haff: the phi_rest\n"
-        "                   pair and D=2), and the closure's measured error against md at\n"
-        "                   the nearest md run of data/md (x, f, N/W; data/haff/md_error.csv)\n"
-        "  --json           print one JSON object (summary, profile, provenance) only\n"
-        "  -o FILE          write the profile as CSV with a provenance header\n"
-        "  --summary FILE   write the JSON object to FILE\n"
+        );
+    own_help(0);
+    printf(
         "Files are written atomically (temporary file, then rename); both are checked\n"
         "before any work and written all or nothing.\n"
         "Names: T_wall, phi_wall, s_wall are the theory's values at its wall (y = 0, the\n"
@@ -137,8 +134,10 @@ static void sweep_help(void)
            "T_wall, rho_wall, y_exp, converged, valid (the closure's own check) per point;\n"
            "--json prints\n"
            "{\"points\": [...]} with those keys and the provenance. Exit 3 if any point misses\n"
-           "its tolerance.\n",
+           "its tolerance.\n"
+           "\n",
            haff_closure_choices());
+    own_help(1);
 }
 
 typedef struct {
@@ -150,97 +149,93 @@ typedef struct {
     int log_spacing;
 } cli_opts;
 
-/* Parse a number for a command option (not a scene key). */
-static int parse_num(const char *opt, const char *s, double lo, double hi, double *out)
+/* --spacing log|lin. */
+static int sweep_spacing(void *dest, const char *name, const char *v)
 {
-    char *end = NULL;
-    errno = 0;
-    double v = strtod(s ? s : "", &end);
-    if (!s || end == s || *end || errno || !isfinite(v) || v < lo || v > hi)
-        return GV_FAIL(GV_EINVAL, "%s = '%s': expected a number in [%g, %g]", opt,
-                       s ? s : "(missing)", lo, hi);
-    *out = v;
+    (void)name;
+    cli_opts *o = dest;
+    if (strcmp(v, "log") && strcmp(v, "lin"))
+        return GV_FAIL(GV_EINVAL, "--spacing = '%s': expected log or lin", v);
+    o->log_spacing = !strcmp(v, "log");
     return GV_OK;
 }
 
-/* Sweep options; returns 1 if argv[*i] was one (consuming its value), 0 if not, < 0 error. */
-static int sweep_option(int argc, char **argv, int *i, cli_opts *o)
+#define SOLVE_NOPT 4
+/* haff solve's own options, into o (the parser's and the help's one table, before the scene
+ * part of args.h). */
+static void solve_table(cli_opts *o, gv_opt opts[SOLVE_NOPT])
 {
-    const char *a = argv[*i];
-    const char *names[] = {"--x-from", "--x-to", "--n", "--spacing"};
-    int which = -1;
-    for (int k = 0; k < 4; k++)
-        if (!strcmp(a, names[k])) which = k;
-    if (which < 0) return 0;
-    if (*i + 1 >= argc) return GV_FAIL(GV_EINVAL, "option '%s' needs a value", a);
-    const char *v = argv[++*i];
-    double d;
-    int rc;
-    switch (which) {
-    case 0: return (rc = parse_num(a, v, 0, 1e4, &o->x_from)) ? rc : 1;
-    case 1: return (rc = parse_num(a, v, 0, 1e4, &o->x_to)) ? rc : 1;
-    case 2:
-        if ((rc = parse_num(a, v, 1, 1e5, &d))) return rc;
-        if (d != floor(d)) return GV_FAIL(GV_EINVAL, "--n = '%s': expected an integer", v);
-        o->n = (long)d;
-        return 1;
-    default:
-        if (strcmp(v, "log") && strcmp(v, "lin"))
-            return GV_FAIL(GV_EINVAL, "--spacing = '%s': expected log or lin", v);
-        o->log_spacing = !strcmp(v, "log");
-        return 1;
-    }
+    const gv_opt t[SOLVE_NOPT] = {
+        {"--uncertainty", NULL, GV_OPT_FLAG, &o->uncertainty, 0, 0, 0, NULL, NULL,
+         "an error band beside T_wall, phi_wall and y_exp: their spread over the closure's "
+         "variants, each solved with one setting changed (kinetic: wall_rate=contact, "
+         "spring_loss=off, wall=contact, phi_rest=0.815 and 0.852; qi, haff: the phi_rest "
+         "pair and D=2), and the closure's measured error against md at the nearest md run of "
+         "data/md (x, f, N/W; data/haff/md_error.csv)"},
+        {"--json", NULL, GV_OPT_FLAG, &o->json, 0, 0, 0, NULL, NULL,
+         "print one JSON object (summary, profile, provenance) only"},
+        {"-o", NULL, GV_OPT_TEXT, &o->csv_path, 0, 0, 0, NULL, "FILE",
+         "write the profile as CSV with a provenance header"},
+        {"--summary", NULL, GV_OPT_TEXT, &o->summary_path, 0, 0, 0, NULL, "FILE",
+         "write the JSON object to FILE"},
+    };
+    memcpy(opts, t, sizeof t);
 }
 
-/* Parse the arguments of solve or sweep into the scene. GV_EINVAL with a message on any bad
- * argument. */
+#define SWEEP_NOPT 5
+/* haff sweep's own options, into o (the parser's and the help's one table, before the scene
+ * part of args.h). */
+static void sweep_table(cli_opts *o, gv_opt opts[SWEEP_NOPT])
+{
+    const gv_opt t[SWEEP_NOPT] = {
+        {"--x-from", NULL, GV_OPT_REAL, &o->x_from, 0, 1e4, GV_OPT_LO_CLOSED, NULL, "X0",
+         "the first x (cm/s)"},
+        {"--x-to", NULL, GV_OPT_REAL, &o->x_to, 0, 1e4, GV_OPT_LO_CLOSED, NULL, "X1",
+         "the last x (cm/s)"},
+        {"--n", NULL, GV_OPT_LONG, &o->n, 1, 1e5, 0, NULL, "K", "points (default 60)"},
+        {"--spacing", NULL, GV_OPT_CALL, o, 0, 0, 0, sweep_spacing, "log|lin",
+         "geometric (default) or uniform spacing in x"},
+        {"--json", NULL, GV_OPT_FLAG, &o->json, 0, 0, 0, NULL, NULL,
+         "print {\"points\": [...]} and the provenance"},
+    };
+    memcpy(opts, t, sizeof t);
+}
+
+/* The option lines of solve's or sweep's --help: its own options, --scene and --set. */
+static void own_help(int sweep)
+{
+    cli_opts o;
+    gv_opt own[SWEEP_NOPT > SOLVE_NOPT ? SWEEP_NOPT : SOLVE_NOPT];
+    size_t nown = sweep ? SWEEP_NOPT : SOLVE_NOPT;
+    if (sweep)
+        sweep_table(&o, own);
+    else
+        solve_table(&o, own);
+    haff_scene_opts s;
+    gv_scene *sc = haff_scene_alloc();
+    if (sc && !haff_args_table(&s, sc, own, nown)) {
+        gv_opt_help(stdout, s.opts, nown + HAFF_ARGS_NSCENE);
+        haff_args_free(&s);
+    }
+    gv_scene_free(sc);
+}
+
+/* Parse the arguments of solve or sweep into the scene (solve_table or sweep_table, then the
+ * scene part of args.h). GV_EINVAL with a message on any bad argument. */
 static int parse_args(int argc, char **argv, gv_scene *sc, cli_opts *o, int sweep, int *help)
 {
-    for (int i = 2; i < argc; i++) {
-        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
-            *help = 1;
-            return GV_OK;
-        }
-    }
-    /* the embedded default scene, then every --scene FILE in order (the later wins key by
-     * key), then the options in order */
-    int rc = haff_args_load_scenes(argc, argv, sc);
+    gv_opt own[SWEEP_NOPT > SOLVE_NOPT ? SWEEP_NOPT : SOLVE_NOPT];
+    size_t nown = sweep ? SWEEP_NOPT : SOLVE_NOPT;
+    if (sweep)
+        sweep_table(o, own);
+    else
+        solve_table(o, own);
+    haff_scene_opts s;
+    int rc = haff_args_table(&s, sc, own, nown);
     if (rc) return rc;
-    haff_drive_args drive = {0, 0};
-    for (int i = 2; i < argc; i++) {
-        const char *arg = argv[i];
-        int skip = haff_args_scene_skip(argc, argv, i);
-        if (skip) {
-            i += skip - 1;
-            continue;
-        }
-        if (!strcmp(arg, "--json")) {
-            o->json = 1;
-            continue;
-        }
-        if (!sweep && !strcmp(arg, "--uncertainty")) {
-            o->uncertainty = 1;
-            continue;
-        }
-        if (sweep) {
-            int r = sweep_option(argc, argv, &i, o);
-            if (r < 0) return r;
-            if (r > 0) continue;
-        }
-        if (!sweep && (!strcmp(arg, "-o") || !strcmp(arg, "--summary"))) {
-            if (i + 1 >= argc) return GV_FAIL(GV_EINVAL, "%s needs a file name", arg);
-            if (arg[1] == 'o')
-                o->csv_path = argv[++i];
-            else
-                o->summary_path = argv[++i];
-            continue;
-        }
-        int r = haff_args_scene_option(argc, argv, &i, sc, sweep ? "haff sweep" : "haff solve",
-                                       &drive);
-        if (r < 0) return r;
-    }
-    if ((rc = haff_args_drive(sc, &drive))) return rc;
-    return GV_OK;
+    rc = haff_args_parse(argc, argv, &s, sweep ? "haff sweep" : "haff solve", help);
+    haff_args_free(&s);
+    return rc;
 }
 
 /* The arguments of `haff solve` parsed into sc and *o and validated: everything cmd_solve

@@ -427,6 +427,11 @@ static void expect_bad(const char *args, const char *needle)
 static void test_cli_bad(void)
 {
     expect_bad("--z-min abc", "--z-min = 'abc'");
+    /* one number grammar (gv_opt): no hex; --name=value for every option */
+    expect_bad("--z-min 0x1p0", "--z-min = '0x1p0': not a decimal number");
+    GV_CHECK(run("--z-min=1 --z-max=50 --n=9 --terms=2 --tol=1e-3 --json") == 0 &&
+                 gv_test_file_has(out_path, "\"z_max\""),
+             "--z-min=1 --z-max=50 --n=9 --terms=2 --tol=1e-3 accepted");
     expect_bad("--z-min 0", "--z-min = '0'");
     expect_bad("--z-max 1e3x", "--z-max = '1e3x'");
     expect_bad("--z-max inf", "--z-max = 'inf'");

@@ -549,6 +549,16 @@ int main(int argc, char **argv)
     expect_bad("--set nosuchkey=1", "nosuchkey");
     expect_bad("--method magic", "method");
     expect_bad("--points 2.5", "points");
+    /* one number grammar (gv_opt): no hex; --name=value for every option */
+    GV_CHECK(run("sweep --x-from 0x1p0 --x-to 2") == 2 &&
+                 gv_test_file_has(err_path, "--x-from = '0x1p0': not a decimal number"),
+             "sweep: a hex --x-from is refused as not decimal");
+    GV_CHECK(run("sweep --x-from=1 --x-to=2 --n=2 --spacing=lin --closure=qi") == 0 &&
+                 gv_test_file_has(out_path, "2 points, x from 1 to 2 (lin spacing)"),
+             "sweep: --x-from=1 --x-to=2 --n=2 --spacing=lin accepted");
+    remove(file_path);
+    snprintf(args, sizeof args, "solve --closure=qi --out-points=5 --summary=%s", file_path);
+    GV_CHECK(run(args) == 0 && gv_test_exists(file_path), "solve: --summary=FILE accepted");
     expect_bad("--scene /nonexistent/file.scene", "/nonexistent/file.scene");
     expect_bad("stray", "stray");
     f = fopen(scene_path, "w");
