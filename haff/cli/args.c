@@ -7,6 +7,7 @@
 
 #include "gv_error.h"
 #include "gv_util.h"
+#include "haff_closure.h"
 
 extern const char haff_default_scene[]; /* data/haff/default.scene, embedded */
 
@@ -122,6 +123,17 @@ void haff_args_free(haff_scene_opts *s)
     free(s->names);
     s->opts = NULL;
     s->names = NULL;
+}
+
+void haff_args_help(FILE *f, const gv_opt *own, size_t nown)
+{
+    haff_scene_opts s;
+    gv_scene *sc = haff_scene_alloc();
+    if (sc && !haff_args_table(&s, sc, own, nown)) {
+        gv_opt_help(f, s.opts, nown + HAFF_ARGS_NSCENE);
+        haff_args_free(&s);
+    }
+    gv_scene_free(sc);
 }
 
 /* The first pass: the embedded scene and every --scene FILE; the other options are skipped

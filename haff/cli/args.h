@@ -6,6 +6,8 @@
 #ifndef HAFF_ARGS_H
 #define HAFF_ARGS_H
 
+#include <stdio.h>
+
 #include "gv_opt.h"
 #include "gv_scene.h"
 
@@ -39,6 +41,10 @@ typedef struct {
  * free with haff_args_free. */
 int haff_args_table(haff_scene_opts *s, gv_scene *sc, const gv_opt *own, size_t nown);
 void haff_args_free(haff_scene_opts *s);
+
+/* The option lines of a command's --help (gv_opt_help): own[0..nown-1], --scene and --set
+ * (the scene keys are gv_scene_print_keys's). */
+void haff_args_help(FILE *f, const gv_opt *own, size_t nown);
 
 /* argv[2..] against s->opts into s->sc: the embedded scene, every --scene FILE (warnings of the
  * loads to stderr), then the options in order; then x against A and f (haff_args_drive). `cmd`

@@ -184,13 +184,7 @@ static void asym_help_options(void)
     long terms;
     gv_opt own[ASYM_NOPT];
     asym_table(&o, &terms, own);
-    haff_scene_opts s;
-    gv_scene *sc = haff_scene_alloc();
-    if (sc && !haff_args_table(&s, sc, own, ASYM_NOPT)) {
-        gv_opt_help(stdout, s.opts, ASYM_NOPT + HAFF_ARGS_NSCENE);
-        haff_args_free(&s);
-    }
-    gv_scene_free(sc);
+    haff_args_help(stdout, own, ASYM_NOPT);
 }
 
 /* The options (asym_table, then the scene part of args.h) in order after the scenes. *help:

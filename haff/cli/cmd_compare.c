@@ -106,27 +106,15 @@ static int parse_closures(compare_opts *o, const char *v)
 }
 
 /* --md DIR, --scene FILE, --set k=v: one more of each (the lists have room for argc). */
-static int compare_md(void *dest, const char *name, const char *v)
+static int compare_list(void *dest, const char *name, const char *v)
 {
-    (void)name;
     compare_opts *o = dest;
-    o->mdpaths[o->nmd++] = (char *)v;
-    return GV_OK;
-}
-
-static int compare_scene(void *dest, const char *name, const char *v)
-{
-    (void)name;
-    compare_opts *o = dest;
-    o->scenes[o->nscenes++] = (char *)v;
-    return GV_OK;
-}
-
-static int compare_set(void *dest, const char *name, const char *v)
-{
-    (void)name;
-    compare_opts *o = dest;
-    o->sets[o->nsets++] = (char *)v;
+    if (!strcmp(name, "--md"))
+        o->mdpaths[o->nmd++] = (char *)v;
+    else if (!strcmp(name, "--scene"))
+        o->scenes[o->nscenes++] = (char *)v;
+    else
+        o->sets[o->nsets++] = (char *)v;
     return GV_OK;
 }
 
@@ -165,16 +153,16 @@ static int compare_temperature(void *dest, const char *name, const char *v)
 static void compare_opt_table(compare_opts *o, gv_opt opts[COMPARE_NOPT], const char *clhelp)
 {
     const gv_opt t[COMPARE_NOPT] = {
-        {"--md", NULL, GV_OPT_CALL, o, 0, 0, 0, compare_md, "DIR",
+        {"--md", NULL, GV_OPT_CALL, o, 0, 0, 0, compare_list, "DIR",
          "an md run, or a directory of runs (repeatable)"},
         {"--closure", NULL, GV_OPT_CALL, o, 0, 0, 0, compare_closure, "LIST", clhelp},
         {"--frame", NULL, GV_OPT_CALL, o, 0, 0, 0, compare_frame, "lab|plate",
          "md's lab frame (default) or plate frame"},
         {"--temperature", NULL, GV_OPT_CALL, o, 0, 0, 0, compare_temperature, "T",
          "md's T: pooled (default), snapshot or internal"},
-        {"--scene", NULL, GV_OPT_CALL, o, 0, 0, 0, compare_scene, "FILE",
+        {"--scene", NULL, GV_OPT_CALL, o, 0, 0, 0, compare_list, "FILE",
          "a scene fragment over every run's scene (repeatable, in order)"},
-        {"--set", NULL, GV_OPT_CALL, o, 0, 0, 0, compare_set, "key=value",
+        {"--set", NULL, GV_OPT_CALL, o, 0, 0, 0, compare_list, "key=value",
          "a scene key over every run's scene (repeatable)"},
         {"--uncalibrated", NULL, GV_OPT_FLAG, &o->uncalibrated, 0, 0, 0, NULL, NULL,
          "qi and haff with the scene's constants, not the shipped calibration"},

@@ -211,13 +211,7 @@ static void own_help(int sweep)
         sweep_table(&o, own);
     else
         solve_table(&o, own);
-    haff_scene_opts s;
-    gv_scene *sc = haff_scene_alloc();
-    if (sc && !haff_args_table(&s, sc, own, nown)) {
-        gv_opt_help(stdout, s.opts, nown + HAFF_ARGS_NSCENE);
-        haff_args_free(&s);
-    }
-    gv_scene_free(sc);
+    haff_args_help(stdout, own, nown);
 }
 
 /* Parse the arguments of solve or sweep into the scene (solve_table or sweep_table, then the
