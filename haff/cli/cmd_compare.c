@@ -54,21 +54,6 @@ static const char *closure_list(char *buf, size_t len, const char *sep, const ch
 }
 
 
-static cJSON *ms_json(gv_ms v)
-{
-    cJSON *o = cJSON_CreateObject();
-    if (!o) return NULL;
-    if (isfinite(v.mean))
-        cJSON_AddNumberToObject(o, "mean", v.mean);
-    else
-        cJSON_AddNullToObject(o, "mean");
-    if (isfinite(v.sem))
-        cJSON_AddNumberToObject(o, "sem", v.sem);
-    else
-        cJSON_AddNullToObject(o, "sem");
-    return o;
-}
-
 /* ",v", or "," alone when v is not finite (CSV fields never hold nan). */
 static void csv_num(FILE *f, double v)
 {
@@ -440,9 +425,9 @@ static int compare_json(const compare_opts *o, const gv_mdrun *runs, size_t nrun
         cJSON_AddStringToObject(e, "name", R->name);
         cJSON_AddStringToObject(e, "dir", R->dir);
         cJSON_AddNumberToObject(e, "x", R->x);
-        cJSON_AddItemToObject(md, "phi_cell0", ms_json(R->rho0));
-        cJSON_AddItemToObject(md, "T_cell0", ms_json(R->T0));
-        cJSON_AddItemToObject(md, "y_exp", ms_json(R->y_exp));
+        gv_json_add_mean_sem(md, "phi_cell0", R->rho0.mean, R->rho0.sem);
+        gv_json_add_mean_sem(md, "T_cell0", R->T0.mean, R->T0.sem);
+        gv_json_add_mean_sem(md, "y_exp", R->y_exp.mean, R->y_exp.sem);
         cJSON_AddItemToObject(e, "md", md);
         for (int c = 0; c < o->nclos; c++)
             cJSON_AddItemToObject(cl, o->closures[c], theory_json(&th[r * (size_t)o->nclos + (size_t)c]));
