@@ -148,13 +148,16 @@ static void test_round_trip(void)
     GV_CHECK(r.bottom_lo == 0 && r.bottom_hi == 0.2, "bottom cell [0, 0.2)");
     gv_check_close(r.x, 2.5, 1e-15, 0, "x = A f");
     GV_CHECK(r.runs == 2 && fabs(r.cell_h - 0.2) < 1e-15, "runs and cell height");
-    int have_x = 0, have_A = 0, have_N = 0;
+    int have_x = 0, have_A = 0, have_N = 0, have_kn = 0;
     for (size_t i = 0; i < r.nparam; i++) {
         have_x |= !strcmp(r.key[i], "x") && !strcmp(r.value[i], "2.5");
         have_N |= !strcmp(r.key[i], "N") && !strcmp(r.value[i], "50");
         have_A |= !strcmp(r.key[i], "A");
+        have_kn |= !strcmp(r.key[i], "kn");
     }
-    GV_CHECK(have_x && have_N && !have_A, "the scene keys the run set, not its defaults");
+    /* A: with x given the provenance does not list it at all; kn: listed as a default */
+    GV_CHECK(have_x && have_N && !have_A && !have_kn,
+             "the scene keys the run set, not its defaults");
     gv_mdrun_free(&r);
 }
 
