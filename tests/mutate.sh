@@ -111,8 +111,8 @@ md/md_sweep.c|    if (!strncmp(name, "sweep.csv", 9) &&|    if (0 &&|test_md_sca
 md/md_sweep.c|    if (!rc) rc = unique_names(sw, nh);|    if (0) rc = unique_names(sw, nh);|test_md_scaleout
 md/md_sweep.c|        if (stat(pt.dir, &st) == 0) { /* only then is the scene text needed */|        if (0) { /* only then is the scene text needed */|test_md_scaleout
 md/md_main.c|    if (pt && pt->dir) md_unlock_dir(pt->dir, &lock_fd);|    (void)lock_fd;|test_md_scaleout
-common/gv_opt.c|    if (!s || !*s || strspn(s, "0123456789+-.eE") != strlen(s))|    if (!s || !*s || strspn(s, "0123456789+-.eEx") != strlen(s))|common$
-common/gv_opt.c|        if (v < o->lo || v > o->hi || v != floor(v))|        if (v < o->lo || v > o->hi)|common$
+common/gv_opt.c|strspn(s, "0123456789+-.eE")|strspn(s, "0123456789+-.eEx")|common$
+common/gv_opt.c|v != floor(v))|0)|common$
 common/gv_mdrun.c|        if (strcmp(f->valuestring, d))|        if (strcmp(name, fname) == 0 && strcmp(f->valuestring, d))|common_mdrun
 EOF
 )
