@@ -23,12 +23,6 @@ static int slurp(const char *path, char **out, size_t *len)
     return gv_read_file(path, "md output ", (size_t)1 << 30, 1, out, len);
 }
 
-/* The text of a digest ("fnv1a64:" and 16 hex digits, as md writes them). */
-static void digest_text(uint64_t h, char out[32])
-{
-    snprintf(out, 32, "fnv1a64:%016llx", (unsigned long long)h);
-}
-
 /* "# run identity: fnv1a64:XXXXXXXXXXXXXXXX ..." into id; -1 when malformed. */
 static int identity_line(const char *ln, char id[32])
 {
@@ -230,7 +224,7 @@ static int read_fields(gv_mdrun *r, const char *file, const char *tname)
     size_t tlen = 0;
     int rc = slurp(file, &text, &tlen);
     if (rc) return rc;
-    digest_text(gv_fnv1a64(text, tlen, GV_FNV1A64_INIT), r->fields_digest);
+    gv_digest_text(gv_fnv1a64(text, tlen, GV_FNV1A64_INIT), r->fields_digest);
     fields_parse fp = {path, tname, !strcmp(r->frame, "plate") ? "plate frame" : "lab frame",
                        "", {NULL}, {-1, -1, -1, -1, -1, -1, -1, -1}, 0, 0, 0, 0, 0,
                        {&r->y_lo, &r->y, &r->rho, &r->rho_sem, &r->T, &r->T_sem, &r->Ts,
@@ -325,7 +319,7 @@ static int file_digest(const char *dir, const char *name, char d[32])
     size_t n = 0;
     snprintf(p, sizeof p, "%s/%s", dir, name);
     int rc = slurp(p, &t, &n);
-    if (!rc) digest_text(gv_fnv1a64(t, n, GV_FNV1A64_INIT), d);
+    if (!rc) gv_digest_text(gv_fnv1a64(t, n, GV_FNV1A64_INIT), d);
     free(t);
     return rc;
 }

@@ -166,8 +166,7 @@ int gv_test_md_reseal(const char *dir)
         snprintf(path, sizeof path, "%s/%s", dir, names[k]);
         char *t = gv_test_slurp(path), d[32];
         if (!t) continue;
-        snprintf(d, sizeof d, "fnv1a64:%016llx",
-                 (unsigned long long)gv_fnv1a64(t, strlen(t), GV_FNV1A64_INIT));
+        gv_digest_text(gv_fnv1a64(t, strlen(t), GV_FNV1A64_INIT), d);
         free(t);
         cJSON_DeleteItemFromObject(files, names[k]);
         bad = !cJSON_AddStringToObject(files, names[k], d);

@@ -82,6 +82,11 @@ uint64_t gv_fnv1a64(const void *p, size_t n, uint64_t h)
     return h;
 }
 
+void gv_digest_text(uint64_t h, char out[32])
+{
+    snprintf(out, 32, "fnv1a64:%016llx", (unsigned long long)h);
+}
+
 size_t gv_bracket(const double *x, size_t n, double v)
 {
     size_t lo = 0, hi = n - 1;

@@ -43,6 +43,8 @@ size_t gv_bracket(const double *x, size_t n, double v);
  * detects accidental mixing and change, not deliberate forgery (it is not cryptographic). */
 #define GV_FNV1A64_INIT 0xCBF29CE484222325ull
 uint64_t gv_fnv1a64(const void *p, size_t n, uint64_t h);
+/* A digest as md's outputs write it: "fnv1a64:" and 16 lower-case hex digits (out[32]). */
+void gv_digest_text(uint64_t h, char out[32]);
 
 /* Median of n values (the array is sorted in place). */
 double gv_median(double *v, size_t n);

@@ -138,17 +138,11 @@ static int add_num(cJSON *obj, const char *name, double v)
 }
 
 /* See md.h. */
-/* A digest as its text: "fnv1a64:" and 16 lower-case hex digits. */
-static void digest_text(uint64_t h, char out[32])
-{
-    snprintf(out, 32, "fnv1a64:%016llx", (unsigned long long)h);
-}
-
 /* The identity line of every CSV output, after its provenance. */
 static void identity_line(FILE *f, const md_params *p)
 {
     char id[32];
-    digest_text(md_run_identity(p), id);
+    gv_digest_text(md_run_identity(p), id);
     fprintf(f, "# run identity: %s (md's parameters as run and the number of runs; summary.json "
                "records the digest of each file of the set)\n", id);
 }
@@ -269,7 +263,7 @@ static int json_provenance(cJSON *o, const md_params *p, const gv_provenance *pv
     }
     cJSON *ident = cJSON_AddObjectToObject(o, "identity");
     char id[32];
-    digest_text(md_run_identity(p), id);
+    gv_digest_text(md_run_identity(p), id);
     return bad | !ident || !cJSON_AddStringToObject(ident, "run", id);
 }
 
@@ -416,7 +410,7 @@ int md_write_outputs(const md_result *res, const gv_provenance *pv, const char *
     cJSON *files = summary ? cJSON_AddObjectToObject(cJSON_GetObjectItem(summary, "identity"), "files") : NULL;
     for (int k = 0; k < 3 && !rc; k++) {
         char d[32];
-        digest_text(gv_fnv1a64(text[k], len[k], GV_FNV1A64_INIT), d);
+        gv_digest_text(gv_fnv1a64(text[k], len[k], GV_FNV1A64_INIT), d);
         if (!files || !cJSON_AddStringToObject(files, names[k], d)) rc = GV_FAIL(GV_ENOMEM, "out of memory");
     }
     if (!rc && !(text[3] = gv_json_print(summary))) rc = GV_FAIL(GV_ENOMEM, "out of memory printing the summary");

@@ -425,7 +425,7 @@ static int outputs_of_point(const md_point *pt, const char *dir)
     }
     /* last: what the keys do not show (a default of another md version, say) */
     char id[32];
-    snprintf(id, sizeof id, "fnv1a64:%016llx", (unsigned long long)md_run_identity(&pt->p));
+    gv_digest_text(md_run_identity(&pt->p), id);
     if (!rc && strcmp(id, r.identity))
         rc = GV_FAIL(GV_EINVAL, "%s: its outputs are of run %s, point %s is run %s (other "
                                 "parameters as run)", gv_esc(dir), r.identity, pt->name, id);
@@ -572,6 +572,16 @@ static void point_clear(md_point *pt)
     memset(pt, 0, sizeof *pt);
 }
 
+/* The text of DIR/NAME/scene of point i, built in pt (malloc'd). */
+static int point_text(const md_point *pt, size_t i, char **text)
+{
+    char comment[600];
+    snprintf(comment, sizeof comment, "point %s (index %zu) of an md sweep; md run SCENE reruns it",
+             pt->name, i);
+    *text = md_scene_text(pt->scene, comment);
+    return *text ? GV_OK : GV_FAIL(GV_ENOMEM, "out of memory");
+}
+
 /* Build point i of the sweep into pt (zeroed first): its scene with the per-point seed
  * (md_point_seed), validated parameters, name and directory; with `text`, also the text of
  * its DIR/NAME/scene file (malloc'd). On failure pt holds nothing. */
@@ -600,12 +610,7 @@ static int build_point(const md_sweep *sw, size_t i, md_point *pt, char **text)
     if (!rc && (!(pt->name = strdup(name)) || !(pt->dir = malloc(dn))))
         rc = GV_FAIL(GV_ENOMEM, "out of memory");
     if (!rc) snprintf(pt->dir, dn, "%s/%s", sw->dir, name);
-    if (!rc && text) {
-        char comment[600];
-        snprintf(comment, sizeof comment,
-                 "point %s (index %zu) of an md sweep; md run SCENE reruns it", name, i);
-        if (!(*text = md_scene_text(sc, comment))) rc = GV_FAIL(GV_ENOMEM, "out of memory");
-    }
+    if (!rc && text) rc = point_text(pt, i, text);
     if (rc) point_clear(pt);
     return rc;
 }
@@ -685,8 +690,7 @@ static int check_points(md_sweep *sw)
         nh[i].i = i;
         sw->seeds[i] = pt.p.seed;
         if (stat(pt.dir, &st) == 0) { /* only then is the scene text needed */
-            point_clear(&pt);
-            rc = build_point(sw, i, &pt, &text);
+            rc = point_text(&pt, i, &text);
             if (!rc) rc = existing_point(sw, i, &pt, text, sw->spec->path);
             free(text);
         }

@@ -103,7 +103,7 @@ md/md_sweep.c|    rc = outputs_of_point(pt, pt->dir);|    rc = GV_OK;|test_md_sc
 md/md_batch.c|    if (fcntl(*fd, F_SETLK, &fl) == 0) return GV_OK;|    if (fcntl(*fd, F_SETLK, &fl) >= -1) return GV_OK;|test_md_scaleout
 md/md_main.c|        gv_remove_stale_tmp(a->resume_dir);|        (void)a;|test_md_scaleout
 common/gv_mdrun.c|    if (!rc) rc = same_set(r, j, path, fname);|    if (0) rc = same_set(r, j, path, fname);|common_mdrun
-md/md_output.c|        digest_text(gv_fnv1a64(text[k], len[k], GV_FNV1A64_INIT), d);|        digest_text(gv_fnv1a64(text[k], len[k] / 2, GV_FNV1A64_INIT), d);|common_mdrun
+md/md_output.c|        gv_digest_text(gv_fnv1a64(text[k], len[k], GV_FNV1A64_INIT), d);|        gv_digest_text(gv_fnv1a64(text[k], len[k] / 2, GV_FNV1A64_INIT), d);|common_mdrun
 md/md_checkpoint.c|        b[8 + k] = (unsigned char)(runs >> (8 * k));|        b[8 + k] = 0;|common_mdrun
 md/md_sweep.c|    if (!rc && strcmp(id, r.identity))|    if (0 && strcmp(id, r.identity))|test_md_scaleout
 md/md_main.c|    if (!rc) rc = md_lock_dir(pt->dir, lock_fd);|    if (0) rc = md_lock_dir(pt->dir, lock_fd);|test_md_scaleout
