@@ -41,7 +41,7 @@ endif()
 
 find_package(GSL REQUIRED)
 find_package(SUNDIALS 6 REQUIRED COMPONENTS kinsol ida nvecserial sunmatrixband sunlinsolband
-             sunmatrixdense sunlinsoldense)
+             sunmatrixdense sunlinsoldense sunlinsolspgmr)
 find_package(cJSON REQUIRED)
 find_library(MATH_LIB m REQUIRED)
 find_package(Threads REQUIRED)

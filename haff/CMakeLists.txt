@@ -27,14 +27,14 @@ file(GLOB HAFF_CLOSURE_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/closur
 add_library(haff_lib STATIC ${HAFF_CAL_SRCS} ${HAFF_MDERR_C}
             haff_model.c haff_registry.c haff_solve.c
             ${HAFF_CLOSURE_SRCS}
-            numerics/bvp_collocation.c numerics/quadrature.c numerics/relax_mol.c
+            numerics/bvp_collocation.c numerics/quadrature.c numerics/relax_mol.c numerics/periodic.c
             analysis/bed.c analysis/compare.c analysis/compare_plot.c analysis/fit.c analysis/paper.c
             analysis/uncertainty.c)
 target_include_directories(haff_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                            ${CMAKE_CURRENT_SOURCE_DIR}/closures ${CMAKE_CURRENT_SOURCE_DIR}/numerics
                            ${CMAKE_CURRENT_SOURCE_DIR}/analysis)
 target_link_libraries(haff_lib PUBLIC gv_common GSL::gsl SUNDIALS::kinsol SUNDIALS::ida SUNDIALS::nvecserial
-                      SUNDIALS::sunmatrixband SUNDIALS::sunlinsolband ${MATH_LIB})
+                      SUNDIALS::sunmatrixband SUNDIALS::sunlinsolband SUNDIALS::sunlinsolspgmr ${MATH_LIB})
 
 # The default scene is data/haff/default.scene, embedded at build time.
 set(HAFF_SCENE_C ${CMAKE_BINARY_DIR}/gen/haff_default_scene.c)
@@ -43,7 +43,7 @@ add_custom_command(OUTPUT ${HAFF_SCENE_C}
           -DOUT=${HAFF_SCENE_C} -DNAME=haff_default_scene -P ${CMAKE_SOURCE_DIR}/common/embed.cmake
   DEPENDS ${CMAKE_SOURCE_DIR}/data/haff/default.scene ${CMAKE_SOURCE_DIR}/common/embed.cmake)
 
-add_executable(haff cli/main.c cli/cmd_solve.c cli/cmd_compare.c cli/args.c cli/cmd_asymptotics.c cli/cmd_bench.c cli/cmd_fit.c
+add_executable(haff cli/main.c cli/cmd_solve.c cli/cmd_compare.c cli/args.c cli/cmd_asymptotics.c cli/cmd_bench.c cli/cmd_fit.c cli/cmd_cycle.c
                ${HAFF_SCENE_C})
 target_include_directories(haff PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(haff haff_lib)

@@ -17,6 +17,8 @@ int haff_compare_main(int argc, char **argv);
 int haff_fit_main(int argc, char **argv);
 /* haff asymptotics: the paper's I0 asymptotics against the exact I0 (cmd_asymptotics.c) */
 int haff_asymptotics_main(int argc, char **argv);
+/* haff cycle: the bed over one vibration cycle, the time-dependent kinetic model (cmd_cycle.c) */
+int haff_cycle_main(int argc, char **argv);
 /* haff bench: the work-precision benchmark (cmd_bench.c) */
 int haff_bench_main(int argc, char **argv);
 

@@ -23,6 +23,7 @@ static void usage(FILE *out)
                  "       haff fit --closure qi|haff --md DIR   Haff's constants from md runs (haff fit --help)\n"
                  "       haff paper --md DIR -o OUT  the paper's tables and figure data (haff paper --help)\n"
                  "       haff asymptotics [options]  the paper's asymptotic I0 against the exact one\n"
+                 "       haff cycle [options]     the bed over one vibration cycle (haff cycle --help)\n"
                  "       haff bench [options]     work-precision benchmark (haff bench --help)\n"
                  "       haff keys                scene keys, defaults and ranges\n"
                  "       haff --version\n");
@@ -49,6 +50,7 @@ static const struct {
     {"bench", haff_bench_main},   {"fit", haff_fit_main},
     {"paper", haff_paper_main},   {"asymptotics", haff_asymptotics_main},
     {"compare", haff_compare_main}, {"keys", keys_main},
+    {"cycle", haff_cycle_main},
 };
 
 int main(int argc, char **argv)

@@ -127,18 +127,53 @@ static void coef_eval(dual phi, dual gap, double e, double phi_c, int dense, coe
     c->mu = dmul(mk, fac);
 }
 
+/* Shear and bulk viscosity in units of eta_0 = (sqrt(pi)/8) rho_p sigma sqrt(theta) (the
+ * dilute elastic shear viscosity of disks): Garzo and Dufty (1999), first Sonine
+ * approximation, their general-d forms at d = 2 (haff/README.md, Notes 14.5):
+ *   nu_eta*  = (3/8) chi (7/3 - e)(1 + e)(1 - a2/32)
+ *   eta_k*   = [1 - (1 + e)(1 - 3e) phi chi/4] / (nu_eta* - zeta* / 2)
+ *   lambda*  = (8/pi) phi^2 chi (1 + e)(1 - a2/16)
+ *   eta*     = eta_k* [1 + (1 + e) phi chi/2] + lambda* / 2
+ * with zeta* = (1/2) chi (1 - e^2)(1 + 3 a2/16) as for the conductivity. Limits (tested):
+ * e = 1 gives Enskog's disks, eta* = 1/chi + 2 phi + (1 + 8/pi) phi^2 chi and
+ * lambda* = (16/pi) phi^2 chi; phi -> 0 the dilute gas, eta* = 1/(nu_eta* - zeta* / 2). */
+static void viscosity(double phi, double chi, double e, int dense, double *eta, double *lambda)
+{
+    double a2 = a2_of(e), ope = 1 + e, pc = dense ? phi * chi : 0;
+    double zeta = 0.5 * chi * (1 - e * e) * (1 + 3 * a2 / 16);
+    double nueta = 0.375 * chi * (7.0 / 3 - e) * ope * (1 - a2 / 32);
+    double etak = (1 - ope * (1 - 3 * e) * pc / 4) / (nueta - zeta / 2);
+    double gam = dense ? 8 / M_PI * phi * pc * ope * (1 - a2 / 16) : 0;
+    *eta = etak * (1 + ope * pc / 2) + gam / 2;
+    *lambda = gam;
+}
+
+static void coef_values(const coef_dual *d, double phi, double e, int dense, haff_kinetic_coef *c)
+{
+    double a2 = a2_of(e);
+    c->chi = d->chi.v;
+    c->dlnchi = d->dlnchi.v;
+    c->pstar = d->pstar.v;
+    c->kappa = d->kappa.v;
+    c->mu = d->mu.v;
+    c->a2 = a2;
+    c->zeta_fac = (1 - e * e) * c->chi * (1 + 3 * a2 / 16);
+    viscosity(phi, c->chi, e, dense, &c->eta, &c->lambda);
+}
+
 void haff_kinetic_coefficients(double phi, double e, double phi_c, int dense, haff_kinetic_coef *c)
 {
     coef_dual d;
     coef_eval(dc(phi), gap_of(dc(phi), phi_c), e, phi_c, dense, &d);
-    double a2 = a2_of(e);
-    c->chi = d.chi.v;
-    c->dlnchi = d.dlnchi.v;
-    c->pstar = d.pstar.v;
-    c->kappa = d.kappa.v;
-    c->mu = d.mu.v;
-    c->a2 = a2;
-    c->zeta_fac = (1 - e * e) * c->chi * (1 + 3 * a2 / 16);
+    coef_values(&d, phi, e, dense, c);
+}
+
+void haff_kinetic_coefficients_gap(double phi, double gap_rel, double e, double phi_c, int dense,
+                                   haff_kinetic_coef *c)
+{
+    coef_dual d;
+    coef_eval(dc(phi), dc(gap_rel), e, phi_c, dense, &d);
+    coef_values(&d, phi, e, dense, c);
 }
 
 /* ---- the wall ---- */

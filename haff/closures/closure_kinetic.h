@@ -17,10 +17,17 @@ typedef struct {
     double kappa, mu;   /* kappa*, mu* */
     double a2;          /* fourth cumulant of the homogeneous cooling state */
     double zeta_fac;    /* (1 - e^2) chi (1 + 3 a2/16), without the spring loss */
+    double eta, lambda; /* shear and bulk viscosity eta*, lambda* in units of
+                           eta_0 = (sqrt(pi)/8) rho_p sigma sqrt(theta) (haff/README.md,
+                           Notes 14.5) */
 } haff_kinetic_coef;
 
 void haff_kinetic_coefficients(double phi, double e, double phi_c, int dense,
                                haff_kinetic_coef *c);
+/* The same with the relative gap (phi_c - phi)/phi_c given exactly (the time-dependent model
+ * carries it in its unknown, as the steady closure does). */
+void haff_kinetic_coefficients_gap(double phi, double gap_rel, double e, double phi_c, int dense,
+                                   haff_kinetic_coef *c);
 
 /* Energy flux into the gas per unit area and mass density of the wall gas: <...> above,
  * S(a0) = <(1 + e) a M_2 - (1 - e^2) M_3/2 - s M_1> over the phase with a = a0 cos(psi), and

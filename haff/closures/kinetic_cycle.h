@@ -1,0 +1,81 @@
+/* kinetic_cycle.h: the bed over one vibration cycle. The time-dependent hydrodynamics of the
+ * kinetic closure (the same revised-Enskog coefficients, closure_kinetic.h, plus the shear and
+ * bulk viscosities of the same theory) on a staggered Lagrangian mass grid, the plate an
+ * impermeable boundary moving as y_b(t) = A sin(2 pi f t), the top free; integrated on IDA to
+ * its periodic state (numerics/periodic.h). The equations, the plate and the outputs:
+ * haff/README.md, section 5.7 and Notes 14.5.
+ */
+#ifndef HAFF_KINETIC_CYCLE_H
+#define HAFF_KINETIC_CYCLE_H
+
+#include <stddef.h>
+
+#include "haff_model.h"
+#include "haff_result.h"
+
+typedef enum { HAFF_CYCLE_PERIODS = 0, HAFF_CYCLE_NEWTON = 1, HAFF_CYCLE_ANDERSON = 2 } haff_cycle_method;
+
+typedef struct {
+    size_t ncell;     /* cells of the mass grid */
+    double grading;   /* in [0, 1): cells crowd toward the plate and the top (0: equal mass) */
+    double rtol;      /* IDA's relative tolerance */
+    double tol;       /* periodic state: largest change of a scaled unknown over a period */
+    int max_periods;  /* periods allowed to reach it */
+    haff_cycle_method method;
+    int nphase;       /* phase bins of the phase-resolved output (md's phase_bins) */
+    int per_bin;      /* samples of the state per phase bin */
+    double cell_h;    /* the cells of the cycle-averaged fields (md's cell_h, cm) */
+} haff_cycle_opts;
+
+/* Defaults: 100 cells, grading 0.8, rtol 1e-6, tol 1e-6, 400 periods, periods, 20 bins of
+ * 10 samples, cells of 0.2 cm. */
+void haff_cycle_opts_default(haff_cycle_opts *o);
+
+/* Fields on fixed cells [y_lo(k), y_lo(k) + h) of one frame, averaged over the cycle and per
+ * phase bin (index k * nphase + b), defined as md defines its own (md/README.md): the area
+ * fraction is the grains' area per cell area, vy the mass-weighted mean velocity, T the
+ * pooled temperature (1/2)(<vx^2> + <vy^2> - <vy>^2) over the samples of the cycle (per bin:
+ * over the bin's samples about the cycle-mean velocity), T_int the internal one (about each
+ * bin's mean velocity). NaN where a cell never holds mass. */
+typedef struct {
+    double *phi, *vy, *T, *T_int;             /* ncell */
+    double *phi_b, *vy_b, *T_b, *T_int_b;     /* ncell * nphase */
+} haff_cycle_cells;
+
+typedef struct {
+    /* the periodic state on the mass grid at the nsample phases (k + 1/2)/nsample (index
+     * k * ncell + j): cell centre height (lab frame: from the plate's mean position), area
+     * fraction, velocity (mean of the cell's faces), temperature, pressure */
+    size_t ncell, nsample;
+    double *phase, *y, *phi, *u, *T, *p;
+    double *ycm;         /* nsample: the centre of mass (mass- and area-weighted alike) */
+    double y_cm, y_cm_rest, y_exp; /* cycle average, the theory's rest pile, their difference */
+    /* cycle-averaged and phase-binned fields on cells of cell_h: lab frame (y from the plate's
+     * mean position, k from k_first) and plate frame (y from the plate, k from 0) */
+    int nphase;
+    double cell_h;
+    long k_first;
+    size_t mcell;
+    haff_cycle_cells lab, plate;
+    double *ycm_b;       /* nphase: y_cm per phase bin */
+    /* the energy budget of the last period (erg per cm of width): the plate's work, the
+     * loss at the plate, the bed's dissipation, the change of the bed's energy, and
+     * |work - loss - dissipation - change|/work */
+    double work, wall_loss, dissipation, dE, budget;
+    /* the solve */
+    haff_cycle_method method;
+    int periods, newton_iters, converged;
+    long steps, res_evals;
+    double change, seconds;
+    double theta_start; /* the starting state: isothermal at this theta, or 0 from a profile */
+} haff_cycle_result;
+
+/* The periodic state of the bed of m (its A and f both given) from a steady profile `start`
+ * (a kinetic closure's result; NULL: an isothermal bed at the dilute estimate). GV_OK,
+ * GV_EINVAL naming the problem, GV_ECONV when no periodic state was reached (r holds the
+ * last state), GV_ENOMEM. */
+int haff_cycle_solve(const haff_model *m, const haff_cycle_opts *o, const haff_result *start,
+                     haff_cycle_result *r);
+void haff_cycle_result_free(haff_cycle_result *r);
+
+#endif

@@ -1,0 +1,321 @@
+/* periodic.c: one period of a banded ODE system on IDA, and its fixed point by periods or by
+ * Newton on the one-period map (KINSOL with GMRES); periodic.h. */
+#include "periodic.h"
+#include "gv_error.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <ida/ida.h>
+#include <kinsol/kinsol.h>
+#include <nvector/nvector_serial.h>
+#include <sunlinsol/sunlinsol_band.h>
+#include <sunlinsol/sunlinsol_spgmr.h>
+#include <sunmatrix/sunmatrix_band.h>
+
+struct hp_integrator {
+    const hp_problem *pb;
+    SUNContext ctx;
+    N_Vector y, yp, atol;
+    SUNMatrix A;
+    SUNLinearSolver LS;
+    void *mem;
+    int inited;
+    long steps, res_evals; /* totals over every period */
+    int periods;
+    /* Newton's function: the start of the period it was last asked for */
+    double *y0;
+};
+
+static int ida_res(realtype t, N_Vector y, N_Vector yp, N_Vector r, void *data)
+{
+    hp_integrator *it = data;
+    return it->pb->res(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), N_VGetArrayPointer(r),
+                       it->pb->user);
+}
+
+/* Errors of SUNDIALS are recorded, not printed. */
+static void sun_err(int code, const char *module, const char *function, char *msg, void *data)
+{
+    (void)data;
+    GV_FAIL(GV_ECONV, "%s %s (%d): %s", module, function, code, msg);
+}
+
+void hp_free(hp_integrator *it)
+{
+    if (!it) return;
+    if (it->mem) IDAFree(&it->mem);
+    if (it->LS) SUNLinSolFree(it->LS);
+    if (it->A) SUNMatDestroy(it->A);
+    if (it->y) N_VDestroy(it->y);
+    if (it->yp) N_VDestroy(it->yp);
+    if (it->atol) N_VDestroy(it->atol);
+    if (it->ctx) SUNContext_Free(&it->ctx);
+    free(it->y0);
+    free(it);
+}
+
+hp_integrator *hp_new(const hp_problem *pb)
+{
+    hp_integrator *it = calloc(1, sizeof *it);
+    if (!it || SUNContext_Create(NULL, &it->ctx)) {
+        GV_FAIL(GV_ENOMEM, "out of memory for the time integration");
+        hp_free(it);
+        return NULL;
+    }
+    it->pb = pb;
+    sunindextype N = (sunindextype)pb->n;
+    it->y = N_VNew_Serial(N, it->ctx);
+    it->yp = N_VNew_Serial(N, it->ctx);
+    it->atol = N_VNew_Serial(N, it->ctx);
+    it->A = SUNBandMatrix(N, pb->mu, pb->ml, it->ctx);
+    it->LS = it->A && it->y ? SUNLinSol_Band(it->y, it->A, it->ctx) : NULL;
+    it->mem = IDACreate(it->ctx);
+    it->y0 = malloc(pb->n * sizeof *it->y0);
+    if (!it->y || !it->yp || !it->atol || !it->LS || !it->mem || !it->y0) {
+        GV_FAIL(GV_ELIB, "SUNDIALS allocation failed for %zu unknowns", pb->n);
+        hp_free(it);
+        return NULL;
+    }
+    memcpy(N_VGetArrayPointer(it->atol), pb->atol, pb->n * sizeof(double));
+    return it;
+}
+
+/* y' at (t, y) from the residual at y' = 0: F = -f. */
+static int consistent_yp(hp_integrator *it, double t)
+{
+    double *yp = N_VGetArrayPointer(it->yp);
+    memset(yp, 0, it->pb->n * sizeof *yp);
+    double *F = malloc(it->pb->n * sizeof *F);
+    if (!F) return GV_FAIL(GV_ENOMEM, "out of memory");
+    int bad = it->pb->res(t, N_VGetArrayPointer(it->y), yp, F, it->pb->user);
+    for (size_t i = 0; i < it->pb->n && !bad; i++) yp[i] = -F[i];
+    free(F);
+    return bad ? GV_FAIL(GV_ECONV, "the state at t = %g s is outside the model's domain", t) : GV_OK;
+}
+
+static int ida_start(hp_integrator *it, double t0)
+{
+    const hp_problem *pb = it->pb;
+    int rc = consistent_yp(it, t0);
+    if (rc) return rc;
+    if (!it->inited) {
+        if (IDAInit(it->mem, ida_res, t0, it->y, it->yp) ||
+            IDASVtolerances(it->mem, pb->rtol, it->atol) || IDASetUserData(it->mem, it) ||
+            IDASetErrHandlerFn(it->mem, sun_err, NULL) ||
+            IDASetLinearSolver(it->mem, it->LS, it->A) || IDASetMaxNumSteps(it->mem, 200000))
+            return GV_FAIL(GV_ELIB, "IDA setup failed");
+        it->inited = 1;
+        return GV_OK;
+    }
+    if (IDAReInit(it->mem, t0, it->y, it->yp)) return GV_FAIL(GV_ELIB, "IDAReInit failed");
+    return GV_OK;
+}
+
+/* Each period starts afresh (IDAReInit): the map is a function of the state alone. */
+int hp_period(hp_integrator *it, double t0, double *y, int observe)
+{
+    const hp_problem *pb = it->pb;
+    double *yy = N_VGetArrayPointer(it->y), P = pb->period;
+    memcpy(yy, y, pb->n * sizeof *yy);
+    for (size_t i = 0; i < pb->n; i++)
+        if (pb->scale[i] == 0) yy[i] = 0;
+    int rc = ida_start(it, t0);
+    if (rc) return rc;
+    if (IDASetStopTime(it->mem, t0 + P)) return GV_FAIL(GV_ELIB, "IDASetStopTime failed");
+    int ns = observe && pb->sample ? pb->nsample : 0;
+    double t = t0;
+    for (int k = 0; k <= ns; k++) {
+        double tout = k < ns ? t0 + P * (k + 0.5) / ns : t0 + P;
+        int flag = IDASolve(it->mem, tout, &t, it->y, it->yp, IDA_NORMAL);
+        if (flag < 0)
+            return GV_FAIL(GV_ECONV, "IDA failed at phase %.4f of the period (%s)", (t - t0) / P,
+                           gv_errmsg());
+        if (k < ns) pb->sample(k, t, yy, pb->user);
+    }
+    long nst = 0, nre = 0, nje = 0;
+    IDAGetNumSteps(it->mem, &nst);
+    IDAGetNumResEvals(it->mem, &nre);
+    IDAGetNumJacEvals(it->mem, &nje);
+    it->steps += nst;
+    it->res_evals += nre + nje * (pb->mu + pb->ml + 1);
+    it->periods++;
+    memcpy(y, yy, pb->n * sizeof *yy);
+    return GV_OK;
+}
+
+double hp_change(const hp_problem *pb, const double *y0, const double *y1)
+{
+    double d = 0;
+    for (size_t i = 0; i < pb->n; i++)
+        if (pb->scale[i] > 0) d = fmax(d, fabs(y1[i] - y0[i]) / pb->scale[i]);
+    return d;
+}
+
+static void fill_stats(const hp_integrator *it, hp_stats *st)
+{
+    st->periods = it->periods;
+    st->steps = it->steps;
+    st->res_evals = it->res_evals;
+}
+
+int hp_solve_cycles(hp_integrator *it, double *y, double tol, int max_periods, hp_stats *st)
+{
+    const hp_problem *pb = it->pb;
+    double *y1 = malloc(pb->n * sizeof *y1);
+    if (!y1) return GV_FAIL(GV_ENOMEM, "out of memory");
+    int rc = GV_ECONV;
+    st->change = INFINITY;
+    for (int k = 0; k < max_periods; k++) {
+        memcpy(y1, y, pb->n * sizeof *y1);
+        if ((rc = hp_period(it, 0, y1, 0))) break;
+        st->change = hp_change(pb, y, y1);
+        if (st->change <= tol) {
+            rc = GV_OK;
+            break;
+        }
+        memcpy(y, y1, pb->n * sizeof *y1);
+        rc = GV_ECONV;
+    }
+    fill_stats(it, st);
+    free(y1);
+    if (rc == GV_ECONV && st->change > tol)
+        return GV_FAIL(GV_ECONV, "no periodic state after %d periods (last change %.3g > %g)",
+                       max_periods, st->change, tol);
+    return rc;
+}
+
+/* ---- KINSOL on the map ---- */
+
+#define ANDERSON_DEPTH 5 /* previous iterates Anderson's acceleration combines */
+#define NEWTON_WARM 1e-2 /* plain periods before Newton, until the change is below this */
+#define ANDERSON_WARM 1e-1
+/* KINSOL's own test on its last iterate, tighter than tol: the change over the one period
+ * measured after it (hp_change) must then be within tol */
+#define KINSOL_TOL_FACTOR 0.25
+
+typedef struct {
+    hp_integrator *it;
+    double *full; /* a whole vector, quadratures included */
+    size_t ns, *idx; /* the state unknowns: ns indices into it */
+    int failed;
+    int fixed_point; /* KIN_FP: the function is Phi itself */
+} newton_ctx;
+
+/* G(z) = (Phi(z) - z)/scale on the state unknowns z (scaled by pb->scale). */
+static int map_res(N_Vector z, N_Vector G, void *data)
+{
+    newton_ctx *c = data;
+    const hp_problem *pb = c->it->pb;
+    const double *zz = N_VGetArrayPointer(z);
+    double *gg = N_VGetArrayPointer(G);
+    for (size_t i = 0; i < c->ns; i++) c->full[c->idx[i]] = zz[i] * pb->scale[c->idx[i]];
+    if (hp_period(c->it, 0, c->full, 0)) {
+        c->failed = 1;
+        return 1; /* recoverable: KINSOL shortens its step */
+    }
+    for (size_t i = 0; i < c->ns; i++)
+        gg[i] = c->full[c->idx[i]] / pb->scale[c->idx[i]] - (c->fixed_point ? 0 : zz[i]);
+    return 0;
+}
+
+/* Longer than 80 lines on purpose: KINSOL's objects and the one cleanup path. Newton
+ * (GMRES, Jacobian-free) or Anderson-accelerated periods (KINSOL's fixed point). */
+static int kinsol_map(hp_integrator *it, double *y, double tol, int max_periods, int anderson,
+                      hp_stats *st)
+{
+    const hp_problem *pb = it->pb;
+    size_t ns = 0;
+    for (size_t i = 0; i < pb->n; i++) ns += pb->scale[i] > 0;
+    newton_ctx c = {it, malloc(pb->n * sizeof(double)), ns, malloc(ns * sizeof(size_t)), 0,
+                    anderson};
+    if (c.idx)
+        for (size_t i = 0, k = 0; i < pb->n; i++)
+            if (pb->scale[i] > 0) c.idx[k++] = i;
+    N_Vector z = N_VNew_Serial((sunindextype)ns, it->ctx), one = z ? N_VClone(z) : NULL;
+    SUNLinearSolver LS = z && !anderson ? SUNLinSol_SPGMR(z, SUN_PREC_NONE, 40, it->ctx) : NULL;
+    void *kmem = KINCreate(it->ctx);
+    int rc = GV_OK;
+    if (!c.full || !c.idx || !z || !one || (!anderson && !LS) || !kmem) {
+        rc = GV_FAIL(GV_ELIB, "SUNDIALS allocation failed for the period map");
+        goto done;
+    }
+    memcpy(c.full, y, pb->n * sizeof(double));
+    double *zz = N_VGetArrayPointer(z);
+    for (size_t i = 0; i < ns; i++) zz[i] = y[c.idx[i]] / pb->scale[c.idx[i]];
+    N_VConst(1.0, one);
+    long iters = max_periods - it->periods;
+    /* Anderson's depth (KINSetMAA) must precede KINInit; Newton's difference quotients need
+     * increments well above the map's own accuracy (KINSOL takes sqrt(relfunc)) */
+    if ((anderson && KINSetMAA(kmem, ANDERSON_DEPTH)) || KINInit(kmem, map_res, z) ||
+        KINSetUserData(kmem, &c) || KINSetErrHandlerFn(kmem, sun_err, NULL) ||
+        (!anderson && KINSetLinearSolver(kmem, LS, NULL)) || KINSetFuncNormTol(kmem, KINSOL_TOL_FACTOR * tol) ||
+        KINSetScaledStepTol(kmem, 1e-3 * tol) ||
+        KINSetRelErrFunc(kmem, fmax(100 * pb->rtol, 1e-12)) || KINSetMaxSetupCalls(kmem, 1) ||
+        KINSetNumMaxIters(kmem, iters > 1 ? iters : 1)) {
+        rc = GV_FAIL(GV_ELIB, "KINSOL setup failed for the period map");
+        goto done;
+    }
+    int flag = KINSol(kmem, z, anderson ? KIN_FP : KIN_LINESEARCH, one, one);
+    long nni = 0;
+    KINGetNumNonlinSolvIters(kmem, &nni);
+    st->newton_iters = (int)nni;
+    for (size_t i = 0; i < ns; i++) y[c.idx[i]] = zz[i] * pb->scale[c.idx[i]];
+    if (flag < 0 && !(anderson && flag == KIN_MAXITER_REACHED)) {
+        rc = GV_FAIL(GV_ECONV, "%s on the period map failed (KINSOL %d: %s)",
+                     anderson ? "Anderson acceleration" : "Newton", flag, gv_errmsg());
+        goto done;
+    }
+    /* the change over one more period, measured as the periods method measures it */
+    memcpy(c.full, y, pb->n * sizeof(double));
+    if ((rc = hp_period(it, 0, c.full, 0))) goto done;
+    st->change = hp_change(pb, y, c.full);
+    if (st->change > tol)
+        rc = GV_FAIL(GV_ECONV, "%s on the period map stopped at a change of %.3g > %g",
+                     anderson ? "Anderson acceleration" : "Newton", st->change, tol);
+done:
+    fill_stats(it, st);
+    if (kmem) KINFree(&kmem);
+    if (LS) SUNLinSolFree(LS);
+    if (z) N_VDestroy(z);
+    if (one) N_VDestroy(one);
+    free(c.full);
+    free(c.idx);
+    return rc;
+}
+
+/* Plain periods until the change is below warm (the fast transients gone), then KINSOL. */
+static int warm_then(hp_integrator *it, double *y, double tol, int max_periods, int anderson,
+                     double warm, hp_stats *st)
+{
+    const hp_problem *pb = it->pb;
+    double *y1 = malloc(pb->n * sizeof *y1);
+    if (!y1) return GV_FAIL(GV_ENOMEM, "out of memory");
+    int rc = GV_OK;
+    st->change = INFINITY;
+    while (it->periods < max_periods) {
+        memcpy(y1, y, pb->n * sizeof *y1);
+        if ((rc = hp_period(it, 0, y1, 0))) break;
+        st->change = hp_change(pb, y, y1);
+        memcpy(y, y1, pb->n * sizeof *y1);
+        if (st->change <= warm) break;
+    }
+    free(y1);
+    if (rc) return rc;
+    if (st->change <= tol) {
+        fill_stats(it, st);
+        return GV_OK;
+    }
+    return kinsol_map(it, y, tol, max_periods, anderson, st);
+}
+
+int hp_solve_newton(hp_integrator *it, double *y, double tol, int max_periods, hp_stats *st)
+{
+    return warm_then(it, y, tol, max_periods, 0, NEWTON_WARM, st);
+}
+
+int hp_solve_anderson(hp_integrator *it, double *y, double tol, int max_periods, hp_stats *st)
+{
+    return warm_then(it, y, tol, max_periods, 1, ANDERSON_WARM, st);
+}
