@@ -19,12 +19,13 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 typedef struct {
     haff_cycle_opts o;
     long cells, max_periods, bins, per_bin;
-    const char *method, *start, *md, *out, *plot;
-    int json;
+    const char *method, *start, *md, *out;
+    int json, plot;
 } cycle_args;
 
 typedef struct {
@@ -39,7 +40,7 @@ typedef struct {
     int have_md;
 } cycle_job;
 
-#define CYCLE_NOPT 12
+#define CYCLE_NOPT 13
 
 static void cycle_table(cycle_args *a, gv_opt t[CYCLE_NOPT])
 {
@@ -68,6 +69,8 @@ static void cycle_table(cycle_args *a, gv_opt t[CYCLE_NOPT])
          "write cycle_phase.csv, cycle_cells.csv, cycle_cells_phase.csv, summary.json there"},
         {"--json", NULL, GV_OPT_FLAG, &a->json, 0, 0, 0, NULL, NULL,
          "print summary.json instead of the table"},
+        {"--plot", NULL, GV_OPT_FLAG, &a->plot, 0, 0, 0, NULL, NULL,
+         "with -o: also cycle.png, phi and T against phase and height (gnuplot)"},
     };
     memcpy(t, tab, sizeof tab);
 }
@@ -126,6 +129,10 @@ static int haff_cycle_parse(int argc, char **argv, cycle_job *J, int *help)
     if (strcmp(a->start, "steady") && strcmp(a->start, "isothermal"))
         return GV_FAIL(GV_EINVAL, "--start %s: expected steady or isothermal", a->start);
     if (a->out && !*a->out) return GV_FAIL(GV_EINVAL, "-o needs a directory name");
+    if (a->plot && !a->out) return GV_FAIL(GV_EINVAL, "--plot needs -o DIR (cycle.png goes there)");
+    if (a->plot && system("command -v gnuplot >/dev/null 2>&1") != 0)
+        return GV_FAIL(GV_EINVAL, "--plot: gnuplot was not found on PATH (install gnuplot-nox, "
+                                  "or leave --plot out)");
     a->o.ncell = (size_t)a->cells;
     a->o.max_periods = (int)a->max_periods;
     a->o.per_bin = (int)a->per_bin;
@@ -414,16 +421,65 @@ static void write_cells(FILE *f, const haff_cycle_result *r, int per_bin)
             }
 }
 
+/* The space-time figure: phi and T (log scale) against phase and height, from the state on
+ * the mass grid (one block per sample, so that pm3d draws the Lagrangian cells as they
+ * move), drawn by gnuplot into the open atomic file png. */
+static int plot_cycle(const haff_cycle_result *r, gv_afile *png)
+{
+    char dat[64] = "/tmp/haff-cycle-XXXXXX", cmd[512];
+    int fd = mkstemp(dat);
+    FILE *f = fd >= 0 ? fdopen(fd, "w") : NULL;
+    if (!f) return GV_FAIL(GV_EIO, "--plot: cannot create the figure's data file");
+    for (size_t k = 0; k < r->nsample; k++) {
+        for (size_t j = 0; j < r->ncell; j++) {
+            size_t i = k * r->ncell + j;
+            fprintf(f, "%.6f %.8g %.8g %.8g\n", r->phase[k], r->y[i], r->phi[i], r->T[i]);
+        }
+        fprintf(f, "\n");
+    }
+    if (ferror(f) | (fclose(f) != 0)) {
+        unlink(dat);
+        return GV_FAIL(GV_EIO, "--plot: error writing the figure's data file");
+    }
+    snprintf(cmd, sizeof cmd,
+             "gnuplot -e \"set term pngcairo size 1100,480; set multiplot layout 1,2; "
+             "set view map; set xlabel 'phase of the cycle'; set ylabel 'y (cm)'; "
+             "set yrange [%g:%g]; set xrange [0:1]; unset key; set pm3d map; "
+             "set title 'area fraction'; splot '%s' u 1:2:3 w pm3d; "
+             "set logscale cb; set format cb '%%g'; set title 'T (cm^2/s^2)'; splot '%s' u 1:2:4 w pm3d\"",
+             (double)r->k_first * r->cell_h, 2.5 * r->y_cm + r->cell_h, dat, dat);
+    fflush(NULL);
+    FILE *pp = popen(cmd, "r"), *out = gv_afile_stream(png);
+    if (!pp) {
+        unlink(dat);
+        return GV_FAIL(GV_EIO, "--plot: cannot run gnuplot");
+    }
+    unsigned char buf[8192], head[4] = {0};
+    size_t got, total = 0;
+    while ((got = fread(buf, 1, sizeof buf, pp)) > 0) {
+        if (total == 0 && got >= 4) memcpy(head, buf, 4);
+        fwrite(buf, 1, got, out);
+        total += got;
+    }
+    int st = pclose(pp);
+    unlink(dat);
+    if (st != 0 || total < 8 || memcmp(head, "\x89PNG", 4))
+        return GV_FAIL(GV_EIO, "--plot: gnuplot failed (status %d, %zu bytes, not a PNG)", st,
+                       total);
+    return GV_OK;
+}
+
 /* The three tables and summary.json in DIR, as one set. */
 static int write_outputs(const cycle_job *J, const gv_provenance *pv, const char *json)
 {
     int rc = gv_mkdir(J->a.out);
     if (rc) return rc;
-    const char *names[4] = {"cycle_phase.csv", "cycle_cells.csv", "cycle_cells_phase.csv",
-                            "summary.json"};
-    gv_afile *af[4] = {NULL};
+    const char *names[5] = {"cycle_phase.csv", "cycle_cells.csv", "cycle_cells_phase.csv",
+                            "summary.json", "cycle.png"};
+    gv_afile *af[5] = {NULL};
     char path[4096];
-    for (int i = 0; i < 4; i++) {
+    int nf = J->a.plot ? 5 : 4;
+    for (int i = 0; i < nf; i++) {
         snprintf(path, sizeof path, "%s/%s", J->a.out, names[i]);
         if (!(af[i] = gv_afile_open(path))) {
             for (int k = 0; k < i; k++) gv_afile_abort(af[k]);
@@ -434,8 +490,12 @@ static int write_outputs(const cycle_job *J, const gv_provenance *pv, const char
         if (i == 0) write_phase(f, &J->cy);
         if (i == 1 || i == 2) write_cells(f, &J->cy, i == 2);
         if (i == 3) fprintf(f, "%s\n", json);
+        if (i == 4 && (rc = plot_cycle(&J->cy, af[4]))) {
+            for (int k = 0; k <= i; k++) gv_afile_abort(af[k]);
+            return rc;
+        }
     }
-    return gv_afile_commit_set(af, 4);
+    return gv_afile_commit_set(af, (size_t)nf);
 }
 
 static void job_free(cycle_job *J)

@@ -1,0 +1,85 @@
+#!/usr/bin/env python3
+"""The bed over one cycle (haff cycle) and the steady kinetic closure against md, nothing fitted.
+
+For every N = 50, W = 1 run of data/md/runs/figs1-4 at f = 20, 50, 100 Hz and x = 1.5 to 15
+(or the run directories given), run `haff cycle --md RUN --json` and print theory/md - 1 for
+  - y_exp: the mass-weighted centre of mass averaged over the cycle above the rest pile (md:
+    y_cm vibrated - y_cm at rest; theory: above its own rest pile, wall + H/2);
+  - bed T: sum phi_k T_k / sum phi_k over the lab cells of cell_h, pooled T (md's definition;
+    the theory's pooled T includes its velocity swing over the cycle, as md's does);
+  - the bottom cell [0, cell_h) in the plate frame (y from the plate): area fraction and the
+    internal temperature (each phase bin's mean velocity removed), the like-for-like view of a
+    theory whose wall is the plate; and the lab frame's bottom phi and pooled T.
+md values are means over its 3 runs. The cycle's own solve time is the summary's
+solve_seconds. Usage: cycle_md.py HAFF_BINARY [RUN_DIR ...] [--set key=value ...]
+Standard library only; prints the tables of haff/README.md section 5.7.
+"""
+import json
+import os
+import statistics
+import subprocess
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+QUANT = [("y_exp", "y_exp"), ("bed_T", "bed T"), ("plate_phi_cell0", "plate phi0"),
+         ("plate_T_internal_cell0", "plate T_int0"), ("lab_phi_cell0", "lab phi0"),
+         ("lab_T_cell0", "lab T0")]
+
+
+def runs_default():
+    out = []
+    for f in (20, 50, 100):
+        for x in ("1.5", "2", "3", "5", "10", "15"):
+            out.append(os.path.join(ROOT, "data/md/runs/figs1-4", "n50_f%d_x%s" % (f, x)))
+    return out
+
+
+def main(argv):
+    if len(argv) < 2:
+        sys.exit(__doc__)
+    haff, rest = argv[1], argv[2:]
+    extra, runs = [], []
+    i = 0
+    while i < len(rest):
+        if rest[i] == "--set":
+            extra += ["--set", rest[i + 1]]
+            i += 2
+        else:
+            runs.append(rest[i])
+            i += 1
+    runs = runs or runs_default()
+    rows, errs = [], {k: [] for k, _ in QUANT}
+    errs_s = {k: [] for k, _ in QUANT}
+    for run in runs:
+        p = subprocess.run([haff, "cycle", "--md", run, "--json"] + extra,
+                           capture_output=True, text=True)
+        if p.returncode not in (0, 3):
+            print("%s: haff cycle failed: %s" % (run, p.stderr.strip()), file=sys.stderr)
+            continue
+        s = json.loads(p.stdout)
+        row = [os.path.basename(run), s["x"], s["f"], s["periods"], s["solve_seconds"],
+               s["converged"]]
+        for k, _ in QUANT:
+            c = s["compare"][k]
+            md = c["md"]["mean"]
+            d = c["cycle"] / md - 1
+            ds = c.get("steady", float("nan")) / md - 1
+            errs[k].append(abs(d))
+            errs_s[k].append(abs(ds))
+            row.append((d, ds))
+        rows.append(row)
+    print("| run | x | f | periods | s | " + " | ".join(n for _, n in QUANT) + " |")
+    print("|---|---:|---:|---:|---:|" + "---:|" * len(QUANT))
+    for r in rows:
+        cells = ["%+.0f%% (%+.0f%%)" % (100 * d, 100 * ds) for d, ds in r[6:]]
+        print("| %s | %g | %g | %d%s | %.2f | %s |" % (r[0], r[1], r[2], r[3],
+              "" if r[5] else "*", r[4], " | ".join(cells)))
+    print("| median abs | | | | | " + " | ".join(
+        "%.0f%% (%.0f%%)" % (100 * statistics.median(errs[k]), 100 * statistics.median(errs_s[k]))
+        for k, _ in QUANT) + " |")
+    print("(cycle/md - 1, in parentheses the steady kinetic closure's; * not periodic to --tol)")
+
+
+if __name__ == "__main__":
+    main(sys.argv)
