@@ -114,6 +114,14 @@ md/md_main.c|    if (pt && pt->dir) md_unlock_dir(pt->dir, &lock_fd);|    (void)
 common/gv_opt.c|strspn(s, "0123456789+-.eE")|strspn(s, "0123456789+-.eEx")|common$
 common/gv_opt.c|v != floor(v))|0)|common$
 common/gv_mdrun.c|        if (strcmp(f->valuestring, d))|        if (strcmp(name, fname) == 0 && strcmp(f->valuestring, d))|common_mdrun
+haff/closures/kinetic_cycle.c|        c->Pi[j] = c->p[j] - c->visc[j] * (uhi - ulo) / c->dy[j];|        c->Pi[j] = c->p[j] - 1.15 * c->visc[j] * (uhi - ulo) / c->dy[j];|haff_cycle
+haff/closures/kinetic_cycle.c|    c->Kk[j] = K * k.kappa;|    c->Kk[j] = 1.15 * K * k.kappa;|haff_cycle
+haff/closures/kinetic_cycle.c|    c->Kmt[j] = K * k.mu * th;|    c->Kmt[j] = 1.15 * K * k.mu * th;|haff_cycle
+haff/closures/kinetic_cycle.c|    c->gv[j] = 4 / sqrt(M_PI) * c->diss|    c->gv[j] = 4.6 / sqrt(M_PI) * c->diss|haff_cycle
+haff/closures/kinetic_cycle.c|    c->cw = (1 - m->e_w) + m->spring_w / (1 + m->e_w);|    c->cw = 1.15 * ((1 - m->e_w) + m->spring_w / (1 + m->e_w));|haff_cycle
+haff/closures/kinetic_cycle.c|        F[B + 2] = yp[B + 2] - (-c->g - (Pup|        F[B + 2] = yp[B + 2] - (-1.15 * c->g - (Pup|haff_cycle
+haff/closures/closure_kinetic.c|    double gam = dense ? 8 / M_PI|    double gam = dense ? 9.2 / M_PI|haff_cycle
+haff/numerics/periodic.c|    if (IDASetStopTime(it->mem, t0 + P))|    if (IDASetStopTime(it->mem, t0 + 0.99 * P))|haff_cycle
 EOF
 )
 saved=""

@@ -240,6 +240,27 @@ static int cyc_setup(const haff_model *m, const haff_cycle_opts *o, cyc *c)
     return GV_OK;
 }
 
+int haff_cycle_probe(const haff_model *m, const haff_cycle_opts *o, double t, const double *y,
+                     double *f)
+{
+    cyc c;
+    int rc = cyc_setup(m, o, &c);
+    if (rc) return rc;
+    size_t nv = NQ + NV * c.n;
+    double *yp = calloc(nv, sizeof *yp);
+    if (!yp) {
+        cyc_free(&c);
+        return GV_FAIL(GV_ENOMEM, "out of memory for %zu unknowns", nv);
+    }
+    if (residual(t, y, yp, f, &c))
+        rc = GV_FAIL(GV_EINVAL, "the state is outside the model's domain");
+    else
+        for (size_t i = 0; i < nv; i++) f[i] = -f[i];
+    free(yp);
+    cyc_free(&c);
+    return rc;
+}
+
 /* ---- starting states ---- */
 
 /* w of the cell at pressure p and temperature th (the equation of state p = rho_p phi theta

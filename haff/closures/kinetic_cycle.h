@@ -78,4 +78,14 @@ int haff_cycle_solve(const haff_model *m, const haff_cycle_opts *o, const haff_r
                      haff_cycle_result *r);
 void haff_cycle_result_free(haff_cycle_result *r);
 
+/* For the tests: the right-hand sides f(t, y) of the model of m on the mass grid of o (the
+ * residual at y' = 0, negated: y' = f) for a state y, both of 2 + 4 o->ncell unknowns laid out
+ * as: [0] the plate's work (f: Pi_0 V), [1] the loss at the plate (f: -q_0), then for cell j
+ * (from the plate) at 2 + 4 j: w_j = ln(phi_c/phi_j - 1), b_j = ln theta_j, u_{j+1} (the face
+ * above the cell; u_0 is the plate's velocity), d_j (the cell's dissipation, f: Gamma/rho dm_j).
+ * The grid: faces at mass fractions s - G sin(2 pi s)/(2 pi), s = k/ncell, G = o->grading.
+ * GV_OK, GV_EINVAL (the model or the options, or y outside the model's domain), GV_ENOMEM. */
+int haff_cycle_probe(const haff_model *m, const haff_cycle_opts *o, double t, const double *y,
+                     double *f);
+
 #endif

@@ -11,6 +11,16 @@ target_link_libraries(test_kinetic haff_lib gv_testlib)
 add_test(NAME haff_kinetic COMMAND test_kinetic)
 set_tests_properties(haff_kinetic PROPERTIES LABELS "unit")
 
+# the bed over one vibration cycle (kinetic_cycle.h, periodic.h) and haff cycle: the viscosities'
+# limits, the right-hand sides against an independent transcription, the energy budget, grid and
+# time-step convergence, independence from the start and the method, md like for like, bad input
+set(HAFF_CYCLE_SCRATCH ${CMAKE_BINARY_DIR}/test-scratch/haff-cycle)
+file(MAKE_DIRECTORY ${HAFF_CYCLE_SCRATCH})
+add_executable(test_cycle test_cycle.c)
+target_link_libraries(test_cycle haff_lib gv_testlib)
+add_test(NAME haff_cycle COMMAND test_cycle ${CMAKE_SOURCE_DIR} $<TARGET_FILE:haff> ${HAFF_CYCLE_SCRATCH})
+set_tests_properties(haff_cycle PROPERTIES LABELS "unit")
+
 # the I0 approximations of `haff asymptotics` against mpmath's 40-digit values and their proved
 # error bounds, the paper's T(y) against the exact one; then the command line
 add_executable(test_asymptotics test_asymptotics.c)

@@ -1,0 +1,650 @@
+/* test_cycle.c: the bed over one vibration cycle (haff/closures/kinetic_cycle.h,
+ * haff/numerics/periodic.h) and `haff cycle`: the viscosities in their known limits, the
+ * model's right-hand sides against an independent transcription of its equations, the energy
+ * budget of the periodic state, grid and time-step convergence, independence from the starting
+ * state and the method, md like for like (nothing fitted), and bad input.
+ *
+ * Reference values and where they come from:
+ *  - elastic dense disks (e = 1): Enskog's shear viscosity eta* = 1/chi + 2 phi + (1 + 8/pi)
+ *    phi^2 chi and bulk viscosity lambda* = (16/pi) phi^2 chi in units of eta_0 =
+ *    (sqrt(pi)/8) rho_p sigma sqrt(theta) (Gass, J. Chem. Phys. 54, 1898 (1971); the e = 1
+ *    limit of Garzo and Dufty, Phys. Rev. E 59, 5895 (1999), at d = 2);
+ *  - the dilute inelastic gas: eta* = 1/(nu_eta* - zeta* / 2), nu_eta* = (3/8)(7/3 - e)(1 + e)
+ *    (1 - a2/32), zeta* = (1/2)(1 - e^2)(1 + 3 a2/16) (Garzo and Dufty 1999, first Sonine
+ *    approximation at d = 2) with a2 = 16 (1 - e)(1 - 2 e^2)/(57 - 25 e + 30 (1 - e) e^2) (van
+ *    Noije and Ernst, Granular Matter 1, 57 (1998), at d = 2), each transcribed here;
+ *  - the right-hand sides: this test's own transcription of the equations of haff/README.md,
+ *    Notes 14.5 (the Lagrangian mass, energy and momentum balances with the stress
+ *    Pi = p - (eta* + lambda*) eta_0 du/dy, the heat flux of the kinetic closure, the plate's
+ *    loss and the dissipation), with the grid's mass fractions s - G sin(2 pi s)/(2 pi);
+ *  - the energy budget: conservation of energy over a period (work = loss + dissipation +
+ *    change of the bed's energy) and, periodic, no net storage;
+ *  - convergence: the observed order of three grids (second order expected of the staggered
+ *    centred scheme) and of four IDA tolerances;
+ *  - md: data/md/runs/figs1-4/n50_f20_x3 (N = 50, f = 20 Hz, x = 3 cm/s; its fields.csv,
+ *    fields_plate.csv and summary.json), like for like with its own scene; the steady kinetic
+ *    closure on the same scene for contrast.
+ *
+ * Usage: test_cycle SOURCE_DIR HAFF SCRATCH_DIR
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "closure_kinetic.h"
+#include "gv_error.h"
+#include "gv_mdrun.h"
+#include "gv_scene.h"
+#include "gv_test.h"
+#include "haff_solve.h"
+#include "kinetic_cycle.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+static const char *src, *haff, *scratch;
+
+/* A kinetic request from the shared scene schema plus "key=value" settings (NULL-ended). */
+static int kin_request(haff_request *rq, const char *const *sets)
+{
+    gv_scene *sc = haff_scene_alloc();
+    if (!sc) return GV_ENOMEM;
+    int rc = gv_scene_set(sc, "closure", "kinetic", "test");
+    for (int i = 0; !rc && sets && sets[i]; i++) rc = gv_scene_set_kv(sc, sets[i], "test");
+    memset(rq, 0, sizeof *rq);
+    rq->closure = &haff_closure_kinetic;
+    if (!rc) rc = haff_model_from_scene(sc, HAFF_NEEDS_GRAINS, &rq->model);
+    rq->method = HAFF_BVP;
+    rq->tol = 1e-8;
+    rq->stages = 6;
+    gv_scene_free(sc);
+    return rc;
+}
+
+/* the bed of tests 3 to 6 */
+static const char *const bed[] = {"N=50", "W=1", "A=0.06", "f=50", NULL};
+
+static void bed_opts(haff_cycle_opts *o)
+{
+    haff_cycle_opts_default(o);
+    o->ncell = 24;
+    o->rtol = 1e-8;
+    o->method = HAFF_CYCLE_ANDERSON;
+}
+
+/* The fixed cell [0, cell_h) of a result (-1: none). */
+static long bottom_cell(const haff_cycle_result *r)
+{
+    long k = -r->k_first;
+    return k >= 0 && k < (long)r->mcell ? k : -1;
+}
+
+/* ---- 1. the viscosities ---- */
+
+/* a2 of the homogeneous cooling state at d = 2 (van Noije and Ernst 1998) */
+static double a2_vne(double e)
+{
+    return 16 * (1 - e) * (1 - 2 * e * e) / (57 - 25 * e + 30 * (1 - e) * e * e);
+}
+
+/* Garzo and Dufty's shear and bulk viscosity at d = 2, this test's transcription */
+static void gd_viscosity(double phi, double chi, double a2, double e, int dense, double *eta,
+                         double *lambda)
+{
+    double pc = dense ? phi * chi : 0;
+    double zeta = 0.5 * chi * (1 - e * e) * (1 + 3 * a2 / 16);
+    double nu = 3.0 / 8 * chi * (7.0 / 3 - e) * (1 + e) * (1 - a2 / 32);
+    double etak = (1 - (1 + e) * (1 - 3 * e) * pc / 4) / (nu - zeta / 2);
+    double lam = dense ? 8 / M_PI * phi * phi * chi * (1 + e) * (1 - a2 / 16) : 0;
+    *eta = etak * (1 + (1 + e) * pc / 2) + lam / 2;
+    *lambda = lam;
+}
+
+static void test_viscosity(void)
+{
+    const double phic = 0.82;
+    const double phis[] = {0.05, 0.3, 0.6};
+    for (int i = 0; i < 3; i++) {
+        haff_kinetic_coef c, g;
+        double phi = phis[i];
+        haff_kinetic_coefficients(phi, 1, phic, 1, &c);
+        double chi = c.chi;
+        char what[160];
+        snprintf(what, sizeof what, "e = 1, phi = %g: Enskog's eta* = 1/chi + 2 phi + (1 + 8/pi) phi^2 chi", phi);
+        gv_check_close(c.eta, 1 / chi + 2 * phi + (1 + 8 / M_PI) * phi * phi * chi, 1e-12, 0, what);
+        snprintf(what, sizeof what, "e = 1, phi = %g: Enskog's lambda* = (16/pi) phi^2 chi", phi);
+        gv_check_close(c.lambda, 16 / M_PI * phi * phi * chi, 1e-12, 0, what);
+        /* the gap form, given the same gap */
+        const double es[] = {1, 0.9, 0.7};
+        for (int k = 0; k < 3; k++) {
+            haff_kinetic_coefficients(phi, es[k], phic, 1, &c);
+            haff_kinetic_coefficients_gap(phi, (phic - phi) / phic, es[k], phic, 1, &g);
+            snprintf(what, sizeof what, "gap form, phi = %g, e = %g: eta*", phi, es[k]);
+            gv_check_close(g.eta, c.eta, 1e-13, 0, what);
+            snprintf(what, sizeof what, "gap form, phi = %g, e = %g: lambda*", phi, es[k]);
+            gv_check_close(g.lambda, c.lambda, 1e-13, 0, what);
+            snprintf(what, sizeof what, "gap form, phi = %g, e = %g: chi, P*, kappa*, mu*", phi, es[k]);
+            GV_CHECK(fabs(g.chi / c.chi - 1) < 1e-13 && fabs(g.pstar / c.pstar - 1) < 1e-13 &&
+                         fabs(g.kappa / c.kappa - 1) < 1e-13 &&
+                         fabs(g.mu - c.mu) <= 1e-13 * fabs(c.mu) + 1e-300,
+                     what);
+            /* dense inelastic: the test's transcription of Garzo-Dufty */
+            double eta, lam;
+            gd_viscosity(phi, c.chi, a2_vne(es[k]), es[k], 1, &eta, &lam);
+            snprintf(what, sizeof what, "Garzo-Dufty eta*, lambda* at phi = %g, e = %g", phi, es[k]);
+            GV_CHECK(fabs(c.eta / eta - 1) < 1e-12 && fabs(c.lambda - lam) <= 1e-12 * lam, what);
+        }
+    }
+    /* the dilute gas */
+    haff_kinetic_coef c;
+    haff_kinetic_coefficients(0.3, 1, phic, 0, &c);
+    gv_check_close(c.eta, 1, 1e-13, 0, "dilute elastic: eta* = 1");
+    GV_CHECK(c.lambda == 0, "dilute: lambda* = 0");
+    double e = 0.9, a2 = a2_vne(e);
+    haff_kinetic_coefficients(0.3, e, phic, 0, &c);
+    gv_check_close(c.a2, a2, 1e-13, 0, "a2 at e = 0.9 (van Noije and Ernst)");
+    double nu = 3.0 / 8 * (7.0 / 3 - e) * (1 + e) * (1 - a2 / 32);
+    double zeta = 0.5 * (1 - e * e) * (1 + 3 * a2 / 16);
+    gv_check_close(c.eta, 1 / (nu - zeta / 2), 1e-12, 0, "dilute e = 0.9: eta* = 1/(nu - zeta/2)");
+    GV_CHECK(c.lambda == 0, "dilute e = 0.9: lambda* = 0");
+    printf("viscosity: dilute e = 0.9 eta* = %.6f\n", c.eta);
+}
+
+/* ---- 2. the right-hand sides ---- */
+
+/* The model's f(t, y), transcribed from the equations (haff/README.md, Notes 14.5) with the
+ * coefficients' public form. n cells, grid grading G. */
+static void rhs_reference(const haff_model *m, size_t n, double G, double t, const double *y,
+                          double *f)
+{
+    enum { NMAX = 64 };
+    double dm[NMAX], mf[NMAX], phi[NMAX], th[NMAX], p[NMAX], visc[NMAX], Kk[NMAX], Kmt[NMAX];
+    double gam[NMAX], dy[NMAX], Pi[NMAX + 1], q[NMAX + 1], u[NMAX + 1];
+    double phic = m->phi_rest, z0 = 0;
+    for (size_t j = 0; j < n; j++) {
+        double s = (double)(j + 1) / (double)n;
+        double z1 = j + 1 == n ? 1 : s - G * sin(2 * M_PI * s) / (2 * M_PI);
+        dm[j] = (z1 - z0) * m->M;
+        z0 = z1;
+    }
+    for (size_t j = 0; j < n; j++) mf[j] = j + 1 < n ? 0.5 * (dm[j] + dm[j + 1]) : 0.5 * dm[j];
+    double om = 2 * M_PI * m->f, V = m->A * om * cos(om * t);
+    double diss = 1 - m->e_pp * m->e_pp + m->spring_pp;
+    double cw = (1 - m->e_w) + m->spring_w / (1 + m->e_w);
+    u[0] = V;
+    for (size_t j = 0; j < n; j++) {
+        phi[j] = phic / (1 + exp(y[2 + 4 * j]));
+        th[j] = exp(y[2 + 4 * j + 1]);
+        u[j + 1] = y[2 + 4 * j + 2];
+        haff_kinetic_coef c;
+        haff_kinetic_coefficients(phi[j], m->e_pp, phic, m->enskog, &c);
+        double eta, lam;
+        gd_viscosity(phi[j], c.chi, c.a2, m->e_pp, m->enskog, &eta, &lam);
+        double eta0 = sqrt(M_PI) / 8 * m->rho_p * m->sigma * sqrt(th[j]);
+        double K = sqrt(M_PI) / 2 * m->rho_p * m->sigma * sqrt(th[j]);
+        p[j] = m->rho_p * phi[j] * th[j] * c.pstar;
+        visc[j] = (eta + lam) * eta0;
+        Kk[j] = K * c.kappa;
+        Kmt[j] = K * c.mu * th[j];
+        gam[j] = 4 / sqrt(M_PI) * diss * c.chi * (1 + 3 * c.a2 / 16) * phi[j] * pow(th[j], 1.5) / m->sigma;
+        dy[j] = dm[j] / (m->rho_p * phi[j]);
+    }
+    for (size_t j = 0; j < n; j++) Pi[j] = p[j] - visc[j] * (u[j + 1] - u[j]) / dy[j];
+    Pi[n] = 0;
+    q[0] = -fmax(Pi[0], 0) * sqrt(2 * th[0] / M_PI) * cw;
+    for (size_t k = 1; k < n; k++)
+        q[k] = -(0.5 * (Kk[k - 1] + Kk[k]) * (th[k] - th[k - 1]) +
+                 0.5 * (Kmt[k - 1] + Kmt[k]) * (log(phi[k]) - log(phi[k - 1]))) /
+               (0.5 * (dy[k - 1] + dy[k]));
+    q[n] = 0;
+    f[0] = Pi[0] * V;
+    f[1] = -q[0];
+    for (size_t j = 0; j < n; j++) {
+        double du = u[j + 1] - u[j];
+        f[2 + 4 * j] = du / dy[j] / (1 - phi[j] / phic);
+        f[2 + 4 * j + 1] = ((-Pi[j] * du - (q[j + 1] - q[j])) / dm[j] - gam[j]) / th[j];
+        f[2 + 4 * j + 2] = -m->g - (Pi[j + 1] - Pi[j]) / mf[j];
+        f[2 + 4 * j + 3] = gam[j] * dm[j];
+    }
+}
+
+static void check_rhs(const haff_model *m, const haff_cycle_opts *o, double t, const double *y,
+                      const char *label)
+{
+    size_t n = o->ncell, nv = 2 + 4 * n;
+    double got[2 + 4 * 64], want[2 + 4 * 64];
+    int rc = haff_cycle_probe(m, o, t, y, got);
+    GV_CHECK(rc == GV_OK, "the probe evaluates the state");
+    if (rc) return;
+    rhs_reference(m, n, o->grading, t, y, want);
+    double worst = 0;
+    size_t iw = 0;
+    for (size_t i = 0; i < nv; i++) {
+        double err = fabs(got[i] - want[i]) / fabs(want[i]);
+        if (!(err <= worst)) worst = err, iw = i;
+    }
+    printf("rhs (%s): worst relative difference %.2e at unknown %zu (of %zu)\n", label, worst, iw, nv);
+    char what[200];
+    snprintf(what, sizeof what, "%s: every right-hand side to 1e-10 relative (worst at unknown %zu)", label, iw);
+    GV_CHECK(worst < 1e-10, what);
+    for (size_t i = 0; i < nv && worst >= 1e-10; i++)
+        if (!(fabs(got[i] - want[i]) <= 1e-10 * fabs(want[i])))
+            fprintf(stderr, "  unknown %zu: got %.15g want %.15g\n", i, got[i], want[i]);
+}
+
+static void test_rhs(void)
+{
+    haff_request rq;
+    GV_CHECK(kin_request(&rq, bed) == GV_OK, "scene");
+    const haff_model *m = &rq.model;
+    GV_CHECK(m->spring_pp > 0 && m->spring_w > 0 && m->enskog, "the bed has spring losses and dense terms");
+    haff_cycle_opts o;
+    haff_cycle_opts_default(&o);
+    o.ncell = 8;
+    o.grading = 0.5;
+    const double phi[8] = {0.6, 0.45, 0.52, 0.3, 0.21, 0.12, 0.08, 0.05};
+    const double th[8] = {180, 500, 320, 260, 410, 140, 50, 95};
+    const double u[8] = {-3.1, 2.4, -1.7, 5.2, -0.8, 4.4, -6.3, 7.9};
+    double y[2 + 4 * 8];
+    y[0] = 1.3;
+    y[1] = -0.4;
+    for (int j = 0; j < 8; j++) {
+        y[2 + 4 * j] = log(m->phi_rest / phi[j] - 1);
+        y[2 + 4 * j + 1] = log(th[j]);
+        y[2 + 4 * j + 2] = u[j];
+        y[2 + 4 * j + 3] = 0.1 * j;
+    }
+    double P = 1 / m->f, t = 0.137 * P; /* V > 0 */
+    double f[2 + 4 * 8];
+    rhs_reference(m, 8, 0.5, t, y, f);
+    GV_CHECK(f[1] > 0 && f[0] > 0, "the plate pushes (Pi_0 > 0, V > 0): the loss at the plate is on");
+    check_rhs(m, &o, t, y, "plate pushing");
+    /* the bed pulling away from the plate (Pi_0 < 0): no loss; later in the period (V < 0) */
+    y[2 + 2] = 60;
+    t = 3.61 * P;
+    rhs_reference(m, 8, 0.5, t, y, f);
+    GV_CHECK(f[1] == 0 && f[0] > 0, "the bed pulls away (Pi_0 < 0, V < 0): no loss at the plate");
+    check_rhs(m, &o, t, y, "bed pulling away");
+    /* equal masses */
+    o.grading = 0;
+    y[2 + 2] = u[0];
+    t = 0.71 * P;
+    check_rhs(m, &o, t, y, "equal masses");
+}
+
+/* ---- 3. to 6. the periodic state of one bed ---- */
+
+static int solve_bed(const haff_cycle_opts *o, const haff_result *start, haff_cycle_result *r,
+                     const char *what)
+{
+    haff_request rq;
+    GV_CHECK(kin_request(&rq, bed) == GV_OK, "scene");
+    int rc = haff_cycle_solve(&rq.model, o, start, r);
+    char w[200];
+    snprintf(w, sizeof w, "%s: a periodic state (%s)", what, rc ? gv_errmsg() : "ok");
+    GV_CHECK(rc == GV_OK && r->converged, w);
+    return rc;
+}
+
+static void test_budget(void)
+{
+    haff_cycle_opts o;
+    bed_opts(&o);
+    haff_cycle_result r;
+    if (!solve_bed(&o, NULL, &r, "budget")) {
+        double imb = fabs(r.work - r.wall_loss - r.dissipation) / r.work;
+        printf("budget: work %.8g, loss %.8g, dissipation %.8g, dE %.3g (erg/cm): "
+               "closes to %.2e, without dE %.2e; %d periods\n",
+               r.work, r.wall_loss, r.dissipation, r.dE, r.budget, imb, r.periods);
+        GV_CHECK(r.work > 0 && r.wall_loss > 0 && r.dissipation > 0, "work, loss and dissipation positive");
+        GV_CHECK(r.budget < 1e-6, "work = loss + dissipation + dE to 1e-6 of the work");
+        GV_CHECK(imb < 1e-5, "periodic: work = loss + dissipation to 1e-5 (no net storage)");
+    }
+    haff_cycle_result_free(&r);
+}
+
+static void test_grid(void)
+{
+    const size_t ns[3] = {12, 24, 48};
+    double yx[3] = {NAN, NAN, NAN};
+    for (int i = 0; i < 3; i++) {
+        haff_cycle_opts o;
+        bed_opts(&o);
+        o.ncell = ns[i];
+        haff_cycle_result r;
+        if (!solve_bed(&o, NULL, &r, "grid")) yx[i] = r.y_exp;
+        haff_cycle_result_free(&r);
+    }
+    double d1 = yx[1] - yx[0], d2 = yx[2] - yx[1], order = log(fabs(d1 / d2)) / log(2.0);
+    printf("grid: y_exp %.8f, %.8f, %.8f at 12, 24, 48 cells: observed order %.3f "
+           "(Richardson estimate %.8f)\n",
+           yx[0], yx[1], yx[2], order, yx[2] + d2 / (pow(2, order) - 1));
+    GV_CHECK(d1 * d2 > 0, "the differences have one sign (asymptotic range)");
+    GV_CHECK(order > 1.5 && order < 2.6, "second-order grid convergence of y_exp");
+}
+
+static void test_rtol(void)
+{
+    const double rt[4] = {1e-5, 1e-6, 1e-7, 1e-8};
+    double yx[4] = {NAN, NAN, NAN, NAN};
+    for (int i = 0; i < 4; i++) {
+        haff_cycle_opts o;
+        bed_opts(&o);
+        o.rtol = rt[i];
+        /* the period map is computed to rtol: its fixed point is asked for no closer */
+        o.tol = fmax(1e-6, 30 * rt[i]);
+        haff_cycle_result r;
+        if (!solve_bed(&o, NULL, &r, "rtol")) yx[i] = r.y_exp;
+        haff_cycle_result_free(&r);
+    }
+    double d[3];
+    for (int i = 0; i < 3; i++) d[i] = fabs(yx[i] / yx[3] - 1);
+    printf("rtol: y_exp %.9f, %.9f, %.9f, %.9f at rtol 1e-5 .. 1e-8: relative differences "
+           "from 1e-8 %.2e, %.2e, %.2e\n",
+           yx[0], yx[1], yx[2], yx[3], d[0], d[1], d[2]);
+    GV_CHECK(d[0] > d[1] && d[1] > d[2], "the differences from rtol 1e-8 decrease with rtol");
+    GV_CHECK(d[2] < 1e-5, "rtol 1e-7 within 1e-5 of rtol 1e-8");
+}
+
+static void test_start(void)
+{
+    haff_request rq;
+    GV_CHECK(kin_request(&rq, bed) == GV_OK, "scene");
+    haff_result st;
+    int rc = haff_solve(&rq, &st);
+    GV_CHECK(rc == GV_OK && st.converged, "the steady kinetic profile");
+    if (rc) return;
+    haff_cycle_opts o;
+    bed_opts(&o);
+    haff_cycle_result a, b, c;
+    int ra = solve_bed(&o, &st, &a, "from the steady profile");
+    int rb = solve_bed(&o, NULL, &b, "from the isothermal bed");
+    o.method = HAFF_CYCLE_PERIODS;
+    int rcp = solve_bed(&o, NULL, &c, "plain periods");
+    if (!ra && !rb && !rcp) {
+        GV_CHECK(a.theta_start == 0 && b.theta_start > 0, "the two starting states differ");
+        long ka = bottom_cell(&a), kb = bottom_cell(&b), kc = bottom_cell(&c);
+        GV_CHECK(ka >= 0 && kb >= 0 && kc >= 0, "the cell [0, cell_h) exists");
+        if (ka >= 0 && kb >= 0 && kc >= 0) {
+            printf("start: y_exp %.8f (steady start, %d periods) %.8f (isothermal, %d) %.8f "
+                   "(periods, %d); plate cell0 phi %.7f %.7f %.7f, T_int %.6f %.6f %.6f\n",
+                   a.y_exp, a.periods, b.y_exp, b.periods, c.y_exp, c.periods, a.lab.phi[ka],
+                   b.lab.phi[kb], c.lab.phi[kc], a.plate.T_int[ka], b.plate.T_int[kb],
+                   c.plate.T_int[kc]);
+            gv_check_close(a.y_exp, b.y_exp, 1e-4, 0, "y_exp independent of the start");
+            gv_check_close(a.lab.phi[ka], b.lab.phi[kb], 1e-4, 0, "lab cell0 phi independent of the start");
+            gv_check_close(a.plate.T_int[ka], b.plate.T_int[kb], 1e-4, 0,
+                           "plate cell0 T_internal independent of the start");
+            gv_check_close(c.y_exp, b.y_exp, 1e-4, 0, "y_exp: plain periods = Anderson");
+            gv_check_close(c.lab.phi[kc], b.lab.phi[kb], 1e-4, 0, "lab cell0 phi: periods = Anderson");
+            gv_check_close(c.plate.T_int[kc], b.plate.T_int[kb], 1e-4, 0,
+                           "plate cell0 T_internal: periods = Anderson");
+            GV_CHECK(b.periods < c.periods, "Anderson takes fewer periods than plain periods");
+        }
+    }
+    haff_cycle_result_free(&a);
+    haff_cycle_result_free(&b);
+    haff_cycle_result_free(&c);
+    haff_result_free(&st);
+}
+
+/* ---- 7. md like for like ---- */
+
+static void test_md(void)
+{
+    char dir[4096];
+    snprintf(dir, sizeof dir, "%s/data/md/runs/figs1-4/n50_f20_x3", src);
+    gv_mdrun lab, pl;
+    int rc = gv_mdrun_read_view(dir, "lab", "pooled", &lab);
+    int rc2 = gv_mdrun_read_view(dir, "plate", "internal", &pl);
+    GV_CHECK(rc == GV_OK && rc2 == GV_OK, "the md run is read in both views");
+    gv_scene *sc = haff_scene_alloc();
+    haff_request rq;
+    memset(&rq, 0, sizeof rq);
+    if (!rc && !rc2 && sc) rc = gv_mdrun_apply_scene(&lab, sc);
+    if (!rc) rc = gv_scene_set(sc, "closure", "kinetic", "test");
+    if (!rc) rc = gv_scene_set(sc, "method", "bvp", "test");
+    if (!rc) rc = haff_request_from_scene(sc, &rq);
+    GV_CHECK(!rc && !rc2, "md's scene makes a kinetic request");
+    if (!rc && !rc2) {
+        haff_cycle_opts o;
+        haff_cycle_opts_default(&o); /* haff cycle's settings */
+        o.ncell = 50;
+        o.rtol = 1e-8;
+        o.method = HAFF_CYCLE_ANDERSON;
+        o.nphase = (int)gv_scene_int(sc, "phase_bins");
+        o.cell_h = gv_scene_real(sc, "cell_h");
+        GV_CHECK(lab.bottom_lo == 0 && fabs(lab.bottom_hi - o.cell_h) < 1e-12 &&
+                     pl.bottom_lo == 0 && fabs(pl.bottom_hi - o.cell_h) < 1e-12,
+                 "md's bottom cell is [0, cell_h) in both frames");
+        haff_result st;
+        rc = haff_solve(&rq, &st);
+        GV_CHECK(rc == GV_OK, "the steady kinetic closure on md's scene");
+        haff_cycle_result r;
+        rc2 = rc ? -1 : haff_cycle_solve(&rq.model, &o, &st, &r);
+        GV_CHECK(rc2 == GV_OK && r.converged, "the cycle on md's scene");
+        if (!rc && !rc2) {
+            long k = bottom_cell(&r);
+            GV_CHECK(k >= 0, "the theory's cell [0, cell_h)");
+            double ey = r.y_exp / lab.y_exp.mean - 1, es = st.y_exp / lab.y_exp.mean - 1;
+            double ep = k >= 0 ? r.plate.phi[k] / pl.rho0.mean - 1 : NAN;
+            double et = k >= 0 ? r.plate.T_int[k] / pl.T0.mean - 1 : NAN;
+            printf("md n50_f20_x3: y_exp cycle %.4f, steady %.4f, md %.4f +- %.4f (%+.1f%%, "
+                   "%+.1f%%); plate cell0 phi %.4f vs %.4f (%+.1f%%), T_internal %.1f vs %.1f "
+                   "(%+.1f%%)\n",
+                   r.y_exp, st.y_exp, lab.y_exp.mean, lab.y_exp.sem, 100 * ey, 100 * es,
+                   k >= 0 ? r.plate.phi[k] : NAN, pl.rho0.mean, 100 * ep,
+                   k >= 0 ? r.plate.T_int[k] : NAN, pl.T0.mean, 100 * et);
+            GV_CHECK(fabs(ey) < 0.15, "the cycle's y_exp within 15% of md's");
+            GV_CHECK(fabs(ep) < 0.10, "the cycle's plate-frame bottom phi within 10% of md's");
+            GV_CHECK(fabs(et) < 0.10, "the cycle's plate-frame bottom T_internal within 10% of md's");
+            GV_CHECK(fabs(es) > 0.30, "the steady closure misses md's y_exp by more than 30%");
+        }
+        if (!rc2) haff_cycle_result_free(&r);
+        if (!rc) haff_result_free(&st);
+    }
+    gv_scene_free(sc);
+    gv_mdrun_free(&lab);
+    gv_mdrun_free(&pl);
+}
+
+/* ---- 8. bad input ---- */
+
+static char out_path[4096], err_path[4096], cmdbuf[9000];
+
+static int run(const char *args)
+{
+    snprintf(cmdbuf, sizeof cmdbuf, "%s cycle %s", haff, args);
+    return gv_test_run(cmdbuf, out_path, err_path);
+}
+
+/* the fields of one data line (empty: NAN), at most nf; returns the count */
+static int split(char *line, char **txt, double *v, int nf)
+{
+    int k = 0;
+    char *p = line;
+    while (k < nf) {
+        char *c = strchr(p, ',');
+        if (c) *c = 0;
+        txt[k] = p;
+        char *end;
+        v[k] = *p ? strtod(p, &end) : NAN;
+        if (*p && *end) v[k] = NAN;
+        k++;
+        if (!c) break;
+        p = c + 1;
+    }
+    return k;
+}
+
+/* cycle_cells_phase.csv averaged over the bins against cycle_cells.csv */
+static void check_tables(const char *dir)
+{
+    char path[4400];
+    snprintf(path, sizeof path, "%s/cycle_cells.csv", dir);
+    char *cells = gv_test_data_lines(path);
+    snprintf(path, sizeof path, "%s/cycle_cells_phase.csv", dir);
+    char *ph = gv_test_data_lines(path);
+    GV_CHECK(cells && ph, "the cell tables are read");
+    if (!cells || !ph) {
+        free(cells);
+        free(ph);
+        return;
+    }
+    enum { MAXC = 4096 };
+    static char frame[MAXC][8];
+    static double ylo[MAXC], phi[MAXC], Ti[MAXC], sphi[MAXC], sphiT[MAXC];
+    static int nb[MAXC];
+    memset(sphi, 0, sizeof sphi);
+    memset(sphiT, 0, sizeof sphiT);
+    memset(nb, 0, sizeof nb);
+    int nc = 0, header = 1, ok = 1;
+    for (char *l = strtok(cells, "\n"); l; l = strtok(NULL, "\n")) {
+        if (header) {
+            ok &= !strcmp(l, "frame,y_lo,y_hi,phi,vy,T,T_internal");
+            header = 0;
+            continue;
+        }
+        char *t[7];
+        double v[7];
+        if (nc >= MAXC || split(l, t, v, 7) != 7) {
+            ok = 0;
+            break;
+        }
+        snprintf(frame[nc], sizeof frame[nc], "%s", t[0]);
+        ylo[nc] = v[1];
+        phi[nc] = v[3];
+        Ti[nc] = v[6];
+        nc++;
+    }
+    GV_CHECK(ok && nc > 10, "cycle_cells.csv: its header and rows");
+    header = 1;
+    int nrow = 0, nphase = 0;
+    for (char *l = strtok(ph, "\n"); l && ok; l = strtok(NULL, "\n")) {
+        if (header) {
+            ok &= !strcmp(l, "frame,bin,y_lo,y_hi,phi,vy,T,T_internal");
+            header = 0;
+            continue;
+        }
+        char *t[8];
+        double v[8];
+        if (split(l, t, v, 8) != 8) {
+            ok = 0;
+            break;
+        }
+        nrow++;
+        if ((int)v[1] + 1 > nphase) nphase = (int)v[1] + 1;
+        int i = 0;
+        while (i < nc && !(strcmp(frame[i], t[0]) == 0 && ylo[i] == v[2])) i++;
+        if (i == nc) {
+            ok = 0;
+            break;
+        }
+        nb[i]++;
+        sphi[i] += v[4];
+        if (v[4] > 0) sphiT[i] += v[4] * v[7];
+    }
+    GV_CHECK(ok && nphase > 1 && nrow == nc * nphase, "cycle_cells_phase.csv: every cell in every bin");
+    int bad = 0, nT = 0;
+    for (int i = 0; ok && i < nc; i++) {
+        double pm = sphi[i] / nb[i], T = phi[i] > 0 ? sphiT[i] / sphi[i] : NAN;
+        int b = nb[i] != nphase || !(fabs(pm - phi[i]) <= 1e-8 * fabs(phi[i]));
+        if (phi[i] > 0) {
+            b |= !(fabs(T - Ti[i]) <= 1e-8 * Ti[i]);
+            nT++;
+        }
+        if (b && bad++ < 5)
+            fprintf(stderr, "  %s cell at %g: phi %.12g vs %.12g, T_int %.12g vs %.12g\n", frame[i],
+                    ylo[i], pm, phi[i], T, Ti[i]);
+    }
+    printf("cli: %d cells, %d phase bins, %d cells with mass: the bins' average reproduces the "
+           "cycle's cells\n",
+           nc, nphase, nT);
+    GV_CHECK(ok && nT > 5 && bad == 0,
+             "the bins' mean phi and mass-weighted T_internal reproduce cycle_cells.csv to 1e-8");
+    free(cells);
+    free(ph);
+}
+
+static void test_bad_input(void)
+{
+    haff_request rq;
+    const char *const xonly[] = {"N=50", "W=1", "x=3", NULL};
+    GV_CHECK(kin_request(&rq, xonly) == GV_OK, "scene with x only");
+    haff_cycle_opts o;
+    haff_cycle_opts_default(&o);
+    o.ncell = 12;
+    haff_cycle_result r;
+    int rc = haff_cycle_solve(&rq.model, &o, NULL, &r);
+    GV_CHECK(rc == GV_EINVAL && strstr(gv_errmsg(), "amplitude"), "x alone (no A) refused, naming A");
+    GV_CHECK(kin_request(&rq, bed) == GV_OK, "scene");
+    o.ncell = 7;
+    rc = haff_cycle_solve(&rq.model, &o, NULL, &r);
+    GV_CHECK(rc == GV_EINVAL && strstr(gv_errmsg(), "cells"), "7 cells refused");
+    double y[2 + 4 * 8] = {0}, f[2 + 4 * 8];
+    GV_CHECK(haff_cycle_probe(&rq.model, &o, 0, y, f) == GV_EINVAL, "the probe refuses 7 cells too");
+
+    if (!haff) return;
+    snprintf(out_path, sizeof out_path, "%s/cycle.out", scratch);
+    snprintf(err_path, sizeof err_path, "%s/cycle.err", scratch);
+    GV_CHECK(run("--help") == 0 && gv_test_file_has(out_path, "--cells") &&
+                 gv_test_file_has(out_path, "--method"),
+             "haff cycle --help exits 0 and documents its flags");
+    GV_CHECK(run("--cells 3") == 2 && gv_test_file_has(err_path, "--cells"),
+             "haff cycle --cells 3: exit 2 naming --cells");
+    GV_CHECK(run("--method foo") == 2 && gv_test_file_has(err_path, "foo"),
+             "haff cycle --method foo: exit 2 naming it");
+    GV_CHECK(run("--x 3 --cells 12") == 2 && gv_test_file_has(err_path, "amplitude"),
+             "haff cycle with x alone: exit 2 naming the amplitude");
+    const char *fast = "--cells 12 --rtol 1e-6 --tol 1e-4";
+    char args[8600], d[4200];
+    snprintf(args, sizeof args, "%s -o /nonexistent/dir/x", fast);
+    GV_CHECK(run(args) == 2 && gv_test_file_has(err_path, "/nonexistent/dir") &&
+                 !gv_test_exists("/nonexistent/dir/x"),
+             "-o /nonexistent/dir/x: exit 2, nothing left");
+    snprintf(d, sizeof d, "%s/nodir", scratch);
+    snprintf(args, sizeof args, "%s -o %s/x", fast, d);
+    GV_CHECK(run(args) == 2 && !gv_test_exists(d), "-o into a missing directory: exit 2, nothing made");
+    /* a fresh output directory */
+    const char *files[4] = {"cycle_phase.csv", "cycle_cells.csv", "cycle_cells_phase.csv", "summary.json"};
+    snprintf(d, sizeof d, "%s/out", scratch);
+    for (int i = 0; i < 4; i++) {
+        char p[4400];
+        snprintf(p, sizeof p, "%s/%s", d, files[i]);
+        remove(p);
+    }
+    rmdir(d);
+    snprintf(args, sizeof args, "%s -o %s", fast, d);
+    GV_CHECK(run(args) == 0, "haff cycle -o DIR on a fast setting exits 0");
+    for (int i = 0; i < 4; i++) {
+        char p[4400], what[200];
+        snprintf(p, sizeof p, "%s/%s", d, files[i]);
+        snprintf(what, sizeof what, "-o DIR writes %s", files[i]);
+        GV_CHECK(gv_test_exists(p), what);
+    }
+    check_tables(d);
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 4) {
+        fprintf(stderr, "usage: test_cycle SOURCE_DIR HAFF SCRATCH_DIR\n");
+        return 2;
+    }
+    src = argv[1];
+    haff = argv[2];
+    scratch = argv[3];
+    test_viscosity();
+    test_rhs();
+    test_budget();
+    test_grid();
+    test_rtol();
+    test_start();
+    test_md();
+    test_bad_input();
+    return gv_test_summary("test_cycle");
+}
