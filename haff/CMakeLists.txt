@@ -43,8 +43,14 @@ add_custom_command(OUTPUT ${HAFF_SCENE_C}
           -DOUT=${HAFF_SCENE_C} -DNAME=haff_default_scene -P ${CMAKE_SOURCE_DIR}/common/embed.cmake
   DEPENDS ${CMAKE_SOURCE_DIR}/data/haff/default.scene ${CMAKE_SOURCE_DIR}/common/embed.cmake)
 
-add_executable(haff cli/main.c cli/cmd_solve.c cli/cmd_compare.c cli/args.c cli/cmd_asymptotics.c cli/cmd_bench.c cli/cmd_fit.c
-               ${HAFF_SCENE_C})
+# The commands (cli/, one file each) and their option parsing, also compiled into the argv
+# fuzz target (tests/fuzz), which calls each command's parse step.
+set(HAFF_CLI_SRCS)
+foreach(f args cmd_asymptotics cmd_bench cmd_compare cmd_fit cmd_paper cmd_solve)
+  list(APPEND HAFF_CLI_SRCS ${CMAKE_CURRENT_SOURCE_DIR}/cli/${f}.c)
+endforeach()
+set(HAFF_CLI_SRCS ${HAFF_CLI_SRCS} PARENT_SCOPE)
+add_executable(haff cli/main.c ${HAFF_CLI_SRCS} ${HAFF_SCENE_C})
 target_include_directories(haff PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(haff haff_lib)
 target_compile_definitions(haff PRIVATE

@@ -1,4 +1,5 @@
-/* paper.c: `haff paper`: the tables and figure data of the paper's Sec. 4 (J. Lee, arXiv
+/* paper.c: what `haff paper` computes and writes (the command, its options and checks:
+ * cli/cmd_paper.c): the tables and figure data of the paper's Sec. 4 (J. Lee, arXiv
  * cond-mat/9502028) from md runs, with the theory overlaid like for like.
  *
  * Input: an md directory laid out as data/md/runs (DIR/figs1-4, DIR/fig5, DIR/gaseous and
@@ -49,7 +50,6 @@
 #include "gv_error.h"
 #include "gv_keys.h"
 #include "gv_mdrun.h"
-#include "gv_opt.h"
 #include "gv_output.h"
 #include "gv_scene.h"
 #include "gv_util.h"
@@ -80,28 +80,6 @@ typedef struct {
 
 static const char *const frame_name[2] = {"lab", "plate"};
 static const char *const temp_name[3] = {"pooled", "snapshot", "internal"};
-
-static void paper_help_options(FILE *out);
-
-static void usage(FILE *out)
-{
-    fprintf(out, "usage: haff paper --md DIR [--qi-fit FILE] -o OUTDIR\n");
-    paper_help_options(out);
-    fprintf(out,
-            "\n"
-            "The paper's tables and figure data from md sweeps laid out as data/md/runs (DIR/\n"
-            "figs1-4, fig5, gaseous, gamma), with the QI closure (constants from --qi-fit, the\n"
-            "fragment `haff fit --save` writes; without it the shipped calibration,\n"
-            "data/haff/calibration_qi.scene, embedded) and the kinetic closure (nothing\n"
-            "fitted) solved on every run of figs1-4 and fig5 and averaged over md's cells.\n"
-            "Writes OUTDIR/intervals.csv, t0_peak.csv, scaling.csv, runs.csv and the figure\n"
-            "data fig*.dat for data/paper/plot_paper.gp. `cmake --build build --target\n"
-            "reproduce` runs md (reusing data/md), haff fit, this and the plots.\n"
-            "An --md holding no run (exit 2) and every output path (a directory, an unwritable\n"
-            "name: exit 2) are checked before any work, and the files are written as one set:\n"
-            "each complete in a temporary file, all renamed only when every one is written (a\n"
-            "failure leaves OUTDIR's previous files as they were).\n");
-}
 
 /* Read the runs of one sweep directory (missing: 0 runs, not an error). */
 static int read_set(const char *dir, const char *sub, prun **out, size_t *n)
@@ -364,10 +342,10 @@ static void change_interval(const prun *r, const size_t *idx, size_t k, const in
 /* See paper.h. */
 /* One `haff paper`: its inputs, the md runs of each sweep, scratch arrays and the output set. */
 typedef struct {
-    const char *mddir, *fit_path, *outdir;
+    const char *mddir, *fit_path, *outdir; /* fit_path: where the QI constants are from */
     int argc;
     char **argv;
-    char *frag;              /* the QI constants (scene text) */
+    const char *frag;        /* the QI constants (scene text) */
     prun *F14, *F5, *GAS, *GAM;
     size_t n14, n5, ngas, ngam;
     size_t nmax, *idx;       /* nmax: room for every run; idx: select_runs' indexes */
@@ -530,7 +508,8 @@ static int write_fig34(paper_job *p)
         for (int cl = 0; cl < 2; cl++)
             for (int fi = 0; fi < 3; fi++) {
                 if (pick[fi])
-                    theory_profile(ot.f, pick[fi], cl ? "qi" : "kinetic", cl ? p->frag : NULL,
+                    theory_profile(ot.f, pick[fi], cl ? haff_closure_qi.name : haff_closure_kinetic.name,
+                                   cl ? p->frag : NULL,
                                    cl ? p->fit_path : NULL);
                 else
                     fprintf(ot.f, "# no md run\nNaN NaN NaN\n\n\n");
@@ -725,7 +704,7 @@ static int write_scaling(paper_job *p)
             scaling_points(p, src, ranges[rg][0], ranges[rg][1], xs, Nv, yv, sv, &m);
             double res[5];
             int frc = haff_paper_fit_scaling(xs, Nv, yv, sv, m, res);
-            fprintf(o.f, "%s,%g,", src ? "kinetic" : "md", ranges[rg][0]);
+            fprintf(o.f, "%s,%g,", src ? haff_closure_kinetic.name : "md", ranges[rg][0]);
             if (ranges[rg][1] < 1e8) fprintf(o.f, "%g", ranges[rg][1]);
             fprintf(o.f, ",%zu", m);
             for (int q = 0; q < 5; q++) csv(o.f, frc ? NAN : res[q]);
@@ -742,71 +721,11 @@ static int write_scaling(paper_job *p)
     return out_close(&o);
 }
 
-#define PAPER_NOPT 3
-/* haff paper's options, into p (the parser's and the help's one table). */
-static void paper_table(paper_job *p, gv_opt opts[PAPER_NOPT])
-{
-    const gv_opt t[PAPER_NOPT] = {
-        {"--md", NULL, GV_OPT_TEXT, &p->mddir, 0, 0, 0, NULL, "DIR",
-         "the md sweeps, laid out as data/md/runs"},
-        {"--qi-fit", NULL, GV_OPT_TEXT, &p->fit_path, 0, 0, 0, NULL, "FILE",
-         "the QI constants (haff fit --save); default the shipped calibration"},
-        {"-o", NULL, GV_OPT_TEXT, &p->outdir, 0, 0, 0, NULL, "OUTDIR",
-         "the output directory"},
-    };
-    memcpy(opts, t, sizeof t);
-}
-
-/* The option lines of haff paper --help, from paper_table. */
-static void paper_help_options(FILE *out)
-{
-    paper_job p;
-    gv_opt opts[PAPER_NOPT];
-    paper_table(&p, opts);
-    gv_opt_help(out, opts, PAPER_NOPT);
-}
-
-/* The options (paper_table) into *p; *help: --help seen, nothing else done. Used by
- * haff_paper_main and tests/fuzz/fuzz_argv_haff_paper.c. */
-static int paper_parse(int argc, char **argv, paper_job *p, int *help)
-{
-    gv_opt opts[PAPER_NOPT];
-    paper_table(p, opts);
-    int rc = gv_opt_parse(argc, argv, 2, opts, PAPER_NOPT, "haff paper", NULL, NULL, help);
-    if (rc || *help) return rc;
-    if (!p->mddir || !p->outdir)
-        return GV_FAIL(GV_EINVAL, "haff paper needs --md DIR and -o OUTDIR (see --help)");
-    struct stat st;
-    if (stat(p->mddir, &st) != 0 || !S_ISDIR(st.st_mode))
-        return GV_FAIL(GV_EINVAL, "--md %s: not a directory", p->mddir);
-    return GV_OK;
-}
-
-/* The QI constants: --qi-fit's scene text, or the shipped calibration; checked as a scene. */
-static int paper_constants(paper_job *p)
-{
-    int rc = GV_OK;
-    if (!p->fit_path) { /* the shipped calibration */
-        const char *cal = haff_calibration("qi", &p->fit_path);
-        if (!(p->frag = malloc(strlen(cal) + 1))) return GV_FAIL(GV_ENOMEM, "out of memory");
-        memcpy(p->frag, cal, strlen(cal) + 1);
-    } else if ((rc = gv_read_file(p->fit_path, "scene file ", (size_t)1 << 20, 1, &p->frag, NULL))) {
-        return rc;
-    }
-    gv_scene *probe = haff_scene_alloc();
-    rc = probe ? gv_scene_load_text(probe, p->frag, gv_esc(p->fit_path)) : GV_ENOMEM;
-    gv_scene_free(probe);
-    return rc;
-}
-
 /* Everything checked before any work: the runs of the four sweeps (at least one), the output
  * directory (made) and every output path in it; then the scratch arrays. */
 static int paper_inputs(paper_job *p)
 {
-    struct stat st;
     int rc;
-    /* an output directory that cannot be made or written is refused before any work */
-    if (stat(p->outdir, &st) != 0 && (rc = gv_check_output_path(p->outdir, "-o"))) return rc;
     if ((rc = read_set(p->mddir, "figs1-4", &p->F14, &p->n14)) ||
         (rc = read_set(p->mddir, "fig5", &p->F5, &p->n5)) ||
         (rc = read_set(p->mddir, "gaseous", &p->GAS, &p->ngas)) ||
@@ -835,8 +754,10 @@ static void paper_solve(paper_job *p)
     for (int s = 0; s < 2; s++)
         for (size_t k = 0; k < ns[s]; k++) {
             prun *r = &sets[s][k];
-            haff_compare_solve(&r->v[0][0], "qi", p->frag, p->fit_path, NULL, 0, &r->qi);
-            haff_compare_solve(&r->v[0][0], "kinetic", NULL, NULL, NULL, 0, &r->kin);
+            haff_compare_solve(&r->v[0][0], haff_closure_qi.name, p->frag, p->fit_path, NULL, 0,
+                               &r->qi);
+            haff_compare_solve(&r->v[0][0], haff_closure_kinetic.name, NULL, NULL, NULL, 0,
+                               &r->kin);
             r->solved = 1;
         }
 }
@@ -846,34 +767,31 @@ static int (*const paper_writers[])(paper_job *) = {write_runs,      write_fig12
                                                     write_fig34,     write_intervals,
                                                     write_t0_peak,   write_scaling};
 
-int haff_paper_main(int argc, char **argv)
+/* See paper.h. */
+int haff_paper_write(const haff_paper_input *in, size_t nruns[4])
 {
     paper_job p;
     memset(&p, 0, sizeof p);
-    p.argc = argc;
-    p.argv = argv;
-    int help = 0, rc = paper_parse(argc, argv, &p, &help);
-    if (rc || help) {
-        if (help) usage(stdout);
-        return rc;
-    }
-    if (!(rc = paper_constants(&p)) && !(rc = paper_inputs(&p))) {
+    p.mddir = in->mddir;
+    p.fit_path = in->frag_origin;
+    p.outdir = in->outdir;
+    p.frag = in->frag;
+    p.argc = in->argc;
+    p.argv = in->argv;
+    int rc = paper_inputs(&p);
+    if (!rc) {
         paper_solve(&p);
         for (size_t w = 0; !rc && w < sizeof paper_writers / sizeof *paper_writers; w++)
             rc = paper_writers[w](&p);
         if (!rc) rc = set_commit(&p.set);
         set_abort(&p.set); /* the one cleanup: nothing of a failed set is left */
     }
-    if (!rc)
-        printf("haff paper: %zu + %zu + %zu + %zu md runs (figs1-4, fig5, gaseous, gamma); wrote "
-               "%s/intervals.csv, t0_peak.csv, scaling.csv, runs.csv and the figure data\n",
-               p.n14, p.n5, p.ngas, p.ngam, p.outdir);
+    nruns[0] = p.n14, nruns[1] = p.n5, nruns[2] = p.ngas, nruns[3] = p.ngam;
     free(p.idx);
     free(p.holds);
     free_set(p.F14, p.n14);
     free_set(p.F5, p.n5);
     free_set(p.GAS, p.ngas);
     free_set(p.GAM, p.ngam);
-    free(p.frag);
     return rc;
 }

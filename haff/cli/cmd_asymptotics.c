@@ -20,6 +20,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include "commands.h"
 #include "args.h"
+#include "cmd_asymptotics.h"
 #include "gv_error.h"
 #include "gv_keys.h"
 #include "gv_output.h"
@@ -48,13 +49,6 @@ static const char *const tol_label[NTOL] = {"1e-2", "1e-4", "1e-8"};
 #define Z_LO 1e-6
 #define Z_HI 1e6
 
-typedef struct {
-    double z_min, z_max, tol;
-    long n;
-    int terms, json;
-    const char *csv, *summary, *plot;
-} asym_opts;
-
 /* One form: kind 0 the paper's, 1 the large-argument series, 2 the ascending series. */
 typedef struct {
     int kind, terms;
@@ -69,7 +63,7 @@ typedef struct {
 } asym_range;
 
 typedef struct {
-    asym_opts o;
+    haff_asymptotics_opts o;
     int nforms;
     asym_form forms[1 + 2 * MAX_TERMS];
     double *z, *i0, *err; /* err[f * n + j] */
@@ -134,23 +128,23 @@ static int file_arg(const char **dest, const char *name, const char *v)
 
 static int csv_arg(void *dest, const char *name, const char *v)
 {
-    return file_arg(&((asym_opts *)dest)->csv, name, v);
+    return file_arg(&((haff_asymptotics_opts *)dest)->csv, name, v);
 }
 
 static int summary_arg(void *dest, const char *name, const char *v)
 {
-    return file_arg(&((asym_opts *)dest)->summary, name, v);
+    return file_arg(&((haff_asymptotics_opts *)dest)->summary, name, v);
 }
 
 static int plot_arg(void *dest, const char *name, const char *v)
 {
-    return file_arg(&((asym_opts *)dest)->plot, name, v);
+    return file_arg(&((haff_asymptotics_opts *)dest)->plot, name, v);
 }
 
 #define ASYM_NOPT 9
 /* haff asymptotics' own options, into o and *terms (the parser's and the help's one table,
  * before the scene part of args.h). */
-static void asym_table(asym_opts *o, long *terms, gv_opt opts[ASYM_NOPT])
+static void asym_table(haff_asymptotics_opts *o, long *terms, gv_opt opts[ASYM_NOPT])
 {
     const gv_opt t[ASYM_NOPT] = {
         {"--z-min", NULL, GV_OPT_REAL, &o->z_min, Z_LO, Z_HI, GV_OPT_LO_CLOSED, NULL, "Z",
@@ -180,7 +174,7 @@ static void asym_table(asym_opts *o, long *terms, gv_opt opts[ASYM_NOPT])
 /* The option lines of haff asymptotics --help: its own, --scene and --set. */
 static void asym_help_options(void)
 {
-    asym_opts o;
+    haff_asymptotics_opts o;
     long terms;
     gv_opt own[ASYM_NOPT];
     asym_table(&o, &terms, own);
@@ -188,9 +182,8 @@ static void asym_help_options(void)
 }
 
 /* The options (asym_table, then the scene part of args.h) in order after the scenes. *help:
- * -h or --help seen, nothing else done. Used by haff_asymptotics_main and
- * tests/fuzz/fuzz_argv_haff_asymptotics.c. */
-static int parse_args(int argc, char **argv, gv_scene *sc, asym_opts *o, int *help)
+ * -h or --help seen, nothing else done. */
+static int parse_args(int argc, char **argv, gv_scene *sc, haff_asymptotics_opts *o, int *help)
 {
     long terms = o->terms;
     gv_opt own[ASYM_NOPT];
@@ -209,10 +202,10 @@ static int parse_args(int argc, char **argv, gv_scene *sc, asym_opts *o, int *he
 
 /* The scene's QI bed: closure qi and method exact forced, then the request and the closure's
  * own checks (those of haff solve --closure qi). */
-static int scene_bed(gv_scene *sc, asym_run *R)
+static int scene_bed(gv_scene *sc, haff_asymptotics_args *R)
 {
     int rc;
-    if ((rc = gv_scene_set(sc, "closure", "qi", "haff asymptotics (closure qi)")) ||
+    if ((rc = gv_scene_set(sc, "closure", haff_closure_qi.name, "haff asymptotics (closure qi)")) ||
         (rc = gv_scene_set(sc, "method", "exact", "haff asymptotics (closed forms)")))
         return rc;
     haff_request rq;
@@ -243,15 +236,34 @@ static int find_script(char *out, size_t n)
     return GV_OK;
 }
 
-/* Everything checked before any work: the output paths, gnuplot and its script. */
-static int check_outputs(asym_run *R)
+/* See cmd_asymptotics.h. */
+int haff_asymptotics_parse(int argc, char **argv, haff_asymptotics_args *a, int *help)
 {
-    const asym_opts *o = &R->o;
+    memset(a, 0, sizeof *a);
+    *help = 0;
+    a->o = (haff_asymptotics_opts){1e-3, 1e3, 1e-2, 121, 6, 0, NULL, NULL, NULL};
+    if (!(a->sc = haff_scene_alloc())) return GV_ENOMEM;
+    const haff_asymptotics_opts *o = &a->o;
     int rc;
+    if ((rc = parse_args(argc, argv, a->sc, &a->o, help)) || *help) return rc;
+    if ((rc = scene_bed(a->sc, a))) return rc;
+    /* the output paths, before any work */
     if (o->csv && (rc = gv_check_output_path(o->csv, "-o"))) return rc;
     if (o->summary && (rc = gv_check_output_path(o->summary, "--summary"))) return rc;
+    return o->plot ? gv_check_output_path(o->plot, "--plot") : GV_OK;
+}
+
+void haff_asymptotics_args_free(haff_asymptotics_args *a)
+{
+    gv_scene_free(a->sc);
+    a->sc = NULL;
+}
+
+/* --plot, checked after the parse and before any work: gnuplot on PATH and its script. */
+static int check_plot(asym_run *R)
+{
+    const haff_asymptotics_opts *o = &R->o;
     if (!o->plot) return GV_OK;
-    if ((rc = gv_check_output_path(o->plot, "--plot"))) return rc;
     if (system("command -v gnuplot >/dev/null 2>&1") != 0)
         return GV_FAIL(GV_EINVAL,
                        "--plot %s: gnuplot was not found on PATH (install gnuplot-nox, or "
@@ -323,7 +335,7 @@ static double p_height(const haff_qi_params *p, size_t i, size_t n)
 /* The forms, the z table with every error, the ranges, and the scene's heights. */
 static int compute(asym_run *R)
 {
-    const asym_opts *o = &R->o;
+    const haff_asymptotics_opts *o = &R->o;
     size_t n = (size_t)o->n;
     R->nforms = 1 + 2 * o->terms;
     R->forms[0] = (asym_form){0, 1, "paper"};
@@ -416,7 +428,7 @@ static cJSON *scene_json(const asym_run *R)
     double l = haff_qi_l(p);
     cJSON *o = cJSON_CreateObject();
     if (!o) return NULL;
-    cJSON_AddStringToObject(o, "closure", "qi");
+    cJSON_AddStringToObject(o, "closure", haff_closure_qi.name);
     cJSON_AddNumberToObject(o, "H", p->H);
     cJSON_AddNumberToObject(o, "l", l);
     cJSON_AddNumberToObject(o, "H_over_l", p->H / l);
@@ -551,7 +563,7 @@ static void print_scene(const asym_run *R)
 /* The readable summary: the ranges per form, a table at every step-th z, the scene. */
 static void print_human(const asym_run *R)
 {
-    const asym_opts *o = &R->o;
+    const haff_asymptotics_opts *o = &R->o;
     size_t n = (size_t)o->n, step = n > 13 ? (n - 1 + 11) / 12 : 1;
     char b[48];
     printf("haff asymptotics: I0(z) approximations against the exact I0 (GSL "
@@ -718,23 +730,25 @@ static void run_free(asym_run *R)
 
 int haff_asymptotics_main(int argc, char **argv)
 {
-    asym_run *R = calloc(1, sizeof *R);
-    gv_scene *sc = haff_scene_alloc();
+    haff_asymptotics_args a;
+    asym_run *R = NULL;
     cJSON *json = NULL;
     char *text = NULL;
-    int help = 0, rc = GV_OK;
-    if (!R || !sc) {
-        rc = GV_FAIL(GV_ENOMEM, "out of memory");
-        goto out;
-    }
-    R->o = (asym_opts){1e-3, 1e3, 1e-2, 121, 6, 0, NULL, NULL, NULL};
-    if ((rc = parse_args(argc, argv, sc, &R->o, &help))) goto out;
+    int help = 0, rc = haff_asymptotics_parse(argc, argv, &a, &help);
+    if (rc) goto out;
     if (help) {
         help_text();
         goto out;
     }
-    if ((rc = scene_bed(sc, R)) || (rc = check_outputs(R)) || (rc = compute(R))) goto out;
-    gv_provenance pv = {"haff asymptotics", argc, argv, sc, GV_USE_HAFF};
+    if (!(R = calloc(1, sizeof *R))) {
+        rc = GV_FAIL(GV_ENOMEM, "out of memory");
+        goto out;
+    }
+    R->o = a.o;
+    R->p = a.p;
+    R->ny = a.ny;
+    if ((rc = check_plot(R)) || (rc = compute(R))) goto out;
+    gv_provenance pv = {"haff asymptotics", argc, argv, a.sc, GV_USE_HAFF};
     if (R->o.json || R->o.summary) {
         json = build_json(R, &pv);
         if (!json || !(text = gv_json_print(json))) {
@@ -752,6 +766,6 @@ out:
     cJSON_Delete(json);
     if (R) run_free(R);
     free(R);
-    gv_scene_free(sc);
+    haff_asymptotics_args_free(&a);
     return rc;
 }

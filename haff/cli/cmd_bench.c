@@ -14,6 +14,7 @@
 #include "gv_opt.h"
 #include "gv_output.h"
 #include "gv_util.h"
+#include "cmd_bench.h"
 #include "commands.h"
 #include "haff_solve.h"
 #include "qi_exact.h"
@@ -454,14 +455,9 @@ static void bench_closures(int repeats)
         }
 }
 
-typedef struct {
-    long repeats, stages;
-    int no_scipy, help;
-} bench_opts;
-
 #define BENCH_NOPT 3
 /* haff bench's options, into o (the parser's and the help's one table). */
-static void bench_table(bench_opts *o, gv_opt opts[BENCH_NOPT])
+static void bench_table(haff_bench_args *o, gv_opt opts[BENCH_NOPT])
 {
     const gv_opt t[BENCH_NOPT] = {
         {"--repeats", NULL, GV_OPT_LONG, &o->repeats, 1, 1000, 0, NULL, "N",
@@ -476,7 +472,7 @@ static void bench_table(bench_opts *o, gv_opt opts[BENCH_NOPT])
 
 static void bench_help(void)
 {
-    bench_opts o;
+    haff_bench_args o;
     gv_opt opts[BENCH_NOPT];
     bench_table(&o, opts);
     printf("usage: haff bench [--repeats N] [--stages K] [--no-scipy]\n");
@@ -491,14 +487,14 @@ static void bench_help(void)
            "the QI table's collocation stages (the other tables use 6).\n");
 }
 
-/* argv into *o (the options of bench_table); GV_EINVAL with a message for a bad option.
- * Used by haff_bench_main and tests/fuzz/fuzz_argv_haff_bench.c. */
-static int bench_parse(int argc, char **argv, bench_opts *o)
+/* See cmd_bench.h. */
+int haff_bench_parse(int argc, char **argv, haff_bench_args *o, int *help)
 {
-    *o = (bench_opts){.repeats = 9, .stages = 6};
+    *o = (haff_bench_args){.repeats = 9, .stages = 6};
+    *help = 0;
     gv_opt opts[BENCH_NOPT];
     bench_table(o, opts);
-    return gv_opt_parse(argc, argv, 2, opts, BENCH_NOPT, "haff bench", NULL, NULL, &o->help);
+    return gv_opt_parse(argc, argv, 2, opts, BENCH_NOPT, "haff bench", NULL, NULL, help);
 }
 
 /* The QI table: single solves on the nested meshes against the closed form, into rows;
@@ -567,10 +563,10 @@ static void bench_scipy(const bench_row *rows, int nrows)
 
 int haff_bench_main(int argc, char **argv)
 {
-    bench_opts o;
-    int rc = bench_parse(argc, argv, &o);
+    haff_bench_args o;
+    int help, rc = haff_bench_parse(argc, argv, &o, &help);
     if (rc) return rc;
-    if (o.help) {
+    if (help) {
         bench_help();
         return GV_OK;
     }

@@ -13,6 +13,7 @@
 #include <cjson/cJSON.h>
 
 #include "bed.h"
+#include "cmd_compare.h"
 #include "commands.h"
 #include "compare.h"
 #include "compare_plot.h"
@@ -61,17 +62,8 @@ static void csv_num(FILE *f, double v)
     if (isfinite(v)) fprintf(f, "%.10g", v);
 }
 
-/* The options of `haff compare`. */
-typedef struct {
-    char **mdpaths, **sets, **scenes;
-    int nmd, nsets, nscenes, nclos, json, uncalibrated, uncertainty;
-    const char *closures[MAX_CLOSURES];
-    const char *out_path, *plot_path, *frame, *temperature;
-    char clos_buf[256];
-} compare_opts;
-
 /* --closure LIST into o->closures. */
-static int parse_closures(compare_opts *o, const char *v)
+static int parse_closures(haff_compare_args *o, const char *v)
 {
     if (strlen(v) >= sizeof o->clos_buf) return GV_FAIL(GV_EINVAL, "--closure '%s': too long", v);
     snprintf(o->clos_buf, sizeof o->clos_buf, "%s", v);
@@ -93,7 +85,7 @@ static int parse_closures(compare_opts *o, const char *v)
 /* --md DIR, --scene FILE, --set k=v: one more of each (the lists have room for argc). */
 static int compare_list(void *dest, const char *name, const char *v)
 {
-    compare_opts *o = dest;
+    haff_compare_args *o = dest;
     if (!strcmp(name, "--md"))
         o->mdpaths[o->nmd++] = (char *)v;
     else if (!strcmp(name, "--scene"))
@@ -113,7 +105,7 @@ static int compare_closure(void *dest, const char *name, const char *v)
 static int compare_frame(void *dest, const char *name, const char *v)
 {
     (void)name;
-    compare_opts *o = dest;
+    haff_compare_args *o = dest;
     o->frame = v;
     if (strcmp(v, "lab") && strcmp(v, "plate"))
         return GV_FAIL(GV_EINVAL, "--frame '%s': expected lab or plate", v);
@@ -124,7 +116,7 @@ static int compare_frame(void *dest, const char *name, const char *v)
 static int compare_temperature(void *dest, const char *name, const char *v)
 {
     (void)name;
-    compare_opts *o = dest;
+    haff_compare_args *o = dest;
     o->temperature = v;
     if (strcmp(v, "pooled") && strcmp(v, "snapshot") && strcmp(v, "internal"))
         return GV_FAIL(GV_EINVAL, "--temperature '%s': expected pooled, snapshot or internal",
@@ -135,7 +127,7 @@ static int compare_temperature(void *dest, const char *name, const char *v)
 #define COMPARE_NOPT 11
 /* haff compare's options, into o (the parser's and the help's one table); clhelp: the help
  * line of --closure. */
-static void compare_opt_table(compare_opts *o, gv_opt opts[COMPARE_NOPT], const char *clhelp)
+static void compare_opt_table(haff_compare_args *o, gv_opt opts[COMPARE_NOPT], const char *clhelp)
 {
     const gv_opt t[COMPARE_NOPT] = {
         {"--md", NULL, GV_OPT_CALL, o, 0, 0, 0, compare_list, "DIR",
@@ -208,7 +200,7 @@ static void usage(FILE *out)
             all);
     char clhelp[300];
     snprintf(clhelp, sizeof clhelp, "comma-separated closures (default %s)", all);
-    compare_opts o;
+    haff_compare_args o;
     gv_opt opts[COMPARE_NOPT];
     compare_opt_table(&o, opts, clhelp);
     gv_opt_help(out, opts, COMPARE_NOPT);
@@ -221,10 +213,20 @@ static void usage(FILE *out)
             "no solution for a run is reported in its row, not as a failure of the command.\n");
 }
 
-/* argv into *o (the options of compare_opt_table), validated; *help set for --help. Used by
- * haff_compare_main and tests/fuzz/fuzz_argv_haff_compare.c. */
-static int compare_parse(int argc, char **argv, compare_opts *o, int *help)
+/* See cmd_compare.h. */
+int haff_compare_parse(int argc, char **argv, haff_compare_args *o, int *help)
 {
+    memset(o, 0, sizeof *o);
+    *help = 0;
+    o->frame = "lab";
+    o->temperature = "pooled";
+    const haff_closure *all[MAX_CLOSURES];
+    o->nclos = compare_closures(all);
+    for (int c = 0; c < o->nclos; c++) o->closures[c] = all[c]->name;
+    o->mdpaths = calloc((size_t)argc, sizeof *o->mdpaths);
+    o->sets = calloc((size_t)argc, sizeof *o->sets);
+    o->scenes = calloc((size_t)argc, sizeof *o->scenes);
+    if (!o->mdpaths || !o->sets || !o->scenes) return GV_FAIL(GV_ENOMEM, "out of memory");
     gv_opt opts[COMPARE_NOPT];
     compare_opt_table(o, opts, NULL);
     int rc = gv_opt_parse(argc, argv, 2, opts, COMPARE_NOPT, "haff compare", NULL, NULL, help);
@@ -233,6 +235,14 @@ static int compare_parse(int argc, char **argv, compare_opts *o, int *help)
     rc = o->out_path ? gv_check_output_path(o->out_path, "-o") : GV_OK;
     if (rc) return rc;
     return o->plot_path ? haff_compare_plot_check(o->plot_path) : GV_OK;
+}
+
+void haff_compare_args_free(haff_compare_args *a)
+{
+    free(a->mdpaths);
+    free(a->sets);
+    free(a->scenes);
+    a->mdpaths = a->sets = a->scenes = NULL;
 }
 
 /* Append text to the malloc'd *buf (NULL: empty). */
@@ -252,7 +262,7 @@ static int append_text(char **buf, const char *text)
  * --scene files in order (the later wins key by key), as one text per closure in frags[c].
  * Each file and the --set values are first checked on a scratch scene, so that a bad one is
  * named with its own file and line before any work. */
-static int compare_frags(const compare_opts *o, char **frags)
+static int compare_frags(const haff_compare_args *o, char **frags)
 {
     char *user = NULL;
     gv_scene *probe = haff_scene_alloc();
@@ -276,7 +286,7 @@ static int compare_frags(const compare_opts *o, char **frags)
 }
 
 /* The origin of closure c's scene layers, for messages and provenance. */
-static const char *frag_origin(const compare_opts *o, int c)
+static const char *frag_origin(const haff_compare_args *o, int c)
 {
     const char *origin;
     int cal = !o->uncalibrated && haff_calibration(o->closures[c], &origin);
@@ -299,7 +309,7 @@ static double run_key(const gv_mdrun *R, const char *k)
 /* --uncertainty: the spread of phi_cell0, T_cell0 and y_exp over the closure's variants
  * (haff_variant_list), each solved with its setting after the --set values, as th->lo/hi
  * (theory/nominal - 1; 0 included). A variant without a solution is counted in th->nvar_failed. */
-static int compare_band(const compare_opts *o, const gv_mdrun *R, int c, const char *frag,
+static int compare_band(const haff_compare_args *o, const gv_mdrun *R, int c, const char *frag,
                         const char *origin, haff_theory *th)
 {
     int nv;
@@ -327,7 +337,7 @@ static int compare_band(const compare_opts *o, const gv_mdrun *R, int c, const c
 }
 
 /* The table as CSV with the provenance header. */
-static int compare_csv(const compare_opts *o, int argc, char **argv, const gv_mdrun *runs,
+static int compare_csv(const haff_compare_args *o, int argc, char **argv, const gv_mdrun *runs,
                        size_t nruns, const haff_theory *th)
 {
     gv_afile *af = gv_afile_open(o->out_path);
@@ -406,7 +416,7 @@ static cJSON *theory_json(const haff_theory *t)
 }
 
 /* The comparison as one JSON object on stdout. */
-static int compare_json(const compare_opts *o, const gv_mdrun *runs, size_t nruns,
+static int compare_json(const haff_compare_args *o, const gv_mdrun *runs, size_t nruns,
                         const haff_theory *th)
 {
     cJSON *root = cJSON_CreateObject();
@@ -444,7 +454,7 @@ static int compare_json(const compare_opts *o, const gv_mdrun *runs, size_t nrun
 
 /* The band row under quantity k's row of one run: each closure's spread over its variants
  * (th: the run's closures). */
-static void band_row_q(const compare_opts *o, const haff_theory *th, int k)
+static void band_row_q(const haff_compare_args *o, const haff_theory *th, int k)
 {
     printf("%-18s %6s %-9s %-22s", "", "", "", "  variants");
     for (int c = 0; c < o->nclos; c++) {
@@ -460,7 +470,7 @@ static void band_row_q(const compare_opts *o, const haff_theory *th, int k)
 }
 
 /* The readable table on stdout. */
-static void compare_table(const compare_opts *o, const gv_mdrun *runs, size_t nruns,
+static void compare_table(const haff_compare_args *o, const gv_mdrun *runs, size_t nruns,
                           const haff_theory *th)
 {
     printf("haff compare: %zu md run%s, closures", nruns, nruns == 1 ? "" : "s");
@@ -514,26 +524,16 @@ static void compare_table(const compare_opts *o, const gv_mdrun *runs, size_t nr
     if (o->out_path) printf("  wrote %s\n", gv_esc(o->out_path));
 }
 
-/* See compare.h. */
+/* See commands.h. */
 int haff_compare_main(int argc, char **argv)
 {
-    compare_opts o = {.frame = "lab", .temperature = "pooled"};
-    const haff_closure *all[MAX_CLOSURES];
-    o.nclos = compare_closures(all);
-    for (int c = 0; c < o.nclos; c++) o.closures[c] = all[c]->name;
+    haff_compare_args o;
     char *frags[MAX_CLOSURES] = {NULL};
     gv_mdrun *runs = NULL;
     size_t nruns = 0;
     haff_theory *th = NULL;
-    int help = 0, rc = GV_OK;
-    o.mdpaths = calloc((size_t)argc, sizeof *o.mdpaths);
-    o.sets = calloc((size_t)argc, sizeof *o.sets);
-    o.scenes = calloc((size_t)argc, sizeof *o.scenes);
-    if (!o.mdpaths || !o.sets || !o.scenes) {
-        rc = GV_FAIL(GV_ENOMEM, "out of memory");
-        goto out;
-    }
-    if ((rc = compare_parse(argc, argv, &o, &help)) || help) {
+    int help = 0, rc;
+    if ((rc = haff_compare_parse(argc, argv, &o, &help)) || help) {
         if (help) usage(stdout);
         goto out;
     }
@@ -573,8 +573,6 @@ out:
     for (int c = 0; c < MAX_CLOSURES; c++) free(frags[c]);
     free(runs);
     free(th);
-    free(o.mdpaths);
-    free(o.sets);
-    free(o.scenes);
+    haff_compare_args_free(&o);
     return rc;
 }

@@ -1,6 +1,7 @@
-/* cmd_fit.c: `haff fit --closure qi|haff` (the command; the least squares, the theory of
- * both closures and the invariance of the haff closure under equal t, sqrt(r/gamma), r d/a
- * are in fit.c / fit.h). */
+/* cmd_fit.c: `haff fit --closure NAME`: parse (the closures it fits are found through the
+ * registry, fit_methods), read the md runs, fit, emit. The least squares, the theory of both
+ * closures and the invariance of the haff closure under equal t, sqrt(r/gamma), r d/a are in
+ * fit.c / fit.h. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdio.h>
@@ -20,6 +21,7 @@
 #include "compare.h"
 #include "bed.h"
 #include "commands.h"
+#include "cmd_fit.h"
 #include "fit.h"
 #include "haff_solve.h"
 
@@ -206,13 +208,67 @@ static int save_fragment(const char *path, int argc, char **argv, const char *te
     return gv_afile_commit(af);
 }
 
-/* The options of `haff fit`. */
+/* The closures haff fit fits (of those with Haff's constants), and how: found through the
+ * registry by their tables, named by them. */
 typedef struct {
-    char **mdpaths;
-    int nmd, json, allow_nosem, haff;
-    double xmin, xmax;
-    const char *save, *closure;
-} fit_opts;
+    const haff_closure *cl;
+    const char *label; /* the head's name of the constants */
+    int solves;        /* 1: every residual solves the closure (haff_fit_haff); 0: qi_exact.h */
+    const char *help;  /* its part of the --closure help */
+} fit_method;
+
+static const fit_method fit_methods[] = {
+    {&haff_closure_qi, "QI", 0,
+     "the QI theory in closed form (qi_exact.h): a fraction of a second."},
+    {&haff_closure_haff, "haff-closure", 1,
+     "Haff's equations with the exact density law (haff solve --closure haff): every residual "
+     "solves the run's scene, like haff compare; started from the QI fit (the haff closure "
+     "tends to QI as x -> 0)."},
+};
+#define NMETHODS (sizeof fit_methods / sizeof fit_methods[0])
+
+/* The fit method of closure cl, or NULL: haff fit does not fit it. */
+static const fit_method *fit_method_of(const haff_closure *cl)
+{
+    for (size_t k = 0; cl && k < NMETHODS; k++)
+        if (fit_methods[k].cl == cl) return &fit_methods[k];
+    return NULL;
+}
+
+/* See cmd_fit.h. */
+const char *haff_fit_closures(char *buf, size_t len, const char *sep)
+{
+    size_t n = 0;
+    buf[0] = '\0';
+    for (size_t i = 0; i < haff_closure_count() && n < len; i++)
+        if (fit_method_of(haff_closure_at(i)))
+            n += (size_t)snprintf(buf + n, len - n, "%s%s", n ? sep : "", haff_closure_at(i)->name);
+    return buf;
+}
+
+/* The --closure option's value name ("qi|haff") and help (each fitted closure's part, then
+ * what they share), built once from the registry and fit_methods. */
+static char closure_arg[128], closure_help[1536];
+
+static void closure_texts(void)
+{
+    if (closure_arg[0]) return;
+    haff_fit_closures(closure_arg, sizeof closure_arg, "|");
+    size_t n = 0;
+    for (size_t i = 0; i < haff_closure_count() && n < sizeof closure_help; i++) {
+        const fit_method *m = fit_method_of(haff_closure_at(i));
+        if (m)
+            n += (size_t)snprintf(closure_help + n, sizeof closure_help - n, "%s: %s ",
+                                  m->cl->name, m->help);
+    }
+    if (n < sizeof closure_help)
+        snprintf(closure_help + n, sizeof closure_help - n,
+                 "A run on which the closure finds no solution at the start is named with the "
+                 "reason and left out. Where the fit runs into constants at which the closure "
+                 "has no solution (small r d/a) with chi^2 still falling, r d/a is held at that "
+                 "edge and reported as such (at_edge), t and l/d fitted there. Seconds to a "
+                 "minute (each solve takes milliseconds, more near the edge)");
+}
 
 /* One fit: the runs read, the points fitted, the result and what is reported of it. */
 typedef struct {
@@ -235,25 +291,18 @@ typedef struct {
 static int fit_md(void *dest, const char *name, const char *v)
 {
     (void)name;
-    fit_opts *o = dest;
+    haff_fit_args *o = dest;
     o->mdpaths[o->nmd++] = (char *)v;
     return GV_OK;
 }
 
 #define FIT_NOPT 7
 /* haff fit's options, into o (the parser's and the help's one table). */
-static void fit_table(fit_opts *o, gv_opt opts[FIT_NOPT])
+static void fit_table(haff_fit_args *o, gv_opt opts[FIT_NOPT])
 {
+    closure_texts();
     const gv_opt t[FIT_NOPT] = {
-        {"--closure", NULL, GV_OPT_TEXT, &o->closure, 0, 0, 0, NULL, "qi|haff",
-         "qi: the QI theory in closed form (qi_exact.h): a fraction of a second. haff: Haff's "
-         "equations with the exact density law (haff solve --closure haff): every residual "
-         "solves the run's scene, like haff compare; started from the QI fit (the haff closure "
-         "tends to QI as x -> 0). A run on which the closure finds no solution at the start is "
-         "named with the reason and left out. Where the fit runs into constants at which the "
-         "closure has no solution (small r d/a) with chi^2 still falling, r d/a is held at "
-         "that edge and reported as such (at_edge), t and l/d fitted there. Seconds to a "
-         "minute (each solve takes milliseconds, more near the edge)"},
+        {"--closure", NULL, GV_OPT_TEXT, &o->closure, 0, 0, 0, NULL, closure_arg, closure_help},
         {"--md", NULL, GV_OPT_CALL, o, 0, 0, 0, fit_md, "DIR",
          "an md run directory, or a directory of them (repeatable)"},
         {"--x-max", NULL, GV_OPT_REAL, &o->xmax, 0, HUGE_VAL, GV_OPT_LO_CLOSED | GV_OPT_HI_OPEN,
@@ -279,8 +328,9 @@ static void fit_table(fit_opts *o, gv_opt opts[FIT_NOPT])
 
 static void fit_usage(FILE *out)
 {
+    char names[128];
     fprintf(out,
-            "usage: haff fit --closure qi|haff --md DIR [--md DIR ...] [--x-max X] [--x-min X]\n"
+            "usage: haff fit --closure %s --md DIR [--md DIR ...] [--x-max X] [--x-min X]\n"
             "                [--allow-missing-sem] [--save FILE] [--json]\n"
             "\n"
             "Fits Haff's undetermined constants to md runs: t, lambda = l/d = sqrt(r/gamma)\n"
@@ -296,9 +346,9 @@ static void fit_usage(FILE *out)
             "fitted run without sems (a single md run) is refused: its weight is undefined.\n"
             "A constant the data do not resolve (standard error 0 or over 1000 times the\n"
             "value) is reported without a standard error (null), with a warning.\n"
-            "\n"
-            );
-    fit_opts o;
+            "\n",
+            haff_fit_closures(names, sizeof names, "|"));
+    haff_fit_args o;
     gv_opt opts[FIT_NOPT];
     fit_table(&o, opts);
     gv_opt_help(out, opts, FIT_NOPT);
@@ -308,26 +358,42 @@ static void fit_usage(FILE *out)
             "runs to fit, or with a solution); 1 if the fit does not converge.\n");
 }
 
-/* argv into *o (the options of fit_table), validated (*help: --help seen, nothing else done).
- * Used by haff_fit_main and tests/fuzz/fuzz_argv_haff_fit.c. */
-static int fit_parse(int argc, char **argv, fit_opts *o, int *help)
+/* See cmd_fit.h. */
+int haff_fit_parse(int argc, char **argv, haff_fit_args *o, int *help)
 {
+    *o = (haff_fit_args){.xmax = 3, .xmin = 0};
+    *help = 0;
+    if (!(o->mdpaths = calloc((size_t)argc, sizeof *o->mdpaths)))
+        return GV_FAIL(GV_ENOMEM, "out of memory");
     gv_opt opts[FIT_NOPT];
     fit_table(o, opts);
     int rc = gv_opt_parse(argc, argv, 2, opts, FIT_NOPT, "haff fit", NULL, NULL, help);
     if (rc || *help) return rc;
-    if (!o->closure || (strcmp(o->closure, "qi") && strcmp(o->closure, "haff")))
-        return o->closure ? GV_FAIL(GV_EINVAL, "--closure '%s': haff fit fits qi or haff", o->closure)
-                          : GV_FAIL(GV_EINVAL, "haff fit needs --closure qi or --closure haff");
-    o->haff = !strcmp(o->closure, "haff");
+    const fit_method *m = o->closure ? fit_method_of(haff_closure_find(o->closure)) : NULL;
+    if (!m) {
+        char names[256];
+        if (o->closure)
+            return GV_FAIL(GV_EINVAL, "--closure '%s': haff fit fits %s", o->closure,
+                           haff_fit_closures(names, sizeof names, " or "));
+        return GV_FAIL(GV_EINVAL, "haff fit needs --closure %s",
+                       haff_fit_closures(names, sizeof names, " or --closure "));
+    }
+    o->cl = m->cl;
+    o->solves = m->solves;
     if (o->nmd == 0) return GV_FAIL(GV_EINVAL, "haff fit needs --md DIR (see haff fit --help)");
     if (!(o->xmax > o->xmin))
         return GV_FAIL(GV_EINVAL, "--x-max %g must exceed --x-min %g", o->xmax, o->xmin);
     return o->save ? gv_check_output_path(o->save, "--save") : GV_OK;
 }
 
+void haff_fit_args_free(haff_fit_args *a)
+{
+    free(a->mdpaths);
+    a->mdpaths = NULL;
+}
+
 /* The md runs (each once) and the points to fit: the fluidised runs with x in range. */
-static int fit_load(const fit_opts *o, fit_job *j)
+static int fit_load(const haff_fit_args *o, fit_job *j)
 {
     int rc = haff_read_mdruns(o->mdpaths, o->nmd, &j->runs, &j->nruns);
     j->nread = j->nruns;
@@ -342,7 +408,7 @@ static int fit_load(const fit_opts *o, fit_job *j)
         return GV_FAIL(GV_ENOMEM, "out of memory");
     for (size_t r = 0; r < j->nruns && !rc; r++) {
         const gv_mdrun *R = &j->runs[r];
-        rc = fit_point_of(R, o->closure, &j->all[r]);
+        rc = fit_point_of(R, o->cl->name, &j->all[r]);
         if (!rc && R->x >= o->xmin && R->x <= o->xmax && haff_mdrun_fluidised(R) &&
             !(rc = check_sems(R, o->allow_nosem))) {
             j->prun[j->npts] = r;
@@ -385,7 +451,7 @@ static void haff_start(fit_job *j, int have_qi)
 
 /* The fit: QI from its starts, keeping the best converged one; haff from haff_start. Then
  * the constants the data do not resolve (a warning each) and the scene's t, r, gamma, a. */
-static int fit_compute(const fit_opts *o, fit_job *j)
+static int fit_compute(const haff_fit_args *o, fit_job *j)
 {
     double t_start = gv_now();
     int have = 0;
@@ -396,7 +462,7 @@ static int fit_compute(const fit_opts *o, fit_job *j)
             have = 1;
         }
     }
-    if (!o->haff) {
+    if (!o->solves) {
         j->best = j->qi;
     } else {
         haff_start(j, have);
@@ -426,21 +492,21 @@ static int fit_compute(const fit_opts *o, fit_job *j)
                             "error is 0 or over 1000 times its value): reported without one\n",
                     pname[k]);
     j->d = j->pts[0].p.d;
-    scene_constants(o->haff, b, j->d, j->kc);
+    scene_constants(o->solves, b, j->d, j->kc);
     return GV_OK;
 }
 
 /* The readable head: the runs fitted, the weights, the constants, chi^2, the table's head. */
-static void print_head(const fit_opts *o, const fit_job *j)
+static void print_head(const haff_fit_args *o, const fit_job *j)
 {
     const haff_fit_result *b = &j->best;
-    const char *cname = o->haff ? "haff" : "qi";
+    const char *cname = o->cl->name;
     printf("haff fit: %s constants from %zu md runs with x in [%g, %g] (of %zu read%s)\n",
-           o->haff ? "haff-closure" : "QI", b->fitted ? b->fitted : j->npts, o->xmin, o->xmax,
+           fit_method_of(o->cl)->label, b->fitted ? b->fitted : j->npts, o->xmin, o->xmax,
            j->nread, j->nread > j->nruns ? ", duplicates counted once" : "");
     printf("  weights: 1/sem^2, md's sem over its runs, floored at 1%% of the value%s\n",
            o->allow_nosem ? " (also where a run has none: --allow-missing-sem)" : "");
-    if (o->haff)
+    if (o->solves)
         printf("  start: t = %.6g, l/d = %.6g, r d/a = %.4g cm (%s)\n", j->hstart[0],
                j->hstart[1], j->hstart[2],
                !j->hstart_qi              ? "a QI start: the haff closure solves more runs"
@@ -473,7 +539,7 @@ static void print_head(const fit_opts *o, const fit_job *j)
 }
 
 /* Run r's row: md against the fitted theory, as a JSON entry of jr or a table line. */
-static void run_row(const fit_opts *o, fit_job *j, size_t r, int ok, const double t[3], int out2,
+static void run_row(const haff_fit_args *o, fit_job *j, size_t r, int ok, const double t[3], int out2,
                     cJSON *jr)
 {
     const gv_mdrun *R = &j->runs[r];
@@ -510,7 +576,7 @@ static void run_row(const fit_opts *o, fit_job *j, size_t r, int ok, const doubl
 
 /* Every run, in order of x, against the fitted theory (all x); j->x_leave gets the smallest
  * x >= x-min at which the theory leaves md's error bars (2 sem in any of the three). */
-static int run_rows(const fit_opts *o, fit_job *j, cJSON *jr)
+static int run_rows(const haff_fit_args *o, fit_job *j, cJSON *jr)
 {
     size_t n = j->nruns, *ord = malloc((n ? n : 1) * sizeof *ord);
     if (!ord) return GV_FAIL(GV_ENOMEM, "out of memory");
@@ -527,7 +593,7 @@ static int run_rows(const fit_opts *o, fit_job *j, cJSON *jr)
         size_t r = ord[k];
         const gv_mdrun *R = &j->runs[r];
         double t[3] = {NAN, NAN, NAN};
-        int ok = (o->haff ? haff_fit_theory_haff(&j->all[r], b->t, b->lambda, b->c, &t[0], &t[1], &t[2])
+        int ok = (o->solves ? haff_fit_theory_haff(&j->all[r], b->t, b->lambda, b->c, &t[0], &t[1], &t[2])
                           : haff_fit_theory(&j->all[r], b->t, b->lambda, b->c, &t[0], &t[1], &t[2])) ==
                  GV_OK;
         if (!ok) snprintf(j->err[r], sizeof j->err[r], "%s", gv_errmsg());
@@ -543,10 +609,10 @@ static int run_rows(const fit_opts *o, fit_job *j, cJSON *jr)
 }
 
 /* The fit's scalars into the JSON object jo (its runs array is filled by run_rows). */
-static void fit_json(const fit_opts *o, const fit_job *j, cJSON *jo)
+static void fit_json(const haff_fit_args *o, const fit_job *j, cJSON *jo)
 {
     const haff_fit_result *b = &j->best;
-    cJSON_AddStringToObject(jo, "closure", o->haff ? "haff" : "qi");
+    cJSON_AddStringToObject(jo, "closure", o->cl->name);
     cJSON_AddNumberToObject(jo, "t", b->t);
     haff_json_num_or_null(jo, "t_se", b->t_se);
     cJSON_AddNumberToObject(jo, "lambda", b->lambda);
@@ -569,14 +635,14 @@ static void fit_json(const fit_opts *o, const fit_job *j, cJSON *jo)
                                                           : "1/sem^2, sem floored at 1% of the value");
     cJSON_AddNumberToObject(jo, "runs_read", (double)j->nread);
     cJSON_AddNumberToObject(jo, "duplicates", (double)(j->nread - j->nruns));
-    if (o->haff) {
+    if (o->solves) {
         haff_json_num_or_null(jo, "c_edge", b->at_edge ? b->c_edge : NAN);
         cJSON_AddNumberToObject(jo, "no_solution_evals", (double)b->no_solution_evals);
     }
     cJSON *kj = cJSON_AddObjectToObject(jo, "constants");
     static const char *kname[4] = {"t", "r", "gamma", "a"};
     for (int k = 0; kj && k < 4; k++) cJSON_AddNumberToObject(kj, kname[k], j->kc[k]);
-    if (o->haff) {
+    if (o->solves) {
         cJSON *sj = cJSON_AddObjectToObject(jo, "start");
         static const char *sname[3] = {"t", "lambda", "c"};
         for (int k = 0; sj && k < 3; k++) cJSON_AddNumberToObject(sj, sname[k], j->hstart[k]);
@@ -593,7 +659,7 @@ static void fit_json(const fit_opts *o, const fit_job *j, cJSON *jo)
 }
 
 /* --save: the constants as a scene fragment (save_fragment adds the provenance). */
-static int fit_save(const fit_opts *o, const fit_job *j, int argc, char **argv)
+static int fit_save(const haff_fit_args *o, const fit_job *j, int argc, char **argv)
 {
     const haff_fit_result *b = &j->best;
     char text[1536], pt[96], pl[96], cs[120];
@@ -606,15 +672,15 @@ static int fit_save(const fit_opts *o, const fit_job *j, int argc, char **argv)
         snprintf(cs, sizeof cs, "%s", fmt_param(pc, sizeof pc, b->c, b->c_se, j->unres[2], " cm"));
     }
     const double *kc = j->kc;
-    if (o->haff)
+    if (o->solves)
         snprintf(text, sizeof text,
                  "# haff-closure constants fitted by haff fit to %zu md runs, x in [%g, %g]\n"
                  "# t = %s, l/d = %s, r d/a = %s, chi^2/dof = %.4g\n"
                  "# the solution depends on t, sqrt(r/gamma) and r d/a only: r, gamma, a "
                  "below are for d = %g cm\n"
-                 "closure = haff\nt = %.17g\nr = %.17g\ngamma = %.17g\na = %.17g\n",
-                 b->fitted, o->xmin, o->xmax, pt, pl, cs, b->chi2_dof, j->d, kc[0], kc[1], kc[2],
-                 kc[3]);
+                 "closure = %s\nt = %.17g\nr = %.17g\ngamma = %.17g\na = %.17g\n",
+                 b->fitted, o->xmin, o->xmax, pt, pl, cs, b->chi2_dof, j->d, o->cl->name, kc[0],
+                 kc[1], kc[2], kc[3]);
     else
         snprintf(text, sizeof text,
                  "# QI constants fitted by haff fit to %zu md runs, x in [%g, %g]\n"
@@ -629,7 +695,7 @@ static int fit_save(const fit_opts *o, const fit_job *j, int argc, char **argv)
 
 /* The fit's report: the head and every run's row (or one JSON object), then where the
  * theory leaves md's error bars. */
-static int fit_report(const fit_opts *o, fit_job *j)
+static int fit_report(const haff_fit_args *o, fit_job *j)
 {
     cJSON *jo = o->json ? cJSON_CreateObject() : NULL;
     cJSON *jr = jo ? cJSON_AddArrayToObject(jo, "runs") : NULL;
@@ -655,13 +721,11 @@ static int fit_report(const fit_opts *o, fit_job *j)
 
 int haff_fit_main(int argc, char **argv)
 {
-    fit_opts o = {.xmax = 3, .xmin = 0};
+    haff_fit_args o;
     fit_job j;
     memset(&j, 0, sizeof j);
     int help = 0, rc;
-    if (!(o.mdpaths = calloc((size_t)argc, sizeof *o.mdpaths)))
-        return GV_FAIL(GV_ENOMEM, "out of memory");
-    if ((rc = fit_parse(argc, argv, &o, &help)) || help) {
+    if ((rc = haff_fit_parse(argc, argv, &o, &help)) || help) {
         if (help) fit_usage(stdout);
     } else if (!(rc = fit_load(&o, &j)) && !(rc = fit_compute(&o, &j)) &&
                !(rc = fit_report(&o, &j)) && o.save) {
@@ -674,6 +738,6 @@ int haff_fit_main(int argc, char **argv)
     free(j.prun);
     free(j.ex);
     free(j.err);
-    free(o.mdpaths);
+    haff_fit_args_free(&o);
     return rc;
 }

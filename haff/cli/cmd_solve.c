@@ -10,6 +10,7 @@
 #include "gv_output.h"
 #include "gv_scene.h"
 #include "args.h"
+#include "cmd_solve.h"
 #include "commands.h"
 #include "compare.h"
 #include "haff_solve.h"
@@ -140,20 +141,11 @@ static void sweep_help(void)
     own_help(1);
 }
 
-typedef struct {
-    int json, uncertainty;
-    const char *csv_path, *summary_path;
-    /* sweep */
-    double x_from, x_to;
-    long n;
-    int log_spacing;
-} cli_opts;
-
 /* --spacing log|lin. */
 static int sweep_spacing(void *dest, const char *name, const char *v)
 {
     (void)name;
-    cli_opts *o = dest;
+    haff_solve_opts *o = dest;
     if (strcmp(v, "log") && strcmp(v, "lin"))
         return GV_FAIL(GV_EINVAL, "--spacing = '%s': expected log or lin", v);
     o->log_spacing = !strcmp(v, "log");
@@ -163,7 +155,7 @@ static int sweep_spacing(void *dest, const char *name, const char *v)
 #define SOLVE_NOPT 4
 /* haff solve's own options, into o (the parser's and the help's one table, before the scene
  * part of args.h). */
-static void solve_table(cli_opts *o, gv_opt opts[SOLVE_NOPT])
+static void solve_table(haff_solve_opts *o, gv_opt opts[SOLVE_NOPT])
 {
     const gv_opt t[SOLVE_NOPT] = {
         {"--uncertainty", NULL, GV_OPT_FLAG, &o->uncertainty, 0, 0, 0, NULL, NULL,
@@ -185,7 +177,7 @@ static void solve_table(cli_opts *o, gv_opt opts[SOLVE_NOPT])
 #define SWEEP_NOPT 5
 /* haff sweep's own options, into o (the parser's and the help's one table, before the scene
  * part of args.h). */
-static void sweep_table(cli_opts *o, gv_opt opts[SWEEP_NOPT])
+static void sweep_table(haff_solve_opts *o, gv_opt opts[SWEEP_NOPT])
 {
     const gv_opt t[SWEEP_NOPT] = {
         {"--x-from", NULL, GV_OPT_REAL, &o->x_from, 0, 1e4, GV_OPT_LO_CLOSED, NULL, "X0",
@@ -204,7 +196,7 @@ static void sweep_table(cli_opts *o, gv_opt opts[SWEEP_NOPT])
 /* The option lines of solve's or sweep's --help: its own options, --scene and --set. */
 static void own_help(int sweep)
 {
-    cli_opts o;
+    haff_solve_opts o;
     gv_opt own[SWEEP_NOPT > SOLVE_NOPT ? SWEEP_NOPT : SOLVE_NOPT];
     size_t nown = sweep ? SWEEP_NOPT : SOLVE_NOPT;
     if (sweep)
@@ -216,7 +208,7 @@ static void own_help(int sweep)
 
 /* Parse the arguments of solve or sweep into the scene (solve_table or sweep_table, then the
  * scene part of args.h). GV_EINVAL with a message on any bad argument. */
-static int parse_args(int argc, char **argv, gv_scene *sc, cli_opts *o, int sweep, int *help)
+static int parse_args(int argc, char **argv, gv_scene *sc, haff_solve_opts *o, int sweep, int *help)
 {
     gv_opt own[SWEEP_NOPT > SOLVE_NOPT ? SWEEP_NOPT : SOLVE_NOPT];
     size_t nown = sweep ? SWEEP_NOPT : SOLVE_NOPT;
@@ -232,47 +224,52 @@ static int parse_args(int argc, char **argv, gv_scene *sc, cli_opts *o, int swee
     return rc;
 }
 
-/* The arguments of `haff solve` parsed into sc and *o and validated: everything cmd_solve
- * checks before any work (the request: closure, model, method, with --closure auto starting
- * at qi; the output paths, which gv_check_output_path probes). *help set: --help, nothing
- * else done. Used by cmd_solve and tests/fuzz/fuzz_argv_haff.c. */
-static int solve_parse(int argc, char **argv, gv_scene *sc, cli_opts *o, int *help,
-                       int *auto_closure, haff_request *rq)
+/* See cmd_solve.h. */
+int haff_solve_parse(int argc, char **argv, haff_solve_args *a, int *help)
 {
+    memset(a, 0, sizeof *a);
+    *help = 0;
+    if (!(a->sc = haff_scene_alloc())) return GV_ENOMEM;
+    haff_solve_opts *o = &a->o;
     int rc;
-    if ((rc = parse_args(argc, argv, sc, o, 0, help)) || *help) return rc;
+    if ((rc = parse_args(argc, argv, a->sc, o, 0, help)) || *help) return rc;
     /* closure = auto (the default): haff_request_from_scene picks kinetic, or qi where
-     * Haff's constants are calibrated; cmd_solve falls back to kinetic when qi's own
+     * Haff's constants are calibrated; haff_solve_main falls back to kinetic when qi's own
      * validity check fails (s/d above `threshold` at the plate or below half the pile). */
-    if ((rc = haff_request_from_scene(sc, rq))) return rc;
-    *auto_closure = rq->auto_closure;
+    if ((rc = haff_request_from_scene(a->sc, &a->rq))) return rc;
+    a->auto_closure = a->rq.auto_closure;
     /* outputs that cannot be written are refused before any work (exit 2) */
     if (o->csv_path && (rc = gv_check_output_path(o->csv_path, "-o"))) return rc;
     if (o->summary_path && (rc = gv_check_output_path(o->summary_path, "--summary"))) return rc;
     return GV_OK;
 }
 
-/* The arguments of `haff sweep` parsed into sc and *o (its defaults first) and validated:
- * everything cmd_sweep checks before the solver is set up (the range of x, the request at
- * the first x). *help set: --help, nothing else done. Used by cmd_sweep and
- * tests/fuzz/fuzz_argv_haff.c. */
-static int sweep_parse(int argc, char **argv, gv_scene *sc, cli_opts *o, int *help,
-                       haff_request *rq)
+/* See cmd_solve.h. */
+int haff_sweep_parse(int argc, char **argv, haff_solve_args *a, int *help)
 {
-    memset(o, 0, sizeof *o);
+    memset(a, 0, sizeof *a);
+    *help = 0;
+    if (!(a->sc = haff_scene_alloc())) return GV_ENOMEM;
+    haff_solve_opts *o = &a->o;
     o->n = 60;
     o->log_spacing = 1;
     o->x_from = o->x_to = NAN;
     int rc;
-    if ((rc = parse_args(argc, argv, sc, o, 1, help)) || *help) return rc;
+    if ((rc = parse_args(argc, argv, a->sc, o, 1, help)) || *help) return rc;
     if (!isfinite(o->x_from) || !isfinite(o->x_to))
         return GV_FAIL(GV_EINVAL, "haff sweep needs --x-from and --x-to");
     if (o->log_spacing && !(o->x_from > 0 && o->x_to > 0))
         return GV_FAIL(GV_EINVAL, "--spacing log needs --x-from and --x-to > 0 (got %g, %g)",
                        o->x_from, o->x_to);
-    if ((rc = haff_request_from_scene(sc, rq))) return rc;
-    rq->model.x = o->x_from;
+    if ((rc = haff_request_from_scene(a->sc, &a->rq))) return rc;
+    a->rq.model.x = o->x_from;
     return GV_OK;
+}
+
+void haff_solve_args_free(haff_solve_args *a)
+{
+    gv_scene_free(a->sc);
+    a->sc = NULL;
 }
 
 /* The model's derived quantities, for the summary. */
@@ -503,7 +500,7 @@ static void write_csv(gv_afile *af, const haff_request *rq, const haff_result *r
 
 /* The output set (-o CSV and --summary JSON) all or nothing: both are written in full to
  * temporary files first and renamed only when both are complete. */
-static int write_outputs(const cli_opts *o, const haff_request *rq, const haff_result *r,
+static int write_outputs(const haff_solve_opts *o, const haff_request *rq, const haff_result *r,
                          const gv_provenance *pv, const char *json_text,
                          const haff_uncertainty *u)
 {
@@ -623,16 +620,18 @@ static void print_human(const haff_request *rq, const haff_result *r, const gv_s
 /* `haff solve`: parse, solve, write; returns the exit status (0, 1, 2 or 3). */
 int haff_solve_main(int argc, char **argv)
 {
-    cli_opts o = {0};
-    int help = 0, auto_closure = 0, rc;
-    haff_request rq;
+    haff_solve_args a;
+    int help = 0, rc;
     haff_result res = {0};
     haff_uncertainty unc;
     cJSON *json = NULL;
     char *text = NULL;
-    gv_scene *sc = haff_scene_alloc();
-    if (!sc) return GV_ENOMEM;
-    if ((rc = solve_parse(argc, argv, sc, &o, &help, &auto_closure, &rq))) goto out;
+    rc = haff_solve_parse(argc, argv, &a, &help);
+    const haff_solve_opts o = a.o;
+    gv_scene *sc = a.sc;
+    haff_request rq = a.rq;
+    int auto_closure = a.auto_closure;
+    if (rc) goto out;
     if (help) {
         solve_help();
         goto out;
@@ -690,13 +689,13 @@ out:
     cJSON_Delete(json);
     int converged = res.converged || help || rc;
     haff_result_free(&res);
-    gv_scene_free(sc);
+    haff_solve_args_free(&a);
     if (rc) return rc;
     return converged ? 0 : 3;
 }
 
 /* The readable sweep's head. */
-static void sweep_head(const cli_opts *o, const haff_request *rq)
+static void sweep_head(const haff_solve_opts *o, const haff_request *rq)
 {
     printf("# haff sweep: closure %s%s, %ld points, x from %g to %g (%s spacing)%s\n",
            rq->closure->name, rq->auto_closure ? " (auto)" : "", o->n, o->x_from, o->x_to,
@@ -754,14 +753,15 @@ static int sweep_json(cJSON *json, const haff_request *rq, gv_scene *sc, int arg
 /* `haff sweep`: continuation over x; returns the exit status. */
 int haff_sweep_main(int argc, char **argv)
 {
-    cli_opts o;
+    haff_solve_args a;
     int help = 0, rc, all_converged = 1;
-    haff_request rq;
     haff_solver *solver = NULL;
     cJSON *json = NULL, *points = NULL;
-    gv_scene *sc = haff_scene_alloc();
-    if (!sc) return GV_ENOMEM;
-    if ((rc = sweep_parse(argc, argv, sc, &o, &help, &rq))) goto out;
+    rc = haff_sweep_parse(argc, argv, &a, &help);
+    const haff_solve_opts o = a.o;
+    gv_scene *sc = a.sc;
+    const haff_request rq = a.rq;
+    if (rc) goto out;
     if (help) {
         sweep_help();
         goto out;
@@ -793,7 +793,7 @@ int haff_sweep_main(int argc, char **argv)
 out:
     cJSON_Delete(json);
     haff_solver_free(solver);
-    gv_scene_free(sc);
+    haff_solve_args_free(&a);
     if (rc) return rc;
     return help || all_converged ? 0 : 3;
 }

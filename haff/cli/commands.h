@@ -6,8 +6,6 @@
 #ifndef HAFF_COMMANDS_H
 #define HAFF_COMMANDS_H
 
-#include "paper.h" /* haff_paper_main: the paper's tables and figures (analysis/paper.c) */
-
 /* haff solve, haff sweep (cmd_solve.c) */
 int haff_solve_main(int argc, char **argv);
 int haff_sweep_main(int argc, char **argv);
@@ -15,6 +13,8 @@ int haff_sweep_main(int argc, char **argv);
 int haff_compare_main(int argc, char **argv);
 /* haff fit: Haff's constants from md runs (cmd_fit.c) */
 int haff_fit_main(int argc, char **argv);
+/* haff paper: the paper's tables and figure data (cmd_paper.c; analysis/paper.c) */
+int haff_paper_main(int argc, char **argv);
 /* haff asymptotics: the paper's I0 asymptotics against the exact I0 (cmd_asymptotics.c) */
 int haff_asymptotics_main(int argc, char **argv);
 /* haff bench: the work-precision benchmark (cmd_bench.c) */

@@ -7,6 +7,7 @@
 #include "gv_output.h"
 #include "gv_scene.h"
 #include "gv_util.h"
+#include "cmd_fit.h"
 #include "commands.h"
 #include "haff_closure.h"
 
@@ -17,15 +18,17 @@
 /* One-line summary of the commands. */
 static void usage(FILE *out)
 {
+    char fit[128];
     fprintf(out, "usage: haff solve [options]     steady profile for one x = A f\n"
                  "       haff sweep [options]     T0, rho0, y_exp over a range of x (continuation)\n"
                  "       haff compare --md DIR    every closure against md runs (haff compare --help)\n"
-                 "       haff fit --closure qi|haff --md DIR   Haff's constants from md runs (haff fit --help)\n"
+                 "       haff fit --closure %s --md DIR   Haff's constants from md runs (haff fit --help)\n"
                  "       haff paper --md DIR -o OUT  the paper's tables and figure data (haff paper --help)\n"
                  "       haff asymptotics [options]  the paper's asymptotic I0 against the exact one\n"
                  "       haff bench [options]     work-precision benchmark (haff bench --help)\n"
                  "       haff keys                scene keys, defaults and ranges\n"
-                 "       haff --version\n");
+                 "       haff --version\n",
+            haff_fit_closures(fit, sizeof fit, "|"));
 }
 
 /* haff keys: the scene keys haff reads, their defaults and ranges. */

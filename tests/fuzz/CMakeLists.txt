@@ -27,10 +27,11 @@ foreach(t sweep mdrun)
   set_tests_properties(fuzz_${t} PROPERTIES LABELS "fuzz" TIMEOUT 7200)
 endforeach()
 
-# command lines: md's (md/md_main.c) and haff's (haff/cli/main.c, and the option parsing of
-# haff/cli/cmd_asymptotics.c, cmd_bench.c, cmd_fit.c, analysis/compare.c and paper.c). The targets compile the programs'
-# sources in (fuzz_argv_*.c, with main renamed and stand-ins for the first step of work);
-# an input is the arguments, one per line or NUL-separated.
+# command lines: md's (md/md_main.c, compiled in with main renamed and md_sweep_load stopped)
+# and haff's: each haff command's parse step (haff/cli/cmd_*.h), called directly, and main()
+# for the rest. The command sources (HAFF_CLI_SRCS, haff/CMakeLists.txt) are compiled here
+# once more with gv_check_output_path replaced by fuzz_check_output_path (fuzz_argv.h); an
+# input is the arguments, one per line or NUL-separated.
 set(FUZZ_HAFF_SCENE_C ${CMAKE_CURRENT_BINARY_DIR}/haff_default_scene.c)
 add_custom_command(OUTPUT ${FUZZ_HAFF_SCENE_C}
   COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_SOURCE_DIR}/data/haff/default.scene
@@ -38,13 +39,13 @@ add_custom_command(OUTPUT ${FUZZ_HAFF_SCENE_C}
   DEPENDS ${CMAKE_SOURCE_DIR}/data/haff/default.scene ${CMAKE_SOURCE_DIR}/common/embed.cmake)
 add_executable(fuzz_argv_md fuzz_argv_md.c fuzz_argv_util.c)
 target_link_libraries(fuzz_argv_md PRIVATE gv_md)
-add_executable(fuzz_argv_haff fuzz_argv_haff.c ${CMAKE_SOURCE_DIR}/haff/cli/args.c fuzz_argv_haff_asymptotics.c fuzz_argv_haff_bench.c
-               fuzz_argv_haff_compare.c
-               fuzz_argv_haff_fit.c fuzz_argv_haff_paper.c fuzz_argv_util.c ${FUZZ_HAFF_SCENE_C})
-target_link_libraries(fuzz_argv_haff PRIVATE haff_lib)
-target_include_directories(fuzz_argv_haff PRIVATE ${CMAKE_SOURCE_DIR}/haff/cli)
-target_compile_definitions(fuzz_argv_haff PRIVATE
+add_library(fuzz_haff_cli OBJECT ${HAFF_CLI_SRCS})
+target_link_libraries(fuzz_haff_cli PUBLIC haff_lib)
+target_include_directories(fuzz_haff_cli PUBLIC ${CMAKE_SOURCE_DIR}/haff/cli)
+target_compile_definitions(fuzz_haff_cli PRIVATE gv_check_output_path=fuzz_check_output_path
   HAFF_SCIPY_SCRIPT="${CMAKE_SOURCE_DIR}/haff/bench_scipy.py")
+add_executable(fuzz_argv_haff fuzz_argv_haff.c fuzz_argv_util.c ${FUZZ_HAFF_SCENE_C})
+target_link_libraries(fuzz_argv_haff PRIVATE fuzz_haff_cli haff_lib)
 foreach(t argv_md argv_haff)
   target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
   file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/corpus_${t})

@@ -1,20 +1,23 @@
-/* fuzz_argv_haff.c: libFuzzer target for haff's command line (haff/cli/main.c, cmd_solve.c, and the
- * option parsing of haff/cli/cmd_bench.c, compare.c, cmd_fit.c and paper.c). The
- * input is split into arguments at NUL and newline bytes (at most 32, fuzz_argv_split):
- * "solve\n--x\n2\n" is `haff solve --x 2`. Then, in a scratch directory that holds a few
- * files to name (below):
- *   haff solve ...  solve_parse: options into the scene, the request, the output paths;
- *                   then the closure's setup on that model (haff_solver_new), no solve;
- *   haff sweep ...  sweep_parse: the same for a sweep, with its range of x;
- *   anything else   main() itself: --help, --version, keys, unknown commands, and bench,
- *                   compare, fit and paper, which parse and validate their options and are
- *                   then stopped at their first step of work by stand-ins compiled into
- *                   their own copies (fuzz_argv_haff_bench.c, _compare.c, _fit.c,
- *                   _paper.c): bench before its first timing, compare and fit before
- *                   reading md runs (gv_mdrun_find), paper before creating -o (gv_mkdir).
- * Nothing is solved and nothing is written outside the scratch directory, where
- * gv_check_output_path probes (fuzz_check_output_path refuses other paths). A rejected solve
- * or sweep command line must be GV_EINVAL with a message (exit 2); any crash, leak, undefined
+/* fuzz_argv_haff.c: libFuzzer target for haff's command line (haff/cli/). The input is split
+ * into arguments at NUL and newline bytes (at most 32, fuzz_argv_split): "solve\n--x\n2\n"
+ * is `haff solve --x 2`. Then, in a scratch directory that holds a few files to name (below),
+ * the command named by the first argument has its parse step called, the function its
+ * haff_*_main starts with (cli/cmd_*.h: everything the command checks before any work):
+ *   solve, sweep   haff_solve_parse, haff_sweep_parse: options into the scene, the request,
+ *                  the output paths; then the closure's setup on that model
+ *                  (haff_solver_new), no solve;
+ *   compare, fit   haff_compare_parse, haff_fit_parse: options, closures, output paths (no
+ *                  md run is read);
+ *   paper          haff_paper_parse: options, --md a directory, --qi-fit read and checked
+ *                  as a scene, -o;
+ *   asymptotics    haff_asymptotics_parse: options, the scene's QI bed, output paths;
+ *   bench          haff_bench_parse;
+ *   anything else  main() itself (cli/main.c, compiled in with main renamed): --help,
+ *                  --version, keys, unknown commands.
+ * The command sources are compiled into this target with gv_check_output_path replaced by
+ * fuzz_check_output_path (tests/fuzz/CMakeLists.txt), which probes only inside the scratch
+ * directory; nothing is solved and nothing is written outside it. A rejected command line
+ * must be GV_EINVAL (or GV_ENOMEM) with a message (exit 2); any crash, leak, undefined
  * behaviour or abort is a finding.
  *
  * Build (clang): cmake -S . -B build-fuzz -DCMAKE_C_COMPILER=clang -DGV_FUZZ=ON
@@ -27,29 +30,22 @@
  */
 int haff_cli_main(int argc, char **argv);
 #define main haff_cli_main
-#define gv_check_output_path fuzz_check_output_path
 #include "main.c"
-#include "cmd_solve.c"
 #undef main
 
-#include <setjmp.h>
 #include <stdint.h>
 
+#include "cmd_asymptotics.h"
+#include "cmd_bench.h"
+#include "cmd_compare.h"
+#include "cmd_fit.h"
+#include "cmd_paper.h"
+#include "cmd_solve.h"
 #include "fuzz_argv.h"
-#include "fuzz_argv_haff.h"
 
 extern const char haff_default_scene[];
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 int LLVMFuzzerInitialize(int *argc, char ***argv);
-
-jmp_buf fuzz_haff_bench_jmp;
-
-/* main(), from which haff bench comes back here by longjmp once its options are parsed. */
-static int guarded_main(int argc, char **argv)
-{
-    if (setjmp(fuzz_haff_bench_jmp)) return 0;
-    return haff_cli_main(argc, argv);
-}
 
 /* The scratch directory: a scene file, a directory, a plain file and an md run directory. */
 int LLVMFuzzerInitialize(int *argc, char ***argv)
@@ -69,12 +65,50 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
     return 0;
 }
 
-/* The closure's setup on the validated request (what the solve starts with). */
-static void setup(const haff_request *rq)
+/* solve or sweep: the parse, then the closure's setup on the validated request (what the
+ * solve starts with). */
+static void solve_or_sweep(int sweep, int ac, char **av)
 {
-    int rc;
-    haff_solver *s = haff_solver_new(rq, &rc);
-    haff_solver_free(s);
+    haff_solve_args a;
+    int help, rc = sweep ? haff_sweep_parse(ac, av, &a, &help) : haff_solve_parse(ac, av, &a, &help);
+    fuzz_argv_check(sweep ? "haff_sweep_parse" : "haff_solve_parse", rc);
+    if (!rc && !help) {
+        haff_solver *s = haff_solver_new(&a.rq, &rc);
+        haff_solver_free(s);
+    }
+    haff_solve_args_free(&a);
+}
+
+/* The parse step of command av[1]; 0 if it is not one of those (main() then). */
+static int parse_command(int ac, char **av)
+{
+    const char *c = av[1];
+    int help;
+    if (!strcmp(c, "solve") || !strcmp(c, "sweep")) {
+        solve_or_sweep(!strcmp(c, "sweep"), ac, av);
+    } else if (!strcmp(c, "compare")) {
+        haff_compare_args a;
+        fuzz_argv_check("haff_compare_parse", haff_compare_parse(ac, av, &a, &help));
+        haff_compare_args_free(&a);
+    } else if (!strcmp(c, "fit")) {
+        haff_fit_args a;
+        fuzz_argv_check("haff_fit_parse", haff_fit_parse(ac, av, &a, &help));
+        haff_fit_args_free(&a);
+    } else if (!strcmp(c, "paper")) {
+        haff_paper_args a;
+        fuzz_argv_check("haff_paper_parse", haff_paper_parse(ac, av, &a, &help));
+        haff_paper_args_free(&a);
+    } else if (!strcmp(c, "asymptotics")) {
+        haff_asymptotics_args a;
+        fuzz_argv_check("haff_asymptotics_parse", haff_asymptotics_parse(ac, av, &a, &help));
+        haff_asymptotics_args_free(&a);
+    } else if (!strcmp(c, "bench")) {
+        haff_bench_args a;
+        fuzz_argv_check("haff_bench_parse", haff_bench_parse(ac, av, &a, &help));
+    } else {
+        return 0;
+    }
+    return 1;
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
@@ -82,22 +116,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     char **av;
     int ac = fuzz_argv_begin(data, size, "haff", &av);
     if (ac < 0) return 0;
-    int solve = ac > 1 && !strcmp(av[1], "solve"), sweep = ac > 1 && !strcmp(av[1], "sweep");
-    if (solve || sweep) {
-        gv_scene *sc = haff_scene_alloc();
-        if (sc) {
-            cli_opts o = {0};
-            int help = 0, auto_closure = 0, rc;
-            haff_request rq;
-            rc = solve ? solve_parse(ac, av, sc, &o, &help, &auto_closure, &rq)
-                       : sweep_parse(ac, av, sc, &o, &help, &rq);
-            fuzz_argv_check(solve ? "solve_parse" : "sweep_parse", rc);
-            if (!rc && !help) setup(&rq);
-            gv_scene_free(sc);
-        }
-    } else {
-        (void)fuzz_argv_call_main(guarded_main, ac, av);
-    }
+    if (ac < 2 || !parse_command(ac, av)) (void)fuzz_argv_call_main(haff_cli_main, ac, av);
     fuzz_argv_end(ac, av);
     return 0;
 }
