@@ -71,10 +71,10 @@ static gv_key keys[] = {
      M},
 
     /* ---- haff only ---- */
-    /* closure: its choices and help come from haff's closure registry
-     * (gv_scene_keys_set_choices); until a program installs them, any text (md never reads it) */
-    {"closure", GV_KEY_STRING, "auto", 0, 0, 0, NULL, "the continuum closure (haff keys lists them)",
-     H},
+    /* closure: the names of GV_CLOSURES (gv_keys.h), haff's registry; haff installs the help
+     * with each closure's description (gv_scene_keys_set_help) */
+    {"closure", GV_KEY_CHOICE, "auto", 0, 0, 0, GV_CLOSURE_CHOICES,
+     "the continuum closure (haff keys lists them)", H},
     {"method", GV_KEY_CHOICE, "bvp", 0, 0, 0, "exact|bvp|paper|relax",
      "exact closed form (qi), numerical BVP on KINSOL, the paper's asymptotic formulas (qi), or "
      "time relaxation on IDA (kinetic)",
@@ -130,16 +130,14 @@ const gv_key *gv_scene_keys(size_t *nkeys)
     return keys;
 }
 
-int gv_scene_keys_set_choices(const char *name, const char *choices, const char *help)
+int gv_scene_keys_set_help(const char *name, const char *help)
 {
     for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++) {
         if (strcmp(keys[i].name, name)) continue;
-        keys[i].type = GV_KEY_CHOICE;
-        keys[i].choices = choices;
         keys[i].help = help;
         return GV_OK;
     }
-    return GV_FAIL(GV_EINTERNAL, "gv_scene_keys_set_choices: no key '%s'", name);
+    return GV_FAIL(GV_EINTERNAL, "gv_scene_keys_set_help: no key '%s'", name);
 }
 
 gv_scene *gv_scene_alloc_all(void)

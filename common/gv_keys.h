@@ -17,12 +17,20 @@
 /* The schema array (static storage) and its length. */
 const gv_key *gv_scene_keys(size_t *nkeys);
 
-/* A key whose allowed values a program owns (haff: `closure`, from its closure registry)
- * becomes a choice of `choices` ('|'-separated) with the help line `help`; both must outlive
- * every scene (static storage). Call before allocating scenes. Until then such a key takes
- * any text, so md, which never reads it, accepts every scene haff accepts. GV_OK, or
+/* The continuum closures of haff, by name: with auto, the allowed values of the `closure` key
+ * for both programs, so md refuses (exit 2) the scenes haff refuses without linking haff.
+ * haff's closure registry (haff/haff_registry.c) is built from this list: closure NAME is the
+ * table haff_closure_NAME of haff/closures/closure_NAME.c, whose name must be "NAME" (checked
+ * there). Adding a closure: its file, and its name here. */
+#define GV_CLOSURES(X) X(qi) X(kinetic) X(haff)
+#define GV_CLOSURE_CHOICE_(name) #name "|"
+/* "qi|kinetic|haff|auto": the `closure` key's choices. */
+#define GV_CLOSURE_CHOICES GV_CLOSURES(GV_CLOSURE_CHOICE_) "auto"
+
+/* The help line of key `name` becomes `help` (static storage: it must outlive every scene):
+ * haff puts its closures' descriptions on `closure`. Call before allocating scenes. GV_OK, or
  * GV_EINTERNAL for a key not in the schema. */
-int gv_scene_keys_set_choices(const char *name, const char *choices, const char *help);
+int gv_scene_keys_set_help(const char *name, const char *help);
 
 /* A scene over the whole schema with every default set (NULL on failure, error recorded). */
 gv_scene *gv_scene_alloc_all(void);

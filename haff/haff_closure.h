@@ -161,11 +161,12 @@ const haff_closure *haff_closure_find(const char *name);
 /* The closure reads Haff's constants t, r, gamma, a (with d, H, e_wall): its T is in
  * physical units only when they are calibrated. */
 int haff_closure_has_constants(const haff_closure *cl);
-/* "qi|kinetic|haff|auto": the registry's names and auto. */
+/* "qi|kinetic|haff|auto": the registry's names and auto (GV_CLOSURE_CHOICES, gv_keys.h). */
 const char *haff_closure_choices(void);
-/* A scene over the whole schema (gv_scene_alloc_all) with the `closure` key's choices and help
- * installed from the registry: every scene haff reads is made here. NULL on failure, error
- * recorded. */
+/* A scene over the whole schema (gv_scene_alloc_all) with the `closure` key's help installed
+ * from the registry (its choices are the schema's, GV_CLOSURES, which the registry is built
+ * from; a table not called by its name there is GV_EINTERNAL): every scene haff reads is made
+ * here. NULL on failure, error recorded. */
 struct gv_scene *haff_scene_alloc(void);
 
 /* closure = auto: the closure chosen when Haff's constants are at their defaults (nothing

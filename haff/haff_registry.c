@@ -1,7 +1,8 @@
-/* haff_registry.c: the one list of closures (haff_closure.h). Lookup, the `closure` key's
- * choices and help (installed into the shared scene schema, common/gv_keys.c), the help text,
- * the loops of compare, bench and the fuzzers all read this list; adding a closure is its file
- * and one line here. Also the choice closure = auto makes among them.
+/* haff_registry.c: the one list of closures (haff_closure.h), built from the closure names of
+ * the shared scene schema (GV_CLOSURES in common/gv_keys.h, which are also the `closure` key's
+ * choices for md and haff). Lookup, the `closure` key's help, the help text, the loops of
+ * compare, bench and the fuzzers all read this list; adding a closure is its file and its name
+ * in GV_CLOSURES. Also the choice closure = auto makes among them.
  */
 #include "haff_closure.h"
 
@@ -13,15 +14,27 @@
 
 /* The closures, in the order of the `closure` key's choices: each is the table
  * haff_closure_NAME of its file closures/closure_NAME.c (haff/CMakeLists.txt compiles every
- * file there). Adding a closure: its file, and its name here. */
-#define CLOSURES(X) X(qi) X(kinetic) X(haff)
-
+ * file there), called "NAME" (registry_check). */
 #define DECLARE(n) extern const haff_closure haff_closure_##n;
-CLOSURES(DECLARE)
+GV_CLOSURES(DECLARE)
 #define ENTRY(n) &haff_closure_##n,
-static const haff_closure *const registry[] = {CLOSURES(ENTRY)};
+static const haff_closure *const registry[] = {GV_CLOSURES(ENTRY)};
+#define NAME(n) #n,
+static const char *const registry_names[] = {GV_CLOSURES(NAME)};
 #define NCLOSURES (sizeof registry / sizeof registry[0])
 _Static_assert(NCLOSURES <= HAFF_MAX_CLOSURES, "HAFF_MAX_CLOSURES is too small");
+
+/* Each table is called by its name in GV_CLOSURES (the names md and the scene schema accept):
+ * GV_OK, or GV_EINTERNAL naming the one that is not. */
+static int registry_check(void)
+{
+    for (size_t i = 0; i < NCLOSURES; i++)
+        if (strcmp(registry[i]->name, registry_names[i]))
+            return GV_FAIL(GV_EINTERNAL, "closure table haff_closure_%s is called '%s', not '%s' "
+                                         "(GV_CLOSURES, common/gv_keys.h)",
+                           registry_names[i], registry[i]->name, registry_names[i]);
+    return GV_OK;
+}
 
 size_t haff_closure_count(void) { return NCLOSURES; }
 
@@ -48,22 +61,15 @@ const char haff_auto_help[] =
     "only qi has (exact, paper); the choice and its reason are\n"
     "printed and in the JSON (closure_choice)";
 
-/* The `closure` key's choices and help, built once from the registry. */
-static char choices[256], key_help[1024];
+/* The `closure` key's help, built once from the registry. */
+static char key_help[1024];
 
-const char *haff_closure_choices(void)
-{
-    if (choices[0]) return choices;
-    size_t n = 0;
-    for (size_t i = 0; i < NCLOSURES; i++)
-        n += (size_t)snprintf(choices + n, sizeof choices - n, "%s|", registry[i]->name);
-    snprintf(choices + n, sizeof choices - n, "auto");
-    return choices;
-}
+const char *haff_closure_choices(void) { return GV_CLOSURE_CHOICES; }
 
 gv_scene *haff_scene_alloc(void)
 {
     if (!key_help[0]) {
+        if (registry_check()) return NULL;
         size_t n = 0;
         for (size_t i = 0; i < NCLOSURES; i++)
             n += (size_t)snprintf(key_help + n, sizeof key_help - n, "%s: %s; ",
@@ -73,6 +79,6 @@ gv_scene *haff_scene_alloc(void)
                  "else %s",
                  haff_auto_calibrated()->name, haff_auto_physical()->name);
     }
-    if (gv_scene_keys_set_choices("closure", haff_closure_choices(), key_help)) return NULL;
+    if (gv_scene_keys_set_help("closure", key_help)) return NULL;
     return gv_scene_alloc_all();
 }

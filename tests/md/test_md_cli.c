@@ -12,6 +12,7 @@
 
 #include <cjson/cJSON.h>
 
+#include "gv_keys.h"
 #include "gv_test.h"
 
 static const char *md_bin, *scratch;
@@ -95,6 +96,42 @@ static void test_bad_input(void)
     bad_case(args, "bad.scene:3");
     snprintf(args, sizeof args, "%s/no_such.scene", scratch);
     bad_case(args, "no_such.scene");
+}
+
+/* The haff-only key `closure` is validated by md too, against the schema's closure names
+ * (GV_CLOSURES, the list haff's registry is built from; test_registry checks that side): an
+ * unknown name is refused, exit 2, with a message naming the key and the allowed values, from
+ * a scene file and from --set; every closure and auto is accepted (md sweep --list validates
+ * every point and runs nothing). */
+static void test_closure_key(void)
+{
+    char scene[4200], args[8600], needle[256];
+    snprintf(needle, sizeof needle, "closure = 'nonsense' is not allowed: expected one of %s",
+             GV_CLOSURE_CHOICES);
+    bad_case("--set closure=nonsense", needle);
+    snprintf(scene, sizeof scene, "%s/bad_closure.scene", scratch);
+    FILE *f = fopen(scene, "w");
+    if (f) {
+        fputs("N = 50\nclosure = nonsense\n", f);
+        fclose(f);
+    }
+    bad_case(scene, "bad_closure.scene:2");
+    bad_case(scene, needle);
+#define LIST_ITEM(n) #n ", "
+    const char *all = GV_CLOSURES(LIST_ITEM) "auto";
+#undef LIST_ITEM
+    snprintf(scene, sizeof scene, "%s/closures.sweep", scratch);
+    if ((f = fopen(scene, "w"))) {
+        fprintf(f, "N = 50\nclosure = %s\n", all);
+        fclose(f);
+    }
+    snprintf(args, sizeof args, "sweep %s --list -o %s/closures_out", scene, scratch);
+    int st = run_md(args);
+    GV_CHECK(st == 0, "md sweep --list accepts closure = every closure and auto");
+#define LISTED(n) GV_CHECK(gv_test_file_has(out_path, "closure" #n), "md lists closure = " #n);
+    GV_CLOSURES(LISTED)
+#undef LISTED
+    GV_CHECK(gv_test_file_has(out_path, "closureauto"), "md lists closure = auto");
 }
 
 /* An output directory that cannot be written is bad input, found before the run (it used to
@@ -545,6 +582,7 @@ int main(int argc, char **argv)
     snprintf(err_path, sizeof err_path, "%s/stderr.txt", scratch);
     test_help();
     test_bad_input();
+    test_closure_key();
     test_bad_outdir();
     test_bench_options();
     test_determinism_and_outputs();
