@@ -4,6 +4,7 @@
  * 3 a solution that misses the tolerance asked for (written, with converged = false).
  */
 #include "gv_error.h"
+#include "gv_opt.h"
 #include "gv_output.h"
 #include "gv_scene.h"
 #include "gv_util.h"
@@ -31,10 +32,17 @@ static void usage(FILE *out)
             haff_fit_closures(fit, sizeof fit, "|"));
 }
 
-/* haff keys: the scene keys haff reads, their defaults and ranges. */
+/* haff keys: the scene keys haff reads, their defaults and ranges; no options but -h. */
 static int keys_main(int argc, char **argv)
 {
-    (void)argc, (void)argv;
+    int help, rc = gv_opt_parse(argc, argv, 2, NULL, 0, "haff keys", NULL, NULL, &help);
+    if (rc) return rc;
+    if (help) {
+        printf("usage: haff keys\n\n"
+               "The scene keys haff reads (scene files, --set, --KEY), one a line: name, default,\n"
+               "help and the allowed values.\n");
+        return GV_OK;
+    }
     gv_scene *sc = haff_scene_alloc();
     if (!sc) return GV_ENOMEM;
     gv_scene_print_keys(sc, stdout, GV_USE_HAFF);

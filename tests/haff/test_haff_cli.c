@@ -445,6 +445,36 @@ static void test_auto(void)
     cJSON_Delete(a), cJSON_Delete(k);
 }
 
+/* Every command answers -h and --help: exit 0 and its own usage line on stdout, nothing on
+ * stderr. The commands are those `haff --help` lists ("haff NAME" at the start of a usage
+ * line), so a command added there is checked too. */
+static void test_every_help(void)
+{
+    GV_CHECK(run("--help") == 0 && run("-h") == 0, "haff --help and -h exit 0");
+    char *u = gv_test_slurp(out_path);
+    int ncmd = 0;
+    for (char *line = u ? strtok(u, "\n") : NULL; line; line = strtok(NULL, "\n")) {
+        char name[64];
+        if (sscanf(line, "usage: haff %63s", name) != 1 && sscanf(line, " haff %63s", name) != 1)
+            continue;
+        if (name[0] == '-') continue; /* haff --version */
+        ncmd++;
+        for (int k = 0; k < 2; k++) {
+            char args[128], usage[128], what[512];
+            snprintf(args, sizeof args, "%s %s", name, k ? "--help" : "-h");
+            snprintf(usage, sizeof usage, "usage: haff %s", name);
+            int st = run(args);
+            char *err = gv_test_slurp(err_path);
+            snprintf(what, sizeof what, "'haff %s': exit 0, '%s' on stdout, nothing on stderr",
+                     args, usage);
+            GV_CHECK(st == 0 && gv_test_file_has(out_path, usage) && err && !err[0], what);
+            free(err);
+        }
+    }
+    free(u);
+    GV_CHECK(ncmd >= 8, "haff --help lists the commands (solve ... keys)");
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 4) {
@@ -694,6 +724,7 @@ int main(int argc, char **argv)
     GV_CHECK(o && strstr(o, "radius_mean") && strstr(o, "phi_rest") && !strstr(o, "relax_steps"),
              "haff keys lists haff's keys from the shared table, not md-only ones");
     free(o);
+    test_every_help();
     test_auto();
     /* a control character in a value reaches no message raw: one line, escaped */
     GV_CHECK(run("solve --closure \"$(printf 'q\\ni\\033x')\"") == 2, "a closure with control characters: exit 2");
