@@ -128,6 +128,45 @@ int gv_test_file_has(const char *path, const char *needle)
     return ok;
 }
 
+/* Command `name`'s -h (k = 0) or --help (k = 1). */
+static void check_help(const char *bin, const char *prog, const char *name, int k,
+                       const char *out_path, const char *err_path)
+{
+    char cmd[4400], usage[160], what[4800];
+    snprintf(cmd, sizeof cmd, "%s %s %s", bin, name, k ? "--help" : "-h");
+    snprintf(usage, sizeof usage, "usage: %s %s", prog, name);
+    int st = gv_test_run(cmd, out_path, err_path);
+    char *err = gv_test_slurp(err_path);
+    snprintf(what, sizeof what, "'%s %s %s': exit 0, '%s' on stdout, nothing on stderr", prog,
+             name, k ? "--help" : "-h", usage);
+    GV_CHECK(st == 0 && gv_test_file_has(out_path, usage) && err && !err[0], what);
+    free(err);
+}
+
+int gv_test_every_help(const char *bin, const char *prog, const char *out_path,
+                       const char *err_path)
+{
+    char cmd[4200], what[256];
+    snprintf(cmd, sizeof cmd, "%s --help", bin);
+    snprintf(what, sizeof what, "%s --help exits 0", prog);
+    GV_CHECK(gv_test_run(cmd, out_path, err_path) == 0, what);
+    char *u = gv_test_slurp(out_path);
+    int ncmd = 0;
+    size_t np = strlen(prog);
+    for (char *line = u ? strtok(u, "\n") : NULL; line; line = strtok(NULL, "\n")) {
+        char name[64];
+        if (!strncmp(line, "usage:", 6)) line += 6;
+        line += strspn(line, " ");
+        if (strncmp(line, prog, np) || line[np] != ' ' || sscanf(line + np, "%63s", name) != 1)
+            continue;
+        if (name[0] == '-') continue; /* PROG --version, PROG --help | ... */
+        ncmd++;
+        for (int k = 0; k < 2; k++) check_help(bin, prog, name, k, out_path, err_path);
+    }
+    free(u);
+    return ncmd;
+}
+
 double gv_test_uniform(uint64_t *state)
 {
     *state = *state * 6364136223846793005ull + 1442695040888963407ull;

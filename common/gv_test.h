@@ -53,6 +53,13 @@ int gv_test_md_reseal(const char *dir);
 /* 1 if the file at path contains needle; on a miss the file is printed to stderr. */
 int gv_test_file_has(const char *path, const char *needle);
 
+/* Every command that `BIN --help` lists ("PROG NAME" at the start of a usage line; NAME not
+ * an option) answers -h and --help: exit 0, "usage: PROG NAME" on stdout, nothing on stderr
+ * (out_path, err_path: scratch files). One GV_CHECK per command and flag; returns the number
+ * of commands found. */
+int gv_test_every_help(const char *bin, const char *prog, const char *out_path,
+                       const char *err_path);
+
 /* Synthetic test data, deterministic for a seed: a 64-bit LCG (Knuth's MMIX multiplier and
  * increment) giving 53-bit uniforms in (0, 1), and standard normals by Box-Muller from two
  * successive uniforms. `state` is the seed, advanced by each call. */

@@ -450,29 +450,9 @@ static void test_auto(void)
  * line), so a command added there is checked too. */
 static void test_every_help(void)
 {
-    GV_CHECK(run("--help") == 0 && run("-h") == 0, "haff --help and -h exit 0");
-    char *u = gv_test_slurp(out_path);
-    int ncmd = 0;
-    for (char *line = u ? strtok(u, "\n") : NULL; line; line = strtok(NULL, "\n")) {
-        char name[64];
-        if (sscanf(line, "usage: haff %63s", name) != 1 && sscanf(line, " haff %63s", name) != 1)
-            continue;
-        if (name[0] == '-') continue; /* haff --version */
-        ncmd++;
-        for (int k = 0; k < 2; k++) {
-            char args[128], usage[128], what[512];
-            snprintf(args, sizeof args, "%s %s", name, k ? "--help" : "-h");
-            snprintf(usage, sizeof usage, "usage: haff %s", name);
-            int st = run(args);
-            char *err = gv_test_slurp(err_path);
-            snprintf(what, sizeof what, "'haff %s': exit 0, '%s' on stdout, nothing on stderr",
-                     args, usage);
-            GV_CHECK(st == 0 && gv_test_file_has(out_path, usage) && err && !err[0], what);
-            free(err);
-        }
-    }
-    free(u);
-    GV_CHECK(ncmd >= 8, "haff --help lists the commands (solve ... keys)");
+    GV_CHECK(run("-h") == 0, "haff -h exits 0");
+    GV_CHECK(gv_test_every_help(haff, "haff", out_path, err_path) >= 8,
+             "haff --help lists the commands (solve ... keys)");
 }
 
 int main(int argc, char **argv)

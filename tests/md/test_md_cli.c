@@ -41,28 +41,8 @@ static void test_help(void)
     /* every command `md --help` lists ("md NAME" at the start of a usage line) answers -h and
      * --help: exit 0, its usage line on stdout, nothing on stderr */
     GV_CHECK(run_md("-h") == 0, "md -h exits 0");
-    char *u = gv_test_slurp(out_path);
-    int ncmd = 0;
-    for (char *line = u ? strtok(u, "\n") : NULL; line; line = strtok(NULL, "\n")) {
-        char name[64];
-        if (sscanf(line, "usage: md %63s", name) != 1 && sscanf(line, " md %63s", name) != 1)
-            continue;
-        if (name[0] == '-') continue; /* md --help | ... */
-        ncmd++;
-        for (int k = 0; k < 2; k++) {
-            char args[128], usage[128], what[512];
-            snprintf(args, sizeof args, "%s %s", name, k ? "--help" : "-h");
-            snprintf(usage, sizeof usage, "usage: md %s", name);
-            int st = run_md(args);
-            char *err = gv_test_slurp(err_path);
-            snprintf(what, sizeof what, "'md %s': exit 0, '%s' on stdout, nothing on stderr", args,
-                     usage);
-            GV_CHECK(st == 0 && gv_test_file_has(out_path, usage) && err && !err[0], what);
-            free(err);
-        }
-    }
-    free(u);
-    GV_CHECK(ncmd >= 3, "md --help lists its commands (run, sweep, bench)");
+    GV_CHECK(gv_test_every_help(md_bin, "md", out_path, err_path) >= 3,
+             "md --help lists its commands (run, sweep, bench)");
 }
 
 /* One bad-input case: exit 2, stderr names `needle`, the output directory is not created. */
