@@ -5,6 +5,7 @@
  */
 #define _POSIX_C_SOURCE 200809L
 #include "commands.h"
+#include "cmd_cycle.h"
 #include "args.h"
 #include "bed.h"
 #include "gv_error.h"
@@ -137,6 +138,16 @@ static int haff_cycle_parse(int argc, char **argv, cycle_job *J, int *help)
     a->o.max_periods = (int)a->max_periods;
     a->o.per_bin = (int)a->per_bin;
     return GV_OK;
+}
+
+int haff_cycle_check_args(int argc, char **argv, int *help)
+{
+    cycle_job J;
+    memset(&J, 0, sizeof J);
+    if (!(J.sc = haff_scene_alloc())) return GV_FAIL(GV_ENOMEM, "out of memory");
+    int rc = haff_cycle_parse(argc, argv, &J, help);
+    gv_scene_free(J.sc);
+    return rc;
 }
 
 /* The md run's scene, then the request (closure kinetic) and the phase bins and cells. */

@@ -4,9 +4,11 @@
  * 3 a solution that misses the tolerance asked for (written, with converged = false).
  */
 #include "gv_error.h"
+#include "gv_opt.h"
 #include "gv_output.h"
 #include "gv_scene.h"
 #include "gv_util.h"
+#include "cmd_fit.h"
 #include "commands.h"
 #include "haff_closure.h"
 
@@ -17,22 +19,31 @@
 /* One-line summary of the commands. */
 static void usage(FILE *out)
 {
+    char fit[128];
     fprintf(out, "usage: haff solve [options]     steady profile for one x = A f\n"
                  "       haff sweep [options]     T0, rho0, y_exp over a range of x (continuation)\n"
                  "       haff compare --md DIR    every closure against md runs (haff compare --help)\n"
-                 "       haff fit --closure qi|haff --md DIR   Haff's constants from md runs (haff fit --help)\n"
+                 "       haff fit --closure %s --md DIR   Haff's constants from md runs (haff fit --help)\n"
                  "       haff paper --md DIR -o OUT  the paper's tables and figure data (haff paper --help)\n"
                  "       haff asymptotics [options]  the paper's asymptotic I0 against the exact one\n"
                  "       haff cycle [options]     the bed over one vibration cycle (haff cycle --help)\n"
                  "       haff bench [options]     work-precision benchmark (haff bench --help)\n"
                  "       haff keys                scene keys, defaults and ranges\n"
-                 "       haff --version\n");
+                 "       haff --version\n",
+            haff_fit_closures(fit, sizeof fit, "|"));
 }
 
-/* haff keys: the scene keys haff reads, their defaults and ranges. */
+/* haff keys: the scene keys haff reads, their defaults and ranges; no options but -h. */
 static int keys_main(int argc, char **argv)
 {
-    (void)argc, (void)argv;
+    int help, rc = gv_opt_parse(argc, argv, 2, NULL, 0, "haff keys", NULL, NULL, &help);
+    if (rc) return rc;
+    if (help) {
+        printf("usage: haff keys\n\n"
+               "The scene keys haff reads (scene files, --set, --KEY), one a line: name, default,\n"
+               "help and the allowed values.\n");
+        return GV_OK;
+    }
     gv_scene *sc = haff_scene_alloc();
     if (!sc) return GV_ENOMEM;
     gv_scene_print_keys(sc, stdout, GV_USE_HAFF);

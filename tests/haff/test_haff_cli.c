@@ -445,6 +445,16 @@ static void test_auto(void)
     cJSON_Delete(a), cJSON_Delete(k);
 }
 
+/* Every command answers -h and --help: exit 0 and its own usage line on stdout, nothing on
+ * stderr. The commands are those `haff --help` lists ("haff NAME" at the start of a usage
+ * line), so a command added there is checked too. */
+static void test_every_help(void)
+{
+    GV_CHECK(run("-h") == 0, "haff -h exits 0");
+    GV_CHECK(gv_test_every_help(haff, "haff", out_path, err_path) >= 8,
+             "haff --help lists the commands (solve ... keys)");
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 4) {
@@ -694,6 +704,7 @@ int main(int argc, char **argv)
     GV_CHECK(o && strstr(o, "radius_mean") && strstr(o, "phi_rest") && !strstr(o, "relax_steps"),
              "haff keys lists haff's keys from the shared table, not md-only ones");
     free(o);
+    test_every_help();
     test_auto();
     /* a control character in a value reaches no message raw: one line, escaped */
     GV_CHECK(run("solve --closure \"$(printf 'q\\ni\\033x')\"") == 2, "a closure with control characters: exit 2");
