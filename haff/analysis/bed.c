@@ -34,8 +34,7 @@ int haff_cell_mean(const double *y, const double *phi, const double *T, size_t n
 }
 
 /* See bed.h. */
-double haff_profile_distance(const gv_mdrun *run, const double *y, const double *phi,
-                             const double *T, size_t n, int *ncells)
+double haff_cells_distance(const gv_mdrun *run, const double *Tth, int *ncells)
 {
     double rmax = 0;
     for (size_t c = 0; c < run->ncell; c++)
@@ -43,17 +42,32 @@ double haff_profile_distance(const gv_mdrun *run, const double *y, const double 
     double s2 = 0;
     int k = 0;
     for (size_t c = 0; c < run->ncell; c++) {
-        double lo = run->y_lo[c], hi = lo + run->cell_h;
-        if (lo < run->bottom_hi - 1e-12 || !(run->rho[c] >= 0.1 * rmax) || !(run->T[c] > 0))
+        if (run->y_lo[c] < run->bottom_hi - 1e-12 || !(run->rho[c] >= 0.1 * rmax) ||
+            !(run->T[c] > 0) || !isfinite(Tth[c]))
             continue;
-        double pm, tm;
-        if (!haff_cell_mean(y, phi, T, n, lo, hi, &pm, &tm)) continue;
-        double d = tm / run->T[c] - 1;
+        double d = Tth[c] / run->T[c] - 1;
         s2 += d * d;
         k++;
     }
     *ncells = k;
     return k ? sqrt(s2 / k) : NAN;
+}
+
+double haff_profile_distance(const gv_mdrun *run, const double *y, const double *phi,
+                             const double *T, size_t n, int *ncells)
+{
+    double *Tth = malloc((run->ncell ? run->ncell : 1) * sizeof *Tth);
+    if (!Tth) {
+        *ncells = 0;
+        return NAN;
+    }
+    for (size_t c = 0; c < run->ncell; c++) {
+        double lo = run->y_lo[c], pm, tm;
+        Tth[c] = haff_cell_mean(y, phi, T, n, lo, lo + run->cell_h, &pm, &tm) ? tm : NAN;
+    }
+    double d = haff_cells_distance(run, Tth, ncells);
+    free(Tth);
+    return d;
 }
 
 /* See compare.h. */

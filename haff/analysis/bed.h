@@ -34,5 +34,8 @@ int haff_cell_mean(const double *y, const double *phi, const double *T, size_t n
  * number. */
 double haff_profile_distance(const gv_mdrun *run, const double *y, const double *phi,
                              const double *T, size_t n, int *ncells);
+/* The same from the theory's T on each of md's cells (run->ncell values, NAN where it has
+ * none), for a theory that lives on md's cells itself (haff cycle). */
+double haff_cells_distance(const gv_mdrun *run, const double *Tth, int *ncells);
 
 #endif

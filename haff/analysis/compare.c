@@ -37,6 +37,7 @@
 #include "gv_mdrun.h"
 #include "gv_util.h"
 #include "haff_solve.h"
+#include "kinetic_cycle.h"
 
 /* See compare.h. */
 const char *haff_fmt_ms(char *buf, size_t n, gv_ms v)
@@ -85,12 +86,86 @@ int haff_solve_on_run(const gv_mdrun *run, const char *cname, const char *frag,
     return GV_OK;
 }
 
+/* The scene of the run (then frag and sets) with closure kinetic, its request and the steady
+ * profile the cycle starts from. */
+static int cycle_request(const gv_mdrun *run, const char *frag, const char *frag_path,
+                         char **sets, int nsets, haff_request *rq, haff_cycle_opts *o,
+                         haff_result *steady)
+{
+    gv_scene *sc = haff_scene_alloc();
+    int rc = sc ? GV_OK : GV_ENOMEM;
+    if (!rc) rc = gv_mdrun_apply_scene(run, sc);
+    if (!rc && frag) rc = gv_scene_load_text(sc, frag, gv_esc(frag_path));
+    for (int i = 0; !rc && i < nsets; i++) rc = gv_scene_set_kv(sc, sets[i], "--set");
+    if (!rc) rc = gv_scene_set(sc, "closure", haff_closure_kinetic.name, "haff compare (cycle)");
+    if (!rc) rc = gv_scene_set(sc, "method", "bvp", "haff compare (cycle)");
+    if (!rc) rc = haff_request_from_scene(sc, rq);
+    if (!rc) {
+        haff_cycle_opts_default(o);
+        o->ncell = 50;
+        o->rtol = 1e-8;
+        o->method = HAFF_CYCLE_ANDERSON;
+        o->nphase = (int)gv_scene_int(sc, "phase_bins");
+        o->cell_h = run->cell_h;
+        rc = haff_solve(rq, steady);
+        if (rc == GV_ECONV) rc = GV_OK; /* a start, converged or not */
+    }
+    gv_scene_free(sc);
+    return rc;
+}
+
+/* The time-dependent kinetic model (haff cycle's defaults) on the run, cycle-averaged on md's
+ * own cells in md's view: the frame and the temperature the run was read in (snapshot T has
+ * no counterpart: NAN). */
+static void compare_cycle(const gv_mdrun *run, const char *frag, const char *frag_path,
+                          char **sets, int nsets, haff_theory *th)
+{
+    haff_request rq;
+    haff_cycle_opts o;
+    haff_result steady = {0};
+    haff_cycle_result cy = {0};
+    double *Tth = NULL;
+    int rc = cycle_request(run, frag, frag_path, sets, nsets, &rq, &o, &steady);
+    if (!rc) rc = haff_cycle_solve(&rq.model, &o, steady.n ? &steady : NULL, &cy);
+    if (rc && !(rc == GV_ECONV && cy.periods > 0)) {
+        snprintf(th->err, sizeof th->err, "%s", gv_errmsg());
+        goto done;
+    }
+    const haff_cycle_cells *f = !strcmp(run->frame, "plate") ? &cy.plate : &cy.lab;
+    const double *T = !strcmp(run->temperature, "internal") ? f->T_int
+                      : !strcmp(run->temperature, "pooled") ? f->T
+                                                             : NULL;
+    if (!(Tth = malloc((run->ncell ? run->ncell : 1) * sizeof *Tth))) goto done;
+    for (size_t c = 0; c < run->ncell; c++) {
+        long k = lround(run->y_lo[c] / cy.cell_h) - cy.k_first;
+        Tth[c] = T && k >= 0 && k < (long)cy.mcell ? T[k] : NAN;
+        if (fabs(run->y_lo[c] - run->bottom_lo) < 1e-9 && k >= 0 && k < (long)cy.mcell) {
+            th->rho0 = f->phi[k];
+            th->T0 = Tth[c];
+        }
+    }
+    th->y_exp = cy.y_exp;
+    th->dist = haff_cells_distance(run, Tth, &th->ncells);
+    th->valid = 1;
+    th->converged = cy.converged;
+    th->constants = "none";
+    th->ok = 1;
+done:
+    free(Tth);
+    haff_cycle_result_free(&cy);
+    haff_result_free(&steady);
+}
+
 /* See compare.h. */
 void haff_compare_solve(const gv_mdrun *run, const char *cname, const char *frag,
                         const char *frag_path, char **sets, int nsets, haff_theory *th)
 {
     memset(th, 0, sizeof *th);
     th->rho0 = th->T0 = th->y_exp = th->dist = NAN;
+    if (!strcmp(cname, HAFF_CYCLE_COLUMN)) {
+        compare_cycle(run, frag, frag_path, sets, nsets, th);
+        return;
+    }
     haff_result res = {0};
     double *phi = NULL;
     if (haff_solve_on_run(run, cname, frag, frag_path, sets, nsets, "4001", &res, &phi)) {

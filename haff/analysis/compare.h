@@ -36,7 +36,10 @@ int haff_solve_on_run(const gv_mdrun *run, const char *cname, const char *frag,
 
 /* Solve closure `cname` on the run's scene, then the keys of the scene text `frag` (origin
  * frag_path; NULL: none), then the nsets "key=value" of sets; compare into *th (th->ok = 0
- * with th->err when there is no solution). */
+ * with th->err when there is no solution). cname HAFF_CYCLE_COLUMN is the kinetic closure's
+ * time-dependent model (haff cycle), cycle-averaged on md's cells in the run's frame and
+ * temperature. */
+#define HAFF_CYCLE_COLUMN "cycle"
 void haff_compare_solve(const gv_mdrun *run, const char *cname, const char *frag,
                         const char *frag_path, char **sets, int nsets, haff_theory *th);
 

@@ -69,10 +69,10 @@ static int parse_closures(haff_compare_args *o, const char *v)
     snprintf(o->clos_buf, sizeof o->clos_buf, "%s", v);
     o->nclos = 0;
     for (char *tok = strtok(o->clos_buf, ","); tok; tok = strtok(NULL, ",")) {
-        if (!haff_closure_find(tok)) {
+        if (!haff_closure_find(tok) && strcmp(tok, HAFF_CYCLE_COLUMN)) {
             char all[256];
-            return GV_FAIL(GV_EINVAL, "--closure '%s': expected %s", tok,
-                           closure_list(all, sizeof all, ", ", " or "));
+            return GV_FAIL(GV_EINVAL, "--closure '%s': expected %s or %s", tok,
+                           closure_list(all, sizeof all, ", ", ", "), HAFF_CYCLE_COLUMN);
         }
         for (int k = 0; k < o->nclos; k++)
             if (!strcmp(o->closures[k], tok)) return GV_FAIL(GV_EINVAL, "--closure: '%s' twice", tok);
@@ -198,8 +198,12 @@ static void usage(FILE *out)
             "y is from its wall in both.\n"
             "\n",
             all);
-    char clhelp[300];
-    snprintf(clhelp, sizeof clhelp, "comma-separated closures (default %s)", all);
+    char clhelp[512];
+    snprintf(clhelp, sizeof clhelp,
+             "comma-separated closures (default %s), and %s: the kinetic closure's "
+             "time-dependent model (haff cycle), cycle-averaged on md's cells in the frame "
+             "and T asked for (a few s a run)",
+             all, HAFF_CYCLE_COLUMN);
     haff_compare_args o;
     gv_opt opts[COMPARE_NOPT];
     compare_opt_table(&o, opts, clhelp);
@@ -232,6 +236,12 @@ int haff_compare_parse(int argc, char **argv, haff_compare_args *o, int *help)
     int rc = gv_opt_parse(argc, argv, 2, opts, COMPARE_NOPT, "haff compare", NULL, NULL, help);
     if (rc || *help) return rc;
     if (o->nmd == 0) return GV_FAIL(GV_EINVAL, "haff compare needs --md DIR (see haff compare --help)");
+    for (int c = 0; c < o->nclos; c++)
+        if (!strcmp(o->closures[c], HAFF_CYCLE_COLUMN) &&
+            (o->plot_path || !strcmp(o->temperature, "snapshot")))
+            return GV_FAIL(GV_EINVAL, "--closure %s: not with --plot or --temperature snapshot "
+                                      "(the cycle has no per-snapshot T and no profile to draw)",
+                           HAFF_CYCLE_COLUMN);
     rc = o->out_path ? gv_check_output_path(o->out_path, "-o") : GV_OK;
     if (rc) return rc;
     return o->plot_path ? haff_compare_plot_check(o->plot_path) : GV_OK;

@@ -37,6 +37,8 @@
 #include "kinetic_cycle.h"
 
 #include <math.h>
+
+#include <cjson/cJSON.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -629,6 +631,55 @@ static void test_bad_input(void)
     check_tables(d);
 }
 
+/* ---- 9. haff compare's cycle column is haff cycle's answer ---- */
+
+static double json_path(const cJSON *o, const char *const *keys)
+{
+    for (; *keys && o; keys++)
+        o = cJSON_IsArray(o) ? cJSON_GetArrayItem(o, 0) : cJSON_GetObjectItemCaseSensitive(o, *keys);
+    return cJSON_IsNumber(o) ? o->valuedouble : NAN;
+}
+
+static void test_compare_column(void)
+{
+    if (!haff) return;
+    char run_dir[4200], cmd[9000], *txt;
+    snprintf(run_dir, sizeof run_dir, "%s/data/md/runs/figs1-4/n50_f20_x3", src);
+    snprintf(out_path, sizeof out_path, "%s/cmp.out", scratch);
+    snprintf(err_path, sizeof err_path, "%s/cmp.err", scratch);
+    const char *view[2][2] = {{"plate", "internal"}, {"lab", "pooled"}};
+    const char *ckey[2][2] = {{"plate_phi_cell0", "plate_T_internal_cell0"},
+                              {"lab_phi_cell0", "lab_T_cell0"}};
+    snprintf(cmd, sizeof cmd, "%s cycle --md %s --json", haff, run_dir);
+    GV_CHECK(gv_test_run(cmd, out_path, err_path) == 0, "haff cycle --md --json");
+    cJSON *cy = (txt = gv_test_slurp(out_path)) ? cJSON_Parse(txt) : NULL;
+    free(txt);
+    for (int v = 0; v < 2 && cy; v++) {
+        snprintf(cmd, sizeof cmd, "%s compare --md %s --closure cycle --frame %s --temperature %s --json",
+                 haff, run_dir, view[v][0], view[v][1]);
+        GV_CHECK(gv_test_run(cmd, out_path, err_path) == 0, "haff compare --closure cycle");
+        cJSON *cm = (txt = gv_test_slurp(out_path)) ? cJSON_Parse(txt) : NULL;
+        free(txt);
+        const char *phi[] = {"runs", "0", "closures", "cycle", "phi_cell0", NULL};
+        const char *T[] = {"runs", "0", "closures", "cycle", "T_cell0", NULL};
+        const char *y[] = {"runs", "0", "closures", "cycle", "y_exp", NULL};
+        const char *cphi[] = {"compare", ckey[v][0], "cycle", NULL};
+        const char *cT[] = {"compare", ckey[v][1], "cycle", NULL};
+        const char *cy_y[] = {"y_exp", NULL};
+        double a[3] = {json_path(cm, phi), json_path(cm, T), json_path(cm, y)};
+        double b[3] = {json_path(cy, cphi), json_path(cy, cT), json_path(cy, cy_y)};
+        for (int q = 0; q < 3; q++) {
+            char what[200];
+            snprintf(what, sizeof what, "%s frame, %s T: compare's cycle column = haff cycle's (%d: %.9g, %.9g)",
+                     view[v][0], view[v][1], q, a[q], b[q]);
+            GV_CHECK(fabs(a[q] / b[q] - 1) < 1e-9, what);
+        }
+        cJSON_Delete(cm);
+    }
+    GV_CHECK(cy != NULL, "haff cycle's JSON parses");
+    cJSON_Delete(cy);
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 4) {
@@ -646,5 +697,6 @@ int main(int argc, char **argv)
     test_start();
     test_md();
     test_bad_input();
+    test_compare_column();
     return gv_test_summary("test_cycle");
 }
