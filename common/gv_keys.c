@@ -58,6 +58,11 @@ static gv_key keys[] = {
      "phase bins of the vibration cycle for the internal temperature T_internal (the mean "
      "velocity of each cell removed per bin)",
      M},
+    {"species_classes", GV_KEY_INT, "2", 1, 100, 0, NULL,
+     "radius classes of the per-species fields (fields_species.csv): the grains of each run "
+     "ranked by radius (ties by insertion order), class s = floor(rank K / N); 2: the smaller "
+     "and the larger half; 1: no per-species fields",
+     M},
     {"profile_top", GV_KEY_REAL, "50", 0, 1e5, GV_LO_OPEN, NULL,
      "top of the observed range (cm, lab frame)", M},
     {"top_gap", GV_KEY_REAL, "1e4", 0, 1e9, GV_LO_OPEN, NULL,

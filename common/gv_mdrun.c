@@ -582,3 +582,298 @@ void gv_mdrun_free_list(char **dirs, size_t n)
     for (size_t i = 0; i < n; i++) free(dirs[i]);
     free(dirs);
 }
+
+/* ---- the phase-resolved tables (fields_phase.csv, phase.csv) ---- */
+
+/* A table as md writes it: '#' lines (the run identity among them), the header line (exactly
+ * `header`), then rows whose first field is the frame ("lab" or "plate", stored as 0 or 1)
+ * and whose other fields are numbers or empty (NaN). rows * ncol values in *v. */
+typedef struct {
+    size_t rows, ncol, cap;
+    double *v;
+    char identity[32], digest[32];
+} csv_table;
+
+/* One data line into t (strictly: the header's field count, numbers only). */
+static int table_row(csv_table *t, const char *cur, const char *path, int line)
+{
+    if (t->rows == t->cap) {
+        size_t nc = t->cap ? 2 * t->cap : 256;
+        double *nv = realloc(t->v, nc * t->ncol * sizeof *nv);
+        if (!nv) return GV_FAIL(GV_ENOMEM, "out of memory");
+        t->v = nv;
+        t->cap = nc;
+    }
+    double *row = t->v + t->rows * t->ncol;
+    size_t c = 0;
+    for (const char *tok = cur;; c++) {
+        const char *comma = strchr(tok, ',');
+        size_t len = comma ? (size_t)(comma - tok) : strlen(tok);
+        if (c >= t->ncol) break;
+        int bad;
+        if (c == 0) {
+            bad = !(len == 3 && !strncmp(tok, "lab", 3)) && !(len == 5 && !strncmp(tok, "plate", 5));
+            row[0] = len == 5;
+        } else {
+            bad = field_number(tok, len, &row[c]) != 0;
+        }
+        if (bad) {
+            char raw[41];
+            snprintf(raw, sizeof raw, "%.*s", (int)(len > 40 ? 40 : len), tok);
+            return GV_FAIL(GV_EINVAL, "%s:%d: field %zu: '%s' is not %s", path, line, c + 1,
+                           gv_esc(raw), c ? "a number" : "a frame (lab or plate)");
+        }
+        if (!comma) break;
+        tok = comma + 1;
+    }
+    if (c + 1 != t->ncol)
+        return GV_FAIL(GV_EINVAL, "%s:%d: %zu fields, the header has %zu", path, line, c + 1,
+                       t->ncol);
+    t->rows++;
+    return GV_OK;
+}
+
+static int read_table(const char *file, const char *header, csv_table *t)
+{
+    memset(t, 0, sizeof *t);
+    char *text, path[GV_ESC_MAX];
+    gv_escape(file, path, sizeof path);
+    size_t tlen = 0;
+    int rc = slurp(file, &text, &tlen);
+    if (rc) return rc;
+    gv_digest_text(gv_fnv1a64(text, tlen, GV_FNV1A64_INIT), t->digest);
+    t->ncol = 1;
+    for (const char *c = header; *c; c++) t->ncol += *c == ',';
+    int line = 0, have_header = 0;
+    for (char *ln = text; ln && !rc;) {
+        char *nl = strchr(ln, '\n');
+        if (nl) *nl = '\0';
+        line++;
+        char *cur = ln;
+        ln = nl ? nl + 1 : NULL;
+        if (!nl && !*cur) break;
+        if (!nl)
+            rc = GV_FAIL(GV_EINVAL, "%s:%d: the last line has no newline (truncated file?)", path,
+                         line);
+        else if (cur[0] == '#') {
+            if (!strncmp(cur, "# run identity: ", 16) && identity_line(cur, t->identity))
+                rc = GV_FAIL(GV_EINVAL, "%s:%d: a malformed run identity", path, line);
+        } else if (!have_header) {
+            if (strcmp(cur, header))
+                rc = GV_FAIL(GV_EINVAL, "%s:%d: not the header of md's %s (other columns: "
+                                        "another version of md, or not this table)",
+                             path, line, strrchr(path, '/') ? strrchr(path, '/') + 1 : path);
+            have_header = 1;
+        } else {
+            rc = table_row(t, cur, path, line);
+        }
+    }
+    free(text);
+    if (!rc && !have_header) rc = GV_FAIL(GV_EINVAL, "%s: no header line", path);
+    if (!rc && !t->identity[0])
+        rc = GV_FAIL(GV_EINVAL, "%s: no '# run identity' line: not an md output", path);
+    if (!rc && t->rows == 0) rc = GV_FAIL(GV_EINVAL, "%s: no rows", path);
+    if (rc) {
+        free(t->v);
+        t->v = NULL;
+    }
+    return rc;
+}
+
+/* The table `fname` (its identity and digest in t) belongs to the set summary.json records. */
+static int table_in_set(const char *dir, const char *fname, const csv_table *t)
+{
+    char p[4200], *text, path[GV_ESC_MAX];
+    snprintf(p, sizeof p, "%s/summary.json", dir);
+    gv_escape(p, path, sizeof path);
+    int rc = slurp(p, &text, NULL);
+    if (rc) return rc;
+    cJSON *j = cJSON_Parse(text);
+    free(text);
+    if (!j) return GV_FAIL(GV_EINVAL, "%s: not valid JSON (truncated?)", path);
+    gv_mdrun r;
+    memset(&r, 0, sizeof r);
+    r.dir = (char *)dir;
+    snprintf(r.identity, sizeof r.identity, "%s", t->identity);
+    snprintf(r.fields_digest, sizeof r.fields_digest, "%s", t->digest);
+    rc = same_set(&r, j, path, fname);
+    cJSON_Delete(j);
+    return rc;
+}
+
+/* Range of a {mean, sem} pair at row `row` (1-based data row; line unknown: the row). */
+static int ms_range(gv_ms v, double lo, double hi, const char *path, size_t row, const char *what)
+{
+    char w[96];
+    snprintf(w, sizeof w, "row %zu: %s", row, what);
+    int rc = check_range(v.mean, lo, hi, 1, path, 0, w);
+    snprintf(w, sizeof w, "row %zu: %s_sem", row, what);
+    if (!rc) rc = check_range(v.sem, 0, hi > 0 ? hi : 1e6, 1, path, 0, w);
+    return rc;
+}
+
+#define FP_HEADER                                                                             \
+    "frame,bin,phase_lo,phase_hi,k,y_lo,y,samples,n,n_sem,m_share,m_share_sem,rho,rho_sem,vx," \
+    "vx_sem,vy,vy_sem,T,T_sem,T_internal,T_internal_sem,runs_occupied"
+#define PH_HEADER                                                                             \
+    "frame,bin,phase_lo,phase_hi,samples,y_b,v_b,rho0,rho0_sem,vx0,vx0_sem,vy0,vy0_sem,T0,"    \
+    "T0_sem,T0_internal,T0_internal_sem,y_cm,y_cm_sem,y_cm_area,y_cm_area_sem"
+
+/* Allocate the arrays of frame f (ncell[f] cells, nbin bins). */
+static int phase_alloc(gv_mdphase *ph, int f)
+{
+    size_t n = ph->ncell[f] * ph->nbin, nb = ph->nbin;
+    gv_ms **cb[] = {&ph->rho[f], &ph->vx[f], &ph->vy[f], &ph->T[f], &ph->T_internal[f],
+                    &ph->m_share[f], &ph->n[f]};
+    gv_ms **bb[] = {&ph->rho0[f], &ph->vx0[f], &ph->vy0[f], &ph->T0[f], &ph->T0_internal[f],
+                    &ph->y_cm[f], &ph->y_cm_area[f]};
+    int bad = !(ph->y_lo[f] = calloc(ph->ncell[f], sizeof(double)));
+    bad |= !(ph->y[f] = calloc(ph->ncell[f], sizeof(double)));
+    for (size_t k = 0; k < 7; k++) bad |= !(*cb[k] = calloc(n, sizeof(gv_ms)));
+    for (size_t k = 0; k < 7; k++) bad |= !(*bb[k] = calloc(nb, sizeof(gv_ms)));
+    return bad ? GV_FAIL(GV_ENOMEM, "out of memory") : GV_OK;
+}
+
+/* The shape of fields_phase.csv: per frame, bins 0 .. nb-1 in order, each the same cells of
+ * consecutive k. Sets ph->nbin and ph->ncell. */
+static int phase_shape(gv_mdphase *ph, const csv_table *t, const char *path)
+{
+    size_t r = 0;
+    for (int f = 0; f < 2; f++) {
+        size_t r0 = r, nc = 0;
+        while (r < t->rows && t->v[r * t->ncol] == f && t->v[r * t->ncol + 1] == 0) r++, nc++;
+        size_t nb = 0;
+        for (size_t q = r0; q < t->rows && t->v[q * t->ncol] == f; q += nc ? nc : 1) nb++;
+        if (nc == 0 || (f == 1 && nb != ph->nbin))
+            return GV_FAIL(GV_EINVAL, "%s: the %s frame's rows are missing or not a full grid of "
+                                      "the lab frame's phase bins", path, f ? "plate" : "lab");
+        ph->nbin = nb;
+        ph->ncell[f] = nc;
+        r = r0 + nb * nc;
+        if (r > t->rows)
+            return GV_FAIL(GV_EINVAL, "%s: the %s frame's last phase bin has fewer than %zu cells "
+                                      "(truncated?)", path, f ? "plate" : "lab", nc);
+        for (size_t q = r0; q < r; q++) {
+            const double *row = t->v + q * t->ncol, *first = t->v + (r0 + (q - r0) % nc) * t->ncol;
+            size_t b = (q - r0) / nc;
+            int next_k = (q - r0) % nc == 0 || row[4] == row[4 - (long)t->ncol] + 1;
+            if (row[0] != f || row[1] != (double)b || row[4] != first[4] || !next_k ||
+                fabs(row[2] - (double)b / (double)nb) > 1e-9)
+                return GV_FAIL(GV_EINVAL, "%s: data row %zu: not in md's order (frame, bin "
+                                          "0..%zu with phase_lo = bin/%zu, consecutive k)",
+                               path, q + 1, nb - 1, nb);
+        }
+    }
+    if (r != t->rows) return GV_FAIL(GV_EINVAL, "%s: data row %zu: after both frames", path, r + 1);
+    return GV_OK;
+}
+
+/* fields_phase.csv's rows into ph (after phase_shape), ranges checked. */
+static int phase_fields(gv_mdphase *ph, const csv_table *t, const char *path)
+{
+    size_t r = 0;
+    for (int f = 0; f < 2; f++) {
+        int rc = phase_alloc(ph, f);
+        if (rc) return rc;
+        gv_ms *dst[7] = {ph->n[f], ph->m_share[f], ph->rho[f], ph->vx[f], ph->vy[f], ph->T[f],
+                         ph->T_internal[f]};
+        static const char *const what[7] = {"n", "m_share", "rho", "vx", "vy", "T", "T_internal"};
+        static const double hi[7] = {1e18, 1 + 1e-6, PHI_MAX, 1e6, 1e6, T_MAX, T_MAX};
+        static const double lo[7] = {0, 0, 0, -1e6, -1e6, 0, 0};
+        for (size_t b = 0; b < ph->nbin; b++)
+            for (size_t c = 0; c < ph->ncell[f]; c++, r++) {
+                const double *row = t->v + r * t->ncol;
+                if (b == 0) {
+                    ph->y_lo[f][c] = row[5];
+                    ph->y[f][c] = row[6];
+                }
+                size_t i = b * ph->ncell[f] + c;
+                for (int q = 0; q < 7; q++) {
+                    dst[q][i] = (gv_ms){row[8 + 2 * q], row[9 + 2 * q]};
+                    rc = ms_range(dst[q][i], lo[q], hi[q], path, r + 1, what[q]);
+                    if (rc) return rc;
+                }
+            }
+    }
+    return GV_OK;
+}
+
+/* phase.csv's rows into ph: per frame the bins 0 .. nbin-1 of fields_phase.csv. */
+static int phase_bins_read(gv_mdphase *ph, const csv_table *t, const char *path)
+{
+    if (t->rows != 2 * ph->nbin)
+        return GV_FAIL(GV_EINVAL, "%s: %zu rows, expected 2 x %zu phase bins (as fields_phase.csv)",
+                       path, t->rows, ph->nbin);
+    int bad = !(ph->samples = calloc(ph->nbin, sizeof(double)));
+    bad |= !(ph->y_b = calloc(ph->nbin, sizeof(double)));
+    bad |= !(ph->v_b = calloc(ph->nbin, sizeof(double)));
+    if (bad) return GV_FAIL(GV_ENOMEM, "out of memory");
+    static const char *const what[7] = {"rho0", "vx0", "vy0", "T0", "T0_internal", "y_cm",
+                                        "y_cm_area"};
+    static const double hi[7] = {PHI_MAX, 1e6, 1e6, T_MAX, T_MAX, 1e6, 1e6};
+    static const double lo[7] = {0, -1e6, -1e6, 0, 0, -1e6, -1e6};
+    for (size_t r = 0; r < t->rows; r++) {
+        const double *row = t->v + r * t->ncol;
+        int f = r >= ph->nbin;
+        size_t b = r - (size_t)f * ph->nbin;
+        if (row[0] != f || row[1] != (double)b)
+            return GV_FAIL(GV_EINVAL, "%s: data row %zu: expected frame %s, bin %zu", path, r + 1,
+                           f ? "plate" : "lab", b);
+        if (!f) {
+            ph->samples[b] = row[4];
+            ph->y_b[b] = row[5];
+            ph->v_b[b] = row[6];
+        }
+        gv_ms *dst[7] = {&ph->rho0[f][b], &ph->vx0[f][b], &ph->vy0[f][b], &ph->T0[f][b],
+                         &ph->T0_internal[f][b], &ph->y_cm[f][b], &ph->y_cm_area[f][b]};
+        for (int q = 0; q < 7; q++) {
+            *dst[q] = (gv_ms){row[7 + 2 * q], row[8 + 2 * q]};
+            int rc = ms_range(*dst[q], lo[q], hi[q], path, r + 1, what[q]);
+            if (rc) return rc;
+        }
+    }
+    return GV_OK;
+}
+
+/* See gv_mdrun.h. */
+int gv_mdrun_phase(const char *dir, gv_mdphase *ph)
+{
+    memset(ph, 0, sizeof *ph);
+    if (strlen(dir) == 0 || strlen(dir) > 4000)
+        return GV_FAIL(GV_EINVAL, "md run directory '%s': empty or too long", gv_esc(dir));
+    char file[4200], path[GV_ESC_MAX];
+    csv_table fp, pt;
+    memset(&pt, 0, sizeof pt);
+    snprintf(file, sizeof file, "%s/fields_phase.csv", dir);
+    gv_escape(file, path, sizeof path);
+    int rc = read_table(file, FP_HEADER, &fp);
+    if (rc) return rc;
+    rc = table_in_set(dir, "fields_phase.csv", &fp);
+    if (!rc) rc = phase_shape(ph, &fp, path);
+    if (!rc) rc = phase_fields(ph, &fp, path);
+    snprintf(ph->identity, sizeof ph->identity, "%s", fp.identity);
+    free(fp.v);
+    snprintf(file, sizeof file, "%s/phase.csv", dir);
+    gv_escape(file, path, sizeof path);
+    if (!rc) rc = read_table(file, PH_HEADER, &pt);
+    if (!rc) rc = table_in_set(dir, "phase.csv", &pt);
+    if (!rc) rc = phase_bins_read(ph, &pt, path);
+    free(pt.v);
+    if (rc) gv_mdphase_free(ph);
+    return rc;
+}
+
+void gv_mdphase_free(gv_mdphase *ph)
+{
+    for (int f = 0; f < 2; f++) {
+        void *a[] = {ph->y_lo[f], ph->y[f],    ph->rho[f],  ph->vx[f],  ph->vy[f],
+                     ph->T[f],    ph->T_internal[f], ph->m_share[f], ph->n[f], ph->rho0[f],
+                     ph->vx0[f],  ph->vy0[f],  ph->T0[f],   ph->T0_internal[f], ph->y_cm[f],
+                     ph->y_cm_area[f]};
+        for (size_t k = 0; k < sizeof a / sizeof a[0]; k++) free(a[k]);
+    }
+    free(ph->samples);
+    free(ph->y_b);
+    free(ph->v_b);
+    memset(ph, 0, sizeof *ph);
+}

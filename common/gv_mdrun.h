@@ -59,6 +59,28 @@ int gv_mdrun_read(const char *dir, gv_mdrun *r);
 int gv_mdrun_read_view(const char *dir, const char *frame, const char *temperature, gv_mdrun *r);
 void gv_mdrun_free(gv_mdrun *r);
 
+/* The phase-resolved outputs of a run (DIR/fields_phase.csv and DIR/phase.csv, md/README.md
+ * Notes N2): frame 0 = lab, 1 = plate; per cell and phase bin at [f][b * ncell[f] + c], per
+ * bin at [f][b]; every value {mean, sem} over runs (NaN where undefined). */
+typedef struct {
+    char identity[32]; /* the run identity both files and summary.json record */
+    size_t nbin;       /* phase bins: bin b covers phases [b/nbin, (b+1)/nbin) */
+    size_t ncell[2];   /* cells per frame */
+    double *y_lo[2], *y[2];   /* ncell[f]: cell [y_lo, y_lo + h), centre y */
+    double *samples, *y_b, *v_b; /* nbin: samples per run in the bin, plate position, velocity */
+    gv_ms *rho[2], *vx[2], *vy[2], *T[2], *T_internal[2], *m_share[2], *n[2];
+    gv_ms *rho0[2], *vx0[2], *vy0[2], *T0[2], *T0_internal[2], *y_cm[2], *y_cm_area[2];
+} gv_mdphase;
+
+/* Read DIR/fields_phase.csv and DIR/phase.csv into *ph (zeroed first; free with
+ * gv_mdphase_free). Refused with GV_EINVAL naming the file and line: a missing, truncated or
+ * non-regular file (a FIFO, a device), a header other than md's, a wrong field count, a
+ * non-number, rows not in md's order (frame, bin, cell) or not a full grid, values out of
+ * range, and files not of the set summary.json records (identity and digests, as for
+ * fields.csv). GV_OK, GV_EINVAL or GV_ENOMEM. */
+int gv_mdrun_phase(const char *dir, gv_mdphase *ph);
+void gv_mdphase_free(gv_mdphase *ph);
+
 /* Apply the run's scene keys to sc (gv_scene_set with origin "DIR/fields.csv"). Keys the
  * schema of sc does not know are skipped. GV_OK or the error of gv_scene_set. */
 int gv_mdrun_apply_scene(const gv_mdrun *r, gv_scene *sc);

@@ -1,7 +1,8 @@
 /* md_checkpoint.c: checkpoint files of one run (the whole dynamic state, so that a resumed
  * run continues bit for bit) and result files of finished runs.
  *
- * Format (version 2: the plate frame and the phase bins were added), native byte order and
+ * Format (version 2: the plate frame and the phase bins were added; version 3: the
+ * phase-resolved and per-species sums and the area-weighted y_cm), native byte order and
  * type sizes, checked on load:
  *     magic "GVMDCKPT" or "GVMDRSLT" (8 bytes)
  *     u32 version, u32 byte-order mark 0x01020304, u32 sizeof(double), u32 sizeof(long)
@@ -14,10 +15,12 @@
  * (position, velocity, force, radius, mass, wall shear histories, positions at the last
  * rebuild, insertion ids, Gear derivatives and predictions); the neighbour list with its
  * shear histories, contact (live) list and plate lists; the observer's sums of both frames
- * (lab and plate), with the phase-bin count. Together these are everything a step reads:
+ * (lab and plate), with the phase-bin count, per phase bin and per species class (the classes
+ * themselves are recomputed from the radii on load: md_observer_classes). Together these are everything a step reads:
  * the random generator is used only at insertion (not after), and scratch arrays are rebuilt
  * before they are read.
- * Result payload: the scalars of md_run_result and its twelve profiles (MD_RUN_NFIELD).
+ * Result payload: the scalars of md_run_result, its twelve profiles (MD_RUN_NFIELD) and its
+ * phase-resolved and per-species values (obs, md_obs_len doubles).
  */
 #include "md.h"
 
@@ -29,7 +32,7 @@
 #include "gv_output.h"
 #include "gv_util.h"
 
-#define CK_VERSION 2u
+#define CK_VERSION 3u
 #define CK_BOM 0x01020304u
 
 
@@ -130,6 +133,7 @@ uint64_t md_params_hash(const md_params *p)
     put_i64(&b, p->sample_interval);
     put_i64(&b, p->phase_bins);
     put_u64(&b, p->seed);
+    put_i64(&b, p->species_classes);
     put(&b, p->integrator->name, strlen(p->integrator->name));
     uint64_t h = b.oom ? 0 : gv_fnv1a64(b.p, b.len, GV_FNV1A64_INIT);
     free(b.p);
@@ -267,14 +271,16 @@ static size_t particle_arrays(const md_system *sys, double **a)
 }
 
 /* The observer's accumulated sums of one frame (the scratch arrays are zero between
- * samples): 7 arrays of ncell entries into a, then 3 of ncell * nphase into ph. */
-static void observer_arrays(const md_cells *f, double **a, double **ph)
+ * samples): 7 arrays of ncell entries into a, 6 of ncell * nphase into ph, and (nspecies > 1)
+ * 5 of nspecies * ncell * nphase into sp. */
+static void observer_arrays(const md_cells *f, double **a, double **ph, double **sp)
 {
     double *list[] = {f->sm, f->smvx, f->smvy, f->smvx2, f->smvy2, f->sarea, f->tsnap_sum};
     for (size_t i = 0; i < 7; i++) a[i] = list[i];
-    ph[0] = f->pm;
-    ph[1] = f->pmvx;
-    ph[2] = f->pmvy;
+    double *pl[] = {f->pm, f->pmvx, f->pmvy, f->pmv2, f->parea, f->pn};
+    for (size_t i = 0; i < 6; i++) ph[i] = pl[i];
+    double *sl[] = {f->sm_s, f->smvx_s, f->smvy_s, f->smv2_s, f->sarea_s};
+    for (size_t i = 0; i < 5; i++) sp[i] = sl[i];
 }
 
 /* See md.h. */
@@ -293,6 +299,7 @@ int md_checkpoint_save(const char *path, const md_params *p, uint64_t seed,
     put_f64(&b, st->y_cm_rest);
     put_f64(&b, st->y_center_rest);
     put_f64(&b, st->v_rms_rest);
+    put_f64(&b, st->y_cm_area_rest);
     /* system scalars */
     size_t n = sys->n, len = sys->nl.start[n];
     put_u64(&b, n);
@@ -328,19 +335,26 @@ int md_checkpoint_save(const char *path, const md_params *p, uint64_t seed,
     put_u64(&b, ob->ncell);
     put_u64(&b, (uint64_t)ob->nphase);
     const md_cells *fr[2] = {&ob->lab, &ob->plate};
+    put_u64(&b, ob->nspecies);
+    const size_t ncb = ob->ncell * (size_t)ob->nphase;
     for (int w = 0; w < 2; w++) {
-        double *oa[7], *ph[3];
-        observer_arrays(fr[w], oa, ph);
+        double *oa[7], *ph[6], *sp[5];
+        observer_arrays(fr[w], oa, ph, sp);
         for (size_t k = 0; k < 7; k++) put(&b, oa[k], ob->ncell * sizeof(double));
-        for (size_t k = 0; k < 3; k++)
-            put(&b, ph[k], ob->ncell * (size_t)ob->nphase * sizeof(double));
+        for (size_t k = 0; k < 6; k++) put(&b, ph[k], ncb * sizeof(double));
+        for (size_t k = 0; ob->nspecies && k < 5; k++)
+            put(&b, sp[k], ob->nspecies * ncb * sizeof(double));
         for (size_t c = 0; c < ob->ncell; c++) put_i64(&b, fr[w]->tsnap_n[c]);
         put_i64(&b, fr[w]->outside);
     }
+    for (size_t k = 0; k < (size_t)ob->nphase; k++) put_i64(&b, ob->bin_n[k]);
+    const double *bins[4] = {ob->bin_yb, ob->bin_vb, ob->bin_ycm, ob->bin_ycma};
+    for (size_t k = 0; k < 4; k++) put(&b, bins[k], (size_t)ob->nphase * sizeof(double));
     put_i64(&b, ob->samples);
     put_f64(&b, ob->sum_ycm);
     put_f64(&b, ob->sum_ycenter);
     put_f64(&b, ob->sum_contacts);
+    put_f64(&b, ob->sum_ycma);
     return write_buf(&b, path);
 }
 
@@ -377,6 +391,7 @@ static const char *load_state(rbuf *b, md_system *sys, md_run_state *st, size_t 
     st->y_cm_rest = get_f64(b);
     st->y_center_rest = get_f64(b);
     st->v_rms_rest = get_f64(b);
+    st->y_cm_area_rest = get_f64(b);
     *n = (size_t)get_u64(b);
     const char *why = NULL;
     if (b->bad || *n != sys->n || st->phase < MD_PHASE_RELAX || st->phase >= MD_PHASE_DONE ||
@@ -452,20 +467,28 @@ static const char *load_observer(rbuf *b, md_observer *ob)
     if (b->bad || nc != ob->ncell) return "observer cells";
     size_t nph = (size_t)get_u64(b);
     if (b->bad || nph != (size_t)ob->nphase) return "observer phase bins";
+    size_t nsp = (size_t)get_u64(b);
+    if (b->bad || nsp != ob->nspecies) return "observer species classes";
     md_cells *fr[2] = {&ob->lab, &ob->plate};
+    const size_t ncb = ob->ncell * (size_t)ob->nphase;
     for (int w = 0; w < 2; w++) {
-        double *oa[7], *ph[3];
-        observer_arrays(fr[w], oa, ph);
+        double *oa[7], *ph[6], *sp[5];
+        observer_arrays(fr[w], oa, ph, sp);
         for (size_t k = 0; k < 7; k++) get(b, oa[k], ob->ncell * sizeof(double));
-        for (size_t k = 0; k < 3; k++)
-            get(b, ph[k], ob->ncell * (size_t)ob->nphase * sizeof(double));
+        for (size_t k = 0; k < 6; k++) get(b, ph[k], ncb * sizeof(double));
+        for (size_t k = 0; ob->nspecies && k < 5; k++)
+            get(b, sp[k], ob->nspecies * ncb * sizeof(double));
         for (size_t c = 0; c < ob->ncell; c++) fr[w]->tsnap_n[c] = get_i64(b);
         fr[w]->outside = get_i64(b);
     }
+    for (size_t k = 0; k < (size_t)ob->nphase; k++) ob->bin_n[k] = get_i64(b);
+    double *bins[4] = {ob->bin_yb, ob->bin_vb, ob->bin_ycm, ob->bin_ycma};
+    for (size_t k = 0; k < 4; k++) get(b, bins[k], (size_t)ob->nphase * sizeof(double));
     ob->samples = get_i64(b);
     ob->sum_ycm = get_f64(b);
     ob->sum_ycenter = get_f64(b);
     ob->sum_contacts = get_f64(b);
+    ob->sum_ycma = get_f64(b);
     return b->bad || b->pos != b->len ? "observer sums (length)" : NULL;
 }
 
@@ -506,8 +529,10 @@ int md_run_result_save(const char *path, const md_params *p, uint64_t seed,
 {
     wbuf b = {0};
     put_header(&b, "GVMDRSLT", p, seed);
-    const double s[] = {r->y_cm_rest,  r->y_cm_vib,   r->y_center_rest, r->y_center_vib,
-                        r->np_over_n,  r->v_rms_rest, r->wall_seconds,  r->outside_fraction};
+    const double s[] = {r->y_cm_rest,      r->y_cm_vib,     r->y_center_rest,
+                        r->y_center_vib,   r->np_over_n,    r->v_rms_rest,
+                        r->wall_seconds,   r->outside_fraction, r->y_cm_area_rest,
+                        r->y_cm_area_vib};
     for (size_t k = 0; k < sizeof s / sizeof s[0]; k++) put_f64(&b, s[k]);
     put_i64(&b, r->relax_steps);
     put_i64(&b, r->relax_settled);
@@ -517,6 +542,7 @@ int md_run_result_save(const char *path, const md_params *p, uint64_t seed,
     double **a[MD_RUN_NFIELD];
     md_run_result_profiles((md_run_result *)r, a);
     for (int k = 0; k < MD_RUN_NFIELD; k++) put(&b, *a[k], ncell * sizeof(double));
+    put(&b, r->obs, md_obs_len(r->dims) * sizeof(double));
     return write_buf(&b, path);
 }
 
@@ -529,8 +555,10 @@ int md_run_result_load(const char *path, const md_params *p, uint64_t seed, md_r
     unsigned char *owned;
     int rc = read_file_checked(path, "GVMDRSLT", p, seed, &b, &owned);
     if (rc) return rc;
-    double *s[] = {&r->y_cm_rest,  &r->y_cm_vib,   &r->y_center_rest, &r->y_center_vib,
-                   &r->np_over_n,  &r->v_rms_rest, &r->wall_seconds,  &r->outside_fraction};
+    double *s[] = {&r->y_cm_rest,      &r->y_cm_vib,     &r->y_center_rest,
+                   &r->y_center_vib,   &r->np_over_n,    &r->v_rms_rest,
+                   &r->wall_seconds,   &r->outside_fraction, &r->y_cm_area_rest,
+                   &r->y_cm_area_vib};
     for (size_t k = 0; k < sizeof s / sizeof s[0]; k++) *s[k] = get_f64(&b);
     r->relax_steps = get_i64(&b);
     r->relax_settled = (int)get_i64(&b);
@@ -542,23 +570,18 @@ int md_run_result_load(const char *path, const md_params *p, uint64_t seed, md_r
         return GV_FAIL(GV_EINVAL, "'%s': inconsistent run result (%zu cells, expected %zu)",
                        gv_esc(path), nc, ncell);
     }
+    rc = md_run_result_alloc(r, p, ncell);
+    if (rc) {
+        free(owned);
+        return rc;
+    }
     double **a[MD_RUN_NFIELD];
     md_run_result_profiles(r, a);
-    for (int k = 0; k < MD_RUN_NFIELD; k++) {
-        *a[k] = malloc((ncell ? ncell : 1) * sizeof(double));
-        if (!*a[k]) {
-            rc = GV_FAIL(GV_ENOMEM, "out of memory reading '%s'", gv_esc(path));
-            break;
-        }
-        get(&b, *a[k], ncell * sizeof(double));
-    }
-    if (!rc && (b.bad || b.pos != b.len))
+    for (int k = 0; k < MD_RUN_NFIELD; k++) get(&b, *a[k], ncell * sizeof(double));
+    get(&b, r->obs, md_obs_len(r->dims) * sizeof(double));
+    if (b.bad || b.pos != b.len)
         rc = GV_FAIL(GV_EINVAL, "'%s': inconsistent run result (length)", gv_esc(path));
     free(owned);
-    if (rc)
-        for (int k = 0; k < MD_RUN_NFIELD; k++) {
-            free(*a[k]);
-            *a[k] = NULL;
-        }
+    if (rc) md_run_result_free(r);
     return rc;
 }

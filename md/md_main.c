@@ -83,7 +83,13 @@ static void usage_run(FILE *out, const gv_scene *sc)
             "position at each sample, velocities relative to it), summary.json (y_cm_rest, y_cm_vib, y_exp, y_center_*,\n"
             "np_over_n = pairs in contact / N, v_rms_rest, relax_steps, relax_settled,\n"
             "bottom cell and profile in both frames, timing,\n"
-            "provenance) and summary.csv (the scalars as one CSV row, for scans).\n"
+            "provenance) and summary.csv (the scalars as one CSV row, for scans); y_cm_area_*\n"
+            "and y_exp_area: the same with each disk weighted by its area pi r^2.\n"
+            "Phase-resolved (bin b = phases [b/nb, (b+1)/nb) of the cycle, y_b = A sin(2 pi f t)):\n"
+            "fields_phase.csv (per frame, bin and cell: rho, vx, vy, T (the bin's share of the\n"
+            "pooled T), T_internal, samples), phase.csv (per frame and bin: the bottom cell and\n"
+            "y_cm, mass- and area-weighted) and, with species_classes > 1, fields_species.csv\n"
+            "(per radius class and cell: rho and pooled T, time-averaged and per bin).\n"
             "Sampling: every sample_interval steps (default 20 = 1e-4 s: 200 samples per cycle\n"
             "at f = 50 Hz, at phases spread evenly when the period is a multiple of it).\n"
             "\n"
@@ -104,7 +110,7 @@ static void usage_run(FILE *out, const gv_scene *sc)
 /* Is dir usable as an output directory? Checked before the run, so that a long run does not
  * end in a path it cannot write (exit 1 after all the work): not empty or overlong; an
  * existing directory in which the output set (fields.csv, fields_plate.csv, summary.csv,
- * summary.json) can be created (none of them a directory), or a new one whose parent exists
+ * fields_phase.csv, phase.csv, fields_species.csv, summary.json) can be created (none of them a directory), or a new one whose parent exists
  * and accepts files. The writability test is gv_check_output_path's probe file (access()
  * would pass root and /proc). */
 static int check_outdir(const char *dir)
@@ -124,9 +130,10 @@ static int check_outdir(const char *dir)
     }
     if (!S_ISDIR(st.st_mode))
         return GV_FAIL(GV_EINVAL, "-o %s: exists and is not a directory", dir);
-    static const char *const names[4] = {"fields.csv", "fields_plate.csv", "summary.csv",
-                                         "summary.json"};
-    for (int k = 0; k < 4; k++) {
+    static const char *const names[] = {"fields.csv",       "fields_plate.csv", "summary.csv",
+                                        "fields_phase.csv", "phase.csv",        "fields_species.csv",
+                                        "summary.json"};
+    for (size_t k = 0; k < sizeof names / sizeof names[0]; k++) {
         char path[4200];
         snprintf(path, sizeof path, "%s/%s", d, names[k]);
         int rc = gv_check_output_path(path, "-o");
@@ -414,8 +421,11 @@ static void run_report(const md_point *pt, const md_run_args *a, int rc)
     else if (!a->quiet) {
         md_print_summary(stdout, &pt->res);
         const char *od = gv_esc(outdir);
-        printf("  wrote %s/fields.csv, %s/fields_plate.csv, %s/summary.csv and %s/summary.json\n",
-               od, od, od, od);
+        printf("  wrote %s/fields.csv, %s/fields_plate.csv, %s/summary.csv, %s/fields_phase.csv, "
+               "%s/phase.csv%s%s%s and %s/summary.json\n",
+               od, od, od, od, od, pt->p.species_classes > 1 ? ", " : "",
+               pt->p.species_classes > 1 ? od : "",
+               pt->p.species_classes > 1 ? "/fields_species.csv" : "", od);
     }
 }
 

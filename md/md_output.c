@@ -59,7 +59,7 @@ static cell_stats cell_stat(const md_result *res, md_frame frame, size_t c)
 
 /* First and one past the last cell that held mass in any run in `frame` (so the tables end
  * at the bed's top; the plate frame's start at its first occupied cell, k = 0 or above). */
-static size_t used_cells(const md_result *res, md_frame frame, size_t *first)
+size_t md_out_used_cells(const md_result *res, md_frame frame, size_t *first)
 {
     size_t top = 0, bot = res->ncell;
     for (long k = 0; k < res->runs; k++) {
@@ -85,11 +85,18 @@ enum {
     S_NP,
     S_VRMS,
     S_RELAX,
+    S_YCMA_REST, /* the area-weighted ones (each disk weighted by pi r^2), after the others */
+    S_YCMA_VIB,
+    S_YEXPA,
     S_COUNT
 };
+/* summary.csv writes the scalars before S_YCMA_REST where it always did and the area-weighted
+ * ones after the bottom cell's columns (before the timing, its last column) */
+#define S_CSV_FIRST S_YCMA_REST
 static const char *const scalar_name[S_COUNT] = {
     "y_cm_rest",    "y_cm_vib",  "y_exp",      "y_center_rest", "y_center_vib",
-    "y_center_exp", "np_over_n", "v_rms_rest", "relax_steps"};
+    "y_center_exp", "np_over_n", "v_rms_rest", "relax_steps",   "y_cm_area_rest",
+    "y_cm_area_vib", "y_exp_area"};
 
 /* Value of scalar `which` in run r (cm; pairs per particle for np_over_n; cm/s for
  * v_rms_rest). */
@@ -104,6 +111,9 @@ static double scalar_of(const md_run_result *r, int which)
     case S_YC_EXP: return r->y_center_vib - r->y_center_rest;
     case S_NP: return r->np_over_n;
     case S_VRMS: return r->v_rms_rest;
+    case S_YCMA_REST: return r->y_cm_area_rest;
+    case S_YCMA_VIB: return r->y_cm_area_vib;
+    case S_YEXPA: return r->y_cm_area_vib - r->y_cm_area_rest;
     default: return (double)r->relax_steps;
     }
 }
@@ -137,9 +147,8 @@ static int add_num(cJSON *obj, const char *name, double v)
     return !cJSON_AddItemToObject(obj, name, x);
 }
 
-/* See md.h. */
-/* The identity line of every CSV output, after its provenance. */
-static void identity_line(FILE *f, const md_params *p)
+/* The identity line of every CSV output, after its provenance (md_output.h). */
+void md_out_identity_line(FILE *f, const md_params *p)
 {
     char id[32];
     gv_digest_text(md_run_identity(p), id);
@@ -183,7 +192,7 @@ static int json_frame(cJSON *o, const md_result *res, int fr, double *buf)
     }
     cJSON *prof = cJSON_AddObjectToObject(o, prname[fr]);
     if (bad || !prof) return 1;
-    size_t c0 = 0, top = used_cells(res, frame, &c0), n = top > c0 ? top - c0 : 0;
+    size_t c0 = 0, top = md_out_used_cells(res, frame, &c0), n = top > c0 ? top - c0 : 0;
     double *col[11];
     for (int k = 0; k < 11; k++) col[k] = buf + (size_t)k * (nc ? nc : 1);
     for (size_t j = 0; j < n; j++) {
@@ -294,7 +303,7 @@ cJSON *md_summary_json(const md_result *res, const gv_provenance *pv)
 /* Write ",v" with `prec` significant digits, or only "," when v is not finite: an undefined
  * value (a cell no run occupied, a sem of fewer than two runs, Gamma with g = 0) is an empty
  * CSV field, never the text nan or inf (the JSON summary writes null). */
-static void csv_num(FILE *f, double v, int prec)
+void md_out_csv_num(FILE *f, double v, int prec)
 {
     if (isfinite(v))
         fprintf(f, ",%.*g", prec, v);
@@ -306,7 +315,7 @@ static void csv_num(FILE *f, double v, int prec)
 void md_print_fields(FILE *f, const md_result *res, const gv_provenance *pv, md_frame frame)
 {
     gv_provenance_write_csv(f, pv);
-    identity_line(f, &res->p);
+    md_out_identity_line(f, &res->p);
     /* the drive as run: with x given, A = x / f (the provenance then lists no A) */
     fprintf(f, "# drive as run: A = %.10g cm, f = %.10g Hz, x = A f = %.10g cm/s\n", res->p.amp,
             res->p.freq, res->p.amp * res->p.freq);
@@ -324,7 +333,7 @@ void md_print_fields(FILE *f, const md_result *res, const gv_provenance *pv, md_
             res->p.phase_bins);
     fprintf(f, "k,y_lo,y,rho,rho_sem,vx,vx_sem,vy,vy_sem,T,T_sem,T_snapshot,T_snapshot_sem,"
                "runs_occupied,T_internal,T_internal_sem\n");
-    size_t c0, nc = used_cells(res, frame, &c0);
+    size_t c0, nc = md_out_used_cells(res, frame, &c0);
     for (size_t c = c0; c < nc; c++) {
         cell_stats s = cell_stat(res, frame, c);
         long k = res->k_first + (long)c;
@@ -332,10 +341,10 @@ void md_print_fields(FILE *f, const md_result *res, const gv_provenance *pv, md_
         const double col[12] = {ylo,      ylo + 0.5 * res->p.cell_h, s.rho, s.rho_sem, s.vx,
                                 s.vx_sem, s.vy,     s.vy_sem,   s.T,   s.T_sem,   s.Ts, s.Ts_sem};
         fprintf(f, "%ld", k);
-        for (int j = 0; j < 12; j++) csv_num(f, col[j], 17);
+        for (int j = 0; j < 12; j++) md_out_csv_num(f, col[j], 17);
         fprintf(f, ",%ld", s.occupied);
-        csv_num(f, s.Ti, 17);
-        csv_num(f, s.Ti_sem, 17);
+        md_out_csv_num(f, s.Ti, 17);
+        md_out_csv_num(f, s.Ti_sem, 17);
         fputc('\n', f);
     }
 }
@@ -346,50 +355,82 @@ void md_print_summary_csv(FILE *f, const md_result *res, const gv_provenance *pv
 {
     const md_params *p = &res->p;
     gv_provenance_write_csv(f, pv);
-    identity_line(f, p);
+    md_out_identity_line(f, p);
     fprintf(f, "N,W,A,f,x,Gamma,integrator,mass,runs");
-    for (int w = 0; w < S_COUNT; w++) fprintf(f, ",%s,%s_sem", scalar_name[w], scalar_name[w]);
+    for (int w = 0; w < S_CSV_FIRST; w++) fprintf(f, ",%s,%s_sem", scalar_name[w], scalar_name[w]);
     fprintf(f, ",rho0,rho0_sem,T0,T0_sem,T0_snapshot,T0_snapshot_sem,T0_internal,"
                "T0_internal_sem,rho0_plate,rho0_plate_sem,T0_plate,T0_plate_sem,"
                "T0_snapshot_plate,T0_snapshot_plate_sem,T0_internal_plate,"
-               "T0_internal_plate_sem,ns_per_particle_step\n");
+               "T0_internal_plate_sem");
+    for (int w = S_CSV_FIRST; w < S_COUNT; w++)
+        fprintf(f, ",%s,%s_sem", scalar_name[w], scalar_name[w]);
+    fprintf(f, ",ns_per_particle_step\n");
     fprintf(f, "%ld", p->n);
-    csv_num(f, p->width, 17);
-    csv_num(f, p->amp, 17);
-    csv_num(f, p->freq, 17);
-    csv_num(f, p->amp * p->freq, 17);
-    csv_num(f, 4 * M_PI * M_PI * p->amp * p->freq * p->freq / p->gravity, 17);
+    md_out_csv_num(f, p->width, 17);
+    md_out_csv_num(f, p->amp, 17);
+    md_out_csv_num(f, p->freq, 17);
+    md_out_csv_num(f, p->amp * p->freq, 17);
+    md_out_csv_num(f, 4 * M_PI * M_PI * p->amp * p->freq * p->freq / p->gravity, 17);
     fprintf(f, ",%s,%s,%ld", p->integrator->name, p->mass == MD_MASS_DISK ? "disk" : "sphere",
             res->runs);
     double mean, sem;
-    for (int w = 0; w < S_COUNT; w++) {
+    for (int w = 0; w < S_CSV_FIRST; w++) {
         scalar_stat(res, w, &mean, &sem);
-        csv_num(f, mean, 17);
-        csv_num(f, sem, 17);
+        md_out_csv_num(f, mean, 17);
+        md_out_csv_num(f, sem, 17);
     }
     long kb = -res->k_first;
     for (int fr = 0; fr < 2; fr++) {
         cell_stats s = cell_stat(res, fr ? MD_FRAME_PLATE : MD_FRAME_LAB,
                                  (size_t)(kb >= 0 ? kb : 0));
         const double bot[8] = {s.rho, s.rho_sem, s.T, s.T_sem, s.Ts, s.Ts_sem, s.Ti, s.Ti_sem};
-        for (int j = 0; j < 8; j++) csv_num(f, bot[j], 17);
+        for (int j = 0; j < 8; j++) md_out_csv_num(f, bot[j], 17);
     }
-    csv_num(f, 1e9 * res->wall_seconds / ((double)res->steps * (double)p->n), 6);
+    for (int w = S_CSV_FIRST; w < S_COUNT; w++) {
+        scalar_stat(res, w, &mean, &sem);
+        md_out_csv_num(f, mean, 17);
+        md_out_csv_num(f, sem, 17);
+    }
+    md_out_csv_num(f, 1e9 * res->wall_seconds / ((double)res->steps * (double)p->n), 6);
     fputc('\n', f);
 }
 
-/* The three tables of the set rendered in memory (their digests go into summary.json before
- * any file is written). GV_OK or GV_ENOMEM. */
-static int render_tables(const md_result *res, const gv_provenance *pv, char *text[3],
-                         size_t len[3])
+/* The files of a point's output set, summary.json (the manifest) last; fields_species.csv
+ * only with species_classes > 1. */
+#define MD_OUT_MAX 7
+static const char *const out_names[MD_OUT_MAX] = {
+    "fields.csv", "fields_plate.csv", "summary.csv", "fields_phase.csv",
+    "phase.csv",  "fields_species.csv", "summary.json"};
+
+/* The names of res's set into names (summary.json last); returns their number. */
+static int out_set(const md_result *res, const char *names[MD_OUT_MAX])
 {
-    for (int k = 0; k < 3; k++) {
+    int n = 0;
+    for (int k = 0; k < MD_OUT_MAX; k++)
+        if (k != 5 || res->p.species_classes > 1) names[n++] = out_names[k];
+    return n;
+}
+
+/* Table `name` of the set printed to f. */
+static void print_table(FILE *f, const char *name, const md_result *res, const gv_provenance *pv)
+{
+    if (!strcmp(name, "fields.csv")) md_print_fields(f, res, pv, MD_FRAME_LAB);
+    else if (!strcmp(name, "fields_plate.csv")) md_print_fields(f, res, pv, MD_FRAME_PLATE);
+    else if (!strcmp(name, "summary.csv")) md_print_summary_csv(f, res, pv);
+    else if (!strcmp(name, "fields_phase.csv")) md_print_fields_phase(f, res, pv);
+    else if (!strcmp(name, "phase.csv")) md_print_phase(f, res, pv);
+    else md_print_fields_species(f, res, pv);
+}
+
+/* The tables of the set (all but summary.json) rendered in memory (their digests go into
+ * summary.json before any file is written). GV_OK or GV_ENOMEM. */
+static int render_tables(const md_result *res, const gv_provenance *pv, const char **names,
+                         int nt, char **text, size_t *len)
+{
+    for (int k = 0; k < nt; k++) {
         FILE *f = open_memstream(&text[k], &len[k]);
         if (!f) return GV_FAIL(GV_ENOMEM, "out of memory rendering the outputs");
-        if (k < 2)
-            md_print_fields(f, res, pv, k == 0 ? MD_FRAME_LAB : MD_FRAME_PLATE);
-        else
-            md_print_summary_csv(f, res, pv);
+        print_table(f, names[k], res, pv);
         if (fclose(f) != 0) return GV_FAIL(GV_ENOMEM, "out of memory rendering the outputs");
     }
     return GV_OK;
@@ -398,39 +439,39 @@ static int render_tables(const md_result *res, const gv_provenance *pv, char *te
 /* See md.h. */
 int md_write_outputs(const md_result *res, const gv_provenance *pv, const char *dir, char **json)
 {
-    static const char *const names[4] = {"fields.csv", "fields_plate.csv", "summary.csv",
-                                         "summary.json"};
-    char *text[4] = {NULL, NULL, NULL, NULL}, path[4200];
-    size_t len[4] = {0, 0, 0, 0};
-    gv_afile *af[4] = {NULL, NULL, NULL, NULL};
+    const char *names[MD_OUT_MAX];
+    const int nf = out_set(res, names), nt = nf - 1; /* names[nt] = summary.json */
+    char *text[MD_OUT_MAX] = {NULL}, path[4200];
+    size_t len[MD_OUT_MAX] = {0};
+    gv_afile *af[MD_OUT_MAX] = {NULL};
     cJSON *summary = NULL;
     int rc = strlen(dir) > 4000 ? GV_FAIL(GV_EINVAL, "'%s': too long", gv_esc(dir)) : GV_OK;
-    if (!rc) rc = render_tables(res, pv, text, len);
+    if (!rc) rc = render_tables(res, pv, names, nt, text, len);
     if (!rc && !(summary = md_summary_json(res, pv))) rc = GV_ENOMEM;
     cJSON *files = summary ? cJSON_AddObjectToObject(cJSON_GetObjectItem(summary, "identity"), "files") : NULL;
-    for (int k = 0; k < 3 && !rc; k++) {
+    for (int k = 0; k < nt && !rc; k++) {
         char d[32];
         gv_digest_text(gv_fnv1a64(text[k], len[k], GV_FNV1A64_INIT), d);
         if (!files || !cJSON_AddStringToObject(files, names[k], d)) rc = GV_FAIL(GV_ENOMEM, "out of memory");
     }
-    if (!rc && !(text[3] = gv_json_print(summary))) rc = GV_FAIL(GV_ENOMEM, "out of memory printing the summary");
-    if (!rc) len[3] = strlen(text[3]);
-    /* the four files as one set: all complete on disk before any is renamed */
-    for (int k = 0; k < 4 && !rc; k++) {
+    if (!rc && !(text[nt] = gv_json_print(summary))) rc = GV_FAIL(GV_ENOMEM, "out of memory printing the summary");
+    if (!rc) len[nt] = strlen(text[nt]);
+    /* the files as one set: all complete on disk before any is renamed */
+    for (int k = 0; k < nf && !rc; k++) {
         snprintf(path, sizeof path, "%s/%s", dir, names[k]);
         if (!(af[k] = gv_afile_open(path))) rc = GV_EIO;
         else if (fwrite(text[k], 1, len[k], gv_afile_stream(af[k])) != len[k] ||
-                 (k == 3 && fputc('\n', gv_afile_stream(af[k])) == EOF))
+                 (k == nt && fputc('\n', gv_afile_stream(af[k])) == EOF))
             rc = GV_FAIL(GV_EIO, "%s: write failed", gv_esc(path));
     }
-    if (!rc) rc = gv_afile_commit_set(af, 4);
-    for (int k = 0; k < 4; k++) gv_afile_abort(af[k]); /* those not committed (NULL: none) */
+    if (!rc) rc = gv_afile_commit_set(af, (size_t)nf);
+    for (int k = 0; k < nf; k++) gv_afile_abort(af[k]); /* those not committed (NULL: none) */
     cJSON_Delete(summary);
-    for (int k = 0; k < 3; k++) free(text[k]);
+    for (int k = 0; k < nt; k++) free(text[k]);
     if (!rc && json)
-        *json = text[3];
+        *json = text[nt];
     else
-        free(text[3]);
+        free(text[nt]);
     return rc;
 }
 

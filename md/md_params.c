@@ -59,6 +59,7 @@ md_params md_params_default(void)
     p.measure_cycles = 200;
     p.sample_interval = 20;
     p.phase_bins = 20;
+    p.species_classes = 2;
     p.cell_h = 0.2;
     p.profile_top = 50;
     p.top_gap = 1e4;
@@ -150,6 +151,9 @@ static int check_ranges(const md_params *p)
     if (!(p->cell_h > 0)) return GV_FAIL(GV_EINVAL, "cell_h = %g: must be > 0", p->cell_h);
     if (p->phase_bins < 1 || p->phase_bins > 1000)
         return GV_FAIL(GV_EINVAL, "phase_bins = %ld: must be in [1, 1000]", p->phase_bins);
+    if (p->species_classes < 1 || p->species_classes > 100)
+        return GV_FAIL(GV_EINVAL, "species_classes = %ld: must be in [1, 100]",
+                       p->species_classes);
     if (!(p->skin > 0)) return GV_FAIL(GV_EINVAL, "skin = %g: must be > 0", p->skin);
     if (!(p->fill_fraction > 0 && p->fill_fraction <= 0.45))
         return GV_FAIL(GV_EINVAL, "fill_fraction = %g: must be in (0, 0.45]", p->fill_fraction);
@@ -258,6 +262,15 @@ static int check_geometry(const md_params *p)
                        "or larger cell_h)",
                        p->phase_bins, (p->profile_top + p->amp) / p->cell_h,
                        (p->profile_top + p->amp) / p->cell_h * (double)p->phase_bins);
+    /* the per-species fields keep 5 sums per class, cell and phase bin in each frame */
+    if (p->species_classes > 1 &&
+        (p->profile_top + p->amp) / p->cell_h * (double)p->phase_bins *
+                (double)p->species_classes > 2e7)
+        return GV_FAIL(GV_EINVAL,
+                       "species_classes = %ld with %g cell-bins: more than 2e7 class-cell-bins "
+                       "(fewer classes or bins, or larger cell_h)",
+                       p->species_classes,
+                       (p->profile_top + p->amp) / p->cell_h * (double)p->phase_bins);
     /* Insertion needs the fill region below the top plate, clear of the plate's excursion. */
     double area =
         (double)p->n * M_PI * (p->radius_mean * p->radius_mean + p->radius_sd * p->radius_sd);
@@ -345,6 +358,7 @@ int md_params_from_scene(const gv_scene *sc, md_params *p)
     p->sample_interval = gv_scene_int(sc, "sample_interval");
     p->cell_h = gv_scene_real(sc, "cell_h");
     p->phase_bins = gv_scene_int(sc, "phase_bins");
+    p->species_classes = gv_scene_int(sc, "species_classes");
     p->profile_top = gv_scene_real(sc, "profile_top");
     p->top_gap = gv_scene_real(sc, "top_gap");
     p->skin = gv_scene_real(sc, "skin");

@@ -82,6 +82,7 @@ typedef struct {
     long sample_interval;                    /* steps between samples during the measurement */
     double cell_h;                           /* height of the observation cells (cm) */
     long phase_bins;      /* phase bins of the cycle for the internal temperature */
+    long species_classes; /* radius classes of the per-species fields (1: none) */
     double profile_top;   /* observation cells cover [floor(-A/h) h, profile_top) (cm) */
     double top_gap;       /* distance of the top plate above the bottom plate (cm) */
     double skin;          /* Verlet-list skin (cm) */

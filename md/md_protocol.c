@@ -50,7 +50,22 @@ void md_run_result_free(md_run_result *r)
     double **a[MD_RUN_NFIELD];
     md_run_result_profiles(r, a);
     for (int k = 0; k < MD_RUN_NFIELD; k++) free(*a[k]);
+    free(r->obs);
     memset(r, 0, sizeof *r);
+}
+
+/* See md_observe.h. */
+int md_run_result_alloc(md_run_result *r, const md_params *p, size_t ncell)
+{
+    double **a[MD_RUN_NFIELD];
+    md_run_result_profiles(r, a);
+    int bad = 0;
+    for (int k = 0; k < MD_RUN_NFIELD; k++) bad |= !(*a[k] = calloc(ncell ? ncell : 1, sizeof(double)));
+    r->dims = md_obs_dims_of(p, ncell);
+    bad |= !(r->obs = calloc(md_obs_len(r->dims), sizeof(double)));
+    if (!bad) return GV_OK;
+    md_run_result_free(r);
+    return GV_FAIL(GV_ENOMEM, "out of memory for the profiles");
 }
 
 /* ---- stop requests ---- */
@@ -197,16 +212,6 @@ static int advance(run_ctx *c, long steps, int sample)
     return GV_OK;
 }
 
-/* Allocate the profiles of *out. */
-static int alloc_profiles(md_run_result *out, size_t ncell)
-{
-    double **a[MD_RUN_NFIELD];
-    md_run_result_profiles(out, a);
-    int bad = 0;
-    for (int k = 0; k < MD_RUN_NFIELD; k++) bad |= !(*a[k] = calloc(ncell, sizeof(double)));
-    return bad ? GV_FAIL(GV_ENOMEM, "out of memory for the profiles") : GV_OK;
-}
-
 /* The system a run starts from: its checkpoint when resuming (looked up without opening it:
  * a FIFO put there would block an open; md_checkpoint_load refuses anything but a regular
  * file), else inserted at random and relaxed from the relaxation phase on. */
@@ -245,6 +250,7 @@ static int settle_chunk(run_ctx *c, long chunk)
         if (st->quiet < 2) return GV_OK; /* next chunk */
     }
     st->y_cm_rest = md_ycm(sys);
+    st->y_cm_area_rest = md_ycm_area(sys);
     st->y_center_rest = md_ycenter(sys, c->ob->yscratch);
     double v2 = 0;
     for (size_t i = 0; i < sys->n; i++) v2 += sys->vx[i] * sys->vx[i] + sys->vy[i] * sys->vy[i];
@@ -314,7 +320,10 @@ static void collect(const run_ctx *c, md_run_result *out, double t0)
                        out->T_snap_p, out->T_int_p);
     out->relax_steps = st->relax_steps;
     out->relax_settled = st->relax_settled;
+    md_observer_phase(ob, p, out);
     out->y_cm_rest = st->y_cm_rest;
+    out->y_cm_area_rest = st->y_cm_area_rest;
+    out->y_cm_area_vib = ob->sum_ycma / ns;
     out->y_center_rest = st->y_center_rest;
     out->v_rms_rest = st->v_rms_rest;
     out->y_cm_vib = ob->sum_ycm / ns;
@@ -338,11 +347,12 @@ int md_protocol_exec(const md_params *p, uint64_t seed, md_run_result *out, size
     memset(&st, 0, sizeof st);
     double t0 = gv_now();
     md_system *sys = NULL;
-    int rc = alloc_profiles(out, ncell);
+    int rc = md_run_result_alloc(out, p, ncell);
     if (!rc) rc = md_observer_init(&ob, p);
     if (!rc && ob.ncell != ncell)
         rc = GV_FAIL(GV_EINTERNAL, "observer has %zu cells, expected %zu", ob.ncell, ncell);
     if (!rc) rc = start_system(p, seed, ctl, &sys, &st, &ob);
+    if (!rc) rc = md_observer_classes(&ob, sys);
     if (!rc) {
         if (ctl && ctl->threads > 1)
             sys->threads = ctl->threads > MD_THREADS_MAX ? MD_THREADS_MAX : ctl->threads;

@@ -28,6 +28,7 @@ typedef struct {
     int relax_settled; /* as in md_run_result */
     double y_before;   /* y_cm at the start of the current chunk */
     double y_cm_rest, y_center_rest, v_rms_rest; /* at the end of the relaxation */
+    double y_cm_area_rest;                       /* area-weighted, likewise */
 } md_run_state;
 
 /* How a run is driven from outside. Zeroed: no checkpoints, never stopped. */

@@ -791,9 +791,13 @@ void md_sweep_free(md_sweep *sw)
 }
 
 /* The files of a complete point, in the order they are copied: summary.json last, since it
- * marks the point complete. fields_plate.csv is optional (outputs of md before 0.2 lack it). */
-static const char *const point_files[] = {"fields.csv", "fields_plate.csv", "summary.csv",
-                                          "summary.json"};
+ * marks the point complete. All but fields.csv, summary.csv and summary.json are optional
+ * (outputs of md before 0.2 lack fields_plate.csv, before 0.4 the phase-resolved tables;
+ * fields_species.csv exists only with species_classes > 1). */
+static const char *const point_files[] = {"fields.csv",       "fields_plate.csv", "summary.csv",
+                                          "fields_phase.csv", "phase.csv",
+                                          "fields_species.csv", "summary.json"};
+#define POINT_REQUIRED(k) ((k) == 0 || (k) == 2 || (k) == 6)
 
 /* The files FROM/NAME/FILE of a point to reuse that exist must be regular files (not a
  * FIFO, a device: gv_check_input_file), checked before any is read or copied. */
@@ -821,7 +825,7 @@ static int copy_point(md_sweep *sw, const md_point *pt, const char *text, const 
     for (size_t k = 0; !rc && k < sizeof point_files / sizeof point_files[0]; k++) {
         char *t = NULL;
         snprintf(src, sizeof src, "%s/%s/%s", from, pt->name, point_files[k]);
-        if (k == 1 && stat(src, &st) != 0) continue;
+        if (!POINT_REQUIRED(k) && stat(src, &st) != 0) continue;
         snprintf(dst, sizeof dst, "%s/%s", pt->dir, point_files[k]);
         rc = gv_read_file(src, "reused md output ", (size_t)1 << 30, 1, &t, NULL);
         if (!rc) rc = gv_write_text_atomic(dst, t);

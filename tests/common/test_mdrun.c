@@ -59,6 +59,24 @@ static gv_scene *test_scene(void)
     return sc;
 }
 
+/* The value written at obs index i of run k: distinct per index and run, NaN at every 7th
+ * (undefined values), in the ranges the reader accepts (0 ... 1). */
+static double obs_value(size_t i, long k)
+{
+    if (i % 7 == 3) return NAN;
+    return 0.25 + 0.5 * fmod(0.6180339887 * (double)i + 0.1 * (double)k, 1.0);
+}
+
+/* Every phase-resolved and per-species value of run k set to obs_value. */
+static void fill_phase(md_run_result *r, long k)
+{
+    size_t n = md_obs_len(r->dims);
+    for (size_t i = 0; i < n; i++) r->obs[i] = obs_value(i, k);
+    /* the bins' sample counts and the class counts are the same in every run */
+    double *smp = md_obs_bin(r->obs, r->dims, MD_BIN_SAMPLES);
+    for (size_t b = 0; b < r->dims.nb; b++) smp[b] = 100 + (double)b;
+}
+
 /* A result of 2 runs over the cells of N = 50, W = 1, A = 0.05, cell_h = 0.2, written to
  * scratch/run with a scene that sets N, f and x (the reader must return those, not the
  * defaults). */
@@ -71,9 +89,8 @@ static void write_run(void)
     GV_CHECK(md_result_alloc(&res, &p) == GV_OK, "a result");
     for (long k = 0; k < 2; k++) {
         md_run_result *r = &res.run[k];
-        double **prof[MD_RUN_NFIELD];
-        md_run_result_profiles(r, prof);
-        for (int j = 0; j < MD_RUN_NFIELD; j++) *prof[j] = calloc(res.ncell, sizeof(double));
+        GV_CHECK(md_run_result_alloc(r, &p, res.ncell) == GV_OK, "a run's arrays");
+        fill_phase(r, k);
         for (size_t c = 0; c < res.ncell; c++) {
             /* a dense bottom, a dilute top, empty above cell 12 in run 0 and 14 in run 1 */
             int empty = (long)c > 12 + 2 * k;
@@ -159,6 +176,63 @@ static void test_round_trip(void)
     GV_CHECK(have_x && have_N && !have_A && !have_kn,
              "the scene keys the run set, not its defaults");
     gv_mdrun_free(&r);
+}
+
+/* gv_mdrun_phase returns what md_print_fields_phase and md_print_phase wrote: every cell, bin
+ * and frame's mean and sem over the two runs (md's statistics of the values fill_phase set),
+ * to the 7 significant digits written. */
+static void test_phase_round_trip(void)
+{
+    gv_mdphase ph;
+    int rc = gv_mdrun_phase(dir, &ph);
+    GV_CHECK(rc == GV_OK, "the phase tables read back");
+    if (rc) {
+        printf("  %s\n", gv_errmsg());
+        return;
+    }
+    const md_obs_dims d = res.run[0].dims;
+    GV_CHECK(ph.nbin == d.nb && ph.ncell[0] >= 14 && ph.ncell[1] >= 13, "every bin and cell");
+    int ok = 1, okb = 1, count = 0;
+    static const int q_of[7] = {MD_CB_RHO, MD_CB_VX, MD_CB_VY, MD_CB_T, MD_CB_TI, MD_CB_MSHARE,
+                                MD_CB_N};
+    for (int f = 0; f < 2; f++) {
+        size_t c0 = (size_t)(floor(ph.y_lo[f][0] / 0.2 + 0.5) - (double)res.k_first);
+        for (size_t b = 0; b < d.nb; b++)
+            for (size_t c = 0; c < ph.ncell[f]; c++) {
+                gv_ms *got[7] = {ph.rho[f], ph.vx[f], ph.vy[f], ph.T[f], ph.T_internal[f],
+                                 ph.m_share[f], ph.n[f]};
+                for (int q = 0; q < 7; q++) {
+                    size_t i = (size_t)(md_obs_cb(res.run[0].obs, d, f, q_of[q]) - res.run[0].obs) +
+                               (c0 + c) * d.nb + b;
+                    double m, s;
+                    ms2(obs_value(i, 0), obs_value(i, 1), &m, &s);
+                    gv_ms g = got[q][b * ph.ncell[f] + c];
+                    ok &= (isnan(m) ? isnan(g.mean) : fabs(g.mean - m) <= 5e-7 * fabs(m)) &&
+                          (isnan(s) ? isnan(g.sem) : fabs(g.sem - s) <= 5e-7 * fabs(s) + 1e-300);
+                    count++;
+                }
+            }
+        /* the bottom cell [0, h) per bin, and y_cm (from the plate: minus y_b, per run) */
+        size_t kb = (size_t)(-res.k_first);
+        for (size_t b = 0; b < d.nb; b++) {
+            size_t i = (size_t)(md_obs_cb(res.run[0].obs, d, f, MD_CB_T) - res.run[0].obs) +
+                       kb * d.nb + b;
+            double m, s;
+            ms2(obs_value(i, 0), obs_value(i, 1), &m, &s);
+            okb &= isnan(m) ? isnan(ph.T0[f][b].mean) : fabs(ph.T0[f][b].mean - m) <= 5e-7 * m;
+            double y[2];
+            for (long k = 0; k < 2; k++) {
+                double *o = res.run[k].obs;
+                y[k] = md_obs_bin(o, d, MD_BIN_YCM)[b] - (f ? md_obs_bin(o, d, MD_BIN_YB)[b] : 0);
+            }
+            ms2(y[0], y[1], &m, &s);
+            okb &= isnan(m) ? isnan(ph.y_cm[f][b].mean) : fabs(ph.y_cm[f][b].mean - m) <= 5e-7 * fabs(m);
+            okb &= ph.samples[b] == 100 + (double)b;
+        }
+    }
+    GV_CHECK(ok && count > 1000, "every cell-bin value and sem of both frames comes back (7 digits)");
+    GV_CHECK(okb, "the bottom cell's T, y_cm (lab, and from the plate) and samples per bin");
+    gv_mdphase_free(&ph);
 }
 
 /* A copy of the run with one file replaced by `text`; reading must fail naming `needle`. */
@@ -432,6 +506,7 @@ int main(int argc, char **argv)
     gv_init();
     write_run();
     test_round_trip();
+    test_phase_round_trip();
     test_malformed();
     test_foreign();
     test_identity();

@@ -38,3 +38,10 @@ target_link_libraries(test_md_scaleout PRIVATE gv_testlib gv_common cjson)
 add_test(NAME test_md_scaleout
          COMMAND test_md_scaleout $<TARGET_FILE:md> ${CMAKE_CURRENT_BINARY_DIR}/scaleout_scratch "${MD_MPIRUN}")
 set_tests_properties(test_md_scaleout PROPERTIES LABELS "cli" ENVIRONMENT "${MD_TEST_ENV}")
+
+# the phase-resolved, per-species and area-weighted outputs through the command line, read
+# back with common/gv_mdrun (about 3 s in Release)
+add_executable(test_md_phase test_md_phase.c)
+target_link_libraries(test_md_phase PRIVATE gv_testlib gv_common cjson ${MATH_LIB})
+add_test(NAME test_md_phase COMMAND test_md_phase $<TARGET_FILE:md> ${CMAKE_CURRENT_BINARY_DIR}/phase_scratch)
+set_tests_properties(test_md_phase PROPERTIES LABELS "cli" ENVIRONMENT "${MD_TEST_ENV}")

@@ -453,8 +453,9 @@ static void test_settling(void)
 
 /* Runs all CLI checks in a fresh scratch directory. */
 /* md run's outputs are one set, and a run whose outputs cannot be written keeps its results:
- * (a) a rerun whose summary.json cannot be written in full (a file-size limit standing in for
- * a full disk) fails and leaves the previous run's four files as they were, none replaced;
+ * (a) a rerun whose fields_phase.csv cannot be written in full (a file-size limit of 12 kB
+ * standing in for a full disk: the three files before it in the set are smaller) fails and
+ * leaves the previous run's seven files as they were, none replaced;
  * (b) a fresh run with checkpoints whose outputs fail to be written (too few file descriptors
  * for the set) keeps its .done records and says so; md run --resume then writes the outputs,
  * with the data of an uninterrupted run. */
@@ -466,26 +467,29 @@ static void test_output_set(void)
     snprintf(d, sizeof d, "%s/set", scratch);
     snprintf(args, sizeof args, "run %s --set checkpoint_seconds=0 -o %s --quiet", F, d);
     GV_CHECK(run_md(args) == 0, "a complete run (the previous set)");
-    static const char *names[4] = {"fields.csv", "fields_plate.csv", "summary.csv", "summary.json"};
-    char *before[4];
-    for (int k = 0; k < 4; k++) {
+    static const char *names[7] = {"fields.csv",       "fields_plate.csv", "summary.csv",
+                                   "fields_phase.csv", "phase.csv",        "fields_species.csv",
+                                   "summary.json"};
+    char *before[7];
+    for (int k = 0; k < 7; k++) {
         snprintf(path, sizeof path, "%s/%s", d, names[k]);
         before[k] = gv_test_slurp(path);
     }
     snprintf(args, sizeof args, "sh -c \"trap '' XFSZ; ulimit -f 24; exec %s run %s "
                                 "--set checkpoint_seconds=0 --set seed=2 -o %s --quiet\"",
              md_bin, F, d);
-    GV_CHECK(gv_test_run(args, out_path, err_path) == 1 && gv_test_file_has(err_path, "summary.json"),
-             "a rerun whose summary.json cannot be written: exit 1, naming it");
+    GV_CHECK(gv_test_run(args, out_path, err_path) == 1 &&
+                 gv_test_file_has(err_path, "fields_phase.csv"),
+             "a rerun whose fields_phase.csv cannot be written: exit 1, naming it");
     int same = 1;
-    for (int k = 0; k < 4; k++) {
+    for (int k = 0; k < 7; k++) {
         snprintf(path, sizeof path, "%s/%s", d, names[k]);
         char *now = gv_test_slurp(path);
         same &= before[k] && now && !strcmp(before[k], now);
         free(now);
         free(before[k]);
     }
-    GV_CHECK(same, "the previous run's four files are all as they were (none replaced)");
+    GV_CHECK(same, "the previous run's seven files are all as they were (none replaced)");
     /* (b) */
     char e[4250];
     snprintf(e, sizeof e, "%s/set_done", scratch);
@@ -514,10 +518,11 @@ static void test_output_set(void)
     snprintf(path, sizeof path, "%s/fields.csv", e);
     GV_CHECK(run_md(args) == 0 && gv_test_file_has(path, "# drive as run: A = 0.02 cm, f = 50 Hz"),
              "fields.csv records the amplitude the runs used (x / f)");
-    /* (c) periodic checkpoints that cannot be written (a file-size limit under their 285 kB,
-     * above the .done records' 24 kB and the outputs) are reported; the run finishes */
+    /* (c) periodic checkpoints that cannot be written (a file-size limit of 1.15 MB, under
+     * their 1.33 MB, above the .done records' 0.92 MB and the outputs) are reported; the run
+     * finishes */
     snprintf(e, sizeof e, "%s/set_ckpt", scratch);
-    snprintf(args, sizeof args, "rm -rf %s; sh -c \"trap '' XFSZ; ulimit -f 64; exec %s run %s "
+    snprintf(args, sizeof args, "rm -rf %s; sh -c \"trap '' XFSZ; ulimit -f 2250; exec %s run %s "
                                 "--set checkpoint_seconds=0.02 -o %s --quiet\"", e, md_bin, F, e);
     GV_CHECK(gv_test_run(args, out_path, err_path) == 0 &&
                  gv_test_file_has(err_path, "periodic checkpoint not written"),

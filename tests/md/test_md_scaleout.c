@@ -91,17 +91,25 @@ static cJSON *summary_data(const char *path)
     return j;
 }
 
-/* 1 if the outputs of two runs hold the same data, bit for bit. */
+/* 1 if the outputs of two runs hold the same data, bit for bit (every table of the set). */
 static int same_outputs(const char *a, const char *b)
 {
     char pa[4200], pb[4200];
     int ok = 1;
-    snprintf(pa, sizeof pa, "%s/fields.csv", a);
-    snprintf(pb, sizeof pb, "%s/fields.csv", b);
-    char *fa = gv_test_data_lines(pa), *fb = gv_test_data_lines(pb);
-    ok &= fa && fb && strlen(fa) > 100 && !strcmp(fa, fb);
-    free(fa);
-    free(fb);
+    /* the tables of the set, their data lines bit for bit (the phase-resolved and per-species
+     * ones too: a resumed run must carry their sums over) */
+    static const char *const tables[] = {"fields.csv", "fields_plate.csv", "fields_phase.csv",
+                                         "phase.csv", "fields_species.csv"};
+    char *fa = NULL, *fb = NULL;
+    for (size_t k = 0; k < sizeof tables / sizeof tables[0]; k++) {
+        snprintf(pa, sizeof pa, "%s/%s", a, tables[k]);
+        snprintf(pb, sizeof pb, "%s/%s", b, tables[k]);
+        fa = gv_test_data_lines(pa);
+        fb = gv_test_data_lines(pb);
+        ok &= fa && fb && strlen(fa) > 100 && !strcmp(fa, fb);
+        free(fa);
+        free(fb);
+    }
     snprintf(pa, sizeof pa, "%s/summary.csv", a);
     snprintf(pb, sizeof pb, "%s/summary.csv", b);
     fa = summary_rows(pa);
