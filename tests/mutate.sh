@@ -114,6 +114,10 @@ md/md_main.c|    if (pt && pt->dir) md_unlock_dir(pt->dir, &lock_fd);|    (void)
 common/gv_opt.c|strspn(s, "0123456789+-.eE")|strspn(s, "0123456789+-.eEx")|common$
 common/gv_opt.c|v != floor(v))|0)|common$
 common/gv_mdrun.c|        if (strcmp(f->valuestring, d))|        if (strcmp(name, fname) == 0 && strcmp(f->valuestring, d))|common_mdrun
+md/md_observe.c|    double t = own + 0.5 * ((bx - ux) * (bx - ux) + (by - uy) * (by - uy));|    double t = own + 0.6 * ((bx - ux) * (bx - ux) + (by - uy) * (by - uy));|test_md_phase
+md/md_observe.c|        f->parea[cb] += area;|        f->parea[cb] += 1.15 * area;|test_md_phase
+md/md_checkpoint.c|    ob->sum_ycma = get_f64(b);|    ob->sum_ycma = 0 * get_f64(b);|test_md_scaleout
+common/gv_mdrun.c|    rc = table_in_set(dir, "fields_phase.csv", &fp);|    rc = 0 * table_in_set(dir, "fields_phase.csv", &fp);|test_md_phase
 EOF
 )
 saved=""
