@@ -877,3 +877,113 @@ void gv_mdphase_free(gv_mdphase *ph)
     free(ph->v_b);
     memset(ph, 0, sizeof *ph);
 }
+
+/* ---- the per-species table (fields_species.csv) ---- */
+
+#define SP_HEADER "frame,class,bin,phase_lo,phase_hi,k,y_lo,y,rho,rho_sem,T,T_sem,runs_occupied"
+
+/* The '# class S: N grains per run, radii in [A, B] cm' lines of the file into sp. */
+static int species_classes(gv_mdspecies *sp, const char *file, const char *path)
+{
+    char *text;
+    int rc = slurp(file, &text, NULL);
+    if (rc) return rc;
+    int bad = !(sp->count = calloc(sp->nclass, sizeof(double)));
+    bad |= !(sp->r_min = calloc(sp->nclass, sizeof(double)));
+    bad |= !(sp->r_max = calloc(sp->nclass, sizeof(double)));
+    for (size_t s = 0; !bad && s < sp->nclass; s++) {
+        char key[48];
+        snprintf(key, sizeof key, "\n# class %zu: ", s);
+        const char *l = strstr(text, key);
+        if (!l || sscanf(l + strlen(key), "%lf grains per run, radii in [%lf, %lf] cm",
+                         &sp->count[s], &sp->r_min[s], &sp->r_max[s]) != 3 ||
+            !(sp->r_min[s] <= sp->r_max[s]))
+            rc = GV_FAIL(GV_EINVAL, "%s: no well-formed '# class %zu: ...' line", path, s);
+        if (rc) break;
+    }
+    free(text);
+    return bad ? GV_FAIL(GV_ENOMEM, "out of memory") : rc;
+}
+
+/* The rows of frame f from row *r on: classes, bins -1 .. nbin-1, the same consecutive cells;
+ * into sp (the lab frame sets nclass and nbin, the plate frame must agree). */
+static int species_frame(gv_mdspecies *sp, const csv_table *t, int f, size_t *r,
+                         const char *path)
+{
+    const size_t r0 = *r, w = t->ncol;
+    size_t nc = 0, nblk = 0;
+    while (r0 + nc < t->rows && t->v[(r0 + nc) * w] == f && t->v[(r0 + nc) * w + 1] == 0 &&
+           t->v[(r0 + nc) * w + 2] == -1)
+        nc++;
+    for (size_t q = r0; nc && q < t->rows && t->v[q * w] == f; q += nc) nblk++;
+    size_t nb1 = 0; /* blocks of class 0: nbin + 1 */
+    for (size_t q = r0; nc && q < t->rows && t->v[q * w] == f && t->v[q * w + 1] == 0; q += nc)
+        nb1++;
+    if (nc == 0 || nb1 < 2 || nblk % nb1 || (f == 1 && (nb1 != sp->nbin + 1 || nblk / nb1 != sp->nclass)))
+        return GV_FAIL(GV_EINVAL, "%s: the %s frame's rows are missing or not a full grid of "
+                                  "classes, bins and cells", path, f ? "plate" : "lab");
+    sp->nbin = nb1 - 1;
+    sp->nclass = nblk / nb1;
+    sp->ncell[f] = nc;
+    if (r0 + nblk * nc > t->rows)
+        return GV_FAIL(GV_EINVAL, "%s: the %s frame's last block is short (truncated?)", path,
+                       f ? "plate" : "lab");
+    int bad = !(sp->y_lo[f] = calloc(nc, sizeof(double)));
+    bad |= !(sp->rho[f] = calloc(nblk * nc, sizeof(gv_ms)));
+    bad |= !(sp->T[f] = calloc(nblk * nc, sizeof(gv_ms)));
+    if (bad) return GV_FAIL(GV_ENOMEM, "out of memory");
+    for (size_t q = r0; q < r0 + nblk * nc; q++) {
+        const double *row = t->v + q * w, *first = t->v + (r0 + (q - r0) % nc) * w;
+        size_t j = (q - r0) / nc, i = q - r0;
+        int next_k = (q - r0) % nc == 0 || row[5] == row[5 - (long)w] + 1;
+        if (row[0] != f || row[1] != (double)(j / nb1) || row[2] != (double)(j % nb1) - 1 ||
+            row[5] != first[5] || !next_k)
+            return GV_FAIL(GV_EINVAL, "%s: data row %zu: not in md's order (frame, class, bin "
+                                      "-1..%zu, consecutive k)", path, q + 1, nb1 - 2);
+        if (j == 0) sp->y_lo[f][i] = row[6];
+        sp->rho[f][i] = (gv_ms){row[8], row[9]};
+        sp->T[f][i] = (gv_ms){row[10], row[11]};
+        int rc = ms_range(sp->rho[f][i], 0, PHI_MAX, path, q + 1, "rho");
+        if (!rc) rc = ms_range(sp->T[f][i], 0, T_MAX, path, q + 1, "T");
+        if (rc) return rc;
+    }
+    *r = r0 + nblk * nc;
+    return GV_OK;
+}
+
+/* See gv_mdrun.h. */
+int gv_mdrun_species(const char *dir, gv_mdspecies *sp)
+{
+    memset(sp, 0, sizeof *sp);
+    if (strlen(dir) == 0 || strlen(dir) > 4000)
+        return GV_FAIL(GV_EINVAL, "md run directory '%s': empty or too long", gv_esc(dir));
+    char file[4200], path[GV_ESC_MAX];
+    csv_table t;
+    snprintf(file, sizeof file, "%s/fields_species.csv", dir);
+    gv_escape(file, path, sizeof path);
+    int rc = read_table(file, SP_HEADER, &t);
+    if (rc) return rc;
+    rc = table_in_set(dir, "fields_species.csv", &t);
+    size_t r = 0;
+    for (int f = 0; f < 2 && !rc; f++) rc = species_frame(sp, &t, f, &r, path);
+    if (!rc && r != t.rows)
+        rc = GV_FAIL(GV_EINVAL, "%s: data row %zu: after both frames", path, r + 1);
+    if (!rc) rc = species_classes(sp, file, path);
+    snprintf(sp->identity, sizeof sp->identity, "%s", t.identity);
+    free(t.v);
+    if (rc) gv_mdspecies_free(sp);
+    return rc;
+}
+
+void gv_mdspecies_free(gv_mdspecies *sp)
+{
+    for (int f = 0; f < 2; f++) {
+        free(sp->y_lo[f]);
+        free(sp->rho[f]);
+        free(sp->T[f]);
+    }
+    free(sp->count);
+    free(sp->r_min);
+    free(sp->r_max);
+    memset(sp, 0, sizeof *sp);
+}

@@ -14,7 +14,9 @@
  * parameters as run) and summary.json the digest of every other file of its set, each checked
  * when present (fields_plate.csv and summary.csv too), so a file of another run, one changed
  * afterwards or a set renamed only in part is refused, as is a run without these records
- * (written before md kept them).
+ * (written before md kept them). The phase-resolved and per-species tables (fields_phase.csv,
+ * phase.csv, fields_species.csv; md/README.md Notes N2) have readers of their own below,
+ * held to the same checks.
  */
 #ifndef GV_MDRUN_H
 #define GV_MDRUN_H
@@ -80,6 +82,23 @@ typedef struct {
  * fields.csv). GV_OK, GV_EINVAL or GV_ENOMEM. */
 int gv_mdrun_phase(const char *dir, gv_mdphase *ph);
 void gv_mdphase_free(gv_mdphase *ph);
+
+/* The per-species fields of a run (DIR/fields_species.csv, written with species_classes > 1):
+ * per frame f, class s, bin b (-1: the whole window, then 0 .. nbin-1) and cell c at
+ * [f][(s * (nbin + 1) + b + 1) * ncell[f] + c]; per class its grains per run and radius range
+ * (from the file's '# class' lines). */
+typedef struct {
+    char identity[32];
+    size_t nclass, nbin, ncell[2];
+    double *y_lo[2];
+    gv_ms *rho[2], *T[2];
+    double *count, *r_min, *r_max; /* nclass */
+} gv_mdspecies;
+
+/* Read DIR/fields_species.csv into *sp (zeroed first; free with gv_mdspecies_free), refused
+ * as gv_mdrun_phase refuses its files (and a '# class' line missing or malformed). */
+int gv_mdrun_species(const char *dir, gv_mdspecies *sp);
+void gv_mdspecies_free(gv_mdspecies *sp);
 
 /* Apply the run's scene keys to sc (gv_scene_set with origin "DIR/fields.csv"). Keys the
  * schema of sc does not know are skipped. GV_OK or the error of gv_scene_set. */

@@ -496,7 +496,7 @@ static void test_output_set(void)
     snprintf(args, sizeof args, "rm -rf %s", e);
     GV_CHECK(gv_test_run(args, NULL, NULL) == 0, "a fresh directory");
     /* three free descriptors: each checkpoint and .done record (one file at a time) is
-     * written, the output set (four files open at once) is not */
+     * written, the output set (seven files open at once) is not */
     snprintf(args, sizeof args, "sh -c \"ulimit -n 6; exec %s run %s --set checkpoint_seconds=1e6 "
                                 "-o %s --quiet\"", md_bin, F, e);
     GV_CHECK(gv_test_run(args, out_path, err_path) == 1 && gv_test_file_has(err_path, "--resume"),

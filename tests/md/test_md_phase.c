@@ -3,13 +3,14 @@
  *   - identities (one run, so the file's values are the run's): in every cell of both frames
  *     the bins' fields averaged with their weights give fields.csv's (rho weighted by the
  *     bins' samples; vy, pooled T and internal T by the bins' mass shares) to the 7 digits
- *     written; the species classes' rho sum to fields.csv's rho; the classes are ordered by
+ *     written; the species classes are ordered by
  *     radius; summary.json's y_exp_area = y_cm_area_vib - y_cm_area_rest, and summary.csv
  *     has the new columns before its timing column;
  *   - analytics: one disk riding the plate (Gamma = 0.16): its mean vy per bin is the bin's
  *     mean plate velocity and 2 pi A f times the bin average of cos(2 pi phi) (within 1% of
  *     2 pi A f), 0 in the plate frame; its y_cm from the plate is its radius; its mass- and
  *     area-weighted y_cm agree;
+ *   - the classes' rho (gv_mdrun_species) sum to fields.csv's and fields_phase.csv's rho;
  *   - species_classes = 1 writes no fields_species.csv and leaves it out of the manifest;
  *   - the reader refuses (GV_EINVAL, naming the file) a truncated fields_phase.csv, another
  *     header, a file of another run, one edited afterwards, a FIFO in place of phase.csv.
@@ -116,32 +117,6 @@ static void check_frame(const gv_mdphase *ph, int f, const char *dir)
     gv_mdrun_free(&internal);
 }
 
-/* The time-averaged rows (bin -1) of fields_species.csv, lab frame: the classes' rho summed
- * per k into sum[k - kmin] (k in [kmin, kmin + n)). Returns the number of rows read. */
-static int species_rho(const char *dir, long kmin, double *sum, size_t n)
-{
-    char p[4300], line[2048];
-    snprintf(p, sizeof p, "%s/fields_species.csv", dir);
-    FILE *f = fopen(p, "r");
-    int rows = 0, header = 0;
-    while (f && fgets(line, sizeof line, f)) {
-        if (line[0] == '#') continue;
-        if (!header++) continue;
-        char frame[8];
-        int cls, bin;
-        long k;
-        double plo, phi, ylo, y, rho;
-        if (sscanf(line, "%7[a-z],%d,%d,%lf,%lf,%ld,%lf,%lf,%lf", frame, &cls, &bin, &plo, &phi,
-                   &k, &ylo, &y, &rho) != 9)
-            continue;
-        if (strcmp(frame, "lab") || bin != -1 || k < kmin || k >= kmin + (long)n) continue;
-        sum[k - kmin] += rho;
-        rows++;
-    }
-    if (f) fclose(f);
-    return rows;
-}
-
 static void test_identities(void)
 {
     char d[1024];
@@ -156,29 +131,40 @@ static void test_identities(void)
     }
     GV_CHECK(ph.nbin == 20, "20 phase bins (the default)");
     for (int f = 0; f < 2; f++) check_frame(&ph, f, d);
-    /* the species: class rho sum to fields.csv's rho */
-    gv_mdrun lab;
-    if (gv_mdrun_read(d, &lab) == GV_OK) {
-        long kmin = (long)floor(lab.y_lo[0] / lab.cell_h + 0.5);
-        double *sum = calloc(lab.ncell, sizeof *sum);
-        int rows = sum ? species_rho(d, kmin, sum, lab.ncell) : 0, ok = 1;
-        for (size_t c = 0; sum && c < lab.ncell; c++) ok &= close_to(sum[c], lab.rho[c], 4e-6, 1e-12);
-        GV_CHECK(rows == 2 * (int)lab.ncell && ok,
-                 "fields_species.csv: two classes per cell, their rho sum to fields.csv's rho");
-        free(sum);
-        gv_mdrun_free(&lab);
+    /* the species (gv_mdrun_species): the classes' rho sum to fields.csv's rho in every cell
+     * and bin of both frames (the area is additive: exact in a run, 7 digits written) */
+    gv_mdspecies sp;
+    rc = gv_mdrun_species(d, &sp);
+    GV_CHECK(rc == GV_OK && sp.nclass == 2 && sp.nbin == 20, "fields_species.csv read back: 2 "
+                                                             "classes, 20 bins");
+    if (!rc) {
+        int ok_t = 1, ok_b = 1;
+        for (int f = 0; f < 2; f++) {
+            gv_mdrun fr;
+            if (gv_mdrun_read_view(d, f ? "plate" : "lab", "pooled", &fr) != GV_OK) {
+                ok_t = 0;
+                continue;
+            }
+            ok_t &= fr.ncell == sp.ncell[f];
+            size_t nc = sp.ncell[f];
+            for (size_t c = 0; ok_t && c < nc; c++) {
+                double sum = sp.rho[f][c].mean + sp.rho[f][21 * nc + c].mean;
+                ok_t &= close_to(sum, fr.rho[c], 4e-6, 1e-12);
+                for (size_t b = 0; b < 20; b++) {
+                    double sb = sp.rho[f][(b + 1) * nc + c].mean +
+                                sp.rho[f][(21 + b + 1) * nc + c].mean;
+                    ok_b &= close_to(sb, ph.rho[f][b * ph.ncell[f] + c].mean, 4e-6, 1e-12);
+                }
+            }
+            gv_mdrun_free(&fr);
+        }
+        GV_CHECK(ok_t, "the two classes' rho sum to fields.csv's rho, both frames, every cell");
+        GV_CHECK(ok_b, "and, per phase bin, to fields_phase.csv's rho");
+        GV_CHECK(sp.count[0] == 25 && sp.count[1] == 25 && sp.r_max[0] <= sp.r_min[1] &&
+                     sp.r_min[0] >= 0.06 && sp.r_max[1] <= 0.14,
+                 "the classes recorded: 25 grains each, the smaller half's radii below the larger's");
+        gv_mdspecies_free(&sp);
     }
-    char p[4300];
-    snprintf(p, sizeof p, "%s/fields_species.csv", d);
-    char *t = gv_test_slurp(p);
-    double lo0, hi0, lo1, hi1, n0, n1;
-    const char *c0 = t ? strstr(t, "# class 0: ") : NULL, *c1 = t ? strstr(t, "# class 1: ") : NULL;
-    int got = c0 && c1 &&
-              sscanf(c0, "# class 0: %lf grains per run, radii in [%lf, %lf]", &n0, &lo0, &hi0) == 3 &&
-              sscanf(c1, "# class 1: %lf grains per run, radii in [%lf, %lf]", &n1, &lo1, &hi1) == 3;
-    GV_CHECK(got && n0 == 25 && n1 == 25 && hi0 <= lo1 && lo0 >= 0.06 && hi1 <= 0.14,
-             "the classes recorded: 25 grains each, the smaller half's radii below the larger's");
-    free(t);
     /* area-weighted scalars */
     cJSON *j = read_json(d);
     double ra = jmean(j, "y_cm_area_rest"), va = jmean(j, "y_cm_area_vib"), ea = jmean(j, "y_exp_area");
@@ -186,6 +172,7 @@ static void test_identities(void)
                  ra != jmean(j, "y_cm_rest"),
              "summary.json: y_exp_area = y_cm_area_vib - y_cm_area_rest, not the mass-weighted");
     cJSON_Delete(j);
+    char p[1200];
     snprintf(p, sizeof p, "%s/summary.csv", d);
     GV_CHECK(gv_test_file_has(p, "T0_internal_plate_sem,y_cm_area_rest,y_cm_area_rest_sem,"
                                  "y_cm_area_vib,y_cm_area_vib_sem,y_exp_area,y_exp_area_sem,"
@@ -245,6 +232,9 @@ static void test_species_off(void)
     gv_mdphase ph;
     GV_CHECK(gv_mdrun_phase(d, &ph) == GV_OK, "the phase tables read back");
     gv_mdphase_free(&ph);
+    gv_mdspecies sp;
+    GV_CHECK(gv_mdrun_species(d, &sp) == GV_EINVAL && strstr(gv_errmsg(), "fields_species.csv"),
+             "gv_mdrun_species refuses the run without the file, naming it");
 }
 
 /* A copy of the run `one` in `name`, then `cmd` (shell, $D the copy) applied; the reader must
@@ -256,11 +246,14 @@ static void refused(const char *name, const char *cmd, const char *needle, const
     snprintf(c, sizeof c, "D=%s; rm -rf $D && cp -r %s/one $D && { %s; }", d, scratch, cmd);
     GV_CHECK(gv_test_run(c, NULL, NULL) == 0, "the damaged copy made");
     gv_mdphase ph;
-    int rc = gv_mdrun_phase(d, &ph);
+    gv_mdspecies sp;
+    int species = strstr(cmd, "fields_species") != NULL;
+    int rc = species ? gv_mdrun_species(d, &sp) : gv_mdrun_phase(d, &ph);
     int ok = rc == GV_EINVAL && strstr(gv_errmsg(), needle);
     GV_CHECK(ok, what);
     if (!ok) printf("  got: %s\n", rc ? gv_errmsg() : "accepted");
-    if (!rc) gv_mdphase_free(&ph);
+    if (!rc && species) gv_mdspecies_free(&sp);
+    if (!rc && !species) gv_mdphase_free(&ph);
 }
 
 static void test_refusals(void)
@@ -279,6 +272,12 @@ static void test_refusals(void)
     refused("row", "f=$D/fields_phase.csv; awk '/^lab,1,/ && !d {d=1; next} {print}' $f > $f.t; "
                    "mv $f.t $f",
             "fields_phase.csv", "a row missing from the grid is refused");
+    refused("sptrunc", "f=$D/fields_species.csv; head -c 40000 $f > $f.t; mv $f.t $f",
+            "fields_species.csv", "a truncated fields_species.csv is refused, naming it");
+    refused("spclass", "f=$D/fields_species.csv; sed -i 's/^# class 1: /# klass 1: /' $f",
+            "digest", "an edited '# class' line of fields_species.csv is refused");
+    refused("spother", "cp $D/../ride/fields_species.csv $D/fields_species.csv",
+            "different runs", "a fields_species.csv of another run is refused");
 }
 
 int main(int argc, char **argv)
