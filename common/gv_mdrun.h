@@ -14,7 +14,9 @@
  * parameters as run) and summary.json the digest of every other file of its set, each checked
  * when present (fields_plate.csv and summary.csv too), so a file of another run, one changed
  * afterwards or a set renamed only in part is refused, as is a run without these records
- * (written before md kept them).
+ * (written before md kept them). The phase-resolved and per-species tables (fields_phase.csv,
+ * phase.csv, fields_species.csv; md/README.md Notes N2) have readers of their own below,
+ * held to the same checks.
  */
 #ifndef GV_MDRUN_H
 #define GV_MDRUN_H
@@ -58,6 +60,45 @@ int gv_mdrun_read(const char *dir, gv_mdrun *r);
  * lab frame, pooled. GV_EINVAL also for an unknown frame or temperature. */
 int gv_mdrun_read_view(const char *dir, const char *frame, const char *temperature, gv_mdrun *r);
 void gv_mdrun_free(gv_mdrun *r);
+
+/* The phase-resolved outputs of a run (DIR/fields_phase.csv and DIR/phase.csv, md/README.md
+ * Notes N2): frame 0 = lab, 1 = plate; per cell and phase bin at [f][b * ncell[f] + c], per
+ * bin at [f][b]; every value {mean, sem} over runs (NaN where undefined). */
+typedef struct {
+    char identity[32]; /* the run identity both files and summary.json record */
+    size_t nbin;       /* phase bins: bin b covers phases [b/nbin, (b+1)/nbin) */
+    size_t ncell[2];   /* cells per frame */
+    double *y_lo[2], *y[2];   /* ncell[f]: cell [y_lo, y_lo + h), centre y */
+    double *samples, *y_b, *v_b; /* nbin: samples per run in the bin, plate position, velocity */
+    gv_ms *rho[2], *vx[2], *vy[2], *T[2], *T_internal[2], *m_share[2], *n[2];
+    gv_ms *rho0[2], *vx0[2], *vy0[2], *T0[2], *T0_internal[2], *y_cm[2], *y_cm_area[2];
+} gv_mdphase;
+
+/* Read DIR/fields_phase.csv and DIR/phase.csv into *ph (zeroed first; free with
+ * gv_mdphase_free). Refused with GV_EINVAL naming the file and line: a missing, truncated or
+ * non-regular file (a FIFO, a device), a header other than md's, a wrong field count, a
+ * non-number, rows not in md's order (frame, bin, cell) or not a full grid, values out of
+ * range, and files not of the set summary.json records (identity and digests, as for
+ * fields.csv). GV_OK, GV_EINVAL or GV_ENOMEM. */
+int gv_mdrun_phase(const char *dir, gv_mdphase *ph);
+void gv_mdphase_free(gv_mdphase *ph);
+
+/* The per-species fields of a run (DIR/fields_species.csv, written with species_classes > 1):
+ * per frame f, class s, bin b (-1: the whole window, then 0 .. nbin-1) and cell c at
+ * [f][(s * (nbin + 1) + b + 1) * ncell[f] + c]; per class its grains per run and radius range
+ * (from the file's '# class' lines). */
+typedef struct {
+    char identity[32];
+    size_t nclass, nbin, ncell[2];
+    double *y_lo[2];
+    gv_ms *rho[2], *T[2];
+    double *count, *r_min, *r_max; /* nclass */
+} gv_mdspecies;
+
+/* Read DIR/fields_species.csv into *sp (zeroed first; free with gv_mdspecies_free), refused
+ * as gv_mdrun_phase refuses its files (and a '# class' line missing or malformed). */
+int gv_mdrun_species(const char *dir, gv_mdspecies *sp);
+void gv_mdspecies_free(gv_mdspecies *sp);
 
 /* Apply the run's scene keys to sc (gv_scene_set with origin "DIR/fields.csv"). Keys the
  * schema of sc does not know are skipped. GV_OK or the error of gv_scene_set. */

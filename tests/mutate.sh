@@ -123,6 +123,10 @@ haff/closures/kinetic_cycle.c|        F[B + 2] = yp[B + 2] - (-c->g - (Pup|     
 haff/closures/closure_kinetic.c|    double gam = dense ? 8 / M_PI|    double gam = dense ? 9.2 / M_PI|haff_cycle
 haff/numerics/periodic.c|    if (IDASetStopTime(it->mem, t0 + P))|    if (IDASetStopTime(it->mem, t0 + 0.99 * P))|haff_cycle
 haff/analysis/compare.c|const haff_cycle_cells *f = !strcmp(run->frame, "plate") ? &cy.plate : &cy.lab;|const haff_cycle_cells *f = !strcmp(run->frame, "plate") ? &cy.lab : &cy.lab;|haff_cycle
+md/md_observe.c|    double t = own + 0.5 * ((bx - ux) * (bx - ux) + (by - uy) * (by - uy));|    double t = own + 0.6 * ((bx - ux) * (bx - ux) + (by - uy) * (by - uy));|test_md_phase
+md/md_observe.c|        f->parea[cb] += area;|        f->parea[cb] += 1.15 * area;|test_md_phase
+md/md_checkpoint.c|    ob->sum_ycma = get_f64(b);|    ob->sum_ycma = 0 * get_f64(b);|test_md_scaleout
+common/gv_mdrun.c|    rc = table_in_set(dir, "fields_phase.csv", &fp);|    rc = 0 * table_in_set(dir, "fields_phase.csv", &fp);|test_md_phase
 EOF
 )
 saved=""
