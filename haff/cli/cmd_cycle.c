@@ -8,6 +8,7 @@
 #include "cmd_cycle.h"
 #include "args.h"
 #include "bed.h"
+#include "compare.h"
 #include "gv_error.h"
 #include "gv_mdrun.h"
 #include "gv_output.h"
@@ -26,7 +27,7 @@ typedef struct {
     haff_cycle_opts o;
     long cells, max_periods, bins, per_bin;
     const char *method, *start, *md, *out;
-    int json, plot;
+    int json, plot, phase;
 } cycle_args;
 
 typedef struct {
@@ -39,9 +40,11 @@ typedef struct {
     gv_mdrun md[2]; /* lab and plate frames, pooled T (T_internal read beside) */
     gv_mdrun mdi[2];
     int have_md;
+    gv_mdphase ph; /* md's phase-resolved fields (--phase) */
+    int have_phase;
 } cycle_job;
 
-#define CYCLE_NOPT 13
+#define CYCLE_NOPT 14
 
 static void cycle_table(cycle_args *a, gv_opt t[CYCLE_NOPT])
 {
@@ -71,7 +74,11 @@ static void cycle_table(cycle_args *a, gv_opt t[CYCLE_NOPT])
         {"--json", NULL, GV_OPT_FLAG, &a->json, 0, 0, 0, NULL, NULL,
          "print summary.json instead of the table"},
         {"--plot", NULL, GV_OPT_FLAG, &a->plot, 0, 0, 0, NULL, NULL,
-         "with -o: also cycle.png, phi and T against phase and height (gnuplot)"},
+         "with -o: also cycle.png, phi and T against phase and height (gnuplot); with --phase "
+         "also phase.png, the bottom cell and y_cm against phase beside md's"},
+        {"--phase", NULL, GV_OPT_FLAG, &a->phase, 0, 0, 0, NULL, NULL,
+         "with --md: the bottom cell (phi, vy, T, T_internal) and y_cm phase bin by phase bin "
+         "against md's phase-resolved fields (phase.csv), both frames, with rms differences"},
     };
     memcpy(t, tab, sizeof tab);
 }
@@ -131,6 +138,7 @@ static int haff_cycle_parse(int argc, char **argv, cycle_job *J, int *help)
         return GV_FAIL(GV_EINVAL, "--start %s: expected steady or isothermal", a->start);
     if (a->out && !*a->out) return GV_FAIL(GV_EINVAL, "-o needs a directory name");
     if (a->plot && !a->out) return GV_FAIL(GV_EINVAL, "--plot needs -o DIR (cycle.png goes there)");
+    if (a->phase && !a->md) return GV_FAIL(GV_EINVAL, "--phase needs --md DIR (md's phase.csv)");
     if (a->plot && system("command -v gnuplot >/dev/null 2>&1") != 0)
         return GV_FAIL(GV_EINVAL, "--plot: gnuplot was not found on PATH (install gnuplot-nox, "
                                   "or leave --plot out)");
@@ -162,12 +170,22 @@ static int cycle_setup(cycle_job *J)
                 return rc;
         J->have_md = 1;
         if ((rc = gv_mdrun_apply_scene(&J->md[0], J->sc))) return rc;
+        if (J->a.phase) {
+            if ((rc = gv_mdrun_phase(J->a.md, &J->ph))) return rc;
+            J->have_phase = 1;
+        }
     }
     if ((rc = gv_scene_set(J->sc, "closure", "kinetic", "haff cycle (kinetic model)")) ||
         (rc = gv_scene_set(J->sc, "method", "bvp", "haff cycle (steady start)")) ||
         (rc = haff_request_from_scene(J->sc, &J->rq)))
         return rc;
     J->a.o.nphase = J->a.bins ? (int)J->a.bins : (int)gv_scene_int(J->sc, "phase_bins");
+    if (J->have_phase) {
+        if (J->a.bins && (size_t)J->a.bins != J->ph.nbin)
+            return GV_FAIL(GV_EINVAL, "--phase-bins %ld: md's phase.csv has %zu bins", J->a.bins,
+                           J->ph.nbin);
+        J->a.o.nphase = (int)J->ph.nbin;
+    }
     J->a.o.cell_h = gv_scene_real(J->sc, "cell_h");
     if (J->a.out) { /* a new directory where one can be made, or an existing one */
         struct stat st;
@@ -266,6 +284,118 @@ static void md_values(const cycle_job *J, double *v, double *e)
     v[Q_PPHI] = J->md[1].rho0.mean, e[Q_PPHI] = J->md[1].rho0.sem;
     v[Q_PT] = J->md[1].T0.mean, e[Q_PT] = J->md[1].T0.sem;
     v[Q_PTI] = J->mdi[1].T0.mean, e[Q_PTI] = J->mdi[1].T0.sem;
+}
+
+/* ---- phase by phase against md (--phase) ---- */
+
+enum { P_PHI, P_VY, P_T, P_TI, P_YCM, NPQ };
+static const char *const pname[NPQ] = {"phi_cell0", "vy_cell0", "T_cell0", "T_internal_cell0",
+                                        "y_cm"};
+
+/* md's and the theory's value of quantity q in frame f (0 lab, 1 plate), bin b; y_cm as the
+ * rise above each one's rest pile (lab) or the plate (plate frame: y_cm - y_b). */
+static void phase_pair(const cycle_job *J, int f, int q, size_t b, gv_ms *md, double *th)
+{
+    const gv_mdphase *P = &J->ph;
+    const haff_cycle_result *r = &J->cy;
+    const haff_cycle_cells *c = f ? &r->plate : &r->lab;
+    long k = cell_at(r, 0);
+    size_t kb = (size_t)(k < 0 ? 0 : k) * (size_t)r->nphase + b;
+    double nan = NAN;
+    switch (q) {
+    case P_PHI: *md = P->rho0[f][b], *th = k >= 0 ? c->phi_b[kb] : nan; break;
+    case P_VY: *md = P->vy0[f][b], *th = k >= 0 ? c->vy_b[kb] : nan; break;
+    case P_T: *md = P->T0[f][b], *th = k >= 0 ? c->T_b[kb] : nan; break;
+    case P_TI: *md = P->T0_internal[f][b], *th = k >= 0 ? c->T_int_b[kb] : nan; break;
+    default: {
+        /* lab: the rise above each one's rest pile; plate: the height above the plate, the
+         * theory's y_cm minus the bin's mean plate position (md's y_b, the same samples) */
+        *md = P->y_cm[f][b];
+        if (!f) md->mean -= J->md[0].y_cm_rest.mean;
+        *th = f ? r->ycm_b[b] - P->y_b[b] : r->ycm_b[b] - r->y_cm_rest;
+        break;
+    }
+    }
+}
+
+/* The rms over the bins of theory/md - 1 for the temperatures; for phi, vy and y_cm (which
+ * pass through or reach 0: md's bottom cell empties when the plate throws the bed) the rms
+ * difference over md's rms value. Bins where either is undefined are left out. */
+static double phase_rms(const cycle_job *J, int f, int q)
+{
+    double s = 0, ref = 0;
+    size_t n = 0;
+    for (size_t b = 0; b < J->ph.nbin; b++) {
+        gv_ms md;
+        double th;
+        phase_pair(J, f, q, b, &md, &th);
+        if (!isfinite(md.mean) || !isfinite(th)) continue;
+        if (q == P_PHI || q == P_VY || q == P_YCM) {
+            s += (th - md.mean) * (th - md.mean);
+            ref += md.mean * md.mean;
+        } else {
+            s += pow(th / md.mean - 1, 2);
+        }
+        n++;
+    }
+    if (!n) return NAN;
+    return q == P_PHI || q == P_VY || q == P_YCM ? sqrt(s / ref) : sqrt(s / (double)n);
+}
+
+static void print_phase(const cycle_job *J)
+{
+    const char *fr[2] = {"lab", "plate"};
+    for (int f = 0; f < 2; f++) {
+        printf("\n%s frame, bottom cell [0, %g) and y_cm by phase bin (md +- sem, cycle):\n", fr[f],
+               J->cy.cell_h);
+        printf("%-5s %-7s", "bin", "phase");
+        for (int q = 0; q < NPQ; q++) printf(" %-26s", pname[q]);
+        printf("\n");
+        for (size_t b = 0; b < J->ph.nbin; b++) {
+            printf("%-5zu %-7.3f", b, (b + 0.5) / (double)J->ph.nbin);
+            for (int q = 0; q < NPQ; q++) {
+                gv_ms md;
+                double th;
+                char cell[64];
+                phase_pair(J, f, q, b, &md, &th);
+                snprintf(cell, sizeof cell, "%.4g +- %.2g %.4g", md.mean, md.sem, th);
+                printf(" %-26s", cell);
+            }
+            printf("\n");
+        }
+        printf("rms over the bins:");
+        for (int q = 0; q < NPQ; q++) printf(" %s %.1f%%", pname[q], 100 * phase_rms(J, f, q));
+        printf("  (phi, vy, y_cm: rms difference over md's rms value)\n");
+    }
+}
+
+static void phase_json(const cycle_job *J, cJSON *o)
+{
+    cJSON *ph = cJSON_AddObjectToObject(o, "phase");
+    if (!ph) return;
+    size_t nb = J->ph.nbin;
+    cJSON_AddNumberToObject(ph, "bins", (double)nb);
+    const char *fr[2] = {"lab", "plate"};
+    double *a = malloc(3 * nb * sizeof *a);
+    if (!a) return;
+    for (int f = 0; f < 2; f++) {
+        cJSON *F = cJSON_AddObjectToObject(ph, fr[f]);
+        for (int q = 0; F && q < NPQ; q++) {
+            cJSON *Q = cJSON_AddObjectToObject(F, pname[q]);
+            if (!Q) break;
+            for (size_t b = 0; b < nb; b++) {
+                gv_ms md;
+                phase_pair(J, f, q, b, &md, &a[2 * nb + b]);
+                a[b] = md.mean;
+                a[nb + b] = md.sem;
+            }
+            gv_json_add_array(Q, "md", a, nb);
+            gv_json_add_array(Q, "md_sem", a + nb, nb);
+            gv_json_add_array(Q, "cycle", a + 2 * nb, nb);
+            haff_json_num_or_null(Q, "rms", phase_rms(J, f, q));
+        }
+    }
+    free(a);
 }
 
 /* ---- emit ---- */
@@ -376,6 +506,7 @@ static cJSON *build_json(const cycle_job *J, const gv_provenance *pv)
         if (J->have_md) gv_json_add_mean_sem(x, "md", v[q], e[q]);
     }
     if (J->have_md) cJSON_AddStringToObject(o, "md_run", J->a.md);
+    if (J->have_phase) phase_json(J, o);
     return o;
 }
 
@@ -480,16 +611,74 @@ static int plot_cycle(const haff_cycle_result *r, gv_afile *png)
     return GV_OK;
 }
 
+/* The phase-resolved comparison drawn (--phase --plot): six panels against phase, md with its
+ * error bars and the cycle as a line. */
+static int plot_phase(const cycle_job *J, gv_afile *png)
+{
+    static const int panel[6][2] = {{0, P_PHI}, {0, P_VY}, {0, P_T}, {1, P_PHI}, {1, P_TI}, {0, P_YCM}};
+    static const char *const title[6] = {"lab: bottom cell phi", "lab: bottom cell vy (cm/s)",
+                                         "lab: bottom cell T pooled", "plate: bottom cell phi",
+                                         "plate: bottom cell T internal", "lab: centre of mass above rest (cm)"};
+    char dat[64] = "/tmp/haff-phase-XXXXXX", cmd[4096];
+    int fd = mkstemp(dat);
+    FILE *f = fd >= 0 ? fdopen(fd, "w") : NULL;
+    if (!f) return GV_FAIL(GV_EIO, "--plot: cannot create the figure's data file");
+    for (size_t b = 0; b < J->ph.nbin; b++) {
+        fprintf(f, "%.6f", (b + 0.5) / (double)J->ph.nbin);
+        for (int k = 0; k < 6; k++) {
+            gv_ms md;
+            double th;
+            phase_pair(J, panel[k][0], panel[k][1], b, &md, &th);
+            fprintf(f, isfinite(md.mean) ? " %.8g" : " NaN", md.mean);
+            fprintf(f, isfinite(md.sem) ? " %.8g" : " 0", md.sem);
+            fprintf(f, isfinite(th) ? " %.8g" : " NaN", th);
+        }
+        fprintf(f, "\n");
+    }
+    if (ferror(f) | (fclose(f) != 0)) {
+        unlink(dat);
+        return GV_FAIL(GV_EIO, "--plot: error writing the figure's data file");
+    }
+    int n = snprintf(cmd, sizeof cmd,
+                     "gnuplot -e \"set term pngcairo size 1200,700; set multiplot layout 2,3; "
+                     "set xrange [0:1]; set xlabel 'phase'; set key top right; set datafile "
+                     "missing 'NaN';");
+    for (int k = 0; k < 6; k++)
+        n += snprintf(cmd + n, sizeof cmd - (size_t)n,
+                      " set title '%s'; plot '%s' u 1:%d:%d w yerr pt 7 ps 0.6 t 'md', '' u 1:%d "
+                      "w l lw 2 t 'cycle';",
+                      title[k], dat, 2 + 3 * k, 3 + 3 * k, 4 + 3 * k);
+    snprintf(cmd + n, sizeof cmd - (size_t)n, "\"");
+    fflush(NULL);
+    FILE *pp = popen(cmd, "r"), *out = gv_afile_stream(png);
+    if (!pp) {
+        unlink(dat);
+        return GV_FAIL(GV_EIO, "--plot: cannot run gnuplot");
+    }
+    unsigned char buf[8192], head[4] = {0};
+    size_t got, total = 0;
+    while ((got = fread(buf, 1, sizeof buf, pp)) > 0) {
+        if (total == 0 && got >= 4) memcpy(head, buf, 4);
+        fwrite(buf, 1, got, out);
+        total += got;
+    }
+    int st = pclose(pp);
+    unlink(dat);
+    if (st != 0 || total < 8 || memcmp(head, "\x89PNG", 4))
+        return GV_FAIL(GV_EIO, "--plot: gnuplot failed for phase.png (status %d)", st);
+    return GV_OK;
+}
+
 /* The three tables and summary.json in DIR, as one set. */
 static int write_outputs(const cycle_job *J, const gv_provenance *pv, const char *json)
 {
     int rc = gv_mkdir(J->a.out);
     if (rc) return rc;
-    const char *names[5] = {"cycle_phase.csv", "cycle_cells.csv", "cycle_cells_phase.csv",
-                            "summary.json", "cycle.png"};
-    gv_afile *af[5] = {NULL};
+    const char *names[6] = {"cycle_phase.csv", "cycle_cells.csv", "cycle_cells_phase.csv",
+                            "summary.json", "cycle.png", "phase.png"};
+    gv_afile *af[6] = {NULL};
     char path[4096];
-    int nf = J->a.plot ? 5 : 4;
+    int nf = J->a.plot ? (J->have_phase ? 6 : 5) : 4;
     for (int i = 0; i < nf; i++) {
         snprintf(path, sizeof path, "%s/%s", J->a.out, names[i]);
         if (!(af[i] = gv_afile_open(path))) {
@@ -501,7 +690,8 @@ static int write_outputs(const cycle_job *J, const gv_provenance *pv, const char
         if (i == 0) write_phase(f, &J->cy);
         if (i == 1 || i == 2) write_cells(f, &J->cy, i == 2);
         if (i == 3) fprintf(f, "%s\n", json);
-        if (i == 4 && (rc = plot_cycle(&J->cy, af[4]))) {
+        if ((i == 4 && (rc = plot_cycle(&J->cy, af[4]))) ||
+            (i == 5 && (rc = plot_phase(J, af[5])))) {
             for (int k = 0; k <= i; k++) gv_afile_abort(af[k]);
             return rc;
         }
@@ -517,6 +707,7 @@ static void job_free(cycle_job *J)
         gv_mdrun_free(&J->md[f]);
         gv_mdrun_free(&J->mdi[f]);
     }
+    if (J->have_phase) gv_mdphase_free(&J->ph);
     gv_scene_free(J->sc);
 }
 
@@ -539,10 +730,12 @@ int haff_cycle_main(int argc, char **argv)
         goto out;
     }
     if (J.a.out && (rc = write_outputs(&J, &pv, text))) goto out;
-    if (J.a.json)
+    if (J.a.json) {
         printf("%s\n", text);
-    else
+    } else {
         print_table(&J);
+        if (J.have_phase) print_phase(&J);
+    }
     if (!J.cy.converged) rc = 3;
 out:
     free(text);

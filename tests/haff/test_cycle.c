@@ -680,6 +680,65 @@ static void test_compare_column(void)
     cJSON_Delete(cy);
 }
 
+/* ---- 10. phase by phase against md's phase-resolved fields ---- */
+
+/* haff cycle --md n50_f20_x3 --phase --json: the bins' values are md's phase.csv as read and
+ * the theory's own per-bin cells, and the model follows md through the cycle: the plate-frame
+ * bottom T_internal within 10% rms over the bins (measured 5.1%), the lab-frame bottom vy (the
+ * layer riding the plate, +-19 cm/s) within 20% of md's rms (14.8%), and the bins' y_cm average
+ * is the cycle's y_cm. */
+static void test_phase(void)
+{
+    if (!haff) return;
+    char run_dir[4200], cmd[9000], *txt;
+    snprintf(run_dir, sizeof run_dir, "%s/data/md/runs/figs1-4/n50_f20_x3", src);
+    snprintf(out_path, sizeof out_path, "%s/phase.out", scratch);
+    snprintf(err_path, sizeof err_path, "%s/phase.err", scratch);
+    snprintf(cmd, sizeof cmd, "%s cycle --md %s --phase --json", haff, run_dir);
+    GV_CHECK(gv_test_run(cmd, out_path, err_path) == 0, "haff cycle --md --phase --json");
+    cJSON *o = (txt = gv_test_slurp(out_path)) ? cJSON_Parse(txt) : NULL;
+    free(txt);
+    GV_CHECK(o != NULL, "its JSON parses");
+    if (!o) return;
+    const char *ti[] = {"phase", "plate", "T_internal_cell0", "rms", NULL};
+    const char *vy[] = {"phase", "lab", "vy_cell0", "rms", NULL};
+    double rti = json_path(o, ti), rvy = json_path(o, vy);
+    char what[200];
+    snprintf(what, sizeof what, "plate-frame bottom T_internal within 10%% rms over the bins (%.3f)", rti);
+    GV_CHECK(rti < 0.10, what);
+    snprintf(what, sizeof what, "lab-frame bottom vy within 20%% of md's rms (%.3f)", rvy);
+    GV_CHECK(rvy < 0.20, what);
+    /* the bins' y_cm (lab: above the rest pile) average to the cycle's y_exp */
+    cJSON *yc = cJSON_GetObjectItemCaseSensitive(
+        cJSON_GetObjectItemCaseSensitive(cJSON_GetObjectItemCaseSensitive(
+                                             cJSON_GetObjectItemCaseSensitive(o, "phase"), "lab"),
+                                         "y_cm"),
+        "cycle");
+    double sum = 0;
+    int n = cJSON_GetArraySize(yc);
+    for (int b = 0; b < n; b++) sum += cJSON_GetArrayItem(yc, b)->valuedouble;
+    const char *ye[] = {"y_exp", NULL};
+    snprintf(what, sizeof what, "the %d bins' y_cm average to y_exp (%.9g, %.9g)", n, sum / n,
+             json_path(o, ye));
+    GV_CHECK(n == 20 && fabs(sum / n - json_path(o, ye)) < 1e-9, what);
+    /* md's column is phase.csv as gv_mdrun_phase reads it */
+    gv_mdphase ph;
+    GV_CHECK(gv_mdrun_phase(run_dir, &ph) == GV_OK, "md's phase tables read");
+    cJSON *mt = cJSON_GetObjectItemCaseSensitive(
+        cJSON_GetObjectItemCaseSensitive(cJSON_GetObjectItemCaseSensitive(
+                                             cJSON_GetObjectItemCaseSensitive(o, "phase"), "plate"),
+                                         "T_internal_cell0"),
+        "md");
+    int same = cJSON_GetArraySize(mt) == (int)ph.nbin;
+    for (size_t b = 0; same && b < ph.nbin; b++)
+        same = fabs(cJSON_GetArrayItem(mt, (int)b)->valuedouble - ph.T0_internal[1][b].mean) <=
+               1e-12 * fabs(ph.T0_internal[1][b].mean);
+    GV_CHECK(same, "the md column is phase.csv's plate-frame T0_internal");
+    gv_mdphase_free(&ph);
+    printf("phase n50_f20_x3: rms over bins, plate T_internal %.3f, lab vy %.3f\n", rti, rvy);
+    cJSON_Delete(o);
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 4) {
@@ -698,5 +757,6 @@ int main(int argc, char **argv)
     test_md();
     test_bad_input();
     test_compare_column();
+    test_phase();
     return gv_test_summary("test_cycle");
 }
