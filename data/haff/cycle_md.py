@@ -11,7 +11,10 @@ For every N = 50, W = 1 run of data/md/runs/figs1-4 at f = 20, 50, 100 Hz and x 
     internal temperature (each phase bin's mean velocity removed), the like-for-like view of a
     theory whose wall is the plate; and the lab frame's bottom phi and pooled T.
 md values are means over its 3 runs. The cycle's own solve time is the summary's
-solve_seconds. Usage: cycle_md.py HAFF_BINARY [RUN_DIR ...] [--set key=value ...]
+solve_seconds. A second table: y_exp against md's area-weighted y_exp_area (each grain weighted by
+its area: md's two weightings differ by the polydispersity a one-fluid theory leaves out), and
+the phase-by-phase rms differences of haff cycle --phase.
+Usage: cycle_md.py HAFF_BINARY [RUN_DIR ...] [--set key=value ...]
 Standard library only; prints the tables of haff/README.md section 5.7.
 """
 import json
@@ -52,7 +55,7 @@ def main(argv):
     rows, errs = [], {k: [] for k, _ in QUANT}
     errs_s = {k: [] for k, _ in QUANT}
     for run in runs:
-        p = subprocess.run([haff, "cycle", "--md", run, "--json"] + extra,
+        p = subprocess.run([haff, "cycle", "--md", run, "--json", "--phase"] + extra,
                            capture_output=True, text=True)
         if p.returncode not in (0, 3):
             print("%s: haff cycle failed: %s" % (run, p.stderr.strip()), file=sys.stderr)
@@ -68,17 +71,37 @@ def main(argv):
             errs[k].append(abs(d))
             errs_s[k].append(abs(ds))
             row.append((d, ds))
+        md_sum = json.load(open(os.path.join(run, "summary.json")))
+        ya = md_sum.get("y_exp_area", {}).get("mean", float("nan"))
+        ph = s["phase"]
+        row.append((s["y_exp"] / ya - 1, s["compare"]["y_exp"].get("steady", float("nan")) / ya - 1))
+        row.append([ph["plate"]["phi_cell0"]["rms"], ph["plate"]["T_internal_cell0"]["rms"],
+                    ph["lab"]["vy_cell0"]["rms"], ph["lab"]["y_cm"]["rms"]])
         rows.append(row)
     print("| run | x | f | periods | s | " + " | ".join(n for _, n in QUANT) + " |")
     print("|---|---:|---:|---:|---:|" + "---:|" * len(QUANT))
     for r in rows:
-        cells = ["%+.0f%% (%+.0f%%)" % (100 * d, 100 * ds) for d, ds in r[6:]]
+        cells = ["%+.0f%% (%+.0f%%)" % (100 * d, 100 * ds) for d, ds in r[6:6 + len(QUANT)]]
         print("| %s | %g | %g | %d%s | %.2f | %s |" % (r[0], r[1], r[2], r[3],
               "" if r[5] else "*", r[4], " | ".join(cells)))
     print("| median abs | | | | | " + " | ".join(
         "%.0f%% (%.0f%%)" % (100 * statistics.median(errs[k]), 100 * statistics.median(errs_s[k]))
         for k, _ in QUANT) + " |")
     print("(cycle/md - 1, in parentheses the steady kinetic closure's; * not periodic to --tol)")
+    print()
+    print("| run | y_exp vs md's area-weighted | plate phi0 rms | plate T_int0 rms | lab vy0 rms | lab y_cm rms |")
+    print("|---|---:|---:|---:|---:|---:|")
+    cols = [[] for _ in range(4)]
+    for r in rows:
+        d, ds = r[6 + len(QUANT)]
+        ph = r[7 + len(QUANT)]
+        for i in range(4):
+            cols[i].append(ph[i])
+        print("| %s | %+.0f%% (%+.0f%%) | %s |" % (r[0], 100 * d, 100 * ds,
+              " | ".join("%.0f%%" % (100 * v) for v in ph)))
+    print("| median | | " + " | ".join("%.0f%%" % (100 * statistics.median(c)) for c in cols) + " |")
+    print("(phase by phase over md's 20 bins, haff cycle --phase: phi and vy and y_cm as the rms "
+          "difference over md's rms value, T_int as the rms of cycle/md - 1)")
 
 
 if __name__ == "__main__":
