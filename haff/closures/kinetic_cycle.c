@@ -576,6 +576,14 @@ static int budget(hp_integrator *it, cyc *c, const double *y, double *yf, haff_c
     return rc;
 }
 
+static int solve_with(haff_cycle_method m, hp_integrator *it, double *y, double tol, int maxp,
+                      hp_stats *st)
+{
+    return m == HAFF_CYCLE_NEWTON     ? hp_solve_newton(it, y, tol, maxp, st)
+           : m == HAFF_CYCLE_ANDERSON ? hp_solve_anderson(it, y, tol, maxp, st)
+                                      : hp_solve_cycles(it, y, tol, maxp, st);
+}
+
 /* Longer than 80 lines on purpose: set-up, the periodic state, the observed period and the
  * outputs share one cleanup path. */
 int haff_cycle_solve(const haff_model *m, const haff_cycle_opts *o, const haff_result *start,
@@ -608,9 +616,7 @@ int haff_cycle_solve(const haff_model *m, const haff_cycle_opts *o, const haff_r
         goto done;
     }
     hp_stats st = {0};
-    rc = o->method == HAFF_CYCLE_NEWTON     ? hp_solve_newton(it, y, o->tol, o->max_periods, &st)
-         : o->method == HAFF_CYCLE_ANDERSON ? hp_solve_anderson(it, y, o->tol, o->max_periods, &st)
-                                            : hp_solve_cycles(it, y, o->tol, o->max_periods, &st);
+    rc = solve_with(o->method, it, y, o->tol, o->max_periods, &st);
     r->converged = rc == GV_OK;
     if (rc && rc != GV_ECONV) goto done;
     int rc2 = budget(it, &c, y, yf, r);
