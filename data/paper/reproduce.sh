@@ -17,7 +17,8 @@
 # on OUT_DIR/md -> OUT_DIR/qi_fit.scene and qi_fit.txt;
 # haff paper (the closures on every run, intervals.csv, t0_peak.csv, tmax.csv, scaling.csv,
 # runs.csv, figure data); gnuplot data/paper/plot_paper.gp -> OUT_DIR/fig1.png ... fig6.png
-# (skipped, with a note, when gnuplot is missing). The times of the steps go to
+# (skipped, with a note, when gnuplot is missing); haff cycle on the figs1-4 runs
+# (cycle_accuracy.md, cycle_f20_x3/). The times of the steps go to
 # OUT_DIR/timing.txt.
 set -eu
 [ $# -ge 2 ] || { echo "usage: $0 BIN_DIR OUT_DIR [full|quick]" >&2; exit 2; }
@@ -79,6 +80,30 @@ else
     echo "reproduce.sh: gnuplot not found: no figures (the data files are written)" >&2
     figs="no figures (no gnuplot)"
 fi
+# the bed over one cycle (haff cycle) against md by x and f, beside the steady kinetic closure
+# (data/haff/cycle_md.py: OUT_DIR/cycle_accuracy.md), and one bed phase by phase
+# (OUT_DIR/cycle_f20_x3: its tables, and with gnuplot cycle.png and phase.png)
+ts=$(date +%s)
+runs=""
+for f in 20 50 100; do
+    for x in 1.5 2 3 5 10 15; do
+        [ -f "$OUT/md/figs1-4/n50_f${f}_x$x/summary.json" ] && runs="$runs $OUT/md/figs1-4/n50_f${f}_x$x"
+    done
+done
+if command -v python3 >/dev/null && [ -n "$runs" ]; then
+    # shellcheck disable=SC2086
+    python3 "$SRC/data/haff/cycle_md.py" "$BIN/haff" $runs >"$OUT/cycle_accuracy.md"
+    cyc_state="cycle_accuracy.md"
+else
+    cyc_state="no cycle_accuracy.md (python3 or the figs1-4 runs missing)"
+fi
+if [ -f "$OUT/md/figs1-4/n50_f20_x3/summary.json" ]; then
+    plot=""
+    command -v gnuplot >/dev/null && plot="--plot"
+    "$BIN/haff" cycle --md "$OUT/md/figs1-4/n50_f20_x3" --phase -o "$OUT/cycle_f20_x3" $plot \
+        >"$OUT/cycle_f20_x3.txt"
+fi
+echo "haff cycle: $(( $(date +%s) - ts )) s" >>"$OUT/timing.txt"
 echo "total ($MODE): $(( $(date +%s) - t0 )) s" >>"$OUT/timing.txt"
 echo
 echo "intervals.csv (A in cm; paper: Sec. 4.1-4.2):"
@@ -89,5 +114,8 @@ grep -v '^#' "$OUT/scaling.csv" | cut -d, -f1-9
 echo
 echo "calibration (OUT_DIR/calibration): $cal_state"
 echo
+echo "the bed over one cycle against md ($cyc_state):"
+[ -f "$OUT/cycle_accuracy.md" ] && grep -E '^\| (run|median)' "$OUT/cycle_accuracy.md"
+echo
 cat "$OUT/timing.txt"
-echo "reproduce.sh: wrote $OUT: $figs, intervals.csv, t0_peak.csv, tmax.csv, scaling.csv, runs.csv, qi_fit.scene"
+echo "reproduce.sh: wrote $OUT: $figs, intervals.csv, t0_peak.csv, tmax.csv, scaling.csv, runs.csv, qi_fit.scene, cycle_accuracy.md, cycle_f20_x3/"
