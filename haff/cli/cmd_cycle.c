@@ -13,6 +13,7 @@
 #include "gv_mdrun.h"
 #include "gv_output.h"
 #include "gv_scene.h"
+#include "gv_util.h"
 #include "haff_solve.h"
 #include "kinetic_cycle.h"
 
@@ -28,6 +29,8 @@ typedef struct {
     long cells, max_periods, bins, per_bin;
     const char *method, *start, *md, *out;
     int json, plot, phase;
+    double x_to;
+    long points;
 } cycle_args;
 
 typedef struct {
@@ -44,7 +47,7 @@ typedef struct {
     int have_phase;
 } cycle_job;
 
-#define CYCLE_NOPT 14
+#define CYCLE_NOPT 16
 
 static void cycle_table(cycle_args *a, gv_opt t[CYCLE_NOPT])
 {
@@ -76,6 +79,11 @@ static void cycle_table(cycle_args *a, gv_opt t[CYCLE_NOPT])
         {"--plot", NULL, GV_OPT_FLAG, &a->plot, 0, 0, 0, NULL, NULL,
          "with -o: also cycle.png, phi and T against phase and height (gnuplot); with --phase "
          "also phase.png, the bottom cell and y_cm against phase beside md's"},
+        {"--x-to", NULL, GV_OPT_REAL, &a->x_to, 0, 1e4, 0, NULL, "X",
+         "a sweep in x = A f at the scene's f, from its x to X (with --points), each point "
+         "started from the last one's periodic state"},
+        {"--points", NULL, GV_OPT_LONG, &a->points, 2, 100000, 0, NULL, "N",
+         "points of the sweep (with --x-to; -o DIR then writes cycle_sweep.csv)"},
         {"--phase", NULL, GV_OPT_FLAG, &a->phase, 0, 0, 0, NULL, NULL,
          "with --md: the bottom cell (phi, vy, T, T_internal) and y_cm phase bin by phase bin "
          "against md's phase-resolved fields (phase.csv), both frames, with rms differences"},
@@ -139,6 +147,11 @@ static int haff_cycle_parse(int argc, char **argv, cycle_job *J, int *help)
     if (a->out && !*a->out) return GV_FAIL(GV_EINVAL, "-o needs a directory name");
     if (a->plot && !a->out) return GV_FAIL(GV_EINVAL, "--plot needs -o DIR (cycle.png goes there)");
     if (a->phase && !a->md) return GV_FAIL(GV_EINVAL, "--phase needs --md DIR (md's phase.csv)");
+    if ((a->x_to > 0) != (a->points > 0))
+        return GV_FAIL(GV_EINVAL, "a sweep needs both --x-to and --points");
+    if (a->points && (a->md || a->phase || a->plot || a->json))
+        return GV_FAIL(GV_EINVAL, "--points (a sweep) does not go with --md, --phase, --plot or "
+                                  "--json");
     if (a->plot && system("command -v gnuplot >/dev/null 2>&1") != 0)
         return GV_FAIL(GV_EINVAL, "--plot: gnuplot was not found on PATH (install gnuplot-nox, "
                                   "or leave --plot out)");
@@ -699,6 +712,82 @@ static int write_outputs(const cycle_job *J, const gv_provenance *pv, const char
     return gv_afile_commit_set(af, (size_t)nf);
 }
 
+/* ---- a sweep in x (--x-to, --points) ---- */
+
+/* Longer than 80 lines on purpose: the points, each from the last one's periodic state, the
+ * table and the CSV share one loop and one cleanup path. */
+static int cycle_sweep(cycle_job *J, int argc, char **argv)
+{
+    haff_model m = J->rq.model;
+    double x0 = m.x, x1 = J->a.x_to, f = m.f;
+    long np = J->a.points;
+    gv_afile *af = NULL;
+    char path[4096];
+    int rc = GV_OK;
+    if (J->a.out) {
+        if ((rc = gv_mkdir(J->a.out))) return rc;
+        snprintf(path, sizeof path, "%s/cycle_sweep.csv", J->a.out);
+        if (!(af = gv_afile_open(path))) return GV_EIO;
+        gv_provenance pv = {"haff cycle", argc, argv, J->sc, GV_USE_HAFF};
+        gv_provenance_write_csv(gv_afile_stream(af), &pv);
+        fprintf(gv_afile_stream(af),
+                "# a sweep in x = A f at f = %g Hz, each point started from the last one's "
+                "periodic state (the first from the steady kinetic closure); conventions as "
+                "haff cycle's summary.json\n"
+                "x,A,f,y_exp,bed_T,lab_phi_cell0,lab_T_cell0,plate_phi_cell0,plate_T_internal_cell0,"
+                "periods,converged,solve_seconds\n",
+                f);
+    }
+    printf("haff cycle sweep: f = %g Hz, x = %g .. %g cm/s, %ld points, %zu cells, %s\n", f, x0,
+           x1, np, J->a.o.ncell, method_name(J->a.o.method));
+    printf("%10s %10s %10s %10s %10s %10s %8s %9s\n", "x", "A", "y_exp", "bed_T", "plate_phi0",
+           "plate_Ti0", "periods", "seconds");
+    double *warm = NULL, t0 = gv_now();
+    size_t nwarm = 0;
+    int all = 1;
+    for (long i = 0; i < np && rc == GV_OK; i++) {
+        double x = x0 + (x1 - x0) * (double)i / (double)(np - 1);
+        m.x = x;
+        m.A = x / f;
+        haff_cycle_opts o = J->a.o;
+        o.warm = warm;
+        o.nwarm = nwarm;
+        haff_cycle_result r;
+        rc = haff_cycle_solve(&m, &o, warm ? NULL : (J->have_steady ? &J->steady : NULL), &r);
+        if (rc == GV_ECONV && r.periods > 0) rc = GV_OK;
+        if (rc) {
+            haff_cycle_result_free(&r);
+            break;
+        }
+        all &= r.converged;
+        double v[NQUANT];
+        cycle_values(&r, v);
+        printf("%10.4g %10.4g %10.5g %10.5g %10.4g %10.5g %7d%s %9.3f\n", x, m.A, v[Q_YEXP],
+               v[Q_BEDT], v[Q_PPHI], v[Q_PTI], r.periods, r.converged ? " " : "*", r.seconds);
+        if (af) {
+            FILE *fo = gv_afile_stream(af);
+            fprintf(fo, "%.10g,%.10g,%.10g", x, m.A, f);
+            for (int q = 0; q < NQUANT; q++)
+                if (q != Q_LTI && q != Q_PT) num(fo, v[q]);
+            fprintf(fo, ",%d,%d,%.4f\n", r.periods, r.converged, r.seconds);
+        }
+        free(warm);
+        warm = r.state;
+        nwarm = r.nstate;
+        r.state = NULL;
+        haff_cycle_result_free(&r);
+    }
+    free(warm);
+    printf("%ld points in %.3g s (* not periodic to --tol)\n", np, gv_now() - t0);
+    if (af) {
+        if (rc)
+            gv_afile_abort(af);
+        else
+            rc = gv_afile_commit(af);
+    }
+    return rc ? rc : all ? GV_OK : 3;
+}
+
 static void job_free(cycle_job *J)
 {
     if (J->have_steady || J->steady.y) haff_result_free(&J->steady);
@@ -723,7 +812,14 @@ int haff_cycle_main(int argc, char **argv)
         if (help) help_text();
         goto out;
     }
-    if ((rc = cycle_setup(&J)) || (rc = cycle_compute(&J))) goto out;
+    if ((rc = cycle_setup(&J))) goto out;
+    if (J.a.points) {
+        rc = haff_solve(&J.rq, &J.steady);
+        J.have_steady = rc == GV_OK;
+        rc = cycle_sweep(&J, argc, argv);
+        goto out;
+    }
+    if ((rc = cycle_compute(&J))) goto out;
     gv_provenance pv = {"haff cycle", argc, argv, J.sc, GV_USE_HAFF};
     if (!(json = build_json(&J, &pv)) || !(text = gv_json_print(json))) {
         rc = GV_FAIL(GV_ENOMEM, "out of memory writing JSON");

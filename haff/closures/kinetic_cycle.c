@@ -161,6 +161,8 @@ void haff_cycle_opts_default(haff_cycle_opts *o)
     o->nphase = 20;
     o->per_bin = 10;
     o->cell_h = 0.2;
+    o->warm = NULL;
+    o->nwarm = 0;
 }
 
 static void cyc_free(cyc *c)
@@ -410,7 +412,7 @@ void haff_cycle_result_free(haff_cycle_result *r)
                        f[i]->phi_b, f[i]->vy_b, f[i]->T_b, f[i]->T_int_b};
         for (size_t k = 0; k < sizeof a / sizeof a[0]; k++) free(a[k]);
     }
-    double *a[] = {r->phase, r->y, r->phi, r->u, r->T, r->p, r->ycm, r->ycm_b};
+    double *a[] = {r->phase, r->y, r->phi, r->u, r->T, r->p, r->ycm, r->ycm_b, r->state};
     for (size_t k = 0; k < sizeof a / sizeof a[0]; k++) free(a[k]);
     memset(r, 0, sizeof *r);
 }
@@ -606,7 +608,13 @@ int haff_cycle_solve(const haff_model *m, const haff_cycle_opts *o, const haff_r
     if ((rc = alloc_result(r, n, ns))) goto done;
     r->method = o->method;
     r->theta_start = start ? 0 : theta_iso(&c);
-    start_state(&c, start, r->theta_start, y);
+    if (o->warm && o->nwarm == nv) {
+        memcpy(y, o->warm, nv * sizeof *y);
+        r->warm_start = 1;
+        r->theta_start = 0;
+    } else {
+        start_state(&c, start, r->theta_start, y);
+    }
     tolerances(&c, o->rtol, atol, scale);
     hp_problem pb = {nv, 4, 5, 2 * M_PI / c.omega, o->rtol, atol, scale, residual, &c,
                      sample, (int)ns};
@@ -629,6 +637,10 @@ int haff_cycle_solve(const haff_model *m, const haff_cycle_opts *o, const haff_r
     r->change = st.change;
     r->seconds = gv_now() - t0;
     phase_state(&c, r, yf);
+    if ((r->state = malloc(nv * sizeof *r->state))) {
+        memcpy(r->state, y, nv * sizeof *y);
+        r->nstate = nv;
+    }
     rc2 = fixed_cells(&c, o, r, yf);
     if (rc2) rc = rc2;
     r->steps = st.steps;

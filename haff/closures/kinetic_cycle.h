@@ -25,6 +25,10 @@ typedef struct {
     int nphase;       /* phase bins of the phase-resolved output (md's phase_bins) */
     int per_bin;      /* samples of the state per phase bin */
     double cell_h;    /* the cells of the cycle-averaged fields (md's cell_h, cm) */
+    /* NULL, or the periodic state of an earlier solve on the same grid (its r->state, nwarm
+     * values) to start from instead (a sweep's continuation) */
+    const double *warm;
+    size_t nwarm;
 } haff_cycle_opts;
 
 /* Defaults: 100 cells, grading 0.8, rtol 1e-6, tol 1e-6, 400 periods, periods, 20 bins of
@@ -68,6 +72,10 @@ typedef struct {
     long steps, res_evals;
     double change, seconds;
     double theta_start; /* the starting state: isothermal at this theta, or 0 from a profile */
+    int warm_start;     /* started from opts.warm */
+    double *state;      /* the periodic state at phase 0 (nstate unknowns: opts.warm of a
+                           later solve) */
+    size_t nstate;
 } haff_cycle_result;
 
 /* The periodic state of the bed of m (its A and f both given) from a steady profile `start`

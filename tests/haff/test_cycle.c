@@ -739,6 +739,62 @@ static void test_phase(void)
     cJSON_Delete(o);
 }
 
+/* ---- 11. a sweep in x continues from each point's periodic state ---- */
+
+/* y_exp of the last data line of a CSV (column 4: x,A,f,y_exp,...), or of summary.json */
+static double sweep_yexp(const char *csv, int last)
+{
+    FILE *f = fopen(csv, "r");
+    char line[2048];
+    double y = NAN;
+    int k = 0;
+    while (f && fgets(line, sizeof line, f)) {
+        if (line[0] == '#' || line[0] == 'x') continue;
+        double x, A, F, ye;
+        if (sscanf(line, "%lf,%lf,%lf,%lf", &x, &A, &F, &ye) == 4 && (last || k++ == 0)) y = ye;
+    }
+    if (f) fclose(f);
+    return y;
+}
+
+static void test_sweep(void)
+{
+    if (!haff) return;
+    const char *fast = "--cells 12 --rtol 1e-8 --tol 1e-6 --N 50 --f 50";
+    char args[9000], d[4200], csv[4300], what[300];
+    snprintf(out_path, sizeof out_path, "%s/sweep.out", scratch);
+    snprintf(err_path, sizeof err_path, "%s/sweep.err", scratch);
+    snprintf(d, sizeof d, "%s/sweep", scratch);
+    snprintf(csv, sizeof csv, "%s/cycle_sweep.csv", d);
+    remove(csv);
+    rmdir(d);
+    snprintf(args, sizeof args, "%s --A 0.04 --x-to 3 --points 3 -o %s", fast, d);
+    GV_CHECK(run(args) == 0 && gv_test_exists(csv), "haff cycle --x-to 3 --points 3 -o DIR writes cycle_sweep.csv");
+    double first = sweep_yexp(csv, 0), last = sweep_yexp(csv, 1);
+    /* the same points alone, from the steady start */
+    double single[2];
+    const char *A[2] = {"0.04", "0.06"};
+    for (int i = 0; i < 2; i++) {
+        char dd[4300], js[4400];
+        snprintf(dd, sizeof dd, "%s/single%d", scratch, i);
+        snprintf(args, sizeof args, "%s --A %s -o %s", fast, A[i], dd);
+        GV_CHECK(run(args) == 0, "haff cycle at one of the sweep's points");
+        snprintf(js, sizeof js, "%s/summary.json", dd);
+        char *txt = gv_test_slurp(js);
+        cJSON *o = txt ? cJSON_Parse(txt) : NULL;
+        free(txt);
+        const char *ye[] = {"y_exp", NULL};
+        single[i] = json_path(o, ye);
+        cJSON_Delete(o);
+    }
+    snprintf(what, sizeof what, "the sweep's first point is the single solve (%.10g, %.10g)", first, single[0]);
+    GV_CHECK(fabs(first / single[0] - 1) < 1e-9, what); /* the CSV has 10 digits */
+    snprintf(what, sizeof what, "its last point, continued from x = 2.5, is the cold solve's periodic state (%.8g, %.8g)", last, single[1]);
+    GV_CHECK(fabs(last / single[1] - 1) < 1e-4, what);
+    GV_CHECK(run("--x-to 3") == 2 && gv_test_file_has(err_path, "--points"), "--x-to without --points: exit 2");
+    GV_CHECK(run("--x-to 3 --points 3 --md x") == 2, "a sweep with --md: exit 2");
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 4) {
@@ -758,5 +814,6 @@ int main(int argc, char **argv)
     test_bad_input();
     test_compare_column();
     test_phase();
+    test_sweep();
     return gv_test_summary("test_cycle");
 }
