@@ -1,5 +1,6 @@
 /* gv_mdrun.h: reading the outputs of an md run (DIR/fields.csv, fields_plate.csv and
- * summary.json, as md/md_output.c writes them), for the comparison of theory with simulation.
+ * summary.json, as md/observe/md_output.c writes them), for the comparison of theory with
+ * simulation.
  *
  * fields.csv: '#' provenance lines, among them "# param KEY = VALUE  (ORIGIN)" for every scene
  * key; a header line; one line per cell with the columns named in the header (numbers, or an

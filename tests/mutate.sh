@@ -34,26 +34,26 @@ haff/closures/closure_qi.c|    int half_ok = res->y_fail >= 0.5 * p->H;|    int 
 haff/closures/closure_qi.c|    *yexp = p->D * p->t / (p->g * p->H) * integral;|    *yexp = 1.15 * p->D * p->t / (p->g * p->H) * integral;|haff_qi|haff_cli
 haff/numerics/bvp_collocation.c|for (int q = 0; q < nv; q++) acc += Jm[i * nv + q] * vU[q];|for (int q = 0; q < nv; q++) acc += 1.15 * Jm[i * nv + q] * vU[q];|haff_kinetic
 haff/numerics/bvp_collocation.c|    if (!(flag == KIN_SUCCESS|    if (0 && !(flag == KIN_SUCCESS|haff_qi|haff_kinetic|haff_compressible
-md/md_output.c|    case S_YEXP: return r->y_cm_vib - r->y_cm_rest;|    case S_YEXP: return 1.15 * (r->y_cm_vib - r->y_cm_rest);|md
-md/md_protocol.c|    out->np_over_n = ob->sum_contacts / ns / (double)p->n;|    out->np_over_n = 1.2 * ob->sum_contacts / ns / (double)p->n;|md
-md/md_integrator.c|GEAR_C1 = 251.0 / 360.0|GEAR_C1 = 250.0 / 360.0|md
-md/md_force.c|        const double vn = vy[i] - vb, vs = vx[i];|        const double vn = vy[i], vs = vx[i];|md
-md/md_integrator.c|    md_wall_state(sys, sys->t - hdt, &yv, &sys->wall_v);|    md_wall_state(sys, sys->t, &yv, &sys->wall_v);|md
-md/md_checkpoint.c|    sys->t_vib0 = get_f64(b);|    sys->t_vib0 = 0 * get_f64(b);|md_scaleout
-md/md_protocol.c|    for (long s = c->st->phase_step + 1; s <= steps; s++) {|    for (long s = c->st->phase_step + 1 - (c->st->phase_step > 0); s <= steps; s++) {|md_scaleout
-md/md_checkpoint.c|    get(b, sys->nl.ds, len * sizeof *sys->nl.ds);|    get(b, sys->nl.ds, len * sizeof *sys->nl.ds); memset(sys->nl.ds, 0, len * sizeof *sys->nl.ds);|md_scaleout
-md/md_params.c|(seed ^ 0xD1B54A32D192ED03ull) + (uint64_t)(i + 1)|(seed ^ 0xD1B54A32D192ED03ull) + (uint64_t)(0 * i + 1)|md_scaleout
-md/md_checkpoint.c|    if (gv_fnv1a64(buf, len - 8, GV_FNV1A64_INIT) != stored) {|    if (0) {|md_scaleout
+md/observe/md_output.c|    case S_YEXP: return r->y_cm_vib - r->y_cm_rest;|    case S_YEXP: return 1.15 * (r->y_cm_vib - r->y_cm_rest);|md
+md/protocol/md_protocol.c|    out->np_over_n = ob->sum_contacts / ns / (double)p->n;|    out->np_over_n = 1.2 * ob->sum_contacts / ns / (double)p->n;|md
+md/integrate/md_integrator.c|GEAR_C1 = 251.0 / 360.0|GEAR_C1 = 250.0 / 360.0|md
+md/force/md_force.c|        const double vn = vy[i] - vb, vs = vx[i];|        const double vn = vy[i], vs = vx[i];|md
+md/integrate/md_integrator.c|    md_wall_state(sys, sys->t - hdt, &yv, &sys->wall_v);|    md_wall_state(sys, sys->t, &yv, &sys->wall_v);|md
+md/protocol/md_checkpoint.c|    sys->t_vib0 = get_f64(b);|    sys->t_vib0 = 0 * get_f64(b);|md_scaleout
+md/protocol/md_protocol.c|    for (long s = c->st->phase_step + 1; s <= steps; s++) {|    for (long s = c->st->phase_step + 1 - (c->st->phase_step > 0); s <= steps; s++) {|md_scaleout
+md/protocol/md_checkpoint.c|    get(b, sys->nl.ds, len * sizeof *sys->nl.ds);|    get(b, sys->nl.ds, len * sizeof *sys->nl.ds); memset(sys->nl.ds, 0, len * sizeof *sys->nl.ds);|md_scaleout
+md/core/md_params.c|(seed ^ 0xD1B54A32D192ED03ull) + (uint64_t)(i + 1)|(seed ^ 0xD1B54A32D192ED03ull) + (uint64_t)(0 * i + 1)|md_scaleout
+md/protocol/md_checkpoint.c|    if (gv_fnv1a64(buf, len - 8, GV_FNV1A64_INIT) != stored) {|    if (0) {|md_scaleout
 haff/cli/cmd_solve.c|qi_valid = res.valid;|qi_valid = 1;|haff_cli
 haff/analysis/bed.c|        mt += 0.5 * (qa + qb) * (b - a);|        mt += 0.5 * (qa + qa) * (b - a);|haff_cli
 common/gv_mdrun.c|    if ((size_t)(ln + ll - 1 - origin) == 7 && !strncmp(origin, "default", 7)) return GV_OK;|    if (0) return GV_OK;|common_mdrun
 common/gv_mdrun.c|    out->sem = cJSON_IsNumber(s) ? s->valuedouble : NAN;|    out->sem = cJSON_IsNumber(s) ? 1.15 * s->valuedouble : NAN;|common_mdrun|haff_cli
 haff/analysis/fit.c|    *T0 = mt / m;|    *T0 = 1.15 * mt / m;|haff_fit
 haff/analysis/fit.c|        se[k] = v[k] * scale * sqrt(gsl_matrix_get(cov, k, k));|        se[k] = 0.2 * v[k] * scale * sqrt(gsl_matrix_get(cov, k, k));|haff_fit
-md/md_observe.c|        double m = sys->m[i], vx = sys->vx[i], vy = sys->vy[i] - vshift;|        double m = sys->m[i], vx = sys->vx[i], vy = sys->vy[i] + vshift;|test_md_observe
-md/md_observe.c|        bin = (size_t)(ph * ob->nphase);|        bin = (size_t)(ph * ob->nphase * 0.5);|test_md_observe
-md/md_observe.c|                    coh += (f->pmvx[cb] * f->pmvx[cb] + f->pmvy[cb] * f->pmvy[cb]) / f->pm[cb];|                    coh += 1.15 * (f->pmvx[cb] * f->pmvx[cb] + f->pmvy[cb] * f->pmvy[cb]) / f->pm[cb];|test_md_observe
-md/md_checkpoint.c|    md_cells *fr[2] = {&ob->lab, &ob->plate};|    md_cells *fr[2] = {&ob->lab, &ob->lab};|test_md_scaleout
+md/observe/md_observe.c|        double m = sys->m[i], vx = sys->vx[i], vy = sys->vy[i] - vshift;|        double m = sys->m[i], vx = sys->vx[i], vy = sys->vy[i] + vshift;|test_md_observe
+md/observe/md_observe.c|        bin = (size_t)(ph * ob->nphase);|        bin = (size_t)(ph * ob->nphase * 0.5);|test_md_observe
+md/observe/md_observe.c|                    coh += (f->pmvx[cb] * f->pmvx[cb] + f->pmvy[cb] * f->pmvy[cb]) / f->pm[cb];|                    coh += 1.15 * (f->pmvx[cb] * f->pmvx[cb] + f->pmvy[cb] * f->pmvy[cb]) / f->pm[cb];|test_md_observe
+md/protocol/md_checkpoint.c|    md_cells *fr[2] = {&ob->lab, &ob->plate};|    md_cells *fr[2] = {&ob->lab, &ob->lab};|test_md_scaleout
 common/gv_mdrun.c|        rc = read_summary(r, path, plate ? "bottom_plate" : "bottom", tname,|        rc = read_summary(r, path, "bottom", tname,|haff_cli
 haff/analysis/paper.c|        for (size_t q = 0; q < k; q++) p->holds[q] = p->GAS[p->idx[q]].v[0][0].np_over_n.mean >= 0.1;|        for (size_t q = 0; q < k; q++) p->holds[q] = p->GAS[p->idx[q]].v[0][0].np_over_n.mean >= 0.12;|reproduce_quick
 haff/analysis/paper.c|            below = T[c] - T[b] > 2 * sqrt(T_sem[c] * T_sem[c] + T_sem[b] * T_sem[b]);|            below = T[c] - T[b] > 1 * sqrt(T_sem[c] * T_sem[c] + T_sem[b] * T_sem[b]);|haff_paper
@@ -94,23 +94,23 @@ haff/cli/cmd_fit.c|    if (isfinite(*se) && *se > 0 && *se <= 1e3 * fabs(v)) ret
 haff/analysis/paper.c|    if (p->n14 + p->n5 + p->ngas + p->ngam == 0)|    if (p->n14 + p->n5 + p->ngas + p->ngam == 0 && 0)|reproduce_quick
 common/gv_mdrun.c|    if (!rc) rc = same_scene(r, j, path);|    if (0) rc = same_scene(r, j, path);|common_mdrun
 common/gv_mdrun.c|    if (!fp->nparam_lines)|    if (!fp->nparam_lines && 0)|common_mdrun
-md/md_protocol.c|        gv_on_stop_signals(stop_handler);|        signal(SIGINT, stop_handler), signal(SIGTERM, stop_handler);|test_md_scaleout
+md/protocol/md_protocol.c|        gv_on_stop_signals(stop_handler);|        signal(SIGINT, stop_handler), signal(SIGTERM, stop_handler);|test_md_scaleout
 common/gv_error.c|        gv_fputs_escaped(m, out);|        fputs(m, out);|haff_cli
-md/md_batch.c|        if (b->points[i].computed) continue;|        if (b->points[i].computed && 0) continue;|test_md_cli
+md/protocol/md_batch.c|        if (b->points[i].computed) continue;|        if (b->points[i].computed && 0) continue;|test_md_cli
 common/gv_output.c|        if (rc == GV_OK && rename(af[i]->tmp, af[i]->path) != 0)|        if ((i == 0 ? 1 : rc == GV_OK) && rename(af[i]->tmp, af[i]->path) != 0)|common$
-md/md_protocol.c|        checkpoint(c) != GV_OK) {|        checkpoint(c) != GV_OK) { return GV_EIO;|test_md_cli
-md/md_sweep.c|    rc = outputs_of_point(pt, pt->dir);|    rc = GV_OK;|test_md_scaleout
-md/md_batch.c|    if (fcntl(*fd, F_SETLK, &fl) == 0) return GV_OK;|    if (fcntl(*fd, F_SETLK, &fl) >= -1) return GV_OK;|test_md_scaleout
-md/md_main.c|        gv_remove_stale_tmp(a->resume_dir);|        (void)a;|test_md_scaleout
+md/protocol/md_protocol.c|        checkpoint(c) != GV_OK) {|        checkpoint(c) != GV_OK) { return GV_EIO;|test_md_cli
+md/sweep/md_sweep.c|    rc = outputs_of_point(pt, pt->dir);|    rc = GV_OK;|test_md_scaleout
+md/protocol/md_batch.c|    if (fcntl(*fd, F_SETLK, &fl) == 0) return GV_OK;|    if (fcntl(*fd, F_SETLK, &fl) >= -1) return GV_OK;|test_md_scaleout
+md/cli/md_main.c|        gv_remove_stale_tmp(a->resume_dir);|        (void)a;|test_md_scaleout
 common/gv_mdrun.c|    if (!rc) rc = same_set(r, j, path, fname);|    if (0) rc = same_set(r, j, path, fname);|common_mdrun
-md/md_output.c|        gv_digest_text(gv_fnv1a64(text[k], len[k], GV_FNV1A64_INIT), d);|        gv_digest_text(gv_fnv1a64(text[k], len[k] / 2, GV_FNV1A64_INIT), d);|common_mdrun
-md/md_checkpoint.c|        b[8 + k] = (unsigned char)(runs >> (8 * k));|        b[8 + k] = 0;|common_mdrun
-md/md_sweep.c|    if (!rc && strcmp(id, r.identity))|    if (0 && strcmp(id, r.identity))|test_md_scaleout
-md/md_main.c|    if (!rc) rc = md_lock_dir(pt->dir, lock_fd);|    if (0) rc = md_lock_dir(pt->dir, lock_fd);|test_md_scaleout
-md/md_sweep.c|    if (!strncmp(name, "sweep.csv", 9) &&|    if (0 &&|test_md_scaleout
-md/md_sweep.c|    if (!rc) rc = unique_names(sw, nh);|    if (0) rc = unique_names(sw, nh);|test_md_scaleout
-md/md_sweep.c|        if (stat(pt.dir, &st) == 0) { /* only then is the scene text needed */|        if (0) { /* only then is the scene text needed */|test_md_scaleout
-md/md_main.c|    if (pt && pt->dir) md_unlock_dir(pt->dir, &lock_fd);|    (void)lock_fd;|test_md_scaleout
+md/observe/md_output.c|        gv_digest_text(gv_fnv1a64(text[k], len[k], GV_FNV1A64_INIT), d);|        gv_digest_text(gv_fnv1a64(text[k], len[k] / 2, GV_FNV1A64_INIT), d);|common_mdrun
+md/protocol/md_checkpoint.c|        b[8 + k] = (unsigned char)(runs >> (8 * k));|        b[8 + k] = 0;|common_mdrun
+md/sweep/md_sweep.c|    if (!rc && strcmp(id, r.identity))|    if (0 && strcmp(id, r.identity))|test_md_scaleout
+md/cli/md_main.c|    if (!rc) rc = md_lock_dir(pt->dir, lock_fd);|    if (0) rc = md_lock_dir(pt->dir, lock_fd);|test_md_scaleout
+md/sweep/md_sweep.c|    if (!strncmp(name, "sweep.csv", 9) &&|    if (0 &&|test_md_scaleout
+md/sweep/md_sweep.c|    if (!rc) rc = unique_names(sw, nh);|    if (0) rc = unique_names(sw, nh);|test_md_scaleout
+md/sweep/md_sweep.c|        if (stat(pt.dir, &st) == 0) { /* only then is the scene text needed */|        if (0) { /* only then is the scene text needed */|test_md_scaleout
+md/cli/md_main.c|    if (pt && pt->dir) md_unlock_dir(pt->dir, &lock_fd);|    (void)lock_fd;|test_md_scaleout
 common/gv_opt.c|strspn(s, "0123456789+-.eE")|strspn(s, "0123456789+-.eEx")|common$
 common/gv_opt.c|v != floor(v))|0)|common$
 common/gv_mdrun.c|        if (strcmp(f->valuestring, d))|        if (strcmp(name, fname) == 0 && strcmp(f->valuestring, d))|common_mdrun
@@ -123,9 +123,9 @@ haff/closures/kinetic_cycle.c|        F[B + 2] = yp[B + 2] - (-c->g - (Pup|     
 haff/closures/closure_kinetic.c|    double gam = dense ? 8 / M_PI|    double gam = dense ? 9.2 / M_PI|haff_cycle
 haff/numerics/periodic.c|    if (IDASetStopTime(it->mem, t0 + P))|    if (IDASetStopTime(it->mem, t0 + 0.99 * P))|haff_cycle
 haff/analysis/compare.c|const haff_cycle_cells *f = !strcmp(run->frame, "plate") ? &cy.plate : &cy.lab;|const haff_cycle_cells *f = !strcmp(run->frame, "plate") ? &cy.lab : &cy.lab;|haff_cycle
-md/md_observe.c|    double t = own + 0.5 * ((bx - ux) * (bx - ux) + (by - uy) * (by - uy));|    double t = own + 0.6 * ((bx - ux) * (bx - ux) + (by - uy) * (by - uy));|test_md_phase
-md/md_observe.c|        f->parea[cb] += area;|        f->parea[cb] += 1.15 * area;|test_md_phase
-md/md_checkpoint.c|    ob->sum_ycma = get_f64(b);|    ob->sum_ycma = 0 * get_f64(b);|test_md_scaleout
+md/observe/md_observe.c|    double t = own + 0.5 * ((bx - ux) * (bx - ux) + (by - uy) * (by - uy));|    double t = own + 0.6 * ((bx - ux) * (bx - ux) + (by - uy) * (by - uy));|test_md_phase
+md/observe/md_observe.c|        f->parea[cb] += area;|        f->parea[cb] += 1.15 * area;|test_md_phase
+md/protocol/md_checkpoint.c|    ob->sum_ycma = get_f64(b);|    ob->sum_ycma = 0 * get_f64(b);|test_md_scaleout
 common/gv_mdrun.c|    rc = table_in_set(dir, "fields_phase.csv", &fp);|    rc = 0 * table_in_set(dir, "fields_phase.csv", &fp);|test_md_phase
 haff/closures/kinetic_cycle.c|            f->T_int_b[kb] = 0.5 * (e2 - ub * ub);|            f->T_int_b[kb] = 0.6 * (e2 - ub * ub);|haff_cycle
 haff/cli/cmd_cycle.c|    case P_TI: *md = P->T0_internal[f][b]|    case P_TI: *md = P->T0[f][b]|haff_cycle

@@ -1,5 +1,5 @@
 /* test_mdrun.c: the reader of md outputs (common/gv_mdrun.c) against md's writer
- * (md/md_output.c):
+ * (md/observe/md_output.c):
  *   - round trip: a hand-made two-run result with known per-run profiles is written with
  *     md_write_fields and md_summary_json and read back; every cell's mean and sem (computed
  *     here from the two runs by hand), the bottom cell, y_exp, N_p/N, x and the scene keys

@@ -27,7 +27,7 @@ foreach(t sweep mdrun)
   set_tests_properties(fuzz_${t} PROPERTIES LABELS "fuzz" TIMEOUT 7200)
 endforeach()
 
-# command lines: md's (md/md_main.c, compiled in with main renamed and md_sweep_load stopped)
+# command lines: md's (md/cli/md_main.c, compiled in with main renamed and md_sweep_load stopped)
 # and haff's: each haff command's parse step (haff/cli/cmd_*.h), called directly, and main()
 # for the rest. The command sources (HAFF_CLI_SRCS, haff/CMakeLists.txt) are compiled here
 # once more with gv_check_output_path replaced by fuzz_check_output_path (fuzz_argv.h); an

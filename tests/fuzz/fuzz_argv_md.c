@@ -1,4 +1,4 @@
-/* fuzz_argv_md.c: libFuzzer target for md's command line (md/md_main.c). The input is split
+/* fuzz_argv_md.c: libFuzzer target for md's command line (md/cli/md_main.c). The input is split
  * into arguments at NUL and newline bytes (at most 32, fuzz_argv_split): "run\n-o\nd\n" is
  * `md run -o d`. Then, in a scratch directory that holds a few files to name (below):
  *   md run ...    md_run_parse: options, scene file or default scene, --set, parameters,

@@ -1,4 +1,4 @@
-/* fuzz_sweep.c: libFuzzer target for sweep files (md/md_sweep.c): the input is written to a
+/* fuzz_sweep.c: libFuzzer target for sweep files (md/sweep/md_sweep.c): the input is written to a
  * file and parsed and validated by md_sweep_load, which expands the axes and the [points]
  * table, builds and validates every point's scene and checks its output directory (one that
  * does not exist, so nothing is written); then freed. The input size is capped so that a
