@@ -576,6 +576,31 @@ static void write_cells(FILE *f, const haff_cycle_result *r, int per_bin)
             }
 }
 
+/* Run the gnuplot command line cmd, its PNG read from its standard output into the open
+ * atomic file png; the data file dat is removed either way. */
+static int gnuplot_png(const char *cmd, const char *dat, gv_afile *png, const char *name)
+{
+    fflush(NULL);
+    FILE *pp = popen(cmd, "r"), *out = gv_afile_stream(png);
+    if (!pp) {
+        unlink(dat);
+        return GV_FAIL(GV_EIO, "--plot: cannot run gnuplot for %s", name);
+    }
+    unsigned char buf[8192], head[4] = {0};
+    size_t got, total = 0;
+    while ((got = fread(buf, 1, sizeof buf, pp)) > 0) {
+        if (total == 0 && got >= 4) memcpy(head, buf, 4);
+        fwrite(buf, 1, got, out);
+        total += got;
+    }
+    int st = pclose(pp);
+    unlink(dat);
+    if (st != 0 || total < 8 || memcmp(head, "\x89PNG", 4))
+        return GV_FAIL(GV_EIO, "--plot: gnuplot failed for %s (status %d, %zu bytes, not a PNG)",
+                       name, st, total);
+    return GV_OK;
+}
+
 /* The space-time figure: phi and T (log scale) against phase and height, from the state on
  * the mass grid (one block per sample, so that pm3d draws the Lagrangian cells as they
  * move), drawn by gnuplot into the open atomic file png. */
@@ -603,25 +628,7 @@ static int plot_cycle(const haff_cycle_result *r, gv_afile *png)
              "set title 'area fraction'; splot '%s' u 1:2:3 w pm3d; "
              "set logscale cb; set format cb '%%g'; set title 'T (cm^2/s^2)'; splot '%s' u 1:2:4 w pm3d\"",
              (double)r->k_first * r->cell_h, 2.5 * r->y_cm + r->cell_h, dat, dat);
-    fflush(NULL);
-    FILE *pp = popen(cmd, "r"), *out = gv_afile_stream(png);
-    if (!pp) {
-        unlink(dat);
-        return GV_FAIL(GV_EIO, "--plot: cannot run gnuplot");
-    }
-    unsigned char buf[8192], head[4] = {0};
-    size_t got, total = 0;
-    while ((got = fread(buf, 1, sizeof buf, pp)) > 0) {
-        if (total == 0 && got >= 4) memcpy(head, buf, 4);
-        fwrite(buf, 1, got, out);
-        total += got;
-    }
-    int st = pclose(pp);
-    unlink(dat);
-    if (st != 0 || total < 8 || memcmp(head, "\x89PNG", 4))
-        return GV_FAIL(GV_EIO, "--plot: gnuplot failed (status %d, %zu bytes, not a PNG)", st,
-                       total);
-    return GV_OK;
+    return gnuplot_png(cmd, dat, png, "cycle.png");
 }
 
 /* The phase-resolved comparison drawn (--phase --plot): six panels against phase, md with its
@@ -662,24 +669,7 @@ static int plot_phase(const cycle_job *J, gv_afile *png)
                       "w l lw 2 t 'cycle';",
                       title[k], dat, 2 + 3 * k, 3 + 3 * k, 4 + 3 * k);
     snprintf(cmd + n, sizeof cmd - (size_t)n, "\"");
-    fflush(NULL);
-    FILE *pp = popen(cmd, "r"), *out = gv_afile_stream(png);
-    if (!pp) {
-        unlink(dat);
-        return GV_FAIL(GV_EIO, "--plot: cannot run gnuplot");
-    }
-    unsigned char buf[8192], head[4] = {0};
-    size_t got, total = 0;
-    while ((got = fread(buf, 1, sizeof buf, pp)) > 0) {
-        if (total == 0 && got >= 4) memcpy(head, buf, 4);
-        fwrite(buf, 1, got, out);
-        total += got;
-    }
-    int st = pclose(pp);
-    unlink(dat);
-    if (st != 0 || total < 8 || memcmp(head, "\x89PNG", 4))
-        return GV_FAIL(GV_EIO, "--plot: gnuplot failed for phase.png (status %d)", st);
-    return GV_OK;
+    return gnuplot_png(cmd, dat, png, "phase.png");
 }
 
 /* The three tables and summary.json in DIR, as one set. */

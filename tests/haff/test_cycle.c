@@ -483,7 +483,8 @@ static int split(char *line, char **txt, double *v, int nf)
     return k;
 }
 
-/* cycle_cells_phase.csv averaged over the bins against cycle_cells.csv */
+/* cycle_cells_phase.csv averaged over the bins against cycle_cells.csv (longer than 80 lines
+ * on purpose: both tables read and matched row by row in one pass) */
 static void check_tables(const char *dir)
 {
     char path[4400];
@@ -792,6 +793,17 @@ static void test_sweep(void)
     snprintf(what, sizeof what, "its last point, continued from x = 2.5, is the cold solve's periodic state (%.8g, %.8g)", last, single[1]);
     GV_CHECK(fabs(last / single[1] - 1) < 1e-4, what);
     GV_CHECK(run("--x-to 3") == 2 && gv_test_file_has(err_path, "--points"), "--x-to without --points: exit 2");
+    GV_CHECK(run("--plot") == 2 && gv_test_file_has(err_path, "-o"), "--plot without -o: exit 2");
+    GV_CHECK(run("--phase") == 2 && gv_test_file_has(err_path, "--md"), "--phase without --md: exit 2");
+    if (system("command -v gnuplot >/dev/null 2>&1") == 0) {
+        char dd[4300], png[4400];
+        snprintf(dd, sizeof dd, "%s/plot", scratch);
+        snprintf(args, sizeof args, "%s --A 0.04 -o %s --plot", fast, dd);
+        snprintf(png, sizeof png, "%s/cycle.png", dd);
+        char *img = run(args) == 0 ? gv_test_slurp(png) : NULL;
+        GV_CHECK(img && !memcmp(img, "\x89PNG", 4), "--plot -o DIR writes cycle.png, a PNG");
+        free(img);
+    }
     GV_CHECK(run("--x-to 3 --points 3 --md x") == 2, "a sweep with --md: exit 2");
 }
 
