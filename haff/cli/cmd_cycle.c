@@ -203,7 +203,9 @@ static int cycle_setup(cycle_job *J)
     if (J->a.out) { /* a new directory where one can be made, or an existing one */
         struct stat st;
         char probe[4096];
-        int is_dir = stat(J->a.out, &st) == 0 && S_ISDIR(st.st_mode);
+        int exists = stat(J->a.out, &st) == 0, is_dir = exists && S_ISDIR(st.st_mode);
+        if (exists && !is_dir)
+            return GV_FAIL(GV_EINVAL, "-o %s: exists and is not a directory", gv_esc(J->a.out));
         snprintf(probe, sizeof probe, "%s/summary.json", J->a.out);
         if ((rc = gv_check_output_path(is_dir ? probe : J->a.out, "-o"))) return rc;
     }

@@ -794,6 +794,9 @@ static void test_sweep(void)
     GV_CHECK(fabs(last / single[1] - 1) < 1e-4, what);
     GV_CHECK(run("--x-to 3") == 2 && gv_test_file_has(err_path, "--points"), "--x-to without --points: exit 2");
     GV_CHECK(run("--plot") == 2 && gv_test_file_has(err_path, "-o"), "--plot without -o: exit 2");
+    snprintf(args, sizeof args, "--cells 12 -o %s", csv); /* a file, not a directory */
+    GV_CHECK(run(args) == 2 && gv_test_file_has(err_path, "not a directory"),
+             "-o onto an existing file: exit 2 before any work");
     GV_CHECK(run("--phase") == 2 && gv_test_file_has(err_path, "--md"), "--phase without --md: exit 2");
     if (system("command -v gnuplot >/dev/null 2>&1") == 0) {
         char dd[4300], png[4400];
