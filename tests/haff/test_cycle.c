@@ -34,6 +34,7 @@
 #include "gv_scene.h"
 #include "gv_test.h"
 #include "haff_solve.h"
+#include "kinetic_request.h"
 #include "kinetic_cycle.h"
 
 #include <math.h>
@@ -50,22 +51,6 @@
 
 static const char *src, *haff, *scratch;
 
-/* A kinetic request from the shared scene schema plus "key=value" settings (NULL-ended). */
-static int kin_request(haff_request *rq, const char *const *sets)
-{
-    gv_scene *sc = haff_scene_alloc();
-    if (!sc) return GV_ENOMEM;
-    int rc = gv_scene_set(sc, "closure", "kinetic", "test");
-    for (int i = 0; !rc && sets && sets[i]; i++) rc = gv_scene_set_kv(sc, sets[i], "test");
-    memset(rq, 0, sizeof *rq);
-    rq->closure = &haff_closure_kinetic;
-    if (!rc) rc = haff_model_from_scene(sc, HAFF_NEEDS_GRAINS, &rq->model);
-    rq->method = HAFF_BVP;
-    rq->tol = 1e-8;
-    rq->stages = 6;
-    gv_scene_free(sc);
-    return rc;
-}
 
 /* the bed of tests 3 to 6 */
 static const char *const bed[] = {"N=50", "W=1", "A=0.06", "f=50", NULL};

@@ -26,6 +26,7 @@
 #include "closure_kinetic.h"
 #include "relax_mol.h"
 #include "haff_solve.h"
+#include "kinetic_request.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -37,22 +38,6 @@
 #include <gsl/gsl_math.h>
 #include <gsl/gsl_randist.h>
 
-/* A kinetic request from the shared scene schema plus "key=value" settings (NULL-ended). */
-static int kin_request(haff_request *rq, const char *const *sets)
-{
-    gv_scene *sc = haff_scene_alloc();
-    if (!sc) return GV_ENOMEM;
-    int rc = gv_scene_set(sc, "closure", "kinetic", "test");
-    for (int i = 0; !rc && sets && sets[i]; i++) rc = gv_scene_set_kv(sc, sets[i], "test");
-    memset(rq, 0, sizeof *rq);
-    rq->closure = &haff_closure_kinetic;
-    if (!rc) rc = haff_model_from_scene(sc, HAFF_NEEDS_GRAINS, &rq->model);
-    rq->method = HAFF_BVP;
-    rq->tol = 1e-8;
-    rq->stages = 6;
-    gv_scene_free(sc);
-    return rc;
-}
 
 /* 1. Transport coefficients in their known limits. */
 static void test_coefficients(void)
