@@ -24,8 +24,6 @@ struct hp_integrator {
     int inited;
     long steps, res_evals; /* totals over every period */
     int periods;
-    /* Newton's function: the start of the period it was last asked for */
-    double *y0;
 };
 
 static int ida_res(realtype t, N_Vector y, N_Vector yp, N_Vector r, void *data)
@@ -52,7 +50,6 @@ void hp_free(hp_integrator *it)
     if (it->yp) N_VDestroy(it->yp);
     if (it->atol) N_VDestroy(it->atol);
     if (it->ctx) SUNContext_Free(&it->ctx);
-    free(it->y0);
     free(it);
 }
 
@@ -72,8 +69,7 @@ hp_integrator *hp_new(const hp_problem *pb)
     it->A = SUNBandMatrix(N, pb->mu, pb->ml, it->ctx);
     it->LS = it->A && it->y ? SUNLinSol_Band(it->y, it->A, it->ctx) : NULL;
     it->mem = IDACreate(it->ctx);
-    it->y0 = malloc(pb->n * sizeof *it->y0);
-    if (!it->y || !it->yp || !it->atol || !it->LS || !it->mem || !it->y0) {
+    if (!it->y || !it->yp || !it->atol || !it->LS || !it->mem) {
         GV_FAIL(GV_ELIB, "SUNDIALS allocation failed for %zu unknowns", pb->n);
         hp_free(it);
         return NULL;
@@ -199,11 +195,12 @@ typedef struct {
     hp_integrator *it;
     double *full; /* a whole vector, quadratures included */
     size_t ns, *idx; /* the state unknowns: ns indices into it */
-    int failed;
+    int failed;      /* a period of the map failed (IDA): said in the message */
     int fixed_point; /* KIN_FP: the function is Phi itself */
 } newton_ctx;
 
-/* G(z) = (Phi(z) - z)/scale on the state unknowns z (scaled by pb->scale). */
+/* G(z) = Phi(z) - z (Newton) or Phi(z) (fixed point) on the state unknowns z, each in units
+ * of its pb->scale. */
 static int map_res(N_Vector z, N_Vector G, void *data)
 {
     newton_ctx *c = data;
@@ -263,8 +260,9 @@ static int kinsol_map(hp_integrator *it, double *y, double tol, int max_periods,
     st->newton_iters = (int)nni;
     for (size_t i = 0; i < ns; i++) y[c.idx[i]] = zz[i] * pb->scale[c.idx[i]];
     if (flag < 0 && !(anderson && flag == KIN_MAXITER_REACHED)) {
-        rc = GV_FAIL(GV_ECONV, "%s on the period map failed (KINSOL %d: %s)",
-                     anderson ? "Anderson acceleration" : "Newton", flag, gv_errmsg());
+        rc = GV_FAIL(GV_ECONV, "%s on the period map failed (KINSOL %d: %s)%s",
+                     anderson ? "Anderson acceleration" : "Newton", flag, gv_errmsg(),
+                     c.failed ? "; IDA failed on a period of the map" : "");
         goto done;
     }
     /* the change over one more period, measured as the periods method measures it */
