@@ -28,7 +28,7 @@ add_library(haff_lib STATIC ${HAFF_CAL_SRCS} ${HAFF_MDERR_C}
             haff_model.c haff_registry.c haff_solve.c
             ${HAFF_CLOSURE_SRCS}
             numerics/bvp_collocation.c numerics/quadrature.c numerics/relax_mol.c numerics/periodic.c
-            analysis/bed.c analysis/compare.c analysis/compare_plot.c analysis/fit.c analysis/paper.c
+            analysis/bed.c analysis/compare.c analysis/cycle_phase.c analysis/compare_plot.c analysis/fit.c analysis/paper.c
             analysis/uncertainty.c)
 target_include_directories(haff_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                            ${CMAKE_CURRENT_SOURCE_DIR}/closures ${CMAKE_CURRENT_SOURCE_DIR}/numerics

@@ -114,20 +114,31 @@ static int cycle_request(const gv_mdrun *run, const char *frag, const char *frag
     return rc;
 }
 
+/* See compare.h. */
+int haff_compare_cycle_run(const gv_mdrun *run, const char *frag, const char *frag_path,
+                           char **sets, int nsets, int nphase, haff_cycle_result *cy)
+{
+    haff_request rq;
+    haff_cycle_opts o;
+    haff_result steady = {0};
+    memset(cy, 0, sizeof *cy);
+    int rc = cycle_request(run, frag, frag_path, sets, nsets, &rq, &o, &steady);
+    if (!rc && nphase > 0) o.nphase = nphase;
+    if (!rc) rc = haff_cycle_solve(&rq.model, &o, steady.n ? &steady : NULL, cy);
+    if (rc == GV_ECONV && cy->periods > 0) rc = GV_OK; /* not periodic to tol: cy says so */
+    haff_result_free(&steady);
+    return rc;
+}
+
 /* The time-dependent kinetic model (haff cycle's defaults) on the run, cycle-averaged on md's
  * own cells in md's view: the frame and the temperature the run was read in (snapshot T has
  * no counterpart: NAN). */
 static void compare_cycle(const gv_mdrun *run, const char *frag, const char *frag_path,
                           char **sets, int nsets, haff_theory *th)
 {
-    haff_request rq;
-    haff_cycle_opts o;
-    haff_result steady = {0};
     haff_cycle_result cy = {0};
     double *Tth = NULL;
-    int rc = cycle_request(run, frag, frag_path, sets, nsets, &rq, &o, &steady);
-    if (!rc) rc = haff_cycle_solve(&rq.model, &o, steady.n ? &steady : NULL, &cy);
-    if (rc && !(rc == GV_ECONV && cy.periods > 0)) {
+    if (haff_compare_cycle_run(run, frag, frag_path, sets, nsets, 0, &cy)) {
         snprintf(th->err, sizeof th->err, "%s", gv_errmsg());
         goto done;
     }
@@ -137,9 +148,9 @@ static void compare_cycle(const gv_mdrun *run, const char *frag, const char *fra
                                                              : NULL;
     if (!(Tth = malloc((run->ncell ? run->ncell : 1) * sizeof *Tth))) goto done;
     for (size_t c = 0; c < run->ncell; c++) {
-        long k = lround(run->y_lo[c] / cy.cell_h) - cy.k_first;
-        Tth[c] = T && k >= 0 && k < (long)cy.mcell ? T[k] : NAN;
-        if (fabs(run->y_lo[c] - run->bottom_lo) < 1e-9 && k >= 0 && k < (long)cy.mcell) {
+        long k = haff_cycle_cell_at(&cy, run->y_lo[c]);
+        Tth[c] = T && k >= 0 ? T[k] : NAN;
+        if (fabs(run->y_lo[c] - run->bottom_lo) < 1e-9 && k >= 0) {
             th->rho0 = f->phi[k];
             th->T0 = Tth[c];
         }
@@ -153,7 +164,6 @@ static void compare_cycle(const gv_mdrun *run, const char *frag, const char *fra
 done:
     free(Tth);
     haff_cycle_result_free(&cy);
-    haff_result_free(&steady);
 }
 
 /* See compare.h. */

@@ -40,6 +40,13 @@ int haff_solve_on_run(const gv_mdrun *run, const char *cname, const char *frag,
  * time-dependent model (haff cycle), cycle-averaged on md's cells in the run's frame and
  * temperature. */
 #define HAFF_CYCLE_COLUMN "cycle"
+struct haff_cycle_result;
+/* The cycle column's solve on the run's scene (then frag and sets; haff cycle's defaults,
+ * nphase phase bins, 0: the scene's phase_bins) into *cy (free with haff_cycle_result_free
+ * whatever it returns). GV_OK also when no periodic state was reached within the periods
+ * allowed (cy->converged = 0); else the error, recorded. */
+int haff_compare_cycle_run(const gv_mdrun *run, const char *frag, const char *frag_path,
+                           char **sets, int nsets, int nphase, struct haff_cycle_result *cy);
 void haff_compare_solve(const gv_mdrun *run, const char *cname, const char *frag,
                         const char *frag_path, char **sets, int nsets, haff_theory *th);
 

@@ -16,6 +16,7 @@
 #include "cmd_compare.h"
 #include "commands.h"
 #include "compare.h"
+#include "cycle_phase.h"
 #include "compare_plot.h"
 #include "gv_error.h"
 #include "gv_opt.h"
@@ -124,7 +125,7 @@ static int compare_temperature(void *dest, const char *name, const char *v)
     return GV_OK;
 }
 
-#define COMPARE_NOPT 11
+#define COMPARE_NOPT 12
 /* haff compare's options, into o (the parser's and the help's one table); clhelp: the help
  * line of --closure. */
 static void compare_opt_table(haff_compare_args *o, gv_opt opts[COMPARE_NOPT], const char *clhelp)
@@ -148,6 +149,10 @@ static void compare_opt_table(haff_compare_args *o, gv_opt opts[COMPARE_NOPT], c
          "solved with one setting changed (kinetic: wall_rate=contact, spring_loss=off, "
          "wall=contact, phi_rest=0.815 and 0.852; qi, haff: the phi_rest pair and D=2); '!' "
          "marks a closure with a variant that found no solution"},
+        {"--phase", NULL, GV_OPT_FLAG, &o->phase, 0, 0, 0, NULL, NULL,
+         "with cycle among the closures: also each run phase bin by phase bin against md's "
+         "phase.csv (the bottom cell's phi, vy, T, T_internal and y_cm, both frames, rms over "
+         "the bins; JSON: runs[].phase)"},
         {"--json", NULL, GV_OPT_FLAG, &o->json, 0, 0, 0, NULL, NULL,
          "one JSON object on stdout: {\"runs\": [{\"name\", \"x\", \"md\": {\"phi_cell0\", "
          "\"T_cell0\", \"y_exp\"} as {mean, sem}, \"closures\": {NAME: {\"phi_cell0\", "
@@ -217,6 +222,14 @@ static void usage(FILE *out)
             "no solution for a run is reported in its row, not as a failure of the command.\n");
 }
 
+/* The index of the cycle column in o->closures, or -1. */
+static int cycle_index(const haff_compare_args *o)
+{
+    for (int c = 0; c < o->nclos; c++)
+        if (!strcmp(o->closures[c], HAFF_CYCLE_COLUMN)) return c;
+    return -1;
+}
+
 /* See cmd_compare.h. */
 int haff_compare_parse(int argc, char **argv, haff_compare_args *o, int *help)
 {
@@ -236,6 +249,9 @@ int haff_compare_parse(int argc, char **argv, haff_compare_args *o, int *help)
     int rc = gv_opt_parse(argc, argv, 2, opts, COMPARE_NOPT, "haff compare", NULL, NULL, help);
     if (rc || *help) return rc;
     if (o->nmd == 0) return GV_FAIL(GV_EINVAL, "haff compare needs --md DIR (see haff compare --help)");
+    if (o->phase && cycle_index(o) < 0)
+        return GV_FAIL(GV_EINVAL, "--phase needs %s among the closures (--closure ...,%s)",
+                       HAFF_CYCLE_COLUMN, HAFF_CYCLE_COLUMN);
     for (int c = 0; c < o->nclos; c++)
         if (!strcmp(o->closures[c], HAFF_CYCLE_COLUMN) &&
             (o->plot_path || !strcmp(o->temperature, "snapshot")))
@@ -426,9 +442,42 @@ static cJSON *theory_json(const haff_theory *t)
 }
 
 /* The comparison as one JSON object on stdout. */
-static int compare_json(const haff_compare_args *o, const gv_mdrun *runs, size_t nruns,
-                        const haff_theory *th)
+/* --phase: the cycle column's model on run R against md's phase.csv, printed (json NULL) or
+ * as json.phase. A run whose phase tables cannot be read is bad input (exit 2); a run whose
+ * cycle finds no solution is reported in its place. */
+static int compare_phase(const haff_compare_args *o, const gv_mdrun *R, char *const *frags,
+                         cJSON *json)
 {
+    int c = cycle_index(o);
+    gv_mdphase ph;
+    haff_cycle_result cy;
+    int rc = gv_mdrun_phase(R->dir, &ph);
+    if (rc) return rc;
+    if (haff_compare_cycle_run(R, frags[c], frag_origin(o, c), o->sets, o->nsets, (int)ph.nbin,
+                               &cy) == GV_OK) {
+        haff_phase_cmp pc = {&ph, &cy, R->y_cm_rest.mean};
+        if (json) {
+            haff_phase_json(json, &pc);
+        } else {
+            printf("\n%s, phase by phase (%s):", gv_esc(R->name),
+                   cy.converged ? "periodic" : "NOT periodic to tol");
+            haff_phase_print(stdout, &pc);
+        }
+    } else if (json) {
+        cJSON *e = cJSON_AddObjectToObject(json, "phase");
+        if (e) cJSON_AddStringToObject(e, "error", gv_errmsg());
+    } else {
+        printf("\n%s, phase by phase: %s\n", gv_esc(R->name), gv_esc(gv_errmsg()));
+    }
+    haff_cycle_result_free(&cy);
+    gv_mdphase_free(&ph);
+    return GV_OK;
+}
+
+static int compare_json(const haff_compare_args *o, const gv_mdrun *runs, size_t nruns,
+                        const haff_theory *th, char *const *frags)
+{
+    int rc = GV_OK;
     cJSON *root = cJSON_CreateObject();
     cJSON_AddStringToObject(root, "frame", o->frame);
     cJSON_AddStringToObject(root, "temperature", o->temperature);
@@ -453,9 +502,11 @@ static int compare_json(const haff_compare_args *o, const gv_mdrun *runs, size_t
             cJSON_AddItemToObject(cl, o->closures[c], theory_json(&th[r * (size_t)o->nclos + (size_t)c]));
         cJSON_AddItemToObject(e, "closures", cl);
         cJSON_AddItemToArray(arr, e);
+        if (o->phase && (rc = compare_phase(o, R, frags, e))) break;
     }
-    char *text = root ? gv_json_print(root) : NULL;
+    char *text = root && !rc ? gv_json_print(root) : NULL;
     cJSON_Delete(root);
+    if (rc) return rc;
     if (!text) return GV_FAIL(GV_ENOMEM, "out of memory writing JSON");
     printf("%s\n", text);
     free(text);
@@ -574,10 +625,13 @@ int haff_compare_main(int argc, char **argv)
                                            o.nsets)))
             goto out;
     }
-    if (o.json)
-        rc = compare_json(&o, runs, nruns, th);
-    else
+    if (o.json) {
+        rc = compare_json(&o, runs, nruns, th, frags);
+    } else {
         compare_table(&o, runs, nruns, th);
+        for (size_t r = 0; o.phase && r < nruns && !rc; r++)
+            rc = compare_phase(&o, &runs[r], frags, NULL);
+    }
 out:
     for (size_t r = 0; r < nruns; r++) gv_mdrun_free(&runs[r]);
     for (int c = 0; c < MAX_CLOSURES; c++) free(frags[c]);

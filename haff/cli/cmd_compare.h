@@ -10,7 +10,7 @@
  * into clos_buf (a parsed value must not be copied). */
 typedef struct {
     char **mdpaths, **sets, **scenes;
-    int nmd, nsets, nscenes, nclos, json, uncalibrated, uncertainty;
+    int nmd, nsets, nscenes, nclos, json, uncalibrated, uncertainty, phase;
     const char *closures[HAFF_MAX_CLOSURES];
     const char *out_path, *plot_path, *frame, *temperature;
     char clos_buf[256];

@@ -9,6 +9,7 @@
 #include "args.h"
 #include "bed.h"
 #include "compare.h"
+#include "cycle_phase.h"
 #include "gv_error.h"
 #include "gv_mdrun.h"
 #include "gv_output.h"
@@ -235,16 +236,9 @@ static const char *const qkey[NQUANT] = {"y_exp", "bed_T", "lab_phi_cell0", "lab
                                          "lab_T_internal_cell0", "plate_phi_cell0",
                                          "plate_T_cell0", "plate_T_internal_cell0"};
 
-/* The theory's fixed cell whose lower edge is at y (NAN index: none). */
-static long cell_at(const haff_cycle_result *r, double y)
-{
-    long k = lround(y / r->cell_h) - r->k_first;
-    return k >= 0 && k < (long)r->mcell ? k : -1;
-}
-
 static void cycle_values(const haff_cycle_result *r, double *v)
 {
-    long k = cell_at(r, 0);
+    long k = haff_cycle_cell_at(r, 0);
     double sp = 0, spt = 0;
     for (size_t i = 0; i < r->mcell; i++)
         if (r->lab.phi[i] > 0 && isfinite(r->lab.T[i])) {
@@ -299,118 +293,6 @@ static void md_values(const cycle_job *J, double *v, double *e)
     v[Q_PPHI] = J->md[1].rho0.mean, e[Q_PPHI] = J->md[1].rho0.sem;
     v[Q_PT] = J->md[1].T0.mean, e[Q_PT] = J->md[1].T0.sem;
     v[Q_PTI] = J->mdi[1].T0.mean, e[Q_PTI] = J->mdi[1].T0.sem;
-}
-
-/* ---- phase by phase against md (--phase) ---- */
-
-enum { P_PHI, P_VY, P_T, P_TI, P_YCM, NPQ };
-static const char *const pname[NPQ] = {"phi_cell0", "vy_cell0", "T_cell0", "T_internal_cell0",
-                                        "y_cm"};
-
-/* md's and the theory's value of quantity q in frame f (0 lab, 1 plate), bin b; y_cm as the
- * rise above each one's rest pile (lab) or the plate (plate frame: y_cm - y_b). */
-static void phase_pair(const cycle_job *J, int f, int q, size_t b, gv_ms *md, double *th)
-{
-    const gv_mdphase *P = &J->ph;
-    const haff_cycle_result *r = &J->cy;
-    const haff_cycle_cells *c = f ? &r->plate : &r->lab;
-    long k = cell_at(r, 0);
-    size_t kb = (size_t)(k < 0 ? 0 : k) * (size_t)r->nphase + b;
-    double nan = NAN;
-    switch (q) {
-    case P_PHI: *md = P->rho0[f][b], *th = k >= 0 ? c->phi_b[kb] : nan; break;
-    case P_VY: *md = P->vy0[f][b], *th = k >= 0 ? c->vy_b[kb] : nan; break;
-    case P_T: *md = P->T0[f][b], *th = k >= 0 ? c->T_b[kb] : nan; break;
-    case P_TI: *md = P->T0_internal[f][b], *th = k >= 0 ? c->T_int_b[kb] : nan; break;
-    default: {
-        /* lab: the rise above each one's rest pile; plate: the height above the plate, the
-         * theory's y_cm minus the bin's mean plate position (md's y_b, the same samples) */
-        *md = P->y_cm[f][b];
-        if (!f) md->mean -= J->md[0].y_cm_rest.mean;
-        *th = f ? r->ycm_b[b] - P->y_b[b] : r->ycm_b[b] - r->y_cm_rest;
-        break;
-    }
-    }
-}
-
-/* The rms over the bins of theory/md - 1 for the temperatures; for phi, vy and y_cm (which
- * pass through or reach 0: md's bottom cell empties when the plate throws the bed) the rms
- * difference over md's rms value. Bins where either is undefined are left out. */
-static double phase_rms(const cycle_job *J, int f, int q)
-{
-    double s = 0, ref = 0;
-    size_t n = 0;
-    for (size_t b = 0; b < J->ph.nbin; b++) {
-        gv_ms md;
-        double th;
-        phase_pair(J, f, q, b, &md, &th);
-        if (!isfinite(md.mean) || !isfinite(th)) continue;
-        if (q == P_PHI || q == P_VY || q == P_YCM) {
-            s += (th - md.mean) * (th - md.mean);
-            ref += md.mean * md.mean;
-        } else {
-            s += pow(th / md.mean - 1, 2);
-        }
-        n++;
-    }
-    if (!n) return NAN;
-    return q == P_PHI || q == P_VY || q == P_YCM ? sqrt(s / ref) : sqrt(s / (double)n);
-}
-
-static void print_phase(const cycle_job *J)
-{
-    const char *fr[2] = {"lab", "plate"};
-    for (int f = 0; f < 2; f++) {
-        printf("\n%s frame, bottom cell [0, %g) and y_cm by phase bin (md +- sem, cycle):\n", fr[f],
-               J->cy.cell_h);
-        printf("%-5s %-7s", "bin", "phase");
-        for (int q = 0; q < NPQ; q++) printf(" %-26s", pname[q]);
-        printf("\n");
-        for (size_t b = 0; b < J->ph.nbin; b++) {
-            printf("%-5zu %-7.3f", b, (b + 0.5) / (double)J->ph.nbin);
-            for (int q = 0; q < NPQ; q++) {
-                gv_ms md;
-                double th;
-                char cell[64];
-                phase_pair(J, f, q, b, &md, &th);
-                snprintf(cell, sizeof cell, "%.4g +- %.2g %.4g", md.mean, md.sem, th);
-                printf(" %-26s", cell);
-            }
-            printf("\n");
-        }
-        printf("rms over the bins:");
-        for (int q = 0; q < NPQ; q++) printf(" %s %.1f%%", pname[q], 100 * phase_rms(J, f, q));
-        printf("  (phi, vy, y_cm: rms difference over md's rms value)\n");
-    }
-}
-
-static void phase_json(const cycle_job *J, cJSON *o)
-{
-    cJSON *ph = cJSON_AddObjectToObject(o, "phase");
-    if (!ph) return;
-    size_t nb = J->ph.nbin;
-    cJSON_AddNumberToObject(ph, "bins", (double)nb);
-    const char *fr[2] = {"lab", "plate"};
-    double *a = malloc(3 * nb * sizeof *a);
-    if (!a) return;
-    for (int f = 0; f < 2; f++) {
-        cJSON *F = cJSON_AddObjectToObject(ph, fr[f]);
-        for (int q = 0; F && q < NPQ; q++) {
-            cJSON *Q = cJSON_AddObjectToObject(F, pname[q]);
-            if (!Q) break;
-            for (size_t b = 0; b < nb; b++) {
-                gv_ms md;
-                phase_pair(J, f, q, b, &md, &a[2 * nb + b]);
-                a[b] = md.mean;
-                a[nb + b] = md.sem;
-            }
-            gv_json_add_array(Q, "md", a, nb);
-            gv_json_add_array(Q, "md_sem", a + nb, nb);
-            gv_json_add_array(Q, "cycle", a + 2 * nb, nb);
-            haff_json_num_or_null(Q, "rms", phase_rms(J, f, q));
-        }
-    }
-    free(a);
 }
 
 /* ---- emit ---- */
@@ -503,7 +385,7 @@ static cJSON *build_json(const cycle_job *J, const gv_provenance *pv)
         cJSON_AddNumberToObject(b, "energy_change", r->dE);
         cJSON_AddNumberToObject(b, "relative_imbalance", r->budget);
     }
-    long k = cell_at(r, 0);
+    long k = haff_cycle_cell_at(r, 0);
     if (k >= 0 && (add_cells_json(o, "bottom", &r->lab, k) || add_cells_json(o, "bottom_plate", &r->plate, k))) {
         cJSON_Delete(o);
         return NULL;
@@ -521,7 +403,10 @@ static cJSON *build_json(const cycle_job *J, const gv_provenance *pv)
         if (J->have_md) gv_json_add_mean_sem(x, "md", v[q], e[q]);
     }
     if (J->have_md) cJSON_AddStringToObject(o, "md_run", J->a.md);
-    if (J->have_phase) phase_json(J, o);
+    if (J->have_phase) {
+        haff_phase_cmp pc = {&J->ph, &J->cy, J->md[0].y_cm_rest.mean};
+        haff_phase_json(o, &pc);
+    }
     return o;
 }
 
@@ -637,7 +522,9 @@ static int plot_cycle(const haff_cycle_result *r, gv_afile *png)
  * error bars and the cycle as a line. */
 static int plot_phase(const cycle_job *J, gv_afile *png)
 {
-    static const int panel[6][2] = {{0, P_PHI}, {0, P_VY}, {0, P_T}, {1, P_PHI}, {1, P_TI}, {0, P_YCM}};
+    static const int panel[6][2] = {{0, HAFF_PQ_PHI}, {0, HAFF_PQ_VY}, {0, HAFF_PQ_T},
+                                    {1, HAFF_PQ_PHI}, {1, HAFF_PQ_TI}, {0, HAFF_PQ_YCM}};
+    haff_phase_cmp pc = {&J->ph, &J->cy, J->md[0].y_cm_rest.mean};
     static const char *const title[6] = {"lab: bottom cell phi", "lab: bottom cell vy (cm/s)",
                                          "lab: bottom cell T pooled", "plate: bottom cell phi",
                                          "plate: bottom cell T internal", "lab: centre of mass above rest (cm)"};
@@ -650,7 +537,7 @@ static int plot_phase(const cycle_job *J, gv_afile *png)
         for (int k = 0; k < 6; k++) {
             gv_ms md;
             double th;
-            phase_pair(J, panel[k][0], panel[k][1], b, &md, &th);
+            haff_phase_pair(&pc, panel[k][0], panel[k][1], b, &md, &th);
             fprintf(f, isfinite(md.mean) ? " %.8g" : " NaN", md.mean);
             fprintf(f, isfinite(md.sem) ? " %.8g" : " 0", md.sem);
             fprintf(f, isfinite(th) ? " %.8g" : " NaN", th);
@@ -822,7 +709,10 @@ int haff_cycle_main(int argc, char **argv)
         printf("%s\n", text);
     } else {
         print_table(&J);
-        if (J.have_phase) print_phase(&J);
+        if (J.have_phase) {
+            haff_phase_cmp pc = {&J.ph, &J.cy, J.md[0].y_cm_rest.mean};
+            haff_phase_print(stdout, &pc);
+        }
     }
     if (!J.cy.converged) rc = 3;
 out:

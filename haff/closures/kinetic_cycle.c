@@ -404,6 +404,12 @@ static void cell_fields(const cell_sums *s, size_t mcell, int nph, double h, dou
     }
 }
 
+long haff_cycle_cell_at(const haff_cycle_result *r, double y)
+{
+    long k = lround(y / r->cell_h) - r->k_first;
+    return k >= 0 && k < (long)r->mcell ? k : -1;
+}
+
 void haff_cycle_result_free(haff_cycle_result *r)
 {
     haff_cycle_cells *f[] = {&r->lab, &r->plate};

@@ -46,7 +46,7 @@ typedef struct {
     double *phi_b, *vy_b, *T_b, *T_int_b;     /* ncell * nphase */
 } haff_cycle_cells;
 
-typedef struct {
+typedef struct haff_cycle_result {
     /* the periodic state on the mass grid at the nsample phases (k + 1/2)/nsample (index
      * k * ncell + j): cell centre height (lab frame: from the plate's mean position), area
      * fraction, velocity (mean of the cell's faces), temperature, pressure */
@@ -85,6 +85,8 @@ typedef struct {
 int haff_cycle_solve(const haff_model *m, const haff_cycle_opts *o, const haff_result *start,
                      haff_cycle_result *r);
 void haff_cycle_result_free(haff_cycle_result *r);
+/* The index of r's fixed cell whose lower edge is at height y (cell_h, k_first), -1 if none. */
+long haff_cycle_cell_at(const haff_cycle_result *r, double y);
 
 /* For the tests: the right-hand sides f(t, y) of the model of m on the mass grid of o (the
  * residual at y' = 0, negated: y' = f) for a state y, both of 2 + 4 o->ncell unknowns laid out

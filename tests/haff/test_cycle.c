@@ -723,6 +723,19 @@ static void test_phase(void)
     gv_mdphase_free(&ph);
     printf("phase n50_f20_x3: rms over bins, plate T_internal %.3f, lab vy %.3f\n", rti, rvy);
     cJSON_Delete(o);
+    /* haff compare --phase gives the same comparison (the cycle column's model per run) */
+    snprintf(cmd, sizeof cmd, "%s compare --md %s --closure cycle --phase --json", haff, run_dir);
+    GV_CHECK(gv_test_run(cmd, out_path, err_path) == 0, "haff compare --closure cycle --phase --json");
+    o = (txt = gv_test_slurp(out_path)) ? cJSON_Parse(txt) : NULL;
+    free(txt);
+    const char *cti[] = {"runs", "0", "phase", "plate", "T_internal_cell0", "rms", NULL};
+    double crti = json_path(o, cti);
+    snprintf(what, sizeof what, "haff compare --phase's rms is haff cycle --phase's (%.9g, %.9g)", crti, rti);
+    GV_CHECK(fabs(crti / rti - 1) < 1e-9, what);
+    cJSON_Delete(o);
+    snprintf(cmd, sizeof cmd, "%s compare --md %s --closure kinetic --phase", haff, run_dir);
+    GV_CHECK(gv_test_run(cmd, out_path, err_path) == 2 && gv_test_file_has(err_path, "cycle"),
+             "haff compare --phase without the cycle column: exit 2 naming it");
 }
 
 /* ---- 11. a sweep in x continues from each point's periodic state ---- */
