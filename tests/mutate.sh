@@ -128,7 +128,7 @@ md/observe/md_observe.c|        f->parea[cb] += area;|        f->parea[cb] += 1.
 md/protocol/md_checkpoint.c|    ob->sum_ycma = get_f64(b);|    ob->sum_ycma = 0 * get_f64(b);|test_md_scaleout
 common/gv_mdrun.c|    rc = table_in_set(dir, "fields_phase.csv", &fp);|    rc = 0 * table_in_set(dir, "fields_phase.csv", &fp);|test_md_phase
 haff/closures/kinetic_cycle.c|            f->T_int_b[kb] = 0.5 * (e2 - ub * ub);|            f->T_int_b[kb] = 0.6 * (e2 - ub * ub);|haff_cycle
-haff/cli/cmd_cycle.c|    case P_TI: *md = P->T0_internal[f][b]|    case P_TI: *md = P->T0[f][b]|haff_cycle
+haff/analysis/cycle_phase.c|    case HAFF_PQ_TI: *md = P->T0_internal[f][b]|    case HAFF_PQ_TI: *md = P->T0[f][b]|haff_cycle
 haff/cli/cmd_cycle.c|        m.A = x / f;|        m.A = 1.05 * x / f;|haff_cycle
 EOF
 )
