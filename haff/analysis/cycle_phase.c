@@ -10,7 +10,7 @@
 #include "gv_output.h"
 
 const char *const haff_phase_names[HAFF_NPHASEQ] = {"phi_cell0", "vy_cell0", "T_cell0",
-                                                     "T_internal_cell0", "y_cm"};
+                                                    "T_internal_cell0", "y_cm"};
 
 /* md's and the theory's value of quantity q in frame f (0 lab, 1 plate), bin b; y_cm as the
  * rise above each one's rest pile (lab) or the plate (plate frame: y_cm - y_b). */
@@ -59,7 +59,8 @@ double haff_phase_rms(const haff_phase_cmp *J, int f, int q)
         n++;
     }
     if (!n) return NAN;
-    return q == HAFF_PQ_PHI || q == HAFF_PQ_VY || q == HAFF_PQ_YCM ? sqrt(s / ref) : sqrt(s / (double)n);
+    return q == HAFF_PQ_PHI || q == HAFF_PQ_VY || q == HAFF_PQ_YCM ? sqrt(s / ref)
+                                                                   : sqrt(s / (double)n);
 }
 
 void haff_phase_print(FILE *out, const haff_phase_cmp *J)

@@ -60,7 +60,8 @@ static void cycle_table(cycle_args *a, gv_opt t[CYCLE_NOPT])
         {"--rtol", NULL, GV_OPT_REAL, &a->o.rtol, 1e-12, 1e-2, GV_OPT_LO_CLOSED, NULL, "R",
          "IDA's relative tolerance (default 1e-8)"},
         {"--tol", NULL, GV_OPT_REAL, &a->o.tol, 0, 1, 0, NULL, "T",
-         "periodic state: largest change over a period of ln(phi_c/phi - 1), ln T and u/(2 pi A f) (default 1e-6)"},
+         "periodic state: largest change over a period of ln(phi_c/phi - 1), ln T and u/(2 pi A f) "
+         "(default 1e-6)"},
         {"--max-periods", NULL, GV_OPT_LONG, &a->max_periods, 1, 100000, 0, NULL, "N",
          "periods allowed (default 400)"},
         {"--method", NULL, GV_OPT_TEXT, &a->method, 0, 0, 0, NULL, "M",
@@ -189,7 +190,8 @@ static int cycle_setup(cycle_job *J)
             J->have_phase = 1;
         }
     }
-    if ((rc = gv_scene_set(J->sc, "closure", "kinetic", "haff cycle (kinetic model)")) ||
+    if ((rc = gv_scene_set(J->sc, "closure", haff_closure_kinetic.name,
+                           "haff cycle (kinetic model)")) ||
         (rc = gv_scene_set(J->sc, "method", "bvp", "haff cycle (steady start)")) ||
         (rc = haff_request_from_scene(J->sc, &J->rq)))
         return rc;
@@ -229,12 +231,17 @@ static int cycle_compute(cycle_job *J)
 
 enum { Q_YEXP, Q_BEDT, Q_LPHI, Q_LT, Q_LTI, Q_PPHI, Q_PT, Q_PTI, NQUANT };
 static const char *const qname[NQUANT] = {
-    "y_exp (cm, centre of mass)", "bed T (mass-weighted)", "lab   cell0 phi",
-    "lab   cell0 T pooled", "lab   cell0 T internal", "plate cell0 phi",
-    "plate cell0 T pooled", "plate cell0 T internal"};
-static const char *const qkey[NQUANT] = {"y_exp", "bed_T", "lab_phi_cell0", "lab_T_cell0",
-                                         "lab_T_internal_cell0", "plate_phi_cell0",
-                                         "plate_T_cell0", "plate_T_internal_cell0"};
+    "y_exp (cm, centre of mass)", "bed T (mass-weighted)",  "lab   cell0 phi",
+    "lab   cell0 T pooled",       "lab   cell0 T internal", "plate cell0 phi",
+    "plate cell0 T pooled",       "plate cell0 T internal"};
+static const char *const qkey[NQUANT] = {"y_exp",
+                                         "bed_T",
+                                         "lab_phi_cell0",
+                                         "lab_T_cell0",
+                                         "lab_T_internal_cell0",
+                                         "plate_phi_cell0",
+                                         "plate_T_cell0",
+                                         "plate_T_internal_cell0"};
 
 static void cycle_values(const haff_cycle_result *r, double *v)
 {
@@ -323,7 +330,8 @@ static void print_table(const cycle_job *J)
         char md[32] = "";
         if (J->have_md) snprintf(md, sizeof md, "%.4g +- %.2g", v[q], e[q]);
         printf("%-28s %-20s %10.4g %10.4g", qname[q], md, c[q], s[q]);
-        if (J->have_md) printf(" %+10.1f%% %+10.1f%%", 100 * (c[q] / v[q] - 1), 100 * (s[q] / v[q] - 1));
+        if (J->have_md)
+            printf(" %+10.1f%% %+10.1f%%", 100 * (c[q] / v[q] - 1), 100 * (s[q] / v[q] - 1));
         printf("\n");
     }
     printf("(cell0: [0, %g) cm; lab: y from the plate's mean position, plate: from the plate; "
@@ -338,7 +346,8 @@ static int add_cells_json(cJSON *o, const char *name, const haff_cycle_cells *f,
     double v[4] = {f->phi[k], f->vy[k], f->T[k], f->T_int[k]};
     const char *nm[4] = {"phi", "vy", "T", "T_internal"};
     for (int i = 0; i < 4; i++)
-        if (!(isfinite(v[i]) ? cJSON_AddNumberToObject(c, nm[i], v[i]) : cJSON_AddNullToObject(c, nm[i])))
+        if (!(isfinite(v[i]) ? cJSON_AddNumberToObject(c, nm[i], v[i])
+                             : cJSON_AddNullToObject(c, nm[i])))
             return GV_ENOMEM;
     return GV_OK;
 }
@@ -386,7 +395,8 @@ static cJSON *build_json(const cycle_job *J, const gv_provenance *pv)
         cJSON_AddNumberToObject(b, "relative_imbalance", r->budget);
     }
     long k = haff_cycle_cell_at(r, 0);
-    if (k >= 0 && (add_cells_json(o, "bottom", &r->lab, k) || add_cells_json(o, "bottom_plate", &r->plate, k))) {
+    if (k >= 0 && (add_cells_json(o, "bottom", &r->lab, k) ||
+                   add_cells_json(o, "bottom_plate", &r->plate, k))) {
         cJSON_Delete(o);
         return NULL;
     }
@@ -410,14 +420,18 @@ static cJSON *build_json(const cycle_job *J, const gv_provenance *pv)
     return o;
 }
 
-static void num(FILE *f, double v) { isfinite(v) ? fprintf(f, ",%.10g", v) : fprintf(f, ","); }
+static void num(FILE *f, double v)
+{
+    isfinite(v) ? fprintf(f, ",%.10g", v) : fprintf(f, ",");
+}
 
 static void write_phase(FILE *f, const haff_cycle_result *r)
 {
-    fprintf(f, "# the periodic state on the mass grid: cell j at phase (k + 1/2)/%zu of the cycle "
-               "(plate at A sin(2 pi phase)); y of the cell's centre from the plate's mean "
-               "position (cm), area fraction, velocity (cm/s), T per unit mass (cm^2/s^2), "
-               "pressure (dyn/cm)\n",
+    fprintf(f,
+            "# the periodic state on the mass grid: cell j at phase (k + 1/2)/%zu of the cycle "
+            "(plate at A sin(2 pi phase)); y of the cell's centre from the plate's mean "
+            "position (cm), area fraction, velocity (cm/s), T per unit mass (cm^2/s^2), "
+            "pressure (dyn/cm)\n",
             r->nsample);
     fprintf(f, "k,phase,j,y,phi,u,T,p\n");
     for (size_t k = 0; k < r->nsample; k++)
@@ -435,13 +449,17 @@ static void write_phase(FILE *f, const haff_cycle_result *r)
 
 static void write_cells(FILE *f, const haff_cycle_result *r, int per_bin)
 {
-    fprintf(f, "# fixed cells of %g cm, md's definitions (md/README.md): lab frame y from the "
-               "plate's mean position, plate frame y from the plate; phi area fraction, vy "
-               "mass-weighted mean velocity, T pooled, T_internal about each phase bin's mean "
-               "velocity%s\n",
-            r->cell_h, per_bin ? "; bin b covers phases [b, b + 1)/phase_bins, its T about the "
-                                 "cycle-mean velocity" : "; averaged over the cycle");
-    fprintf(f, per_bin ? "frame,bin,y_lo,y_hi,phi,vy,T,T_internal\n" : "frame,y_lo,y_hi,phi,vy,T,T_internal\n");
+    fprintf(f,
+            "# fixed cells of %g cm, md's definitions (md/README.md): lab frame y from the "
+            "plate's mean position, plate frame y from the plate; phi area fraction, vy "
+            "mass-weighted mean velocity, T pooled, T_internal about each phase bin's mean "
+            "velocity%s\n",
+            r->cell_h,
+            per_bin ? "; bin b covers phases [b, b + 1)/phase_bins, its T about the "
+                      "cycle-mean velocity"
+                    : "; averaged over the cycle");
+    fprintf(f, per_bin ? "frame,bin,y_lo,y_hi,phi,vy,T,T_internal\n"
+                       : "frame,y_lo,y_hi,phi,vy,T,T_internal\n");
     const haff_cycle_cells *fr[2] = {&r->lab, &r->plate};
     const char *nm[2] = {"lab", "plate"};
     int nb = per_bin ? r->nphase : 1;
@@ -513,7 +531,8 @@ static int plot_cycle(const haff_cycle_result *r, gv_afile *png)
              "set view map; set xlabel 'phase of the cycle'; set ylabel 'y (cm)'; "
              "set yrange [%g:%g]; set xrange [0:1]; unset key; set pm3d map; "
              "set title 'area fraction'; splot '%s' u 1:2:3 w pm3d; "
-             "set logscale cb; set format cb '%%g'; set title 'T (cm^2/s^2)'; splot '%s' u 1:2:4 w pm3d\"",
+             "set logscale cb; set format cb '%%g'; set title 'T (cm^2/s^2)'; splot '%s' u 1:2:4 w "
+             "pm3d\"",
              (double)r->k_first * r->cell_h, 2.5 * r->y_cm + r->cell_h, dat, dat);
     return gnuplot_png(cmd, dat, png, "cycle.png");
 }
@@ -525,9 +544,10 @@ static int plot_phase(const cycle_job *J, gv_afile *png)
     static const int panel[6][2] = {{0, HAFF_PQ_PHI}, {0, HAFF_PQ_VY}, {0, HAFF_PQ_T},
                                     {1, HAFF_PQ_PHI}, {1, HAFF_PQ_TI}, {0, HAFF_PQ_YCM}};
     haff_phase_cmp pc = {&J->ph, &J->cy, J->md[0].y_cm_rest.mean};
-    static const char *const title[6] = {"lab: bottom cell phi", "lab: bottom cell vy (cm/s)",
-                                         "lab: bottom cell T pooled", "plate: bottom cell phi",
-                                         "plate: bottom cell T internal", "lab: centre of mass above rest (cm)"};
+    static const char *const title[6] = {
+        "lab: bottom cell phi",          "lab: bottom cell vy (cm/s)",
+        "lab: bottom cell T pooled",     "plate: bottom cell phi",
+        "plate: bottom cell T internal", "lab: centre of mass above rest (cm)"};
     char dat[64] = "/tmp/haff-phase-XXXXXX", cmd[4096];
     int fd = mkstemp(dat);
     FILE *f = fd >= 0 ? fdopen(fd, "w") : NULL;
@@ -567,7 +587,7 @@ static int write_outputs(const cycle_job *J, const gv_provenance *pv, const char
     int rc = gv_mkdir(J->a.out);
     if (rc) return rc;
     const char *names[6] = {"cycle_phase.csv", "cycle_cells.csv", "cycle_cells_phase.csv",
-                            "summary.json", "cycle.png", "phase.png"};
+                            "summary.json",    "cycle.png",       "phase.png"};
     gv_afile *af[6] = {NULL};
     char path[4096];
     int nf = J->a.plot ? (J->have_phase ? 6 : 5) : 4;
@@ -609,16 +629,17 @@ static int cycle_sweep(cycle_job *J, int argc, char **argv)
         if (!(af = gv_afile_open(path))) return GV_EIO;
         gv_provenance pv = {"haff cycle", argc, argv, J->sc, GV_USE_HAFF};
         gv_provenance_write_csv(gv_afile_stream(af), &pv);
-        fprintf(gv_afile_stream(af),
-                "# a sweep in x = A f at f = %g Hz, each point started from the last one's "
-                "periodic state (the first from the steady kinetic closure); conventions as "
-                "haff cycle's summary.json\n"
-                "x,A,f,y_exp,bed_T,lab_phi_cell0,lab_T_cell0,plate_phi_cell0,plate_T_internal_cell0,"
-                "periods,converged,solve_seconds\n",
-                f);
+        fprintf(
+            gv_afile_stream(af),
+            "# a sweep in x = A f at f = %g Hz, each point started from the last one's "
+            "periodic state (the first from the steady kinetic closure); conventions as "
+            "haff cycle's summary.json\n"
+            "x,A,f,y_exp,bed_T,lab_phi_cell0,lab_T_cell0,plate_phi_cell0,plate_T_internal_cell0,"
+            "periods,converged,solve_seconds\n",
+            f);
     }
-    printf("haff cycle sweep: f = %g Hz, x = %g .. %g cm/s, %ld points, %zu cells, %s\n", f, x0,
-           x1, np, J->a.o.ncell, method_name(J->a.o.method));
+    printf("haff cycle sweep: f = %g Hz, x = %g .. %g cm/s, %ld points, %zu cells, %s\n", f, x0, x1,
+           np, J->a.o.ncell, method_name(J->a.o.method));
     printf("%10s %10s %10s %10s %10s %10s %8s %9s\n", "x", "A", "y_exp", "bed_T", "plate_phi0",
            "plate_Ti0", "periods", "seconds");
     double *warm = NULL, t0 = gv_now();

@@ -28,9 +28,9 @@ typedef struct {
     double M, g, rho_p, sigma, phi_c, e, diss, e_w, s_w, cw;
     int dense;
     double A, omega, y_wall, V0, H;
-    size_t n;          /* cells */
-    double *dm, *mf;   /* cell masses (n), face masses above each cell (n: face j + 1) */
-    double *zc;        /* mass fraction at each cell's centre */
+    size_t n;        /* cells */
+    double *dm, *mf; /* cell masses (n), face masses above each cell (n: face j + 1) */
+    double *zc;      /* mass fraction at each cell's centre */
     /* per-cell scratch of one residual: the state and what the faces need */
     double *phi, *gap, *th, *p, *visc, *Kk, *Kmt, *lnphi, *gv, *dy, *Pi, *q;
     /* the observed period: nsample states and their times */
@@ -167,8 +167,8 @@ void haff_cycle_opts_default(haff_cycle_opts *o)
 
 static void cyc_free(cyc *c)
 {
-    double *a[] = {c->dm, c->mf, c->zc, c->phi, c->gap, c->th, c->p, c->visc, c->Kk, c->Kmt,
-                   c->lnphi, c->gv, c->dy, c->Pi, c->q, c->ys, c->ts};
+    double *a[] = {c->dm,  c->mf,    c->zc, c->phi, c->gap, c->th, c->p,  c->visc, c->Kk,
+                   c->Kmt, c->lnphi, c->gv, c->dy,  c->Pi,  c->q,  c->ys, c->ts};
     for (size_t i = 0; i < sizeof a / sizeof a[0]; i++) free(a[i]);
     memset(c, 0, sizeof *c);
 }
@@ -219,8 +219,8 @@ static int cyc_setup(const haff_model *m, const haff_cycle_opts *o, cyc *c)
     c->y_wall = m->wall == HAFF_WALL_CONTACT ? 0.5 * m->sigma : 0;
     c->H = m->M / (m->rho_p * m->phi_rest);
     size_t n = c->n = o->ncell;
-    double **a[] = {&c->dm, &c->mf, &c->zc, &c->phi, &c->gap, &c->th, &c->p, &c->visc,
-                    &c->Kk, &c->Kmt, &c->lnphi, &c->gv, &c->dy, &c->Pi};
+    double **a[] = {&c->dm,   &c->mf, &c->zc,  &c->phi,   &c->gap, &c->th, &c->p,
+                    &c->visc, &c->Kk, &c->Kmt, &c->lnphi, &c->gv,  &c->dy, &c->Pi};
     for (size_t i = 0; i < sizeof a / sizeof a[0]; i++)
         if (!(*a[i] = malloc(n * sizeof(double)))) rc = 1;
     if (rc || !(c->q = malloc((n + 1) * sizeof(double)))) {
@@ -339,14 +339,15 @@ typedef struct {
 
 /* Add the Lagrangian cell [ya, yb) (density rho, theta th, velocity linear from ua to ub) to
  * the fixed cells of height h from k_first, bin b. */
-static void deposit(cell_sums *s, size_t mcell, long k_first, double h, int nph, int b,
-                    double ya, double yb, double rho, double th, double ua, double ub)
+static void deposit(cell_sums *s, size_t mcell, long k_first, double h, int nph, int b, double ya,
+                    double yb, double rho, double th, double ua, double ub)
 {
     if (!(yb > ya)) return;
     double slope = (ub - ua) / (yb - ya);
     long k0 = (long)floor(ya / h) - k_first, k1 = (long)floor(yb / h) - k_first;
     for (long k = k0 < 0 ? 0 : k0; k <= k1 && k < (long)mcell; k++) {
-        double lo = fmax(ya, (double)(k + k_first) * h), hi = fmin(yb, (double)(k + k_first + 1) * h);
+        double lo = fmax(ya, (double)(k + k_first) * h),
+               hi = fmin(yb, (double)(k + k_first + 1) * h);
         if (!(hi > lo)) continue;
         double L = hi - lo, um = ua + slope * (0.5 * (lo + hi) - ya);
         double m = rho * L, mu = m * um, mu2 = m * (um * um + slope * slope * L * L / 12);
@@ -414,7 +415,7 @@ void haff_cycle_result_free(haff_cycle_result *r)
 {
     haff_cycle_cells *f[] = {&r->lab, &r->plate};
     for (int i = 0; i < 2; i++) {
-        double *a[] = {f[i]->phi, f[i]->vy, f[i]->T, f[i]->T_int,
+        double *a[] = {f[i]->phi,   f[i]->vy,   f[i]->T,   f[i]->T_int,
                        f[i]->phi_b, f[i]->vy_b, f[i]->T_b, f[i]->T_int_b};
         for (size_t k = 0; k < sizeof a / sizeof a[0]; k++) free(a[k]);
     }
@@ -541,7 +542,8 @@ static int alloc_result(haff_cycle_result *r, size_t n, size_t ns)
     r->ycm = malloc(ns * sizeof(double));
     double **a[] = {&r->y, &r->phi, &r->u, &r->T, &r->p};
     int ok = r->phase && r->ycm;
-    for (size_t i = 0; i < sizeof a / sizeof a[0]; i++) ok &= !!(*a[i] = calloc(n * ns, sizeof(double)));
+    for (size_t i = 0; i < sizeof a / sizeof a[0]; i++)
+        ok &= !!(*a[i] = calloc(n * ns, sizeof(double)));
     return ok ? GV_OK : GV_FAIL(GV_ENOMEM, "out of memory for the cycle's output");
 }
 
@@ -622,8 +624,8 @@ int haff_cycle_solve(const haff_model *m, const haff_cycle_opts *o, const haff_r
         start_state(&c, start, r->theta_start, y);
     }
     tolerances(&c, o->rtol, atol, scale);
-    hp_problem pb = {nv, 4, 5, 2 * M_PI / c.omega, o->rtol, atol, scale, residual, &c,
-                     sample, (int)ns};
+    hp_problem pb = {nv, 4,      5,      2 * M_PI / c.omega, o->rtol, atol, scale, residual,
+                     &c, sample, (int)ns};
     double t0 = gv_now();
     if (!(it = hp_new(&pb))) {
         rc = GV_ELIB;

@@ -13,18 +13,22 @@
 #include "haff_model.h"
 #include "haff_result.h"
 
-typedef enum { HAFF_CYCLE_PERIODS = 0, HAFF_CYCLE_NEWTON = 1, HAFF_CYCLE_ANDERSON = 2 } haff_cycle_method;
+typedef enum {
+    HAFF_CYCLE_PERIODS = 0,
+    HAFF_CYCLE_NEWTON = 1,
+    HAFF_CYCLE_ANDERSON = 2
+} haff_cycle_method;
 
 typedef struct {
-    size_t ncell;     /* cells of the mass grid */
-    double grading;   /* in [0, 1): cells crowd toward the plate and the top (0: equal mass) */
-    double rtol;      /* IDA's relative tolerance */
-    double tol;       /* periodic state: largest change of a scaled unknown over a period */
-    int max_periods;  /* periods allowed to reach it */
+    size_t ncell;    /* cells of the mass grid */
+    double grading;  /* in [0, 1): cells crowd toward the plate and the top (0: equal mass) */
+    double rtol;     /* IDA's relative tolerance */
+    double tol;      /* periodic state: largest change of a scaled unknown over a period */
+    int max_periods; /* periods allowed to reach it */
     haff_cycle_method method;
-    int nphase;       /* phase bins of the phase-resolved output (md's phase_bins) */
-    int per_bin;      /* samples of the state per phase bin */
-    double cell_h;    /* the cells of the cycle-averaged fields (md's cell_h, cm) */
+    int nphase;    /* phase bins of the phase-resolved output (md's phase_bins) */
+    int per_bin;   /* samples of the state per phase bin */
+    double cell_h; /* the cells of the cycle-averaged fields (md's cell_h, cm) */
     /* NULL, or the periodic state of an earlier solve on the same grid (its r->state, nwarm
      * values) to start from instead (a sweep's continuation) */
     const double *warm;
@@ -42,8 +46,8 @@ void haff_cycle_opts_default(haff_cycle_opts *o);
  * over the bin's samples about the cycle-mean velocity), T_int the internal one (about each
  * bin's mean velocity). NaN where a cell never holds mass. */
 typedef struct {
-    double *phi, *vy, *T, *T_int;             /* ncell */
-    double *phi_b, *vy_b, *T_b, *T_int_b;     /* ncell * nphase */
+    double *phi, *vy, *T, *T_int;         /* ncell */
+    double *phi_b, *vy_b, *T_b, *T_int_b; /* ncell * nphase */
 } haff_cycle_cells;
 
 typedef struct haff_cycle_result {
@@ -52,7 +56,7 @@ typedef struct haff_cycle_result {
      * fraction, velocity (mean of the cell's faces), temperature, pressure */
     size_t ncell, nsample;
     double *phase, *y, *phi, *u, *T, *p;
-    double *ycm;         /* nsample: the centre of mass (mass- and area-weighted alike) */
+    double *ycm;                   /* nsample: the centre of mass (mass- and area-weighted alike) */
     double y_cm, y_cm_rest, y_exp; /* cycle average, the theory's rest pile, their difference */
     /* cycle-averaged and phase-binned fields on cells of cell_h: lab frame (y from the plate's
      * mean position, k from k_first) and plate frame (y from the plate, k from 0) */
@@ -61,7 +65,7 @@ typedef struct haff_cycle_result {
     long k_first;
     size_t mcell;
     haff_cycle_cells lab, plate;
-    double *ycm_b;       /* nphase: y_cm per phase bin */
+    double *ycm_b; /* nphase: y_cm per phase bin */
     /* the energy budget of the last period (erg per cm of width): the plate's work, the
      * loss at the plate, the bed's dissipation, the change of the bed's energy, and
      * |work - loss - dissipation - change|/work */

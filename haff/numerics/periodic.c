@@ -88,7 +88,8 @@ static int consistent_yp(hp_integrator *it, double t)
     int bad = it->pb->res(t, N_VGetArrayPointer(it->y), yp, F, it->pb->user);
     for (size_t i = 0; i < it->pb->n && !bad; i++) yp[i] = -F[i];
     free(F);
-    return bad ? GV_FAIL(GV_ECONV, "the state at t = %g s is outside the model's domain", t) : GV_OK;
+    return bad ? GV_FAIL(GV_ECONV, "the state at t = %g s is outside the model's domain", t)
+               : GV_OK;
 }
 
 static int ida_start(hp_integrator *it, double t0)
@@ -193,7 +194,7 @@ int hp_solve_cycles(hp_integrator *it, double *y, double tol, int max_periods, h
 
 typedef struct {
     hp_integrator *it;
-    double *full; /* a whole vector, quadratures included */
+    double *full;    /* a whole vector, quadratures included */
     size_t ns, *idx; /* the state unknowns: ns indices into it */
     int failed;      /* a period of the map failed (IDA): said in the message */
     int fixed_point; /* KIN_FP: the function is Phi itself */
@@ -225,7 +226,7 @@ static int kinsol_map(hp_integrator *it, double *y, double tol, int max_periods,
     const hp_problem *pb = it->pb;
     size_t ns = 0;
     for (size_t i = 0; i < pb->n; i++) ns += pb->scale[i] > 0;
-    newton_ctx c = {it, malloc(pb->n * sizeof(double)), ns, malloc(ns * sizeof(size_t)), 0,
+    newton_ctx c = {it,      malloc(pb->n * sizeof(double)), ns, malloc(ns * sizeof(size_t)), 0,
                     anderson};
     if (c.idx)
         for (size_t i = 0, k = 0; i < pb->n; i++)
@@ -247,8 +248,8 @@ static int kinsol_map(hp_integrator *it, double *y, double tol, int max_periods,
      * increments well above the map's own accuracy (KINSOL takes sqrt(relfunc)) */
     if ((anderson && KINSetMAA(kmem, ANDERSON_DEPTH)) || KINInit(kmem, map_res, z) ||
         KINSetUserData(kmem, &c) || KINSetErrHandlerFn(kmem, sun_err, NULL) ||
-        (!anderson && KINSetLinearSolver(kmem, LS, NULL)) || KINSetFuncNormTol(kmem, KINSOL_TOL_FACTOR * tol) ||
-        KINSetScaledStepTol(kmem, 1e-3 * tol) ||
+        (!anderson && KINSetLinearSolver(kmem, LS, NULL)) ||
+        KINSetFuncNormTol(kmem, KINSOL_TOL_FACTOR * tol) || KINSetScaledStepTol(kmem, 1e-3 * tol) ||
         KINSetRelErrFunc(kmem, fmax(100 * pb->rtol, 1e-12)) || KINSetMaxSetupCalls(kmem, 1) ||
         KINSetNumMaxIters(kmem, iters > 1 ? iters : 1)) {
         rc = GV_FAIL(GV_ELIB, "KINSOL setup failed for the period map");

@@ -12,10 +12,10 @@
 #include <stddef.h>
 
 typedef struct {
-    size_t n;      /* unknowns, quadratures included */
-    long mu, ml;   /* upper and lower bandwidth of dF/dy */
-    double period; /* s */
-    double rtol;   /* IDA's relative tolerance */
+    size_t n;           /* unknowns, quadratures included */
+    long mu, ml;        /* upper and lower bandwidth of dF/dy */
+    double period;      /* s */
+    double rtol;        /* IDA's relative tolerance */
     const double *atol; /* absolute tolerances (n) */
     /* typical size of each unknown (n), for the periodicity test and Newton's scaling; 0 marks
      * a quadrature */
@@ -43,11 +43,11 @@ int hp_period(hp_integrator *it, double t0, double *y, int observe);
 double hp_change(const hp_problem *pb, const double *y0, const double *y1);
 
 typedef struct {
-    int periods;       /* periods integrated */
-    int newton_iters;  /* Newton iterations (method newton) */
-    long steps;        /* IDA steps in all */
-    long res_evals;    /* residual evaluations in all (Jacobians included) */
-    double change;     /* the last period's change (hp_change) */
+    int periods;      /* periods integrated */
+    int newton_iters; /* Newton iterations (method newton) */
+    long steps;       /* IDA steps in all */
+    long res_evals;   /* residual evaluations in all (Jacobians included) */
+    double change;    /* the last period's change (hp_change) */
 } hp_stats;
 
 /* Periods from y at t = 0 until one changes the state by at most tol (hp_change) or

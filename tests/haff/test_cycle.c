@@ -51,7 +51,6 @@
 
 static const char *src, *haff, *scratch;
 
-
 /* the bed of tests 3 to 6 */
 static const char *const bed[] = {"N=50", "W=1", "A=0.06", "f=50", NULL};
 
@@ -101,7 +100,8 @@ static void test_viscosity(void)
         haff_kinetic_coefficients(phi, 1, phic, 1, &c);
         double chi = c.chi;
         char what[160];
-        snprintf(what, sizeof what, "e = 1, phi = %g: Enskog's eta* = 1/chi + 2 phi + (1 + 8/pi) phi^2 chi", phi);
+        snprintf(what, sizeof what,
+                 "e = 1, phi = %g: Enskog's eta* = 1/chi + 2 phi + (1 + 8/pi) phi^2 chi", phi);
         gv_check_close(c.eta, 1 / chi + 2 * phi + (1 + 8 / M_PI) * phi * phi * chi, 1e-12, 0, what);
         snprintf(what, sizeof what, "e = 1, phi = %g: Enskog's lambda* = (16/pi) phi^2 chi", phi);
         gv_check_close(c.lambda, 16 / M_PI * phi * phi * chi, 1e-12, 0, what);
@@ -114,7 +114,8 @@ static void test_viscosity(void)
             gv_check_close(g.eta, c.eta, 1e-13, 0, what);
             snprintf(what, sizeof what, "gap form, phi = %g, e = %g: lambda*", phi, es[k]);
             gv_check_close(g.lambda, c.lambda, 1e-13, 0, what);
-            snprintf(what, sizeof what, "gap form, phi = %g, e = %g: chi, P*, kappa*, mu*", phi, es[k]);
+            snprintf(what, sizeof what, "gap form, phi = %g, e = %g: chi, P*, kappa*, mu*", phi,
+                     es[k]);
             GV_CHECK(fabs(g.chi / c.chi - 1) < 1e-13 && fabs(g.pstar / c.pstar - 1) < 1e-13 &&
                          fabs(g.kappa / c.kappa - 1) < 1e-13 &&
                          fabs(g.mu - c.mu) <= 1e-13 * fabs(c.mu) + 1e-300,
@@ -122,7 +123,8 @@ static void test_viscosity(void)
             /* dense inelastic: the test's transcription of Garzo-Dufty */
             double eta, lam;
             gd_viscosity(phi, c.chi, a2_vne(es[k]), es[k], 1, &eta, &lam);
-            snprintf(what, sizeof what, "Garzo-Dufty eta*, lambda* at phi = %g, e = %g", phi, es[k]);
+            snprintf(what, sizeof what, "Garzo-Dufty eta*, lambda* at phi = %g, e = %g", phi,
+                     es[k]);
             GV_CHECK(fabs(c.eta / eta - 1) < 1e-12 && fabs(c.lambda - lam) <= 1e-12 * lam, what);
         }
     }
@@ -177,7 +179,8 @@ static void rhs_reference(const haff_model *m, size_t n, double G, double t, con
         visc[j] = (eta + lam) * eta0;
         Kk[j] = K * c.kappa;
         Kmt[j] = K * c.mu * th[j];
-        gam[j] = 4 / sqrt(M_PI) * diss * c.chi * (1 + 3 * c.a2 / 16) * phi[j] * pow(th[j], 1.5) / m->sigma;
+        gam[j] = 4 / sqrt(M_PI) * diss * c.chi * (1 + 3 * c.a2 / 16) * phi[j] * pow(th[j], 1.5) /
+                 m->sigma;
         dy[j] = dm[j] / (m->rho_p * phi[j]);
     }
     for (size_t j = 0; j < n; j++) Pi[j] = p[j] - visc[j] * (u[j + 1] - u[j]) / dy[j];
@@ -214,9 +217,11 @@ static void check_rhs(const haff_model *m, const haff_cycle_opts *o, double t, c
         double err = fabs(got[i] - want[i]) / fabs(want[i]);
         if (!(err <= worst)) worst = err, iw = i;
     }
-    printf("rhs (%s): worst relative difference %.2e at unknown %zu (of %zu)\n", label, worst, iw, nv);
+    printf("rhs (%s): worst relative difference %.2e at unknown %zu (of %zu)\n", label, worst, iw,
+           nv);
     char what[200];
-    snprintf(what, sizeof what, "%s: every right-hand side to 1e-10 relative (worst at unknown %zu)", label, iw);
+    snprintf(what, sizeof what,
+             "%s: every right-hand side to 1e-10 relative (worst at unknown %zu)", label, iw);
     GV_CHECK(worst < 1e-10, what);
     for (size_t i = 0; i < nv && worst >= 1e-10; i++)
         if (!(fabs(got[i] - want[i]) <= 1e-10 * fabs(want[i])))
@@ -228,7 +233,8 @@ static void test_rhs(void)
     haff_request rq;
     GV_CHECK(kin_request(&rq, bed) == GV_OK, "scene");
     const haff_model *m = &rq.model;
-    GV_CHECK(m->spring_pp > 0 && m->spring_w > 0 && m->enskog, "the bed has spring losses and dense terms");
+    GV_CHECK(m->spring_pp > 0 && m->spring_w > 0 && m->enskog,
+             "the bed has spring losses and dense terms");
     haff_cycle_opts o;
     haff_cycle_opts_default(&o);
     o.ncell = 8;
@@ -248,7 +254,8 @@ static void test_rhs(void)
     double P = 1 / m->f, t = 0.137 * P; /* V > 0 */
     double f[2 + 4 * 8];
     rhs_reference(m, 8, 0.5, t, y, f);
-    GV_CHECK(f[1] > 0 && f[0] > 0, "the plate pushes (Pi_0 > 0, V > 0): the loss at the plate is on");
+    GV_CHECK(f[1] > 0 && f[0] > 0,
+             "the plate pushes (Pi_0 > 0, V > 0): the loss at the plate is on");
     check_rhs(m, &o, t, y, "plate pushing");
     /* the bed pulling away from the plate (Pi_0 < 0): no loss; later in the period (V < 0) */
     y[2 + 2] = 60;
@@ -287,7 +294,8 @@ static void test_budget(void)
         printf("budget: work %.8g, loss %.8g, dissipation %.8g, dE %.3g (erg/cm): "
                "closes to %.2e, without dE %.2e; %d periods\n",
                r.work, r.wall_loss, r.dissipation, r.dE, r.budget, imb, r.periods);
-        GV_CHECK(r.work > 0 && r.wall_loss > 0 && r.dissipation > 0, "work, loss and dissipation positive");
+        GV_CHECK(r.work > 0 && r.wall_loss > 0 && r.dissipation > 0,
+                 "work, loss and dissipation positive");
         GV_CHECK(r.budget < 1e-6, "work = loss + dissipation + dE to 1e-6 of the work");
         GV_CHECK(imb < 1e-5, "periodic: work = loss + dissipation to 1e-5 (no net storage)");
     }
@@ -363,11 +371,13 @@ static void test_start(void)
                    b.lab.phi[kb], c.lab.phi[kc], a.plate.T_int[ka], b.plate.T_int[kb],
                    c.plate.T_int[kc]);
             gv_check_close(a.y_exp, b.y_exp, 1e-4, 0, "y_exp independent of the start");
-            gv_check_close(a.lab.phi[ka], b.lab.phi[kb], 1e-4, 0, "lab cell0 phi independent of the start");
+            gv_check_close(a.lab.phi[ka], b.lab.phi[kb], 1e-4, 0,
+                           "lab cell0 phi independent of the start");
             gv_check_close(a.plate.T_int[ka], b.plate.T_int[kb], 1e-4, 0,
                            "plate cell0 T_internal independent of the start");
             gv_check_close(c.y_exp, b.y_exp, 1e-4, 0, "y_exp: plain periods = Anderson");
-            gv_check_close(c.lab.phi[kc], b.lab.phi[kb], 1e-4, 0, "lab cell0 phi: periods = Anderson");
+            gv_check_close(c.lab.phi[kc], b.lab.phi[kb], 1e-4, 0,
+                           "lab cell0 phi: periods = Anderson");
             gv_check_close(c.plate.T_int[kc], b.plate.T_int[kb], 1e-4, 0,
                            "plate cell0 T_internal: periods = Anderson");
             GV_CHECK(b.periods < c.periods, "Anderson takes fewer periods than plain periods");
@@ -428,7 +438,8 @@ static void test_md(void)
                    k >= 0 ? r.plate.T_int[k] : NAN, pl.T0.mean, 100 * et);
             GV_CHECK(fabs(ey) < 0.15, "the cycle's y_exp within 15% of md's");
             GV_CHECK(fabs(ep) < 0.10, "the cycle's plate-frame bottom phi within 10% of md's");
-            GV_CHECK(fabs(et) < 0.10, "the cycle's plate-frame bottom T_internal within 10% of md's");
+            GV_CHECK(fabs(et) < 0.10,
+                     "the cycle's plate-frame bottom T_internal within 10% of md's");
             GV_CHECK(fabs(es) > 0.30, "the steady closure misses md's y_exp by more than 30%");
         }
         if (!rc2) haff_cycle_result_free(&r);
@@ -536,7 +547,8 @@ static void check_tables(const char *dir)
         sphi[i] += v[4];
         if (v[4] > 0) sphiT[i] += v[4] * v[7];
     }
-    GV_CHECK(ok && nphase > 1 && nrow == nc * nphase, "cycle_cells_phase.csv: every cell in every bin");
+    GV_CHECK(ok && nphase > 1 && nrow == nc * nphase,
+             "cycle_cells_phase.csv: every cell in every bin");
     int bad = 0, nT = 0;
     for (int i = 0; ok && i < nc; i++) {
         double pm = sphi[i] / nb[i], T = phi[i] > 0 ? sphiT[i] / sphi[i] : NAN;
@@ -568,13 +580,15 @@ static void test_bad_input(void)
     o.ncell = 12;
     haff_cycle_result r;
     int rc = haff_cycle_solve(&rq.model, &o, NULL, &r);
-    GV_CHECK(rc == GV_EINVAL && strstr(gv_errmsg(), "amplitude"), "x alone (no A) refused, naming A");
+    GV_CHECK(rc == GV_EINVAL && strstr(gv_errmsg(), "amplitude"),
+             "x alone (no A) refused, naming A");
     GV_CHECK(kin_request(&rq, bed) == GV_OK, "scene");
     o.ncell = 7;
     rc = haff_cycle_solve(&rq.model, &o, NULL, &r);
     GV_CHECK(rc == GV_EINVAL && strstr(gv_errmsg(), "cells"), "7 cells refused");
     double y[2 + 4 * 8] = {0}, f[2 + 4 * 8];
-    GV_CHECK(haff_cycle_probe(&rq.model, &o, 0, y, f) == GV_EINVAL, "the probe refuses 7 cells too");
+    GV_CHECK(haff_cycle_probe(&rq.model, &o, 0, y, f) == GV_EINVAL,
+             "the probe refuses 7 cells too");
 
     if (!haff) return;
     snprintf(out_path, sizeof out_path, "%s/cycle.out", scratch);
@@ -596,9 +610,11 @@ static void test_bad_input(void)
              "-o /nonexistent/dir/x: exit 2, nothing left");
     snprintf(d, sizeof d, "%s/nodir", scratch);
     snprintf(args, sizeof args, "%s -o %s/x", fast, d);
-    GV_CHECK(run(args) == 2 && !gv_test_exists(d), "-o into a missing directory: exit 2, nothing made");
+    GV_CHECK(run(args) == 2 && !gv_test_exists(d),
+             "-o into a missing directory: exit 2, nothing made");
     /* a fresh output directory */
-    const char *files[4] = {"cycle_phase.csv", "cycle_cells.csv", "cycle_cells_phase.csv", "summary.json"};
+    const char *files[4] = {"cycle_phase.csv", "cycle_cells.csv", "cycle_cells_phase.csv",
+                            "summary.json"};
     snprintf(d, sizeof d, "%s/out", scratch);
     for (int i = 0; i < 4; i++) {
         char p[4400];
@@ -622,7 +638,8 @@ static void test_bad_input(void)
 static double json_path(const cJSON *o, const char *const *keys)
 {
     for (; *keys && o; keys++)
-        o = cJSON_IsArray(o) ? cJSON_GetArrayItem(o, 0) : cJSON_GetObjectItemCaseSensitive(o, *keys);
+        o = cJSON_IsArray(o) ? cJSON_GetArrayItem(o, 0)
+                             : cJSON_GetObjectItemCaseSensitive(o, *keys);
     return cJSON_IsNumber(o) ? o->valuedouble : NAN;
 }
 
@@ -641,8 +658,9 @@ static void test_compare_column(void)
     cJSON *cy = (txt = gv_test_slurp(out_path)) ? cJSON_Parse(txt) : NULL;
     free(txt);
     for (int v = 0; v < 2 && cy; v++) {
-        snprintf(cmd, sizeof cmd, "%s compare --md %s --closure cycle --frame %s --temperature %s --json",
-                 haff, run_dir, view[v][0], view[v][1]);
+        snprintf(cmd, sizeof cmd,
+                 "%s compare --md %s --closure cycle --frame %s --temperature %s --json", haff,
+                 run_dir, view[v][0], view[v][1]);
         GV_CHECK(gv_test_run(cmd, out_path, err_path) == 0, "haff compare --closure cycle");
         cJSON *cm = (txt = gv_test_slurp(out_path)) ? cJSON_Parse(txt) : NULL;
         free(txt);
@@ -656,7 +674,8 @@ static void test_compare_column(void)
         double b[3] = {json_path(cy, cphi), json_path(cy, cT), json_path(cy, cy_y)};
         for (int q = 0; q < 3; q++) {
             char what[200];
-            snprintf(what, sizeof what, "%s frame, %s T: compare's cycle column = haff cycle's (%d: %.9g, %.9g)",
+            snprintf(what, sizeof what,
+                     "%s frame, %s T: compare's cycle column = haff cycle's (%d: %.9g, %.9g)",
                      view[v][0], view[v][1], q, a[q], b[q]);
             GV_CHECK(fabs(a[q] / b[q] - 1) < 1e-9, what);
         }
@@ -690,15 +709,16 @@ static void test_phase(void)
     const char *vy[] = {"phase", "lab", "vy_cell0", "rms", NULL};
     double rti = json_path(o, ti), rvy = json_path(o, vy);
     char what[200];
-    snprintf(what, sizeof what, "plate-frame bottom T_internal within 10%% rms over the bins (%.3f)", rti);
+    snprintf(what, sizeof what,
+             "plate-frame bottom T_internal within 10%% rms over the bins (%.3f)", rti);
     GV_CHECK(rti < 0.10, what);
     snprintf(what, sizeof what, "lab-frame bottom vy within 20%% of md's rms (%.3f)", rvy);
     GV_CHECK(rvy < 0.20, what);
     /* the bins' y_cm (lab: above the rest pile) average to the cycle's y_exp */
     cJSON *yc = cJSON_GetObjectItemCaseSensitive(
-        cJSON_GetObjectItemCaseSensitive(cJSON_GetObjectItemCaseSensitive(
-                                             cJSON_GetObjectItemCaseSensitive(o, "phase"), "lab"),
-                                         "y_cm"),
+        cJSON_GetObjectItemCaseSensitive(
+            cJSON_GetObjectItemCaseSensitive(cJSON_GetObjectItemCaseSensitive(o, "phase"), "lab"),
+            "y_cm"),
         "cycle");
     double sum = 0;
     int n = cJSON_GetArraySize(yc);
@@ -711,9 +731,9 @@ static void test_phase(void)
     gv_mdphase ph;
     GV_CHECK(gv_mdrun_phase(run_dir, &ph) == GV_OK, "md's phase tables read");
     cJSON *mt = cJSON_GetObjectItemCaseSensitive(
-        cJSON_GetObjectItemCaseSensitive(cJSON_GetObjectItemCaseSensitive(
-                                             cJSON_GetObjectItemCaseSensitive(o, "phase"), "plate"),
-                                         "T_internal_cell0"),
+        cJSON_GetObjectItemCaseSensitive(
+            cJSON_GetObjectItemCaseSensitive(cJSON_GetObjectItemCaseSensitive(o, "phase"), "plate"),
+            "T_internal_cell0"),
         "md");
     int same = cJSON_GetArraySize(mt) == (int)ph.nbin;
     for (size_t b = 0; same && b < ph.nbin; b++)
@@ -725,12 +745,14 @@ static void test_phase(void)
     cJSON_Delete(o);
     /* haff compare --phase gives the same comparison (the cycle column's model per run) */
     snprintf(cmd, sizeof cmd, "%s compare --md %s --closure cycle --phase --json", haff, run_dir);
-    GV_CHECK(gv_test_run(cmd, out_path, err_path) == 0, "haff compare --closure cycle --phase --json");
+    GV_CHECK(gv_test_run(cmd, out_path, err_path) == 0,
+             "haff compare --closure cycle --phase --json");
     o = (txt = gv_test_slurp(out_path)) ? cJSON_Parse(txt) : NULL;
     free(txt);
     const char *cti[] = {"runs", "0", "phase", "plate", "T_internal_cell0", "rms", NULL};
     double crti = json_path(o, cti);
-    snprintf(what, sizeof what, "haff compare --phase's rms is haff cycle --phase's (%.9g, %.9g)", crti, rti);
+    snprintf(what, sizeof what, "haff compare --phase's rms is haff cycle --phase's (%.9g, %.9g)",
+             crti, rti);
     GV_CHECK(fabs(crti / rti - 1) < 1e-9, what);
     cJSON_Delete(o);
     snprintf(cmd, sizeof cmd, "%s compare --md %s --closure kinetic --phase", haff, run_dir);
@@ -768,7 +790,8 @@ static void test_sweep(void)
     remove(csv);
     rmdir(d);
     snprintf(args, sizeof args, "%s --A 0.04 --x-to 3 --points 3 -o %s", fast, d);
-    GV_CHECK(run(args) == 0 && gv_test_exists(csv), "haff cycle --x-to 3 --points 3 -o DIR writes cycle_sweep.csv");
+    GV_CHECK(run(args) == 0 && gv_test_exists(csv),
+             "haff cycle --x-to 3 --points 3 -o DIR writes cycle_sweep.csv");
     double first = sweep_yexp(csv, 0), last = sweep_yexp(csv, 1);
     /* the same points alone, from the steady start */
     double single[2];
@@ -786,16 +809,22 @@ static void test_sweep(void)
         single[i] = json_path(o, ye);
         cJSON_Delete(o);
     }
-    snprintf(what, sizeof what, "the sweep's first point is the single solve (%.10g, %.10g)", first, single[0]);
+    snprintf(what, sizeof what, "the sweep's first point is the single solve (%.10g, %.10g)", first,
+             single[0]);
     GV_CHECK(fabs(first / single[0] - 1) < 1e-9, what); /* the CSV has 10 digits */
-    snprintf(what, sizeof what, "its last point, continued from x = 2.5, is the cold solve's periodic state (%.8g, %.8g)", last, single[1]);
+    snprintf(
+        what, sizeof what,
+        "its last point, continued from x = 2.5, is the cold solve's periodic state (%.8g, %.8g)",
+        last, single[1]);
     GV_CHECK(fabs(last / single[1] - 1) < 1e-4, what);
-    GV_CHECK(run("--x-to 3") == 2 && gv_test_file_has(err_path, "--points"), "--x-to without --points: exit 2");
+    GV_CHECK(run("--x-to 3") == 2 && gv_test_file_has(err_path, "--points"),
+             "--x-to without --points: exit 2");
     GV_CHECK(run("--plot") == 2 && gv_test_file_has(err_path, "-o"), "--plot without -o: exit 2");
     snprintf(args, sizeof args, "--cells 12 -o %s", csv); /* a file, not a directory */
     GV_CHECK(run(args) == 2 && gv_test_file_has(err_path, "not a directory"),
              "-o onto an existing file: exit 2 before any work");
-    GV_CHECK(run("--phase") == 2 && gv_test_file_has(err_path, "--md"), "--phase without --md: exit 2");
+    GV_CHECK(run("--phase") == 2 && gv_test_file_has(err_path, "--md"),
+             "--phase without --md: exit 2");
     if (system("command -v gnuplot >/dev/null 2>&1") == 0) {
         char dd[4300], png[4400];
         snprintf(dd, sizeof dd, "%s/plot", scratch);
