@@ -835,28 +835,39 @@ static int phase_bins_read(gv_mdphase *ph, const csv_table *t, const char *path)
     return GV_OK;
 }
 
+/* DIR/NAME read as a table of md's (read_table) and checked to be of the run's set
+ * (table_in_set); its escaped path for messages in path[GV_ESC_MAX]. */
+static int run_table(const char *dir, const char *name, const char *header, csv_table *t,
+                     char *path)
+{
+    memset(t, 0, sizeof *t);
+    if (strlen(dir) == 0 || strlen(dir) > 4000)
+        return GV_FAIL(GV_EINVAL, "md run directory '%s': empty or too long", gv_esc(dir));
+    char file[4200];
+    snprintf(file, sizeof file, "%s/%s", dir, name);
+    gv_escape(file, path, GV_ESC_MAX);
+    int rc = read_table(file, header, t);
+    if (!rc && (rc = table_in_set(dir, name, t))) {
+        free(t->v);
+        t->v = NULL;
+    }
+    return rc;
+}
+
 /* See gv_mdrun.h. */
 int gv_mdrun_phase(const char *dir, gv_mdphase *ph)
 {
     memset(ph, 0, sizeof *ph);
-    if (strlen(dir) == 0 || strlen(dir) > 4000)
-        return GV_FAIL(GV_EINVAL, "md run directory '%s': empty or too long", gv_esc(dir));
-    char file[4200], path[GV_ESC_MAX];
+    char path[GV_ESC_MAX];
     csv_table fp, pt;
     memset(&pt, 0, sizeof pt);
-    snprintf(file, sizeof file, "%s/fields_phase.csv", dir);
-    gv_escape(file, path, sizeof path);
-    int rc = read_table(file, FP_HEADER, &fp);
+    int rc = run_table(dir, "fields_phase.csv", FP_HEADER, &fp, path);
     if (rc) return rc;
-    rc = table_in_set(dir, "fields_phase.csv", &fp);
-    if (!rc) rc = phase_shape(ph, &fp, path);
+    rc = phase_shape(ph, &fp, path);
     if (!rc) rc = phase_fields(ph, &fp, path);
     snprintf(ph->identity, sizeof ph->identity, "%s", fp.identity);
     free(fp.v);
-    snprintf(file, sizeof file, "%s/phase.csv", dir);
-    gv_escape(file, path, sizeof path);
-    if (!rc) rc = read_table(file, PH_HEADER, &pt);
-    if (!rc) rc = table_in_set(dir, "phase.csv", &pt);
+    if (!rc) rc = run_table(dir, "phase.csv", PH_HEADER, &pt, path);
     if (!rc) rc = phase_bins_read(ph, &pt, path);
     free(pt.v);
     if (rc) gv_mdphase_free(ph);
@@ -955,15 +966,10 @@ static int species_frame(gv_mdspecies *sp, const csv_table *t, int f, size_t *r,
 int gv_mdrun_species(const char *dir, gv_mdspecies *sp)
 {
     memset(sp, 0, sizeof *sp);
-    if (strlen(dir) == 0 || strlen(dir) > 4000)
-        return GV_FAIL(GV_EINVAL, "md run directory '%s': empty or too long", gv_esc(dir));
-    char file[4200], path[GV_ESC_MAX];
+    char path[GV_ESC_MAX], file[4200];
     csv_table t;
+    int rc = run_table(dir, "fields_species.csv", SP_HEADER, &t, path);
     snprintf(file, sizeof file, "%s/fields_species.csv", dir);
-    gv_escape(file, path, sizeof path);
-    int rc = read_table(file, SP_HEADER, &t);
-    if (rc) return rc;
-    rc = table_in_set(dir, "fields_species.csv", &t);
     size_t r = 0;
     for (int f = 0; f < 2 && !rc; f++) rc = species_frame(sp, &t, f, &r, path);
     if (!rc && r != t.rows)

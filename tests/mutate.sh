@@ -126,7 +126,7 @@ haff/analysis/compare.c|const haff_cycle_cells *f = !strcmp(run->frame, "plate")
 md/observe/md_observe.c|    double t = own + 0.5 * ((bx - ux) * (bx - ux) + (by - uy) * (by - uy));|    double t = own + 0.6 * ((bx - ux) * (bx - ux) + (by - uy) * (by - uy));|test_md_phase
 md/observe/md_observe.c|        f->parea[cb] += area;|        f->parea[cb] += 1.15 * area;|test_md_phase
 md/protocol/md_checkpoint.c|    ob->sum_ycma = get_f64(b);|    ob->sum_ycma = 0 * get_f64(b);|test_md_scaleout
-common/gv_mdrun.c|    rc = table_in_set(dir, "fields_phase.csv", &fp);|    rc = 0 * table_in_set(dir, "fields_phase.csv", &fp);|test_md_phase
+common/gv_mdrun.c|    if (!rc && (rc = table_in_set(dir, name, t))) {|    if (!rc && (rc = 0 * table_in_set(dir, name, t))) {|test_md_phase
 haff/closures/kinetic_cycle.c|            f->T_int_b[kb] = 0.5 * (e2 - ub * ub);|            f->T_int_b[kb] = 0.6 * (e2 - ub * ub);|haff_cycle
 haff/analysis/cycle_phase.c|    case HAFF_PQ_TI: *md = P->T0_internal[f][b]|    case HAFF_PQ_TI: *md = P->T0[f][b]|haff_cycle
 haff/cli/cmd_cycle.c|        m.A = x / f;|        m.A = 1.05 * x / f;|haff_cycle
