@@ -122,7 +122,7 @@ haff/closures/kinetic_cycle.c|    c->cw = (1 - m->e_w) + m->spring_w / (1 + m->e
 haff/closures/kinetic_cycle.c|        F[B + 2] = yp[B + 2] - (-c->g - (Pup|        F[B + 2] = yp[B + 2] - (-1.15 * c->g - (Pup|haff_cycle
 haff/closures/closure_kinetic.c|    double gam = dense ? 8 / M_PI|    double gam = dense ? 9.2 / M_PI|haff_cycle
 haff/numerics/periodic.c|    if (IDASetStopTime(it->mem, t0 + P))|    if (IDASetStopTime(it->mem, t0 + 0.99 * P))|haff_cycle
-haff/analysis/compare.c|const haff_cycle_cells *f = !strcmp(run->frame, "plate") ? &cy.plate : &cy.lab;|const haff_cycle_cells *f = !strcmp(run->frame, "plate") ? &cy.lab : &cy.lab;|haff_cycle
+haff/analysis/compare.c|const haff_cycle_cells *f = !strcmp(run->frame, "plate") ? &cy->plate : &cy->lab;|const haff_cycle_cells *f = !strcmp(run->frame, "plate") ? &cy->lab : &cy->lab;|haff_cycle
 md/observe/md_observe.c|    double t = own + 0.5 * ((bx - ux) * (bx - ux) + (by - uy) * (by - uy));|    double t = own + 0.6 * ((bx - ux) * (bx - ux) + (by - uy) * (by - uy));|test_md_phase
 md/observe/md_observe.c|        f->parea[cb] += area;|        f->parea[cb] += 1.15 * area;|test_md_phase
 md/protocol/md_checkpoint.c|    ob->sum_ycma = get_f64(b);|    ob->sum_ycma = 0 * get_f64(b);|test_md_scaleout

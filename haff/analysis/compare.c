@@ -130,39 +130,46 @@ int haff_compare_cycle_run(const gv_mdrun *run, const char *frag, const char *fr
     return rc;
 }
 
-/* The time-dependent kinetic model (haff cycle's defaults) on the run, cycle-averaged on md's
- * own cells in md's view: the frame and the temperature the run was read in (snapshot T has
- * no counterpart: NAN). */
-static void compare_cycle(const gv_mdrun *run, const char *frag, const char *frag_path,
-                          char **sets, int nsets, haff_theory *th)
+/* See compare.h. */
+void haff_compare_cycle_theory(const gv_mdrun *run, const haff_cycle_result *cy, haff_theory *th)
 {
-    haff_cycle_result cy = {0};
-    double *Tth = NULL;
-    if (haff_compare_cycle_run(run, frag, frag_path, sets, nsets, 0, &cy)) {
-        snprintf(th->err, sizeof th->err, "%s", gv_errmsg());
-        goto done;
-    }
-    const haff_cycle_cells *f = !strcmp(run->frame, "plate") ? &cy.plate : &cy.lab;
+    memset(th, 0, sizeof *th);
+    th->rho0 = th->T0 = th->y_exp = th->dist = NAN;
+    const haff_cycle_cells *f = !strcmp(run->frame, "plate") ? &cy->plate : &cy->lab;
     const double *T = !strcmp(run->temperature, "internal") ? f->T_int
                       : !strcmp(run->temperature, "pooled") ? f->T
                                                              : NULL;
-    if (!(Tth = malloc((run->ncell ? run->ncell : 1) * sizeof *Tth))) goto done;
+    double *Tth = malloc((run->ncell ? run->ncell : 1) * sizeof *Tth);
+    if (!Tth) {
+        snprintf(th->err, sizeof th->err, "out of memory");
+        return;
+    }
     for (size_t c = 0; c < run->ncell; c++) {
-        long k = haff_cycle_cell_at(&cy, run->y_lo[c]);
+        long k = haff_cycle_cell_at(cy, run->y_lo[c]);
         Tth[c] = T && k >= 0 ? T[k] : NAN;
         if (fabs(run->y_lo[c] - run->bottom_lo) < 1e-9 && k >= 0) {
             th->rho0 = f->phi[k];
             th->T0 = Tth[c];
         }
     }
-    th->y_exp = cy.y_exp;
+    th->y_exp = cy->y_exp;
     th->dist = haff_cells_distance(run, Tth, &th->ncells);
     th->valid = 1;
-    th->converged = cy.converged;
+    th->converged = cy->converged;
     th->constants = "none";
     th->ok = 1;
-done:
     free(Tth);
+}
+
+/* The time-dependent kinetic model (haff cycle's defaults) on the run, as a column. */
+static void compare_cycle(const gv_mdrun *run, const char *frag, const char *frag_path,
+                          char **sets, int nsets, haff_theory *th)
+{
+    haff_cycle_result cy = {0};
+    if (haff_compare_cycle_run(run, frag, frag_path, sets, nsets, 0, &cy))
+        snprintf(th->err, sizeof th->err, "%s", gv_errmsg());
+    else
+        haff_compare_cycle_theory(run, &cy, th);
     haff_cycle_result_free(&cy);
 }
 

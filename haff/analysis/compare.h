@@ -47,6 +47,10 @@ struct haff_cycle_result;
  * allowed (cy->converged = 0); else the error, recorded. */
 int haff_compare_cycle_run(const gv_mdrun *run, const char *frag, const char *frag_path,
                            char **sets, int nsets, int nphase, struct haff_cycle_result *cy);
+/* The cycle column of the run from a solved cycle: averaged on md's cells in the run's frame
+ * and temperature (snapshot: NAN), as haff_compare_solve fills it. */
+void haff_compare_cycle_theory(const gv_mdrun *run, const struct haff_cycle_result *cy,
+                               haff_theory *th);
 void haff_compare_solve(const gv_mdrun *run, const char *cname, const char *frag,
                         const char *frag_path, char **sets, int nsets, haff_theory *th);
 

@@ -442,42 +442,57 @@ static cJSON *theory_json(const haff_theory *t)
 }
 
 /* The comparison as one JSON object on stdout. */
-/* --phase: the cycle column's model on run R against md's phase.csv, printed (json NULL) or
- * as json.phase. A run whose phase tables cannot be read is bad input (exit 2); a run whose
- * cycle finds no solution is reported in its place. */
-static int compare_phase(const haff_compare_args *o, const gv_mdrun *R, char *const *frags,
-                         cJSON *json)
-{
-    int c = cycle_index(o);
+/* --phase: a run's md phase tables and the cycle column's solve on as many bins, kept for the
+ * column and the phase comparison (one solve for both). */
+typedef struct {
     gv_mdphase ph;
     haff_cycle_result cy;
-    int rc = gv_mdrun_phase(R->dir, &ph);
+    int ok;
+    char err[300];
+} run_phase;
+
+/* Read R's phase tables (bad input: the error, exit 2) and solve the cycle on them (a run
+ * without a solution keeps its message in p->err, and the command goes on). */
+static int phase_solve(const haff_compare_args *o, const gv_mdrun *R, char *const *frags,
+                       run_phase *p)
+{
+    int c = cycle_index(o);
+    memset(p, 0, sizeof *p);
+    int rc = gv_mdrun_phase(R->dir, &p->ph);
     if (rc) return rc;
-    if (haff_compare_cycle_run(R, frags[c], frag_origin(o, c), o->sets, o->nsets, (int)ph.nbin,
-                               &cy) == GV_OK) {
-        haff_phase_cmp pc = {&ph, &cy, R->y_cm_rest.mean};
-        if (json) {
-            haff_phase_json(json, &pc);
-        } else {
-            printf("\n%s, phase by phase (%s):", gv_esc(R->name),
-                   cy.converged ? "periodic" : "NOT periodic to tol");
-            haff_phase_print(stdout, &pc);
-        }
-    } else if (json) {
-        cJSON *e = cJSON_AddObjectToObject(json, "phase");
-        if (e) cJSON_AddStringToObject(e, "error", gv_errmsg());
-    } else {
-        printf("\n%s, phase by phase: %s\n", gv_esc(R->name), gv_esc(gv_errmsg()));
-    }
-    haff_cycle_result_free(&cy);
-    gv_mdphase_free(&ph);
+    p->ok = haff_compare_cycle_run(R, frags[c], frag_origin(o, c), o->sets, o->nsets,
+                                   (int)p->ph.nbin, &p->cy) == GV_OK;
+    if (!p->ok) snprintf(p->err, sizeof p->err, "%s", gv_errmsg());
     return GV_OK;
 }
 
-static int compare_json(const haff_compare_args *o, const gv_mdrun *runs, size_t nruns,
-                        const haff_theory *th, char *const *frags)
+static void phase_free(run_phase *p)
 {
-    int rc = GV_OK;
+    haff_cycle_result_free(&p->cy);
+    gv_mdphase_free(&p->ph);
+}
+
+/* Run R against md's phase.csv, printed (json NULL) or as json.phase. */
+static void compare_phase(const gv_mdrun *R, const run_phase *p, cJSON *json)
+{
+    haff_phase_cmp pc = {&p->ph, &p->cy, R->y_cm_rest.mean};
+    if (p->ok && json) {
+        haff_phase_json(json, &pc);
+    } else if (p->ok) {
+        printf("\n%s, phase by phase (%s):", gv_esc(R->name),
+               p->cy.converged ? "periodic" : "NOT periodic to tol");
+        haff_phase_print(stdout, &pc);
+    } else if (json) {
+        cJSON *e = cJSON_AddObjectToObject(json, "phase");
+        if (e) cJSON_AddStringToObject(e, "error", p->err);
+    } else {
+        printf("\n%s, phase by phase: %s\n", gv_esc(R->name), gv_esc(p->err));
+    }
+}
+
+static int compare_json(const haff_compare_args *o, const gv_mdrun *runs, size_t nruns,
+                        const haff_theory *th, const run_phase *P)
+{
     cJSON *root = cJSON_CreateObject();
     cJSON_AddStringToObject(root, "frame", o->frame);
     cJSON_AddStringToObject(root, "temperature", o->temperature);
@@ -502,11 +517,10 @@ static int compare_json(const haff_compare_args *o, const gv_mdrun *runs, size_t
             cJSON_AddItemToObject(cl, o->closures[c], theory_json(&th[r * (size_t)o->nclos + (size_t)c]));
         cJSON_AddItemToObject(e, "closures", cl);
         cJSON_AddItemToArray(arr, e);
-        if (o->phase && (rc = compare_phase(o, R, frags, e))) break;
+        if (P) compare_phase(R, &P[r], e);
     }
-    char *text = root && !rc ? gv_json_print(root) : NULL;
+    char *text = root ? gv_json_print(root) : NULL;
     cJSON_Delete(root);
-    if (rc) return rc;
     if (!text) return GV_FAIL(GV_ENOMEM, "out of memory writing JSON");
     printf("%s\n", text);
     free(text);
@@ -593,6 +607,7 @@ int haff_compare_main(int argc, char **argv)
     gv_mdrun *runs = NULL;
     size_t nruns = 0;
     haff_theory *th = NULL;
+    run_phase *P = NULL; /* --phase: one per run */
     int help = 0, rc;
     if ((rc = haff_compare_parse(argc, argv, &o, &help)) || help) {
         if (help) usage(stdout);
@@ -606,11 +621,26 @@ int haff_compare_main(int argc, char **argv)
         rc = GV_FAIL(GV_ENOMEM, "out of memory");
         goto out;
     }
+    if (o.phase && !(P = calloc(nruns, sizeof *P))) {
+        rc = GV_FAIL(GV_ENOMEM, "out of memory");
+        goto out;
+    }
     for (size_t r = 0; r < nruns; r++)
         for (int c = 0; c < o.nclos; c++) {
             haff_theory *t = &th[r * (size_t)o.nclos + (size_t)c];
-            haff_compare_solve(&runs[r], o.closures[c], frags[c], frag_origin(&o, c), o.sets,
-                               o.nsets, t);
+            if (P && c == cycle_index(&o)) { /* the column from the phase comparison's solve */
+                if ((rc = phase_solve(&o, &runs[r], frags, &P[r]))) goto out;
+                if (P[r].ok) {
+                    haff_compare_cycle_theory(&runs[r], &P[r].cy, t);
+                } else {
+                    memset(t, 0, sizeof *t);
+                    t->rho0 = t->T0 = t->y_exp = t->dist = NAN;
+                    snprintf(t->err, sizeof t->err, "%s", P[r].err);
+                }
+            } else {
+                haff_compare_solve(&runs[r], o.closures[c], frags[c], frag_origin(&o, c),
+                                   o.sets, o.nsets, t);
+            }
             for (int q = 0; q < 3; q++) t->lo[q] = t->hi[q] = NAN;
             if (o.uncertainty && t->ok &&
                 (rc = compare_band(&o, &runs[r], c, frags[c], frag_origin(&o, c), t)))
@@ -626,13 +656,14 @@ int haff_compare_main(int argc, char **argv)
             goto out;
     }
     if (o.json) {
-        rc = compare_json(&o, runs, nruns, th, frags);
+        rc = compare_json(&o, runs, nruns, th, P);
     } else {
         compare_table(&o, runs, nruns, th);
-        for (size_t r = 0; o.phase && r < nruns && !rc; r++)
-            rc = compare_phase(&o, &runs[r], frags, NULL);
+        for (size_t r = 0; P && r < nruns; r++) compare_phase(&runs[r], &P[r], NULL);
     }
 out:
+    for (size_t r = 0; P && r < nruns; r++) phase_free(&P[r]);
+    free(P);
     for (size_t r = 0; r < nruns; r++) gv_mdrun_free(&runs[r]);
     for (int c = 0; c < MAX_CLOSURES; c++) free(frags[c]);
     free(runs);
