@@ -219,3 +219,13 @@ int gv_test_md_reseal(const char *dir)
     free(text);
     return bad ? -1 : 0;
 }
+
+int gv_test_fresh_dir(const char *dir, char *out_path, char *err_path, size_t n)
+{
+    char cmd[8400];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s' && mkdir -p '%s'", dir, dir);
+    if (gv_test_run(cmd, NULL, NULL) != 0) return -1;
+    if (out_path) snprintf(out_path, n, "%s/stdout.txt", dir);
+    if (err_path) snprintf(err_path, n, "%s/stderr.txt", dir);
+    return 0;
+}

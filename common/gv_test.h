@@ -27,6 +27,10 @@ int gv_test_summary(const char *name);
 /* Run a shell command, return its exit status (or -1). Output goes to the files given
  * (either may be NULL for /dev/null). */
 int gv_test_run(const char *cmd, const char *out_path, const char *err_path);
+/* A test's scratch directory made afresh (removed with what it holds, then created), and
+ * DIR/stdout.txt and DIR/stderr.txt into out_path and err_path (n bytes each; NULL: not
+ * wanted) for gv_test_run. 0, or -1 if the directory could not be made. */
+int gv_test_fresh_dir(const char *dir, char *out_path, char *err_path, size_t n);
 
 /* Read a whole file into a malloc'd string (NULL if it cannot be read). */
 char *gv_test_slurp(const char *path);

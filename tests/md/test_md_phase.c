@@ -288,11 +288,7 @@ int main(int argc, char **argv)
     }
     md_bin = argv[1];
     scratch = argv[2];
-    char cmd[8400];
-    snprintf(cmd, sizeof cmd, "rm -rf '%s' && mkdir -p '%s'", scratch, scratch);
-    if (gv_test_run(cmd, NULL, NULL) != 0) return 2;
-    snprintf(out_path, sizeof out_path, "%s/stdout.txt", scratch);
-    snprintf(err_path, sizeof err_path, "%s/stderr.txt", scratch);
+    if (gv_test_fresh_dir(scratch, out_path, err_path, sizeof out_path)) return 2;
     test_identities();
     test_riding();
     test_species_off();

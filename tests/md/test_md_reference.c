@@ -376,8 +376,7 @@ int main(int argc, char **argv)
     }
     const char *md = argv[1], *src = argv[2], *scratch = argv[3];
     char cmd[12800], path[4200], ref[4200];
-    snprintf(cmd, sizeof cmd, "rm -rf '%s' && mkdir -p '%s'", scratch, scratch);
-    if (gv_test_run(cmd, NULL, NULL) != 0) return 2;
+    if (gv_test_fresh_dir(scratch, NULL, NULL, 0)) return 2;
     snprintf(cmd, sizeof cmd, "%s run %s/" POINT "/scene -o %s/out --quiet", md, src, scratch);
     GV_CHECK(gv_test_run(cmd, NULL, NULL) == 0, "reference scene runs");
     snprintf(cmd, sizeof cmd,
