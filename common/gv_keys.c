@@ -70,6 +70,13 @@ static gv_key keys[] = {
     {"skin", GV_KEY_REAL, "0.05", 0, 10, GV_LO_OPEN, NULL, "neighbour-list skin (cm)", M},
     {"fill_fraction", GV_KEY_REAL, "0.35", 0, 0.45, GV_LO_OPEN, NULL,
      "area fraction of the random insertion region", M},
+    {"dump_every", GV_KEY_INT, "0", 0, 1e6, 0, NULL,
+     "particle frames of run 0 (DIR/dump.xyz, extended XYZ): dump_phases frames in every "
+     "dump_every-th vibration cycle of the measurement window, at phases b/dump_phases; 0: none "
+     "(md run --dump E sets it); does not change the results",
+     M},
+    {"dump_phases", GV_KEY_INT, "20", 1, 1000, 0, NULL,
+     "frames per dumped cycle, at the plate's phases 0, 1/K, ..., (K-1)/K (K = dump_phases)", M},
     {"checkpoint_seconds", GV_KEY_REAL, "60", 0, 1e7, 0, NULL,
      "wall-clock seconds between checkpoints of a run in its -o directory (0: only when "
      "stopped by SIGINT/SIGTERM/SIGHUP); results do not depend on it",

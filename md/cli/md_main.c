@@ -17,18 +17,22 @@
 #include "md_batch.h"
 #include "md_sweep.h"
 #include "md_bench.h"
+#include "md_snapshot.h"
 
 /* Top-level usage. */
 static void usage(FILE *out)
 {
     fprintf(out,
             "usage: md run [SCENE] [--set key=value ...] [--json] [-o DIR] [--quiet] [--jobs N]\n"
+            "              [--dump E]\n"
             "       md run --resume DIR [--json] [--quiet] [--jobs N]\n"
             "       md sweep SWEEP [-o DIR] [--jobs N] [--json] [--quiet] [--list]\n"
+            "       md snapshot DUMP [-o FILE.png|FILE.gif] [--frame K] [--cycle]\n"
             "       md bench [--repeats R] [--particle-steps P] [--relax-steps S]\n"
             "                [--skin S] [--threads T] [--n N --width W\n"
             "                [--integrator gear|verlet] [--checkpoint]]\n"
-            "       md --help | md run --help | md sweep --help | md bench --help\n"
+            "       md --help | md run --help | md sweep --help | md snapshot --help |\n"
+            "       md bench --help\n"
             "\n"
             "Two-dimensional soft-disk MD of a vibrated granular bed (J. Lee, \"Scaling "
             "behavior of\n"
@@ -41,6 +45,8 @@ static void usage(FILE *out)
             "         DIR/summary.json and print a summary. See `md run --help`.\n"
             "  sweep  run every point of a grid or table of scenes over the cores (and MPI\n"
             "         ranks under mpirun); reruns skip finished points. See `md sweep --help`.\n"
+            "  snapshot  draw the particle frames of md run --dump E (DIR/dump.xyz): one\n"
+            "         frame (PNG, GIF) or one cycle (animated GIF). See `md snapshot --help`.\n"
             "  bench  ns per particle-step in the vibrated phase for N = 50 (W = 1),\n"
             "         1000 (W = 20) and 5000 (W = 100), both integrators (median of repeats),\n"
             "         and the ratio gear/verlet.\n"
@@ -55,6 +61,7 @@ static void usage_run(FILE *out, const gv_scene *sc)
 {
     fprintf(out,
             "usage: md run [SCENE] [--set key=value ...] [--json] [-o DIR] [--quiet] [--jobs N]\n"
+            "              [--dump E]\n"
             "       md run --resume DIR [--json] [--quiet] [--jobs N]\n"
             "\n"
             "  SCENE                  INI scene file (key = value; '#' comments). Without it the\n"
@@ -90,6 +97,9 @@ static void usage_run(FILE *out, const gv_scene *sc)
             "pooled T), T_internal, samples), phase.csv (per frame and bin: the bottom cell and\n"
             "y_cm, mass- and area-weighted) and, with species_classes > 1, fields_species.csv\n"
             "(per radius class and cell: rho and pooled T, time-averaged and per bin).\n"
+            "Particle frames (dump_every = E > 0, --dump E): dump.xyz, extended XYZ (OVITO,\n"
+            "ASE) of run 0 at dump_phases phases b/K of every E-th whole cycle of the window\n"
+            "(from its first), in the set and its manifest; md snapshot draws them.\n"
             "Sampling: every sample_interval steps (default 20 = 1e-4 s: 200 samples per cycle\n"
             "at f = 50 Hz, at phases spread evenly when the period is a multiple of it).\n"
             "\n"
@@ -132,7 +142,7 @@ static int check_outdir(const char *dir)
         return GV_FAIL(GV_EINVAL, "-o %s: exists and is not a directory", dir);
     static const char *const names[] = {"fields.csv",       "fields_plate.csv", "summary.csv",
                                         "fields_phase.csv", "phase.csv",        "fields_species.csv",
-                                        "summary.json"};
+                                        "dump.xyz",         "summary.json"};
     for (size_t k = 0; k < sizeof names / sizeof names[0]; k++) {
         char path[4200];
         snprintf(path, sizeof path, "%s/%s", d, names[k]);
@@ -177,6 +187,19 @@ static int run_set(void *dest, const char *name, const char *kv)
     return rc;
 }
 
+/* --dump E: --set dump_every=E, with E an integer >= 1 (the scene key's 0, no frames, is
+ * no use on the command line). */
+static int run_dump(void *dest, const char *name, const char *v)
+{
+    const gv_opt o = {name, NULL, GV_OPT_LONG, NULL, 1, 1e6, 0, NULL, "E", NULL};
+    double e;
+    int rc = gv_opt_value(&o, v, &e);
+    if (rc) return rc;
+    char kv[64];
+    snprintf(kv, sizeof kv, "dump_every=%ld", (long)e);
+    return run_set(dest, "--set", kv);
+}
+
 static int run_scene_arg(void *ctx, const char *a)
 {
     run_ctx_args *c = ctx;
@@ -187,7 +210,7 @@ static int run_scene_arg(void *ctx, const char *a)
     return GV_OK;
 }
 
-#define RUN_NOPT 6
+#define RUN_NOPT 7
 /* md run's options, into o and c (the parser's and the help's one table). */
 static void run_table(md_run_args *o, run_ctx_args *c, gv_opt opts[RUN_NOPT])
 {
@@ -206,6 +229,9 @@ static void run_table(md_run_args *o, run_ctx_args *c, gv_opt opts[RUN_NOPT])
         {"--resume", NULL, GV_OPT_TEXT, &o->resume_dir, 0, 0, 0, NULL, "DIR",
          "continue the run whose checkpoint is in DIR/checkpoint (after SIGKILL, SIGINT, "
          "SIGTERM or SIGHUP); ends with the data of an uninterrupted run"},
+        {"--dump", NULL, GV_OPT_CALL, c, 0, 0, 0, run_dump, "E",
+         "write DIR/dump.xyz, run 0's particles at dump_phases phases of every E-th cycle "
+         "of the window (--set dump_every=E; an integer in [1, 1e6]); draw with md snapshot"},
     };
     memcpy(opts, t, sizeof t);
 }
@@ -421,11 +447,13 @@ static void run_report(const md_point *pt, const md_run_args *a, int rc)
     else if (!a->quiet) {
         md_print_summary(stdout, &pt->res);
         const char *od = gv_esc(outdir);
+        const int dump = pt->res.runs > 0 && pt->res.run[0].dump;
         printf("  wrote %s/fields.csv, %s/fields_plate.csv, %s/summary.csv, %s/fields_phase.csv, "
-               "%s/phase.csv%s%s%s and %s/summary.json\n",
+               "%s/phase.csv%s%s%s%s%s%s and %s/summary.json\n",
                od, od, od, od, od, pt->p.species_classes > 1 ? ", " : "",
                pt->p.species_classes > 1 ? od : "",
-               pt->p.species_classes > 1 ? "/fields_species.csv" : "", od);
+               pt->p.species_classes > 1 ? "/fields_species.csv" : "", dump ? ", " : "",
+               dump ? od : "", dump ? "/dump.xyz" : "", od);
     }
 }
 
@@ -1016,8 +1044,10 @@ int main(int argc, char **argv)
         rc = cmd_bench(argc, argv);
     else if (!strcmp(argv[1], "sweep"))
         rc = cmd_sweep(argc, argv);
+    else if (!strcmp(argv[1], "snapshot"))
+        rc = md_snapshot_main(argc, argv);
     else
-        rc = GV_FAIL(GV_EINVAL, "unknown command '%s' (expected run, sweep or bench; see md --help)",
+        rc = GV_FAIL(GV_EINVAL, "unknown command '%s' (expected run, sweep, snapshot or bench; see md --help)",
                      argv[1]);
     if (rc == GV_ESTOPPED && md_stop_signal()) return 128 + md_stop_signal(); /* 130, 143 */
     if (rc) return gv_report(stderr, "md", rc);

@@ -21,6 +21,7 @@
 #ifndef MD_H
 #define MD_H
 
+#include "md_dump.h"
 #include "md_observe.h"
 #include "md_output.h"
 #include "md_params.h"

@@ -66,6 +66,8 @@ md_params md_params_default(void)
     p.skin = 0.05;
     p.fill_fraction = 0.35;
     p.checkpoint_seconds = 60;
+    p.dump_every = 0;
+    p.dump_phases = 20;
     return p;
 }
 
@@ -312,6 +314,37 @@ static int check_budget(const md_params *p)
     return GV_OK;
 }
 
+/* The particle frames (md_dump.h): distinct steps for the K phases of a cycle, at least one
+ * whole cycle in the window, and a size that fits in memory. */
+static int check_dump(const md_params *p)
+{
+    if (p->dump_every < 0 || p->dump_phases < 1)
+        return GV_FAIL(GV_EINVAL, "dump_every = %ld, dump_phases = %ld: expected dump_every >= 0 "
+                                  "and dump_phases >= 1", p->dump_every, p->dump_phases);
+    if (p->dump_every == 0) return GV_OK;
+    double period = 1.0 / (p->freq * p->dt);
+    if (period < (double)p->dump_phases)
+        return GV_FAIL(GV_EINVAL,
+                       "dump_phases = %ld: more frames per cycle than the %g steps of a period "
+                       "(f = %g, dt = %g); expected dump_phases <= %ld",
+                       p->dump_phases, period, p->freq, p->dt, (long)period);
+    size_t frames = md_dump_frames(p);
+    if (frames == 0)
+        return GV_FAIL(GV_EINVAL,
+                       "dump_every = %ld: the measurement window (measure_cycles = %g after "
+                       "transient_cycles = %g) holds no whole vibration cycle to dump from; "
+                       "expected measure_cycles >= %g",
+                       p->dump_every, p->measure_cycles, p->transient_cycles,
+                       (double)(md_dump_first_cycle(p) + 1) - p->transient_cycles);
+    if ((double)frames * (double)p->n > MD_DUMP_MAX_LINES)
+        return GV_FAIL(GV_EINVAL,
+                       "dump_every = %ld: %zu frames of N = %ld particles are %g particle "
+                       "lines, more than %g; expected a larger dump_every or fewer dump_phases",
+                       p->dump_every, frames, p->n, (double)frames * (double)p->n,
+                       MD_DUMP_MAX_LINES);
+    return GV_OK;
+}
+
 /* See md_params.h: the checks that involve several keys, in groups. */
 int md_params_validate(const md_params *p)
 {
@@ -320,6 +353,7 @@ int md_params_validate(const md_params *p)
     if (!rc) rc = check_time_step(p);
     if (!rc) rc = check_geometry(p);
     if (!rc) rc = check_budget(p);
+    if (!rc) rc = check_dump(p);
     return rc;
 }
 
@@ -364,6 +398,8 @@ int md_params_from_scene(const gv_scene *sc, md_params *p)
     p->skin = gv_scene_real(sc, "skin");
     p->fill_fraction = gv_scene_real(sc, "fill_fraction");
     p->checkpoint_seconds = gv_scene_real(sc, "checkpoint_seconds");
+    p->dump_every = gv_scene_int(sc, "dump_every");
+    p->dump_phases = gv_scene_int(sc, "dump_phases");
     /* x = A f, the paper's scaling variable (haff's key), may replace A: A = x / f */
     if (gv_scene_has(sc, "x")) {
         double x = gv_scene_real(sc, "x");

@@ -89,6 +89,9 @@ typedef struct {
     double fill_fraction; /* area fraction of the random insertion region */
     double checkpoint_seconds; /* wall-clock seconds between checkpoints of a run (0: none
                                   except when stopped by a signal); does not change results */
+    long dump_every;  /* particle frames of run 0 in every dump_every-th cycle of the window
+                         (md_dump.h; 0: none); does not change results */
+    long dump_phases; /* frames per dumped cycle, at phases b / dump_phases */
 } md_params;
 
 /* Paper defaults (kn 5e6, ks 1e4, gamma_n 1e3, gamma_s 0, mu 0.2, dt 5e-6, radii

@@ -101,6 +101,8 @@ void md_observer_free(md_observer *ob)
     free(ob->cls_count);
     free(ob->touched);
     free(ob->yscratch);
+    md_dump_free(ob->dump);
+    free(ob->dump);
     memset(ob, 0, sizeof *ob);
 }
 

@@ -6,6 +6,7 @@
 #include <stddef.h>
 
 #include "gv_util.h"
+#include "md_dump.h"
 #include "md_system.h"
 
 /* ---- observation and protocol ---- */
@@ -54,6 +55,8 @@ typedef struct {
     double *yscratch;
     long samples;
     double sum_ycm, sum_ycenter, sum_contacts;
+    md_dump *dump; /* the particle frames of this run (run 0 with dump_every > 0), else NULL;
+                      owned (md_observer_free frees it) */
 } md_observer;
 
 typedef enum { MD_FRAME_LAB = 0, MD_FRAME_PLATE = 1 } md_frame;
@@ -124,6 +127,7 @@ typedef struct {
     double wall_seconds;
     long rebuilds;
     double outside_fraction;
+    md_dump *dump; /* run 0's particle frames (dump_every > 0), else NULL; owned */
 } md_run_result;
 
 /* The result of all runs: per-run values plus mean and standard error over runs. */

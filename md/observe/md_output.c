@@ -396,18 +396,19 @@ void md_print_summary_csv(FILE *f, const md_result *res, const gv_provenance *pv
 }
 
 /* The files of a point's output set, summary.json (the manifest) last; fields_species.csv
- * only with species_classes > 1. */
-#define MD_OUT_MAX 7
+ * only with species_classes > 1, dump.xyz only when run 0 took particle frames. */
+#define MD_OUT_MAX 8
 static const char *const out_names[MD_OUT_MAX] = {
-    "fields.csv", "fields_plate.csv", "summary.csv", "fields_phase.csv",
-    "phase.csv",  "fields_species.csv", "summary.json"};
+    "fields.csv", "fields_plate.csv",   "summary.csv", "fields_phase.csv",
+    "phase.csv",  "fields_species.csv", "dump.xyz",    "summary.json"};
 
 /* The names of res's set into names (summary.json last); returns their number. */
 static int out_set(const md_result *res, const char *names[MD_OUT_MAX])
 {
     int n = 0;
+    const int dump = res->runs > 0 && res->run[0].dump;
     for (int k = 0; k < MD_OUT_MAX; k++)
-        if (k != 5 || res->p.species_classes > 1) names[n++] = out_names[k];
+        if ((k != 5 || res->p.species_classes > 1) && (k != 6 || dump)) names[n++] = out_names[k];
     return n;
 }
 
@@ -419,6 +420,7 @@ static void print_table(FILE *f, const char *name, const md_result *res, const g
     else if (!strcmp(name, "summary.csv")) md_print_summary_csv(f, res, pv);
     else if (!strcmp(name, "fields_phase.csv")) md_print_fields_phase(f, res, pv);
     else if (!strcmp(name, "phase.csv")) md_print_phase(f, res, pv);
+    else if (!strcmp(name, "dump.xyz")) md_print_dump(f, res, pv);
     else md_print_fields_species(f, res, pv);
 }
 

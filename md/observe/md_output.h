@@ -17,8 +17,8 @@ struct cJSON *md_summary_json(const md_result *res, const gv_provenance *pv);
 /* The output set of a point, in directory `dir` (which exists): fields.csv (the profile
  * table, lab frame), fields_plate.csv (plate frame), summary.csv (one row of the scalars and
  * the bottom cell, for collecting scans; its last column, timing, is not reproducible),
- * fields_phase.csv, phase.csv, fields_species.csv (species_classes > 1 only) and
- * summary.json, committed as one set (gv_afile_commit_set: the previous set or the new one,
+ * fields_phase.csv, phase.csv, fields_species.csv (species_classes > 1 only), dump.xyz
+ * (run 0's particle frames, dump_every > 0 only) and summary.json, committed as one set (gv_afile_commit_set: the previous set or the new one,
  * never a mix). Every file carries the run identity (md_run_identity); summary.json, the
  * manifest, also the FNV-1a digest of each of the other files' bytes, which the
  * readers check (gv_mdrun.h), so a file of another run or a set half renamed is refused.
@@ -33,6 +33,8 @@ void md_print_summary_csv(FILE *f, const md_result *res, const gv_provenance *pv
 void md_print_fields_phase(FILE *f, const md_result *res, const gv_provenance *pv);
 void md_print_phase(FILE *f, const md_result *res, const gv_provenance *pv);
 void md_print_fields_species(FILE *f, const md_result *res, const gv_provenance *pv);
+/* The particle frames of run 0 as extended XYZ (md_dump.c; nothing when it has none). */
+void md_print_dump(FILE *f, const md_result *res, const gv_provenance *pv);
 /* Shared by the writers (md_output.c): the cells [*first, return) that held mass in any run
  * in `frame`; the '# run identity' line; ",v" with prec digits or "," when v is undefined. */
 size_t md_out_used_cells(const md_result *res, md_frame frame, size_t *first);

@@ -205,7 +205,9 @@ static int run_task(pool *pl, task *t)
     if (strlen(pt->dir) > 4000) return GV_FAIL(GV_EINVAL, "-o %s: too long", pt->dir);
     md_run_result *out = &pt->res.run[t->k];
     struct stat st;
-    if (b->resume && stat(done, &st) == 0) return md_run_result_load(done, p, seed, out, pt->res.ncell);
+    const int dump = t->k == 0 && p->dump_every > 0; /* run 0's frames only (md/README.md) */
+    if (b->resume && stat(done, &st) == 0)
+        return md_run_result_load(done, p, seed, out, pt->res.ncell, dump);
     prep_arg pa = {pl, t->pt};
     md_run_control ctl;
     memset(&ctl, 0, sizeof ctl);
@@ -220,6 +222,7 @@ static int run_task(pool *pl, task *t)
     ctl.steps_done = &t->steps;
     ctl.run_index = t->k;
     ctl.threads = b->run_threads;
+    ctl.dump = dump;
     rc = md_protocol_exec(p, seed, out, pt->res.ncell, &ctl);
     if (rc) return rc;
     if (p->checkpoint_seconds > 0) {

@@ -283,6 +283,48 @@ static void observer_arrays(const md_cells *f, double **a, double **ph, double *
     for (size_t i = 0; i < 5; i++) sp[i] = sl[i];
 }
 
+/* ---- the particle frames of a dumping run (md_dump.h) ----
+ * After the observer's sums (checkpoint) or the result's values (result record), only when
+ * the run takes frames, so that every other file keeps its format: a tag, the schedule
+ * (dump_every, dump_phases, particles, frames planned), the frames taken, then the radii,
+ * classes, frame headers and states of those frames. */
+#define DUMP_TAG 0x504d5544u /* "DUMP" */
+
+static void put_dump(wbuf *b, const md_dump *d)
+{
+    if (!d) return;
+    put_u32(b, DUMP_TAG);
+    put_i64(b, d->every);
+    put_i64(b, d->nphase);
+    put_u64(b, d->n);
+    put_u64(b, d->cap);
+    put_u64(b, d->nframes);
+    put(b, d->r, d->n * sizeof *d->r);
+    put(b, d->cls, d->n);
+    put(b, d->hdr, 4 * d->nframes * sizeof *d->hdr);
+    put(b, d->st, 4 * d->n * d->nframes * sizeof *d->st);
+}
+
+/* Into d, initialised for this run's schedule (md_dump_init): the section must be there
+ * exactly when d is, and of d's schedule. NULL, or what is inconsistent. */
+static const char *get_dump(rbuf *b, md_dump *d)
+{
+    if (!d) return b->pos != b->len ? "particle frames where the run takes none" : NULL;
+    if (b->pos == b->len) return "no particle frames (dump_every) where the run takes them";
+    uint32_t tag = get_u32(b);
+    long every = get_i64(b), nphase = get_i64(b);
+    size_t n = (size_t)get_u64(b), cap = (size_t)get_u64(b), nf = (size_t)get_u64(b);
+    if (b->bad || tag != DUMP_TAG || every != d->every || nphase != d->nphase || n != d->n ||
+        cap != d->cap || nf > cap)
+        return "particle frames of another schedule";
+    get(b, d->r, n * sizeof *d->r);
+    get(b, d->cls, n);
+    get(b, d->hdr, 4 * nf * sizeof *d->hdr);
+    get(b, d->st, 4 * n * nf * sizeof *d->st);
+    d->nframes = nf;
+    return b->bad ? "particle frames (length)" : NULL;
+}
+
 /* See md.h. */
 int md_checkpoint_save(const char *path, const md_params *p, uint64_t seed,
                        const md_system *sys, const md_run_state *st, const md_observer *ob)
@@ -355,6 +397,7 @@ int md_checkpoint_save(const char *path, const md_params *p, uint64_t seed,
     put_f64(&b, ob->sum_ycenter);
     put_f64(&b, ob->sum_contacts);
     put_f64(&b, ob->sum_ycma);
+    put_dump(&b, ob->dump);
     return write_buf(&b, path);
 }
 
@@ -489,7 +532,9 @@ static const char *load_observer(rbuf *b, md_observer *ob)
     ob->sum_ycenter = get_f64(b);
     ob->sum_contacts = get_f64(b);
     ob->sum_ycma = get_f64(b);
-    return b->bad || b->pos != b->len ? "observer sums (length)" : NULL;
+    if (b->bad || (b->pos != b->len && !ob->dump)) return "observer sums (length)";
+    const char *why = get_dump(b, ob->dump);
+    return why ? why : b->pos != b->len ? "particle frames (length)" : NULL;
 }
 
 /* See md_run.h. */
@@ -543,12 +588,13 @@ int md_run_result_save(const char *path, const md_params *p, uint64_t seed,
     md_run_result_profiles((md_run_result *)r, a);
     for (int k = 0; k < MD_RUN_NFIELD; k++) put(&b, *a[k], ncell * sizeof(double));
     put(&b, r->obs, md_obs_len(r->dims) * sizeof(double));
+    put_dump(&b, r->dump);
     return write_buf(&b, path);
 }
 
 /* See md.h. */
 int md_run_result_load(const char *path, const md_params *p, uint64_t seed, md_run_result *r,
-                       size_t ncell)
+                       size_t ncell, int dump)
 {
     memset(r, 0, sizeof *r);
     rbuf b;
@@ -579,7 +625,21 @@ int md_run_result_load(const char *path, const md_params *p, uint64_t seed, md_r
     md_run_result_profiles(r, a);
     for (int k = 0; k < MD_RUN_NFIELD; k++) get(&b, *a[k], ncell * sizeof(double));
     get(&b, r->obs, md_obs_len(r->dims) * sizeof(double));
-    if (b.bad || b.pos != b.len)
+    if (!b.bad && b.pos != b.len && dump) { /* the frames of a dumping run (run 0) */
+        if (!(r->dump = malloc(sizeof *r->dump))) rc = GV_FAIL(GV_ENOMEM, "out of memory");
+        else if ((rc = md_dump_init(r->dump, p)) != GV_OK) {
+            free(r->dump);
+            r->dump = NULL;
+        } else {
+            const char *why = get_dump(&b, r->dump);
+            if (!why && r->dump->nframes != r->dump->cap) why = "particle frames (count)";
+            if (why)
+                rc = GV_FAIL(GV_EINVAL, "'%s': inconsistent run result (%s)", gv_esc(path), why);
+        }
+    } else if (!b.bad && dump)
+        rc = GV_FAIL(GV_EINVAL, "'%s': inconsistent run result (no particle frames, where "
+                                "dump_every asks for them)", gv_esc(path));
+    if (!rc && (b.bad || b.pos != b.len))
         rc = GV_FAIL(GV_EINVAL, "'%s': inconsistent run result (length)", gv_esc(path));
     free(owned);
     if (rc) md_run_result_free(r);

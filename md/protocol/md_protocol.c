@@ -51,6 +51,8 @@ void md_run_result_free(md_run_result *r)
     md_run_result_profiles(r, a);
     for (int k = 0; k < MD_RUN_NFIELD; k++) free(*a[k]);
     free(r->obs);
+    md_dump_free(r->dump);
+    free(r->dump);
     memset(r, 0, sizeof *r);
 }
 
@@ -138,6 +140,8 @@ typedef struct {
     const md_run_control *ctl;
     double last_ckpt; /* gv_now() of the last checkpoint (or of the start) */
     long reported;    /* steps already added to ctl->steps_done */
+    long n_tr;        /* steps of the transient */
+    long next_dump;   /* measurement step of the next particle frame (-1: none) */
 } run_ctx;
 
 /* Steps between looks at the clock and the stop flags. */
@@ -191,6 +195,21 @@ static int poll_control(run_ctx *c)
     return GV_OK;
 }
 
+/* The measurement step of the next frame of the dump (-1: none, or all taken). */
+static long next_dump_step(const run_ctx *c)
+{
+    const md_dump *d = c->ob->dump;
+    if (!d || d->nframes >= d->cap) return -1;
+    return md_dump_step(c->p, d->nframes) - c->n_tr;
+}
+
+/* Take the particle frame due at this step, and note when the next is due. */
+static void dump_frame(run_ctx *c)
+{
+    md_dump_capture(c->ob->dump, c->sys, c->ob->cls);
+    c->next_dump = next_dump_step(c);
+}
+
 /* Take the steps of the current phase from st->phase_step + 1 to `steps`; sample every
  * sample_interval-th step of the phase into ob when `sample` (the step count within the
  * phase, not the time, decides, so a resumed run samples the same steps). */
@@ -203,6 +222,7 @@ static int advance(run_ctx *c, long steps, int sample)
         int rc = integ->step(sys);
         if (rc) return rc;
         if (sample && s % every == 0) md_observer_sample(c->ob, sys);
+        if (s == c->next_dump) dump_frame(c);
         c->st->phase_step = s;
         if (s % POLL_EVERY == 0) {
             rc = poll_control(c);
@@ -291,6 +311,8 @@ static int run_phases(run_ctx *c)
             st->phase = MD_PHASE_MEASURE;
             break;
         case MD_PHASE_MEASURE:
+            c->next_dump = next_dump_step(c);
+            if (st->phase_step == 0 && c->next_dump == 0) dump_frame(c); /* the window's start */
             if ((rc = advance(c, n_me, 1)) != GV_OK) break;
             st->phase_step = 0;
             st->phase = MD_PHASE_DONE;
@@ -299,6 +321,9 @@ static int run_phases(run_ctx *c)
             rc = GV_FAIL(GV_EINTERNAL, "run in unknown phase %d", st->phase);
         }
     }
+    if (!rc && c->ob->dump && c->ob->dump->nframes != c->ob->dump->cap)
+        rc = GV_FAIL(GV_EINTERNAL, "the dump took %zu of its %zu frames",
+                     c->ob->dump->nframes, c->ob->dump->cap);
     if (!rc && c->ob->samples < 1)
         rc = GV_FAIL(GV_EINVAL,
                      "measure_cycles = %g gives %ld steps, fewer than sample_interval = %ld: "
@@ -335,6 +360,20 @@ static void collect(const run_ctx *c, md_run_result *out, double t0)
     out->wall_seconds = gv_now() - t0;
 }
 
+/* The particle frames of a run that takes them (ctl->dump), before its checkpoint is read. */
+static int start_dump(const md_params *p, const md_run_control *ctl, md_observer *ob)
+{
+    if (!ctl || !ctl->dump || p->dump_every <= 0) return GV_OK;
+    if (!(ob->dump = malloc(sizeof *ob->dump)))
+        return GV_FAIL(GV_ENOMEM, "out of memory for the dump");
+    int rc = md_dump_init(ob->dump, p);
+    if (rc) {
+        free(ob->dump);
+        ob->dump = NULL;
+    }
+    return rc;
+}
+
 /* See md_run.h. The phases follow the paper's protocol; the fields follow the definitions in
  * md_observe.c (rho 0 in empty cells, velocities and temperatures NaN there). */
 int md_protocol_exec(const md_params *p, uint64_t seed, md_run_result *out, size_t ncell,
@@ -351,16 +390,20 @@ int md_protocol_exec(const md_params *p, uint64_t seed, md_run_result *out, size
     if (!rc) rc = md_observer_init(&ob, p);
     if (!rc && ob.ncell != ncell)
         rc = GV_FAIL(GV_EINTERNAL, "observer has %zu cells, expected %zu", ob.ncell, ncell);
+    if (!rc) rc = start_dump(p, ctl, &ob);
     if (!rc) rc = start_system(p, seed, ctl, &sys, &st, &ob);
     if (!rc) rc = md_observer_classes(&ob, sys);
     if (!rc) {
         if (ctl && ctl->threads > 1)
             sys->threads = ctl->threads > MD_THREADS_MAX ? MD_THREADS_MAX : ctl->threads;
-        run_ctx c = {p, seed, sys, &ob, &st, ctl, t0, sys->steps};
+        run_ctx c = {p, seed, sys, &ob, &st, ctl, t0, sys->steps,
+                     md_cycle_steps(p, p->transient_cycles), -1};
         rc = run_phases(&c);
         if (!rc) {
             if (ctl && ctl->steps_done) *ctl->steps_done += sys->steps - c.reported;
             collect(&c, out, t0);
+            out->dump = ob.dump; /* the frames go with the result */
+            ob.dump = NULL;
         }
     }
     md_observer_free(&ob);

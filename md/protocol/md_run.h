@@ -51,6 +51,8 @@ typedef struct {
     long kill_step;
     long kill_run; /* only the run with this index (-1: any) */
     long run_index;
+    int dump; /* 1: take the particle frames of p's dump schedule (md_dump.h) into the
+                 result's dump (md_batch: run 0 when dump_every > 0) */
 } md_run_control;
 
 /* Set by SIGINT/SIGTERM while runs are in flight (md_stop_install): the signal number. Every
@@ -79,10 +81,12 @@ int md_checkpoint_save(const char *path, const md_params *p, uint64_t seed,
 /* *sys is allocated here; ob must be initialised (md_observer_init) for p. */
 int md_checkpoint_load(const char *path, const md_params *p, uint64_t seed, md_system **sys,
                        md_run_state *st, md_observer *ob);
-/* The result of a finished run (its profiles allocated on load). */
+/* The result of a finished run (its profiles allocated on load), with its particle frames
+ * when it has them (r->dump); load: dump = 1 for a run that takes them (they must be there,
+ * of p's schedule, every frame; 0: they must not). */
 int md_run_result_save(const char *path, const md_params *p, uint64_t seed,
                        const md_run_result *r, size_t ncell);
 int md_run_result_load(const char *path, const md_params *p, uint64_t seed, md_run_result *r,
-                       size_t ncell);
+                       size_t ncell, int dump);
 
 #endif

@@ -793,11 +793,11 @@ void md_sweep_free(md_sweep *sw)
 /* The files of a complete point, in the order they are copied: summary.json last, since it
  * marks the point complete. All but fields.csv, summary.csv and summary.json are optional
  * (outputs of md before 0.2 lack fields_plate.csv, before 0.4 the phase-resolved tables;
- * fields_species.csv exists only with species_classes > 1). */
+ * fields_species.csv exists only with species_classes > 1, dump.xyz with dump_every > 0). */
 static const char *const point_files[] = {"fields.csv",       "fields_plate.csv", "summary.csv",
                                           "fields_phase.csv", "phase.csv",
-                                          "fields_species.csv", "summary.json"};
-#define POINT_REQUIRED(k) ((k) == 0 || (k) == 2 || (k) == 6)
+                                          "fields_species.csv", "dump.xyz", "summary.json"};
+#define POINT_REQUIRED(k) ((k) == 0 || (k) == 2 || (k) == 7)
 
 /* The files FROM/NAME/FILE of a point to reuse that exist must be regular files (not a
  * FIFO, a device: gv_check_input_file), checked before any is read or copied. */
