@@ -130,6 +130,17 @@ common/gv_mdrun.c|    if (!rc && (rc = table_in_set(dir, name, t))) {|    if (!r
 haff/closures/kinetic_cycle.c|            f->T_int_b[kb] = 0.5 * (e2 - ub * ub);|            f->T_int_b[kb] = 0.6 * (e2 - ub * ub);|haff_cycle
 haff/analysis/cycle_phase.c|    case HAFF_PQ_TI: *md = P->T0_internal[f][b]|    case HAFF_PQ_TI: *md = P->T0[f][b]|haff_cycle
 haff/cli/cmd_cycle.c|        m.A = x / f;|        m.A = 1.05 * x / f;|haff_cycle
+md/observe/md_dump.c|        s[4 * k + 1] = sys->y[i];|        s[4 * k + 1] = 1.15 * sys->y[i];|test_md_dump
+md/observe/md_dump.c|    return md_cycle_steps(p, (double)c + (double)b / (double)p->dump_phases);|    return md_cycle_steps(p, (double)c + (double)b / (double)(p->dump_phases + 1));|test_md_dump
+md/observe/md_dump.c|    while (frame_step(p, c, 0) < n_tr) c++;|    while (frame_step(p, c, 0) < n_tr + 1) c++;|test_md_dump
+md/observe/md_dump.c|        double x = sys->x[i] - w * floor(sys->x[i] / w);|        double x = sys->x[i];|test_md_dump
+md/observe/md_dump.c|    md_wall_state(sys, sys->t, &h[2], &h[3]);|    md_wall_state(sys, sys->t - sys->p.dt, &h[2], &h[3]);|test_md_dump
+md/protocol/md_checkpoint.c|    put_dump(&b, r->dump);|    (void)put_dump;|test_md_dump
+md/protocol/md_checkpoint.c|    get(b, d->st, 4 * n * nf * sizeof *d->st);|    get(b, d->st, 4 * n * nf * sizeof *d->st); if (nf) d->st[0] += 1e-6;|test_md_dump
+md/protocol/md_batch.c|    const int dump = t->k == 0 && p->dump_every > 0;|    const int dump = t->k == 1 && p->dump_every > 0;|test_md_dump
+md/observe/md_output.c|        if ((k != 5 || res->p.species_classes > 1) && (k != 6 || dump)) names[n++] = out_names[k];|        if ((k != 5 || res->p.species_classes > 1)) names[n++] = out_names[k];|test_md_dump
+md/cli/md_snapshot.c|    if (!why && !rc && d->fr[d->nfr - 1].frames != d->nfr) {|    if (0) {|test_md_dump
+md/cli/md_snapshot.c|        if (!bad && d->nfr > 1 && fr->frames != d->fr[0].frames) bad = "frames (not the first's)";|        (void)0;|test_md_dump
 EOF
 )
 saved=""

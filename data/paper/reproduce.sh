@@ -18,7 +18,8 @@
 # haff paper (the closures on every run, intervals.csv, t0_peak.csv, tmax.csv, scaling.csv,
 # runs.csv, figure data); gnuplot data/paper/plot_paper.gp -> OUT_DIR/fig1.png ... fig6.png
 # (skipped, with a note, when gnuplot is missing); haff cycle on the figs1-4 runs
-# (cycle_accuracy.md, cycle_f20_x3/). The times of the steps go to
+# (cycle_accuracy.md, cycle_f20_x3/); in full mode the n50_f20_x3 bed in pictures (md run
+# --dump, md snapshot: bed_f20_x3/). The times of the steps go to
 # OUT_DIR/timing.txt.
 set -eu
 [ $# -ge 2 ] || { echo "usage: $0 BIN_DIR OUT_DIR [full|quick]" >&2; exit 2; }
@@ -104,6 +105,20 @@ if [ -f "$OUT/md/figs1-4/n50_f20_x3/summary.json" ]; then
         >"$OUT/cycle_f20_x3.txt"
 fi
 echo "haff cycle: $(( $(date +%s) - ts )) s" >>"$OUT/timing.txt"
+# the same bed in pictures (full mode, with gnuplot): one run of its scene with run 0's particle
+# frames (md run --dump: the 20 phases of the window's first cycle), one frame and that cycle
+# drawn by md snapshot (OUT_DIR/bed_f20_x3/snapshot.png, cycle.gif; md/README.md, "Particle
+# frames and pictures")
+bed_state="no bed_f20_x3/ (quick mode or no gnuplot)"
+if [ "$MODE" = full ] && command -v gnuplot >/dev/null; then
+    ts=$(date +%s)
+    "$BIN/md" run "$SRC/data/md/runs/figs1-4/n50_f20_x3/scene" --set runs=1 \
+        --set checkpoint_seconds=0 --dump 1000 -o "$OUT/bed_f20_x3" --quiet
+    "$BIN/md" snapshot "$OUT/bed_f20_x3/dump.xyz" --frame 5 -o "$OUT/bed_f20_x3/snapshot.png"
+    "$BIN/md" snapshot "$OUT/bed_f20_x3/dump.xyz" --cycle -o "$OUT/bed_f20_x3/cycle.gif"
+    echo "md run --dump, md snapshot: $(( $(date +%s) - ts )) s" >>"$OUT/timing.txt"
+    bed_state="bed_f20_x3/ (snapshot.png, cycle.gif)"
+fi
 echo "total ($MODE): $(( $(date +%s) - t0 )) s" >>"$OUT/timing.txt"
 echo
 echo "intervals.csv (A in cm; paper: Sec. 4.1-4.2):"
@@ -118,4 +133,4 @@ echo "the bed over one cycle against md ($cyc_state):"
 [ -f "$OUT/cycle_accuracy.md" ] && grep -E '^\| (run|median)' "$OUT/cycle_accuracy.md"
 echo
 cat "$OUT/timing.txt"
-echo "reproduce.sh: wrote $OUT: $figs, intervals.csv, t0_peak.csv, tmax.csv, scaling.csv, runs.csv, qi_fit.scene, cycle_accuracy.md, cycle_f20_x3/"
+echo "reproduce.sh: wrote $OUT: $figs, intervals.csv, t0_peak.csv, tmax.csv, scaling.csv, runs.csv, qi_fit.scene, cycle_accuracy.md, cycle_f20_x3/, $bed_state"

@@ -129,6 +129,7 @@ static int read_dump(const char *path, snap_dump *d)
     int rc = gv_read_file(path, "dump file ", (size_t)4 << 30, 1, &buf, &len);
     if (rc) return rc;
     char *cur = buf, *end = buf + len, *s;
+    const int ends_nl = len > 0 && buf[len - 1] == '\n'; /* next_line overwrites it */
     int line = 0;
     const char *why = NULL;
     while (!why && (s = next_line(&cur, end, &line)) != NULL) {
@@ -136,7 +137,7 @@ static int read_dump(const char *path, snap_dump *d)
         errno = 0;
         long n = strtol(s, &e, 10);
         if (e == s || *e || errno || n < 1 || n > 10000000) {
-            why = "expected the particle count of a frame";
+            why = "expected the particle count of a frame (not md's dump.xyz, extended XYZ?)";
             break;
         }
         if (d->nfr == cap) {
@@ -175,7 +176,7 @@ static int read_dump(const char *path, snap_dump *d)
         }
         for (size_t k = 0; !why && k < fr->n; k++) {
             double v[9];
-            if (!(s = next_line(&cur, end, &line)))
+            if (!(s = next_line(&cur, end, &line)) || (cur >= end && !ends_nl))
                 why = "the file ends inside a frame (truncated)";
             else if (particle_line(s, v, 9) || v[0] != (double)k || !(v[1] > 0) ||
                      v[2] < 0 || v[2] > fr->W)
@@ -211,7 +212,7 @@ static int read_dump(const char *path, snap_dump *d)
 /* The arguments of md snapshot. */
 typedef struct {
     int help, cycle;
-    long frame;
+    long frame, height;
     const char *in, *out;
 } snap_args;
 
@@ -223,7 +224,7 @@ static int snap_file_arg(void *ctx, const char *a)
     return GV_OK;
 }
 
-#define SNAP_NOPT 3
+#define SNAP_NOPT 4
 static void snap_table(snap_args *o, gv_opt opts[SNAP_NOPT])
 {
     const gv_opt t[SNAP_NOPT] = {
@@ -233,6 +234,8 @@ static void snap_table(snap_args *o, gv_opt opts[SNAP_NOPT])
          "the frame to draw (0: the first; default 0); with --cycle, the cycle holding it"},
         {"--cycle", NULL, GV_OPT_FLAG, &o->cycle, 0, 0, 0, NULL, NULL,
          "an animated GIF of the frames of one dumped cycle, in phase order"},
+        {"--height", NULL, GV_OPT_LONG, &o->height, 100, 4000, 0, NULL, "PX",
+         "the box at most PX pixels high (and 0.9 PX wide; default 1000)"},
     };
     memcpy(opts, t, sizeof t);
 }
@@ -243,11 +246,13 @@ static void usage_snapshot(FILE *out)
     gv_opt opts[SNAP_NOPT];
     snap_table(&a, opts);
     fprintf(out, "usage: md snapshot DUMP [-o FILE.png|FILE.gif] [--frame K] [--cycle]\n"
+                 "                   [--height PX]\n"
                  "\n"
                  "Draw the particle frames of DUMP (DIR/dump.xyz of md run --dump E): the disks\n"
                  "to scale (circles of their radii, equal units in x and y; a disk across the\n"
                  "periodic seam is drawn on both sides), coloured by speed |v| (colour bar in\n"
-                 "cm/s, one scale for every frame drawn), the plate at its position y_b (grey;\n"
+                 "cm/s, one scale for every frame drawn: its top is the 98th percentile of their\n"
+                 "speeds), the plate at its position y_b (grey;\n"
                  "the dashed line is its mean position y = 0), time, phase and drive in the title.\n"
                  "\n");
     gv_opt_help(out, opts, SNAP_NOPT);
@@ -273,21 +278,43 @@ static int pick_frames(const snap_dump *d, const snap_args *a, size_t *first, si
     return GV_OK;
 }
 
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* The top of the colour scale: the 98th percentile of the speeds in the frames drawn (a few
+ * fast grains above the bed would otherwise leave the bed in one colour; faster ones take the
+ * top colour); 1 when all are at rest. */
+static double speed_scale(const snap_dump *d, size_t first, size_t count)
+{
+    size_t n = 0, k = 0;
+    for (size_t j = first; j < first + count; j++) n += d->fr[j].n;
+    double *v = malloc(n * sizeof *v), top = 0;
+    if (!v) return 1;
+    for (size_t j = first; j < first + count; j++)
+        for (size_t i = 0; i < d->fr[j].n; i++) v[k++] = d->fr[j].v[i];
+    qsort(v, n, sizeof *v, cmp_double);
+    top = v[(size_t)floor(0.98 * (double)(n - 1))];
+    free(v);
+    return top > 0 ? top : 1;
+}
+
 /* The data file (x y r speed, a block per frame, the disks whose centre is in [0, W]) and
  * the script; images across the seam are circle objects (gnuplot drops a plotted point
  * whose centre is outside the range, and clips objects marked clip). */
-static int write_plot(const snap_dump *d, size_t first, size_t count, int gif, const char *dat,
-                      FILE *gp)
+static int write_plot(const snap_dump *d, size_t first, size_t count, int gif, long height,
+                      const char *dat, FILE *gp)
 {
     FILE *f = fopen(dat, "w");
     if (!f) return GV_FAIL(GV_EIO, "cannot write '%s': %s", dat, strerror(errno));
-    double vmax = 0, rmax = 0, ylo = INFINITY, yhi = -INFINITY;
+    double vmax = speed_scale(d, first, count), rmax = 0, ylo = INFINITY, yhi = -INFINITY;
     const snap_frame *f0 = &d->fr[first];
     for (size_t j = first; j < first + count; j++) {
         const snap_frame *fr = &d->fr[j];
         for (size_t k = 0; k < fr->n; k++) {
             fprintf(f, "%.9g %.9g %.9g %.9g\n", fr->x[k], fr->y[k], fr->r[k], fr->v[k]);
-            vmax = fmax(vmax, fr->v[k]);
             rmax = fmax(rmax, fr->r[k]);
             yhi = fmax(yhi, fr->y[k] + fr->r[k]);
         }
@@ -298,11 +325,12 @@ static int write_plot(const snap_dump *d, size_t first, size_t count, int gif, c
     const double W = f0->W, A = f0->A, fq = f0->f;
     ylo = fmin(ylo, -A) - 1.5 * rmax; /* the plate 1.5 r_max thick below its lowest point */
     yhi = fmax(yhi, 0) + 2 * rmax;
-    if (!(vmax > 0)) vmax = 1;
-    /* pixels: at most 900 wide and 1000 high for the box, 140 px more for the colour bar */
-    double px = fmin(900 / W, 1000 / (yhi - ylo));
+    /* pixels: the box at most 0.9 height wide and height high, 230 px more for the margins
+     * and the colour bar */
+    double px = fmin(0.9 * (double)height / W, (double)height / (yhi - ylo));
     int wpx = (int)(px * W) + 230, hpx = (int)(px * (yhi - ylo)) + 130;
-    if (wpx < 480) wpx = 480;
+    if (wpx < 400) wpx = 400;
+    if (px * W < 250) fprintf(gp, "set xtics %.9g\n", W / 2); /* a narrow box: 3 tics */
     if (gif)
         fprintf(gp, "set term gif %s size %d,%d font 'DejaVuSans,10'\n",
                 count > 1 ? "animate delay 8 loop 0" : "", wpx, hpx);
@@ -312,7 +340,7 @@ static int write_plot(const snap_dump *d, size_t first, size_t count, int gif, c
             "set size ratio -1\nset xrange [0:%.9g]\nset yrange [%.9g:%.9g]\nunset key\n"
             "set xlabel 'x (cm)'\nset ylabel 'y (cm), from the plate''s mean position'\n"
             "set palette defined (0 '#440154', 0.25 '#3b528b', 0.5 '#21918c', 0.75 "
-            "'#5ec962', 1 '#fde725')\nset cbrange [0:%.9g]\nset cblabel 'speed |v| (cm/s)'\n"
+            "'#5ec962', 1 '#fde725')\nset cbrange [0:%.9g]\nset cblabel 'speed |v| (cm/s), the fastest 2%% in the top colour'\n"
             "set arrow 1 from 0,0 to %.9g,0 nohead dt 2 lc rgb '#d0d0d0' front\n",
             W, ylo, yhi, vmax, W);
     for (size_t j = first; j < first + count; j++) {
@@ -373,7 +401,8 @@ static int run_gnuplot(const char *script, const char *errf, const char *magic, 
 }
 
 /* Draw the frames into out (a temporary directory for the data and the script). */
-static int draw(const snap_dump *d, size_t first, size_t count, int gif, gv_afile *out)
+static int draw(const snap_dump *d, size_t first, size_t count, int gif, long height,
+                gv_afile *out)
 {
     char dir[] = "/tmp/md-snapshot-XXXXXX", dat[64], gpf[64], errf[64];
     if (!mkdtemp(dir)) return GV_FAIL(GV_EIO, "cannot create a temporary directory in /tmp");
@@ -381,7 +410,7 @@ static int draw(const snap_dump *d, size_t first, size_t count, int gif, gv_afil
     snprintf(gpf, sizeof gpf, "%s/plot.gp", dir);
     snprintf(errf, sizeof errf, "%s/gnuplot.err", dir);
     FILE *gp = fopen(gpf, "w");
-    int rc = gp ? write_plot(d, first, count, gif, dat, gp)
+    int rc = gp ? write_plot(d, first, count, gif, height, dat, gp)
                 : GV_FAIL(GV_EIO, "cannot write '%s': %s", gpf, strerror(errno));
     if (gp && fclose(gp) != 0 && !rc) rc = GV_FAIL(GV_EIO, "error writing '%s'", gpf);
     if (!rc) rc = run_gnuplot(gpf, errf, gif ? "GIF8" : "\x89PNG", out);
@@ -404,6 +433,7 @@ int md_snapshot_main(int argc, char **argv)
 {
     snap_args a;
     memset(&a, 0, sizeof a);
+    a.height = 1000;
     gv_opt opts[SNAP_NOPT];
     snap_table(&a, opts);
     int rc = gv_opt_parse(argc, argv, 2, opts, SNAP_NOPT, "md snapshot", snap_file_arg, &a,
@@ -433,7 +463,7 @@ int md_snapshot_main(int argc, char **argv)
     rc = pick_frames(&d, &a, &first, &count);
     gv_afile *out = rc ? NULL : gv_afile_open(a.out);
     if (!rc && !out) rc = GV_EIO;
-    if (!rc) rc = draw(&d, first, count, gif, out);
+    if (!rc) rc = draw(&d, first, count, gif, a.height, out);
     if (!rc) rc = gv_afile_commit(out);
     else gv_afile_abort(out);
     if (!rc && count > 1)

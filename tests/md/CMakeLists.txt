@@ -45,3 +45,21 @@ add_executable(test_md_phase test_md_phase.c)
 target_link_libraries(test_md_phase PRIVATE gv_testlib gv_common cjson ${MATH_LIB})
 add_test(NAME test_md_phase COMMAND test_md_phase $<TARGET_FILE:md> ${CMAKE_CURRENT_BINARY_DIR}/phase_scratch)
 set_tests_properties(test_md_phase PROPERTIES LABELS "cli" ENVIRONMENT "${MD_TEST_ENV}")
+
+# md run --dump and md snapshot: the frames' schedule, one disk on the plate, resume, bad
+# inputs, the pictures (about 5 s in Release)
+add_executable(test_md_dump test_md_dump.c)
+target_link_libraries(test_md_dump PRIVATE gv_testlib gv_common cjson ${MATH_LIB})
+add_test(NAME test_md_dump COMMAND test_md_dump $<TARGET_FILE:md> ${CMAKE_CURRENT_BINARY_DIR}/dump_scratch)
+set_tests_properties(test_md_dump PROPERTIES LABELS "cli" ENVIRONMENT "${MD_TEST_ENV}")
+
+# dump.xyz read by ASE (ase.io.read, every frame) and the animated GIF by PIL, with Debian's
+# interpreter (python3-ase); skipped (77) where ase is missing
+find_program(GV_DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(GV_DEBIAN_PYTHON)
+  add_test(NAME test_md_dump_ase
+           COMMAND ${GV_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_dump_ase.py
+                   $<TARGET_FILE:md> ${CMAKE_CURRENT_BINARY_DIR}/dump_ase_scratch)
+  set_tests_properties(test_md_dump_ase PROPERTIES LABELS "cli" ENVIRONMENT "${MD_TEST_ENV}"
+                       SKIP_RETURN_CODE 77)
+endif()

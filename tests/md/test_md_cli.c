@@ -41,8 +41,8 @@ static void test_help(void)
     /* every command `md --help` lists ("md NAME" at the start of a usage line) answers -h and
      * --help: exit 0, its usage line on stdout, nothing on stderr */
     GV_CHECK(run_md("-h") == 0, "md -h exits 0");
-    GV_CHECK(gv_test_every_help(md_bin, "md", out_path, err_path) >= 3,
-             "md --help lists its commands (run, sweep, bench)");
+    GV_CHECK(gv_test_every_help(md_bin, "md", out_path, err_path) >= 4,
+             "md --help lists its commands (run, sweep, snapshot, bench)");
 }
 
 /* One bad-input case: exit 2, stderr names `needle`, the output directory is not created. */
