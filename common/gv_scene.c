@@ -204,6 +204,22 @@ nomem:
     return NULL;
 }
 
+gv_scene *gv_scene_dup(const gv_scene *src)
+{
+    gv_scene *sc = gv_scene_alloc(src->keys, src->n);
+    for (size_t i = 0; sc && i < src->n; i++) {
+        if (!src->value[i]) { /* an optional key unset in src */
+            free(sc->value[i]);
+            free(sc->origin[i]);
+            sc->value[i] = sc->origin[i] = NULL;
+        } else if (store(sc, i, src->value[i], src->origin[i], src->user[i])) {
+            gv_scene_free(sc);
+            return NULL;
+        }
+    }
+    return sc;
+}
+
 void gv_scene_free(gv_scene *sc)
 {
     if (!sc) return;

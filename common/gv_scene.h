@@ -47,6 +47,9 @@ typedef struct gv_scene gv_scene;
  * Returns NULL (and records GV_ENOMEM or GV_EINTERNAL for a bad default) on failure. */
 gv_scene *gv_scene_alloc(const gv_key *keys, size_t nkeys);
 void gv_scene_free(gv_scene *sc);
+/* A copy of sc: the same schema, values, origins and user marks (no read marks, no
+ * warnings). NULL when out of memory (recorded). */
+gv_scene *gv_scene_dup(const gv_scene *sc);
 
 /* Parse scene text; `origin` names it in messages (a path or "embedded default scene"). */
 int gv_scene_load_text(gv_scene *sc, const char *text, const char *origin);

@@ -770,6 +770,49 @@ const char *haff_auto_reason(const haff_request *rq)
 }
 
 /* See haff_solve.h. */
+int haff_solve_scene(gv_scene *sc, haff_request *rq, int auto_closure, haff_result *res,
+                     char *reason, size_t n)
+{
+    int rc = haff_solve(rq, res);
+    if (rc || !auto_closure) return rc;
+    int qi = rq->closure != haff_auto_physical();
+    if (!qi || rq->method == HAFF_EXACT || rq->method == HAFF_PAPER || res->valid) {
+        snprintf(reason, n, "%s%s", haff_auto_reason(rq),
+                 qi && res->valid ? ", and its validity check passes (s/d below threshold at "
+                                    "the plate and over the lower half of the pile)"
+                                  : "");
+        return GV_OK;
+    }
+    snprintf(reason, n, "%s: %s (calibrated) is not valid (%s)", haff_auto_physical()->name,
+             rq->closure->name, res->nwarn ? res->warnings[0] : "its validity check fails");
+    haff_result_free(res);
+    memset(res, 0, sizeof *res);
+    if ((rc = gv_scene_set(sc, "closure", haff_auto_physical()->name, "--closure auto")))
+        return rc;
+    if ((rc = haff_request_from_scene(sc, rq))) return rc;
+    return haff_solve(rq, res);
+}
+
+/* See haff_solve.h. */
+const char *haff_discretisation(const haff_result *r)
+{
+    switch (r->method) {
+    case HAFF_EXACT: return "closed form (exact)";
+    case HAFF_PAPER: return "the paper's asymptotic closed form";
+    case HAFF_RELAX: return "first-order cells of the mass coordinate (profile at cell centres)";
+    default: return "Gauss collocation, error-controlled";
+    }
+}
+
+/* See haff_solve.h. */
+const char *haff_wall_plane(const haff_request *rq)
+{
+    if (!rq->closure->wall_key) return "the plate's mean position";
+    return rq->model.wall == HAFF_WALL_CONTACT ? "sigma/2 above the plate's mean position"
+                                               : "the plate's mean position";
+}
+
+/* See haff_solve.h. */
 const char *haff_constants_label(const haff_request *rq)
 {
     if (!haff_closure_has_constants(rq->closure)) return "none";

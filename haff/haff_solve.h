@@ -23,6 +23,20 @@ int haff_request_from_scene(const struct gv_scene *sc, haff_request *rq);
  * choice haff_request_from_scene made, in words. */
 const char *haff_auto_reason(const haff_request *rq);
 
+/* What discrete problem the result solves, in words (relax: first-order cells, not the
+ * BVP), and where y = 0 and the wall values sit ("the plate's mean position", or sigma/2 above
+ * it for the kinetic closure with wall = contact). */
+const char *haff_discretisation(const haff_result *r);
+const char *haff_wall_plane(const haff_request *rq);
+
+/* Solve rq (made from sc by haff_request_from_scene) as `haff solve` does: with
+ * auto_closure, when auto chose qi (calibrated) and its validity check fails, sc's closure is
+ * set to the physical one (origin "--closure auto"), rq remade and solved again. reason (n
+ * bytes) gets auto's reason in words (untouched without auto_closure). Returns as
+ * haff_solve; *res to be freed either way. */
+int haff_solve_scene(struct gv_scene *sc, haff_request *rq, int auto_closure, haff_result *res,
+                     char *reason, size_t n);
+
 /* How the closure's constants stand, for every output: "uncalibrated" (qi, haff at Haff's
  * defaults of 1: T not in physical units), "calibrated" (qi, haff with constants set), or
  * "none" (kinetic: every coefficient follows from the contact parameters). */

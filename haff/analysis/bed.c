@@ -5,8 +5,10 @@
 
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "gv_error.h"
+#include "gv_keys.h"
 
 /* See bed.h: trapezoid means over [lo, hi) of phi and of phi T on the profile (y, phi, T; n points);
  * 0 if the profile does not cover the interval. */
@@ -108,4 +110,16 @@ int haff_read_mdruns_view(char **paths, int npaths, const char *frame, const cha
 int haff_mdrun_fluidised(const gv_mdrun *R)
 {
     return R->y_exp.mean > 2 * (isfinite(R->y_exp.sem) ? R->y_exp.sem : 0) && R->y_exp.mean > 0;
+}
+
+/* See bed.h. */
+double haff_mdrun_key(const gv_mdrun *R, const char *k)
+{
+    for (size_t i = 0; i < R->nparam; i++)
+        if (!strcmp(R->key[i], k)) return strtod(R->value[i], NULL);
+    size_t n;
+    const gv_key *keys = gv_scene_keys(&n);
+    for (size_t i = 0; i < n; i++)
+        if (!strcmp(keys[i].name, k) && keys[i].def) return strtod(keys[i].def, NULL);
+    return NAN;
 }

@@ -18,6 +18,9 @@ int haff_read_mdruns(char **paths, int npaths, gv_mdrun **runs, size_t *n);
 int haff_read_mdruns_view(char **paths, int npaths, const char *frame, const char *temperature,
                           gv_mdrun **runs, size_t *n);
 
+/* The value of scene key k that the run used (its own, else the schema default), or NAN. */
+double haff_mdrun_key(const gv_mdrun *R, const char *k);
+
 /* md measured an expansion: y_exp above twice its sem (a solid pile has none). */
 int haff_mdrun_fluidised(const gv_mdrun *R);
 

@@ -320,18 +320,6 @@ static const char *frag_origin(const haff_compare_args *o, int c)
     return "the --scene files";
 }
 
-/* The value of scene key k that the run used (its own, else the schema default), or NAN. */
-static double run_key(const gv_mdrun *R, const char *k)
-{
-    for (size_t i = 0; i < R->nparam; i++)
-        if (!strcmp(R->key[i], k)) return strtod(R->value[i], NULL);
-    size_t n;
-    const gv_key *keys = gv_scene_keys(&n);
-    for (size_t i = 0; i < n; i++)
-        if (!strcmp(keys[i].name, k) && keys[i].def) return strtod(keys[i].def, NULL);
-    return NAN;
-}
-
 /* --uncertainty: the spread of phi_cell0, T_cell0 and y_exp over the closure's variants
  * (haff_variant_list), each solved with its setting after the --set values, as th->lo/hi
  * (theory/nominal - 1; 0 included). A variant without a solution is counted in th->nvar_failed. */
@@ -390,7 +378,7 @@ static int compare_csv(const haff_compare_args *o, int argc, char **argv, const 
             const haff_theory *t = &th[r * (size_t)o->nclos + (size_t)c];
             gv_fputs_escaped(R->dir, f);
             fprintf(f, ",%s", o->closures[c]);
-            for (int k = 0; k < 3; k++) csv_num(f, run_key(R, (const char *[]){"N", "W", "f"}[k]));
+            for (int k = 0; k < 3; k++) csv_num(f, haff_mdrun_key(R, (const char *[]){"N", "W", "f"}[k]));
             double v[11] = {R->x,        R->rho0.mean,  R->rho0.sem, t->rho0,
                             R->T0.mean,  R->T0.sem,     t->T0,       R->y_exp.mean,
                             R->y_exp.sem, t->y_exp,     t->dist};

@@ -304,25 +304,6 @@ static cJSON *unused_json(const gv_scene *sc)
     return a;
 }
 
-/* What discrete problem the result solves: relax solves first-order cells, not the BVP. */
-static const char *discretisation(const haff_result *r)
-{
-    switch (r->method) {
-    case HAFF_EXACT: return "closed form (exact)";
-    case HAFF_PAPER: return "the paper's asymptotic closed form";
-    case HAFF_RELAX: return "first-order cells of the mass coordinate (profile at cell centres)";
-    default: return "Gauss collocation, error-controlled";
-    }
-}
-
-/* Where y = 0 and the wall values sit. */
-static const char *wall_plane(const haff_request *rq)
-{
-    if (!rq->closure->wall_key) return "the plate's mean position";
-    return rq->model.wall == HAFF_WALL_CONTACT ? "sigma/2 above the plate's mean position"
-                                               : "the plate's mean position";
-}
-
 /* The error band as JSON: variants, their spread, the measured error against md. */
 static cJSON *uncertainty_json(const haff_uncertainty *u)
 {
@@ -378,8 +359,8 @@ static cJSON *result_json(const haff_request *rq, const haff_result *r, const gv
     haff_json_num_or_null(o, "l", r->l);
     if (rq->closure->density == HAFF_DENSITY_REST) haff_json_num_or_null(o, "H_over_l", m->H / r->l);
     cJSON_AddStringToObject(o, "constants", haff_constants_label(rq));
-    cJSON_AddStringToObject(o, "discretisation", discretisation(r));
-    cJSON_AddStringToObject(o, "wall_plane", wall_plane(rq));
+    cJSON_AddStringToObject(o, "discretisation", haff_discretisation(r));
+    cJSON_AddStringToObject(o, "wall_plane", haff_wall_plane(rq));
     haff_json_num_or_null(o, "y0", r->y0);
     haff_json_num_or_null(o, "B2", r->B2);
     haff_json_num_or_null(o, "T_wall", r->T0);
@@ -468,13 +449,13 @@ static void write_csv(gv_afile *af, const haff_request *rq, const haff_result *r
     fprintf(f,
             "# closure %s, method %s (%s), constants %s: T_wall = %s, s_wall = %s, y_exp = %s, "
             "error_estimate = %s, converged = %s, valid = %s\n",
-            rq->closure->name, haff_method_name(r->method), discretisation(r),
+            rq->closure->name, haff_method_name(r->method), haff_discretisation(r),
             haff_constants_label(rq), fnum(tw, sizeof tw, "%.17g", r->T0),
             fnum(sw, sizeof sw, "%.17g", r->s0), fnum(ye, sizeof ye, "%.17g", r->y_exp),
             fnum(ee, sizeof ee, "%.3g", r->error_estimate), r->converged ? "true" : "false",
             r->valid ? "true" : "false");
     fprintf(f, "# y from the theory's wall: %s; T is the granular temperature per unit mass\n",
-            wall_plane(rq));
+            haff_wall_plane(rq));
     if (rq->uncalibrated)
         fprintf(f, "# uncalibrated: Haff's constants t = r = gamma = a = 1, T is not in physical "
                    "units (calibrate with haff fit, or --scene data/haff/calibration_%s.scene)\n",
@@ -540,7 +521,7 @@ static void print_head(const haff_request *rq, const haff_result *r)
                "units\n  (use --scene data/haff/calibration_%s.scene, fitted to md, or the kinetic "
                "closure)\n",
                rq->closure->name);
-    printf("  wall values at y = 0 (%s):\n", wall_plane(rq));
+    printf("  wall values at y = 0 (%s):\n", haff_wall_plane(rq));
     if (phi)
         printf("  T_wall = %s cm^2/s^2 (T_wall/x^2 = %s), phi_wall = %s, s_wall/d = %s\n",
                fnum(b[0], 40, "%.10g", r->T0), fnum(b[1], 40, "%.6g", r->B2),
@@ -574,7 +555,7 @@ static void print_human(const haff_request *rq, const haff_result *r, const gv_s
     if (r->relaxed) printf(" (started from a time relaxation)");
     printf("; solve %.3g ms\n", 1e3 * r->solve_seconds);
     if (r->method == HAFF_RELAX || r->method == HAFF_PAPER)
-        printf("  discretisation: %s\n", discretisation(r));
+        printf("  discretisation: %s\n", haff_discretisation(r));
     if (u) {
         char band[3][200];
         band_lines(u, band);
@@ -637,27 +618,8 @@ int haff_solve_main(int argc, char **argv)
         goto out;
     }
     char reason[600] = "";
-    if ((rc = haff_solve(&rq, &res))) goto out;
-    if (auto_closure) {
-        int qi = rq.closure != haff_auto_physical(), qi_valid = res.valid;
-        if (!qi || rq.method == HAFF_EXACT || rq.method == HAFF_PAPER || qi_valid) {
-            snprintf(reason, sizeof reason, "%s%s", haff_auto_reason(&rq),
-                     qi && res.valid ? ", and its validity check passes (s/d below threshold "
-                                       "at the plate and over the lower half of the pile)"
-                                     : "");
-        } else {
-            snprintf(reason, sizeof reason, "%s: %s (calibrated) is not valid (%s)",
-                     haff_auto_physical()->name, rq.closure->name,
-                     res.nwarn ? res.warnings[0] : "its validity check fails");
-            haff_result_free(&res);
-            memset(&res, 0, sizeof res);
-            if ((rc = gv_scene_set(sc, "closure", haff_auto_physical()->name, "--closure auto")))
-                goto out;
-            if ((rc = haff_request_from_scene(sc, &rq))) goto out;
-            if ((rc = haff_solve(&rq, &res))) goto out;
-        }
-        if (!o.json) printf("closure auto: %s\n", reason);
-    }
+    if ((rc = haff_solve_scene(sc, &rq, auto_closure, &res, reason, sizeof reason))) goto out;
+    if (auto_closure && !o.json) printf("closure auto: %s\n", reason);
     if (o.uncertainty && (rc = haff_uncertainty_eval(sc, &rq, &res, &unc))) goto out;
     gv_provenance pv = {"haff solve", argc, argv, sc, GV_USE_HAFF};
     if (o.json || o.summary_path) {

@@ -107,41 +107,6 @@ static void usage_run(FILE *out, const gv_scene *sc)
                  "one run, a cell no run occupied) are empty; the JSON has null.\n");
 }
 
-/* Is dir usable as an output directory? Checked before the run, so that a long run does not
- * end in a path it cannot write (exit 1 after all the work): not empty or overlong; an
- * existing directory in which the output set (fields.csv, fields_plate.csv, summary.csv,
- * fields_phase.csv, phase.csv, fields_species.csv, summary.json) can be created (none of them a directory), or a new one whose parent exists
- * and accepts files. The writability test is gv_check_output_path's probe file (access()
- * would pass root and /proc). */
-static int check_outdir(const char *dir)
-{
-    if (!*dir) return GV_FAIL(GV_EINVAL, "-o: empty directory name");
-    size_t len = strlen(dir);
-    if (len >= 3900)
-        return GV_FAIL(GV_EINVAL, "-o: directory name of %zu characters is too long", len);
-    char d[4096];
-    snprintf(d, sizeof d, "%s", dir);
-    while (len > 1 && d[len - 1] == '/') d[--len] = '\0';
-    struct stat st;
-    if (stat(d, &st) != 0) {
-        /* a name over the file system's limit (NAME_MAX) mkdir refuses too, after the run */
-        if (errno == ENAMETOOLONG) return GV_FAIL(GV_EINVAL, "-o %s: %s", dir, strerror(errno));
-        return gv_check_output_path(d, "-o");
-    }
-    if (!S_ISDIR(st.st_mode))
-        return GV_FAIL(GV_EINVAL, "-o %s: exists and is not a directory", dir);
-    static const char *const names[] = {"fields.csv",       "fields_plate.csv", "summary.csv",
-                                        "fields_phase.csv", "phase.csv",        "fields_species.csv",
-                                        "summary.json"};
-    for (size_t k = 0; k < sizeof names / sizeof names[0]; k++) {
-        char path[4200];
-        snprintf(path, sizeof path, "%s/%s", d, names[k]);
-        int rc = gv_check_output_path(path, "-o");
-        if (rc) return rc;
-    }
-    return GV_OK;
-}
-
 /* The arguments of `md run`, parsed and validated by md_run_parse. */
 typedef struct {
     int help;     /* --help or -h: print usage_run, nothing else */
@@ -274,23 +239,6 @@ static int apply_sets(int argc, char **argv, md_run_args *o, run_ctx_args *c, gv
     return rc;
 }
 
-/* The output directory of a fresh run: writable, and not holding an unfinished run's
- * checkpoint (hours of work are not thrown away by a repeated command). */
-static int fresh_outdir(const char *outdir)
-{
-    int rc = check_outdir(outdir);
-    if (rc) return rc;
-    char ck[4200];
-    struct stat st;
-    snprintf(ck, sizeof ck, "%s/checkpoint", outdir);
-    if (stat(ck, &st) == 0)
-        return GV_FAIL(GV_EINVAL,
-                       "-o %s holds the checkpoint of an unfinished run: continue it with md run "
-                       "--resume %s, or remove %s to start over",
-                       outdir, outdir, ck);
-    return GV_OK;
-}
-
 /* Parse and validate the arguments of `md run` (argv[1] is "run") into *o: everything
  * cmd_run checks before any work (the options, the scene file or the embedded default scene
  * with --set applied, its parameters, the environment's test hook, the output directory and
@@ -329,7 +277,7 @@ static int md_run_parse(int argc, char **argv, md_run_args *o)
     if (!rc) rc = md_params_from_scene(sc, &o->p);
     md_run_control probe;
     if (!rc) rc = md_run_control_env(&probe); /* a malformed test hook is bad input, up front */
-    if (!rc) rc = o->resume_dir ? check_outdir(o->outdir) : fresh_outdir(o->outdir);
+    if (!rc) rc = o->resume_dir ? md_check_outdir(o->outdir, "-o") : md_fresh_outdir(o->outdir, "-o");
     if (rc) {
         gv_scene_free(sc);
         return rc;
@@ -350,52 +298,26 @@ static int run_help(void)
     return GV_OK;
 }
 
-/* The one point of md run, taking a's scene. DIR locked for the whole run (md_lock_dir): a
- * second md run or --resume into it is refused before it touches anything; a failed run
- * removes a DIR it created. */
+/* The one point of md run, taking a's scene (md_point_open). */
 static int run_point(md_run_args *a, md_point **out, int *lock_fd)
 {
-    md_point *pt = *out = calloc(1, sizeof *pt);
-    if (!pt) return GV_FAIL(GV_ENOMEM, "out of memory");
-    pt->p = a->p;
-    pt->dir = strdup(a->outdir);
-    pt->name = strdup(a->outdir);
-    pt->scene = a->sc;
+    int rc = md_point_open(out, &a->p, a->sc, a->outdir, lock_fd);
     a->sc = NULL;
-    if (!pt->dir || !pt->name) return GV_FAIL(GV_ENOMEM, "out of memory");
-    struct stat dst;
-    pt->made_dir = stat(pt->dir, &dst) != 0;
-    int rc = gv_mkdir(pt->dir);
-    if (!rc) rc = md_lock_dir(pt->dir, lock_fd);
-    if (rc && pt->made_dir) rmdir(pt->dir);
     return rc;
 }
 
-/* Run the point's runs in parallel, at most one thread per run; threads left over when there
- * are fewer runs than threads go into each run's force loop, where it pays (N >=
- * MD_THREAD_MIN_N; the results are the same either way). */
+/* Run the point (md_point_run), after removing the temporary files a kill left behind when
+ * resuming. */
 static int run_batch(md_point *pt, const md_run_args *a, int argc, char **argv)
 {
-    md_batch b;
-    memset(&b, 0, sizeof b);
-    b.points = pt;
-    b.npoints = 1;
-    int avail = a->jobs > 0 ? (int)a->jobs : md_ncpu();
-    b.jobs = avail > pt->p.runs ? (int)pt->p.runs : avail;
-    if (pt->p.n >= MD_THREAD_MIN_N && avail > b.jobs) b.run_threads = avail / b.jobs;
-    b.resume = a->resume_dir != NULL;
     if (a->resume_dir) { /* resuming its own run: the temporary files a kill left behind go */
         char ck[4300];
         snprintf(ck, sizeof ck, "%s/checkpoint", a->resume_dir);
         gv_remove_stale_tmp(a->resume_dir);
         gv_remove_stale_tmp(ck);
     }
-    b.fail_fast = 1;
-    b.program = "md run";
-    b.argc = argc;
-    b.argv = argv;
-    b.progress = 1;
-    return md_batch_run(&b);
+    return md_point_run(pt, a->jobs > 0 ? (int)a->jobs : 0, a->resume_dir != NULL, "md run",
+                        argc, argv, 1);
 }
 
 /* What md run prints: a stop's resume hint, or the settling warning and the summary. */

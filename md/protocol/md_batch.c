@@ -423,3 +423,92 @@ void md_batch_free_points(md_point *pts, size_t n)
     }
     free(pts);
 }
+
+/* See md_batch.h. */
+int md_check_outdir(const char *dir, const char *label)
+{
+    if (!*dir) return GV_FAIL(GV_EINVAL, "%s: empty directory name", label);
+    size_t len = strlen(dir);
+    if (len >= 3900)
+        return GV_FAIL(GV_EINVAL, "%s: directory name of %zu characters is too long", label, len);
+    char d[4096];
+    snprintf(d, sizeof d, "%s", dir);
+    while (len > 1 && d[len - 1] == '/') d[--len] = '\0';
+    struct stat st;
+    if (stat(d, &st) != 0) {
+        /* a name over the file system's limit (NAME_MAX) mkdir refuses too, after the run */
+        if (errno == ENAMETOOLONG)
+            return GV_FAIL(GV_EINVAL, "%s %s: %s", label, dir, strerror(errno));
+        return gv_check_output_path(d, label);
+    }
+    if (!S_ISDIR(st.st_mode))
+        return GV_FAIL(GV_EINVAL, "%s %s: exists and is not a directory", label, dir);
+    static const char *const names[] = {"fields.csv",       "fields_plate.csv", "summary.csv",
+                                        "fields_phase.csv", "phase.csv",        "fields_species.csv",
+                                        "summary.json"};
+    for (size_t k = 0; k < sizeof names / sizeof names[0]; k++) {
+        char path[4200];
+        snprintf(path, sizeof path, "%s/%s", d, names[k]);
+        int rc = gv_check_output_path(path, label);
+        if (rc) return rc;
+    }
+    return GV_OK;
+}
+
+/* See md_batch.h. */
+int md_fresh_outdir(const char *dir, const char *label)
+{
+    int rc = md_check_outdir(dir, label);
+    if (rc) return rc;
+    char ck[4200];
+    struct stat st;
+    snprintf(ck, sizeof ck, "%s/checkpoint", dir);
+    if (stat(ck, &st) == 0)
+        return GV_FAIL(GV_EINVAL,
+                       "%s %s holds the checkpoint of an unfinished run: continue it with md run "
+                       "--resume %s, or remove %s to start over",
+                       label, dir, dir, ck);
+    return GV_OK;
+}
+
+/* See md_batch.h. */
+int md_point_open(md_point **out, const md_params *p, gv_scene *sc, const char *dir,
+                  int *lock_fd)
+{
+    md_point *pt = *out = calloc(1, sizeof *pt);
+    if (!pt) {
+        gv_scene_free(sc);
+        return GV_FAIL(GV_ENOMEM, "out of memory");
+    }
+    pt->p = *p;
+    pt->dir = strdup(dir);
+    pt->name = strdup(dir);
+    pt->scene = sc;
+    if (!pt->dir || !pt->name) return GV_FAIL(GV_ENOMEM, "out of memory");
+    struct stat dst;
+    pt->made_dir = stat(pt->dir, &dst) != 0;
+    int rc = gv_mkdir(pt->dir);
+    if (!rc) rc = md_lock_dir(pt->dir, lock_fd);
+    if (rc && pt->made_dir) rmdir(pt->dir);
+    return rc;
+}
+
+/* See md_batch.h. */
+int md_point_run(md_point *pt, int jobs, int resume, const char *program, int argc, char **argv,
+                 int progress)
+{
+    md_batch b;
+    memset(&b, 0, sizeof b);
+    b.points = pt;
+    b.npoints = 1;
+    int avail = jobs > 0 ? jobs : md_ncpu();
+    b.jobs = avail > pt->p.runs ? (int)pt->p.runs : avail;
+    if (pt->p.n >= MD_THREAD_MIN_N && avail > b.jobs) b.run_threads = avail / b.jobs;
+    b.resume = resume;
+    b.fail_fast = 1;
+    b.program = program;
+    b.argc = argc;
+    b.argv = argv;
+    b.progress = progress;
+    return md_batch_run(&b);
+}

@@ -73,6 +73,31 @@ int md_lock_dir(const char *dir, int *fd);
  * process that opened the old file meanwhile is refused as before; one that opens it later
  * creates a new one and gets the lock, and finds DIR as this process left it. */
 void md_unlock_dir(const char *dir, int *fd);
+/* Is dir usable as an output directory of a run? Checked before the run, so that a long run
+ * does not end in a path it cannot write (exit 1 after all the work): not empty or overlong;
+ * an existing directory in which the output set (fields.csv, fields_plate.csv, summary.csv,
+ * fields_phase.csv, phase.csv, fields_species.csv, summary.json) can be created (none of them
+ * a directory), or a new one whose parent exists and accepts files (gv_check_output_path's
+ * probe file: access() would pass root and /proc). label names the option in messages
+ * ("-o"). GV_OK or GV_EINVAL. */
+int md_check_outdir(const char *dir, const char *label);
+/* The same for a fresh run, which also may not hold an unfinished run's checkpoint (hours of
+ * work are not thrown away by a repeated command). */
+int md_fresh_outdir(const char *dir, const char *label);
+/* A point of one run set (md run): parameters p, scene sc (taken: freed with the point, or
+ * here when out of memory), output directory dir (created when missing, removed again on
+ * failure if it was) locked for the whole run (md_lock_dir: a second md run or --resume into
+ * it is refused before it touches anything). *out to be freed with md_batch_free_points
+ * whatever this returns. */
+int md_point_open(md_point **out, const md_params *p, gv_scene *sc, const char *dir,
+                  int *lock_fd);
+/* Run the point's runs in parallel on `jobs` threads (<= 0: every core), at most one per run;
+ * threads left over when there are fewer runs than threads go into each run's force loop,
+ * where it pays (N >= MD_THREAD_MIN_N; the results are the same either way). resume: use the
+ * checkpoints in the point's directory. program, argc, argv: the provenance; progress: a
+ * progress bar on stderr when it is a terminal. As md_batch_run. */
+int md_point_run(md_point *pt, int jobs, int resume, const char *program, int argc, char **argv,
+                 int progress);
 /* The number of online processors (at least 1). */
 int md_ncpu(void);
 
