@@ -12,6 +12,7 @@ set(CMAKE_C_STANDARD 11)
 set(CMAKE_C_STANDARD_REQUIRED ON)
 set(CMAKE_C_EXTENSIONS OFF)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib) # the shared libraries
 
 option(GV_SANITIZE "Build with -fsanitize=address,undefined" OFF)
 option(GV_WERROR "Treat warnings as errors" OFF)
@@ -39,6 +40,21 @@ if(GV_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+include(GNUInstallDirs)
+option(GV_SHARED "Also build the shared libraries gvbox_common, gvbox_haff, gvbox_md" ON)
+# A shared library of the public interface: position-independent, versioned with the SONAME
+# lib<name>.so.MAJOR, installed with its RPATH at $ORIGIN (it finds libgvbox_common.so beside
+# it), exported as gvbox::<export>. HIDDEN: only the functions marked GVBOX_API are exported.
+function(gv_shared_library target export visibility)
+  set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON
+    VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR} EXPORT_NAME ${export}
+    INSTALL_RPATH "$ORIGIN")
+  target_compile_definitions(${target} PRIVATE GVBOX_BUILDING=1)
+  if(visibility STREQUAL "HIDDEN")
+    set_target_properties(${target} PROPERTIES C_VISIBILITY_PRESET hidden)
+  endif()
+endfunction()
+
 find_package(GSL REQUIRED)
 find_package(SUNDIALS 6 REQUIRED COMPONENTS kinsol ida nvecserial sunmatrixband sunlinsolband
              sunmatrixdense sunlinsoldense sunlinsolspgmr)
@@ -52,6 +68,8 @@ add_subdirectory(common)
 add_subdirectory(haff)
 add_subdirectory(md)
 add_subdirectory(tests)
+# cmake --install: libraries, headers, the programs, pkg-config files, the CMake package
+include(common/install.cmake)
 
 # The paper's figures and tables in one command (data/paper/reproduce.sh): md's sweeps
 # (reusing data/md where the scene matches), haff fit, haff paper and the gnuplot figures,

@@ -24,17 +24,31 @@ add_custom_command(OUTPUT ${HAFF_MDERR_C}
   DEPENDS ${CMAKE_SOURCE_DIR}/data/haff/md_error.csv ${CMAKE_SOURCE_DIR}/common/embed.cmake)
 
 file(GLOB HAFF_CLOSURE_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/closures/*.c)
-add_library(haff_lib STATIC ${HAFF_CAL_SRCS} ${HAFF_MDERR_C}
-            haff_model.c haff_registry.c haff_solve.c
-            ${HAFF_CLOSURE_SRCS}
-            numerics/bvp_collocation.c numerics/quadrature.c numerics/relax_mol.c numerics/periodic.c
-            analysis/bed.c analysis/compare.c analysis/cycle_phase.c analysis/compare_plot.c analysis/fit.c analysis/paper.c
-            analysis/uncertainty.c)
-target_include_directories(haff_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
-                           ${CMAKE_CURRENT_SOURCE_DIR}/closures ${CMAKE_CURRENT_SOURCE_DIR}/numerics
-                           ${CMAKE_CURRENT_SOURCE_DIR}/analysis)
-target_link_libraries(haff_lib PUBLIC gv_common GSL::gsl SUNDIALS::kinsol SUNDIALS::ida SUNDIALS::nvecserial
-                      SUNDIALS::sunmatrixband SUNDIALS::sunlinsolband SUNDIALS::sunlinsolspgmr ${MATH_LIB})
+set(HAFF_LIB_SRCS ${HAFF_CAL_SRCS} ${HAFF_MDERR_C}
+    haff_model.c haff_registry.c haff_solve.c
+    ${HAFF_CLOSURE_SRCS}
+    numerics/bvp_collocation.c numerics/quadrature.c numerics/relax_mol.c numerics/periodic.c
+    analysis/bed.c analysis/compare.c analysis/cycle_phase.c analysis/compare_plot.c analysis/fit.c analysis/paper.c
+    analysis/uncertainty.c api/gvbox_haff.c)
+set(HAFF_INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/closures
+    ${CMAKE_CURRENT_SOURCE_DIR}/numerics ${CMAKE_CURRENT_SOURCE_DIR}/analysis
+    ${CMAKE_CURRENT_SOURCE_DIR}/api)
+set(HAFF_DEPS GSL::gsl SUNDIALS::kinsol SUNDIALS::ida SUNDIALS::nvecserial
+    SUNDIALS::sunmatrixband SUNDIALS::sunlinsolband SUNDIALS::sunlinsolspgmr ${MATH_LIB})
+# haff_lib: the static library (installed as libgvbox_haff.a); gvbox_haff: the shared one
+# (libgvbox_haff.so.MAJOR), exporting only the public interface api/gvbox_haff.h.
+add_library(haff_lib STATIC ${HAFF_LIB_SRCS})
+target_include_directories(haff_lib PUBLIC "$<BUILD_INTERFACE:${HAFF_INCLUDE_DIRS}>"
+                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(haff_lib PUBLIC gv_common ${HAFF_DEPS})
+set_target_properties(haff_lib PROPERTIES OUTPUT_NAME gvbox_haff EXPORT_NAME haff_static)
+if(GV_SHARED)
+  add_library(gvbox_haff SHARED ${HAFF_LIB_SRCS})
+  target_include_directories(gvbox_haff PUBLIC "$<BUILD_INTERFACE:${HAFF_INCLUDE_DIRS}>"
+                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(gvbox_haff PUBLIC gvbox_common PRIVATE cjson ${HAFF_DEPS})
+  gv_shared_library(gvbox_haff haff HIDDEN)
+endif()
 
 # The default scene is data/haff/default.scene, embedded at build time.
 set(HAFF_SCENE_C ${CMAKE_BINARY_DIR}/gen/haff_default_scene.c)

@@ -44,7 +44,7 @@ md/protocol/md_protocol.c|    for (long s = c->st->phase_step + 1; s <= steps; s
 md/protocol/md_checkpoint.c|    get(b, sys->nl.ds, len * sizeof *sys->nl.ds);|    get(b, sys->nl.ds, len * sizeof *sys->nl.ds); memset(sys->nl.ds, 0, len * sizeof *sys->nl.ds);|md_scaleout
 md/core/md_params.c|(seed ^ 0xD1B54A32D192ED03ull) + (uint64_t)(i + 1)|(seed ^ 0xD1B54A32D192ED03ull) + (uint64_t)(0 * i + 1)|md_scaleout
 md/protocol/md_checkpoint.c|    if (gv_fnv1a64(buf, len - 8, GV_FNV1A64_INIT) != stored) {|    if (0) {|md_scaleout
-haff/cli/cmd_solve.c|qi_valid = res.valid;|qi_valid = 1;|haff_cli
+haff/haff_solve.c|    int qi = rq->closure != haff_auto_physical();|    int qi = 0;|haff_cli
 haff/analysis/bed.c|        mt += 0.5 * (qa + qb) * (b - a);|        mt += 0.5 * (qa + qa) * (b - a);|haff_cli
 common/gv_mdrun.c|    if ((size_t)(ln + ll - 1 - origin) == 7 && !strncmp(origin, "default", 7)) return GV_OK;|    if (0) return GV_OK;|common_mdrun
 common/gv_mdrun.c|    out->sem = cJSON_IsNumber(s) ? s->valuedouble : NAN;|    out->sem = cJSON_IsNumber(s) ? 1.15 * s->valuedouble : NAN;|common_mdrun|haff_cli
@@ -106,7 +106,7 @@ common/gv_mdrun.c|    if (!rc) rc = same_set(r, j, path, fname);|    if (0) rc =
 md/observe/md_output.c|        gv_digest_text(gv_fnv1a64(text[k], len[k], GV_FNV1A64_INIT), d);|        gv_digest_text(gv_fnv1a64(text[k], len[k] / 2, GV_FNV1A64_INIT), d);|common_mdrun
 md/protocol/md_checkpoint.c|        b[8 + k] = (unsigned char)(runs >> (8 * k));|        b[8 + k] = 0;|common_mdrun
 md/sweep/md_sweep.c|    if (!rc && strcmp(id, r.identity))|    if (0 && strcmp(id, r.identity))|test_md_scaleout
-md/cli/md_main.c|    if (!rc) rc = md_lock_dir(pt->dir, lock_fd);|    if (0) rc = md_lock_dir(pt->dir, lock_fd);|test_md_scaleout
+md/protocol/md_batch.c|    if (!rc) rc = md_lock_dir(pt->dir, lock_fd);|    if (0) rc = md_lock_dir(pt->dir, lock_fd);|test_md_scaleout
 md/sweep/md_sweep.c|    if (!strncmp(name, "sweep.csv", 9) &&|    if (0 &&|test_md_scaleout
 md/sweep/md_sweep.c|    if (!rc) rc = unique_names(sw, nh);|    if (0) rc = unique_names(sw, nh);|test_md_scaleout
 md/sweep/md_sweep.c|        if (stat(pt.dir, &st) == 0) { /* only then is the scene text needed */|        if (0) { /* only then is the scene text needed */|test_md_scaleout
@@ -130,6 +130,14 @@ common/gv_mdrun.c|    if (!rc && (rc = table_in_set(dir, name, t))) {|    if (!r
 haff/closures/kinetic_cycle.c|            f->T_int_b[kb] = 0.5 * (e2 - ub * ub);|            f->T_int_b[kb] = 0.6 * (e2 - ub * ub);|haff_cycle
 haff/analysis/cycle_phase.c|    case HAFF_PQ_TI: *md = P->T0_internal[f][b]|    case HAFF_PQ_TI: *md = P->T0[f][b]|haff_cycle
 haff/cli/cmd_cycle.c|        m.A = x / f;|        m.A = 1.05 * x / f;|haff_cycle
+haff/api/gvbox_haff.c|    const double *cv[] = {r->y, r->T, r->lnT, r->s, r->rho, r->phi, r->p, r->q};|    const double *cv[] = {r->y, r->T, r->lnT, r->s, r->phi, r->phi, r->p, r->q};|^python$
+haff/api/gvbox_haff.c|    double sv[] = {rq->model.x, rq->model.H, r->T0, haff_result_phi_wall(rq, r), r->s0,|    double sv[] = {rq->model.x, rq->model.H, r->T0, 1.0001 * haff_result_phi_wall(rq, r), r->s0,|^python$
+haff/api/gvbox_haff.c|            haff_compare_solve(R, cl[c], frag, origin, NULL, 0, &th);|            haff_compare_solve(R, cl[c], NULL, origin, NULL, 0, &th);|^python$
+haff/api/gvbox_haff.c|                                R->T0.sem,|                                R->T0.mean,|^python$
+md/api/gvbox_md.c|    double sv[] = {r.x,         (double)r.runs, r.cell_h,      r.rho0.mean,   r.rho0.sem,|    double sv[] = {r.x,         (double)r.runs, r.cell_h,      r.rho0.mean,   r.rho0.mean,|^python$
+md/api/gvbox_md.c|    if (!rc) rc = md_point_run(pt, jobs, 0, "gvbox_md_run", 0, NULL, 0);|    if (!rc) rc = md_point_run(pt, jobs, 1, "gvbox_md_run", 0, NULL, 0);|^python$
+common/gvbox.c|    for (size_t i = 0; i < p->n; i++) d[i] = v && isfinite(v[i]) ? v[i] : NAN;|    for (size_t i = 0; i < p->n; i++) d[i] = v ? v[i] : NAN;|^python$
+common/gvbox.c|        if (!strcmp(t->name[j], name)) return (long)j;|        if (!strcmp(t->name[j], name)) return (long)j + 1;|^install$
 EOF
 )
 saved=""
