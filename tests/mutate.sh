@@ -130,14 +130,16 @@ common/gv_mdrun.c|    if (!rc && (rc = table_in_set(dir, name, t))) {|    if (!r
 haff/closures/kinetic_cycle.c|            f->T_int_b[kb] = 0.5 * (e2 - ub * ub);|            f->T_int_b[kb] = 0.6 * (e2 - ub * ub);|haff_cycle
 haff/analysis/cycle_phase.c|    case HAFF_PQ_TI: *md = P->T0_internal[f][b]|    case HAFF_PQ_TI: *md = P->T0[f][b]|haff_cycle
 haff/cli/cmd_cycle.c|        m.A = x / f;|        m.A = 1.05 * x / f;|haff_cycle
-haff/api/gvbox_haff.c|    const double *cv[] = {r->y, r->T, r->lnT, r->s, r->rho, r->phi, r->p, r->q};|    const double *cv[] = {r->y, r->T, r->lnT, r->s, r->phi, r->phi, r->p, r->q};|^python$
-haff/api/gvbox_haff.c|    double sv[] = {rq->model.x, rq->model.H, r->T0, haff_result_phi_wall(rq, r), r->s0,|    double sv[] = {rq->model.x, rq->model.H, r->T0, 1.0001 * haff_result_phi_wall(rq, r), r->s0,|^python$
-haff/api/gvbox_haff.c|            haff_compare_solve(R, cl[c], frag, origin, NULL, 0, &th);|            haff_compare_solve(R, cl[c], NULL, origin, NULL, 0, &th);|^python$
-haff/api/gvbox_haff.c|                                R->T0.sem,|                                R->T0.mean,|^python$
-md/api/gvbox_md.c|    double sv[] = {r.x,         (double)r.runs, r.cell_h,      r.rho0.mean,   r.rho0.sem,|    double sv[] = {r.x,         (double)r.runs, r.cell_h,      r.rho0.mean,   r.rho0.mean,|^python$
-md/api/gvbox_md.c|    if (!rc) rc = md_point_run(pt, jobs, 0, "gvbox_md_run", 0, NULL, 0);|    if (!rc) rc = md_point_run(pt, jobs, 1, "gvbox_md_run", 0, NULL, 0);|^python$
-common/gvbox.c|    for (size_t i = 0; i < p->n; i++) d[i] = v && isfinite(v[i]) ? v[i] : NAN;|    for (size_t i = 0; i < p->n; i++) d[i] = v ? v[i] : NAN;|^python$
-common/gvbox.c|        if (!strcmp(t->name[j], name)) return (long)j;|        if (!strcmp(t->name[j], name)) return (long)j + 1;|^install$
+haff/api/gvbox_haff.c|    const double *cv[] = {r->y, r->T, r->lnT, r->s, r->rho, r->phi, r->p, r->q};|    const double *cv[] = {r->y, r->T, r->lnT, r->s, r->phi, r->phi, r->p, r->q};|^api$
+haff/api/gvbox_haff.c|    double sv[] = {rq->model.x, rq->model.H, r->T0, haff_result_phi_wall(rq, r), r->s0,|    double sv[] = {rq->model.x, rq->model.H, r->T0, 1.0001 * haff_result_phi_wall(rq, r), r->s0,|^api$
+haff/api/gvbox_haff.c|            haff_compare_solve(R, cl[c], frag, origin, NULL, 0, &th);|            haff_compare_solve(R, cl[c], NULL, origin, NULL, 0, &th);|^api$
+haff/api/gvbox_haff.c|                                R->T0.sem,|                                R->T0.mean,|^api$
+md/api/gvbox_md.c|    double sv[] = {r.x,         (double)r.runs, r.cell_h,      r.rho0.mean,   r.rho0.sem,|    double sv[] = {r.x,         (double)r.runs, r.cell_h,      r.rho0.mean,   r.rho0.mean,|^api$
+md/api/gvbox_md.c|    if (!rc) rc = md_fresh_outdir(outdir, "outdir");|    if (0) rc = md_fresh_outdir(outdir, "outdir");|^python$
+common/gvbox.c|    for (size_t i = 0; i < p->n; i++) d[i] = v && isfinite(v[i]) ? v[i] : NAN;|    for (size_t i = 0; i < p->n; i++) d[i] = v ? v[i] : NAN;|^api$
+common/gvbox.c|        if (!strcmp(t->name[j], name)) return (long)j;|        if (!strcmp(t->name[j], name)) return (long)j + 1;|^api$
+haff/api/gvbox_haff.c|    if (!rc) rc = haff_solve_scene(sc, &rq, rq.auto_closure, &res, reason, sizeof reason);|    if (!rc) rc = haff_solve_scene(sc, &rq, 0, &res, reason, sizeof reason);|^api$
+common/gvbox.c|    return gvbox_error_set(err, gv_scene_set(s->sc, key, value, "gvbox_scene_set"));|    gv_scene_set(s->sc, key, value, "gvbox_scene_set"); return gvbox_error_set(err, GV_OK);|^python$
 EOF
 )
 saved=""

@@ -87,3 +87,10 @@ add_executable(test_registry test_registry.c)
 target_link_libraries(test_registry haff_lib gv_testlib)
 add_test(NAME haff_registry COMMAND test_registry)
 set_tests_properties(haff_registry PROPERTIES LABELS "unit")
+
+# the public C interface (gvbox.h, gvbox_haff.h, gvbox_md.h) against the functions it wraps,
+# on the static libraries (the sanitizer build checks it too)
+add_executable(test_api test_api.c)
+target_link_libraries(test_api haff_lib gv_md gv_testlib)
+add_test(NAME api COMMAND test_api ${CMAKE_SOURCE_DIR})
+set_tests_properties(api PROPERTIES LABELS "unit")
