@@ -15,8 +15,8 @@
  *   - bad input exits 2 with a message naming the problem and writes nothing: --dump 0, -1,
  *     1.5, abc, 2e6, dump_phases = 0 or beyond a period, a window without a whole cycle, a
  *     dump too big, --dump with --resume, a directory named dump.xyz in -o; md snapshot on a
- *     missing, empty, truncated (inside a frame and at a frame's end) or foreign file, a
- *     FIFO, a directory, a frame not in the file, a bad -o, no gnuplot on PATH.
+ *     missing, empty, truncated (inside a frame and at a frame's end) or foreign file, frames
+ *     of two dumps, a FIFO, a directory, a frame not in the file, a bad -o, no gnuplot on PATH.
  *
  * usage: test_md_dump PATH_TO_MD SCRATCH_DIR
  */
@@ -417,6 +417,9 @@ static void test_snapshot(void)
     snprintf(bad, sizeof bad, "%s/cut2.xyz", scratch);
     sh("head -n %d %s > %s && true", 3 * 52, dump, bad); /* three whole frames of the 25 */
     bad_snap(bad, arg, "announce");
+    snprintf(bad, sizeof bad, "%s/mixed.xyz", scratch); /* frame 2 of another dump's count */
+    sh("sed '%ds/ frames=25 / frames=24 /' %s > %s && true", 2 * 52 + 2, dump, bad);
+    bad_snap(bad, arg, "frames (not the first's)");
     snprintf(bad, sizeof bad, "%s/sched/fields.csv", scratch);
     bad_snap(bad, arg, "particle count");
     snprintf(bad, sizeof bad, "%s/fifo.xyz", scratch);
