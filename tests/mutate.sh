@@ -138,7 +138,7 @@ md/observe/md_dump.c|    md_wall_state(sys, sys->t, &h[2], &h[3]);|    md_wall_s
 md/protocol/md_checkpoint.c|    put_dump(&b, r->dump);|    (void)put_dump;|test_md_dump
 md/protocol/md_checkpoint.c|    get(b, d->st, 4 * n * nf * sizeof *d->st);|    get(b, d->st, 4 * n * nf * sizeof *d->st); if (nf) d->st[0] += 1e-6;|test_md_dump
 md/protocol/md_batch.c|    const int dump = t->k == 0 && p->dump_every > 0;|    const int dump = t->k == 1 && p->dump_every > 0;|test_md_dump
-md/observe/md_output.c|        if ((k != 5 || res->p.species_classes > 1) && (k != 6 || dump)) names[n++] = out_names[k];|        if ((k != 5 || res->p.species_classes > 1) && (k != 6 || dump || 1)) names[n++] = out_names[k];|test_md_dump
+md/observe/md_output.c|    const int dump = res->runs > 0 && res->run[0].dump;|    const int dump = res->runs > 0;|test_md_dump
 md/cli/md_snapshot.c|    if (!why && !rc && d->fr[d->nfr - 1].frames != d->nfr) {|    if (0) {|test_md_dump
 md/cli/md_snapshot.c|        if (!bad && d->nfr > 1 && fr->frames != d->fr[0].frames) bad = "frames (not the first's)";|        (void)0;|test_md_dump
 haff/api/gvbox_haff.c|    const double *cv[] = {r->y, r->T, r->lnT, r->s, r->rho, r->phi, r->p, r->q};|    const double *cv[] = {r->y, r->T, r->lnT, r->s, r->phi, r->phi, r->p, r->q};|^api$
