@@ -251,9 +251,9 @@ static void usage_snapshot(FILE *out)
                  "Draw the particle frames of DUMP (DIR/dump.xyz of md run --dump E): the disks\n"
                  "to scale (circles of their radii, equal units in x and y; a disk across the\n"
                  "periodic seam is drawn on both sides), coloured by speed |v| (colour bar in\n"
-                 "cm/s, one scale for every frame drawn: its top is the 98th percentile of their\n"
-                 "speeds), the plate at its position y_b (grey;\n"
-                 "the dashed line is its mean position y = 0), time, phase and drive in the title.\n"
+                 "cm/s, one scale for every frame drawn, its top the 98th percentile of their\n"
+                 "speeds), the plate at its position y_b (grey; dashed: its mean position\n"
+                 "y = 0), the frame, cycle, phase, time and drive in the title.\n"
                  "\n");
     gv_opt_help(out, opts, SNAP_NOPT);
     fprintf(out, "\n"

@@ -55,10 +55,12 @@ set_tests_properties(test_md_dump PROPERTIES LABELS "cli" ENVIRONMENT "${MD_TEST
 
 # dump.xyz read by ASE (ase.io.read, every frame) and the animated GIF by PIL, with Debian's
 # interpreter (python3-ase); skipped (77) where ase is missing
-find_program(GV_DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
-if(GV_DEBIAN_PYTHON)
+# (GV_PYTHON3, as tests/CMakeLists.txt finds it for the Python module's tests)
+find_program(GV_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+find_program(GV_PYTHON3 NAMES python3)
+if(GV_PYTHON3)
   add_test(NAME test_md_dump_ase
-           COMMAND ${GV_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_dump_ase.py
+           COMMAND ${GV_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_dump_ase.py
                    $<TARGET_FILE:md> ${CMAKE_CURRENT_BINARY_DIR}/dump_ase_scratch)
   set_tests_properties(test_md_dump_ase PROPERTIES LABELS "cli" ENVIRONMENT "${MD_TEST_ENV}"
                        SKIP_RETURN_CODE 77)
