@@ -75,6 +75,25 @@ void md_dump_free(md_dump *d)
 }
 
 /* See md_dump.h. */
+md_dump *md_dump_new(const md_params *p)
+{
+    md_dump *d = malloc(sizeof *d);
+    if (!d) {
+        GV_FAIL(GV_ENOMEM, "out of memory for the dump");
+        return NULL;
+    }
+    if (md_dump_init(d, p) == GV_OK) return d;
+    free(d);
+    return NULL;
+}
+
+void md_dump_delete(md_dump *d)
+{
+    md_dump_free(d);
+    free(d);
+}
+
+/* See md_dump.h. */
 void md_dump_capture(md_dump *d, const md_system *sys, const unsigned char *cls)
 {
     if (d->nframes >= d->cap) return;

@@ -43,6 +43,10 @@ long md_dump_step(const md_params *p, size_t j);
 /* Allocate the frames of p's schedule (d zeroed first). GV_OK or GV_ENOMEM. */
 int md_dump_init(md_dump *d, const md_params *p);
 void md_dump_free(md_dump *d);
+/* The same on the heap: a new md_dump for p (NULL on failure, GV_ENOMEM recorded), and
+ * md_dump_free with the struct (NULL: nothing). */
+md_dump *md_dump_new(const md_params *p);
+void md_dump_delete(md_dump *d);
 /* Take the next frame from sys (positions in insertion order, x wrapped into [0, W)); cls:
  * class by insertion id, or NULL (all 0). Nothing when every planned frame is taken. */
 void md_dump_capture(md_dump *d, const md_system *sys, const unsigned char *cls);

@@ -101,8 +101,7 @@ void md_observer_free(md_observer *ob)
     free(ob->cls_count);
     free(ob->touched);
     free(ob->yscratch);
-    md_dump_free(ob->dump);
-    free(ob->dump);
+    md_dump_delete(ob->dump);
     memset(ob, 0, sizeof *ob);
 }
 

@@ -626,11 +626,8 @@ int md_run_result_load(const char *path, const md_params *p, uint64_t seed, md_r
     for (int k = 0; k < MD_RUN_NFIELD; k++) get(&b, *a[k], ncell * sizeof(double));
     get(&b, r->obs, md_obs_len(r->dims) * sizeof(double));
     if (!b.bad && b.pos != b.len && dump) { /* the frames of a dumping run (run 0) */
-        if (!(r->dump = malloc(sizeof *r->dump))) rc = GV_FAIL(GV_ENOMEM, "out of memory");
-        else if ((rc = md_dump_init(r->dump, p)) != GV_OK) {
-            free(r->dump);
-            r->dump = NULL;
-        } else {
+        if (!(r->dump = md_dump_new(p))) rc = GV_ENOMEM;
+        else {
             const char *why = get_dump(&b, r->dump);
             if (!why && r->dump->nframes != r->dump->cap) why = "particle frames (count)";
             if (why)

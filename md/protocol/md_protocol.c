@@ -51,8 +51,7 @@ void md_run_result_free(md_run_result *r)
     md_run_result_profiles(r, a);
     for (int k = 0; k < MD_RUN_NFIELD; k++) free(*a[k]);
     free(r->obs);
-    md_dump_free(r->dump);
-    free(r->dump);
+    md_dump_delete(r->dump);
     memset(r, 0, sizeof *r);
 }
 
@@ -364,14 +363,7 @@ static void collect(const run_ctx *c, md_run_result *out, double t0)
 static int start_dump(const md_params *p, const md_run_control *ctl, md_observer *ob)
 {
     if (!ctl || !ctl->dump || p->dump_every <= 0) return GV_OK;
-    if (!(ob->dump = malloc(sizeof *ob->dump)))
-        return GV_FAIL(GV_ENOMEM, "out of memory for the dump");
-    int rc = md_dump_init(ob->dump, p);
-    if (rc) {
-        free(ob->dump);
-        ob->dump = NULL;
-    }
-    return rc;
+    return (ob->dump = md_dump_new(p)) ? GV_OK : GV_ENOMEM;
 }
 
 /* See md_run.h. The phases follow the paper's protocol; the fields follow the definitions in
