@@ -451,16 +451,17 @@ int md_snapshot_main(int argc, char **argv)
     if (a.cycle && !gif)
         return GV_FAIL(GV_EINVAL, "--cycle draws an animation: -o must end in .gif, not '%s'",
                        gv_esc(a.out));
-    rc = gv_check_output_path(a.out, "-o");
-    if (rc) return rc;
-    if (system("command -v gnuplot >/dev/null 2>&1") != 0)
-        return GV_FAIL(GV_EINVAL, "gnuplot was not found on PATH (install gnuplot-nox): md "
-                                  "snapshot draws with it");
+    /* the dump first: a command line naming no dump (tests/fuzz/fuzz_argv_md.c) stops
+     * before anything outside is probed or run */
     snap_dump d;
     rc = read_dump(a.in, &d);
     if (rc) return rc;
     size_t first = 0, count = 0;
     rc = pick_frames(&d, &a, &first, &count);
+    if (!rc) rc = gv_check_output_path(a.out, "-o");
+    if (!rc && system("command -v gnuplot >/dev/null 2>&1") != 0)
+        rc = GV_FAIL(GV_EINVAL, "gnuplot was not found on PATH (install gnuplot-nox): md "
+                                "snapshot draws with it");
     gv_afile *out = rc ? NULL : gv_afile_open(a.out);
     if (!rc && !out) rc = GV_EIO;
     if (!rc) rc = draw(&d, first, count, gif, a.height, out);

@@ -6,7 +6,9 @@
  *   md bench ...  md_bench_parse: options and the validation of every case;
  *   anything else main() itself: --help, usage, unknown commands, and `md sweep`, whose
  *                 options cmd_sweep parses before md_sweep_load, which is a stand-in here
- *                 that stops it (the sweep file's parser is fuzz_sweep's).
+ *                 that stops it (the sweep file's parser is fuzz_sweep's), and `md snapshot`,
+ *                 which reads and checks the named dump (none of the scratch files is one)
+ *                 before it probes -o or looks for gnuplot.
  * Nothing is simulated and nothing is written outside the scratch directory, where
  * gv_check_output_path probes (fuzz_check_output_path refuses other paths) and the output
  * directory check below makes and removes the directory. A rejected `md run` or `md bench`
