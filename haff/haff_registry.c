@@ -6,6 +6,7 @@
  */
 #include "haff_closure.h"
 
+#include <pthread.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -61,24 +62,39 @@ const char haff_auto_help[] =
     "only qi has (exact, paper); the choice and its reason are\n"
     "printed and in the JSON (closure_choice)";
 
-/* The `closure` key's help, built once from the registry. */
+/* The `closure` key's help, built once from the registry (pthread_once: the public interface
+ * may allocate scenes from several threads at once). */
 static char key_help[1024];
+static pthread_once_t key_help_once = PTHREAD_ONCE_INIT;
+static int key_help_rc;
+static char key_help_err[512]; /* the message of a failure, for every thread that asks */
 
 const char *haff_closure_choices(void) { return GV_CLOSURE_CHOICES; }
 
+static void key_help_build(void)
+{
+    if ((key_help_rc = registry_check())) {
+        snprintf(key_help_err, sizeof key_help_err, "%s", gv_errmsg());
+        return;
+    }
+    size_t n = 0;
+    for (size_t i = 0; i < NCLOSURES; i++)
+        n += (size_t)snprintf(key_help + n, sizeof key_help - n, "%s: %s; ", registry[i]->name,
+                              registry[i]->description);
+    snprintf(key_help + n, sizeof key_help - n,
+             "auto: %s where Haff's constants are calibrated and its validity check passes, "
+             "else %s",
+             haff_auto_calibrated()->name, haff_auto_physical()->name);
+    if ((key_help_rc = gv_scene_keys_set_help("closure", key_help)))
+        snprintf(key_help_err, sizeof key_help_err, "%s", gv_errmsg());
+}
+
 gv_scene *haff_scene_alloc(void)
 {
-    if (!key_help[0]) {
-        if (registry_check()) return NULL;
-        size_t n = 0;
-        for (size_t i = 0; i < NCLOSURES; i++)
-            n += (size_t)snprintf(key_help + n, sizeof key_help - n, "%s: %s; ",
-                                  registry[i]->name, registry[i]->description);
-        snprintf(key_help + n, sizeof key_help - n,
-                 "auto: %s where Haff's constants are calibrated and its validity check passes, "
-                 "else %s",
-                 haff_auto_calibrated()->name, haff_auto_physical()->name);
+    pthread_once(&key_help_once, key_help_build);
+    if (key_help_rc) {
+        GV_FAIL(key_help_rc, "%s", key_help_err);
+        return NULL;
     }
-    if (gv_scene_keys_set_help("closure", key_help)) return NULL;
     return gv_scene_alloc_all();
 }
