@@ -91,6 +91,6 @@ set_tests_properties(haff_registry PROPERTIES LABELS "unit")
 # the public C interface (gvbox.h, gvbox_haff.h, gvbox_md.h) against the functions it wraps,
 # on the static libraries (the sanitizer build checks it too)
 add_executable(test_api test_api.c)
-target_link_libraries(test_api haff_lib gv_md gv_testlib)
+target_link_libraries(test_api haff_lib gv_md gv_testlib Threads::Threads)
 add_test(NAME api COMMAND test_api ${CMAKE_SOURCE_DIR})
 set_tests_properties(api PROPERTIES LABELS "unit")

@@ -12,6 +12,7 @@
  *     a directory without a run, bad drives), and the error pointer may be NULL.
  * usage: test_api SOURCE_DIR */
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -238,6 +239,68 @@ static void test_refusals(void)
     gvbox_profile_free(q);
 }
 
+/* Handles are independent: four threads solving at once (each its own scene, two closures,
+ * two drives) give the serial answers bit for bit, and a refusal's message stays with its
+ * thread. */
+typedef struct {
+    const char *closure, *x, *bad_n; /* bad_n: a value of N out of range, the thread's own */
+    double T_wall, y_exp;
+    int rc, bad_rc;
+    char bad_msg[1024];
+} thread_job;
+
+static void *thread_solve(void *arg)
+{
+    thread_job *j = arg;
+    gvbox_error err;
+    gvbox_scene *sc = NULL;
+    gvbox_profile *p = NULL;
+    j->rc = gvbox_scene_alloc(&sc, &err);
+    if (!j->rc) j->rc = gvbox_scene_set(sc, "closure", j->closure, &err);
+    if (!j->rc) j->rc = gvbox_scene_set(sc, "x", j->x, &err);
+    for (int rep = 0; !j->rc && rep < 3; rep++) {
+        gvbox_profile_free(p);
+        p = NULL;
+        j->rc = gvbox_haff_solve(sc, 0, &p, &err);
+        j->bad_rc = gvbox_scene_set(sc, "N", j->bad_n, &err);
+        snprintf(j->bad_msg, sizeof j->bad_msg, "%s", err.message);
+    }
+    j->T_wall = gvbox_profile_scalar(p, "T_wall");
+    j->y_exp = gvbox_profile_scalar(p, "y_exp");
+    gvbox_profile_free(p);
+    gvbox_scene_free(sc);
+    return NULL;
+}
+
+static void test_threads(void)
+{
+    thread_job jobs[4] = {{.closure = "kinetic", .x = "2", .bad_n = "-11"},
+                          {.closure = "qi", .x = "1", .bad_n = "-12"},
+                          {.closure = "kinetic", .x = "-5", .bad_n = "-13"},
+                          {.closure = "haff", .x = "4", .bad_n = "-14"}};
+    thread_job serial[4];
+    memcpy(serial, jobs, sizeof jobs);
+    for (int k = 0; k < 4; k++) thread_solve(&serial[k]);
+    pthread_t th[4];
+    for (int k = 0; k < 4; k++) GV_CHECK(!pthread_create(&th[k], NULL, thread_solve, &jobs[k]), "spawn");
+    for (int k = 0; k < 4; k++) pthread_join(th[k], NULL);
+    for (int k = 0; k < 4; k++) {
+        GV_CHECK(jobs[k].rc == serial[k].rc, "the same status in a thread");
+        if (k == 2) {
+            GV_CHECK(jobs[k].rc == GVBOX_EINVAL, "x = -5 refused");
+            continue;
+        }
+        GV_CHECK(jobs[k].rc == GVBOX_OK && jobs[k].T_wall == serial[k].T_wall &&
+                     jobs[k].y_exp == serial[k].y_exp,
+                 "threaded solves are the serial ones");
+        /* each thread's refusal names its own value: messages do not cross threads */
+        char want[32];
+        snprintf(want, sizeof want, "N = %s ", jobs[k].bad_n);
+        GV_CHECK(jobs[k].bad_rc == GVBOX_EINVAL && strstr(jobs[k].bad_msg, want),
+                 "each thread's message is its own");
+    }
+}
+
 int main(int argc, char **argv)
 {
     if (argc != 2) {
@@ -250,5 +313,6 @@ int main(int argc, char **argv)
     test_sweep();
     test_compare_and_read();
     test_refusals();
+    test_threads();
     return gv_test_summary("test_api");
 }
