@@ -175,10 +175,15 @@ static void test_compare_and_read(void)
     for (size_t i = 0; same && i < R.ncell; i++)
         same = (isnan(R.T[i]) ? isnan(T[i]) : T[i] == R.T[i]) && y[i] == R.y[i];
     GV_CHECK(same, "md's T and y");
-    GV_CHECK(gvbox_profile_scalar(p, "y_exp") == R.y_exp.mean &&
-                 gvbox_profile_scalar(p, "y_exp_sem") == R.y_exp.sem &&
-                 gvbox_profile_scalar(p, "phi_cell0") == R.rho0.mean,
-             "md's scalars");
+    const char *sn[] = {"x", "cell_h", "phi_cell0", "phi_cell0_sem", "T_cell0", "T_cell0_sem",
+                        "bottom_lo", "bottom_hi", "y_exp", "y_exp_sem", "y_cm_rest",
+                        "y_cm_rest_sem", "np_over_n", "np_over_n_sem"};
+    double sv[] = {R.x,         R.cell_h,      R.rho0.mean,      R.rho0.sem,      R.T0.mean,
+                   R.T0.sem,    R.bottom_lo,   R.bottom_hi,      R.y_exp.mean,    R.y_exp.sem,
+                   R.y_cm_rest.mean, R.y_cm_rest.sem, R.np_over_n.mean, R.np_over_n.sem};
+    for (size_t k = 0; k < sizeof sn / sizeof *sn; k++)
+        GV_CHECK(gvbox_profile_scalar(p, sn[k]) == sv[k], sn[k]);
+    GV_CHECK(gvbox_profile_scalar(p, "runs") == (double)R.runs, "runs");
     GV_CHECK(!strcmp(gvbox_profile_text(p, "identity"), R.identity), "identity");
     gvbox_profile_free(p);
     gv_mdrun_free(&R);
