@@ -6,7 +6,7 @@ add_custom_target(gv_build_info
   BYPRODUCTS ${GV_BUILD_INFO_C}
   COMMENT "Recording the git hash")
 
-add_library(gv_common STATIC gv_error.c gv_grain.c gv_keys.c gv_mdrun.c gv_opt.c gv_scene.c gv_output.c gv_util.c ${GV_BUILD_INFO_C})
+add_library(gv_common STATIC gv_error.c gv_grain.c gv_keys.c gv_lammps.c gv_mdrun.c gv_opt.c gv_scene.c gv_output.c gv_util.c ${GV_BUILD_INFO_C})
 add_dependencies(gv_common gv_build_info)
 target_include_directories(gv_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(gv_common PUBLIC cjson GSL::gsl SUNDIALS::generic ${MATH_LIB})

@@ -13,6 +13,7 @@
 #include <cjson/cJSON.h>
 
 #include "gv_error.h"
+#include "gv_lammps.h"
 #include "gv_output.h"
 #include "gv_util.h"
 
@@ -452,8 +453,21 @@ int gv_mdrun_read_view(const char *dir, const char *frame, const char *temperatu
     char path[4200];
     snprintf(r->frame, sizeof r->frame, "%s", frame);
     snprintf(r->temperature, sizeof r->temperature, "%s", temperature);
+    snprintf(r->source, sizeof r->source, "md");
+    int lammps = gv_lammps_is_run(dir), rc = lammps < 0 ? lammps : GV_OK;
+    struct stat st;
+    snprintf(path, sizeof path, "%s/summary.json", dir);
+    if (!rc && lammps && lstat(path, &st) == 0)
+        rc = GV_FAIL(GV_EINVAL, "%s holds both an md run (summary.json) and a LAMMPS deck (%s): "
+                                "not one run", gv_esc(dir), GV_LAMMPS_MANIFEST);
+    else if (!rc && lammps)
+        rc = gv_lammps_read_into(r, frame, temperature);
+    if (rc || lammps) {
+        if (rc) gv_mdrun_free(r);
+        return rc;
+    }
     snprintf(path, sizeof path, "%s/%s", dir, plate ? "fields_plate.csv" : "fields.csv");
-    int rc = read_fields(r, path, tname);
+    rc = read_fields(r, path, tname);
     if (!rc) {
         snprintf(path, sizeof path, "%s/summary.json", dir);
         rc = read_summary(r, path, plate ? "bottom_plate" : "bottom", tname,
@@ -513,14 +527,15 @@ static int push(strlist *l, const char *s)
     return GV_OK;
 }
 
-/* 1 if dir holds an md run (its summary.json exists), 0 if not; GV_EINVAL when that
- * summary.json is not a regular file (a FIFO, a device: gv_check_input_file). */
+/* 1 if dir holds an md run (its summary.json exists) or a LAMMPS run of md lammps (its
+ * lammps.json), 0 if not; GV_EINVAL when that file is not a regular file (a FIFO, a device:
+ * gv_check_input_file). */
 static int is_run(const char *dir)
 {
     char p[4200];
     struct stat st;
     snprintf(p, sizeof p, "%s/summary.json", dir);
-    if (lstat(p, &st) != 0) return 0;
+    if (lstat(p, &st) != 0) return gv_lammps_is_run(dir);
     int rc = gv_check_input_file(p, "md output ");
     return rc ? rc : 1;
 }
@@ -566,8 +581,8 @@ int gv_mdrun_find(const char *path, char ***dirs, size_t *n)
         return GV_FAIL(GV_EINVAL, "--md %s: not a directory", gv_esc(path));
     int rc = scan(path, 2, &l);
     if (!rc && l.n == 0)
-        rc = GV_FAIL(GV_EINVAL, "--md %s: no md run (a directory with summary.json) in it or "
-                                "two levels below", gv_esc(path));
+        rc = GV_FAIL(GV_EINVAL, "--md %s: no md run (a directory with summary.json, or a LAMMPS "
+                                "run of md lammps with lammps.json) in it or two levels below", gv_esc(path));
     if (rc) {
         gv_mdrun_free_list(l.v, l.n);
         return rc;

@@ -50,9 +50,11 @@ typedef struct {
     char temperature[16]; /* "pooled", "snapshot" or "internal": what T and T0 hold */
     char identity[32];      /* the run identity both files record ("fnv1a64:" 16 hex) */
     char fields_digest[32]; /* the digest of the fields file read, as summary.json records it */
+    char source[8];         /* "md", or "lammps": a LAMMPS run of md's protocol (gv_lammps.h) */
 } gv_mdrun;
 
-/* Read DIR/fields.csv and DIR/summary.json into *r (zeroed first; free with gv_mdrun_free).
+/* Read DIR/fields.csv and DIR/summary.json into *r, or, when DIR is a deck directory of `md
+ * lammps` (DIR/lammps.json, no summary.json), the LAMMPS run there (gv_lammps.h) (zeroed first; free with gv_mdrun_free).
  * GV_OK, GV_EINVAL (a file missing or malformed, named with its line) or GV_ENOMEM. */
 int gv_mdrun_read(const char *dir, gv_mdrun *r);
 /* The same in a chosen view: frame "lab" (fields.csv, summary.json's "bottom") or "plate"

@@ -72,6 +72,25 @@ void gv_mean_sem(const double *v, size_t n, double *mean, double *sem)
     *sem = n > 1 ? sqrt(ss / (double)(n - 1) / (double)n) : NAN;
 }
 
+void gv_mean_sem_finite(const double *v, size_t n, double *mean, double *sem)
+{
+    double s = 0, s2 = 0;
+    size_t k = 0;
+    for (size_t i = 0; i < n; i++)
+        if (isfinite(v[i])) {
+            s += v[i];
+            k++;
+        }
+    *mean = k ? s / (double)k : NAN;
+    if (k < 2) {
+        *sem = NAN;
+        return;
+    }
+    for (size_t i = 0; i < n; i++)
+        if (isfinite(v[i])) s2 += (v[i] - *mean) * (v[i] - *mean);
+    *sem = sqrt(s2 / (double)(k - 1) / (double)k);
+}
+
 uint64_t gv_fnv1a64(const void *p, size_t n, uint64_t h)
 {
     const unsigned char *b = p;

@@ -33,6 +33,8 @@ void gv_progress_finish(gv_progress *p);
 /* Mean and standard error of the mean (sample standard deviation / sqrt(n)) of n values;
  * sem is NaN for n < 2. */
 void gv_mean_sem(const double *v, size_t n, double *mean, double *sem);
+/* The same over the finite entries of v only (NaN mean if none, NaN sem if fewer than 2). */
+void gv_mean_sem_finite(const double *v, size_t n, double *mean, double *sem);
 
 /* The interval of a sorted grid x[0..n-1] (n >= 2) that holds v: the index lo in [0, n-2]
  * with x[lo] <= v < x[lo+1]; v below x[0] gives 0, v at or above x[n-1] gives n-2. */

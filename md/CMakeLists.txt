@@ -17,7 +17,7 @@ set(MD_DIRS core force integrate neighbor observe protocol sweep cli)
 add_library(gv_md STATIC core/md_params.c core/md_system.c neighbor/md_neighbor.c force/md_force.c
             integrate/md_integrator.c observe/md_observe.c protocol/md_protocol.c
             protocol/md_checkpoint.c protocol/md_batch.c sweep/md_sweep.c observe/md_output.c
-            observe/md_output_phase.c cli/md_bench.c)
+            observe/md_output_phase.c cli/md_bench.c cli/md_lammps.c)
 list(TRANSFORM MD_DIRS PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/ OUTPUT_VARIABLE MD_INCLUDE_DIRS)
 target_include_directories(gv_md PUBLIC ${MD_INCLUDE_DIRS})
 target_link_libraries(gv_md PUBLIC gv_common GSL::gsl cjson Threads::Threads ${MATH_LIB})

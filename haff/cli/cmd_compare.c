@@ -154,7 +154,7 @@ static void compare_opt_table(haff_compare_args *o, gv_opt opts[COMPARE_NOPT], c
          "phase.csv (the bottom cell's phi, vy, T, T_internal and y_cm, both frames, rms over "
          "the bins; JSON: runs[].phase)"},
         {"--json", NULL, GV_OPT_FLAG, &o->json, 0, 0, 0, NULL, NULL,
-         "one JSON object on stdout: {\"runs\": [{\"name\", \"x\", \"md\": {\"phi_cell0\", "
+         "one JSON object on stdout: {\"runs\": [{\"name\", \"source\" (md or lammps), \"x\", \"md\": {\"phi_cell0\", "
          "\"T_cell0\", \"y_exp\"} as {mean, sem}, \"closures\": {NAME: {\"phi_cell0\", "
          "\"T_cell0\", \"y_exp\", \"profile_distance\", \"bulk_cells\", \"valid\", "
          "\"converged\", \"constants\", \"variants_spread\"} or {\"error\"}}}]}"},
@@ -180,7 +180,9 @@ static void usage(FILE *out)
             "                    [--uncertainty] [--json] [-o FILE.csv] [--plot FILE.png]\n"
             "\n"
             "Every closure against md runs, like for like. DIR is an md run directory (with\n"
-            "fields.csv and summary.json), or a directory holding runs one or two levels\n"
+            "fields.csv and summary.json), a LAMMPS run of md's protocol (`md lammps SCENE\n"
+            "-o DIR --run`: DIR/lammps.json; a row marked [lammps], lab frame and pooled T\n"
+            "only), or a directory holding runs one or two levels\n"
             "down (`haff compare --md data/md/runs` compares all of data/md). Each run's\n"
             "recorded scene (the keys it set, from fields.csv) is solved with each closure,\n"
             "and the theory is averaged over md's own cells:\n"
@@ -383,7 +385,7 @@ static int compare_csv(const haff_compare_args *o, int argc, char **argv, const 
     fprintf(f, "run,closure,N,W,f,x,md_phi_cell0,md_phi_cell0_sem,phi_cell0,md_T_cell0,md_T_cell0_sem,"
                "T_cell0,md_y_exp,md_y_exp_sem,y_exp,profile_distance,bulk_cells,valid,converged,"
                "constants,phi_cell0_var_lo,phi_cell0_var_hi,T_cell0_var_lo,T_cell0_var_hi,"
-               "y_exp_var_lo,y_exp_var_hi,error\n");
+               "y_exp_var_lo,y_exp_var_hi,error,source\n");
     for (size_t r = 0; r < nruns; r++)
         for (int c = 0; c < o->nclos; c++) {
             const gv_mdrun *R = &runs[r];
@@ -402,7 +404,7 @@ static int compare_csv(const haff_compare_args *o, int argc, char **argv, const 
             /* the message without commas and quotes, so the row stays one CSV row */
             for (const char *e = t->ok ? "" : t->err; *e; e++)
                 fputc(*e == ',' || *e == '"' || (unsigned char)*e < 0x20 ? ';' : *e, f);
-            fputc('\n', f);
+            fprintf(f, ",%s\n", R->source);
         }
     if (ferror(f)) {
         gv_afile_abort(af);
@@ -508,6 +510,7 @@ static int compare_json(const haff_compare_args *o, const gv_mdrun *runs, size_t
         }
         cJSON_AddStringToObject(e, "name", R->name);
         cJSON_AddStringToObject(e, "dir", R->dir);
+        cJSON_AddStringToObject(e, "source", R->source);
         cJSON_AddNumberToObject(e, "x", R->x);
         gv_json_add_mean_sem(md, "phi_cell0", R->rho0.mean, R->rho0.sem);
         gv_json_add_mean_sem(md, "T_cell0", R->T0.mean, R->T0.sem);
@@ -560,6 +563,8 @@ static void compare_table(const haff_compare_args *o, const gv_mdrun *runs, size
         const char *q[4] = {"phi_cell0", "T_cell0", "y_exp", "dist"};
         char name[64];
         gv_escape(R->name, name, sizeof name);
+        if (!strcmp(R->source, "lammps")) /* a LAMMPS run of md's protocol (md lammps) */
+            snprintf(name + (strlen(name) > 54 ? 54 : strlen(name)), 10, " [lammps]");
         for (int k = 0; k < 4; k++) {
             char mdv[64] = "", xs[32] = "";
             gv_ms v = k == 0 ? R->rho0 : k == 1 ? R->T0 : R->y_exp;

@@ -17,6 +17,8 @@
 #include "md_batch.h"
 #include "md_sweep.h"
 #include "md_bench.h"
+#include "md_lammps.h"
+#include "gv_lammps.h"
 
 /* Top-level usage. */
 static void usage(FILE *out)
@@ -28,6 +30,7 @@ static void usage(FILE *out)
             "       md bench [--repeats R] [--particle-steps P] [--relax-steps S]\n"
             "                [--skin S] [--threads T] [--n N --width W\n"
             "                [--integrator gear|verlet] [--checkpoint]]\n"
+            "       md lammps [SCENE] [--set key=value ...] -o DIR [--run [--lmp LMP] [--jobs N]]\n"
             "       md --help | md run --help | md sweep --help | md bench --help\n"
             "\n"
             "Two-dimensional soft-disk MD of a vibrated granular bed (J. Lee, \"Scaling "
@@ -44,6 +47,9 @@ static void usage(FILE *out)
             "  bench  ns per particle-step in the vibrated phase for N = 50 (W = 1),\n"
             "         1000 (W = 20) and 5000 (W = 100), both integrators (median of repeats),\n"
             "         and the ratio gear/verlet.\n"
+            "  lammps the scene's protocol as a LAMMPS (GRANULAR) input deck with md's own\n"
+            "         grains; --run runs it; haff compare --md DIR reads the result beside\n"
+            "         md's runs. See `md lammps --help`.\n"
             "\n"
             "Exit status: 0 success, 2 bad input (nothing written), 1 other failure\n"
             "(e.g. an unstable integration).\n");
@@ -262,16 +268,41 @@ static int resume_source(md_run_args *o, char *scene, size_t n)
     return rc;
 }
 
-/* The --set values applied in order to sc (the second pass of run_options). As in haff, a
- * command-line x replaces the scene's A (A = x / f) and a command-line A the scene's x (the
- * last of the two wins); both in one scene file is a contradiction (md_params_from_scene). */
-static int apply_sets(int argc, char **argv, md_run_args *o, run_ctx_args *c, gv_scene *sc)
+/* A command's options parsed again (run_options, lammps_options) with c->sc set: the pass that
+ * applies the --set values. */
+typedef int (*options_pass)(int argc, char **argv, void *o, run_ctx_args *c);
+
+/* The scene of md run and md lammps: the file scene_path (NULL: the embedded default scene),
+ * the --set values applied in order (the second pass of the command's options), its
+ * parameters validated into *p. As in haff, a command-line x replaces the scene's A (A = x /
+ * f) and a command-line A the scene's x (the last of the two wins); both in one scene file is
+ * a contradiction (md_params_from_scene). *out is the scene (NULL on failure). */
+static int load_scene(const char *scene_path, int argc, char **argv, options_pass pass, void *o,
+                      run_ctx_args *c, gv_scene **out, md_params *p)
 {
+    size_t nkeys;
+    const gv_key *keys = md_scene_keys(&nkeys);
+    *out = NULL;
+    gv_scene *sc = gv_scene_alloc(keys, nkeys);
+    if (!sc) return GV_ENOMEM;
+    int rc = scene_path ? gv_scene_load_file(sc, scene_path)
+                        : gv_scene_load_text(sc, md_default_scene, "embedded default scene");
     c->sc = sc;
-    int rc = run_options(argc, argv, o, c);
+    if (!rc) rc = pass(argc, argv, o, c);
     if (!rc && c->set_x) rc = gv_scene_reset(sc, "A");
     if (!rc && c->set_a && gv_scene_has(sc, "x")) rc = gv_scene_unset(sc, "x");
+    if (!rc && gv_scene_warnings(sc)) gv_print_warnings(stderr, "md", gv_scene_warnings(sc));
+    if (!rc) rc = md_params_from_scene(sc, p);
+    if (rc)
+        gv_scene_free(sc);
+    else
+        *out = sc;
     return rc;
+}
+
+static int run_pass(int argc, char **argv, void *o, run_ctx_args *c)
+{
+    return run_options(argc, argv, o, c);
 }
 
 /* The output directory of a fresh run: writable, and not holding an unfinished run's
@@ -298,8 +329,6 @@ static int fresh_outdir(const char *outdir)
  * probe file apart); on failure o->sc is NULL. Used by cmd_run and tests/fuzz/fuzz_argv_md.c. */
 static int md_run_parse(int argc, char **argv, md_run_args *o)
 {
-    size_t nkeys;
-    const gv_key *keys = md_scene_keys(&nkeys);
     run_ctx_args c = {NULL, NULL, 0, NULL, 0, 0};
     char resume_scene[4200];
     memset(o, 0, sizeof *o);
@@ -320,13 +349,8 @@ static int md_run_parse(int argc, char **argv, md_run_args *o)
         if (rc || o->complete) return rc;
         scene_path = resume_scene;
     }
-    gv_scene *sc = gv_scene_alloc(keys, nkeys);
-    if (!sc) return GV_ENOMEM;
-    rc = scene_path ? gv_scene_load_file(sc, scene_path)
-                    : gv_scene_load_text(sc, md_default_scene, "embedded default scene");
-    if (!rc) rc = apply_sets(argc, argv, o, &c, sc);
-    if (!rc && gv_scene_warnings(sc)) gv_print_warnings(stderr, "md", gv_scene_warnings(sc));
-    if (!rc) rc = md_params_from_scene(sc, &o->p);
+    gv_scene *sc;
+    rc = load_scene(scene_path, argc, argv, run_pass, o, &c, &sc, &o->p);
     md_run_control probe;
     if (!rc) rc = md_run_control_env(&probe); /* a malformed test hook is bad input, up front */
     if (!rc) rc = o->resume_dir ? check_outdir(o->outdir) : fresh_outdir(o->outdir);
@@ -449,6 +473,168 @@ static int cmd_run(int argc, char **argv)
     return rc;
 }
 
+/* ---- md lammps ---- */
+
+typedef struct {
+    int help, run, quiet;
+    long jobs;
+    const char *outdir, *lmp;
+    gv_scene *sc; /* the scene with the --set values applied (the caller frees it) */
+    md_params p;
+    char lmp_path[4200]; /* --run: the LAMMPS executable found */
+} md_lammps_args;
+
+#define LAMMPS_NOPT 6
+/* md lammps's options, into o and c (the parser's and the help's one table). */
+static void lammps_table(md_lammps_args *o, run_ctx_args *c, gv_opt opts[LAMMPS_NOPT])
+{
+    const gv_opt t[LAMMPS_NOPT] = {
+        {"--set", NULL, GV_OPT_CALL, c, 0, 0, 0, run_set, "k=v",
+         "override a scene key (repeatable; as md run)"},
+        {"-o", NULL, GV_OPT_TEXT, &o->outdir, 0, 0, 0, NULL, "DIR",
+         "the deck's directory (required; created; an earlier deck's files and LAMMPS outputs "
+         "in it are replaced)"},
+        {"--run", NULL, GV_OPT_FLAG, &o->run, 0, 0, 0, NULL, NULL,
+         "then run LAMMPS on every run of the deck and print the result as haff compare reads it"},
+        {"--lmp", NULL, GV_OPT_TEXT, &o->lmp, 0, 0, 0, NULL, "LMP",
+         "the LAMMPS executable for --run (default: lmp from PATH)"},
+        {"--jobs", NULL, GV_OPT_LONG, &o->jobs, 1, 4096, 0, NULL, "N",
+         "--run: at most N LAMMPS processes at a time (default: all cores, at most `runs`)"},
+        {"--quiet", NULL, GV_OPT_FLAG, &o->quiet, 0, 0, 0, NULL, NULL,
+         "no progress on stderr, no summary on stdout"},
+    };
+    memcpy(opts, t, sizeof t);
+}
+
+static int lammps_pass(int argc, char **argv, void *o, run_ctx_args *c)
+{
+    gv_opt opts[LAMMPS_NOPT];
+    lammps_table(o, c, opts);
+    int help = 0;
+    return gv_opt_parse(argc, argv, 2, opts, LAMMPS_NOPT, "md lammps", run_scene_arg, c, &help);
+}
+
+static void usage_lammps(FILE *out)
+{
+    fprintf(out,
+            "usage: md lammps [SCENE] [--set key=value ...] -o DIR [--run [--lmp LMP] [--jobs N]]\n"
+            "                 [--quiet]\n"
+            "\n"
+            "md's protocol on the scene (as md run reads it) as an input deck for LAMMPS's\n"
+            "GRANULAR package: DIR/in.gvbox (pair gran/hooke/history and fix wall/gran ...\n"
+            "wiggle with md's kn, ks, gamma_n, gamma_s and mu, md's relaxation with its settling\n"
+            "test, transient and measurement, fix ave/chunk on md's lab cells, the centre of\n"
+            "mass at rest and vibrated; its comments name every mapping and where the two\n"
+            "models differ), DIR/data.run-K (md's own grains of run K at md's start) and\n"
+            "DIR/lammps.json (the manifest: the scene, md's run identity, the deck's identity,\n"
+            "digests). Run K of the deck: cd DIR && lmp -in in.gvbox -var run K; --run runs\n"
+            "them all. `haff compare --md DIR` then reads the LAMMPS run beside md's runs\n"
+            "(lab frame, pooled T, y_exp; mean and sem over the runs).\n"
+            "\n");
+    md_lammps_args o;
+    run_ctx_args c;
+    gv_opt opts[LAMMPS_NOPT];
+    lammps_table(&o, &c, opts);
+    gv_opt_help(out, opts, LAMMPS_NOPT);
+    fprintf(out, "\nExit status: 0; 2 bad input (a scene key, -o, --lmp not found: nothing "
+                 "written); 1 otherwise (LAMMPS failed: its log is named).\n");
+}
+
+/* -o DIR of md lammps: given, a directory (or a new one) that holds no md run, in which the
+ * deck's files can be written. */
+static int lammps_outdir(const char *dir)
+{
+    if (!dir) return GV_FAIL(GV_EINVAL, "md lammps needs -o DIR (see md lammps --help)");
+    int rc = check_outdir(dir);
+    if (rc) return rc;
+    char path[4200];
+    struct stat st;
+    if (stat(dir, &st) != 0) return GV_OK; /* a new directory: check_outdir looked at its parent */
+    snprintf(path, sizeof path, "%s/summary.json", dir);
+    if (lstat(path, &st) == 0)
+        return GV_FAIL(GV_EINVAL, "-o %s holds an md run (summary.json): a LAMMPS deck goes into "
+                                  "a directory of its own", gv_esc(dir));
+    static const char *const names[] = {GV_LAMMPS_DECK, GV_LAMMPS_MANIFEST};
+    for (int k = 0; !rc && k < 2; k++) {
+        snprintf(path, sizeof path, "%s/%s", dir, names[k]);
+        rc = gv_check_output_path(path, "-o");
+    }
+    return rc;
+}
+
+static int md_lammps_parse(int argc, char **argv, md_lammps_args *o)
+{
+    run_ctx_args c = {NULL, NULL, 0, NULL, 0, 0};
+    memset(o, 0, sizeof *o);
+    o->lmp = "lmp";
+    for (int i = 2; i < argc; i++)
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            o->help = 1;
+            return GV_OK;
+        }
+    int rc = lammps_pass(argc, argv, o, &c);
+    if (!rc && (o->jobs || strcmp(o->lmp, "lmp")) && !o->run)
+        rc = GV_FAIL(GV_EINVAL, "--lmp and --jobs go with --run");
+    if (!rc) rc = load_scene(c.scene_path, argc, argv, lammps_pass, o, &c, &o->sc, &o->p);
+    if (!rc) rc = lammps_outdir(o->outdir);
+    if (!rc && o->run) rc = md_lammps_find(o->lmp, o->lmp_path, sizeof o->lmp_path);
+    if (rc) {
+        gv_scene_free(o->sc);
+        o->sc = NULL;
+    }
+    return rc;
+}
+
+/* What md lammps prints: the files, or the LAMMPS run as the reader sees it. */
+static int lammps_report(const md_lammps_args *a)
+{
+    const char *od = gv_esc(a->outdir);
+    if (!a->run) {
+        printf("md lammps: wrote %s/%s, %s/data.run-0 .. %ld and %s/%s; run K: cd %s && lmp -in "
+               "%s -var run K (or md lammps ... --run)\n",
+               od, GV_LAMMPS_DECK, od, a->p.runs - 1, od, GV_LAMMPS_MANIFEST, od, GV_LAMMPS_DECK);
+        return GV_OK;
+    }
+    gv_mdrun r;
+    int rc = gv_lammps_read_view(a->outdir, "lab", "pooled", &r);
+    if (rc) return rc;
+    char b[3][64];
+    const gv_ms v[3] = {r.y_exp, r.rho0, r.T0};
+    for (int k = 0; k < 3; k++)
+        snprintf(b[k], sizeof b[k], isfinite(v[k].sem) ? "%.4g +- %.2g" : "%.4g", v[k].mean,
+                 v[k].sem);
+    printf("md lammps: %s, %ld runs of LAMMPS: y_exp %s cm, bottom cell [0, %g): phi %s, T %s "
+           "cm^2/s^2 (lab frame, pooled T)\n",
+           od, r.runs, b[0], r.bottom_hi, b[1], b[2]);
+    gv_mdrun_free(&r);
+    return GV_OK;
+}
+
+/* `md lammps`: parse, lock DIR, write the deck, run LAMMPS if asked, report. */
+static int cmd_lammps(int argc, char **argv)
+{
+    md_lammps_args a;
+    int rc = md_lammps_parse(argc, argv, &a);
+    if (rc) return rc;
+    if (a.help) {
+        usage_lammps(stdout);
+        return GV_OK;
+    }
+    int lock_fd = -1;
+    rc = gv_mkdir(a.outdir);
+    if (!rc) rc = md_lock_dir(a.outdir, &lock_fd);
+    gv_provenance pv = {"md lammps", argc, argv, a.sc, GV_USE_MD};
+    if (!rc) rc = md_lammps_write(&a.p, &pv, a.outdir);
+    if (!rc && a.run) {
+        long jobs = a.jobs ? a.jobs : md_ncpu();
+        rc = md_lammps_run(&a.p, a.outdir, a.lmp_path, (int)(jobs < a.p.runs ? jobs : a.p.runs),
+                           a.quiet);
+    }
+    if (!rc && !a.quiet) rc = lammps_report(&a);
+    if (lock_fd >= 0) md_unlock_dir(a.outdir, &lock_fd);
+    gv_scene_free(a.sc);
+    return rc;
+}
 
 #ifdef GV_HAVE_MPI
 #include <mpi.h>
@@ -1016,8 +1202,10 @@ int main(int argc, char **argv)
         rc = cmd_bench(argc, argv);
     else if (!strcmp(argv[1], "sweep"))
         rc = cmd_sweep(argc, argv);
+    else if (!strcmp(argv[1], "lammps"))
+        rc = cmd_lammps(argc, argv);
     else
-        rc = GV_FAIL(GV_EINVAL, "unknown command '%s' (expected run, sweep or bench; see md --help)",
+        rc = GV_FAIL(GV_EINVAL, "unknown command '%s' (expected run, sweep, bench or lammps; see md --help)",
                      argv[1]);
     if (rc == GV_ESTOPPED && md_stop_signal()) return 128 + md_stop_signal(); /* 130, 143 */
     if (rc) return gv_report(stderr, "md", rc);

@@ -14,25 +14,12 @@
 
 #include "gv_error.h"
 #include "gv_output.h"
+#include "gv_util.h"
 
-/* Mean and standard error of the finite entries of v (NaN mean if none, NaN sem if < 2). */
+/* Mean and standard error of the finite entries of v (gv_mean_sem_finite). */
 void md_mean_sem_finite(const double *v, size_t n, double *mean, double *sem)
 {
-    double s = 0, s2 = 0;
-    size_t k = 0;
-    for (size_t i = 0; i < n; i++)
-        if (isfinite(v[i])) {
-            s += v[i];
-            k++;
-        }
-    *mean = k ? s / (double)k : NAN;
-    if (k < 2) {
-        *sem = NAN;
-        return;
-    }
-    for (size_t i = 0; i < n; i++)
-        if (isfinite(v[i])) s2 += (v[i] - *mean) * (v[i] - *mean);
-    *sem = sqrt(s2 / (double)(k - 1) / (double)k);
+    gv_mean_sem_finite(v, n, mean, sem);
 }
 
 /* Free the arrays of one run's result. */
