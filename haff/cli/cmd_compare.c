@@ -382,10 +382,16 @@ static int compare_csv(const haff_compare_args *o, int argc, char **argv, const 
                "the closure's variants (haff compare --help)\n");
     fprintf(f, "# constants: none (kinetic, nothing fitted), calibrated (qi, haff: haff fit on "
                "data/md), uncalibrated (Haff's constants at 1: T not in physical units)\n");
+    for (size_t r = 0; r < nruns; r++) /* the rows of LAMMPS runs (md lammps), named */
+        if (!strcmp(runs[r].source, "lammps")) {
+            fputs("# a LAMMPS run of md's protocol (md lammps), not md: ", f);
+            gv_fputs_escaped(runs[r].dir, f);
+            fputc('\n', f);
+        }
     fprintf(f, "run,closure,N,W,f,x,md_phi_cell0,md_phi_cell0_sem,phi_cell0,md_T_cell0,md_T_cell0_sem,"
                "T_cell0,md_y_exp,md_y_exp_sem,y_exp,profile_distance,bulk_cells,valid,converged,"
                "constants,phi_cell0_var_lo,phi_cell0_var_hi,T_cell0_var_lo,T_cell0_var_hi,"
-               "y_exp_var_lo,y_exp_var_hi,error,source\n");
+               "y_exp_var_lo,y_exp_var_hi,error\n");
     for (size_t r = 0; r < nruns; r++)
         for (int c = 0; c < o->nclos; c++) {
             const gv_mdrun *R = &runs[r];
@@ -404,7 +410,7 @@ static int compare_csv(const haff_compare_args *o, int argc, char **argv, const 
             /* the message without commas and quotes, so the row stays one CSV row */
             for (const char *e = t->ok ? "" : t->err; *e; e++)
                 fputc(*e == ',' || *e == '"' || (unsigned char)*e < 0x20 ? ';' : *e, f);
-            fprintf(f, ",%s\n", R->source);
+            fputc('\n', f);
         }
     if (ferror(f)) {
         gv_afile_abort(af);

@@ -45,3 +45,20 @@ add_executable(test_md_phase test_md_phase.c)
 target_link_libraries(test_md_phase PRIVATE gv_testlib gv_common cjson ${MATH_LIB})
 add_test(NAME test_md_phase COMMAND test_md_phase $<TARGET_FILE:md> ${CMAKE_CURRENT_BINARY_DIR}/phase_scratch)
 set_tests_properties(test_md_phase PROPERTIES LABELS "cli" ENVIRONMENT "${MD_TEST_ENV}")
+
+# md lammps's deck and the reader of its LAMMPS runs (common/gv_lammps.c) on outputs written by
+# the test in LAMMPS's format: values against the definitions, refusals (below 1 s, no LAMMPS)
+add_executable(test_md_lammps test_md_lammps.c)
+target_link_libraries(test_md_lammps PRIVATE gv_testlib gv_common cjson ${MATH_LIB})
+add_test(NAME test_md_lammps COMMAND test_md_lammps $<TARGET_FILE:md> ${CMAKE_CURRENT_BINARY_DIR}/lammps_scratch)
+set_tests_properties(test_md_lammps PROPERTIES LABELS "cli" ENVIRONMENT "${MD_TEST_ENV}")
+
+# real LAMMPS (Debian's lmp) on a short scene from md lammps against md on the same scene:
+# bottom cell and y_exp within 3.5 combined sems, and haff compare with both (about 15 s in
+# Release on 2 cores); skipped (exit 77) when lmp is not in PATH
+add_executable(test_md_lammps_run test_md_lammps_run.c)
+target_link_libraries(test_md_lammps_run PRIVATE gv_testlib gv_common cjson ${MATH_LIB})
+add_test(NAME test_md_lammps_run
+         COMMAND test_md_lammps_run $<TARGET_FILE:md> $<TARGET_FILE:haff> ${CMAKE_CURRENT_BINARY_DIR}/lammps_run_scratch)
+set_tests_properties(test_md_lammps_run PROPERTIES LABELS "cli" ENVIRONMENT "${MD_TEST_ENV}"
+                     SKIP_RETURN_CODE 77)
