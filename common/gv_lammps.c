@@ -308,17 +308,29 @@ static int block_step(const manifest *m, char **cur, int nwant, double *v, const
     return GV_OK;
 }
 
+/* Run k's file of an averaging fix (pattern pat): read (*text, the caller frees it), its
+ * title and header checked, the block's first line (nwant numbers, the window's end) in v;
+ * *cur at the block's rows. */
+static int fix_block(const manifest *m, long k, const char *pat, const char *what,
+                     const char *hdr, int nwant, double *v, char **text, char **cur, char *path,
+                     int *lineno)
+{
+    char name[64];
+    gv_lammps_name(name, pat, k);
+    int rc = read_text(m->dir, name, text, NULL, path);
+    if (rc) return rc;
+    *cur = *text;
+    rc = fix_header(m, cur, k, what, hdr, path, lineno);
+    return rc ? rc : block_step(m, cur, nwant, v, path, lineno);
+}
+
 /* cells-K.txt: one block of md's cells into rho[c] and T[c] (NaN where no mass). */
 static int read_cells(const manifest *m, long k, double *rho, double *T)
 {
-    char name[64], path[GV_ESC_MAX], *text = NULL, *cur, *ln = NULL;
-    gv_lammps_name(name, GV_LAMMPS_CELLS, k);
-    int rc = read_text(m->dir, name, &text, NULL, path), lineno = 0;
-    if (rc) return rc;
-    cur = text;
+    char path[GV_ESC_MAX], *text = NULL, *cur = NULL, *ln = NULL;
     double v[8];
-    rc = fix_header(m, &cur, k, "cells", GV_LAMMPS_CELLS_HEADER, path, &lineno);
-    if (!rc) rc = block_step(m, &cur, 3, v, path, &lineno);
+    int lineno = 0, rc = fix_block(m, k, GV_LAMMPS_CELLS, "cells", GV_LAMMPS_CELLS_HEADER, 3, v,
+                                   &text, &cur, path, &lineno);
     if (!rc && v[1] != (double)m->ncell)
         rc = GV_FAIL(GV_EINVAL, "%s:%d: %g cells, md's cells are %zu", path, lineno, v[1],
                      m->ncell);
@@ -358,14 +370,10 @@ static int read_cells(const manifest *m, long k, double *rho, double *T)
 /* com-K.txt: y_cm averaged over the window. */
 static int read_com(const manifest *m, long k, double *ycm)
 {
-    char name[64], path[GV_ESC_MAX], *text = NULL, *cur, *ln = NULL;
-    gv_lammps_name(name, GV_LAMMPS_COM, k);
-    int rc = read_text(m->dir, name, &text, NULL, path), lineno = 0;
-    if (rc) return rc;
-    cur = text;
+    char path[GV_ESC_MAX], *text = NULL, *cur = NULL, *ln = NULL;
     double v[2];
-    rc = fix_header(m, &cur, k, "com", GV_LAMMPS_COM_HEADER, path, &lineno);
-    if (!rc) rc = block_step(m, &cur, 2, v, path, &lineno);
+    int lineno = 0, rc = fix_block(m, k, GV_LAMMPS_COM, "com", GV_LAMMPS_COM_HEADER, 2, v, &text,
+                                   &cur, path, &lineno);
     if (!rc && fabs(v[1]) > 1e6)
         rc = GV_FAIL(GV_EINVAL, "%s:%d: y_cm = %g is out of range", path, lineno, v[1]);
     if (!rc && next_line(&cur, &ln, &lineno) != 0)

@@ -74,19 +74,31 @@ static void write_file(const char *dir, const char *name, const char *text)
     }
 }
 
+/* A memory stream for one file's text, and its writing as run k's file of pattern pat. */
+static char *mbuf;
+static size_t mlen;
+static FILE *mopen(void)
+{
+    return open_memstream(&mbuf, &mlen);
+}
+
+static void mput(FILE *f, const char *dir, const char *pat, long k)
+{
+    char name[64];
+    fclose(f);
+    gv_lammps_name(name, pat, k);
+    write_file(dir, name, mbuf);
+    free(mbuf);
+}
+
 /* Run k's three outputs as LAMMPS writes them (title, header, one block at end_step). */
 static void write_outputs(const char *dir, long k, double ycm_rest, double ycm_vib)
 {
-    char name[64], *buf = NULL;
-    size_t len = 0;
-    FILE *f = open_memstream(&buf, &len);
+    FILE *f = mopen();
     fprintf(f, "gvbox-lammps:rest:%s:run:%ld relax_steps 130000 settled 1 y_cm_rest %.17g\n",
             ident, k, ycm_rest);
-    fclose(f);
-    gv_lammps_name(name, GV_LAMMPS_REST, k);
-    write_file(dir, name, buf);
-    free(buf);
-    f = open_memstream(&buf, &len);
+    mput(f, dir, GV_LAMMPS_REST, k);
+    f = mopen();
     fprintf(f, "gvbox-lammps:cells:%s:run:%ld\n%s%ld %ld 50\n", ident, k, GV_LAMMPS_CELLS_HEADER,
             end_step, ncell);
     for (long c = 0; c < ncell; c++) {
@@ -96,17 +108,11 @@ static void write_outputs(const char *dir, long k, double ycm_rest, double ycm_v
                 ((double)(k_first + c) + 0.5) * h, s[0] > 0 ? 3.5 : 0, s[0], s[1], s[2], s[3],
                 s[4]);
     }
-    fclose(f);
-    gv_lammps_name(name, GV_LAMMPS_CELLS, k);
-    write_file(dir, name, buf);
-    free(buf);
-    f = open_memstream(&buf, &len);
+    mput(f, dir, GV_LAMMPS_CELLS, k);
+    f = mopen();
     fprintf(f, "gvbox-lammps:com:%s:run:%ld\n%s%ld %.17g\n", ident, k, GV_LAMMPS_COM_HEADER,
             end_step, ycm_vib);
-    fclose(f);
-    gv_lammps_name(name, GV_LAMMPS_COM, k);
-    write_file(dir, name, buf);
-    free(buf);
+    mput(f, dir, GV_LAMMPS_COM, k);
 }
 
 static const double ycm_rest[RUNS] = {0.95, 0.953, 0.948}, ycm_vib[RUNS] = {1.5, 1.56, 1.47};
