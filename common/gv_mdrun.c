@@ -861,6 +861,10 @@ static int run_table(const char *dir, const char *name, const char *header, csv_
     char file[4200];
     snprintf(file, sizeof file, "%s/%s", dir, name);
     gv_escape(file, path, GV_ESC_MAX);
+    if (gv_lammps_is_run(dir) == 1)
+        return GV_FAIL(GV_EINVAL, "%s is a LAMMPS run (%s): it has no %s (the deck measures md's "
+                                  "lab cells over the whole window only)",
+                       gv_esc(dir), GV_LAMMPS_MANIFEST, name);
     int rc = read_table(file, header, t);
     if (!rc && (rc = table_in_set(dir, name, t))) {
         free(t->v);

@@ -343,6 +343,9 @@ static void test_refusals(const char *dir)
              "the plate frame of a LAMMPS run: refused, named");
     GV_CHECK(gv_mdrun_read_view(dir, "lab", "snapshot", &r) == GV_EINVAL,
              "per-snapshot T of a LAMMPS run: refused");
+    gv_mdphase ph;
+    GV_CHECK(gv_mdrun_phase(dir, &ph) == GV_EINVAL && strstr(gv_errmsg(), "is a LAMMPS run"),
+             "the phase tables of a LAMMPS run: refused, named");
     GV_CHECK(gv_mdrun_read(dir, &r) == GV_OK, "the outputs as written read again");
     gv_mdrun_free(&r);
 }
