@@ -56,9 +56,11 @@ static deck_steps steps_of(const md_params *p)
     return s;
 }
 
-/* Every line of `text` whose last printable character is '&' gets " #" appended: LAMMPS joins
- * such a line with the next one before it strips comments, so a provenance line (a command
- * line, a path) ending in '&' would swallow the deck's next command. */
+/* `text` ('#' lines) as deck comments that LAMMPS cannot join to a command: LAMMPS joins a line
+ * whose last printable character is '&', or that opens a triple quote, with the next line
+ * before it strips comments, so a provenance line (a command line, a path) ending in '&' or
+ * holding \"\"\" would swallow the deck's next command. Such lines get " #" appended, and every
+ * double quote becomes a single one (the manifest keeps the provenance as it is). */
 static void put_comment_text(FILE *f, const char *text)
 {
     for (const char *ln = text; *ln;) {
@@ -66,7 +68,8 @@ static void put_comment_text(FILE *f, const char *text)
         size_t len = nl ? (size_t)(nl - ln) : strlen(ln);
         size_t e = len;
         while (e > 0 && (ln[e - 1] == ' ' || ln[e - 1] == '\t')) e--;
-        fprintf(f, "%.*s%s\n", (int)len, ln, e > 0 && ln[e - 1] == '&' ? " #" : "");
+        for (size_t i = 0; i < len; i++) fputc(ln[i] == '"' ? '\'' : ln[i], f);
+        fputs(e > 0 && ln[e - 1] == '&' ? " #\n" : "\n", f);
         ln += len + (nl ? 1 : 0);
     }
 }
