@@ -47,10 +47,12 @@ add_test(NAME test_md_phase COMMAND test_md_phase $<TARGET_FILE:md> ${CMAKE_CURR
 set_tests_properties(test_md_phase PROPERTIES LABELS "cli" ENVIRONMENT "${MD_TEST_ENV}")
 
 # md lammps's deck and the reader of its LAMMPS runs (common/gv_lammps.c) on outputs written by
-# the test in LAMMPS's format: values against the definitions, refusals (below 1 s, no LAMMPS)
+# the test in LAMMPS's format: values against the definitions, refusals, haff compare with it
+# (about 3 s, no LAMMPS)
 add_executable(test_md_lammps test_md_lammps.c)
 target_link_libraries(test_md_lammps PRIVATE gv_testlib gv_common cjson ${MATH_LIB})
-add_test(NAME test_md_lammps COMMAND test_md_lammps $<TARGET_FILE:md> ${CMAKE_CURRENT_BINARY_DIR}/lammps_scratch)
+add_test(NAME test_md_lammps
+         COMMAND test_md_lammps $<TARGET_FILE:md> $<TARGET_FILE:haff> ${CMAKE_CURRENT_BINARY_DIR}/lammps_scratch)
 set_tests_properties(test_md_lammps PROPERTIES LABELS "cli" ENVIRONMENT "${MD_TEST_ENV}")
 
 # real LAMMPS (Debian's lmp) on a short scene from md lammps against md on the same scene:

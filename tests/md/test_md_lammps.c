@@ -6,7 +6,7 @@
  * a changed deck or data file, a missing run. The run against real LAMMPS is
  * test_md_lammps_run.
  *
- * usage: test_md_lammps MD_BINARY SCRATCH_DIR */
+ * usage: test_md_lammps MD_BINARY HAFF_BINARY SCRATCH_DIR */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdio.h>
@@ -26,7 +26,7 @@
 #endif
 
 #define RUNS 3
-static char md_bin[1024], scratch[1024], out_path[1200], err_path[1200];
+static char md_bin[1024], haff_bin[1024], scratch[1024], out_path[1200], err_path[1200];
 
 /* What the manifest of the deck under test says. */
 static char ident[64];
@@ -385,20 +385,44 @@ static void test_cli(void)
     GV_CHECK(!gv_test_exists(p), "nothing written into it");
 }
 
+/* haff compare with the deck directory: one more row, marked; its CSV names it. */
+static void test_compare(const char *dir)
+{
+    char cmd[8800], csv[1300];
+    snprintf(csv, sizeof csv, "%s/compare.csv", scratch);
+    snprintf(cmd, sizeof cmd, "%s compare --md %s --closure kinetic -o %s", haff_bin, dir, csv);
+    GV_CHECK(sh(cmd) == 0 && gv_test_file_has(out_path, "deck [lammps]"),
+             "haff compare reads the LAMMPS run, its row marked [lammps]");
+    GV_CHECK(gv_test_file_has(csv, "# a LAMMPS run of md's protocol (md lammps), not md: "),
+             "haff compare -o: the CSV names the LAMMPS run");
+    snprintf(cmd, sizeof cmd, "%s compare --md %s --frame plate", haff_bin, dir);
+    GV_CHECK(sh(cmd) == 2 && gv_test_file_has(err_path, "is a LAMMPS run"),
+             "haff compare --frame plate on a LAMMPS run: exit 2, named");
+    /* a LAMMPS that fails: md lammps --run exits 1 naming the run and its log */
+    char d[1300];
+    snprintf(d, sizeof d, "%s/fails", scratch);
+    snprintf(cmd, sizeof cmd, "%s lammps --set runs=2 -o %s --run --lmp /bin/false --quiet", md_bin, d);
+    GV_CHECK(sh(cmd) == 1 && gv_test_file_has(err_path, "failed on run") &&
+                 gv_test_file_has(err_path, "log-"),
+             "a failing lmp: exit 1, the run and its log named");
+}
+
 int main(int argc, char **argv)
 {
-    if (argc < 3) {
-        fprintf(stderr, "usage: test_md_lammps MD_BINARY SCRATCH_DIR\n");
+    if (argc < 4) {
+        fprintf(stderr, "usage: test_md_lammps MD_BINARY HAFF_BINARY SCRATCH_DIR\n");
         return 2;
     }
     snprintf(md_bin, sizeof md_bin, "%s", argv[1]);
-    snprintf(scratch, sizeof scratch, "%s", argv[2]);
+    snprintf(haff_bin, sizeof haff_bin, "%s", argv[2]);
+    snprintf(scratch, sizeof scratch, "%s", argv[3]);
     if (gv_test_fresh_dir(scratch, out_path, err_path, sizeof out_path)) return 1;
     char dir[1200];
     snprintf(dir, sizeof dir, "%s/deck", scratch);
     test_deck(dir);
     test_read(dir);
     test_refusals(dir);
+    test_compare(dir);
     test_cli();
     return gv_test_summary("test_md_lammps");
 }
