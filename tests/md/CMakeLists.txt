@@ -63,4 +63,4 @@ target_link_libraries(test_md_lammps_run PRIVATE gv_testlib gv_common cjson ${MA
 add_test(NAME test_md_lammps_run
          COMMAND test_md_lammps_run $<TARGET_FILE:md> $<TARGET_FILE:haff> ${CMAKE_CURRENT_BINARY_DIR}/lammps_run_scratch)
 set_tests_properties(test_md_lammps_run PROPERTIES LABELS "cli" ENVIRONMENT "${MD_TEST_ENV}"
-                     SKIP_RETURN_CODE 77)
+                     SKIP_RETURN_CODE 77 TIMEOUT 300)
