@@ -149,9 +149,10 @@ static int files_match(const manifest *m, const cJSON *files, const char *path)
         int deck_ok = strcmp(name, GV_LAMMPS_DECK) || strstr(text, want);
         free(text);
         if (strcmp(d, f->valuestring))
-            return GV_FAIL(GV_EINVAL, "%s has digest %s, not the %s that %s records: it was "
-                                      "changed, or is of another deck", fp, d,
-                           gv_esc(f->valuestring), path);
+            return GV_FAIL(GV_EINVAL,
+                           "%s has digest %s, not the %s that %s records: it was "
+                           "changed, or is of another deck",
+                           fp, d, gv_esc(f->valuestring), path);
         if (!deck_ok)
             return GV_FAIL(GV_EINVAL, "%s does not set the deck identity %s", fp, m->ident);
     }
@@ -196,8 +197,10 @@ static int read_manifest(gv_mdrun *r, manifest *m)
     const cJSON *cells = cJSON_GetObjectItemCaseSensitive(j, "cells");
     const cJSON *pr = cJSON_GetObjectItemCaseSensitive(j, "protocol");
     if (!cJSON_IsString(fmt) || strcmp(fmt->valuestring, GV_LAMMPS_FORMAT))
-        rc = GV_FAIL(GV_EINVAL, "%s: format is not \"%s\": not a manifest of md lammps (or of "
-                                "another version of it)", path, GV_LAMMPS_FORMAT);
+        rc = GV_FAIL(GV_EINVAL,
+                     "%s: format is not \"%s\": not a manifest of md lammps (or of "
+                     "another version of it)",
+                     path, GV_LAMMPS_FORMAT);
     if (!rc && (!cJSON_IsString(deck) || strncmp(deck->valuestring, "fnv1a64:", 8) ||
                 strlen(deck->valuestring) != 24 ||
                 strspn(deck->valuestring + 8, "0123456789abcdef") != 16))
@@ -237,8 +240,10 @@ static int title_ok(const manifest *m, const char *line, const char *what, long 
 
 static int bad_title(const char *path, int lineno, const char *what, const manifest *m, long k)
 {
-    return GV_FAIL(GV_EINVAL, "%s:%d: not the %s of run %ld of deck %s (an output of another "
-                              "deck or run, or not LAMMPS's)", path, lineno, what, k, m->ident);
+    return GV_FAIL(GV_EINVAL,
+                   "%s:%d: not the %s of run %ld of deck %s (an output of another "
+                   "deck or run, or not LAMMPS's)",
+                   path, lineno, what, k, m->ident);
 }
 
 /* rest-K.txt: "gvbox-lammps:rest:IDENT:run:K relax_steps S settled B y_cm_rest Y". */
@@ -265,8 +270,10 @@ static int read_rest(const manifest *m, long k, double *ycm_rest)
             bad |= n >= 6 || (n % 2 == 0 ? strcmp(tok, words[n / 2]) != 0
                                          : strict_number(tok, &v[n / 2]) != 0);
         if (bad || n != 6 || !(v[0] >= 0) || !(v[1] == 0 || v[1] == 1) || fabs(v[2]) > 1e6)
-            rc = GV_FAIL(GV_EINVAL, "%s:%d: expected 'relax_steps S settled 0|1 y_cm_rest Y' "
-                                    "after the title", path, lineno);
+            rc = GV_FAIL(GV_EINVAL,
+                         "%s:%d: expected 'relax_steps S settled 0|1 y_cm_rest Y' "
+                         "after the title",
+                         path, lineno);
     }
     if (!rc && next_line(&cur, &ln, &lineno) != 0)
         rc = GV_FAIL(GV_EINVAL, "%s:%d: a line after the rest state", path, lineno);
@@ -303,17 +310,18 @@ static int block_step(const manifest *m, char **cur, int nwant, double *v, const
                        got ? "the last line has no newline (truncated?)"
                            : "no data: LAMMPS did not reach the end of the window");
     if (line_numbers(ln, v, nwant) != nwant || v[0] != (double)m->end_step)
-        return GV_FAIL(GV_EINVAL, "%s:%d: expected the block of time step %ld (the end of the "
-                                  "measurement window)", path, *lineno, m->end_step);
+        return GV_FAIL(GV_EINVAL,
+                       "%s:%d: expected the block of time step %ld (the end of the "
+                       "measurement window)",
+                       path, *lineno, m->end_step);
     return GV_OK;
 }
 
 /* Run k's file of an averaging fix (pattern pat): read (*text, the caller frees it), its
  * title and header checked, the block's first line (nwant numbers, the window's end) in v;
  * *cur at the block's rows. */
-static int fix_block(const manifest *m, long k, const char *pat, const char *what,
-                     const char *hdr, int nwant, double *v, char **text, char **cur, char *path,
-                     int *lineno)
+static int fix_block(const manifest *m, long k, const char *pat, const char *what, const char *hdr,
+                     int nwant, double *v, char **text, char **cur, char *path, int *lineno)
 {
     char name[64];
     gv_lammps_name(name, pat, k);
@@ -332,8 +340,8 @@ static int read_cells(const manifest *m, long k, double *rho, double *T)
     int lineno = 0, rc = fix_block(m, k, GV_LAMMPS_CELLS, "cells", GV_LAMMPS_CELLS_HEADER, 3, v,
                                    &text, &cur, path, &lineno);
     if (!rc && v[1] != (double)m->ncell)
-        rc = GV_FAIL(GV_EINVAL, "%s:%d: %g cells, md's cells are %zu", path, lineno, v[1],
-                     m->ncell);
+        rc =
+            GV_FAIL(GV_EINVAL, "%s:%d: %g cells, md's cells are %zu", path, lineno, v[1], m->ncell);
     for (size_t c = 0; !rc && c < m->ncell; c++) {
         int got = next_line(&cur, &ln, &lineno);
         double want = ((double)m->k_first + (double)c + 0.5) * m->h;
@@ -345,9 +353,10 @@ static int read_cells(const manifest *m, long k, double *rho, double *T)
         }
         if (line_numbers(ln, v, 8) != 8 || v[0] != (double)(c + 1) ||
             fabs(v[1] - want) > 1e-5 * (fabs(want) + m->h)) {
-            rc = GV_FAIL(GV_EINVAL, "%s:%d: expected cell %zu at y = %g: 8 numbers 'chunk "
-                                    "coord count m m_vx m_vy m_v2 area'", path, lineno, c + 1,
-                         want);
+            rc = GV_FAIL(GV_EINVAL,
+                         "%s:%d: expected cell %zu at y = %g: 8 numbers 'chunk "
+                         "coord count m m_vx m_vy m_v2 area'",
+                         path, lineno, c + 1, want);
             break;
         }
         /* v: chunk, coord, count, S(m), S(m vx), S(m vy), S(m v^2), S(pi r^2) per sample */
@@ -357,12 +366,16 @@ static int read_cells(const manifest *m, long k, double *rho, double *T)
         if (T[c] < 0 && T[c] > -1e-12 * e) T[c] = 0; /* one grain: the rounding of v^2 - v^2 */
         if (!(v[2] >= 0 && sm >= 0 && v[6] >= 0 && rho[c] >= 0 && rho[c] <= PHI_MAX) ||
             (sm > 0 && !(T[c] >= 0 && T[c] <= T_MAX)) || (sm == 0 && (v[2] > 0 || v[7] > 0)))
-            rc = GV_FAIL(GV_EINVAL, "%s:%d: values out of range (area fraction %g, T %g: not a "
-                                    "physical cell)", path, lineno, rho[c], T[c]);
+            rc = GV_FAIL(GV_EINVAL,
+                         "%s:%d: values out of range (area fraction %g, T %g: not a "
+                         "physical cell)",
+                         path, lineno, rho[c], T[c]);
     }
     if (!rc && next_line(&cur, &ln, &lineno) != 0)
-        rc = GV_FAIL(GV_EINVAL, "%s:%d: a line after md's cells (a second block: a window of "
-                                "another length?)", path, lineno);
+        rc = GV_FAIL(GV_EINVAL,
+                     "%s:%d: a line after md's cells (a second block: a window of "
+                     "another length?)",
+                     path, lineno);
     free(text);
     return rc;
 }
@@ -441,9 +454,10 @@ static int read_runs(gv_mdrun *r, const manifest *m)
 int gv_lammps_read_into(gv_mdrun *r, const char *frame, const char *temperature)
 {
     if (strcmp(frame, "lab") || strcmp(temperature, "pooled"))
-        return GV_FAIL(GV_EINVAL, "%s is a LAMMPS run (%s): it has md's lab frame and pooled T "
-                                  "only (the deck measures no plate frame, per-snapshot or "
-                                  "internal T), not frame %s with temperature %s",
+        return GV_FAIL(GV_EINVAL,
+                       "%s is a LAMMPS run (%s): it has md's lab frame and pooled T "
+                       "only (the deck measures no plate frame, per-snapshot or "
+                       "internal T), not frame %s with temperature %s",
                        gv_esc(r->dir), GV_LAMMPS_MANIFEST, frame, temperature);
     manifest m;
     memset(&m, 0, sizeof m);

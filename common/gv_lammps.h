@@ -37,8 +37,8 @@
 #define GV_LAMMPS_COM "com-%s.txt"
 #define GV_LAMMPS_LOG "log-%s.txt"
 /* The header lines LAMMPS writes above the blocks of the two averaging fixes of the deck. */
-#define GV_LAMMPS_CELLS_HEADER                                                               \
-    "# Timestep Number-of-chunks Total-count\n"                                               \
+#define GV_LAMMPS_CELLS_HEADER                                                                     \
+    "# Timestep Number-of-chunks Total-count\n"                                                    \
     "# Chunk Coord1 Ncount v_m v_mvx v_mvy v_mv2 v_area\n"
 #define GV_LAMMPS_COM_HEADER "# TimeStep c_com[2]\n"
 

@@ -78,77 +78,81 @@ static void put_comment_text(FILE *f, const char *text)
  * the two differ. */
 static void deck_mapping(FILE *f, const md_params *p, const deck_steps *s)
 {
-    fprintf(f,
-            "#\n"
-            "# What maps (md -> LAMMPS 29 Sep 2021, GRANULAR; md/README.md \"Model\", \"Protocol\"):\n"
-            "#   units cgs, dimension 2, periodic in x over W = %.17g cm, y free (shrink-wrapped:\n"
-            "#     no grain is lost), one z layer, fix enforce2d\n"
-            "#   grains: data.run-K holds md's grains of run K (seed %llu -> md_run_seed) at md's\n"
-            "#     start: md's random insertion, radii from md's truncated Gaussian, at rest; atom\n"
-            "#     ID = md's insertion index + 1; the density column is m / (4/3 pi r^3), so that\n"
-            "#     LAMMPS's sphere mass is md's mass (mass = %s: m = density %s)\n"
-            "#   Eq. (fn): kn -> Kn = %.17g, gamma_n -> gamma_n = %.17g (LAMMPS multiplies by\n"
-            "#     m_eff = m_i m_j/(m_i + m_j), as md's m_e; walls m_eff = m_i, as md); the\n"
-            "#     attractive end of a damped contact is kept in both (no limit_damping)\n"
-            "#   Eq. (fs): ks -> Kt = %.17g, gamma_s -> gamma_t = %.17g (dampflag 1), mu -> xmu = %.17g\n"
-            "#   time step dt = %.17g s, gravity g = %.17g cm/s^2 along -y\n"
-            "#   neighbours: skin %.17g cm, rebuilt when a grain has moved skin/2 (md's rule)\n"
-            "#   no rotation: fix nve integrates positions and velocities only (omega stays 0)\n"
-            "#   plates: fix wall/gran hooke/history with the same constants, bottom at y = 0 and\n"
-            "#     top at top_gap = %.17g during the relaxation; vibration: the grains are moved\n"
-            "#     down by A and the plates wiggle as y = -A cos(w t'), top_gap above, w = 2 pi f,\n"
-            "#     so y is from the plate's mean position as in md (A = %.17g cm, f = %.17g Hz)\n"
-            "#   phase: the wiggle starts at its low point; md's phase of the plate is\n"
-            "#     frac(f t' + %.2f), t' from the start of the vibration\n"
-            "#   relaxation: relax_steps = %ld, then while relax_tol = %.17g > 0 chunks of %ld\n"
-            "#     steps until y_cm moved less than relax_tol over two consecutive chunks, at most\n"
-            "#     relax_max_steps = %ld in all (md's settling test); y_cm at rest from there\n"
-            "#   transient: %ld steps (%.17g cycles); measurement: %ld samples every %ld steps\n"
-            "#     (md's samples of its %ld-step window, measure_cycles = %.17g)\n"
-            "#   cells: md's lab cells [k h, (k+1) h), h = cell_h = %.17g, k = %ld .. %ld (fix\n"
-            "#     ave/chunk on bin/1d y, norm none: per cell the per-sample sums of m, m vx, m vy,\n"
-            "#     m |v|^2 and pi r^2, averaged over the samples); the reader forms md's area\n"
-            "#     fraction S(pi r^2)/(W h) and md's pooled T = (1/2)(S(m v^2)/S(m) - |S(m v)/S(m)|^2)\n"
-            "#   y_cm: compute com (mass-weighted), averaged over the same samples; y_exp =\n"
-            "#     y_cm vibrated - y_cm at rest, as md's summary\n"
-            "#   runs: one lmp invocation per run K (-var run K); mean and sem over the runs\n"
-            "#\n",
-            p->width, (unsigned long long)p->seed, p->mass == MD_MASS_DISK ? "disk" : "sphere",
-            p->mass == MD_MASS_DISK ? "pi r^2" : "4/3 pi r^3", p->kn, p->gamma_n, p->ks,
-            p->gamma_s, p->mu, p->dt, p->gravity, p->skin, p->top_gap, p->amp, p->freq,
-            LAMMPS_PHASE_OFFSET, p->relax_steps, p->relax_tol, s->chunk, p->relax_max_steps,
-            s->transient, p->transient_cycles, s->samples, p->sample_interval, s->measure,
-            p->measure_cycles, p->cell_h, s->k_first, s->k_first + (long)s->ncell - 1);
-    fprintf(f,
-            "# Where the two models differ:\n"
-            "#   integrator: LAMMPS fix nve is velocity Verlet; md's is %s%s\n"
-            "#   shear history: md's shear_rule = %s; LAMMPS's gran/hooke/history rescales the\n"
-            "#     stored displacement to the Coulomb cap while sliding (md's `rescale`)%s\n"
-            "#   the tangential displacement: md keeps one number along the contact's tangent;\n"
-            "#     LAMMPS a vector it projects onto the tangent plane at each step (its length not\n"
-            "#     kept when the contact rotates)\n"
-            "#   tangential damping: LAMMPS caps spring + dashpot at mu |F_n|, md caps the spring\n"
-            "#     alone and adds the dashpot (the same with gamma_s = 0%s)\n"
-            "#   plate motion: md's plate starts at its mean position moving up (A sin); LAMMPS's\n"
-            "#     at its low point at rest (the transient absorbs the start)\n"
-            "#   the wall's shear history of each grain starts afresh when the vibration starts\n"
-            "#     (the wall fix is replaced); md carries it over\n"
-            "#   the top plate: md's is evaluated only for grains that can reach it, LAMMPS's for\n"
-            "#     all (the same forces)\n"
-            "#   the plate velocity in the dashpot: md's Verlet takes it at t + dt/2, LAMMPS's\n"
-            "#     wiggle at the step's time\n"
-            "#   statistics: the reader gives rho, pooled T and y_exp; md's plate frame,\n"
-            "#     per-snapshot and internal T, phase bins and N_p/N are not measured here\n"
-            "#\n",
-            p->integrator->name,
-            strcmp(p->integrator->name, "verlet") ? " (integrator = verlet is LAMMPS's scheme)"
-                                                  : ", the same scheme",
-            p->shear_rule == MD_SHEAR_RESCALE ? "rescale" : "total",
-            p->shear_rule == MD_SHEAR_RESCALE
-                ? ": the same rule"
-                : "; md's `total` keeps the whole displacement, so a sliding contact pulls back "
-                  "harder",
-            p->gamma_s == 0 ? ", as here" : "; here gamma_s > 0");
+    fprintf(
+        f,
+        "#\n"
+        "# What maps (md -> LAMMPS 29 Sep 2021, GRANULAR; md/README.md \"Model\", \"Protocol\"):\n"
+        "#   units cgs, dimension 2, periodic in x over W = %.17g cm, y free (shrink-wrapped:\n"
+        "#     no grain is lost), one z layer, fix enforce2d\n"
+        "#   grains: data.run-K holds md's grains of run K (seed %llu -> md_run_seed) at md's\n"
+        "#     start: md's random insertion, radii from md's truncated Gaussian, at rest; atom\n"
+        "#     ID = md's insertion index + 1; the density column is m / (4/3 pi r^3), so that\n"
+        "#     LAMMPS's sphere mass is md's mass (mass = %s: m = density %s)\n"
+        "#   Eq. (fn): kn -> Kn = %.17g, gamma_n -> gamma_n = %.17g (LAMMPS multiplies by\n"
+        "#     m_eff = m_i m_j/(m_i + m_j), as md's m_e; walls m_eff = m_i, as md); the\n"
+        "#     attractive end of a damped contact is kept in both (no limit_damping)\n"
+        "#   Eq. (fs): ks -> Kt = %.17g, gamma_s -> gamma_t = %.17g (dampflag 1), mu -> xmu = "
+        "%.17g\n"
+        "#   time step dt = %.17g s, gravity g = %.17g cm/s^2 along -y\n"
+        "#   neighbours: skin %.17g cm, rebuilt when a grain has moved skin/2 (md's rule)\n"
+        "#   no rotation: fix nve integrates positions and velocities only (omega stays 0)\n"
+        "#   plates: fix wall/gran hooke/history with the same constants, bottom at y = 0 and\n"
+        "#     top at top_gap = %.17g during the relaxation; vibration: the grains are moved\n"
+        "#     down by A and the plates wiggle as y = -A cos(w t'), top_gap above, w = 2 pi f,\n"
+        "#     so y is from the plate's mean position as in md (A = %.17g cm, f = %.17g Hz)\n"
+        "#   phase: the wiggle starts at its low point; md's phase of the plate is\n"
+        "#     frac(f t' + %.2f), t' from the start of the vibration\n"
+        "#   relaxation: relax_steps = %ld, then while relax_tol = %.17g > 0 chunks of %ld\n"
+        "#     steps until y_cm moved less than relax_tol over two consecutive chunks, at most\n"
+        "#     relax_max_steps = %ld in all (md's settling test); y_cm at rest from there\n"
+        "#   transient: %ld steps (%.17g cycles); measurement: %ld samples every %ld steps\n"
+        "#     (md's samples of its %ld-step window, measure_cycles = %.17g)\n"
+        "#   cells: md's lab cells [k h, (k+1) h), h = cell_h = %.17g, k = %ld .. %ld (fix\n"
+        "#     ave/chunk on bin/1d y, norm none: per cell the per-sample sums of m, m vx, m vy,\n"
+        "#     m |v|^2 and pi r^2, averaged over the samples); the reader forms md's area\n"
+        "#     fraction S(pi r^2)/(W h) and md's pooled T = (1/2)(S(m v^2)/S(m) - |S(m "
+        "v)/S(m)|^2)\n"
+        "#   y_cm: compute com (mass-weighted), averaged over the same samples; y_exp =\n"
+        "#     y_cm vibrated - y_cm at rest, as md's summary\n"
+        "#   runs: one lmp invocation per run K (-var run K); mean and sem over the runs\n"
+        "#\n",
+        p->width, (unsigned long long)p->seed, p->mass == MD_MASS_DISK ? "disk" : "sphere",
+        p->mass == MD_MASS_DISK ? "pi r^2" : "4/3 pi r^3", p->kn, p->gamma_n, p->ks, p->gamma_s,
+        p->mu, p->dt, p->gravity, p->skin, p->top_gap, p->amp, p->freq, LAMMPS_PHASE_OFFSET,
+        p->relax_steps, p->relax_tol, s->chunk, p->relax_max_steps, s->transient,
+        p->transient_cycles, s->samples, p->sample_interval, s->measure, p->measure_cycles,
+        p->cell_h, s->k_first, s->k_first + (long)s->ncell - 1);
+    fprintf(
+        f,
+        "# Where the two models differ:\n"
+        "#   integrator: LAMMPS fix nve is velocity Verlet; md's is %s%s\n"
+        "#   shear history: md's shear_rule = %s; LAMMPS's gran/hooke/history rescales the\n"
+        "#     stored displacement to the Coulomb cap while sliding (md's `rescale`)%s\n"
+        "#   the tangential displacement: md keeps one number along the contact's tangent;\n"
+        "#     LAMMPS a vector it projects onto the tangent plane at each step (its length not\n"
+        "#     kept when the contact rotates)\n"
+        "#   tangential damping: LAMMPS caps spring + dashpot at mu |F_n|, md caps the spring\n"
+        "#     alone and adds the dashpot (the same with gamma_s = 0%s)\n"
+        "#   plate motion: md's plate starts at its mean position moving up (A sin); LAMMPS's\n"
+        "#     at its low point at rest (the transient absorbs the start)\n"
+        "#   the wall's shear history of each grain starts afresh when the vibration starts\n"
+        "#     (the wall fix is replaced); md carries it over\n"
+        "#   the top plate: md's is evaluated only for grains that can reach it, LAMMPS's for\n"
+        "#     all (the same forces)\n"
+        "#   the plate velocity in the dashpot: md's Verlet takes it at t + dt/2, LAMMPS's\n"
+        "#     wiggle at the step's time\n"
+        "#   statistics: the reader gives rho, pooled T and y_exp; md's plate frame,\n"
+        "#     per-snapshot and internal T, phase bins and N_p/N are not measured here\n"
+        "#\n",
+        p->integrator->name,
+        strcmp(p->integrator->name, "verlet") ? " (integrator = verlet is LAMMPS's scheme)"
+                                              : ", the same scheme",
+        p->shear_rule == MD_SHEAR_RESCALE ? "rescale" : "total",
+        p->shear_rule == MD_SHEAR_RESCALE
+            ? ": the same rule"
+            : "; md's `total` keeps the whole displacement, so a sliding contact pulls back "
+              "harder",
+        p->gamma_s == 0 ? ", as here" : "; here gamma_s > 0");
 }
 
 /* The deck: header comments, then the LAMMPS commands. */
@@ -158,8 +162,9 @@ static void deck_text(FILE *f, const md_params *p, const deck_steps *s, const ch
     fprintf(f, "# in.gvbox: md's protocol on one scene for LAMMPS (%s), written by md lammps\n",
             GV_LAMMPS_FORMAT);
     fprintf(f, "# md run identity of the scene: %s; deck identity: %s\n", md_id, ident);
-    fprintf(f, "# run K (0 .. %ld): lmp -in %s -var run K, in this directory; md lammps SCENE -o "
-               "DIR --run runs every K\n",
+    fprintf(f,
+            "# run K (0 .. %ld): lmp -in %s -var run K, in this directory; md lammps SCENE -o "
+            "DIR --run runs every K\n",
             p->runs - 1, GV_LAMMPS_DECK);
     put_comment_text(f, prov);
     deck_mapping(f, p, s);
@@ -203,23 +208,24 @@ static void deck_text(FILE *f, const md_params *p, const deck_steps *s, const ch
             ident, names[0], con, p->skin, p->gravity, p->dt, con, p->top_gap, p->relax_steps,
             p->relax_steps);
     if (p->relax_tol > 0)
-        fprintf(f,
-                "# md's settling test: chunks until y_cm moved less than relax_tol twice running\n"
-                "variable settled equal 0\n"
-                "variable quiet equal 0\n"
-                "variable ybefore equal $(c_com[2]:%%.17g)\n"
-                "label settle\n"
-                "if \"$(v_taken+%ld) > %ld\" then \"jump SELF rested\"\n"
-                "run %ld\n"
-                "variable taken equal $(v_taken+%ld)\n"
-                "variable ynow equal $(c_com[2]:%%.17g)\n"
-                "if \"$(abs(v_ynow-v_ybefore)) < %.17g\" then \"variable quiet equal $(v_quiet+1)\" "
-                "else \"variable quiet equal 0\"\n"
-                "variable ybefore equal ${ynow}\n"
-                "if \"${quiet} < 2\" then \"jump SELF settle\"\n"
-                "variable settled equal 1\n"
-                "label rested\n",
-                s->chunk, p->relax_max_steps, s->chunk, s->chunk, p->relax_tol);
+        fprintf(
+            f,
+            "# md's settling test: chunks until y_cm moved less than relax_tol twice running\n"
+            "variable settled equal 0\n"
+            "variable quiet equal 0\n"
+            "variable ybefore equal $(c_com[2]:%%.17g)\n"
+            "label settle\n"
+            "if \"$(v_taken+%ld) > %ld\" then \"jump SELF rested\"\n"
+            "run %ld\n"
+            "variable taken equal $(v_taken+%ld)\n"
+            "variable ynow equal $(c_com[2]:%%.17g)\n"
+            "if \"$(abs(v_ynow-v_ybefore)) < %.17g\" then \"variable quiet equal $(v_quiet+1)\" "
+            "else \"variable quiet equal 0\"\n"
+            "variable ybefore equal ${ynow}\n"
+            "if \"${quiet} < 2\" then \"jump SELF settle\"\n"
+            "variable settled equal 1\n"
+            "label rested\n",
+            s->chunk, p->relax_max_steps, s->chunk, s->chunk, p->relax_tol);
     else
         fprintf(f, "variable settled equal 1\n");
     fprintf(f,
@@ -259,8 +265,9 @@ static int data_text(FILE *f, const md_params *p, long k, const char *md_id)
     double ytop = 0;
     for (size_t i = 0; i < sys->n; i++) ytop = fmax(ytop, sys->y[i] + sys->r[i]);
     double rmax = md_radius_max(p);
-    fprintf(f, "LAMMPS data file: gvbox md lammps, run %ld of the scene of md run identity %s "
-               "(md's grains at md's start, seed %llu)\n\n",
+    fprintf(f,
+            "LAMMPS data file: gvbox md lammps, run %ld of the scene of md run identity %s "
+            "(md's grains at md's start, seed %llu)\n\n",
             k, md_id, (unsigned long long)seed);
     fprintf(f, "%zu atoms\n1 atom types\n\n", sys->n);
     fprintf(f, "0 %.17g xlo xhi\n%.17g %.17g ylo yhi\n-0.5 0.5 zlo zhi\n\n", p->width,
@@ -301,8 +308,8 @@ static int mtext_close(mtext *m)
 /* Remove what an earlier deck or LAMMPS run left in dir (every run index md allows). */
 static void remove_old(const char *dir, long runs)
 {
-    static const char *const pat[] = {GV_LAMMPS_REST, GV_LAMMPS_CELLS, GV_LAMMPS_COM,
-                                      GV_LAMMPS_LOG, GV_LAMMPS_DATA};
+    static const char *const pat[] = {GV_LAMMPS_REST, GV_LAMMPS_CELLS, GV_LAMMPS_COM, GV_LAMMPS_LOG,
+                                      GV_LAMMPS_DATA};
     char name[64], path[4200];
     snprintf(path, sizeof path, "%s/%s", dir, GV_LAMMPS_MANIFEST);
     unlink(path);
@@ -478,8 +485,8 @@ static pid_t start_run(const char *dir, const char *lmp, long k)
     if (nul < 0 || chdir(dir) != 0) _exit(127);
     dup2(nul, 0);
     dup2(nul, 1);
-    char *const argv[] = {(char *)lmp, "-in", GV_LAMMPS_DECK, "-var", "run", var,
-                          "-log", log, "-screen", "none", "-nocite", NULL};
+    char *const argv[] = {(char *)lmp, "-in", GV_LAMMPS_DECK, "-var", "run",     var,
+                          "-log",      log,   "-screen",      "none", "-nocite", NULL};
     execv(lmp, argv);
     _exit(127);
 }

@@ -95,8 +95,8 @@ static void mput(FILE *f, const char *dir, const char *pat, long k)
 static void write_outputs(const char *dir, long k, double ycm_rest, double ycm_vib)
 {
     FILE *f = mopen();
-    fprintf(f, "gvbox-lammps:rest:%s:run:%ld relax_steps 130000 settled 1 y_cm_rest %.17g\n",
-            ident, k, ycm_rest);
+    fprintf(f, "gvbox-lammps:rest:%s:run:%ld relax_steps 130000 settled 1 y_cm_rest %.17g\n", ident,
+            k, ycm_rest);
     mput(f, dir, GV_LAMMPS_REST, k);
     f = mopen();
     fprintf(f, "gvbox-lammps:cells:%s:run:%ld\n%s%ld %ld 50\n", ident, k, GV_LAMMPS_CELLS_HEADER,
@@ -143,7 +143,8 @@ static void test_deck(const char *dir)
         "yplane 0 10000\n",
         "displace_atoms all move 0 -0.050000000000000003 0 units box\n",
         "yplane -0.050000000000000003 9999.9500000000007 wiggle y 0.050000000000000003 0.02\n",
-        "compute cell all chunk/atom bin/1d y 0.0 0.20000000000000001 bound y -0.20000000000000001 50",
+        "compute cell all chunk/atom bin/1d y 0.0 0.20000000000000001 bound y -0.20000000000000001 "
+        "50",
         "timestep 5.0000000000000004e-06\n",
         "fix grav all gravity 981 vector 0 -1 0\n",
         "neighbor 0.050000000000000003 bin\n",
@@ -173,7 +174,8 @@ static void test_deck(const char *dir)
              "the window: 4000 samples, ending at step 160000");
     snprintf(p, sizeof p, "%s/in.gvbox", dir);
     GV_CHECK(gv_test_file_has(p, "reset_timestep 60000\n"), "the window starts at step 80000");
-    GV_CHECK(k_first == -1 && ncell == 251, "md's cells: k = -1 .. 249 (A = 0.05, h = 0.2, top 50)");
+    GV_CHECK(k_first == -1 && ncell == 251,
+             "md's cells: k = -1 .. 249 (A = 0.05, h = 0.2, top 50)");
     cJSON_Delete(j);
     snprintf(p, sizeof p, "%s/in.gvbox", dir);
     char wantid[96];
@@ -188,11 +190,12 @@ static void test_deck(const char *dir)
         for (char *ln = a ? a + 16 : NULL; ok && ln && *ln;) {
             long idn, type;
             double dia, dens, x, y, z;
-            if (sscanf(ln, "%ld %ld %lf %lf %lf %lf %lf", &idn, &type, &dia, &dens, &x, &y, &z) != 7)
+            if (sscanf(ln, "%ld %ld %lf %lf %lf %lf %lf", &idn, &type, &dia, &dens, &x, &y, &z) !=
+                7)
                 break;
             n++;
-            ok = idn == n && type == 1 && dia >= 0.12 && dia <= 0.28 &&
-                 fabs(dens - 0.5) < 1e-15 && x >= 0 && x < 1 && y > dia / 2 && z == 0;
+            ok = idn == n && type == 1 && dia >= 0.12 && dia <= 0.28 && fabs(dens - 0.5) < 1e-15 &&
+                 x >= 0 && x < 1 && y > dia / 2 && z == 0;
             ln = strchr(ln, '\n');
             ln = ln ? ln + 1 : NULL;
         }
@@ -233,7 +236,8 @@ static void test_read(const char *dir)
              "md's cells: the bottom cell [0, h) second");
     gv_check_close(r.x, 2.5, 1e-12, 0, "x = A f");
     int have_n = 0;
-    for (size_t i = 0; i < r.nparam; i++) have_n |= !strcmp(r.key[i], "runs") && !strcmp(r.value[i], "3");
+    for (size_t i = 0; i < r.nparam; i++)
+        have_n |= !strcmp(r.key[i], "runs") && !strcmp(r.value[i], "3");
     GV_CHECK(have_n, "the scene's keys (runs = 3) from the manifest");
     /* per run: area fraction S(pi r^2)/(W h), pooled T = (1/2)(S(mv^2)/S(m) - |S(mv)/S(m)|^2) */
     for (long c = 0; c < 6; c++) {
@@ -289,9 +293,11 @@ static void refused(const char *dir, const char *edit, const char *needle, const
     if (!ok) fprintf(stderr, "  rc %d, message: %s\n", rc, msg);
     GV_CHECK(ok, what);
     if (!rc) gv_mdrun_free(&r);
-    snprintf(cmd, sizeof cmd, "cd %s && rm -rf cells-0.txt com-0.txt rest-0.txt && cp in.gvbox.orig in.gvbox && "
-                              "cp data.run-1.orig data.run-1 && cp lammps.json.orig lammps.json && rm -f summary.json",
-             dir);
+    snprintf(
+        cmd, sizeof cmd,
+        "cd %s && rm -rf cells-0.txt com-0.txt rest-0.txt && cp in.gvbox.orig in.gvbox && "
+        "cp data.run-1.orig data.run-1 && cp lammps.json.orig lammps.json && rm -f summary.json",
+        dir);
     sh(cmd);
     for (int k = 0; k < RUNS; k++) write_outputs(dir, k, ycm_rest[k], ycm_vib[k]);
 }
@@ -299,8 +305,10 @@ static void refused(const char *dir, const char *edit, const char *needle, const
 static void test_refusals(const char *dir)
 {
     char cmd[8800];
-    snprintf(cmd, sizeof cmd, "cd %s && cp in.gvbox in.gvbox.orig && cp data.run-1 data.run-1.orig "
-                              "&& cp lammps.json lammps.json.orig", dir);
+    snprintf(cmd, sizeof cmd,
+             "cd %s && cp in.gvbox in.gvbox.orig && cp data.run-1 data.run-1.orig "
+             "&& cp lammps.json lammps.json.orig",
+             dir);
     GV_CHECK(sh(cmd) == 0, "originals kept");
     refused(dir, "head -c 700 cells-0.txt > t && mv t cells-0.txt", "cells-0.txt",
             "a truncated cells file (mid-line)");
@@ -328,7 +336,8 @@ static void test_refusals(const char *dir)
             "a malformed rest line");
     refused(dir, "rm com-0.txt", "com-0.txt", "a run without its com output (not run yet)");
     refused(dir, "rm cells-0.txt && mkfifo cells-0.txt", "FIFO", "a FIFO as cells-0.txt");
-    refused(dir, "rm cells-0.txt && mkdir cells-0.txt", "cells-0.txt", "a directory as cells-0.txt");
+    refused(dir, "rm cells-0.txt && mkdir cells-0.txt", "cells-0.txt",
+            "a directory as cells-0.txt");
     refused(dir, "echo '# edited' >> in.gvbox", "in.gvbox has digest", "a deck changed afterwards");
     refused(dir, "sed -i '1s/run 1/run 2/' data.run-1", "data.run-1 has digest",
             "a data file changed afterwards");
@@ -336,7 +345,8 @@ static void test_refusals(const char *dir)
             "a manifest of another format");
     refused(dir, "head -c 300 lammps.json > t && mv t lammps.json", "not valid JSON",
             "a truncated manifest");
-    refused(dir, "echo '{}' > summary.json", "both an md run", "an md run and a deck in one directory");
+    refused(dir, "echo '{}' > summary.json", "both an md run",
+            "an md run and a deck in one directory");
     gv_mdrun r;
     GV_CHECK(gv_mdrun_read_view(dir, "plate", "pooled", &r) == GV_EINVAL &&
                  strstr(gv_errmsg(), "lab frame and pooled T only"),
@@ -377,8 +387,9 @@ static void test_cli(void)
     /* -o onto a file, and onto an md run's directory */
     snprintf(cmd, sizeof cmd, "touch %s && %s lammps -o %s", d, md_bin, d);
     GV_CHECK(sh(cmd) == 2 && gv_test_file_has(err_path, "not a directory"), "-o onto a file");
-    snprintf(cmd, sizeof cmd, "rm -f %s && mkdir -p %s && echo '{}' > %s/summary.json && %s lammps -o %s",
-             d, d, d, md_bin, d);
+    snprintf(cmd, sizeof cmd,
+             "rm -f %s && mkdir -p %s && echo '{}' > %s/summary.json && %s lammps -o %s", d, d, d,
+             md_bin, d);
     GV_CHECK(sh(cmd) == 2 && gv_test_file_has(err_path, "holds an md run"), "-o onto an md run");
     char p[4300];
     snprintf(p, sizeof p, "%s/in.gvbox", d);
@@ -401,7 +412,8 @@ static void test_compare(const char *dir)
     /* a LAMMPS that fails: md lammps --run exits 1 naming the run and its log */
     char d[1300];
     snprintf(d, sizeof d, "%s/fails", scratch);
-    snprintf(cmd, sizeof cmd, "%s lammps --set runs=2 -o %s --run --lmp /bin/false --quiet", md_bin, d);
+    snprintf(cmd, sizeof cmd, "%s lammps --set runs=2 -o %s --run --lmp /bin/false --quiet", md_bin,
+             d);
     GV_CHECK(sh(cmd) == 1 && gv_test_file_has(err_path, "failed on run") &&
                  gv_test_file_has(err_path, "log-"),
              "a failing lmp: exit 1, the run and its log named");

@@ -38,8 +38,9 @@ static void agree(const char *what, gv_ms a, gv_ms b)
 {
     double s = sqrt(a.sem * a.sem + b.sem * b.sem), z = fabs(a.mean - b.mean) / s;
     char msg[256];
-    snprintf(msg, sizeof msg, "%s: md %.5g +- %.2g, LAMMPS %.5g +- %.2g: |difference| = %.2f "
-                              "combined sems (at most 3.5)",
+    snprintf(msg, sizeof msg,
+             "%s: md %.5g +- %.2g, LAMMPS %.5g +- %.2g: |difference| = %.2f "
+             "combined sems (at most 3.5)",
              what, a.mean, a.sem, b.mean, b.sem, z);
     printf("# %s\n", msg);
     GV_CHECK(a.sem > 0 && b.sem > 0 && isfinite(s) && z <= 3.5, msg);
