@@ -136,7 +136,7 @@ md/cli/md_lammps.c|con, -A, p->top_gap - A|con, 0.0, p->top_gap - A|test_md_lamm
 md/cli/md_lammps.c|sys->m[i] / (4.0 / 3.0 * M_PI * r * r * r)|sys->m[i] / (M_PI * r * r)|test_md_lammps$
 common/gv_lammps.c|rho[c] = v[7] / (m->W * m->h);|rho[c] = v[7] / (1.15 * m->W * m->h);|test_md_lammps$
 common/gv_lammps.c|if (!rc) yexp[k] = ycm - yrest[k];|if (!rc) yexp[k] = ycm - 0.99 * yrest[k];|test_md_lammps$
-common/gv_lammps.c|    return !strcmp(line, want);|    return 1 || !strcmp(line, want);|test_md_lammps$
+common/gv_lammps.c|    return !strcmp(line, want);|    return !strncmp(line, want, 12);|test_md_lammps$
 common/gv_lammps.c|if (strcmp(d, f->valuestring))|if (0 && strcmp(d, f->valuestring))|test_md_lammps$
 common/gv_lammps.c|gv_mean_sem_finite(col, nr, &r->T[c], &r->T_sem[c]);|gv_mean_sem_finite(col, nr - 1, &r->T[c], &r->T_sem[c]);|test_md_lammps$
 EOF
