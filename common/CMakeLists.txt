@@ -10,7 +10,7 @@ add_custom_target(gv_build_info
 # gvbox_common: the same sources as a shared library (libgvbox_common.so.MAJOR, for the
 # public interface gvbox.h; it exports the internal gv_* functions too, which the shared
 # haff and md libraries call).
-set(GV_COMMON_SRCS gv_error.c gv_grain.c gv_keys.c gv_mdrun.c gv_opt.c gv_scene.c gv_output.c
+set(GV_COMMON_SRCS gv_error.c gv_grain.c gv_keys.c gv_lammps.c gv_mdrun.c gv_opt.c gv_scene.c gv_output.c
     gv_util.c gvbox.c ${GV_BUILD_INFO_C})
 list(TRANSFORM GV_COMMON_SRCS PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/ REGEX "^gv")
 add_library(gv_common STATIC ${GV_COMMON_SRCS})

@@ -13,15 +13,16 @@
 #              md_checkpoint, md_batch (runs on worker threads)
 #   sweep/     parameter sweeps (md_sweep)
 #   cli/       the program md: md_main.c (every command), md_bench (timing for `md bench`),
-#              md_snapshot (`md snapshot`, pictures of the particle frames)
+#              md_lammps (`md lammps`), md_snapshot (`md snapshot`, pictures of the particle
+#              frames)
 #   api/       the public interface gvbox_md.h (run a scene, read a run)
 # Every folder is on the include path, so #include "md_x.h" works from anywhere.
 set(MD_DIRS core force integrate neighbor observe protocol sweep cli api)
 set(MD_LIB_SRCS core/md_params.c core/md_system.c neighbor/md_neighbor.c force/md_force.c
     integrate/md_integrator.c observe/md_observe.c protocol/md_protocol.c
     protocol/md_checkpoint.c protocol/md_batch.c sweep/md_sweep.c observe/md_output.c
-    observe/md_output_phase.c observe/md_dump.c cli/md_bench.c cli/md_snapshot.c
-    api/gvbox_md.c
+    observe/md_output_phase.c observe/md_dump.c cli/md_bench.c cli/md_lammps.c
+    cli/md_snapshot.c api/gvbox_md.c
     core/md_threads.c) # the worker pool of the threaded force loop and integrator updates
 list(TRANSFORM MD_DIRS PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/ OUTPUT_VARIABLE MD_INCLUDE_DIRS)
 # gv_md: the static library (installed as libgvbox_md.a); gvbox_md: the shared one

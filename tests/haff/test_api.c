@@ -12,6 +12,7 @@
  *     a directory without a run, bad drives), and the error pointer may be NULL.
  * usage: test_api SOURCE_DIR */
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -174,10 +175,15 @@ static void test_compare_and_read(void)
     for (size_t i = 0; same && i < R.ncell; i++)
         same = (isnan(R.T[i]) ? isnan(T[i]) : T[i] == R.T[i]) && y[i] == R.y[i];
     GV_CHECK(same, "md's T and y");
-    GV_CHECK(gvbox_profile_scalar(p, "y_exp") == R.y_exp.mean &&
-                 gvbox_profile_scalar(p, "y_exp_sem") == R.y_exp.sem &&
-                 gvbox_profile_scalar(p, "phi_cell0") == R.rho0.mean,
-             "md's scalars");
+    const char *sn[] = {"x", "cell_h", "phi_cell0", "phi_cell0_sem", "T_cell0", "T_cell0_sem",
+                        "bottom_lo", "bottom_hi", "y_exp", "y_exp_sem", "y_cm_rest",
+                        "y_cm_rest_sem", "np_over_n", "np_over_n_sem"};
+    double sv[] = {R.x,         R.cell_h,      R.rho0.mean,      R.rho0.sem,      R.T0.mean,
+                   R.T0.sem,    R.bottom_lo,   R.bottom_hi,      R.y_exp.mean,    R.y_exp.sem,
+                   R.y_cm_rest.mean, R.y_cm_rest.sem, R.np_over_n.mean, R.np_over_n.sem};
+    for (size_t k = 0; k < sizeof sn / sizeof *sn; k++)
+        GV_CHECK(gvbox_profile_scalar(p, sn[k]) == sv[k], sn[k]);
+    GV_CHECK(gvbox_profile_scalar(p, "runs") == (double)R.runs, "runs");
     GV_CHECK(!strcmp(gvbox_profile_text(p, "identity"), R.identity), "identity");
     gvbox_profile_free(p);
     gv_mdrun_free(&R);
@@ -238,6 +244,68 @@ static void test_refusals(void)
     gvbox_profile_free(q);
 }
 
+/* Handles are independent: four threads solving at once (each its own scene, two closures,
+ * two drives) give the serial answers bit for bit, and a refusal's message stays with its
+ * thread. */
+typedef struct {
+    const char *closure, *x, *bad_n; /* bad_n: a value of N out of range, the thread's own */
+    double T_wall, y_exp;
+    int rc, bad_rc;
+    char bad_msg[1024];
+} thread_job;
+
+static void *thread_solve(void *arg)
+{
+    thread_job *j = arg;
+    gvbox_error err;
+    gvbox_scene *sc = NULL;
+    gvbox_profile *p = NULL;
+    j->rc = gvbox_scene_alloc(&sc, &err);
+    if (!j->rc) j->rc = gvbox_scene_set(sc, "closure", j->closure, &err);
+    if (!j->rc) j->rc = gvbox_scene_set(sc, "x", j->x, &err);
+    for (int rep = 0; !j->rc && rep < 3; rep++) {
+        gvbox_profile_free(p);
+        p = NULL;
+        j->rc = gvbox_haff_solve(sc, 0, &p, &err);
+        j->bad_rc = gvbox_scene_set(sc, "N", j->bad_n, &err);
+        snprintf(j->bad_msg, sizeof j->bad_msg, "%s", err.message);
+    }
+    j->T_wall = gvbox_profile_scalar(p, "T_wall");
+    j->y_exp = gvbox_profile_scalar(p, "y_exp");
+    gvbox_profile_free(p);
+    gvbox_scene_free(sc);
+    return NULL;
+}
+
+static void test_threads(void)
+{
+    thread_job jobs[4] = {{.closure = "kinetic", .x = "2", .bad_n = "-11"},
+                          {.closure = "qi", .x = "1", .bad_n = "-12"},
+                          {.closure = "kinetic", .x = "-5", .bad_n = "-13"},
+                          {.closure = "haff", .x = "4", .bad_n = "-14"}};
+    thread_job serial[4];
+    memcpy(serial, jobs, sizeof jobs);
+    for (int k = 0; k < 4; k++) thread_solve(&serial[k]);
+    pthread_t th[4];
+    for (int k = 0; k < 4; k++) GV_CHECK(!pthread_create(&th[k], NULL, thread_solve, &jobs[k]), "spawn");
+    for (int k = 0; k < 4; k++) pthread_join(th[k], NULL);
+    for (int k = 0; k < 4; k++) {
+        GV_CHECK(jobs[k].rc == serial[k].rc, "the same status in a thread");
+        if (k == 2) {
+            GV_CHECK(jobs[k].rc == GVBOX_EINVAL, "x = -5 refused");
+            continue;
+        }
+        GV_CHECK(jobs[k].rc == GVBOX_OK && jobs[k].T_wall == serial[k].T_wall &&
+                     jobs[k].y_exp == serial[k].y_exp,
+                 "threaded solves are the serial ones");
+        /* each thread's refusal names its own value: messages do not cross threads */
+        char want[32];
+        snprintf(want, sizeof want, "N = %s ", jobs[k].bad_n);
+        GV_CHECK(jobs[k].bad_rc == GVBOX_EINVAL && strstr(jobs[k].bad_msg, want),
+                 "each thread's message is its own");
+    }
+}
+
 int main(int argc, char **argv)
 {
     if (argc != 2) {
@@ -250,5 +318,6 @@ int main(int argc, char **argv)
     test_sweep();
     test_compare_and_read();
     test_refusals();
+    test_threads();
     return gv_test_summary("test_api");
 }
