@@ -98,9 +98,10 @@ static int particle_line(char *s, double *v, int n)
 /* The comment line of frame j into fr (its keys and layout). NULL, or what is wrong. */
 static const char *frame_header(const char *c, snap_frame *fr, size_t j)
 {
-    if (!strstr(c, PROPS)) return "no 'Properties=id:I:1:species:S:1:radius:R:1:pos:R:3:velo:R:3:class:I:1'";
-    static const char *const keys[] = {"frame", "frames", "cycle",   "bin",     "dump_phases",
-                                       "W",     "A",      "f",       "time",    "phase",
+    if (!strstr(c, PROPS))
+        return "no 'Properties=id:I:1:species:S:1:radius:R:1:pos:R:3:velo:R:3:class:I:1'";
+    static const char *const keys[] = {"frame",   "frames",   "cycle", "bin",  "dump_phases",
+                                       "W",       "A",        "f",     "time", "phase",
                                        "plate_y", "plate_vy", "N"};
     double v[13];
     for (int k = 0; k < 13; k++)
@@ -178,8 +179,8 @@ static int read_dump(const char *path, snap_dump *d)
             double v[9];
             if (!(s = next_line(&cur, end, &line)) || (cur >= end && !ends_nl))
                 why = "the file ends inside a frame (truncated)";
-            else if (particle_line(s, v, 9) || v[0] != (double)k || !(v[1] > 0) ||
-                     v[2] < 0 || v[2] > fr->W)
+            else if (particle_line(s, v, 9) || v[0] != (double)k || !(v[1] > 0) || v[2] < 0 ||
+                     v[2] > fr->W)
                 why = "expected 'id X radius x y 0 vx vy 0 class' with ids in order, radius > "
                       "0 and x in [0, W]";
             else {
@@ -340,20 +341,24 @@ static int write_plot(const snap_dump *d, size_t first, size_t count, int gif, l
             "set size ratio -1\nset xrange [0:%.9g]\nset yrange [%.9g:%.9g]\nunset key\n"
             "set xlabel 'x (cm)'\nset ylabel 'y (cm), from the plate''s mean position'\n"
             "set palette defined (0 '#440154', 0.25 '#3b528b', 0.5 '#21918c', 0.75 "
-            "'#5ec962', 1 '#fde725')\nset cbrange [0:%.9g]\nset cblabel 'speed |v| (cm/s), the fastest 2%% in the top colour'\n"
+            "'#5ec962', 1 '#fde725')\nset cbrange [0:%.9g]\nset cblabel 'speed |v| (cm/s), the "
+            "fastest 2%% in the top colour'\n"
             "set arrow 1 from 0,0 to %.9g,0 nohead dt 2 lc rgb '#d0d0d0' front\n",
             W, ylo, yhi, vmax, W);
     for (size_t j = first; j < first + count; j++) {
         const snap_frame *fr = &d->fr[j];
         fprintf(gp, "unset object\n");
-        fprintf(gp, "set object 1 rect from 0,%.9g to %.9g,%.9g fc rgb '#7f7f7f' fs solid 1.0 "
-                    "noborder back\n", ylo, W, fr->yb);
+        fprintf(gp,
+                "set object 1 rect from 0,%.9g to %.9g,%.9g fc rgb '#7f7f7f' fs solid 1.0 "
+                "noborder back\n",
+                ylo, W, fr->yb);
         int obj = 2;
         for (size_t k = 0; k < fr->n; k++) {
             double sh = fr->x[k] - fr->r[k] < 0 ? W : fr->x[k] + fr->r[k] > W ? -W : 0;
             if (sh == 0) continue;
-            fprintf(gp, "set object %d circle at %.9g,%.9g size %.9g fc palette cb %.9g fs solid "
-                        "1.0 border lc rgb '#202020' lw 0.5 clip front\n",
+            fprintf(gp,
+                    "set object %d circle at %.9g,%.9g size %.9g fc palette cb %.9g fs solid "
+                    "1.0 border lc rgb '#202020' lw 0.5 clip front\n",
                     obj++, fr->x[k] + sh, fr->y[k], fr->r[k], fr->v[k]);
         }
         fprintf(gp,
@@ -361,8 +366,10 @@ static int write_plot(const snap_dump *d, size_t first, size_t count, int gif, l
                 "cycle %ld, phase %.3f, t = %.4f s\\nplate y_b = %+.4f cm, v_b = %+.1f "
                 "cm/s\")\n",
                 fr->n, W, A, fq, fr->frame, fr->cycle, fr->phase, fr->time, fr->yb, fr->vb);
-        fprintf(gp, "plot '%s' index %zu u 1:2:3:4 w circles lc palette fs solid 1.0 border lc "
-                    "rgb '#202020'\n", dat, j - first);
+        fprintf(gp,
+                "plot '%s' index %zu u 1:2:3:4 w circles lc palette fs solid 1.0 border lc "
+                "rgb '#202020'\n",
+                dat, j - first);
     }
     return ferror(gp) ? GV_FAIL(GV_EIO, "error writing the gnuplot script") : GV_OK;
 }
@@ -401,8 +408,7 @@ static int run_gnuplot(const char *script, const char *errf, const char *magic, 
 }
 
 /* Draw the frames into out (a temporary directory for the data and the script). */
-static int draw(const snap_dump *d, size_t first, size_t count, int gif, long height,
-                gv_afile *out)
+static int draw(const snap_dump *d, size_t first, size_t count, int gif, long height, gv_afile *out)
 {
     char dir[] = "/tmp/md-snapshot-XXXXXX", dat[64], gpf[64], errf[64];
     if (!mkdtemp(dir)) return GV_FAIL(GV_EIO, "cannot create a temporary directory in /tmp");
@@ -436,8 +442,8 @@ int md_snapshot_main(int argc, char **argv)
     a.height = 1000;
     gv_opt opts[SNAP_NOPT];
     snap_table(&a, opts);
-    int rc = gv_opt_parse(argc, argv, 2, opts, SNAP_NOPT, "md snapshot", snap_file_arg, &a,
-                          &a.help);
+    int rc =
+        gv_opt_parse(argc, argv, 2, opts, SNAP_NOPT, "md snapshot", snap_file_arg, &a, &a.help);
     if (rc) return rc;
     if (a.help) {
         usage_snapshot(stdout);
@@ -465,8 +471,10 @@ int md_snapshot_main(int argc, char **argv)
     gv_afile *out = rc ? NULL : gv_afile_open(a.out);
     if (!rc && !out) rc = GV_EIO;
     if (!rc) rc = draw(&d, first, count, gif, a.height, out);
-    if (!rc) rc = gv_afile_commit(out);
-    else gv_afile_abort(out);
+    if (!rc)
+        rc = gv_afile_commit(out);
+    else
+        gv_afile_abort(out);
     if (!rc && count > 1)
         fprintf(stderr, "md snapshot: frames %zu to %zu of %s (cycle %ld) drawn in %s\n", first,
                 first + count - 1, gv_esc(a.in), d.fr[first].cycle, gv_esc(a.out));

@@ -60,8 +60,8 @@ int md_dump_init(md_dump *d, const md_params *p)
     d->st = calloc(4 * cap * d->n, sizeof *d->st);
     if (d->r && d->cls && d->hdr && d->st) return GV_OK;
     md_dump_free(d);
-    return GV_FAIL(GV_ENOMEM, "out of memory for %zu frames of %zu particles (dump_every)",
-                   cap, (size_t)p->n);
+    return GV_FAIL(GV_ENOMEM, "out of memory for %zu frames of %zu particles (dump_every)", cap,
+                   (size_t)p->n);
 }
 
 void md_dump_free(md_dump *d)
@@ -163,10 +163,9 @@ void md_print_dump(FILE *f, const md_result *res, const gv_provenance *pv)
                 "sin(2 pi phase), plate_vy its velocity; the box from the plate to the top "
                 "plate (Origin, Lattice), z = 0\"",
                 p->width, p->top_gap, zthick, h[2], j, d->nframes, c, b, K, d->every,
-                (double)b / (double)K, h[1], h[0], md_dump_step(p, j), h[2], h[3], p->n,
-                p->width, p->amp, p->freq, p->top_gap,
-                (unsigned long long)md_run_seed(p->seed, 0), (unsigned long long)p->seed, id,
-                gv_project_version(), gv_git_hash());
+                (double)b / (double)K, h[1], h[0], md_dump_step(p, j), h[2], h[3], p->n, p->width,
+                p->amp, p->freq, p->top_gap, (unsigned long long)md_run_seed(p->seed, 0),
+                (unsigned long long)p->seed, id, gv_project_version(), gv_git_hash());
         if (j == 0) print_params(f, pv);
         fputc('\n', f);
         for (size_t k = 0; k < d->n; k++)

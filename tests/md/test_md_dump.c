@@ -151,8 +151,8 @@ static void test_schedule(void)
 {
     char d[4200], p[4300];
     snprintf(d, sizeof d, "%s/sched", scratch);
-    GV_CHECK(sh("rm -rf %s && %s run %s --set runs=2 --dump 2 --set dump_phases=5 -o %s", d,
-                md_bin, FAST, d) == 0,
+    GV_CHECK(sh("rm -rf %s && %s run %s --set runs=2 --dump 2 --set dump_phases=5 -o %s", d, md_bin,
+                FAST, d) == 0,
              "md run --dump 2 --set dump_phases=5 exits 0");
     snprintf(p, sizeof p, "%s/dump.xyz", d);
     size_t nf;
@@ -297,8 +297,7 @@ static void test_resume(void)
     char ref[4200], ref2[4200];
     snprintf(ref, sizeof ref, "%s/kref", scratch);
     snprintf(ref2, sizeof ref2, "%s/kref2", scratch);
-    GV_CHECK(sh("rm -rf %s && %s run %s --set runs=2 --dump 2 -o %s", ref, md_bin, FAST, ref) ==
-                 0,
+    GV_CHECK(sh("rm -rf %s && %s run %s --set runs=2 --dump 2 -o %s", ref, md_bin, FAST, ref) == 0,
              "the uninterrupted run");
     GV_CHECK(sh("rm -rf %s && %s run %s --set runs=2 --dump 2 --set checkpoint_seconds=1000 "
                 "--jobs 1 -o %s",
@@ -379,8 +378,8 @@ static void bad_snap(const char *in, const char *args, const char *needle)
     int st = sh("rm -rf %s && mkdir %s && %s snapshot %s %s", o, o, md_bin, in, args);
     int named = gv_test_file_has(err_path, needle);
     int empty = sh("test -z \"$(ls -A %s)\"", o) == 0;
-    snprintf(what, sizeof what, "md snapshot %s %s: exit 2 naming '%s', nothing written", in,
-             args, needle);
+    snprintf(what, sizeof what, "md snapshot %s %s: exit 2 naming '%s', nothing written", in, args,
+             needle);
     GV_CHECK(st == 2 && named && empty, what);
 }
 
@@ -438,8 +437,10 @@ static void test_snapshot(void)
     snprintf(oo, sizeof oo, "-o %s/snapout/nodir/x.png", scratch);
     bad_snap(dump, oo, "-o");
     char cmd[9000];
-    snprintf(cmd, sizeof cmd, "rm -rf %s/snapout && mkdir %s/snapout && PATH=/nonexistent %s "
-             "snapshot %s -o %s", scratch, scratch, md_bin, dump, o);
+    snprintf(cmd, sizeof cmd,
+             "rm -rf %s/snapout && mkdir %s/snapout && PATH=/nonexistent %s "
+             "snapshot %s -o %s",
+             scratch, scratch, md_bin, dump, o);
     GV_CHECK(gv_test_run(cmd, out_path, err_path) == 2 && gv_test_file_has(err_path, "gnuplot") &&
                  !gv_test_exists(o),
              "no gnuplot on PATH: exit 2 naming it, nothing written");
