@@ -365,7 +365,9 @@ static int write_plot(const snap_dump *d, size_t first, size_t count, int gif, l
                 "set title sprintf(\"md: N = %zu, W = %g cm, A = %g cm, f = %g Hz\\nframe %zu, "
                 "cycle %ld, phase %.3f, t = %.4f s\\nplate y_b = %+.4f cm, v_b = %+.1f "
                 "cm/s\")\n",
-                fr->n, W, A, fq, fr->frame, fr->cycle, fr->phase, fr->time, fr->yb, fr->vb);
+                fr->n, W, A, fq, fr->frame, fr->cycle, fr->phase, fr->time,
+                /* no "-0.0": values that round to zero print as +0 */
+                fabs(fr->yb) < 5e-5 ? 0.0 : fr->yb, fabs(fr->vb) < 0.05 ? 0.0 : fr->vb);
         fprintf(gp,
                 "plot '%s' index %zu u 1:2:3:4 w circles lc palette fs solid 1.0 border lc "
                 "rgb '#202020'\n",
