@@ -67,6 +67,47 @@ MD_INLINE void pair_force(int mode, const md_params *p, const double *restrict x
     *rmin = ri < r[j] ? ri : r[j];
 }
 
+/* Pass 1 of a force evaluation: the entries k in [e0, e1) in contact (|R_i - R_j|^2 <
+ * (r_i + r_j)^2, minimum image in x), written in ascending order to hit[0 ..); returns their
+ * count. In blocks: a branch-free loop that vectorises (gathers of the positions) writes a
+ * byte per entry, then a scan of the bytes eight at a time appends the few hits (in the
+ * vibrated bed ~1.4 entries per particle and ~0.02 contacts). */
+#define HIT_BLOCK 512
+MD_INLINE size_t select_hits(const md_system *sys, size_t e0, size_t e1, uint32_t *restrict hit)
+{
+    const double W = sys->p.width, halfW = 0.5 * W;
+    const double *restrict x = sys->x, *restrict y = sys->y, *restrict nbrs2 = sys->nl.rs2;
+    const uint32_t *restrict nbi = sys->nl.i, *restrict nbj = sys->nl.j;
+    unsigned char flag[HIT_BLOCK];
+    size_t nh = 0;
+    for (size_t b0 = e0; b0 < e1; b0 += HIT_BLOCK) {
+        const size_t nb = e1 - b0 < HIT_BLOCK ? e1 - b0 : HIT_BLOCK;
+        for (size_t q = 0; q < nb; q++) {
+            const size_t k = b0 + q, i = nbi[k], j = nbj[k];
+            double dx = x[i] - x[j];
+            const double dy = y[i] - y[j];
+            dx -= dx > halfW ? W : 0.0;
+            dx += dx < -halfW ? W : 0.0;
+            flag[q] = dx * dx + dy * dy < nbrs2[k];
+        }
+        size_t q = 0;
+        for (; q + 8 <= nb; q += 8) {
+            uint64_t w;
+            memcpy(&w, flag + q, 8);
+            if (!w) continue;
+            for (size_t u = q; u < q + 8; u++) {
+                hit[nh] = (uint32_t)(b0 + u);
+                nh += flag[u];
+            }
+        }
+        for (; q < nb; q++) {
+            hit[nh] = (uint32_t)(b0 + q);
+            nh += flag[q];
+        }
+    }
+    return nh;
+}
+
 /* The plates, then the diagnostics and the status: the end of a force evaluation whose pair
  * part found `contacts` contacts, `unstable` and the largest overlap maxov. A plate is a
  * particle of infinite radius and mass below (bottom, n = +y) or above (top, n = -y) the
@@ -210,29 +251,18 @@ MD_INLINE void force_part(force_job *jb, int t, int nt, int mode)
 {
     md_system *sys = jb->sys;
     const md_params *p = &sys->p;
-    const double W = p->width, halfW = 0.5 * W, g = p->gravity;
+    const double g = p->gravity;
     const double *restrict x = sys->x, *restrict y = sys->y, *restrict vx = sys->vx,
                            *restrict vy = sys->vy, *restrict r = sys->r, *restrict m = sys->m;
     double *restrict fx = sys->fx, *restrict fy = sys->fy, *restrict nbds = sys->nl.ds;
     const size_t *restrict start = sys->nl.start;
     const uint32_t *restrict nbi = sys->nl.i, *restrict nbj = sys->nl.j;
-    const double *restrict nbrs2 = sys->nl.rs2;
     uint32_t *restrict hit = sys->nl.hit, *restrict cross = jb->cross;
     double *restrict cfx = jb->cfx, *restrict cfy = jb->cfy;
     const size_t p0 = jb->lo[t], p1 = jb->lo[t + 1], e0 = start[p0], e1 = start[p1];
 
     /* phase A: pass 1 over the part's entries (as the serial pass 1) */
-    size_t nh = 0;
-    for (size_t k = e0; k < e1; k++) {
-        const size_t i = nbi[k], j = nbj[k];
-        double dx = x[i] - x[j];
-        const double dy = y[i] - y[j];
-        dx -= dx > halfW ? W : 0.0;
-        dx += dx < -halfW ? W : 0.0;
-        const int in = dx * dx + dy * dy < nbrs2[k];
-        hit[e0 + nh] = (uint32_t)k;
-        nh += (size_t)in;
-    }
+    const size_t nh = select_hits(sys, e0, e1, hit + e0);
     const size_t h1 = e0 + nh;
     /* the forces of the hits, the shear updates, the cross hits */
     double maxov = 0;
@@ -382,7 +412,7 @@ MD_INLINE int compute_impl(md_system *sys, int mode)
     }
     const md_params *p = &sys->p;
     const size_t n = sys->n;
-    const double W = p->width, halfW = 0.5 * W, g = p->gravity;
+    const double g = p->gravity;
     double *restrict x = sys->x, *restrict y = sys->y, *restrict vx = sys->vx,
                      *restrict vy = sys->vy, *restrict fx = sys->fx, *restrict fy = sys->fy,
                      *restrict r = sys->r, *restrict m = sys->m;
@@ -402,20 +432,9 @@ MD_INLINE int compute_impl(md_system *sys, int mode)
      * mispredicted exit for nearly every particle): collect the entries in contact (most
      * listed pairs are not) */
     const uint32_t *restrict nbi = sys->nl.i;
-    const double *restrict nbrs2 = sys->nl.rs2;
     uint32_t *restrict hit = sys->nl.hit;
     const size_t len = start[n];
-    size_t nhit = 0;
-    for (size_t k = 0; k < len; k++) {
-        const size_t i = nbi[k], j = nbj[k];
-        double dx = x[i] - x[j];
-        const double dy = y[i] - y[j];
-        dx -= dx > halfW ? W : 0.0;
-        dx += dx < -halfW ? W : 0.0;
-        const int in = dx * dx + dy * dy < nbrs2[k];
-        hit[nhit] = (uint32_t)k;
-        nhit += (size_t)in;
-    }
+    const size_t nhit = select_hits(sys, 0, len, hit);
     /* pass 2: the contact forces. Entries are grouped by i and every j > i, so all the
      * contributions to i as a j come before its own contacts: summing its own contacts in a
      * local (fxi, fyi) that is flushed when i changes gives the summation order of a loop
