@@ -1,18 +1,55 @@
-/* md_bench.h: timing of the vibrated phase for `md bench`. */
+/* md_bench.h: timing of the vibrated phase for `md bench`, and its roofline. */
 #ifndef MD_BENCH_H
 #define MD_BENCH_H
 
+#include <stdio.h>
+
 #include "md.h"
+
+/* What one profiled window of md_bench_case measured: the phase timers (md_prof) and the
+ * counts that the traffic model of md_bench_roofline needs. */
+typedef struct {
+    md_prof prof;       /* wall seconds and calls per phase */
+    long steps, n;      /* steps of the profiled window, particles */
+    int gear;           /* 1: Gear, 0: Verlet */
+    int threads;        /* threads the per-particle loops ran on (1: serial) */
+    double entries;     /* neighbour-list entries per particle (mean over the steps) */
+    double hits;        /* pairs in contact per particle (mean over the steps) */
+    double bot;         /* particles on the bottom plate's list, per particle */
+    double candidates;  /* pairs examined per particle and rebuild */
+    double footprint;   /* bytes of the system's per-particle arrays and lists */
+    double rss;         /* peak resident set of the process (bytes; 0 if unknown) */
+} md_bench_phases;
 
 /* Insert n particles in a box of width `width` (other parameters from *base), relax for
  * relax_steps with fixed plates, vibrate one period, then time `repeats` windows of `steps`
  * steps. *ns_median receives the median wall time per particle-step (ns), *steps_per_rebuild
  * the mean number of steps between neighbour-list rebuilds in the timed windows. `threads`:
  * sys->threads of the run (used from n >= MD_THREAD_MIN_N; the results do not depend on it).
+ * With phases != NULL one more window of `steps` steps runs with the phase timers on (after
+ * the timed ones, so the timers never slow those down) and fills *phases.
  * GV_OK, GV_EINVAL (parameters), GV_ENOMEM or GV_EUNSTABLE. */
 int md_bench_case(const md_params *base, long n, double width, const md_integrator_type *integ,
                   long relax_steps, long steps, int repeats, int threads, double *ns_median,
-                  double *steps_per_rebuild);
+                  double *steps_per_rebuild, md_bench_phases *phases);
+
+/* The machine's side of the roofline: a STREAM-like triad a[i] = b[i] + s c[i] on `threads`
+ * threads over arrays of `bytes` in all (best of several passes; GB/s counting 24 bytes per
+ * element, no write-allocate, as STREAM does), and the rate of a vectorised multiply-add
+ * kernel in L1 on one thread (GFLOP/s; no FMA, as md's arithmetic). */
+double md_bench_stream(double bytes, int threads);
+double md_bench_peak_gflops(void);
+
+/* Print the roofline of one profiled case on `out`: per phase ns per particle-step, the bytes
+ * and flops per particle-step of the traffic model (every array element a phase touches
+ * counted once per pass: the compulsory traffic), the bandwidth and flop rate reached, and the
+ * time at the bound max(bytes / B, flops / F) with the fraction of it reached: B is
+ * md_bench_stream on the case's threads over the phase's working set (the bytes of its
+ * largest single loop times N), F md_bench_peak_gflops times the threads (both measured here). */
+void md_bench_roofline(FILE *out, const md_bench_phases *ph);
+/* One line: the triad's bandwidth on `threads` threads at 32 KB, 256 KB, 4 MB, 64 MB and
+ * 512 MB (L1, L2, L3, memory on the usual machines) and the multiply-add rate. */
+void md_bench_ladder(FILE *out, int threads);
 
 /* The same setup, then `repeats` checkpoints of the vibrated system written to ckpt_path
  * (md_checkpoint_save: the whole path of a run's checkpoint, fsync and rename included);

@@ -804,7 +804,7 @@ static const double bench_cw[3] = {1, 20, 100};
 typedef struct {
     int help; /* --help or -h: print usage_bench, nothing else */
     long repeats, pst, relax, n, threads;
-    int ckpt;
+    int ckpt, roofline;
     double width;
     const md_integrator_type *only;
     md_params base; /* what every case starts from (--skin) */
@@ -824,12 +824,12 @@ static int bench_integrator(void *dest, const char *name, const char *v)
 /* The values md bench's options set, with their defaults. */
 typedef struct {
     long repeats, pst, relax, n, threads;
-    int ckpt;
+    int ckpt, roofline;
     double width, skin;
     const md_integrator_type *only;
 } bench_vars;
 
-#define BENCH_NOPT 9
+#define BENCH_NOPT 10
 /* md bench's options, into v (the parser's and the help's one table). */
 static void bench_table(bench_vars *v, gv_opt opts[BENCH_NOPT])
 {
@@ -850,13 +850,15 @@ static void bench_table(bench_vars *v, gv_opt opts[BENCH_NOPT])
          "one case: gear or verlet (default both)"},
         {"--checkpoint", NULL, GV_OPT_FLAG, &v->ckpt, 0, 0, 0, NULL, NULL,
          "one case: time its checkpoints instead"},
+        {"--roofline", NULL, GV_OPT_FLAG, &v->roofline, 0, 0, 0, NULL, NULL,
+         "also time each phase and print it against the machine's bound"},
     };
     memcpy(opts, t, sizeof t);
 }
 
 static int md_bench_parse(int argc, char **argv, md_bench_args *o)
 {
-    bench_vars bv = {5, 20000000, 40000, 0, 1, 0, 0, 0, NULL};
+    bench_vars bv = {5, 20000000, 40000, 0, 1, 0, 0, 0, 0, NULL};
     memset(o, 0, sizeof *o);
     gv_opt opts[BENCH_NOPT];
     bench_table(&bv, opts);
@@ -865,6 +867,7 @@ static int md_bench_parse(int argc, char **argv, md_bench_args *o)
     long repeats = bv.repeats, pst = bv.pst, relax = bv.relax, n = bv.n, threads = bv.threads;
     int ckpt = bv.ckpt;
     double width = bv.width, skin = bv.skin;
+    if (ckpt && bv.roofline) return GV_FAIL(GV_EINVAL, "--roofline does not go with --checkpoint");
     const md_integrator_type *only = bv.only;
     if ((n > 0) != (width > 0)) return GV_FAIL(GV_EINVAL, "--n and --width go together");
     if (only && n == 0)
@@ -892,6 +895,7 @@ static int md_bench_parse(int argc, char **argv, md_bench_args *o)
     o->n = n;
     o->threads = threads;
     o->ckpt = ckpt;
+    o->roofline = bv.roofline;
     o->width = width;
     o->only = only;
     o->base = base;
@@ -905,7 +909,7 @@ static void usage_bench(FILE *out)
     gv_opt opts[BENCH_NOPT];
     bench_table(&bv, opts);
     fprintf(out, "usage: md bench [--repeats R] [--particle-steps P] [--relax-steps S]\n"
-                 "                [--skin S] [--threads T]\n"
+                 "                [--skin S] [--threads T] [--roofline]\n"
                  "                [--n N --width W [--integrator gear|verlet] [--checkpoint]]\n"
                  "\n");
     gv_opt_help(out, opts, BENCH_NOPT);
@@ -920,11 +924,24 @@ static void usage_bench(FILE *out)
             "threads when N >= 10000 (the trajectory is bitwise the same; the default cases are\n"
             "all below 10000). --checkpoint times R checkpoints of the vibrated system in a\n"
             "temporary directory under /tmp instead (ms each, the file size, and the share of\n"
-            "the default checkpoint_seconds = 60).\n"
+            "the default checkpoint_seconds = 60). --roofline runs one more window per case\n"
+            "with timers around each phase (force loop, corrector-predictor or kicks,\n"
+            "displacement test, the rebuild's three parts) and prints, per phase, ns per\n"
+            "particle-step, the bytes and flops per particle-step of md's traffic model, the\n"
+            "rates reached, and the fraction of the bound max(bytes / B, flops / F) reached;\n"
+            "B is a STREAM triad measured over the case's footprint on the case's threads, F a\n"
+            "vector multiply-add kernel in L1 (times the threads).\n"
             "\n"
             "Values are decimal (2e7 allowed; no hex, inf, nan, spaces or trailing text).\n"
             "Every case is validated before any runs (e.g. W >= 2 (2 r_max + skin)); bad input\n"
             "exits 2 with a message naming the option.\n");
+}
+
+/* The roofline of one profiled case (md_bench_roofline), the machine measured for it. */
+static void bench_roofline(const md_bench_phases *ph)
+{
+    printf("\n");
+    md_bench_roofline(stdout, ph);
 }
 
 /* `md bench`. */
@@ -968,32 +985,40 @@ static int cmd_bench(int argc, char **argv)
                 fflush(stdout);
                 continue;
             }
+            md_bench_phases ph;
             rc = md_bench_case(&base, n, width, list[k], relax, steps, (int)repeats,
-                               (int)threads, &ns, &spr);
+                               (int)threads, &ns, &spr, a.roofline ? &ph : NULL);
             if (rc) return rc;
             printf("md N=%ld W=%g integrator=%s threads=%ld steps=%ld steps_per_rebuild=%.1f "
                    "ns_per_particle_step=%.4g\n",
                    n, width, list[k]->name, threads, steps, spr, ns);
+            if (a.roofline) bench_roofline(&ph);
             fflush(stdout);
         }
+        if (a.roofline && !ckpt) md_bench_ladder(stdout, (int)threads);
         return GV_OK;
     }
     printf("# md bench: vibrated phase, A = 0.05 cm, f = 50 Hz, dt = 5e-6 s, paper contact "
            "parameters;\n# median of %ld repeats of %ld particle-steps, one core\n",
            repeats, pst);
     printf("%8s %6s %14s %14s %12s\n", "N", "W", "gear ns/p-s", "verlet ns/p-s", "gear/verlet");
+    md_bench_phases ph[3][2];
     for (int c = 0; c < 3; c++) {
         double ng, nv, spr;
         long steps = bench_steps(pst, cn[c]);
         rc = md_bench_case(&base, cn[c], cw[c], &md_integrator_gear, relax, steps, (int)repeats,
-                           (int)threads, &ng, &spr);
+                           (int)threads, &ng, &spr, a.roofline ? &ph[c][0] : NULL);
         if (!rc)
             rc = md_bench_case(&base, cn[c], cw[c], &md_integrator_verlet, relax, steps,
-                               (int)repeats, (int)threads, &nv, &spr);
+                               (int)repeats, (int)threads, &nv, &spr,
+                               a.roofline ? &ph[c][1] : NULL);
         if (rc) return rc;
         printf("%8ld %6g %14.4g %14.4g %12.3f\n", cn[c], cw[c], ng, nv, ng / nv);
         fflush(stdout);
     }
+    if (a.roofline) md_bench_ladder(stdout, (int)threads);
+    for (int c = 0; a.roofline && c < 3; c++)
+        for (int k = 0; k < 2; k++) bench_roofline(&ph[c][k]);
     return GV_OK;
 }
 

@@ -7,6 +7,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "gv_util.h"
 #include "md_params.h"
 
 /* Hot loops are compiled for AVX2 and AVX-512 as well as the portable baseline and chosen at
@@ -64,8 +65,24 @@ typedef struct {
     uint32_t *bot, *top; /* particles that can touch the bottom / top plate */
     size_t n_bot, n_top;
     long rebuilds;
+    long candidates; /* pairs examined by the rebuilds so far (md bench's roofline; not state) */
 } md_nlist;
 
+/* Phase timers (md bench's roofline; NULL in runs): wall seconds and calls per phase of the
+ * step, accumulated by md_prof_start/stop around each phase (md_integrator.c, md_neighbor.c). */
+enum {
+    MD_PH_FORCE,     /* the force loop (pairs and plates) */
+    MD_PH_INTEGRATE, /* Gear corrector-predictor, or Verlet's kicks and drift */
+    MD_PH_MOVED,     /* the displacement test */
+    MD_PH_BIN,       /* rebuild: wrap, cells, renumbering (permutation of every array) */
+    MD_PH_LIST,      /* rebuild: the pair search */
+    MD_PH_CARRY,     /* rebuild: shear history carried over, plate lists */
+    MD_PH_N
+};
+typedef struct {
+    double sec[MD_PH_N];
+    long calls[MD_PH_N];
+} md_prof;
 struct md_system {
     md_params p;
     const md_contact_law *law;
@@ -89,7 +106,20 @@ struct md_system {
     /* threads of the per-particle loops (1: serial; used only when n >= MD_THREAD_MIN_N) */
     int threads;
     struct md_pool *pool; /* their workers, started on first use (md_threads.c) */
+    md_prof *prof;        /* phase timers, NULL unless md bench profiles (not state) */
 };
+
+/* Phase timing (sys->prof set): the time now, then its phase's share from t0 on. */
+static inline double md_prof_start(const md_system *sys)
+{
+    return sys->prof ? gv_now() : 0;
+}
+static inline void md_prof_stop(md_system *sys, int phase, double t0)
+{
+    if (!sys->prof) return;
+    sys->prof->sec[phase] += gv_now() - t0;
+    sys->prof->calls[phase]++;
+}
 
 /* Allocate a system of p->n particles with zero state (radii and masses unset). NULL on
  * allocation failure (GV_ENOMEM recorded). The caller owns it; free with md_system_free. */

@@ -156,14 +156,21 @@ static int gear_step(md_system *sys)
     md_wall_state(sys, sys->t, &sys->wall_y, &sys->wall_v);
     gear_swap(sys);
     int rc = md_neighbor_update(sys);
-    if (!rc) rc = sys->law->compute(sys);
+    if (!rc) {
+        const double t_force = md_prof_start(sys);
+        rc = sys->law->compute(sys);
+        md_prof_stop(sys, MD_PH_FORCE, t_force);
+    }
     gear_swap(sys);
     if (rc) return rc;
-    if (md_threaded(sys) && !md_threads_run(sys, gear_correct_task, sys)) return GV_OK;
-    gear_correct_predict(sys->n, sys->x, sys->vx, sys->gear.px, sys->gear.pvx, sys->gear.gx[0], sys->gear.gx[1],
-                         sys->gear.gx[2], sys->gear.gx[3], sys->fx, sys->inv_m, dt);
-    gear_correct_predict(sys->n, sys->y, sys->vy, sys->gear.py, sys->gear.pvy, sys->gear.gy[0], sys->gear.gy[1],
-                         sys->gear.gy[2], sys->gear.gy[3], sys->fy, sys->inv_m, dt);
+    const double t_corr = md_prof_start(sys);
+    if (!md_threaded(sys) || md_threads_run(sys, gear_correct_task, sys)) {
+        gear_correct_predict(sys->n, sys->x, sys->vx, sys->gear.px, sys->gear.pvx, sys->gear.gx[0],
+                             sys->gear.gx[1], sys->gear.gx[2], sys->gear.gx[3], sys->fx, sys->inv_m, dt);
+        gear_correct_predict(sys->n, sys->y, sys->vy, sys->gear.py, sys->gear.pvy, sys->gear.gy[0],
+                             sys->gear.gy[1], sys->gear.gy[2], sys->gear.gy[3], sys->fy, sys->inv_m, dt);
+    }
+    md_prof_stop(sys, MD_PH_INTEGRATE, t_corr);
     return GV_OK;
 }
 
@@ -224,10 +231,12 @@ MD_HOT static int verlet_step(md_system *sys)
 {
     const double dt = sys->p.dt, hdt = 0.5 * dt;
     const size_t n = sys->n;
+    const double t_drift = md_prof_start(sys);
     if (!md_threaded(sys) || md_threads_run(sys, verlet_kick_drift_task, sys)) {
         kick_drift(n, sys->x, sys->vx, sys->fx, sys->inv_m, hdt, dt);
         kick_drift(n, sys->y, sys->vy, sys->fy, sys->inv_m, hdt, dt);
     }
+    md_prof_stop(sys, MD_PH_INTEGRATE, t_drift);
     sys->steps++;
     sys->t = (double)sys->steps * dt;
     double yv;
@@ -235,10 +244,16 @@ MD_HOT static int verlet_step(md_system *sys)
     md_wall_state(sys, sys->t - hdt, &yv, &sys->wall_v);
     int rc = md_neighbor_update(sys);
     if (rc) return rc;
-    rc = sys->law->compute(sys);
+    {
+        const double t_force = md_prof_start(sys);
+        rc = sys->law->compute(sys);
+        md_prof_stop(sys, MD_PH_FORCE, t_force);
+    }
     if (rc) return rc;
+    const double t_kick = md_prof_start(sys);
     if (!md_threaded(sys) || md_threads_run(sys, verlet_kick_task, sys))
         kick(n, sys->vx, sys->vy, sys->fx, sys->fy, sys->inv_m, hdt);
+    md_prof_stop(sys, MD_PH_INTEGRATE, t_kick);
     return GV_OK;
 }
 

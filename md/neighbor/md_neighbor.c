@@ -247,6 +247,7 @@ MD_INLINE int list_range(md_system *sys, uint32_t i, uint32_t a0, uint32_t a1, s
     uint32_t *restrict nbj = sys->nl.j, *restrict nbi = sys->nl.i;
     double *restrict nbds = sys->nl.ds, *restrict nbrs2 = sys->nl.rs2;
     size_t l = *len;
+    sys->nl.candidates += (long)(a1 - a0);
     for (uint32_t j = a0; j < a1; j++) {
         double dx = xi - x[j];
         const double dy = yi - y[j];
@@ -363,17 +364,25 @@ MD_HOT int md_neighbor_rebuild(md_system *sys)
 {
     double ymin, ymax;
     cell_grid g;
+    const double t_bin = md_prof_start(sys);
     int rc = wrap_and_range(sys, &ymin, &ymax);
     if (rc) return rc;
     grid_of(sys, ymin, ymax, &g);
     if ((rc = bin_and_order(sys, &g)) != GV_OK) return rc;
+    md_prof_stop(sys, MD_PH_BIN, t_bin);
     keep_old_list(&sys->nl);
     int had_list = sys->nl.rebuilds > 0;
-    if ((rc = list_pairs(sys, &g)) != GV_OK) return rc;
+    {
+        const double t_list = md_prof_start(sys);
+        if ((rc = list_pairs(sys, &g)) != GV_OK) return rc;
+        md_prof_stop(sys, MD_PH_LIST, t_list);
+    }
+    const double t_carry = md_prof_start(sys);
     sys->nl.n_live = 0;
     if (had_list && sys->law != &md_contact_frictionless) carry_history(sys);
     plate_lists(sys);
     sys->nl.rebuilds++;
+    md_prof_stop(sys, MD_PH_CARRY, t_carry);
     return GV_OK;
 }
 
@@ -416,11 +425,13 @@ MD_HOT int md_neighbor_update(md_system *sys)
     int moved = 0;
     moved_job jb;
     jb.sys = sys;
+    const double t_moved = md_prof_start(sys);
     if (md_threaded(sys) && !md_threads_run(sys, moved_task, &jb)) {
         const int nt = sys->threads < MD_THREADS_MAX ? sys->threads : MD_THREADS_MAX;
         for (int t = 0; t < nt; t++) moved |= jb.moved[t];
     } else {
         moved = moved_any(sys, 0, sys->n);
     }
+    md_prof_stop(sys, MD_PH_MOVED, t_moved);
     return moved ? md_neighbor_rebuild(sys) : GV_OK;
 }
