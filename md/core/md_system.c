@@ -108,6 +108,14 @@ void md_system_free(md_system *sys)
     free(sys->id);
     free(sys->nl.newpos);
     free(sys->nl.scratch);
+    if (sys->nl.tbuf)
+        for (int t = 0; t < MD_THREADS_MAX; t++) {
+            free(sys->nl.tbuf[t].i);
+            free(sys->nl.tbuf[t].j);
+            free(sys->nl.tbuf[t].ds);
+            free(sys->nl.tbuf[t].rs2);
+        }
+    free(sys->nl.tbuf);
     free(sys);
 }
 

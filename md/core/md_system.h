@@ -38,6 +38,14 @@ typedef struct {
     double *px, *py, *pvx, *pvy;
 } md_gear;
 
+/* List entries found by one thread of a threaded rebuild (md_neighbor.c), before they are
+ * copied into the list. */
+typedef struct {
+    uint32_t *i, *j;
+    double *ds, *rs2;
+    size_t cap;
+} md_entry_buf;
+
 /* The cell and neighbour lists (md_neighbor.c) with the shear history of the listed pairs. */
 typedef struct {
     double cut;      /* list cut-off: 2 r_max + skin */
@@ -66,6 +74,7 @@ typedef struct {
     size_t n_bot, n_top;
     long rebuilds;
     long candidates; /* pairs examined by the rebuilds so far (md bench's roofline; not state) */
+    md_entry_buf *tbuf; /* threaded rebuild: the entries of threads 1 .. MD_THREADS_MAX - 1 */
 } md_nlist;
 
 /* Phase timers (md bench's roofline; NULL in runs): wall seconds and calls per phase of the

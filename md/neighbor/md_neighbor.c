@@ -39,12 +39,9 @@ static int cmp_u32(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-/* Reorder every per-particle array so that particle k of the new order is old particle
- * order[k]. Pointers are swapped with the scratch array, so no allocation happens. */
-static void permute(md_system *sys, const uint32_t *order)
+/* The per-particle arrays a rebuild reorders, into arr (at most 32); their number. */
+static int particle_arrays(md_system *sys, double **arr[32])
 {
-    size_t n = sys->n;
-    double **arr[32];
     int na = 0;
     double **base[] = {&sys->x, &sys->y, &sys->vx,    &sys->vy,     &sys->fx,    &sys->fy,
                        &sys->r, &sys->m, &sys->inv_m, &sys->ds_bot, &sys->ds_top};
@@ -57,16 +54,60 @@ static void permute(md_system *sys, const uint32_t *order)
     double **gear_pred[] = {&sys->gear.px, &sys->gear.py, &sys->gear.pvx, &sys->gear.pvy};
     for (int k = 0; k < 4; k++)
         if (*gear_pred[k]) arr[na++] = gear_pred[k];
-    for (int a = 0; a < na; a++) {
-        double *src = *arr[a], *dst = sys->nl.scratch;
-        for (size_t k = 0; k < n; k++) dst[k] = src[order[k]];
-        *arr[a] = dst;
-        sys->nl.scratch = src;
-    }
-    uint32_t *tmp = sys->nl.cell_of; /* free at this point */
-    for (size_t k = 0; k < n; k++) tmp[k] = sys->id[order[k]];
+    return na;
+}
+
+/* The reordering of a rebuild: array a is written into dst[a] (the scratch array, then each
+ * array's old storage in turn) and the last old storage becomes the scratch. */
+typedef struct {
+    double **arr[32];
+    double *dst[33];
+    int na;
+    const uint32_t *order;
+} permutation;
+
+static void permutation_of(md_system *sys, const uint32_t *order, permutation *pm)
+{
+    pm->na = particle_arrays(sys, pm->arr);
+    pm->order = order;
+    pm->dst[0] = sys->nl.scratch;
+    for (int a = 0; a < pm->na; a++) pm->dst[a + 1] = *pm->arr[a];
+}
+
+/* Particles [lo, hi) of array a of the permutation. */
+static void permute_range(const permutation *pm, int a, size_t lo, size_t hi)
+{
+    const double *restrict src = *pm->arr[a];
+    double *restrict dst = pm->dst[a];
+    const uint32_t *restrict order = pm->order;
+    for (size_t k = lo; k < hi; k++) dst[k] = src[order[k]];
+}
+
+/* Particles [lo, hi) of the new ids, into the free cell_of array. */
+static void permute_ids(md_system *sys, const uint32_t *order, size_t lo, size_t hi)
+{
+    for (size_t k = lo; k < hi; k++) sys->nl.cell_of[k] = sys->id[order[k]];
+}
+
+/* The arrays and ids take their new storage. */
+static void permutation_done(md_system *sys, const permutation *pm)
+{
+    for (int a = 0; a < pm->na; a++) *pm->arr[a] = pm->dst[a];
+    sys->nl.scratch = pm->dst[pm->na];
+    uint32_t *tmp = sys->nl.cell_of;
     sys->nl.cell_of = sys->id;
     sys->id = tmp;
+}
+
+/* Reorder every per-particle array so that particle k of the new order is old particle
+ * order[k]. Pointers are swapped with the scratch array, so no allocation happens. */
+static void permute(md_system *sys, const uint32_t *order)
+{
+    permutation pm;
+    permutation_of(sys, order, &pm);
+    for (int a = 0; a < pm.na; a++) permute_range(&pm, a, 0, sys->n);
+    permute_ids(sys, order, 0, sys->n);
+    permutation_done(sys, &pm);
 }
 
 /* The cell grid of a rebuild: nx columns of width cwx >= cut (one column if fewer than 3
@@ -78,26 +119,41 @@ typedef struct {
     double cwx, cy, ymin;
 } cell_grid;
 
-/* Step 0: x wrapped back into [0, W) (the integrators do not wrap), the range of y; a
- * non-finite position or velocity is GV_EUNSTABLE. */
-MD_INLINE int wrap_and_range(md_system *sys, double *ymin, double *ymax)
+/* Step 0 for particles [lo, hi): x wrapped back into [0, W) (the integrators do not wrap),
+ * the range of y into *ymin, *ymax; returns the first particle with a non-finite position or
+ * velocity (the later ones are left unwrapped), or hi. */
+MD_INLINE size_t wrap_range(md_system *sys, size_t lo, size_t hi, double *ymin, double *ymax)
 {
     const double W = sys->p.width;
     *ymin = INFINITY, *ymax = -INFINITY;
-    for (size_t i = 0; i < sys->n; i++) {
+    for (size_t i = lo; i < hi; i++) {
         double xi = sys->x[i];
         xi -= xi >= W ? W : 0.0;
         xi += xi < 0 ? W : 0.0;
         sys->x[i] = xi;
         if (!isfinite(sys->x[i]) || !isfinite(sys->y[i]) || !isfinite(sys->vx[i]) ||
             !isfinite(sys->vy[i]))
-            return GV_FAIL(GV_EUNSTABLE,
-                           "particle %u has a non-finite position or velocity at t = %g s "
-                           "(step %ld): the integration blew up",
-                           (unsigned)sys->id[i], sys->t, sys->steps);
+            return i;
         if (sys->y[i] < *ymin) *ymin = sys->y[i];
         if (sys->y[i] > *ymax) *ymax = sys->y[i];
     }
+    return hi;
+}
+
+/* GV_EUNSTABLE for particle i's non-finite state. */
+static int blew_up(const md_system *sys, size_t i)
+{
+    return GV_FAIL(GV_EUNSTABLE,
+                   "particle %u has a non-finite position or velocity at t = %g s "
+                   "(step %ld): the integration blew up",
+                   (unsigned)sys->id[i], sys->t, sys->steps);
+}
+
+/* Step 0: wrap_range over every particle; a non-finite state is GV_EUNSTABLE. */
+MD_INLINE int wrap_and_range(md_system *sys, double *ymin, double *ymax)
+{
+    const size_t bad = wrap_range(sys, 0, sys->n, ymin, ymax);
+    if (bad < sys->n) return blew_up(sys, bad);
     if (sys->n == 0) *ymin = *ymax = 0;
     return GV_OK;
 }
@@ -123,24 +179,36 @@ static void grid_of(const md_system *sys, double ymin, double ymax, cell_grid *g
     g->ncell = (size_t)(g->nx * g->ny);
 }
 
-/* Steps 1 and 2: bin the particles into cells (a counting sort, stable in the old index) and
- * renumber them in cell order (cell_start[c]: the first particle of cell c). */
-MD_INLINE int bin_and_order(md_system *sys, const cell_grid *g)
+/* The cell of each particle of [lo, hi) into cell_of. */
+MD_INLINE void cells_of(md_system *sys, const cell_grid *g, size_t lo, size_t hi)
 {
-    const size_t n = sys->n, ncell = g->ncell;
-    void *cs = sys->nl.cell_start;
-    if (grow(&cs, &sys->nl.cell_cap, ncell + 1, sizeof *sys->nl.cell_start)) return GV_ENOMEM;
-    sys->nl.cell_start = cs;
-    uint32_t *cell_start = sys->nl.cell_start;
-    memset(cell_start, 0, (ncell + 1) * sizeof *cell_start);
-    for (size_t i = 0; i < n; i++) {
+    for (size_t i = lo; i < hi; i++) {
         long cx = (long)(sys->x[i] / g->cwx), cyi = (long)((sys->y[i] - g->ymin) / g->cy);
         if (cx < 0) cx = 0;
         if (cx >= g->nx) cx = g->nx - 1;
         if (cyi >= g->ny) cyi = g->ny - 1;
         sys->nl.cell_of[i] = (uint32_t)(cyi * g->nx + cx);
-        cell_start[sys->nl.cell_of[i] + 1]++;
     }
+}
+
+/* Room for the grid's cell_start. */
+static int cells_reserve(md_system *sys, const cell_grid *g)
+{
+    void *cs = sys->nl.cell_start;
+    if (grow(&cs, &sys->nl.cell_cap, g->ncell + 1, sizeof *sys->nl.cell_start)) return GV_ENOMEM;
+    sys->nl.cell_start = cs;
+    return GV_OK;
+}
+
+/* From cell_of: cell_start (the first particle of each cell in the new order) and the new
+ * order (a counting sort, stable in the old index): order[k] (in cell_list) the old index of
+ * new particle k, newpos[i] the new index of old particle i. */
+static void order_by_cell(md_system *sys, const cell_grid *g)
+{
+    const size_t n = sys->n, ncell = g->ncell;
+    uint32_t *cell_start = sys->nl.cell_start;
+    memset(cell_start, 0, (ncell + 1) * sizeof *cell_start);
+    for (size_t i = 0; i < n; i++) cell_start[sys->nl.cell_of[i] + 1]++;
     for (size_t c = 0; c < ncell; c++) cell_start[c + 1] += cell_start[c];
     /* order[k] = old index of new particle k; cell_start[c] advances, then is restored */
     uint32_t *order = sys->nl.cell_list;
@@ -151,7 +219,16 @@ MD_INLINE int bin_and_order(md_system *sys, const cell_grid *g)
     }
     for (size_t c = ncell; c > 0; c--) cell_start[c] = cell_start[c - 1];
     cell_start[0] = 0;
-    permute(sys, order);
+}
+
+/* Steps 1 and 2: bin the particles into cells (a counting sort, stable in the old index) and
+ * renumber them in cell order (cell_start[c]: the first particle of cell c). */
+MD_INLINE int bin_and_order(md_system *sys, const cell_grid *g)
+{
+    if (cells_reserve(sys, g)) return GV_ENOMEM;
+    cells_of(sys, g, 0, sys->n);
+    order_by_cell(sys, g);
+    permute(sys, sys->nl.cell_list);
     return GV_OK;
 }
 
@@ -235,19 +312,45 @@ MD_INLINE int cell_ranges(const cell_grid *g, const uint32_t *cell_start, long c
     return nr;
 }
 
-/* Entries (i, j) for j in [a0, a1) within the pair cut-off r_i + r_j + skin (no pair outside
- * it can touch before one of the two has moved skin/2), appended at *len: every candidate is
- * written and the length advanced only for the kept ones, so the loop is branch-free. */
-MD_INLINE int list_range(md_system *sys, uint32_t i, uint32_t a0, uint32_t a1, size_t *len)
+/* Room for `need` entries in buffer b (doubling). */
+static int reserve_buf(md_entry_buf *b, size_t need)
 {
-    if (reserve_entries(&sys->nl, *len + (a1 - a0))) return GV_ENOMEM;
+    if (need <= b->cap) return GV_OK;
+    size_t nc = b->cap ? b->cap : 1024;
+    while (nc < need) nc *= 2;
+    void *pi = realloc(b->i, nc * sizeof *b->i);
+    if (pi) b->i = pi;
+    void *pj = realloc(b->j, nc * sizeof *b->j);
+    if (pj) b->j = pj;
+    void *pd = realloc(b->ds, nc * sizeof *b->ds);
+    if (pd) b->ds = pd;
+    void *pr = realloc(b->rs2, nc * sizeof *b->rs2);
+    if (pr) b->rs2 = pr;
+    if (!pi || !pj || !pd || !pr) return GV_FAIL(GV_ENOMEM, "out of memory growing the neighbour list");
+    b->cap = nc;
+    return GV_OK;
+}
+
+/* Entries (i, j) for j in [a0, a1) within the pair cut-off r_i + r_j + skin (no pair outside
+ * it can touch before one of the two has moved skin/2), appended at *len to the list (t = 0)
+ * or to the buffer of thread t of a threaded rebuild: every candidate is written and the
+ * length advanced only for the kept ones, so the loop is branch-free. */
+MD_INLINE int list_range(md_system *sys, int t, uint32_t i, uint32_t a0, uint32_t a1, size_t *len)
+{
+    uint32_t *restrict nbj, *restrict nbi;
+    double *restrict nbds, *restrict nbrs2;
+    if (t == 0) {
+        if (reserve_entries(&sys->nl, *len + (a1 - a0))) return GV_ENOMEM;
+        nbj = sys->nl.j, nbi = sys->nl.i, nbds = sys->nl.ds, nbrs2 = sys->nl.rs2;
+    } else {
+        md_entry_buf *b = &sys->nl.tbuf[t];
+        if (reserve_buf(b, *len + (a1 - a0))) return GV_ENOMEM;
+        nbj = b->j, nbi = b->i, nbds = b->ds, nbrs2 = b->rs2;
+    }
     const double W = sys->p.width, halfW = 0.5 * W;
     const double *restrict x = sys->x, *restrict y = sys->y, *restrict r = sys->r;
     const double xi = x[i], yi = y[i], rs_skin = r[i] + sys->p.skin;
-    uint32_t *restrict nbj = sys->nl.j, *restrict nbi = sys->nl.i;
-    double *restrict nbds = sys->nl.ds, *restrict nbrs2 = sys->nl.rs2;
     size_t l = *len;
-    sys->nl.candidates += (long)(a1 - a0);
     for (uint32_t j = a0; j < a1; j++) {
         double dx = xi - x[j];
         const double dy = yi - y[j];
@@ -265,13 +368,16 @@ MD_INLINE int list_range(md_system *sys, uint32_t i, uint32_t a0, uint32_t a1, s
     return GV_OK;
 }
 
-/* Step 3: for each i, the later particles of its own cell and of the neighbouring cells with
- * a larger index (each pair found exactly once, with no index test per candidate). */
-MD_INLINE int list_pairs(md_system *sys, const cell_grid *g)
+/* Step 3 for the cells [c0, c1): for each i, the later particles of its own cell and of the
+ * neighbouring cells with a larger index (each pair found exactly once, with no index test per
+ * candidate), into the list (t = 0) or thread t's buffer, from *len on; start[i] is set to
+ * the position in that target. *cand counts the candidates examined. */
+MD_INLINE int list_cells(md_system *sys, const cell_grid *g, int t, long c0, long c1,
+                         size_t *len_io, long *cand)
 {
     const uint32_t *cell_start = sys->nl.cell_start;
-    size_t len = 0;
-    for (long c = 0, cx = 0, cyi = 0; c < (long)g->ncell;
+    size_t len = *len_io;
+    for (long c = c0, cx = c0 % g->nx, cyi = c0 / g->nx; c < c1;
          c++, cx = cx + 1 < g->nx ? cx + 1 : 0, cyi += cx == 0) {
         if (cell_start[c + 1] == cell_start[c]) continue; /* empty: nothing to list */
         uint32_t ra0[6], ra1[6];
@@ -292,11 +398,20 @@ MD_INLINE int list_pairs(md_system *sys, const cell_grid *g)
                     a0 = ra0[s];
                     a1 = ra1[s];
                 }
-                if (a1 > a0 && list_range(sys, i, a0, a1, &len)) return GV_ENOMEM;
+                if (a1 > a0) {
+                    *cand += (long)(a1 - a0);
+                    if (list_range(sys, t, i, a0, a1, &len)) return GV_ENOMEM;
+                }
             }
         }
     }
-    sys->nl.start[sys->n] = len;
+    *len_io = len;
+    return GV_OK;
+}
+
+/* Room in hit and live for a list of len entries. */
+static int reserve_hits(md_system *sys, size_t len)
+{
     if (len > sys->nl.hit_cap) {
         void *ph = sys->nl.hit, *pl = sys->nl.live;
         size_t cap_h = sys->nl.hit_cap, cap_l = sys->nl.hit_cap;
@@ -307,6 +422,15 @@ MD_INLINE int list_pairs(md_system *sys, const cell_grid *g)
         sys->nl.hit_cap = cap_h;
     }
     return GV_OK;
+}
+
+/* Step 3: the pair search over every cell. */
+MD_INLINE int list_pairs(md_system *sys, const cell_grid *g)
+{
+    size_t len = 0;
+    if (list_cells(sys, g, 0, 0, (long)g->ncell, &len, &sys->nl.candidates)) return GV_ENOMEM;
+    sys->nl.start[sys->n] = len;
+    return reserve_hits(sys, len);
 }
 
 /* Step 4: the shear history of pairs in contact (ds != 0) in the old list carried over to the
@@ -337,24 +461,209 @@ static void carry_history(md_system *sys)
 
 /* Step 5: the particles that can reach a plate before the next rebuild (the others' wall
  * shear history is cleared), and the positions of this rebuild. */
-static void plate_lists(md_system *sys)
+/* Particles [lo, hi): written to bot and top from *nb, *nt on (advanced), or only counted
+ * with write = 0; with write = 1 the wall histories of the others are cleared and x0, y0
+ * set. */
+MD_INLINE void plate_range(md_system *sys, size_t lo, size_t hi, int write, size_t *nb,
+                           size_t *nt)
 {
     const md_params *p = &sys->p;
-    double half = 0.5 * p->skin;
-    double bot_max = p->amp, top_min = p->top_gap - p->amp;
-    sys->nl.n_bot = sys->nl.n_top = 0;
-    for (size_t i = 0; i < sys->n; i++) {
-        if (sys->y[i] - sys->r[i] - half <= bot_max)
-            sys->nl.bot[sys->nl.n_bot++] = (uint32_t)i;
-        else
-            sys->ds_bot[i] = 0;
-        if (sys->y[i] + sys->r[i] + half >= top_min)
-            sys->nl.top[sys->nl.n_top++] = (uint32_t)i;
-        else
-            sys->ds_top[i] = 0;
-        sys->nl.x0[i] = sys->x[i];
-        sys->nl.y0[i] = sys->y[i];
+    const double half = 0.5 * p->skin, bot_max = p->amp, top_min = p->top_gap - p->amp;
+    const double *restrict y = sys->y, *restrict r = sys->r;
+    size_t b = *nb, t = *nt;
+    for (size_t i = lo; i < hi; i++) {
+        const int near_bot = y[i] - r[i] - half <= bot_max, near_top = y[i] + r[i] + half >= top_min;
+        if (write) {
+            if (near_bot)
+                sys->nl.bot[b] = (uint32_t)i;
+            else
+                sys->ds_bot[i] = 0;
+            if (near_top)
+                sys->nl.top[t] = (uint32_t)i;
+            else
+                sys->ds_top[i] = 0;
+            sys->nl.x0[i] = sys->x[i];
+            sys->nl.y0[i] = y[i];
+        }
+        b += (size_t)near_bot;
+        t += (size_t)near_top;
     }
+    *nb = b, *nt = t;
+}
+
+static void plate_lists(md_system *sys)
+{
+    sys->nl.n_bot = sys->nl.n_top = 0;
+    plate_range(sys, 0, sys->n, 1, &sys->nl.n_bot, &sys->nl.n_top);
+}
+
+/* ---- the threaded rebuild (md.h, "threads") ----
+ *
+ * The serial rebuild's steps on sys->threads parts, with its results bit for bit (the same
+ * order, list entries, shear histories and plate lists): particles are split into ranges of
+ * consecutive indices. Wrapping, the cell of each particle, the reordering of every array
+ * (array by array, a barrier between two: the storage array a is written into is array
+ * a - 1's old storage) and the plate lists (counted per part, then written at the part's
+ * offset) are per particle. The pair search splits the cells at the cells of the particles
+ * n t / T; part t lists its cells' entries in the serial order into its own buffer (part 0
+ * straight into the list), and after a barrier every part copies its entries to its offset,
+ * the sum of the lengths of the parts before it, and adds that offset to its start[]. The
+ * counting sort and the history carried over stay serial (O(n) with a few operations per
+ * particle; the carry visits only pairs in contact). */
+typedef struct {
+    md_system *sys;
+    cell_grid g;
+    permutation pm;
+    int nt;
+    size_t lo[MD_THREADS_MAX + 1]; /* particle parts */
+    long c[MD_THREADS_MAX + 1];    /* cell parts of the pair search */
+    double ymin[MD_THREADS_MAX], ymax[MD_THREADS_MAX];
+    size_t bad[MD_THREADS_MAX];
+    size_t len[MD_THREADS_MAX], nb[MD_THREADS_MAX], ntop[MD_THREADS_MAX];
+    long cand[MD_THREADS_MAX];
+    int rc[MD_THREADS_MAX];
+} rebuild_job;
+
+MD_HOT static void wrap_task(void *ctx, int t, int nt)
+{
+    rebuild_job *jb = ctx;
+    (void)nt;
+    jb->bad[t] = wrap_range(jb->sys, jb->lo[t], jb->lo[t + 1], &jb->ymin[t], &jb->ymax[t]);
+}
+
+MD_HOT static void cells_task(void *ctx, int t, int nt)
+{
+    rebuild_job *jb = ctx;
+    (void)nt;
+    cells_of(jb->sys, &jb->g, jb->lo[t], jb->lo[t + 1]);
+}
+
+static void permute_task(void *ctx, int t, int nt)
+{
+    rebuild_job *jb = ctx;
+    (void)nt;
+    for (int a = 0; a < jb->pm.na; a++) {
+        if (a > 0) md_threads_barrier(jb->sys);
+        permute_range(&jb->pm, a, jb->lo[t], jb->lo[t + 1]);
+    }
+    permute_ids(jb->sys, jb->pm.order, jb->lo[t], jb->lo[t + 1]);
+}
+
+MD_HOT static void list_task(void *ctx, int t, int nt)
+{
+    rebuild_job *jb = ctx;
+    md_system *sys = jb->sys;
+    md_nlist *nl = &sys->nl;
+    jb->len[t] = 0;
+    jb->cand[t] = 0;
+    jb->rc[t] = list_cells(sys, &jb->g, t, jb->c[t], jb->c[t + 1], &jb->len[t], &jb->cand[t]);
+    md_threads_barrier(sys);
+    if (t == 0) {
+        size_t total = 0;
+        int rc = GV_OK;
+        for (int s = 0; s < nt; s++) total += jb->len[s], rc |= jb->rc[s];
+        jb->rc[0] = rc ? rc : reserve_entries(nl, total);
+    }
+    md_threads_barrier(sys);
+    if (jb->rc[0] || t == 0) return;
+    size_t off = 0;
+    for (int s = 0; s < t; s++) off += jb->len[s];
+    const md_entry_buf *b = &nl->tbuf[t];
+    const size_t m = jb->len[t];
+    memcpy(nl->i + off, b->i, m * sizeof *b->i);
+    memcpy(nl->j + off, b->j, m * sizeof *b->j);
+    memcpy(nl->ds + off, b->ds, m * sizeof *b->ds);
+    memcpy(nl->rs2 + off, b->rs2, m * sizeof *b->rs2);
+    const size_t p0 = nl->cell_start[jb->c[t]], p1 = nl->cell_start[jb->c[t + 1]];
+    for (size_t i = p0; i < p1; i++) nl->start[i] += off;
+}
+
+MD_HOT static void plates_task(void *ctx, int t, int nt)
+{
+    rebuild_job *jb = ctx;
+    size_t nb = 0, ntop = 0;
+    jb->nb[t] = jb->ntop[t] = 0;
+    plate_range(jb->sys, jb->lo[t], jb->lo[t + 1], 0, &jb->nb[t], &jb->ntop[t]);
+    md_threads_barrier(jb->sys);
+    for (int s = 0; s < t; s++) nb += jb->nb[s], ntop += jb->ntop[s];
+    plate_range(jb->sys, jb->lo[t], jb->lo[t + 1], 1, &nb, &ntop);
+    (void)nt;
+}
+
+/* The first cell whose particles start at or after particle p (cell_start ascending). */
+static long cell_at(const uint32_t *cell_start, size_t ncell, size_t p)
+{
+    size_t a = 0, b = ncell;
+    while (a < b) {
+        const size_t c = a + (b - a) / 2;
+        if (cell_start[c] < p)
+            a = c + 1;
+        else
+            b = c;
+    }
+    return (long)a;
+}
+
+/* The rebuild on threads: 1 with *rc its status, or 0 if the pool could not be had (nothing
+ * was changed; the caller runs the serial rebuild). */
+static int rebuild_threaded(md_system *sys, int *rc)
+{
+    md_nlist *nl = &sys->nl;
+    if (!nl->tbuf && !(nl->tbuf = calloc(MD_THREADS_MAX, sizeof *nl->tbuf))) return 0;
+    rebuild_job jb;
+    jb.sys = sys;
+    jb.nt = sys->threads > MD_THREADS_MAX ? MD_THREADS_MAX : sys->threads;
+    const size_t n = sys->n;
+    for (int t = 0; t <= jb.nt; t++) jb.lo[t] = n * (size_t)t / (size_t)jb.nt;
+    const double t_bin = md_prof_start(sys);
+    if (md_threads_run(sys, wrap_task, &jb)) return 0;
+    double ymin = INFINITY, ymax = -INFINITY;
+    for (int t = 0; t < jb.nt; t++) {
+        if (jb.bad[t] < jb.lo[t + 1]) return *rc = blew_up(sys, jb.bad[t]), 1;
+        if (jb.ymin[t] < ymin) ymin = jb.ymin[t];
+        if (jb.ymax[t] > ymax) ymax = jb.ymax[t];
+    }
+    if (n == 0) ymin = ymax = 0;
+    grid_of(sys, ymin, ymax, &jb.g);
+    if ((*rc = cells_reserve(sys, &jb.g)) != GV_OK) return 1;
+    if (md_threads_run(sys, cells_task, &jb)) cells_of(sys, &jb.g, 0, n);
+    order_by_cell(sys, &jb.g);
+    permutation_of(sys, nl->cell_list, &jb.pm);
+    if (md_threads_run(sys, permute_task, &jb)) {
+        for (int a = 0; a < jb.pm.na; a++) permute_range(&jb.pm, a, 0, n);
+        permute_ids(sys, jb.pm.order, 0, n);
+    }
+    permutation_done(sys, &jb.pm);
+    md_prof_stop(sys, MD_PH_BIN, t_bin);
+    keep_old_list(nl);
+    const int had_list = nl->rebuilds > 0;
+    const double t_list = md_prof_start(sys);
+    jb.c[0] = 0;
+    for (int t = 1; t < jb.nt; t++) jb.c[t] = cell_at(nl->cell_start, jb.g.ncell, jb.lo[t]);
+    jb.c[jb.nt] = (long)jb.g.ncell;
+    size_t len = 0;
+    if (md_threads_run(sys, list_task, &jb)) {
+        if ((*rc = list_cells(sys, &jb.g, 0, 0, (long)jb.g.ncell, &len, &nl->candidates))) return 1;
+    } else {
+        if ((*rc = jb.rc[0]) != GV_OK) return 1;
+        for (int t = 0; t < jb.nt; t++) len += jb.len[t], nl->candidates += jb.cand[t];
+    }
+    nl->start[n] = len;
+    if ((*rc = reserve_hits(sys, len)) != GV_OK) return 1;
+    md_prof_stop(sys, MD_PH_LIST, t_list);
+    const double t_carry = md_prof_start(sys);
+    nl->n_live = 0;
+    if (had_list && sys->law != &md_contact_frictionless) carry_history(sys);
+    if (md_threads_run(sys, plates_task, &jb)) {
+        plate_lists(sys);
+    } else {
+        nl->n_bot = nl->n_top = 0;
+        for (int t = 0; t < jb.nt; t++) nl->n_bot += jb.nb[t], nl->n_top += jb.ntop[t];
+    }
+    nl->rebuilds++;
+    md_prof_stop(sys, MD_PH_CARRY, t_carry);
+    *rc = GV_OK;
+    return 1;
 }
 
 /* See md_system.h. Steps 0-5 above: wrap and check, bin, renumber in cell order (so a cell's
@@ -362,6 +671,8 @@ static void plate_lists(md_system *sys)
  * pairs, carry the shear history over, and list the particles near the plates. */
 MD_HOT int md_neighbor_rebuild(md_system *sys)
 {
+    int trc;
+    if (md_threaded(sys) && rebuild_threaded(sys, &trc)) return trc;
     double ymin, ymax;
     cell_grid g;
     const double t_bin = md_prof_start(sys);

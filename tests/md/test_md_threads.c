@@ -6,7 +6,7 @@
  * pairs whose radii add up to more than the spacing overlap, so within 150 steps there are
  * thousands of pair contacts at any time (many particles in several), plate contacts,
  * sliding contacts, and a list rebuild every few steps (which renumbers the particles and
- * carries the shear history over). Each case runs from the same seed with 1, 2 and 9 threads
+ * carries the shear history over; with threads the rebuild runs on them too). Each case runs from the same seed with 1, 2 and 9 threads
  * (9: parts smaller than a row of the cell grid, so that particles receive contributions from
  * two earlier parts; more threads than cores), and with the thread count changed during the
  * run from 2 to 3 (parts of unequal size) to 1 and back to 2 (the pool restarts at each
@@ -144,7 +144,15 @@ static void compare(const md_system *a, const md_system *b, const char *what)
     const size_t len = a->nl.start[n];
     int list = same(a->nl.start, b->nl.start, (n + 1) * sizeof *a->nl.start);
     list = list && same(a->nl.j, b->nl.j, len * sizeof *a->nl.j);
-    CMP(list, "neighbour list");
+    list = list && same(a->nl.i, b->nl.i, len * sizeof *a->nl.i);
+    list = list && same(a->nl.rs2, b->nl.rs2, len * sizeof *a->nl.rs2);
+    CMP(list, "neighbour list (start, i, j, (r_i + r_j)^2)");
+    CMP(a->nl.candidates == b->nl.candidates, "candidate pairs of the rebuilds");
+    CMP(same(a->nl.x0, b->nl.x0, nd) && same(a->nl.y0, b->nl.y0, nd), "positions at the rebuild");
+    CMP(a->nl.n_bot == b->nl.n_bot && a->nl.n_top == b->nl.n_top &&
+            same(a->nl.bot, b->nl.bot, a->nl.n_bot * sizeof *a->nl.bot) &&
+            same(a->nl.top, b->nl.top, a->nl.n_top * sizeof *a->nl.top),
+        "plate lists");
     CMP(list && same(a->nl.ds, b->nl.ds, len * sizeof *a->nl.ds), "pair shear history nb_ds");
     CMP(a->nl.n_live == b->nl.n_live && same(a->nl.live, b->nl.live, a->nl.n_live * sizeof *a->nl.live),
         "live list");
