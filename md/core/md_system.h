@@ -74,6 +74,9 @@ typedef struct {
     size_t n_bot, n_top;
     long rebuilds;
     long candidates; /* pairs examined by the rebuilds so far (md bench's roofline; not state) */
+    int moved_pending; /* the displacement test already done by the integrator's last pass
+                          over the positions: 0 not done, 1 no particle moved skin/2, 2 some
+                          did (read and cleared by md_neighbor_update, cleared by a rebuild) */
     md_entry_buf *tbuf; /* threaded rebuild: the entries of threads 1 .. MD_THREADS_MAX - 1 */
 } md_nlist;
 

@@ -93,16 +93,42 @@ static void gear_swap(md_system *sys)
     t = sys->vy, sys->vy = sys->gear.pvy, sys->gear.pvy = t;
 }
 
+/* The displacement test of md_neighbor_update (md_neighbor.c, moved_any), done by the
+ * integrator's last pass over the positions (so that the test needs no pass of its own):
+ * 1 if the particle at (x, y) moved more than skin/2 from (x0, y0), the same expression. */
+typedef struct {
+    const double *x, *x0, *y0; /* the other coordinate (already updated), the rebuild's */
+    double W, lim2;
+} moved_ref;
+
+MD_INLINE int moved_one(const moved_ref *mr, size_t i, double y)
+{
+    const double W = mr->W, halfW = 0.5 * W;
+    double dx = mr->x[i] - mr->x0[i];
+    const double dy = y - mr->y0[i];
+    dx -= dx > halfW ? W : 0.0;
+    dx += dx < -halfW ? W : 0.0;
+    return !(dx * dx + dy * dy <= mr->lim2);
+}
+
+static moved_ref moved_ref_of(const md_system *sys, const double *x, size_t lo)
+{
+    return (moved_ref){x + lo, sys->nl.x0 + lo, sys->nl.y0 + lo, sys->p.width,
+                       0.25 * sys->p.skin * sys->p.skin};
+}
+
 /* Corrector of one coordinate for the step just evaluated, fused with the predictor of the
  * next step (one pass over memory instead of two). In: qp, vp predicted, q2..q5 (q2..q4
  * predicted), f the force at the predicted state. Out: q, v corrected (the state at t),
- * qp, vp and q2..q5 predicted for t + dt. */
-MD_HOT static void gear_correct_predict(size_t n, double *restrict q, double *restrict v,
-                                 double *restrict qp, double *restrict vp, double *restrict q2,
-                                 double *restrict q3, double *restrict q4, double *restrict q5,
-                                 const double *restrict f, const double *restrict inv_m, double dt)
+ * qp, vp and q2..q5 predicted for t + dt. With mr (the y pass): returns the displacement
+ * test of the predicted positions (mr->x: the predicted x), else 0. */
+MD_INLINE int gear_cp(size_t n, double *restrict q, double *restrict v, double *restrict qp,
+                      double *restrict vp, double *restrict q2, double *restrict q3,
+                      double *restrict q4, double *restrict q5, const double *restrict f,
+                      const double *restrict inv_m, double dt, const moved_ref *mr)
 {
     const double inv_dt = 1.0 / dt, h2 = 0.5 * dt * dt;
+    int moved = 0;
     for (size_t i = 0; i < n; i++) {
         const double delta = h2 * f[i] * inv_m[i] - q2[i];
         const double qc = qp[i] + GEAR_C0 * delta, vc = vp[i] + GEAR_C1 * delta * inv_dt;
@@ -118,7 +144,30 @@ MD_HOT static void gear_correct_predict(size_t n, double *restrict q, double *re
         q2[i] = fabs(c2) < GEAR_TINY ? 0.0 : c2;
         q3[i] = fabs(c3) < GEAR_TINY ? 0.0 : c3;
         q4[i] = fabs(c4) < GEAR_TINY ? 0.0 : c4;
+        if (mr) moved |= moved_one(mr, i, pq);
     }
+    return moved;
+}
+
+MD_HOT static void gear_correct_predict(size_t n, double *restrict q, double *restrict v,
+                                        double *restrict qp, double *restrict vp,
+                                        double *restrict q2, double *restrict q3,
+                                        double *restrict q4, double *restrict q5,
+                                        const double *restrict f, const double *restrict inv_m,
+                                        double dt)
+{
+    (void)gear_cp(n, q, v, qp, vp, q2, q3, q4, q5, f, inv_m, dt, NULL);
+}
+
+MD_HOT static int gear_correct_predict_test(size_t n, double *restrict q, double *restrict v,
+                                            double *restrict qp, double *restrict vp,
+                                            double *restrict q2, double *restrict q3,
+                                            double *restrict q4, double *restrict q5,
+                                            const double *restrict f,
+                                            const double *restrict inv_m, double dt,
+                                            moved_ref mr)
+{
+    return gear_cp(n, q, v, qp, vp, q2, q3, q4, q5, f, inv_m, dt, &mr);
 }
 
 /* The threaded updates (md.h, "threads"): part t of nt runs the serial loop on its own range
@@ -132,19 +181,48 @@ static void part_range(size_t n, int t, int nt, size_t *lo, size_t *hi)
     *hi = t + 1 == nt ? n : (n / 8 * (size_t)(t + 1) / (size_t)nt) * 8;
 }
 
-/* Part t of the Gear corrector-predictor of both coordinates. */
+/* A threaded update and the displacement test of each part. */
+typedef struct {
+    md_system *sys;
+    int moved[MD_THREADS_MAX];
+} update_job;
+
+/* The displacement test's answer for the next md_neighbor_update (md_system.h). */
+static void set_moved(md_system *sys, int moved)
+{
+    sys->nl.moved_pending = moved ? 2 : 1;
+}
+
+static int moved_of(const update_job *jb, int nt)
+{
+    int moved = 0;
+    for (int t = 0; t < nt; t++) moved |= jb->moved[t];
+    return moved;
+}
+
+/* Particles [lo, hi) of the Gear corrector-predictor of both coordinates; the displacement
+ * test of their predicted positions. */
+static int gear_correct_range(md_system *sys, size_t lo, size_t hi)
+{
+    const double dt = sys->p.dt;
+    gear_correct_predict(hi - lo, sys->x + lo, sys->vx + lo, sys->gear.px + lo,
+                         sys->gear.pvx + lo, sys->gear.gx[0] + lo, sys->gear.gx[1] + lo,
+                         sys->gear.gx[2] + lo, sys->gear.gx[3] + lo, sys->fx + lo,
+                         sys->inv_m + lo, dt);
+    return gear_correct_predict_test(hi - lo, sys->y + lo, sys->vy + lo, sys->gear.py + lo,
+                                     sys->gear.pvy + lo, sys->gear.gy[0] + lo,
+                                     sys->gear.gy[1] + lo, sys->gear.gy[2] + lo,
+                                     sys->gear.gy[3] + lo, sys->fy + lo, sys->inv_m + lo, dt,
+                                     moved_ref_of(sys, sys->gear.px, lo));
+}
+
+/* Part t of the Gear corrector-predictor. */
 static void gear_correct_task(void *ctx, int t, int nt)
 {
-    md_system *sys = ctx;
+    update_job *jb = ctx;
     size_t lo, hi;
-    part_range(sys->n, t, nt, &lo, &hi);
-    const double dt = sys->p.dt;
-    gear_correct_predict(hi - lo, sys->x + lo, sys->vx + lo, sys->gear.px + lo, sys->gear.pvx + lo,
-                         sys->gear.gx[0] + lo, sys->gear.gx[1] + lo, sys->gear.gx[2] + lo, sys->gear.gx[3] + lo,
-                         sys->fx + lo, sys->inv_m + lo, dt);
-    gear_correct_predict(hi - lo, sys->y + lo, sys->vy + lo, sys->gear.py + lo, sys->gear.pvy + lo,
-                         sys->gear.gy[0] + lo, sys->gear.gy[1] + lo, sys->gear.gy[2] + lo, sys->gear.gy[3] + lo,
-                         sys->fy + lo, sys->inv_m + lo, dt);
+    part_range(jb->sys->n, t, nt, &lo, &hi);
+    jb->moved[t] = gear_correct_range(jb->sys, lo, hi);
 }
 
 /* One Gear step of dt: force at the predicted state, then correct and predict again. */
@@ -164,12 +242,12 @@ static int gear_step(md_system *sys)
     gear_swap(sys);
     if (rc) return rc;
     const double t_corr = md_prof_start(sys);
-    if (!md_threaded(sys) || md_threads_run(sys, gear_correct_task, sys)) {
-        gear_correct_predict(sys->n, sys->x, sys->vx, sys->gear.px, sys->gear.pvx, sys->gear.gx[0],
-                             sys->gear.gx[1], sys->gear.gx[2], sys->gear.gx[3], sys->fx, sys->inv_m, dt);
-        gear_correct_predict(sys->n, sys->y, sys->vy, sys->gear.py, sys->gear.pvy, sys->gear.gy[0],
-                             sys->gear.gy[1], sys->gear.gy[2], sys->gear.gy[3], sys->fy, sys->inv_m, dt);
-    }
+    update_job jb;
+    jb.sys = sys;
+    if (md_threaded(sys) && !md_threads_run(sys, gear_correct_task, &jb))
+        set_moved(sys, moved_of(&jb, sys->threads));
+    else
+        set_moved(sys, gear_correct_range(sys, 0, sys->n));
     md_prof_stop(sys, MD_PH_INTEGRATE, t_corr);
     return GV_OK;
 }
@@ -183,15 +261,45 @@ static int verlet_init(md_system *sys)
     return sys->law->compute(sys);
 }
 
-/* Half kick v += (dt/2) f/m, then drift q += dt v, for one coordinate of n particles. */
-MD_HOT static void kick_drift(size_t n, double *restrict q, double *restrict v, const double *restrict f,
-                       const double *restrict im, double hdt, double dt)
+/* Half kick v += (dt/2) f/m, then drift q += dt v, for one coordinate of n particles; with mr
+ * (the y pass) returns the displacement test of the drifted positions, else 0. */
+MD_INLINE int kick_drift_body(size_t n, double *restrict q, double *restrict v,
+                              const double *restrict f, const double *restrict im, double hdt,
+                              double dt, const moved_ref *mr)
 {
+    int moved = 0;
     for (size_t i = 0; i < n; i++) {
         const double vn = v[i] + hdt * f[i] * im[i];
+        const double qn = q[i] + dt * vn;
         v[i] = vn;
-        q[i] += dt * vn;
+        q[i] = qn;
+        if (mr) moved |= moved_one(mr, i, qn);
     }
+    return moved;
+}
+
+MD_HOT static void kick_drift(size_t n, double *restrict q, double *restrict v,
+                              const double *restrict f, const double *restrict im, double hdt,
+                              double dt)
+{
+    (void)kick_drift_body(n, q, v, f, im, hdt, dt, NULL);
+}
+
+MD_HOT static int kick_drift_test(size_t n, double *restrict q, double *restrict v,
+                                  const double *restrict f, const double *restrict im,
+                                  double hdt, double dt, moved_ref mr)
+{
+    return kick_drift_body(n, q, v, f, im, hdt, dt, &mr);
+}
+
+/* Particles [lo, hi) of the opening half kick and drift of both coordinates; the displacement
+ * test of their new positions. */
+static int kick_drift_range(md_system *sys, size_t lo, size_t hi)
+{
+    const double dt = sys->p.dt, hdt = 0.5 * dt;
+    kick_drift(hi - lo, sys->x + lo, sys->vx + lo, sys->fx + lo, sys->inv_m + lo, hdt, dt);
+    return kick_drift_test(hi - lo, sys->y + lo, sys->vy + lo, sys->fy + lo, sys->inv_m + lo,
+                           hdt, dt, moved_ref_of(sys, sys->x, lo));
 }
 
 /* The closing half kick v += (dt/2) f/m of both coordinates. */
@@ -205,15 +313,13 @@ MD_HOT static void kick(size_t n, double *restrict vx, double *restrict vy,
     }
 }
 
-/* Part t of the opening half kick and drift of both coordinates. */
+/* Part t of the opening half kick and drift. */
 static void verlet_kick_drift_task(void *ctx, int t, int nt)
 {
-    md_system *sys = ctx;
+    update_job *jb = ctx;
     size_t lo, hi;
-    part_range(sys->n, t, nt, &lo, &hi);
-    const double dt = sys->p.dt, hdt = 0.5 * dt;
-    kick_drift(hi - lo, sys->x + lo, sys->vx + lo, sys->fx + lo, sys->inv_m + lo, hdt, dt);
-    kick_drift(hi - lo, sys->y + lo, sys->vy + lo, sys->fy + lo, sys->inv_m + lo, hdt, dt);
+    part_range(jb->sys->n, t, nt, &lo, &hi);
+    jb->moved[t] = kick_drift_range(jb->sys, lo, hi);
 }
 
 /* Part t of the closing half kick. */
@@ -232,10 +338,12 @@ MD_HOT static int verlet_step(md_system *sys)
     const double dt = sys->p.dt, hdt = 0.5 * dt;
     const size_t n = sys->n;
     const double t_drift = md_prof_start(sys);
-    if (!md_threaded(sys) || md_threads_run(sys, verlet_kick_drift_task, sys)) {
-        kick_drift(n, sys->x, sys->vx, sys->fx, sys->inv_m, hdt, dt);
-        kick_drift(n, sys->y, sys->vy, sys->fy, sys->inv_m, hdt, dt);
-    }
+    update_job jb;
+    jb.sys = sys;
+    if (md_threaded(sys) && !md_threads_run(sys, verlet_kick_drift_task, &jb))
+        set_moved(sys, moved_of(&jb, sys->threads));
+    else
+        set_moved(sys, kick_drift_range(sys, 0, n));
     md_prof_stop(sys, MD_PH_INTEGRATE, t_drift);
     sys->steps++;
     sys->t = (double)sys->steps * dt;

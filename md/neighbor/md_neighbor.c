@@ -671,6 +671,7 @@ static int rebuild_threaded(md_system *sys, int *rc)
  * pairs, carry the shear history over, and list the particles near the plates. */
 MD_HOT int md_neighbor_rebuild(md_system *sys)
 {
+    sys->nl.moved_pending = 0;
     int trc;
     if (md_threaded(sys) && rebuild_threaded(sys, &trc)) return trc;
     double ymin, ymax;
@@ -737,7 +738,10 @@ MD_HOT int md_neighbor_update(md_system *sys)
     moved_job jb;
     jb.sys = sys;
     const double t_moved = md_prof_start(sys);
-    if (md_threaded(sys) && !md_threads_run(sys, moved_task, &jb)) {
+    if (sys->nl.moved_pending) {
+        moved = sys->nl.moved_pending == 2; /* done by the integrator */
+        sys->nl.moved_pending = 0;
+    } else if (md_threaded(sys) && !md_threads_run(sys, moved_task, &jb)) {
         const int nt = sys->threads < MD_THREADS_MAX ? sys->threads : MD_THREADS_MAX;
         for (int t = 0; t < nt; t++) moved |= jb.moved[t];
     } else {
