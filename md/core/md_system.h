@@ -159,11 +159,13 @@ int md_neighbor_rebuild(md_system *sys);
 int md_neighbor_update(md_system *sys);
 
 /* ---- threads (md_threads.c) ----
- * With sys->threads = T > 1 and n >= MD_THREAD_MIN_N the force loop, the integrators'
- * per-particle updates and the list's displacement test run in T parts on a pool of T - 1
- * workers plus the caller, with results bitwise identical to the serial code (md_force.c
- * explains why). Below MD_THREAD_MIN_N the serial code always runs: a step costs less than the
- * hand-offs would save. The list rebuild and the plate forces stay serial. */
+ * With sys->threads = T > 1 and n >= MD_THREAD_MIN_N the force loop (pairs and plates), the
+ * integrators' per-particle updates (with the displacement test) and the list rebuild run in
+ * T parts on a pool of T - 1 workers plus the caller, with results bitwise identical to the
+ * serial code (md_force.c and md_neighbor.c explain why). Below MD_THREAD_MIN_N the serial
+ * code always runs: a step costs less than the hand-offs would save. What stays serial: the
+ * rebuild's counting sort and shear-history carry, the plate state and the reductions of
+ * the parts' results. */
 #define MD_THREAD_MIN_N 10000
 #define MD_THREADS_MAX 64
 /* 1 if sys runs its per-particle loops on threads. */

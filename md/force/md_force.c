@@ -108,11 +108,13 @@ MD_INLINE size_t select_hits(const md_system *sys, size_t e0, size_t e1, uint32_
     return nh;
 }
 
-/* The plates, then the diagnostics and the status: the end of a force evaluation whose pair
- * part found `contacts` contacts, `unstable` and the largest overlap maxov. A plate is a
- * particle of infinite radius and mass below (bottom, n = +y) or above (top, n = -y) the
- * particle, moving with the plate velocity. */
-MD_INLINE int finish_walls(md_system *sys, int mode, long contacts, int unstable, double maxov)
+/* The plate forces on the particles of the bottom-list entries [b0, b1) and the top-list
+ * entries [t0, t1) (all of the bottom plate's, then the top plate's: a particle on both gets
+ * them in that order), with the instability flag and the largest overlap folded into
+ * *unstable_io, *maxov_io. A plate is a particle of infinite radius and mass below (bottom,
+ * n = +y) or above (top, n = -y) the particle, moving with the plate velocity. */
+MD_INLINE void plate_forces(md_system *sys, int mode, size_t b0, size_t b1, size_t t0,
+                            size_t t1, int *unstable_io, double *maxov_io)
 {
     const md_params *p = &sys->p;
     const double kn = p->kn, gn = p->gamma_n;
@@ -121,7 +123,9 @@ MD_INLINE int finish_walls(md_system *sys, int mode, long contacts, int unstable
                      *restrict m = sys->m;
     /* bottom plate: n = (0, 1), s = (1, 0), v = particle velocity - plate velocity, m_e = m_i */
     const double yb = sys->wall_y, vb = sys->wall_v;
-    for (size_t a = 0; a < sys->nl.n_bot; a++) {
+    int unstable = *unstable_io;
+    double maxov = *maxov_io;
+    for (size_t a = b0; a < b1; a++) {
         const size_t i = sys->nl.bot[a];
         const double ov = r[i] - (y[i] - yb);
         if (!(ov > 0)) {
@@ -139,7 +143,7 @@ MD_INLINE int finish_walls(md_system *sys, int mode, long contacts, int unstable
     }
     /* top plate: n = (0, -1), s = (-1, 0); the list is empty while no particle can reach it */
     const double yt = yb + p->top_gap;
-    for (size_t a = 0; a < sys->nl.n_top; a++) {
+    for (size_t a = t0; a < t1; a++) {
         const size_t i = sys->nl.top[a];
         const double ov = r[i] - (yt - y[i]);
         if (!(ov > 0)) {
@@ -155,6 +159,15 @@ MD_INLINE int finish_walls(md_system *sys, int mode, long contacts, int unstable
         unstable |= !(ov <= MD_MAX_OVERLAP_FRAC * r[i]);
         if (ov > maxov) maxov = ov;
     }
+    *unstable_io = unstable;
+    *maxov_io = maxov;
+}
+
+/* The diagnostics and the status: the end of a force evaluation that found `contacts` pair
+ * contacts, `unstable` and the largest overlap maxov (plates included). */
+static int finish(md_system *sys, long contacts, int unstable, double maxov)
+{
+    const md_params *p = &sys->p;
     sys->contacts = contacts;
     sys->max_overlap = maxov;
     if (unstable)
@@ -164,6 +177,13 @@ MD_INLINE int finish_walls(md_system *sys, int mode, long contacts, int unstable
                        "(now %g s) or check kn, gamma_n",
                        sys->t, sys->steps, MD_MAX_OVERLAP_FRAC, maxov, p->dt);
     return GV_OK;
+}
+
+/* The plates over their whole lists, then finish. */
+MD_INLINE int finish_walls(md_system *sys, int mode, long contacts, int unstable, double maxov)
+{
+    plate_forces(sys, mode, 0, sys->nl.n_bot, 0, sys->nl.n_top, &unstable, &maxov);
+    return finish(sys, contacts, unstable, maxov);
 }
 
 /* ---- the threaded force loop (sys->threads > 1, n >= MD_THREAD_MIN_N) ----
@@ -179,7 +199,8 @@ MD_INLINE int finish_walls(md_system *sys, int mode, long contacts, int unstable
  * k are therefore, in order: fx[k] -= F_e for every contact e = (i, k) (all have i < k, so
  * they come before k's own entries), ascending in e; then k's own contacts summed in a local
  * that starts at 0 (fxi = 0 + F_1 + F_2 + ...), added once: fx[k] += fxi (particle 0 gets its
- * local added even when it has no contacts, which adds +0). Then the plates (serial here too).
+ * local added even when it has no contacts, which adds +0). Then the bottom plate's term,
+ * then the top plate's (plate_forces over the whole plate lists).
  *
  * The split. Thread t owns the particles [lo_t, lo_{t+1}) (chosen so that every part has
  * about the same number of list entries plus particles) and with them the list entries
@@ -199,7 +220,10 @@ MD_INLINE int finish_walls(md_system *sys, int mode, long contacts, int unstable
  * smaller i, then its own local sum. Contributions to a particle of a later thread are left
  * to that thread. The max of the overlaps and the OR of the instability flags do not depend
  * on the order. The hits are copied, in order, into one ascending live list (the serial
- * loop's swap of nl.hit and nl.live leaves the same list in nl.live).
+ * loop's swap of nl.hit and nl.live leaves the same list in nl.live). Last, each thread
+ * applies the plate forces to its own particles (the plate lists are ascending, so its part
+ * of each is found by bisection): after their pair sums, bottom then top, as in the serial
+ * loop.
  *
  * Why no transpose. A per-particle reduction needs, for each k, the contacts with j = k in
  * ascending order: in general a CSR transpose of the hits (per call: O(n + hits), an n-array
@@ -331,6 +355,15 @@ MD_INLINE void force_part(force_job *jb, int t, int nt, int mode)
         fx[icur] += fxi;
         fy[icur] += fyi;
     }
+    /* the plate forces on the part's particles, after their pair sums (as the serial loop) */
+    {
+        const md_nlist *nl = &sys->nl;
+        const size_t b0 = lower_bound_u32(nl->bot, nl->n_bot, p0),
+                     b1 = lower_bound_u32(nl->bot, nl->n_bot, p1),
+                     t0 = lower_bound_u32(nl->top, nl->n_top, p0),
+                     t1 = lower_bound_u32(nl->top, nl->n_top, p1);
+        plate_forces(sys, mode, b0, b1, t0, t1, &jb->out[t].unstable, &jb->out[t].maxov);
+    }
     /* the part's hits into the new live list (the old one was read in phase A only) */
     if (mode != SHEAR_NONE && nh > 0) {
         size_t off = 0;
@@ -397,7 +430,7 @@ static int compute_threaded(md_system *sys, int mode, int *rc)
         if (jb.out[t].maxov > maxov) maxov = jb.out[t].maxov;
     }
     if (mode != SHEAR_NONE) sys->nl.n_live = nhit;
-    *rc = finish_walls(sys, mode, (long)nhit, unstable, maxov);
+    *rc = finish(sys, (long)nhit, unstable, maxov);
     return 1;
 }
 
