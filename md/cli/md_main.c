@@ -201,8 +201,9 @@ static void run_table(md_run_args *o, run_ctx_args *c, gv_opt opts[RUN_NOPT])
          "print the summary JSON on stdout instead of the text summary"},
         {"--quiet", NULL, GV_OPT_FLAG, &o->quiet, 0, 0, 0, NULL, NULL, "no summary on stdout"},
         {"--jobs", NULL, GV_OPT_LONG, &o->jobs, 1, 4096, 0, NULL, "N",
-         "run the runs on N threads (default: all cores, at most `runs`); the results do not "
-         "depend on N"},
+         "use N threads (default: the cores this process may run on): runs at a time, and "
+         "from N = 10000 particles on threads inside a run where that is estimated faster "
+         "(the summary says which); the results do not depend on N"},
         {"--resume", NULL, GV_OPT_TEXT, &o->resume_dir, 0, 0, 0, NULL, "DIR",
          "continue the run whose checkpoint is in DIR/checkpoint (after SIGKILL, SIGINT, "
          "SIGTERM or SIGHUP); ends with the data of an uninterrupted run"},
@@ -371,9 +372,9 @@ static int run_point(md_run_args *a, md_point **out, int *lock_fd)
     return rc;
 }
 
-/* Run the point's runs in parallel, at most one thread per run; threads left over when there
- * are fewer runs than threads go into each run's force loop, where it pays (N >=
- * MD_THREAD_MIN_N; the results are the same either way). */
+/* Run the point's runs over the cores as md_run_layout says: runs at a time, and from
+ * MD_RUN_THREAD_MIN_N particles on threads inside each run where that is estimated faster
+ * (the results are the same either way). */
 static int run_batch(md_point *pt, const md_run_args *a, int argc, char **argv)
 {
     md_batch b;
@@ -381,8 +382,7 @@ static int run_batch(md_point *pt, const md_run_args *a, int argc, char **argv)
     b.points = pt;
     b.npoints = 1;
     int avail = a->jobs > 0 ? (int)a->jobs : md_ncpu();
-    b.jobs = avail > pt->p.runs ? (int)pt->p.runs : avail;
-    if (pt->p.n >= MD_THREAD_MIN_N && avail > b.jobs) b.run_threads = avail / b.jobs;
+    md_run_layout(pt->p.n, pt->p.runs, avail, &b.jobs, &b.run_threads);
     b.resume = a->resume_dir != NULL;
     if (a->resume_dir) { /* resuming its own run: the temporary files a kill left behind go */
         char ck[4300];

@@ -187,5 +187,16 @@ void md_threads_barrier(md_system *sys);
 void *md_threads_scratch(md_system *sys, size_t bytes);
 /* Stop and join the workers (md_system_free calls it; the next threaded call restarts them). */
 void md_threads_free(md_system *sys);
+/* The cores this process may run on (sched_getaffinity where available, else the online
+ * processors; at least 1). */
+int md_cores(void);
+/* How `md run` spreads `runs` runs of n particles over `avail` cores: *jobs runs at a time,
+ * each on *threads threads (jobs * threads <= avail), the layout with the shortest estimated
+ * time ceil(runs / jobs) / speedup(threads), fewer threads on a tie. The speedup of T threads
+ * is MD_THREAD_SPEEDUP2 / 2 * T per thread (measured on two cores, md/README) from
+ * n >= MD_RUN_THREAD_MIN_N on, 1 below (the threaded step does not pay there). */
+#define MD_RUN_THREAD_MIN_N MD_THREAD_MIN_N
+#define MD_THREAD_SPEEDUP2 1.8
+void md_run_layout(long n, long runs, int avail, int *jobs, int *threads);
 
 #endif

@@ -16,8 +16,10 @@
  * of a thread it waits for, so such a pool does not spin. Measured at N = 1e5 on that VM: a
  * hand-off of an empty task (two passes) takes ~ 1.2 us.
  */
-#define _POSIX_C_SOURCE 200809L
+#define _GNU_SOURCE /* sched_getaffinity, CPU_COUNT */
 #include "md.h"
+
+#include <sched.h>
 
 #include <pthread.h>
 #include <stdatomic.h>
@@ -217,6 +219,38 @@ void *md_threads_scratch(md_system *sys, size_t bytes)
         pl->scratch_bytes = nb;
     }
     return pl->scratch;
+}
+
+/* See md_system.h. */
+int md_cores(void)
+{
+#ifdef CPU_COUNT
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    if (sched_getaffinity(0, sizeof set, &set) == 0 && CPU_COUNT(&set) > 0) return CPU_COUNT(&set);
+#endif
+    long n = sysconf(_SC_NPROCESSORS_ONLN);
+    return n >= 1 ? (int)(n > 4096 ? 4096 : n) : 1;
+}
+
+/* See md_system.h. */
+void md_run_layout(long n, long runs, int avail, int *jobs, int *threads)
+{
+    if (avail < 1) avail = 1;
+    if (runs < 1) runs = 1;
+    int best_j = avail < runs ? avail : (int)runs, best_t = 1;
+    if (n >= MD_RUN_THREAD_MIN_N) {
+        double best = 1e300;
+        for (int t = 1; t <= avail && t <= MD_THREADS_MAX; t++) {
+            int j = avail / t;
+            if (j > runs) j = (int)runs;
+            const double speedup = t == 1 ? 1.0 : 0.5 * MD_THREAD_SPEEDUP2 * t;
+            const double time = (double)((runs + j - 1) / j) / speedup;
+            if (time < best * (1 - 1e-9)) best = time, best_j = j, best_t = t;
+        }
+    }
+    *jobs = best_j;
+    *threads = best_t;
 }
 
 /* See md.h. */

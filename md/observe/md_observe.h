@@ -135,6 +135,7 @@ typedef struct {
     md_run_result *run;  /* runs entries */
     long steps;          /* total over runs */
     double wall_seconds; /* total over runs */
+    int jobs, run_threads; /* runs at a time and threads in each (0: not recorded) */
 } md_result;
 
 /* Run the paper's protocol `p->runs` times (insertion, relaxation, transient, measurement).

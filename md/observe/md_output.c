@@ -260,14 +260,21 @@ static int json_runs(cJSON *o, const md_result *res)
 }
 
 /* The provenance (with the scene's seed) and the run identity. 1 on failure. */
-static int json_provenance(cJSON *o, const md_params *p, const gv_provenance *pv)
+static int json_provenance(cJSON *o, const md_result *res, const gv_provenance *pv)
 {
+    const md_params *p = &res->p;
     cJSON *prov = gv_provenance_json(pv);
     int bad = !prov;
     if (prov) {
         char sbuf[32];
         snprintf(sbuf, sizeof sbuf, "%llu", (unsigned long long)p->seed);
         cJSON_AddStringToObject(prov, "seed", sbuf);
+        if (res->jobs > 0) { /* how the runs ran (the results do not depend on it) */
+            cJSON *th = cJSON_AddObjectToObject(prov, "threads");
+            bad |= !th || !cJSON_AddNumberToObject(th, "runs_at_a_time", res->jobs) ||
+                   !cJSON_AddNumberToObject(th, "per_run", res->run_threads) ||
+                   !cJSON_AddNumberToObject(th, "cores", md_cores());
+        }
         cJSON_AddItemToObject(o, "provenance", prov);
     }
     cJSON *ident = cJSON_AddObjectToObject(o, "identity");
@@ -290,7 +297,7 @@ cJSON *md_summary_json(const md_result *res, const gv_provenance *pv)
     for (int fr = 0; fr < 2 && !bad; fr++) bad |= json_frame(o, res, fr, buf);
     if (!bad) bad |= json_derived(o, &res->p);
     if (!bad) bad |= json_runs(o, res);
-    if (!bad) bad |= json_provenance(o, &res->p, pv);
+    if (!bad) bad |= json_provenance(o, res, pv);
     free(buf);
     if (bad) {
         cJSON_Delete(o);
@@ -499,6 +506,10 @@ void md_print_summary(FILE *out, const md_result *res)
                 p->cell_h, fr ? "plate" : "lab", s.rho, s.rho_sem, s.T, s.T_sem, s.Ts,
                 s.Ts_sem, s.Ti, s.Ti_sem);
     }
-    fprintf(out, "  %ld steps in %.3g s: %.3g ns per particle-step\n", res->steps,
+    fprintf(out, "  %ld steps in %.3g s: %.3g ns per particle-step", res->steps,
             res->wall_seconds, 1e9 * res->wall_seconds / ((double)res->steps * (double)p->n));
+    if (res->jobs > 0)
+        fprintf(out, " (%d run(s) at a time, %d thread(s) each, of %d core(s))", res->jobs,
+                res->run_threads, md_cores());
+    fprintf(out, "\n");
 }

@@ -36,8 +36,7 @@ typedef struct {
 
 int md_ncpu(void)
 {
-    long n = sysconf(_SC_NPROCESSORS_ONLN);
-    return n >= 1 ? (int)(n > 4096 ? 4096 : n) : 1;
+    return md_cores();
 }
 
 /* path = dir/name (GV_EINVAL when too long). */
@@ -180,6 +179,8 @@ static void remove_checkpoints(const md_point *pt)
 static int write_point(md_batch *b, md_point *pt)
 {
     md_result_tally(&pt->res);
+    pt->res.jobs = b->jobs;
+    pt->res.run_threads = b->run_threads > 1 ? b->run_threads : 1;
     gv_provenance pv = {b->program, b->argc, b->argv, pt->scene, GV_USE_MD};
     char *text = NULL;
     int rc = gv_mkdir(pt->dir);

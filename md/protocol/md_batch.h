@@ -73,7 +73,7 @@ int md_lock_dir(const char *dir, int *fd);
  * process that opened the old file meanwhile is refused as before; one that opens it later
  * creates a new one and gets the lock, and finds DIR as this process left it. */
 void md_unlock_dir(const char *dir, int *fd);
-/* The number of online processors (at least 1). */
+/* The cores this process may use (md_cores: its CPU affinity; at least 1). */
 int md_ncpu(void);
 
 /* A scene as text: "# comment", then the keys set by a file or the command line as

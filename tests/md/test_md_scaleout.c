@@ -163,6 +163,24 @@ static void test_threaded_run(void)
     GV_CHECK(sh("%s run %s --jobs 2 -o %s --quiet", md_bin, BIG, b) == 0,
              "N = 12000, force loop on 2 threads");
     GV_CHECK(same_outputs(a, b), "N = 12000: the threaded force loop gives the serial data");
+    /* the layout each run recorded (md_run_layout: one run, two cores given: both in it) */
+    int per_a = -1, per_b = -1, at_b = -1;
+    for (int k = 0; k < 2; k++) {
+        char path[4300];
+        snprintf(path, sizeof path, "%s/summary.json", k ? b : a);
+        char *txt = gv_test_slurp(path);
+        cJSON *j = txt ? cJSON_Parse(txt) : NULL;
+        free(txt);
+        const cJSON *th = cJSON_GetObjectItem(cJSON_GetObjectItem(j, "provenance"), "threads");
+        const cJSON *per = cJSON_GetObjectItem(th, "per_run"), *at = cJSON_GetObjectItem(th, "runs_at_a_time");
+        if (cJSON_IsNumber(per) && cJSON_IsNumber(at)) {
+            if (k) per_b = per->valueint, at_b = at->valueint;
+            else per_a = per->valueint;
+        }
+        cJSON_Delete(j);
+    }
+    GV_CHECK(per_a == 1 && per_b == 2 && at_b == 1,
+             "N = 12000: summary.json records 1 thread (--jobs 1), and 1 run at a time on 2 threads (--jobs 2)");
     GV_CHECK(sh("GV_MD_KILL_AT=measure:1024 %s run %s --jobs 2 -o %s --quiet", md_bin, BIG, c) ==
                  137,
              "N = 12000 threaded, killed in the measurement");

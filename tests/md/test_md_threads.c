@@ -216,6 +216,33 @@ static void test_small(void)
     md_system_free(sys);
 }
 
+/* md_run_layout: runs at a time and threads per run, the shortest estimated time. */
+static void test_layout(void)
+{
+    static const struct {
+        long n, runs;
+        int avail, jobs, threads;
+    } c[] = {
+        {50, 3, 2, 2, 1},          /* small: runs side by side only */
+        {MD_THREAD_MIN_N - 1, 1, 2, 1, 1}, /* below the threshold: no threads */
+        {100000, 1, 2, 1, 2},      /* one run: both cores in it */
+        {100000, 2, 2, 2, 1},      /* two runs, two cores: side by side (time 1 < 2 / 1.8) */
+        {100000, 3, 2, 1, 2},      /* three runs: 3 / 1.8 = 1.67 < 2 rounds of two */
+        {100000, 3, 4, 1, 4},      /* 3 / 3.6 < 2 / 1.8 < 2 */
+        {100000, 4, 4, 4, 1},      /* one round of four */
+        {100000, 5, 1, 1, 1},      /* one core */
+    };
+    for (size_t k = 0; k < sizeof c / sizeof c[0]; k++) {
+        int j = 0, t = 0;
+        md_run_layout(c[k].n, c[k].runs, c[k].avail, &j, &t);
+        char what[160];
+        snprintf(what, sizeof what, "md_run_layout(N = %ld, runs = %ld, cores = %d) = %d x %d (got %d x %d)",
+                 c[k].n, c[k].runs, c[k].avail, c[k].jobs, c[k].threads, j, t);
+        GV_CHECK(j == c[k].jobs && t == c[k].threads && j * t <= c[k].avail, what);
+    }
+    GV_CHECK(md_cores() >= 1, "md_cores: at least one core");
+}
+
 int main(void)
 {
     const tcase cases[] = {
@@ -228,5 +255,6 @@ int main(void)
     printf("# %d particles, W = 240, %d steps, threads 1, 2, 9 and 2/3/1/2\n", N_TEST, STEPS);
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) test_case(&cases[k]);
     test_small();
+    test_layout();
     return gv_test_summary("test_md_threads");
 }
