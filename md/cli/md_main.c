@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -989,9 +990,11 @@ static int cmd_bench(int argc, char **argv)
             rc = md_bench_case(&base, n, width, list[k], relax, steps, (int)repeats,
                                (int)threads, &ns, &spr, a.roofline ? &ph : NULL);
             if (rc) return rc;
+            struct rusage ru;
+            const double rss = getrusage(RUSAGE_SELF, &ru) == 0 ? (double)ru.ru_maxrss / 1024 : 0;
             printf("md N=%ld W=%g integrator=%s threads=%ld steps=%ld steps_per_rebuild=%.1f "
-                   "ns_per_particle_step=%.4g\n",
-                   n, width, list[k]->name, threads, steps, spr, ns);
+                   "peak_rss_MB=%.4g ns_per_particle_step=%.4g\n",
+                   n, width, list[k]->name, threads, steps, spr, rss, ns);
             if (a.roofline) bench_roofline(&ph);
             fflush(stdout);
         }

@@ -202,6 +202,23 @@ static void test_bench_options(void)
                     "--particle-steps 2e3 --repeats 1") == 0 &&
                  gv_test_file_has(out_path, "integrator=verlet") && gv_test_file_has(out_path, "steps=40 "),
              "md bench single case with exponent notation (2e3 particle-steps: 40 steps)");
+    /* the roofline: every phase's row with a finite fraction of its bound */
+    GV_CHECK(run_md("bench --n 50 --width 1 --integrator gear --relax-steps 0 "
+                    "--particle-steps 2e3 --repeats 1 --roofline") == 0,
+             "md bench --roofline runs");
+    o = gv_test_slurp(out_path);
+    static const char *const rows[] = {"# roofline N=50 integrator=gear", "of_bound", "force ",
+                                       "gear corrector-predictor ", "displacement test ",
+                                       "rebuild: cells, reorder ", "rebuild: pair search ",
+                                       "rebuild: history, plates ", "step (phases) ",
+                                       "# machine: triad GB/s"};
+    int all = o != NULL && !strstr(o, "nan") && !strstr(o, "inf");
+    for (size_t k = 0; all && k < sizeof rows / sizeof rows[0]; k++) all = strstr(o, rows[k]) != NULL;
+    GV_CHECK(all, "md bench --roofline: the phase rows, the bound and the machine, all finite");
+    free(o);
+    GV_CHECK(run_md("bench --n 50 --width 1 --checkpoint --roofline") == 2 &&
+                 gv_test_file_has(err_path, "--roofline"),
+             "md bench --roofline --checkpoint: exit 2 naming --roofline");
 }
 
 /* A sweep resumes from the checkpoints in its point directories: one that is a FIFO (which
