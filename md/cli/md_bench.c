@@ -12,6 +12,7 @@
 #include <sys/resource.h>
 
 #include "gv_error.h"
+#include "gv_opt.h"
 
 /* Bytes of the system's per-particle arrays and neighbour lists (capacities as allocated). */
 static double footprint(const md_system *sys)
@@ -61,22 +62,27 @@ static int profile_window(md_system *sys, long steps, md_bench_phases *ph)
 
 /* See md_bench.h. */
 int md_bench_case(const md_params *base, long n, double width, const md_integrator_type *integ,
-                  long relax_steps, long steps, int repeats, int threads, double *ns_median,
-                  double *steps_per_rebuild, md_bench_phases *phases)
+                  long relax_steps, long steps, int repeats, const md_thread_list *tl,
+                  double *ns_median, double *steps_per_rebuild, double *bytes,
+                  md_bench_phases *phases)
 {
     md_params p = *base;
+    const int nc = tl->n;
+    int tmax = 1;
+    for (int c = 0; c < nc; c++)
+        if (tl->v[c] > tmax) tmax = tl->v[c];
     p.n = n;
     p.width = width;
     p.integrator = integ;
     int rc = md_params_validate(&p);
     if (rc) return rc;
-    double *ns = calloc((size_t)repeats, sizeof *ns);
+    double *ns = calloc((size_t)repeats * (size_t)nc, sizeof *ns);
     md_system *sys = md_system_alloc(&p);
     if (!ns || !sys) {
         rc = GV_FAIL(GV_ENOMEM, "out of memory in the benchmark");
         goto done;
     }
-    sys->threads = threads;
+    sys->threads = tmax;
     rc = md_system_insert(sys, md_run_seed(p.seed, 0));
     if (!rc) rc = integ->init(sys);
     for (long s = 0; !rc && s < relax_steps; s++) rc = integ->step(sys);
@@ -86,20 +92,53 @@ int md_bench_case(const md_params *base, long n, double width, const md_integrat
     long warm = (long)(1.0 / (p.freq * p.dt));
     for (long s = 0; !rc && s < warm; s++) rc = integ->step(sys);
     long rb0 = sys->nl.rebuilds, st0 = sys->steps;
-    for (int k = 0; !rc && k < repeats; k++) {
-        double t0 = gv_now();
-        for (long s = 0; !rc && s < steps; s++) rc = integ->step(sys);
-        ns[k] = 1e9 * (gv_now() - t0) / ((double)steps * (double)n);
-    }
+    for (int k = 0; !rc && k < repeats; k++)
+        for (int c = 0; !rc && c < nc; c++) {
+            sys->threads = tl->v[c];
+            double t0 = gv_now();
+            for (long s = 0; !rc && s < steps; s++) rc = integ->step(sys);
+            ns[c * repeats + k] = 1e9 * (gv_now() - t0) / ((double)steps * (double)n);
+        }
     if (!rc) {
-        *ns_median = gv_median(ns, (size_t)repeats);
+        for (int c = 0; c < nc; c++) ns_median[c] = gv_median(ns + c * repeats, (size_t)repeats);
         *steps_per_rebuild = (double)(sys->steps - st0) / (double)(sys->nl.rebuilds - rb0 + 1);
+        *bytes = footprint(sys);
     }
-    if (!rc && phases) rc = profile_window(sys, steps, phases);
+    for (int c = 0; !rc && phases && c < nc; c++) {
+        sys->threads = tl->v[c];
+        rc = profile_window(sys, steps, &phases[c]);
+    }
 done:
     md_system_free(sys);
     free(ns);
     return rc;
+}
+
+/* See md_bench.h. */
+int md_thread_list_parse(md_thread_list *tl, const char *name, const char *text)
+{
+    char buf[256];
+    if (strlen(text) >= sizeof buf)
+        return GV_FAIL(GV_EINVAL, "%s = '%.40s...': too long", name, gv_esc(text));
+    snprintf(buf, sizeof buf, "%s", text);
+    tl->n = 0;
+    char *s = buf;
+    for (;;) {
+        char *comma = strchr(s, ',');
+        if (comma) *comma = '\0';
+        double v;
+        if (tl->n == MD_BENCH_MAX_THREAD_COUNTS)
+            return GV_FAIL(GV_EINVAL, "%s = '%s': at most %d thread counts", name, gv_esc(text),
+                           MD_BENCH_MAX_THREAD_COUNTS);
+        if (gv_opt_number(name, s, &v) || v != (double)(long)v || v < 1 || v > MD_THREADS_MAX)
+            return GV_FAIL(GV_EINVAL,
+                           "%s = '%s': expected T or T,T,... with each an integer in [1, %d]",
+                           name, gv_esc(text), MD_THREADS_MAX);
+        tl->v[tl->n++] = (int)v;
+        if (!comma) break;
+        s = comma + 1;
+    }
+    return GV_OK;
 }
 
 /* See md_bench.h. */

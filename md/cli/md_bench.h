@@ -6,6 +6,13 @@
 
 #include "md.h"
 
+/* Thread counts of `md bench --threads T[,T...]`. */
+#define MD_BENCH_MAX_THREAD_COUNTS 8
+typedef struct {
+    int v[MD_BENCH_MAX_THREAD_COUNTS];
+    int n;
+} md_thread_list;
+
 /* What one profiled window of md_bench_case measured: the phase timers (md_prof) and the
  * counts that the traffic model of md_bench_roofline needs. */
 typedef struct {
@@ -22,16 +29,23 @@ typedef struct {
 } md_bench_phases;
 
 /* Insert n particles in a box of width `width` (other parameters from *base), relax for
- * relax_steps with fixed plates, vibrate one period, then time `repeats` windows of `steps`
- * steps. *ns_median receives the median wall time per particle-step (ns), *steps_per_rebuild
- * the mean number of steps between neighbour-list rebuilds in the timed windows. `threads`:
- * sys->threads of the run (used from n >= MD_THREAD_MIN_N; the results do not depend on it).
- * With phases != NULL one more window of `steps` steps runs with the phase timers on (after
- * the timed ones, so the timers never slow those down) and fills *phases.
+ * relax_steps with fixed plates, vibrate one period, then time `repeats` rounds of one window
+ * of `steps` steps per thread count of tl (sys->threads, used from n >= MD_THREAD_MIN_N; the
+ * trajectory does not depend on it), in turn on the same system: the counts are compared
+ * interleaved, in the same state. ns_median[c] receives the median wall time per
+ * particle-step (ns) of count c, *steps_per_rebuild the mean number of steps between
+ * neighbour-list rebuilds in the timed windows, *bytes the system's footprint (its arrays and
+ * lists as allocated) at the end. The relaxation runs on the largest count.
+ * With phases != NULL one more window per count runs with the phase timers on (after the
+ * timed ones, so the timers never slow those down) and fills phases[c].
  * GV_OK, GV_EINVAL (parameters), GV_ENOMEM or GV_EUNSTABLE. */
 int md_bench_case(const md_params *base, long n, double width, const md_integrator_type *integ,
-                  long relax_steps, long steps, int repeats, int threads, double *ns_median,
-                  double *steps_per_rebuild, md_bench_phases *phases);
+                  long relax_steps, long steps, int repeats, const md_thread_list *tl,
+                  double *ns_median, double *steps_per_rebuild, double *bytes,
+                  md_bench_phases *phases);
+/* Parse "T" or "T,T,..." (each an integer in [1, MD_THREADS_MAX], at most
+ * MD_BENCH_MAX_THREAD_COUNTS) into *tl; GV_EINVAL naming `name`. */
+int md_thread_list_parse(md_thread_list *tl, const char *name, const char *text);
 
 /* The machine's side of the roofline: a STREAM-like triad a[i] = b[i] + s c[i] on `threads`
  * threads over arrays of `bytes` in all (best of several passes; GB/s counting 24 bytes per

@@ -804,7 +804,8 @@ static const double bench_cw[3] = {1, 20, 100};
 /* The arguments of `md bench`, parsed and validated by md_bench_parse. */
 typedef struct {
     int help; /* --help or -h: print usage_bench, nothing else */
-    long repeats, pst, relax, n, threads;
+    long repeats, pst, relax, n;
+    md_thread_list threads;
     int ckpt, roofline;
     double width;
     const md_integrator_type *only;
@@ -824,11 +825,17 @@ static int bench_integrator(void *dest, const char *name, const char *v)
 
 /* The values md bench's options set, with their defaults. */
 typedef struct {
-    long repeats, pst, relax, n, threads;
+    long repeats, pst, relax, n;
+    md_thread_list threads;
     int ckpt, roofline;
     double width, skin;
     const md_integrator_type *only;
 } bench_vars;
+
+static int bench_threads(void *dest, const char *name, const char *v)
+{
+    return md_thread_list_parse(dest, name, v);
+}
 
 #define BENCH_NOPT 10
 /* md bench's options, into v (the parser's and the help's one table). */
@@ -843,8 +850,8 @@ static void bench_table(bench_vars *v, gv_opt opts[BENCH_NOPT])
          "relaxation steps (default 40000)"},
         {"--skin", NULL, GV_OPT_REAL, &v->skin, 0, 1, GV_OPT_HI_OPEN, NULL, "S",
          "neighbour-list skin, cm (default 0.05)"},
-        {"--threads", NULL, GV_OPT_LONG, &v->threads, 1, MD_THREADS_MAX, 0, NULL, "T",
-         "threads of each run (default 1)"},
+        {"--threads", NULL, GV_OPT_CALL, &v->threads, 0, 0, 0, bench_threads, "T[,T...]",
+         "threads of each run (default 1); a list (one case) is timed interleaved"},
         {"--n", NULL, GV_OPT_LONG, &v->n, 1, 1e6, 0, NULL, "N", "one case: N particles"},
         {"--width", NULL, GV_OPT_REAL, &v->width, 0, 1e4, 0, NULL, "W", "one case: width, cm"},
         {"--integrator", NULL, GV_OPT_CALL, &v->only, 0, 0, 0, bench_integrator, "NAME",
@@ -859,16 +866,19 @@ static void bench_table(bench_vars *v, gv_opt opts[BENCH_NOPT])
 
 static int md_bench_parse(int argc, char **argv, md_bench_args *o)
 {
-    bench_vars bv = {5, 20000000, 40000, 0, 1, 0, 0, 0, 0, NULL};
+    bench_vars bv = {5, 20000000, 40000, 0, {{1}, 1}, 0, 0, 0, 0, NULL};
     memset(o, 0, sizeof *o);
     gv_opt opts[BENCH_NOPT];
     bench_table(&bv, opts);
     int rc = gv_opt_parse(argc, argv, 2, opts, BENCH_NOPT, "md bench", NULL, NULL, &o->help);
     if (rc || o->help) return rc;
-    long repeats = bv.repeats, pst = bv.pst, relax = bv.relax, n = bv.n, threads = bv.threads;
+    long repeats = bv.repeats, pst = bv.pst, relax = bv.relax, n = bv.n;
     int ckpt = bv.ckpt;
     double width = bv.width, skin = bv.skin;
     if (ckpt && bv.roofline) return GV_FAIL(GV_EINVAL, "--roofline does not go with --checkpoint");
+    if (bv.threads.n > 1 && (n == 0 || ckpt))
+        return GV_FAIL(GV_EINVAL, "--threads with a list applies to a single timed case: give --n "
+                                  "and --width (and no --checkpoint)");
     const md_integrator_type *only = bv.only;
     if ((n > 0) != (width > 0)) return GV_FAIL(GV_EINVAL, "--n and --width go together");
     if (only && n == 0)
@@ -894,7 +904,7 @@ static int md_bench_parse(int argc, char **argv, md_bench_args *o)
     o->pst = pst;
     o->relax = relax;
     o->n = n;
-    o->threads = threads;
+    o->threads = bv.threads;
     o->ckpt = ckpt;
     o->roofline = bv.roofline;
     o->width = width;
@@ -910,7 +920,7 @@ static void usage_bench(FILE *out)
     gv_opt opts[BENCH_NOPT];
     bench_table(&bv, opts);
     fprintf(out, "usage: md bench [--repeats R] [--particle-steps P] [--relax-steps S]\n"
-                 "                [--skin S] [--threads T] [--roofline]\n"
+                 "                [--skin S] [--threads T[,T...]] [--roofline]\n"
                  "                [--n N --width W [--integrator gear|verlet] [--checkpoint]]\n"
                  "\n");
     gv_opt_help(out, opts, BENCH_NOPT);
@@ -921,7 +931,7 @@ static void usage_bench(FILE *out)
             "(at least 10) and prints the median ns per particle-step. With --n and --width\n"
             "only that case is run (used by md/bench_lammps.sh); otherwise N = 50/W = 1,\n"
             "1000/20, 5000/100 with both integrators and the machine-independent ratio\n"
-            "gear/verlet. --threads T runs the force loop and the integrator updates on T\n"
+            "gear/verlet. --threads T runs the step (force loop, integrator, list rebuild) on T\n"
             "threads when N >= 10000 (the trajectory is bitwise the same; the default cases are\n"
             "all below 10000). --checkpoint times R checkpoints of the vibrated system in a\n"
             "temporary directory under /tmp instead (ms each, the file size, and the share of\n"
@@ -955,7 +965,8 @@ static int cmd_bench(int argc, char **argv)
         usage_bench(stdout);
         return GV_OK;
     }
-    long repeats = a.repeats, pst = a.pst, relax = a.relax, n = a.n, threads = a.threads;
+    long repeats = a.repeats, pst = a.pst, relax = a.relax, n = a.n;
+    const int threads = a.threads.v[0];
     int ckpt = a.ckpt;
     double width = a.width;
     const md_integrator_type *only = a.only;
@@ -966,7 +977,7 @@ static int cmd_bench(int argc, char **argv)
         const md_integrator_type *one[2] = {only, NULL};
         const md_integrator_type *const *list = only ? one : md_integrators;
         for (int k = 0; list[k]; k++) {
-            double ns, spr;
+            double spr;
             long steps = bench_steps(pst, n);
             if (ckpt) {
                 /* the cost of one checkpoint of this system, and its share of the default
@@ -986,19 +997,23 @@ static int cmd_bench(int argc, char **argv)
                 fflush(stdout);
                 continue;
             }
-            md_bench_phases ph;
-            rc = md_bench_case(&base, n, width, list[k], relax, steps, (int)repeats,
-                               (int)threads, &ns, &spr, a.roofline ? &ph : NULL);
+            md_bench_phases ph[MD_BENCH_MAX_THREAD_COUNTS];
+            double nsc[MD_BENCH_MAX_THREAD_COUNTS];
+            double bytes;
+            rc = md_bench_case(&base, n, width, list[k], relax, steps, (int)repeats, &a.threads,
+                               nsc, &spr, &bytes, a.roofline ? ph : NULL);
             if (rc) return rc;
             struct rusage ru;
             const double rss = getrusage(RUSAGE_SELF, &ru) == 0 ? (double)ru.ru_maxrss / 1024 : 0;
-            printf("md N=%ld W=%g integrator=%s threads=%ld steps=%ld steps_per_rebuild=%.1f "
-                   "peak_rss_MB=%.4g ns_per_particle_step=%.4g\n",
-                   n, width, list[k]->name, threads, steps, spr, rss, ns);
-            if (a.roofline) bench_roofline(&ph);
+            for (int c = 0; c < a.threads.n; c++)
+                printf("md N=%ld W=%g integrator=%s threads=%d steps=%ld steps_per_rebuild=%.1f "
+                       "bytes_per_particle=%.0f peak_rss_MB=%.4g ns_per_particle_step=%.4g\n",
+                       n, width, list[k]->name, a.threads.v[c], steps, spr, bytes / (double)n,
+                       rss, nsc[c]);
+            for (int c = 0; a.roofline && c < a.threads.n; c++) bench_roofline(&ph[c]);
             fflush(stdout);
         }
-        if (a.roofline && !ckpt) md_bench_ladder(stdout, (int)threads);
+        for (int c = 0; a.roofline && c < a.threads.n; c++) md_bench_ladder(stdout, a.threads.v[c]);
         return GV_OK;
     }
     printf("# md bench: vibrated phase, A = 0.05 cm, f = 50 Hz, dt = 5e-6 s, paper contact "
@@ -1007,13 +1022,13 @@ static int cmd_bench(int argc, char **argv)
     printf("%8s %6s %14s %14s %12s\n", "N", "W", "gear ns/p-s", "verlet ns/p-s", "gear/verlet");
     md_bench_phases ph[3][2];
     for (int c = 0; c < 3; c++) {
-        double ng, nv, spr;
+        double ng, nv, spr, bytes;
         long steps = bench_steps(pst, cn[c]);
         rc = md_bench_case(&base, cn[c], cw[c], &md_integrator_gear, relax, steps, (int)repeats,
-                           (int)threads, &ng, &spr, a.roofline ? &ph[c][0] : NULL);
+                           &a.threads, &ng, &spr, &bytes, a.roofline ? &ph[c][0] : NULL);
         if (!rc)
             rc = md_bench_case(&base, cn[c], cw[c], &md_integrator_verlet, relax, steps,
-                               (int)repeats, (int)threads, &nv, &spr,
+                               (int)repeats, &a.threads, &nv, &spr, &bytes,
                                a.roofline ? &ph[c][1] : NULL);
         if (rc) return rc;
         printf("%8ld %6g %14.4g %14.4g %12.3f\n", cn[c], cw[c], ng, nv, ng / nv);

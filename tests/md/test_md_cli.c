@@ -183,7 +183,10 @@ static void test_bench_options(void)
         {"--skin 1", "--skin"},                 {"--skin 0.5", "--skin"}, /* W = 1 too narrow */
         {"--n 50 --width 0.3", "--width"},      {"--n 1000000 --width 1", "--n"},
         {"--n 50", "--width"},                  {"--integrator gear", "--integrator"},
-        {"--n 50 --width 1 --integrator rk4", "--integrator"}, {"--bogus", "--bogus"}};
+        {"--n 50 --width 1 --integrator rk4", "--integrator"}, {"--bogus", "--bogus"},
+        {"--threads 0", "--threads"},           {"--threads 65", "--threads"},
+        {"--n 50 --width 1 --threads 1,", "--threads"}, {"--n 50 --width 1 --threads 1,x", "--threads"},
+        {"--n 50 --width 1 --threads 1.5", "--threads"}, {"--threads 1,2", "--threads"}};
     char args[8600], what[9000];
     for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
         snprintf(args, sizeof args, "bench --relax-steps 0 --particle-steps 1000 --repeats 1 %s",
@@ -202,6 +205,10 @@ static void test_bench_options(void)
                     "--particle-steps 2e3 --repeats 1") == 0 &&
                  gv_test_file_has(out_path, "integrator=verlet") && gv_test_file_has(out_path, "steps=40 "),
              "md bench single case with exponent notation (2e3 particle-steps: 40 steps)");
+    GV_CHECK(run_md("bench --n 50 --width 1 --integrator verlet --relax-steps 0 "
+                    "--particle-steps 2e3 --repeats 1 --threads 2,1") == 0 &&
+                 gv_test_file_has(out_path, "threads=2 ") && gv_test_file_has(out_path, "threads=1 "),
+             "md bench --threads 2,1: a line for each count");
     /* the roofline: every phase's row with a finite fraction of its bound */
     GV_CHECK(run_md("bench --n 50 --width 1 --integrator gear --relax-steps 0 "
                     "--particle-steps 2e3 --repeats 1 --roofline") == 0,
