@@ -126,6 +126,12 @@ haff/analysis/compare.c|const haff_cycle_cells *f = !strcmp(run->frame, "plate")
 md/observe/md_observe.c|    double t = own + 0.5 * ((bx - ux) * (bx - ux) + (by - uy) * (by - uy));|    double t = own + 0.6 * ((bx - ux) * (bx - ux) + (by - uy) * (by - uy));|test_md_phase
 md/observe/md_observe.c|        f->parea[cb] += area;|        f->parea[cb] += 1.15 * area;|test_md_phase
 md/protocol/md_checkpoint.c|    ob->sum_ycma = get_f64(b);|    ob->sum_ycma = 0 * get_f64(b);|test_md_scaleout
+md/neighbor/md_neighbor.c|    for (int s = 0; s < t; s++) off += jb->len[s];|    for (int s = 0; s + 1 < t; s++) off += jb->len[s];|test_md_threads
+md/neighbor/md_neighbor.c|    for (int s = 0; s < t; s++) nb += jb->nb[s], ntop += jb->ntop[s];|    for (int s = 0; s + 1 < t; s++) nb += jb->nb[s], ntop += jb->ntop[s];|test_md_threads
+md/force/md_force.c|        plate_forces(sys, mode, b0, b1, t0, t1, &jb->out[t].unstable, &jb->out[t].maxov);|        plate_forces(sys, mode, b0, b0, t0, t1, &jb->out[t].unstable, &jb->out[t].maxov);|test_md_threads
+md/force/md_force.c|            for (size_t u = q; u < q + 8; u++) {|            for (size_t u = q; u < q + 7; u++) {|test_md_reference
+md/integrate/md_integrator.c|    return !(dx * dx + dy * dy <= mr->lim2);|    return !(dx * dx + dy * dy <= 4 * mr->lim2);|test_md_reference
+md/core/md_threads.c|            const double speedup = t == 1 ? 1.0 : 0.5 * MD_THREAD_SPEEDUP2 * t;|            const double speedup = t == 1 ? 1.0 : 0.4 * MD_THREAD_SPEEDUP2 * t;|test_md_threads
 common/gv_mdrun.c|    if (!rc && (rc = table_in_set(dir, name, t))) {|    if (!rc && (rc = 0 * table_in_set(dir, name, t))) {|test_md_phase
 haff/closures/kinetic_cycle.c|            f->T_int_b[kb] = 0.5 * (e2 - ub * ub);|            f->T_int_b[kb] = 0.6 * (e2 - ub * ub);|haff_cycle
 haff/analysis/cycle_phase.c|    case HAFF_PQ_TI: *md = P->T0_internal[f][b]|    case HAFF_PQ_TI: *md = P->T0[f][b]|haff_cycle
