@@ -112,7 +112,6 @@ void md_system_free(md_system *sys)
         for (int t = 0; t < MD_THREADS_MAX; t++) {
             free(sys->nl.tbuf[t].i);
             free(sys->nl.tbuf[t].j);
-            free(sys->nl.tbuf[t].ds);
             free(sys->nl.tbuf[t].rs2);
         }
     free(sys->nl.tbuf);

@@ -42,7 +42,7 @@ typedef struct {
  * copied into the list. */
 typedef struct {
     uint32_t *i, *j;
-    double *ds, *rs2;
+    double *rs2;
     size_t cap;
 } md_entry_buf;
 

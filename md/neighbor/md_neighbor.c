@@ -322,50 +322,59 @@ static int reserve_buf(md_entry_buf *b, size_t need)
     if (pi) b->i = pi;
     void *pj = realloc(b->j, nc * sizeof *b->j);
     if (pj) b->j = pj;
-    void *pd = realloc(b->ds, nc * sizeof *b->ds);
-    if (pd) b->ds = pd;
     void *pr = realloc(b->rs2, nc * sizeof *b->rs2);
     if (pr) b->rs2 = pr;
-    if (!pi || !pj || !pd || !pr) return GV_FAIL(GV_ENOMEM, "out of memory growing the neighbour list");
+    if (!pi || !pj || !pr) return GV_FAIL(GV_ENOMEM, "out of memory growing the neighbour list");
     b->cap = nc;
     return GV_OK;
 }
 
-/* Entries (i, j) for j in [a0, a1) within the pair cut-off r_i + r_j + skin (no pair outside
- * it can touch before one of the two has moved skin/2), appended at *len to the list (t = 0)
- * or to the buffer of thread t of a threaded rebuild: every candidate is written and the
- * length advanced only for the kept ones, so the loop is branch-free. */
-MD_INLINE int list_range(md_system *sys, int t, uint32_t i, uint32_t a0, uint32_t a1, size_t *len)
+/* Where the entries of a pair search go: the list's arrays, or a thread's buffer. */
+typedef struct {
+    uint32_t *i, *j;
+    double *rs2;
+} entry_out;
+
+/* Room for `need` entries in the list (t = 0) or thread t's buffer, and where they go. */
+static int entry_target(md_system *sys, int t, size_t need, entry_out *o)
 {
-    uint32_t *restrict nbj, *restrict nbi;
-    double *restrict nbds, *restrict nbrs2;
     if (t == 0) {
-        if (reserve_entries(&sys->nl, *len + (a1 - a0))) return GV_ENOMEM;
-        nbj = sys->nl.j, nbi = sys->nl.i, nbds = sys->nl.ds, nbrs2 = sys->nl.rs2;
+        if (reserve_entries(&sys->nl, need)) return GV_ENOMEM;
+        *o = (entry_out){sys->nl.i, sys->nl.j, sys->nl.rs2};
     } else {
         md_entry_buf *b = &sys->nl.tbuf[t];
-        if (reserve_buf(b, *len + (a1 - a0))) return GV_ENOMEM;
-        nbj = b->j, nbi = b->i, nbds = b->ds, nbrs2 = b->rs2;
+        if (reserve_buf(b, need)) return GV_ENOMEM;
+        *o = (entry_out){b->i, b->j, b->rs2};
     }
+    return GV_OK;
+}
+
+/* Entries (i, j) for j in [a0, a1) within the pair cut-off r_i + r_j + skin (no pair outside
+ * it can touch before one of the two has moved skin/2), written to o from position l on;
+ * returns the new length. Every candidate is written and the length advanced only for the
+ * kept ones, so the loop is branch-free (room for a1 - a0 entries reserved by the caller;
+ * the shear histories are zeroed afterwards, once for the whole list). */
+MD_INLINE size_t list_range(const md_system *sys, const entry_out *o, uint32_t i, uint32_t a0,
+                            uint32_t a1, size_t l)
+{
     const double W = sys->p.width, halfW = 0.5 * W;
     const double *restrict x = sys->x, *restrict y = sys->y, *restrict r = sys->r;
-    const double xi = x[i], yi = y[i], rs_skin = r[i] + sys->p.skin;
-    size_t l = *len;
+    const double xi = x[i], yi = y[i], ri = r[i], rs_skin = ri + sys->p.skin;
+    uint32_t *restrict nbj = o->j, *restrict nbi = o->i;
+    double *restrict nbrs2 = o->rs2;
     for (uint32_t j = a0; j < a1; j++) {
         double dx = xi - x[j];
         const double dy = yi - y[j];
         dx -= dx > halfW ? W : 0.0;
         dx += dx < -halfW ? W : 0.0;
         const double rc = rs_skin + r[j];
-        const double rs = r[i] + r[j];
+        const double rs = ri + r[j];
         nbrs2[l] = rs * rs;
         nbi[l] = i;
         nbj[l] = j;
-        nbds[l] = 0;
         l += (size_t)(dx * dx + dy * dy < rc * rc);
     }
-    *len = l;
-    return GV_OK;
+    return l;
 }
 
 /* Step 3 for the cells [c0, c1): for each i, the later particles of its own cell and of the
@@ -383,6 +392,11 @@ MD_INLINE int list_cells(md_system *sys, const cell_grid *g, int t, long c0, lon
         uint32_t ra0[6], ra1[6];
         const int nr = cell_ranges(g, cell_start, c, cx, cyi, ra0, ra1);
         const uint32_t own_end = cell_start[c + 1];
+        /* room for every candidate of the cell's particles, reserved once */
+        size_t span = own_end - cell_start[c];
+        for (int s = 0; s < nr; s++) span += ra1[s] - ra0[s];
+        entry_out o;
+        if (entry_target(sys, t, len + (own_end - cell_start[c]) * span, &o)) return GV_ENOMEM;
         for (uint32_t i = cell_start[c]; i < own_end; i++) {
             sys->nl.start[i] = len;
             for (int s = -1; s < nr; s++) {
@@ -400,7 +414,7 @@ MD_INLINE int list_cells(md_system *sys, const cell_grid *g, int t, long c0, lon
                 }
                 if (a1 > a0) {
                     *cand += (long)(a1 - a0);
-                    if (list_range(sys, t, i, a0, a1, &len)) return GV_ENOMEM;
+                    len = list_range(sys, &o, i, a0, a1, len);
                 }
             }
         }
@@ -430,6 +444,7 @@ MD_INLINE int list_pairs(md_system *sys, const cell_grid *g)
     size_t len = 0;
     if (list_cells(sys, g, 0, 0, (long)g->ncell, &len, &sys->nl.candidates)) return GV_ENOMEM;
     sys->nl.start[sys->n] = len;
+    memset(sys->nl.ds, 0, len * sizeof *sys->nl.ds);
     return reserve_hits(sys, len);
 }
 
@@ -565,14 +580,15 @@ MD_HOT static void list_task(void *ctx, int t, int nt)
         jb->rc[0] = rc ? rc : reserve_entries(nl, total);
     }
     md_threads_barrier(sys);
-    if (jb->rc[0] || t == 0) return;
+    if (jb->rc[0]) return;
     size_t off = 0;
     for (int s = 0; s < t; s++) off += jb->len[s];
-    const md_entry_buf *b = &nl->tbuf[t];
     const size_t m = jb->len[t];
+    memset(nl->ds + off, 0, m * sizeof *nl->ds);
+    if (t == 0) return;
+    const md_entry_buf *b = &nl->tbuf[t];
     memcpy(nl->i + off, b->i, m * sizeof *b->i);
     memcpy(nl->j + off, b->j, m * sizeof *b->j);
-    memcpy(nl->ds + off, b->ds, m * sizeof *b->ds);
     memcpy(nl->rs2 + off, b->rs2, m * sizeof *b->rs2);
     const size_t p0 = nl->cell_start[jb->c[t]], p1 = nl->cell_start[jb->c[t + 1]];
     for (size_t i = p0; i < p1; i++) nl->start[i] += off;
@@ -644,6 +660,7 @@ static int rebuild_threaded(md_system *sys, int *rc)
     size_t len = 0;
     if (md_threads_run(sys, list_task, &jb)) {
         if ((*rc = list_cells(sys, &jb.g, 0, 0, (long)jb.g.ncell, &len, &nl->candidates))) return 1;
+        memset(nl->ds, 0, len * sizeof *nl->ds);
     } else {
         if ((*rc = jb.rc[0]) != GV_OK) return 1;
         for (int t = 0; t < jb.nt; t++) len += jb.len[t], nl->candidates += jb.cand[t];
