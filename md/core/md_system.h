@@ -168,6 +168,20 @@ int md_neighbor_update(md_system *sys);
  * the parts' results. */
 #define MD_THREAD_MIN_N 10000
 #define MD_THREADS_MAX 64
+/* First index a of the ascending v[0 .. nv) with v[a] >= key (bisection). */
+static inline size_t md_lower_bound_u32(const uint32_t *v, size_t nv, size_t key)
+{
+    size_t a = 0, b = nv;
+    while (a < b) {
+        const size_t c = a + (b - a) / 2;
+        if (v[c] < key)
+            a = c + 1;
+        else
+            b = c;
+    }
+    return a;
+}
+
 /* 1 if sys runs its per-particle loops on threads. */
 static inline int md_threaded(const md_system *sys)
 {

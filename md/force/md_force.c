@@ -254,20 +254,6 @@ typedef struct {
     force_part_out out[MD_THREADS_MAX];
 } force_job;
 
-/* First index a of the ascending v[0 .. nv) with v[a] >= key. */
-static size_t lower_bound_u32(const uint32_t *v, size_t nv, size_t key)
-{
-    size_t a = 0, b = nv;
-    while (a < b) {
-        const size_t c = a + (b - a) / 2;
-        if (v[c] < key)
-            a = c + 1;
-        else
-            b = c;
-    }
-    return a;
-}
-
 /* Part t of nt of the pair forces (phases A and B above). Kept whole although over 80 lines:
  * it is the hot loop nest, whose two phases share the restrict-qualified array pointers and
  * the per-part scratch, and each MD_HOT clone must compile it into one vectorised loop. */
@@ -306,8 +292,8 @@ MD_INLINE void force_part(force_job *jb, int t, int nt, int mode)
     /* the history reset of the part's live entries out of contact (as the serial merge) */
     if (mode != SHEAR_NONE) {
         const uint32_t *restrict live = sys->nl.live;
-        const size_t a0 = lower_bound_u32(live, sys->nl.n_live, e0),
-                     a1 = lower_bound_u32(live, sys->nl.n_live, e1);
+        const size_t a0 = md_lower_bound_u32(live, sys->nl.n_live, e0),
+                     a1 = md_lower_bound_u32(live, sys->nl.n_live, e1);
         for (size_t a = a0, h = e0; a < a1; a++) {
             while (h < h1 && hit[h] < live[a]) h++;
             if (h == h1 || hit[h] != live[a]) nbds[live[a]] = 0;
@@ -358,10 +344,10 @@ MD_INLINE void force_part(force_job *jb, int t, int nt, int mode)
     /* the plate forces on the part's particles, after their pair sums (as the serial loop) */
     {
         const md_nlist *nl = &sys->nl;
-        const size_t b0 = lower_bound_u32(nl->bot, nl->n_bot, p0),
-                     b1 = lower_bound_u32(nl->bot, nl->n_bot, p1),
-                     t0 = lower_bound_u32(nl->top, nl->n_top, p0),
-                     t1 = lower_bound_u32(nl->top, nl->n_top, p1);
+        const size_t b0 = md_lower_bound_u32(nl->bot, nl->n_bot, p0),
+                     b1 = md_lower_bound_u32(nl->bot, nl->n_bot, p1),
+                     t0 = md_lower_bound_u32(nl->top, nl->n_top, p0),
+                     t1 = md_lower_bound_u32(nl->top, nl->n_top, p1);
         plate_forces(sys, mode, b0, b1, t0, t1, &jb->out[t].unstable, &jb->out[t].maxov);
     }
     /* the part's hits into the new live list (the old one was read in phase A only) */

@@ -181,9 +181,13 @@ static void part_range(size_t n, int t, int nt, size_t *lo, size_t *hi)
     *hi = t + 1 == nt ? n : (n / 8 * (size_t)(t + 1) / (size_t)nt) * 8;
 }
 
+/* A per-particle update of [lo, hi) that returns its particles' displacement test. */
+typedef int (*update_fn)(md_system *sys, size_t lo, size_t hi);
+
 /* A threaded update and the displacement test of each part. */
 typedef struct {
     md_system *sys;
+    update_fn fn;
     int moved[MD_THREADS_MAX];
 } update_job;
 
@@ -193,11 +197,29 @@ static void set_moved(md_system *sys, int moved)
     sys->nl.moved_pending = moved ? 2 : 1;
 }
 
-static int moved_of(const update_job *jb, int nt)
+/* Part t of an update. */
+static void update_task(void *ctx, int t, int nt)
 {
+    update_job *jb = ctx;
+    size_t lo, hi;
+    part_range(jb->sys->n, t, nt, &lo, &hi);
+    jb->moved[t] = jb->fn(jb->sys, lo, hi);
+}
+
+/* The update fn of every particle, on the threads when sys is threaded; its displacement test
+ * is kept for the next md_neighbor_update. */
+static void update_all(md_system *sys, update_fn fn)
+{
+    update_job jb;
+    jb.sys = sys;
+    jb.fn = fn;
     int moved = 0;
-    for (int t = 0; t < nt; t++) moved |= jb->moved[t];
-    return moved;
+    if (md_threaded(sys) && !md_threads_run(sys, update_task, &jb)) {
+        for (int t = 0; t < sys->threads && t < MD_THREADS_MAX; t++) moved |= jb.moved[t];
+    } else {
+        moved = fn(sys, 0, sys->n);
+    }
+    set_moved(sys, moved);
 }
 
 /* Particles [lo, hi) of the Gear corrector-predictor of both coordinates; the displacement
@@ -216,14 +238,6 @@ static int gear_correct_range(md_system *sys, size_t lo, size_t hi)
                                      moved_ref_of(sys, sys->gear.px, lo));
 }
 
-/* Part t of the Gear corrector-predictor. */
-static void gear_correct_task(void *ctx, int t, int nt)
-{
-    update_job *jb = ctx;
-    size_t lo, hi;
-    part_range(jb->sys->n, t, nt, &lo, &hi);
-    jb->moved[t] = gear_correct_range(jb->sys, lo, hi);
-}
 
 /* One Gear step of dt: force at the predicted state, then correct and predict again. */
 static int gear_step(md_system *sys)
@@ -242,12 +256,7 @@ static int gear_step(md_system *sys)
     gear_swap(sys);
     if (rc) return rc;
     const double t_corr = md_prof_start(sys);
-    update_job jb;
-    jb.sys = sys;
-    if (md_threaded(sys) && !md_threads_run(sys, gear_correct_task, &jb))
-        set_moved(sys, moved_of(&jb, sys->threads));
-    else
-        set_moved(sys, gear_correct_range(sys, 0, sys->n));
+    update_all(sys, gear_correct_range);
     md_prof_stop(sys, MD_PH_INTEGRATE, t_corr);
     return GV_OK;
 }
@@ -313,14 +322,6 @@ MD_HOT static void kick(size_t n, double *restrict vx, double *restrict vy,
     }
 }
 
-/* Part t of the opening half kick and drift. */
-static void verlet_kick_drift_task(void *ctx, int t, int nt)
-{
-    update_job *jb = ctx;
-    size_t lo, hi;
-    part_range(jb->sys->n, t, nt, &lo, &hi);
-    jb->moved[t] = kick_drift_range(jb->sys, lo, hi);
-}
 
 /* Part t of the closing half kick. */
 static void verlet_kick_task(void *ctx, int t, int nt)
@@ -338,12 +339,7 @@ MD_HOT static int verlet_step(md_system *sys)
     const double dt = sys->p.dt, hdt = 0.5 * dt;
     const size_t n = sys->n;
     const double t_drift = md_prof_start(sys);
-    update_job jb;
-    jb.sys = sys;
-    if (md_threaded(sys) && !md_threads_run(sys, verlet_kick_drift_task, &jb))
-        set_moved(sys, moved_of(&jb, sys->threads));
-    else
-        set_moved(sys, kick_drift_range(sys, 0, n));
+    update_all(sys, kick_drift_range);
     md_prof_stop(sys, MD_PH_INTEGRATE, t_drift);
     sys->steps++;
     sys->t = (double)sys->steps * dt;

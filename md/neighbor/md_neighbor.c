@@ -606,20 +606,6 @@ MD_HOT static void plates_task(void *ctx, int t, int nt)
     (void)nt;
 }
 
-/* The first cell whose particles start at or after particle p (cell_start ascending). */
-static long cell_at(const uint32_t *cell_start, size_t ncell, size_t p)
-{
-    size_t a = 0, b = ncell;
-    while (a < b) {
-        const size_t c = a + (b - a) / 2;
-        if (cell_start[c] < p)
-            a = c + 1;
-        else
-            b = c;
-    }
-    return (long)a;
-}
-
 /* The rebuild on threads: 1 with *rc its status, or 0 if the pool could not be had (nothing
  * was changed; the caller runs the serial rebuild). */
 static int rebuild_threaded(md_system *sys, int *rc)
@@ -655,7 +641,7 @@ static int rebuild_threaded(md_system *sys, int *rc)
     const int had_list = nl->rebuilds > 0;
     const double t_list = md_prof_start(sys);
     jb.c[0] = 0;
-    for (int t = 1; t < jb.nt; t++) jb.c[t] = cell_at(nl->cell_start, jb.g.ncell, jb.lo[t]);
+    for (int t = 1; t < jb.nt; t++) jb.c[t] = (long)md_lower_bound_u32(nl->cell_start, jb.g.ncell, jb.lo[t]);
     jb.c[jb.nt] = (long)jb.g.ncell;
     size_t len = 0;
     if (md_threads_run(sys, list_task, &jb)) {
