@@ -10,10 +10,11 @@
  * step, so a pass has to cost about a microsecond, not the tens of microseconds of waking a
  * sleeping thread: a waiter spins on the barrier's generation (C11 atomics) for up to MD_SPIN
  * polls (~ 60 us on the 2-core VM where this was measured) before it sleeps on a condition
- * variable. Within a step the serial gaps are short (the plate forces, the wall state), so
- * the workers stay awake; they sleep through long ones (a list rebuild, the observers, the
- * end of a run). With more threads than online cores a spinning waiter would hold the core
- * of a thread it waits for, so such a pool does not spin. Measured at N = 1e5 on that VM: a
+ * variable. Within a step the serial gaps are short (the wall state, the reductions, the
+ * rebuild's counting sort), so the workers stay awake; they sleep through long ones (the
+ * observers, the end of a run). With more threads than the cores the process may run on (its
+ * CPU affinity, md_cores) a spinning waiter would hold the core of a thread it waits for, so
+ * such a pool does not spin. Measured at N = 1e5 on that VM: a
  * hand-off of an empty task (two passes) takes ~ 1.2 us.
  */
 #define _GNU_SOURCE /* sched_getaffinity, CPU_COUNT */
@@ -139,10 +140,7 @@ static int pool_start(md_pool *pl, int nt)
     atomic_init(&pl->bar.gen, 0);
     atomic_init(&pl->bar.n, (unsigned)nt);
     pl->bar.spin = MD_SPIN;
-#ifdef _SC_NPROCESSORS_ONLN
-    const long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
-    if (ncpu > 0 && nt > ncpu) pl->bar.spin = 0;
-#endif
+    if (nt > md_cores()) pl->bar.spin = 0; /* more threads than the cores it may use */
     pl->quit = 0;
     int started = 1;
     for (; started < nt; started++) {
