@@ -4,7 +4,7 @@
 #
 # usage: md/bench_lammps.sh [MD_BINARY] [LMP_BINARY]
 #   defaults: build/bin/md and lmp from PATH. Environment: CASES ("N:W N:W ..."; default
-#   "50:1 1000:20 5000:100"), PSTEPS (timed particle-steps per case, default 2e7),
+#   "50:1 1000:20 5000:100"; empty: no one-core table), PSTEPS (timed particle-steps per case, default 2e7),
 #   RELAX (relaxation steps, default 40000), REPEATS (md repeats, default 3), ROUNDS
 #   (alternating rounds of both codes, medians reported, default 3), MPI_CASES ("N:W ...",
 #   default "100000:2000"; empty: none): the two-core table, LAMMPS on two MPI ranks
@@ -33,7 +33,7 @@ set -eu
 
 MD=${1:-build/bin/md}
 LMP=${2:-lmp}
-CASES=${CASES:-"50:1 1000:20 5000:100"}
+CASES=${CASES-"50:1 1000:20 5000:100"}
 PSTEPS=${PSTEPS:-20000000}
 RELAX=${RELAX:-40000}
 REPEATS=${REPEATS:-3}
@@ -120,13 +120,15 @@ median() {
     printf "%s\n" "$@" | sort -g | awk '{ v[NR] = $1 } END { print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2 }'
 }
 
-echo "# md vs LAMMPS, vibrated bed, A = 0.05 cm, f = 50 Hz, dt = 5e-6 s, one core"
+echo "# md vs LAMMPS, vibrated bed, A = 0.05 cm, f = 50 Hz, dt = 5e-6 s"
 echo "# machine: $(grep -m1 'model name' /proc/cpuinfo 2>/dev/null | sed 's/.*: //') ($(nproc) cores)"
 echo "# LAMMPS: $("$LMP" -h 2>/dev/null | sed -n '2p' | sed 's/^ *//')"
-echo "# ns per particle-step, medians of $ROUNDS alternating rounds (lmp_paper: one run);"
-echo "# ratios = LAMMPS (short box) / md"
+[ -z "$CASES" ] || {
+echo "# one core: ns per particle-step, medians of $ROUNDS alternating rounds (lmp_paper: one"
+echo "# run); ratios = LAMMPS (short box) / md"
 printf "%7s %5s %10s %10s %10s %10s %12s %12s\n" N W lmp_short lmp_paper md_gear md_verlet \
     short/gear short/verlet
+}
 
 for case in $CASES; do
     N=${case%%:*}
