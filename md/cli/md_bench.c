@@ -347,11 +347,13 @@ static void phase_models(const md_bench_phases *ph, phase_model pm[MD_PH_N])
     pm[MD_PH_FORCE] = (phase_model){"force", 24 + 16 + 18 * E + 108 * H + 80 * B,
                                     1 + 8 * E + 50 * H + 15 * B, 16 + 18 * E};
     /* Gear, per coordinate: q_p, v_p, q2..q5, f, 1/m read, q, v, q_p, v_p, q2..q5 written
-     * (128), 42 flops. Verlet: kick and drift (q, v, f, 1/m read, v, q written: 48 and 5 flops
-     * per coordinate), closing kick (vx, vy, fx, fy, 1/m read, vx, vy written: 56, 6 flops) */
-    pm[MD_PH_INTEGRATE] = ph->gear ? (phase_model){"gear corrector-predictor", 256, 84, 128}
-                                   : (phase_model){"verlet kicks and drift", 76, 8, 56};
-    /* displacement test: x, y, x0, y0 (32), 8 flops */
+     * (128), 42 flops; the y pass also does the displacement test (x_p, x0, y0: 24, 8 flops).
+     * Verlet: kick and drift (q, v, f, 1/m read, v, q written: 48 and 5 flops per
+     * coordinate; the y pass's displacement test 24 and 8), closing kick (vx, vy, fx, fy,
+     * 1/m read, vx, vy written: 56, 6 flops); two calls a step */
+    pm[MD_PH_INTEGRATE] = ph->gear ? (phase_model){"gear corrector + disp. test", 280, 92, 152}
+                                   : (phase_model){"verlet kicks + disp. test", 88, 12, 72};
+    /* displacement test on its own (after an initialisation): x, y, x0, y0 (32), 8 flops */
     pm[MD_PH_MOVED] = (phase_model){"displacement test", 32, 8, 32};
     /* rebuild, binning: wrap and check x, y, vx, vy, x written (40); cell of each (x, y read
      * again, cell written, count: 24); order and new position (8); the permutation of every

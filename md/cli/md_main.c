@@ -962,7 +962,7 @@ static void bench_table(bench_vars *v, gv_opt opts[BENCH_NOPT])
         {"--threads", NULL, GV_OPT_CALL, &v->threads, 0, 0, 0, bench_threads, "T[,T...]",
          "threads of each run (default 1); a list (one case) is timed interleaved"},
         {"--n", NULL, GV_OPT_LONG, &v->n, 1, 1e6, 0, NULL, "N", "one case: N particles"},
-        {"--width", NULL, GV_OPT_REAL, &v->width, 0, 1e4, 0, NULL, "W", "one case: width, cm"},
+        {"--width", NULL, GV_OPT_REAL, &v->width, 0, 1e5, 0, NULL, "W", "one case: width, cm"},
         {"--integrator", NULL, GV_OPT_CALL, &v->only, 0, 0, 0, bench_integrator, "NAME",
          "one case: gear or verlet (default both)"},
         {"--checkpoint", NULL, GV_OPT_FLAG, &v->ckpt, 0, 0, 0, NULL, NULL,

@@ -85,7 +85,8 @@ typedef struct {
 enum {
     MD_PH_FORCE,     /* the force loop (pairs and plates) */
     MD_PH_INTEGRATE, /* Gear corrector-predictor, or Verlet's kicks and drift */
-    MD_PH_MOVED,     /* the displacement test */
+    MD_PH_MOVED,     /* the displacement test when it runs on its own (the integrator's last
+                        pass over the positions does it otherwise, timed with that pass) */
     MD_PH_BIN,       /* rebuild: wrap, cells, renumbering (permutation of every array) */
     MD_PH_LIST,      /* rebuild: the pair search */
     MD_PH_CARRY,     /* rebuild: shear history carried over, plate lists */

@@ -740,16 +740,18 @@ MD_HOT int md_neighbor_update(md_system *sys)
     int moved = 0;
     moved_job jb;
     jb.sys = sys;
-    const double t_moved = md_prof_start(sys);
     if (sys->nl.moved_pending) {
         moved = sys->nl.moved_pending == 2; /* done by the integrator */
         sys->nl.moved_pending = 0;
-    } else if (md_threaded(sys) && !md_threads_run(sys, moved_task, &jb)) {
-        const int nt = sys->threads < MD_THREADS_MAX ? sys->threads : MD_THREADS_MAX;
-        for (int t = 0; t < nt; t++) moved |= jb.moved[t];
-    } else {
-        moved = moved_any(sys, 0, sys->n);
+    } else { /* a test of its own (timed as such; the integrator's is timed with it) */
+        const double t_moved = md_prof_start(sys);
+        if (md_threaded(sys) && !md_threads_run(sys, moved_task, &jb)) {
+            const int nt = sys->threads < MD_THREADS_MAX ? sys->threads : MD_THREADS_MAX;
+            for (int t = 0; t < nt; t++) moved |= jb.moved[t];
+        } else {
+            moved = moved_any(sys, 0, sys->n);
+        }
+        md_prof_stop(sys, MD_PH_MOVED, t_moved);
     }
-    md_prof_stop(sys, MD_PH_MOVED, t_moved);
     return moved ? md_neighbor_rebuild(sys) : GV_OK;
 }

@@ -177,7 +177,7 @@ static void test_bench_options(void)
         {"--particle-steps inf", "--particle-steps"}, {"--particle-steps 1e400", "--particle-steps"},
         {"--relax-steps -1", "--relax-steps"},  {"--relax-steps 1e9", "--relax-steps"},
         {"--n 0 --width 1", "--n"},             {"--n 2.5 --width 1", "--n"},
-        {"--n 50 --width inf", "--width"},      {"--n 50 --width 1e5", "--width"},
+        {"--n 50 --width inf", "--width"},      {"--n 50 --width 1e6", "--width"},
         {"--n 50 --width 0", "--width"},        {"--n 50 --width 1,5", "--width"},
         {"--skin nan", "--skin"},               {"--skin 0x0.1", "--skin"},
         {"--skin 1", "--skin"},                 {"--skin 0.5", "--skin"}, /* W = 1 too narrow */
@@ -215,7 +215,7 @@ static void test_bench_options(void)
              "md bench --roofline runs");
     o = gv_test_slurp(out_path);
     static const char *const rows[] = {"# roofline N=50 integrator=gear", "of_bound", "force ",
-                                       "gear corrector-predictor ", "displacement test ",
+                                       "gear corrector + disp. test ", "displacement test ",
                                        "rebuild: cells, reorder ", "rebuild: pair search ",
                                        "rebuild: history, plates ", "step (phases) ",
                                        "# machine: triad GB/s"};
