@@ -203,7 +203,8 @@ MD_INLINE int finish_walls(md_system *sys, int mode, long contacts, int unstable
  * then the top plate's (plate_forces over the whole plate lists).
  *
  * The split. Thread t owns the particles [lo_t, lo_{t+1}) (chosen so that every part has
- * about the same number of list entries plus particles) and with them the list entries
+ * about the same work: list entries plus particles plus 10 per contact of the last evaluation
+ * and 3 per plate candidate) and with them the list entries
  * [start[lo_t], start[lo_{t+1}]) of which they are the i. Phase A (no writes that another
  * thread reads in the same phase): pass 1 over its entries, its hits written in ascending
  * order at the front of its own entry range of nl.hit; the force of each of its hits into
@@ -388,16 +389,26 @@ static int compute_threaded(md_system *sys, int mode, int *rc)
     jb.cfx = (double *)(void *)scr;
     jb.cfy = jb.cfx + len;
     jb.cross = (uint32_t *)(void *)(jb.cfy + len);
-    /* parts of about equal entries + particles: lo_t = first p with start[p] + p >= t W / nt */
+    /* parts of about equal work: lo_t = first p with work(p) >= t work(n) / nt, work(p) the
+     * entries and particles before p, plus the contacts of the last evaluation (the live
+     * list) and the plate candidates before p weighted by their cost relative to an entry
+     * (the bottom rows, with the plate and most pair contacts, are the first part's) */
     const size_t *start = sys->nl.start;
-    const double work = (double)(len + n);
+    const md_nlist *nl = &sys->nl;
+    const uint32_t *live = mode != SHEAR_NONE ? nl->live : NULL;
+    const size_t n_live = live ? nl->n_live : 0;
+    const double hit_w = 10, plate_w = 3;
+    const double work = (double)(len + n) + hit_w * (double)n_live + plate_w * (double)nl->n_bot;
     jb.lo[0] = 0;
     for (int t = 1; t < nt; t++) {
         const double want = work * t / nt;
         size_t a = jb.lo[t - 1], b = n;
         while (a < b) {
             const size_t c = a + (b - a) / 2;
-            if ((double)(start[c] + c) < want)
+            const double wc = (double)(start[c] + c) +
+                              hit_w * (double)md_lower_bound_u32(live, n_live, start[c]) +
+                              plate_w * (double)md_lower_bound_u32(nl->bot, nl->n_bot, c);
+            if (wc < want)
                 a = c + 1;
             else
                 b = c;
