@@ -69,41 +69,26 @@ MD_INLINE void pair_force(int mode, const md_params *p, const double *restrict x
 
 /* Pass 1 of a force evaluation: the entries k in [e0, e1) in contact (|R_i - R_j|^2 <
  * (r_i + r_j)^2, minimum image in x), written in ascending order to hit[0 ..); returns their
- * count. In blocks: a branch-free loop that vectorises (gathers of the positions) writes a
- * byte per entry, then a scan of the bytes eight at a time appends the few hits (in the
- * vibrated bed ~1.4 entries per particle and ~0.02 contacts). */
-#define HIT_BLOCK 512
+ * count. One flat branch-free loop: every entry is written and the count advanced only for
+ * those in contact (in the vibrated bed ~1.4 entries per particle and ~0.02 contacts). (A
+ * variant in blocks of 512 entries, a byte flag per entry and then a scan of the flags eight
+ * at a time, was 6-8% faster at N = 5000 and made the force loop 1.6 times slower at
+ * N = 1e5 on one thread; not used.) */
 MD_INLINE size_t select_hits(const md_system *sys, size_t e0, size_t e1, uint32_t *restrict hit)
 {
     const double W = sys->p.width, halfW = 0.5 * W;
     const double *restrict x = sys->x, *restrict y = sys->y, *restrict nbrs2 = sys->nl.rs2;
     const uint32_t *restrict nbi = sys->nl.i, *restrict nbj = sys->nl.j;
-    unsigned char flag[HIT_BLOCK];
     size_t nh = 0;
-    for (size_t b0 = e0; b0 < e1; b0 += HIT_BLOCK) {
-        const size_t nb = e1 - b0 < HIT_BLOCK ? e1 - b0 : HIT_BLOCK;
-        for (size_t q = 0; q < nb; q++) {
-            const size_t k = b0 + q, i = nbi[k], j = nbj[k];
-            double dx = x[i] - x[j];
-            const double dy = y[i] - y[j];
-            dx -= dx > halfW ? W : 0.0;
-            dx += dx < -halfW ? W : 0.0;
-            flag[q] = dx * dx + dy * dy < nbrs2[k];
-        }
-        size_t q = 0;
-        for (; q + 8 <= nb; q += 8) {
-            uint64_t w;
-            memcpy(&w, flag + q, 8);
-            if (!w) continue;
-            for (size_t u = q; u < q + 8; u++) {
-                hit[nh] = (uint32_t)(b0 + u);
-                nh += flag[u];
-            }
-        }
-        for (; q < nb; q++) {
-            hit[nh] = (uint32_t)(b0 + q);
-            nh += flag[q];
-        }
+    for (size_t k = e0; k < e1; k++) {
+        const size_t i = nbi[k], j = nbj[k];
+        double dx = x[i] - x[j];
+        const double dy = y[i] - y[j];
+        dx -= dx > halfW ? W : 0.0;
+        dx += dx < -halfW ? W : 0.0;
+        const int in = dx * dx + dy * dy < nbrs2[k];
+        hit[nh] = (uint32_t)k;
+        nh += (size_t)in;
     }
     return nh;
 }
