@@ -130,7 +130,7 @@ md/neighbor/md_neighbor.c|    for (int s = 0; s < t; s++) off += jb->len[s];|   
 md/neighbor/md_neighbor.c|    for (int s = 0; s < t; s++) nb += jb->nb[s], ntop += jb->ntop[s];|    for (int s = 0; s + 1 < t; s++) nb += jb->nb[s], ntop += jb->ntop[s];|test_md_threads
 md/force/md_force.c|        plate_forces(sys, mode, b0, b1, t0, t1, &jb->out[t].unstable, &jb->out[t].maxov);|        plate_forces(sys, mode, b0, b0, t0, t1, &jb->out[t].unstable, &jb->out[t].maxov);|test_md_threads
 md/integrate/md_integrator.c|    return !(dx * dx + dy * dy <= mr->lim2);|    return !(dx * dx + dy * dy <= 4 * mr->lim2);|test_md_reference
-md/core/md_threads.c|            const double speedup = t == 1 ? 1.0 : 0.5 * MD_THREAD_SPEEDUP2 * t;|            const double speedup = t == 1 ? 1.0 : 0.4 * MD_THREAD_SPEEDUP2 * t;|test_md_threads
+md/core/md_threads.c|            const double speedup = t == 1 ? 1.0 : 0.5 * MD_THREAD_SPEEDUP2 * t;|            const double speedup = t == 1 ? 1.0 : 0.6 * MD_THREAD_SPEEDUP2 * t;|test_md_threads
 common/gv_mdrun.c|    if (!rc && (rc = table_in_set(dir, name, t))) {|    if (!rc && (rc = 0 * table_in_set(dir, name, t))) {|test_md_phase
 haff/closures/kinetic_cycle.c|            f->T_int_b[kb] = 0.5 * (e2 - ub * ub);|            f->T_int_b[kb] = 0.6 * (e2 - ub * ub);|haff_cycle
 haff/analysis/cycle_phase.c|    case HAFF_PQ_TI: *md = P->T0_internal[f][b]|    case HAFF_PQ_TI: *md = P->T0[f][b]|haff_cycle

@@ -208,11 +208,11 @@ int md_cores(void);
 /* How `md run` spreads `runs` runs of n particles over `avail` cores: *jobs runs at a time,
  * each on *threads threads (jobs * threads <= avail), the layout with the shortest estimated
  * time ceil(runs / jobs) / speedup(threads), fewer threads on a tie. The speedup of T > 1
- * threads is taken as T MD_THREAD_SPEEDUP2 / 2 (two threads: 1.8; measured 1.7-1.9 from
- * N = 1e4 to 3e5 with Gear, md/README) from n >= MD_RUN_THREAD_MIN_N on, 1 below (the
- * threaded step does not pay there). */
+ * threads is taken as T MD_THREAD_SPEEDUP2 / 2 (two threads: 1.4, between the 1.52 of Gear
+ * and the 1.22 of Verlet measured at N = 1e5, md/README) from n >= MD_RUN_THREAD_MIN_N on, 1
+ * below (the threaded step does not pay there). */
 #define MD_RUN_THREAD_MIN_N MD_THREAD_MIN_N
-#define MD_THREAD_SPEEDUP2 1.8
+#define MD_THREAD_SPEEDUP2 1.4
 void md_run_layout(long n, long runs, int avail, int *jobs, int *threads);
 
 #endif

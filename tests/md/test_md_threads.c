@@ -226,9 +226,10 @@ static void test_layout(void)
         {50, 3, 2, 2, 1},          /* small: runs side by side only */
         {MD_THREAD_MIN_N - 1, 1, 2, 1, 1}, /* below the threshold: no threads */
         {100000, 1, 2, 1, 2},      /* one run: both cores in it */
-        {100000, 2, 2, 2, 1},      /* two runs, two cores: side by side (time 1 < 2 / 1.8) */
-        {100000, 3, 2, 1, 2},      /* three runs: 3 / 1.8 = 1.67 < 2 rounds of two */
-        {100000, 3, 4, 1, 4},      /* 3 / 3.6 < 2 / 1.8 < 2 */
+        {100000, 2, 2, 2, 1},      /* two runs, two cores: side by side (time 1 < 2 / 1.4) */
+        {100000, 3, 2, 2, 1},      /* three runs: 2 rounds of two < 3 / 1.4 = 2.14 */
+        {100000, 3, 4, 3, 1},      /* one round of three < 2 / 1.4 < 3 / 2.8 */
+        {100000, 1, 4, 1, 4},      /* one run, four cores: all four in it */
         {100000, 4, 4, 4, 1},      /* one round of four */
         {100000, 5, 1, 1, 1},      /* one core */
     };
