@@ -7,6 +7,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "gv_util.h"
 #include "md_params.h"
 
 /* Hot loops are compiled for AVX2 and AVX-512 as well as the portable baseline and chosen at
@@ -37,6 +38,14 @@ typedef struct {
     double *px, *py, *pvx, *pvy;
 } md_gear;
 
+/* List entries found by one thread of a threaded rebuild (md_neighbor.c), before they are
+ * copied into the list. */
+typedef struct {
+    uint32_t *i, *j;
+    double *rs2;
+    size_t cap;
+} md_entry_buf;
+
 /* The cell and neighbour lists (md_neighbor.c) with the shear history of the listed pairs. */
 typedef struct {
     double cut;      /* list cut-off: 2 r_max + skin */
@@ -64,8 +73,29 @@ typedef struct {
     uint32_t *bot, *top; /* particles that can touch the bottom / top plate */
     size_t n_bot, n_top;
     long rebuilds;
+    long candidates; /* pairs examined by the rebuilds so far (md bench's roofline; not state) */
+    int moved_pending; /* the displacement test already done by the integrator's last pass
+                          over the positions: 0 not done, 1 no particle moved skin/2, 2 some
+                          did (read and cleared by md_neighbor_update, cleared by a rebuild) */
+    md_entry_buf *tbuf; /* threaded rebuild: the entries of threads 1 .. MD_THREADS_MAX - 1 */
 } md_nlist;
 
+/* Phase timers (md bench's roofline; NULL in runs): wall seconds and calls per phase of the
+ * step, accumulated by md_prof_start/stop around each phase (md_integrator.c, md_neighbor.c). */
+enum {
+    MD_PH_FORCE,     /* the force loop (pairs and plates) */
+    MD_PH_INTEGRATE, /* Gear corrector-predictor, or Verlet's kicks and drift */
+    MD_PH_MOVED,     /* the displacement test when it runs on its own (the integrator's last
+                        pass over the positions does it otherwise, timed with that pass) */
+    MD_PH_BIN,       /* rebuild: wrap, cells, renumbering (permutation of every array) */
+    MD_PH_LIST,      /* rebuild: the pair search */
+    MD_PH_CARRY,     /* rebuild: shear history carried over, plate lists */
+    MD_PH_N
+};
+typedef struct {
+    double sec[MD_PH_N];
+    long calls[MD_PH_N];
+} md_prof;
 struct md_system {
     md_params p;
     const md_contact_law *law;
@@ -89,7 +119,20 @@ struct md_system {
     /* threads of the per-particle loops (1: serial; used only when n >= MD_THREAD_MIN_N) */
     int threads;
     struct md_pool *pool; /* their workers, started on first use (md_threads.c) */
+    md_prof *prof;        /* phase timers, NULL unless md bench profiles (not state) */
 };
+
+/* Phase timing (sys->prof set): the time now, then its phase's share from t0 on. */
+static inline double md_prof_start(const md_system *sys)
+{
+    return sys->prof ? gv_now() : 0;
+}
+static inline void md_prof_stop(md_system *sys, int phase, double t0)
+{
+    if (!sys->prof) return;
+    sys->prof->sec[phase] += gv_now() - t0;
+    sys->prof->calls[phase]++;
+}
 
 /* Allocate a system of p->n particles with zero state (radii and masses unset). NULL on
  * allocation failure (GV_ENOMEM recorded). The caller owns it; free with md_system_free. */
@@ -117,13 +160,29 @@ int md_neighbor_rebuild(md_system *sys);
 int md_neighbor_update(md_system *sys);
 
 /* ---- threads (md_threads.c) ----
- * With sys->threads = T > 1 and n >= MD_THREAD_MIN_N the force loop, the integrators'
- * per-particle updates and the list's displacement test run in T parts on a pool of T - 1
- * workers plus the caller, with results bitwise identical to the serial code (md_force.c
- * explains why). Below MD_THREAD_MIN_N the serial code always runs: a step costs less than the
- * hand-offs would save. The list rebuild and the plate forces stay serial. */
+ * With sys->threads = T > 1 and n >= MD_THREAD_MIN_N the force loop (pairs and plates), the
+ * integrators' per-particle updates (with the displacement test) and the list rebuild run in
+ * T parts on a pool of T - 1 workers plus the caller, with results bitwise identical to the
+ * serial code (md_force.c and md_neighbor.c explain why). Below MD_THREAD_MIN_N the serial
+ * code always runs: a step costs less than the hand-offs would save. What stays serial: the
+ * rebuild's counting sort and shear-history carry, the plate state and the reductions of
+ * the parts' results. */
 #define MD_THREAD_MIN_N 10000
 #define MD_THREADS_MAX 64
+/* First index a of the ascending v[0 .. nv) with v[a] >= key (bisection). */
+static inline size_t md_lower_bound_u32(const uint32_t *v, size_t nv, size_t key)
+{
+    size_t a = 0, b = nv;
+    while (a < b) {
+        const size_t c = a + (b - a) / 2;
+        if (v[c] < key)
+            a = c + 1;
+        else
+            b = c;
+    }
+    return a;
+}
+
 /* 1 if sys runs its per-particle loops on threads. */
 static inline int md_threaded(const md_system *sys)
 {
@@ -143,5 +202,17 @@ void md_threads_barrier(md_system *sys);
 void *md_threads_scratch(md_system *sys, size_t bytes);
 /* Stop and join the workers (md_system_free calls it; the next threaded call restarts them). */
 void md_threads_free(md_system *sys);
+/* The cores this process may run on (sched_getaffinity where available, else the online
+ * processors; at least 1). */
+int md_cores(void);
+/* How `md run` spreads `runs` runs of n particles over `avail` cores: *jobs runs at a time,
+ * each on *threads threads (jobs * threads <= avail), the layout with the shortest estimated
+ * time ceil(runs / jobs) / speedup(threads), fewer threads on a tie. The speedup of T > 1
+ * threads is taken as T MD_THREAD_SPEEDUP2 / 2 (two threads: 1.4, between the 1.52 of Gear
+ * and the 1.22 of Verlet measured at N = 1e5, md/README) from n >= MD_RUN_THREAD_MIN_N on, 1
+ * below (the threaded step does not pay there). */
+#define MD_RUN_THREAD_MIN_N MD_THREAD_MIN_N
+#define MD_THREAD_SPEEDUP2 1.4
+void md_run_layout(long n, long runs, int avail, int *jobs, int *threads);
 
 #endif

@@ -10,14 +10,17 @@
  * step, so a pass has to cost about a microsecond, not the tens of microseconds of waking a
  * sleeping thread: a waiter spins on the barrier's generation (C11 atomics) for up to MD_SPIN
  * polls (~ 60 us on the 2-core VM where this was measured) before it sleeps on a condition
- * variable. Within a step the serial gaps are short (the plate forces, the wall state), so
- * the workers stay awake; they sleep through long ones (a list rebuild, the observers, the
- * end of a run). With more threads than online cores a spinning waiter would hold the core
- * of a thread it waits for, so such a pool does not spin. Measured at N = 1e5 on that VM: a
+ * variable. Within a step the serial gaps are short (the wall state, the reductions, the
+ * rebuild's counting sort), so the workers stay awake; they sleep through long ones (the
+ * observers, the end of a run). With more threads than the cores the process may run on (its
+ * CPU affinity, md_cores) a spinning waiter would hold the core of a thread it waits for, so
+ * such a pool does not spin. Measured at N = 1e5 on that VM: a
  * hand-off of an empty task (two passes) takes ~ 1.2 us.
  */
-#define _POSIX_C_SOURCE 200809L
+#define _GNU_SOURCE /* sched_getaffinity, CPU_COUNT */
 #include "md.h"
+
+#include <sched.h>
 
 #include <pthread.h>
 #include <stdatomic.h>
@@ -137,10 +140,7 @@ static int pool_start(md_pool *pl, int nt)
     atomic_init(&pl->bar.gen, 0);
     atomic_init(&pl->bar.n, (unsigned)nt);
     pl->bar.spin = MD_SPIN;
-#ifdef _SC_NPROCESSORS_ONLN
-    const long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
-    if (ncpu > 0 && nt > ncpu) pl->bar.spin = 0;
-#endif
+    if (nt > md_cores()) pl->bar.spin = 0; /* more threads than the cores it may use */
     pl->quit = 0;
     int started = 1;
     for (; started < nt; started++) {
@@ -217,6 +217,38 @@ void *md_threads_scratch(md_system *sys, size_t bytes)
         pl->scratch_bytes = nb;
     }
     return pl->scratch;
+}
+
+/* See md_system.h. */
+int md_cores(void)
+{
+#ifdef CPU_COUNT
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    if (sched_getaffinity(0, sizeof set, &set) == 0 && CPU_COUNT(&set) > 0) return CPU_COUNT(&set);
+#endif
+    long n = sysconf(_SC_NPROCESSORS_ONLN);
+    return n >= 1 ? (int)(n > 4096 ? 4096 : n) : 1;
+}
+
+/* See md_system.h. */
+void md_run_layout(long n, long runs, int avail, int *jobs, int *threads)
+{
+    if (avail < 1) avail = 1;
+    if (runs < 1) runs = 1;
+    int best_j = avail < runs ? avail : (int)runs, best_t = 1;
+    if (n >= MD_RUN_THREAD_MIN_N) {
+        double best = 1e300;
+        for (int t = 1; t <= avail && t <= MD_THREADS_MAX; t++) {
+            int j = avail / t;
+            if (j > runs) j = (int)runs;
+            const double speedup = t == 1 ? 1.0 : 0.5 * MD_THREAD_SPEEDUP2 * t;
+            const double time = (double)((runs + j - 1) / j) / speedup;
+            if (time < best * (1 - 1e-9)) best = time, best_j = j, best_t = t;
+        }
+    }
+    *jobs = best_j;
+    *threads = best_t;
 }
 
 /* See md.h. */

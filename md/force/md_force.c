@@ -67,11 +67,39 @@ MD_INLINE void pair_force(int mode, const md_params *p, const double *restrict x
     *rmin = ri < r[j] ? ri : r[j];
 }
 
-/* The plates, then the diagnostics and the status: the end of a force evaluation whose pair
- * part found `contacts` contacts, `unstable` and the largest overlap maxov. A plate is a
- * particle of infinite radius and mass below (bottom, n = +y) or above (top, n = -y) the
- * particle, moving with the plate velocity. */
-MD_INLINE int finish_walls(md_system *sys, int mode, long contacts, int unstable, double maxov)
+/* Pass 1 of a force evaluation: the entries k in [e0, e1) in contact (|R_i - R_j|^2 <
+ * (r_i + r_j)^2, minimum image in x), written in ascending order to hit[0 ..); returns their
+ * count. One flat branch-free loop: every entry is written and the count advanced only for
+ * those in contact (in the vibrated bed ~1.4 entries per particle and ~0.02 contacts). (A
+ * variant in blocks of 512 entries, a byte flag per entry and then a scan of the flags eight
+ * at a time, was 6-8% faster at N = 5000 and made the force loop 1.6 times slower at
+ * N = 1e5 on one thread; not used.) */
+MD_INLINE size_t select_hits(const md_system *sys, size_t e0, size_t e1, uint32_t *restrict hit)
+{
+    const double W = sys->p.width, halfW = 0.5 * W;
+    const double *restrict x = sys->x, *restrict y = sys->y, *restrict nbrs2 = sys->nl.rs2;
+    const uint32_t *restrict nbi = sys->nl.i, *restrict nbj = sys->nl.j;
+    size_t nh = 0;
+    for (size_t k = e0; k < e1; k++) {
+        const size_t i = nbi[k], j = nbj[k];
+        double dx = x[i] - x[j];
+        const double dy = y[i] - y[j];
+        dx -= dx > halfW ? W : 0.0;
+        dx += dx < -halfW ? W : 0.0;
+        const int in = dx * dx + dy * dy < nbrs2[k];
+        hit[nh] = (uint32_t)k;
+        nh += (size_t)in;
+    }
+    return nh;
+}
+
+/* The plate forces on the particles of the bottom-list entries [b0, b1) and the top-list
+ * entries [t0, t1) (all of the bottom plate's, then the top plate's: a particle on both gets
+ * them in that order), with the instability flag and the largest overlap folded into
+ * *unstable_io, *maxov_io. A plate is a particle of infinite radius and mass below (bottom,
+ * n = +y) or above (top, n = -y) the particle, moving with the plate velocity. */
+MD_INLINE void plate_forces(md_system *sys, int mode, size_t b0, size_t b1, size_t t0,
+                            size_t t1, int *unstable_io, double *maxov_io)
 {
     const md_params *p = &sys->p;
     const double kn = p->kn, gn = p->gamma_n;
@@ -80,7 +108,9 @@ MD_INLINE int finish_walls(md_system *sys, int mode, long contacts, int unstable
                      *restrict m = sys->m;
     /* bottom plate: n = (0, 1), s = (1, 0), v = particle velocity - plate velocity, m_e = m_i */
     const double yb = sys->wall_y, vb = sys->wall_v;
-    for (size_t a = 0; a < sys->nl.n_bot; a++) {
+    int unstable = *unstable_io;
+    double maxov = *maxov_io;
+    for (size_t a = b0; a < b1; a++) {
         const size_t i = sys->nl.bot[a];
         const double ov = r[i] - (y[i] - yb);
         if (!(ov > 0)) {
@@ -98,7 +128,7 @@ MD_INLINE int finish_walls(md_system *sys, int mode, long contacts, int unstable
     }
     /* top plate: n = (0, -1), s = (-1, 0); the list is empty while no particle can reach it */
     const double yt = yb + p->top_gap;
-    for (size_t a = 0; a < sys->nl.n_top; a++) {
+    for (size_t a = t0; a < t1; a++) {
         const size_t i = sys->nl.top[a];
         const double ov = r[i] - (yt - y[i]);
         if (!(ov > 0)) {
@@ -114,6 +144,15 @@ MD_INLINE int finish_walls(md_system *sys, int mode, long contacts, int unstable
         unstable |= !(ov <= MD_MAX_OVERLAP_FRAC * r[i]);
         if (ov > maxov) maxov = ov;
     }
+    *unstable_io = unstable;
+    *maxov_io = maxov;
+}
+
+/* The diagnostics and the status: the end of a force evaluation that found `contacts` pair
+ * contacts, `unstable` and the largest overlap maxov (plates included). */
+static int finish(md_system *sys, long contacts, int unstable, double maxov)
+{
+    const md_params *p = &sys->p;
     sys->contacts = contacts;
     sys->max_overlap = maxov;
     if (unstable)
@@ -123,6 +162,13 @@ MD_INLINE int finish_walls(md_system *sys, int mode, long contacts, int unstable
                        "(now %g s) or check kn, gamma_n",
                        sys->t, sys->steps, MD_MAX_OVERLAP_FRAC, maxov, p->dt);
     return GV_OK;
+}
+
+/* The plates over their whole lists, then finish. */
+MD_INLINE int finish_walls(md_system *sys, int mode, long contacts, int unstable, double maxov)
+{
+    plate_forces(sys, mode, 0, sys->nl.n_bot, 0, sys->nl.n_top, &unstable, &maxov);
+    return finish(sys, contacts, unstable, maxov);
 }
 
 /* ---- the threaded force loop (sys->threads > 1, n >= MD_THREAD_MIN_N) ----
@@ -138,10 +184,12 @@ MD_INLINE int finish_walls(md_system *sys, int mode, long contacts, int unstable
  * k are therefore, in order: fx[k] -= F_e for every contact e = (i, k) (all have i < k, so
  * they come before k's own entries), ascending in e; then k's own contacts summed in a local
  * that starts at 0 (fxi = 0 + F_1 + F_2 + ...), added once: fx[k] += fxi (particle 0 gets its
- * local added even when it has no contacts, which adds +0). Then the plates (serial here too).
+ * local added even when it has no contacts, which adds +0). Then the bottom plate's term,
+ * then the top plate's (plate_forces over the whole plate lists).
  *
  * The split. Thread t owns the particles [lo_t, lo_{t+1}) (chosen so that every part has
- * about the same number of list entries plus particles) and with them the list entries
+ * about the same work: list entries plus particles plus 10 per contact of the last evaluation
+ * and 3 per plate candidate) and with them the list entries
  * [start[lo_t], start[lo_{t+1}]) of which they are the i. Phase A (no writes that another
  * thread reads in the same phase): pass 1 over its entries, its hits written in ascending
  * order at the front of its own entry range of nl.hit; the force of each of its hits into
@@ -158,7 +206,10 @@ MD_INLINE int finish_walls(md_system *sys, int mode, long contacts, int unstable
  * smaller i, then its own local sum. Contributions to a particle of a later thread are left
  * to that thread. The max of the overlaps and the OR of the instability flags do not depend
  * on the order. The hits are copied, in order, into one ascending live list (the serial
- * loop's swap of nl.hit and nl.live leaves the same list in nl.live).
+ * loop's swap of nl.hit and nl.live leaves the same list in nl.live). Last, each thread
+ * applies the plate forces to its own particles (the plate lists are ascending, so its part
+ * of each is found by bisection): after their pair sums, bottom then top, as in the serial
+ * loop.
  *
  * Why no transpose. A per-particle reduction needs, for each k, the contacts with j = k in
  * ascending order: in general a CSR transpose of the hits (per call: O(n + hits), an n-array
@@ -189,20 +240,6 @@ typedef struct {
     force_part_out out[MD_THREADS_MAX];
 } force_job;
 
-/* First index a of the ascending v[0 .. nv) with v[a] >= key. */
-static size_t lower_bound_u32(const uint32_t *v, size_t nv, size_t key)
-{
-    size_t a = 0, b = nv;
-    while (a < b) {
-        const size_t c = a + (b - a) / 2;
-        if (v[c] < key)
-            a = c + 1;
-        else
-            b = c;
-    }
-    return a;
-}
-
 /* Part t of nt of the pair forces (phases A and B above). Kept whole although over 80 lines:
  * it is the hot loop nest, whose two phases share the restrict-qualified array pointers and
  * the per-part scratch, and each MD_HOT clone must compile it into one vectorised loop. */
@@ -210,29 +247,18 @@ MD_INLINE void force_part(force_job *jb, int t, int nt, int mode)
 {
     md_system *sys = jb->sys;
     const md_params *p = &sys->p;
-    const double W = p->width, halfW = 0.5 * W, g = p->gravity;
+    const double g = p->gravity;
     const double *restrict x = sys->x, *restrict y = sys->y, *restrict vx = sys->vx,
                            *restrict vy = sys->vy, *restrict r = sys->r, *restrict m = sys->m;
     double *restrict fx = sys->fx, *restrict fy = sys->fy, *restrict nbds = sys->nl.ds;
     const size_t *restrict start = sys->nl.start;
     const uint32_t *restrict nbi = sys->nl.i, *restrict nbj = sys->nl.j;
-    const double *restrict nbrs2 = sys->nl.rs2;
     uint32_t *restrict hit = sys->nl.hit, *restrict cross = jb->cross;
     double *restrict cfx = jb->cfx, *restrict cfy = jb->cfy;
     const size_t p0 = jb->lo[t], p1 = jb->lo[t + 1], e0 = start[p0], e1 = start[p1];
 
     /* phase A: pass 1 over the part's entries (as the serial pass 1) */
-    size_t nh = 0;
-    for (size_t k = e0; k < e1; k++) {
-        const size_t i = nbi[k], j = nbj[k];
-        double dx = x[i] - x[j];
-        const double dy = y[i] - y[j];
-        dx -= dx > halfW ? W : 0.0;
-        dx += dx < -halfW ? W : 0.0;
-        const int in = dx * dx + dy * dy < nbrs2[k];
-        hit[e0 + nh] = (uint32_t)k;
-        nh += (size_t)in;
-    }
+    const size_t nh = select_hits(sys, e0, e1, hit + e0);
     const size_t h1 = e0 + nh;
     /* the forces of the hits, the shear updates, the cross hits */
     double maxov = 0;
@@ -252,8 +278,8 @@ MD_INLINE void force_part(force_job *jb, int t, int nt, int mode)
     /* the history reset of the part's live entries out of contact (as the serial merge) */
     if (mode != SHEAR_NONE) {
         const uint32_t *restrict live = sys->nl.live;
-        const size_t a0 = lower_bound_u32(live, sys->nl.n_live, e0),
-                     a1 = lower_bound_u32(live, sys->nl.n_live, e1);
+        const size_t a0 = md_lower_bound_u32(live, sys->nl.n_live, e0),
+                     a1 = md_lower_bound_u32(live, sys->nl.n_live, e1);
         for (size_t a = a0, h = e0; a < a1; a++) {
             while (h < h1 && hit[h] < live[a]) h++;
             if (h == h1 || hit[h] != live[a]) nbds[live[a]] = 0;
@@ -301,6 +327,15 @@ MD_INLINE void force_part(force_job *jb, int t, int nt, int mode)
         fx[icur] += fxi;
         fy[icur] += fyi;
     }
+    /* the plate forces on the part's particles, after their pair sums (as the serial loop) */
+    {
+        const md_nlist *nl = &sys->nl;
+        const size_t b0 = md_lower_bound_u32(nl->bot, nl->n_bot, p0),
+                     b1 = md_lower_bound_u32(nl->bot, nl->n_bot, p1),
+                     t0 = md_lower_bound_u32(nl->top, nl->n_top, p0),
+                     t1 = md_lower_bound_u32(nl->top, nl->n_top, p1);
+        plate_forces(sys, mode, b0, b1, t0, t1, &jb->out[t].unstable, &jb->out[t].maxov);
+    }
     /* the part's hits into the new live list (the old one was read in phase A only) */
     if (mode != SHEAR_NONE && nh > 0) {
         size_t off = 0;
@@ -339,16 +374,26 @@ static int compute_threaded(md_system *sys, int mode, int *rc)
     jb.cfx = (double *)(void *)scr;
     jb.cfy = jb.cfx + len;
     jb.cross = (uint32_t *)(void *)(jb.cfy + len);
-    /* parts of about equal entries + particles: lo_t = first p with start[p] + p >= t W / nt */
+    /* parts of about equal work: lo_t = first p with work(p) >= t work(n) / nt, work(p) the
+     * entries and particles before p, plus the contacts of the last evaluation (the live
+     * list) and the plate candidates before p weighted by their cost relative to an entry
+     * (the bottom rows, with the plate and most pair contacts, are the first part's) */
     const size_t *start = sys->nl.start;
-    const double work = (double)(len + n);
+    const md_nlist *nl = &sys->nl;
+    const uint32_t *live = mode != SHEAR_NONE ? nl->live : NULL;
+    const size_t n_live = live ? nl->n_live : 0;
+    const double hit_w = 10, plate_w = 3;
+    const double work = (double)(len + n) + hit_w * (double)n_live + plate_w * (double)nl->n_bot;
     jb.lo[0] = 0;
     for (int t = 1; t < nt; t++) {
         const double want = work * t / nt;
         size_t a = jb.lo[t - 1], b = n;
         while (a < b) {
             const size_t c = a + (b - a) / 2;
-            if ((double)(start[c] + c) < want)
+            const double wc = (double)(start[c] + c) +
+                              hit_w * (double)md_lower_bound_u32(live, n_live, start[c]) +
+                              plate_w * (double)md_lower_bound_u32(nl->bot, nl->n_bot, c);
+            if (wc < want)
                 a = c + 1;
             else
                 b = c;
@@ -367,7 +412,7 @@ static int compute_threaded(md_system *sys, int mode, int *rc)
         if (jb.out[t].maxov > maxov) maxov = jb.out[t].maxov;
     }
     if (mode != SHEAR_NONE) sys->nl.n_live = nhit;
-    *rc = finish_walls(sys, mode, (long)nhit, unstable, maxov);
+    *rc = finish(sys, (long)nhit, unstable, maxov);
     return 1;
 }
 
@@ -382,7 +427,7 @@ MD_INLINE int compute_impl(md_system *sys, int mode)
     }
     const md_params *p = &sys->p;
     const size_t n = sys->n;
-    const double W = p->width, halfW = 0.5 * W, g = p->gravity;
+    const double g = p->gravity;
     double *restrict x = sys->x, *restrict y = sys->y, *restrict vx = sys->vx,
                      *restrict vy = sys->vy, *restrict fx = sys->fx, *restrict fy = sys->fy,
                      *restrict r = sys->r, *restrict m = sys->m;
@@ -402,20 +447,9 @@ MD_INLINE int compute_impl(md_system *sys, int mode)
      * mispredicted exit for nearly every particle): collect the entries in contact (most
      * listed pairs are not) */
     const uint32_t *restrict nbi = sys->nl.i;
-    const double *restrict nbrs2 = sys->nl.rs2;
     uint32_t *restrict hit = sys->nl.hit;
     const size_t len = start[n];
-    size_t nhit = 0;
-    for (size_t k = 0; k < len; k++) {
-        const size_t i = nbi[k], j = nbj[k];
-        double dx = x[i] - x[j];
-        const double dy = y[i] - y[j];
-        dx -= dx > halfW ? W : 0.0;
-        dx += dx < -halfW ? W : 0.0;
-        const int in = dx * dx + dy * dy < nbrs2[k];
-        hit[nhit] = (uint32_t)k;
-        nhit += (size_t)in;
-    }
+    const size_t nhit = select_hits(sys, 0, len, hit);
     /* pass 2: the contact forces. Entries are grouped by i and every j > i, so all the
      * contributions to i as a j come before its own contacts: summing its own contacts in a
      * local (fxi, fyi) that is flushed when i changes gives the summation order of a loop

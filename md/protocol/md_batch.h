@@ -91,14 +91,15 @@ int md_fresh_outdir(const char *dir, const char *label);
  * whatever this returns. */
 int md_point_open(md_point **out, const md_params *p, gv_scene *sc, const char *dir,
                   int *lock_fd);
-/* Run the point's runs in parallel on `jobs` threads (<= 0: every core), at most one per run;
- * threads left over when there are fewer runs than threads go into each run's force loop,
- * where it pays (N >= MD_THREAD_MIN_N; the results are the same either way). resume: use the
+/* Run the point's runs on `jobs` threads (<= 0: the cores the process may use) as
+ * md_run_layout spreads them: runs at a time, and from MD_RUN_THREAD_MIN_N particles on
+ * threads inside each run where that is estimated faster (the results are the same either
+ * way). resume: use the
  * checkpoints in the point's directory. program, argc, argv: the provenance; progress: a
  * progress bar on stderr when it is a terminal. As md_batch_run. */
 int md_point_run(md_point *pt, int jobs, int resume, const char *program, int argc, char **argv,
                  int progress);
-/* The number of online processors (at least 1). */
+/* The cores this process may use (md_cores: its CPU affinity; at least 1). */
 int md_ncpu(void);
 
 /* A scene as text: "# comment", then the keys set by a file or the command line as
