@@ -562,9 +562,11 @@ static void test_output_set(void)
     snprintf(args, sizeof args, "rm -rf %s", e);
     GV_CHECK(gv_test_run(args, NULL, NULL) == 0, "a fresh directory");
     /* three free descriptors: each checkpoint and .done record (one file at a time) is
-     * written, the output set (seven files open at once) is not */
+     * written, the output set (seven files open at once) is not; --jobs 1, so that the two
+     * runs do not write their .done records at the same moment (two at once need more
+     * descriptors than there are: that made this check fail now and then) */
     snprintf(args, sizeof args, "sh -c \"ulimit -n 6; exec %s run %s --set checkpoint_seconds=1e6 "
-                                "-o %s --quiet\"", md_bin, F, e);
+                                "--jobs 1 -o %s --quiet\"", md_bin, F, e);
     GV_CHECK(gv_test_run(args, out_path, err_path) == 1 && gv_test_file_has(err_path, "--resume"),
              "outputs that cannot be written: exit 1, the message says the results are kept");
     snprintf(path, sizeof path, "%s/checkpoint/run-0001.done", e);
