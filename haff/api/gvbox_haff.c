@@ -201,7 +201,7 @@ int gvbox_haff_compare(const char *md_path, const char *closures, const char *fr
                            "md_phi_cell0", "md_phi_cell0_sem", "phi_cell0", "md_T_cell0",
                            "md_T_cell0_sem", "T_cell0", "md_y_exp", "md_y_exp_sem",
                            "y_exp", "valid", "converged"};
-    enum { NCOL = sizeof names / sizeof *names, NTEXT = 4 };
+    enum { NCOL = sizeof names / sizeof *names }; /* the first four are text */
     int is_text[NCOL] = {1, 1, 1, 1};
     gvbox_table *t = NULL;
     if (!rc && !(t = gvbox_table_new(NCOL, names, is_text))) rc = GV_ENOMEM;
