@@ -165,6 +165,8 @@ common/gv_lammps.c|if (!rc) yexp[k] = ycm - yrest[k];|if (!rc) yexp[k] = ycm - 0
 common/gv_lammps.c|    return !strcmp(line, want);|    return !strncmp(line, want, 12);|test_md_lammps$
 common/gv_lammps.c|if (strcmp(d, f->valuestring))|if (0 && strcmp(d, f->valuestring))|test_md_lammps$
 common/gv_lammps.c|gv_mean_sem_finite(col, nr, &r->T[c], &r->T_sem[c]);|gv_mean_sem_finite(col, nr - 1, &r->T[c], &r->T_sem[c]);|test_md_lammps$
+haff/CMakeLists.txt|gv_shared_library(gvbox_haff haff HIDDEN)|gv_shared_library(gvbox_haff haff DEFAULT)|^install$
+common/install.cmake|set(gv_pc_head "prefix=\${pcfiledir}${gv_up}|set(gv_pc_head "prefix=${CMAKE_INSTALL_PREFIX}|^install$
 EOF
 )
 saved=""
