@@ -56,7 +56,7 @@ function(gv_shared_library target export visibility)
 endfunction()
 
 find_package(GSL REQUIRED)
-find_package(SUNDIALS 6 REQUIRED COMPONENTS kinsol ida nvecserial sunmatrixband sunlinsolband
+find_package(SUNDIALS 6 REQUIRED COMPONENTS kinsol idas nvecserial sunmatrixband sunlinsolband
              sunmatrixdense sunlinsoldense sunlinsolspgmr)
 find_package(cJSON REQUIRED)
 find_library(MATH_LIB m REQUIRED)

@@ -48,7 +48,7 @@ if(EXISTS \${CMAKE_CURRENT_LIST_DIR}/gvboxTargets.cmake)
 endif()
 if(\"static\" IN_LIST gvbox_FIND_COMPONENTS)
   find_dependency(GSL)
-  find_dependency(SUNDIALS 6 COMPONENTS kinsol ida nvecserial sunmatrixband sunlinsolband
+  find_dependency(SUNDIALS 6 COMPONENTS kinsol idas nvecserial sunmatrixband sunlinsolband
                   sunlinsoldense sunmatrixdense sunlinsolspgmr)
   find_dependency(cJSON)
   find_dependency(Threads)
@@ -72,7 +72,7 @@ set(gv_pc_head "prefix=\${pcfiledir}${gv_up}
 libdir=\${prefix}/${CMAKE_INSTALL_LIBDIR}
 includedir=\${prefix}/${CMAKE_INSTALL_INCLUDEDIR}
 ")
-set(gv_sundials_libs "-lsundials_kinsol -lsundials_ida -lsundials_nvecserial -lsundials_sunmatrixband -lsundials_sunlinsolband -lsundials_sunlinsolspgmr")
+set(gv_sundials_libs "-lsundials_kinsol -lsundials_idas -lsundials_nvecserial -lsundials_sunmatrixband -lsundials_sunlinsolband -lsundials_sunlinsolspgmr")
 file(WRITE ${CMAKE_BINARY_DIR}/pkgconfig/gvbox-common.pc "${gv_pc_head}
 Name: gvbox-common
 Description: gvbox (vibrated granular bed): scenes, errors, profiles and tables

@@ -33,7 +33,7 @@ set(HAFF_LIB_SRCS ${HAFF_CAL_SRCS} ${HAFF_MDERR_C}
 set(HAFF_INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/closures
     ${CMAKE_CURRENT_SOURCE_DIR}/numerics ${CMAKE_CURRENT_SOURCE_DIR}/analysis
     ${CMAKE_CURRENT_SOURCE_DIR}/api)
-set(HAFF_DEPS GSL::gsl SUNDIALS::kinsol SUNDIALS::ida SUNDIALS::nvecserial
+set(HAFF_DEPS GSL::gsl SUNDIALS::kinsol SUNDIALS::idas SUNDIALS::nvecserial
     SUNDIALS::sunmatrixband SUNDIALS::sunlinsolband SUNDIALS::sunlinsolspgmr Threads::Threads ${MATH_LIB})
 # haff_lib: the static library (installed as libgvbox_haff.a); gvbox_haff: the shared one
 # (libgvbox_haff.so.MAJOR), exporting only the public interface api/gvbox_haff.h.

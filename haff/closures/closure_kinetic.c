@@ -137,28 +137,44 @@ static void coef_eval(dual phi, dual gap, double e, double phi_c, int dense, coe
  * with zeta* = (1/2) chi (1 - e^2)(1 + 3 a2/16) as for the conductivity. Limits (tested):
  * e = 1 gives Enskog's disks, eta* = 1/chi + 2 phi + (1 + 8/pi) phi^2 chi and
  * lambda* = (16/pi) phi^2 chi; phi -> 0 the dilute gas, eta* = 1/(nu_eta* - zeta* / 2). */
-static void viscosity(double phi, double chi, double e, int dense, double *eta, double *lambda)
+static void viscosity(dual phi, dual chi, double e, int dense, dual *eta, dual *lambda)
 {
-    double a2 = a2_of(e), ope = 1 + e, pc = dense ? phi * chi : 0;
-    double zeta = 0.5 * chi * (1 - e * e) * (1 + 3 * a2 / 16);
-    double nueta = 0.375 * chi * (7.0 / 3 - e) * ope * (1 - a2 / 32);
-    double etak = (1 - ope * (1 - 3 * e) * pc / 4) / (nueta - zeta / 2);
-    double gam = dense ? 8 / M_PI * phi * pc * ope * (1 - a2 / 16) : 0;
-    *eta = etak * (1 + ope * pc / 2) + gam / 2;
+    /* each product in the order of the formulas above: the values are those of plain doubles
+     * bit for bit */
+    double a2 = a2_of(e), ope = 1 + e;
+    dual pc = dense ? dmul(phi, chi) : dc(0);
+    dual zeta = dscale(dscale(dscale(chi, 0.5), 1 - e * e), 1 + 3 * a2 / 16);
+    dual nueta = dscale(dscale(dscale(dscale(chi, 0.375), 7.0 / 3 - e), ope), 1 - a2 / 32);
+    dual num = daddc(dscale(dscale(dscale(pc, ope * (1 - 3 * e)), 0.25), -1), 1);
+    dual etak = ddiv(num, dsub(nueta, dscale(zeta, 0.5)));
+    dual gam = dense ? dscale(dscale(dmul(dscale(phi, 8 / M_PI), pc), ope), 1 - a2 / 16) : dc(0);
+    *eta = dadd(dmul(etak, daddc(dscale(dscale(pc, ope), 0.5), 1)), dscale(gam, 0.5));
     *lambda = gam;
+}
+
+/* The values (part v of each dual) or the derivatives (part d) of the coefficients. */
+static void coef_part(const coef_dual *d, dual phi, double e, int dense, int part,
+                      haff_kinetic_coef *c)
+{
+#define GV_PART(x) (part ? (x).d : (x).v)
+    double a2 = a2_of(e);
+    dual eta, lambda;
+    viscosity(phi, d->chi, e, dense, &eta, &lambda);
+    c->chi = GV_PART(d->chi);
+    c->dlnchi = GV_PART(d->dlnchi);
+    c->pstar = GV_PART(d->pstar);
+    c->kappa = GV_PART(d->kappa);
+    c->mu = GV_PART(d->mu);
+    c->a2 = part ? 0 : a2;
+    c->zeta_fac = (1 - e * e) * GV_PART(d->chi) * (1 + 3 * a2 / 16);
+    c->eta = GV_PART(eta);
+    c->lambda = GV_PART(lambda);
+#undef GV_PART
 }
 
 static void coef_values(const coef_dual *d, double phi, double e, int dense, haff_kinetic_coef *c)
 {
-    double a2 = a2_of(e);
-    c->chi = d->chi.v;
-    c->dlnchi = d->dlnchi.v;
-    c->pstar = d->pstar.v;
-    c->kappa = d->kappa.v;
-    c->mu = d->mu.v;
-    c->a2 = a2;
-    c->zeta_fac = (1 - e * e) * c->chi * (1 + 3 * a2 / 16);
-    viscosity(phi, c->chi, e, dense, &c->eta, &c->lambda);
+    coef_part(d, dc(phi), e, dense, 0, c);
 }
 
 void haff_kinetic_coefficients(double phi, double e, double phi_c, int dense, haff_kinetic_coef *c)
@@ -174,6 +190,17 @@ void haff_kinetic_coefficients_gap(double phi, double gap_rel, double e, double 
     coef_dual d;
     coef_eval(dc(phi), dc(gap_rel), e, phi_c, dense, &d);
     coef_values(&d, phi, e, dense, c);
+}
+
+void haff_kinetic_coefficients_dir(double phi, double dphi, double gap_rel, double dgap,
+                                   double e, double phi_c, int dense, haff_kinetic_coef *c,
+                                   haff_kinetic_coef *dcoef)
+{
+    coef_dual d;
+    dual p = {phi, dphi};
+    coef_eval(p, (dual){gap_rel, dgap}, e, phi_c, dense, &d);
+    coef_part(&d, p, e, dense, 0, c);
+    coef_part(&d, p, e, dense, 1, dcoef);
 }
 
 /* ---- the wall ---- */

@@ -28,6 +28,13 @@ void haff_kinetic_coefficients(double phi, double e, double phi_c, int dense,
  * carries it in its unknown, as the steady closure does). */
 void haff_kinetic_coefficients_gap(double phi, double gap_rel, double e, double phi_c, int dense,
                                    haff_kinetic_coef *c);
+/* The same and, in *dcoef, each coefficient's derivative along a direction in which phi changes
+ * at the rate dphi and the relative gap at dgap (the time-dependent model's Jacobian: phi and
+ * the gap as functions of its unknown). dcoef->a2 = 0; dcoef->dlnchi is the derivative of
+ * d ln chi/d phi along the direction. */
+void haff_kinetic_coefficients_dir(double phi, double dphi, double gap_rel, double dgap,
+                                   double e, double phi_c, int dense, haff_kinetic_coef *c,
+                                   haff_kinetic_coef *dcoef);
 
 /* Energy flux into the gas per unit area and mass density of the wall gas: <...> above,
  * S(a0) = <(1 + e) a M_2 - (1 - e^2) M_3/2 - s M_1> over the phase with a = a0 cos(psi), and

@@ -17,12 +17,14 @@
 #define M_PI 3.14159265358979323846
 #endif
 
-/* unknowns: the plate's work and loss (quadratures), then per cell j at B = NQ + NV j:
- * w_j = ln(phi_c/phi_j - 1), b_j = ln theta_j, u_{j+1} (the face above the cell), d_j (the
- * cell's dissipation, a quadrature) */
-#define NQ 2
-#define NV 4
-#define IW(j) (NQ + NV * (j))
+/* IDA's unknowns, per cell j at B = NV j: w_j = ln(phi_c/phi_j - 1), b_j = ln theta_j, u_{j+1}
+ * (the face above the cell). Beside them, 2 + n quadratures: the plate's work and loss, and
+ * each cell's dissipation. df/dy has 3 bands above the diagonal and 4 below (the Jacobian's
+ * derivation: haff/README.md, Notes 14.5). */
+#define NV 3
+#define IW(j) (NV * (j))
+#define MU 3
+#define ML 4
 
 typedef struct {
     double M, g, rho_p, sigma, phi_c, e, diss, e_w, s_w, cw;
@@ -33,12 +35,17 @@ typedef struct {
     double *zc;      /* mass fraction at each cell's centre */
     /* per-cell scratch of one residual: the state and what the faces need */
     double *phi, *gap, *th, *p, *visc, *Kk, *Kmt, *lnphi, *gv, *dy, *Pi, *q;
+    /* the Jacobian's: d/dw of the cell's p, visc, Kk, Kmt and gv; d Pi_j/d(w_j, b_j, u_{j+1});
+     * d q_k/d(w, b) of the cells below (L) and above (R) face k */
+    double *p_w, *visc_w, *Kk_w, *Kmt_w, *gv_w, *Pw, *Pb, *PU, *qwL, *qbL, *qwR, *qbR;
     /* the observed period: nsample states and their times */
     double *ys, *ts;
 } cyc;
 
-/* The state of cell j from (w, b): everything the residual needs but the velocities. */
-static int cell_eval(cyc *c, size_t j, double w, double b)
+/* The state of cell j from (w, b): everything the residual needs but the velocities, and with
+ * `deriv` the derivatives of the Jacobian (with respect to b they follow from the powers of
+ * theta: p, Kmt and gv go as theta, theta^(3/2), theta^(3/2); visc and Kk as theta^(1/2)). */
+static int cell_eval(cyc *c, size_t j, double w, double b, int deriv)
 {
     if (!isfinite(w) || !isfinite(b) || b > 700) return 1;
     double ea = exp(-fabs(w)), phi, gap; /* phi = phi_c/(1 + e^w), gap = e^w/(1 + e^w) */
@@ -50,8 +57,13 @@ static int cell_eval(cyc *c, size_t j, double w, double b)
         gap = ea / (1 + ea);
     }
     if (!(phi > 0) || !(gap > 0)) return 1;
-    haff_kinetic_coef k;
-    haff_kinetic_coefficients_gap(phi, gap, c->e, c->phi_c, c->dense, &k);
+    haff_kinetic_coef k, dk;
+    /* d phi/dw = -phi gap, d gap/dw = gap (1 - gap) = gap phi/phi_c */
+    if (deriv)
+        haff_kinetic_coefficients_dir(phi, -phi * gap, gap, gap * phi / c->phi_c, c->e, c->phi_c,
+                                      c->dense, &k, &dk);
+    else
+        haff_kinetic_coefficients_gap(phi, gap, c->e, c->phi_c, c->dense, &k);
     double th = exp(b), sq = sqrt(th);
     double eta0 = sqrt(M_PI) / 8 * c->rho_p * c->sigma * sq, K = 4 * eta0;
     c->phi[j] = phi;
@@ -65,6 +77,14 @@ static int cell_eval(cyc *c, size_t j, double w, double b)
     /* Gamma/rho: (4/sqrt(pi)) [1 - e^2 + s_pp] chi (1 + 3 a2/16) phi theta^(3/2)/sigma */
     c->gv[j] = 4 / sqrt(M_PI) * c->diss * k.chi * (1 + 3 * k.a2 / 16) * phi * th * sq / c->sigma;
     c->dy[j] = c->dm[j] / (c->rho_p * phi);
+    if (deriv) {
+        double dphi = -phi * gap;
+        c->p_w[j] = c->rho_p * th * (dphi * k.pstar + phi * dk.pstar);
+        c->visc_w[j] = (dk.eta + dk.lambda) * eta0;
+        c->Kk_w[j] = K * dk.kappa;
+        c->Kmt_w[j] = K * dk.mu * th;
+        c->gv_w[j] = c->gv[j] * (dk.chi / k.chi - gap); /* d ln phi/dw = -gap */
+    }
     return 0;
 }
 
@@ -94,17 +114,21 @@ static void fluxes(cyc *c, const double *y, double V)
     c->q[n] = 0;
 }
 
+static int cells_eval(cyc *c, const double *y, int deriv)
+{
+    for (size_t j = 0; j < c->n; j++)
+        if (cell_eval(c, j, y[IW(j)], y[IW(j) + 1], deriv)) return 1;
+    return 0;
+}
+
 static int residual(double t, const double *y, const double *yp, double *F, void *user)
 {
     cyc *c = user;
     size_t n = c->n;
-    for (size_t j = 0; j < n; j++)
-        if (cell_eval(c, j, y[IW(j)], y[IW(j) + 1])) return 1;
+    if (cells_eval(c, y, 0)) return 1;
     double yb, V;
     plate(c, t, &yb, &V);
     fluxes(c, y, V);
-    F[0] = yp[0] - c->Pi[0] * V; /* the plate's work */
-    F[1] = yp[1] + c->q[0];      /* the loss at the plate */
     for (size_t j = 0; j < n; j++) {
         size_t B = IW(j);
         double ulo = j ? y[IW(j - 1) + 2] : V, du = y[B + 2] - ulo;
@@ -116,10 +140,108 @@ static int residual(double t, const double *y, const double *yp, double *F, void
         /* du/dt = -g - dPi/dm at the face above the cell (Pi = 0 above the free top) */
         double Pup = j + 1 < n ? c->Pi[j + 1] : 0;
         F[B + 2] = yp[B + 2] - (-c->g - (Pup - c->Pi[j]) / c->mf[j]);
-        F[B + 3] = yp[B + 3] - c->gv[j] * c->dm[j];
     }
-    for (size_t i = 0; i < NQ + NV * n; i++)
+    for (size_t i = 0; i < NV * n; i++)
         if (!isfinite(F[i])) return 1;
+    return 0;
+}
+
+/* The quadratures' rates: the plate's work Pi_0 V, its loss -q_0, each cell's dissipation. */
+static int quadratures(double t, const double *y, double *qdot, void *user)
+{
+    cyc *c = user;
+    if (cells_eval(c, y, 0)) return 1;
+    double yb, V;
+    plate(c, t, &yb, &V);
+    fluxes(c, y, V);
+    qdot[0] = c->Pi[0] * V;
+    qdot[1] = -c->q[0];
+    for (size_t j = 0; j < c->n; j++) qdot[2 + j] = c->gv[j] * c->dm[j];
+    return 0;
+}
+
+/* The derivatives of the stresses Pi_j and of the heat fluxes q_k (fluxes() above). */
+static void flux_derivs(cyc *c, const double *y, double V)
+{
+    size_t n = c->n;
+    for (size_t j = 0; j < n; j++) {
+        double ulo = j ? y[IW(j - 1) + 2] : V, s = (y[IW(j) + 2] - ulo) / c->dy[j];
+        /* Pi = p - visc s, s = du/dy, d dy/dw = dy gap */
+        c->Pw[j] = c->p_w[j] - c->visc_w[j] * s + c->visc[j] * s * c->gap[j];
+        c->Pb[j] = c->p[j] - 0.5 * c->visc[j] * s;
+        c->PU[j] = -c->visc[j] / c->dy[j]; /* d/du_{j+1}; d/du_j is -PU */
+    }
+    /* q_0 = -Pi_0 r, r = sqrt(2 theta_0/pi) cw, while Pi_0 > 0 */
+    double r = sqrt(2 * c->th[0] / M_PI) * c->cw, on = c->Pi[0] > 0;
+    c->qwR[0] = -on * c->Pw[0] * r;
+    c->qbR[0] = -on * (c->Pb[0] + 0.5 * c->Pi[0]) * r;
+    c->qwL[0] = -on * c->PU[0] * r; /* face 0: its d/du_1 kept in qwL */
+    c->qbL[0] = 0;
+    for (size_t k = 1; k < n; k++) {
+        size_t L = k - 1, R = k;
+        double dyf = 0.5 * (c->dy[L] + c->dy[R]);
+        double Kk = 0.5 * (c->Kk[L] + c->Kk[R]), Km = 0.5 * (c->Kmt[L] + c->Kmt[R]);
+        double dth = c->th[R] - c->th[L], dl = c->lnphi[R] - c->lnphi[L], q = c->q[k];
+        /* q = -N/dyf, N = Kk dth + Km dl; d lnphi/dw = -gap */
+        double NwL = 0.5 * (c->Kk_w[L] * dth + c->Kmt_w[L] * dl) + Km * c->gap[L];
+        double NwR = 0.5 * (c->Kk_w[R] * dth + c->Kmt_w[R] * dl) - Km * c->gap[R];
+        double NbL = 0.5 * (0.5 * c->Kk[L] * dth + 1.5 * c->Kmt[L] * dl) - Kk * c->th[L];
+        double NbR = 0.5 * (0.5 * c->Kk[R] * dth + 1.5 * c->Kmt[R] * dl) + Kk * c->th[R];
+        c->qwL[k] = (-NwL - q * 0.5 * c->dy[L] * c->gap[L]) / dyf;
+        c->qwR[k] = (-NwR - q * 0.5 * c->dy[R] * c->gap[R]) / dyf;
+        c->qbL[k] = -NbL / dyf;
+        c->qbR[k] = -NbR / dyf;
+    }
+}
+
+/* df/dy of the residual's f (the derivation: haff/README.md, Notes 14.5). */
+static int jacobian(double t, const double *y, hp_band *J, void *user)
+{
+    cyc *c = user;
+    size_t n = c->n;
+    if (cells_eval(c, y, 1)) return 1;
+    double yb, V;
+    plate(c, t, &yb, &V);
+    fluxes(c, y, V);
+    flux_derivs(c, y, V);
+#define JAC(i, k) (*hp_band_at(J, (i), (k)))
+    for (size_t j = 0; j < n; j++) {
+        size_t w = IW(j), b = w + 1, u = w + 2; /* rows and columns of cell j */
+        double ulo = j ? y[IW(j - 1) + 2] : V, du = y[u] - ulo, m = c->dm[j];
+        /* w' = du/(dy gap), dy gap proportional to e^w */
+        double a = 1 / (c->dy[j] * c->gap[j]);
+        JAC(w, w) = -du * a;
+        JAC(w, u) = a;
+        if (j) JAC(w, w - 1) = -a;
+        /* b' = rhs/theta, rhs = (-Pi du - (q_{j+1} - q_j))/dm - gv */
+        double ith = 1 / c->th[j], fb = ((-c->Pi[j] * du - (c->q[j + 1] - c->q[j])) / m -
+                                         c->gv[j]) * ith;
+        double qw_up = j + 1 < n ? c->qwL[j + 1] : 0, qb_up = j + 1 < n ? c->qbL[j + 1] : 0;
+        JAC(b, w) = ((-c->Pw[j] * du - qw_up + c->qwR[j]) / m - c->gv_w[j]) * ith;
+        JAC(b, b) = ((-c->Pb[j] * du - qb_up + c->qbR[j]) / m - 1.5 * c->gv[j]) * ith - fb;
+        JAC(b, u) = (-c->PU[j] * du - c->Pi[j] + (j ? 0 : c->qwL[0])) / m * ith;
+        if (j) {
+            JAC(b, w - 1) = (c->PU[j] * du + c->Pi[j]) / m * ith;
+            JAC(b, w - 3) = c->qwL[j] / m * ith;
+            JAC(b, w - 2) = c->qbL[j] / m * ith;
+        }
+        if (j + 1 < n) {
+            JAC(b, w + 3) = -c->qwR[j + 1] / m * ith;
+            JAC(b, w + 4) = -c->qbR[j + 1] / m * ith;
+        }
+        /* u' = -g - (Pi_{j+1} - Pi_j)/mf */
+        double imf = 1 / c->mf[j];
+        JAC(u, w) = c->Pw[j] * imf;
+        JAC(u, b) = c->Pb[j] * imf;
+        JAC(u, u) = (c->PU[j] + (j + 1 < n ? c->PU[j + 1] : 0)) * imf;
+        if (j) JAC(u, w - 1) = -c->PU[j] * imf;
+        if (j + 1 < n) {
+            JAC(u, w + 3) = -c->Pw[j + 1] * imf;
+            JAC(u, w + 4) = -c->Pb[j + 1] * imf;
+            JAC(u, w + 5) = -c->PU[j + 1] * imf;
+        }
+    }
+#undef JAC
     return 0;
 }
 
@@ -163,12 +285,15 @@ void haff_cycle_opts_default(haff_cycle_opts *o)
     o->cell_h = 0.2;
     o->warm = NULL;
     o->nwarm = 0;
+    o->dq_jacobian = 0;
 }
 
 static void cyc_free(cyc *c)
 {
-    double *a[] = {c->dm,  c->mf,    c->zc, c->phi, c->gap, c->th, c->p,  c->visc, c->Kk,
-                   c->Kmt, c->lnphi, c->gv, c->dy,  c->Pi,  c->q,  c->ys, c->ts};
+    double *a[] = {c->dm,  c->mf,  c->zc,     c->phi,  c->gap,   c->th,   c->p,   c->visc,
+                   c->Kk,  c->Kmt, c->lnphi,  c->gv,   c->dy,    c->Pi,   c->q,   c->ys,
+                   c->ts,  c->p_w, c->visc_w, c->Kk_w, c->Kmt_w, c->gv_w, c->Pw,  c->Pb,
+                   c->PU,  c->qwL, c->qbL,    c->qwR,  c->qbR};
     for (size_t i = 0; i < sizeof a / sizeof a[0]; i++) free(a[i]);
     memset(c, 0, sizeof *c);
 }
@@ -219,11 +344,16 @@ static int cyc_setup(const haff_model *m, const haff_cycle_opts *o, cyc *c)
     c->y_wall = m->wall == HAFF_WALL_CONTACT ? 0.5 * m->sigma : 0;
     c->H = m->M / (m->rho_p * m->phi_rest);
     size_t n = c->n = o->ncell;
-    double **a[] = {&c->dm,   &c->mf, &c->zc,  &c->phi,   &c->gap, &c->th, &c->p,
-                    &c->visc, &c->Kk, &c->Kmt, &c->lnphi, &c->gv,  &c->dy, &c->Pi};
+    double **a[] = {&c->dm,   &c->mf,     &c->zc,   &c->phi,    &c->gap,  &c->th, &c->p,
+                    &c->visc, &c->Kk,     &c->Kmt,  &c->lnphi,  &c->gv,   &c->dy, &c->Pi,
+                    &c->p_w,  &c->visc_w, &c->Kk_w, &c->Kmt_w,  &c->gv_w, &c->Pw, &c->Pb,
+                    &c->PU};
     for (size_t i = 0; i < sizeof a / sizeof a[0]; i++)
         if (!(*a[i] = malloc(n * sizeof(double)))) rc = 1;
-    if (rc || !(c->q = malloc((n + 1) * sizeof(double)))) {
+    double **b[] = {&c->q, &c->qwL, &c->qbL, &c->qwR, &c->qbR};
+    for (size_t i = 0; i < sizeof b / sizeof b[0]; i++)
+        if (!(*b[i] = malloc((n + 1) * sizeof(double)))) rc = 1;
+    if (rc) {
         cyc_free(c);
         return GV_FAIL(GV_ENOMEM, "out of memory for %zu cells", n);
     }
@@ -248,17 +378,61 @@ int haff_cycle_probe(const haff_model *m, const haff_cycle_opts *o, double t, co
     cyc c;
     int rc = cyc_setup(m, o, &c);
     if (rc) return rc;
-    size_t nv = NQ + NV * c.n;
-    double *yp = calloc(nv, sizeof *yp);
-    if (!yp) {
-        cyc_free(&c);
-        return GV_FAIL(GV_ENOMEM, "out of memory for %zu unknowns", nv);
+    size_t n = c.n, nv = NV * n;
+    /* the probe's layout: the plate's work and loss, then per cell w, b, u and d */
+    double *ys = calloc(nv, sizeof *ys), *yp = calloc(nv, sizeof *yp), *F = malloc(nv * sizeof *F);
+    double *q = malloc((2 + n) * sizeof *q);
+    if (!ys || !yp || !F || !q) {
+        rc = GV_FAIL(GV_ENOMEM, "out of memory for %zu unknowns", nv);
+        goto done;
     }
-    if (residual(t, y, yp, f, &c))
+    for (size_t j = 0; j < n; j++)
+        for (int v = 0; v < NV; v++) ys[IW(j) + v] = y[2 + 4 * j + v];
+    if (residual(t, ys, yp, F, &c) || quadratures(t, ys, q, &c)) {
         rc = GV_FAIL(GV_EINVAL, "the state is outside the model's domain");
-    else
-        for (size_t i = 0; i < nv; i++) f[i] = -f[i];
+        goto done;
+    }
+    f[0] = q[0];
+    f[1] = q[1];
+    for (size_t j = 0; j < n; j++) {
+        for (int v = 0; v < NV; v++) f[2 + 4 * j + v] = -F[IW(j) + v];
+        f[2 + 4 * j + 3] = q[2 + j];
+    }
+done:
+    free(ys);
     free(yp);
+    free(F);
+    free(q);
+    cyc_free(&c);
+    return rc;
+}
+
+int haff_cycle_probe_jacobian(const haff_model *m, const haff_cycle_opts *o, double t,
+                              const double *y, double *J)
+{
+    cyc c;
+    int rc = cyc_setup(m, o, &c);
+    if (rc) return rc;
+    size_t n = c.n, nv = NV * n, np = 2 + 4 * n;
+    double *ys = calloc(nv, sizeof *ys), *Js = calloc(nv * nv, sizeof *Js);
+    if (!ys || !Js) {
+        rc = GV_FAIL(GV_ENOMEM, "out of memory for %zu unknowns", nv);
+        goto done;
+    }
+    for (size_t j = 0; j < n; j++)
+        for (int v = 0; v < NV; v++) ys[IW(j) + v] = y[2 + 4 * j + v];
+    hp_band B = {NULL, Js, nv};
+    if (jacobian(t, ys, &B, &c)) {
+        rc = GV_FAIL(GV_EINVAL, "the state is outside the model's domain");
+        goto done;
+    }
+    memset(J, 0, np * np * sizeof *J);
+    for (size_t i = 0; i < nv; i++)
+        for (size_t k = 0; k < nv; k++)
+            J[(2 + 4 * (i / NV) + i % NV) * np + 2 + 4 * (k / NV) + k % NV] = Js[i * nv + k];
+done:
+    free(ys);
+    free(Js);
     cyc_free(&c);
     return rc;
 }
@@ -272,7 +446,7 @@ static double eos_w(cyc *c, double p, double th)
     double lo = -700, hi = 700;
     for (int it = 0; it < 200 && hi - lo > 1e-13 * (1 + fabs(lo)); it++) {
         double w = 0.5 * (lo + hi);
-        if (cell_eval(c, 0, w, log(th))) {
+        if (cell_eval(c, 0, w, log(th), 0)) {
             lo = w;
             continue;
         }
@@ -304,7 +478,7 @@ static void start_state(cyc *c, const haff_result *st, double theta0, double *y)
             mcum[i] = mcum[i - 1] + 0.5 * (st->phi[i] + st->phi[i - 1]) * (st->y[i] - st->y[i - 1]);
         for (size_t i = 0; i < np; i++) mcum[i] /= mcum[np - 1];
     }
-    memset(y, 0, (NQ + NV * n) * sizeof *y);
+    memset(y, 0, NV * n * sizeof *y);
     size_t i = 0;
     for (size_t j = 0; j < n; j++) {
         double th = theta0;
@@ -325,7 +499,7 @@ static void start_state(cyc *c, const haff_result *st, double theta0, double *y)
 static void sample(int k, double t, const double *y, void *user)
 {
     cyc *c = user;
-    size_t nv = NQ + NV * c->n;
+    size_t nv = NV * c->n;
     memcpy(c->ys + (size_t)k * nv, y, nv * sizeof *y);
     c->ts[k] = t;
 }
@@ -441,7 +615,7 @@ static int alloc_cells(haff_cycle_cells *f, size_t mcell, int nph)
 /* The phase-by-phase state on the mass grid and y_cm from the stored samples. */
 static void phase_state(cyc *c, haff_cycle_result *r, double *yf)
 {
-    size_t n = c->n, nv = NQ + NV * n;
+    size_t n = c->n, nv = NV * n;
     double P = 2 * M_PI / c->omega, sum = 0;
     for (size_t k = 0; k < r->nsample; k++) {
         const double *y = c->ys + k * nv;
@@ -451,7 +625,7 @@ static void phase_state(cyc *c, haff_cycle_result *r, double *yf)
         r->phase[k] = t / P - floor(t / P);
         for (size_t j = 0; j < n; j++) {
             size_t kj = k * n + j;
-            if (cell_eval(c, j, y[IW(j)], y[IW(j) + 1])) continue; /* IDA's accepted states */
+            if (cell_eval(c, j, y[IW(j)], y[IW(j) + 1], 0)) continue; /* IDA's accepted states */
             double ulo = j ? y[IW(j - 1) + 2] : V;
             r->y[kj] = 0.5 * (yf[j] + yf[j + 1]);
             r->phi[kj] = c->phi[j];
@@ -471,7 +645,7 @@ static void phase_state(cyc *c, haff_cycle_result *r, double *yf)
 /* Height below which 1 - 1e-4 of the mass lies, largest over the samples. */
 static double top_height(cyc *c, const haff_cycle_result *r, double *yf)
 {
-    size_t nv = NQ + NV * c->n;
+    size_t nv = NV * c->n;
     double ymax = 0;
     for (size_t k = 0; k < r->nsample; k++) {
         heights(c, c->ts[k], c->ys + k * nv, yf);
@@ -507,7 +681,7 @@ static int fixed_cells(cyc *c, const haff_cycle_opts *o, haff_cycle_result *r, d
         for (int i = 0; i < 4; i++, q += mc) *a[i] = q;
         for (int i = 0; i < 4; i++, q += nb) *b[i] = q;
     }
-    size_t n = c->n, nv = NQ + NV * n;
+    size_t n = c->n, nv = NV * n;
     for (size_t k = 0; k < r->nsample; k++) {
         const double *y = c->ys + k * nv;
         double yb, V;
@@ -547,42 +721,41 @@ static int alloc_result(haff_cycle_result *r, size_t n, size_t ns)
     return ok ? GV_OK : GV_FAIL(GV_ENOMEM, "out of memory for the cycle's output");
 }
 
-/* Tolerances and scales: logs absolutely to rtol, velocities to rtol V0, the energy sums to
- * rtol of the bed's energy scale M V0^2/2. */
+/* Tolerances and scales: logs absolutely to rtol, velocities to rtol V0. */
 static void tolerances(const cyc *c, double rtol, double *atol, double *scale)
 {
-    double E = 0.5 * c->M * c->V0 * c->V0;
-    atol[0] = atol[1] = rtol * E;
-    scale[0] = scale[1] = 0;
     for (size_t j = 0; j < c->n; j++) {
         size_t B = IW(j);
         atol[B] = atol[B + 1] = rtol;
         atol[B + 2] = rtol * c->V0;
-        atol[B + 3] = rtol * E / (double)c->n;
         scale[B] = scale[B + 1] = 1;
         scale[B + 2] = c->V0;
-        scale[B + 3] = 0;
     }
 }
 
 /* The budget of one period from y (its start): work, loss, dissipation, energy change. */
 static int budget(hp_integrator *it, cyc *c, const double *y, double *yf, haff_cycle_result *r)
 {
-    size_t nv = NQ + NV * c->n;
-    double *y1 = malloc(nv * sizeof *y1);
-    if (!y1) return GV_FAIL(GV_ENOMEM, "out of memory");
+    size_t nv = NV * c->n;
+    double *y1 = malloc(nv * sizeof *y1), *q = malloc((2 + c->n) * sizeof *q);
+    if (!y1 || !q) {
+        free(y1);
+        free(q);
+        return GV_FAIL(GV_ENOMEM, "out of memory");
+    }
     memcpy(y1, y, nv * sizeof *y1);
-    int rc = hp_period(it, 0, y1, 1);
+    int rc = hp_period(it, 0, y1, q, 1);
     if (rc == GV_OK) {
         double E0 = energy(c, 0, y, yf), E1 = energy(c, 2 * M_PI / c->omega, y1, yf), D = 0;
-        for (size_t j = 0; j < c->n; j++) D += y1[IW(j) + 3];
-        r->work = y1[0];
-        r->wall_loss = y1[1];
+        for (size_t j = 0; j < c->n; j++) D += q[2 + j];
+        r->work = q[0];
+        r->wall_loss = q[1];
         r->dissipation = D;
         r->dE = E1 - E0;
         r->budget = fabs(r->work - r->wall_loss - D - r->dE) / fabs(r->work);
     }
     free(y1);
+    free(q);
     return rc;
 }
 
@@ -603,7 +776,7 @@ int haff_cycle_solve(const haff_model *m, const haff_cycle_opts *o, const haff_r
     cyc c;
     int rc = cyc_setup(m, o, &c);
     if (rc) return rc;
-    size_t n = c.n, nv = NQ + NV * n, ns = (size_t)o->nphase * (size_t)o->per_bin;
+    size_t n = c.n, nv = NV * n, ns = (size_t)o->nphase * (size_t)o->per_bin;
     double *y = malloc(nv * sizeof *y), *atol = malloc(nv * sizeof *atol);
     double *scale = malloc(nv * sizeof *scale), *yf = malloc((n + 1) * sizeof *yf);
     c.ys = malloc(ns * nv * sizeof *c.ys);
@@ -624,8 +797,20 @@ int haff_cycle_solve(const haff_model *m, const haff_cycle_opts *o, const haff_r
         start_state(&c, start, r->theta_start, y);
     }
     tolerances(&c, o->rtol, atol, scale);
-    hp_problem pb = {nv, 4,      5,      2 * M_PI / c.omega, o->rtol, atol, scale, residual,
-                     &c, sample, (int)ns};
+    hp_problem pb = {.n = nv,
+                     .mu = MU,
+                     .ml = ML,
+                     .period = 2 * M_PI / c.omega,
+                     .rtol = o->rtol,
+                     .atol = atol,
+                     .scale = scale,
+                     .res = residual,
+                     .jac = o->dq_jacobian ? NULL : jacobian,
+                     .nq = 2 + n,
+                     .quad = quadratures,
+                     .user = &c,
+                     .sample = sample,
+                     .nsample = (int)ns};
     double t0 = gv_now();
     if (!(it = hp_new(&pb))) {
         rc = GV_ELIB;
@@ -653,6 +838,7 @@ int haff_cycle_solve(const haff_model *m, const haff_cycle_opts *o, const haff_r
     if (rc2) rc = rc2;
     r->steps = st.steps;
     r->res_evals = st.res_evals;
+    r->jac_evals = st.jac_evals;
 done:
     hp_free(it);
     free(y);

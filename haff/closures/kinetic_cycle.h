@@ -33,6 +33,7 @@ typedef struct {
      * values) to start from instead (a sweep's continuation) */
     const double *warm;
     size_t nwarm;
+    int dq_jacobian; /* 1: IDA's difference quotients instead of the analytic Jacobian */
 } haff_cycle_opts;
 
 /* Defaults: 100 cells, grading 0.8, rtol 1e-6, tol 1e-6, 400 periods, periods, 20 bins of
@@ -73,7 +74,7 @@ typedef struct haff_cycle_result {
     /* the solve */
     haff_cycle_method method;
     int periods, newton_iters, converged;
-    long steps, res_evals;
+    long steps, res_evals, jac_evals;
     double change, seconds;
     double theta_start; /* the starting state: isothermal at this theta, or 0 from a profile */
     int warm_start;     /* started from opts.warm */
@@ -101,5 +102,11 @@ long haff_cycle_cell_at(const haff_cycle_result *r, double y);
  * GV_OK, GV_EINVAL (the model or the options, or y outside the model's domain), GV_ENOMEM. */
 int haff_cycle_probe(const haff_model *m, const haff_cycle_opts *o, double t, const double *y,
                      double *f);
+/* For the tests: the model's analytic Jacobian df/dy at the same state and in the same layout,
+ * J[i * nv + k] = d f_i/d y_k for nv = 2 + 4 o->ncell. The rows and columns of the quadratures
+ * (the work, the loss, each d_j) are 0: they are not in IDA's Newton system. Errors as the
+ * probe. */
+int haff_cycle_probe_jacobian(const haff_model *m, const haff_cycle_opts *o, double t,
+                              const double *y, double *J);
 
 #endif

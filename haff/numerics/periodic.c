@@ -7,7 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include <ida/ida.h>
+#include <idas/idas.h>
 #include <kinsol/kinsol.h>
 #include <nvector/nvector_serial.h>
 #include <sunlinsol/sunlinsol_band.h>
@@ -17,20 +17,56 @@
 struct hp_integrator {
     const hp_problem *pb;
     SUNContext ctx;
-    N_Vector y, yp, atol;
+    N_Vector y, yp, atol, q;
     SUNMatrix A;
     SUNLinearSolver LS;
     void *mem;
-    int inited;
-    long steps, res_evals; /* totals over every period */
+    int inited, quad_on;
+    long steps, res_evals, jac_evals; /* totals over every period */
     int periods;
 };
+
+double *hp_band_at(hp_band *J, size_t i, size_t j)
+{
+    if (!J->band) return J->dense + i * J->n + j;
+    SUNMatrix A = J->band;
+    return SM_COLUMN_B(A, (sunindextype)j) + ((sunindextype)i - (sunindextype)j);
+}
 
 static int ida_res(realtype t, N_Vector y, N_Vector yp, N_Vector r, void *data)
 {
     hp_integrator *it = data;
     return it->pb->res(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), N_VGetArrayPointer(r),
                        it->pb->user);
+}
+
+/* dF/dy + c_j dF/dy' = c_j I - df/dy for F = y' - f */
+static int ida_jac(realtype t, realtype cj, N_Vector y, N_Vector yp, N_Vector r, SUNMatrix J,
+                   void *data, N_Vector t1, N_Vector t2, N_Vector t3)
+{
+    (void)yp, (void)r, (void)t1, (void)t2, (void)t3;
+    hp_integrator *it = data;
+    const hp_problem *pb = it->pb;
+    SUNMatZero(J);
+    hp_band B = {J, NULL, pb->n};
+    int rc = pb->jac(t, N_VGetArrayPointer(y), &B, pb->user);
+    if (rc) return rc;
+    sunindextype n = (sunindextype)pb->n;
+    for (sunindextype j = 0; j < n; j++) {
+        realtype *col = SM_COLUMN_B(J, j);
+        sunindextype lo = j - pb->mu > 0 ? j - pb->mu : 0;
+        sunindextype hi = j + pb->ml < n - 1 ? j + pb->ml : n - 1;
+        for (sunindextype i = lo; i <= hi; i++) col[i - j] = -col[i - j];
+        col[0] += cj;
+    }
+    return 0;
+}
+
+static int ida_quad(realtype t, N_Vector y, N_Vector yp, N_Vector qdot, void *data)
+{
+    (void)yp;
+    hp_integrator *it = data;
+    return it->pb->quad(t, N_VGetArrayPointer(y), N_VGetArrayPointer(qdot), it->pb->user);
 }
 
 /* Errors of SUNDIALS are recorded, not printed. */
@@ -49,6 +85,7 @@ void hp_free(hp_integrator *it)
     if (it->y) N_VDestroy(it->y);
     if (it->yp) N_VDestroy(it->yp);
     if (it->atol) N_VDestroy(it->atol);
+    if (it->q) N_VDestroy(it->q);
     if (it->ctx) SUNContext_Free(&it->ctx);
     free(it);
 }
@@ -66,10 +103,11 @@ hp_integrator *hp_new(const hp_problem *pb)
     it->y = N_VNew_Serial(N, it->ctx);
     it->yp = N_VNew_Serial(N, it->ctx);
     it->atol = N_VNew_Serial(N, it->ctx);
+    if (pb->nq) it->q = N_VNew_Serial((sunindextype)pb->nq, it->ctx);
     it->A = SUNBandMatrix(N, pb->mu, pb->ml, it->ctx);
     it->LS = it->A && it->y ? SUNLinSol_Band(it->y, it->A, it->ctx) : NULL;
     it->mem = IDACreate(it->ctx);
-    if (!it->y || !it->yp || !it->atol || !it->LS || !it->mem) {
+    if (!it->y || !it->yp || !it->atol || (pb->nq && !it->q) || !it->LS || !it->mem) {
         GV_FAIL(GV_ELIB, "SUNDIALS allocation failed for %zu unknowns", pb->n);
         hp_free(it);
         return NULL;
@@ -101,24 +139,40 @@ static int ida_start(hp_integrator *it, double t0)
         if (IDAInit(it->mem, ida_res, t0, it->y, it->yp) ||
             IDASVtolerances(it->mem, pb->rtol, it->atol) || IDASetUserData(it->mem, it) ||
             IDASetErrHandlerFn(it->mem, sun_err, NULL) ||
-            IDASetLinearSolver(it->mem, it->LS, it->A) || IDASetMaxNumSteps(it->mem, 200000))
+            IDASetLinearSolver(it->mem, it->LS, it->A) || IDASetMaxNumSteps(it->mem, 200000) ||
+            (pb->jac && IDASetJacFn(it->mem, ida_jac)))
             return GV_FAIL(GV_ELIB, "IDA setup failed");
         it->inited = 1;
-        return GV_OK;
+    } else if (IDAReInit(it->mem, t0, it->y, it->yp)) {
+        return GV_FAIL(GV_ELIB, "IDAReInit failed");
     }
-    if (IDAReInit(it->mem, t0, it->y, it->yp)) return GV_FAIL(GV_ELIB, "IDAReInit failed");
+    return GV_OK;
+}
+
+/* Quadratures on (from 0) or off for the next period. */
+static int quad_switch(hp_integrator *it, int on)
+{
+    if (on) {
+        N_VConst(0, it->q);
+        int flag = it->quad_on ? IDAQuadReInit(it->mem, it->q)
+                               : IDAQuadInit(it->mem, ida_quad, it->q);
+        if (flag) return GV_FAIL(GV_ELIB, "IDA's quadratures could not be set up");
+        it->quad_on = 1;
+    } else if (it->quad_on) {
+        IDAQuadFree(it->mem);
+        it->quad_on = 0;
+    }
     return GV_OK;
 }
 
 /* Each period starts afresh (IDAReInit): the map is a function of the state alone. */
-int hp_period(hp_integrator *it, double t0, double *y, int observe)
+int hp_period(hp_integrator *it, double t0, double *y, double *q, int observe)
 {
     const hp_problem *pb = it->pb;
     double *yy = N_VGetArrayPointer(it->y), P = pb->period;
     memcpy(yy, y, pb->n * sizeof *yy);
-    for (size_t i = 0; i < pb->n; i++)
-        if (pb->scale[i] == 0) yy[i] = 0;
     int rc = ida_start(it, t0);
+    if (!rc && (q || it->quad_on)) rc = quad_switch(it, q != NULL && pb->nq > 0);
     if (rc) return rc;
     if (IDASetStopTime(it->mem, t0 + P)) return GV_FAIL(GV_ELIB, "IDASetStopTime failed");
     int ns = observe && pb->sample ? pb->nsample : 0;
@@ -136,17 +190,22 @@ int hp_period(hp_integrator *it, double t0, double *y, int observe)
     IDAGetNumResEvals(it->mem, &nre);
     IDAGetNumJacEvals(it->mem, &nje);
     it->steps += nst;
-    it->res_evals += nre + nje * (pb->mu + pb->ml + 1);
+    it->res_evals += nre + (pb->jac ? 0 : nje * (pb->mu + pb->ml + 1));
+    it->jac_evals += nje;
     it->periods++;
     memcpy(y, yy, pb->n * sizeof *yy);
+    if (q && pb->nq) {
+        if (IDAGetQuad(it->mem, &t, it->q) < 0)
+            return GV_FAIL(GV_ELIB, "IDA's quadratures could not be read");
+        memcpy(q, N_VGetArrayPointer(it->q), pb->nq * sizeof *q);
+    }
     return GV_OK;
 }
 
 double hp_change(const hp_problem *pb, const double *y0, const double *y1)
 {
     double d = 0;
-    for (size_t i = 0; i < pb->n; i++)
-        if (pb->scale[i] > 0) d = fmax(d, fabs(y1[i] - y0[i]) / pb->scale[i]);
+    for (size_t i = 0; i < pb->n; i++) d = fmax(d, fabs(y1[i] - y0[i]) / pb->scale[i]);
     return d;
 }
 
@@ -155,6 +214,7 @@ static void fill_stats(const hp_integrator *it, hp_stats *st)
     st->periods = it->periods;
     st->steps = it->steps;
     st->res_evals = it->res_evals;
+    st->jac_evals = it->jac_evals;
 }
 
 int hp_solve_cycles(hp_integrator *it, double *y, double tol, int max_periods, hp_stats *st)
@@ -164,9 +224,9 @@ int hp_solve_cycles(hp_integrator *it, double *y, double tol, int max_periods, h
     if (!y1) return GV_FAIL(GV_ENOMEM, "out of memory");
     int rc = GV_ECONV;
     st->change = INFINITY;
-    for (int k = 0; k < max_periods; k++) {
+    while (it->periods < max_periods) {
         memcpy(y1, y, pb->n * sizeof *y1);
-        if ((rc = hp_period(it, 0, y1, 0))) break;
+        if ((rc = hp_period(it, 0, y1, NULL, 0))) break;
         st->change = hp_change(pb, y, y1);
         if (st->change <= tol) {
             rc = GV_OK;
@@ -185,36 +245,62 @@ int hp_solve_cycles(hp_integrator *it, double *y, double tol, int max_periods, h
 
 /* ---- KINSOL on the map ---- */
 
-#define ANDERSON_DEPTH 5 /* previous iterates Anderson's acceleration combines */
+/* Previous iterates Anderson's acceleration combines (at most the unknowns). The one-period map
+ * of a vibrated bed has many eigenvalues near 1 where the period is short against the bed's
+ * relaxation (f = 100 Hz, x = 15 cm/s: a dozen above 0.86, the largest 0.989, most of them
+ * modes of the dilute top), and the acceleration needs a history as long as those modes are
+ * many: on the 18 beds of data/md/runs/figs1-4 at x >= 1.5, depth 5 took 24-353 periods,
+ * depth 40 20-74 (60 no fewer); haff/README.md, 5.7. */
+#define ANDERSON_DEPTH 40
 #define NEWTON_WARM 1e-2 /* plain periods before Newton, until the change is below this */
-#define ANDERSON_WARM 1e-1
-/* KINSOL's own test on its last iterate, tighter than tol: the change over the one period
- * measured after it (hp_change) must then be within tol */
+#define ANDERSON_WARM 1  /* and before Anderson's acceleration */
+/* KINSOL's own test, tighter than tol (Newton: the scaled L2 norm of Phi(z) - z; the fixed
+ * point: the step between iterates). The map usually stops KINSOL first (newton_ctx); when
+ * KINSOL stops on its own, the change over one period more from its answer is measured, and
+ * the best evaluated state kept if that did better. */
 #define KINSOL_TOL_FACTOR 0.25
 
 typedef struct {
     hp_integrator *it;
-    double *full;    /* a whole vector, quadratures included */
-    size_t ns, *idx; /* the state unknowns: ns indices into it */
+    double *full;    /* the state in its own units */
     int failed;      /* a period of the map failed (IDA): said in the message */
     int fixed_point; /* KIN_FP: the function is Phi itself */
+    /* of every state the map was evaluated at, the one that changed least over its period
+     * (hp_change), and that change. KINSOL's own test of a fixed point is on the step between
+     * its iterates, which Anderson's combinations can make small while the state still
+     * changes; so the map stops KINSOL itself (an unrecoverable failure, stop = 1) as soon as
+     * an evaluated state passes the periodicity test, and that state is the answer */
+    double *best, best_change, tol;
+    int stop;
 } newton_ctx;
 
-/* G(z) = Phi(z) - z (Newton) or Phi(z) (fixed point) on the state unknowns z, each in units
- * of its pb->scale. */
+/* G(z) = Phi(z) - z (Newton) or Phi(z) (fixed point) on the state z, each unknown in units of
+ * its pb->scale. */
 static int map_res(N_Vector z, N_Vector G, void *data)
 {
     newton_ctx *c = data;
     const hp_problem *pb = c->it->pb;
     const double *zz = N_VGetArrayPointer(z);
     double *gg = N_VGetArrayPointer(G);
-    for (size_t i = 0; i < c->ns; i++) c->full[c->idx[i]] = zz[i] * pb->scale[c->idx[i]];
-    if (hp_period(c->it, 0, c->full, 0)) {
+    for (size_t i = 0; i < pb->n; i++) c->full[i] = zz[i] * pb->scale[i];
+    if (hp_period(c->it, 0, c->full, NULL, 0)) {
         c->failed = 1;
         return 1; /* recoverable: KINSOL shortens its step */
     }
-    for (size_t i = 0; i < c->ns; i++)
-        gg[i] = c->full[c->idx[i]] / pb->scale[c->idx[i]] - (c->fixed_point ? 0 : zz[i]);
+    double d = 0;
+    for (size_t i = 0; i < pb->n; i++) {
+        double g = c->full[i] / pb->scale[i];
+        d = fmax(d, fabs(g - zz[i]));
+        gg[i] = g - (c->fixed_point ? 0 : zz[i]);
+    }
+    if (d < c->best_change) {
+        c->best_change = d;
+        for (size_t i = 0; i < pb->n; i++) c->best[i] = zz[i] * pb->scale[i];
+    }
+    if (d <= c->tol) {
+        c->stop = 1;
+        return -1;
+    }
     return 0;
 }
 
@@ -224,29 +310,26 @@ static int kinsol_map(hp_integrator *it, double *y, double tol, int max_periods,
                       hp_stats *st)
 {
     const hp_problem *pb = it->pb;
-    size_t ns = 0;
-    for (size_t i = 0; i < pb->n; i++) ns += pb->scale[i] > 0;
-    newton_ctx c = {it,      malloc(pb->n * sizeof(double)), ns, malloc(ns * sizeof(size_t)), 0,
-                    anderson};
-    if (c.idx)
-        for (size_t i = 0, k = 0; i < pb->n; i++)
-            if (pb->scale[i] > 0) c.idx[k++] = i;
+    size_t ns = pb->n;
+    newton_ctx c = {it, malloc(ns * sizeof(double)), 0, anderson, malloc(ns * sizeof(double)),
+                    INFINITY, tol, 0};
     N_Vector z = N_VNew_Serial((sunindextype)ns, it->ctx), one = z ? N_VClone(z) : NULL;
     SUNLinearSolver LS = z && !anderson ? SUNLinSol_SPGMR(z, SUN_PREC_NONE, 40, it->ctx) : NULL;
     void *kmem = KINCreate(it->ctx);
     int rc = GV_OK;
-    if (!c.full || !c.idx || !z || !one || (!anderson && !LS) || !kmem) {
+    if (!c.full || !c.best || !z || !one || (!anderson && !LS) || !kmem) {
         rc = GV_FAIL(GV_ELIB, "SUNDIALS allocation failed for the period map");
         goto done;
     }
     memcpy(c.full, y, pb->n * sizeof(double));
     double *zz = N_VGetArrayPointer(z);
-    for (size_t i = 0; i < ns; i++) zz[i] = y[c.idx[i]] / pb->scale[c.idx[i]];
+    for (size_t i = 0; i < ns; i++) zz[i] = y[i] / pb->scale[i];
     N_VConst(1.0, one);
     long iters = max_periods - it->periods;
     /* Anderson's depth (KINSetMAA) must precede KINInit; Newton's difference quotients need
      * increments well above the map's own accuracy (KINSOL takes sqrt(relfunc)) */
-    if ((anderson && KINSetMAA(kmem, ANDERSON_DEPTH)) || KINInit(kmem, map_res, z) ||
+    long depth = ns < ANDERSON_DEPTH ? (long)ns : ANDERSON_DEPTH;
+    if ((anderson && KINSetMAA(kmem, depth)) || KINInit(kmem, map_res, z) ||
         KINSetUserData(kmem, &c) || KINSetErrHandlerFn(kmem, sun_err, NULL) ||
         (!anderson && KINSetLinearSolver(kmem, LS, NULL)) ||
         KINSetFuncNormTol(kmem, KINSOL_TOL_FACTOR * tol) || KINSetScaledStepTol(kmem, 1e-3 * tol) ||
@@ -259,7 +342,12 @@ static int kinsol_map(hp_integrator *it, double *y, double tol, int max_periods,
     long nni = 0;
     KINGetNumNonlinSolvIters(kmem, &nni);
     st->newton_iters = (int)nni;
-    for (size_t i = 0; i < ns; i++) y[c.idx[i]] = zz[i] * pb->scale[c.idx[i]];
+    if (c.stop) { /* an evaluated state passed the test: no period more to measure it */
+        memcpy(y, c.best, ns * sizeof(double));
+        st->change = c.best_change;
+        goto done;
+    }
+    for (size_t i = 0; i < ns; i++) y[i] = zz[i] * pb->scale[i];
     if (flag < 0 && !(anderson && flag == KIN_MAXITER_REACHED)) {
         rc = GV_FAIL(GV_ECONV, "%s on the period map failed (KINSOL %d: %s)%s",
                      anderson ? "Anderson acceleration" : "Newton", flag, gv_errmsg(),
@@ -268,9 +356,17 @@ static int kinsol_map(hp_integrator *it, double *y, double tol, int max_periods,
     }
     /* the change over one more period, measured as the periods method measures it */
     memcpy(c.full, y, pb->n * sizeof(double));
-    if ((rc = hp_period(it, 0, c.full, 0))) goto done;
+    if ((rc = hp_period(it, 0, c.full, NULL, 0))) goto done;
     st->change = hp_change(pb, y, c.full);
-    if (st->change > tol)
+    if (st->change > tol && c.best_change < st->change) { /* an evaluated iterate did better */
+        memcpy(y, c.best, ns * sizeof(double));
+        st->change = c.best_change;
+    }
+    /* KINSOL stopped short of tol (its combinations stagnate near the map's own noise):
+     * plain periods from there with what remains of max_periods */
+    if (st->change > tol && it->periods < max_periods)
+        rc = hp_solve_cycles(it, y, tol, max_periods, st);
+    else if (st->change > tol)
         rc = GV_FAIL(GV_ECONV, "%s on the period map stopped at a change of %.3g > %g",
                      anderson ? "Anderson acceleration" : "Newton", st->change, tol);
 done:
@@ -280,7 +376,7 @@ done:
     if (z) N_VDestroy(z);
     if (one) N_VDestroy(one);
     free(c.full);
-    free(c.idx);
+    free(c.best);
     return rc;
 }
 
@@ -295,7 +391,7 @@ static int warm_then(hp_integrator *it, double *y, double tol, int max_periods, 
     st->change = INFINITY;
     while (it->periods < max_periods) {
         memcpy(y1, y, pb->n * sizeof *y1);
-        if ((rc = hp_period(it, 0, y1, 0))) break;
+        if ((rc = hp_period(it, 0, y1, NULL, 0))) break;
         st->change = hp_change(pb, y, y1);
         memcpy(y, y1, pb->n * sizeof *y1);
         if (st->change <= warm) break;

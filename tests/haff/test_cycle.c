@@ -228,6 +228,64 @@ static void check_rhs(const haff_model *m, const haff_cycle_opts *o, double t, c
             fprintf(stderr, "  unknown %zu: got %.15g want %.15g\n", i, got[i], want[i]);
 }
 
+/* The state unknown of probe index i (-1: a quadrature): IDA's layout w, b, u per cell. */
+static long state_index(size_t i)
+{
+    if (i < 2 || (i - 2) % 4 == 3) return -1;
+    return (long)(3 * ((i - 2) / 4) + (i - 2) % 4);
+}
+
+/* The analytic Jacobian against central differences of the probe's right-hand sides, entry by
+ * entry, and the band IDA is given (3 above, 4 below the diagonal in IDA's layout) against the
+ * entries the differences find non-zero. */
+static void check_jacobian(const haff_model *m, const haff_cycle_opts *o, double t,
+                           const double *y, const char *label)
+{
+    enum { NP = 2 + 4 * 64 };
+    size_t n = o->ncell, nv = 2 + 4 * n;
+    static double Ja[NP * NP], Jd[NP * NP];
+    double yy[NP], fp[NP], fm[NP];
+    int rc = haff_cycle_probe_jacobian(m, o, t, y, Ja);
+    GV_CHECK(rc == GV_OK, "the Jacobian probe evaluates the state");
+    if (rc) return;
+    for (size_t k = 0; k < nv; k++) {
+        memcpy(yy, y, nv * sizeof *yy);
+        double h = 1e-6 * fmax(1, fabs(y[k]));
+        yy[k] = y[k] + h;
+        int bad = haff_cycle_probe(m, o, t, yy, fp);
+        yy[k] = y[k] - h;
+        bad |= haff_cycle_probe(m, o, t, yy, fm);
+        GV_CHECK(!bad, "the probe evaluates the displaced states");
+        for (size_t i = 0; i < nv; i++) Jd[i * nv + k] = (fp[i] - fm[i]) / (2 * h);
+    }
+    double worst = 0;
+    size_t wi = 0, wk = 0, outside = 0;
+    for (size_t i = 0; i < nv; i++) {
+        long si = state_index(i);
+        if (si < 0) continue;
+        double rowmax = 0;
+        for (size_t k = 0; k < nv; k++)
+            if (state_index(k) >= 0) rowmax = fmax(rowmax, fabs(Jd[i * nv + k]));
+        for (size_t k = 0; k < nv; k++) {
+            long sk = state_index(k);
+            if (sk < 0) continue;
+            if ((sk - si > 3 || si - sk > 4) && Jd[i * nv + k] != 0) outside++;
+            double err = fabs(Ja[i * nv + k] - Jd[i * nv + k]) /
+                         (fabs(Jd[i * nv + k]) + 1e-8 * rowmax);
+            if (!(err <= worst)) worst = err, wi = i, wk = k;
+        }
+    }
+    printf("jacobian (%s): worst relative difference %.2e at (%zu, %zu) (analytic %.10g, "
+           "differences %.10g)\n",
+           label, worst, wi, wk, Ja[wi * nv + wk], Jd[wi * nv + wk]);
+    char what[200];
+    snprintf(what, sizeof what, "%s: every entry of df/dy to 1e-6 of central differences", label);
+    GV_CHECK(worst < 1e-6, what);
+    snprintf(what, sizeof what, "%s: no dependence outside IDA's band (%zu entries)", label,
+             outside);
+    GV_CHECK(outside == 0, what);
+}
+
 static void test_rhs(void)
 {
     haff_request rq;
@@ -257,17 +315,25 @@ static void test_rhs(void)
     GV_CHECK(f[1] > 0 && f[0] > 0,
              "the plate pushes (Pi_0 > 0, V > 0): the loss at the plate is on");
     check_rhs(m, &o, t, y, "plate pushing");
+    check_jacobian(m, &o, t, y, "plate pushing");
     /* the bed pulling away from the plate (Pi_0 < 0): no loss; later in the period (V < 0) */
     y[2 + 2] = 60;
     t = 3.61 * P;
     rhs_reference(m, 8, 0.5, t, y, f);
     GV_CHECK(f[1] == 0 && f[0] > 0, "the bed pulls away (Pi_0 < 0, V < 0): no loss at the plate");
     check_rhs(m, &o, t, y, "bed pulling away");
+    check_jacobian(m, &o, t, y, "bed pulling away");
     /* equal masses */
     o.grading = 0;
     y[2 + 2] = u[0];
     t = 0.71 * P;
     check_rhs(m, &o, t, y, "equal masses");
+    check_jacobian(m, &o, t, y, "equal masses");
+    /* a cell past freezing (Torquato's branch of chi and the merging of the two) */
+    y[2 + 4 * 2] = log(m->phi_rest / 0.7 - 1);
+    y[2 + 4 * 3] = log(m->phi_rest / 0.79 - 1);
+    check_rhs(m, &o, t, y, "cells past freezing");
+    check_jacobian(m, &o, t, y, "cells past freezing");
 }
 
 /* ---- 3. to 6. the periodic state of one bed ---- */
