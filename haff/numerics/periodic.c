@@ -33,6 +33,31 @@ double *hp_band_at(hp_band *J, size_t i, size_t j)
     return SM_COLUMN_B(A, (sunindextype)j) + ((sunindextype)i - (sunindextype)j);
 }
 
+/* IDA's weighted norms, its most frequent vector operation (about 12 a step), with four
+ * partial sums instead of the serial vector's one: the same sum in another order (a few ulp),
+ * without the chain of dependent additions. */
+static realtype wsqrsum(N_Vector x, N_Vector w)
+{
+    sunindextype n = NV_LENGTH_S(x), i = 0;
+    const realtype *a = NV_DATA_S(x), *b = NV_DATA_S(w);
+    realtype s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+    for (; i + 4 <= n; i += 4) {
+        realtype p0 = a[i] * b[i], p1 = a[i + 1] * b[i + 1];
+        realtype p2 = a[i + 2] * b[i + 2], p3 = a[i + 3] * b[i + 3];
+        s0 += p0 * p0;
+        s1 += p1 * p1;
+        s2 += p2 * p2;
+        s3 += p3 * p3;
+    }
+    for (; i < n; i++) s0 += (a[i] * b[i]) * (a[i] * b[i]);
+    return (s0 + s1) + (s2 + s3);
+}
+
+static realtype wrmsnorm(N_Vector x, N_Vector w)
+{
+    return sqrt(wsqrsum(x, w) / (realtype)NV_LENGTH_S(x));
+}
+
 static int ida_res(realtype t, N_Vector y, N_Vector yp, N_Vector r, void *data)
 {
     hp_integrator *it = data;
@@ -101,6 +126,10 @@ hp_integrator *hp_new(const hp_problem *pb)
     it->pb = pb;
     sunindextype N = (sunindextype)pb->n;
     it->y = N_VNew_Serial(N, it->ctx);
+    if (it->y) { /* IDA's vectors are clones of y: they inherit these (18% of a solve) */
+        it->y->ops->nvwsqrsumlocal = wsqrsum;
+        it->y->ops->nvwrmsnorm = wrmsnorm;
+    }
     it->yp = N_VNew_Serial(N, it->ctx);
     it->atol = N_VNew_Serial(N, it->ctx);
     if (pb->nq) it->q = N_VNew_Serial((sunindextype)pb->nq, it->ctx);

@@ -388,27 +388,58 @@ static void test_grid(void)
     GV_CHECK(order > 1.5 && order < 2.6, "second-order grid convergence of y_exp");
 }
 
+/* IDA's tolerance: the periodic state at rtol 1e-5 .. 1e-7 against rtol 1e-9. Each is reached
+ * by 40 plain periods from the rtol 1e-9 periodic state, with no stopping test (the distance
+ * left is that of the slowest mode after 40 periods, below 1e-2 of the time error), so the
+ * differences are the time integration's, not where a periodicity test happened to stop. They
+ * are measured on the state at phase 0 (ln(phi_c/phi - 1), ln T and u/(2 pi A f), largest over
+ * the cells); y_exp, a cycle average, is printed beside it. */
 static void test_rtol(void)
 {
-    const double rt[4] = {1e-5, 1e-6, 1e-7, 1e-8};
-    double yx[4] = {NAN, NAN, NAN, NAN};
-    for (int i = 0; i < 4; i++) {
-        haff_cycle_opts o;
+    const double rt[3] = {1e-5, 1e-6, 1e-7};
+    haff_request rq;
+    GV_CHECK(kin_request(&rq, bed) == GV_OK, "scene");
+    haff_cycle_opts o;
+    bed_opts(&o);
+    o.rtol = 1e-9;
+    o.tol = 1e-8;
+    haff_cycle_result ref;
+    if (solve_bed(&o, NULL, &ref, "rtol 1e-9")) {
+        haff_cycle_result_free(&ref);
+        return;
+    }
+    double V0 = 2 * M_PI * rq.model.A * rq.model.f, yx[3] = {NAN, NAN, NAN}, d[3], dy[3];
+    for (int i = 0; i < 3; i++) {
         bed_opts(&o);
         o.rtol = rt[i];
-        /* the period map is computed to rtol: its fixed point is asked for no closer */
-        o.tol = fmax(1e-6, 30 * rt[i]);
+        o.method = HAFF_CYCLE_PERIODS;
+        o.tol = 1e-300;
+        o.max_periods = 40;
+        o.warm = ref.state;
+        o.nwarm = ref.nstate;
         haff_cycle_result r;
-        if (!solve_bed(&o, NULL, &r, "rtol")) yx[i] = r.y_exp;
+        int rc = haff_cycle_solve(&rq.model, &o, NULL, &r);
+        GV_CHECK(rc == GV_ECONV && r.periods == 40 && r.warm_start && r.nstate == ref.nstate,
+                 "rtol: 40 periods from the rtol 1e-9 state");
+        d[i] = NAN;
+        if (r.nstate == ref.nstate) {
+            d[i] = 0;
+            for (size_t k = 0; k < r.nstate; k++)
+                d[i] = fmax(d[i], fabs(r.state[k] - ref.state[k]) / (k % 3 == 2 ? V0 : 1));
+        }
+        yx[i] = r.y_exp;
+        dy[i] = fabs(yx[i] / ref.y_exp - 1);
         haff_cycle_result_free(&r);
     }
-    double d[3];
-    for (int i = 0; i < 3; i++) d[i] = fabs(yx[i] / yx[3] - 1);
-    printf("rtol: y_exp %.9f, %.9f, %.9f, %.9f at rtol 1e-5 .. 1e-8: relative differences "
-           "from 1e-8 %.2e, %.2e, %.2e\n",
-           yx[0], yx[1], yx[2], yx[3], d[0], d[1], d[2]);
-    GV_CHECK(d[0] > d[1] && d[1] > d[2], "the differences from rtol 1e-8 decrease with rtol");
-    GV_CHECK(d[2] < 1e-5, "rtol 1e-7 within 1e-5 of rtol 1e-8");
+    printf("rtol: state at rtol 1e-5 .. 1e-7 against 1e-9: %.2e, %.2e, %.2e (observed order in "
+           "rtol %.2f, %.2f); y_exp %.9f, %.9f, %.9f against %.9f (relative %.1e, %.1e, %.1e)\n",
+           d[0], d[1], d[2], log10(d[0] / d[1]), log10(d[1] / d[2]), yx[0], yx[1], yx[2],
+           ref.y_exp, dy[0], dy[1], dy[2]);
+    GV_CHECK(d[0] > 3 * d[1] && d[1] > 3 * d[2],
+             "the state's differences from rtol 1e-9 fall with rtol (more than 3x a decade)");
+    GV_CHECK(d[2] < 1e-5 && dy[2] < 1e-6, "rtol 1e-7: the state within 1e-5 of rtol 1e-9, "
+                                          "y_exp within 1e-6");
+    haff_cycle_result_free(&ref);
 }
 
 static void test_start(void)
