@@ -120,7 +120,7 @@ haff/closures/kinetic_cycle.c|    c->Kmt[j] = K * k.mu * th;|    c->Kmt[j] = 1.1
 haff/closures/kinetic_cycle.c|    c->gv[j] = 4 / sqrt(M_PI) * c->diss|    c->gv[j] = 4.6 / sqrt(M_PI) * c->diss|haff_cycle
 haff/closures/kinetic_cycle.c|    c->cw = (1 - m->e_w) + m->spring_w / (1 + m->e_w);|    c->cw = 1.15 * ((1 - m->e_w) + m->spring_w / (1 + m->e_w));|haff_cycle
 haff/closures/kinetic_cycle.c|        F[B + 2] = yp[B + 2] - (-c->g - (Pup|        F[B + 2] = yp[B + 2] - (-1.15 * c->g - (Pup|haff_cycle
-haff/closures/closure_kinetic.c|    double gam = dense ? 8 / M_PI|    double gam = dense ? 9.2 / M_PI|haff_cycle
+haff/closures/closure_kinetic.c|dscale(phi, 8 / M_PI), pc)|dscale(phi, 9.2 / M_PI), pc)|haff_cycle
 haff/numerics/periodic.c|    if (IDASetStopTime(it->mem, t0 + P))|    if (IDASetStopTime(it->mem, t0 + 0.99 * P))|haff_cycle
 haff/analysis/compare.c|const haff_cycle_cells *f = !strcmp(run->frame, "plate") ? &cy->plate : &cy->lab;|const haff_cycle_cells *f = !strcmp(run->frame, "plate") ? &cy->lab : &cy->lab;|haff_cycle
 md/observe/md_observe.c|    double t = own + 0.5 * ((bx - ux) * (bx - ux) + (by - uy) * (by - uy));|    double t = own + 0.6 * ((bx - ux) * (bx - ux) + (by - uy) * (by - uy));|test_md_phase
@@ -167,6 +167,14 @@ common/gv_lammps.c|if (strcmp(d, f->valuestring))|if (0 && strcmp(d, f->valuestr
 common/gv_lammps.c|gv_mean_sem_finite(col, nr, &r->T[c], &r->T_sem[c]);|gv_mean_sem_finite(col, nr - 1, &r->T[c], &r->T_sem[c]);|test_md_lammps$
 haff/CMakeLists.txt|gv_shared_library(gvbox_haff haff HIDDEN)|gv_shared_library(gvbox_haff haff DEFAULT)|^install$
 common/install.cmake|set(gv_pc_head "prefix=\${pcfiledir}${gv_up}|set(gv_pc_head "prefix=${CMAKE_INSTALL_PREFIX}|^install$
+haff/closures/kinetic_cycle.c|    c->qbR[0] = -on * (c->Pb[0] + 0.5 * c->Pi[0]) * r;|    c->qbR[0] = -on * (c->Pb[0] + 0.6 * c->Pi[0]) * r;|haff_cycle
+haff/closures/kinetic_cycle.c|            JAC(u, w + 5) = -c->PU[j + 1] * imf;|            JAC(u, w + 5) = -1.15 * c->PU[j + 1] * imf;|haff_cycle
+haff/closures/kinetic_cycle.c|        c->gv_w[j] = c->gv[j] * (dk.chi / k.chi - gap);|        c->gv_w[j] = c->gv[j] * (dk.chi / k.chi + gap);|haff_cycle
+haff/closures/kinetic_cycle.c|+ 1.5 * c->Kmt[R] * dl) + Kk * c->th[R];|+ 1.5 * c->Kmt[R] * dl) + 1.15 * Kk * c->th[R];|haff_cycle
+haff/closures/closure_kinetic.c|    dual p = {phi, dphi};|    dual p = {phi, 1.15 * dphi};|haff_cycle
+haff/closures/kinetic_cycle.c|    qdot[1] = -c->q[0];|    qdot[1] = -1.15 * c->q[0];|haff_cycle
+haff/numerics/periodic.c|    if (d <= c->tol) {|    if (d <= 10 * c->tol) {|haff_cycle
+haff/numerics/periodic.c|    return sqrt(wsqrsum(x, w) / (realtype)NV_LENGTH_S(x));|    return sqrt(wsqrsum(x, w) / (100 * (realtype)NV_LENGTH_S(x)));|haff_cycle
 EOF
 )
 saved=""
