@@ -347,6 +347,9 @@ static int solve_bed(const haff_cycle_opts *o, const haff_result *start, haff_cy
     char w[200];
     snprintf(w, sizeof w, "%s: a periodic state (%s)", what, rc ? gv_errmsg() : "ok");
     GV_CHECK(rc == GV_OK && r->converged, w);
+    snprintf(w, sizeof w, "%s: the change over the last period (%.3g) within tol (%g)", what,
+             r->change, o->tol);
+    GV_CHECK(rc || r->change <= o->tol, w);
     return rc;
 }
 
