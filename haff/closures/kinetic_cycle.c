@@ -114,10 +114,15 @@ static void fluxes(cyc *c, const double *y, double V)
     c->q[n] = 0;
 }
 
-static int cells_eval(cyc *c, const double *y, int deriv)
+/* Every cell (with `deriv` their derivatives), the plate's velocity *V at t, the stresses and
+ * the heat fluxes: what the residual, the quadratures and the Jacobian share. */
+static int state_eval(cyc *c, double t, const double *y, int deriv, double *V)
 {
     for (size_t j = 0; j < c->n; j++)
         if (cell_eval(c, j, y[IW(j)], y[IW(j) + 1], deriv)) return 1;
+    double yb;
+    plate(c, t, &yb, V);
+    fluxes(c, y, *V);
     return 0;
 }
 
@@ -125,10 +130,8 @@ static int residual(double t, const double *y, const double *yp, double *F, void
 {
     cyc *c = user;
     size_t n = c->n;
-    if (cells_eval(c, y, 0)) return 1;
-    double yb, V;
-    plate(c, t, &yb, &V);
-    fluxes(c, y, V);
+    double V;
+    if (state_eval(c, t, y, 0, &V)) return 1;
     for (size_t j = 0; j < n; j++) {
         size_t B = IW(j);
         double ulo = j ? y[IW(j - 1) + 2] : V, du = y[B + 2] - ulo;
@@ -150,10 +153,8 @@ static int residual(double t, const double *y, const double *yp, double *F, void
 static int quadratures(double t, const double *y, double *qdot, void *user)
 {
     cyc *c = user;
-    if (cells_eval(c, y, 0)) return 1;
-    double yb, V;
-    plate(c, t, &yb, &V);
-    fluxes(c, y, V);
+    double V;
+    if (state_eval(c, t, y, 0, &V)) return 1;
     qdot[0] = c->Pi[0] * V;
     qdot[1] = -c->q[0];
     for (size_t j = 0; j < c->n; j++) qdot[2 + j] = c->gv[j] * c->dm[j];
@@ -199,10 +200,8 @@ static int jacobian(double t, const double *y, hp_band *J, void *user)
 {
     cyc *c = user;
     size_t n = c->n;
-    if (cells_eval(c, y, 1)) return 1;
-    double yb, V;
-    plate(c, t, &yb, &V);
-    fluxes(c, y, V);
+    double V;
+    if (state_eval(c, t, y, 1, &V)) return 1;
     flux_derivs(c, y, V);
 #define JAC(i, k) (*hp_band_at(J, (i), (k)))
     for (size_t j = 0; j < n; j++) {

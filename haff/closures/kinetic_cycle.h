@@ -74,12 +74,13 @@ typedef struct haff_cycle_result {
     /* the solve */
     haff_cycle_method method;
     int periods, newton_iters, converged;
-    long steps, res_evals, jac_evals;
+    long steps, res_evals, jac_evals; /* IDA's steps, residuals, Jacobians (all periods) */
     double change, seconds;
     double theta_start; /* the starting state: isothermal at this theta, or 0 from a profile */
     int warm_start;     /* started from opts.warm */
-    double *state;      /* the periodic state at phase 0 (nstate unknowns: opts.warm of a
-                           later solve) */
+    double *state;      /* the periodic state at phase 0 (nstate = 3 ncell unknowns, per cell j
+                           from the plate w_j, b_j, u_{j+1} as in haff_cycle_probe: opts.warm
+                           of a later solve) */
     size_t nstate;
 } haff_cycle_result;
 
