@@ -28,6 +28,7 @@ set(HAFF_LIB_SRCS ${HAFF_CAL_SRCS} ${HAFF_MDERR_C}
     haff_model.c haff_registry.c haff_solve.c
     ${HAFF_CLOSURE_SRCS}
     numerics/bvp_collocation.c numerics/quadrature.c numerics/relax_mol.c numerics/periodic.c
+    numerics/blocktri.c
     analysis/bed.c analysis/compare.c analysis/cycle_phase.c analysis/compare_plot.c analysis/fit.c analysis/paper.c
     analysis/uncertainty.c api/gvbox_haff.c)
 set(HAFF_INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/closures

@@ -175,6 +175,10 @@ haff/closures/closure_kinetic.c|    dual p = {phi, dphi};|    dual p = {phi, 1.1
 haff/closures/kinetic_cycle.c|    qdot[1] = -c->q[0];|    qdot[1] = -1.15 * c->q[0];|haff_cycle
 haff/numerics/periodic.c|    if (d <= c->tol) {|    if (d <= 10 * c->tol) {|haff_cycle
 haff/numerics/periodic.c|    return sqrt(wsqrsum(x, w) / (realtype)NV_LENGTH_S(x));|    return sqrt(wsqrsum(x, w) / (100 * (realtype)NV_LENGTH_S(x)));|haff_cycle
+haff/numerics/blocktri.c|        v[1] -= g[3] * z[0] + g[4] * z[1] + g[5] * z[2];|        v[1] -= g[3] * z[0] + g[4] * z[1] + 1.15 * g[5] * z[2];|haff_cycle
+haff/numerics/blocktri.c|for (size_t c = 0; c < bs; c++) a[r * bs + c] -= l * G[k * bs + c];|for (size_t c = 0; c < bs; c++) a[r * bs + c] -= 1.15 * l * G[k * bs + c];|haff_cycle
+haff/numerics/blocktri.c|        if (!(fabs(a[r * bs + k]) > 1e-13 * big)) return 1;|        if (!(fabs(a[r * bs + k]) > 1e-13 * big)) return 0;|haff_cycle
+haff/numerics/periodic.c|                        d <= b->mu && -d <= b->ml ? SM_ELEMENT_B(A, i, col[k]) : 0;|                        d <= b->mu && -d < b->ml ? SM_ELEMENT_B(A, i, col[k]) : 0;|haff_cycle
 EOF
 )
 saved=""

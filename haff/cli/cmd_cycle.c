@@ -28,7 +28,7 @@
 typedef struct {
     haff_cycle_opts o;
     long cells, max_periods, bins, per_bin;
-    const char *method, *start, *md, *out, *jacobian;
+    const char *method, *start, *md, *out, *jacobian, *linear;
     int json, plot, phase;
     double x_to;
     long points;
@@ -48,7 +48,7 @@ typedef struct {
     int have_phase;
 } cycle_job;
 
-#define CYCLE_NOPT 17
+#define CYCLE_NOPT 18
 
 static void cycle_table(cycle_args *a, gv_opt t[CYCLE_NOPT])
 {
@@ -68,6 +68,9 @@ static void cycle_table(cycle_args *a, gv_opt t[CYCLE_NOPT])
          "anderson (default), periods or newton: how the periodic state is found"},
         {"--jacobian", NULL, GV_OPT_TEXT, &a->jacobian, 0, 0, 0, NULL, "J",
          "analytic (default) or dq (IDA's difference quotients over the band): IDA's Jacobian"},
+        {"--linear", NULL, GV_OPT_TEXT, &a->linear, 0, 0, 0, NULL, "L",
+         "block (default: block-tridiagonal LU, a cell's 3 unknowns a block) or band "
+         "(SUNDIALS' band LU): IDA's linear solver"},
         {"--start", NULL, GV_OPT_TEXT, &a->start, 0, 0, 0, NULL, "S",
          "steady (the kinetic closure's profile, default) or isothermal"},
         {"--phase-bins", NULL, GV_OPT_LONG, &a->bins, 1, 1000, 0, NULL, "N",
@@ -131,6 +134,7 @@ static int haff_cycle_parse(int argc, char **argv, cycle_job *J, int *help)
     a->method = "anderson";
     a->start = "steady";
     a->jacobian = "analytic";
+    a->linear = "block";
     gv_opt own[CYCLE_NOPT];
     cycle_table(a, own);
     haff_scene_opts s;
@@ -150,6 +154,9 @@ static int haff_cycle_parse(int argc, char **argv, cycle_job *J, int *help)
     if (strcmp(a->jacobian, "analytic") && strcmp(a->jacobian, "dq"))
         return GV_FAIL(GV_EINVAL, "--jacobian %s: expected analytic or dq", a->jacobian);
     a->o.dq_jacobian = !strcmp(a->jacobian, "dq");
+    if (strcmp(a->linear, "block") && strcmp(a->linear, "band"))
+        return GV_FAIL(GV_EINVAL, "--linear %s: expected block or band", a->linear);
+    a->o.band_lu = !strcmp(a->linear, "band");
     if (strcmp(a->start, "steady") && strcmp(a->start, "isothermal"))
         return GV_FAIL(GV_EINVAL, "--start %s: expected steady or isothermal", a->start);
     if (a->out && !*a->out) return GV_FAIL(GV_EINVAL, "-o needs a directory name");
@@ -385,6 +392,7 @@ static cJSON *build_json(const cycle_job *J, const gv_provenance *pv)
     cJSON_AddNumberToObject(o, "ida_steps", (double)r->steps);
     cJSON_AddNumberToObject(o, "residual_evals", (double)r->res_evals);
     cJSON_AddStringToObject(o, "jacobian", J->a.jacobian);
+    cJSON_AddStringToObject(o, "linear_solver", J->a.linear);
     cJSON_AddNumberToObject(o, "jacobian_evals", (double)r->jac_evals);
     cJSON_AddNumberToObject(o, "solve_seconds", r->seconds);
     cJSON_AddNumberToObject(o, "y_cm", r->y_cm);

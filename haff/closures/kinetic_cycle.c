@@ -285,6 +285,7 @@ void haff_cycle_opts_default(haff_cycle_opts *o)
     o->warm = NULL;
     o->nwarm = 0;
     o->dq_jacobian = 0;
+    o->band_lu = 0;
 }
 
 static void cyc_free(cyc *c)
@@ -805,6 +806,7 @@ int haff_cycle_solve(const haff_model *m, const haff_cycle_opts *o, const haff_r
                      .scale = scale,
                      .res = residual,
                      .jac = o->dq_jacobian ? NULL : jacobian,
+                     .block = o->band_lu ? 0 : NV,
                      .nq = 2 + n,
                      .quad = quadratures,
                      .user = &c,

@@ -34,6 +34,7 @@ typedef struct {
     const double *warm;
     size_t nwarm;
     int dq_jacobian; /* 1: IDA's difference quotients instead of the analytic Jacobian */
+    int band_lu;     /* 1: SUNDIALS' band LU instead of the block-tridiagonal solver */
 } haff_cycle_opts;
 
 /* Defaults: 100 cells, grading 0.8, rtol 1e-6, tol 1e-6, 400 periods, periods, 20 bins of

@@ -1,6 +1,7 @@
 /* periodic.c: one period of a banded ODE system on IDA, and its fixed point by periods or by
  * Newton on the one-period map (KINSOL with GMRES); periodic.h. */
 #include "periodic.h"
+#include "blocktri.h"
 #include "gv_error.h"
 
 #include <math.h>
@@ -13,6 +14,106 @@
 #include <sunlinsol/sunlinsol_band.h>
 #include <sunlinsol/sunlinsol_spgmr.h>
 #include <sunmatrix/sunmatrix_band.h>
+
+/* ---- the block-tridiagonal linear solver: IDA's band matrix, solved by blocks ---- */
+
+typedef struct {
+    hp_blocktri *bt;
+    long mu, ml;
+    sunindextype last;
+} block_ls;
+
+static SUNLinearSolver_Type bls_type(SUNLinearSolver S)
+{
+    (void)S;
+    return SUNLINEARSOLVER_DIRECT;
+}
+
+static SUNLinearSolver_ID bls_id(SUNLinearSolver S)
+{
+    (void)S;
+    return SUNLINEARSOLVER_CUSTOM;
+}
+
+static int bls_init(SUNLinearSolver S)
+{
+    ((block_ls *)S->content)->last = 0;
+    return SUNLS_SUCCESS;
+}
+
+/* The blocks from the band (entries outside it are 0), then their factorisation; a singular
+ * block is a recoverable failure (IDA retries with a shorter step). */
+static int bls_setup(SUNLinearSolver S, SUNMatrix A)
+{
+    block_ls *b = S->content;
+    hp_blocktri *t = b->bt;
+    size_t bs = t->bs, b2 = bs * bs;
+    for (size_t j = 0; j < t->nb; j++)
+        for (size_t r = 0; r < bs; r++) {
+            long i = (long)(j * bs + r);
+            for (size_t c = 0; c < bs; c++) {
+                long col[3] = {((long)j - 1) * (long)bs + (long)c, (long)(j * bs + c),
+                               (long)((j + 1) * bs + c)};
+                double *dst[3] = {t->L + j * b2, t->D + j * b2, t->U + j * b2};
+                for (int k = 0; k < 3; k++) {
+                    if ((k == 0 && j == 0) || (k == 2 && j + 1 == t->nb)) continue;
+                    long d = col[k] - i;
+                    dst[k][r * bs + c] =
+                        d <= b->mu && -d <= b->ml ? SM_ELEMENT_B(A, i, col[k]) : 0;
+                }
+            }
+        }
+    b->last = hp_blocktri_factor(t) ? 1 : 0;
+    return b->last ? SUNLS_LUFACT_FAIL : SUNLS_SUCCESS;
+}
+
+static int bls_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector rhs, realtype tol)
+{
+    (void)A, (void)tol;
+    block_ls *b = S->content;
+    N_VScale(1, rhs, x);
+    hp_blocktri_solve(b->bt, N_VGetArrayPointer(x));
+    b->last = 0;
+    return SUNLS_SUCCESS;
+}
+
+static sunindextype bls_last(SUNLinearSolver S) { return ((block_ls *)S->content)->last; }
+
+static int bls_free(SUNLinearSolver S)
+{
+    if (!S) return SUNLS_SUCCESS;
+    if (S->content) {
+        hp_blocktri_free(((block_ls *)S->content)->bt);
+        free(S->content);
+    }
+    SUNLinSolFreeEmpty(S);
+    return SUNLS_SUCCESS;
+}
+
+static SUNLinearSolver block_solver(const hp_problem *pb, SUNContext ctx)
+{
+    if (pb->n % pb->block || pb->mu >= 2 * (long)pb->block || pb->ml >= 2 * (long)pb->block)
+        return NULL;
+    SUNLinearSolver S = SUNLinSolNewEmpty(ctx);
+    block_ls *b = S ? calloc(1, sizeof *b) : NULL;
+    if (b) b->bt = hp_blocktri_new(pb->n / pb->block, pb->block);
+    if (!b || !b->bt) {
+        if (b) free(b);
+        if (S) SUNLinSolFreeEmpty(S);
+        return NULL;
+    }
+    b->mu = pb->mu;
+    b->ml = pb->ml;
+    S->content = b;
+    S->ops->gettype = bls_type;
+    S->ops->getid = bls_id;
+    S->ops->initialize = bls_init;
+    S->ops->setup = bls_setup;
+    S->ops->solve = bls_solve;
+    S->ops->lastflag = bls_last;
+    S->ops->free = bls_free;
+    return S;
+}
 
 struct hp_integrator {
     const hp_problem *pb;
@@ -134,7 +235,9 @@ hp_integrator *hp_new(const hp_problem *pb)
     it->atol = N_VNew_Serial(N, it->ctx);
     if (pb->nq) it->q = N_VNew_Serial((sunindextype)pb->nq, it->ctx);
     it->A = SUNBandMatrix(N, pb->mu, pb->ml, it->ctx);
-    it->LS = it->A && it->y ? SUNLinSol_Band(it->y, it->A, it->ctx) : NULL;
+    it->LS = !it->A || !it->y ? NULL
+             : pb->block        ? block_solver(pb, it->ctx)
+                                : SUNLinSol_Band(it->y, it->A, it->ctx);
     it->mem = IDACreate(it->ctx);
     if (!it->y || !it->yp || !it->atol || (pb->nq && !it->q) || !it->LS || !it->mem) {
         GV_FAIL(GV_ELIB, "SUNDIALS allocation failed for %zu unknowns", pb->n);

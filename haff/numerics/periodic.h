@@ -35,6 +35,9 @@ typedef struct {
     /* df/dy into J (zeroed; only the band), 0 or > 0 as res; NULL: IDA's difference
      * quotients */
     int (*jac)(double t, const double *y, hp_band *J, void *user);
+    /* 0: IDA's band LU (SUNDIALS'); bs > 0: the band is block tridiagonal in blocks of bs
+     * unknowns (n a multiple of bs, mu and ml below 2 bs), solved by blocktri.h */
+    size_t block;
     /* nq quadratures: q' = quad(t, y) (0 or > 0 as res); NULL when nq = 0 */
     size_t nq;
     int (*quad)(double t, const double *y, double *qdot, void *user);

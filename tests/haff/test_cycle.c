@@ -36,6 +36,7 @@
 #include "haff_solve.h"
 #include "kinetic_request.h"
 #include "kinetic_cycle.h"
+#include "blocktri.h"
 
 #include <math.h>
 
@@ -286,6 +287,98 @@ static void check_jacobian(const haff_model *m, const haff_cycle_opts *o, double
     GV_CHECK(outside == 0, what);
 }
 
+/* ---- 2b. the block-tridiagonal solver ---- */
+
+/* A random block-tridiagonal system (nb blocks of bs; pivoting inside a block forced by a zero
+ * leading entry of D_0) against Gaussian elimination with partial pivoting on the dense
+ * matrix. */
+static void check_blocktri(size_t nb, size_t bs, unsigned seed)
+{
+    enum { NMAX = 60 };
+    size_t n = nb * bs, b2 = bs * bs;
+    static double A[NMAX * NMAX];
+    double x[NMAX], b[NMAX], ref[NMAX];
+    hp_blocktri *t = hp_blocktri_new(nb, bs);
+    GV_CHECK(t != NULL && n <= NMAX, "blocktri: allocated");
+    if (!t || n > NMAX) return;
+    memset(A, 0, sizeof A);
+    unsigned s = seed;
+    for (size_t i = 0; i < n; i++)
+        for (size_t k = 0; k < n; k++) {
+            long bi = (long)(i / bs), bk = (long)(k / bs);
+            if (labs(bi - bk) > 1) continue;
+            s = s * 1103515245u + 12345u;
+            double v = ((s >> 8) & 0xffff) / 65536.0 - 0.5;
+            if (i == k) v += bi == 0 && i == 0 ? -v : 2.5; /* D_0 starts with a zero */
+            A[i * n + k] = v;
+            size_t r = i % bs, c = k % bs, j = (size_t)bi;
+            double *dst = bk < bi ? t->L : bk == bi ? t->D : t->U;
+            dst[j * b2 + r * bs + c] = v;
+        }
+    for (size_t i = 0; i < n; i++) b[i] = x[i] = sin(1.0 + (double)i);
+    GV_CHECK(hp_blocktri_factor(t) == 0, "blocktri: factorised");
+    hp_blocktri_solve(t, x);
+    /* dense elimination with partial pivoting on a copy */
+    static double M[NMAX * NMAX];
+    memcpy(M, A, sizeof M);
+    memcpy(ref, b, n * sizeof *ref);
+    for (size_t k = 0; k < n; k++) {
+        size_t p = k;
+        for (size_t i = k + 1; i < n; i++)
+            if (fabs(M[i * n + k]) > fabs(M[p * n + k])) p = i;
+        for (size_t c = 0; c < n; c++) {
+            double tmp = M[k * n + c];
+            M[k * n + c] = M[p * n + c];
+            M[p * n + c] = tmp;
+        }
+        double tmp = ref[k];
+        ref[k] = ref[p];
+        ref[p] = tmp;
+        for (size_t i = k + 1; i < n; i++) {
+            double l = M[i * n + k] / M[k * n + k];
+            for (size_t c = k; c < n; c++) M[i * n + c] -= l * M[k * n + c];
+            ref[i] -= l * ref[k];
+        }
+    }
+    for (size_t i = n; i-- > 0;) {
+        double acc = ref[i];
+        for (size_t c = i + 1; c < n; c++) acc -= M[i * n + c] * ref[c];
+        ref[i] = acc / M[i * n + i];
+    }
+    double worst = 0, res = 0;
+    for (size_t i = 0; i < n; i++) {
+        worst = fmax(worst, fabs(x[i] - ref[i]) / (1 + fabs(ref[i])));
+        double r = -b[i];
+        for (size_t k = 0; k < n; k++) r += A[i * n + k] * x[k];
+        res = fmax(res, fabs(r));
+    }
+    char what[160];
+    snprintf(what, sizeof what, "blocktri %zu x %zu: the solution to 1e-12 of dense elimination "
+             "(%.1e), residual %.1e", nb, bs, worst, res);
+    GV_CHECK(worst < 1e-12 && res < 1e-12, what);
+    printf("%s\n", what);
+    /* a singular block is reported: zero, and of rank bs - 1 (its first two rows equal) */
+    memset(t->D, 0, b2 * sizeof *t->D);
+    GV_CHECK(hp_blocktri_factor(t) == 1, "blocktri: a zero diagonal block is singular");
+    for (size_t r = 0; r < bs; r++)
+        for (size_t c = 0; c < bs; c++) t->D[r * bs + c] = r == c || (r == 1 && c == 0);
+    if (bs > 1) t->D[1 * bs + 1] = 0;
+    GV_CHECK(bs < 2 || hp_blocktri_factor(t) == 1,
+             "blocktri: a diagonal block of rank bs - 1 is singular");
+    hp_blocktri_free(t);
+}
+
+static void test_blocktri(void)
+{
+    check_blocktri(20, 3, 7u);
+    check_blocktri(1, 3, 11u);
+    check_blocktri(15, 2, 5u);
+    check_blocktri(12, 4, 3u);
+    GV_CHECK(hp_blocktri_new(4, 0) == NULL && hp_blocktri_new(0, 3) == NULL &&
+                 hp_blocktri_new(2, HP_BLOCK_MAX + 1) == NULL,
+             "blocktri: bad sizes refused");
+}
+
 static void test_rhs(void)
 {
     haff_request rq;
@@ -443,6 +536,33 @@ static void test_rtol(void)
     GV_CHECK(d[2] < 1e-5 && dy[2] < 1e-6, "rtol 1e-7: the state within 1e-5 of rtol 1e-9, "
                                           "y_exp within 1e-6");
     haff_cycle_result_free(&ref);
+}
+
+/* IDA's linear solvers: the block-tridiagonal LU and SUNDIALS' band LU reach the same
+ * periodic state; so do the analytic and the difference-quotient Jacobians. */
+static void test_linear(void)
+{
+    haff_cycle_opts o;
+    bed_opts(&o);
+    haff_cycle_result a, b, d;
+    int ra = solve_bed(&o, NULL, &a, "block LU");
+    o.band_lu = 1;
+    int rb = solve_bed(&o, NULL, &b, "band LU");
+    o.band_lu = 0;
+    o.dq_jacobian = 1;
+    int rd = solve_bed(&o, NULL, &d, "difference quotients");
+    if (!ra && !rb && !rd) {
+        printf("linear: y_exp %.9f (block, analytic), %.9f (band), %.9f (difference "
+               "quotients); %d, %d, %d periods\n",
+               a.y_exp, b.y_exp, d.y_exp, a.periods, b.periods, d.periods);
+        GV_CHECK(fabs(a.y_exp / b.y_exp - 1) < 1e-6, "block and band LU: y_exp to 1e-6");
+        GV_CHECK(fabs(a.y_exp / d.y_exp - 1) < 1e-6,
+                 "analytic and difference-quotient Jacobians: y_exp to 1e-6");
+        GV_CHECK(a.res_evals < d.res_evals, "the analytic Jacobian saves residual evaluations");
+    }
+    haff_cycle_result_free(&a);
+    haff_cycle_result_free(&b);
+    haff_cycle_result_free(&d);
 }
 
 static void test_start(void)
@@ -948,9 +1068,11 @@ int main(int argc, char **argv)
     scratch = argv[3];
     test_viscosity();
     test_rhs();
+    test_blocktri();
     test_budget();
     test_grid();
     test_rtol();
+    test_linear();
     test_start();
     test_md();
     test_bad_input();
