@@ -437,6 +437,28 @@ done:
     return rc;
 }
 
+int haff_cycle_probe_linear(const haff_model *m, const haff_cycle_opts *o, double t,
+                            const double *y, double cj, double *diff)
+{
+    cyc c;
+    int rc = cyc_setup(m, o, &c);
+    if (rc) return rc;
+    size_t n = c.n, nv = NV * n;
+    double *ys = malloc(nv * sizeof *ys);
+    if (!ys) {
+        cyc_free(&c);
+        return GV_FAIL(GV_ENOMEM, "out of memory for %zu unknowns", nv);
+    }
+    for (size_t j = 0; j < n; j++)
+        for (int v = 0; v < NV; v++) ys[IW(j) + v] = y[2 + 4 * j + v];
+    hp_problem pb = {.n = nv, .mu = MU, .ml = ML, .res = residual, .jac = jacobian,
+                     .block = NV, .user = &c};
+    rc = hp_check_linear(&pb, t, ys, cj, diff);
+    free(ys);
+    cyc_free(&c);
+    return rc;
+}
+
 /* ---- starting states ---- */
 
 /* w of the cell at pressure p and temperature th (the equation of state p = rho_p phi theta

@@ -110,5 +110,10 @@ int haff_cycle_probe(const haff_model *m, const haff_cycle_opts *o, double t, co
  * probe. */
 int haff_cycle_probe_jacobian(const haff_model *m, const haff_cycle_opts *o, double t,
                               const double *y, double *J);
+/* For the tests: IDA's linear system c_j I - df/dy at the same state solved by SUNDIALS' band
+ * LU and by the block-tridiagonal solver; *diff their largest difference over the largest
+ * entry of the solution. Errors as the probe. */
+int haff_cycle_probe_linear(const haff_model *m, const haff_cycle_opts *o, double t,
+                            const double *y, double cj, double *diff);
 
 #endif

@@ -216,6 +216,56 @@ void hp_free(hp_integrator *it)
     free(it);
 }
 
+int hp_check_linear(const hp_problem *pb, double t, const double *y, double cj, double *diff)
+{
+    if (!pb->jac || !pb->block) return GV_FAIL(GV_EINVAL, "no Jacobian or no blocks to check");
+    SUNContext ctx;
+    if (SUNContext_Create(NULL, &ctx)) return GV_FAIL(GV_ENOMEM, "out of memory");
+    sunindextype N = (sunindextype)pb->n;
+    N_Vector yy = N_VNew_Serial(N, ctx), b = yy ? N_VClone(yy) : NULL;
+    N_Vector x1 = b ? N_VClone(yy) : NULL, x2 = x1 ? N_VClone(yy) : NULL;
+    SUNMatrix A = SUNBandMatrix(N, pb->mu, pb->ml, ctx);
+    SUNMatrix A2 = A ? SUNBandMatrix(N, pb->mu, pb->ml, ctx) : NULL;
+    SUNLinearSolver band = A && yy ? SUNLinSol_Band(yy, A, ctx) : NULL;
+    SUNLinearSolver blk = block_solver(pb, ctx);
+    int rc = GV_OK;
+    if (!x2 || !A2 || !band || !blk) {
+        rc = GV_FAIL(GV_ENOMEM, "out of memory for the check");
+        goto done;
+    }
+    memcpy(N_VGetArrayPointer(yy), y, pb->n * sizeof *y);
+    hp_integrator it = {.pb = pb};
+    if (ida_jac(t, cj, yy, yy, yy, A, &it, NULL, NULL, NULL)) {
+        rc = GV_FAIL(GV_EINVAL, "the Jacobian cannot be evaluated at the state");
+        goto done;
+    }
+    SUNMatCopy(A, A2);
+    double *bb = N_VGetArrayPointer(b);
+    for (size_t i = 0; i < pb->n; i++) bb[i] = sin(1.0 + (double)i);
+    if (SUNLinSolSetup(band, A) || SUNLinSolSetup(blk, A2) || SUNLinSolSolve(band, A, x1, b, 0) ||
+        SUNLinSolSolve(blk, A2, x2, b, 0)) {
+        rc = GV_FAIL(GV_ECONV, "a factorisation of the check failed");
+        goto done;
+    }
+    const double *p1 = N_VGetArrayPointer(x1), *p2 = N_VGetArrayPointer(x2);
+    double d = 0, big = 0;
+    for (size_t i = 0; i < pb->n; i++) {
+        d = fmax(d, fabs(p1[i] - p2[i]));
+        big = fmax(big, fabs(p1[i]));
+    }
+    *diff = d / big;
+done:
+    if (blk) SUNLinSolFree(blk);
+    if (band) SUNLinSolFree(band);
+    if (A) SUNMatDestroy(A);
+    if (A2) SUNMatDestroy(A2);
+    N_Vector v[4] = {yy, b, x1, x2};
+    for (int i = 0; i < 4; i++)
+        if (v[i]) N_VDestroy(v[i]);
+    SUNContext_Free(&ctx);
+    return rc;
+}
+
 hp_integrator *hp_new(const hp_problem *pb)
 {
     hp_integrator *it = calloc(1, sizeof *it);

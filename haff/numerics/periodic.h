@@ -50,6 +50,12 @@ typedef struct {
 
 typedef struct hp_integrator hp_integrator;
 
+/* For the tests: IDA's linear system at (t, y) and c_j, J = c_j I - df/dy from pb->jac, solved
+ * for one right-hand side by SUNDIALS' band LU and by the block solver (pb->block); *diff is
+ * the largest difference of the two solutions over the largest entry. GV_OK, GV_EINVAL,
+ * GV_ECONV (a factorisation failed), GV_ENOMEM. */
+int hp_check_linear(const hp_problem *pb, double t, const double *y, double cj, double *diff);
+
 /* IDA's workspace for pb (kept by pointer: pb must outlive it). NULL with the error recorded. */
 hp_integrator *hp_new(const hp_problem *pb);
 void hp_free(hp_integrator *it);

@@ -285,6 +285,16 @@ static void check_jacobian(const haff_model *m, const haff_cycle_opts *o, double
     snprintf(what, sizeof what, "%s: no dependence outside IDA's band (%zu entries)", label,
              outside);
     GV_CHECK(outside == 0, what);
+    /* IDA's system with this Jacobian: the block solver against SUNDIALS' band LU, for a step
+     * of a thousandth of a period and for one of a whole period */
+    const double cjs[2] = {1e3 * m->f, m->f};
+    for (int k = 0; k < 2; k++) {
+        double diff = NAN;
+        rc = haff_cycle_probe_linear(m, o, t, y, cjs[k], &diff);
+        snprintf(what, sizeof what, "%s, c_j = %g/s: block and band LU solve alike (%.1e)", label,
+                 cjs[k], diff);
+        GV_CHECK(rc == GV_OK && diff < 1e-10, what);
+    }
 }
 
 /* ---- 2b. the block-tridiagonal solver ---- */
