@@ -12,11 +12,11 @@ set -u
 cd "$(dirname "$0")/.."
 build=${1:-build-mutate}
 MUTANTS=$(cat <<'EOF'
-haff/closures/closure_kinetic.c|kcoll = dense ? dscale(dmul(phi, pc), 2 / M_PI|kcoll = dense ? dscale(dmul(phi, pc), 2.3 / M_PI|haff_kinetic
-haff/closures/closure_kinetic.c|dual fac = daddc(dscale(pc, 0.75 * ope), 1);|dual fac = daddc(dscale(pc, 0.8 * ope), 1);|haff_kinetic
+haff/closures/kinetic_coef_body.h|kcoll = dense ? SCALE(MUL(phi, pc), 2 / M_PI|kcoll = dense ? SCALE(MUL(phi, pc), 2.3 / M_PI|haff_kinetic
+haff/closures/kinetic_coef_body.h|T fac = ADDC(SCALE(pc, 0.75 * ope), 1);|T fac = ADDC(SCALE(pc, 0.8 * ope), 1);|haff_kinetic
 haff/closures/closure_kinetic.c|double F = (1 + e) * a * m2 - 0.5 * (1 - e * e) * m3 - s * m1;|double F = 1.15 * (1 + e) * a * m2 - 0.5 * (1 - e * e) * m3 - s * m1;|haff_kinetic
 haff/closures/closure_kinetic.c|k->c_diss = -k->M * 4 / sqrt(M_PI)|k->c_diss = -k->M * 4.6 / sqrt(M_PI)|haff_kinetic
-haff/closures/closure_kinetic.c|c->pstar = daddc(dscale(pc, ope), 1);|c->pstar = daddc(dscale(pc, 0.9 * ope), 1);|haff_kinetic
+haff/closures/kinetic_coef_body.h|c->pstar = ADDC(SCALE(pc, ope), 1);|c->pstar = ADDC(SCALE(pc, 0.9 * ope), 1);|haff_kinetic
 haff/closures/closure_kinetic.c|double c = r / ((1 + k->e_w) * M2);|double c = r / M2;|haff_kinetic
 haff/closures/closure_kinetic.c|*yexp = k->H * (acc + tail - 0.5 * XI_MIN * XI_MIN);|*yexp = 1.15 * k->H * (acc + tail - 0.5 * XI_MIN * XI_MIN);|haff_kinetic
 haff/closures/closure_kinetic.c|        return exp(Y[0] - k->c_top * log(xi));|        return exp(Y[0] - 1.15 * k->c_top * log(xi));|haff_kinetic
@@ -62,7 +62,7 @@ haff/analysis/fit.c|    *T0 = mt / (M * dz);|    *T0 = 1.15 * mt / (M * dz);|haf
 haff/analysis/fit.c|        double dF0 = -2 * res->q[i] * res->s[i]|        double dF0 = -1 * res->q[i] * res->s[i]|haff_fit_haff
 haff/analysis/fit.c|    double r = c / d, gamma = r / (lambda * lambda), a = 1;|    double r = c / d, gamma = r / lambda, a = 1;|haff_fit_haff
 haff/closures/closure_kinetic.c|    return ZETA_OUT_TOP;|    return 0.5;|haff_kinetic
-haff/closures/closure_kinetic.c|    dual gap = dscale(gap_rel, phi_c); /* phi_c - phi */|    dual gap = daddc(dscale(phi, -1), phi_c); (void)gap_rel;|haff_kinetic
+haff/closures/kinetic_coef_body.h|    T gap = SCALE(gap_rel, phi_c); /* phi_c - phi */|    T gap = ADDC(SCALE(phi, -1), phi_c); (void)gap_rel;|haff_kinetic
 haff/haff_solve.c|        if (points) {|        if (0 && points) {|haff_kinetic
 haff/closures/closure_kinetic.c|    double df0dq = Aw.v * (-k->q_s * pd.v / (k->g * K.v)) / s.xi;|    double df0dq = (Aw.v * s.gap.v * s.w.v) / s.gap.v * (-k->q_s * s.c.pstar.v / (k->g * K.v)) / den.v / (s.w.v * s.xi);|haff_kinetic
 haff/haff_solve.c|        if (fl > s->rq.tol && diff <= fl) break;|        if (0 && fl > s->rq.tol && diff <= fl) break;|haff_compressible
@@ -120,7 +120,7 @@ haff/closures/kinetic_cycle.c|    c->Kmt[j] = K * k.mu * th;|    c->Kmt[j] = 1.1
 haff/closures/kinetic_cycle.c|    c->gv[j] = 4 / sqrt(M_PI) * c->diss|    c->gv[j] = 4.6 / sqrt(M_PI) * c->diss|haff_cycle
 haff/closures/kinetic_cycle.c|    c->cw = (1 - m->e_w) + m->spring_w / (1 + m->e_w);|    c->cw = 1.15 * ((1 - m->e_w) + m->spring_w / (1 + m->e_w));|haff_cycle
 haff/closures/kinetic_cycle.c|        F[B + 2] = yp[B + 2] - (-c->g - (Pup|        F[B + 2] = yp[B + 2] - (-1.15 * c->g - (Pup|haff_cycle
-haff/closures/closure_kinetic.c|dscale(phi, 8 / M_PI), pc)|dscale(phi, 9.2 / M_PI), pc)|haff_cycle
+haff/closures/kinetic_coef_body.h|SCALE(phi, 8 / M_PI), pc)|SCALE(phi, 9.2 / M_PI), pc)|haff_cycle
 haff/numerics/periodic.c|    if (IDASetStopTime(it->mem, t0 + P))|    if (IDASetStopTime(it->mem, t0 + 0.99 * P))|haff_cycle
 haff/analysis/compare.c|const haff_cycle_cells *f = !strcmp(run->frame, "plate") ? &cy->plate : &cy->lab;|const haff_cycle_cells *f = !strcmp(run->frame, "plate") ? &cy->lab : &cy->lab;|haff_cycle
 md/observe/md_observe.c|    double t = own + 0.5 * ((bx - ux) * (bx - ux) + (by - uy) * (by - uy));|    double t = own + 0.6 * ((bx - ux) * (bx - ux) + (by - uy) * (by - uy));|test_md_phase

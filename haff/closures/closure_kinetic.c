@@ -32,40 +32,6 @@
  * its digits. */
 static dual gap_of(dual phi, double phi_c) { return dscale(daddc(dscale(phi, -1), phi_c), 1 / phi_c); }
 
-/* chi and d ln chi/d phi at phi (dual in phi), diverging at phi_c (haff/README.md, Notes 14.2), with the
- * relative gap (phi_c - phi)/phi_c as its own argument (the same dual direction): Torquato's
- * branch is a function of the gap alone, and computing the gap by subtraction would give chi a
- * relative error eps/gap. */
-static void chi_dual(dual phi, dual gap_rel, double phi_c, dual *chi, dual *dlnchi)
-{
-    /* Henderson: chi_H = (1 - 7 phi/16)/(1 - phi)^2 */
-    dual one_m = daddc(dscale(phi, -1), 1), num = daddc(dscale(phi, -7.0 / 16), 1);
-    dual chiH = ddiv(num, dmul(one_m, one_m));
-    dual dchiH = dmul(chiH, dadd(ddiv(dc(-7.0 / 16), num), ddiv(dc(2), one_m)));
-    if (phi.v < PHI_FREEZE - 37 * LOGISTIC_W) { /* the logistic weight is below 1e-16 */
-        *chi = chiH;
-        *dlnchi = ddiv(dchiH, chiH);
-        return;
-    }
-    /* Torquato: chi_T = chi_H(phi_f) (phi_c - phi_f)/(phi_c - phi) */
-    double chif = (1 - 7 * PHI_FREEZE / 16) / ((1 - PHI_FREEZE) * (1 - PHI_FREEZE));
-    dual gap = dscale(gap_rel, phi_c); /* phi_c - phi */
-    dual chiT = ddiv(dc(chif * (phi_c - PHI_FREEZE)), gap);
-    /* logistic weight s = 1/(1 + exp(-(phi - phi_f)/w)) */
-    dual ex = dexp(dscale(daddc(phi, -PHI_FREEZE), -1.0 / LOGISTIC_W));
-    dual s = ddiv(dc(1), daddc(ex, 1));
-    dual ds = dscale(dmul(s, daddc(dscale(s, -1), 1)), 1.0 / LOGISTIC_W);
-    dual oms = daddc(dscale(s, -1), 1);
-    *chi = dadd(dmul(oms, chiH), dmul(s, chiT));
-    /* d ln chi/d phi = [oms chi_H' + s chi_T' + s' (chi_T - chi_H)]/chi, each term divided by
-     * chi first: chi_T' = chi_T/(phi_c - phi) grows like gap^-2 and would overflow below a gap
-     * of 1e-154 (a cold layer ~1300 grains deep), its ratio to chi like 1/gap only */
-    dual t1 = ddiv(dmul(oms, dchiH), *chi);
-    dual t2 = ddiv(dmul(s, ddiv(chiT, *chi)), gap);
-    dual t3 = dmul(ds, ddiv(dsub(chiT, chiH), *chi));
-    *dlnchi = dadd(dadd(t1, t2), t3);
-}
-
 /* a2 of the homogeneous cooling state (van Noije and Ernst 1998) at d = 2:
  * 16 (1 - e)(1 - 2 e^2) / (9 + 24 d - e (41 - 8 d) + 30 (1 - e) e^2). */
 static double a2_of(double e)
@@ -73,84 +39,55 @@ static double a2_of(double e)
     return 16 * (1 - e) * (1 - 2 * e * e) / (57 - 25 * e + 30 * (1 - e) * e * e);
 }
 
-/* The coefficients as duals in phi. Garzo and Dufty (1999), first Sonine approximation, their
- * general-d expressions at d = 2 (zeta* and nu_kappa* in units of nu_0 = n T/eta_0 include
- * chi):
- *   zeta*    = (1/2) chi (1 - e^2)(1 + 3 a2/16)                     [(d+2)/(4d) at d = 2]
- *   nu_k*    = ((1 + e) chi/2) [1/2 + 15 (1 - e)/8 + (7 - 3e) a2/256]
- *   kappa_k* = (1/2) [1 + 2 a2 + (3/8) phi chi (1 + e)^2 (2e - 1 + a2 (1 + e))] / (nu_k* - 2 zeta*)
- *   kappa*   = kappa_k* [1 + (3/4) phi chi (1 + e)] + (2/pi) phi^2 chi (1 + e)(1 + 7 a2/16)
- *   mu_k*    = 2 [(1 + phi chi') zeta* kappa_k* + a2/2
- *                 + (3/8) phi chi (1 + e)(1 + phi chi'/2)(e (e - 1) + (a2/6)(14 - 3e + 3e^2))]
- *              / (2 nu_k* - 3 zeta*)
- *   mu*      = mu_k* [1 + (3/4) phi chi (1 + e)]
- * with chi' = d ln chi/d phi. The normalisation (kappa_0 m = (sqrt(pi)/2) rho_p sigma sqrt(theta),
- * the dilute elastic first-Sonine conductivity of disks) is the prefactor in closure_kinetic.h.
- * Limits tested in tests/haff/test_kinetic.c: phi -> 0 at e = 0.9 gives kappa* = 1.0205,
- * mu* = 0.1625 (the dilute values of Brey, Dufty, Kim and Santos 1998 in two dimensions); e = 1
- * gives mu* = 0 and the Enskog disk conductivity kappa* = 1/chi + 3 phi + (9/4 + 4/pi) phi^2 chi. */
-typedef struct {
-    dual chi, dlnchi, pstar, kappa, mu;
-    dual mk, fac; /* mu* = mu_k* fac: mu* grows like gap^-2, each factor like 1/gap (kin_rhs) */
-} coef_dual;
-
-static void coef_eval(dual phi, dual gap, double e, double phi_c, int dense, coef_dual *c)
-{
-    double a2 = a2_of(e), ope = 1 + e;
-    if (dense) {
-        chi_dual(phi, gap, phi_c, &c->chi, &c->dlnchi);
-    } else {
-        c->chi = dc(1);
-        c->dlnchi = dc(0);
-    }
-    dual pc = dense ? dmul(phi, c->chi) : dc(0); /* phi chi */
-    dual chi = c->chi;
-    c->pstar = daddc(dscale(pc, ope), 1);
-    dual zeta = dscale(chi, 0.5 * (1 - e * e) * (1 + 3 * a2 / 16));
-    dual nuk = dscale(chi, 0.5 * ope * (0.5 + 15 * (1 - e) / 8 + (7 - 3 * e) * a2 / 256));
-    dual kk_num = daddc(dscale(pc, 0.375 * ope * ope * (2 * e - 1 + a2 * ope)), 1 + 2 * a2);
-    dual kk = ddiv(dscale(kk_num, 0.5), dsub(nuk, dscale(zeta, 2)));
-    dual fac = daddc(dscale(pc, 0.75 * ope), 1);
-    dual kcoll = dense ? dscale(dmul(phi, pc), 2 / M_PI * ope * (1 + 7 * a2 / 16)) : dc(0);
-    c->kappa = dadd(dmul(kk, fac), kcoll);
-    dual phichi1 = dense ? daddc(dmul(phi, c->dlnchi), 1) : dc(1);             /* 1 + phi chi' */
-    dual phichi2 = dense ? daddc(dscale(dmul(phi, c->dlnchi), 0.5), 1) : dc(1); /* 1 + phi chi'/2 */
-    /* mu_k* with every term of its numerator (each up to ~chi^2) divided by the denominator
-     * 2 nu_k* - 3 zeta* (~chi) first, so that nothing grows faster than 1/gap */
-    double c3 = 0.375 * ope * (e * (e - 1) + a2 / 6 * (14 - 3 * e + 3 * e * e));
-    dual dm = dsub(dscale(nuk, 2), dscale(zeta, 3));
-    dual mk1 = dmul(dmul(phichi1, ddiv(zeta, dm)), kk);
-    dual mk3 = dscale(dmul(ddiv(pc, dm), phichi2), c3);
-    dual mk = dscale(dadd(dadd(mk1, ddiv(dc(0.5 * a2), dm)), mk3), 2);
-    c->mk = mk;
-    c->fac = fac;
-    c->mu = dmul(mk, fac);
-}
-
-/* Shear and bulk viscosity in units of eta_0 = (sqrt(pi)/8) rho_p sigma sqrt(theta) (the
- * dilute elastic shear viscosity of disks): Garzo and Dufty (1999), first Sonine
- * approximation, their general-d forms at d = 2 (haff/README.md, Notes 14.5):
- *   nu_eta*  = (3/8) chi (7/3 - e)(1 + e)(1 - a2/32)
- *   eta_k*   = [1 - (1 + e)(1 - 3e) phi chi/4] / (nu_eta* - zeta* / 2)
- *   lambda*  = (8/pi) phi^2 chi (1 + e)(1 - a2/16)
- *   eta*     = eta_k* [1 + (1 + e) phi chi/2] + lambda* / 2
- * with zeta* = (1/2) chi (1 - e^2)(1 + 3 a2/16) as for the conductivity. Limits (tested):
- * e = 1 gives Enskog's disks, eta* = 1/chi + 2 phi + (1 + 8/pi) phi^2 chi and
- * lambda* = (16/pi) phi^2 chi; phi -> 0 the dilute gas, eta* = 1/(nu_eta* - zeta* / 2). */
-static void viscosity(dual phi, dual chi, double e, int dense, dual *eta, dual *lambda)
-{
-    /* each product in the order of the formulas above: the values are those of plain doubles
-     * bit for bit */
-    double a2 = a2_of(e), ope = 1 + e;
-    dual pc = dense ? dmul(phi, chi) : dc(0);
-    dual zeta = dscale(dscale(dscale(chi, 0.5), 1 - e * e), 1 + 3 * a2 / 16);
-    dual nueta = dscale(dscale(dscale(dscale(chi, 0.375), 7.0 / 3 - e), ope), 1 - a2 / 32);
-    dual num = daddc(dscale(dscale(dscale(pc, ope * (1 - 3 * e)), 0.25), -1), 1);
-    dual etak = ddiv(num, dsub(nueta, dscale(zeta, 0.5)));
-    dual gam = dense ? dscale(dscale(dmul(dscale(phi, 8 / M_PI), pc), ope), 1 - a2 / 16) : dc(0);
-    *eta = dadd(dmul(etak, daddc(dscale(dscale(pc, ope), 0.5), 1)), dscale(gam, 0.5));
-    *lambda = gam;
-}
+/* The coefficients twice from one definition (kinetic_coef_body.h): as duals (chi_dual,
+ * coef_eval_dual, viscosity_dual) and as plain values (chi_val, coef_eval_val,
+ * viscosity_val). */
+#define NAME(x) x##_dual
+#define T dual
+#define C_(v) dc(v)
+#define ADD dadd
+#define SUB dsub
+#define MUL dmul
+#define SCALE dscale
+#define ADDC daddc
+#define DIV ddiv
+#define EXP dexp
+#define VAL(a) ((a).v)
+#include "kinetic_coef_body.h"
+#undef NAME
+#undef T
+#undef C_
+#undef ADD
+#undef SUB
+#undef MUL
+#undef SCALE
+#undef ADDC
+#undef DIV
+#undef EXP
+#undef VAL
+#define NAME(x) x##_val
+#define T double
+#define C_(v) (v)
+#define ADD(a, b) ((a) + (b))
+#define SUB(a, b) ((a) - (b))
+#define MUL(a, b) ((a) * (b))
+#define SCALE(a, s) ((a) * (s))
+#define ADDC(a, c) ((a) + (c))
+#define DIV(a, b) ((a) / (b))
+#define EXP(a) exp(a)
+#define VAL(a) (a)
+#include "kinetic_coef_body.h"
+#undef NAME
+#undef T
+#undef C_
+#undef ADD
+#undef SUB
+#undef MUL
+#undef SCALE
+#undef ADDC
+#undef DIV
+#undef EXP
+#undef VAL
 
 /* The values (part v of each dual) or the derivatives (part d) of the coefficients. */
 static void coef_part(const coef_dual *d, dual phi, double e, int dense, int part,
@@ -159,7 +96,7 @@ static void coef_part(const coef_dual *d, dual phi, double e, int dense, int par
 #define GV_PART(x) (part ? (x).d : (x).v)
     double a2 = a2_of(e);
     dual eta, lambda;
-    viscosity(phi, d->chi, e, dense, &eta, &lambda);
+    viscosity_dual(phi, d->chi, e, dense, &eta, &lambda);
     c->chi = GV_PART(d->chi);
     c->dlnchi = GV_PART(d->dlnchi);
     c->pstar = GV_PART(d->pstar);
@@ -172,23 +109,32 @@ static void coef_part(const coef_dual *d, dual phi, double e, int dense, int par
 #undef GV_PART
 }
 
-static void coef_values(const coef_dual *d, double phi, double e, int dense, haff_kinetic_coef *c)
+/* The values alone (the plain instance of the same definition). */
+static void coef_values(const coef_val *d, double phi, double e, int dense, haff_kinetic_coef *c)
 {
-    coef_part(d, dc(phi), e, dense, 0, c);
+    double a2 = a2_of(e);
+    c->chi = d->chi;
+    c->dlnchi = d->dlnchi;
+    c->pstar = d->pstar;
+    c->kappa = d->kappa;
+    c->mu = d->mu;
+    c->a2 = a2;
+    c->zeta_fac = (1 - e * e) * d->chi * (1 + 3 * a2 / 16);
+    viscosity_val(phi, d->chi, e, dense, &c->eta, &c->lambda);
 }
 
 void haff_kinetic_coefficients(double phi, double e, double phi_c, int dense, haff_kinetic_coef *c)
 {
-    coef_dual d;
-    coef_eval(dc(phi), gap_of(dc(phi), phi_c), e, phi_c, dense, &d);
+    coef_val d;
+    coef_eval_val(phi, gap_of(dc(phi), phi_c).v, e, phi_c, dense, &d);
     coef_values(&d, phi, e, dense, c);
 }
 
 void haff_kinetic_coefficients_gap(double phi, double gap_rel, double e, double phi_c, int dense,
                                    haff_kinetic_coef *c)
 {
-    coef_dual d;
-    coef_eval(dc(phi), dc(gap_rel), e, phi_c, dense, &d);
+    coef_val d;
+    coef_eval_val(phi, gap_rel, e, phi_c, dense, &d);
     coef_values(&d, phi, e, dense, c);
 }
 
@@ -198,7 +144,7 @@ void haff_kinetic_coefficients_dir(double phi, double dphi, double gap_rel, doub
 {
     coef_dual d;
     dual p = {phi, dphi};
-    coef_eval(p, (dual){gap_rel, dgap}, e, phi_c, dense, &d);
+    coef_eval_dual(p, (dual){gap_rel, dgap}, e, phi_c, dense, &d);
     coef_part(&d, p, e, dense, 0, c);
     coef_part(&d, p, e, dense, 1, dcoef);
 }
@@ -337,7 +283,7 @@ static int kin_state_at(const kin_par *k, double zeta, const double *Y, kin_stat
     if (!(phi > 0) || !(gap > 0)) return 1;
     st->phi = (dual){phi, -phi * gap};
     st->gap = (dual){gap, gap * (1 - gap)}; /* d gap/du = d/du [E/(1+E)] = gap (1 - gap) */
-    coef_eval(st->phi, st->gap, k->e, k->phi_c, k->dense, &st->c);
+    coef_eval_dual(st->phi, st->gap, k->e, k->phi_c, k->dense, &st->c);
     /* theta = p/(rho_p phi P*), as a dual in u */
     st->theta = dscale(ddiv(dc(1), dmul(st->phi, st->c.pstar)), st->p / k->rho_p);
     if (!(st->theta.v > 0) || !isfinite(st->theta.v)) return 1;
@@ -1017,7 +963,7 @@ static double mol_flux(const void *par, double zl, double zr, double lnTl, doubl
     double thl = exp(lnTl), thr = exp(lnTr), th = exp(0.5 * (lnTl + lnTr));
     double phi = sqrt(phil * phir);
     coef_dual c;
-    coef_eval(dc(phi), gap_of(dc(phi), k->phi_c), k->e, k->phi_c, k->dense, &c);
+    coef_eval_dual(dc(phi), gap_of(dc(phi), k->phi_c), k->e, k->phi_c, k->dense, &c);
     double dy = k->M * (zr - zl) / (k->rho_p * phi);
     double K = 0.5 * sqrt(M_PI) * k->rho_p * k->sigma * sqrt(th);
     return -K * (c.kappa.v * (thr - thl) + c.mu.v * th / phi * (phir - phil)) / dy;
@@ -1036,7 +982,7 @@ static double mol_sink(const void *par, double zeta, double lnT, double phi)
     const kin_par *k = par;
     (void)zeta;
     coef_dual c;
-    coef_eval(dc(phi), gap_of(dc(phi), k->phi_c), k->e, k->phi_c, k->dense, &c);
+    coef_eval_dual(dc(phi), gap_of(dc(phi), k->phi_c), k->e, k->phi_c, k->dense, &c);
     return -k->c_diss * k->q_s * c.chi.v * phi * pow(exp(lnT), 1.5);
 }
 
