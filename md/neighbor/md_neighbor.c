@@ -449,29 +449,39 @@ MD_INLINE int list_pairs(md_system *sys, const cell_grid *g)
 }
 
 /* Step 4: the shear history of pairs in contact (ds != 0) in the old list carried over to the
- * same pair in the new one; those entries are the new list's live ones (md_system.h). */
+ * same pair in the new one; those entries are the new list's live ones (md_system.h). One flat
+ * pass over the old entries (a loop per particle, ~1.3 entries each, paid a mispredicted exit
+ * for nearly every particle: 0.68 ms of a rebuild at N = 1e5, ~7% of a two-thread step); the
+ * owner o of a carried entry is found by walking old_start forward. */
 static void carry_history(md_system *sys)
 {
     md_nlist *nl = &sys->nl;
-    nl->n_live = 0;
-    for (size_t o = 0; o < sys->n; o++) {
-        for (size_t e = nl->old_start[o]; e < nl->old_start[o + 1]; e++) {
-            if (nl->old_ds[e] == 0) continue;
-            uint32_t a = nl->newpos[o], b = nl->newpos[nl->old_j[e]];
-            if (a > b) {
-                uint32_t t = a;
-                a = b;
-                b = t;
-            }
-            for (size_t k = nl->start[a]; k < nl->start[a + 1]; k++)
-                if (nl->j[k] == b) {
-                    nl->ds[k] = nl->old_ds[e];
-                    nl->live[nl->n_live++] = (uint32_t)k;
-                    break;
-                }
+    const size_t *restrict old_start = nl->old_start, *restrict start = nl->start;
+    const uint32_t *restrict old_j = nl->old_j, *restrict newpos = nl->newpos,
+                             *restrict nj = nl->j;
+    const double *restrict old_ds = nl->old_ds;
+    double *restrict ds = nl->ds;
+    uint32_t *restrict live = nl->live;
+    const size_t old_len = old_start[sys->n];
+    size_t n_live = 0, o = 0;
+    for (size_t e = 0; e < old_len; e++) {
+        if (old_ds[e] == 0) continue;
+        while (old_start[o + 1] <= e) o++;
+        uint32_t a = newpos[o], b = newpos[old_j[e]];
+        if (a > b) {
+            uint32_t t = a;
+            a = b;
+            b = t;
         }
+        for (size_t k = start[a]; k < start[a + 1]; k++)
+            if (nj[k] == b) {
+                ds[k] = old_ds[e];
+                live[n_live++] = (uint32_t)k;
+                break;
+            }
     }
-    if (nl->n_live > 1) qsort(nl->live, nl->n_live, sizeof *nl->live, cmp_u32);
+    nl->n_live = n_live;
+    if (n_live > 1) qsort(live, n_live, sizeof *live, cmp_u32);
 }
 
 /* Step 5: the particles that can reach a plate before the next rebuild (the others' wall
