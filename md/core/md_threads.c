@@ -8,14 +8,18 @@
  * phases (md_threads_barrier). A force evaluation needs three barrier passes, each other
  * threaded loop (the integrators' updates, the list's displacement test) two, about 9 per
  * step, so a pass has to cost about a microsecond, not the tens of microseconds of waking a
- * sleeping thread: a waiter spins on the barrier's generation (C11 atomics) for up to MD_SPIN
- * polls (~ 60 us on the 2-core VM where this was measured) before it sleeps on a condition
- * variable. Within a step the serial gaps are short (the wall state, the reductions, the
- * rebuild's counting sort), so the workers stay awake; they sleep through long ones (the
- * observers, the end of a run). With more threads than the cores the process may run on (its
- * CPU affinity, md_cores) a spinning waiter would hold the core of a thread it waits for, so
- * such a pool does not spin. Measured at N = 1e5 on that VM: a
- * hand-off of an empty task (two passes) takes ~ 1.2 us.
+ * sleeping thread: a waiter spins on the barrier's generation (C11 atomics) for up to
+ * MD_SPIN_S = 2 ms before it sleeps on a condition variable. Within a run of steps the workers
+ * thus never sleep (the serial gaps, the rebuild's counting sort and history carry included,
+ * are shorter); they sleep through long ones (the observers at large N, the end of a run).
+ * (A spin of 4000 polls, ~70 us on the 2-core VM, was too short: a part ~70 us late, from
+ * an imbalance or a short preemption, made the other sleep, its wake-up (25-80 us on the VM)
+ * made it late at the next barrier in turn, and at N = 1e5 a third of all passes then slept:
+ * two threads ran at 13-15 ns per particle-step against 9 on one.) With more threads than the
+ * cores the process may run on (its CPU affinity, md_cores) a spinning waiter would hold the
+ * core of a thread it waits for, so such a pool does not spin. Measured at N = 1e5 on that
+ * VM: a hand-off of an empty task (two passes) takes ~ 1.2 us; a spinning waiter leaves the
+ * barrier ~ 0.3 us after the last arrival.
  */
 #define _GNU_SOURCE /* sched_getaffinity, CPU_COUNT */
 #include "md.h"
@@ -27,8 +31,10 @@
 #include <stdlib.h>
 #include <unistd.h>
 
-/* Polls of the barrier's generation before a waiter sleeps. */
-#define MD_SPIN 4000
+/* How long a waiter polls the barrier's generation before it sleeps (seconds). */
+#define MD_SPIN_S 2e-3
+/* Polls between two reads of the clock while spinning. */
+#define MD_SPIN_POLLS 256
 
 /* One spin-wait hint (x86 PAUSE: lets the sibling hyperthread run, saves power). */
 static inline void cpu_relax(void)
@@ -44,7 +50,7 @@ typedef struct {
     atomic_uint arrived;
     atomic_uint gen;
     atomic_uint n; /* atomic: lowered while workers wait if a start fails */
-    int spin;      /* polls before sleeping: MD_SPIN, 0 with more threads than cores */
+    int spin;      /* 1: poll up to MD_SPIN_S before sleeping; 0 with more threads than cores */
     pthread_mutex_t mu;
     pthread_cond_t cv;
 } md_barrier;
@@ -84,9 +90,19 @@ static void barrier_wait(md_barrier *b)
         pthread_mutex_unlock(&b->mu);
         return;
     }
-    for (int s = 0; s < b->spin; s++) {
-        if (atomic_load_explicit(&b->gen, memory_order_acquire) != g) return;
-        cpu_relax();
+    if (b->spin) {
+        double t0 = 0;
+        for (unsigned s = 1;; s++) {
+            if (atomic_load_explicit(&b->gen, memory_order_acquire) != g) return;
+            cpu_relax();
+            if (s % MD_SPIN_POLLS == 0) {
+                const double now = gv_now();
+                if (t0 == 0)
+                    t0 = now;
+                else if (now - t0 > MD_SPIN_S)
+                    break;
+            }
+        }
     }
     pthread_mutex_lock(&b->mu);
     while (atomic_load_explicit(&b->gen, memory_order_acquire) == g)
@@ -139,8 +155,7 @@ static int pool_start(md_pool *pl, int nt)
     atomic_init(&pl->bar.arrived, 0);
     atomic_init(&pl->bar.gen, 0);
     atomic_init(&pl->bar.n, (unsigned)nt);
-    pl->bar.spin = MD_SPIN;
-    if (nt > md_cores()) pl->bar.spin = 0; /* more threads than the cores it may use */
+    pl->bar.spin = nt <= md_cores(); /* no spinning with more threads than cores */
     pl->quit = 0;
     int started = 1;
     for (; started < nt; started++) {
