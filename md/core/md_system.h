@@ -96,6 +96,17 @@ typedef struct {
     double sec[MD_PH_N];
     long calls[MD_PH_N];
 } md_prof;
+/* The adaptive split of a threaded per-particle loop (md_split_parts, md_split_learn in
+ * md_threads.c): each part's share of the particles, learnt from the parts' measured times
+ * (not state: a split changes which thread does the work, never the results). */
+#define MD_THREADS_MAX 64
+typedef struct {
+    int nt;                       /* the thread count the shares are for; 0: not yet learnt */
+    double share[MD_THREADS_MAX]; /* fractions of the particles, summing to 1 */
+} md_split;
+/* The loops that learn their split. */
+enum { MD_SPLIT_FORCE, MD_SPLIT_GEAR, MD_SPLIT_DRIFT, MD_SPLIT_KICK, MD_SPLITS };
+
 struct md_system {
     md_params p;
     const md_contact_law *law;
@@ -120,6 +131,7 @@ struct md_system {
     int threads;
     struct md_pool *pool; /* their workers, started on first use (md_threads.c) */
     md_prof *prof;        /* phase timers, NULL unless md bench profiles (not state) */
+    md_split split[MD_SPLITS]; /* the learnt splits of the threaded updates (not state) */
 };
 
 /* Phase timing (sys->prof set): the time now, then its phase's share from t0 on. */
@@ -165,10 +177,9 @@ int md_neighbor_update(md_system *sys);
  * T parts on a pool of T - 1 workers plus the caller, with results bitwise identical to the
  * serial code (md_force.c and md_neighbor.c explain why). Below MD_THREAD_MIN_N the serial
  * code always runs: a step costs less than the hand-offs would save. What stays serial: the
- * rebuild's counting sort and shear-history carry, the plate state and the reductions of
- * the parts' results. */
+ * rebuild's counting sort and shear-history carry, the plate state, the splits and the
+ * reductions of the parts' results. */
 #define MD_THREAD_MIN_N 10000
-#define MD_THREADS_MAX 64
 /* First index a of the ascending v[0 .. nv) with v[a] >= key (bisection). */
 static inline size_t md_lower_bound_u32(const uint32_t *v, size_t nv, size_t key)
 {
@@ -200,6 +211,18 @@ void md_threads_barrier(md_system *sys);
 /* Scratch memory of the pool, at least `bytes` (kept between calls; the pool is started if
  * needed). NULL on failure. Call outside tasks only. */
 void *md_threads_scratch(md_system *sys, size_t bytes);
+/* The share of the work that a split gives the parts before part t (t / nt until the split
+ * has learnt the threads' speeds for nt threads). */
+double md_split_before(const md_split *sp, int nt, int t);
+/* The parts lo[0] = 0 <= lo[1] <= ... <= lo[nt] = n of n particles by the split's shares
+ * (every inner bound a multiple of 8, so that two parts never write one cache line of an
+ * array of doubles). */
+void md_split_parts(const md_split *sp, size_t n, int nt, size_t lo[]);
+/* Learn from one run of nt parts that did amount[t] work (particles, or a modelled cost) in
+ * sec[t] seconds each: the shares move a fifth of the way towards the ones that would have
+ * made the parts take equal times, each by at most a fifth of itself (one preempted part
+ * shifts little). */
+void md_split_learn(md_split *sp, int nt, const double amount[], const double sec[]);
 /* Stop and join the workers (md_system_free calls it; the next threaded call restarts them). */
 void md_threads_free(md_system *sys);
 /* The cores this process may run on (sched_getaffinity where available, else the online

@@ -20,6 +20,10 @@
  * core of a thread it waits for, so such a pool does not spin. Measured at N = 1e5 on that
  * VM: a hand-off of an empty task (two passes) takes ~ 1.2 us; a spinning waiter leaves the
  * barrier ~ 0.3 us after the last arrival.
+ *
+ * The splits of the threaded loops are learnt from the parts' measured times (md_split_parts,
+ * md_split_before, md_split_learn): they change which thread does which particles, never a
+ * result.
  */
 #define _GNU_SOURCE /* sched_getaffinity, CPU_COUNT */
 #include "md.h"
@@ -232,6 +236,59 @@ void *md_threads_scratch(md_system *sys, size_t bytes)
         pl->scratch_bytes = nb;
     }
     return pl->scratch;
+}
+
+/* See md_system.h. */
+double md_split_before(const md_split *sp, int nt, int t)
+{
+    if (sp->nt != nt) return (double)t / nt;
+    double acc = 0;
+    for (int s = 0; s < t; s++) acc += sp->share[s];
+    return acc;
+}
+
+/* See md_system.h. */
+void md_split_parts(const md_split *sp, size_t n, int nt, size_t lo[])
+{
+    const size_t blocks = n / 8;
+    lo[0] = 0;
+    for (int t = 1; t < nt; t++) {
+        size_t b = (size_t)(md_split_before(sp, nt, t) * (double)blocks + 0.5);
+        if (b > blocks) b = blocks;
+        lo[t] = b * 8 < lo[t - 1] ? lo[t - 1] : b * 8;
+    }
+    lo[nt] = n;
+}
+
+/* See md_system.h. */
+void md_split_learn(md_split *sp, int nt, const double amount[], const double sec[])
+{
+    if (nt < 2 || nt > MD_THREADS_MAX) return;
+    if (sp->nt != nt) {
+        sp->nt = nt;
+        for (int t = 0; t < nt; t++) sp->share[t] = 1.0 / nt;
+    }
+    /* the work per second of each part; a part without work or time keeps its share */
+    double speed[MD_THREADS_MAX], sum = 0, sum_share = 0, total = 0;
+    for (int t = 0; t < nt; t++) total += amount[t] > 0 ? amount[t] : 0;
+    if (!(total > 0)) return;
+    for (int t = 0; t < nt; t++) {
+        speed[t] = amount[t] > 0 && sec[t] > 0 ? amount[t] / sec[t] : 0;
+        if (speed[t] > 0) sum += speed[t], sum_share += sp->share[t];
+    }
+    if (!(sum > 0) || !(sum_share > 0)) return;
+    double norm = 0;
+    for (int t = 0; t < nt; t++) {
+        if (speed[t] > 0) {
+            const double want = sum_share * speed[t] / sum, have = sp->share[t];
+            double next = have + 0.2 * (want - have);
+            if (next > 1.2 * have) next = 1.2 * have;
+            if (next < 0.8 * have) next = 0.8 * have;
+            sp->share[t] = next > 0.25 / nt ? next : 0.25 / nt; /* never starved of work */
+        }
+        norm += sp->share[t];
+    }
+    for (int t = 0; t < nt; t++) sp->share[t] /= norm;
 }
 
 /* See md_system.h. */

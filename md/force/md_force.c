@@ -189,27 +189,31 @@ MD_INLINE int finish_walls(md_system *sys, int mode, long contacts, int unstable
  *
  * The split. Thread t owns the particles [lo_t, lo_{t+1}) (chosen so that every part has
  * about the same work: list entries plus particles plus 10 per contact of the last evaluation
- * and 3 per plate candidate) and with them the list entries
- * [start[lo_t], start[lo_{t+1}]) of which they are the i. Phase A (no writes that another
- * thread reads in the same phase): pass 1 over its entries, its hits written in ascending
- * order at the front of its own entry range of nl.hit; the force of each of its hits into
- * per-hit scratch (cfx, cfy at the hit's slot), the shear update of that entry (an entry
- * belongs to exactly one thread), the overlap diagnostics; the slots of its hits whose j lies
- * beyond its particles ("cross" hits, listed in ascending order); the reset of the history of
- * its live entries that are no longer in contact. Barrier. Phase B: each thread writes only
- * the fx, fy of its own particles: it sets them to 0 and -m g, applies the cross hits of the
- * threads before it that land in its range (ascending: thread by thread, each list in
- * ascending order; all these entries precede its own), then walks its own hits in order
- * exactly as the serial pass 2 does (fx[j] -= F for j in its range, the local sum flushed
- * into fx[i] when i changes). For each of its particles this is the serial sequence of terms:
- * the contributions from entries of earlier threads, then those from its own entries with a
- * smaller i, then its own local sum. Contributions to a particle of a later thread are left
- * to that thread. The max of the overlaps and the OR of the instability flags do not depend
- * on the order. The hits are copied, in order, into one ascending live list (the serial
- * loop's swap of nl.hit and nl.live leaves the same list in nl.live). Last, each thread
- * applies the plate forces to its own particles (the plate lists are ascending, so its part
- * of each is found by bisection): after their pair sums, bottom then top, as in the serial
- * loop.
+ * and 3 per plate candidate, each part's share of that work learnt from the parts' measured
+ * times, md_split_learn) and with them the list entries [start[lo_t], start[lo_{t+1}]) of
+ * which they are the i. Phase A (no writes that another thread reads in the same phase): fx,
+ * fy of its particles set to 0 and -m g (no other part touches them before the barrier);
+ * pass 1 over its entries, its hits written in ascending order at the front of its own entry
+ * range of nl.hit; the force of each of its hits into per-hit scratch (cfx, cfy at the hit's
+ * slot), the shear update of that entry (an entry belongs to exactly one thread), the
+ * overlap diagnostics; the slots of its hits whose j lies beyond its particles ("cross"
+ * hits, listed in ascending order); the reset of the history of its live entries that are no
+ * longer in contact. Barrier. Phase B: each thread writes only the fx, fy of its own
+ * particles: it applies the cross hits of the threads before it that land in its range
+ * (ascending: thread by thread, each list in ascending order; all these entries precede its
+ * own), then walks its own hits in order exactly as the serial pass 2 does (fx[j] -= F for j
+ * in its range, the local sum flushed into fx[i] when i changes). For each of its particles
+ * this is the serial sequence of terms: the contributions from entries of earlier threads,
+ * then those from its own entries with a smaller i, then its own local sum. Contributions to
+ * a particle of a later thread are left to that thread. The first part receives no terms
+ * from other parts (every entry has j > i), so it does its phase B before the barrier: the
+ * barrier then waits for the phase A of the others, which the split balances against the
+ * first part's A and B. The max of the overlaps and the OR of the instability flags do not
+ * depend on the order. The hits are copied, in order, into one ascending live list after the
+ * barrier (the serial loop's swap of nl.hit and nl.live leaves the same list in nl.live; the
+ * old one is read in phase A). Each thread applies the plate forces to its own particles
+ * (the plate lists are ascending, so its part of each is found by bisection): after their
+ * pair sums, bottom then top, as in the serial loop.
  *
  * Why no transpose. A per-particle reduction needs, for each k, the contacts with j = k in
  * ascending order: in general a CSR transpose of the hits (per call: O(n + hits), an n-array
@@ -221,8 +225,8 @@ MD_INLINE int finish_walls(md_system *sys, int mode, long contacts, int unstable
  * periodic seam, still within a row): the cross hits are those of the last row of each block.
  *
  * Cost over the serial loop: the forces of the hits pass through memory once more (16 bytes
- * per contact), the cross hits are scanned by the later threads, and three barrier passes
- * per evaluation (md_threads.c).
+ * per contact), the cross hits are scanned by the later threads, four clock reads per part,
+ * and three barrier passes per evaluation (md_threads.c).
  */
 
 /* Per-thread results of the pair part. */
@@ -238,13 +242,58 @@ typedef struct {
     uint32_t *cross;   /* slots of the cross hits, in the part's own entry range */
     size_t lo[MD_THREADS_MAX + 1];
     force_part_out out[MD_THREADS_MAX];
+    double sec[MD_THREADS_MAX]; /* each part's time up to the barrier (md_split_learn) */
 } force_job;
 
-/* Part t of nt of the pair forces (phases A and B above). Kept whole although over 80 lines:
+/* The sums of the particles [p0, p1) of a part from its own hits [e0, h1) in the serial
+ * order (after the contributions of earlier parts), then the plate forces on them. */
+MD_INLINE void part_sums(force_job *jb, int t, int mode, size_t e0, size_t h1)
+{
+    md_system *sys = jb->sys;
+    double *restrict fx = sys->fx, *restrict fy = sys->fy;
+    const uint32_t *restrict nbi = sys->nl.i, *restrict nbj = sys->nl.j, *restrict hit = sys->nl.hit;
+    const double *restrict cfx = jb->cfx, *restrict cfy = jb->cfy;
+    const size_t p0 = jb->lo[t], p1 = jb->lo[t + 1];
+    const size_t none = (size_t)-1;
+    size_t icur = t == 0 ? 0 : none; /* the serial loop starts with icur = 0 */
+    double fxi = 0, fyi = 0;
+    for (size_t h = e0; h < h1; h++) {
+        const size_t k = hit[h], i = nbi[k], j = nbj[k];
+        if (i != icur) {
+            if (icur != none) {
+                fx[icur] += fxi;
+                fy[icur] += fyi;
+            }
+            icur = i;
+            fxi = fyi = 0;
+        }
+        fxi += cfx[h];
+        fyi += cfy[h];
+        if (j < p1) {
+            fx[j] -= cfx[h];
+            fy[j] -= cfy[h];
+        }
+    }
+    if (icur != none) {
+        fx[icur] += fxi;
+        fy[icur] += fyi;
+    }
+    /* the plate forces on the part's particles, after their pair sums (as the serial loop) */
+    const md_nlist *nl = &sys->nl;
+    const size_t b0 = md_lower_bound_u32(nl->bot, nl->n_bot, p0),
+                 b1 = md_lower_bound_u32(nl->bot, nl->n_bot, p1),
+                 t0 = md_lower_bound_u32(nl->top, nl->n_top, p0),
+                 t1 = md_lower_bound_u32(nl->top, nl->n_top, p1);
+    plate_forces(sys, mode, b0, b1, t0, t1, &jb->out[t].unstable, &jb->out[t].maxov);
+}
+
+/* Part t of nt of the pair forces (phases A and B above), its time up to the barrier into
+ * jb->sec[t]. Kept whole although over 80 lines:
  * it is the hot loop nest, whose two phases share the restrict-qualified array pointers and
  * the per-part scratch, and each MD_HOT clone must compile it into one vectorised loop. */
 MD_INLINE void force_part(force_job *jb, int t, int nt, int mode)
 {
+    const double t_start = gv_now();
     md_system *sys = jb->sys;
     const md_params *p = &sys->p;
     const double g = p->gravity;
@@ -257,7 +306,12 @@ MD_INLINE void force_part(force_job *jb, int t, int nt, int mode)
     double *restrict cfx = jb->cfx, *restrict cfy = jb->cfy;
     const size_t p0 = jb->lo[t], p1 = jb->lo[t + 1], e0 = start[p0], e1 = start[p1];
 
-    /* phase A: pass 1 over the part's entries (as the serial pass 1) */
+    /* phase A: the part's sums start (no other part touches them in this phase), pass 1 over
+     * its entries (as the serial pass 1) */
+    for (size_t i = p0; i < p1; i++) {
+        fx[i] = 0;
+        fy[i] = -m[i] * g;
+    }
     const size_t nh = select_hits(sys, e0, e1, hit + e0);
     const size_t h1 = e0 + nh;
     /* the forces of the hits, the shear updates, the cross hits */
@@ -286,55 +340,25 @@ MD_INLINE void force_part(force_job *jb, int t, int nt, int mode)
         }
     }
     jb->out[t] = (force_part_out){nh, nc, maxov, unstable};
+    /* the first part's particles get no terms from later parts' entries (j > i): its sums
+     * and plate forces are done before the barrier */
+    if (t == 0) part_sums(jb, t, mode, e0, h1);
+    jb->sec[t] = gv_now() - t_start;
     md_threads_barrier(sys);
 
     /* phase B: the sums of the part's particles, in the serial order */
-    for (size_t i = p0; i < p1; i++) {
-        fx[i] = 0;
-        fy[i] = -m[i] * g;
-    }
-    for (int s = 0; s < t; s++) {
-        const size_t c0 = start[jb->lo[s]], c1 = c0 + jb->out[s].nc;
-        for (size_t c = c0; c < c1; c++) {
-            const size_t h = cross[c], j = nbj[hit[h]];
-            if (j >= p0 && j < p1) {
-                fx[j] -= cfx[h];
-                fy[j] -= cfy[h];
+    if (t > 0) {
+        for (int s = 0; s < t; s++) {
+            const size_t c0 = start[jb->lo[s]], c1 = c0 + jb->out[s].nc;
+            for (size_t c = c0; c < c1; c++) {
+                const size_t h = cross[c], j = nbj[hit[h]];
+                if (j >= p0 && j < p1) {
+                    fx[j] -= cfx[h];
+                    fy[j] -= cfy[h];
+                }
             }
         }
-    }
-    const size_t none = (size_t)-1;
-    size_t icur = t == 0 ? 0 : none; /* the serial loop starts with icur = 0 */
-    double fxi = 0, fyi = 0;
-    for (size_t h = e0; h < h1; h++) {
-        const size_t k = hit[h], i = nbi[k], j = nbj[k];
-        if (i != icur) {
-            if (icur != none) {
-                fx[icur] += fxi;
-                fy[icur] += fyi;
-            }
-            icur = i;
-            fxi = fyi = 0;
-        }
-        fxi += cfx[h];
-        fyi += cfy[h];
-        if (j < p1) {
-            fx[j] -= cfx[h];
-            fy[j] -= cfy[h];
-        }
-    }
-    if (icur != none) {
-        fx[icur] += fxi;
-        fy[icur] += fyi;
-    }
-    /* the plate forces on the part's particles, after their pair sums (as the serial loop) */
-    {
-        const md_nlist *nl = &sys->nl;
-        const size_t b0 = md_lower_bound_u32(nl->bot, nl->n_bot, p0),
-                     b1 = md_lower_bound_u32(nl->bot, nl->n_bot, p1),
-                     t0 = md_lower_bound_u32(nl->top, nl->n_top, p0),
-                     t1 = md_lower_bound_u32(nl->top, nl->n_top, p1);
-        plate_forces(sys, mode, b0, b1, t0, t1, &jb->out[t].unstable, &jb->out[t].maxov);
+        part_sums(jb, t, mode, e0, h1);
     }
     /* the part's hits into the new live list (the old one was read in phase A only) */
     if (mode != SHEAR_NONE && nh > 0) {
@@ -384,10 +408,14 @@ static int compute_threaded(md_system *sys, int mode, int *rc)
     const size_t n_live = live ? nl->n_live : 0;
     const double hit_w = 10, plate_w = 3;
     const double work = (double)(len + n) + hit_w * (double)n_live + plate_w * (double)nl->n_bot;
+    double work_at[MD_THREADS_MAX + 1]; /* work(lo_t) */
+    md_split *sp = &sys->split[MD_SPLIT_FORCE];
     jb.lo[0] = 0;
+    work_at[0] = 0;
     for (int t = 1; t < nt; t++) {
-        const double want = work * t / nt;
+        const double want = work * md_split_before(sp, nt, t);
         size_t a = jb.lo[t - 1], b = n;
+        double wa = work_at[t - 1];
         while (a < b) {
             const size_t c = a + (b - a) / 2;
             const double wc = (double)(start[c] + c) +
@@ -396,13 +424,20 @@ static int compute_threaded(md_system *sys, int mode, int *rc)
             if (wc < want)
                 a = c + 1;
             else
-                b = c;
+                b = c, wa = wc;
         }
         jb.lo[t] = a;
+        work_at[t] = a == n ? work : wa;
     }
     jb.lo[nt] = n;
+    work_at[nt] = work;
     static const md_task_fn task[3] = {force_task_none, force_task_total, force_task_rescale};
     if (md_threads_run(sys, task[mode], &jb)) return 0;
+    {
+        double amount[MD_THREADS_MAX];
+        for (int t = 0; t < nt; t++) amount[t] = work_at[t + 1] - work_at[t];
+        md_split_learn(sp, nt, amount, jb.sec);
+    }
     size_t nhit = 0;
     int unstable = 0;
     double maxov = 0;

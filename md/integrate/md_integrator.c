@@ -172,23 +172,24 @@ MD_HOT static int gear_correct_predict_test(size_t n, double *restrict q, double
 
 /* The threaded updates (md.h, "threads"): part t of nt runs the serial loop on its own range
  * of particles. Each particle's update reads and writes only that particle's entries, so the
- * results are the serial loop's, bit for bit, however the particles are split. Ranges start
- * at multiples of 8 particles, so that two parts never write the same cache line of an array
- * (its start is 64-byte aligned by malloc on the usual systems; if not, only speed suffers). */
-static void part_range(size_t n, int t, int nt, size_t *lo, size_t *hi)
-{
-    *lo = t == 0 ? 0 : (n / 8 * (size_t)t / (size_t)nt) * 8;
-    *hi = t + 1 == nt ? n : (n / 8 * (size_t)(t + 1) / (size_t)nt) * 8;
-}
+ * results are the serial loop's, bit for bit, however the particles are split. The ranges
+ * come from the loop's learnt split (md_split_parts: bounds at multiples of 8 particles, so
+ * that two parts never write the same cache line of an array, whose start is 64-byte aligned
+ * by malloc on the usual systems; if not, only speed suffers), and each part's time is fed
+ * back to it (md_split_learn): equal parts of the Gear corrector took 204 and 164 us on the
+ * two threads at N = 1e5 (the first part's particles were the force loop's second part's, so
+ * their forces came from the other core's cache). */
 
 /* A per-particle update of [lo, hi) that returns its particles' displacement test. */
 typedef int (*update_fn)(md_system *sys, size_t lo, size_t hi);
 
-/* A threaded update and the displacement test of each part. */
+/* A threaded update and the displacement test and time of each part. */
 typedef struct {
     md_system *sys;
     update_fn fn;
+    size_t lo[MD_THREADS_MAX + 1];
     int moved[MD_THREADS_MAX];
+    double sec[MD_THREADS_MAX];
 } update_job;
 
 /* The displacement test's answer for the next md_neighbor_update (md_system.h). */
@@ -201,24 +202,40 @@ static void set_moved(md_system *sys, int moved)
 static void update_task(void *ctx, int t, int nt)
 {
     update_job *jb = ctx;
-    size_t lo, hi;
-    part_range(jb->sys->n, t, nt, &lo, &hi);
-    jb->moved[t] = jb->fn(jb->sys, lo, hi);
+    const double t0 = gv_now();
+    jb->moved[t] = jb->fn(jb->sys, jb->lo[t], jb->lo[t + 1]);
+    jb->sec[t] = gv_now() - t0;
+    (void)nt;
 }
 
-/* The update fn of every particle, on the threads when sys is threaded; its displacement test
- * is kept for the next md_neighbor_update. */
-static void update_all(md_system *sys, update_fn fn)
+/* The update fn of every particle on the threads with split `site`, the OR of the parts'
+ * displacement tests into *moved: 1, or 0 if sys is not threaded or the pool could not be
+ * had (nothing ran). */
+static int run_split(md_system *sys, update_fn fn, int site, int *moved)
 {
+    if (!md_threaded(sys)) return 0;
     update_job jb;
     jb.sys = sys;
     jb.fn = fn;
-    int moved = 0;
-    if (md_threaded(sys) && !md_threads_run(sys, update_task, &jb)) {
-        for (int t = 0; t < sys->threads && t < MD_THREADS_MAX; t++) moved |= jb.moved[t];
-    } else {
-        moved = fn(sys, 0, sys->n);
+    const int nt = sys->threads < MD_THREADS_MAX ? sys->threads : MD_THREADS_MAX;
+    md_split_parts(&sys->split[site], sys->n, nt, jb.lo);
+    if (md_threads_run(sys, update_task, &jb)) return 0;
+    double amount[MD_THREADS_MAX];
+    *moved = 0;
+    for (int t = 0; t < nt; t++) {
+        *moved |= jb.moved[t];
+        amount[t] = (double)(jb.lo[t + 1] - jb.lo[t]);
     }
+    md_split_learn(&sys->split[site], nt, amount, jb.sec);
+    return 1;
+}
+
+/* The update fn of every particle (on the threads when sys is threaded); its displacement
+ * test is kept for the next md_neighbor_update. */
+static void update_all(md_system *sys, update_fn fn, int site)
+{
+    int moved;
+    if (!run_split(sys, fn, site, &moved)) moved = fn(sys, 0, sys->n);
     set_moved(sys, moved);
 }
 
@@ -256,7 +273,7 @@ static int gear_step(md_system *sys)
     gear_swap(sys);
     if (rc) return rc;
     const double t_corr = md_prof_start(sys);
-    update_all(sys, gear_correct_range);
+    update_all(sys, gear_correct_range, MD_SPLIT_GEAR);
     md_prof_stop(sys, MD_PH_INTEGRATE, t_corr);
     return GV_OK;
 }
@@ -323,14 +340,12 @@ MD_HOT static void kick(size_t n, double *restrict vx, double *restrict vy,
 }
 
 
-/* Part t of the closing half kick. */
-static void verlet_kick_task(void *ctx, int t, int nt)
+/* Particles [lo, hi) of the closing half kick (no displacement test: returns 0). */
+static int kick_range(md_system *sys, size_t lo, size_t hi)
 {
-    md_system *sys = ctx;
-    size_t lo, hi;
-    part_range(sys->n, t, nt, &lo, &hi);
     kick(hi - lo, sys->vx + lo, sys->vy + lo, sys->fx + lo, sys->fy + lo, sys->inv_m + lo,
          0.5 * sys->p.dt);
+    return 0;
 }
 
 /* One velocity-Verlet step of dt. */
@@ -339,7 +354,7 @@ MD_HOT static int verlet_step(md_system *sys)
     const double dt = sys->p.dt, hdt = 0.5 * dt;
     const size_t n = sys->n;
     const double t_drift = md_prof_start(sys);
-    update_all(sys, kick_drift_range);
+    update_all(sys, kick_drift_range, MD_SPLIT_DRIFT);
     md_prof_stop(sys, MD_PH_INTEGRATE, t_drift);
     sys->steps++;
     sys->t = (double)sys->steps * dt;
@@ -355,7 +370,8 @@ MD_HOT static int verlet_step(md_system *sys)
     }
     if (rc) return rc;
     const double t_kick = md_prof_start(sys);
-    if (!md_threaded(sys) || md_threads_run(sys, verlet_kick_task, sys))
+    int unused;
+    if (!run_split(sys, kick_range, MD_SPLIT_KICK, &unused))
         kick(n, sys->vx, sys->vy, sys->fx, sys->fy, sys->inv_m, hdt);
     md_prof_stop(sys, MD_PH_INTEGRATE, t_kick);
     return GV_OK;

@@ -10,7 +10,8 @@
  * (9: parts smaller than a row of the cell grid, so that particles receive contributions from
  * two earlier parts; more threads than cores), and with the thread count changed during the
  * run from 2 to 3 (parts of unequal size) to 1 and back to 2 (the pool restarts at each
- * change). The whole state is compared with memcmp: positions, velocities, forces, the Gear
+ * change), and with 2 threads whose learnt splits are skewed to 85/15% of the work before every
+ * step. The whole state is compared with memcmp: positions, velocities, forces, the Gear
  * derivatives, the list (its shear history and live entries), the plate histories, contacts
  * and the largest overlap. Rebuilds reorder the particles, but identically in runs that
  * agree, so the arrays compare index by index (the ids are compared too). Both integrators,
@@ -60,6 +61,19 @@ static md_params case_params(const tcase *c)
     return p;
 }
 
+static int threads_skewed(long s, int arg);
+
+/* Every learnt split of sys set to parts of 85% and 15% of the work, swapped on odd steps (the
+ * split changes who does the work, never the results). */
+static void skew_splits(md_system *sys, long s)
+{
+    for (int k = 0; k < MD_SPLITS; k++) {
+        sys->split[k].nt = 2;
+        sys->split[k].share[0] = s % 2 ? 0.15 : 0.85;
+        sys->split[k].share[1] = 1 - sys->split[k].share[0];
+    }
+}
+
 /* Run a case for STEPS steps; threads_at(s, arg) is the thread count set before step s
  * (s = -1: before the initial force evaluation). Returns the system (NULL on failure);
  * *max_contacts is the most contacts seen after any step. */
@@ -85,6 +99,7 @@ static md_system *run_case(const tcase *c, int (*threads_at)(long s, int arg), i
     if (c->integ->init(sys)) goto fail;
     for (long s = 0; s < STEPS; s++) {
         sys->threads = threads_at(s, arg);
+        if (threads_at == threads_skewed) skew_splits(sys, s);
         if (c->integ->step(sys)) goto fail;
         if (sys->contacts > *max_contacts) *max_contacts = sys->contacts;
     }
@@ -99,6 +114,14 @@ static int threads_fixed(long s, int arg)
 {
     (void)s;
     return arg;
+}
+
+/* 2 threads, with the splits skewed before every step (run_case). */
+static int threads_skewed(long s, int arg)
+{
+    (void)s;
+    (void)arg;
+    return 2;
 }
 
 /* 2, then 3 (parts of unequal size), then 1 (serial steps in between), then 2 threads again:
@@ -163,15 +186,16 @@ static void compare(const md_system *a, const md_system *b, const char *what)
 
 static void test_case(const tcase *c)
 {
-    long mc1 = 0, mc2 = 0, mc9 = 0, mcv = 0;
+    long mc1 = 0, mc2 = 0, mc9 = 0, mcv = 0, mck = 0;
     md_system *s1 = run_case(c, threads_fixed, 1, &mc1);
     md_system *s2 = run_case(c, threads_fixed, 2, &mc2);
     md_system *s9 = run_case(c, threads_fixed, 9, &mc9);
     md_system *sv = run_case(c, threads_changing, 0, &mcv);
+    md_system *sk = run_case(c, threads_skewed, 0, &mck);
     char what[160];
     snprintf(what, sizeof what, "%s: all runs completed", c->name);
-    GV_CHECK(s1 && s2 && s9 && sv, what);
-    if (s1 && s2 && s9 && sv) {
+    GV_CHECK(s1 && s2 && s9 && sv && sk, what);
+    if (s1 && s2 && s9 && sv && sk) {
         printf("  %-22s %ld steps, %ld rebuilds, most contacts %ld (%ld at the end, %ld live, %zu "
                "on the "
                "bottom list), max overlap %.3g cm\n",
@@ -190,13 +214,48 @@ static void test_case(const tcase *c)
         compare(s1, s9, what);
         snprintf(what, sizeof what, "%s, 2, 3, 1, 2 threads vs 1", c->name);
         compare(s1, sv, what);
+        snprintf(what, sizeof what, "%s, 2 threads with skewed splits vs 1", c->name);
+        compare(s1, sk, what);
         snprintf(what, sizeof what, "%s: the most contacts agree", c->name);
-        GV_CHECK(mc1 == mc2 && mc1 == mc9 && mc1 == mcv, what);
+        GV_CHECK(mc1 == mc2 && mc1 == mc9 && mc1 == mcv && mc1 == mck, what);
     }
     md_system_free(s1);
     md_system_free(s2);
     md_system_free(s9);
     md_system_free(sv);
+    md_system_free(sk);
+}
+
+/* The learnt splits: bounds at multiples of 8 in order; equal parts before any learning;
+ * shares that converge to the parts' speeds; a fifth of a share at most per call; a floor of
+ * a quarter of an equal share. */
+static void test_split(void)
+{
+    md_split sp = {0};
+    size_t lo[4];
+    md_split_parts(&sp, 1001, 3, lo);
+    GV_CHECK(lo[0] == 0 && lo[1] == 336 && lo[2] == 664 && lo[3] == 1001,
+             "md_split_parts: equal parts of 1001 into 3 before learning (0, 336, 664, 1001)");
+    const double amount[2] = {500, 500}, sec[2] = {2e-3, 1e-3};
+    md_split_learn(&sp, 2, amount, sec);
+    GV_CHECK(sp.nt == 2 && fabs(sp.share[0] - (0.5 + 0.2 * (1.0 / 3 - 0.5))) < 1e-12 &&
+                 fabs(sp.share[0] + sp.share[1] - 1) < 1e-12,
+             "md_split_learn: a fifth of the way to the shares of equal times");
+    for (int k = 0; k < 100; k++) {
+        md_split_parts(&sp, 1000, 2, lo);
+        const double a[2] = {(double)lo[1], (double)(lo[2] - lo[1])};
+        const double t[2] = {a[0] / 1.0, a[1] / 2.0}; /* part 1 twice as fast */
+        md_split_learn(&sp, 2, a, t);
+    }
+    GV_CHECK(fabs(sp.share[0] - 1.0 / 3) < 1e-3 && lo[1] % 8 == 0 && lo[1] >= 328 &&
+                 lo[1] <= 336,
+             "md_split_learn: converges to shares 1/3, 2/3 for speeds 1 : 2 (bound a multiple of 8)");
+    md_split one = {0};
+    const double slow[2] = {1.0, 1e-3};
+    md_split_learn(&one, 2, amount, slow);
+    GV_CHECK(one.share[0] >= 0.4 - 1e-9, "md_split_learn: one slow call moves a share by a fifth at most");
+    for (int k = 0; k < 200; k++) md_split_learn(&one, 2, amount, slow);
+    GV_CHECK(one.share[0] > 0.1, "md_split_learn: no part is starved of work");
 }
 
 /* Below MD_THREAD_MIN_N the serial code runs whatever sys->threads says. */
@@ -256,6 +315,7 @@ int main(void)
     printf("# %d particles, W = 240, %d steps, threads 1, 2, 9 and 2/3/1/2\n", N_TEST, STEPS);
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) test_case(&cases[k]);
     test_small();
+    test_split();
     test_layout();
     return gv_test_summary("test_md_threads");
 }
