@@ -35,8 +35,10 @@
 #include <stdlib.h>
 #include <unistd.h>
 
-/* How long a waiter polls the barrier's generation before it sleeps (seconds). */
+/* How long a waiter polls the barrier's generation before it sleeps (seconds), and for how
+ * much of that it polls without yielding its core. */
 #define MD_SPIN_S 2e-3
+#define MD_SPIN_BUSY_S 5e-5
 /* Polls between two reads of the clock while spinning. */
 #define MD_SPIN_POLLS 256
 
@@ -95,17 +97,19 @@ static void barrier_wait(md_barrier *b)
         return;
     }
     if (b->spin) {
-        double t0 = 0;
+        /* poll; from MD_SPIN_BUSY_S on yield the core between polls (on a loaded machine
+         * the thread waited for may be queued behind this one), from MD_SPIN_S on sleep */
+        const double t0 = gv_now();
+        int yield = 0;
         for (unsigned s = 1;; s++) {
             if (atomic_load_explicit(&b->gen, memory_order_acquire) != g) return;
             cpu_relax();
             if (s % MD_SPIN_POLLS == 0) {
-                const double now = gv_now();
-                if (t0 == 0)
-                    t0 = now;
-                else if (now - t0 > MD_SPIN_S)
-                    break;
+                const double waited = gv_now() - t0;
+                if (waited > MD_SPIN_S) break;
+                yield = waited > MD_SPIN_BUSY_S;
             }
+            if (yield) sched_yield();
         }
     }
     pthread_mutex_lock(&b->mu);
