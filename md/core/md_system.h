@@ -105,7 +105,7 @@ typedef struct {
     double share[MD_THREADS_MAX]; /* fractions of the particles, summing to 1 */
 } md_split;
 /* The loops that learn their split. */
-enum { MD_SPLIT_FORCE, MD_SPLIT_GEAR, MD_SPLIT_DRIFT, MD_SPLIT_KICK, MD_SPLITS };
+enum { MD_SPLIT_FORCE, MD_SPLIT_GEAR, MD_SPLIT_DRIFT, MD_SPLIT_KICK, MD_SPLIT_LIST, MD_SPLITS };
 
 struct md_system {
     md_params p;

@@ -530,7 +530,7 @@ static void plate_lists(md_system *sys)
  * (array by array, a barrier between two: the storage array a is written into is array
  * a - 1's old storage) and the plate lists (counted per part, then written at the part's
  * offset) are per particle. The pair search splits the cells at the cells of the particles
- * n t / T; part t lists its cells' entries in the serial order into its own buffer (part 0
+ * of its learnt split (MD_SPLIT_LIST, from the parts' times; n t / T until learnt); part t lists its cells' entries in the serial order into its own buffer (part 0
  * straight into the list), and after a barrier every part copies its entries to its offset,
  * the sum of the lengths of the parts before it, and adds that offset to its start[]. The
  * counting sort and the history carried over stay serial (O(n) with a few operations per
@@ -547,6 +547,7 @@ typedef struct {
     size_t len[MD_THREADS_MAX], nb[MD_THREADS_MAX], ntop[MD_THREADS_MAX];
     long cand[MD_THREADS_MAX];
     int rc[MD_THREADS_MAX];
+    double sec[MD_THREADS_MAX]; /* each part's time of the pair search (md_split_learn) */
 } rebuild_job;
 
 MD_HOT static void wrap_task(void *ctx, int t, int nt)
@@ -581,7 +582,9 @@ MD_HOT static void list_task(void *ctx, int t, int nt)
     md_nlist *nl = &sys->nl;
     jb->len[t] = 0;
     jb->cand[t] = 0;
+    const double t0 = gv_now();
     jb->rc[t] = list_cells(sys, &jb->g, t, jb->c[t], jb->c[t + 1], &jb->len[t], &jb->cand[t]);
+    jb->sec[t] = gv_now() - t0;
     md_threads_barrier(sys);
     if (t == 0) {
         size_t total = 0;
@@ -650,8 +653,11 @@ static int rebuild_threaded(md_system *sys, int *rc)
     keep_old_list(nl);
     const int had_list = nl->rebuilds > 0;
     const double t_list = md_prof_start(sys);
+    /* the cells of the pair search split at the particles of the learnt split */
+    size_t lo_list[MD_THREADS_MAX + 1];
+    md_split_parts(&sys->split[MD_SPLIT_LIST], n, jb.nt, lo_list);
     jb.c[0] = 0;
-    for (int t = 1; t < jb.nt; t++) jb.c[t] = (long)md_lower_bound_u32(nl->cell_start, jb.g.ncell, jb.lo[t]);
+    for (int t = 1; t < jb.nt; t++) jb.c[t] = (long)md_lower_bound_u32(nl->cell_start, jb.g.ncell, lo_list[t]);
     jb.c[jb.nt] = (long)jb.g.ncell;
     size_t len = 0;
     if (md_threads_run(sys, list_task, &jb)) {
@@ -659,7 +665,12 @@ static int rebuild_threaded(md_system *sys, int *rc)
         memset(nl->ds, 0, len * sizeof *nl->ds);
     } else {
         if ((*rc = jb.rc[0]) != GV_OK) return 1;
-        for (int t = 0; t < jb.nt; t++) len += jb.len[t], nl->candidates += jb.cand[t];
+        double amount[MD_THREADS_MAX];
+        for (int t = 0; t < jb.nt; t++) {
+            len += jb.len[t], nl->candidates += jb.cand[t];
+            amount[t] = (double)(nl->cell_start[jb.c[t + 1]] - nl->cell_start[jb.c[t]]);
+        }
+        md_split_learn(&sys->split[MD_SPLIT_LIST], jb.nt, amount, jb.sec);
     }
     nl->start[n] = len;
     if ((*rc = reserve_hits(sys, len)) != GV_OK) return 1;
