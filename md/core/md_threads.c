@@ -9,7 +9,10 @@
  * threaded loop (the integrators' updates, the list's displacement test) two, about 9 per
  * step, so a pass has to cost about a microsecond, not the tens of microseconds of waking a
  * sleeping thread: a waiter spins on the barrier's generation (C11 atomics) for up to
- * MD_SPIN_S = 2 ms before it sleeps on a condition variable. Within a run of steps the workers
+ * MD_SPIN_S = 2 ms before it sleeps on a condition variable, from MD_SPIN_BUSY_S = 50 us on
+ * with a sched_yield between polls (on a loaded machine the thread it waits for may be queued
+ * on its core: a pure 2 ms spin made two threads 2.7 times slower than the old 70 us spin
+ * with one competing busy process, the yield 1.2 times faster). Within a run of steps the workers
  * thus never sleep (the serial gaps, the rebuild's counting sort and history carry included,
  * are shorter); they sleep through long ones (the observers at large N, the end of a run).
  * (A spin of 4000 polls, ~70 us on the 2-core VM, was too short: a part ~70 us late, from
