@@ -449,32 +449,42 @@ MD_INLINE int list_pairs(md_system *sys, const cell_grid *g)
 }
 
 /* Step 4: the shear history of pairs in contact (ds != 0) in the old list carried over to the
- * same pair in the new one; those entries are the new list's live ones (md_system.h). One flat
- * pass over the old entries (a loop per particle, ~1.3 entries each, paid a mispredicted exit
- * for nearly every particle: 0.68 ms of a rebuild at N = 1e5, ~7% of a two-thread step); the
- * owner o of a carried entry is found by walking old_start forward. */
+ * same pair in the new one; those entries are the new list's live ones (md_system.h). Only
+ * the old live entries can hold a nonzero ds, so only they are visited (in place: the new
+ * live list is written behind the old one's read position); the owner o of an old entry is
+ * found by bisection in old_start. (A loop over every old particle, ~1.3 entries each, paid
+ * a mispredicted exit for nearly every particle: 0.68 ms of a rebuild at N = 1e5.) */
 static void carry_history(md_system *sys)
 {
     md_nlist *nl = &sys->nl;
+    const size_t n = sys->n;
     const size_t *restrict old_start = nl->old_start, *restrict start = nl->start;
     const uint32_t *restrict old_j = nl->old_j, *restrict newpos = nl->newpos,
                              *restrict nj = nl->j;
     const double *restrict old_ds = nl->old_ds;
     double *restrict ds = nl->ds;
-    uint32_t *restrict live = nl->live;
-    const size_t old_len = old_start[sys->n];
-    size_t n_live = 0, o = 0;
-    for (size_t e = 0; e < old_len; e++) {
+    uint32_t *live = nl->live;
+    const size_t n_old = nl->n_live;
+    size_t n_live = 0;
+    for (size_t a = 0; a < n_old; a++) {
+        const size_t e = live[a];
         if (old_ds[e] == 0) continue;
-        while (old_start[o + 1] <= e) o++;
-        uint32_t a = newpos[o], b = newpos[old_j[e]];
-        if (a > b) {
-            uint32_t t = a;
-            a = b;
-            b = t;
+        size_t lo = 0, hi = n; /* o: the last particle with old_start[o] <= e */
+        while (hi - lo > 1) {
+            const size_t c = lo + (hi - lo) / 2;
+            if (old_start[c] <= e)
+                lo = c;
+            else
+                hi = c;
         }
-        for (size_t k = start[a]; k < start[a + 1]; k++)
-            if (nj[k] == b) {
+        uint32_t u = newpos[lo], v = newpos[old_j[e]];
+        if (u > v) {
+            uint32_t t = u;
+            u = v;
+            v = t;
+        }
+        for (size_t k = start[u]; k < start[u + 1]; k++)
+            if (nj[k] == v) {
                 ds[k] = old_ds[e];
                 live[n_live++] = (uint32_t)k;
                 break;
@@ -676,8 +686,10 @@ static int rebuild_threaded(md_system *sys, int *rc)
     if ((*rc = reserve_hits(sys, len)) != GV_OK) return 1;
     md_prof_stop(sys, MD_PH_LIST, t_list);
     const double t_carry = md_prof_start(sys);
-    nl->n_live = 0;
-    if (had_list && sys->law != &md_contact_frictionless) carry_history(sys);
+    if (had_list && sys->law != &md_contact_frictionless)
+        carry_history(sys); /* from the old live list */
+    else
+        nl->n_live = 0;
     if (md_threads_run(sys, plates_task, &jb)) {
         plate_lists(sys);
     } else {
@@ -714,8 +726,10 @@ MD_HOT int md_neighbor_rebuild(md_system *sys)
         md_prof_stop(sys, MD_PH_LIST, t_list);
     }
     const double t_carry = md_prof_start(sys);
-    sys->nl.n_live = 0;
-    if (had_list && sys->law != &md_contact_frictionless) carry_history(sys);
+    if (had_list && sys->law != &md_contact_frictionless)
+        carry_history(sys); /* from the old live list */
+    else
+        sys->nl.n_live = 0;
     plate_lists(sys);
     sys->nl.rebuilds++;
     md_prof_stop(sys, MD_PH_CARRY, t_carry);
