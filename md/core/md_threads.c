@@ -8,14 +8,25 @@
  * phases (md_threads_barrier). A force evaluation needs three barrier passes, each other
  * threaded loop (the integrators' updates, the list's displacement test) two, about 9 per
  * step, so a pass has to cost about a microsecond, not the tens of microseconds of waking a
- * sleeping thread: a waiter spins on the barrier's generation (C11 atomics) for up to MD_SPIN
- * polls (~ 60 us on the 2-core VM where this was measured) before it sleeps on a condition
- * variable. Within a step the serial gaps are short (the wall state, the reductions, the
- * rebuild's counting sort), so the workers stay awake; they sleep through long ones (the
- * observers, the end of a run). With more threads than the cores the process may run on (its
- * CPU affinity, md_cores) a spinning waiter would hold the core of a thread it waits for, so
- * such a pool does not spin. Measured at N = 1e5 on that VM: a
- * hand-off of an empty task (two passes) takes ~ 1.2 us.
+ * sleeping thread: a waiter spins on the barrier's generation (C11 atomics) for up to
+ * MD_SPIN_S = 2 ms before it sleeps on a condition variable, from MD_SPIN_BUSY_S = 50 us on
+ * with a sched_yield between polls (on a loaded machine the thread it waits for may be queued
+ * on its core: a pure 2 ms spin made two threads 2.7 times slower than the old 70 us spin
+ * with one competing busy process, the yield 1.2 times faster). Within a run of steps the workers
+ * thus never sleep (the serial gaps, the rebuild's counting sort and history carry included,
+ * are shorter); they sleep through long ones (the observers at large N, the end of a run).
+ * (A spin of 4000 polls, ~70 us on the 2-core VM, was too short: a part ~70 us late, from
+ * an imbalance or a short preemption, made the other sleep, its wake-up (25-80 us on the VM)
+ * made it late at the next barrier in turn, and at N = 1e5 a third of all passes then slept:
+ * two threads ran at 13-15 ns per particle-step against 9 on one.) With more threads than the
+ * cores the process may run on (its CPU affinity, md_cores) a spinning waiter would hold the
+ * core of a thread it waits for, so such a pool does not spin. Measured at N = 1e5 on that
+ * VM: a hand-off of an empty task (two passes) takes ~ 1.2 us; a spinning waiter leaves the
+ * barrier ~ 0.3 us after the last arrival.
+ *
+ * The splits of the threaded loops are learnt from the parts' measured times (md_split_parts,
+ * md_split_before, md_split_learn): they change which thread does which particles, never a
+ * result.
  */
 #define _GNU_SOURCE /* sched_getaffinity, CPU_COUNT */
 #include "md.h"
@@ -27,8 +38,12 @@
 #include <stdlib.h>
 #include <unistd.h>
 
-/* Polls of the barrier's generation before a waiter sleeps. */
-#define MD_SPIN 4000
+/* How long a waiter polls the barrier's generation before it sleeps (seconds), and for how
+ * much of that it polls without yielding its core. */
+#define MD_SPIN_S 2e-3
+#define MD_SPIN_BUSY_S 5e-5
+/* Polls between two reads of the clock while spinning. */
+#define MD_SPIN_POLLS 256
 
 /* One spin-wait hint (x86 PAUSE: lets the sibling hyperthread run, saves power). */
 static inline void cpu_relax(void)
@@ -44,7 +59,7 @@ typedef struct {
     atomic_uint arrived;
     atomic_uint gen;
     atomic_uint n; /* atomic: lowered while workers wait if a start fails */
-    int spin;      /* polls before sleeping: MD_SPIN, 0 with more threads than cores */
+    int spin;      /* 1: poll up to MD_SPIN_S before sleeping; 0 with more threads than cores */
     pthread_mutex_t mu;
     pthread_cond_t cv;
 } md_barrier;
@@ -84,9 +99,21 @@ static void barrier_wait(md_barrier *b)
         pthread_mutex_unlock(&b->mu);
         return;
     }
-    for (int s = 0; s < b->spin; s++) {
-        if (atomic_load_explicit(&b->gen, memory_order_acquire) != g) return;
-        cpu_relax();
+    if (b->spin) {
+        /* poll; from MD_SPIN_BUSY_S on yield the core between polls (on a loaded machine
+         * the thread waited for may be queued behind this one), from MD_SPIN_S on sleep */
+        const double t0 = gv_now();
+        int yield = 0;
+        for (unsigned s = 1;; s++) {
+            if (atomic_load_explicit(&b->gen, memory_order_acquire) != g) return;
+            cpu_relax();
+            if (s % MD_SPIN_POLLS == 0) {
+                const double waited = gv_now() - t0;
+                if (waited > MD_SPIN_S) break;
+                yield = waited > MD_SPIN_BUSY_S;
+            }
+            if (yield) sched_yield();
+        }
     }
     pthread_mutex_lock(&b->mu);
     while (atomic_load_explicit(&b->gen, memory_order_acquire) == g)
@@ -139,8 +166,7 @@ static int pool_start(md_pool *pl, int nt)
     atomic_init(&pl->bar.arrived, 0);
     atomic_init(&pl->bar.gen, 0);
     atomic_init(&pl->bar.n, (unsigned)nt);
-    pl->bar.spin = MD_SPIN;
-    if (nt > md_cores()) pl->bar.spin = 0; /* more threads than the cores it may use */
+    pl->bar.spin = nt <= md_cores(); /* no spinning with more threads than cores */
     pl->quit = 0;
     int started = 1;
     for (; started < nt; started++) {
@@ -217,6 +243,59 @@ void *md_threads_scratch(md_system *sys, size_t bytes)
         pl->scratch_bytes = nb;
     }
     return pl->scratch;
+}
+
+/* See md_system.h. */
+double md_split_before(const md_split *sp, int nt, int t)
+{
+    if (sp->nt != nt) return (double)t / nt;
+    double acc = 0;
+    for (int s = 0; s < t; s++) acc += sp->share[s];
+    return acc;
+}
+
+/* See md_system.h. */
+void md_split_parts(const md_split *sp, size_t n, int nt, size_t lo[])
+{
+    const size_t blocks = n / 8;
+    lo[0] = 0;
+    for (int t = 1; t < nt; t++) {
+        size_t b = (size_t)(md_split_before(sp, nt, t) * (double)blocks + 0.5);
+        if (b > blocks) b = blocks;
+        lo[t] = b * 8 < lo[t - 1] ? lo[t - 1] : b * 8;
+    }
+    lo[nt] = n;
+}
+
+/* See md_system.h. */
+void md_split_learn(md_split *sp, int nt, const double amount[], const double sec[])
+{
+    if (nt < 2 || nt > MD_THREADS_MAX) return;
+    if (sp->nt != nt) {
+        sp->nt = nt;
+        for (int t = 0; t < nt; t++) sp->share[t] = 1.0 / nt;
+    }
+    /* the work per second of each part; a part without work or time keeps its share */
+    double speed[MD_THREADS_MAX], sum = 0, sum_share = 0, total = 0;
+    for (int t = 0; t < nt; t++) total += amount[t] > 0 ? amount[t] : 0;
+    if (!(total > 0)) return;
+    for (int t = 0; t < nt; t++) {
+        speed[t] = amount[t] > 0 && sec[t] > 0 ? amount[t] / sec[t] : 0;
+        if (speed[t] > 0) sum += speed[t], sum_share += sp->share[t];
+    }
+    if (!(sum > 0) || !(sum_share > 0)) return;
+    double norm = 0;
+    for (int t = 0; t < nt; t++) {
+        if (speed[t] > 0) {
+            const double want = sum_share * speed[t] / sum, have = sp->share[t];
+            double next = have + 0.2 * (want - have);
+            if (next > 1.2 * have) next = 1.2 * have;
+            if (next < 0.8 * have) next = 0.8 * have;
+            sp->share[t] = next > 0.25 / nt ? next : 0.25 / nt; /* never starved of work */
+        }
+        norm += sp->share[t];
+    }
+    for (int t = 0; t < nt; t++) sp->share[t] /= norm;
 }
 
 /* See md_system.h. */

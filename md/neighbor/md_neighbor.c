@@ -449,29 +449,49 @@ MD_INLINE int list_pairs(md_system *sys, const cell_grid *g)
 }
 
 /* Step 4: the shear history of pairs in contact (ds != 0) in the old list carried over to the
- * same pair in the new one; those entries are the new list's live ones (md_system.h). */
+ * same pair in the new one; those entries are the new list's live ones (md_system.h). Only
+ * the old live entries can hold a nonzero ds, so only they are visited (in place: the new
+ * live list is written behind the old one's read position); the owner o of an old entry is
+ * found by bisection in old_start. (A loop over every old particle, ~1.3 entries each, paid
+ * a mispredicted exit for nearly every particle: 0.68 ms of a rebuild at N = 1e5.) */
 static void carry_history(md_system *sys)
 {
     md_nlist *nl = &sys->nl;
-    nl->n_live = 0;
-    for (size_t o = 0; o < sys->n; o++) {
-        for (size_t e = nl->old_start[o]; e < nl->old_start[o + 1]; e++) {
-            if (nl->old_ds[e] == 0) continue;
-            uint32_t a = nl->newpos[o], b = nl->newpos[nl->old_j[e]];
-            if (a > b) {
-                uint32_t t = a;
-                a = b;
-                b = t;
-            }
-            for (size_t k = nl->start[a]; k < nl->start[a + 1]; k++)
-                if (nl->j[k] == b) {
-                    nl->ds[k] = nl->old_ds[e];
-                    nl->live[nl->n_live++] = (uint32_t)k;
-                    break;
-                }
+    const size_t n = sys->n;
+    const size_t *restrict old_start = nl->old_start, *restrict start = nl->start;
+    const uint32_t *restrict old_j = nl->old_j, *restrict newpos = nl->newpos,
+                             *restrict nj = nl->j;
+    const double *restrict old_ds = nl->old_ds;
+    double *restrict ds = nl->ds;
+    uint32_t *live = nl->live;
+    const size_t n_old = nl->n_live;
+    size_t n_live = 0;
+    for (size_t a = 0; a < n_old; a++) {
+        const size_t e = live[a];
+        if (old_ds[e] == 0) continue;
+        size_t lo = 0, hi = n; /* o: the last particle with old_start[o] <= e */
+        while (hi - lo > 1) {
+            const size_t c = lo + (hi - lo) / 2;
+            if (old_start[c] <= e)
+                lo = c;
+            else
+                hi = c;
         }
+        uint32_t u = newpos[lo], v = newpos[old_j[e]];
+        if (u > v) {
+            uint32_t t = u;
+            u = v;
+            v = t;
+        }
+        for (size_t k = start[u]; k < start[u + 1]; k++)
+            if (nj[k] == v) {
+                ds[k] = old_ds[e];
+                live[n_live++] = (uint32_t)k;
+                break;
+            }
     }
-    if (nl->n_live > 1) qsort(nl->live, nl->n_live, sizeof *nl->live, cmp_u32);
+    nl->n_live = n_live;
+    if (n_live > 1) qsort(live, n_live, sizeof *live, cmp_u32);
 }
 
 /* Step 5: the particles that can reach a plate before the next rebuild (the others' wall
@@ -520,7 +540,7 @@ static void plate_lists(md_system *sys)
  * (array by array, a barrier between two: the storage array a is written into is array
  * a - 1's old storage) and the plate lists (counted per part, then written at the part's
  * offset) are per particle. The pair search splits the cells at the cells of the particles
- * n t / T; part t lists its cells' entries in the serial order into its own buffer (part 0
+ * of its learnt split (MD_SPLIT_LIST, from the parts' times; n t / T until learnt); part t lists its cells' entries in the serial order into its own buffer (part 0
  * straight into the list), and after a barrier every part copies its entries to its offset,
  * the sum of the lengths of the parts before it, and adds that offset to its start[]. The
  * counting sort and the history carried over stay serial (O(n) with a few operations per
@@ -537,6 +557,7 @@ typedef struct {
     size_t len[MD_THREADS_MAX], nb[MD_THREADS_MAX], ntop[MD_THREADS_MAX];
     long cand[MD_THREADS_MAX];
     int rc[MD_THREADS_MAX];
+    double sec[MD_THREADS_MAX]; /* each part's time of the pair search (md_split_learn) */
 } rebuild_job;
 
 MD_HOT static void wrap_task(void *ctx, int t, int nt)
@@ -571,7 +592,9 @@ MD_HOT static void list_task(void *ctx, int t, int nt)
     md_nlist *nl = &sys->nl;
     jb->len[t] = 0;
     jb->cand[t] = 0;
+    const double t0 = gv_now();
     jb->rc[t] = list_cells(sys, &jb->g, t, jb->c[t], jb->c[t + 1], &jb->len[t], &jb->cand[t]);
+    jb->sec[t] = gv_now() - t0;
     md_threads_barrier(sys);
     if (t == 0) {
         size_t total = 0;
@@ -640,8 +663,11 @@ static int rebuild_threaded(md_system *sys, int *rc)
     keep_old_list(nl);
     const int had_list = nl->rebuilds > 0;
     const double t_list = md_prof_start(sys);
+    /* the cells of the pair search split at the particles of the learnt split */
+    size_t lo_list[MD_THREADS_MAX + 1];
+    md_split_parts(&sys->split[MD_SPLIT_LIST], n, jb.nt, lo_list);
     jb.c[0] = 0;
-    for (int t = 1; t < jb.nt; t++) jb.c[t] = (long)md_lower_bound_u32(nl->cell_start, jb.g.ncell, jb.lo[t]);
+    for (int t = 1; t < jb.nt; t++) jb.c[t] = (long)md_lower_bound_u32(nl->cell_start, jb.g.ncell, lo_list[t]);
     jb.c[jb.nt] = (long)jb.g.ncell;
     size_t len = 0;
     if (md_threads_run(sys, list_task, &jb)) {
@@ -649,14 +675,21 @@ static int rebuild_threaded(md_system *sys, int *rc)
         memset(nl->ds, 0, len * sizeof *nl->ds);
     } else {
         if ((*rc = jb.rc[0]) != GV_OK) return 1;
-        for (int t = 0; t < jb.nt; t++) len += jb.len[t], nl->candidates += jb.cand[t];
+        double amount[MD_THREADS_MAX];
+        for (int t = 0; t < jb.nt; t++) {
+            len += jb.len[t], nl->candidates += jb.cand[t];
+            amount[t] = (double)(nl->cell_start[jb.c[t + 1]] - nl->cell_start[jb.c[t]]);
+        }
+        md_split_learn(&sys->split[MD_SPLIT_LIST], jb.nt, amount, jb.sec);
     }
     nl->start[n] = len;
     if ((*rc = reserve_hits(sys, len)) != GV_OK) return 1;
     md_prof_stop(sys, MD_PH_LIST, t_list);
     const double t_carry = md_prof_start(sys);
-    nl->n_live = 0;
-    if (had_list && sys->law != &md_contact_frictionless) carry_history(sys);
+    if (had_list && sys->law != &md_contact_frictionless)
+        carry_history(sys); /* from the old live list */
+    else
+        nl->n_live = 0;
     if (md_threads_run(sys, plates_task, &jb)) {
         plate_lists(sys);
     } else {
@@ -693,8 +726,10 @@ MD_HOT int md_neighbor_rebuild(md_system *sys)
         md_prof_stop(sys, MD_PH_LIST, t_list);
     }
     const double t_carry = md_prof_start(sys);
-    sys->nl.n_live = 0;
-    if (had_list && sys->law != &md_contact_frictionless) carry_history(sys);
+    if (had_list && sys->law != &md_contact_frictionless)
+        carry_history(sys); /* from the old live list */
+    else
+        sys->nl.n_live = 0;
     plate_lists(sys);
     sys->nl.rebuilds++;
     md_prof_stop(sys, MD_PH_CARRY, t_carry);
