@@ -1,5 +1,7 @@
-/* periodic.c: one period of a banded ODE system on IDA, and its fixed point by periods or by
- * Newton on the one-period map (KINSOL with GMRES); periodic.h. */
+/* periodic.c: one period of a banded ODE system on IDA (IDAS, with its quadratures), with
+ * SUNDIALS' band LU or a block-tridiagonal one (blocktri.h) as IDA's linear solver, and the
+ * periodic state by periods, by Anderson-accelerated periods or by Newton on the one-period
+ * map (KINSOL); periodic.h. */
 #include "periodic.h"
 #include "blocktri.h"
 #include "gv_error.h"
