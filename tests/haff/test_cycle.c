@@ -830,6 +830,10 @@ static void test_bad_input(void)
              "haff cycle --cells 3: exit 2 naming --cells");
     GV_CHECK(run("--method foo") == 2 && gv_test_file_has(err_path, "foo"),
              "haff cycle --method foo: exit 2 naming it");
+    GV_CHECK(run("--jacobian exact") == 2 && gv_test_file_has(err_path, "--jacobian exact"),
+             "haff cycle --jacobian exact: exit 2 naming it");
+    GV_CHECK(run("--linear lapack") == 2 && gv_test_file_has(err_path, "--linear lapack"),
+             "haff cycle --linear lapack: exit 2 naming it");
     GV_CHECK(run("--x 3 --cells 12") == 2 && gv_test_file_has(err_path, "amplitude"),
              "haff cycle with x alone: exit 2 naming the amplitude");
     const char *fast = "--cells 12 --rtol 1e-6 --tol 1e-4";
