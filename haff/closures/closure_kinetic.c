@@ -54,17 +54,6 @@ static double a2_of(double e)
 #define EXP dexp
 #define VAL(a) ((a).v)
 #include "kinetic_coef_body.h"
-#undef NAME
-#undef T
-#undef C_
-#undef ADD
-#undef SUB
-#undef MUL
-#undef SCALE
-#undef ADDC
-#undef DIV
-#undef EXP
-#undef VAL
 #define NAME(x) x##_val
 #define T double
 #define C_(v) (v)
@@ -77,17 +66,6 @@ static double a2_of(double e)
 #define EXP(a) exp(a)
 #define VAL(a) (a)
 #include "kinetic_coef_body.h"
-#undef NAME
-#undef T
-#undef C_
-#undef ADD
-#undef SUB
-#undef MUL
-#undef SCALE
-#undef ADDC
-#undef DIV
-#undef EXP
-#undef VAL
 
 /* The values (part v of each dual) or the derivatives (part d) of the coefficients. */
 static void coef_part(const coef_dual *d, dual phi, double e, int dense, int part,

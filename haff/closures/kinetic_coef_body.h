@@ -4,7 +4,7 @@
  * (values alone: half the work, for the time-dependent model's residual). The macros T,
  * NAME, C_, ADD, SUB, MUL, SCALE, ADDC, DIV, EXP and VAL are the includer's; each operation's
  * value is the same double operation in both, so the two give the same values bit for bit.
- * Not a header of its own: no include guard.
+ * Not a header of its own: no include guard, and it undefines those macros at its end.
  */
 
 /* chi and d ln chi/d phi at phi (T in phi), diverging at phi_c (haff/README.md, Notes 14.2), with the
@@ -120,3 +120,14 @@ static void NAME(viscosity)(T phi, T chi, double e, int dense, T *eta, T *lambda
     *lambda = gam;
 }
 
+#undef NAME
+#undef T
+#undef C_
+#undef ADD
+#undef SUB
+#undef MUL
+#undef SCALE
+#undef ADDC
+#undef DIV
+#undef EXP
+#undef VAL
