@@ -128,7 +128,7 @@ md/observe/md_observe.c|        f->parea[cb] += area;|        f->parea[cb] += 1.
 md/protocol/md_checkpoint.c|    ob->sum_ycma = get_f64(b);|    ob->sum_ycma = 0 * get_f64(b);|test_md_scaleout
 md/neighbor/md_neighbor.c|    for (int s = 0; s < t; s++) off += jb->len[s];|    for (int s = 0; s + 1 < t; s++) off += jb->len[s];|test_md_threads
 md/neighbor/md_neighbor.c|    for (int s = 0; s < t; s++) nb += jb->nb[s], ntop += jb->ntop[s];|    for (int s = 0; s + 1 < t; s++) nb += jb->nb[s], ntop += jb->ntop[s];|test_md_threads
-md/force/md_force.c|        plate_forces(sys, mode, b0, b1, t0, t1, &jb->out[t].unstable, &jb->out[t].maxov);|        plate_forces(sys, mode, b0, b0, t0, t1, &jb->out[t].unstable, &jb->out[t].maxov);|test_md_threads
+md/force/md_force.c|    plate_forces(sys, mode, b0, b1, t0, t1, &jb->out[t].unstable, &jb->out[t].maxov);|    plate_forces(sys, mode, b0, b0, t0, t1, &jb->out[t].unstable, &jb->out[t].maxov);|test_md_threads
 md/integrate/md_integrator.c|    return !(dx * dx + dy * dy <= mr->lim2);|    return !(dx * dx + dy * dy <= 4 * mr->lim2);|test_md_reference
 md/core/md_threads.c|            const double speedup = t == 1 ? 1.0 : 0.5 * MD_THREAD_SPEEDUP2 * t;|            const double speedup = t == 1 ? 1.0 : 0.6 * MD_THREAD_SPEEDUP2 * t;|test_md_threads
 common/gv_mdrun.c|    if (!rc && (rc = table_in_set(dir, name, t))) {|    if (!rc && (rc = 0 * table_in_set(dir, name, t))) {|test_md_phase
