@@ -372,6 +372,16 @@ static int cyc_setup(const haff_model *m, const haff_cycle_opts *o, cyc *c)
     return GV_OK;
 }
 
+/* The probes' layout (haff_cycle_probe): the plate's work and loss, then per cell w, b, u, d
+ * at IP(j); IDA's state drops the quadratures. */
+#define IP(j) (2 + 4 * (j))
+
+static void probe_to_state(size_t n, const double *y, double *ys)
+{
+    for (size_t j = 0; j < n; j++)
+        for (int v = 0; v < NV; v++) ys[IW(j) + v] = y[IP(j) + v];
+}
+
 int haff_cycle_probe(const haff_model *m, const haff_cycle_opts *o, double t, const double *y,
                      double *f)
 {
@@ -379,15 +389,13 @@ int haff_cycle_probe(const haff_model *m, const haff_cycle_opts *o, double t, co
     int rc = cyc_setup(m, o, &c);
     if (rc) return rc;
     size_t n = c.n, nv = NV * n;
-    /* the probe's layout: the plate's work and loss, then per cell w, b, u and d */
     double *ys = calloc(nv, sizeof *ys), *yp = calloc(nv, sizeof *yp), *F = malloc(nv * sizeof *F);
     double *q = malloc((2 + n) * sizeof *q);
     if (!ys || !yp || !F || !q) {
         rc = GV_FAIL(GV_ENOMEM, "out of memory for %zu unknowns", nv);
         goto done;
     }
-    for (size_t j = 0; j < n; j++)
-        for (int v = 0; v < NV; v++) ys[IW(j) + v] = y[2 + 4 * j + v];
+    probe_to_state(n, y, ys);
     if (residual(t, ys, yp, F, &c) || quadratures(t, ys, q, &c)) {
         rc = GV_FAIL(GV_EINVAL, "the state is outside the model's domain");
         goto done;
@@ -395,8 +403,8 @@ int haff_cycle_probe(const haff_model *m, const haff_cycle_opts *o, double t, co
     f[0] = q[0];
     f[1] = q[1];
     for (size_t j = 0; j < n; j++) {
-        for (int v = 0; v < NV; v++) f[2 + 4 * j + v] = -F[IW(j) + v];
-        f[2 + 4 * j + 3] = q[2 + j];
+        for (int v = 0; v < NV; v++) f[IP(j) + v] = -F[IW(j) + v];
+        f[IP(j) + 3] = q[2 + j];
     }
 done:
     free(ys);
@@ -413,14 +421,13 @@ int haff_cycle_probe_jacobian(const haff_model *m, const haff_cycle_opts *o, dou
     cyc c;
     int rc = cyc_setup(m, o, &c);
     if (rc) return rc;
-    size_t n = c.n, nv = NV * n, np = 2 + 4 * n;
+    size_t n = c.n, nv = NV * n, np = IP(n);
     double *ys = calloc(nv, sizeof *ys), *Js = calloc(nv * nv, sizeof *Js);
     if (!ys || !Js) {
         rc = GV_FAIL(GV_ENOMEM, "out of memory for %zu unknowns", nv);
         goto done;
     }
-    for (size_t j = 0; j < n; j++)
-        for (int v = 0; v < NV; v++) ys[IW(j) + v] = y[2 + 4 * j + v];
+    probe_to_state(n, y, ys);
     hp_band B = {NULL, Js, nv};
     if (jacobian(t, ys, &B, &c)) {
         rc = GV_FAIL(GV_EINVAL, "the state is outside the model's domain");
@@ -429,7 +436,7 @@ int haff_cycle_probe_jacobian(const haff_model *m, const haff_cycle_opts *o, dou
     memset(J, 0, np * np * sizeof *J);
     for (size_t i = 0; i < nv; i++)
         for (size_t k = 0; k < nv; k++)
-            J[(2 + 4 * (i / NV) + i % NV) * np + 2 + 4 * (k / NV) + k % NV] = Js[i * nv + k];
+            J[(IP(i / NV) + i % NV) * np + IP(k / NV) + k % NV] = Js[i * nv + k];
 done:
     free(ys);
     free(Js);
@@ -449,8 +456,7 @@ int haff_cycle_probe_linear(const haff_model *m, const haff_cycle_opts *o, doubl
         cyc_free(&c);
         return GV_FAIL(GV_ENOMEM, "out of memory for %zu unknowns", nv);
     }
-    for (size_t j = 0; j < n; j++)
-        for (int v = 0; v < NV; v++) ys[IW(j) + v] = y[2 + 4 * j + v];
+    probe_to_state(n, y, ys);
     hp_problem pb = {.n = nv, .mu = MU, .ml = ML, .res = residual, .jac = jacobian,
                      .block = NV, .user = &c};
     rc = hp_check_linear(&pb, t, ys, cj, diff);
