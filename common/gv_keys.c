@@ -118,6 +118,11 @@ static gv_key keys[] = {
      "kinetic wall collision rate: momentum balance (plate force = weight), contact density "
      "p/T, or the gas density at the wall",
      H},
+    {"wall_flux", GV_KEY_REAL, NULL, 0, 1e12, GV_LO_OPEN | GV_OPTIONAL, NULL,
+     "kinetic, steady: the net energy entering the bed at the plate (erg/(cm s), per unit "
+     "width) in place of the moving wall's phase-averaged input and losses (haff cycle reports "
+     "its own as plate_flux_net); default: the moving wall",
+     H},
     {"spring_loss", GV_KEY_CHOICE, "on", 0, 0, 0, "on|off",
      "kinetic: add the dissipation of md's tangential spring (1 - beta^2)/2", H},
     {"enskog", GV_KEY_CHOICE, "on", 0, 0, 0, "on|off",

@@ -170,6 +170,7 @@ int haff_model_from_scene(const gv_scene *sc, haff_needs needs, haff_model *m)
                    : !strcmp(wr, "gas")   ? HAFF_RATE_GAS
                                           : HAFF_RATE_MOMENTUM;
     m->enskog = !strcmp(gv_scene_str(sc, "enskog"), "on");
+    m->wall_flux = gv_scene_has(sc, "wall_flux") ? gv_scene_real(sc, "wall_flux") : 0;
     return GV_OK;
 }
 

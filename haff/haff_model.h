@@ -50,6 +50,9 @@ typedef struct {
     haff_wall_pos wall;
     haff_wall_rate wall_rate;
     int enskog; /* dense-gas terms on */
+    double wall_flux; /* > 0: the net energy flux into the bed at the plate, given (erg/(cm s)
+                         per unit width; scene key wall_flux), replacing the moving wall's
+                         input and losses in the steady kinetic closure; 0: the moving wall */
 } haff_model;
 
 /* What a closure reads from the scene: d, H, e_wall and Haff's constants t, r, gamma, a, with

@@ -179,6 +179,10 @@ haff/numerics/blocktri.c|        v[1] -= g[3] * z[0] + g[4] * z[1] + g[5] * z[2]
 haff/numerics/blocktri.c|for (size_t c = 0; c < bs; c++) a[r * bs + c] -= l * G[k * bs + c];|for (size_t c = 0; c < bs; c++) a[r * bs + c] -= 1.15 * l * G[k * bs + c];|haff_cycle
 haff/numerics/blocktri.c|        if (!(fabs(a[r * bs + k]) > 1e-13 * big)) return 1;|        if (!(fabs(a[r * bs + k]) > 1e-13 * big)) return 0;|haff_cycle
 haff/numerics/periodic.c|                        d <= b->mu && -d <= b->ml ? SM_ELEMENT_B(A, i, col[k]) : 0;|                        d <= b->mu && -d < b->ml ? SM_ELEMENT_B(A, i, col[k]) : 0;|haff_cycle
+haff/closures/closure_kinetic.c|        *Q = k->q_given * k->M / k->M_full;|        *Q = 1.15 * k->q_given * k->M / k->M_full;|haff_cycle
+haff/closures/kinetic_cycle.c|        r->plate_flux = (r->work - r->wall_loss) * c->omega|        r->plate_flux = (r->work + r->wall_loss) * c->omega|haff_cycle
+haff/cli/cmd_cycle.c|    same.model.wall_flux = J->cy.plate_flux;|    same.model.wall_flux = 1.15 * J->cy.plate_flux;|haff_cycle
+haff/haff_model.c|    m->wall_flux = gv_scene_has(sc, "wall_flux") ? gv_scene_real(sc, "wall_flux") : 0;|    m->wall_flux = 0;|haff_cycle
 EOF
 )
 saved=""

@@ -13,7 +13,10 @@ For every N = 50, W = 1 run of data/md/runs/figs1-4 at f = 20, 50, 100 Hz and x 
 md values are means over its 3 runs. The cycle's own solve time is the summary's
 solve_seconds. A second table: y_exp against md's area-weighted y_exp_area (each grain weighted by
 its area: md's two weightings differ by the polydispersity a one-fluid theory leaves out), and
-the phase-by-phase rms differences of haff cycle --phase.
+the phase-by-phase rms differences of haff cycle --phase. A third: the steady closure, the steady
+closure given the cycle's net plate input (haff cycle's column 'same input', wall_flux =
+plate_flux_net) and the cycle, each against md, which separates the plates' inputs from the time
+dependence.
 Usage: cycle_md.py HAFF_BINARY [RUN_DIR ...] [--set key=value ...]
 Standard library only; prints the tables of haff/README.md section 5.7.
 """
@@ -28,6 +31,9 @@ ROOT = os.path.dirname(os.path.dirname(HERE))
 QUANT = [("y_exp", "y_exp"), ("bed_T", "bed T"), ("plate_phi_cell0", "plate phi0"),
          ("plate_T_internal_cell0", "plate T_int0"), ("lab_phi_cell0", "lab phi0"),
          ("lab_T_cell0", "lab T0")]
+
+SPLIT = ["y_exp", "bed_T", "plate_T_internal_cell0"]
+SPLIT_NAMES = [("y_exp", "y_exp"), ("bed_T", "bed T"), ("plate_T_internal_cell0", "plate T_int0")]
 
 
 def runs_default():
@@ -77,6 +83,12 @@ def main(argv):
         row.append((s["y_exp"] / ya - 1, s["compare"]["y_exp"].get("steady", float("nan")) / ya - 1))
         row.append([ph["plate"]["phi_cell0"]["rms"], ph["plate"]["T_internal_cell0"]["rms"],
                     ph["lab"]["vy_cell0"]["rms"], ph["lab"]["y_cm"]["rms"]])
+        split = []
+        for k in SPLIT:
+            c = s["compare"][k]
+            md = c["md"]["mean"]
+            split.append([c.get(w, float("nan")) / md - 1 for w in ("steady", "same_input", "cycle")])
+        row.append((s.get("plate_flux_net", float("nan")), split))
         rows.append(row)
     print("| run | x | f | periods | s | " + " | ".join(n for _, n in QUANT) + " |")
     print("|---|---:|---:|---:|---:|" + "---:|" * len(QUANT))
@@ -102,6 +114,21 @@ def main(argv):
     print("| median | | " + " | ".join("%.0f%%" % (100 * statistics.median(c)) for c in cols) + " |")
     print("(phase by phase over md's 20 bins, haff cycle --phase: phi and vy and y_cm as the rms "
           "difference over md's rms value, T_int as the rms of cycle/md - 1)")
+    print()
+    print("| run | net input (erg/(cm s)) | " + " | ".join(n for _, n in SPLIT_NAMES) + " |")
+    print("|---|---:|" + "---:|" * len(SPLIT))
+    med = [[[] for _ in range(3)] for _ in SPLIT]
+    for r in rows:
+        q, split = r[8 + len(QUANT)]
+        for i, v in enumerate(split):
+            for j in range(3):
+                med[i][j].append(abs(v[j]))
+        print("| %s | %.4g | %s |" % (r[0], q, " | ".join(
+            "%+.0f%% / %+.0f%% / %+.0f%%" % tuple(100 * x for x in v) for v in split)))
+    print("| median abs | | " + " | ".join(
+        " / ".join("%.0f%%" % (100 * statistics.median(m)) for m in mm) for mm in med) + " |")
+    print("(theory/md - 1: steady kinetic closure / the same given the cycle's net plate input / "
+          "haff cycle)")
 
 
 if __name__ == "__main__":

@@ -40,6 +40,8 @@ typedef struct {
     haff_request rq;
     haff_result steady;
     int have_steady;
+    haff_result same; /* the steady closure with the cycle's net plate input (wall_flux) */
+    int have_same;
     haff_cycle_result cy;
     gv_mdrun md[2]; /* lab and plate frames, pooled T (T_internal read beside) */
     gv_mdrun mdi[2];
@@ -203,6 +205,10 @@ static int cycle_setup(cycle_job *J)
             J->have_phase = 1;
         }
     }
+    if (gv_scene_has(J->sc, "wall_flux"))
+        return GV_FAIL(GV_EINVAL, "wall_flux: haff cycle's energy enters as the plate's work; the "
+                                  "key gives the steady closure its input (haff solve), and haff "
+                                  "cycle solves it with its own (the column 'same input')");
     if ((rc = gv_scene_set(J->sc, "closure", haff_closure_kinetic.name,
                            "haff cycle (kinetic model)")) ||
         (rc = gv_scene_set(J->sc, "method", "bvp", "haff cycle (steady start)")) ||
@@ -237,7 +243,18 @@ static int cycle_compute(cycle_job *J)
     if (rc && rc != GV_ECONV) return rc;
     const haff_result *start = !strcmp(J->a.start, "steady") && J->have_steady ? &J->steady : NULL;
     rc = haff_cycle_solve(&J->rq.model, &J->a.o, start, &J->cy);
-    return rc == GV_ECONV && J->cy.periods > 0 ? GV_OK : rc; /* not periodic: written */
+    if (rc == GV_ECONV && J->cy.periods > 0) rc = GV_OK; /* not periodic: written */
+    if (rc) return rc;
+    /* the steady closure given the same net input as the cycle's plate (README 5.7): the
+     * difference left is the time dependence's, not the plates' */
+    haff_request same = J->rq;
+    same.model.wall_flux = J->cy.plate_flux;
+    if (same.model.wall_flux > 0) {
+        int rs = haff_solve(&same, &J->same);
+        J->have_same = rs == GV_OK;
+        if (rs && rs != GV_ECONV) return rs;
+    }
+    return GV_OK;
 }
 
 /* ---- the quantities compared ---- */
@@ -275,13 +292,12 @@ static void cycle_values(const haff_cycle_result *r, double *v)
     v[Q_PTI] = k >= 0 ? r->plate.T_int[k] : NAN;
 }
 
-/* The steady closure on the same cells (its y from its wall in both frames, as haff compare;
- * its T has no coherent part: pooled = internal). */
-static void steady_values(const cycle_job *J, double *v)
+/* A steady closure's profile s (have: solved) on the same cells (its y from its wall in both
+ * frames, as haff compare; its T has no coherent part: pooled = internal). */
+static void steady_values(const cycle_job *J, const haff_result *s, int have, double *v)
 {
-    const haff_result *s = &J->steady;
     for (int q = 0; q < NQUANT; q++) v[q] = NAN;
-    if (!J->have_steady) return;
+    if (!have) return;
     double h = J->cy.cell_h, phi, T, sp = 0, spt = 0;
     v[Q_YEXP] = s->y_exp;
     for (int k = 0; k < 1000; k++)
@@ -333,22 +349,31 @@ static void print_table(const cycle_job *J)
     printf("energy per period (erg/cm): plate work %.6g, plate loss %.6g, dissipation %.6g, "
            "change %.3g; the budget closes to %.2g\n",
            r->work, r->wall_loss, r->dissipation, r->dE, r->budget);
-    double c[NQUANT], s[NQUANT], v[NQUANT], e[NQUANT];
+    printf("net input (work - loss) f = %.6g erg/(cm s): the steady closure's wall_flux in the "
+           "column 'same input'\n",
+           r->plate_flux);
+    double c[NQUANT], s[NQUANT], s2[NQUANT], v[NQUANT], e[NQUANT];
     cycle_values(r, c);
-    steady_values(J, s);
+    steady_values(J, &J->steady, J->have_steady, s);
+    steady_values(J, &J->same, J->have_same, s2);
     if (J->have_md) md_values(J, v, e);
-    printf("%-28s %-20s %10s %10s %11s %11s\n", "quantity", J->have_md ? "md (+- sem)" : "",
-           "cycle", "steady", J->have_md ? "cycle/md-1" : "", J->have_md ? "steady/md-1" : "");
+    printf("%-28s %-20s %10s %10s %10s", "quantity", J->have_md ? "md (+- sem)" : "", "cycle",
+           "steady", "same input");
+    if (J->have_md) printf(" %11s %11s %11s", "cycle/md-1", "steady/md-1", "same/md-1");
+    printf("\n");
     for (int q = 0; q < NQUANT; q++) {
         char md[32] = "";
         if (J->have_md) snprintf(md, sizeof md, "%.4g +- %.2g", v[q], e[q]);
-        printf("%-28s %-20s %10.4g %10.4g", qname[q], md, c[q], s[q]);
+        printf("%-28s %-20s %10.4g %10.4g %10.4g", qname[q], md, c[q], s[q], s2[q]);
         if (J->have_md)
-            printf(" %+10.1f%% %+10.1f%%", 100 * (c[q] / v[q] - 1), 100 * (s[q] / v[q] - 1));
+            printf(" %+10.1f%% %+10.1f%% %+10.1f%%", 100 * (c[q] / v[q] - 1),
+                   100 * (s[q] / v[q] - 1), 100 * (s2[q] / v[q] - 1));
         printf("\n");
     }
     printf("(cell0: [0, %g) cm; lab: y from the plate's mean position, plate: from the plate; "
-           "md's y_exp and the theory's are both mass-weighted, each from its own rest pile)\n",
+           "md's y_exp and the theory's are both mass-weighted, each from its own rest pile; "
+           "steady: the kinetic closure with its moving-wall input, same input: with the "
+           "cycle's net input)\n",
            r->cell_h);
 }
 
@@ -410,15 +435,20 @@ static cJSON *build_json(const cycle_job *J, const gv_provenance *pv)
         cJSON_AddNumberToObject(b, "energy_change", r->dE);
         cJSON_AddNumberToObject(b, "relative_imbalance", r->budget);
     }
+    cJSON_AddNumberToObject(o, "plate_flux_net", r->plate_flux);
+    cJSON_AddStringToObject(o, "plate_flux_net_convention",
+                            "(plate work - plate loss) f, erg/(cm s) per unit width: the "
+                            "steady closure's wall_flux of the comparison's same_input");
     long k = haff_cycle_cell_at(r, 0);
     if (k >= 0 && (add_cells_json(o, "bottom", &r->lab, k) ||
                    add_cells_json(o, "bottom_plate", &r->plate, k))) {
         cJSON_Delete(o);
         return NULL;
     }
-    double c[NQUANT], s[NQUANT], v[NQUANT], e[NQUANT];
+    double c[NQUANT], s[NQUANT], s2[NQUANT], v[NQUANT], e[NQUANT];
     cycle_values(r, c);
-    steady_values(J, s);
+    steady_values(J, &J->steady, J->have_steady, s);
+    steady_values(J, &J->same, J->have_same, s2);
     cJSON *cmp = cJSON_AddObjectToObject(o, "compare");
     if (J->have_md) md_values(J, v, e);
     for (int q = 0; cmp && q < NQUANT; q++) {
@@ -426,6 +456,7 @@ static cJSON *build_json(const cycle_job *J, const gv_provenance *pv)
         if (!x) break;
         cJSON_AddNumberToObject(x, "cycle", isfinite(c[q]) ? c[q] : 0);
         if (isfinite(s[q])) cJSON_AddNumberToObject(x, "steady", s[q]);
+        if (isfinite(s2[q])) cJSON_AddNumberToObject(x, "same_input", s2[q]);
         if (J->have_md) gv_json_add_mean_sem(x, "md", v[q], e[q]);
     }
     if (J->have_md) cJSON_AddStringToObject(o, "md_run", J->a.md);
@@ -707,6 +738,7 @@ static int cycle_sweep(cycle_job *J, int argc, char **argv)
 static void job_free(cycle_job *J)
 {
     if (J->have_steady || J->steady.y) haff_result_free(&J->steady);
+    if (J->have_same || J->same.y) haff_result_free(&J->same);
     haff_cycle_result_free(&J->cy);
     for (int f = 0; f < 2; f++) {
         gv_mdrun_free(&J->md[f]);

@@ -173,6 +173,7 @@ typedef struct {
     double d;                          /* mean diameter 2 radius_mean (for s/d) */
     double e, diss;                    /* pair restitution, 1 - e^2 + s_pp */
     double e_w, s_w;                   /* wall restitution and tangential loss */
+    double q_given;                    /* > 0: the net wall flux, given (haff_model.wall_flux) */
     int dense, rate;                   /* enskog on; wall_rate */
     double c_top;                      /* mu*_0/(kappa*_0 - mu*_0) */
     double y_wall, H;                  /* position of the theory's wall; rest height */
@@ -330,6 +331,11 @@ static int kin_rhs(const void *par, double zeta, const double *Y, double *f, dou
 static void wall_flux(const kin_par *k, double theta0, double phi0, double dlnphi0, double *Q,
                       double *dQ)
 {
+    if (k->q_given > 0) { /* given: the full bed's, the same per mass at a continuation depth */
+        *Q = k->q_given * k->M / k->M_full;
+        *dQ = 0;
+        return;
+    }
     double a0 = k->V0 / sqrt(theta0), S, dS, M2, dM2;
     int nphase = NPHASE; /* the points the phase average needs (README Notes 14.2) */
     while (nphase < 4 * a0 && nphase < 4096) nphase *= 2;
@@ -555,6 +561,7 @@ static int kin_setup(const haff_model *m, void *par)
     k->s_w = m->spring_w;
     k->dense = m->enskog;
     k->rate = (int)m->wall_rate;
+    k->q_given = m->wall_flux;
     for (int i = 0; i < NPHASE; i++) k->cos_ph[i] = cos(M_PI * (i + 0.5) / NPHASE);
     k->tmax = -log(XI_MIN);
     k->eb = -expm1(-k->tmax);

@@ -781,6 +781,7 @@ static int budget(hp_integrator *it, cyc *c, const double *y, double *yf, haff_c
         r->dissipation = D;
         r->dE = E1 - E0;
         r->budget = fabs(r->work - r->wall_loss - D - r->dE) / fabs(r->work);
+        r->plate_flux = (r->work - r->wall_loss) * c->omega / (2 * M_PI);
     }
     free(y1);
     free(q);

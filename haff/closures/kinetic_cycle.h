@@ -72,6 +72,10 @@ typedef struct haff_cycle_result {
      * loss at the plate, the bed's dissipation, the change of the bed's energy, and
      * |work - loss - dissipation - change|/work */
     double work, wall_loss, dissipation, dE, budget;
+    /* (work - wall_loss) f: the net energy entering the bed at the plate per unit time and
+     * width (erg/(cm s)); the steady kinetic closure given it (haff_model.wall_flux) has the
+     * same input (haff/README.md 5.7) */
+    double plate_flux;
     /* the solve */
     haff_cycle_method method;
     int periods, newton_iters, converged;

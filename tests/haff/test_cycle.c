@@ -619,6 +619,93 @@ static void test_start(void)
     haff_result_free(&st);
 }
 
+/* ---- 6b. the dilute, nearly elastic limit: the steady closure given the cycle's input ----
+ * Averaged over a period, the cycle's Lagrangian balances are the steady closure's: the mean
+ * stress is the weight above (the mean of du/dt vanishes), and the mean energy flux q + Pi u
+ * balances the mean dissipation. What is left are means of products of the oscillation,
+ * second order in its relative amplitude a = V0/c (V0 = 2 pi A f, c = sqrt(2 T) the gas's
+ * sound speed at the plate). With the input ~ rho c V0^2 and the dissipation ~ (1 - e^2)
+ * rho^2 T^(3/2) over the bed, T ~ V0^2/((1 - e^2) M), so a^2 ~ (1 - e^2) M: the dilute, nearly
+ * elastic limit is a -> 0. The plates differ (the moving-wall input of the steady closure is
+ * not the piston's work: haff/README.md, Notes 14.5), so the steady closure is given the
+ * cycle's own net input (wall_flux = plate_flux); then nothing but the oscillation separates
+ * them. Three beds of 10 grains, e_pp = 0.9, 0.96, 0.99 (a = 0.42, 0.27, 0.12): y_exp and T
+ * per Lagrangian cell (the cycle's mean over the period against the steady T at the same
+ * mass fraction, the lower 90% of the mass; the largest difference is at the plate, where the
+ * piston's work becomes heat) must approach each other at least as a^2 (observed order in a
+ * between successive beds above 1.8, as the grid test's order) and agree at the last, a =
+ * 0.12, to 1e-3 in y_exp and 2e-3 in T (measured: 1.0e-4 and 1.7e-3). */
+static double steady_lnT_at(const haff_result *s, double zeta, double gM)
+{
+    /* the steady profile is hydrostatic: p = g M (1 - zeta), decreasing with y */
+    double pt = gM * (1 - zeta);
+    for (size_t i = 0; i + 1 < s->n; i++)
+        if (s->p[i] >= pt && s->p[i + 1] <= pt) {
+            double w = (s->p[i] - pt) / (s->p[i] - s->p[i + 1]);
+            return (1 - w) * s->lnT[i] + w * s->lnT[i + 1];
+        }
+    return NAN;
+}
+
+static void test_steady_limit(void)
+{
+    const char *const e[3] = {"e_pp=0.9", "e_pp=0.96", "e_pp=0.99"};
+    double a[3], dy[3], dT[3];
+    for (int i = 0; i < 3; i++) {
+        const char *const sets[] = {"N=10",         "W=1",    "A=0.01", "f=200", "e_wall=0.999",
+                                    "spring_loss=off", e[i], NULL};
+        haff_request rq;
+        GV_CHECK(kin_request(&rq, sets) == GV_OK, "steady limit: scene");
+        haff_cycle_opts o;
+        haff_cycle_opts_default(&o);
+        o.ncell = 50;
+        o.rtol = 1e-8;
+        o.method = HAFF_CYCLE_ANDERSON;
+        haff_cycle_result r;
+        haff_result s;
+        memset(&s, 0, sizeof s);
+        a[i] = dy[i] = dT[i] = NAN;
+        int rc = haff_cycle_solve(&rq.model, &o, NULL, &r);
+        GV_CHECK(rc == GV_OK && r.converged, "steady limit: a periodic state");
+        GV_CHECK(r.plate_flux > 0 &&
+                     fabs(r.plate_flux / 200 - (r.work - r.wall_loss)) <= 1e-12 * r.work,
+                 "steady limit: plate_flux = (work - loss) f");
+        rq.model.wall_flux = r.plate_flux;
+        if (!rc && haff_solve(&rq, &s) == GV_OK) {
+            double gM = rq.model.g * rq.model.M, G = o.grading, n = (double)r.ncell, worst = 0;
+            for (size_t j = 0; j < r.ncell; j++) {
+                double s0 = j / n, s1 = (j + 1) / n;
+                double z0 = s0 - G * sin(2 * M_PI * s0) / (2 * M_PI);
+                double z1 = s1 - G * sin(2 * M_PI * s1) / (2 * M_PI), lnT = 0;
+                if (z1 > 0.9) break;
+                for (size_t k = 0; k < r.nsample; k++) lnT += log(r.T[k * r.ncell + j]);
+                lnT /= (double)r.nsample;
+                double d = lnT - steady_lnT_at(&s, 0.5 * (z0 + z1), gM);
+                if (!(fabs(d) <= worst)) worst = fabs(d); /* NaN propagates */
+            }
+            a[i] = 2 * M_PI * rq.model.A * rq.model.f / sqrt(2 * s.T0);
+            dy[i] = r.y_exp / s.y_exp - 1;
+            dT[i] = worst;
+            printf("steady limit %s: a = %.3f, y_exp %.6f (cycle) %.6f (steady, wall_flux = "
+                   "%.6g erg/(cm s)): %+.2e; T per cell, worst |d ln T| %.2e\n",
+                   e[i], a[i], r.y_exp, s.y_exp, r.plate_flux, dy[i], dT[i]);
+        }
+        GV_CHECK(isfinite(dy[i]) && isfinite(dT[i]), "steady limit: the steady closure given "
+                                                     "the cycle's input solves");
+        haff_cycle_result_free(&r);
+        if (s.y) haff_result_free(&s);
+    }
+    for (int i = 1; i < 3; i++) {
+        double la = log(a[i - 1] / a[i]);
+        double oy = log(fabs(dy[i - 1] / dy[i])) / la, oT = log(dT[i - 1] / dT[i]) / la;
+        printf("steady limit: observed order in a from %s to %s: y_exp %.2f, T %.2f\n", e[i - 1],
+               e[i], oy, oT);
+        GV_CHECK(oy > 1.8 && oT > 1.8, "steady limit: the difference falls as a^2 (or faster)");
+    }
+    GV_CHECK(fabs(dy[2]) < 1e-3 && dT[2] < 2e-3,
+             "steady limit: at a = 0.12 y_exp within 1e-3, T per cell within 2e-3");
+}
+
 /* ---- 7. md like for like ---- */
 
 static void test_md(void)
@@ -919,6 +1006,56 @@ static void test_compare_column(void)
     cJSON_Delete(cy);
 }
 
+/* ---- 9b. the column 'same input': haff solve given haff cycle's net input ---- */
+
+static void test_same_input(void)
+{
+    if (!haff) return;
+    char cmd[9000], what[200], *txt;
+    const char *bedk = "--N 10 --A 0.01 --f 200 --e_pp 0.99 --e_wall 0.999 --spring_loss off";
+    snprintf(out_path, sizeof out_path, "%s/same.out", scratch);
+    snprintf(err_path, sizeof err_path, "%s/same.err", scratch);
+    snprintf(cmd, sizeof cmd, "%s cycle %s --cells 12 --rtol 1e-6 --tol 1e-4 --json", haff, bedk);
+    GV_CHECK(gv_test_run(cmd, out_path, err_path) == 0, "haff cycle --json (same input)");
+    cJSON *cy = (txt = gv_test_slurp(out_path)) ? cJSON_Parse(txt) : NULL;
+    free(txt);
+    const char *kq[] = {"plate_flux_net", NULL}, *kw[] = {"energy_per_period", "plate_work", NULL};
+    const char *kl[] = {"energy_per_period", "plate_loss", NULL};
+    const char *ky[] = {"compare", "y_exp", "same_input", NULL}, *ksy[] = {"y_exp", NULL};
+    double Q = json_path(cy, kq), W = json_path(cy, kw), L = json_path(cy, kl);
+    double ys = json_path(cy, ky);
+    cJSON_Delete(cy);
+    GV_CHECK(Q > 0 && fabs(Q - 200 * (W - L)) <= 1e-9 * Q,
+             "plate_flux_net = (plate work - plate loss) f");
+    /* haff solve's own reading of the same bed, given that input, and without it */
+    double y[2] = {NAN, NAN};
+    for (int i = 0; i < 2; i++) {
+        char flux[64] = "";
+        if (i == 0) snprintf(flux, sizeof flux, "--wall_flux %.17g", Q);
+        snprintf(cmd, sizeof cmd, "%s solve --closure kinetic %s %s --json", haff, bedk, flux);
+        GV_CHECK(gv_test_run(cmd, out_path, err_path) == 0, "haff solve (same input)");
+        cJSON *so = (txt = gv_test_slurp(out_path)) ? cJSON_Parse(txt) : NULL;
+        free(txt);
+        y[i] = json_path(so, ksy);
+        cJSON_Delete(so);
+    }
+    snprintf(what, sizeof what,
+             "haff solve --wall_flux Q gives the column 'same input' (%.9g, %.9g)", y[0], ys);
+    GV_CHECK(fabs(y[0] / ys - 1) < 1e-9, what);
+    GV_CHECK(fabs(y[1] / y[0] - 1) > 0.1, "wall_flux replaces the moving wall's input");
+    snprintf(cmd, sizeof cmd, "%s cycle %s --wall_flux 5", haff, bedk);
+    GV_CHECK(gv_test_run(cmd, out_path, err_path) == 2 && gv_test_file_has(err_path, "wall_flux"),
+             "haff cycle --wall_flux: exit 2 naming it (the cycle's input is the plate's work)");
+    const char *bad[3] = {"0", "-1", "1e400"};
+    for (int i = 0; i < 3; i++) {
+        snprintf(cmd, sizeof cmd, "%s solve --closure kinetic --wall_flux %s", haff, bad[i]);
+        snprintf(what, sizeof what, "haff solve --wall_flux %s: exit 2 naming wall_flux", bad[i]);
+        GV_CHECK(gv_test_run(cmd, out_path, err_path) == 2 &&
+                     gv_test_file_has(err_path, "wall_flux"),
+                 what);
+    }
+}
+
 /* ---- 10. phase by phase against md's phase-resolved fields ---- */
 
 /* haff cycle --md n50_f20_x3 --phase --json: the bins' values are md's phase.csv as read and
@@ -1088,9 +1225,11 @@ int main(int argc, char **argv)
     test_rtol();
     test_linear();
     test_start();
+    test_steady_limit();
     test_md();
     test_bad_input();
     test_compare_column();
+    test_same_input();
     test_phase();
     test_sweep();
     return gv_test_summary("test_cycle");
