@@ -964,10 +964,21 @@ static double json_path(const cJSON *o, const char *const *keys)
     return cJSON_IsNumber(o) ? o->valuedouble : NAN;
 }
 
+/* Run cmd (out_path, err_path), check that it exits 0 (what), and parse its standard output as
+ * JSON (NULL if it does not run or parse). */
+static cJSON *run_json(const char *cmd, const char *what)
+{
+    GV_CHECK(gv_test_run(cmd, out_path, err_path) == 0, what);
+    char *txt = gv_test_slurp(out_path);
+    cJSON *o = txt ? cJSON_Parse(txt) : NULL;
+    free(txt);
+    return o;
+}
+
 static void test_compare_column(void)
 {
     if (!haff) return;
-    char run_dir[4200], cmd[9000], *txt;
+    char run_dir[4200], cmd[9000];
     snprintf(run_dir, sizeof run_dir, "%s/data/md/runs/figs1-4/n50_f20_x3", src);
     snprintf(out_path, sizeof out_path, "%s/cmp.out", scratch);
     snprintf(err_path, sizeof err_path, "%s/cmp.err", scratch);
@@ -975,16 +986,12 @@ static void test_compare_column(void)
     const char *ckey[2][2] = {{"plate_phi_cell0", "plate_T_internal_cell0"},
                               {"lab_phi_cell0", "lab_T_cell0"}};
     snprintf(cmd, sizeof cmd, "%s cycle --md %s --json", haff, run_dir);
-    GV_CHECK(gv_test_run(cmd, out_path, err_path) == 0, "haff cycle --md --json");
-    cJSON *cy = (txt = gv_test_slurp(out_path)) ? cJSON_Parse(txt) : NULL;
-    free(txt);
+    cJSON *cy = run_json(cmd, "haff cycle --md --json");
     for (int v = 0; v < 2 && cy; v++) {
         snprintf(cmd, sizeof cmd,
                  "%s compare --md %s --closure cycle --frame %s --temperature %s --json", haff,
                  run_dir, view[v][0], view[v][1]);
-        GV_CHECK(gv_test_run(cmd, out_path, err_path) == 0, "haff compare --closure cycle");
-        cJSON *cm = (txt = gv_test_slurp(out_path)) ? cJSON_Parse(txt) : NULL;
-        free(txt);
+        cJSON *cm = run_json(cmd, "haff compare --closure cycle");
         const char *phi[] = {"runs", "0", "closures", "cycle", "phi_cell0", NULL};
         const char *T[] = {"runs", "0", "closures", "cycle", "T_cell0", NULL};
         const char *y[] = {"runs", "0", "closures", "cycle", "y_exp", NULL};
@@ -1011,14 +1018,12 @@ static void test_compare_column(void)
 static void test_same_input(void)
 {
     if (!haff) return;
-    char cmd[9000], what[200], *txt;
+    char cmd[9000], what[200];
     const char *bedk = "--N 10 --A 0.01 --f 200 --e_pp 0.99 --e_wall 0.999 --spring_loss off";
     snprintf(out_path, sizeof out_path, "%s/same.out", scratch);
     snprintf(err_path, sizeof err_path, "%s/same.err", scratch);
     snprintf(cmd, sizeof cmd, "%s cycle %s --cells 12 --rtol 1e-6 --tol 1e-4 --json", haff, bedk);
-    GV_CHECK(gv_test_run(cmd, out_path, err_path) == 0, "haff cycle --json (same input)");
-    cJSON *cy = (txt = gv_test_slurp(out_path)) ? cJSON_Parse(txt) : NULL;
-    free(txt);
+    cJSON *cy = run_json(cmd, "haff cycle --json (same input)");
     const char *kq[] = {"plate_flux_net", NULL}, *kw[] = {"energy_per_period", "plate_work", NULL};
     const char *kl[] = {"energy_per_period", "plate_loss", NULL};
     const char *ky[] = {"compare", "y_exp", "same_input", NULL}, *ksy[] = {"y_exp", NULL};
@@ -1033,9 +1038,7 @@ static void test_same_input(void)
         char flux[64] = "";
         if (i == 0) snprintf(flux, sizeof flux, "--wall_flux %.17g", Q);
         snprintf(cmd, sizeof cmd, "%s solve --closure kinetic %s %s --json", haff, bedk, flux);
-        GV_CHECK(gv_test_run(cmd, out_path, err_path) == 0, "haff solve (same input)");
-        cJSON *so = (txt = gv_test_slurp(out_path)) ? cJSON_Parse(txt) : NULL;
-        free(txt);
+        cJSON *so = run_json(cmd, "haff solve (same input)");
         y[i] = json_path(so, ksy);
         cJSON_Delete(so);
     }
@@ -1066,14 +1069,12 @@ static void test_same_input(void)
 static void test_phase(void)
 {
     if (!haff) return;
-    char run_dir[4200], cmd[9000], *txt;
+    char run_dir[4200], cmd[9000];
     snprintf(run_dir, sizeof run_dir, "%s/data/md/runs/figs1-4/n50_f20_x3", src);
     snprintf(out_path, sizeof out_path, "%s/phase.out", scratch);
     snprintf(err_path, sizeof err_path, "%s/phase.err", scratch);
     snprintf(cmd, sizeof cmd, "%s cycle --md %s --phase --json", haff, run_dir);
-    GV_CHECK(gv_test_run(cmd, out_path, err_path) == 0, "haff cycle --md --phase --json");
-    cJSON *o = (txt = gv_test_slurp(out_path)) ? cJSON_Parse(txt) : NULL;
-    free(txt);
+    cJSON *o = run_json(cmd, "haff cycle --md --phase --json");
     GV_CHECK(o != NULL, "its JSON parses");
     if (!o) return;
     const char *ti[] = {"phase", "plate", "T_internal_cell0", "rms", NULL};
@@ -1116,10 +1117,7 @@ static void test_phase(void)
     cJSON_Delete(o);
     /* haff compare --phase gives the same comparison (the cycle column's model per run) */
     snprintf(cmd, sizeof cmd, "%s compare --md %s --closure cycle --phase --json", haff, run_dir);
-    GV_CHECK(gv_test_run(cmd, out_path, err_path) == 0,
-             "haff compare --closure cycle --phase --json");
-    o = (txt = gv_test_slurp(out_path)) ? cJSON_Parse(txt) : NULL;
-    free(txt);
+    o = run_json(cmd, "haff compare --closure cycle --phase --json");
     const char *cti[] = {"runs", "0", "phase", "plate", "T_internal_cell0", "rms", NULL};
     double crti = json_path(o, cti);
     snprintf(what, sizeof what, "haff compare --phase's rms is haff cycle --phase's (%.9g, %.9g)",
