@@ -252,7 +252,10 @@ static int cycle_compute(cycle_job *J)
     if (same.model.wall_flux > 0) {
         int rs = haff_solve(&same, &J->same);
         J->have_same = rs == GV_OK;
-        if (rs && rs != GV_ECONV) return rs;
+        if (rs) /* a column beside the cycle's answer: its failure costs only the column */
+            fprintf(stderr, "haff cycle: note: no steady bed for the same input (%s); the "
+                            "column is left empty\n",
+                    gv_errmsg());
     }
     return GV_OK;
 }
