@@ -183,6 +183,10 @@ haff/closures/closure_kinetic.c|        *Q = k->q_given * k->M / k->M_full;|    
 haff/closures/kinetic_cycle.c|        r->plate_flux = (r->work - r->wall_loss) * c->omega|        r->plate_flux = (r->work + r->wall_loss) * c->omega|haff_cycle
 haff/cli/cmd_cycle.c|    same.model.wall_flux = J->cy.plate_flux;|    same.model.wall_flux = 1.15 * J->cy.plate_flux;|haff_cycle
 haff/haff_model.c|    m->wall_flux = gv_scene_has(sc, "wall_flux") ? gv_scene_real(sc, "wall_flux") : 0;|    m->wall_flux = 0;|haff_cycle
+haff/closures/kinetic_cycle.c|        F[B] = yp[B] - du / (c->dy[j] * c->gap[j]);|        F[B] = yp[B] - 1.15 * du / (c->dy[j] * c->gap[j]);|haff_cycle
+haff/closures/kinetic_cycle.c|        double rhs = (-c->Pi[j] * du - (c->q[j + 1] - c->q[j]))|        double rhs = (-1.15 * c->Pi[j] * du - (c->q[j + 1] - c->q[j]))|haff_cycle
+haff/closures/kinetic_cycle.c|    c->p[j] = c->rho_p * phi * th * k.pstar;|    c->p[j] = 1.15 * c->rho_p * phi * th * k.pstar;|haff_cycle
+haff/closures/kinetic_cycle.c|    *V = c->A * c->omega * cos(c->omega * t);|    *V = 1.15 * c->A * c->omega * cos(c->omega * t);|haff_cycle
 EOF
 )
 saved=""
