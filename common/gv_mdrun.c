@@ -392,6 +392,11 @@ static int read_summary(gv_mdrun *r, const char *file, const char *bname, const 
     rc = ms_of(j, "y_exp", &r->y_exp, path, "");
     if (!rc) rc = ms_of(j, "y_cm_rest", &r->y_cm_rest, path, "");
     if (!rc) rc = ms_of(j, "np_over_n", &r->np_over_n, path, "");
+    if (!rc && cJSON_GetObjectItemCaseSensitive(j, "plate_power")) { /* md since it has it */
+        rc = ms_of(j, "plate_power", &r->plate_power, path, "");
+        if (!rc) rc = check_range(r->plate_power.mean, -1e12, 1e12, 0, path, 0, "plate_power.mean");
+        if (!rc) rc = check_range(r->plate_power.sem, 0, 1e12, 1, path, 0, "plate_power.sem");
+    }
     char where[64];
     snprintf(where, sizeof where, "%s.", bname);
     if (!rc && !cJSON_IsObject(b))
@@ -431,6 +436,7 @@ int gv_mdrun_read(const char *dir, gv_mdrun *r)
 int gv_mdrun_read_view(const char *dir, const char *frame, const char *temperature, gv_mdrun *r)
 {
     memset(r, 0, sizeof *r);
+    r->plate_power.mean = r->plate_power.sem = NAN;
     int plate = !strcmp(frame, "plate");
     if (!plate && strcmp(frame, "lab"))
         return GV_FAIL(GV_EINVAL, "frame '%s': expected lab or plate", frame);

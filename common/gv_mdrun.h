@@ -38,6 +38,8 @@ typedef struct {
     char **key, **value;
     /* scalars from summary.json */
     gv_ms y_exp, y_cm_rest, np_over_n;
+    gv_ms plate_power; /* the bottom plate's power into the grains, erg/(cm s) per unit width;
+                          NaN where not recorded (runs of md before it, LAMMPS runs) */
     gv_ms rho0, T0, T0_snapshot; /* the bottom cell [bottom_lo, bottom_hi) */
     double bottom_lo, bottom_hi;
     double x;  /* A f */

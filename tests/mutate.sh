@@ -187,6 +187,10 @@ haff/closures/kinetic_cycle.c|        F[B] = yp[B] - du / (c->dy[j] * c->gap[j])
 haff/closures/kinetic_cycle.c|        double rhs = (-c->Pi[j] * du - (c->q[j + 1] - c->q[j]))|        double rhs = (-1.15 * c->Pi[j] * du - (c->q[j + 1] - c->q[j]))|haff_cycle
 haff/closures/kinetic_cycle.c|    c->p[j] = c->rho_p * phi * th * k.pstar;|    c->p[j] = 1.15 * c->rho_p * phi * th * k.pstar;|haff_cycle
 haff/closures/kinetic_cycle.c|    *V = c->A * c->omega * cos(c->omega * t);|    *V = 1.15 * c->A * c->omega * cos(c->omega * t);|haff_cycle
+md/force/md_force.c|        P += sys->fb_x[a] * sys->vx[i] + sys->fb_y[a] * sys->vy[i];|        P += sys->fb_y[a] * sys->vy[i];|test_md_physics
+md/force/md_force.c|        sys->fb_y[a] = fn;|        sys->fb_y[a] = kn * ov;|test_md_physics
+md/protocol/md_protocol.c|            c->ob->sum_power += md_plate_power(sys);|            c->ob->sum_power -= md_plate_power(sys);|test_md_phase
+common/gv_mdrun.c|        rc = ms_of(j, "plate_power", &r->plate_power, path, "");|        rc = 0;|haff_cycle
 EOF
 )
 saved=""

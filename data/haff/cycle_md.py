@@ -16,7 +16,8 @@ its area: md's two weightings differ by the polydispersity a one-fluid theory le
 the phase-by-phase rms differences of haff cycle --phase. A third: the steady closure, the steady
 closure given the cycle's net plate input (haff cycle's column 'same input', wall_flux =
 plate_flux_net) and the cycle, each against md, which separates the plates' inputs from the time
-dependence.
+dependence, with the energy entering the bed in each (md's where its runs record plate_power:
+rerun data/md's points with `md run RUN/scene -o DIR` and pass the DIRs).
 Usage: cycle_md.py HAFF_BINARY [RUN_DIR ...] [--set key=value ...]
 Standard library only; prints the tables of haff/README.md section 5.7.
 """
@@ -88,7 +89,10 @@ def main(argv):
             c = s["compare"][k]
             md = c["md"]["mean"]
             split.append([c.get(w, float("nan")) / md - 1 for w in ("steady", "same_input", "cycle")])
-        row.append((s.get("plate_flux_net", float("nan")), split))
+        pw = s.get("md_plate_power", {}).get("mean", float("nan"))
+        pws = s.get("md_plate_power", {}).get("sem", float("nan"))
+        row.append(((pw, pws, s.get("steady_plate_flux", float("nan")),
+                     s.get("plate_flux_net", float("nan"))), split))
         rows.append(row)
     print("| run | x | f | periods | s | " + " | ".join(n for _, n in QUANT) + " |")
     print("|---|---:|---:|---:|---:|" + "---:|" * len(QUANT))
@@ -115,20 +119,23 @@ def main(argv):
     print("(phase by phase over md's 20 bins, haff cycle --phase: phi and vy and y_cm as the rms "
           "difference over md's rms value, T_int as the rms of cycle/md - 1)")
     print()
-    print("| run | net input (erg/(cm s)) | " + " | ".join(n for _, n in SPLIT_NAMES) + " |")
-    print("|---|---:|" + "---:|" * len(SPLIT))
+    print("| run | input, md | steady | cycle | " + " | ".join(n for _, n in SPLIT_NAMES) + " |")
+    print("|---|---:|---:|---:|" + "---:|" * len(SPLIT))
     med = [[[] for _ in range(3)] for _ in SPLIT]
     for r in rows:
         q, split = r[8 + len(QUANT)]
         for i, v in enumerate(split):
             for j in range(3):
                 med[i][j].append(abs(v[j]))
-        print("| %s | %.4g | %s |" % (r[0], q, " | ".join(
+        md_in = "%.4g +- %.2g" % (q[0], q[1]) if q[0] == q[0] else "-"
+        print("| %s | %s | %.4g | %.4g | %s |" % (r[0], md_in, q[2], q[3], " | ".join(
             "%+.0f%% / %+.0f%% / %+.0f%%" % tuple(100 * x for x in v) for v in split)))
-    print("| median abs | | " + " | ".join(
+    print("| median abs | | | | " + " | ".join(
         " / ".join("%.0f%%" % (100 * statistics.median(m)) for m in mm) for mm in med) + " |")
-    print("(theory/md - 1: steady kinetic closure / the same given the cycle's net plate input / "
-          "haff cycle)")
+    print("(input: the energy entering the bed per unit time and width, erg/(cm s): md's plate "
+          "power into the grains (summary.json's plate_power, runs of md that record it; +- sem "
+          "over runs), the steady closure's q(0), the cycle's (work - loss) f; then theory/md - 1: "
+          "steady kinetic closure / the same given the cycle's net plate input / haff cycle)")
 
 
 if __name__ == "__main__":

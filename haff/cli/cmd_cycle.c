@@ -353,8 +353,13 @@ static void print_table(const cycle_job *J)
            "change %.3g; the budget closes to %.2g\n",
            r->work, r->wall_loss, r->dissipation, r->dE, r->budget);
     printf("net input (work - loss) f = %.6g erg/(cm s): the steady closure's wall_flux in the "
-           "column 'same input'\n",
+           "column 'same input'",
            r->plate_flux);
+    const gv_ms *pw = J->have_md ? &J->md[0].plate_power : NULL;
+    if (pw && isfinite(pw->mean))
+        printf("; md's plate power into the grains %.6g +- %.2g (cycle/md - 1: %+.1f%%)",
+               pw->mean, pw->sem, 100 * (r->plate_flux / pw->mean - 1));
+    printf("\n");
     double c[NQUANT], s[NQUANT], s2[NQUANT], v[NQUANT], e[NQUANT];
     cycle_values(r, c);
     steady_values(J, &J->steady, J->have_steady, s);
@@ -442,6 +447,11 @@ static cJSON *build_json(const cycle_job *J, const gv_provenance *pv)
     cJSON_AddStringToObject(o, "plate_flux_net_convention",
                             "(plate work - plate loss) f, erg/(cm s) per unit width: the "
                             "steady closure's wall_flux of the comparison's same_input");
+    if (J->have_steady && J->steady.q && J->steady.n > 0)
+        cJSON_AddNumberToObject(o, "steady_plate_flux", J->steady.q[0]);
+    if (J->have_md && isfinite(J->md[0].plate_power.mean))
+        gv_json_add_mean_sem(o, "md_plate_power", J->md[0].plate_power.mean,
+                             J->md[0].plate_power.sem);
     long k = haff_cycle_cell_at(r, 0);
     if (k >= 0 && (add_cells_json(o, "bottom", &r->lab, k) ||
                    add_cells_json(o, "bottom_plate", &r->plate, k))) {

@@ -57,12 +57,14 @@ md_system *md_system_alloc(const md_params *p)
     sys->nl.cell_of = calloc(n ? n : 1, sizeof *sys->nl.cell_of);
     sys->nl.cell_list = calloc(n ? n : 1, sizeof *sys->nl.cell_list);
     sys->nl.bot = calloc(n ? n : 1, sizeof *sys->nl.bot);
+    sys->fb_x = calloc(n ? n : 1, sizeof *sys->fb_x);
+    sys->fb_y = calloc(n ? n : 1, sizeof *sys->fb_y);
     sys->id = calloc(n ? n : 1, sizeof *sys->id);
     sys->nl.newpos = calloc(n ? n : 1, sizeof *sys->nl.newpos);
     sys->nl.scratch = calloc(n ? n : 1, sizeof *sys->nl.scratch);
     sys->nl.top = calloc(n ? n : 1, sizeof *sys->nl.top);
     if (bad || !sys->nl.start || !sys->nl.old_start || !sys->nl.cell_of || !sys->nl.cell_list ||
-        !sys->nl.bot || !sys->nl.top || !sys->id || !sys->nl.newpos || !sys->nl.scratch)
+        !sys->nl.bot || !sys->fb_x || !sys->fb_y || !sys->nl.top || !sys->id || !sys->nl.newpos || !sys->nl.scratch)
         goto nomem;
     for (size_t i = 0; i < n; i++) sys->id[i] = (uint32_t)i;
     sys->nl.cut = 2 * md_radius_max(p) + p->skin;
@@ -104,6 +106,8 @@ void md_system_free(md_system *sys)
     free(sys->nl.cell_start);
     free(sys->nl.cell_list);
     free(sys->nl.bot);
+    free(sys->fb_x);
+    free(sys->fb_y);
     free(sys->nl.top);
     free(sys->id);
     free(sys->nl.newpos);

@@ -115,6 +115,9 @@ struct md_system {
     double *x, *y, *vx, *vy, *fx, *fy, *r, *m, *inv_m;
     md_gear gear;
     double *ds_bot, *ds_top;     /* shear history of wall contacts */
+    double *fb_x, *fb_y; /* per bottom-list entry a: the bottom plate's force on particle
+                            nl.bot[a] at the last force evaluation (dyn; 0 out of contact);
+                            written by the force loop, read by md_plate_power */
     /* time and walls */
     double t;      /* time (s) */
     long steps;    /* steps taken */
@@ -164,6 +167,11 @@ void md_wall_state(const md_system *sys, double t, double *y, double *v);
 void md_system_start_vibration(md_system *sys);
 /* Kinetic + gravitational + elastic energy (erg), for conservation tests. */
 double md_system_energy(const md_system *sys);
+/* The power the bottom plate's contacts give the particles (erg/s): the sum over them of
+ * F . v_i, F the force of the last evaluation (fb_x, fb_y), v_i the particle's velocity now
+ * (after a step: the full-step velocity of either integrator), summed in list order (the
+ * same sum with any number of threads). */
+double md_plate_power(const md_system *sys);
 
 /* Build or rebuild the cell and neighbour lists (keeps the shear history of surviving pairs).
  * GV_OK, GV_ENOMEM, or GV_EUNSTABLE if a position is not finite. */

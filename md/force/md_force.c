@@ -115,6 +115,7 @@ MD_INLINE void plate_forces(md_system *sys, int mode, size_t b0, size_t b1, size
         const double ov = r[i] - (y[i] - yb);
         if (!(ov > 0)) {
             sys->ds_bot[i] = 0;
+            sys->fb_x[a] = sys->fb_y[a] = 0;
             unstable |= !(ov <= 0);
             continue;
         }
@@ -123,6 +124,8 @@ MD_INLINE void plate_forces(md_system *sys, int mode, size_t b0, size_t b1, size
         const double ft = shear_force(mode, p, m[i], vs, fn, &sys->ds_bot[i]);
         fx[i] += ft;
         fy[i] += fn;
+        sys->fb_x[a] = ft; /* for md_plate_power */
+        sys->fb_y[a] = fn;
         unstable |= !(ov <= MD_MAX_OVERLAP_FRAC * r[i]);
         if (ov > maxov) maxov = ov;
     }
@@ -548,6 +551,19 @@ MD_HOT static int compute_rescale(md_system *sys)
 const md_contact_law md_contact_frictionless = {"frictionless", compute_none};
 const md_contact_law md_contact_total = {"total-shear", compute_total};
 const md_contact_law md_contact_rescale = {"rescaled-shear", compute_rescale};
+
+/* See md_system.h. F . v_i over the bottom plate's contacts: the plate's work F . v_b less
+ * what the contacts dissipate, less the rate of change of their elastic energy (which
+ * averages to zero over a window). */
+double md_plate_power(const md_system *sys)
+{
+    double P = 0;
+    for (size_t a = 0; a < sys->nl.n_bot; a++) {
+        const size_t i = sys->nl.bot[a];
+        P += sys->fb_x[a] * sys->vx[i] + sys->fb_y[a] * sys->vy[i];
+    }
+    return P;
+}
 
 /* See md.h: the same shear_force() the loop uses, for tests. */
 void md_contact_single(const md_params *p, double overlap, double vn, double vs, double m_eff,

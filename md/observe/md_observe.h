@@ -42,6 +42,9 @@ typedef struct {
     long *bin_n;
     double *bin_yb, *bin_vb, *bin_ycm, *bin_ycma;
     double sum_ycma; /* sum over samples of the area-weighted y_cm */
+    double sum_power; /* sum over every step of the measurement of the bottom plate's power
+                         (md_plate_power, erg/s; every step: its contacts last ~9 steps) */
+    long power_steps; /* the steps summed */
     /* species classes (md_observer_classes): nspecies > 1 only; cls[id] = class of the
      * particle with insertion id `id`; per class its size and radius range */
     size_t nspecies;
@@ -120,6 +123,8 @@ typedef struct {
     double *rho, *vx, *vy, *T, *T_snap, *T_int;             /* lab frame */
     double *rho_p, *vx_p, *vy_p, *T_p, *T_snap_p, *T_int_p; /* plate frame */
     double y_cm_area_rest, y_cm_area_vib; /* area-weighted y_cm (each disk by pi r^2) */
+    double plate_power; /* the bottom plate's mean power into the particles per unit width,
+                           erg/(cm s): sum of F . v_i over its contacts, every step */
     /* the phase-resolved and per-species values (md_obs_* below), one allocation */
     md_obs_dims dims;
     double *obs;

@@ -88,6 +88,7 @@ enum {
     S_YCMA_REST, /* the area-weighted ones (each disk weighted by pi r^2), after the others */
     S_YCMA_VIB,
     S_YEXPA,
+    S_POWER, /* the bottom plate's power into the grains, erg/(cm s) per unit width */
     S_COUNT
 };
 /* summary.csv writes the scalars before S_YCMA_REST where it always did and the area-weighted
@@ -96,10 +97,10 @@ enum {
 static const char *const scalar_name[S_COUNT] = {
     "y_cm_rest",    "y_cm_vib",  "y_exp",      "y_center_rest", "y_center_vib",
     "y_center_exp", "np_over_n", "v_rms_rest", "relax_steps",   "y_cm_area_rest",
-    "y_cm_area_vib", "y_exp_area"};
+    "y_cm_area_vib", "y_exp_area",    "plate_power"};
 
 /* Value of scalar `which` in run r (cm; pairs per particle for np_over_n; cm/s for
- * v_rms_rest). */
+ * v_rms_rest; erg/(cm s) for plate_power). */
 static double scalar_of(const md_run_result *r, int which)
 {
     switch (which) {
@@ -114,6 +115,7 @@ static double scalar_of(const md_run_result *r, int which)
     case S_YCMA_REST: return r->y_cm_area_rest;
     case S_YCMA_VIB: return r->y_cm_area_vib;
     case S_YEXPA: return r->y_cm_area_vib - r->y_cm_area_rest;
+    case S_POWER: return r->plate_power;
     default: return (double)r->relax_steps;
     }
 }

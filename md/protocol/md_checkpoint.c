@@ -2,7 +2,8 @@
  * run continues bit for bit) and result files of finished runs.
  *
  * Format (version 2: the plate frame and the phase bins were added; version 3: the
- * phase-resolved and per-species sums and the area-weighted y_cm), native byte order and
+ * phase-resolved and per-species sums and the area-weighted y_cm; version 4: the plate's
+ * power), native byte order and
  * type sizes, checked on load:
  *     magic "GVMDCKPT" or "GVMDRSLT" (8 bytes)
  *     u32 version, u32 byte-order mark 0x01020304, u32 sizeof(double), u32 sizeof(long)
@@ -32,7 +33,7 @@
 #include "gv_output.h"
 #include "gv_util.h"
 
-#define CK_VERSION 3u
+#define CK_VERSION 4u
 #define CK_BOM 0x01020304u
 
 
@@ -397,6 +398,8 @@ int md_checkpoint_save(const char *path, const md_params *p, uint64_t seed,
     put_f64(&b, ob->sum_ycenter);
     put_f64(&b, ob->sum_contacts);
     put_f64(&b, ob->sum_ycma);
+    put_f64(&b, ob->sum_power);
+    put_i64(&b, ob->power_steps);
     put_dump(&b, ob->dump);
     return write_buf(&b, path);
 }
@@ -532,6 +535,8 @@ static const char *load_observer(rbuf *b, md_observer *ob)
     ob->sum_ycenter = get_f64(b);
     ob->sum_contacts = get_f64(b);
     ob->sum_ycma = get_f64(b);
+    ob->sum_power = get_f64(b);
+    ob->power_steps = get_i64(b);
     if (b->bad || (b->pos != b->len && !ob->dump)) return "observer sums (length)";
     const char *why = get_dump(b, ob->dump);
     return why ? why : b->pos != b->len ? "particle frames (length)" : NULL;
@@ -577,7 +582,7 @@ int md_run_result_save(const char *path, const md_params *p, uint64_t seed,
     const double s[] = {r->y_cm_rest,      r->y_cm_vib,     r->y_center_rest,
                         r->y_center_vib,   r->np_over_n,    r->v_rms_rest,
                         r->wall_seconds,   r->outside_fraction, r->y_cm_area_rest,
-                        r->y_cm_area_vib};
+                        r->y_cm_area_vib,  r->plate_power};
     for (size_t k = 0; k < sizeof s / sizeof s[0]; k++) put_f64(&b, s[k]);
     put_i64(&b, r->relax_steps);
     put_i64(&b, r->relax_settled);
@@ -604,7 +609,7 @@ int md_run_result_load(const char *path, const md_params *p, uint64_t seed, md_r
     double *s[] = {&r->y_cm_rest,      &r->y_cm_vib,     &r->y_center_rest,
                    &r->y_center_vib,   &r->np_over_n,    &r->v_rms_rest,
                    &r->wall_seconds,   &r->outside_fraction, &r->y_cm_area_rest,
-                   &r->y_cm_area_vib};
+                   &r->y_cm_area_vib,  &r->plate_power};
     for (size_t k = 0; k < sizeof s / sizeof s[0]; k++) *s[k] = get_f64(&b);
     r->relax_steps = get_i64(&b);
     r->relax_settled = (int)get_i64(&b);

@@ -207,7 +207,11 @@ static int advance(run_ctx *c, long steps, int sample)
     for (long s = c->st->phase_step + 1; s <= steps; s++) {
         int rc = integ->step(sys);
         if (rc) return rc;
-        if (sample && s % every == 0) md_observer_sample(c->ob, sys);
+        if (sample) { /* the plate's power every step: its contacts last ~9 steps */
+            c->ob->sum_power += md_plate_power(sys);
+            c->ob->power_steps++;
+            if (s % every == 0) md_observer_sample(c->ob, sys);
+        }
         if (s == c->next_dump) dump_frame(c);
         c->st->phase_step = s;
         if (s % POLL_EVERY == 0) {
@@ -335,6 +339,7 @@ static void collect(const run_ctx *c, md_run_result *out, double t0)
     out->y_cm_rest = st->y_cm_rest;
     out->y_cm_area_rest = st->y_cm_area_rest;
     out->y_cm_area_vib = ob->sum_ycma / ns;
+    out->plate_power = ob->power_steps ? ob->sum_power / (double)ob->power_steps / p->width : NAN;
     out->y_center_rest = st->y_center_rest;
     out->v_rms_rest = st->v_rms_rest;
     out->y_cm_vib = ob->sum_ycm / ns;

@@ -1018,7 +1018,7 @@ static void test_compare_column(void)
 static void test_same_input(void)
 {
     if (!haff) return;
-    char cmd[9000], what[200];
+    char cmd[20000], what[200];
     const char *bedk = "--N 10 --A 0.01 --f 200 --e_pp 0.99 --e_wall 0.999 --spring_loss off";
     snprintf(out_path, sizeof out_path, "%s/same.out", scratch);
     snprintf(err_path, sizeof err_path, "%s/same.err", scratch);
@@ -1046,6 +1046,31 @@ static void test_same_input(void)
              "haff solve --wall_flux Q gives the column 'same input' (%.9g, %.9g)", y[0], ys);
     GV_CHECK(fabs(y[0] / ys - 1) < 1e-9, what);
     GV_CHECK(fabs(y[1] / y[0] - 1) > 0.1, "wall_flux replaces the moving wall's input");
+    /* md's plate power beside the cycle's input, read where md's run records it; malformed:
+     * refused */
+    char run_dir[4200], pp[4300];
+    snprintf(run_dir, sizeof run_dir, "%s/data/md/runs/figs1-4/n50_f20_x3", src);
+    snprintf(pp, sizeof pp, "%s/pp", scratch);
+    const char *val[2] = {"{\"mean\": 900.5, \"sem\": 10}", "{\"mean\": \"hot\", \"sem\": 1}"};
+    for (int i = 0; i < 2; i++) {
+        snprintf(cmd, sizeof cmd,
+                 "rm -rf '%s' && cp -r '%s' '%s' && sed -i '1s/^{/{\"plate_power\": %s,/' "
+                 "'%s/summary.json'",
+                 pp, run_dir, pp, val[i], pp);
+        GV_CHECK(system(cmd) == 0, "a copy of n50_f20_x3 with plate_power");
+        snprintf(cmd, sizeof cmd, "%s cycle --md %s --cells 12 --rtol 1e-6 --tol 1e-4 --json",
+                 haff, pp);
+        if (i == 0) {
+            cJSON *o = run_json(cmd, "haff cycle --md RUN (plate_power recorded)");
+            const char *km[] = {"md_plate_power", "mean", NULL};
+            GV_CHECK(json_path(o, km) == 900.5, "haff cycle reports md's plate_power");
+            cJSON_Delete(o);
+        } else {
+            GV_CHECK(gv_test_run(cmd, out_path, err_path) == 2 &&
+                         gv_test_file_has(err_path, "plate_power"),
+                     "a plate_power that is not {mean, sem}: exit 2 naming it");
+        }
+    }
     snprintf(cmd, sizeof cmd, "%s cycle %s --wall_flux 5", haff, bedk);
     GV_CHECK(gv_test_run(cmd, out_path, err_path) == 2 && gv_test_file_has(err_path, "wall_flux"),
              "haff cycle --wall_flux: exit 2 naming it (the cycle's input is the plate's work)");

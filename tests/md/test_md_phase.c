@@ -171,13 +171,16 @@ static void test_identities(void)
     GV_CHECK(isfinite(ra) && isfinite(va) && close_to(ea, va - ra, 1e-12, 1e-15) &&
                  ra != jmean(j, "y_cm_rest"),
              "summary.json: y_exp_area = y_cm_area_vib - y_cm_area_rest, not the mass-weighted");
+    GV_CHECK(jmean(j, "plate_power") > 0,
+             "summary.json: the vibrated bed takes energy from the plate (plate_power > 0)");
     cJSON_Delete(j);
     char p[1200];
     snprintf(p, sizeof p, "%s/summary.csv", d);
     GV_CHECK(gv_test_file_has(p, "T0_internal_plate_sem,y_cm_area_rest,y_cm_area_rest_sem,"
                                  "y_cm_area_vib,y_cm_area_vib_sem,y_exp_area,y_exp_area_sem,"
-                                 "ns_per_particle_step"),
-             "summary.csv: the area-weighted columns after the old ones, timing still last");
+                                 "plate_power,plate_power_sem,ns_per_particle_step"),
+             "summary.csv: the area-weighted columns and the plate's power after the old ones, "
+             "timing still last");
     gv_mdphase_free(&ph);
 }
 
@@ -212,6 +215,15 @@ static void test_riding(void)
     GV_CHECK(ok_y, "y_cm from the plate = the radius; in the lab = radius + y_b");
     GV_CHECK(ok_a, "one disk: area-weighted y_cm = mass-weighted");
     gv_mdphase_free(&ph);
+    /* a disk riding the plate takes no net energy from it: its power m (g + a_b) v_b averages
+     * to zero over whole cycles (against the scale m g V / W) */
+    cJSON *j = read_json(d);
+    const double m = 0.5 * 4.0 / 3.0 * M_PI * 0.1 * 0.1 * 0.1, P = jmean(j, "plate_power");
+    cJSON_Delete(j);
+    char what[160];
+    snprintf(what, sizeof what, "the riding disk's plate_power (%.3g erg/(cm s)) is 0 to 1e-6 of "
+                                "m g V = %.3g", P, m * 981 * V);
+    GV_CHECK(fabs(P) < 1e-6 * m * 981 * V, what);
 }
 
 static void test_species_off(void)

@@ -633,6 +633,96 @@ static void test_validate(void)
 }
 
 /* Runs the physics checks (fast ones first). */
+/* The plate's power (md_plate_power): its integral over a run is the particles' energy change.
+ * With gravity and pair forces conservative, d/dt (kinetic + potential + pair elastic energy)
+ * = sum over plate contacts of F . v_i, so the trapezoid integral of md_plate_power over the
+ * steps equals that energy's change up to the quadrature's O(dt^2) (a contact lasts ~9 steps at
+ * dt = 5e-6). The plate vibrates at A = 0.02 cm, f = 50 Hz. Two cases, each at dt and dt/4:
+ * (a) one disk striking the plate at 60 deg with friction (mu = 0.2, ks = 1e4) and the
+ * paper's damping: the contact dissipates, the tangential spring too, and the plate moves;
+ * (b) 20 elastic disks (gamma_n = 0, mu = 0), on which the plate works (its elastic energy is left out of
+ * md_system_energy's total: it is not the particles'). Returns |int P dt - dE| / |dE|.
+ * md_plate_power takes the force of the step's evaluation and the velocity after the step.
+ * Measured (Gear, Verlet): (a) 6.6e-5, 2e-13 at dt = 5e-6 and 1.6e-6, 3e-13 at 1.25e-6
+ * (velocity Verlet's kicks make the trapezoid of F . v its energy change exactly); (b)
+ * 5.2e-2, 3.3e-2 and 2.1e-3, 2.9e-3, the integrators' own energy error included
+ * (test_energy). Asserted: below 1e-2 at dt/4, and at least 3 times below the error at dt
+ * (first order at least: a damped contact's force jumps where it begins) unless at
+ * rounding. */
+static double plate_power_error(int many, double dt, const md_integrator_type *integ)
+{
+    md_params p = test_params(many ? 20 : 1);
+    p.width = 1;
+    p.gravity = 981;
+    p.dt = dt;
+    p.integrator = integ;
+    p.top_gap = 20;
+    p.amp = 0.02;
+    p.freq = 50;
+    if (many) {
+        p.gamma_n = 0;
+    } else {
+        p.mu = 0.2;
+        p.ks = 1e4;
+    }
+    md_system *sys = md_system_alloc(&p);
+    if (!sys) return NAN;
+    double err = NAN;
+    if (many) {
+        if (md_system_insert(sys, 77)) goto done;
+        md_system_start_vibration(sys);
+    } else {
+        md_system_set_particle(sys, 0, 0.1);
+        sys->x[0] = 0.5;
+        sys->y[0] = 0.1 + 0.01;
+        sys->vx[0] = 50 * cos(M_PI / 3);
+        sys->vy[0] = -50 * sin(M_PI / 3);
+        md_system_start_vibration(sys); /* the plate meets it 0.2 ms on, moving up */
+    }
+    if (integ->init(sys)) goto done;
+    /* the particles' energy: md_system_energy less the plates' elastic energy */
+    double e0 = NAN, work = 0, P0 = md_plate_power(sys);
+    long steps = (long)llround((many ? 0.04 : 0.002) / dt);
+    for (long s = 0; s <= steps; s++) {
+        if (s > 0) {
+            if (integ->step(sys)) goto done;
+            double P1 = md_plate_power(sys);
+            work += 0.5 * dt * (P0 + P1);
+            P0 = P1;
+        }
+        double yb, vb, e = md_system_energy(sys);
+        md_wall_state(sys, sys->t, &yb, &vb);
+        for (size_t i = 0; i < sys->n; i++) {
+            double ob = sys->r[i] - (sys->y[i] - yb);
+            if (ob > 0) e -= 0.5 * p.kn * ob * ob;
+        }
+        if (s == 0) e0 = e;
+        if (s == steps) err = fabs(work - (e - e0)) / fabs(e - e0);
+    }
+done:
+    md_system_free(sys);
+    return err;
+}
+
+static void test_plate_power(void)
+{
+    const md_integrator_type *integ[2] = {&md_integrator_gear, &md_integrator_verlet};
+    for (int g = 0; g < 2; g++)
+        for (int many = 0; many < 2; many++) {
+            double e1 = plate_power_error(many, 5e-6, integ[g]);
+            double e4 = plate_power_error(many, 1.25e-6, integ[g]);
+            char what[160];
+            snprintf(what, sizeof what,
+                     "plate power, %s, %s: |int P dt - dE|/|dE| = %.3g (dt 5e-6), %.3g (1.25e-6)",
+                     many ? "20 elastic disks, vibrating plate" : "one disk, oblique, friction",
+                     integ[g]->name, e1, e4);
+            printf("%s\n", what);
+            /* first order at least (a damped contact's force jumps where it begins), unless
+             * already at rounding (Verlet's single disk: its trapezoid is its energy change) */
+            GV_CHECK(e4 < 1e-2 && (e4 < e1 / 3 || e1 < 1e-10), what);
+        }
+}
+
 int main(void)
 {
     gv_init();
@@ -655,5 +745,6 @@ int main(void)
     test_list_complete(3, 150);
     test_list_complete(1, 50);
     test_energy();
+    test_plate_power();
     return gv_test_summary("test_md_physics");
 }

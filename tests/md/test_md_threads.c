@@ -164,6 +164,10 @@ static void compare(const md_system *a, const md_system *b, const char *what)
             same(a->gear.pvy, b->gear.pvy, nd);
     CMP(gear, "Gear derivatives and predictions");
     CMP(same(a->ds_bot, b->ds_bot, nd) && same(a->ds_top, b->ds_top, nd), "plate shear history");
+    const double pa = md_plate_power(a), pb = md_plate_power(b);
+    CMP(a->nl.n_bot == b->nl.n_bot && same(a->fb_x, b->fb_x, a->nl.n_bot * sizeof(double)) &&
+            same(a->fb_y, b->fb_y, a->nl.n_bot * sizeof(double)) && same(&pa, &pb, sizeof pa),
+        "plate forces and power (md_plate_power)");
     const size_t len = a->nl.start[n];
     int list = same(a->nl.start, b->nl.start, (n + 1) * sizeof *a->nl.start);
     list = list && same(a->nl.j, b->nl.j, len * sizeof *a->nl.j);
