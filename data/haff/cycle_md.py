@@ -16,8 +16,8 @@ its area: md's two weightings differ by the polydispersity a one-fluid theory le
 the phase-by-phase rms differences of haff cycle --phase. A third: the steady closure, the steady
 closure given the cycle's net plate input (haff cycle's column 'same input', wall_flux =
 plate_flux_net) and the cycle, each against md, which separates the plates' inputs from the time
-dependence, with the energy entering the bed in each (md's where its runs record plate_power:
-rerun data/md's points with `md run RUN/scene -o DIR` and pass the DIRs).
+dependence, with the energy entering the bed in each (md's: summary.json's plate_power, "-" for a
+run of md that predates it).
 Usage: cycle_md.py HAFF_BINARY [RUN_DIR ...] [--set key=value ...]
 Standard library only; prints the tables of haff/README.md section 5.7.
 """
