@@ -53,11 +53,12 @@ int gvbox_md_read(const char *dir, const char *frame, const char *temperature,
     const char *sn[] = {"x",          "runs",          "cell_h",      "phi_cell0",
                         "phi_cell0_sem", "T_cell0",    "T_cell0_sem", "bottom_lo",
                         "bottom_hi",  "y_exp",         "y_exp_sem",   "y_cm_rest",
-                        "y_cm_rest_sem", "np_over_n",  "np_over_n_sem"};
+                        "y_cm_rest_sem", "np_over_n",  "np_over_n_sem", "plate_power",
+                        "plate_power_sem"};
     double sv[] = {r.x,         (double)r.runs, r.cell_h,      r.rho0.mean,   r.rho0.sem,
                    r.T0.mean,   r.T0.sem,       r.bottom_lo,   r.bottom_hi,   r.y_exp.mean,
                    r.y_exp.sem, r.y_cm_rest.mean, r.y_cm_rest.sem, r.np_over_n.mean,
-                   r.np_over_n.sem};
+                   r.np_over_n.sem, r.plate_power.mean, r.plate_power.sem};
     for (size_t k = 0; !rc && k < sizeof sn / sizeof *sn; k++)
         rc = gvbox_profile_add_scalar(p, sn[k], sv[k]);
     const char *tn[] = {"dir", "frame", "temperature", "identity"};

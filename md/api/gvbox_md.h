@@ -34,7 +34,9 @@ GVBOX_API int gvbox_md_run(const gvbox_scene *sc, const char *outdir, int jobs,
  *   scalars  x (A f), runs, cell_h, phi_cell0, phi_cell0_sem, T_cell0, T_cell0_sem (md's
  *            bottom cell [bottom_lo, bottom_hi)), bottom_lo, bottom_hi, y_exp, y_exp_sem
  *            (mass-weighted rise of the centre of mass over the rest pile), y_cm_rest,
- *            y_cm_rest_sem, np_over_n, np_over_n_sem (pairs in contact per grain);
+ *            y_cm_rest_sem, np_over_n, np_over_n_sem (pairs in contact per grain),
+ *            plate_power, plate_power_sem (the bottom plate's power into the grains,
+ *            erg/(cm s); NAN for a run of md that predates it);
  *   texts    dir, frame, temperature, identity (the run identity its files record), and the
  *            scene keys the run set, each as "scene.KEY".
  * GVBOX_OK, GVBOX_EINVAL (a file missing, malformed or of another run), GVBOX_ENOMEM. */

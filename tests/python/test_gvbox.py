@@ -116,6 +116,7 @@ def test_read_md_is_summary_json():
     m = gvbox.read_md(RUN)
     s = json.load(open(os.path.join(RUN, "summary.json")))
     assert close(m.y_exp, s["y_exp"]["mean"]) and close(m.y_exp_sem, s["y_exp"]["sem"])
+    assert close(m.plate_power, s["plate_power"]["mean"]) and m.plate_power > 0
     assert m.frame == "lab" and m.temperature == "pooled" and m.runs == s["runs"]
     assert m.identity.startswith("fnv1a64:")
     assert len(m) == len(m.y) == len(m.phi) and np.all(np.diff(m.y) > 0)

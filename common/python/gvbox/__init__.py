@@ -364,7 +364,8 @@ def compare(md_dir, closures=("qi", "haff", "kinetic"), frame="lab", temperature
 
 def read_md(run_dir, frame="lab", temperature="pooled"):
     """An md run's cells: columns y_lo, y, phi, phi_sem, T, T_sem; scalars x, runs, cell_h,
-    phi_cell0(_sem), T_cell0(_sem), y_exp(_sem), y_cm_rest(_sem), np_over_n(_sem); texts dir,
+    phi_cell0(_sem), T_cell0(_sem), y_exp(_sem), y_cm_rest(_sem), np_over_n(_sem),
+    plate_power(_sem) (erg/(cm s), NaN for runs of md before it); texts dir,
     frame, temperature, identity and scene.KEY for the keys the run set."""
     out = _P()
     _call("gvbox_md_read", _b(os.fspath(run_dir)), _b(frame), _b(temperature), ctypes.byref(out))
