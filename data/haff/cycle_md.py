@@ -33,8 +33,8 @@ QUANT = [("y_exp", "y_exp"), ("bed_T", "bed T"), ("plate_phi_cell0", "plate phi0
          ("plate_T_internal_cell0", "plate T_int0"), ("lab_phi_cell0", "lab phi0"),
          ("lab_T_cell0", "lab T0")]
 
-SPLIT = ["y_exp", "bed_T", "plate_T_internal_cell0"]
 SPLIT_NAMES = [("y_exp", "y_exp"), ("bed_T", "bed T"), ("plate_T_internal_cell0", "plate T_int0")]
+SPLIT = [k for k, _ in SPLIT_NAMES]
 
 
 def runs_default():

@@ -148,6 +148,14 @@ static void test_viscosity(void)
 
 /* The model's f(t, y), transcribed from the equations (haff/README.md, Notes 14.5) with the
  * coefficients' public form. n cells, grid grading G. */
+/* The mass fraction below face k of n, grid grading G: s - G sin(2 pi s)/(2 pi), s = k/n
+ * (this test's transcription of the grid, haff/README.md Notes 14.5). */
+static double face_fraction(size_t k, size_t n, double G)
+{
+    double s = (double)k / (double)n;
+    return k == n ? 1 : s - G * sin(2 * M_PI * s) / (2 * M_PI);
+}
+
 static void rhs_reference(const haff_model *m, size_t n, double G, double t, const double *y,
                           double *f)
 {
@@ -156,8 +164,7 @@ static void rhs_reference(const haff_model *m, size_t n, double G, double t, con
     double gam[NMAX], dy[NMAX], Pi[NMAX + 1], q[NMAX + 1], u[NMAX + 1];
     double phic = m->phi_rest, z0 = 0;
     for (size_t j = 0; j < n; j++) {
-        double s = (double)(j + 1) / (double)n;
-        double z1 = j + 1 == n ? 1 : s - G * sin(2 * M_PI * s) / (2 * M_PI);
+        double z1 = face_fraction(j + 1, n, G);
         dm[j] = (z1 - z0) * m->M;
         z0 = z1;
     }
@@ -672,11 +679,10 @@ static void test_steady_limit(void)
                  "steady limit: plate_flux = (work - loss) f");
         rq.model.wall_flux = r.plate_flux;
         if (!rc && haff_solve(&rq, &s) == GV_OK) {
-            double gM = rq.model.g * rq.model.M, G = o.grading, n = (double)r.ncell, worst = 0;
+            double gM = rq.model.g * rq.model.M, worst = 0;
             for (size_t j = 0; j < r.ncell; j++) {
-                double s0 = j / n, s1 = (j + 1) / n;
-                double z0 = s0 - G * sin(2 * M_PI * s0) / (2 * M_PI);
-                double z1 = s1 - G * sin(2 * M_PI * s1) / (2 * M_PI), lnT = 0;
+                double z0 = face_fraction(j, r.ncell, o.grading);
+                double z1 = face_fraction(j + 1, r.ncell, o.grading), lnT = 0;
                 if (z1 > 0.9) break;
                 for (size_t k = 0; k < r.nsample; k++) lnT += log(r.T[k * r.ncell + j]);
                 lnT /= (double)r.nsample;
